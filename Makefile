@@ -1,0 +1,38 @@
+# Two commands do everything on a fresh machine:  make reproduce  and  make test.
+PROFILE ?= standard
+SEED ?= 0
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+export MUJOCO_GL ?= egl
+
+.PHONY: venv reproduce test unit lab strip clean
+
+$(STAMP): environment.txt pyproject.toml scripts/setup_system.sh
+	@py=$$(bash scripts/setup_system.sh | tail -n 1) && \
+	  { test -x $(PY) || $$py -m venv $(VENV); }
+	$(PY) -m pip install --quiet -r environment.txt
+	$(PY) -m pip install --quiet --no-deps -e .
+	$(PY) -m ipykernel install --sys-prefix --name octolib --display-name "octolib (.venv)" >/dev/null
+	@$(PY) -c "import torch, mujoco; assert '+cpu' in torch.__version__, torch.__version__; print('setup: torch', torch.__version__, '| mujoco', mujoco.__version__)"
+	@touch $@
+
+venv: $(STAMP)
+
+reproduce: venv  ## run the whole workbook (PROFILE=quick|standard|paper)
+	$(VENV)/bin/octolib run --profile $(PROFILE) --seed $(SEED)
+
+test: venv  ## unit tests plus every notebook at profile quick
+	$(PY) -m pytest -q
+
+unit: venv  ## unit tests only (no notebooks)
+	$(PY) -m pytest -q -m "not workbook"
+
+lab: venv  ## JupyterLab on loopback with the project's kernel
+	$(VENV)/bin/jupyter lab --ip 127.0.0.1 --no-browser --notebook-dir notebooks
+
+strip: venv  ## remove outputs from the committed notebooks
+	$(VENV)/bin/octolib strip
+
+clean:
+	rm -rf build .pytest_cache

@@ -1,0 +1,53 @@
+import math
+
+import numpy as np
+import pytest
+
+from octolib import servo
+
+
+def test_angle_endpoints_and_midpoint():
+    assert servo.pulse_to_angle(0.5) == pytest.approx(math.pi)
+    assert servo.pulse_to_angle(2.5) == pytest.approx(0.0, abs=1e-12)
+    assert servo.pulse_to_angle(1.5) == pytest.approx(math.pi / 2)
+
+
+def test_pull_against_hand_computed_values():
+    # 2.5 ms: theta = 0, l1 = |(r + l0) - r| = l0 -> 0 mm
+    assert servo.pulse_to_pull(2.5) == pytest.approx(0.0, abs=1e-9)
+    # 0.5 ms: theta = pi, l1 = r + (r + l0) = 47 mm -> 32 mm
+    assert servo.pulse_to_pull(0.5) == pytest.approx(32.0)
+    # 1.5 ms: theta = pi/2, l1 = sqrt(16^2 + 31^2) = sqrt(1217) -> 19.886 mm
+    assert servo.pulse_to_pull(1.5) == pytest.approx(math.sqrt(1217) - 15)
+    # 1.0 ms: theta = 3 pi/4, l1^2 = 256 + 961 + 2*16*31*cos(pi/4)
+    l1 = math.sqrt(256 + 961 + 2 * 16 * 31 * math.sqrt(0.5))
+    assert servo.pulse_to_pull(1.0) == pytest.approx(l1 - 15)
+
+
+def test_vectorised_and_monotonic():
+    x = np.linspace(0.5, 2.5, 101)
+    pull = servo.pulse_to_pull(x)
+    assert pull.shape == x.shape
+    assert np.all(np.diff(pull) < 0)
+
+
+def test_overridable_geometry():
+    # r = 10, l0 = 5: full pull is 2 r = 20 mm
+    assert servo.pulse_to_pull(0.5, r_mm=10, l0_mm=5) == pytest.approx(20.0)
+
+
+def test_inverse_round_trip():
+    x = np.linspace(0.5, 2.5, 37)
+    assert servo.pull_to_pulse(servo.pulse_to_pull(x)) == pytest.approx(x, abs=1e-6)
+
+
+@pytest.mark.parametrize("bad", [0.49, 2.51, -1.0, float("nan")])
+def test_out_of_range_pulse_names_value_and_range(bad):
+    with pytest.raises(ValueError, match=r"0\.5-2\.5 ms") as err:
+        servo.pulse_to_pull(bad)
+    assert "outside" in str(err.value)
+
+
+def test_out_of_range_inside_array():
+    with pytest.raises(ValueError, match="3.0"):
+        servo.pulse_to_pull(np.array([1.0, 3.0, 2.0]))

@@ -1,0 +1,92 @@
+"""The workbook as a whole: every notebook runs at quick, writes its claims, carries no outputs."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import nbformat
+import pytest
+
+from octolib import notebooks, report, workbook
+
+SOURCES = workbook.discover()
+
+
+def test_notebooks_exist_in_paper_order():
+    stems = [p.stem for p in SOURCES]
+    assert stems, "no notebooks found"
+    assert stems == sorted(stems)
+    assert stems[0] == "01_calibration"
+
+
+@pytest.mark.parametrize("nb", SOURCES, ids=lambda p: p.stem)
+def test_notebook_is_committed_without_outputs(nb):
+    assert not notebooks.has_outputs(nb), f"{nb.name} has outputs: run `make strip`"
+
+
+@pytest.mark.parametrize("nb", SOURCES, ids=lambda p: p.stem)
+def test_notebook_conventions(nb):
+    cells = nbformat.read(nb, as_version=4).cells
+    assert cells[0].cell_type == "markdown" and "Paper" in cells[0].source, \
+        "first cell must be markdown naming the paper section"
+    tagged = [c for c in cells if "parameters" in c.metadata.get("tags", [])]
+    assert len(tagged) == 1, "exactly one cell tagged 'parameters'"
+    assert "profile" in tagged[0].source and "seed" in tagged[0].source
+    assert any("claims.write()" in c.source for c in cells), "the notebook must write its claims"
+
+
+@pytest.mark.workbook
+def test_every_notebook_runs_at_quick_and_writes_claims(quick_workbook):
+    ran = {r.notebook for r in quick_workbook["runs"]}
+    assert ran == {p.stem for p in SOURCES}
+    for stem in ran:
+        csv = quick_workbook["figures"] / "claims" / f"{stem}.csv"
+        df = report.read_claims(csv)  # checks the exact columns and holds values
+        assert len(df) > 0
+        assert (quick_workbook["build"] / "notebooks" / f"{stem}.ipynb").exists()
+    text = (quick_workbook["figures"] / "REPORT.md").read_text()
+    assert "profile: `quick`" in text
+    for stem in ran:
+        assert f"## {stem}" in text
+
+
+@pytest.mark.workbook
+def test_quick_workbook_writes_figures(quick_workbook):
+    pngs = list(quick_workbook["figures"].glob("*.png"))
+    prefixes = {p.name[:2] for p in pngs}
+    for nb in SOURCES:
+        assert nb.stem[:2] in prefixes, f"{nb.stem} saved no figure"
+
+
+def test_failing_notebook_is_named_with_cell(tmp_path):
+    nbdir = tmp_path / "notebooks"
+    nbdir.mkdir()
+    nb = nbformat.v4.new_notebook()
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    nb.cells = [nbformat.v4.new_markdown_cell("# 99 broken\n**Paper:** none"),
+                nbformat.v4.new_code_cell('profile = "quick"\nseed = 0', metadata={"tags": ["parameters"]}),
+                nbformat.v4.new_code_cell("x = 1"),
+                nbformat.v4.new_code_cell("raise ZeroDivisionError('boom in cell three')")]
+    nbformat.write(nb, nbdir / "99_broken.ipynb")
+    env = {**__import__("os").environ, "OCTOLIB_NOTEBOOKS": str(nbdir)}
+    proc = subprocess.run([sys.executable, "-m", "octolib.cli", "run", "--profile", "quick",
+                           "--figures", str(tmp_path / "fig"), "--build", str(tmp_path / "b"),
+                           "--no-progress"], capture_output=True, text=True, env=env, timeout=300)
+    assert proc.returncode == 1
+    assert "99_broken" in proc.stderr
+    assert "cell 4 of 4" in proc.stderr  # counted from 1, markdown included
+    assert "ZeroDivisionError: boom in cell three" in proc.stderr
+    assert str(tmp_path / "b" / "notebooks" / "99_broken.ipynb") in proc.stderr
+
+
+def test_unknown_profile_and_notebook_are_clear_errors():
+    with pytest.raises(ValueError, match="unknown profile 'huge'"):
+        workbook.run("huge")
+    with pytest.raises(ValueError, match="matches no notebook"):
+        workbook.select(SOURCES, ["42"])
+
+
+def test_select_by_number_and_stem():
+    assert [p.stem for p in workbook.select(SOURCES, ["1"])] == ["01_calibration"]
+    assert [p.stem for p in workbook.select(SOURCES, ["01_calibration"])] == ["01_calibration"]
