@@ -1,0 +1,88 @@
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+from octolib import posture, posture_control, servo
+
+
+def linear_arm(pulses_ms):
+    """A stand-in forward model: markers move linearly with the pulls (mm)."""
+    pulls = servo.pulse_to_pull(np.asarray(pulses_ms))
+    return np.tile(pulls, 5) * np.repeat(np.arange(1, 6), 3) / 5
+
+
+@pytest.fixture
+def env():
+    pool = np.random.default_rng(0).uniform(0, 32, (40, 3))
+    return posture.PostureEnv(linear_arm, pool, np.zeros(15), np.full(15, 10.0))
+
+
+def test_env_passes_both_checkers(env):
+    check_env(env, skip_render_check=True)
+    sb3_check_env(env)
+
+
+def test_actions_cover_every_cable_move():
+    assert posture.ACTIONS.shape == (27, 3)
+    assert {tuple(a) for a in posture.ACTIONS} >= {(1, 0, 0), (0, -1, 0), (0, 0, 0)}
+
+
+def test_targets_come_from_the_pool_and_are_reachable(env):
+    _, info = env.reset(seed=1)
+    assert any(np.allclose(info["target_pulls_mm"], p) for p in env.pulls_pool)
+    # walking the pulls straight to the target must end the episode with success
+    done = False
+    while not done:
+        delta = np.sign(np.round(env.target_pulls - env.pulls))
+        action = int(np.flatnonzero((posture.ACTIONS == delta).all(axis=1))[0])
+        _, reward, terminated, truncated, info = env.step(action)
+        done = terminated or truncated
+    assert terminated and info["is_success"] and reward > env.task.success_bonus - 1
+
+
+def test_reward_is_progress_minus_step_cost(env):
+    env.reset(seed=2)
+    before = env.error_mm
+    _, reward, terminated, _, info = env.step(13)  # (0, 0, 0): hold
+    assert not terminated
+    assert info["error_mm"] == pytest.approx(before)
+    assert reward == pytest.approx(-env.task.step_cost)
+
+
+def test_pulls_stay_in_range_and_episode_truncates(env):
+    env.reset(seed=3)
+    done, n = False, 0
+    while not done:
+        _, _, terminated, truncated, info = env.step(26)  # +step on all cables
+        done, n = terminated or truncated, n + 1
+    assert info["pulls_mm"].max() <= posture.PULL_MAX_MM
+    assert n <= env.task.max_steps
+
+
+def test_misuse_raises(env):
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(0)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="not in Discrete"):
+        env.step(27)
+
+
+def test_bad_pool_is_named():
+    with pytest.raises(ValueError, match=r"expected \(n >= 2, 3\)"):
+        posture.PostureEnv(linear_arm, np.zeros((5, 2)), np.zeros(15), np.ones(15))
+    with pytest.raises(ValueError, match="0-32 mm"):
+        posture.PostureEnv(linear_arm, np.full((5, 3), 40.0), np.zeros(15), np.ones(15))
+
+
+def test_inverse_solve_recovers_pulls():
+    target_pulls = np.array([5.0, 20.0, 12.0])
+    target = linear_arm(servo.pull_to_pulse(target_pulls))
+    pulls, err = posture_control.inverse_solve(linear_arm, target, np.array([16.0, 16.0, 16.0]))
+    np.testing.assert_allclose(pulls, target_pulls, atol=1e-3)
+    assert err < 1e-3
+
+
+def test_success_vs_threshold():
+    rates = posture_control.success_vs_threshold(np.array([0.5, 1.0, 3.0]), np.array([0.6, 2, 5]))
+    np.testing.assert_allclose(rates, [1 / 3, 2 / 3, 1.0])
