@@ -24,6 +24,7 @@ from octolib.pose_metrics import N_MARKERS, pose_accuracy
 
 N_INPUTS = 3
 N_OUTPUTS = 3 * N_MARKERS
+TORCH_BATCH = 64  # above this many poses, predict() runs the torch module
 
 
 @dataclass(frozen=True)
@@ -120,12 +121,18 @@ class ForwardModel:
     def predict(self, pulses_ms: np.ndarray) -> np.ndarray:
         """Marker coordinates in mm, shape ``(n, 15)``, for pulses of shape ``(n, 3)`` or ``(3,)``.
 
-        Pure numpy (no autograd, no torch dispatch), so a single pose costs a few microseconds:
-        this is the path the posture-control environment calls every step.
+        Small inputs go through pure numpy (no autograd, no torch dispatch: a single pose costs
+        tens of microseconds, the path the posture environment calls every step); batches of
+        more than :data:`TORCH_BATCH` poses go through torch, which is faster there
+        (``benchmarks/forward_model_inference.py``).
         """
         x = np.asarray(pulses_ms, dtype=np.float64)
         single = x.ndim == 1
         h = (np.atleast_2d(x) - self.x_mean) / self.x_std
+        if len(h) > TORCH_BATCH:
+            with torch.no_grad():
+                out = self.module()(torch.as_tensor(h, dtype=torch.float32)).numpy()
+            return out.astype(np.float64) * self.y_std + self.y_mean
         layers = self._layers()
         for w, b in layers[:-1]:
             h = np.tanh(h @ w + b)
@@ -224,3 +231,51 @@ test_split.__test__ = False  # not a pytest test
 
 def with_architecture(config: MLPConfig, depth: int, width: int) -> MLPConfig:
     return replace(config, depth=depth, width=width)
+
+
+def load_or_train(pulses_ms: np.ndarray, markers_mm: np.ndarray, config: MLPConfig,
+                  data_hash: str, progress: bool = True) -> ForwardModel:
+    """The model for this dataset and configuration from ``data/``, or trained now and saved.
+
+    The cache key is the dataset hash plus the configuration, so a model is never reused for
+    other data; :meth:`ForwardModel.load` re-checks both on loading.
+    """
+    from octolib import cache
+
+    entry = cache.entry("forward_model", {"data": data_hash, "mlp": asdict(config)}, "pt")
+    if entry.exists():
+        return ForwardModel.load(entry.path, expect_config=config, expect_data_hash=data_hash)
+    model = train(pulses_ms, markers_mm, config, data_hash=data_hash, progress=progress)
+    entry.commit(model.save)
+    return model
+
+
+def architecture_sweep(pulses_ms: np.ndarray, markers_mm: np.ndarray, depths: list[int],
+                       widths: list[int], config: MLPConfig, data_hash: str,
+                       progress: bool = True) -> pd.DataFrame:
+    """Train every depth x width on the same split; one row each with final test metrics.
+
+    Rows: depth, width, parameters, test RMSE (mm), test accuracy, best test accuracy over
+    epochs. Cached in ``data/`` by dataset hash, grid and configuration.
+    """
+    from octolib import cache
+    from octolib.pose_metrics import error_summary
+
+    def compute() -> pd.DataFrame:
+        x, y = check_arrays(pulses_ms, markers_mm)
+        _, test = split_indices(len(x), config.test_fraction, config.seed)
+        rows = []
+        grid = [(d, w) for d in depths for w in widths]
+        for d, w in tqdm(grid, desc="architectures", disable=not progress):
+            m = train(x, y, with_architecture(config, d, w), data_hash, progress=False)
+            s = error_summary(y[test], m.predict(x[test]), config.accuracy_tol_mm)
+            n_par = sum(int(v.numel()) for v in m.state.values())
+            rows.append({"depth": d, "width": w, "parameters": n_par,
+                         "test_rmse_mm": s["rmse_mm"], "test_tip_mean_mm": s["tip_mean_mm"],
+                         "test_accuracy": s["accuracy"],
+                         "best_test_accuracy": float(m.history["test_accuracy"].max())})
+        return pd.DataFrame(rows)
+
+    key = {"data": data_hash, "depths": list(depths), "widths": list(widths),
+           "mlp": asdict(config)}
+    return cache.frame("architecture_sweep", key, compute)

@@ -97,3 +97,23 @@ def test_error_summary_on_known_offsets():
     s = pose_metrics.error_summary(y, pred, tol_mm=2.0)
     assert s["tip_mean_mm"] == pytest.approx(3.0) and s["rmse_m1_mm"] == 0
     assert s["accuracy"] == 0.0
+
+
+def test_load_or_train_reuses_only_matching(tmp_path, monkeypatch):
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
+    x, y = synthetic(60)
+    cfg = fm.MLPConfig(depth=1, width=8, epochs=2)
+    a = fm.load_or_train(x, y, cfg, "h1", progress=False)
+    assert len(list(tmp_path.glob("forward_model-*.pt"))) == 1
+    b = fm.load_or_train(x, y, cfg, "h1", progress=False)
+    np.testing.assert_allclose(a.predict(x), b.predict(x))
+    fm.load_or_train(x, y, cfg, "h2", progress=False)  # other data: trained anew
+    assert len(list(tmp_path.glob("forward_model-*.pt"))) == 2
+
+
+def test_architecture_sweep_rows(tmp_path, monkeypatch):
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
+    x, y = synthetic(60)
+    df = fm.architecture_sweep(x, y, [1, 2], [4, 8], fm.MLPConfig(epochs=2), "h", progress=False)
+    assert len(df) == 4 and set(df["depth"]) == {1, 2}
+    assert df.loc[(df.depth == 1) & (df.width == 4), "parameters"].item() == 3 * 4 + 4 + 4 * 15 + 15

@@ -1,0 +1,52 @@
+"""Posture environment: steps per second against the bare forward-model call, and DQN
+training wall time per 100k steps. Run: python benchmarks/posture_env.py
+"""
+from __future__ import annotations
+
+import os
+import tempfile
+import time
+
+import numpy as np
+import torch
+
+from _timing import median_seconds
+from octolib import forward_model as fm
+from octolib import posture, posture_control
+
+
+def main() -> None:
+    torch.manual_seed(0)
+    net = fm.MLP(7, 64)
+    model = fm.ForwardModel(fm.MLPConfig(), np.full(3, 1.5), np.full(3, 0.5), np.zeros(15),
+                            np.full(15, 20.0), {k: v.detach() for k, v in net.state_dict().items()})
+    pool = np.random.default_rng(0).uniform(0, 32, (500, 3))
+    env = posture.PostureEnv(model.predict, pool, model.y_mean, model.y_std)
+    env.reset(seed=0)
+    rng = np.random.default_rng(1)
+    actions = rng.integers(0, 27, 5000)
+
+    def run_steps() -> None:
+        for a in actions:
+            _, _, te, tr, _ = env.step(int(a))
+            if te or tr:
+                env.reset()
+
+    per_step = median_seconds(run_steps, repeats=5) / len(actions)
+    one = np.array([1.0, 1.5, 2.0])
+    per_call = median_seconds(lambda: model.predict(one), number=5000)
+    print(f"env: {1 / per_step:,.0f} steps/s; bare model call {1 / per_call:,.0f} calls/s "
+          f"(env overhead {per_step / per_call:.1f}x the model call)")
+
+    os.environ["OCTOLIB_DATA"] = tempfile.mkdtemp()
+    steps = 10_000
+    make = lambda: posture.PostureEnv(model.predict, pool, model.y_mean, model.y_std)
+    t0 = time.perf_counter()
+    posture_control.train_dqn(make, posture_control.DQNConfig(timesteps=steps), {"bench": 1},
+                              progress=False)
+    wall = time.perf_counter() - t0
+    print(f"DQN training: {wall:.1f} s for {steps} steps -> {wall * 100_000 / steps:.0f} s per 100k steps")
+
+
+if __name__ == "__main__":
+    main()
