@@ -21,10 +21,31 @@ class ServoSizes:
 
 
 @dataclass(frozen=True)
+class ModelSizes:
+    """Notebook 02, data-driven forward model."""
+
+    epochs: int                   # training epochs of the 7 x 64 network
+    sweep_depths: tuple[int, ...]  # architecture sweep: hidden layers
+    sweep_widths: tuple[int, ...]  # architecture sweep: units per layer
+    sweep_epochs: int             # epochs per network in the sweep
+
+
+@dataclass(frozen=True)
+class PostureSizes:
+    """Notebook 03, DQN posture control."""
+
+    dqn_timesteps: int            # environment steps of DQN training
+    eval_episodes: int            # held-out episodes on the learned model
+    twin_episodes: int            # of those, episodes replayed closed-loop on the twin
+
+
+@dataclass(frozen=True)
 class Profile:
     name: str
     description: str
     servo: ServoSizes
+    model: ModelSizes
+    posture: PostureSizes
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -35,16 +56,25 @@ PROFILES: dict[str, Profile] = {
         name="quick",
         description="tests and CI: whole workbook in under 10 minutes on 2 cores",
         servo=ServoSizes(curve_points=201),
+        model=ModelSizes(epochs=150, sweep_depths=(1, 3, 7), sweep_widths=(16, 64),
+                         sweep_epochs=60),
+        posture=PostureSizes(dqn_timesteps=20_000, eval_episodes=100, twin_episodes=5),
     ),
     "standard": Profile(
         name="standard",
         description="default of `make reproduce`: under 45 minutes on 2 cores, every claim testable",
         servo=ServoSizes(curve_points=2001),
+        model=ModelSizes(epochs=400, sweep_depths=(1, 3, 5, 7, 9), sweep_widths=(16, 32, 64, 128),
+                         sweep_epochs=150),
+        posture=PostureSizes(dqn_timesteps=150_000, eval_episodes=500, twin_episodes=40),
     ),
     "paper": Profile(
         name="paper",
         description="the papers' full sizes (hours; meant for a cluster)",
         servo=ServoSizes(curve_points=2001),
+        model=ModelSizes(epochs=1000, sweep_depths=tuple(range(1, 10)),
+                         sweep_widths=(16, 32, 64, 128), sweep_epochs=400),
+        posture=PostureSizes(dqn_timesteps=500_000, eval_episodes=1000, twin_episodes=200),
     ),
 }
 
