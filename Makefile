@@ -29,7 +29,7 @@ unit: venv  ## unit tests only (no notebooks)
 	$(PY) -m pytest -q -m "not workbook"
 
 lab: venv  ## JupyterLab on loopback with the project's kernel
-	$(VENV)/bin/jupyter lab --ip 127.0.0.1 --no-browser --notebook-dir notebooks
+	$(VENV)/bin/jupyter lab --ip 127.0.0.1 --no-browser --notebook-dir notebooks $(if $(filter 0,$(shell id -u)),--allow-root)
 
 strip: venv  ## remove outputs from the committed notebooks
 	$(VENV)/bin/octolib strip
