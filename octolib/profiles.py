@@ -21,10 +21,23 @@ class ServoSizes:
 
 
 @dataclass(frozen=True)
+class ArmSizes:
+    """Notebook 01, soft-arm twin, stereo calibration and the arm dataset."""
+
+    calibration_views: int        # chessboard view pairs rendered for calibration
+    image_width: int              # px, both cameras
+    image_height: int             # px
+    grid_points_per_servo: int    # equal pulse intervals over 0.5-2.5 ms per servo (n^3 poses)
+    primitive_points: int         # poses per single-cable motion primitive (x3 cables)
+    medium_poses: int             # single-cable poses settled in air and in water for the comparison
+
+
+@dataclass(frozen=True)
 class Profile:
     name: str
     description: str
     servo: ServoSizes
+    arm: ArmSizes
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -35,16 +48,23 @@ PROFILES: dict[str, Profile] = {
         name="quick",
         description="tests and CI: whole workbook in under 10 minutes on 2 cores",
         servo=ServoSizes(curve_points=201),
+        arm=ArmSizes(calibration_views=10, image_width=640, image_height=480,
+                     grid_points_per_servo=5, primitive_points=8, medium_poses=3),
     ),
     "standard": Profile(
         name="standard",
         description="default of `make reproduce`: under 45 minutes on 2 cores, every claim testable",
         servo=ServoSizes(curve_points=2001),
+        arm=ArmSizes(calibration_views=20, image_width=640, image_height=480,
+                     grid_points_per_servo=10, primitive_points=16, medium_poses=6),
     ),
     "paper": Profile(
         name="paper",
         description="the papers' full sizes (hours; meant for a cluster)",
         servo=ServoSizes(curve_points=2001),
+        # paper: the traverse in 0.1 ms steps of every servo (21^3 poses)
+        arm=ArmSizes(calibration_views=30, image_width=640, image_height=480,
+                     grid_points_per_servo=21, primitive_points=21, medium_poses=11),
     ),
 }
 

@@ -579,7 +579,7 @@ class PairMeasurement:
 
 def measure_pair(left: np.ndarray, right: np.ndarray, calib: StereoCalibration,
                  matcher: cv2.StereoSGBM | None = None, rectifier: Rectifier | None = None,
-                 max_row_diff_px: float = 1.5, max_depth_diff_mm: float = 8.0,
+                 max_row_diff_px: float = 1.5, max_depth_diff_mm: float = 15.0,
                  keep_disparity: bool = False) -> PairMeasurement:
     """Measure the five markers of an image pair (see the module docstring).
 
@@ -619,8 +619,10 @@ def measure_pair(left: np.ndarray, right: np.ndarray, calib: StereoCalibration,
             if not found[m]:
                 continue
             u, v = int(round(rl[m, 0])), int(round(rl[m, 1]))
+            # the pin sits on the arm, the nearest surface around it: SGBM smears the farther
+            # backdrop over the arm's edge, so take a high percentile of a 5x5 window
             win = disp[max(0, v - 2):min(h, v + 3), max(0, u - 2):min(w, u + 3)]
-            d = np.nanmedian(win) if np.isfinite(win).any() else np.nan
+            d = np.nanpercentile(win, 80) if np.isfinite(win).any() else np.nan
             if np.isfinite(d):
                 p = calib.Q @ np.array([rl[m, 0], rl[m, 1], d, 1.0])
                 X_rect = p[:3] / p[3]
@@ -722,3 +724,63 @@ def load_session(folder: str | Path, min_views: int = 4) -> tuple[StereoCalibrat
                          f"found {len(ref_pairs)}")
     register_base(calib, (ref_pairs[0][1], ref_pairs[0][2]), board, R_ref, o_ref)
     return calib, board
+
+
+# --------------------------------------------------------------------------------------------
+# the twin in front of the rig
+# --------------------------------------------------------------------------------------------
+REFERENCE_BOARD_ORIGIN_MM = np.array([-70.0, -40.0, -40.0])  # reference view, base frame
+
+
+def build_scene(params=None, medium: str = "air", rig: StereoRig = StereoRig(),
+                board: Chessboard = Chessboard()):
+    """The arm twin with the rig, a backdrop and a chessboard: ``(ArmTwin, StereoScene)``."""
+    from octolib import arm as arm_mod
+    params = params or arm_mod.ArmParams()
+    spec, handle = arm_mod.build_spec(params, medium)
+    mat = add_arm_texture(spec)
+    for name in handle.disc_bodies:
+        spec.geom(f"{name}_geom").material = mat
+    add_rig(spec, rig)
+    add_chessboard(spec, board)
+    twin = arm_mod.ArmTwin(spec=spec, handle=handle, medium=medium)
+    scene = StereoScene(twin.model, twin.data, rig)
+    scene.hide_board()
+    return twin, scene
+
+
+def add_noise(image: np.ndarray, sigma: float, rng: np.random.Generator) -> np.ndarray:
+    """Gaussian sensor noise of ``sigma`` grey levels (0 returns the image unchanged)."""
+    if sigma <= 0:
+        return image
+    noisy = image.astype(np.float32) + rng.normal(0.0, sigma, image.shape).astype(np.float32)
+    return np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
+
+
+@dataclass
+class RenderedCalibration:
+    """A calibration of the rendered rig with the views it used (for figures)."""
+
+    calib: StereoCalibration
+    views: list[tuple[np.ndarray, np.ndarray]]
+    reference: tuple[np.ndarray, np.ndarray]
+
+
+def calibrate_rendered(scene: StereoScene, board: Chessboard, n_views: int, seed: int,
+                       noise_sigma: float = 2.0, extra_views: list | None = None
+                       ) -> RenderedCalibration:
+    """Render ``n_views`` random board poses (seeded), calibrate, register the base frame with
+    the reference board pose; ``extra_views`` are appended as given (e.g. a blank pair that
+    must be skipped)."""
+    rng = np.random.default_rng(seed)
+    poses = random_board_poses(n_views, scene.rig, board, rng)
+    views = [(add_noise(l, noise_sigma, rng), add_noise(r, noise_sigma, rng))
+             for l, r in scene.render_calibration(poses)]
+    views += list(extra_views or [])
+    calib = calibrate(views, board)
+    scene.place_board(board_rotation_upright(), REFERENCE_BOARD_ORIGIN_MM)
+    ref = scene.render_pair(board=True)
+    ref = (add_noise(ref[0], noise_sigma, rng), add_noise(ref[1], noise_sigma, rng))
+    scene.hide_board()
+    register_base(calib, ref, board, board_rotation_upright(), REFERENCE_BOARD_ORIGIN_MM)
+    return RenderedCalibration(calib, views, ref)
