@@ -399,9 +399,13 @@ def calibrate(view_pairs: list[tuple[np.ndarray, np.ndarray]], board: Chessboard
                                                     criteria=crit)
     rms_r, K2, D2, *_ = cv2.calibrateCameraExtended(obj, img_r, (w, h), None, None, flags=flags,
                                                     criteria=crit)
-    rms_s, K1, D1, K2, D2, R, T, E, F, per_view = cv2.stereoCalibrateExtended(
+    out = cv2.stereoCalibrateExtended(
         obj, img_l, img_r, K1, D1, K2, D2, (w, h), None, None, flags=cv2.CALIB_FIX_INTRINSIC,
-        criteria=crit)[:10]
+        criteria=crit)
+    rms_s, K1, D1, K2, D2, R, T = out[:7]
+    per_view = out[-1]   # the last output is the per-view error (n_views, 2) in every version
+    if np.asarray(per_view).size != 2 * len(used):
+        raise RuntimeError(f"unexpected stereoCalibrateExtended outputs: {[np.shape(o) for o in out]}")
     R1, R2, P1, P2, Q, *_ = cv2.stereoRectify(K1, D1, K2, D2, (w, h), R, T,
                                               flags=cv2.CALIB_ZERO_DISPARITY, alpha=0)
     return StereoCalibration(image_size=(w, h), K1=K1, D1=D1, K2=K2, D2=D2, R=R, T=T.reshape(3),

@@ -1,11 +1,12 @@
 """The soft-arm twin: taper, section stiffness, pull-only cables, settling, directions, media."""
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 import pytest
 
-from octolib import arm, servo
+from octolib import arm, servo  # first: octolib picks the headless GL backend before mujoco loads
+
+import mujoco  # noqa: E402
 
 
 @pytest.fixture(scope="module")
