@@ -259,8 +259,8 @@ def add_arm(parent: mujoco.MjsBody, params: ArmParams = ArmParams(), prefix: str
         for sname in cable_sites[c]:
             t.wrap_site(sname)
         h.tendons.append(tname)
-        # pull-only cable: force = k (free_length - length) clipped to [-F_max, 0]; the rest
-        # length is set by set_free_lengths() after compiling (gain/bias below)
+        # pull-only cable: force = k (free_length - length) clipped to [-F_max, 0]; ctrl is the
+        # free length in m (see cable_rest_lengths_m / set_cable_pulls)
         act = spec.add_actuator(name=f"{tname}_servo", target=tname,
                                 trntype=mujoco.mjtTrn.mjTRN_TENDON)
         act.gaintype = mujoco.mjtGain.mjGAIN_FIXED
@@ -274,6 +274,28 @@ def add_arm(parent: mujoco.MjsBody, params: ArmParams = ArmParams(), prefix: str
         act.forcerange = [-p.cable_max_force_n, 0.0]
         h.actuators.append(act.name)
     return h
+
+
+def _ids(model: mujoco.MjModel, kind: mujoco.mjtObj, names: list[str]) -> np.ndarray:
+    return np.array([mujoco.mj_name2id(model, kind, n) for n in names])
+
+
+def cable_rest_lengths_m(model: mujoco.MjModel, handle: ArmHandle) -> np.ndarray:
+    """Length in m of each cable of ``handle``'s arm in the model's reference (straight) pose."""
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    return data.ten_length[_ids(model, mujoco.mjtObj.mjOBJ_TENDON, handle.tendons)].copy()
+
+
+def set_cable_pulls(model: mujoco.MjModel, data: mujoco.MjData, handle: ArmHandle,
+                    pull_mm: ArrayLike, rest_length_m: np.ndarray) -> None:
+    """Shorten the free length of each cable of one arm by ``pull_mm`` (3 values, >= 0), in a
+    model that may hold several arms (the biped): sets the arm's three ``ctrl`` entries."""
+    pull = np.asarray(pull_mm, dtype=float).reshape(N_CABLES)
+    if np.any(~np.isfinite(pull)) or np.any(pull < 0):
+        raise ValueError(f"pull_mm {pull.tolist()} must be finite and >= 0 (cables only pull)")
+    acts = _ids(model, mujoco.mjtObj.mjOBJ_ACTUATOR, handle.actuators)
+    data.ctrl[acts] = np.asarray(rest_length_m) - pull * 1e-3
 
 
 def set_medium(spec: mujoco.MjSpec, handle: ArmHandle, medium_name: str) -> None:
@@ -331,7 +353,7 @@ class ArmTwin:
     when you need more bodies.
     """
 
-    def __init__(self, params: ArmParams = ArmParams(), medium: str = "water",
+    def __init__(self, params: ArmParams = ArmParams(), medium: str = "air",
                  timestep_s: float = 1e-3, spec: mujoco.MjSpec | None = None,
                  handle: ArmHandle | None = None):
         if spec is None:
@@ -367,10 +389,7 @@ class ArmTwin:
 
     def set_pull_mm(self, pull_mm: ArrayLike) -> None:
         """Set the free length of cables 1..3 to ``rest - pull`` (pull in mm, 0..32)."""
-        pull = np.asarray(pull_mm, dtype=float).reshape(N_CABLES)
-        if np.any(~np.isfinite(pull)) or np.any(pull < 0):
-            raise ValueError(f"pull_mm {pull.tolist()} must be finite and >= 0 (cables only pull)")
-        self.data.ctrl[self._act] = self.rest_length_m - pull * 1e-3
+        set_cable_pulls(self.model, self.data, self.handle, pull_mm, self.rest_length_m)
 
     # -- read-out in the base frame --------------------------------------------------------
     def _to_base_mm(self, xyz_world: np.ndarray) -> np.ndarray:
@@ -426,6 +445,8 @@ class ArmTwin:
         """As :meth:`settle`, with cable pulls in mm instead of pulses."""
         m, d = self.model, self.data
         pull = np.asarray(pull_mm, dtype=float).reshape(N_CABLES)
+        if np.any(~np.isfinite(pull)) or np.any(pull < 0):
+            raise ValueError(f"pull_mm {pull.tolist()} must be finite and >= 0 (cables only pull)")
         if pulses_ms is None:
             pulses_ms = servo.pull_to_pulse(np.clip(pull, 0, 2 * servo.TURNTABLE_RADIUS_MM))
         if from_rest:
@@ -484,7 +505,7 @@ class ArmTwin:
             tip_trace_mm=np.column_stack([t_arr, tip_mm]) if record and len(t_arr) else None)
 
 
-def build_spec(params: ArmParams = ArmParams(), medium_name: str = "water",
+def build_spec(params: ArmParams = ArmParams(), medium_name: str = "air",
                timestep_s: float = 1e-3, base_pos_m: ArrayLike = (0.0, 0.0, 0.0),
                material: str | None = None) -> tuple[mujoco.MjSpec, ArmHandle]:
     """A fresh spec with one arm hanging from a fixed base at ``base_pos_m`` (m, world)."""

@@ -252,3 +252,35 @@ def marker_arrays(df: pd.DataFrame, which: str = "measured") -> np.ndarray:
     """Markers as an array (n, 5, 3) mm: ``measured``, ``true`` (pin heads) or ``axis``."""
     prefix = {"measured": "", "true": "true_", "axis": "axis_"}[which]
     return df[[prefix + c for c in MARKER_COLUMNS]].to_numpy().reshape(-1, arm.N_MARKERS, 3)
+
+
+def _gap_deg(a: float, b: float) -> float:
+    d = abs(a - b) % 360.0
+    return min(d, 360.0 - d)
+
+
+def primitive_directions(df: pd.DataFrame, which: str = "measured") -> dict[str, float]:
+    """Bend direction (deg about the base z axis, from +x) of each single-cable primitive at its
+    strongest pull, from the tip marker's horizontal displacement relative to the zero-pull
+    pose of the same table; keys ``cable1..3``. ``which``: measured / true / axis."""
+    pts = marker_arrays(df, which)
+    zero = (df[PULSE_COLUMNS] == servo.PULSE_MAX_MS).all(axis=1).to_numpy()
+    if not zero.any():
+        raise ValueError("the table has no zero-pull pose (all pulses 2.5 ms) to measure from")
+    ref = pts[zero][0, -1]
+    out = {}
+    for c in (1, 2, 3):
+        rows = np.nonzero((df["kind"] == f"primitive{c}").to_numpy())[0]
+        if not len(rows):
+            raise ValueError(f"the table has no rows of kind primitive{c}")
+        strongest = rows[np.argmax(df[f"pull{c}_mm"].to_numpy()[rows])]
+        d = pts[strongest, -1] - ref
+        out[f"cable{c}"] = float(np.degrees(np.arctan2(d[1], d[0])))
+    return out
+
+
+def direction_gaps(directions: dict[str, float]) -> dict[str, float]:
+    """Pairwise angles between the three bend directions (deg, 0-180)."""
+    d = directions
+    return {"1-2": _gap_deg(d["cable1"], d["cable2"]), "2-3": _gap_deg(d["cable2"], d["cable3"]),
+            "3-1": _gap_deg(d["cable3"], d["cable1"])}

@@ -41,8 +41,8 @@ FOLDER_LAYOUT = """\
 <folder>/rig.json             board geometry and the reference board pose in the arm base frame
 <folder>/calib/left_<id>.png  calibration views, one pair per <id>
 <folder>/calib/right_<id>.png
-<folder>/reference/left.png   the board at its known pose (for the base frame)
-<folder>/reference/right.png
+<folder>/reference/left_ref.png   the board at its known pose (for the base frame)
+<folder>/reference/right_ref.png
 <folder>/pairs/left_<id>.png  arm images to measure
 <folder>/pairs/right_<id>.png"""
 
@@ -624,9 +624,10 @@ def measure_pair(left: np.ndarray, right: np.ndarray, calib: StereoCalibration,
                 continue
             u, v = int(round(rl[m, 0])), int(round(rl[m, 1]))
             # the pin sits on the arm, the nearest surface around it: SGBM smears the farther
-            # backdrop over the arm's edge, so take a high percentile of a 5x5 window
-            win = disp[max(0, v - 2):min(h, v + 3), max(0, u - 2):min(w, u + 3)]
-            d = np.nanpercentile(win, 80) if np.isfinite(win).any() else np.nan
+            # backdrop over the arm's edge (the tip pin is at the edge), so take a high
+            # percentile of a 7x7 window
+            win = disp[max(0, v - 3):min(h, v + 4), max(0, u - 3):min(w, u + 4)]
+            d = np.nanpercentile(win, 90) if np.isfinite(win).any() else np.nan
             if np.isfinite(d):
                 p = calib.Q @ np.array([rl[m, 0], rl[m, 1], d, 1.0])
                 X_rect = p[:3] / p[3]

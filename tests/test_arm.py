@@ -120,3 +120,7 @@ def test_builder_adds_arms_to_an_existing_body():
     tip = data.site_xpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, hs[1].centerline_sites[-1])]
     np.testing.assert_allclose(tip, [0.03, 0, 0.3 - 0.15], atol=1e-9)
     assert leg.taper_deg == pytest.approx(7.63, abs=0.01)
+    rest = arm.cable_rest_lengths_m(model, hs[0])
+    np.testing.assert_allclose(rest, rest[0])  # three equal cables along a straight leg
+    arm.set_cable_pulls(model, data, hs[0], [10, 0, 0], rest)
+    assert data.ctrl[0] == pytest.approx(rest[0] - 0.010) and np.all(data.ctrl[3:] == 0)
