@@ -21,6 +21,18 @@ class ServoSizes:
 
 
 @dataclass(frozen=True)
+class ArmSizes:
+    """Notebook 01, soft-arm twin, stereo calibration and the arm dataset."""
+
+    calibration_views: int        # chessboard view pairs rendered for calibration
+    image_width: int              # px, both cameras
+    image_height: int             # px
+    grid_points_per_servo: int    # equal pulse intervals over 0.5-2.5 ms per servo (n^3 poses)
+    primitive_points: int         # poses per single-cable motion primitive (x3 cables)
+    medium_poses: int             # single-cable poses settled in air and in water for the comparison
+
+
+@dataclass(frozen=True)
 class ModelSizes:
     """Notebook 02, data-driven forward model."""
 
@@ -44,6 +56,7 @@ class Profile:
     name: str
     description: str
     servo: ServoSizes
+    arm: ArmSizes
     model: ModelSizes
     posture: PostureSizes
 
@@ -56,6 +69,8 @@ PROFILES: dict[str, Profile] = {
         name="quick",
         description="tests and CI: whole workbook in under 10 minutes on 2 cores",
         servo=ServoSizes(curve_points=201),
+        arm=ArmSizes(calibration_views=10, image_width=640, image_height=480,
+                     grid_points_per_servo=5, primitive_points=8, medium_poses=3),
         model=ModelSizes(epochs=150, sweep_depths=(1, 3, 7), sweep_widths=(16, 64),
                          sweep_epochs=60),
         posture=PostureSizes(dqn_timesteps=20_000, eval_episodes=100, twin_episodes=5),
@@ -64,6 +79,8 @@ PROFILES: dict[str, Profile] = {
         name="standard",
         description="default of `make reproduce`: under 45 minutes on 2 cores, every claim testable",
         servo=ServoSizes(curve_points=2001),
+        arm=ArmSizes(calibration_views=20, image_width=640, image_height=480,
+                     grid_points_per_servo=10, primitive_points=16, medium_poses=6),
         model=ModelSizes(epochs=400, sweep_depths=(1, 3, 5, 7, 9), sweep_widths=(16, 32, 64, 128),
                          sweep_epochs=150),
         posture=PostureSizes(dqn_timesteps=150_000, eval_episodes=500, twin_episodes=40),
@@ -72,6 +89,9 @@ PROFILES: dict[str, Profile] = {
         name="paper",
         description="the papers' full sizes (hours; meant for a cluster)",
         servo=ServoSizes(curve_points=2001),
+        # paper: the traverse in 0.1 ms steps of every servo (21^3 poses)
+        arm=ArmSizes(calibration_views=30, image_width=640, image_height=480,
+                     grid_points_per_servo=21, primitive_points=21, medium_poses=11),
         model=ModelSizes(epochs=1000, sweep_depths=tuple(range(1, 10)),
                          sweep_widths=(16, 32, 64, 128), sweep_epochs=400),
         posture=PostureSizes(dqn_timesteps=500_000, eval_episodes=1000, twin_episodes=200),
