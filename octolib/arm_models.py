@@ -48,18 +48,32 @@ def dataset_hash(profile: str, seed: int, medium: str) -> str:
     return cache.config_hash(arm_dataset.dataset_config(profile, seed, medium))
 
 
+def pin_offsets_mm(params: arm.ArmParams = arm.ArmParams()) -> np.ndarray:
+    """Where each marker pin's head sits relative to its centre-line point on the straight arm,
+    ``(5, 3)`` mm, from the arm's geometry (the twin puts pins on the surface facing the
+    cameras; the tip pin also sits ``pin radius`` above the tip face)."""
+    s = params.marker_arc_mm()
+    pin_r = params.marker_pin_radius_mm
+    side = np.radians(params.marker_side_deg)
+    radial = params.radius_mm(s) + 0.4 * pin_r
+    off = np.stack([radial * np.cos(side), radial * np.sin(side), np.zeros_like(s)], axis=1)
+    off[-1, 2] += pin_r
+    return off
+
+
 def fit_pcc(data: ArmData, train_idx: np.ndarray, params: arm.ArmParams = arm.ArmParams()
             ) -> pcc.PCCParams:
     """PCC parameters fitted to the measured markers of the training split."""
     return pcc.fit(data.pulls_mm[train_idx], data.measured_mm[train_idx],
                    params.marker_arc_mm(), params.length_mm,
-                   start=pcc.PCCParams(d_mm=params.cable_offset_ratio * params.base_radius_mm))
+                   start=pcc.PCCParams(d_mm=params.cable_offset_ratio * params.base_radius_mm),
+                   cable_angles_rad=params.cable_angles_rad(), offsets_mm=pin_offsets_mm(params))
 
 
 def pcc_predict(pulls_mm: np.ndarray, fitted: pcc.PCCParams,
                 params: arm.ArmParams = arm.ArmParams()) -> np.ndarray:
     return pcc.markers(pulls_mm, params.marker_arc_mm(), params.length_mm, fitted,
-                       params.cable_angles_rad())
+                       params.cable_angles_rad(), pin_offsets_mm(params))
 
 
 def compare(data: ArmData, model: fm.ForwardModel, fitted: pcc.PCCParams,

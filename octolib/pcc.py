@@ -10,8 +10,10 @@ therefore give
 and the common part of the pulls, ``mean(pull)``, shortens the arc (the silicone compresses).
 Frame: the base frame of :mod:`octolib.arm`: the arm hangs along -z from the origin, x
 points to cable 1. Two physical parameters are fitted on the training split: the effective
-moment arm ``d_mm`` (it also absorbs cable slack and stretch) and ``axial_ratio``, the share of
-the mean pull that shortens the centre line.
+moment arm ``d_mm`` (it also absorbs cable slack and stretch: on a compliant cable only part of
+the servo's pull becomes bending) and ``axial_ratio``, the share of the mean pull that shortens
+the centre line. Markers that sit off the centre line (pins on the surface) are given as fixed
+offsets that turn with the cross-section.
 """
 from __future__ import annotations
 
@@ -29,11 +31,20 @@ class PCCParams:
     axial_ratio: float = 0.0
 
 
+def _rotate(v: np.ndarray, axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Rodrigues: rotate vectors ``v`` (..., 3) about unit ``axis`` (..., 3) by ``angle`` (...)."""
+    c, s = np.cos(angle)[..., None], np.sin(angle)[..., None]
+    return v * c + np.cross(axis, v) * s + axis * (axis * v).sum(-1, keepdims=True) * (1 - c)
+
+
 def markers(pulls_mm: np.ndarray, marker_s_mm: np.ndarray, length_mm: float,
-            params: PCCParams, cable_angles_rad: np.ndarray = CABLE_ANGLES_RAD) -> np.ndarray:
+            params: PCCParams, cable_angles_rad: np.ndarray = CABLE_ANGLES_RAD,
+            offsets_mm: np.ndarray | None = None) -> np.ndarray:
     """Marker positions in mm, shape ``(n, 3 * len(marker_s_mm))``, for pulls ``(n, 3)`` in mm.
 
     ``marker_s_mm`` are the markers' arc lengths from the base on the unloaded arm.
+    ``offsets_mm`` ``(k, 3)``: where each marker sits relative to its centre-line point on the
+    straight arm (a pin on the surface, say); the offset turns with the cross-section.
     """
     pulls = np.atleast_2d(np.asarray(pulls_mm, float))
     s_k = np.asarray(marker_s_mm, float)
@@ -50,16 +61,24 @@ def markers(pulls_mm: np.ndarray, marker_s_mm: np.ndarray, length_mm: float,
                           (1 - np.cos(ks)) / kappa[:, None])
         down = np.where(small[:, None], s, np.sin(ks) / kappa[:, None])
     pts = np.stack([radial * np.cos(phi)[:, None], radial * np.sin(phi)[:, None], -down], axis=2)
+    if offsets_mm is not None:
+        # the cross-section turns by kappa s about the axis normal to the bending plane
+        axis = np.stack([-np.sin(phi), np.cos(phi), np.zeros_like(phi)], axis=1)[:, None, :]
+        off = np.broadcast_to(np.asarray(offsets_mm, float), pts.shape)
+        pts = pts + _rotate(off, np.broadcast_to(axis, pts.shape), -ks)
     return pts.reshape(len(pulls), -1)
 
 
 def fit(pulls_mm: np.ndarray, markers_mm: np.ndarray, marker_s_mm: np.ndarray,
-        length_mm: float, start: PCCParams = PCCParams()) -> PCCParams:
+        length_mm: float, start: PCCParams = PCCParams(),
+        cable_angles_rad: np.ndarray = CABLE_ANGLES_RAD,
+        offsets_mm: np.ndarray | None = None) -> PCCParams:
     """Least-squares fit of ``d_mm`` and ``axial_ratio`` to measured markers ``(n, 15)``."""
     target = np.asarray(markers_mm, float)
 
     def residual(p: np.ndarray) -> np.ndarray:
-        return (markers(pulls_mm, marker_s_mm, length_mm, PCCParams(*p)) - target).ravel()
+        return (markers(pulls_mm, marker_s_mm, length_mm, PCCParams(*p), cable_angles_rad,
+                        offsets_mm) - target).ravel()
 
     sol = least_squares(residual, [start.d_mm, start.axial_ratio],
                         bounds=([0.5, -5.0], [200.0, 5.0]))

@@ -35,3 +35,17 @@ def test_fit_recovers_parameters():
     got = pcc.fit(pulls, y, S, 200)
     assert got.d_mm == pytest.approx(12.0, rel=0.01)
     assert got.axial_ratio == pytest.approx(0.6, abs=0.05)
+
+
+def test_offsets_turn_with_the_cross_section():
+    off = np.tile([0.0, -6.0, 0.0], (5, 1))
+    straight = pcc.markers(np.zeros((1, 3)), S, 200, pcc.PCCParams(10, 0), offsets_mm=off)
+    np.testing.assert_allclose(straight.reshape(5, 3)[:, 1], -6.0)
+    # bending in the x-z plane turns a radial offset along x into -z... and leaves y alone
+    offx = np.tile([5.0, 0.0, 0.0], (5, 1))
+    pulls = np.array([[10.0, 0, 0]])
+    a = pcc.markers(pulls, S, 200, pcc.PCCParams(10, 0), offsets_mm=offx).reshape(5, 3)
+    b = pcc.markers(pulls, S, 200, pcc.PCCParams(10, 0)).reshape(5, 3)
+    theta = 2 / 3 * S / 200  # bend angle at each marker
+    np.testing.assert_allclose(a - b, np.stack([5 * np.cos(theta), 0 * theta, 5 * np.sin(theta)], 1),
+                               atol=1e-9)
