@@ -61,6 +61,13 @@ def pin_offsets_mm(params: arm.ArmParams = arm.ArmParams()) -> np.ndarray:
     return off
 
 
+def geometric_moment_arm_mm(params: arm.ArmParams = arm.ArmParams()) -> float:
+    """Cable distance from the axis, averaged along the arm (mm): PCC's ``d_mm`` for an
+    inextensible cable."""
+    s = np.linspace(0, params.length_mm, 201)
+    return float(np.mean(params.cable_offset_ratio * params.radius_mm(s)))
+
+
 def fit_pcc(data: ArmData, train_idx: np.ndarray, params: arm.ArmParams = arm.ArmParams()
             ) -> pcc.PCCParams:
     """PCC parameters fitted to the measured markers of the training split."""

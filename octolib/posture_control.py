@@ -90,6 +90,8 @@ def train_dqn(make_env: Callable[[], PostureEnv], config: DQNConfig, cache_confi
     if entry.exists() and log_entry.exists():
         return DQN.load(entry.path, env=env, device="cpu"), pd.read_parquet(log_entry.path)
     torch.manual_seed(config.seed)
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)  # a 2 x 256 MLP on batches of 128 runs fastest on one thread
     model = DQN("MlpPolicy", env, learning_rate=config.learning_rate,
                 buffer_size=config.buffer_size, batch_size=config.batch_size,
                 gamma=config.gamma, train_freq=config.train_freq,
@@ -101,8 +103,11 @@ def train_dqn(make_env: Callable[[], PostureEnv], config: DQNConfig, cache_confi
                 seed=config.seed, device="cpu", verbose=0)
     bar = tqdm(total=config.timesteps, desc="DQN", unit="step", disable=not progress)
     callback = _episode_log()(bar if progress else None)
-    model.learn(total_timesteps=config.timesteps, callback=callback)
-    bar.close()
+    try:
+        model.learn(total_timesteps=config.timesteps, callback=callback)
+    finally:
+        torch.set_num_threads(threads)
+        bar.close()
     log = pd.DataFrame(callback.rows, columns=["timestep", "success", "error_mm", "steps"])
     entry.commit(lambda p: model.save(p))
     log_entry.commit(lambda p: log.to_parquet(p, index=False))
