@@ -1,0 +1,51 @@
+import numpy as np
+import pandas as pd
+import pytest
+
+from octolib import arm, arm_dataset, arm_models, pcc, servo
+
+
+def crafted_dataset(n=60, seed=0) -> pd.DataFrame:
+    """A dataset table whose markers follow the PCC model exactly (known parameters)."""
+    rng = np.random.default_rng(seed)
+    pulses = rng.uniform(0.5, 2.5, (n, 3))
+    pulls = servo.pulse_to_pull(pulses)
+    params = arm.ArmParams()
+    truth = pcc.PCCParams(d_mm=40.0, axial_ratio=0.2)
+    y = arm_models.pcc_predict(pulls, truth, params)
+    df = pd.DataFrame(pulses, columns=arm_dataset.PULSE_COLUMNS)
+    df[arm_dataset.PULL_COLUMNS] = pulls
+    df[arm_dataset.MARKER_COLUMNS] = y + rng.normal(0, 0.05, y.shape)
+    df[arm_dataset.TRUE_COLUMNS] = y
+    df["pose_id"], df["kind"], df["medium"] = np.arange(n), "grid", "air"
+    df["settled"], df["usable"], df["drop_reason"] = True, True, ""
+    return df
+
+
+def test_pcc_fit_through_arm_models_recovers_parameters():
+    data = arm_models.arrays(crafted_dataset(), "h")
+    fitted = arm_models.fit_pcc(data, np.arange(50))
+    assert fitted.d_mm == pytest.approx(40.0, rel=0.02)
+    assert fitted.axial_ratio == pytest.approx(0.2, abs=0.05)
+
+
+def test_arrays_drop_unusable_and_nan_rows_with_a_count(capsys):
+    df = crafted_dataset(20)
+    df.loc[3, "usable"] = False
+    df.loc[5, "p2_x_mm"] = np.nan
+    data = arm_models.arrays(df, "h")
+    assert len(data.pulses_ms) == 18
+    assert "dropping 1 usable rows with NaN" in capsys.readouterr().out
+
+
+def test_missing_columns_are_named():
+    df = crafted_dataset(10).drop(columns=["x2_ms", "true_p5_z_mm"])
+    with pytest.raises(ValueError, match="x2_ms, true_p5_z_mm"):
+        arm_models.arrays(df, "h")
+
+
+def test_pin_offsets_face_the_cameras():
+    off = arm_models.pin_offsets_mm()
+    assert off.shape == (5, 3)
+    assert np.all(off[:, 1] < 0) and np.allclose(off[:, 0], 0, atol=1e-9)
+    assert 0 < arm_models.geometric_moment_arm_mm() < arm.ArmParams().base_radius_mm
