@@ -22,7 +22,7 @@ meaning; the thick end is the base (the end fixed to the servo platform) here.
 """
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 
 import mujoco
 import numpy as np
@@ -490,8 +490,8 @@ class ArmTwin:
         if settled and len(tip_mm):
             dist = np.linalg.norm(tip_mm - tip_mm[-1], axis=1)
             outside = np.nonzero(dist > options.final_band_mm)[0]
-            settle_time = float(t_arr[outside[-1] + 1]) if len(outside) and outside[-1] + 1 < len(t_arr) \
-                else (0.0 if not len(outside) else float(t_arr[-1]))
+            settle_time = (0.0 if not len(outside)
+                           else float(t_arr[min(outside[-1] + 1, len(t_arr) - 1)]))
         rise_time = float("nan")
         if settled and len(tip_mm):
             disp = np.linalg.norm(tip_mm - tip_mm[0], axis=1)
@@ -519,7 +519,3 @@ def build_spec(params: ArmParams = ArmParams(), medium_name: str = "air",
     set_medium(spec, handle, medium_name)
     return spec, handle
 
-
-def with_params(params: ArmParams, **changes) -> ArmParams:
-    """A copy of ``params`` with some fields changed (keeps validation)."""
-    return replace(params, **changes)

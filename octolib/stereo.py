@@ -584,13 +584,14 @@ class PairMeasurement:
 def measure_pair(left: np.ndarray, right: np.ndarray, calib: StereoCalibration,
                  matcher: cv2.StereoSGBM | None = None, rectifier: Rectifier | None = None,
                  max_row_diff_px: float = 1.5, max_depth_diff_mm: float = 15.0,
+                 depth_window_px: int = 6,
                  keep_disparity: bool = False) -> PairMeasurement:
     """Measure the five markers of an image pair (see the module docstring).
 
     A marker found in both images but whose rectified rows differ by more than
-    ``max_row_diff_px`` is ``epipolar`` (wrong match); one whose triangulated depth differs
-    from the SGBM depth by more than ``max_depth_diff_mm`` is ``depth``. Without SGBM
-    (``matcher=None``) the depth check is skipped.
+    ``max_row_diff_px`` is ``epipolar`` (wrong match); one where the SGBM depth map shows no
+    surface within ``max_depth_diff_mm`` of the triangulated point around its pixel is
+    ``depth``. Without SGBM (``matcher=None``) the depth check is skipped.
     """
     if calib.base_from_left is None:
         raise ValueError("calibration has no base frame: call register_base first")
@@ -619,21 +620,25 @@ def measure_pair(left: np.ndarray, right: np.ndarray, calib: StereoCalibration,
         rl, _ = _rectified_points(calib, np.nan_to_num(det_l.centers_px), np.nan_to_num(
             det_r.centers_px))
         h, w = disp.shape
+        X_rect = X_left @ calib.R1.T                     # triangulated, rectified left frame
         for m in range(N_MARKERS):
             if not found[m]:
                 continue
+            # the SGBM surface nearest the marker: among the valid disparities of a window of
+            # +-depth_window_px around its rectified pixel, the one closest to the triangulated
+            # disparity. SGBM smears the far backdrop over the arm's silhouette by a few pixels
+            # (the tip pin sits on it), so a single pixel or a median often reads the backdrop.
             u, v = int(round(rl[m, 0])), int(round(rl[m, 1]))
-            # the pin sits on the arm, the nearest surface around it: SGBM smears the farther
-            # backdrop over the arm's edge (the tip pin is at the edge), so take a high
-            # percentile of a 7x7 window
-            win = disp[max(0, v - 3):min(h, v + 4), max(0, u - 3):min(w, u + 4)]
-            d = np.nanpercentile(win, 90) if np.isfinite(win).any() else np.nan
-            if np.isfinite(d):
+            k = depth_window_px
+            win = disp[max(0, v - k):min(h, v + k + 1), max(0, u - k):min(w, u + k + 1)]
+            win = win[np.isfinite(win)]
+            if win.size:
+                d_tri = -calib.P2[0, 3] / X_rect[m, 2]
+                d = float(win[np.argmin(np.abs(win - d_tri))])
                 p = calib.Q @ np.array([rl[m, 0], rl[m, 1], d, 1.0])
-                X_rect = p[:3] / p[3]
-                sgbm[m] = (X_rect @ calib.R1) @ T[:3, :3].T + T[:3, 3]
-            if status[m] == "ok" and not (np.isfinite(d) and
-                                          np.linalg.norm(sgbm[m] - markers[m]) <= max_depth_diff_mm):
+                sgbm[m] = (p[:3] / p[3]) @ calib.R1 @ T[:3, :3].T + T[:3, 3]
+            if status[m] == "ok" and not (win.size and np.linalg.norm(sgbm[m] - markers[m])
+                                          <= max_depth_diff_mm):
                 status[m] = "depth"
     return PairMeasurement(markers, sgbm, row_diff, status,
                            disparity=disp if keep_disparity else None,
