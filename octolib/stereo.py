@@ -70,6 +70,15 @@ class StereoRig:
     distance_mm: float = 380.0
     center_z_mm: float = -110.0
 
+    def __post_init__(self) -> None:
+        if self.width < 16 or self.height < 16:
+            raise ValueError(f"rig image size {self.width}x{self.height} px is too small (>= 16)")
+        if not 1.0 < self.fovy_deg < 170.0:
+            raise ValueError(f"rig fovy_deg={self.fovy_deg} must be between 1 and 170 deg")
+        if self.baseline_mm <= 0 or self.distance_mm <= 0:
+            raise ValueError(f"rig baseline_mm={self.baseline_mm} and distance_mm="
+                             f"{self.distance_mm} must be positive")
+
     @property
     def focal_px(self) -> float:
         return (self.height / 2) / np.tan(np.radians(self.fovy_deg) / 2)
@@ -112,6 +121,11 @@ class Chessboard:
 
     squares: tuple[int, int] = (9, 6)
     square_mm: float = 20.0
+
+    def __post_init__(self) -> None:
+        if len(self.squares) != 2 or min(self.squares) < 3 or self.square_mm <= 0:
+            raise ValueError(f"chessboard squares={self.squares} (need two counts >= 3) and "
+                             f"square_mm={self.square_mm} (> 0)")
 
     @property
     def pattern(self) -> tuple[int, int]:

@@ -106,6 +106,13 @@ def test_water_slower_and_bends_more_than_air(air, water):
     assert water.model.body_gravcomp[1:].max() == pytest.approx(998 / 1070)
 
 
+def test_bad_arm_parameters_are_named():
+    with pytest.raises(ValueError, match="n_discs=1"):
+        arm.ArmParams(n_discs=1)
+    with pytest.raises(ValueError, match="unknown medium 'oil'"):
+        arm.ArmTwin(medium="oil")
+
+
 def test_builder_adds_arms_to_an_existing_body():
     spec = mujoco.MjSpec()
     platform = spec.worldbody.add_body(name="platform", pos=[0, 0, 0.3])

@@ -95,6 +95,15 @@ def test_folder_session_round_trip(tmp_path, scene, calibrated):
     assert np.linalg.norm(meas.markers_mm - res.markers_mm, axis=1).mean() < 1.0
 
 
+def test_bad_rig_and_board_values_are_named():
+    with pytest.raises(ValueError, match="baseline_mm=-5"):
+        stereo.StereoRig(baseline_mm=-5)
+    with pytest.raises(ValueError, match="fovy_deg=0"):
+        stereo.StereoRig(fovy_deg=0)
+    with pytest.raises(ValueError, match=r"squares=\(2, 6\)"):
+        stereo.Chessboard(squares=(2, 6))
+
+
 def test_bad_images_are_named(tmp_path):
     with pytest.raises(FileNotFoundError, match="nothere.png"):
         stereo.read_image(tmp_path / "nothere.png")
