@@ -32,6 +32,8 @@ PULSE_COLUMNS = ["x1_ms", "x2_ms", "x3_ms"]
 PULL_COLUMNS = ["pull1_mm", "pull2_mm", "pull3_mm"]
 REQUIRED_COLUMNS = (["pose_id", "kind", "medium", *PULSE_COLUMNS, *PULL_COLUMNS,
                      *MARKER_COLUMNS, *TRUE_COLUMNS, "settled", "usable", "drop_reason"])
+# bump when the measurement or screening code changes what a row contains: part of the cache key
+DATASET_VERSION = 2
 NOISE_SIGMA = 2.0          # grey levels of Gaussian sensor noise on every rendered image
 SPACING_TOL_MM = 6.0       # screening: measured marker spacing vs the arc spacing
 
@@ -202,7 +204,9 @@ def dataset_config(profile: str, seed: int, medium: str = "air",
     P = profiles.get(profile)
     setup = setup_for(P, seed, medium, params)
     return {"setup": asdict(setup), "sizes": asdict(P.arm), "profile": P.name,
-            "screening": {"spacing_tol_mm": SPACING_TOL_MM}}
+            "version": DATASET_VERSION,
+            "screening": {"spacing_tol_mm": SPACING_TOL_MM, "max_row_diff_px": 1.5,
+                          "max_depth_diff_mm": 15.0, "depth_window_px": 6}}
 
 
 def load_or_collect(profile: str, seed: int = 0, medium: str = "air",
