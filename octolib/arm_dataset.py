@@ -36,6 +36,9 @@ REQUIRED_COLUMNS = (["pose_id", "kind", "medium", *PULSE_COLUMNS, *PULL_COLUMNS,
 DATASET_VERSION = 2
 NOISE_SIGMA = 2.0          # grey levels of Gaussian sensor noise on every rendered image
 SPACING_TOL_MM = 6.0       # screening: measured marker spacing vs the arc spacing
+MAX_ROW_DIFF_PX = 1.5      # screening: rectified row mismatch of a marker (epipolar check)
+MAX_DEPTH_DIFF_MM = 15.0   # screening: triangulated marker vs the SGBM surface near it
+DEPTH_WINDOW_PX = 6        # half-width of the SGBM window searched around a marker
 
 
 def pulse_grid(points_per_servo: int) -> np.ndarray:
@@ -121,7 +124,9 @@ def measure_pose(pose_id: int, pulses_ms: np.ndarray) -> dict:
     rng = np.random.default_rng([setup.seed, pose_id])
     left, right = (stereo.add_noise(left, setup.noise_sigma, rng),
                    stereo.add_noise(right, setup.noise_sigma, rng))
-    meas = stereo.measure_pair(left, right, w["calib"], w["matcher"], w["rectifier"])
+    meas = stereo.measure_pair(left, right, w["calib"], w["matcher"], w["rectifier"],
+                               max_row_diff_px=MAX_ROW_DIFF_PX,
+                               max_depth_diff_mm=MAX_DEPTH_DIFF_MM, depth_window_px=DEPTH_WINDOW_PX)
     spacing = setup.arm.length_mm / arm.N_MARKERS
     row = {"pose_id": int(pose_id), "medium": setup.medium,
            **{c: float(v) for c, v in zip(PULSE_COLUMNS, res.pulses_ms)},
@@ -205,8 +210,9 @@ def dataset_config(profile: str, seed: int, medium: str = "air",
     setup = setup_for(P, seed, medium, params)
     return {"setup": asdict(setup), "sizes": asdict(P.arm), "profile": P.name,
             "version": DATASET_VERSION,
-            "screening": {"spacing_tol_mm": SPACING_TOL_MM, "max_row_diff_px": 1.5,
-                          "max_depth_diff_mm": 15.0, "depth_window_px": 6}}
+            "screening": {"spacing_tol_mm": SPACING_TOL_MM, "max_row_diff_px": MAX_ROW_DIFF_PX,
+                          "max_depth_diff_mm": MAX_DEPTH_DIFF_MM,
+                          "depth_window_px": DEPTH_WINDOW_PX}}
 
 
 def load_or_collect(profile: str, seed: int = 0, medium: str = "air",
