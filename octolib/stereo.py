@@ -70,6 +70,15 @@ class StereoRig:
     distance_mm: float = 380.0
     center_z_mm: float = -110.0
 
+    def __post_init__(self) -> None:
+        if self.width < 16 or self.height < 16:
+            raise ValueError(f"rig image size {self.width}x{self.height} px is too small (>= 16)")
+        if not 1.0 < self.fovy_deg < 170.0:
+            raise ValueError(f"rig fovy_deg={self.fovy_deg} must be between 1 and 170 deg")
+        if self.baseline_mm <= 0 or self.distance_mm <= 0:
+            raise ValueError(f"rig baseline_mm={self.baseline_mm} and distance_mm="
+                             f"{self.distance_mm} must be positive")
+
     @property
     def focal_px(self) -> float:
         return (self.height / 2) / np.tan(np.radians(self.fovy_deg) / 2)
@@ -112,6 +121,11 @@ class Chessboard:
 
     squares: tuple[int, int] = (9, 6)
     square_mm: float = 20.0
+
+    def __post_init__(self) -> None:
+        if len(self.squares) != 2 or min(self.squares) < 3 or self.square_mm <= 0:
+            raise ValueError(f"chessboard squares={self.squares} (need two counts >= 3) and "
+                             f"square_mm={self.square_mm} (> 0)")
 
     @property
     def pattern(self) -> tuple[int, int]:
@@ -584,13 +598,14 @@ class PairMeasurement:
 def measure_pair(left: np.ndarray, right: np.ndarray, calib: StereoCalibration,
                  matcher: cv2.StereoSGBM | None = None, rectifier: Rectifier | None = None,
                  max_row_diff_px: float = 1.5, max_depth_diff_mm: float = 15.0,
+                 depth_window_px: int = 6,
                  keep_disparity: bool = False) -> PairMeasurement:
     """Measure the five markers of an image pair (see the module docstring).
 
     A marker found in both images but whose rectified rows differ by more than
-    ``max_row_diff_px`` is ``epipolar`` (wrong match); one whose triangulated depth differs
-    from the SGBM depth by more than ``max_depth_diff_mm`` is ``depth``. Without SGBM
-    (``matcher=None``) the depth check is skipped.
+    ``max_row_diff_px`` is ``epipolar`` (wrong match); one where the SGBM depth map shows no
+    surface within ``max_depth_diff_mm`` of the triangulated point around its pixel is
+    ``depth``. Without SGBM (``matcher=None``) the depth check is skipped.
     """
     if calib.base_from_left is None:
         raise ValueError("calibration has no base frame: call register_base first")
@@ -619,21 +634,25 @@ def measure_pair(left: np.ndarray, right: np.ndarray, calib: StereoCalibration,
         rl, _ = _rectified_points(calib, np.nan_to_num(det_l.centers_px), np.nan_to_num(
             det_r.centers_px))
         h, w = disp.shape
+        X_rect = X_left @ calib.R1.T                     # triangulated, rectified left frame
         for m in range(N_MARKERS):
             if not found[m]:
                 continue
+            # the SGBM surface nearest the marker: among the valid disparities of a window of
+            # +-depth_window_px around its rectified pixel, the one closest to the triangulated
+            # disparity. SGBM smears the far backdrop over the arm's silhouette by a few pixels
+            # (the tip pin sits on it), so a single pixel or a median often reads the backdrop.
             u, v = int(round(rl[m, 0])), int(round(rl[m, 1]))
-            # the pin sits on the arm, the nearest surface around it: SGBM smears the farther
-            # backdrop over the arm's edge (the tip pin is at the edge), so take a high
-            # percentile of a 7x7 window
-            win = disp[max(0, v - 3):min(h, v + 4), max(0, u - 3):min(w, u + 4)]
-            d = np.nanpercentile(win, 90) if np.isfinite(win).any() else np.nan
-            if np.isfinite(d):
+            k = depth_window_px
+            win = disp[max(0, v - k):min(h, v + k + 1), max(0, u - k):min(w, u + k + 1)]
+            win = win[np.isfinite(win)]
+            if win.size:
+                d_tri = -calib.P2[0, 3] / X_rect[m, 2]
+                d = float(win[np.argmin(np.abs(win - d_tri))])
                 p = calib.Q @ np.array([rl[m, 0], rl[m, 1], d, 1.0])
-                X_rect = p[:3] / p[3]
-                sgbm[m] = (X_rect @ calib.R1) @ T[:3, :3].T + T[:3, 3]
-            if status[m] == "ok" and not (np.isfinite(d) and
-                                          np.linalg.norm(sgbm[m] - markers[m]) <= max_depth_diff_mm):
+                sgbm[m] = (p[:3] / p[3]) @ calib.R1 @ T[:3, :3].T + T[:3, 3]
+            if status[m] == "ok" and not (win.size and np.linalg.norm(sgbm[m] - markers[m])
+                                          <= max_depth_diff_mm):
                 status[m] = "depth"
     return PairMeasurement(markers, sgbm, row_diff, status,
                            disparity=disp if keep_disparity else None,
