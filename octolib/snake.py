@@ -1,0 +1,360 @@
+"""Soft and rigid snake swimmers of Li et al. 2023, their gait controller and metrics.
+
+Both robots are built with :class:`mujoco.MjSpec` as a planar chain of boxes, 27.0 cm long,
+1.5 cm tall and 0.5 cm thick, 7.93 g in all, swimming in MuJoCo's inertia-based fluid model
+(density 1000 kg/m^3, viscosity 0.0009 Pa s) without gravity. The root of each chain is the
+head body with two slide joints (x, y) and one yaw hinge (z), so the robot swims in the
+horizontal x-y plane and bends about z; the 0.5 cm thickness is the bending direction (y in
+the body frame), the 1.5 cm width is vertical, as for a flat DEA sheet swimming on its edge.
+
+* soft: 5 segments; each segment is a series of 24 thin slices joined alternately by
+  12 active and 11 passive hinges (A P A ... P A). Active hinges have a +-3 deg range and a
+  motor each; the 12 motors of a segment share one control input. Passive hinges carry a
+  stiffness and a damping that stand for the elastomer. Consecutive segments are welded
+  (their boundary slices share one body), so the chain has 116 slices and 115 hinges.
+* rigid: 6 links of 4.5 cm joined by 5 motorised hinges with a +-36 deg range.
+
+The paper's torque limits (1 N m soft, 12 N m rigid) are not physical on a 7.93 g body; we
+keep its ratios (12x torque, 12x range) and scale all torques by ``torque_scale_nm``:
+an actuator limit of 1 (soft) or 12 (rigid) paper units is ``torque_scale_nm`` or
+``12 torque_scale_nm`` newton metres, and the gait amplitude ``A`` (paper units, 0.1-2.0)
+becomes ``A * torque_scale_nm`` N m.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, replace
+from typing import Literal
+
+import mujoco
+import numpy as np
+
+Kind = Literal["soft", "rigid"]
+
+LENGTH_M = 0.270
+WIDTH_M = 0.015  # vertical extent (z)
+THICKNESS_M = 0.005  # bending direction (body y)
+MASS_KG = 7.93e-3
+N_SEGMENTS = 5
+ACTIVE_PER_SEGMENT = 12
+PASSIVE_PER_SEGMENT = 11
+RIGID_LINKS = 6
+CONTROL_DT_S = 0.02  # 50 Hz control
+FLUID_DENSITY = 1000.0  # kg/m^3
+FLUID_VISCOSITY = 0.0009  # Pa s
+
+# Table 1 of the paper
+TABLE1_OMEGA = np.round(np.arange(0.1, 8.6 + 1e-9, 0.5), 3)  # rad/s, 18 values
+TABLE1_AMPLITUDE = np.round(np.arange(0.1, 2.0 + 1e-9, 0.1), 3)  # paper torque units, 20
+TABLE1_PHI_DEG = np.arange(18.0, 180.0 + 1e-9, 18.0)  # deg, 10 values
+
+
+@dataclass(frozen=True)
+class SnakeParams:
+    """Documented physical parameters shared by both robots (SI units).
+
+    ``torque_scale_nm``: newton metres per paper torque unit (paper: 1 N m).
+    ``soft_range_deg`` / ``rigid_range_deg``: active joint range (paper +-3 / +-36 deg).
+    ``soft_torque_limit`` / ``rigid_torque_limit``: actuator limits in paper units (1 / 12).
+    ``passive_stiffness_nm_per_rad`` and ``passive_damping_nms``: the elastomer, per passive
+    hinge of the soft robot. ``joint_damping_nms``: small damping on every actuated hinge of
+    both robots. ``armature_kgm2``: rotor inertia added to every hinge (keeps the 2.3 mm
+    slices integrable at millisecond steps; same value on both robots).
+    ``limit_timeconst_s``: time constant of the joint-limit constraints (MuJoCo solref; with
+    solimp 0.99-0.999 so that limits hold to a fraction of a degree on the light slices);
+    it must stay >= 2 physics steps. ``physics_dt_s``: physics step; control is held for ``CONTROL_DT_S / physics_dt_s``
+    steps.
+    """
+
+    torque_scale_nm: float = 3.0e-5
+    soft_range_deg: float = 3.0
+    rigid_range_deg: float = 36.0
+    soft_torque_limit: float = 1.0
+    rigid_torque_limit: float = 12.0
+    passive_stiffness_nm_per_rad: float = 2.0e-3
+    passive_damping_nms: float = 2.0e-6
+    joint_damping_nms: float = 1.0e-6
+    armature_kgm2: float = 3.0e-8
+    physics_dt_s: float = 0.005
+    limit_timeconst_s: float = 0.01
+
+    @property
+    def substeps(self) -> int:
+        """Physics steps per 50 Hz control step."""
+        n = CONTROL_DT_S / self.physics_dt_s
+        if abs(n - round(n)) > 1e-9 or round(n) < 1:
+            raise ValueError(f"physics_dt_s {self.physics_dt_s} must divide {CONTROL_DT_S} s")
+        return int(round(n))
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+    def with_(self, **changes) -> "SnakeParams":
+        return replace(self, **changes)
+
+
+def _slices(kind: Kind) -> tuple[int, list[str]]:
+    """Number of bodies and the type of each hinge between consecutive bodies."""
+    if kind == "rigid":
+        return RIGID_LINKS, ["active"] * (RIGID_LINKS - 1)
+    if kind != "soft":
+        raise ValueError(f"kind must be 'soft' or 'rigid', not {kind!r}")
+    seg = ["active" if i % 2 == 0 else "passive"
+           for i in range(ACTIVE_PER_SEGMENT + PASSIVE_PER_SEGMENT)]
+    hinges = seg * N_SEGMENTS
+    return len(hinges) + 1, hinges
+
+
+def fluid_thickness_m(kind: Kind) -> float:
+    """Thickness (m) of each body's box as MuJoCo's fluid model sees it.
+
+    The inertia-based fluid model gives every body the drag of its own box, so a chain of
+    n bodies meets axial flow with n frontal faces (116 for the soft robot, 6 for the rigid
+    one) where the real, continuous robot has one. Each body therefore gets a fluid
+    thickness of 0.5 cm / n: both robots then have the frontal area of one 1.5 x 0.5 cm
+    cross-section and the full lateral area (27 x 1.5 cm). The same box sets the body's
+    inertia (so inertia about the bending axis is m (l^2 + t_eff^2) / 12, slightly below
+    the solid slice's; mass and centre are unchanged).
+    """
+    nbody, _ = _slices(kind)
+    return THICKNESS_M / nbody
+
+
+def build_spec(kind: Kind, params: SnakeParams = SnakeParams()) -> mujoco.MjSpec:
+    """The MjSpec of the ``kind`` robot, lying along +x with its head at the origin.
+
+    Actuators are named ``m<segment>_<k>`` (soft, 12 per segment) or ``m<joint>`` (rigid);
+    sensors: ``com_vel`` (subtree linear velocity of the root, 3), then one ``actuatorfrc``
+    and one ``actuatorvel`` per actuator.
+    """
+    nbody, hinges = _slices(kind)
+    seg_len = LENGTH_M / nbody
+    mass = MASS_KG / nbody
+    spec = mujoco.MjSpec()
+    spec.modelname = f"snake_{kind}"
+    opt = spec.option
+    opt.timestep = params.physics_dt_s
+    opt.gravity = [0.0, 0.0, 0.0]
+    opt.density = FLUID_DENSITY
+    opt.viscosity = FLUID_VISCOSITY
+    opt.integrator = mujoco.mjtIntegrator.mjINT_EULER  # implicit joint damping; implicitfast's fluid derivatives cost 15x
+    spec.compiler.degree = False  # ranges below are given in radians
+
+    rng_active = np.radians(params.soft_range_deg if kind == "soft" else params.rigid_range_deg)
+    limit = (params.soft_torque_limit if kind == "soft" else params.rigid_torque_limit)
+    limit_nm = limit * params.torque_scale_nm
+
+    parent = spec.worldbody
+    actuated: list[tuple[str, int]] = []  # (joint name, control channel)
+    active_count = 0
+    for i in range(nbody):
+        pos = [0.0, 0.0, 0.0] if i == 0 else [-seg_len, 0.0, 0.0]
+        body = parent.add_body(name=f"b{i}", pos=pos)
+        if i == 0:
+            body.add_joint(name="root_x", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[1, 0, 0])
+            body.add_joint(name="root_y", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 1, 0])
+            body.add_joint(name="root_yaw", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1])
+        else:
+            htype = hinges[i - 1]
+            j = body.add_joint(name=f"j{i}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1],
+                               pos=[seg_len / 2, 0, 0], armature=params.armature_kgm2)
+            if htype == "active":
+                j.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+                j.range = [-rng_active, rng_active]
+                j.solref_limit = [params.limit_timeconst_s, 1.0]
+                j.solimp_limit = [0.99, 0.999, 0.001, 0.5, 2.0]
+                j.damping = [params.joint_damping_nms, 0.0, 0.0]
+                channel = (active_count // ACTIVE_PER_SEGMENT) if kind == "soft" else active_count
+                actuated.append((j.name, channel))
+                active_count += 1
+            else:
+                j.stiffness = [params.passive_stiffness_nm_per_rad, 0.0, 0.0]
+                j.damping = [params.passive_damping_nms, 0.0, 0.0]
+        # inertia of the *fluid-equivalent* box (see fluid_thickness_m): MuJoCo's
+        # inertia-based fluid model reads each body's box dimensions from its inertia
+        t_eff = fluid_thickness_m(kind)
+        body.explicitinertial = True
+        body.mass = mass
+        body.ipos = [0.0, 0.0, 0.0]
+        body.inertia = [mass / 12 * (t_eff ** 2 + WIDTH_M ** 2),
+                        mass / 12 * (seg_len ** 2 + WIDTH_M ** 2),
+                        mass / 12 * (seg_len ** 2 + t_eff ** 2)]
+        body.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX,
+                      size=[seg_len / 2, THICKNESS_M / 2, WIDTH_M / 2], mass=0.0,
+                      contype=0, conaffinity=0,
+                      rgba=[0.1, 0.62, 0.47, 1] if kind == "soft" else [0.85, 0.37, 0.01, 1])
+        parent = body
+
+    for jname, channel in actuated:
+        k = sum(1 for a in spec.actuators)
+        name = f"m{channel}_{k % ACTIVE_PER_SEGMENT}" if kind == "soft" else f"m{channel}"
+        act = spec.add_actuator(name=name, target=jname, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        act.gainprm[0] = 1.0
+        act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        act.ctrlrange = [-limit_nm, limit_nm]
+        act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        act.forcerange = [-limit_nm, limit_nm]
+
+    spec.add_sensor(name="com_vel", type=mujoco.mjtSensor.mjSENS_SUBTREELINVEL,
+                    objtype=mujoco.mjtObj.mjOBJ_BODY, objname="b0")
+    for a in spec.actuators:
+        spec.add_sensor(name=f"frc_{a.name}", type=mujoco.mjtSensor.mjSENS_ACTUATORFRC,
+                        objtype=mujoco.mjtObj.mjOBJ_ACTUATOR, objname=a.name)
+    for a in spec.actuators:
+        spec.add_sensor(name=f"vel_{a.name}", type=mujoco.mjtSensor.mjSENS_ACTUATORVEL,
+                        objtype=mujoco.mjtObj.mjOBJ_ACTUATOR, objname=a.name)
+    return spec
+
+
+def build_model(kind: Kind, params: SnakeParams = SnakeParams()) -> mujoco.MjModel:
+    """Compiled model of :func:`build_spec`."""
+    return build_spec(kind, params).compile()
+
+
+def channel_map(model: mujoco.MjModel) -> np.ndarray:
+    """For each actuator, its control channel 0..4 (segment for soft, joint for rigid). (nu,)"""
+    out = np.empty(model.nu, dtype=int)
+    for i in range(model.nu):
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, i)
+        out[i] = int(name[1:].split("_")[0])
+    return out
+
+
+def torque_limit_nm(model: mujoco.MjModel) -> float:
+    """The actuators' (common) torque limit in N m."""
+    return float(model.actuator_ctrlrange[0, 1])
+
+
+# ---------------------------------------------------------------------------------------
+# gait equation controller
+
+
+def gait_torques(amplitude: float, omega: float, phi_rad: float, n_steps: int,
+                 limit_paper: float, torque_scale_nm: float) -> np.ndarray:
+    """Eq. 1, tau(n, t) = A sin(omega t + n phi), for channels n = 0..4 at the 50 Hz control
+    times t = k * 0.02 s, k = 0..n_steps-1, clipped at +-``limit_paper``; returned in N m,
+    shape (n_steps, 5). ``amplitude`` and ``limit_paper`` in paper torque units, ``omega``
+    in rad/s, ``phi_rad`` in rad."""
+    t = np.arange(n_steps) * CONTROL_DT_S
+    n = np.arange(N_SEGMENTS)
+    tau = amplitude * np.sin(omega * t[:, None] + n[None, :] * phi_rad)
+    return np.clip(tau, -limit_paper, limit_paper) * torque_scale_nm
+
+
+def expand_controls(channel_torques: np.ndarray, model: mujoco.MjModel,
+                    substeps: int) -> np.ndarray:
+    """(..., n_steps, 5) channel torques -> (..., n_steps * substeps, nu) per-actuator
+    controls, each control held for ``substeps`` physics steps (zero-order hold)."""
+    ctrl = channel_torques[..., channel_map(model)]
+    return np.repeat(ctrl, substeps, axis=-2)
+
+
+# ---------------------------------------------------------------------------------------
+# metrics
+
+
+@dataclass(frozen=True)
+class SensorLayout:
+    """Slices of ``sensordata`` (nsensordata,) for one model."""
+
+    com_vel: slice
+    force: slice
+    velocity: slice
+
+
+def sensor_layout(model: mujoco.MjModel) -> SensorLayout:
+    nu = model.nu
+    return SensorLayout(slice(0, 3), slice(3, 3 + nu), slice(3 + nu, 3 + 2 * nu))
+
+
+def block_series(state: np.ndarray, sensordata: np.ndarray, model: mujoco.MjModel,
+                 substeps: int) -> dict[str, np.ndarray]:
+    """Reduce one block of rollout output to the time series the metrics need.
+
+    ``state`` (nbatch, nstep, nstate): full-physics states after each physics step (time
+    first, then qpos); ``sensordata`` (nbatch, nstep, nsensordata). MuJoCo evaluates sensors
+    at the start of ``mj_step``, so row k holds actuator force and velocity *before* step k
+    integrates, with control k applied. ``nstep`` must be a multiple of ``substeps``.
+
+    Returns ``com_vel`` (nbatch, nstep/substeps, 2) m/s at the 50 Hz control instants,
+    ``power_w`` (nbatch, nstep) sum_j |tau_j omega_j| over actuated joints, ``time_s``
+    (nbatch, nstep) and ``root_xy`` (nbatch, nstep/substeps, 2) m.
+    """
+    lay = sensor_layout(model)
+    return {
+        "com_vel": sensordata[:, ::substeps, lay.com_vel][..., :2],
+        "power_w": np.abs(sensordata[..., lay.force] * sensordata[..., lay.velocity]).sum(-1),
+        "time_s": state[..., 0],
+        "root_xy": state[:, ::substeps, 1:3],
+    }
+
+
+def concat_series(blocks: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """Join :func:`block_series` outputs of consecutive blocks along time."""
+    return {k: np.concatenate([b[k] for b in blocks], axis=1) for k in blocks[0]}
+
+
+def summarize(series: dict[str, np.ndarray], max_speed_m_s: float = 1.0
+              ) -> dict[str, np.ndarray]:
+    """Eq. 5 and eq. 6 per gait from :func:`block_series` output (each result (nbatch,)).
+
+    ``speed_m_s``: eq. 5, mean over the T control steps of the CoM speed sqrt(vx^2 + vy^2).
+    ``power_w``: eq. 6 without its extra Delta t, the time mean of sum_j |tau_j omega_j|
+    over all actuated joints and physics steps, in W; the paper's printed P equals
+    ``power_w * 0.02 s`` (J per control step). ``net_speed_m_s``: straight-line head
+    displacement over the run / duration. ``speed_cv``: std / mean of the CoM speed.
+    ``unstable``: NaN/inf, a MuJoCo reset (time not increasing) or a CoM speed above
+    ``max_speed_m_s``; flagged gaits are kept (their numbers are not trusted).
+    """
+    vel = series["com_vel"]
+    speed = np.linalg.norm(vel, axis=-1)
+    t = series["time_s"]
+    finite = (np.isfinite(vel).all(axis=(1, 2)) & np.isfinite(series["power_w"]).all(axis=1)
+              & np.isfinite(series["root_xy"]).all(axis=(1, 2)))
+    reset = (np.diff(t, axis=1) <= 0).any(axis=1)
+    too_fast = ~(np.nan_to_num(speed, nan=np.inf).max(axis=1) <= max_speed_m_s)
+    xy = series["root_xy"]  # sampled every control step
+    duration = max(xy.shape[1] - 1, 1) * CONTROL_DT_S
+    with np.errstate(invalid="ignore", divide="ignore"):
+        net = np.hypot(*(xy[:, -1] - xy[:, 0]).T) / duration
+        mean_speed = speed.mean(axis=1)
+        cv = speed.std(axis=1) / mean_speed
+    return {"speed_m_s": mean_speed, "power_w": series["power_w"].mean(axis=1),
+            "net_speed_m_s": net, "speed_cv": cv, "unstable": ~finite | reset | too_fast}
+
+
+def initial_state(model: mujoco.MjModel) -> np.ndarray:
+    """Full-physics state of the straight robot at rest. (nstate,)"""
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    out = np.empty(mujoco.mj_stateSize(model, spec))
+    mujoco.mj_getState(model, data, out, spec)
+    return out
+
+
+def simulate_gait(kind: Kind, amplitude: float, omega: float, phi_deg: float,
+                  n_control_steps: int, params: SnakeParams = SnakeParams(),
+                  ) -> dict[str, np.ndarray]:
+    """One gait with a plain ``mj_step`` loop (reference and tests). Returns the metrics of
+    :func:`summarize` for a batch of one plus ``com_vel`` (T, 2) at 50 Hz and
+    ``qpos`` (T, nq) at 50 Hz."""
+    model = build_model(kind, params)
+    data = mujoco.MjData(model)
+    limit = params.soft_torque_limit if kind == "soft" else params.rigid_torque_limit
+    tau = gait_torques(amplitude, omega, np.radians(phi_deg), n_control_steps, limit,
+                       params.torque_scale_nm)
+    ctrl = expand_controls(tau, model, params.substeps)
+    nstep = ctrl.shape[0]
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state = np.empty((1, nstep, mujoco.mj_stateSize(model, spec)))
+    sens = np.empty((1, nstep, model.nsensordata))
+    for k in range(nstep):
+        data.ctrl[:] = ctrl[k]
+        mujoco.mj_step(model, data)
+        mujoco.mj_getState(model, data, state[0, k], spec)
+        sens[0, k] = data.sensordata
+    series = block_series(state, sens, model, params.substeps)
+    out = summarize(series)
+    out["com_vel"] = series["com_vel"][0]
+    out["qpos"] = state[0, ::params.substeps, 1:1 + model.nq]
+    return out

@@ -1,0 +1,162 @@
+"""Grid search of open-loop gaits on ``mujoco.rollout``, cached and resumable in ``data/``.
+
+The gait equation is open loop, so a gait's whole control sequence is computed before the
+simulation; :func:`run_gaits` hands batches of them to a persistent
+:class:`mujoco.rollout.Rollout` thread pool, in time blocks so that memory stays bounded,
+and reduces each block to the metrics' time series at once.
+
+:func:`grid` streams finished chunks of gaits to ``data/<name>-<hash>.chunks/`` (one
+parquet per chunk, written atomically); a crashed or interrupted run resumes from the
+chunks on disk, and the merged table is cached as ``data/<name>-<hash>.parquet`` through
+:mod:`octolib.cache`. The hash covers the robot, its parameters, the gaits and the run
+length, so any change recomputes.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Sequence
+
+import mujoco
+import mujoco.rollout
+import numpy as np
+import pandas as pd
+
+from octolib import cache, snake
+
+GAIT_COLUMNS = ["omega", "amplitude", "phi_deg"]
+
+
+def table1_gaits(omega_every: int = 1, amplitude_every: int = 1, phi_every: int = 1
+                 ) -> pd.DataFrame:
+    """The Table 1 grid (18 omega x 20 A x 10 phi = 3,600 gaits), optionally sub-sampled
+    by keeping every k-th value of each axis (the last value is always kept). Columns
+    ``omega`` (rad/s), ``amplitude`` (paper torque units), ``phi_deg`` (deg)."""
+    def every(values: np.ndarray, k: int) -> np.ndarray:
+        idx = sorted(set(range(0, len(values), k)) | {len(values) - 1})
+        return values[idx]
+
+    w = every(snake.TABLE1_OMEGA, omega_every)
+    a = every(snake.TABLE1_AMPLITUDE, amplitude_every)
+    p = every(snake.TABLE1_PHI_DEG, phi_every)
+    W, A, P = np.meshgrid(w, a, p, indexing="ij")
+    return pd.DataFrame({"omega": W.ravel(), "amplitude": A.ravel(), "phi_deg": P.ravel()})
+
+
+def gait_controls(kind: snake.Kind, params: snake.SnakeParams, gaits: pd.DataFrame,
+                  n_control_steps: int, model: mujoco.MjModel) -> np.ndarray:
+    """Per-actuator controls of every gait, (ngait, n_control_steps * substeps, nu), N m."""
+    limit = params.soft_torque_limit if kind == "soft" else params.rigid_torque_limit
+    tau = np.stack([snake.gait_torques(g.amplitude, g.omega, np.radians(g.phi_deg),
+                                       n_control_steps, limit, params.torque_scale_nm)
+                    for g in gaits.itertuples()])
+    return snake.expand_controls(tau, model, params.substeps)
+
+
+class Engine:
+    """A rollout thread pool bound to one compiled model (``nthread`` defaults to the cores)."""
+
+    def __init__(self, kind: snake.Kind, params: snake.SnakeParams = snake.SnakeParams(),
+                 nthread: int | None = None, block_control_steps: int = 250):
+        self.kind, self.params = kind, params
+        self.model = snake.build_model(kind, params)
+        self.nthread = nthread or os.cpu_count() or 1
+        self.datas = [mujoco.MjData(self.model) for _ in range(self.nthread)]
+        self.x0 = snake.initial_state(self.model)
+        self.block = block_control_steps
+        self._pool = mujoco.rollout.Rollout(nthread=self.nthread)
+
+    def close(self) -> None:
+        self._pool.close()
+
+    def __enter__(self) -> "Engine":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def series(self, controls: np.ndarray) -> dict[str, np.ndarray]:
+        """Roll out ``controls`` (ngait, nstep, nu) from rest; :func:`snake.block_series`
+        of the whole run, computed block by block."""
+        sub = self.params.substeps
+        nstep = controls.shape[1]
+        x = np.repeat(self.x0[None], controls.shape[0], axis=0)
+        blocks = []
+        for start in range(0, nstep, self.block * sub):
+            ctrl = np.ascontiguousarray(controls[:, start:start + self.block * sub])
+            state, sens = self._pool.rollout(self.model, self.datas, x, ctrl)
+            blocks.append(snake.block_series(state, sens, self.model, sub))
+            x = state[:, -1].copy()
+        return snake.concat_series(blocks)
+
+    def run(self, gaits: pd.DataFrame, n_control_steps: int) -> pd.DataFrame:
+        """Metrics of every gait (one row each, gait columns first)."""
+        ctrl = gait_controls(self.kind, self.params, gaits, n_control_steps, self.model)
+        m = snake.summarize(self.series(ctrl))
+        out = gaits[GAIT_COLUMNS].reset_index(drop=True).copy()
+        for k, v in m.items():
+            out[k] = v
+        out["robot"] = self.kind
+        return out
+
+
+def grid_config(kind: snake.Kind, params: snake.SnakeParams, gaits: pd.DataFrame,
+                n_control_steps: int, chunk_gaits: int) -> dict:
+    """Everything that changes a grid's result (used for its cache hash)."""
+    return {"kind": kind, "params": params.as_dict(), "n_control_steps": n_control_steps,
+            "gaits": gaits[GAIT_COLUMNS].to_numpy().round(6).tolist(),
+            "chunk_gaits": chunk_gaits, "mujoco": mujoco.__version__}
+
+
+def chunk_dir(name: str, config: dict) -> Path:
+    return cache.entry(name, config, "parquet").path.with_suffix(".chunks")
+
+
+def grid(name: str, kind: snake.Kind, params: snake.SnakeParams, gaits: pd.DataFrame,
+         n_control_steps: int, chunk_gaits: int = 16, nthread: int | None = None,
+         progress: Callable[[int, int], None] | None = None,
+         stop_after_chunks: int | None = None) -> pd.DataFrame:
+    """Metrics of ``gaits`` for one robot, cached and resumable.
+
+    Chunks of ``chunk_gaits`` gaits are written to ``data/<name>-<hash>.chunks/`` as they
+    finish; existing chunks are reused. ``stop_after_chunks`` computes at most that many new
+    chunks and raises :class:`Interrupted` (for tests of resumption). ``progress(done,
+    total)`` is called after every chunk.
+    """
+    config = grid_config(kind, params, gaits, n_control_steps, chunk_gaits)
+    entry = cache.entry(name, config, "parquet")
+    if entry.exists():
+        return pd.read_parquet(entry.path)
+    cdir = chunk_dir(name, config)
+    cdir.mkdir(parents=True, exist_ok=True)
+    starts = list(range(0, len(gaits), chunk_gaits))
+    engine: Engine | None = None
+    new = 0
+    try:
+        for i, s in enumerate(starts):
+            path = cdir / f"chunk-{i:05d}.parquet"
+            if not path.exists():
+                if stop_after_chunks is not None and new >= stop_after_chunks:
+                    raise Interrupted(f"stopped after {new} new chunks")
+                engine = engine or Engine(kind, params, nthread)
+                df = engine.run(gaits.iloc[s:s + chunk_gaits], n_control_steps)
+                df.insert(0, "gait_id", np.arange(s, s + len(df)))
+                tmp = path.with_name(path.name + f".tmp{os.getpid()}")
+                df.to_parquet(tmp, index=False)
+                os.replace(tmp, path)
+                new += 1
+            if progress:
+                progress(i + 1, len(starts))
+    finally:
+        if engine is not None:
+            engine.close()
+    merged = pd.concat([pd.read_parquet(cdir / f"chunk-{i:05d}.parquet")
+                        for i in range(len(starts))], ignore_index=True)
+    entry.commit(lambda p: merged.to_parquet(p, index=False),
+                 extra={"chunks": len(starts), "unstable": int(merged["unstable"].sum())})
+    return merged
+
+
+class Interrupted(RuntimeError):
+    """A grid run stopped on purpose before its last chunk (see ``stop_after_chunks``)."""
