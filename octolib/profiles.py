@@ -21,10 +21,32 @@ class ServoSizes:
 
 
 @dataclass(frozen=True)
+class SnakeSizes:
+    """Notebook 06, soft vs rigid snake (Li et al. 2023).
+
+    The gait grid is Table 1 (18 omega x 20 A x 10 phi) keeping every k-th value of each
+    axis (the last value always kept); ``paper`` keeps all 3,600 gaits.
+    """
+
+    omega_every: int  # keep every k-th of the 18 temporal frequencies
+    amplitude_every: int  # ... of the 20 amplitudes
+    phi_every: int  # ... of the 10 phase lags
+    control_steps: int  # 50 Hz control steps per test (paper: 1000 = 20 s)
+    chunk_gaits: int  # gaits per cached parquet chunk (resumable grid)
+    convergence_steps: int  # control steps of the physics-timestep check
+    ablation_ranges_deg: tuple[float, ...]  # rigid joint ranges of Fig. 7A
+    ablation_torques: tuple[float, ...]  # rigid torque limits (paper units) of Fig. 7B
+    ppo_timesteps: int  # PPO environment steps per (robot, reward, seed); 0 skips PPO
+    ppo_seeds: int  # random seeds per (robot, reward)
+    ppo_episode_steps: int  # control steps per PPO episode (paper: 1000)
+
+
+@dataclass(frozen=True)
 class Profile:
     name: str
     description: str
     servo: ServoSizes
+    snake: SnakeSizes
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -35,16 +57,28 @@ PROFILES: dict[str, Profile] = {
         name="quick",
         description="tests and CI: whole workbook in under 10 minutes on 2 cores",
         servo=ServoSizes(curve_points=201),
+        snake=SnakeSizes(omega_every=3, amplitude_every=4, phi_every=5, control_steps=250,
+                         chunk_gaits=16, convergence_steps=150,
+                         ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(1, 3, 6, 9, 12),
+                         ppo_timesteps=2048, ppo_seeds=1, ppo_episode_steps=250),
     ),
     "standard": Profile(
         name="standard",
         description="default of `make reproduce`: under 45 minutes on 2 cores, every claim testable",
         servo=ServoSizes(curve_points=2001),
+        snake=SnakeSizes(omega_every=2, amplitude_every=3, phi_every=3, control_steps=1000,
+                         chunk_gaits=16, convergence_steps=500,
+                         ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(1, 3, 6, 9, 12),
+                         ppo_timesteps=20480, ppo_seeds=1, ppo_episode_steps=1000),
     ),
     "paper": Profile(
         name="paper",
         description="the papers' full sizes (hours; meant for a cluster)",
         servo=ServoSizes(curve_points=2001),
+        snake=SnakeSizes(omega_every=1, amplitude_every=1, phi_every=1, control_steps=1000,
+                         chunk_gaits=32, convergence_steps=1000,
+                         ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(1, 3, 6, 9, 12),
+                         ppo_timesteps=2_000_000, ppo_seeds=3, ppo_episode_steps=1000),
     ),
 }
 

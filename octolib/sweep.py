@@ -160,3 +160,23 @@ def grid(name: str, kind: snake.Kind, params: snake.SnakeParams, gaits: pd.DataF
 
 class Interrupted(RuntimeError):
     """A grid run stopped on purpose before its last chunk (see ``stop_after_chunks``)."""
+
+
+def timestep_check(kind: snake.Kind, params: snake.SnakeParams, gaits: pd.DataFrame,
+                   n_control_steps: int, nthread: int | None = None) -> pd.DataFrame:
+    """V and P of ``gaits`` at the physics step of ``params`` and at half of it (control
+    stays at 50 Hz). Columns: gait columns, ``speed_m_s``, ``power_w``, ``speed_half_dt``,
+    ``power_half_dt``, ``speed_change_pct``, ``power_change_pct`` (relative to the
+    default step)."""
+    half = params.with_(physics_dt_s=params.physics_dt_s / 2)
+    with Engine(kind, params, nthread) as e:
+        a = e.run(gaits, n_control_steps)
+    with Engine(kind, half, nthread) as e:
+        b = e.run(gaits, n_control_steps)
+    out = a[GAIT_COLUMNS + ["speed_m_s", "power_w"]].copy()
+    out["speed_half_dt"] = b["speed_m_s"].to_numpy()
+    out["power_half_dt"] = b["power_w"].to_numpy()
+    out["speed_change_pct"] = 100 * (out["speed_half_dt"] / out["speed_m_s"] - 1)
+    out["power_change_pct"] = 100 * (out["power_half_dt"] / out["power_w"] - 1)
+    out.insert(0, "robot", kind)
+    return out

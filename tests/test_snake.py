@@ -1,0 +1,131 @@
+"""Soft and rigid snake models, gait controller, metrics, grid engine and analysis."""
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pandas as pd
+import pytest
+
+from octolib import snake, snake_analysis, sweep
+
+P = snake.SnakeParams()
+
+
+@pytest.fixture(scope="module")
+def models():
+    return {k: snake.build_model(k) for k in ("soft", "rigid")}
+
+
+@pytest.fixture
+def tmp_data(tmp_path, monkeypatch):
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / "data"))
+    return tmp_path / "data"
+
+
+@pytest.mark.parametrize("kind", ["soft", "rigid"])
+def test_mass_and_size(models, kind):
+    m = models[kind]
+    assert m.body_mass.sum() == pytest.approx(7.93e-3, rel=1e-9)
+    sizes = m.geom_size
+    assert 2 * sizes[:, 0].sum() == pytest.approx(0.270, rel=1e-9)  # boxes end to end
+    assert np.allclose(2 * sizes[:, 1], 0.005) and np.allclose(2 * sizes[:, 2], 0.015)
+    assert np.allclose(m.opt.gravity, 0) and m.opt.density == 1000 and m.opt.viscosity == 0.0009
+
+
+def test_joint_counts_ranges_and_torque_ratio(models):
+    soft, rigid = models["soft"], models["rigid"]
+    hinge = lambda m: [j for j in range(m.njnt) if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE][1:]
+    s_act = [j for j in hinge(soft) if soft.jnt_limited[j]]
+    s_pas = [j for j in hinge(soft) if not soft.jnt_limited[j]]
+    assert len(s_act) == 60 and len(s_pas) == 55 and soft.nu == 60
+    assert np.all(soft.jnt_stiffness[s_pas] > 0) and np.all(soft.jnt_stiffness[s_act] == 0)
+    assert np.degrees(soft.jnt_range[s_act]) == pytest.approx(np.tile([-3, 3], (60, 1)))
+    r_act = hinge(rigid)
+    assert len(r_act) == 5 and rigid.nu == 5 and rigid.nbody == 7
+    assert np.degrees(rigid.jnt_range[r_act]) == pytest.approx(np.tile([-36, 36], (5, 1)))
+    assert snake.torque_limit_nm(rigid) == pytest.approx(12 * snake.torque_limit_nm(soft))
+    # one control channel per segment, 12 actuators each
+    assert np.bincount(snake.channel_map(soft)).tolist() == [12] * 5
+    assert snake.channel_map(rigid).tolist() == [0, 1, 2, 3, 4]
+
+
+def test_gait_torques_formula_and_clipping():
+    tau = snake.gait_torques(0.5, 4.1, np.radians(36), 10, 12.0, 1.0)
+    t = np.arange(10) * 0.02
+    assert tau[:, 2] == pytest.approx(0.5 * np.sin(4.1 * t + 2 * np.radians(36)))
+    clipped = snake.gait_torques(2.0, 8.6, np.radians(90), 200, 1.0, P.torque_scale_nm)
+    assert np.abs(clipped).max() == pytest.approx(P.torque_scale_nm)  # soft saturates
+    free = snake.gait_torques(2.0, 8.6, np.radians(90), 200, 12.0, P.torque_scale_nm)
+    assert np.abs(free).max() == pytest.approx(2.0 * P.torque_scale_nm, rel=1e-2)
+
+
+def test_zero_amplitude_gives_zero_speed_and_power():
+    g = pd.DataFrame({"omega": [4.1], "amplitude": [0.0], "phi_deg": [72.0]})
+    for kind in ("soft", "rigid"):
+        with sweep.Engine(kind, P, nthread=1) as e:
+            r = e.run(g, 20)
+        assert r["speed_m_s"][0] < 1e-9 and r["power_w"][0] < 1e-15
+        assert not r["unstable"][0]
+
+
+def test_rollout_engine_matches_plain_mj_step_loop():
+    g = pd.DataFrame({"omega": [4.6], "amplitude": [1.0], "phi_deg": [72.0]})
+    with sweep.Engine("rigid", P, nthread=2, block_control_steps=30) as e:
+        r = e.run(g, 100)
+    ref = snake.simulate_gait("rigid", 1.0, 4.6, 72.0, 100, P)
+    assert r["speed_m_s"][0] == pytest.approx(ref["speed_m_s"][0], rel=1e-3)
+    assert r["power_w"][0] == pytest.approx(ref["power_w"][0], rel=1e-3)
+    assert r["speed_m_s"][0] > 1e-3  # the reference gait swims
+
+
+def test_unstable_gaits_are_flagged_not_dropped():
+    # the paper's literal 1 N m on a 7.93 g body diverges
+    g = pd.DataFrame({"omega": [8.6, 4.1], "amplitude": [2.0, 0.0], "phi_deg": [90.0, 90.0]})
+    with sweep.Engine("rigid", P.with_(torque_scale_nm=1.0), nthread=1) as e:
+        r = e.run(g, 50)
+    assert len(r) == 2
+    assert r["unstable"].tolist() == [True, False]
+
+
+def test_summarize_flags_nan_and_reset():
+    series = {"com_vel": np.zeros((3, 4, 2)), "power_w": np.zeros((3, 8)),
+              "time_s": np.tile(np.arange(1, 9) * 0.005, (3, 1)), "root_xy": np.zeros((3, 4, 2))}
+    series["com_vel"][1, 2, 0] = np.nan
+    series["time_s"][2, 5] = 0.0  # MuJoCo reset the data
+    assert snake.summarize(series)["unstable"].tolist() == [False, True, True]
+
+
+def test_resumed_grid_equals_uninterrupted(tmp_data, tmp_path, monkeypatch):
+    gaits = sweep.table1_gaits(6, 7, 4).head(10)
+    with pytest.raises(sweep.Interrupted):
+        sweep.grid("snake_test", "rigid", P, gaits, 40, chunk_gaits=3, nthread=1,
+                   stop_after_chunks=2)
+    cfg = sweep.grid_config("rigid", P, gaits, 40, 3)
+    assert len(list(sweep.chunk_dir("snake_test", cfg).glob("chunk-*.parquet"))) == 2
+    resumed = sweep.grid("snake_test", "rigid", P, gaits, 40, chunk_gaits=3, nthread=1)
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / "fresh"))
+    whole = sweep.grid("snake_test", "rigid", P, gaits, 40, chunk_gaits=3, nthread=1)
+    pd.testing.assert_frame_equal(resumed, whole)
+    assert len(whole) == 10 and whole["gait_id"].tolist() == list(range(10))
+    # the merged result is cached: a second call computes nothing
+    monkeypatch.setattr(sweep, "Engine", None)
+    again = sweep.grid("snake_test", "rigid", P, gaits, 40, chunk_gaits=3, nthread=1)
+    pd.testing.assert_frame_equal(again, whole)
+
+
+def test_table1_grid_full_and_subsampled():
+    full = sweep.table1_gaits()
+    assert len(full) == 3600
+    assert full["omega"].min() == 0.1 and full["omega"].max() == 8.6
+    assert sorted(full["phi_deg"].unique()) == list(np.arange(18, 181, 18))
+    sub = sweep.table1_gaits(3, 4, 5)
+    assert {0.1, 8.6} <= set(sub["omega"]) and {0.1, 2.0} <= set(sub["amplitude"])
+
+
+def test_lower_contour_is_pareto_front():
+    v = np.array([0.01, 0.02, 0.02, 0.03, 0.015, np.nan])
+    p = np.array([1.0, 3.0, 2.0, 5.0, 4.0, 0.1])
+    cv, cp = snake_analysis.lower_contour(v, p)
+    assert cv.tolist() == [0.01, 0.02, 0.03] and cp.tolist() == [1.0, 2.0, 5.0]
+    assert snake_analysis.contour_power((cv, cp), 0.025)[0] == pytest.approx(3.5)
+    assert np.isnan(snake_analysis.contour_power((cv, cp), 0.05)[0])
