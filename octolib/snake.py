@@ -143,6 +143,11 @@ def build_spec(kind: Kind, params: SnakeParams = SnakeParams()) -> mujoco.MjSpec
     limit = (params.soft_torque_limit if kind == "soft" else params.rigid_torque_limit)
     limit_nm = limit * params.torque_scale_nm
 
+    # visuals only (no contact, no mass): a light and a sea floor 5 cm below the robot
+    spec.worldbody.add_light(pos=[0.0, 0.0, 1.0], dir=[0.0, 0.0, -1.0], diffuse=[0.5, 0.5, 0.5])
+    spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[2.0, 2.0, 0.1],
+                            pos=[0.0, 0.0, -0.05], contype=0, conaffinity=0,
+                            rgba=[0.75, 0.85, 0.95, 1.0])
     parent = spec.worldbody
     actuated: list[tuple[str, int]] = []  # (joint name, control channel)
     active_count = 0

@@ -81,7 +81,7 @@ def render_frames(kind: snake.Kind, qpos: np.ndarray, params: snake.SnakeParams,
     data = mujoco.MjData(model)
     cam = mujoco.MjvCamera()
     cam.type = mujoco.mjtCamera.mjCAMERA_FREE
-    cam.elevation, cam.azimuth, cam.distance = -90.0, 90.0, 0.45
+    cam.elevation, cam.azimuth, cam.distance = -90.0, 90.0, 0.35
     frames = []
     with mujoco.Renderer(model, height, width) as r:
         for q in qpos:
