@@ -180,3 +180,45 @@ def timestep_check(kind: snake.Kind, params: snake.SnakeParams, gaits: pd.DataFr
     out["power_change_pct"] = 100 * (out["power_half_dt"] / out["power_w"] - 1)
     out.insert(0, "robot", kind)
     return out
+
+
+def gaits_for(sizes) -> pd.DataFrame:
+    """The Table 1 sub-grid of a profile's :class:`~octolib.profiles.SnakeSizes`."""
+    return table1_gaits(sizes.omega_every, sizes.amplitude_every, sizes.phi_every)
+
+
+def robot_grids(sizes, params: snake.SnakeParams = snake.SnakeParams(),
+                nthread: int | None = None, progress: bool = True) -> pd.DataFrame:
+    """Grid results of both robots for one profile (cached, resumable); column ``robot``."""
+    from tqdm.auto import tqdm
+
+    gaits = gaits_for(sizes)
+    out = []
+    for kind in ("soft", "rigid"):
+        bar = tqdm(total=1, desc=f"{kind} grid ({len(gaits)} gaits)", disable=not progress)
+
+        def tick(done: int, total: int) -> None:
+            bar.total = total
+            bar.n = done
+            bar.refresh()
+
+        out.append(grid("snake_grid", kind, params, gaits, sizes.control_steps,
+                        sizes.chunk_gaits, nthread, progress=tick))
+        bar.close()
+    return pd.concat(out, ignore_index=True)
+
+
+def ablation_grids(sizes, params: snake.SnakeParams = snake.SnakeParams(),
+                   nthread: int | None = None) -> pd.DataFrame:
+    """Fig. 7: the rigid robot's grid with other joint ranges (deg) and torque limits (paper
+    units). Columns of :func:`grid` plus ``ablation`` ("range_deg" or "torque_limit") and
+    ``value``."""
+    gaits = gaits_for(sizes)
+    out = []
+    for what, values, field in (("range_deg", sizes.ablation_ranges_deg, "rigid_range_deg"),
+                                ("torque_limit", sizes.ablation_torques, "rigid_torque_limit")):
+        for v in values:
+            df = grid("snake_ablation", "rigid", params.with_(**{field: float(v)}), gaits,
+                      sizes.control_steps, sizes.chunk_gaits, nthread)
+            out.append(df.assign(ablation=what, value=float(v)))
+    return pd.concat(out, ignore_index=True)
