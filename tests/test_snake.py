@@ -26,7 +26,7 @@ def tmp_data(tmp_path, monkeypatch):
 def test_mass_and_size(models, kind):
     m = models[kind]
     assert m.body_mass.sum() == pytest.approx(7.93e-3, rel=1e-9)
-    sizes = m.geom_size
+    sizes = m.geom_size[m.geom_bodyid > 0]  # the robot's boxes (world holds a visual floor)
     assert 2 * sizes[:, 0].sum() == pytest.approx(0.270, rel=1e-9)  # boxes end to end
     assert np.allclose(2 * sizes[:, 1], 0.005) and np.allclose(2 * sizes[:, 2], 0.015)
     assert np.allclose(m.opt.gravity, 0) and m.opt.density == 1000 and m.opt.viscosity == 0.0009
@@ -129,3 +129,28 @@ def test_lower_contour_is_pareto_front():
     assert cv.tolist() == [0.01, 0.02, 0.03] and cp.tolist() == [1.0, 2.0, 5.0]
     assert snake_analysis.contour_power((cv, cp), 0.025)[0] == pytest.approx(3.5)
     assert np.isnan(snake_analysis.contour_power((cv, cp), 0.05)[0])
+
+
+@pytest.mark.parametrize("kind", ["soft", "rigid"])
+def test_env_passes_gymnasium_and_sb3_checkers(kind):
+    from gymnasium.utils.env_checker import check_env as gym_check
+    from stable_baselines3.common.env_checker import check_env as sb3_check
+
+    from octolib import snake_rl
+
+    env = snake_rl.SnakeSwimEnv(kind, snake_rl.default_reward("R2"), P, episode_steps=20)
+    gym_check(env, skip_render_check=True)
+    sb3_check(env, warn=False)
+    obs, _ = env.reset(seed=1)
+    assert obs.shape == (15,)
+    _, _, term, trunc, info = env.step(np.full(5, env.limit))
+    assert not term and not trunc and info["power_w"] >= 0
+    assert env.action_space.high[0] == (1.0 if kind == "soft" else 12.0)
+
+
+def test_r2_sigma_matches_fig3_margin_point():
+    from octolib import snake_rl
+
+    r = snake_rl.RewardConfig("R2", alpha=1.0, mu_m_s=0.024)
+    assert r.speed_term(0.027) == pytest.approx(0.1, rel=1e-6)
+    assert r.speed_term(0.024) > r.speed_term(0.027)
