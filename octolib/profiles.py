@@ -57,10 +57,10 @@ PROFILES: dict[str, Profile] = {
         name="quick",
         description="tests and CI: whole workbook in under 10 minutes on 2 cores",
         servo=ServoSizes(curve_points=201),
-        snake=SnakeSizes(omega_every=3, amplitude_every=4, phi_every=5, control_steps=250,
+        snake=SnakeSizes(omega_every=4, amplitude_every=4, phi_every=5, control_steps=250,
                          chunk_gaits=16, convergence_steps=150,
                          ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(1, 3, 6, 9, 12),
-                         ppo_timesteps=2048, ppo_seeds=1, ppo_episode_steps=250),
+                         ppo_timesteps=1024, ppo_seeds=1, ppo_episode_steps=250),
     ),
     "standard": Profile(
         name="standard",
