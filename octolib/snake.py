@@ -341,8 +341,10 @@ def simulate_gait(kind: Kind, amplitude: float, omega: float, phi_deg: float,
                   n_control_steps: int, params: SnakeParams = SnakeParams(),
                   ) -> dict[str, np.ndarray]:
     """One gait with a plain ``mj_step`` loop (reference and tests). Returns the metrics of
-    :func:`summarize` for a batch of one plus ``com_vel`` (T, 2) at 50 Hz and
-    ``qpos`` (T, nq) at 50 Hz."""
+    :func:`summarize` for a batch of one plus ``com_vel`` (T, 2) at 50 Hz, ``qpos`` (T, nq)
+    at 50 Hz, ``net_power_w`` (mean of sum_j tau_j omega_j, signed), ``negative_work_fraction``
+    (share of sum |tau omega| that is negative work) and ``time_at_limit`` (mean share of
+    actuated joints within 5 % of their range limit)."""
     model = build_model(kind, params)
     data = mujoco.MjData(model)
     limit = params.soft_torque_limit if kind == "soft" else params.rigid_torque_limit
@@ -353,13 +355,22 @@ def simulate_gait(kind: Kind, amplitude: float, omega: float, phi_deg: float,
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     state = np.empty((1, nstep, mujoco.mj_stateSize(model, spec)))
     sens = np.empty((1, nstep, model.nsensordata))
+    active = np.array([model.actuator_trnid[i, 0] for i in range(model.nu)])
+    qadr, top = model.jnt_qposadr[active], model.jnt_range[active, 1]
+    at_limit = np.empty(nstep)
     for k in range(nstep):
         data.ctrl[:] = ctrl[k]
         mujoco.mj_step(model, data)
         mujoco.mj_getState(model, data, state[0, k], spec)
         sens[0, k] = data.sensordata
+        at_limit[k] = np.mean(np.abs(data.qpos[qadr]) > 0.95 * top)
     series = block_series(state, sens, model, params.substeps)
     out = summarize(series)
+    lay = sensor_layout(model)
+    work = sens[0, :, lay.force] * sens[0, :, lay.velocity]  # (nstep, nu) W
+    out["net_power_w"] = float(work.sum(1).mean())
+    out["negative_work_fraction"] = float(-work[work < 0].sum() / max(np.abs(work).sum(), 1e-300))
+    out["time_at_limit"] = float(at_limit.mean())
     out["com_vel"] = series["com_vel"][0]
     out["qpos"] = state[0, ::params.substeps, 1:1 + model.nq]
     return out
