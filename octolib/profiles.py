@@ -39,6 +39,9 @@ class SnakeSizes:
     ppo_timesteps: int  # PPO environment steps per (robot, reward, seed); 0 skips PPO
     ppo_seeds: int  # random seeds per (robot, reward)
     ppo_episode_steps: int  # control steps per PPO episode (paper: 1000)
+    stiffness_values: tuple[float, ...]  # passive-hinge stiffnesses (N m/rad) of the soft sensitivity run
+    stiffness_every: tuple[int, int, int]  # its Table 1 sub-sampling (omega, A, phi)
+    stiffness_control_steps: int  # its control steps per test
 
 
 @dataclass(frozen=True)
@@ -60,7 +63,9 @@ PROFILES: dict[str, Profile] = {
         snake=SnakeSizes(omega_every=4, amplitude_every=4, phi_every=5, control_steps=250,
                          chunk_gaits=16, convergence_steps=150,
                          ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(1, 3, 6, 9, 12),
-                         ppo_timesteps=1024, ppo_seeds=1, ppo_episode_steps=250),
+                         ppo_timesteps=1024, ppo_seeds=1, ppo_episode_steps=250,
+                         stiffness_values=(5e-4,), stiffness_every=(9, 10, 10),
+                         stiffness_control_steps=100),
     ),
     "standard": Profile(
         name="standard",
@@ -69,7 +74,9 @@ PROFILES: dict[str, Profile] = {
         snake=SnakeSizes(omega_every=2, amplitude_every=3, phi_every=3, control_steps=1000,
                          chunk_gaits=16, convergence_steps=500,
                          ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(1, 3, 6, 9, 12),
-                         ppo_timesteps=20480, ppo_seeds=1, ppo_episode_steps=1000),
+                         ppo_timesteps=20480, ppo_seeds=1, ppo_episode_steps=1000,
+                         stiffness_values=(1e-4, 5e-4, 2e-3, 8e-3), stiffness_every=(4, 4, 5),
+                         stiffness_control_steps=250),
     ),
     "paper": Profile(
         name="paper",
@@ -78,7 +85,9 @@ PROFILES: dict[str, Profile] = {
         snake=SnakeSizes(omega_every=1, amplitude_every=1, phi_every=1, control_steps=1000,
                          chunk_gaits=32, convergence_steps=1000,
                          ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(1, 3, 6, 9, 12),
-                         ppo_timesteps=2_000_000, ppo_seeds=3, ppo_episode_steps=1000),
+                         ppo_timesteps=2_000_000, ppo_seeds=3, ppo_episode_steps=1000,
+                         stiffness_values=(3e-5, 1e-4, 3e-4, 1e-3, 2e-3, 5e-3, 1e-2),
+                         stiffness_every=(1, 1, 1), stiffness_control_steps=1000),
     ),
 }
 

@@ -222,3 +222,21 @@ def ablation_grids(sizes, params: snake.SnakeParams = snake.SnakeParams(),
                       sizes.control_steps, sizes.chunk_gaits, nthread)
             out.append(df.assign(ablation=what, value=float(v)))
     return pd.concat(out, ignore_index=True)
+
+
+def stiffness_sweep(sizes, params: snake.SnakeParams = snake.SnakeParams(),
+                    nthread: int | None = None) -> pd.DataFrame:
+    """Sensitivity of the soft robot to its elastomer: the soft grid for each passive
+    stiffness in ``sizes.stiffness_values`` (damping scaled with it, keeping the default
+    damping / stiffness ratio of 1 ms), plus the rigid robot on the same gaits. Columns of
+    :func:`grid` plus ``passive_stiffness`` (NaN for the rigid rows)."""
+    gaits = table1_gaits(*sizes.stiffness_every)
+    steps = sizes.stiffness_control_steps
+    ratio = params.passive_damping_nms / params.passive_stiffness_nm_per_rad
+    out = [grid("snake_stiffness", "rigid", params, gaits, steps, sizes.chunk_gaits, nthread
+                ).assign(passive_stiffness=np.nan)]
+    for k in sizes.stiffness_values:
+        p = params.with_(passive_stiffness_nm_per_rad=float(k), passive_damping_nms=float(k) * ratio)
+        out.append(grid("snake_stiffness", "soft", p, gaits, steps, sizes.chunk_gaits, nthread
+                        ).assign(passive_stiffness=float(k)))
+    return pd.concat(out, ignore_index=True)
