@@ -78,7 +78,8 @@ def test_rollout_engine_matches_plain_mj_step_loop():
     assert r["speed_m_s"][0] > 1e-3  # the reference gait swims
 
 
-def test_unstable_gaits_are_flagged_not_dropped():
+def test_unstable_gaits_are_flagged_not_dropped(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT into the working directory
     # the paper's literal 1 N m on a 7.93 g body diverges
     g = pd.DataFrame({"omega": [8.6, 4.1], "amplitude": [2.0, 0.0], "phi_deg": [90.0, 90.0]})
     with sweep.Engine("rigid", P.with_(torque_scale_nm=1.0), nthread=1) as e:
