@@ -52,6 +52,30 @@ class PostureSizes:
 
 
 @dataclass(frozen=True)
+class SnakeSizes:
+    """Notebook 06, soft vs rigid snake (Li et al. 2023).
+
+    The gait grid is Table 1 (18 omega x 20 A x 10 phi) keeping every k-th value of each
+    axis (the last value always kept); ``paper`` keeps all 3,600 gaits.
+    """
+
+    omega_every: int  # keep every k-th of the 18 temporal frequencies
+    amplitude_every: int  # ... of the 20 amplitudes
+    phi_every: int  # ... of the 10 phase lags
+    control_steps: int  # 50 Hz control steps per test (paper: 1000 = 20 s)
+    chunk_gaits: int  # gaits per cached parquet chunk (resumable grid)
+    convergence_steps: int  # control steps of the physics-timestep check
+    ablation_ranges_deg: tuple[float, ...]  # rigid joint ranges of Fig. 7A
+    ablation_torques: tuple[float, ...]  # rigid torque limits (paper units) of Fig. 7B
+    ppo_timesteps: int  # PPO environment steps per (robot, reward, seed); 0 skips PPO
+    ppo_seeds: int  # random seeds per (robot, reward)
+    ppo_episode_steps: int  # control steps per PPO episode (paper: 1000)
+    stiffness_values: tuple[float, ...]  # passive-hinge stiffnesses (N m/rad) of the soft sensitivity run
+    stiffness_every: tuple[int, int, int]  # its Table 1 sub-sampling (omega, A, phi)
+    stiffness_control_steps: int  # its control steps per test
+
+
+@dataclass(frozen=True)
 class Profile:
     name: str
     description: str
@@ -59,6 +83,7 @@ class Profile:
     arm: ArmSizes
     model: ModelSizes
     posture: PostureSizes
+    snake: SnakeSizes
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -74,6 +99,12 @@ PROFILES: dict[str, Profile] = {
         model=ModelSizes(epochs=150, sweep_depths=(1, 3, 7), sweep_widths=(16, 64),
                          sweep_epochs=60),
         posture=PostureSizes(dqn_timesteps=20_000, eval_episodes=100, twin_episodes=5),
+        snake=SnakeSizes(omega_every=4, amplitude_every=4, phi_every=5, control_steps=250,
+                         chunk_gaits=16, convergence_steps=150,
+                         ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(1, 3, 6, 9, 12),
+                         ppo_timesteps=1024, ppo_seeds=1, ppo_episode_steps=250,
+                         stiffness_values=(5e-4,), stiffness_every=(9, 10, 10),
+                         stiffness_control_steps=100),
     ),
     "standard": Profile(
         name="standard",
@@ -84,6 +115,12 @@ PROFILES: dict[str, Profile] = {
         model=ModelSizes(epochs=400, sweep_depths=(1, 3, 5, 7, 9), sweep_widths=(16, 32, 64, 128),
                          sweep_epochs=150),
         posture=PostureSizes(dqn_timesteps=150_000, eval_episodes=500, twin_episodes=40),
+        snake=SnakeSizes(omega_every=2, amplitude_every=3, phi_every=3, control_steps=1000,
+                         chunk_gaits=16, convergence_steps=500,
+                         ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(1, 3, 6, 9, 12),
+                         ppo_timesteps=20480, ppo_seeds=1, ppo_episode_steps=1000,
+                         stiffness_values=(1e-4, 5e-4, 2e-3, 8e-3), stiffness_every=(4, 4, 5),
+                         stiffness_control_steps=250),
     ),
     "paper": Profile(
         name="paper",
@@ -95,6 +132,12 @@ PROFILES: dict[str, Profile] = {
         model=ModelSizes(epochs=1000, sweep_depths=tuple(range(1, 10)),
                          sweep_widths=(16, 32, 64, 128), sweep_epochs=400),
         posture=PostureSizes(dqn_timesteps=500_000, eval_episodes=1000, twin_episodes=200),
+        snake=SnakeSizes(omega_every=1, amplitude_every=1, phi_every=1, control_steps=1000,
+                         chunk_gaits=32, convergence_steps=1000,
+                         ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(1, 3, 6, 9, 12),
+                         ppo_timesteps=2_000_000, ppo_seeds=3, ppo_episode_steps=1000,
+                         stiffness_values=(3e-5, 1e-4, 3e-4, 1e-3, 2e-3, 5e-3, 1e-2),
+                         stiffness_every=(1, 1, 1), stiffness_control_steps=1000),
     ),
 }
 
