@@ -195,8 +195,8 @@ def _sand_heights(fp: FloorParams, nrow: int, ncol: int, seed: int) -> np.ndarra
     return h / h.max()
 
 
-def _add_tank(spec: mujoco.MjSpec, fp: FloorParams, seed: int) -> float:
-    """Floor and four walls; returns the height (m) of the mean floor surface."""
+def _add_tank(spec: mujoco.MjSpec, fp: FloorParams, seed: int):
+    """Floor and four walls; returns ``surface(x, y)``, the floor height (m) at a point."""
     wb = spec.worldbody
     L, W, D = TANK_M
     wall_rgba = [0.55, 0.70, 0.85, 0.25]
@@ -207,16 +207,18 @@ def _add_tank(spec: mujoco.MjSpec, fp: FloorParams, seed: int) -> float:
         ("wall_right", [0, -W / 2 - t, D / 2], [L / 2, t, D / 2]),
         ("wall_left", [0, W / 2 + t, D / 2], [L / 2, t, D / 2]),
     ):
+        # the near wall (y < 0, between the tank and the side camera) is in group 3, which
+        # renders hidden by default; all walls collide
         wb.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, pos=pos, size=size,
-                    rgba=wall_rgba, group=2)
+                    rgba=wall_rgba, group=3 if name == "wall_right" else 2)
     solref = [fp.solref_s, 1.0]
     solimp = [0.9, 0.95, fp.solimp_width_m, 0.5, 2.0]
     friction = [fp.friction, 0.005, 0.0001]
     if fp.name == "flat":
-        wb.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[L / 2, W / 2, 0.01],
+        wb.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1.0, 1.0, 0.01],
                     rgba=[0.82, 0.84, 0.86, 1.0], friction=friction, solref=solref,
                     solimp=solimp, material="floor_mat")
-        return 0.0
+        return lambda x, y: 0.0
     ncol = fp.hfield_cells
     nrow = max(8, int(round(ncol * W / L)))
     heights = _sand_heights(fp, nrow, ncol, seed)
@@ -225,10 +227,23 @@ def _add_tank(spec: mujoco.MjSpec, fp: FloorParams, seed: int) -> float:
     spec.add_hfield(name="sand", nrow=nrow, ncol=ncol,
                     size=[L / 2, W / 2, fp.bump_m, fp.layer_m - fp.bump_m / 2],
                     userdata=heights.ravel().tolist())
+    wb.add_geom(name="floor_under", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1.0, 1.0, 0.01],
+                rgba=[0.55, 0.5, 0.42, 1.0], contype=0, conaffinity=0)
     wb.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname="sand",
                 pos=[0, 0, fp.layer_m - fp.bump_m / 2], rgba=[0.85, 0.76, 0.55, 1.0],
                 friction=friction, solref=solref, solimp=solimp)
-    return fp.layer_m
+    base = fp.layer_m - fp.bump_m / 2
+
+    def surface(x: float, y: float) -> float:
+        j = (x + L / 2) / L * (ncol - 1)
+        i = (y + W / 2) / W * (nrow - 1)
+        i0, j0 = int(np.clip(np.floor(i), 0, nrow - 2)), int(np.clip(np.floor(j), 0, ncol - 2))
+        a, b = i - i0, j - j0
+        hh = heights[i0:i0 + 2, j0:j0 + 2]
+        v = (hh[0, 0] * (1 - a) * (1 - b) + hh[1, 0] * a * (1 - b) + hh[0, 1] * (1 - a) * b
+             + hh[1, 1] * a * b)
+        return float(base + fp.bump_m * v)
+    return surface
 
 
 def build_spec(params: BipedParams = BipedParams(), floor: str = "flat",
@@ -256,14 +271,18 @@ def build_spec(params: BipedParams = BipedParams(), floor: str = "flat",
     mat = spec.add_material(name="floor_mat", texrepeat=[8, 4.5])
     mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
     del tex
-    floor_top = _add_tank(spec, fp, seed)
+    surface = _add_tank(spec, fp, seed)
     spec.worldbody.add_light(name="sun", pos=[0, -0.3, 1.2], dir=[0, 0.25, -1],
                              diffuse=[0.8, 0.8, 0.8])
 
     leg = p.leg
     hx, hy, hz = (v * 1e-3 for v in p.platform_half_mm)
     leg_len = leg.length_mm * 1e-3
-    z0 = floor_top + leg_len + 2 * hz / 2 + leg.tip_radius_mm * 1e-3 + 0.003
+    half = p.leg_spacing_mm / 2e3
+    foot_floor = max(surface(start_x_m + dx, dy) for dx in (-0.01, 0, 0.01)
+                     for dy in (-half, half))
+    floor_top = float(np.mean([surface(start_x_m, -half), surface(start_x_m, half)]))
+    z0 = foot_floor + leg_len + hz + leg.tip_radius_mm * 1e-3 + 0.001
     start = np.array([start_x_m, 0.0, z0])
     h = BipedHandle(params=p, floor=fp, start_pos_m=start, floor_top_m=floor_top)
     body = spec.worldbody.add_body(name=h.root_body, pos=list(start))
@@ -304,8 +323,8 @@ def build_spec(params: BipedParams = BipedParams(), floor: str = "flat",
         h.foot_geoms.append(foot)
     # cameras: side (fixed, looks along +y), top (fixed), follow (tracks the platform)
     L = TANK_M[0]
-    spec.worldbody.add_camera(name="side", pos=[0.0, -0.75, 0.12], xyaxes=[1, 0, 0, 0, 0.15, 1],
-                              fovy=45)
+    spec.worldbody.add_camera(name="side", pos=[-0.20, -0.62, 0.13],
+                              xyaxes=[1, 0, 0, 0, 0.12, 1], fovy=38)
     spec.worldbody.add_camera(name="top", pos=[0.0, 0.0, 0.95], xyaxes=[1, 0, 0, 0, 1, 0],
                               fovy=50)
     body.add_camera(name="follow", pos=[0.0, -0.45, -0.07], xyaxes=[1, 0, 0, 0, 0.1, 1],

@@ -21,10 +21,25 @@ class ServoSizes:
 
 
 @dataclass(frozen=True)
+class BipedSizes:
+    """Notebook 04, biped walking twin and gait design."""
+
+    straight_cycles: int        # gait cycles of the straight runs (flat T=0.5 s, T=0.3 s, sand)
+    turn_cycles: int            # gait cycles of each turning run
+    dt_check_cycles: int        # cycles of the run repeated at half the physics timestep
+    strip_frames: int           # frames in each side-camera strip (one cycle)
+    video_cycles: int           # cycles in the mp4
+    video_fps: int
+    render_width: int           # pixels of rendered frames
+    render_height: int
+
+
+@dataclass(frozen=True)
 class Profile:
     name: str
     description: str
     servo: ServoSizes
+    biped: BipedSizes
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -35,16 +50,22 @@ PROFILES: dict[str, Profile] = {
         name="quick",
         description="tests and CI: whole workbook in under 10 minutes on 2 cores",
         servo=ServoSizes(curve_points=201),
+        biped=BipedSizes(straight_cycles=2, turn_cycles=2, dt_check_cycles=2, strip_frames=6,
+                         video_cycles=1, video_fps=15, render_width=320, render_height=240),
     ),
     "standard": Profile(
         name="standard",
         description="default of `make reproduce`: under 45 minutes on 2 cores, every claim testable",
         servo=ServoSizes(curve_points=2001),
+        biped=BipedSizes(straight_cycles=6, turn_cycles=4, dt_check_cycles=4, strip_frames=8,
+                         video_cycles=2, video_fps=20, render_width=480, render_height=320),
     ),
     "paper": Profile(
         name="paper",
         description="the papers' full sizes (hours; meant for a cluster)",
         servo=ServoSizes(curve_points=2001),
+        biped=BipedSizes(straight_cycles=12, turn_cycles=8, dt_check_cycles=8, strip_frames=8,
+                         video_cycles=4, video_fps=25, render_width=640, render_height=480),
     ),
 }
 

@@ -30,7 +30,7 @@ import mujoco
 import numpy as np
 import pandas as pd
 
-from octolib import biped
+from octolib import biped, cache
 from octolib import gait as gaits
 
 TANK_RUN_M = 0.8
@@ -277,3 +277,27 @@ def metrics(frame: pd.DataFrame, cycle_s: float, stable: bool = True,
                                                           cycle_s),
         lateral_drift_cm=float((com[-1, 1] - com[0, 1]) * 100),
         max_tilt_deg=float(frame["tilt_deg"].max()), stable=bool(stable))
+
+
+def cached_run(name: str, cfg: WalkConfig) -> WalkRun:
+    """:func:`run_walk` through :func:`octolib.cache.frame`: the recorded trajectory is
+    stored in ``data/<name>-<hash>.parquet`` keyed by the whole configuration. ``stable`` is
+    recomputed from the trajectory (it covers every cycle, stays finite and below the tilt
+    limit); ``wall_s`` is nan when the run came from the cache."""
+    import math
+
+    computed: dict = {}
+
+    def compute() -> pd.DataFrame:
+        run = run_walk(cfg)
+        computed["run"] = run
+        return run.frame
+
+    df = cache.frame(name, {"walk": cfg.as_dict(), "octolib_walk": 1}, compute)
+    if "run" in computed:
+        return computed["run"]
+    cycle_s = make_sequencer(cfg).cycle_s
+    full = len(df) and df["t_s"].iloc[-1] >= cfg.cycles * cycle_s - 1.5 / cfg.sample_hz
+    stable = bool(full and np.all(np.isfinite(df[["x_m", "y_m", "z_m"]].to_numpy()))
+                  and df["tilt_deg"].max() <= cfg.tilt_limit_deg)
+    return WalkRun(cfg, df, cycle_s, stable, math.nan, cfg.settle_s + cfg.cycles * cycle_s)

@@ -1,0 +1,69 @@
+"""Pictures of a walking run: side-camera frames, frame strips and an mp4.
+
+Frames are rendered off-screen (``MUJOCO_GL`` chosen by :mod:`octolib.gl`) from the cameras
+that :func:`octolib.biped.build_spec` puts in the scene: ``side`` (fixed, looking along +y
+at the walking line, the paper's Figs. 13 and 17 view), ``follow`` (side view tracking the
+robot) and ``top`` (from above). Images are uint8 RGB arrays, shape (n, height, width, 3).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from octolib import cache, gl, walking
+
+
+def film_walk(cfg: walking.WalkConfig, times_s: list[float], camera: str = "follow",
+              width: int = 320, height: int = 240) -> tuple[walking.WalkRun, np.ndarray]:
+    """Run ``cfg`` and render ``camera`` at the gait times ``times_s`` (s after the gait
+    starts); returns the run and the frames, shape (len(times_s), height, width, 3)."""
+    gl.require_backend()
+    frames: list[np.ndarray] = []
+    state: dict = {}
+
+    def grab(twin, t):
+        if "r" not in state:
+            state["r"] = mujoco.Renderer(twin.model, height, width)
+        r = state["r"]
+        r.update_scene(twin.data, camera=camera)
+        frames.append(r.render().copy())
+
+    try:
+        run = walking.run_walk(cfg, frames_at_s=list(times_s), render=grab)
+    finally:
+        if "r" in state:
+            state["r"].close()
+    out = np.array(frames, dtype=np.uint8) if frames else np.zeros((0, height, width, 3), np.uint8)
+    return run, out
+
+
+def cached_frames(name: str, cfg: walking.WalkConfig, times_s: list[float], camera: str,
+                  width: int, height: int) -> np.ndarray:
+    """:func:`film_walk`'s frames through :func:`octolib.cache.arrays` (``data/``)."""
+    config = {"walk": cfg.as_dict(), "times_s": [float(t) for t in times_s],
+              "camera": camera, "size": [width, height]}
+    return cache.arrays(name, config, lambda: {
+        "frames": film_walk(cfg, times_s, camera, width, height)[1]})["frames"]
+
+
+def write_mp4(frames: np.ndarray, path: Path, fps: int) -> Path:
+    """Write RGB ``frames`` (n, h, w, 3) as an mp4 (MPEG-4 part 2, ``mp4v``: the codec that
+    opencv-python-headless can write without extra libraries)."""
+    import cv2
+
+    frames = np.asarray(frames)
+    if frames.ndim != 4 or len(frames) == 0:
+        raise ValueError(f"frames must have shape (n, h, w, 3) with n > 0, got {frames.shape}")
+    h, w = frames.shape[1:3]
+    path = Path(path)
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), float(fps), (w, h))
+    if not writer.isOpened():
+        raise RuntimeError(f"OpenCV could not open an mp4v writer for {path}")
+    try:
+        for f in frames:
+            writer.write(np.ascontiguousarray(f[:, :, ::-1]))
+    finally:
+        writer.release()
+    return path

@@ -1,0 +1,84 @@
+"""The biped twin: mass, buoyancy, geometry, leg calibration, floors, bad input."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from octolib import biped
+
+
+@pytest.fixture(scope="module")
+def flat():
+    return biped.BipedTwin(biped.BipedParams(), floor="flat")
+
+
+def test_total_mass_is_the_papers_0p4_kg(flat):
+    assert flat.total_mass_kg() == pytest.approx(0.4, abs=1e-9)
+
+
+def test_buoyancy_budget_balances_to_the_wet_weight(flat):
+    b = flat.buoyancy_budget()
+    assert b.weight_n == pytest.approx(0.4 * biped.G)
+    # two 3.5 cm balloons in water lift rho * 2 * 4/3 pi r^3 * g = 3.52 N
+    assert b.paper_balloon_lift_n == pytest.approx(998 * 2 * 4 / 3 * np.pi * 0.035**3 * 9.81, rel=1e-9)
+    assert b.paper_balloon_lift_n == pytest.approx(3.52, abs=0.01)
+    assert b.wet_weight_n == pytest.approx(biped.BipedParams().wet_weight_n, abs=1e-6)
+    assert b.legs_lift_n + b.platform_lift_n + b.balloon_lift_n + b.wet_weight_n == \
+        pytest.approx(b.weight_n)
+    # with full 3.5 cm balloons the 0.4 kg robot would float (the paper's budget ignores
+    # the water the legs and the platform displace)
+    assert b.paper_wet_weight_n < 0
+
+
+def test_paper_budget_option_gives_0p40_n():
+    p = biped.BipedParams(wet_weight_n=None)
+    assert p.target_wet_weight_n() == pytest.approx(0.4 * 9.81 - p.paper_balloon_lift_n())
+    assert p.target_wet_weight_n() == pytest.approx(0.40, abs=0.01)
+
+
+def test_legs_are_150_mm_with_7p63_deg_taper():
+    leg = biped.leg_params()
+    assert leg.length_mm == 150 and leg.base_radius_mm == 15 and leg.tip_radius_mm == 5
+    assert leg.taper_deg == pytest.approx(7.63, abs=0.01)
+
+
+def test_height_is_about_0p2_m(flat):
+    assert 0.17 < flat.height_m() < 0.25
+
+
+def test_one_cable_32_mm_bends_the_leg_about_25_deg_and_2_plus_3_mirror_it():
+    bend1, az1 = biped.leg_bend_deg([32, 0, 0])
+    bend23, az23 = biped.leg_bend_deg([0, 32, 32])
+    assert bend1 == pytest.approx(25, abs=1.5)
+    assert bend23 == pytest.approx(bend1, abs=1.5)
+    assert abs(((az23 - az1) % 360) - 180) < 2
+    assert abs(az1) < 2    # cable 1 bends towards +x, the robot's front
+
+
+@pytest.mark.parametrize("floor", biped.FLOORS)
+def test_floor_variants_build_and_stand(floor):
+    import mujoco
+    twin = biped.BipedTwin(floor=floor)
+    twin.set_pull_mm([4, 0, 0, 4, 0, 0])
+    for _ in range(500):
+        mujoco.mj_step(twin.model, twin.data)
+    assert np.all(np.isfinite(twin.data.qpos))
+    assert twin.tilt_deg() < 10
+    assert twin.data.ncon > 0          # the feet touch the floor
+    assert twin.model.opt.density == pytest.approx(998)
+
+
+def test_sand_is_softer_rougher_and_grippier_than_flat():
+    f, s = biped.floor_params("flat"), biped.floor_params("sand")
+    assert s.friction > f.friction and s.solref_s > f.solref_s and s.bump_m > 0
+    assert 0.01 - 1e-12 <= s.layer_m - s.bump_m / 2 and s.layer_m + s.bump_m / 2 <= 0.02 + 1e-12
+
+
+def test_unknown_floor_is_named():
+    with pytest.raises(ValueError, match="'gravel'"):
+        biped.BipedTwin(floor="gravel")
+
+
+def test_negative_pull_is_refused(flat):
+    with pytest.raises(ValueError, match="cables only pull"):
+        flat.set_pull_mm([-1, 0, 0, 0, 0, 0])
