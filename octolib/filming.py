@@ -67,3 +67,28 @@ def write_mp4(frames: np.ndarray, path: Path, fps: int) -> Path:
     finally:
         writer.release()
     return path
+
+
+def cached_filmed_run(name: str, cfg: walking.WalkConfig, times_s: list[float],
+                      camera: str, width: int, height: int
+                      ) -> tuple[walking.WalkRun, np.ndarray]:
+    """One simulation for both the trajectory and the frames, each cached in ``data/``
+    (``<name>-<hash>.parquet`` and ``<name>_frames-<hash>.npz``)."""
+    stash: dict = {}
+
+    def film():
+        if "frames" not in stash:
+            stash["run"], stash["frames"] = film_walk(cfg, times_s, camera, width, height)
+        return stash
+
+    config = {"walk": cfg.as_dict(), "times_s": [float(t) for t in times_s],
+              "camera": camera, "size": [width, height], "octolib_walk": 1}
+    traj = cache.frame(name, config, lambda: film()["run"].frame)
+    frames = cache.arrays(f"{name}_frames", config, lambda: {"frames": film()["frames"]})["frames"]
+    if "run" in stash:
+        return stash["run"], frames
+    cycle_s = walking.make_sequencer(cfg).cycle_s
+    full = len(traj) and traj["t_s"].iloc[-1] >= cfg.cycles * cycle_s - 1.5 / cfg.sample_hz
+    stable = bool(full and traj["tilt_deg"].max() <= cfg.tilt_limit_deg)
+    return walking.WalkRun(cfg, traj, cycle_s, stable, float("nan"),
+                           cfg.settle_s + cfg.cycles * cycle_s), frames

@@ -262,8 +262,14 @@ class WalkMetrics:
 
 
 def metrics(frame: pd.DataFrame, cycle_s: float, stable: bool = True,
-            window_s: float = 0.1) -> WalkMetrics:
-    """All measurements of a recorded run (``frame`` as in :class:`WalkRun`)."""
+            window_s: float = 0.1, skip_cycles: int = 1) -> WalkMetrics:
+    """All measurements of a recorded run (``frame`` as in :class:`WalkRun`).
+
+    The first ``skip_cycles`` cycles start from standing and are left out when the run has
+    more whole cycles than that (so a one-cycle run is measured whole)."""
+    n_all = whole_cycles(frame["t_s"].to_numpy(), cycle_s)
+    skip = skip_cycles if n_all > skip_cycles else 0
+    frame = frame[frame["t_s"] >= frame["t_s"].iloc[0] + skip * cycle_s - 1e-9]
     t = frame["t_s"].to_numpy()
     com = frame[["x_m", "y_m", "z_m"]].to_numpy()
     n_cross, crossed = cycles_to_cross(t, com, cycle_s)
