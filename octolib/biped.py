@@ -248,14 +248,19 @@ def _add_tank(spec: mujoco.MjSpec, fp: FloorParams, seed: int):
 
 def build_spec(params: BipedParams = BipedParams(), floor: str = "flat",
                timestep_s: float = 1e-3, start_x_m: float = -0.28, seed: int = 0,
-               camera_size: tuple[int, int] = (480, 320)) -> tuple[mujoco.MjSpec, BipedHandle]:
+               camera_size: tuple[int, int] = (480, 320), friction_scale: float = 1.0
+               ) -> tuple[mujoco.MjSpec, BipedHandle]:
     """The biped standing in the tank on ``floor``; start at ``start_x_m`` (m, world x).
 
-    ``seed`` draws the sand's height field (unused on ``flat``). Raises ``ValueError``
+    ``seed`` draws the sand's height field (unused on ``flat``); ``friction_scale``
+    multiplies the floor's friction (trial-to-trial variation). Raises ``ValueError``
     naming an unknown floor. Cameras: ``side`` (looks along +y at the walking line),
     ``top`` (from above), ``follow`` (side view tracking the robot).
     """
     fp = floor_params(floor)
+    if not friction_scale > 0:
+        raise ValueError(f"friction_scale={friction_scale} must be positive")
+    fp = replace(fp, friction=fp.friction * friction_scale)
     p = params
     spec = mujoco.MjSpec()
     spec.modelname = f"octopus_biped_{floor}"
@@ -327,8 +332,8 @@ def build_spec(params: BipedParams = BipedParams(), floor: str = "flat",
                               xyaxes=[1, 0, 0, 0, 0.12, 1], fovy=38)
     spec.worldbody.add_camera(name="top", pos=[0.0, 0.0, 0.95], xyaxes=[1, 0, 0, 0, 1, 0],
                               fovy=50)
-    body.add_camera(name="follow", pos=[0.0, -0.45, -0.07], xyaxes=[1, 0, 0, 0, 0.1, 1],
-                    fovy=45, mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM)
+    body.add_camera(name="follow", pos=[0.0, -0.42, -0.03], xyaxes=[1, 0, 0, 0, 0.05, 1],
+                    fovy=40, mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM)
     del L
     _set_mass_and_buoyancy(spec, h)
     return spec, h
@@ -397,9 +402,10 @@ class BipedTwin:
 
     def __init__(self, params: BipedParams = BipedParams(), floor: str = "flat",
                  timestep_s: float = 1e-3, start_x_m: float = -0.28, seed: int = 0,
-                 start_yaw_deg: float = 0.0):
+                 start_yaw_deg: float = 0.0, friction_scale: float = 1.0):
         self.params, self.floor_name, self.seed = params, floor, seed
-        self.spec, self.handle = build_spec(params, floor, timestep_s, start_x_m, seed)
+        self.spec, self.handle = build_spec(params, floor, timestep_s, start_x_m, seed,
+                                            friction_scale=friction_scale)
         self.model = self.spec.compile()
         self.data = mujoco.MjData(self.model)
         m = self.model

@@ -14,6 +14,9 @@ import numpy as np
 
 from octolib import cache, gl, walking
 
+# bump when camera placement in octolib.biped changes (cameras do not change the physics)
+FILM_VERSION = 2
+
 
 def film_walk(cfg: walking.WalkConfig, times_s: list[float], camera: str = "follow",
               width: int = 320, height: int = 240) -> tuple[walking.WalkRun, np.ndarray]:
@@ -43,7 +46,7 @@ def cached_frames(name: str, cfg: walking.WalkConfig, times_s: list[float], came
                   width: int, height: int) -> np.ndarray:
     """:func:`film_walk`'s frames through :func:`octolib.cache.arrays` (``data/``)."""
     config = {"walk": cfg.as_dict(), "times_s": [float(t) for t in times_s],
-              "camera": camera, "size": [width, height]}
+              "camera": camera, "size": [width, height], "cameras": FILM_VERSION}
     return cache.arrays(name, config, lambda: {
         "frames": film_walk(cfg, times_s, camera, width, height)[1]})["frames"]
 
@@ -82,7 +85,8 @@ def cached_filmed_run(name: str, cfg: walking.WalkConfig, times_s: list[float],
         return stash
 
     config = {"walk": cfg.as_dict(), "times_s": [float(t) for t in times_s],
-              "camera": camera, "size": [width, height], "octolib_walk": 1}
+              "camera": camera, "size": [width, height], "octolib_walk": 1,
+              "cameras": FILM_VERSION}
     traj = cache.frame(name, config, lambda: film()["run"].frame)
     frames = cache.arrays(f"{name}_frames", config, lambda: {"frames": film()["frames"]})["frames"]
     if "run" in stash:

@@ -55,6 +55,8 @@ class WalkConfig:
     seed: int = 0                    # sand height field
     params: biped.BipedParams = biped.BipedParams()
     tilt_limit_deg: float = 60.0     # beyond this the robot counts as tipped over
+    friction_scale: float = 1.0      # multiplies the floor's friction (trial variation)
+    pull_offset_mm: tuple[float, ...] = (0.0,) * 6   # per-cable error added to F/B pulls
 
     def __post_init__(self) -> None:
         gaits.check_period(self.period_s)
@@ -83,6 +85,9 @@ class WalkRun:
 def make_sequencer(cfg: WalkConfig) -> gaits.Sequencer:
     table = gaits.gait(cfg.gait)
     pulls = gaits.pulls_mm(table, cfg.pull_mm, cfg.params.bias_pull_mm, cfg.back_pull_mm)
+    active = table.to_numpy() != "O"
+    pulls = np.clip(pulls + active * np.asarray(cfg.pull_offset_mm, float).reshape(1, 6),
+                    0.0, 32.0)
     start = gaits.pulls_mm(table.iloc[:1].replace({"F": "O", "B": "O"}), cfg.pull_mm,
                           cfg.params.bias_pull_mm)[0]
     return gaits.Sequencer(pulls, cfg.period_s, start_mm=start)
@@ -98,7 +103,7 @@ def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=Non
 
     wall0 = time.perf_counter()
     twin = biped.BipedTwin(cfg.params, cfg.floor, cfg.timestep_s, cfg.start_x_m, cfg.seed,
-                           cfg.start_yaw_deg)
+                           cfg.start_yaw_deg, cfg.friction_scale)
     m, d = twin.model, twin.data
     seq = make_sequencer(cfg)
     twin.set_pull_mm(seq.start())
