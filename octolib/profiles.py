@@ -35,11 +35,21 @@ class BipedSizes:
 
 
 @dataclass(frozen=True)
+class SpeedSizes:
+    """Notebook 05, walking speed against gait frequency (trials per motion period)."""
+
+    periods_s: tuple[float, ...]   # motion periods T (s), within 0.3-1.0
+    trials: int                    # trials per period and floor (>= 3 for the 3-sigma rule)
+    cycles: int                    # gait cycles per trial (the first is left out if > 1)
+
+
+@dataclass(frozen=True)
 class Profile:
     name: str
     description: str
     servo: ServoSizes
     biped: BipedSizes
+    speed: SpeedSizes
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -52,6 +62,7 @@ PROFILES: dict[str, Profile] = {
         servo=ServoSizes(curve_points=201),
         biped=BipedSizes(straight_cycles=2, turn_cycles=2, dt_check_cycles=2, strip_frames=6,
                          video_cycles=1, video_fps=15, render_width=320, render_height=240),
+        speed=SpeedSizes(periods_s=(0.3, 0.6, 1.0), trials=3, cycles=1),
     ),
     "standard": Profile(
         name="standard",
@@ -59,6 +70,7 @@ PROFILES: dict[str, Profile] = {
         servo=ServoSizes(curve_points=2001),
         biped=BipedSizes(straight_cycles=6, turn_cycles=4, dt_check_cycles=4, strip_frames=8,
                          video_cycles=2, video_fps=20, render_width=480, render_height=320),
+        speed=SpeedSizes(periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=10, cycles=2),
     ),
     "paper": Profile(
         name="paper",
@@ -66,6 +78,7 @@ PROFILES: dict[str, Profile] = {
         servo=ServoSizes(curve_points=2001),
         biped=BipedSizes(straight_cycles=12, turn_cycles=8, dt_check_cycles=8, strip_frames=8,
                          video_cycles=4, video_fps=25, render_width=640, render_height=480),
+        speed=SpeedSizes(periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=10, cycles=5),
     ),
 }
 

@@ -1,0 +1,61 @@
+"""Speed-frequency trials: seeded perturbations, summaries with the 3-sigma rules, fits."""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from octolib import speed_trials as st
+
+
+def test_trial_draws_are_seeded_and_distinct():
+    a = st.trial_config("flat", 0.5, 0, seed=0, cycles=1)
+    b = st.trial_config("flat", 0.5, 0, seed=0, cycles=1)
+    c = st.trial_config("flat", 0.5, 1, seed=0, cycles=1)
+    assert a == b and a != c
+    assert 0.9 <= a.friction_scale <= 1.1 and len(a.pull_offset_mm) == 6
+    assert a.period_s == 0.5 and a.floor == "flat"
+
+
+def _trials(speeds: dict, stable=None) -> pd.DataFrame:
+    rows = []
+    for T, vs in speeds.items():
+        for k, v in enumerate(vs):
+            rows.append({"floor": "flat", "period_s": T, "trial": k, "mean_speed_cm_s": v,
+                         "stable": True if stable is None else stable[T][k]})
+    return pd.DataFrame(rows)
+
+
+def test_classic_rule_cannot_remove_one_of_ten_but_loo_can():
+    vs = [5.0, 5.1, 4.9, 5.0, 5.05, 4.95, 5.02, 4.98, 5.01, 50.0]   # one wild trial
+    classic = st.summarize(_trials({0.5: vs}), "classic").iloc[0]
+    loo = st.summarize(_trials({0.5: vs}), "loo").iloc[0]
+    assert classic.removed == 0 and loo.removed == 1
+    assert loo.mean_speed_cm_s == pytest.approx(np.mean(vs[:-1]))
+
+
+def test_too_few_trials_raise_and_unstable_periods_are_flagged():
+    with pytest.raises(ValueError, match="T=0.5 s has 2 trials"):
+        st.summarize(_trials({0.5: [1.0, 2.0]}))
+    df = _trials({0.5: [1, 2, 3], 0.6: [1, 2, 3]},
+                 stable={0.5: [False] * 3, 0.6: [True, True, False]})
+    s = st.summarize(df).set_index("period_s")
+    assert s.loc[0.5, "flag"] == "all trials unstable" and np.isnan(s.loc[0.5, "mean_speed_cm_s"])
+    assert s.loc[0.6, "flag"] == "only 2 stable trials" and np.isnan(s.loc[0.6, "mean_speed_cm_s"])
+
+
+def test_fits_recover_a_known_line():
+    f = np.array([1.0, 1.5, 2.0, 3.0])
+    through = st.fit_line(f, 2.0 * f, through_origin=True)
+    assert through.slope == pytest.approx(2.0) and through.r2 == pytest.approx(1.0)
+    off = st.fit_line(f, 2.0 * f + 1.0, through_origin=False)
+    assert (off.slope, off.intercept) == pytest.approx((2.0, 1.0))
+    assert st.fit_line(f, 2.0 * f + 1.0, through_origin=True).r2 < 1.0
+
+
+def test_run_trials_refuses_bad_periods(tmp_path, monkeypatch):
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
+    with pytest.raises(ValueError, match="T=0.2"):
+        st.run_trials(["flat"], [0.2], trials=3, seed=0, cycles=1)
+    with pytest.raises(ValueError, match="'mud'"):
+        st.run_trials(["mud"], [0.5], trials=3, seed=0, cycles=1)
