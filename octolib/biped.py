@@ -21,14 +21,20 @@ Modelling choices (all documented in notebook 04):
   :func:`calibrate_cable_stiffness`) so that one 32 mm pull bends a leg 25 deg in air,
   the paper's Fig. 12 figure.
 - **Mass and buoyancy**: total dry mass 0.4 kg (paper); legs of silicone (density from
-  :class:`octolib.arm.ArmParams`), platform mass the remainder. Every part gets the buoyancy
-  of the water it displaces, as an upward force at its centre of mass (MuJoCo ``gravcomp``).
-  The paper balances its robot with its weight against the lift of two balloons of radius
-  3.5 cm only: 0.4 kg x g = 3.92 N against 3.52 N, leaving 0.40 N of wet weight. Counting
-  also the water the legs and the platform displace, full 3.5 cm balloons would make a
-  0.4 kg robot float; so the twin keeps the paper's wet weight (``wet_weight_n``) and gives
-  the balloons the lift that leaves it, reported as an effective balloon radius
-  (:meth:`BipedTwin.buoyancy_budget`).
+  :class:`octolib.arm.ArmParams`), the platform (servos and frame, density 3000 kg/m^3) the
+  remainder. Every part gets the buoyancy of the water it displaces, as an upward force at
+  its centre of mass (MuJoCo ``gravcomp``). The paper balances its robot by its weight
+  against the lift of two balloons of radius 3.5 cm only: 0.4 kg x g = 3.92 N against
+  3.52 N, leaving 0.40 N. Counting also the water the legs and the platform displace, full
+  3.5 cm balloons would make a 0.4 kg robot float; so the balloons get the lift that leaves
+  the wet weight ``wet_weight_n`` (0.10 N; ``None`` gives the paper's 0.40 N budget),
+  reported as an effective balloon radius (:meth:`BipedTwin.buoyancy_budget`). With 0.40 N,
+  or with the legs 70 mm apart, the twin rolls onto a lifted leg and the swing foot never
+  leaves the floor: a side-by-side biped on point feet balances on one leg only when the
+  buoyancy, above the centre of mass, nearly carries it.
+- **Stance**: legs 40 mm apart (10 mm between the 15 mm bases), balloons resting on the
+  platform, left and right; the feet get torsional friction (condim 4, 1 cm) for the
+  contact patch of a soft tip, which resists the yaw a one-legged push produces.
 - **Water**: density and viscosity from :mod:`octolib.arm` (MuJoCo's inertia-box fluid
   model gives drag on every body).
 - **Floors**: ``flat`` is a rigid plane (wet silicone on a plastic tank bottom, friction
@@ -112,7 +118,8 @@ class BipedParams:
 
     Paper values: total mass 0.4 kg, height about 0.2 m, legs 150 mm at 7.63 deg, two
     balloons of radius 3.5 cm. The platform's size and the leg spacing are not given in the
-    text; they are chosen to fit two 15 mm legs side by side under a box holding six servos.
+    text; they are chosen to fit two 15 mm legs side by side under a box holding six servos
+    (see the module docstring for the stance, buoyancy and wet-weight choices).
     """
 
     leg: arm.ArmParams = field(default_factory=leg_params)
@@ -275,7 +282,6 @@ def build_spec(params: BipedParams = BipedParams(), floor: str = "flat",
                            rgb1=[0.78, 0.80, 0.83], rgb2=[0.70, 0.72, 0.76])
     mat = spec.add_material(name="floor_mat", texrepeat=[8, 4.5])
     mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
-    del tex
     surface = _add_tank(spec, fp, seed)
     spec.worldbody.add_light(name="sun", pos=[0, -0.3, 1.2], dir=[0, 0.25, -1],
                              diffuse=[0.8, 0.8, 0.8])
@@ -327,14 +333,12 @@ def build_spec(params: BipedParams = BipedParams(), floor: str = "flat",
             friction=[fp.friction, p.foot_friction_torsional, 1e-4])
         h.foot_geoms.append(foot)
     # cameras: side (fixed, looks along +y), top (fixed), follow (tracks the platform)
-    L = TANK_M[0]
     spec.worldbody.add_camera(name="side", pos=[-0.20, -0.62, 0.13],
                               xyaxes=[1, 0, 0, 0, 0.12, 1], fovy=38)
     spec.worldbody.add_camera(name="top", pos=[0.0, 0.0, 0.95], xyaxes=[1, 0, 0, 0, 1, 0],
                               fovy=50)
     body.add_camera(name="follow", pos=[0.0, -0.42, -0.03], xyaxes=[1, 0, 0, 0, 0.05, 1],
                     fovy=40, mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM)
-    del L
     _set_mass_and_buoyancy(spec, h)
     return spec, h
 
@@ -476,7 +480,8 @@ class BipedTwin:
             paper_wet_weight_n=weight - legs_l - plat_l - paper_bal)
 
     def height_m(self) -> float:
-        """Height of the robot's highest point above the floor surface (m), geoms' extents."""
+        """Height of the robot's highest point above the floor under it (m): the top of its
+        spheres (balloons) and boxes (platform); legs are lower."""
         m, d = self.model, self.data
         top = -np.inf
         for g in range(m.ngeom):
