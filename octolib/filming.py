@@ -96,3 +96,18 @@ def cached_filmed_run(name: str, cfg: walking.WalkConfig, times_s: list[float],
     stable = bool(full and traj["tilt_deg"].max() <= cfg.tilt_limit_deg)
     return walking.WalkRun(cfg, traj, cycle_s, stable, float("nan"),
                            cfg.settle_s + cfg.cycles * cycle_s), frames
+
+
+def write_gif(frames: np.ndarray, path: Path, fps: int) -> Path:
+    """Write RGB ``frames`` (n, h, w, 3) as a looping animated GIF (Pillow), which every
+    browser plays inline, unlike the ``mp4v`` codec of :func:`write_mp4`."""
+    from PIL import Image
+
+    frames = np.asarray(frames)
+    if frames.ndim != 4 or len(frames) == 0:
+        raise ValueError(f"frames must have shape (n, h, w, 3) with n > 0, got {frames.shape}")
+    images = [Image.fromarray(f) for f in frames]
+    path = Path(path)
+    images[0].save(path, save_all=True, append_images=images[1:], loop=0,
+                   duration=int(round(1000 / fps)))
+    return path

@@ -24,7 +24,8 @@ class ServoSizes:
 class BipedSizes:
     """Notebook 04, biped walking twin and gait design."""
 
-    straight_cycles: int        # gait cycles of the straight runs (flat T=0.5 s, T=0.3 s, sand)
+    straight_cycles: int        # gait cycles of the straight runs (flat T=0.5 s, T=0.3 s, sand);
+                                # at most 9: the 0.8 m tank leaves the robot about 0.6 m to walk
     turn_cycles: int            # gait cycles of each turning run
     dt_check_cycles: int        # cycles of the run repeated at half the physics timestep
     strip_frames: int           # frames in each side-camera strip (one cycle)
@@ -76,7 +77,7 @@ PROFILES: dict[str, Profile] = {
         name="paper",
         description="the papers' full sizes (hours; meant for a cluster)",
         servo=ServoSizes(curve_points=2001),
-        biped=BipedSizes(straight_cycles=12, turn_cycles=8, dt_check_cycles=8, strip_frames=8,
+        biped=BipedSizes(straight_cycles=9, turn_cycles=8, dt_check_cycles=8, strip_frames=8,
                          video_cycles=4, video_fps=25, render_width=640, render_height=480),
         speed=SpeedSizes(periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=10, cycles=5),
     ),
