@@ -76,6 +76,30 @@ class SnakeSizes:
 
 
 @dataclass(frozen=True)
+class BipedSizes:
+    """Notebook 04, biped walking twin and gait design."""
+
+    straight_cycles: int        # gait cycles of the straight runs (flat T=0.5 s, T=0.3 s, sand);
+                                # at most 9: the 0.8 m tank leaves the robot about 0.6 m to walk
+    turn_cycles: int            # gait cycles of each turning run
+    dt_check_cycles: int        # cycles of the run repeated at half the physics timestep
+    strip_frames: int           # frames in each side-camera strip (one cycle)
+    video_cycles: int           # cycles in the mp4
+    video_fps: int
+    render_width: int           # pixels of rendered frames
+    render_height: int
+
+
+@dataclass(frozen=True)
+class SpeedSizes:
+    """Notebook 05, walking speed against gait frequency (trials per motion period)."""
+
+    periods_s: tuple[float, ...]   # motion periods T (s), within 0.3-1.0
+    trials: int                    # trials per period and floor (>= 3 for the 3-sigma rule)
+    cycles: int                    # gait cycles per trial (the first is left out if > 1)
+
+
+@dataclass(frozen=True)
 class Profile:
     name: str
     description: str
@@ -84,6 +108,8 @@ class Profile:
     model: ModelSizes
     posture: PostureSizes
     snake: SnakeSizes
+    biped: BipedSizes
+    speed: SpeedSizes
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -105,6 +131,9 @@ PROFILES: dict[str, Profile] = {
                          ppo_timesteps=1024, ppo_seeds=1, ppo_episode_steps=250,
                          stiffness_values=(5e-4,), stiffness_every=(9, 10, 10),
                          stiffness_control_steps=100),
+        biped=BipedSizes(straight_cycles=2, turn_cycles=2, dt_check_cycles=2, strip_frames=6,
+                         video_cycles=1, video_fps=15, render_width=320, render_height=240),
+        speed=SpeedSizes(periods_s=(0.3, 0.6, 1.0), trials=3, cycles=1),
     ),
     "standard": Profile(
         name="standard",
@@ -121,6 +150,9 @@ PROFILES: dict[str, Profile] = {
                          ppo_timesteps=20480, ppo_seeds=1, ppo_episode_steps=1000,
                          stiffness_values=(1e-4, 5e-4, 2e-3, 8e-3), stiffness_every=(4, 4, 5),
                          stiffness_control_steps=250),
+        biped=BipedSizes(straight_cycles=6, turn_cycles=4, dt_check_cycles=4, strip_frames=8,
+                         video_cycles=2, video_fps=20, render_width=480, render_height=320),
+        speed=SpeedSizes(periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=10, cycles=2),
     ),
     "paper": Profile(
         name="paper",
@@ -138,6 +170,9 @@ PROFILES: dict[str, Profile] = {
                          ppo_timesteps=2_000_000, ppo_seeds=3, ppo_episode_steps=1000,
                          stiffness_values=(3e-5, 1e-4, 3e-4, 1e-3, 2e-3, 5e-3, 1e-2),
                          stiffness_every=(1, 1, 1), stiffness_control_steps=1000),
+        biped=BipedSizes(straight_cycles=9, turn_cycles=8, dt_check_cycles=8, strip_frames=8,
+                         video_cycles=4, video_fps=25, render_width=640, render_height=480),
+        speed=SpeedSizes(periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=10, cycles=5),
     ),
 }
 
