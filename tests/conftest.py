@@ -3,6 +3,8 @@ figures and executed copies in a temporary folder so a test run never overwrites
 from __future__ import annotations
 
 import os
+
+import octolib  # noqa: F401  first, so MuJoCo gets the headless GL backend before any test imports it
 from pathlib import Path
 
 import pytest

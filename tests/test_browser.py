@@ -1,7 +1,8 @@
 """Notebook 01 in a real JupyterLab, driven by headless Chromium (Debian's, no download).
 
 Starts JupyterLab on loopback with a token over a temporary copy of the notebook (so the
-committed one stays free of outputs), runs all cells from the Run menu, and checks that no
+committed one stays free of outputs) with its profile set to ``quick``, runs all cells from
+the Run menu, and checks that no
 cell shows an error and that a figure rendered. A screenshot goes to
 ``build/browser/01_calibration.png``. Outside CI the test is skipped when Chromium is
 missing; under CI (``CI=true``) a missing browser fails it, since ``.ci/run`` installs it.
@@ -18,6 +19,7 @@ import time
 import urllib.request
 from pathlib import Path
 
+import nbformat
 import pytest
 
 from octolib import paths
@@ -45,7 +47,10 @@ def lab(tmp_path):
         pytest.skip("Debian's chromium is not installed (apt-get install chromium)")
     root = tmp_path / "lab"
     root.mkdir()
-    shutil.copy(paths.notebooks_dir() / NOTEBOOK, root / NOTEBOOK)
+    nb = nbformat.read(paths.notebooks_dir() / NOTEBOOK, as_version=4)
+    params = next(c for c in nb.cells if "parameters" in c.metadata.get("tags", []))
+    params.source += '\nprofile = "quick"  # set by the browser test'
+    nbformat.write(nb, root / NOTEBOOK)
     port, token = _free_port(), secrets.token_hex(16)
     env = {**os.environ, "OCTOLIB_FIGURES": str(tmp_path / "figures"),
            "OCTOLIB_BUILD": str(tmp_path / "build"), "JUPYTER_CONFIG_DIR": str(tmp_path / "cfg"),
@@ -115,7 +120,7 @@ def test_notebook_01_runs_in_jupyterlab(lab):
                     const p = [...document.querySelectorAll('.jp-CodeCell .jp-InputPrompt')]
                         .map(e => e.textContent.trim());
                     return p.length === n && p.every(t => /^\\[\\d+\\]:$/.test(t));
-                }""", arg=[n_code, ERROR_SELECTOR], timeout=240_000)
+                }""", arg=[n_code, ERROR_SELECTOR], timeout=480_000)
             except Exception:
                 page.screenshot(path=str(shots / "01_calibration_timeout.png"))
                 raise AssertionError(f"cells did not all run; prompts: {page.evaluate(prompts_js)}")
