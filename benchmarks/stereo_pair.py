@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from octolib import arm_dataset, profiles, stereo
+from octolib import arm_dataset, profiles, stereo, stereo_twin
 
 
 def main() -> None:
@@ -29,7 +29,7 @@ def main() -> None:
     print(f"calibration ({P.arm.calibration_views} views, render + calibrate): "
           f"{time.perf_counter() - t0:.2f} s")
     calib = rendered.calib
-    twin, scene = stereo.build_scene(setup.arm, "air", setup.rig, setup.board)
+    twin, scene = stereo_twin.build_scene(setup.arm, "air", setup.rig, setup.board)
     twin.settle([1.0, 2.0, 2.5])
     matcher = stereo.sgbm_matcher(calib, (250.0, 550.0))
     rect = stereo.Rectifier(calib)

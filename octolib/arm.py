@@ -348,9 +348,9 @@ class ArmTwin:
     """One arm in a model of its own, ready to settle poses.
 
     ``ArmTwin(params, medium="air")``; :meth:`settle` takes servo pulses in ms.
-    ``model``/``data`` are exposed so a camera rig can be added (see :mod:`octolib.stereo`);
-    build the spec with :func:`build_spec` and hand extra elements to it before compiling
-    when you need more bodies.
+    ``model``/``data`` are exposed so a camera rig can render them (see
+    :mod:`octolib.stereo_twin`). For more bodies, build the spec with :func:`build_spec`, add
+    to it, and pass ``spec`` and ``handle`` here; it is compiled once.
     """
 
     def __init__(self, params: ArmParams = ArmParams(), medium: str = "air",

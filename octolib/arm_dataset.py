@@ -23,7 +23,7 @@ import multiprocessing as mp
 import numpy as np
 import pandas as pd
 
-from octolib import arm, cache, profiles, servo, stereo
+from octolib import arm, cache, profiles, servo, stereo, stereo_twin
 
 AXES = ("x", "y", "z")
 MARKER_COLUMNS = [f"p{m}_{a}_mm" for m in range(1, arm.N_MARKERS + 1) for a in AXES]
@@ -95,7 +95,7 @@ _WORKER: dict = {}
 
 
 def _init_worker(setup: CollectionSetup, calib_arrays: dict) -> None:
-    twin, scene = stereo.build_scene(setup.arm, setup.medium, setup.rig, setup.board)
+    twin, scene = stereo_twin.build_scene(setup.arm, setup.medium, setup.rig, setup.board)
     calib = stereo.StereoCalibration.from_arrays(calib_arrays)
     _WORKER.update(setup=setup, twin=twin, scene=scene, calib=calib,
                    matcher=stereo.sgbm_matcher(calib, (250.0, 550.0)),
@@ -122,8 +122,8 @@ def measure_pose(pose_id: int, pulses_ms: np.ndarray) -> dict:
     res = w["twin"].settle(pulses_ms, setup.settle)
     left, right = w["scene"].render_pair()
     rng = np.random.default_rng([setup.seed, pose_id])
-    left, right = (stereo.add_noise(left, setup.noise_sigma, rng),
-                   stereo.add_noise(right, setup.noise_sigma, rng))
+    left, right = (stereo_twin.add_noise(left, setup.noise_sigma, rng),
+                   stereo_twin.add_noise(right, setup.noise_sigma, rng))
     meas = stereo.measure_pair(left, right, w["calib"], w["matcher"], w["rectifier"],
                                max_row_diff_px=MAX_ROW_DIFF_PX,
                                max_depth_diff_mm=MAX_DEPTH_DIFF_MM, depth_window_px=DEPTH_WINDOW_PX)
@@ -150,11 +150,11 @@ def _measure_chunk(items: list[tuple[int, np.ndarray]]) -> list[dict]:
 
 
 # ---- collection ----------------------------------------------------------------------------
-def calibrate_setup(setup: CollectionSetup, n_views: int) -> stereo.RenderedCalibration:
+def calibrate_setup(setup: CollectionSetup, n_views: int) -> stereo_twin.RenderedCalibration:
     """Calibrate the setup's rig from ``n_views`` rendered chessboard pairs (seeded)."""
-    twin, scene = stereo.build_scene(setup.arm, setup.medium, setup.rig, setup.board)
+    twin, scene = stereo_twin.build_scene(setup.arm, setup.medium, setup.rig, setup.board)
     try:
-        return stereo.calibrate_rendered(scene, setup.board, n_views, setup.seed, setup.noise_sigma)
+        return stereo_twin.calibrate_rendered(scene, setup.board, n_views, setup.seed, setup.noise_sigma)
     finally:
         scene.close()
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from octolib import arm, stereo
+from octolib import arm, stereo, stereo_twin
 
 RIG = stereo.StereoRig()
 BOARD = stereo.Chessboard()
@@ -12,7 +12,7 @@ BOARD = stereo.Chessboard()
 
 @pytest.fixture(scope="module")
 def scene():
-    twin, sc = stereo.build_scene(arm.ArmParams(), "air", RIG, BOARD)
+    twin, sc = stereo_twin.build_scene(arm.ArmParams(), "air", RIG, BOARD)
     yield twin, sc
     sc.close()
 
@@ -21,7 +21,7 @@ def scene():
 def calibrated(scene):
     _, sc = scene
     blank = sc.render_pair()  # the arm, no board: must be skipped
-    return stereo.calibrate_rendered(sc, BOARD, n_views=6, seed=1, extra_views=[blank])
+    return stereo_twin.calibrate_rendered(sc, BOARD, n_views=6, seed=1, extra_views=[blank])
 
 
 def test_true_rig_geometry():
@@ -84,7 +84,7 @@ def test_folder_session_round_trip(tmp_path, scene, calibrated):
     res = twin.settle([2.5, 1.0, 2.5])
     pair = sc.render_pair()
     stereo.save_session(tmp_path / "lab", BOARD, calibrated.views[:6], calibrated.reference,
-                        stereo.board_rotation_upright(), stereo.REFERENCE_BOARD_ORIGIN_MM,
+                        stereo.board_rotation_upright(), stereo_twin.REFERENCE_BOARD_ORIGIN_MM,
                         arm_pairs=[pair])
     calib, board = stereo.load_session(tmp_path / "lab")
     assert board == BOARD
