@@ -65,11 +65,18 @@ def main() -> None:
     x0 = np.repeat(engine.x0[None], len(gaits), axis=0)
     pool = mujoco.rollout.Rollout(nthread=a.threads)
     datas = [mujoco.MjData(engine.model) for _ in range(a.threads)]
-    t_raw = median_time(lambda: pool.rollout(engine.model, datas, x0, ctrl), a.repeat)
-    t_engine = median_time(lambda: engine.run(gaits, a.steps), a.repeat)
+    # interleaved repeats (raw, engine, loop, raw, ...) so that load from other processes
+    # on a shared machine hits all three alike; medians of each
+    runs = {"raw": lambda: pool.rollout(engine.model, datas, x0, ctrl),
+            "engine": lambda: engine.run(gaits, a.steps),
+            "loop": lambda: python_loop(a.kind, params, gaits, a.steps)}
+    times = {k: [] for k in runs}
+    for _ in range(a.repeat):
+        for k, fn in runs.items():
+            times[k].append(median_time(fn, 1))
+    t_raw, t_engine, t_loop = (statistics.median(times[k]) for k in ("raw", "engine", "loop"))
     pool.close()
     engine.close()
-    t_loop = median_time(lambda: python_loop(a.kind, params, gaits, a.steps), a.repeat)
     per_min = lambda t: 60 * len(gaits) / t
     print(f"{a.kind} robot, {len(gaits)} gaits x {a.steps} control steps "
           f"({a.steps * params.substeps} physics steps), {a.threads} threads, median of {a.repeat}")
