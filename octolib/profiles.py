@@ -87,7 +87,7 @@ PROFILES: dict[str, Profile] = {
                          ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(1, 3, 6, 9, 12),
                          ppo_timesteps=2_000_000, ppo_seeds=3, ppo_episode_steps=1000,
                          stiffness_values=(3e-5, 1e-4, 3e-4, 1e-3, 2e-3, 5e-3, 1e-2),
-                         stiffness_every=(1, 1, 1), stiffness_control_steps=1000),
+                         stiffness_every=(2, 3, 3), stiffness_control_steps=1000),
     ),
 }
 

@@ -155,3 +155,22 @@ def test_r2_sigma_matches_fig3_margin_point():
     r = snake_rl.RewardConfig("R2", alpha=1.0, mu_m_s=0.024)
     assert r.speed_term(0.027) == pytest.approx(0.1, rel=1e-6)
     assert r.speed_term(0.024) > r.speed_term(0.027)
+
+
+def test_ablation_parameters_reach_the_rigid_model():
+    m = snake.build_model("rigid", P.with_(rigid_range_deg=12.0, rigid_torque_limit=3.0))
+    hinge = [j for j in range(m.njnt) if m.jnt_limited[j]]
+    assert np.degrees(m.jnt_range[hinge, 1]) == pytest.approx([12.0] * 5)
+    assert snake.torque_limit_nm(m) == pytest.approx(3.0 * P.torque_scale_nm)
+    soft = snake.build_model("soft", P.with_(passive_stiffness_nm_per_rad=5e-4))
+    assert set(soft.jnt_stiffness[soft.jnt_stiffness > 0]) == {5e-4}
+
+
+def test_profiles_size_the_snake_notebook():
+    from octolib import profiles
+
+    paper = profiles.get("paper").snake
+    assert len(sweep.gaits_for(paper)) == 3600 and paper.control_steps == 1000
+    assert paper.ppo_seeds == 3
+    quick = profiles.get("quick").snake
+    assert len(sweep.gaits_for(quick)) < len(sweep.gaits_for(profiles.get("standard").snake))
