@@ -169,7 +169,7 @@ PROFILES: dict[str, Profile] = {
                          ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(1, 3, 6, 9, 12),
                          ppo_timesteps=2_000_000, ppo_seeds=3, ppo_episode_steps=1000,
                          stiffness_values=(3e-5, 1e-4, 3e-4, 1e-3, 2e-3, 5e-3, 1e-2),
-                         stiffness_every=(1, 1, 1), stiffness_control_steps=1000),
+                         stiffness_every=(2, 3, 3), stiffness_control_steps=1000),
         biped=BipedSizes(straight_cycles=9, turn_cycles=8, dt_check_cycles=8, strip_frames=8,
                          video_cycles=4, video_fps=25, render_width=640, render_height=480),
         speed=SpeedSizes(periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=10, cycles=5),
