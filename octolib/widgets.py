@@ -25,6 +25,7 @@ class Explorer:
 
     controls: dict[str, W.ValueWidget]
     draw: Callable[..., plt.Figure]
+    extras: Callable[[], list] | None = None  # more to display after each figure (a GIF, ...)
     output: W.Output = field(default_factory=W.Output)
     figure: plt.Figure | None = None
 
@@ -38,6 +39,8 @@ class Explorer:
         with self.output:
             self.output.clear_output(wait=True)
             display(self.figure)
+            for item in (self.extras() if self.extras else []):
+                display(item)
         return self.figure
 
     def show(self) -> plt.Figure:
@@ -47,6 +50,8 @@ class Explorer:
         display(W.VBox([W.HBox(list(self.controls.values())), self.output]))
         fig = self.redraw()
         display(fig)  # the static copy papermill keeps (a widget view needs a front end)
+        for item in (self.extras() if self.extras else []):
+            display(item)
         return fig
 
 
@@ -79,4 +84,86 @@ def arm_explorer(predict_model: Callable[[np.ndarray], np.ndarray],
         return fig
 
     controls = {f"x{i + 1}": _pulse_slider(i + 1, v) for i, v in enumerate(pulses_ms)}
+    return Explorer(controls, draw)
+
+
+def snake_explorer(grid, params, n_control_steps: int, gif_path,
+                   gait: tuple[str, float, float, float] = ("soft", 1.0, 4.6, 72.0)) -> Explorer:
+    """Gait equation explorer: one gait tau = A sin(w t + n phi) on either snake.
+
+    Runs it (:func:`octolib.snake.simulate_gait`), marks its V and P on the grid scatter
+    ``grid`` (columns robot, speed_m_s, power_w, unstable), and shows a short top-view clip
+    of its last second as a GIF written to ``gif_path``.
+    """
+    from IPython.display import Image
+
+    from octolib import filming, snake, snake_analysis
+
+    state: dict = {}
+
+    def draw(robot: str, amplitude: float, omega: float, phi_deg: float) -> plt.Figure:
+        run = snake.simulate_gait(robot, amplitude, omega, phi_deg, n_control_steps, params)
+        v, p = float(run["speed_m_s"][0]), float(run["power_w"][0])
+        fig, ax = plt.subplots(figsize=(6.2, 4))
+        for kind in ("rigid", "soft"):
+            g = grid[(grid.robot == kind) & ~grid.unstable.astype(bool)]
+            ax.scatter(g.speed_m_s, 1e3 * g.power_w, s=6, alpha=0.25, color=COLORS[kind],
+                       label=f"{kind} grid")
+        ax.scatter([v], [1e3 * p], s=160, marker="*", color=COLORS[robot], edgecolor="k",
+                   zorder=5, label=f"this {robot} gait")
+        ax.set_yscale("log")
+        flag = " (unstable!)" if bool(run["unstable"][0]) else ""
+        ax.set(xlabel="V, mean CoM speed (m/s)", ylabel="P, mean power (mW)",
+               title=f"A={amplitude:.1f}, w={omega:.1f}, phi={phi_deg:.0f} deg: "
+                     f"V={v:.4f} m/s, P={1e3 * p:.4f} mW{flag}")
+        ax.legend(fontsize=8)
+        q = run["qpos"]
+        last = q[-min(len(q), 50)::4]  # the last second at 12.5 frames/s
+        state["frames"] = np.array(snake_analysis.render_frames(robot, last, params, 320, 140))
+        print(f"V = {v:.5f} m/s, P = {1e3 * p:.5f} mW")
+        return fig
+
+    def extras() -> list:
+        filming.write_gif(state["frames"], gif_path, fps=12)
+        return [Image(filename=str(gif_path))]
+
+    robot, a, w, phi = gait
+    controls = {
+        "robot": W.Dropdown(options=["soft", "rigid"], value=robot, description="robot"),
+        "amplitude": W.FloatSlider(value=a, min=0.1, max=2.0, step=0.1, description="A",
+                                   continuous_update=False),
+        "omega": W.FloatSlider(value=w, min=0.1, max=8.6, step=0.5, description="w (rad/s)",
+                               continuous_update=False),
+        "phi_deg": W.FloatSlider(value=phi, min=18, max=180, step=18, description="phi (deg)",
+                                 continuous_update=False),
+    }
+    return Explorer(controls, draw, extras)
+
+
+def walk_explorer(cycles: int, floor: str = "flat", period_s: float = 0.5,
+                  seed: int = 0) -> Explorer:
+    """Walking period -> the biped twin's straight walk: CoM track and mean speed."""
+    from octolib import walking
+
+    def draw(period_s: float, floor: str) -> plt.Figure:
+        cfg = walking.WalkConfig(floor=floor, period_s=round(period_s, 2), cycles=cycles,
+                                 seed=seed)
+        run = walking.cached_run("biped_explorer", cfg)
+        m = walking.metrics(run.frame, run.cycle_s, run.stable)
+        f = run.frame
+        fig, (a, b) = plt.subplots(1, 2, figsize=(9, 3.2))
+        a.plot(f.t_s, (f.x_m - f.x_m.iloc[0]) * 100, color=COLORS["soft"])
+        a.set(xlabel="t (s)", ylabel="forward CoM displacement (cm)",
+              title=f"T = {period_s:.1f} s on {floor}: {m.mean_speed_cm_s:.2f} cm/s")
+        b.plot(f.x_m * 100, f.y_m * 100, color=COLORS["soft"])
+        b.set(xlabel="x (cm)", ylabel="y (cm)", title="seen from above")
+        b.set_aspect("equal", adjustable="datalim")
+        fig.tight_layout()
+        return fig
+
+    controls = {
+        "period_s": W.FloatSlider(value=period_s, min=0.3, max=1.0, step=0.1,
+                                  description="T (s)", continuous_update=False),
+        "floor": W.Dropdown(options=["flat", "sand"], value=floor, description="floor"),
+    }
     return Explorer(controls, draw)
