@@ -28,13 +28,13 @@ Modelling choices (all documented in notebook 04):
   3.52 N, leaving 0.40 N. Counting also the water the legs and the platform displace, full
   3.5 cm balloons would make a 0.4 kg robot float; so the balloons get the lift that leaves
   the wet weight ``wet_weight_n`` (0.10 N; ``None`` gives the paper's 0.40 N budget),
-  reported as an effective balloon radius (:meth:`BipedTwin.buoyancy_budget`). With 0.40 N,
-  or with the legs 70 mm apart, the twin rolls onto a lifted leg and the swing foot never
-  leaves the floor: a side-by-side biped on point feet balances on one leg only when the
-  buoyancy, above the centre of mass, nearly carries it.
+  reported as an effective balloon radius (:meth:`BipedTwin.buoyancy_budget`). A
+  side-by-side biped on point feet can stand on one leg only while the buoyancy, above the
+  centre of mass, carries nearly all of it; with the paper's 0.40 N the twin leans over and
+  barely advances (notebook 04 measures the alternatives).
 - **Stance**: legs 40 mm apart (10 mm between the 15 mm bases), balloons resting on the
-  platform, left and right; the feet get torsional friction (condim 4, 1 cm) for the
-  contact patch of a soft tip, which resists the yaw a one-legged push produces.
+  platform, left and right (70 mm apart, the swing foot hardly clears the floor); the feet
+  get torsional friction (condim 4, 1 cm) for the contact patch of a soft tip.
 - **Water**: density and viscosity from :mod:`octolib.arm` (MuJoCo's inertia-box fluid
   model gives drag on every body).
 - **Floors**: ``flat`` is a rigid plane (wet silicone on a plastic tank bottom, friction

@@ -312,3 +312,14 @@ def cached_run(name: str, cfg: WalkConfig) -> WalkRun:
     stable = bool(full and np.all(np.isfinite(df[["x_m", "y_m", "z_m"]].to_numpy()))
                   and df["tilt_deg"].max() <= cfg.tilt_limit_deg)
     return WalkRun(cfg, df, cycle_s, stable, math.nan, cfg.settle_s + cfg.cycles * cycle_s)
+
+
+def foot_lift_mm(frame: pd.DataFrame, cycle_s: float, skip_cycles: int = 1) -> float:
+    """How far the feet leave the floor (mm): per foot, its highest point minus its median
+    height over the measured cycles (the first ``skip_cycles`` left out as in
+    :func:`metrics`), averaged over the two feet."""
+    n_all = whole_cycles(frame["t_s"].to_numpy(), cycle_s)
+    skip = skip_cycles if n_all > skip_cycles else 0
+    sel = frame[frame["t_s"] >= frame["t_s"].iloc[0] + skip * cycle_s - 1e-9]
+    return float(np.mean([(sel[c].max() - sel[c].median()) * 1e3
+                          for c in ("foot1_z_m", "foot2_z_m")]))
