@@ -125,3 +125,10 @@ def test_short_walk_runs_and_is_measured():
     m = walking.metrics(run.frame, run.cycle_s, run.stable)
     assert np.isfinite(m.mean_speed_cm_s) and m.max_tilt_deg < 20
     assert set(run.frame["action"]) == {1, 2, 3, 4}
+
+
+def test_foot_lift_of_a_crafted_step():
+    t = np.arange(0, 4.0 + 1e-9, 0.01)
+    lift = np.where((t % 2.0) < 0.5, 0.004, 0.0)        # each foot 4 mm up a quarter of the time
+    frame = pd.DataFrame({"t_s": t, "foot1_z_m": lift, "foot2_z_m": lift})
+    assert walking.foot_lift_mm(frame, 2.0) == pytest.approx(4.0)
