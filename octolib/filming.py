@@ -45,7 +45,7 @@ def film_walk(cfg: walking.WalkConfig, times_s: list[float], camera: str = "foll
 def cached_frames(name: str, cfg: walking.WalkConfig, times_s: list[float], camera: str,
                   width: int, height: int) -> np.ndarray:
     """:func:`film_walk`'s frames through :func:`octolib.cache.arrays` (``data/``)."""
-    config = {"walk": cfg.as_dict(), "times_s": [float(t) for t in times_s],
+    config = {**walking.cache_config(cfg), "times_s": [float(t) for t in times_s],
               "camera": camera, "size": [width, height], "cameras": FILM_VERSION}
     return cache.arrays(name, config, lambda: {
         "frames": film_walk(cfg, times_s, camera, width, height)[1]})["frames"]
@@ -84,9 +84,8 @@ def cached_filmed_run(name: str, cfg: walking.WalkConfig, times_s: list[float],
             stash["run"], stash["frames"] = film_walk(cfg, times_s, camera, width, height)
         return stash
 
-    config = {"walk": cfg.as_dict(), "times_s": [float(t) for t in times_s],
-              "camera": camera, "size": [width, height], "octolib_walk": 1,
-              "cameras": FILM_VERSION}
+    config = {**walking.cache_config(cfg), "times_s": [float(t) for t in times_s],
+              "camera": camera, "size": [width, height], "cameras": FILM_VERSION}
     traj = cache.frame(name, config, lambda: film()["run"].frame)
     frames = cache.arrays(f"{name}_frames", config, lambda: {"frames": film()["frames"]})["frames"]
     if "run" in stash:

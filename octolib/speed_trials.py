@@ -92,7 +92,8 @@ def run_trials(floors: list[str], periods_s: list[float], trials: int, seed: int
         raise ValueError(f"trials={trials}: need at least one trial")
     jobs = [(f, float(T), k, trial_config(f, T, k, seed, cycles, spread=spread))
             for f in floors for T in periods_s for k in range(trials)]
-    config = {"jobs": [j[3].as_dict() for j in jobs], "spread": spread.as_dict(), "v": 1}
+    config = {"jobs": [walking.cache_config(j[3]) for j in jobs], "spread": spread.as_dict(),
+              "v": 1}
 
     def compute() -> pd.DataFrame:
         n = workers or os.cpu_count() or 1

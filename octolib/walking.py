@@ -290,6 +290,16 @@ def metrics(frame: pd.DataFrame, cycle_s: float, stable: bool = True,
         max_tilt_deg=float(frame["tilt_deg"].max()), stable=bool(stable))
 
 
+MODEL_VERSION = 1   # bump when the twin changes in a way its parameters do not show
+
+
+def cache_config(cfg: WalkConfig) -> dict:
+    """Everything that changes a run's result: the run, the floor's contact model, and the
+    twin's code version (for the cache key)."""
+    return {"walk": cfg.as_dict(), "floor": asdict(biped.floor_params(cfg.floor)),
+            "octolib_walk": MODEL_VERSION}
+
+
 def cached_run(name: str, cfg: WalkConfig) -> WalkRun:
     """:func:`run_walk` through :func:`octolib.cache.frame`: the recorded trajectory is
     stored in ``data/<name>-<hash>.parquet`` keyed by the whole configuration. ``stable`` is
@@ -304,7 +314,7 @@ def cached_run(name: str, cfg: WalkConfig) -> WalkRun:
         computed["run"] = run
         return run.frame
 
-    df = cache.frame(name, {"walk": cfg.as_dict(), "octolib_walk": 1}, compute)
+    df = cache.frame(name, cache_config(cfg), compute)
     if "run" in computed:
         return computed["run"]
     cycle_s = make_sequencer(cfg).cycle_s
