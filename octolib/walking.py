@@ -290,6 +290,16 @@ def metrics(frame: pd.DataFrame, cycle_s: float, stable: bool = True,
         max_tilt_deg=float(frame["tilt_deg"].max()), stable=bool(stable))
 
 
+MODEL_VERSION = 1   # bump when the twin changes in a way its parameters do not show
+
+
+def cache_config(cfg: WalkConfig) -> dict:
+    """Everything that changes a run's result: the run, the floor's contact model, and the
+    twin's code version (for the cache key)."""
+    return {"walk": cfg.as_dict(), "floor": asdict(biped.floor_params(cfg.floor)),
+            "octolib_walk": MODEL_VERSION}
+
+
 def cached_run(name: str, cfg: WalkConfig) -> WalkRun:
     """:func:`run_walk` through :func:`octolib.cache.frame`: the recorded trajectory is
     stored in ``data/<name>-<hash>.parquet`` keyed by the whole configuration. ``stable`` is
@@ -304,7 +314,7 @@ def cached_run(name: str, cfg: WalkConfig) -> WalkRun:
         computed["run"] = run
         return run.frame
 
-    df = cache.frame(name, {"walk": cfg.as_dict(), "octolib_walk": 1}, compute)
+    df = cache.frame(name, cache_config(cfg), compute)
     if "run" in computed:
         return computed["run"]
     cycle_s = make_sequencer(cfg).cycle_s
@@ -312,3 +322,14 @@ def cached_run(name: str, cfg: WalkConfig) -> WalkRun:
     stable = bool(full and np.all(np.isfinite(df[["x_m", "y_m", "z_m"]].to_numpy()))
                   and df["tilt_deg"].max() <= cfg.tilt_limit_deg)
     return WalkRun(cfg, df, cycle_s, stable, math.nan, cfg.settle_s + cfg.cycles * cycle_s)
+
+
+def foot_lift_mm(frame: pd.DataFrame, cycle_s: float, skip_cycles: int = 1) -> float:
+    """How far the feet leave the floor (mm): per foot, its highest point minus its median
+    height over the measured cycles (the first ``skip_cycles`` left out as in
+    :func:`metrics`), averaged over the two feet."""
+    n_all = whole_cycles(frame["t_s"].to_numpy(), cycle_s)
+    skip = skip_cycles if n_all > skip_cycles else 0
+    sel = frame[frame["t_s"] >= frame["t_s"].iloc[0] + skip * cycle_s - 1e-9]
+    return float(np.mean([(sel[c].max() - sel[c].median()) * 1e3
+                          for c in ("foot1_z_m", "foot2_z_m")]))
