@@ -23,10 +23,10 @@ reproduce: venv  ## run the whole workbook (PROFILE=quick|standard|paper)
 	$(VENV)/bin/octolib run --profile $(PROFILE) --seed $(SEED)
 
 test: venv  ## unit tests plus every notebook at profile quick
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q --durations=8
 
-unit: venv  ## unit tests only (no notebooks)
-	$(PY) -m pytest -q -m "not workbook"
+unit: venv  ## unit tests only (no notebooks, no browser)
+	$(PY) -m pytest -q -m "not workbook and not browser"
 
 lab: venv  ## JupyterLab on loopback with the project's kernel
 	$(VENV)/bin/jupyter lab --ip 127.0.0.1 --no-browser --notebook-dir notebooks $(if $(filter 0,$(shell id -u)),--allow-root)
