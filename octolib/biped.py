@@ -277,7 +277,7 @@ def build_spec(params: BipedParams = BipedParams(), floor: str = "flat",
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.visual.global_.offwidth = max(640, camera_size[0])
     spec.visual.global_.offheight = max(480, camera_size[1])
-    tex = spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
+    spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
                            builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=256, height=256,
                            rgb1=[0.78, 0.80, 0.83], rgb2=[0.70, 0.72, 0.76])
     mat = spec.add_material(name="floor_mat", texrepeat=[8, 4.5])

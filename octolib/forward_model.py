@@ -192,7 +192,7 @@ def train(pulses_ms: np.ndarray, markers_mm: np.ndarray, config: MLPConfig = MLP
     gen = torch.Generator().manual_seed(config.seed)
     loss_fn = nn.MSELoss()
     rows = []
-    tr, te = torch.as_tensor(train_idx), torch.as_tensor(test_idx)
+    tr = torch.as_tensor(train_idx)
     bar = tqdm(range(config.epochs), desc=f"MLP {config.depth}x{config.width}", unit="epoch",
                disable=not progress, leave=False)
     for epoch in bar:
@@ -221,12 +221,9 @@ def train(pulses_ms: np.ndarray, markers_mm: np.ndarray, config: MLPConfig = MLP
                         pd.DataFrame(rows))
 
 
-def test_split(n: int, config: MLPConfig) -> tuple[np.ndarray, np.ndarray]:
+def train_test_indices(n: int, config: MLPConfig) -> tuple[np.ndarray, np.ndarray]:
     """The (train, test) indices :func:`train` used for ``n`` samples under ``config``."""
     return split_indices(n, config.test_fraction, config.seed)
-
-
-test_split.__test__ = False  # not a pytest test
 
 
 def with_architecture(config: MLPConfig, depth: int, width: int) -> MLPConfig:

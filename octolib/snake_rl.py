@@ -115,7 +115,7 @@ class SnakeSwimEnv(gym.Env):
     def step(self, action):
         a = np.clip(np.asarray(action, float), -self.limit, self.limit)
         self.data.ctrl[:] = a[self.channels] * self.params.torque_scale_nm
-        energy_j, com_speed = 0.0, 0.0
+        energy_j = 0.0
         dt = self.model.opt.timestep
         for _ in range(self.params.substeps):
             mujoco.mj_step(self.model, self.data)

@@ -14,9 +14,8 @@ length, so any change recomputes.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Callable
 
 import mujoco
 import mujoco.rollout

@@ -5,7 +5,6 @@ from __future__ import annotations
 import os
 
 import octolib  # noqa: F401  first, so MuJoCo gets the headless GL backend before any test imports it
-from pathlib import Path
 
 import pytest
 

@@ -40,7 +40,7 @@ def test_training_learns_and_is_deterministic():
     h = a.history
     assert len(h) == SMALL.epochs
     assert h["test_rmse_mm"].iloc[-1] < 0.3 * h["test_rmse_mm"].iloc[0]
-    _, test = fm.test_split(len(x), SMALL)
+    _, test = fm.train_test_indices(len(x), SMALL)
     summary = pose_metrics.error_summary(y[test], a.predict(x[test]))
     assert summary["r2"] > 0.98
 
@@ -48,7 +48,7 @@ def test_training_learns_and_is_deterministic():
 def test_normalisation_uses_training_split_only():
     x, y = synthetic()
     model = fm.train(x, y, fm.MLPConfig(depth=1, width=4, epochs=1), progress=False)
-    train, test = fm.test_split(len(x), model.config)
+    train, test = fm.train_test_indices(len(x), model.config)
     np.testing.assert_allclose(model.x_mean, x[train].mean(0))
     assert not np.allclose(model.x_mean, x.mean(0))
     assert len(test) == round(0.15 * len(x))

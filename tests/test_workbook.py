@@ -1,7 +1,6 @@
 """The workbook as a whole: every notebook runs at quick, writes its claims, carries no outputs."""
 from __future__ import annotations
 
-import json
 import subprocess
 import sys
 
