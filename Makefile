@@ -8,13 +8,13 @@ export MUJOCO_GL ?= egl
 
 .PHONY: venv reproduce test unit lab strip clean
 
-$(STAMP): environment.txt pyproject.toml scripts/setup_system.sh
+$(STAMP): environment.txt environment-ray.txt pyproject.toml scripts/setup_system.sh
 	@py=$$(bash scripts/setup_system.sh | tail -n 1) && \
 	  { test -x $(PY) || $$py -m venv $(VENV); }
-	$(PY) -m pip install --quiet -r environment.txt
+	$(PY) -m pip install --quiet -r environment.txt -r environment-ray.txt
 	$(PY) -m pip install --quiet --no-deps -e .
 	$(PY) -m ipykernel install --sys-prefix --name octolib --display-name "octolib (.venv)" >/dev/null
-	@$(PY) -c "import torch, mujoco; assert '+cpu' in torch.__version__, torch.__version__; print('setup: torch', torch.__version__, '| mujoco', mujoco.__version__)"
+	@$(PY) -c "import torch, mujoco, ray; assert '+cpu' in torch.__version__, torch.__version__; print('setup: torch', torch.__version__, '| mujoco', mujoco.__version__, '| ray', ray.__version__)"
 	@touch $@
 
 venv: $(STAMP)
@@ -25,8 +25,8 @@ reproduce: venv  ## run the whole workbook (PROFILE=quick|standard|paper)
 test: venv  ## unit tests plus every notebook at profile quick
 	$(PY) -m pytest -q --durations=8
 
-unit: venv  ## unit tests only (no notebooks, no browser)
-	$(PY) -m pytest -q -m "not workbook and not browser"
+unit: venv  ## unit tests only (no notebooks, no browser, no Ray)
+	$(PY) -m pytest -q -m "not workbook and not browser and not ray"
 
 lab: venv  ## JupyterLab on loopback with the project's kernel
 	$(VENV)/bin/jupyter lab --ip 127.0.0.1 --no-browser --notebook-dir notebooks $(if $(filter 0,$(shell id -u)),--allow-root)

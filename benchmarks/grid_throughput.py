@@ -1,7 +1,7 @@
 """Throughput of the snake grid engine (issue 6), medians over repeats.
 
 Compares, on the same model and the same number of threads:
-  * engine: ``octolib.sweep.Engine.run`` (controls, rollout in time blocks, metric reduction);
+  * engine: ``octolib.snake_grid.Engine.run`` (controls, rollout in time blocks, metric reduction);
   * raw rollout: one ``mujoco.rollout`` call on precomputed controls, nothing else (the limit);
   * Python loop: a plain ``mj_step`` loop per gait with metrics in Python, as peer scripts do;
 and the PPO environment's steps per second against raw control steps per second
@@ -20,7 +20,7 @@ import mujoco
 import mujoco.rollout
 import numpy as np
 
-from octolib import snake, snake_rl, sweep
+from octolib import snake, snake_grid, snake_rl
 
 
 def median_time(fn, repeat: int) -> float:
@@ -35,7 +35,7 @@ def median_time(fn, repeat: int) -> float:
 def python_loop(kind, params, gaits, steps):
     model = snake.build_model(kind, params)
     data = mujoco.MjData(model)
-    ctrl = sweep.gait_controls(kind, params, gaits, steps, model)
+    ctrl = snake_grid.gait_controls(kind, params, gaits, steps, model)
     lay = snake.sensor_layout(model)
     for g in range(len(gaits)):
         mujoco.mj_resetData(model, data)
@@ -58,10 +58,10 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=2)
     a = ap.parse_args()
     params = snake.SnakeParams()
-    gaits = sweep.table1_gaits(2, 3, 3).sample(a.gaits, random_state=0)
+    gaits = snake_grid.table1_gaits(2, 3, 3).sample(a.gaits, random_state=0)
 
-    engine = sweep.Engine(a.kind, params, a.threads)
-    ctrl = sweep.gait_controls(a.kind, params, gaits, a.steps, engine.model)
+    engine = snake_grid.Engine(a.kind, params, a.threads)
+    ctrl = snake_grid.gait_controls(a.kind, params, gaits, a.steps, engine.model)
     x0 = np.repeat(engine.x0[None], len(gaits), axis=0)
     pool = mujoco.rollout.Rollout(nthread=a.threads)
     datas = [mujoco.MjData(engine.model) for _ in range(a.threads)]

@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import argparse
 import os
+import tempfile
 import time
 
 import numpy as np
 
-from octolib import arm_dataset, profiles, stereo, stereo_twin
+from octolib import arm_dataset, profiles, stereo, stereo_twin, sweep
 
 
 def main() -> None:
@@ -50,9 +51,13 @@ def main() -> None:
     scene.close()
     poses = arm_dataset.poses_for(P.arm).sample(args.poses, random_state=0)
     for workers in sorted({1, args.workers}):
-        t0 = time.perf_counter()
-        arm_dataset.collect(poses, setup, calib, workers=workers, progress=False)
-        el = time.perf_counter() - t0
+        executor = sweep.LocalExecutor(workers)
+        with tempfile.TemporaryDirectory() as tmp:      # a fresh cache: nothing is reused
+            os.environ["OCTOLIB_DATA"] = tmp
+            t0 = time.perf_counter()
+            arm_dataset.collect(poses, setup, calib, executor, progress=False)
+            el = time.perf_counter() - t0
+        executor.close()
         print(f"dataset: {args.poses} poses with {workers} worker(s): {el:.1f} s, "
               f"{args.poses / el:.2f} poses/s (includes worker start-up)")
 

@@ -15,15 +15,12 @@ Columns (mm in the arm base frame, ms): see :data:`REQUIRED_COLUMNS`.
 """
 from __future__ import annotations
 
-import os
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
-import multiprocessing as mp
 
 import numpy as np
 import pandas as pd
 
-from octolib import arm, cache, profiles, servo, stereo, stereo_twin
+from octolib import arm, cache, profiles, servo, stereo, stereo_twin, sweep
 
 AXES = ("x", "y", "z")
 MARKER_COLUMNS = [f"p{m}_{a}_mm" for m in range(1, arm.N_MARKERS + 1) for a in AXES]
@@ -91,15 +88,29 @@ def setup_for(profile: str | profiles.Profile, seed: int, medium: str = "air",
 
 
 # ---- one worker: scene + calibration, measures chunks of poses ------------------------------
-_WORKER: dict = {}
+POSES_PER_CHUNK = 16       # poses per saved part of the collection sweep (part of its cache key)
 
 
-def _init_worker(setup: CollectionSetup, calib_arrays: dict) -> None:
+@dataclass
+class _Station:
+    """What a worker builds once and reuses: the twin in its scene, the calibration, SGBM."""
+
+    setup: CollectionSetup
+    twin: object
+    scene: object
+    calib: stereo.StereoCalibration
+    matcher: object
+    rectifier: stereo.Rectifier
+
+    def close(self) -> None:
+        self.scene.close()
+
+
+def _station(setup: CollectionSetup, calib_arrays: dict) -> _Station:
     twin, scene = stereo_twin.build_scene(setup.arm, setup.medium, setup.rig, setup.board)
     calib = stereo.StereoCalibration.from_arrays(calib_arrays)
-    _WORKER.update(setup=setup, twin=twin, scene=scene, calib=calib,
-                   matcher=stereo.sgbm_matcher(calib, (250.0, 550.0)),
-                   rectifier=stereo.Rectifier(calib))
+    return _Station(setup, twin, scene, calib, stereo.sgbm_matcher(calib, (250.0, 550.0)),
+                    stereo.Rectifier(calib))
 
 
 def _screen(settled: bool, meas: stereo.PairMeasurement, spacing_mm: float) -> str:
@@ -115,16 +126,15 @@ def _screen(settled: bool, meas: stereo.PairMeasurement, spacing_mm: float) -> s
     return ""
 
 
-def measure_pose(pose_id: int, pulses_ms: np.ndarray) -> dict:
-    """Settle, render, measure and screen one pose in this worker; one dataset row."""
-    w = _WORKER
-    setup: CollectionSetup = w["setup"]
-    res = w["twin"].settle(pulses_ms, setup.settle)
-    left, right = w["scene"].render_pair()
+def measure_pose(w: _Station, pose_id: int, pulses_ms: np.ndarray) -> dict:
+    """Settle, render, measure and screen one pose at station ``w``; one dataset row."""
+    setup = w.setup
+    res = w.twin.settle(pulses_ms, setup.settle)
+    left, right = w.scene.render_pair()
     rng = np.random.default_rng([setup.seed, pose_id])
     left, right = (stereo_twin.add_noise(left, setup.noise_sigma, rng),
                    stereo_twin.add_noise(right, setup.noise_sigma, rng))
-    meas = stereo.measure_pair(left, right, w["calib"], w["matcher"], w["rectifier"],
+    meas = stereo.measure_pair(left, right, w.calib, w.matcher, w.rectifier,
                                max_row_diff_px=MAX_ROW_DIFF_PX,
                                max_depth_diff_mm=MAX_DEPTH_DIFF_MM, depth_window_px=DEPTH_WINDOW_PX)
     spacing = setup.arm.length_mm / arm.N_MARKERS
@@ -145,8 +155,13 @@ def measure_pose(pose_id: int, pulses_ms: np.ndarray) -> dict:
     return row
 
 
-def _measure_chunk(items: list[tuple[int, np.ndarray]]) -> list[dict]:
-    return [measure_pose(i, x) for i, x in items]
+def _measure_chunk(chunk: sweep.Chunk, shared: tuple, threads: int) -> pd.DataFrame:
+    """A chunk of poses (items: pose_id, x1, x2, x3 ms) measured at this worker's station."""
+    setup, calib_arrays = shared
+    w = sweep.worker_state(("arm_station", cache.config_hash({"setup": asdict(setup),
+                                                              "calib": calib_arrays})),
+                           lambda: _station(setup, calib_arrays))
+    return pd.DataFrame([measure_pose(w, i, np.array(x)) for i, *x in chunk.items])
 
 
 # ---- collection ----------------------------------------------------------------------------
@@ -159,35 +174,27 @@ def calibrate_setup(setup: CollectionSetup, n_views: int) -> stereo_twin.Rendere
         scene.close()
 
 
+def collection_sweep(poses: pd.DataFrame, setup: CollectionSetup,
+                     calib: stereo.StereoCalibration, config: dict) -> sweep.Sweep:
+    """The pose measurements as an :class:`~octolib.sweep.Sweep` cached under ``config``."""
+    items = [(int(r.pose_id), float(r.x1_ms), float(r.x2_ms), float(r.x3_ms))
+             for r in poses.itertuples()]
+    return sweep.Sweep("arm_poses", config, sweep.chunked(items, POSES_PER_CHUNK, setup.seed),
+                       _measure_chunk, shared=(setup, calib.to_arrays()),
+                       desc=f"arm poses ({setup.medium})")
+
+
 def collect(poses: pd.DataFrame, setup: CollectionSetup, calib: stereo.StereoCalibration,
-            workers: int | None = None, progress: bool = True) -> pd.DataFrame:
-    """Measure every pose of ``poses`` (columns ``pose_id``, ``kind``, x1..x3 ms); rows in
-    ``pose_id`` order whatever the number of worker processes."""
-    from tqdm.auto import tqdm
-    workers = workers or min(len(os.sched_getaffinity(0)), 8)
-    items = [(int(r.pose_id), np.array([r.x1_ms, r.x2_ms, r.x3_ms])) for r in poses.itertuples()]
-    chunk = max(1, min(16, len(items) // (4 * workers) or 1))
-    chunks = [items[i:i + chunk] for i in range(0, len(items), chunk)]
-    arrays = calib.to_arrays()
-    rows: list[dict] = []
-    bar = tqdm(total=len(items), desc=f"arm poses ({setup.medium})", disable=not progress)
-    if workers == 1:
-        _init_worker(setup, arrays)
-        try:
-            for c in chunks:
-                rows += _measure_chunk(c)
-                bar.update(len(c))
-        finally:
-            _WORKER["scene"].close()
-            _WORKER.clear()
-    else:
-        with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"),
-                                 initializer=_init_worker, initargs=(setup, arrays)) as pool:
-            for out in pool.map(_measure_chunk, chunks):
-                rows += out
-                bar.update(len(out))
-    bar.close()
-    df = pd.DataFrame(rows).sort_values("pose_id").reset_index(drop=True)
+            executor: sweep.Executor | None = None, progress: bool = True,
+            config: dict | None = None) -> pd.DataFrame:
+    """Measure every pose of ``poses`` (columns ``pose_id``, ``kind``, x1..x3 ms) on
+    ``executor`` (default: the current one); rows in ``pose_id`` order whatever the executor
+    or the number of workers. Finished chunks are saved as they arrive (under ``config``,
+    by default the setup and the poses), so an interrupted collection resumes."""
+    config = config or {"setup": asdict(setup), "poses": poses.to_numpy().tolist(),
+                        "version": DATASET_VERSION}
+    df = sweep.run(collection_sweep(poses, setup, calib, config), executor, progress=progress)
+    df = df.drop(columns="chunk").sort_values("pose_id").reset_index(drop=True)
     kinds = poses.set_index("pose_id")["kind"]
     df.insert(1, "kind", kinds.loc[df["pose_id"]].to_numpy())
     return df
@@ -216,7 +223,7 @@ def dataset_config(profile: str, seed: int, medium: str = "air",
 
 
 def load_or_collect(profile: str, seed: int = 0, medium: str = "air",
-                    params: arm.ArmParams | None = None, workers: int | None = None,
+                    params: arm.ArmParams | None = None, executor: sweep.Executor | None = None,
                     screened: bool = False, progress: bool = True) -> pd.DataFrame:
     """The arm dataset of a profile: from ``data/`` when the configuration matches, else
     collected now (calibration first, then every pose) and cached.
@@ -227,11 +234,13 @@ def load_or_collect(profile: str, seed: int = 0, medium: str = "air",
     P = profiles.get(profile)
     setup = setup_for(P, seed, medium, params)
 
+    config = dataset_config(profile, seed, medium, params)
+
     def compute() -> pd.DataFrame:
         calib = calibration_for(profile, seed, medium, params)
-        return collect(poses_for(P.arm), setup, calib, workers=workers, progress=progress)
+        return collect(poses_for(P.arm), setup, calib, executor, progress, config)
 
-    df = cache.frame("arm_dataset", dataset_config(profile, seed, medium, params), compute)
+    df = cache.frame("arm_dataset", config, compute)
     check_columns(df, "arm_dataset")
     return df[df["usable"]].reset_index(drop=True) if screened else df
 

@@ -23,6 +23,12 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--figures", type=Path, help="write figures/claims/REPORT.md here instead")
     run.add_argument("--build", type=Path, help="write executed notebooks under here instead")
     run.add_argument("--no-progress", action="store_true", help="hide the progress bars")
+    run.add_argument("--executor", default="local", choices=["local", "ray"],
+                     help="where sweeps run: local worker processes (default) or Ray tasks")
+    run.add_argument("--workers", type=int, default=0,
+                     help="parallel chunks (0: all cores, or all CPUs of the Ray cluster)")
+    run.add_argument("--ray-address", default=None,
+                     help="join this Ray cluster (default: $RAY_ADDRESS, else start a local Ray)")
 
     rep = sub.add_parser("report", help="assemble figures/REPORT.md from the claims CSVs")
     rep.add_argument("--profile", default="standard")
@@ -37,7 +43,9 @@ def main(argv: list[str] | None = None) -> int:
 
         try:
             runs = workbook.run(args.profile, args.seed, _only(args.only), args.figures,
-                                args.build, progress=not args.no_progress)
+                                args.build, progress=not args.no_progress,
+                                executor=args.executor, workers=args.workers,
+                                ray_address=args.ray_address)
         except workbook.NotebookFailed as err:
             print(f"octolib run: {err}", file=sys.stderr)
             return 1

@@ -247,32 +247,49 @@ def load_or_train(pulses_ms: np.ndarray, markers_mm: np.ndarray, config: MLPConf
     return model
 
 
+def _architecture_chunk(chunk, shared: tuple, threads: int) -> pd.DataFrame:
+    """Train the (depth, width) items of one chunk; one row each with final test metrics.
+    One torch thread whatever ``threads`` says, so results do not depend on the executor."""
+    x, y, config, data_hash = shared
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        return pd.DataFrame([_architecture_row(x, y, config, data_hash, d, w)
+                             for d, w in chunk.items])
+    finally:
+        torch.set_num_threads(before)
+
+
+def _architecture_row(x, y, config: MLPConfig, data_hash: str, d: int, w: int) -> dict:
+    from octolib.pose_metrics import error_summary
+
+    _, test = split_indices(len(x), config.test_fraction, config.seed)
+    m = train(x, y, with_architecture(config, d, w), data_hash, progress=False)
+    s = error_summary(y[test], m.predict(x[test]), config.accuracy_tol_mm)
+    n_par = sum(int(v.numel()) for v in m.state.values())
+    return {"depth": d, "width": w, "parameters": n_par,
+            "test_rmse_mm": s["rmse_mm"], "test_tip_mean_mm": s["tip_mean_mm"],
+            "test_accuracy": s["accuracy"],
+            "best_test_accuracy": float(m.history["test_accuracy"].max())}
+
+
 def architecture_sweep(pulses_ms: np.ndarray, markers_mm: np.ndarray, depths: list[int],
                        widths: list[int], config: MLPConfig, data_hash: str,
-                       progress: bool = True) -> pd.DataFrame:
-    """Train every depth x width on the same split; one row each with final test metrics.
+                       progress: bool = True, executor=None) -> pd.DataFrame:
+    """Train every depth x width on the same split, one network a chunk of an
+    :mod:`octolib.sweep` on ``executor`` (default: the current one); one row each with final
+    test metrics.
 
     Rows: depth, width, parameters, test RMSE (mm), test accuracy, best test accuracy over
     epochs. Cached in ``data/`` by dataset hash, grid and configuration.
     """
-    from octolib import cache
-    from octolib.pose_metrics import error_summary
+    from octolib import sweep
 
-    def compute() -> pd.DataFrame:
-        x, y = check_arrays(pulses_ms, markers_mm)
-        _, test = split_indices(len(x), config.test_fraction, config.seed)
-        rows = []
-        grid = [(d, w) for d in depths for w in widths]
-        for d, w in tqdm(grid, desc="architectures", disable=not progress):
-            m = train(x, y, with_architecture(config, d, w), data_hash, progress=False)
-            s = error_summary(y[test], m.predict(x[test]), config.accuracy_tol_mm)
-            n_par = sum(int(v.numel()) for v in m.state.values())
-            rows.append({"depth": d, "width": w, "parameters": n_par,
-                         "test_rmse_mm": s["rmse_mm"], "test_tip_mean_mm": s["tip_mean_mm"],
-                         "test_accuracy": s["accuracy"],
-                         "best_test_accuracy": float(m.history["test_accuracy"].max())})
-        return pd.DataFrame(rows)
-
+    x, y = check_arrays(pulses_ms, markers_mm)
+    grid = [(int(d), int(w)) for d in depths for w in widths]
     key = {"data": data_hash, "depths": list(depths), "widths": list(widths),
            "mlp": asdict(config)}
-    return cache.frame("architecture_sweep", key, compute)
+    sw = sweep.Sweep("architecture_sweep", key, sweep.chunked(grid, 1, config.seed),
+                     _architecture_chunk, shared=(x, y, config, data_hash),
+                     desc=f"architectures ({len(grid)})")
+    return sweep.run(sw, executor, progress=progress).drop(columns="chunk")

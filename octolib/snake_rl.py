@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
-from octolib import cache, paths, snake
+from octolib import cache, snake, sweep
 
 
 def _sigma_from_margin(dv: float = 0.003, value: float = 0.1) -> float:
@@ -166,16 +166,17 @@ def test_policy(policy, kind: snake.Kind, params: snake.SnakeParams, n_steps: in
 def train(kind: snake.Kind, reward: RewardConfig, params: snake.SnakeParams, timesteps: int,
           episode_steps: int, seed: int, n_envs: int = 2, test_steps: int = 1000,
           model_path: Path | None = None) -> pd.DataFrame:
-    """Train PPO (policy and value nets 2 x 256) on ``n_envs`` subprocess environments and
-    test the deterministic policy. Returns rows ``what`` = "curve" (episode, timestep,
-    episode reward) and one row ``what`` = "test" with the test metrics."""
+    """Train PPO (policy and value nets 2 x 256) on ``n_envs`` environments stepped in this
+    process (parallelism comes from running several trainings at once, see
+    :func:`ppo_results`) and test the deterministic policy. Returns rows ``what`` = "curve"
+    (episode, timestep, episode reward) and one row ``what`` = "test" with the test metrics."""
     import torch
     from stable_baselines3 import PPO
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+    from stable_baselines3.common.vec_env import DummyVecEnv
 
     torch.set_num_threads(1)
     fns = [make_env(kind, reward, params, episode_steps) for _ in range(n_envs)]
-    venv = SubprocVecEnv(fns, start_method="fork") if n_envs > 1 else DummyVecEnv(fns)
+    venv = DummyVecEnv(fns)
     n_steps = max(64, min(1024, timesteps // n_envs))
     model = PPO("MlpPolicy", venv, n_steps=n_steps, batch_size=min(256, n_steps * n_envs),
                 seed=seed, verbose=0, device="cpu",
@@ -195,21 +196,43 @@ def train(kind: snake.Kind, reward: RewardConfig, params: snake.SnakeParams, tim
     return out
 
 
-def ppo_results(sizes, params: snake.SnakeParams = snake.SnakeParams(), seed: int = 0
-                ) -> pd.DataFrame:
-    """PPO for both robots, both rewards and ``sizes.ppo_seeds`` seeds (from ``seed``),
-    cached in ``data/`` (the trained models are saved beside the table)."""
-    out = []
-    for kind in ("soft", "rigid"):
-        for rk in ("R1", "R2"):
-            reward = default_reward(rk)
-            for s in range(seed, seed + sizes.ppo_seeds):
-                cfg = {"kind": kind, "reward": asdict(reward), "params": params.as_dict(),
-                       "timesteps": sizes.ppo_timesteps, "episode_steps": sizes.ppo_episode_steps,
-                       "test_steps": sizes.control_steps, "seed": s}
-                key = cache.config_hash(cfg)
-                path = paths.data_dir() / f"snake_ppo_model-{key}.zip"
-                out.append(cache.frame("snake_ppo", cfg, lambda: train(
-                    kind, reward, params, sizes.ppo_timesteps, sizes.ppo_episode_steps, s,
-                    test_steps=sizes.control_steps, model_path=path)))
-    return pd.concat(out, ignore_index=True)
+def _ppo_chunk(chunk: sweep.Chunk, shared: tuple, threads: int) -> sweep.Part:
+    """One PPO training (items: a single (robot, reward kind, seed)); the model comes back
+    as a file for ``data/`` so that it lands on the driver's disk, not a worker's."""
+    import tempfile
+
+    params, timesteps, episode_steps, test_steps = shared
+    (kind, rk, s), = chunk.items
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "model.zip"
+        df = train(kind, default_reward(rk), params, timesteps, episode_steps, s,
+                   test_steps=test_steps, model_path=path)
+        model = path.read_bytes()
+    return sweep.Part(df, {f"{model_file_stem(chunk.items[0], shared)}.zip": model})
+
+
+def model_file_stem(run: tuple, shared: tuple) -> str:
+    """``snake_ppo_model-<hash>`` of one training (robot, reward kind, seed) and its sizes."""
+    params, timesteps, episode_steps, test_steps = shared
+    kind, rk, s = run
+    cfg = {"kind": kind, "reward": asdict(default_reward(rk)), "params": params.as_dict(),
+           "timesteps": timesteps, "episode_steps": episode_steps, "test_steps": test_steps,
+           "seed": s}
+    return f"snake_ppo_model-{cache.config_hash(cfg)}"
+
+
+def ppo_results(sizes, params: snake.SnakeParams = snake.SnakeParams(), seed: int = 0,
+                executor: sweep.Executor | None = None, progress: bool = True) -> pd.DataFrame:
+    """PPO for both robots, both rewards and ``sizes.ppo_seeds`` seeds (from ``seed``): one
+    training a chunk of an :mod:`octolib.sweep` on ``executor``, cached in ``data/`` (the
+    trained models are saved beside the table as ``snake_ppo_model-<hash>.zip``, see
+    :func:`model_file_stem`)."""
+    runs = [(kind, rk, s) for kind in ("soft", "rigid") for rk in ("R1", "R2")
+            for s in range(seed, seed + sizes.ppo_seeds)]
+    shared = (params, sizes.ppo_timesteps, sizes.ppo_episode_steps, sizes.control_steps)
+    config = {"runs": runs, "rewards": {rk: asdict(default_reward(rk)) for rk in ("R1", "R2")},
+              "params": params.as_dict(), "timesteps": sizes.ppo_timesteps,
+              "episode_steps": sizes.ppo_episode_steps, "test_steps": sizes.control_steps}
+    sw = sweep.Sweep("snake_ppo", config, sweep.chunked(runs, 1, seed), _ppo_chunk, shared,
+                     desc=f"PPO trainings ({len(runs)})")
+    return sweep.run(sw, executor, progress=progress).drop(columns="chunk")

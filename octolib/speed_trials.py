@@ -10,22 +10,20 @@ perturbation (:func:`trial_config`):
 - sand: a fresh height field per trial (the height-field seed);
 - cables: each cable's F/B pull off by N(0, 0.5 mm) for the whole trial (winding error).
 
-Trials run in parallel in worker processes (:func:`run_trials`) and their table is cached in
-``data/``. :func:`summarize` filters each period's speeds with
+Trials run as a sweep (:func:`run_trials`, on the local or the Ray executor of
+:mod:`octolib.sweep`), each saved as it finishes, and their table is cached in ``data/``. :func:`summarize` filters each period's speeds with
 :func:`octolib.stats.three_sigma` (classic or leave-one-out), and :func:`fit_line` fits speed
 against frequency. Frequency is the motion frequency ``f = 1 / T`` (per action, as the paper
 converts it); one gait cycle (four actions) takes ``4 T``.
 """
 from __future__ import annotations
 
-import os
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 import pandas as pd
 
-from octolib import biped, cache, stats, walking
+from octolib import biped, stats, sweep, walking
 
 PERIODS_S = tuple(np.round(np.arange(0.3, 1.0001, 0.1), 1).tolist())
 MIN_TRIALS = 3
@@ -61,8 +59,7 @@ def trial_config(floor: str, period_s: float, trial: int, seed: int, cycles: int
         seed=int(rng.integers(0, 2**31 - 1)))
 
 
-def _one(args: tuple) -> dict:
-    floor, period_s, trial, cfg = args
+def _one(floor: str, period_s: float, trial: int, cfg: walking.WalkConfig) -> dict:
     run = walking.run_walk(cfg)
     row = {"floor": floor, "period_s": period_s, "trial": trial, "stable": run.stable,
            "wall_s": run.wall_s}
@@ -77,13 +74,19 @@ def _one(args: tuple) -> dict:
     return row
 
 
+def _trial_chunk(chunk: sweep.Chunk, shared: None, threads: int) -> pd.DataFrame:
+    """Walk the trials of one chunk (items: floor, period_s, trial, WalkConfig)."""
+    return pd.DataFrame([_one(*job) for job in chunk.items])
+
+
 def run_trials(floors: list[str], periods_s: list[float], trials: int, seed: int, cycles: int,
-               workers: int | None = None, spread: Perturbation = Perturbation(),
-               name: str = "biped_speed_trials") -> pd.DataFrame:
-    """Every (floor, period, trial) run, in parallel over ``workers`` processes (default:
-    all cores), cached as ``data/<name>-<hash>.parquet``. One row per trial: floor,
-    period_s, trial, stable, mean_speed_cm_s, distance_per_cycle_cm, heading_deg_per_cycle,
-    max_tilt_deg, wall_s."""
+               executor: sweep.Executor | None = None, spread: Perturbation = Perturbation(),
+               name: str = "biped_speed_trials", progress: bool = True) -> pd.DataFrame:
+    """Every (floor, period, trial) run, one trial a chunk of an :mod:`octolib.sweep` on
+    ``executor`` (default: the current one), resumable and cached as
+    ``data/<name>-<hash>.parquet``. One row per trial, in (floor, period, trial) order:
+    floor, period_s, trial, stable, mean_speed_cm_s, distance_per_cycle_cm,
+    heading_deg_per_cycle, max_tilt_deg, wall_s."""
     for T in periods_s:
         walking.gaits.check_period(T)
     for f in floors:
@@ -94,17 +97,9 @@ def run_trials(floors: list[str], periods_s: list[float], trials: int, seed: int
             for f in floors for T in periods_s for k in range(trials)]
     config = {"jobs": [walking.cache_config(j[3]) for j in jobs], "spread": spread.as_dict(),
               "v": 1}
-
-    def compute() -> pd.DataFrame:
-        n = workers or os.cpu_count() or 1
-        if n <= 1:
-            rows = [_one(j) for j in jobs]
-        else:
-            with ProcessPoolExecutor(max_workers=n) as pool:
-                rows = list(pool.map(_one, jobs, chunksize=1))
-        return pd.DataFrame(rows)
-
-    return cache.frame(name, config, compute)
+    sw = sweep.Sweep(name, config, sweep.chunked(jobs, 1, seed), _trial_chunk,
+                     desc=f"walking trials ({len(jobs)})")
+    return sweep.run(sw, executor, progress=progress).drop(columns="chunk")
 
 
 def summarize(trials: pd.DataFrame, rule: stats.Rule = "classic", k: float = 3.0

@@ -77,15 +77,18 @@ def _failed_cell(executed: Path) -> tuple[int, int, str] | None:
 
 
 def run_notebook(source: Path, profile: str, seed: int, build: Path,
-                 progress: bool = True) -> NotebookRun:
-    """Execute one notebook with papermill; raise :class:`NotebookFailed` on error."""
+                 progress: bool = True, sweeps: dict | None = None) -> NotebookRun:
+    """Execute one notebook with papermill; raise :class:`NotebookFailed` on error.
+    ``sweeps`` (``executor``, ``workers``, ``ray_address``) is injected beside the profile
+    and seed."""
     import papermill as pm
 
     executed = build / source.name
     start = time.perf_counter()
     try:
         pm.execute_notebook(
-            str(source), str(executed), parameters={"profile": profile, "seed": seed},
+            str(source), str(executed),
+            parameters={"profile": profile, "seed": seed, **(sweeps or {})},
             kernel_name="python3", cwd=str(source.parent), progress_bar=progress,
             request_save_on_cell_execute=True,
         )
@@ -97,9 +100,17 @@ def run_notebook(source: Path, profile: str, seed: int, build: Path,
 
 def run(profile: str = "standard", seed: int = 0, only: list[str] | None = None,
         figures: Path | None = None, build: Path | None = None,
-        progress: bool = True) -> list[NotebookRun]:
-    """Run the selected notebooks in order, then assemble ``figures/REPORT.md``."""
+        progress: bool = True, executor: str = "local", workers: int = 0,
+        ray_address: str | None = None) -> list[NotebookRun]:
+    """Run the selected notebooks in order, then assemble ``figures/REPORT.md``.
+
+    ``executor``/``workers``/``ray_address`` choose where the notebooks' sweeps run (see
+    :mod:`octolib.sweep`). For ``ray`` without an address, one local Ray is started here
+    and every notebook joins it, instead of each starting its own."""
+    from octolib import sweep
+
     profiles.get(profile)  # fail before any work on an unknown profile
+    sweep.make(executor, workers, ray_address)  # and on a bad executor
     if figures is not None:
         os.environ["OCTOLIB_FIGURES"] = str(Path(figures).resolve())
     if build is not None:
@@ -109,10 +120,21 @@ def run(profile: str = "standard", seed: int = 0, only: list[str] | None = None,
         raise ValueError(f"no notebooks found in {paths.notebooks_dir()}")
     out = paths.build_dir() / "notebooks"
     out.mkdir(parents=True, exist_ok=True)
+    address = ray_address or os.environ.get("RAY_ADDRESS") or ""
+    head = None
+    if executor == "ray" and not address:
+        head = sweep.RayExecutor(workers)
+        address = head.start_local()
     runs = []
-    bar = tqdm(notebooks, desc="workbook", unit="notebook", disable=not progress)
-    for nb in bar:
-        bar.set_postfix_str(nb.stem)
-        runs.append(run_notebook(nb, profile, seed, out, progress=progress))
+    try:
+        bar = tqdm(notebooks, desc="workbook", unit="notebook", disable=not progress)
+        for nb in bar:
+            bar.set_postfix_str(nb.stem)
+            runs.append(run_notebook(nb, profile, seed, out, progress=progress,
+                                     sweeps={"executor": executor, "workers": workers,
+                                             "ray_address": address}))
+    finally:
+        if head is not None:
+            head.close()
     assemble_report(profile, seed)
     return runs

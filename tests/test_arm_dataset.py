@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from octolib import arm_dataset as ad, profiles, stereo
+from octolib import arm_dataset as ad, profiles, stereo, sweep
 
 
 def test_pose_lists_follow_the_profile():
@@ -26,7 +26,7 @@ def test_small_collection_is_measured_screened_and_cached(tmp_path, monkeypatch)
     rc = ad.calibrate_setup(setup, n_views=5)
     poses = pd.DataFrame({"pose_id": [0, 1, 2], "kind": ["grid"] * 3,
                           "x1_ms": [2.5, 0.5, 1.5], "x2_ms": [2.5, 2.5, 1.0], "x3_ms": [2.5, 2.5, 2.5]})
-    df = ad.collect(poses, setup, rc.calib, workers=1, progress=False)
+    df = ad.collect(poses, setup, rc.calib, sweep.LocalExecutor(workers=1), progress=False)
     ad.check_columns(df)
     assert list(df["pose_id"]) == [0, 1, 2]
     assert df["settled"].all()

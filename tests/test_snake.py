@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from octolib import snake, snake_analysis, sweep
+from octolib import snake, snake_analysis, snake_grid, sweep
 
 P = snake.SnakeParams()
 
@@ -62,7 +62,7 @@ def test_gait_torques_formula_and_clipping():
 def test_zero_amplitude_gives_zero_speed_and_power():
     g = pd.DataFrame({"omega": [4.1], "amplitude": [0.0], "phi_deg": [72.0]})
     for kind in ("soft", "rigid"):
-        with sweep.Engine(kind, P, nthread=1) as e:
+        with snake_grid.Engine(kind, P, nthread=1) as e:
             r = e.run(g, 20)
         assert r["speed_m_s"][0] < 1e-9 and r["power_w"][0] < 1e-15
         assert not r["unstable"][0]
@@ -70,7 +70,7 @@ def test_zero_amplitude_gives_zero_speed_and_power():
 
 def test_rollout_engine_matches_plain_mj_step_loop():
     g = pd.DataFrame({"omega": [4.6], "amplitude": [1.0], "phi_deg": [72.0]})
-    with sweep.Engine("rigid", P, nthread=2, block_control_steps=30) as e:
+    with snake_grid.Engine("rigid", P, nthread=2, block_control_steps=30) as e:
         r = e.run(g, 100)
     ref = snake.simulate_gait("rigid", 1.0, 4.6, 72.0, 100, P)
     assert r["speed_m_s"][0] == pytest.approx(ref["speed_m_s"][0], rel=1e-3)
@@ -82,7 +82,7 @@ def test_unstable_gaits_are_flagged_not_dropped(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT into the working directory
     # the paper's literal 1 N m on a 7.93 g body diverges
     g = pd.DataFrame({"omega": [8.6, 4.1], "amplitude": [2.0, 0.0], "phi_deg": [90.0, 90.0]})
-    with sweep.Engine("rigid", P.with_(torque_scale_nm=1.0), nthread=1) as e:
+    with snake_grid.Engine("rigid", P.with_(torque_scale_nm=1.0), nthread=1) as e:
         r = e.run(g, 50)
     assert len(r) == 2
     assert r["unstable"].tolist() == [True, False]
@@ -97,29 +97,30 @@ def test_summarize_flags_nan_and_reset():
 
 
 def test_resumed_grid_equals_uninterrupted(tmp_data, tmp_path, monkeypatch):
-    gaits = sweep.table1_gaits(6, 7, 4).head(10)
-    with pytest.raises(sweep.Interrupted):
-        sweep.grid("snake_test", "rigid", P, gaits, 40, chunk_gaits=3, nthread=1,
-                   stop_after_chunks=2)
-    cfg = sweep.grid_config("rigid", P, gaits, 40, 3)
-    assert len(list(sweep.chunk_dir("snake_test", cfg).glob("chunk-*.parquet"))) == 2
-    resumed = sweep.grid("snake_test", "rigid", P, gaits, 40, chunk_gaits=3, nthread=1)
+    gaits = snake_grid.table1_gaits(6, 7, 4).head(10)
+    inline = sweep.LocalExecutor(workers=1)
+    with pytest.raises(sweep.SweepInterrupted):
+        snake_grid.grid("snake_test", "rigid", P, gaits, 40, chunk_gaits=3, executor=inline,
+                        stop_after=2)
+    sw = snake_grid.grid_sweep("snake_test", "rigid", P, gaits, 40, chunk_gaits=3)
+    assert sw.done() == {0, 1}
+    resumed = snake_grid.grid("snake_test", "rigid", P, gaits, 40, chunk_gaits=3, executor=inline)
     monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / "fresh"))
-    whole = sweep.grid("snake_test", "rigid", P, gaits, 40, chunk_gaits=3, nthread=1)
+    whole = snake_grid.grid("snake_test", "rigid", P, gaits, 40, chunk_gaits=3, executor=inline)
     pd.testing.assert_frame_equal(resumed, whole)
     assert len(whole) == 10 and whole["gait_id"].tolist() == list(range(10))
     # the merged result is cached: a second call computes nothing
-    monkeypatch.setattr(sweep, "Engine", None)
-    again = sweep.grid("snake_test", "rigid", P, gaits, 40, chunk_gaits=3, nthread=1)
+    monkeypatch.setattr(snake_grid, "Engine", None)
+    again = snake_grid.grid("snake_test", "rigid", P, gaits, 40, chunk_gaits=3, executor=inline)
     pd.testing.assert_frame_equal(again, whole)
 
 
 def test_table1_grid_full_and_subsampled():
-    full = sweep.table1_gaits()
+    full = snake_grid.table1_gaits()
     assert len(full) == 3600
     assert full["omega"].min() == 0.1 and full["omega"].max() == 8.6
     assert sorted(full["phi_deg"].unique()) == list(np.arange(18, 181, 18))
-    sub = sweep.table1_gaits(3, 4, 5)
+    sub = snake_grid.table1_gaits(3, 4, 5)
     assert {0.1, 8.6} <= set(sub["omega"]) and {0.1, 2.0} <= set(sub["amplitude"])
 
 
@@ -170,7 +171,7 @@ def test_profiles_size_the_snake_notebook():
     from octolib import profiles
 
     paper = profiles.get("paper").snake
-    assert len(sweep.gaits_for(paper)) == 3600 and paper.control_steps == 1000
+    assert len(snake_grid.gaits_for(paper)) == 3600 and paper.control_steps == 1000
     assert paper.ppo_seeds == 3
     quick = profiles.get("quick").snake
-    assert len(sweep.gaits_for(quick)) < len(sweep.gaits_for(profiles.get("standard").snake))
+    assert len(snake_grid.gaits_for(quick)) < len(snake_grid.gaits_for(profiles.get("standard").snake))
