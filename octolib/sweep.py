@@ -185,7 +185,8 @@ def _call(fn: ChunkFn, chunk: Chunk, shared: Any, threads: int):
 
 class LocalExecutor(Executor):
     """Worker processes on this machine (``spawn``, so MuJoCo's GL contexts and torch stay
-    per process). ``workers`` = 0 means all cores; 1 computes in this process. The pool is
+    per process). ``workers`` = 0 means all cores; 1 computes in this process, on one thread
+    (so that ``workers`` is the parallelism, whatever the chunk function). The pool is
     kept between sweeps and rebuilt when a worker dies; the chunks that were running then
     are run again one at a time, and one whose worker dies when it runs alone fails."""
 
@@ -273,7 +274,7 @@ class LocalExecutor(Executor):
             for c in chunks:
                 self._inflight = 1
                 try:
-                    out = fn(c, shared, _cores())
+                    out = fn(c, shared, 1)
                 except Exception as err:
                     yield c, None, _error_text(err)
                 else:
@@ -349,7 +350,7 @@ class RayExecutor(Executor):
 
     def map(self, fn, chunks, shared):
         ray = self._ray()
-        limit = 2 * self.workers            # keep the queue short so Ctrl-C loses little
+        limit = self.workers                # chunks in flight: exactly the workers asked for
         shared_ref = ray.put(shared)
         queue = list(chunks)
         running: dict = {}

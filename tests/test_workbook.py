@@ -1,10 +1,12 @@
 """The workbook as a whole: every notebook runs at quick, writes its claims, carries no outputs."""
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
 import nbformat
+import pandas as pd
 import pytest
 
 from octolib import notebooks, report, workbook
@@ -32,6 +34,10 @@ def test_notebook_conventions(nb):
     tagged = [c for c in cells if "parameters" in c.metadata.get("tags", [])]
     assert len(tagged) == 1, "exactly one cell tagged 'parameters'"
     assert "profile" in tagged[0].source and "seed" in tagged[0].source
+    for name in ("executor", "workers", "ray_address"):   # injected by `octolib run`
+        assert f"\n{name} = " in tagged[0].source, f"parameters cell lacks {name!r}"
+    assert any("sweep.use(executor, workers, ray_address" in c.source for c in cells), \
+        "the notebook must hand its executor parameters to octolib.sweep.use"
     assert any("claims.write()" in c.source for c in cells), "the notebook must write its claims"
 
 
@@ -89,3 +95,25 @@ def test_unknown_profile_and_notebook_are_clear_errors():
 def test_select_by_number_and_stem():
     assert [p.stem for p in workbook.select(SOURCES, ["1"])] == ["01_calibration"]
     assert [p.stem for p in workbook.select(SOURCES, ["01_calibration"])] == ["01_calibration"]
+
+
+@pytest.mark.workbook
+@pytest.mark.ray
+def test_a_notebook_on_ray_gives_the_claims_of_the_local_run(quick_workbook, tmp_path):
+    """`octolib run --executor ray` injects the executor into the notebook, its sweep runs as
+    Ray tasks (from an empty data/), and the claims are those of the local quick run."""
+    import json
+
+    env = {**os.environ, "OCTOLIB_DATA": str(tmp_path / "data"), "RAY_USAGE_STATS_ENABLED": "0"}
+    env.pop("RAY_ADDRESS", None)
+    proc = subprocess.run([sys.executable, "-m", "octolib.cli", "run", "--profile", "quick",
+                           "--only", "05", "--executor", "ray", "--workers", "2",
+                           "--figures", str(tmp_path / "figures"), "--build", str(tmp_path / "build"),
+                           "--no-progress"], env=env, capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    stem = "05_speed_3sigma"
+    on_ray = report.read_claims(tmp_path / "figures" / "claims" / f"{stem}.csv")
+    local = report.read_claims(quick_workbook["figures"] / "claims" / f"{stem}.csv")
+    pd.testing.assert_frame_equal(on_ray, local)
+    (meta,) = [json.loads(p.read_text()) for p in (tmp_path / "data").glob("biped_speed_trials-*.json")]
+    assert meta["executor"] == "ray" and meta["workers"] == 2
