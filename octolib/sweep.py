@@ -312,6 +312,11 @@ class RayExecutor(Executor):
         self._remote = None
 
     def _ray(self):
+        if self.address:
+            # Ray >= 2.59 starts clusters with token auth on, but a client joining by address
+            # sends no token unless told to (read when ray is imported); token mode works
+            # with clusters that have auth off too
+            os.environ.setdefault("RAY_AUTH_MODE", "token")
         try:
             import ray
         except ImportError as err:

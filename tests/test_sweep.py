@@ -3,9 +3,11 @@ executors and worker counts, failures reported per chunk."""
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -92,6 +94,56 @@ def test_grid_is_identical_inline_on_two_workers_and_on_ray(tmp_path, monkeypatc
     assert tables["inline"]["gait_id"].tolist() == list(range(len(GAITS)))
     pd.testing.assert_frame_equal(tables["inline"], tables["local2"])
     pd.testing.assert_frame_equal(tables["inline"], tables["ray"])
+
+
+_JOIN_RUN = """
+from octolib import snake, snake_grid, sweep
+gaits = snake_grid.table1_gaits(6, 7, 4).head(6)
+ex = sweep.RayExecutor(address="{address}")
+snake_grid.grid("snake_join", "rigid", snake.SnakeParams(), gaits, 40, chunk_gaits=2,
+                executor=ex, progress=False)
+print("workers", ex.workers)
+"""
+
+
+@pytest.mark.ray
+def test_joining_a_cluster_started_with_ray_start(tmp_path, monkeypatch):
+    """The README's cluster recipe: `ray start --head`, then a driver joins by address
+    (Ray >= 2.59 turns token auth on for such clusters; the executor sends the token)."""
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    ray_cli = str(Path(sys.executable).with_name("ray"))
+    env = {k: v for k, v in os.environ.items() if not k.startswith("RAY_")}
+    env.update(RAY_USAGE_STATS_ENABLED="0", OCTOLIB_DATA=str(tmp_path / "joined"))
+    short = tempfile.mkdtemp(prefix="ray", dir="/tmp")      # Ray's sockets need a short path
+    # --block keeps this cluster in one process group, so stopping it leaves other Rays alone
+    head = subprocess.Popen([ray_cli, "start", "--head", "--block", "--port", str(port),
+                             "--num-cpus", "2", "--include-dashboard=false", "--temp-dir", short],
+                            env=env, start_new_session=True, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    try:
+        proc = subprocess.run([sys.executable, "-c", _JOIN_RUN.format(address=f"127.0.0.1:{port}")],
+                              env=env, capture_output=True, text=True, timeout=300)
+    finally:
+        os.killpg(head.pid, signal.SIGTERM)
+        try:
+            head.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            os.killpg(head.pid, signal.SIGKILL)
+        shutil.rmtree(short, ignore_errors=True)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "workers 2" in proc.stdout
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / "joined"))
+    gaits = snake_grid.table1_gaits(6, 7, 4).head(6)
+    sw = snake_grid.grid_sweep("snake_join", "rigid", P, gaits, 40, chunk_gaits=2)
+    assert sw.entry.provenance()["executor"] == "ray"
+    joined = pd.read_parquet(sw.entry.path)
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / "inline"))
+    inline = sweep.run(sw, sweep.LocalExecutor(1), progress=False)
+    pd.testing.assert_frame_equal(joined, inline)
 
 
 @pytest.mark.parametrize("where", ["inline", "local2",
