@@ -36,6 +36,7 @@ from abc import ABC, abstractmethod
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any, Callable, Iterator, Sequence
 
@@ -103,8 +104,9 @@ class Sweep:
         if [c.index for c in self.chunks] != list(range(len(self.chunks))):
             raise ValueError(f"sweep {self.name!r}: chunk indices must be 0..{len(self.chunks) - 1} in order")
 
-    @property
+    @cached_property
     def entry(self) -> cache.Entry:
+        """The cache entry of the merged table (hash of the configuration and the layout)."""
         layout = [len(c.items) for c in self.chunks]
         return cache.entry(self.name, {"sweep": self.config, "chunks": layout,
                                        "format": SWEEP_FORMAT}, "parquet")
@@ -179,6 +181,13 @@ def _cores() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
+def _ignore_sigint() -> None:
+    """Worker processes leave Ctrl-C to the driver, which stops them (a terminal's or a
+    Jupyter kernel's SIGINT reaches the whole process group)."""
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _call(fn: ChunkFn, chunk: Chunk, shared: Any, threads: int):
     return fn(chunk, shared, threads)
 
@@ -213,8 +222,18 @@ class LocalExecutor(Executor):
     def _get_pool(self) -> ProcessPoolExecutor:
         if self._pool is None:
             import multiprocessing as mp
-            self._pool = ProcessPoolExecutor(self._workers, mp_context=mp.get_context("spawn"))
+            self._pool = ProcessPoolExecutor(self._workers, mp_context=mp.get_context("spawn"),
+                                             initializer=_ignore_sigint)
         return self._pool
+
+    def _kill_pool(self) -> None:
+        """Stop the workers now, running chunks included (after Ctrl-C or an error)."""
+        if self._pool is None:
+            return
+        for proc in list(getattr(self._pool, "_processes", {}).values()):
+            proc.kill()
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        self._pool = None
 
     def close(self) -> None:
         if self._pool is not None:
@@ -262,9 +281,7 @@ class LocalExecutor(Executor):
                     self._pool.shutdown(wait=False, cancel_futures=True)
                     self._pool = None
         except BaseException:                                    # Ctrl-C, or the caller stopped
-            if self._pool is not None:
-                self._pool.shutdown(wait=False, cancel_futures=True)
-                self._pool = None
+            self._kill_pool()
             raise
         finally:
             self._inflight = 0
@@ -321,7 +338,7 @@ class RayExecutor(Executor):
             import ray
         except ImportError as err:
             raise ImportError("executor 'ray' needs Ray: pip install -r environment-ray.txt "
-                              "(see the README, 'Running on a Ray cluster')") from err
+                              "(README: 'Running profile paper on a Ray cluster')") from err
         if not ray.is_initialized():
             os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
             kw: dict = {"include_dashboard": False, "log_to_driver": False,
