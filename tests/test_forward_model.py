@@ -1,4 +1,5 @@
 import numpy as np
+import pandas as pd
 import pytest
 
 from octolib import forward_model as fm
@@ -117,3 +118,16 @@ def test_architecture_sweep_rows(tmp_path, monkeypatch):
     df = fm.architecture_sweep(x, y, [1, 2], [4, 8], fm.MLPConfig(epochs=2), "h", progress=False)
     assert len(df) == 4 and set(df["depth"]) == {1, 2}
     assert df.loc[(df.depth == 1) & (df.width == 4), "parameters"].item() == 3 * 4 + 4 + 4 * 15 + 15
+
+
+def test_architecture_sweep_is_the_same_in_process_and_on_two_workers(tmp_path, monkeypatch):
+    from octolib import sweep
+
+    x, y = synthetic(60)
+    tables = []
+    for name, ex in (("inline", sweep.LocalExecutor(1)), ("two", sweep.LocalExecutor(2))):
+        monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / name))
+        tables.append(fm.architecture_sweep(x, y, [1, 2], [4, 8], fm.MLPConfig(epochs=3), "h",
+                                            progress=False, executor=ex))
+        ex.close()
+    pd.testing.assert_frame_equal(*tables)

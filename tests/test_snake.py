@@ -175,3 +175,22 @@ def test_profiles_size_the_snake_notebook():
     assert paper.ppo_seeds == 3
     quick = profiles.get("quick").snake
     assert len(snake_grid.gaits_for(quick)) < len(snake_grid.gaits_for(profiles.get("standard").snake))
+
+
+def test_ppo_runs_are_the_same_in_process_and_on_two_workers(tmp_path, monkeypatch):
+    """PPO seeds as a sweep: a tiny training per (robot, reward) gives the same curves,
+    test metrics and model files whichever executor ran it."""
+    from types import SimpleNamespace
+
+    from octolib import snake_rl
+
+    sizes = SimpleNamespace(ppo_seeds=1, ppo_timesteps=128, ppo_episode_steps=32, control_steps=32)
+    tables, models = [], []
+    for name, ex in (("inline", sweep.LocalExecutor(1)), ("two", sweep.LocalExecutor(2))):
+        monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / name))
+        tables.append(snake_rl.ppo_results(sizes, P, seed=3, executor=ex, progress=False))
+        ex.close()
+        models.append(sorted(p.name for p in (tmp_path / name).glob("snake_ppo_model-*.zip")))
+    pd.testing.assert_frame_equal(*tables)
+    assert len(models[0]) == 4 and models[0] == models[1]
+    assert set(tables[0]["seed"]) == {3} and len(tables[0][tables[0].what == "test"]) == 4
