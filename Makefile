@@ -1,6 +1,8 @@
 # Two commands do everything on a fresh machine:  make reproduce  and  make test.
 PROFILE ?= standard
 SEED ?= 0
+EXECUTOR ?= local
+WORKERS ?= 0
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
@@ -19,8 +21,8 @@ $(STAMP): environment.txt environment-ray.txt pyproject.toml scripts/setup_syste
 
 venv: $(STAMP)
 
-reproduce: venv  ## run the whole workbook (PROFILE=quick|standard|paper)
-	$(VENV)/bin/octolib run --profile $(PROFILE) --seed $(SEED)
+reproduce: venv  ## run the whole workbook (PROFILE=quick|standard|paper EXECUTOR=local|ray WORKERS=N)
+	$(VENV)/bin/octolib run --profile $(PROFILE) --seed $(SEED) --executor $(EXECUTOR) --workers $(WORKERS)
 
 test: venv  ## unit tests plus every notebook at profile quick
 	$(PY) -m pytest -q --durations=8

@@ -49,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
         except workbook.NotebookFailed as err:
             print(f"octolib run: {err}", file=sys.stderr)
             return 1
-        except ValueError as err:
+        except (ValueError, ImportError) as err:
             print(f"octolib run: {err}", file=sys.stderr)
             return 2
         for r in runs:

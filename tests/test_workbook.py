@@ -90,6 +90,10 @@ def test_unknown_profile_and_notebook_are_clear_errors():
         workbook.run("huge")
     with pytest.raises(ValueError, match="matches no notebook"):
         workbook.select(SOURCES, ["42"])
+    with pytest.raises(ValueError, match="workers=-1: use 0 for all cores"):
+        workbook.run("quick", executor="local", workers=-1)
+    with pytest.raises(ValueError, match="executor 'dask': expected one of local, ray"):
+        workbook.run("quick", executor="dask")
 
 
 def test_select_by_number_and_stem():
