@@ -170,6 +170,17 @@ def test_a_failing_chunk_is_named_and_the_others_are_kept(tmp_data, where, reque
         ex.close()
 
 
+@pytest.mark.ray
+def test_a_ray_task_whose_worker_died_is_retried(tmp_data, tmp_path, ray_executor):
+    once = _toy(die=(7,), once=str(tmp_path / "died-once"))
+    out = sweep.run(once, ray_executor, progress=False)
+    assert (tmp_path / "died-once").exists() and out["x"].tolist() == list(range(10))
+    always = _toy(n=9, die=(1,))
+    with pytest.raises(sweep.SweepFailed, match="1 of 3 chunks failed") as err:
+        sweep.run(always, ray_executor, progress=False)
+    assert [f[0] for f in err.value.failures] == [0] and always.done() == {1, 2}
+
+
 def test_a_dying_worker_is_retried_alone_then_reported(tmp_data, tmp_path):
     ex = sweep.LocalExecutor(2)
     once = _toy(die=(7,), once=str(tmp_path / "died-once"))
