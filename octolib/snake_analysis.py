@@ -91,3 +91,53 @@ def render_frames(kind: snake.Kind, qpos: np.ndarray, params: snake.SnakeParams,
             r.update_scene(data, camera=cam)
             frames.append(r.render().copy())
     return frames
+
+
+def grid_contour(df: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+    """The lower contour of the stable gaits of one grid table."""
+    return lower_contour(*stable(df)[["speed_m_s", "power_w"]].to_numpy().T)
+
+
+def steady_speed_cv(com_vel: np.ndarray) -> float:
+    """Coefficient of variation (std / mean) of the CoM speed over the run's second half
+    (steady swimming, start-up excluded); ``com_vel`` (nstep, 2 or 3) in m/s."""
+    sp = np.linalg.norm(com_vel, axis=1)
+    steady = sp[len(sp) // 2:]
+    return float(steady.std() / steady.mean())
+
+
+def ablation_contours(abl: pd.DataFrame) -> dict[tuple[str, float], tuple[np.ndarray, np.ndarray]]:
+    """Lower contour of each ablated rigid grid, keyed by (ablation, value)."""
+    return {(what, v): grid_contour(g)
+            for what in ("range_deg", "torque_limit")
+            for v, g in abl[abl.ablation == what].groupby("value")}
+
+
+def powers_at(contours: dict[float, tuple[np.ndarray, np.ndarray]], v_m_s: float
+              ) -> tuple[float, dict[float, float]]:
+    """Contour power (W) of each contour at ``v_m_s`` if every contour reaches it, else at
+    the middle of their common speed range; returns (speed used, {key: power})."""
+    hi = min(c[0][-1] for c in contours.values())
+    lo = max(c[0][0] for c in contours.values())
+    v_ref = v_m_s if lo <= v_m_s <= hi else 0.5 * (lo + hi)
+    return v_ref, {k: float(contour_power(c, v_ref)[0]) for k, c in contours.items()}
+
+
+def stiffness_table(stiff: pd.DataFrame, v_m_s: float):
+    """The stiffness sweep (:func:`octolib.snake_grid.stiffness_sweep`) reduced to contours:
+    returns (rigid contour, {stiffness: soft contour}, table with, per stiffness, the soft
+    robot's top speed, P_soft / P_rigid at ``v_m_s`` (%), the share of common speeds where
+    soft is cheaper (%) and its unstable gaits)."""
+    c_rig = grid_contour(stiff[stiff.robot == "rigid"])
+    soft, rows = {}, []
+    for k, g in stiff[stiff.robot == "soft"].groupby("passive_stiffness"):
+        c = soft[k] = grid_contour(g)
+        vs = common_speeds(c, c_rig, 40)
+        rows.append({"passive_stiffness_Nm_per_rad": k, "soft_max_speed_m_s": float(g.speed_m_s.max()),
+                     f"ratio_at_{v_m_s}_%": 100 * float(contour_power(c, v_m_s)[0]
+                                                        / contour_power(c_rig, v_m_s)[0]),
+                     "soft_below_rigid_%": 100 * float(np.mean(contour_power(c, vs)
+                                                               < contour_power(c_rig, vs)))
+                     if len(vs) else np.nan,
+                     "unstable": int(g.unstable.sum())})
+    return c_rig, soft, pd.DataFrame(rows)

@@ -194,3 +194,14 @@ def test_ppo_runs_are_the_same_in_process_and_on_two_workers(tmp_path, monkeypat
     pd.testing.assert_frame_equal(*tables)
     assert len(models[0]) == 4 and models[0] == models[1]
     assert set(tables[0]["seed"]) == {3} and len(tables[0][tables[0].what == "test"]) == 4
+
+
+def test_contour_helpers_of_notebook_06():
+    a = (np.array([0.01, 0.02, 0.03]), np.array([1.0, 2.0, 3.0]))
+    b = (np.array([0.015, 0.04]), np.array([2.0, 4.0]))
+    v, p = snake_analysis.powers_at({"a": a, "b": b}, 0.024)
+    assert v == 0.024 and p["a"] == pytest.approx(2.4)
+    v, _ = snake_analysis.powers_at({"a": a, "b": b}, 0.05)       # beyond a's range
+    assert v == pytest.approx(0.5 * (0.015 + 0.03))
+    vel = np.column_stack([np.r_[np.zeros(10), np.full(10, 0.02)], np.zeros(20)])
+    assert snake_analysis.steady_speed_cv(vel) == 0.0             # start-up half ignored
