@@ -204,4 +204,4 @@ def test_contour_helpers_of_notebook_06():
     v, _ = snake_analysis.powers_at({"a": a, "b": b}, 0.05)       # beyond a's range
     assert v == pytest.approx(0.5 * (0.015 + 0.03))
     vel = np.column_stack([np.r_[np.zeros(10), np.full(10, 0.02)], np.zeros(20)])
-    assert snake_analysis.steady_speed_cv(vel) == 0.0             # start-up half ignored
+    assert snake_analysis.steady_speed_cv(vel) == pytest.approx(0.0, abs=1e-12)  # start-up ignored
