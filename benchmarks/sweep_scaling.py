@@ -65,20 +65,18 @@ def main() -> None:
             cfg = speed_trials.trial_config("flat", periods[0], k, 0, 1)
             speed_trials._one("flat", periods[0], k, cfg)
 
-    executors = {}
-    for name, ex in (("local x1", sweep.LocalExecutor(1)), ("local x2", sweep.LocalExecutor(2))):
-        executors[name] = ex
     t0 = time.perf_counter()
     ray2 = sweep.RayExecutor(workers=2)
     ray2.start_local()
     ray_start = time.perf_counter() - t0
-    ray1 = sweep.RayExecutor(workers=1)
-    executors["ray x1"], executors["ray x2"] = ray1, ray2
+    executors = {"local x1": sweep.LocalExecutor(1), "local x2": sweep.LocalExecutor(2),
+                 "ray x1": sweep.RayExecutor(workers=1), "ray x2": ray2}
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:          # warm up: start the worker processes
         os.environ["OCTOLIB_DATA"] = tmp
         for name, ex in executors.items():
-            trials(ex) if name != "local x1" else None
+            if name != "local x1":                      # in process: nothing to start
+                trials(ex)
     print(f"start-up: local Ray {ray_start:.1f} s; warm-up of all executors "
           f"{time.perf_counter() - t0:.1f} s (not counted below)")
 

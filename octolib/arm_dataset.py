@@ -156,12 +156,15 @@ def measure_pose(w: _Station, pose_id: int, pulses_ms: np.ndarray) -> dict:
 
 
 def _measure_chunk(chunk: sweep.Chunk, shared: tuple, threads: int) -> pd.DataFrame:
-    """A chunk of poses (items: pose_id, x1, x2, x3 ms) measured at this worker's station."""
+    """A chunk of poses (items: pose_id, kind, x1, x2, x3 ms) measured at this worker's
+    station; column ``kind`` second."""
     setup, calib_arrays = shared
     w = sweep.worker_state(("arm_station", cache.config_hash({"setup": asdict(setup),
                                                               "calib": calib_arrays})),
                            lambda: _station(setup, calib_arrays))
-    return pd.DataFrame([measure_pose(w, i, np.array(x)) for i, *x in chunk.items])
+    df = pd.DataFrame([measure_pose(w, i, np.array(x)) for i, _, *x in chunk.items])
+    df.insert(1, "kind", [kind for _, kind, *_ in chunk.items])
+    return df
 
 
 # ---- collection ----------------------------------------------------------------------------
@@ -174,30 +177,34 @@ def calibrate_setup(setup: CollectionSetup, n_views: int) -> stereo_twin.Rendere
         scene.close()
 
 
-def collection_sweep(poses: pd.DataFrame, setup: CollectionSetup,
-                     calib: stereo.StereoCalibration, config: dict) -> sweep.Sweep:
-    """The pose measurements as an :class:`~octolib.sweep.Sweep` cached under ``config``."""
-    items = [(int(r.pose_id), float(r.x1_ms), float(r.x2_ms), float(r.x3_ms))
+def collection_sweep(poses: pd.DataFrame, setup: CollectionSetup, calib_arrays: dict | None,
+                     config: dict) -> sweep.Sweep:
+    """The pose measurements as an :class:`~octolib.sweep.Sweep`, cached as
+    ``data/arm_dataset-<hash>.parquet`` under ``config``. ``calib_arrays``
+    (:meth:`~octolib.stereo.StereoCalibration.to_arrays`) may be filled in later, once it is
+    known that the sweep has work to do."""
+    items = [(int(r.pose_id), str(r.kind), float(r.x1_ms), float(r.x2_ms), float(r.x3_ms))
              for r in poses.itertuples()]
-    return sweep.Sweep("arm_poses", config, sweep.chunked(items, POSES_PER_CHUNK, setup.seed),
-                       _measure_chunk, shared=(setup, calib.to_arrays()),
+    return sweep.Sweep("arm_dataset", config, sweep.chunked(items, POSES_PER_CHUNK, setup.seed),
+                       _measure_chunk, shared=(setup, calib_arrays),
                        desc=f"arm poses ({setup.medium})")
 
 
+def _rows_by_pose(df: pd.DataFrame) -> pd.DataFrame:
+    return df.drop(columns="chunk").sort_values("pose_id").reset_index(drop=True)
+
+
 def collect(poses: pd.DataFrame, setup: CollectionSetup, calib: stereo.StereoCalibration,
-            executor: sweep.Executor | None = None, progress: bool = True,
-            config: dict | None = None) -> pd.DataFrame:
+            executor: sweep.Executor | None = None, progress: bool = True) -> pd.DataFrame:
     """Measure every pose of ``poses`` (columns ``pose_id``, ``kind``, x1..x3 ms) on
     ``executor`` (default: the current one); rows in ``pose_id`` order whatever the executor
-    or the number of workers. Finished chunks are saved as they arrive (under ``config``,
-    by default the setup and the poses), so an interrupted collection resumes."""
-    config = config or {"setup": asdict(setup), "poses": poses.to_numpy().tolist(),
-                        "version": DATASET_VERSION}
-    df = sweep.run(collection_sweep(poses, setup, calib, config), executor, progress=progress)
-    df = df.drop(columns="chunk").sort_values("pose_id").reset_index(drop=True)
-    kinds = poses.set_index("pose_id")["kind"]
-    df.insert(1, "kind", kinds.loc[df["pose_id"]].to_numpy())
-    return df
+    or the number of workers. Finished chunks are saved as they arrive (keyed by the setup,
+    the calibration and the poses), so an interrupted collection resumes."""
+    arrays = calib.to_arrays()
+    config = {"setup": asdict(setup), "calib": arrays, "poses": poses.to_numpy().tolist(),
+              "version": DATASET_VERSION}
+    return _rows_by_pose(sweep.run(collection_sweep(poses, setup, arrays, config), executor,
+                                   progress=progress))
 
 
 def calibration_for(profile: str, seed: int, medium: str = "air",
@@ -233,14 +240,11 @@ def load_or_collect(profile: str, seed: int = 0, medium: str = "air",
     """
     P = profiles.get(profile)
     setup = setup_for(P, seed, medium, params)
-
-    config = dataset_config(profile, seed, medium, params)
-
-    def compute() -> pd.DataFrame:
-        calib = calibration_for(profile, seed, medium, params)
-        return collect(poses_for(P.arm), setup, calib, executor, progress, config)
-
-    df = cache.frame("arm_dataset", config, compute)
+    sw = collection_sweep(poses_for(P.arm), setup, None,
+                          dataset_config(profile, seed, medium, params))
+    if not sw.entry.exists():                  # calibrate only when poses are to be measured
+        sw.shared = (setup, calibration_for(profile, seed, medium, params).to_arrays())
+    df = _rows_by_pose(sweep.run(sw, executor, progress=progress))
     check_columns(df, "arm_dataset")
     return df[df["usable"]].reset_index(drop=True) if screened else df
 

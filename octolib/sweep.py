@@ -157,7 +157,8 @@ class Executor(ABC):
 
     @property
     def threads(self) -> int:
-        """Threads a chunk may use (passed to the chunk function)."""
+        """Threads a chunk may use (passed to the chunk function): one, so that results and
+        speed depend on ``workers`` alone."""
         return 1
 
     @abstractmethod
@@ -194,8 +195,8 @@ def _call(fn: ChunkFn, chunk: Chunk, shared: Any, threads: int):
 
 class LocalExecutor(Executor):
     """Worker processes on this machine (``spawn``, so MuJoCo's GL contexts and torch stay
-    per process). ``workers`` = 0 means all cores; 1 computes in this process, on one thread
-    (so that ``workers`` is the parallelism, whatever the chunk function). The pool is
+    per process). ``workers`` = 0 means all cores; 1 computes in this process. Every chunk
+    gets one thread, so that ``workers`` is the parallelism whatever the chunk does. The pool is
     kept between sweeps and rebuilt when a worker dies; the chunks that were running then
     are run again one at a time, and one whose worker dies when it runs alone fails."""
 
@@ -211,10 +212,6 @@ class LocalExecutor(Executor):
     @property
     def workers(self) -> int:
         return self._workers
-
-    @property
-    def threads(self) -> int:
-        return max(1, _cores() // self._workers)
 
     def running(self) -> int:
         return self._inflight
@@ -291,7 +288,7 @@ class LocalExecutor(Executor):
             for c in chunks:
                 self._inflight = 1
                 try:
-                    out = fn(c, shared, 1)
+                    out = fn(c, shared, self.threads)
                 except Exception as err:
                     yield c, None, _error_text(err)
                 else:
