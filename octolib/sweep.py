@@ -244,16 +244,26 @@ class LocalExecutor(Executor):
         queue = list(chunks)
         suspects: list[Chunk] = []          # running when a worker died: rerun one at a time
         running: dict[Future, Chunk] = {}
+        fresh_pools_broken = 0
         try:
             while queue or suspects or running:
                 pool = self._get_pool()
                 alone = bool(suspects)
-                if alone and not running:
-                    c = suspects.pop(0)
-                    running[pool.submit(_call, fn, c, shared, self.threads)] = c
-                while not alone and queue and len(running) < self._workers:
-                    c = queue.pop(0)
-                    running[pool.submit(_call, fn, c, shared, self.threads)] = c
+                try:
+                    if alone and not running:
+                        running[pool.submit(_call, fn, suspects[0], shared, self.threads)] = suspects[0]
+                        suspects.pop(0)
+                    while not alone and queue and len(running) < self._workers:
+                        running[pool.submit(_call, fn, queue[0], shared, self.threads)] = queue[0]
+                        queue.pop(0)
+                except BrokenProcessPool:       # a running chunk's worker died meanwhile
+                    if not running:             # or the workers die as they start
+                        self._kill_pool()
+                        fresh_pools_broken += 1
+                        if fresh_pools_broken > 2:
+                            raise RuntimeError("the local executor's worker processes die as "
+                                               "they start; see their messages above") from None
+                        continue
                 self._inflight = len(running)
                 finished, _ = wait(running, return_when=FIRST_COMPLETED)
                 broken = False
@@ -275,8 +285,7 @@ class LocalExecutor(Executor):
                 if broken:                                       # the pool is gone: new one
                     suspects += running.values()
                     running.clear()
-                    self._pool.shutdown(wait=False, cancel_futures=True)
-                    self._pool = None
+                    self._kill_pool()
         except BaseException:                                    # Ctrl-C, or the caller stopped
             self._kill_pool()
             raise
