@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from octolib import arm
+from octolib.arm import twin as arm
 
 POSES = {"zero pull": [2.5, 2.5, 2.5], "cable 1 full": [0.5, 2.5, 2.5],
          "cable 1 half": [1.5, 2.5, 2.5], "cables 2+3 full": [2.5, 0.5, 0.5],

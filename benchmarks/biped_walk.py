@@ -3,7 +3,7 @@
 Usage: .venv/bin/python benchmarks/biped_walk.py [--cycles 2] [--period 0.5] [--floor flat]
        [--timestep 0.001] [--repeat 3]
 
-Times :func:`octolib.walking.run_walk` (model build, 1 s of standing, the gait, CoM
+Times :func:`octolib.biped.walking.run_walk` (model build, 1 s of standing, the gait, CoM
 recording at 100 Hz; no rendering, no cache) and prints one line per repeat and the best.
 """
 from __future__ import annotations
@@ -14,7 +14,7 @@ import time
 
 import mujoco
 
-from octolib import walking
+from octolib.biped import walking
 
 
 def main() -> None:

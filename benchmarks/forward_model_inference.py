@@ -9,7 +9,7 @@ import numpy as np
 import torch
 
 from _timing import median_seconds
-from octolib import forward_model as fm
+from octolib.arm import forward_model as fm
 
 
 def main() -> None:

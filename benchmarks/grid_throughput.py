@@ -1,7 +1,7 @@
 """Throughput of the snake grid engine (issue 6), medians over repeats.
 
 Compares, on the same model and the same number of threads:
-  * engine: ``octolib.snake_grid.Engine.run`` (controls, rollout in time blocks, metric reduction);
+  * engine: ``octolib.snake.grid.Engine.run`` (controls, rollout in time blocks, metric reduction);
   * raw rollout: one ``mujoco.rollout`` call on precomputed controls, nothing else (the limit);
   * Python loop: a plain ``mj_step`` loop per gait with metrics in Python, as peer scripts do;
 and the PPO environment's steps per second against raw control steps per second
@@ -20,7 +20,7 @@ import mujoco
 import mujoco.rollout
 import numpy as np
 
-from octolib import snake, snake_grid, snake_rl
+from octolib.snake import twin as snake, grid as snake_grid, rl as snake_rl
 
 
 def median_time(fn, repeat: int) -> float:

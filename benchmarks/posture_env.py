@@ -11,8 +11,8 @@ import numpy as np
 import torch
 
 from _timing import median_seconds
-from octolib import forward_model as fm
-from octolib import posture, posture_control
+from octolib.arm import forward_model as fm
+from octolib.arm import posture, posture_control
 
 
 def main() -> None:

@@ -14,7 +14,8 @@ import time
 
 import numpy as np
 
-from octolib import arm_dataset, profiles, stereo, stereo_twin, sweep
+from octolib.arm import dataset as arm_dataset, stereo, stereo_rig as stereo_twin
+from octolib.core import profiles, sweep
 
 
 def main() -> None:

@@ -2,9 +2,9 @@
 
 Two sweeps of the workbook, each computed from scratch (a fresh ``data/`` every time):
 
-* the soft snake grid (``octolib.snake_grid``): ``--gaits`` gaits of ``--steps`` control
+* the soft snake grid (``octolib.snake.grid``): ``--gaits`` gaits of ``--steps`` control
   steps, ``--chunk`` gaits a chunk;
-* walking trials of the biped (``octolib.speed_trials``): ``--trials`` trials of one cycle.
+* walking trials of the biped (``octolib.biped.speed_trials``): ``--trials`` trials of one cycle.
 
 For each: ``limit`` is the same work in one call in this process on one thread (for the grid,
 one ``mujoco.rollout`` call over all gaits), then the executors ``local`` (1 worker = in this
@@ -24,7 +24,9 @@ import time
 
 os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
 
-from octolib import snake, snake_grid, speed_trials, sweep  # noqa: E402
+from octolib.snake import twin as snake, grid as snake_grid
+from octolib.biped import speed_trials
+from octolib.core import sweep  # noqa: E402
 
 
 def timed(fn, repeats: int) -> float:

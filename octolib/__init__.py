@@ -1,9 +1,9 @@
 """octolib: the shared library behind the octopus-biped and soft-snake workbook.
 
-Importing the package picks a headless OpenGL backend for MuJoCo (see :mod:`octolib.gl`)
+Importing the package picks a headless OpenGL backend for MuJoCo (see :mod:`octolib.core.gl`)
 before any submodule imports ``mujoco``.
 """
-from octolib import gl as _gl
+from octolib.core import gl as _gl
 
 _gl.select_backend()
 

@@ -11,7 +11,7 @@ import pytest
 
 @pytest.fixture(scope="session")
 def quick_workbook(tmp_path_factory) -> dict:
-    from octolib import workbook
+    from octolib.core import workbook
 
     out = tmp_path_factory.mktemp("workbook")
     old = {k: os.environ.get(k) for k in ("OCTOLIB_FIGURES", "OCTOLIB_BUILD")}

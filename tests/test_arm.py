@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from octolib import arm  # first: octolib picks the headless GL backend before mujoco loads
+from octolib.arm import twin as arm  # first: octolib picks the headless GL backend before mujoco loads
 
 import mujoco  # noqa: E402
 

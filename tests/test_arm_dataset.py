@@ -5,7 +5,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from octolib import arm_dataset as ad, profiles, stereo, sweep
+from octolib.arm import dataset as ad, stereo
+from octolib.core import profiles, sweep
 
 
 def test_pose_lists_follow_the_profile():

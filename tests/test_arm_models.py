@@ -2,7 +2,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from octolib import arm, arm_dataset, arm_models, pcc, servo
+from octolib.arm import twin as arm, dataset as arm_dataset, models as arm_models, pcc, servo
 
 
 def crafted_dataset(n=60, seed=0) -> pd.DataFrame:

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from octolib import biped
+from octolib.biped import twin as biped
 
 
 @pytest.fixture(scope="module")

@@ -22,7 +22,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from octolib import paths
+from octolib.core import paths
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 NOTEBOOK = "01_calibration.ipynb"

@@ -2,8 +2,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from octolib import forward_model as fm
-from octolib import pose_metrics
+from octolib.arm import forward_model as fm
+from octolib.arm import pose_metrics
 
 
 def synthetic(n=240, seed=0):
@@ -121,7 +121,7 @@ def test_architecture_sweep_rows(tmp_path, monkeypatch):
 
 
 def test_architecture_sweep_is_the_same_in_process_and_on_two_workers(tmp_path, monkeypatch):
-    from octolib import sweep
+    from octolib.core import sweep
 
     x, y = synthetic(60)
     tables = []

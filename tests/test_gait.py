@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from octolib import gait, walking
+from octolib.biped import gait, walking
 
 
 def test_straight_table_shape_and_states():
@@ -59,17 +59,6 @@ def test_sequencer_timing():
     assert seq.cycle_s == pytest.approx(1.6)
     assert [seq.action_at(t) for t in (0, 0.39, 0.4, 0.81, 1.2, 1.6, 2.05)] == [0, 0, 1, 2, 3, 0, 1]
     np.testing.assert_array_equal(seq.target_mm(0.45), pulls[1])
-
-
-def test_servos_are_rate_limited_and_reach_the_target():
-    s = gait.Servos(np.zeros(6), speed_deg_s=375.0)
-    for _ in range(300):       # 0.3 s: 112.5 deg of the 180 deg travel
-        p = s.update(np.full(6, 32.0), 1e-3)
-    assert 20 < p[0] < 30
-    for _ in range(300):
-        p = s.update(np.full(6, 32.0), 1e-3)
-    assert p[0] == pytest.approx(32.0, abs=1e-6)
-    assert gait.angle_to_pull_mm(gait.pull_to_angle_rad(np.array([7.0])))[0] == pytest.approx(7.0)
 
 
 # -- measurements on crafted trajectories ----------------------------------------------

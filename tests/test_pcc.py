@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from octolib import pcc
+from octolib.arm import pcc
 
 S = np.linspace(40, 200, 5)
 

@@ -3,7 +3,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-from octolib import posture, posture_control, servo
+from octolib.arm import posture, posture_control, servo
 
 
 def linear_arm(pulses_ms):

@@ -3,7 +3,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from octolib import cache, profiles, report
+from octolib.core import cache, profiles, report
 
 
 @pytest.fixture

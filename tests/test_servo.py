@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from octolib import servo
+from octolib.arm import servo
 
 
 def test_angle_endpoints_and_midpoint():
@@ -51,3 +51,14 @@ def test_out_of_range_pulse_names_value_and_range(bad):
 def test_out_of_range_inside_array():
     with pytest.raises(ValueError, match="3.0"):
         servo.pulse_to_pull(np.array([1.0, 3.0, 2.0]))
+
+
+def test_servos_are_rate_limited_and_reach_the_target():
+    s = servo.Servos(np.zeros(6), speed_deg_s=375.0)
+    for _ in range(300):       # 0.3 s: 112.5 deg of the 180 deg travel
+        p = s.update(np.full(6, 32.0), 1e-3)
+    assert 20 < p[0] < 30
+    for _ in range(300):
+        p = s.update(np.full(6, 32.0), 1e-3)
+    assert p[0] == pytest.approx(32.0, abs=1e-6)
+    assert servo.angle_to_pull_mm(servo.pull_to_angle_rad(np.array([7.0])))[0] == pytest.approx(7.0)

@@ -6,7 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from octolib import snake, snake_analysis, snake_grid, sweep
+from octolib.snake import twin as snake, analysis as snake_analysis, grid as snake_grid
+from octolib.core import sweep
 
 P = snake.SnakeParams()
 
@@ -138,7 +139,7 @@ def test_env_passes_gymnasium_and_sb3_checkers(kind):
     from gymnasium.utils.env_checker import check_env as gym_check
     from stable_baselines3.common.env_checker import check_env as sb3_check
 
-    from octolib import snake_rl
+    from octolib.snake import rl as snake_rl
 
     env = snake_rl.SnakeSwimEnv(kind, snake_rl.default_reward("R2"), P, episode_steps=20)
     gym_check(env, skip_render_check=True)
@@ -151,7 +152,7 @@ def test_env_passes_gymnasium_and_sb3_checkers(kind):
 
 
 def test_r2_sigma_matches_fig3_margin_point():
-    from octolib import snake_rl
+    from octolib.snake import rl as snake_rl
 
     r = snake_rl.RewardConfig("R2", alpha=1.0, mu_m_s=0.024)
     assert r.speed_term(0.027) == pytest.approx(0.1, rel=1e-6)
@@ -168,7 +169,7 @@ def test_ablation_parameters_reach_the_rigid_model():
 
 
 def test_profiles_size_the_snake_notebook():
-    from octolib import profiles
+    from octolib.core import profiles
 
     paper = profiles.get("paper").snake
     assert len(snake_grid.gaits_for(paper)) == 3600 and paper.control_steps == 1000
@@ -182,7 +183,7 @@ def test_ppo_runs_are_the_same_in_process_and_on_two_workers(tmp_path, monkeypat
     test metrics and model files whichever executor ran it."""
     from types import SimpleNamespace
 
-    from octolib import snake_rl
+    from octolib.snake import rl as snake_rl
 
     sizes = SimpleNamespace(ppo_seeds=1, ppo_timesteps=128, ppo_episode_steps=32, control_steps=32)
     tables, models = [], []

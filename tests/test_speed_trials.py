@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from octolib import speed_trials as st
+from octolib.biped import speed_trials as st
 
 
 def test_trial_draws_are_seeded_and_distinct():

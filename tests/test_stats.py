@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from octolib.stats import max_classic_z, three_sigma
+from octolib.core.stats import max_classic_z, three_sigma
 
 
 def test_classic_rule_cannot_remove_one_of_ten():

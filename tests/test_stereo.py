@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from octolib import arm, stereo, stereo_twin
+from octolib.arm import twin as arm, stereo, stereo_rig as stereo_twin
 
 RIG = stereo.StereoRig()
 BOARD = stereo.Chessboard()

@@ -14,7 +14,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from octolib import snake, snake_grid, sweep
+from octolib.snake import twin as snake, grid as snake_grid
+from octolib.core import sweep
 
 TESTS = Path(__file__).resolve().parent
 P = snake.SnakeParams()
@@ -97,7 +98,8 @@ def test_grid_is_identical_inline_on_two_workers_and_on_ray(tmp_path, monkeypatc
 
 
 _JOIN_RUN = """
-from octolib import snake, snake_grid, sweep
+from octolib.snake import twin as snake, grid as snake_grid
+from octolib.core import sweep
 gaits = snake_grid.table1_gaits(6, 7, 4).head(6)
 ex = sweep.RayExecutor(address="{address}")
 snake_grid.grid("snake_join", "rigid", snake.SnakeParams(), gaits, 40, chunk_gaits=2,
@@ -196,7 +198,8 @@ def test_a_dying_worker_is_retried_alone_then_reported(tmp_data, tmp_path):
 
 _KILLED_RUN = """
 import sys
-from octolib import snake, snake_grid, sweep
+from octolib.snake import twin as snake, grid as snake_grid
+from octolib.core import sweep
 gaits = snake_grid.table1_gaits(6, 7, 4).head({n})
 snake_grid.grid("snake_kill", "soft", snake.SnakeParams(), gaits, {steps}, chunk_gaits=1,
                 executor=sweep.LocalExecutor(2), progress=False)

@@ -1,7 +1,9 @@
 import matplotlib.pyplot as plt
 import numpy as np
 
-from octolib import widgets
+from octolib.arm import widgets as arm_widgets
+from octolib.biped import widgets as biped_widgets
+from octolib.snake import widgets as snake_widgets
 
 
 def test_arm_explorer_redraws_when_a_slider_moves():
@@ -15,7 +17,7 @@ def test_arm_explorer_redraws_when_a_slider_moves():
         calls.append(("twin", tuple(x)))
         return np.tile([0.0, 0.0, -40.0], 5) * np.repeat(np.arange(1, 6), 3)
 
-    ex = widgets.arm_explorer(model, twin, (1.0, 2.5, 2.5))
+    ex = arm_widgets.arm_explorer(model, twin, (1.0, 2.5, 2.5))
     fig = ex.show()
     assert isinstance(fig, plt.Figure) and "1.00, 2.50, 2.50" in fig.axes[0].get_title()
     ex.controls["x2"].value = 1.5  # what a user's drag does: the observer redraws
@@ -27,11 +29,11 @@ def test_arm_explorer_redraws_when_a_slider_moves():
 def test_snake_explorer_marks_the_gait_and_writes_a_clip(tmp_path):
     import pandas as pd
 
-    from octolib import snake
+    from octolib.snake import twin as snake
 
     grid = pd.DataFrame({"robot": ["soft", "rigid"], "speed_m_s": [0.01, 0.02],
                          "power_w": [1e-5, 2e-5], "unstable": [False, False]})
-    ex = widgets.snake_explorer(grid, snake.SnakeParams(), 60, tmp_path / "clip.gif",
+    ex = snake_widgets.snake_explorer(grid, snake.SnakeParams(), 60, tmp_path / "clip.gif",
                                 ("soft", 1.0, 4.6, 72.0))
     fig = ex.show()
     assert "A=1.0" in fig.axes[0].get_title() and "V=" in fig.axes[0].get_title()
@@ -42,7 +44,7 @@ def test_snake_explorer_marks_the_gait_and_writes_a_clip(tmp_path):
 
 def test_walk_explorer_reports_speed_for_the_period(tmp_path, monkeypatch):
     monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
-    ex = widgets.walk_explorer(cycles=1, period_s=0.5)
+    ex = biped_widgets.walk_explorer(cycles=1, period_s=0.5)
     fig = ex.show()
     assert "T = 0.5 s on flat" in fig.axes[0].get_title() and "cm/s" in fig.axes[0].get_title()
     assert len(list(tmp_path.glob("biped_explorer-*.parquet"))) == 1

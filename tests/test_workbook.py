@@ -9,7 +9,7 @@ import nbformat
 import pandas as pd
 import pytest
 
-from octolib import notebooks, report, workbook
+from octolib.core import notebooks, report, workbook
 
 SOURCES = workbook.discover()
 
@@ -37,7 +37,7 @@ def test_notebook_conventions(nb):
     for name in ("executor", "workers", "ray_address"):   # injected by `octolib run`
         assert f"\n{name} = " in tagged[0].source, f"parameters cell lacks {name!r}"
     assert any("sweep.use(executor, workers, ray_address" in c.source for c in cells), \
-        "the notebook must hand its executor parameters to octolib.sweep.use"
+        "the notebook must hand its executor parameters to octolib.core.sweep.use"
     assert any("claims.write()" in c.source for c in cells), "the notebook must write its claims"
 
 
@@ -75,7 +75,7 @@ def test_failing_notebook_is_named_with_cell(tmp_path):
                 nbformat.v4.new_code_cell("raise ZeroDivisionError('boom in cell three')")]
     nbformat.write(nb, nbdir / "99_broken.ipynb")
     env = {**__import__("os").environ, "OCTOLIB_NOTEBOOKS": str(nbdir)}
-    proc = subprocess.run([sys.executable, "-m", "octolib.cli", "run", "--profile", "quick",
+    proc = subprocess.run([sys.executable, "-m", "octolib.core.cli", "run", "--profile", "quick",
                            "--figures", str(tmp_path / "fig"), "--build", str(tmp_path / "b"),
                            "--no-progress"], capture_output=True, text=True, env=env, timeout=300)
     assert proc.returncode == 1
@@ -110,7 +110,7 @@ def test_a_notebook_on_ray_gives_the_claims_of_the_local_run(quick_workbook, tmp
 
     env = {**os.environ, "OCTOLIB_DATA": str(tmp_path / "data"), "RAY_USAGE_STATS_ENABLED": "0"}
     env.pop("RAY_ADDRESS", None)
-    proc = subprocess.run([sys.executable, "-m", "octolib.cli", "run", "--profile", "quick",
+    proc = subprocess.run([sys.executable, "-m", "octolib.core.cli", "run", "--profile", "quick",
                            "--only", "05", "--executor", "ray", "--workers", "2",
                            "--figures", str(tmp_path / "figures"), "--build", str(tmp_path / "build"),
                            "--no-progress"], env=env, capture_output=True, text=True, timeout=900)

@@ -1,0 +1,7 @@
+"""The tapered three-cable soft arm (Wu et al. 2022): servo pulse to cable pull
+(:mod:`~octolib.arm.servo`), the MuJoCo twin (:mod:`~octolib.arm.twin`), the stereo image
+chain (:mod:`~octolib.arm.stereo`) and its rendered rig (:mod:`~octolib.arm.stereo_rig`),
+the measured dataset (:mod:`~octolib.arm.dataset`), the PCC baseline and the MLP
+(:mod:`~octolib.arm.pcc`, :mod:`~octolib.arm.forward_model`, :mod:`~octolib.arm.models`),
+posture control (:mod:`~octolib.arm.posture`, :mod:`~octolib.arm.posture_control`), plots,
+the explorer and the claims of notebooks 01-03."""

@@ -1,0 +1,4 @@
+"""The underwater biped whose legs are two soft arms (Wu et al. 2022): the twin
+(:mod:`~octolib.biped.twin`), gait tables (:mod:`~octolib.biped.gait`), walking runs and their
+measurements (:mod:`~octolib.biped.walking`), the speed trials (:mod:`~octolib.biped.speed_trials`),
+filming, plots, the explorer and the claims of notebooks 04-05. Uses :mod:`octolib.arm`."""

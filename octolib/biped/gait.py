@@ -1,0 +1,161 @@
+"""Gaits as data: F / B / O states of the biped's six cables over the actions of one cycle.
+
+The paper's Supplementary Table S4 (the straight-walking states) is not in its text; the
+table here is derived from the four actions it describes (Wu et al. 2022, "The gait design of
+straight walking"):
+
+1. leg 1 (cables 1-3) bends forward and lifts; leg 2 (cables 4-6) relaxes on the ground;
+2. leg 1 keeps its forward bend; leg 2 bends backwards, pushing the robot half a step;
+3. leg 1 relaxes back onto the ground; leg 2 bends forward and lifts;
+4. leg 1 bends backwards, pushing the robot the other half step; leg 2 keeps its bend.
+
+Letters: ``F`` pull a front cable (1 or 4) to bend its leg forward; ``B`` pull a back cable
+(2, 3, 5 or 6) to bend its leg backwards; ``O`` the cable at its original setting (the
+robot's original pose has its legs slightly bent forward: a front cable in ``O`` keeps a
+small bias pull, a back cable is slack). "Keep the last state" is written out as the letter
+the cable already had, so each row is a complete command.
+
+A gait is played by :class:`Sequencer`: each action lasts the motion period ``T``
+(0.3-1.0 s, the paper's range), a cycle is ``len(table) * T``; the servos
+(:class:`octolib.arm.servo.Servos`) follow each new command at a finite speed, so no cable jumps.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+CABLES = [f"cable {i}" for i in range(1, 7)]
+FRONT = (0, 3)            # cable 1 and 4 (0-based)
+BACK = (1, 2, 4, 5)       # cables 2, 3, 5, 6
+STATES = ("F", "B", "O")
+PERIOD_RANGE_S = (0.3, 1.0)
+
+
+def _table(rows: list[str], names: list[str]) -> pd.DataFrame:
+    df = pd.DataFrame([list(r) for r in rows], columns=CABLES,
+                      index=pd.Index(names, name="action"))
+    check_table(df)
+    return df
+
+
+def straight() -> pd.DataFrame:
+    """The straight-walking table, shape (4 actions, 6 cables), from the described actions."""
+    #        cables 123 456
+    return _table(["FOO" + "OOO",    # 1: leg 1 forward (lifts), leg 2 relaxed
+                   "FOO" + "OBB",    # 2: leg 1 holds, leg 2 pushes back
+                   "OOO" + "FOO",    # 3: leg 1 relaxes to the ground, leg 2 forward
+                   "OBB" + "FOO"],   # 4: leg 1 pushes back, leg 2 holds
+                  [f"action {i}" for i in range(1, 5)])
+
+
+def turn(direction: str) -> pd.DataFrame:
+    """A turning gait of our design (the paper shows turns but not their commands).
+
+    Both legs keep the straight gait's swing (F, hold, O); only the leg on the outside of
+    the turn pushes (B). A push of one leg on the ground drives that side of the robot
+    forward, so the robot yaws towards the other leg: ``left`` pushes with leg 1 (the right
+    leg), ``right`` with leg 2 (the left leg). Raises ``ValueError`` for another direction.
+    """
+    if direction == "left":      # right leg (cables 1-3) pushes, left leg only steps
+        rows = ["FOO" + "OOO", "FOO" + "OOO", "OOO" + "FOO", "OBB" + "FOO"]
+    elif direction == "right":   # left leg (cables 4-6) pushes, right leg only steps
+        rows = ["FOO" + "OOO", "FOO" + "OBB", "OOO" + "FOO", "OOO" + "FOO"]
+    else:
+        raise ValueError(f"turn direction {direction!r}: expected 'left' or 'right'")
+    return _table(rows, [f"action {i}" for i in range(1, 5)])
+
+
+GAITS = {"straight": straight, "left": lambda: turn("left"), "right": lambda: turn("right")}
+
+
+def gait(name: str) -> pd.DataFrame:
+    """The gait table called ``name`` (straight, left, right)."""
+    try:
+        return GAITS[name]()
+    except KeyError:
+        raise ValueError(f"unknown gait {name!r}: expected one of {', '.join(GAITS)}") from None
+
+
+def check_table(df: pd.DataFrame) -> None:
+    """Raise ``ValueError`` unless ``df`` has the six cable columns, at least one action, and
+    only letters a cable can take (front cables F/O, back cables B/O)."""
+    if list(df.columns) != CABLES:
+        raise ValueError(f"gait table columns {list(df.columns)}, expected {CABLES}")
+    if len(df) < 1:
+        raise ValueError("gait table has no actions")
+    for j, col in enumerate(CABLES):
+        allowed = {"F", "O"} if j in FRONT else {"B", "O"}
+        bad = set(df[col]) - allowed
+        if bad:
+            raise ValueError(f"{col} has state(s) {sorted(bad)}; it can take {sorted(allowed)}")
+
+
+def check_period(period_s: float) -> float:
+    """``period_s`` as a float if inside the paper's 0.3-1.0 s range, else ``ValueError``."""
+    T = float(period_s)
+    lo, hi = PERIOD_RANGE_S
+    if not (np.isfinite(T) and lo - 1e-9 <= T <= hi + 1e-9):
+        raise ValueError(f"motion period T={period_s!r} s is outside {lo}-{hi} s")
+    return T
+
+
+def pulls_mm(df: pd.DataFrame, pull_mm: float = 32.0, bias_mm: float = 0.0,
+             back_pull_mm: float | None = None) -> np.ndarray:
+    """Cable pulls (mm) commanded by each action, shape (n_actions, 6).
+
+    ``F`` and ``B`` pull ``pull_mm`` (32 mm, the servo's full travel); ``O`` pulls
+    ``bias_mm`` on a front cable (the slight forward bend of the original pose), 0 on a back
+    cable. ``back_pull_mm`` (default ``pull_mm``) sets the pull of a ``B`` cable alone.
+    """
+    check_table(df)
+    out = np.zeros(df.shape)
+    vals = df.to_numpy()
+    out[vals == "F"] = pull_mm
+    out[vals == "B"] = pull_mm if back_pull_mm is None else back_pull_mm
+    for j in FRONT:
+        out[vals[:, j] == "O", j] = bias_mm
+    return out
+
+
+@dataclass(frozen=True)
+class Sequencer:
+    """Plays a gait table: action ``k`` is commanded from ``k T`` to ``(k+1) T`` seconds
+    after the start, cycling through the table.
+
+    ``pulls`` (n_actions, 6) mm from :func:`pulls_mm`; ``period_s`` the motion period T per
+    action (0.3-1.0 s); ``start_mm`` (6,) the pose before the first action. The sequencer
+    gives the *commanded* pulls (a step per action); the servos follow them at their own
+    speed (:class:`octolib.arm.servo.Servos`).
+    """
+
+    pulls: np.ndarray
+    period_s: float
+    start_mm: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        check_period(self.period_s)
+        p = np.asarray(self.pulls, float)
+        if p.ndim != 2 or p.shape[1] != 6:
+            raise ValueError(f"pulls must have shape (n_actions, 6), got {p.shape}")
+
+    @property
+    def n_actions(self) -> int:
+        return int(np.asarray(self.pulls).shape[0])
+
+    @property
+    def cycle_s(self) -> float:
+        """One cycle: every action once, ``n_actions * T`` seconds."""
+        return self.n_actions * self.period_s
+
+    def action_at(self, t_s: float) -> int:
+        """Index (0-based) of the action commanded at ``t_s`` (s since the start)."""
+        return int(np.floor(max(t_s, 0.0) / self.period_s + 1e-9)) % self.n_actions
+
+    def target_mm(self, t_s: float) -> np.ndarray:
+        """Commanded pulls (6,) mm at ``t_s`` seconds after the gait started."""
+        return np.asarray(self.pulls, float)[self.action_at(t_s)].copy()
+
+    def start(self) -> np.ndarray:
+        return np.zeros(6) if self.start_mm is None else np.asarray(self.start_mm, float)

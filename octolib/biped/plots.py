@@ -1,0 +1,105 @@
+"""Figures of notebook 04 (biped gait design), one function per figure.
+
+``runs`` map a run's name to a :class:`octolib.biped.walking.WalkRun`, ``M`` is the table of
+:func:`octolib.biped.walking.metrics` with one row per run; lengths are plotted in cm.
+"""
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from octolib.biped import twin as biped, walking
+from octolib.core.plots import COLORS
+
+CABLE_CODES = {"O": 0, "F": 1, "B": 2}
+
+
+def gait_tables(tables: dict[str, pd.DataFrame]) -> plt.Figure:
+    """The cable states (F, B, O) of each action of each gait."""
+    fig, axes = plt.subplots(1, len(tables), figsize=(11, 2.6))
+    cmap = plt.matplotlib.colors.ListedColormap(["#dddddd", COLORS["cable1"], COLORS["cable2"]])
+    for ax, (name, df) in zip(axes, tables.items()):
+        ax.imshow(df.replace(CABLE_CODES).to_numpy(dtype=float), cmap=cmap, vmin=0, vmax=2,
+                  aspect="auto")
+        for i in range(df.shape[0]):
+            for j in range(df.shape[1]):
+                ax.text(j, i, df.iat[i, j], ha="center", va="center", fontsize=10)
+        ax.set_xticks(range(6), [c.split()[1] for c in df.columns])
+        ax.set_yticks(range(4), [a.split()[1] for a in df.index])
+        ax.set_xlabel("cable (1-3 right leg, 4-6 left leg)")
+        ax.set_ylabel("action")
+        ax.set_title(f"{name} gait")
+        ax.grid(False)
+    fig.suptitle("Cable states per action (F forward, B back, O original)")
+    return fig
+
+
+def com_trajectory(runs: dict, periods_s: dict[str, float], M: pd.DataFrame,
+                   keys: tuple[str, ...] = ("flat", "sand")) -> plt.Figure:
+    """CoM height change against forward displacement, one panel per run."""
+    fig, axes = plt.subplots(len(keys), 1, figsize=(7, 5), sharex=False)
+    for ax, key in zip(axes, keys):
+        f = runs[key].frame
+        ax.plot((f.x_m - f.x_m.iloc[0]) * 100, (f.z_m - f.z_m.iloc[0]) * 100, color=COLORS["soft"],
+                lw=1.2)
+        ax.set_xlabel("forward CoM displacement x (cm)")
+        ax.set_ylabel("CoM height change z (cm)")
+        ax.set_title(f"{key}, T = {periods_s[key]} s: {M.loc[key, 'distance_per_cycle_cm']:.2f} cm "
+                     f"per cycle, {M.loc[key, 'com_fluctuation_cm']:.2f} cm peak-to-peak")
+    fig.tight_layout()
+    return fig
+
+
+def velocity(runs: dict, cycles: dict[str, int], M: pd.DataFrame,
+             keys: tuple[str, ...] = ("flat", "sand")) -> plt.Figure:
+    """Smoothed horizontal and vertical CoM velocity over time, cycles marked."""
+    fig, axes = plt.subplots(len(keys), 1, figsize=(7, 5), sharex=False)
+    for ax, key in zip(axes, keys):
+        f = runs[key].frame
+        v = walking.smoothed_velocity_m_s(f.t_s.to_numpy(), f[["x_m", "y_m", "z_m"]].to_numpy())
+        ax.plot(f.t_s, v[:, 0] * 100, color=COLORS["cable1"], label="horizontal (x)")
+        ax.plot(f.t_s, v[:, 2] * 100, color=COLORS["cable2"], label="vertical (z)")
+        for k in range(int(cycles[key]) + 1):
+            ax.axvline(k * runs[key].cycle_s, color="0.7", lw=0.6)
+        ax.set_xlabel("time since the gait started (s); grey lines: cycles")
+        ax.set_ylabel("CoM velocity (cm/s)")
+        ax.set_title(f"{key}: mean {M.loc[key, 'mean_speed_cm_s']:.2f} cm/s, smoothed max "
+                     f"{M.loc[key, 'max_speed_cm_s']:.2f} cm/s")
+        ax.legend(loc="upper right")
+    fig.tight_layout()
+    return fig
+
+
+def turns_top(runs: dict, M: pd.DataFrame) -> plt.Figure:
+    """CoM paths of the straight and turning gaits in the tank, headings as arrows."""
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    L, W = biped.TANK_M[:2]
+    ax.add_patch(plt.Rectangle((-L / 2 * 100, -W / 2 * 100), L * 100, W * 100, fill=False,
+                               color="0.4"))
+    for key, color in (("flat", COLORS["soft"]), ("left", COLORS["cable2"]),
+                       ("right", COLORS["rigid"])):
+        f = runs[key].frame
+        ax.plot(f.x_m * 100, f.y_m * 100, color=color,
+                label=f"{key}: {M.loc[key, 'heading_deg_per_cycle']:+.1f} deg/cycle")
+        step = max(1, len(f) // 8)
+        ax.quiver(f.x_m[::step] * 100, f.y_m[::step] * 100, np.cos(f.yaw_rad[::step]),
+                  np.sin(f.yaw_rad[::step]), color=color, scale=25, width=0.004)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (cm), tank length")
+    ax.set_ylabel("y (cm), left")
+    ax.set_title("CoM paths and headings (arrows) from above")
+    ax.legend(loc="upper right", fontsize=8)
+    return fig
+
+
+def frame_strip(images: list[np.ndarray], times_s: list[float], t0_s: float, period_s: float,
+                name: str) -> plt.Figure:
+    """Rendered frames of one gait cycle in a row, each titled with its time and action."""
+    fig, axes = plt.subplots(1, len(images), figsize=(2.2 * len(images), 2.0))
+    for ax, img, t in zip(axes, images, times_s):
+        ax.imshow(img)
+        ax.set_title(f"t = {t - t0_s:.2f} s (action {int((t - t0_s) // period_s) + 1})", fontsize=8)
+        ax.axis("off")
+    fig.suptitle(f"{name}: one cycle, T = {period_s} s")
+    return fig

@@ -1,0 +1,524 @@
+"""The octopus-inspired biped as a MuJoCo twin (Wu et al. 2022, Figs. 10-13, 17).
+
+Two tapered three-cable legs built with :func:`octolib.arm.twin.add_arm` hang from a servo
+platform that carries two balloons; the robot stands in a water tank 80 x 45 x 45 cm with
+walls, on a ``flat`` floor or on ``sand``.
+
+Frames and units: world x is the walking direction (forward, towards +x, the paper's X
+axis), z up, y to the robot's left; the tank floor is at z = 0 and its centre at x = y = 0.
+Leg 1 (cables 1-3) is the robot's right leg (y < 0), leg 2 (cables 4-6) its left leg.
+Cable 1 (and 4) sits on the front of its leg (+x), so pulling it bends the leg forward;
+cables 2 and 3 (5 and 6) sit 120 deg either side of it at the back, and pulling both bends
+the leg backwards (Fig. 10B). Positions are in m unless a name says mm; pulls in mm.
+
+Modelling choices (all documented in notebook 04):
+
+- **Legs**: the arm builder with a 150 mm length and radii 15 -> 5 mm (taper 7.63 deg), ten
+  discs. The builder makes its discs collision-free, so this module adds the contact
+  geometry itself: a sphere at each foot (the tip radius) and capsules along the lowest
+  three discs, so a bent leg can also touch the ground with its side.
+- **Cable stiffness**: the one fitted number of the leg, chosen (see
+  :func:`calibrate_cable_stiffness`) so that one 32 mm pull bends a leg 25 deg in air,
+  the paper's Fig. 12 figure.
+- **Mass and buoyancy**: total dry mass 0.4 kg (paper); legs of silicone (density from
+  :class:`octolib.arm.twin.ArmParams`), the platform (servos and frame, density 3000 kg/m^3) the
+  remainder. Every part gets the buoyancy of the water it displaces, as an upward force at
+  its centre of mass (MuJoCo ``gravcomp``). The paper balances its robot by its weight
+  against the lift of two balloons of radius 3.5 cm only: 0.4 kg x g = 3.92 N against
+  3.52 N, leaving 0.40 N. Counting also the water the legs and the platform displace, full
+  3.5 cm balloons would make a 0.4 kg robot float; so the balloons get the lift that leaves
+  the wet weight ``wet_weight_n`` (0.10 N; ``None`` gives the paper's 0.40 N budget),
+  reported as an effective balloon radius (:meth:`BipedTwin.buoyancy_budget`). A
+  side-by-side biped on point feet can stand on one leg only while the buoyancy, above the
+  centre of mass, carries nearly all of it; with the paper's 0.40 N the twin leans over and
+  barely advances (notebook 04 measures the alternatives).
+- **Stance**: legs 40 mm apart (10 mm between the 15 mm bases), balloons resting on the
+  platform, left and right (70 mm apart, the swing foot hardly clears the floor); the feet
+  get torsional friction (condim 4, 1 cm) for the contact patch of a soft tip.
+- **Water**: density and viscosity from :mod:`octolib.arm.twin` (MuJoCo's inertia-box fluid
+  model gives drag on every body).
+- **Floors**: ``flat`` is a rigid plane (wet silicone on a plastic tank bottom, friction
+  0.8). ``sand`` is a 1-2 cm layer: a height field of smooth random bumps (seeded), with a
+  softer contact (time constant 25 ms instead of 5 ms, so feet sink in by a few mm) and more
+  friction (1.1); :class:`FloorParams` holds the numbers.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, replace
+
+import mujoco
+import numpy as np
+from numpy.typing import ArrayLike
+
+from octolib.arm import twin as arm
+
+G = 9.81
+N_LEGS = 2
+N_CABLES = 6
+TANK_M = (0.80, 0.45, 0.45)   # inner length, width, depth of the paper's tank
+FLOORS = ("flat", "sand")
+
+
+def leg_params(**changes) -> arm.ArmParams:
+    """The biped's leg: 150 mm, radius 15 -> 5 mm (taper 7.63 deg), ten discs, no pins.
+
+    ``cable_stiffness_n_m`` is the value :func:`calibrate_cable_stiffness` finds for a
+    25 deg bend at 32 mm in air (rounded); ``changes`` override any field.
+    """
+    base = dict(length_mm=150.0, base_radius_mm=15.0, tip_radius_mm=5.0, n_discs=10,
+                cable_stiffness_n_m=LEG_CABLE_STIFFNESS_N_M, first_cable_deg=0.0,
+                marker_side_deg=-90.0)
+    base.update(changes)
+    return arm.ArmParams(**base)
+
+
+# fitted once with calibrate_cable_stiffness() (25 deg at 32 mm in air); see the test
+LEG_CABLE_STIFFNESS_N_M = 95.0
+
+
+@dataclass(frozen=True)
+class FloorParams:
+    """Contact model of one floor. Lengths in m, time constant in s.
+
+    ``friction`` is the sliding friction coefficient of foot on floor; ``solref_s`` the
+    contact's time constant (softness: larger sinks deeper); ``solimp_width_m`` the depth
+    over which the contact stiffens; ``bump_m`` the height range of the sand's bumps and
+    ``bump_wavelength_m`` their typical spacing; ``layer_m`` the mean sand thickness.
+    """
+
+    name: str
+    friction: float
+    solref_s: float
+    solimp_width_m: float
+    layer_m: float = 0.0
+    bump_m: float = 0.0
+    bump_wavelength_m: float = 0.05
+    hfield_cells: int = 160     # along x (the y count follows the aspect ratio)
+
+
+FLOOR_PARAMS: dict[str, FloorParams] = {
+    "flat": FloorParams("flat", friction=0.8, solref_s=0.005, solimp_width_m=0.001),
+    # 1-2 cm of sand: the surface varies between 1 and 2 cm above the tank bottom
+    "sand": FloorParams("sand", friction=1.1, solref_s=0.025, solimp_width_m=0.004,
+                        layer_m=0.015, bump_m=0.010, bump_wavelength_m=0.06),
+}
+
+
+def floor_params(name: str) -> FloorParams:
+    """The floor called ``name`` (``flat`` or ``sand``); ``ValueError`` naming it otherwise."""
+    try:
+        return FLOOR_PARAMS[name]
+    except KeyError:
+        raise ValueError(f"unknown floor {name!r}: expected one of {', '.join(FLOORS)}") from None
+
+
+@dataclass(frozen=True)
+class BipedParams:
+    """The whole robot. Masses in kg, lengths in mm unless named _m, forces in N.
+
+    Paper values: total mass 0.4 kg, height about 0.2 m, legs 150 mm at 7.63 deg, two
+    balloons of radius 3.5 cm. The platform's size and the leg spacing are not given in the
+    text; they are chosen to fit two 15 mm legs side by side under a box holding six servos
+    (see the module docstring for the stance, buoyancy and wet-weight choices).
+    """
+
+    leg: arm.ArmParams = field(default_factory=leg_params)
+    total_mass_kg: float = 0.4
+    platform_footprint_mm: tuple[float, float] = (70.0, 100.0)   # x, y of the servo box
+    platform_density_kg_m3: float = 3000.0   # servos (metal gears) + frame: sets its volume
+    leg_spacing_mm: float = 40.0          # distance between the two leg axes (along y)
+    balloon_radius_mm: float = 35.0
+    balloon_lift_mm: float = 35.0         # balloon centres above the platform's top face
+    balloon_inset_mm: float = 15.0        # balloon centres from the platform's side edges
+    balloon_shell_kg: float = 0.003       # rubber of one balloon
+    wet_weight_n: float | None = 0.10     # None: the paper's budget, 0.4 kg g - balloons' lift
+    medium: str = "water"
+    bias_pull_mm: float = 4.0             # cable 1/4 pull of the "original" (O) state
+    foot_friction_torsional: float = 0.01   # m: torque per normal force of a foot's patch
+
+    @property
+    def platform_mass_kg(self) -> float:
+        """Dry mass of the platform: total - two legs - two balloon shells (kg)."""
+        leg_m, _ = _leg_mass_volume(self.leg)
+        return self.total_mass_kg - N_LEGS * leg_m - 2 * self.balloon_shell_kg
+
+    @property
+    def platform_half_mm(self) -> tuple[float, float, float]:
+        """Half sizes (x, y, z) of the platform box (mm): footprint fixed, thickness from
+        the platform's mass and density."""
+        fx, fy = self.platform_footprint_mm
+        vol_mm3 = self.platform_mass_kg / self.platform_density_kg_m3 * 1e9
+        return (fx / 2, fy / 2, vol_mm3 / (fx * fy) / 2)
+
+    def paper_balloon_lift_n(self, density: float | None = None) -> float:
+        """Lift of both balloons at the paper's radius: rho V g (N), 3.52 N in water."""
+        rho = arm.medium(self.medium).density if density is None else density
+        return 2 * rho * 4 / 3 * np.pi * (self.balloon_radius_mm * 1e-3) ** 3 * G
+
+    def target_wet_weight_n(self) -> float:
+        """Weight minus buoyancy the twin keeps (N): the paper's budget unless set."""
+        if self.wet_weight_n is not None:
+            return float(self.wet_weight_n)
+        return self.total_mass_kg * G - self.paper_balloon_lift_n()
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass
+class BipedHandle:
+    """Names created by :func:`build_spec`, for look-ups in the compiled model."""
+
+    params: BipedParams
+    floor: FloorParams
+    root_body: str = "platform"
+    legs: list[arm.ArmHandle] = field(default_factory=list)
+    foot_geoms: list[str] = field(default_factory=list)
+    balloon_bodies: list[str] = field(default_factory=list)
+    start_pos_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    floor_top_m: float = 0.0
+
+    @property
+    def actuators(self) -> list[str]:
+        """Cable actuators 1..6 (leg 1's three, then leg 2's)."""
+        return [a for leg in self.legs for a in leg.actuators]
+
+
+def _sand_heights(fp: FloorParams, nrow: int, ncol: int, seed: int) -> np.ndarray:
+    """Smooth random bumps in [0, 1], shape (nrow, ncol): a sum of random plane waves of
+    wavelength around ``bump_wavelength_m`` over the tank floor."""
+    rng = np.random.default_rng(seed)
+    x = np.linspace(-TANK_M[0] / 2, TANK_M[0] / 2, ncol)
+    y = np.linspace(-TANK_M[1] / 2, TANK_M[1] / 2, nrow)
+    X, Y = np.meshgrid(x, y)
+    h = np.zeros_like(X)
+    for _ in range(24):
+        lam = fp.bump_wavelength_m * rng.uniform(0.6, 1.8)
+        ang = rng.uniform(0, 2 * np.pi)
+        k = 2 * np.pi / lam
+        h += rng.uniform(0.5, 1.0) * np.cos(k * (np.cos(ang) * X + np.sin(ang) * Y)
+                                            + rng.uniform(0, 2 * np.pi))
+    h -= h.min()
+    return h / h.max()
+
+
+def _add_tank(spec: mujoco.MjSpec, fp: FloorParams, seed: int):
+    """Floor and four walls; returns ``surface(x, y)``, the floor height (m) at a point."""
+    wb = spec.worldbody
+    L, W, D = TANK_M
+    wall_rgba = [0.55, 0.70, 0.85, 0.25]
+    t = 0.01
+    for name, pos, size in (
+        ("wall_back", [-L / 2 - t, 0, D / 2], [t, W / 2 + 2 * t, D / 2]),
+        ("wall_front", [L / 2 + t, 0, D / 2], [t, W / 2 + 2 * t, D / 2]),
+        ("wall_right", [0, -W / 2 - t, D / 2], [L / 2, t, D / 2]),
+        ("wall_left", [0, W / 2 + t, D / 2], [L / 2, t, D / 2]),
+    ):
+        # the near wall (y < 0, between the tank and the side camera) is in group 3, which
+        # renders hidden by default; all walls collide
+        wb.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, pos=pos, size=size,
+                    rgba=wall_rgba, group=3 if name == "wall_right" else 2)
+    solref = [fp.solref_s, 1.0]
+    solimp = [0.9, 0.95, fp.solimp_width_m, 0.5, 2.0]
+    friction = [fp.friction, 0.005, 0.0001]
+    if fp.name == "flat":
+        wb.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1.0, 1.0, 0.01],
+                    rgba=[0.82, 0.84, 0.86, 1.0], friction=friction, solref=solref,
+                    solimp=solimp, material="floor_mat")
+        return lambda x, y: 0.0
+    ncol = fp.hfield_cells
+    nrow = max(8, int(round(ncol * W / L)))
+    heights = _sand_heights(fp, nrow, ncol, seed)
+    # height field: elevation 0..bump_m above its frame, a base below; the frame sits so the
+    # surface spans layer - bump/2 .. layer + bump/2 above the tank bottom (1-2 cm)
+    spec.add_hfield(name="sand", nrow=nrow, ncol=ncol,
+                    size=[L / 2, W / 2, fp.bump_m, fp.layer_m - fp.bump_m / 2],
+                    userdata=heights.ravel().tolist())
+    wb.add_geom(name="floor_under", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1.0, 1.0, 0.01],
+                rgba=[0.55, 0.5, 0.42, 1.0], contype=0, conaffinity=0)
+    wb.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname="sand",
+                pos=[0, 0, fp.layer_m - fp.bump_m / 2], rgba=[0.85, 0.76, 0.55, 1.0],
+                friction=friction, solref=solref, solimp=solimp)
+    base = fp.layer_m - fp.bump_m / 2
+
+    def surface(x: float, y: float) -> float:
+        j = (x + L / 2) / L * (ncol - 1)
+        i = (y + W / 2) / W * (nrow - 1)
+        i0, j0 = int(np.clip(np.floor(i), 0, nrow - 2)), int(np.clip(np.floor(j), 0, ncol - 2))
+        a, b = i - i0, j - j0
+        hh = heights[i0:i0 + 2, j0:j0 + 2]
+        v = (hh[0, 0] * (1 - a) * (1 - b) + hh[1, 0] * a * (1 - b) + hh[0, 1] * (1 - a) * b
+             + hh[1, 1] * a * b)
+        return float(base + fp.bump_m * v)
+    return surface
+
+
+def build_spec(params: BipedParams = BipedParams(), floor: str = "flat",
+               timestep_s: float = 1e-3, start_x_m: float = -0.28, seed: int = 0,
+               camera_size: tuple[int, int] = (480, 320), friction_scale: float = 1.0
+               ) -> tuple[mujoco.MjSpec, BipedHandle]:
+    """The biped standing in the tank on ``floor``; start at ``start_x_m`` (m, world x).
+
+    ``seed`` draws the sand's height field (unused on ``flat``); ``friction_scale``
+    multiplies the floor's friction (trial-to-trial variation). Raises ``ValueError``
+    naming an unknown floor. Cameras: ``side`` (looks along +y at the walking line),
+    ``top`` (from above), ``follow`` (side view tracking the robot).
+    """
+    fp = floor_params(floor)
+    if not friction_scale > 0:
+        raise ValueError(f"friction_scale={friction_scale} must be positive")
+    fp = replace(fp, friction=fp.friction * friction_scale)
+    p = params
+    spec = mujoco.MjSpec()
+    spec.modelname = f"octopus_biped_{floor}"
+    spec.option.timestep = timestep_s
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.gravity = [0.0, 0.0, -G]
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.visual.global_.offwidth = max(640, camera_size[0])
+    spec.visual.global_.offheight = max(480, camera_size[1])
+    spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
+                           builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=256, height=256,
+                           rgb1=[0.78, 0.80, 0.83], rgb2=[0.70, 0.72, 0.76])
+    mat = spec.add_material(name="floor_mat", texrepeat=[8, 4.5])
+    mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
+    surface = _add_tank(spec, fp, seed)
+    spec.worldbody.add_light(name="sun", pos=[0, -0.3, 1.2], dir=[0, 0.25, -1],
+                             diffuse=[0.8, 0.8, 0.8])
+
+    leg = p.leg
+    hx, hy, hz = (v * 1e-3 for v in p.platform_half_mm)
+    leg_len = leg.length_mm * 1e-3
+    half = p.leg_spacing_mm / 2e3
+    foot_floor = max(surface(start_x_m + dx, dy) for dx in (-0.01, 0, 0.01)
+                     for dy in (-half, half))
+    floor_top = float(np.mean([surface(start_x_m, -half), surface(start_x_m, half)]))
+    z0 = foot_floor + leg_len + hz + leg.tip_radius_mm * 1e-3 + 0.001
+    start = np.array([start_x_m, 0.0, z0])
+    h = BipedHandle(params=p, floor=fp, start_pos_m=start, floor_top_m=floor_top)
+    body = spec.worldbody.add_body(name=h.root_body, pos=list(start))
+    body.add_freejoint(name="root")
+    plat = body.add_geom(name="platform_geom", type=mujoco.mjtGeom.mjGEOM_BOX,
+                         size=[hx, hy, hz], rgba=[0.25, 0.28, 0.32, 1.0], mass=0.1,
+                         contype=1, conaffinity=1)
+    plat.friction = [0.5, 0.005, 0.0001]
+    # balloons on the platform, left and right of its centre line
+    br = p.balloon_radius_mm * 1e-3
+    for side, y in (("right", -1.0), ("left", 1.0)):
+        name = f"balloon_{side}"
+        b = body.add_body(name=name, pos=[0.0, y * (hy - p.balloon_inset_mm * 1e-3),
+                                          hz + p.balloon_lift_mm * 1e-3])
+        b.add_geom(name=f"{name}_geom", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[br, 0, 0],
+                   mass=p.balloon_shell_kg, rgba=[0.95, 0.35, 0.30, 0.85], contype=1,
+                   conaffinity=1)
+        h.balloon_bodies.append(name)
+    for i, y in enumerate((-p.leg_spacing_mm / 2e3, p.leg_spacing_mm / 2e3)):
+        lh = arm.add_arm(body, leg, prefix=f"leg{i + 1}", pos_m=(0.0, y, -hz), spec=spec,
+                         pins=False, rgba=(0.80, 0.78, 0.70, 1.0))
+        h.legs.append(lh)
+        ds = leg.disc_length_mm * 1e-3
+        # contact geometry (the builder's discs have none): lowest three discs and the foot
+        for k, dname in enumerate(lh.disc_bodies[-3:]):
+            s_mid = (leg.n_discs - 3 + k + 0.5) * leg.disc_length_mm
+            r = float(leg.radius_mm(s_mid)) * 1e-3
+            spec.body(dname).add_geom(
+                name=f"{lh.prefix}_shin{k}", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                size=[r, ds / 2 - r / 2 if ds / 2 > r else 1e-4, 0], pos=[0, 0, -ds / 2],
+                density=0, rgba=[0.8, 0.78, 0.7, 0.0], group=3,
+                friction=[fp.friction, p.foot_friction_torsional, 1e-4])
+        foot = f"{lh.prefix}_foot"
+        spec.body(lh.disc_bodies[-1]).add_geom(
+            name=foot, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[leg.tip_radius_mm * 1e-3, 0, 0],
+            pos=[0, 0, -ds], density=0, rgba=[0.35, 0.32, 0.28, 1.0], condim=4,
+            friction=[fp.friction, p.foot_friction_torsional, 1e-4])
+        h.foot_geoms.append(foot)
+    # cameras: side (fixed, looks along +y), top (fixed), follow (tracks the platform)
+    spec.worldbody.add_camera(name="side", pos=[-0.20, -0.62, 0.13],
+                              xyaxes=[1, 0, 0, 0, 0.12, 1], fovy=38)
+    spec.worldbody.add_camera(name="top", pos=[0.0, 0.0, 0.95], xyaxes=[1, 0, 0, 0, 1, 0],
+                              fovy=50)
+    body.add_camera(name="follow", pos=[0.0, -0.42, -0.03], xyaxes=[1, 0, 0, 0, 0.05, 1],
+                    fovy=40, mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM)
+    _set_mass_and_buoyancy(spec, h)
+    return spec, h
+
+
+def _leg_mass_volume(leg: arm.ArmParams) -> tuple[float, float]:
+    """Mass (kg) and volume (m^3) of one leg's discs, as the builder makes them."""
+    ds = leg.disc_length_mm * 1e-3
+    s_mid = (np.arange(leg.n_discs) + 0.5) * leg.disc_length_mm
+    vol = float(np.sum(np.pi * (leg.radius_mm(s_mid) * 1e-3) ** 2 * ds))
+    return vol * leg.density_kg_m3, vol
+
+
+def _set_mass_and_buoyancy(spec: mujoco.MjSpec, h: BipedHandle) -> None:
+    """Platform mass = total - legs - balloons; buoyancy on every body via ``gravcomp``."""
+    p = h.params
+    rho = arm.medium(p.medium).density
+    spec.option.density = rho
+    spec.option.viscosity = arm.medium(p.medium).viscosity
+    leg_m, leg_v = _leg_mass_volume(p.leg)
+    plat_m = p.total_mass_kg - N_LEGS * leg_m - 2 * p.balloon_shell_kg
+    if plat_m <= 0:
+        raise ValueError(f"legs and balloons ({N_LEGS * leg_m + 2 * p.balloon_shell_kg:.3f} kg) "
+                         f"outweigh total_mass_kg={p.total_mass_kg}")
+    spec.geom("platform_geom").mass = plat_m
+    hx, hy, hz = (v * 1e-3 for v in p.platform_half_mm)
+    plat_v = 8 * hx * hy * hz
+    for lh in h.legs:   # legs: fully immersed silicone, lift = rho/rho_silicone of weight
+        for name in lh.disc_bodies:
+            spec.body(name).gravcomp = rho / p.leg.density_kg_m3
+    other_lift = (N_LEGS * leg_v + plat_v) * rho * G
+    balloon_lift = p.total_mass_kg * G - p.target_wet_weight_n() - other_lift
+    if balloon_lift < 0:
+        raise ValueError(f"wet weight {p.target_wet_weight_n():.3f} N needs negative balloon "
+                         "lift: the legs and platform alone displace too little water")
+    # platform body: its own volume's lift; the balloons' lift on the balloon bodies
+    spec.body(h.root_body).gravcomp = plat_v * rho / plat_m
+    for name in h.balloon_bodies:
+        spec.body(name).gravcomp = balloon_lift / 2 / (p.balloon_shell_kg * G)
+
+
+@dataclass(frozen=True)
+class BuoyancyBudget:
+    """Vertical force balance in water, N (weights and lifts as positive numbers)."""
+
+    total_mass_kg: float
+    weight_n: float
+    legs_lift_n: float
+    platform_lift_n: float
+    balloon_lift_n: float             # the twin's (keeps the wet weight)
+    paper_balloon_lift_n: float       # two 3.5 cm balloons
+    wet_weight_n: float               # weight - all lifts (what presses the feet down)
+    effective_balloon_radius_mm: float
+    paper_wet_weight_n: float         # the twin's parts with full 3.5 cm balloons
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+class BipedTwin:
+    """The compiled biped: ``model``, ``data``, cable commands and read-outs.
+
+    ``BipedTwin(params, floor="flat")``. Cable pulls are in mm, cables numbered 1..6 as in
+    the paper (1-3 right leg, 4-6 left leg).
+    """
+
+    def __init__(self, params: BipedParams = BipedParams(), floor: str = "flat",
+                 timestep_s: float = 1e-3, start_x_m: float = -0.28, seed: int = 0,
+                 start_yaw_deg: float = 0.0, friction_scale: float = 1.0):
+        self.params, self.floor_name, self.seed = params, floor, seed
+        self.spec, self.handle = build_spec(params, floor, timestep_s, start_x_m, seed,
+                                            friction_scale=friction_scale)
+        self.model = self.spec.compile()
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self._act = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, n)
+                              for n in self.handle.actuators])
+        self._root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, self.handle.root_body)
+        self._feet = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n)
+                               for n in self.handle.foot_geoms])
+        self.start_yaw_deg = start_yaw_deg
+        self.reset()
+        self.rest_length_m = self.data.ten_length[
+            [m.actuator_trnid[a, 0] for a in self._act]].copy()
+        self.reset()
+
+    def reset(self) -> None:
+        """Robot at its start pose (legs straight, slightly above the floor), cables at rest."""
+        mujoco.mj_resetData(self.model, self.data)
+        yaw = np.radians(self.start_yaw_deg)
+        self.data.qpos[3:7] = [np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)]
+        mujoco.mj_forward(self.model, self.data)
+        if hasattr(self, "rest_length_m"):
+            self.data.ctrl[self._act] = self.rest_length_m
+
+    def set_pull_mm(self, pull_mm: ArrayLike) -> None:
+        """Free length of cables 1..6 = rest - pull; ``pull_mm`` shape (6,), mm, >= 0."""
+        pull = np.asarray(pull_mm, dtype=float).reshape(N_CABLES)
+        if np.any(~np.isfinite(pull)) or np.any(pull < 0):
+            raise ValueError(f"pull_mm {pull.tolist()} must be finite and >= 0 (cables only pull)")
+        self.data.ctrl[self._act] = self.rest_length_m - pull * 1e-3
+
+    # -- read-outs ----------------------------------------------------------------------
+    def com_m(self) -> np.ndarray:
+        """Centre of mass of the whole robot, (3,), m, world."""
+        return self.data.subtree_com[self._root].copy()
+
+    def yaw_rad(self) -> float:
+        """Heading of the platform: angle of its x axis about world z, rad."""
+        R = self.data.xmat[self._root].reshape(3, 3)
+        return float(np.arctan2(R[1, 0], R[0, 0]))
+
+    def tilt_deg(self) -> float:
+        """Angle between the platform's z axis and world z (deg): 90 would be lying down."""
+        R = self.data.xmat[self._root].reshape(3, 3)
+        return float(np.degrees(np.arccos(np.clip(R[2, 2], -1, 1))))
+
+    def total_mass_kg(self) -> float:
+        return float(self.model.body_subtreemass[self._root])
+
+    def buoyancy_budget(self) -> BuoyancyBudget:
+        """The vertical force balance (N) as compiled: weight, each part's lift, wet weight."""
+        m = self.model
+        p = self.params
+        rho = arm.medium(p.medium).density
+        lift = m.body_gravcomp * m.body_mass * G
+        leg_ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n)
+                   for lh in self.handle.legs for n in lh.disc_bodies]
+        bal_ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n)
+                   for n in self.handle.balloon_bodies]
+        weight = self.total_mass_kg() * G
+        legs_l, bal_l, plat_l = float(lift[leg_ids].sum()), float(lift[bal_ids].sum()), \
+            float(lift[self._root])
+        r_eff = (bal_l / 2 / (rho * G) * 3 / (4 * np.pi)) ** (1 / 3) * 1e3
+        paper_bal = p.paper_balloon_lift_n()
+        return BuoyancyBudget(
+            total_mass_kg=self.total_mass_kg(), weight_n=weight, legs_lift_n=legs_l,
+            platform_lift_n=plat_l, balloon_lift_n=bal_l, paper_balloon_lift_n=paper_bal,
+            wet_weight_n=weight - legs_l - plat_l - bal_l, effective_balloon_radius_mm=r_eff,
+            paper_wet_weight_n=weight - legs_l - plat_l - paper_bal)
+
+    def height_m(self) -> float:
+        """Height of the robot's highest point above the floor under it (m): the top of its
+        spheres (balloons) and boxes (platform); legs are lower."""
+        m, d = self.model, self.data
+        top = -np.inf
+        for g in range(m.ngeom):
+            if m.geom_bodyid[g] == 0:
+                continue
+            top = max(top, d.geom_xpos[g, 2] + m.geom_rbound[g] * (m.geom_type[g] == 2)
+                      + (m.geom_size[g, 2] if m.geom_type[g] == 6 else 0))
+        return float(top - self.handle.floor_top_m)
+
+    def foot_heights_m(self) -> np.ndarray:
+        """Height of the two feet's lowest points above z = 0 (m), shape (2,)."""
+        r = self.params.leg.tip_radius_mm * 1e-3
+        return self.data.geom_xpos[self._feet, 2] - r
+
+
+def leg_bend_deg(pull_mm: ArrayLike, leg: arm.ArmParams | None = None,
+                 medium: str = "air") -> tuple[float, float]:
+    """Static bend of one leg (clamped at its base, hanging) under cable pulls (mm, (3,)):
+    returns (tip bend from the base axis, bend direction about the axis from cable 1), deg."""
+    leg = leg or leg_params()
+    twin = arm.ArmTwin(leg, medium=medium)
+    res = twin.settle_pull(np.asarray(pull_mm, float),
+                           arm.SettleOptions(max_time_s=4.0, tol_mm=0.01))
+    return res.tip_bend_deg, res.bend_azimuth_deg
+
+
+def calibrate_cable_stiffness(target_deg: float = 25.0, pull_mm: float = 32.0,
+                              lo: float = 10.0, hi: float = 200.0, iters: int = 12,
+                              medium: str = "air") -> float:
+    """Cable series stiffness (N/m) at which one ``pull_mm`` pull bends the leg
+    ``target_deg`` (bisection; the bend grows with the stiffness)."""
+    for _ in range(iters):
+        mid = 0.5 * (lo + hi)
+        bend, _ = leg_bend_deg([pull_mm, 0, 0], leg_params(cable_stiffness_n_m=mid), medium)
+        lo, hi = (mid, hi) if bend < target_deg else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def with_params(params: BipedParams, **changes) -> BipedParams:
+    return replace(params, **changes)

@@ -1,0 +1,337 @@
+"""Walking runs of the biped twin and the measurements the paper reports (Figs. 15-16).
+
+:func:`run_walk` plays a gait table on a :class:`octolib.biped.twin.BipedTwin` and records the
+robot's centre of mass (CoM); the other functions measure a recorded run. They take plain
+arrays so they can be checked on crafted trajectories:
+
+- ``t_s`` shape (n,), seconds since the gait started, uniformly sampled;
+- ``com_m`` shape (n, 3), CoM in m (world: x forward, z up).
+
+Measurement definitions (the paper gives its numbers, not its procedure):
+
+- **mean speed**: net forward CoM displacement over whole cycles divided by their duration;
+- **instantaneous velocity**: central differences of the CoM, smoothed by a centred moving
+  average over ``window_s`` (0.1 s by default, about three video frames at the paper's
+  camera rate, so foot-strike jitter of the simulation does not count as speed);
+  **max instantaneous speed** is the largest smoothed forward velocity;
+- **distance per cycle** and **vertical fluctuation**: per whole cycle, the forward
+  displacement and the peak-to-peak CoM height, averaged over cycles;
+- **cycles over 0.8 m**: the tank's length divided by the distance per cycle (the paper counts
+  5.5 cycles in 0.8 m of tank), and, when a run really covers 0.8 m, the cycle count at which
+  it does;
+- **heading change per cycle**: the platform's yaw, unwrapped, end minus start over whole
+  cycles, divided by their number (deg; positive = counter-clockwise seen from above = left).
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import mujoco
+import numpy as np
+import pandas as pd
+
+from octolib.biped import twin as biped
+from octolib.core import cache
+from octolib.biped import gait as gaits
+from octolib.arm import servo
+
+TANK_RUN_M = 0.8
+
+
+@dataclass(frozen=True)
+class WalkConfig:
+    """One walking run. Periods in s, lengths in mm (pulls) or m, rates in Hz."""
+
+    gait: str = "straight"
+    floor: str = "flat"
+    period_s: float = 0.5
+    cycles: int = 4
+    settle_s: float = 1.0            # standing in the original (O) pose before the gait
+    sample_hz: float = 100.0
+    pull_mm: float = 32.0            # F pull (full servo travel)
+    back_pull_mm: float | None = None  # B pull; None: same as pull_mm
+    servo_speed_deg_s: float = servo.SERVO_SPEED_DEG_S   # inf: ideal servos
+    timestep_s: float = 1e-3
+    start_x_m: float = -0.30
+    start_yaw_deg: float = 0.0
+    seed: int = 0                    # sand height field
+    params: biped.BipedParams = biped.BipedParams()
+    tilt_limit_deg: float = 60.0     # beyond this the robot counts as tipped over
+    friction_scale: float = 1.0      # multiplies the floor's friction (trial variation)
+    pull_offset_mm: tuple[float, ...] = (0.0,) * 6   # per-cable error added to F/B pulls
+
+    def __post_init__(self) -> None:
+        gaits.check_period(self.period_s)
+        biped.floor_params(self.floor)
+        if self.cycles < 1:
+            raise ValueError(f"cycles={self.cycles}: need at least one cycle")
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass
+class WalkRun:
+    """A recorded run: ``frame`` with columns t_s, x_m, y_m, z_m, yaw_rad, tilt_deg,
+    action (1-based), foot1_z_m, foot2_z_m; ``cycle_s`` the cycle length; ``stable``
+    False if it tipped over or the simulation blew up; ``wall_s`` the run's wall time."""
+
+    config: WalkConfig
+    frame: pd.DataFrame
+    cycle_s: float
+    stable: bool
+    wall_s: float
+    sim_s: float
+
+
+def make_sequencer(cfg: WalkConfig) -> gaits.Sequencer:
+    table = gaits.gait(cfg.gait)
+    pulls = gaits.pulls_mm(table, cfg.pull_mm, cfg.params.bias_pull_mm, cfg.back_pull_mm)
+    active = table.to_numpy() != "O"
+    pulls = np.clip(pulls + active * np.asarray(cfg.pull_offset_mm, float).reshape(1, 6),
+                    0.0, 32.0)
+    start = gaits.pulls_mm(table.iloc[:1].replace({"F": "O", "B": "O"}), cfg.pull_mm,
+                          cfg.params.bias_pull_mm)[0]
+    return gaits.Sequencer(pulls, cfg.period_s, start_mm=start)
+
+
+def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=None
+             ) -> WalkRun:
+    """Simulate ``cfg``: stand ``settle_s`` in the original pose, then play the gait for
+    ``cycles`` cycles. ``render(twin, t_s)`` is called at the gait times ``frames_at_s``
+    (for frame strips and video). Stops early, with ``stable=False``, if the platform tilts
+    past ``tilt_limit_deg`` or the state is not finite."""
+    import time
+
+    wall0 = time.perf_counter()
+    twin = biped.BipedTwin(cfg.params, cfg.floor, cfg.timestep_s, cfg.start_x_m, cfg.seed,
+                           cfg.start_yaw_deg, cfg.friction_scale)
+    m, d = twin.model, twin.data
+    seq = make_sequencer(cfg)
+    twin.set_pull_mm(seq.start())
+    servos = servo.Servos(seq.start(), cfg.servo_speed_deg_s)
+    while d.time < cfg.settle_s - 1e-12:
+        mujoco.mj_step(m, d)
+    t_start = d.time
+    every = max(1, int(round(1.0 / (cfg.sample_hz * m.opt.timestep))))
+    frames = sorted(frames_at_s or [])
+    rows = []
+    stable = True
+    n_steps = int(round(cfg.cycles * seq.cycle_s / m.opt.timestep))
+    for step in range(n_steps + 1):
+        t = step * m.opt.timestep
+        if step % every == 0:
+            com = twin.com_m()
+            feet = twin.foot_heights_m()
+            rows.append((t, *com, twin.yaw_rad(), twin.tilt_deg(), seq.action_at(t) + 1,
+                         *feet))
+            if not np.all(np.isfinite(d.qpos)) or twin.tilt_deg() > cfg.tilt_limit_deg:
+                stable = False
+                break
+        while frames and frames[0] <= t + 1e-9:
+            frames.pop(0)
+            if render is not None:
+                render(twin, t)
+        if step == n_steps:
+            break
+        twin.set_pull_mm(servos.update(seq.target_mm(t), m.opt.timestep))
+        mujoco.mj_step(m, d)
+    df = pd.DataFrame(rows, columns=["t_s", "x_m", "y_m", "z_m", "yaw_rad", "tilt_deg",
+                                     "action", "foot1_z_m", "foot2_z_m"])
+    if len(df):
+        df["yaw_rad"] = np.unwrap(df["yaw_rad"].to_numpy())
+    return WalkRun(cfg, df, seq.cycle_s, stable, time.perf_counter() - wall0,
+                   float(d.time - t_start) + cfg.settle_s)
+
+
+# -- measurements on arrays ----------------------------------------------------------------
+def _check(t_s: np.ndarray, com_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    t = np.asarray(t_s, float)
+    c = np.asarray(com_m, float)
+    if t.ndim != 1 or len(t) < 3:
+        raise ValueError(f"t_s must be 1-D with at least 3 samples, got shape {t.shape}")
+    if c.shape != (len(t), 3):
+        raise ValueError(f"com_m must have shape ({len(t)}, 3), got {c.shape}")
+    if np.any(np.diff(t) <= 0):
+        raise ValueError("t_s must increase strictly")
+    return t, c
+
+
+def whole_cycles(t_s: np.ndarray, cycle_s: float) -> int:
+    """Number of whole cycles covered by ``t_s`` (from its first sample)."""
+    t = np.asarray(t_s, float)
+    return int(np.floor((t[-1] - t[0]) / cycle_s + 1e-6))
+
+
+def _at(t: np.ndarray, values: np.ndarray, when: float) -> np.ndarray:
+    return np.array([np.interp(when, t, values[:, k]) for k in range(values.shape[1])]) \
+        if values.ndim == 2 else np.interp(when, t, values)
+
+
+def mean_speed_cm_s(t_s: np.ndarray, com_m: np.ndarray, cycle_s: float) -> float:
+    """Net forward (x) CoM displacement over whole cycles / their duration, cm/s."""
+    t, c = _check(t_s, com_m)
+    n = whole_cycles(t, cycle_s)
+    if n < 1:
+        raise ValueError(f"the run ({t[-1] - t[0]:.3g} s) is shorter than one cycle ({cycle_s} s)")
+    t1 = t[0] + n * cycle_s
+    return float((_at(t, c[:, 0], t1) - c[0, 0]) / (t1 - t[0]) * 100)
+
+
+def smoothed_velocity_m_s(t_s: np.ndarray, com_m: np.ndarray, window_s: float = 0.1
+                          ) -> np.ndarray:
+    """CoM velocity (n, 3) m/s: central differences, then a centred moving average over
+    ``window_s`` seconds (odd number of samples; shrinks at the ends)."""
+    t, c = _check(t_s, com_m)
+    v = np.gradient(c, t, axis=0)
+    dt = float(np.median(np.diff(t)))
+    half = max(0, int(round(window_s / dt / 2)))
+    if half == 0:
+        return v
+    k = np.ones(2 * half + 1)
+    num = np.vstack([np.convolve(v[:, j], k, mode="same") for j in range(3)]).T
+    den = np.convolve(np.ones(len(t)), k, mode="same")[:, None]
+    return num / den
+
+
+def max_speed_cm_s(t_s: np.ndarray, com_m: np.ndarray, window_s: float = 0.1) -> float:
+    """Largest smoothed forward (x) velocity, cm/s."""
+    return float(np.max(smoothed_velocity_m_s(t_s, com_m, window_s)[:, 0]) * 100)
+
+
+def per_cycle(t_s: np.ndarray, com_m: np.ndarray, cycle_s: float) -> pd.DataFrame:
+    """One row per whole cycle: ``dx_cm`` forward displacement, ``dz_pp_cm`` peak-to-peak
+    CoM height, ``t0_s`` start."""
+    t, c = _check(t_s, com_m)
+    rows = []
+    for k in range(whole_cycles(t, cycle_s)):
+        a, b = t[0] + k * cycle_s, t[0] + (k + 1) * cycle_s
+        sel = (t >= a - 1e-9) & (t <= b + 1e-9)
+        z = c[sel, 2]
+        rows.append({"cycle": k + 1, "t0_s": a,
+                     "dx_cm": float((_at(t, c[:, 0], b) - _at(t, c[:, 0], a)) * 100),
+                     "dz_pp_cm": float((z.max() - z.min()) * 100)})
+    return pd.DataFrame(rows, columns=["cycle", "t0_s", "dx_cm", "dz_pp_cm"])
+
+
+def distance_per_cycle_cm(t_s, com_m, cycle_s: float) -> float:
+    """Mean forward displacement per whole cycle, cm."""
+    return float(per_cycle(t_s, com_m, cycle_s)["dx_cm"].mean())
+
+
+def com_fluctuation_cm(t_s, com_m, cycle_s: float) -> float:
+    """Mean over whole cycles of the peak-to-peak vertical CoM, cm."""
+    return float(per_cycle(t_s, com_m, cycle_s)["dz_pp_cm"].mean())
+
+
+def cycles_to_cross(t_s, com_m, cycle_s: float, distance_m: float = TANK_RUN_M
+                    ) -> tuple[float, bool]:
+    """(cycles needed to cover ``distance_m`` forward, measured): measured=True when the run
+    itself got that far (the cycle count at the crossing, fractional), else the estimate
+    ``distance / distance per cycle`` (inf when the robot does not advance)."""
+    t, c = _check(t_s, com_m)
+    dx = c[:, 0] - c[0, 0]
+    hit = np.nonzero(dx >= distance_m)[0]
+    if len(hit):
+        return float((t[hit[0]] - t[0]) / cycle_s), True
+    per = distance_per_cycle_cm(t, c, cycle_s) / 100
+    return (float(distance_m / per) if per > 0 else float("inf")), False
+
+
+def heading_change_deg_per_cycle(t_s: np.ndarray, yaw_rad: np.ndarray, cycle_s: float) -> float:
+    """(yaw at the end of the last whole cycle - yaw at the start) / cycles, deg per cycle;
+    ``yaw_rad`` (n,) is unwrapped here."""
+    t = np.asarray(t_s, float)
+    y = np.unwrap(np.asarray(yaw_rad, float))
+    n = whole_cycles(t, cycle_s)
+    if n < 1:
+        raise ValueError("the run is shorter than one cycle")
+    return float(np.degrees(np.interp(t[0] + n * cycle_s, t, y) - y[0]) / n)
+
+
+@dataclass(frozen=True)
+class WalkMetrics:
+    """The paper's walking numbers for one run (cm, cm/s, deg)."""
+
+    mean_speed_cm_s: float
+    max_speed_cm_s: float
+    distance_per_cycle_cm: float
+    com_fluctuation_cm: float
+    cycles_over_0p8m: float
+    crossed_0p8m: bool
+    heading_deg_per_cycle: float
+    lateral_drift_cm: float
+    max_tilt_deg: float
+    stable: bool
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def metrics(frame: pd.DataFrame, cycle_s: float, stable: bool = True,
+            window_s: float = 0.1, skip_cycles: int = 1) -> WalkMetrics:
+    """All measurements of a recorded run (``frame`` as in :class:`WalkRun`).
+
+    The first ``skip_cycles`` cycles start from standing and are left out when the run has
+    more whole cycles than that (so a one-cycle run is measured whole)."""
+    n_all = whole_cycles(frame["t_s"].to_numpy(), cycle_s)
+    skip = skip_cycles if n_all > skip_cycles else 0
+    frame = frame[frame["t_s"] >= frame["t_s"].iloc[0] + skip * cycle_s - 1e-9]
+    t = frame["t_s"].to_numpy()
+    com = frame[["x_m", "y_m", "z_m"]].to_numpy()
+    n_cross, crossed = cycles_to_cross(t, com, cycle_s)
+    return WalkMetrics(
+        mean_speed_cm_s=mean_speed_cm_s(t, com, cycle_s),
+        max_speed_cm_s=max_speed_cm_s(t, com, window_s),
+        distance_per_cycle_cm=distance_per_cycle_cm(t, com, cycle_s),
+        com_fluctuation_cm=com_fluctuation_cm(t, com, cycle_s),
+        cycles_over_0p8m=n_cross, crossed_0p8m=crossed,
+        heading_deg_per_cycle=heading_change_deg_per_cycle(t, frame["yaw_rad"].to_numpy(),
+                                                          cycle_s),
+        lateral_drift_cm=float((com[-1, 1] - com[0, 1]) * 100),
+        max_tilt_deg=float(frame["tilt_deg"].max()), stable=bool(stable))
+
+
+MODEL_VERSION = 1   # bump when the twin changes in a way its parameters do not show
+
+
+def cache_config(cfg: WalkConfig) -> dict:
+    """Everything that changes a run's result: the run, the floor's contact model, and the
+    twin's code version (for the cache key)."""
+    return {"walk": cfg.as_dict(), "floor": asdict(biped.floor_params(cfg.floor)),
+            "octolib_walk": MODEL_VERSION}
+
+
+def cached_run(name: str, cfg: WalkConfig) -> WalkRun:
+    """:func:`run_walk` through :func:`octolib.core.cache.frame`: the recorded trajectory is
+    stored in ``data/<name>-<hash>.parquet`` keyed by the whole configuration. ``stable`` is
+    recomputed from the trajectory (it covers every cycle, stays finite and below the tilt
+    limit); ``wall_s`` is nan when the run came from the cache."""
+    import math
+
+    computed: dict = {}
+
+    def compute() -> pd.DataFrame:
+        run = run_walk(cfg)
+        computed["run"] = run
+        return run.frame
+
+    df = cache.frame(name, cache_config(cfg), compute)
+    if "run" in computed:
+        return computed["run"]
+    cycle_s = make_sequencer(cfg).cycle_s
+    full = len(df) and df["t_s"].iloc[-1] >= cfg.cycles * cycle_s - 1.5 / cfg.sample_hz
+    stable = bool(full and np.all(np.isfinite(df[["x_m", "y_m", "z_m"]].to_numpy()))
+                  and df["tilt_deg"].max() <= cfg.tilt_limit_deg)
+    return WalkRun(cfg, df, cycle_s, stable, math.nan, cfg.settle_s + cfg.cycles * cycle_s)
+
+
+def foot_lift_mm(frame: pd.DataFrame, cycle_s: float, skip_cycles: int = 1) -> float:
+    """How far the feet leave the floor (mm): per foot, its highest point minus its median
+    height over the measured cycles (the first ``skip_cycles`` left out as in
+    :func:`metrics`), averaged over the two feet."""
+    n_all = whole_cycles(frame["t_s"].to_numpy(), cycle_s)
+    skip = skip_cycles if n_all > skip_cycles else 0
+    sel = frame[frame["t_s"] >= frame["t_s"].iloc[0] + skip * cycle_s - 1e-9]
+    return float(np.mean([(sel[c].max() - sel[c].median()) * 1e3
+                          for c in ("foot1_z_m", "foot2_z_m")]))

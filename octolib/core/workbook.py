@@ -1,0 +1,140 @@
+"""Run the workbook: every ``notebooks/NN_*.ipynb`` in paper order through papermill.
+
+Each notebook gets ``profile`` and ``seed`` injected into its ``parameters`` cell; the
+executed copy goes to ``build/notebooks/``, figures and claims to ``figures/``. A failing
+cell stops the run with a :class:`NotebookFailed` that names the notebook, the cell and the
+exception, and points to the executed copy.
+"""
+from __future__ import annotations
+
+import os
+import re
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import nbformat
+from tqdm.auto import tqdm
+
+from octolib.core import paths, profiles
+from octolib.core.report import assemble_report
+
+_STEM = re.compile(r"^(\d\d)_[A-Za-z0-9_]+$")
+
+
+class NotebookFailed(RuntimeError):
+    """A notebook's cell raised; ``notebook``, ``cell`` (counted from 1) and ``executed`` say where."""
+
+    def __init__(self, notebook: str, cell: tuple[int, int, str] | None, exception: str,
+                 executed: Path):
+        self.notebook, self.exception, self.executed = notebook, exception, executed
+        self.cell = cell[0] if cell else None
+        where = (f"cell {cell[0]} of {cell[1]} (`{cell[2][:60]}`)" if cell
+                 else "an unknown cell")
+        super().__init__(f"notebook {notebook} failed in {where}: {exception}\n"
+                         f"  executed copy: {executed}")
+
+
+@dataclass(frozen=True)
+class NotebookRun:
+    notebook: str
+    seconds: float
+    executed: Path
+
+
+def discover(directory: Path | None = None) -> list[Path]:
+    """The workbook's notebooks, ``NN_name.ipynb``, sorted by their number."""
+    directory = directory or paths.notebooks_dir()
+    found = [p for p in directory.glob("*.ipynb") if _STEM.match(p.stem)]
+    return sorted(found, key=lambda p: p.stem)
+
+
+def select(notebooks: list[Path], only: list[str] | None) -> list[Path]:
+    """Keep the notebooks whose number (``01``) or stem is in ``only``; error on unknown ones."""
+    if not only:
+        return notebooks
+    chosen = []
+    for want in only:
+        hits = [p for p in notebooks if p.stem == want or p.stem.split("_")[0] == want.zfill(2)]
+        if not hits:
+            known = ", ".join(p.stem for p in notebooks)
+            raise ValueError(f"--only {want!r} matches no notebook; known: {known}")
+        chosen += [h for h in hits if h not in chosen]
+    return sorted(chosen, key=lambda p: p.stem)
+
+
+def _failed_cell(executed: Path) -> tuple[int, int, str] | None:
+    """(position counted from 1 in the source notebook, cell count, first source line) of the
+    first cell with an error output; cells papermill adds (parameters, error banner) skipped."""
+    nb = nbformat.read(executed, as_version=4)
+    added = {"injected-parameters", "papermill-error-cell-tag"}
+    own = [c for c in nb.cells if not added & set(c.get("metadata", {}).get("tags", []))]
+    for i, cell in enumerate(own):
+        if any(out.get("output_type") == "error" for out in cell.get("outputs", [])):
+            first = next((ln for ln in cell.source.splitlines() if ln.strip()), "")
+            return i + 1, len(own), first
+    return None
+
+
+def run_notebook(source: Path, profile: str, seed: int, build: Path,
+                 progress: bool = True, sweeps: dict | None = None) -> NotebookRun:
+    """Execute one notebook with papermill; raise :class:`NotebookFailed` on error.
+    ``sweeps`` (``executor``, ``workers``, ``ray_address``) is injected beside the profile
+    and seed."""
+    import papermill as pm
+
+    executed = build / source.name
+    start = time.perf_counter()
+    try:
+        pm.execute_notebook(
+            str(source), str(executed),
+            parameters={"profile": profile, "seed": seed, **(sweeps or {})},
+            kernel_name="python3", cwd=str(source.parent), progress_bar=progress,
+            request_save_on_cell_execute=True,
+        )
+    except pm.PapermillExecutionError as err:
+        cell = _failed_cell(executed)
+        raise NotebookFailed(source.stem, cell, f"{err.ename}: {err.evalue}", executed) from None
+    return NotebookRun(source.stem, time.perf_counter() - start, executed)
+
+
+def run(profile: str = "standard", seed: int = 0, only: list[str] | None = None,
+        figures: Path | None = None, build: Path | None = None,
+        progress: bool = True, executor: str = "local", workers: int = 0,
+        ray_address: str | None = None) -> list[NotebookRun]:
+    """Run the selected notebooks in order, then assemble ``figures/REPORT.md``.
+
+    ``executor``/``workers``/``ray_address`` choose where the notebooks' sweeps run (see
+    :mod:`octolib.core.sweep`). For ``ray`` without an address, one local Ray is started here
+    and every notebook joins it, instead of each starting its own."""
+    from octolib.core import sweep
+
+    profiles.get(profile)  # fail before any work on an unknown profile
+    sweep.make(executor, workers, ray_address)  # and on a bad executor
+    if figures is not None:
+        os.environ["OCTOLIB_FIGURES"] = str(Path(figures).resolve())
+    if build is not None:
+        os.environ["OCTOLIB_BUILD"] = str(Path(build).resolve())
+    notebooks = select(discover(), only)
+    if not notebooks:
+        raise ValueError(f"no notebooks found in {paths.notebooks_dir()}")
+    out = paths.build_dir() / "notebooks"
+    out.mkdir(parents=True, exist_ok=True)
+    address = ray_address or os.environ.get("RAY_ADDRESS") or ""
+    head = None
+    if executor == "ray" and not address:
+        head = sweep.RayExecutor(workers)
+        address = head.start_local()
+    runs = []
+    try:
+        bar = tqdm(notebooks, desc="workbook", unit="notebook", disable=not progress)
+        for nb in bar:
+            bar.set_postfix_str(nb.stem)
+            runs.append(run_notebook(nb, profile, seed, out, progress=progress,
+                                     sweeps={"executor": executor, "workers": workers,
+                                             "ray_address": address}))
+    finally:
+        if head is not None:
+            head.close()
+    assemble_report(profile, seed)
+    return runs

@@ -1,0 +1,27 @@
+"""Top-view frames of a snake twin at recorded joint positions (the paper's Fig. 10)."""
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from octolib.snake import twin as snake
+
+
+def render_frames(kind: snake.Kind, qpos: np.ndarray, params: snake.SnakeParams,
+                  width: int = 480, height: int = 200) -> list[np.ndarray]:
+    """Top views of the robot at the given joint positions ``qpos`` (k, nq); camera centred
+    on each frame's mean body position. Returns k RGB images (height, width, 3)."""
+    model = snake.build_model(kind, params)
+    data = mujoco.MjData(model)
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+    cam.elevation, cam.azimuth, cam.distance = -90.0, 90.0, 0.35
+    frames = []
+    with mujoco.Renderer(model, height, width) as r:
+        for q in qpos:
+            data.qpos[:] = q
+            mujoco.mj_forward(model, data)
+            cam.lookat[:] = data.xpos[1:].mean(axis=0)
+            r.update_scene(data, camera=cam)
+            frames.append(r.render().copy())
+    return frames
