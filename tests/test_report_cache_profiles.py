@@ -13,42 +13,85 @@ def tmp_dirs(tmp_path, monkeypatch):
     return tmp_path
 
 
-def test_claims_csv_has_exact_columns_and_holds_text(tmp_dirs):
-    c = report.Claims("07_demo")
-    c.add("a", 1, 1.00001, "mm", True)
-    c.add("b", 2, np.float64(3.5), "", False, "note")
-    c.add("c", "x", "y", holds=None)
+def test_claims_csv_has_exact_columns_kind_and_holds_text(tmp_dirs):
+    c = report.Claims("07_demo", profile="quick", seed=2, executor="local")
+    c.add("a", 1, 1.00001, "mm", kind="measured", holds=True)
+    c.add("b", 2, np.float64(3.5), "", kind="check", holds=False, note="note")
+    c.add("c", "x", "y", kind="not-comparable", note="our task differs")
     c.write()
     df = report.read_claims(tmp_dirs / "fig" / "claims" / "07_demo.csv")
-    assert list(df.columns) == ["claim", "paper", "ours", "unit", "holds", "note"]
+    assert list(df.columns) == ["claim", "paper", "ours", "unit", "kind", "holds", "note"]
     assert list(df["holds"]) == ["true", "false", "n/a"]
+    assert list(df["kind"]) == ["measured", "check", "not-comparable"]
     assert df["ours"][1] == "3.5"
+    prov = report.read_provenance(tmp_dirs / "fig" / "claims" / "07_demo.csv")
+    assert prov["profile"] == "quick" and prov["seed"] == 2 and prov["executor"] == "local"
+    assert {"commit", "dirty", "written_utc", "cache_keys", "run_id"} <= set(prov)
 
 
-def test_claims_reject_bad_holds_and_empty(tmp_dirs):
+def test_claims_reject_bad_holds_kind_nan_and_empty(tmp_dirs):
     c = report.Claims("07_demo")
     with pytest.raises(TypeError, match="holds"):
-        c.add("a", 1, 1, holds="yes")
+        c.add("a", 1, 1, kind="measured", holds="yes")
+    with pytest.raises(ValueError, match="kind 'measure'"):
+        c.add("a", 1, 1, kind="measure", holds=True)
+    with pytest.raises(ValueError, match="not-comparable row takes holds=None"):
+        c.add("a", 1, 1, kind="not-comparable", holds=True, note="why")
+    with pytest.raises(ValueError, match="not-comparable row takes holds=None"):
+        c.add("a", 1, 1, kind="not-comparable")
+    with pytest.raises(ValueError, match="NaN"):
+        c.add("a", 1, float("nan"), kind="measured", holds=False)
+    with pytest.raises(TypeError):
+        c.add("a", 1, 1, "mm", True)  # kind is keyword-only: an old positional call fails
     with pytest.raises(ValueError, match="recorded no claims"):
         c.write()
 
 
-def test_read_claims_names_bad_columns(tmp_path):
+def test_read_claims_names_bad_columns_and_kinds(tmp_path):
     p = tmp_path / "x.csv"
     p.write_text("claim,paper,ours\na,1,2\n")
     with pytest.raises(ValueError, match="expected"):
         report.read_claims(p)
+    p.write_text("claim,paper,ours,unit,kind,holds,note\na,1,2,,guess,true,\n")
+    with pytest.raises(ValueError, match="column 'kind'"):
+        report.read_claims(p)
 
 
-def test_report_has_one_table_per_notebook(tmp_dirs):
-    for nb in ("01_a", "02_b"):
-        c = report.Claims(nb)
-        c.add("x", 1, 1, holds=True)
-        c.write()
-    text = report.assemble_report("quick", 3).read_text()
-    assert "## 01_a" in text and "## 02_b" in text
-    assert "profile: `quick`, seed: `3`" in text and "mujoco" in text
-    assert "2 hold, 0 do not" in text
+def _table(nb, profile, run_id, rows, monkeypatch):
+    monkeypatch.setenv(report.RUN_ID_ENV, run_id)
+    c = report.Claims(nb, profile=profile, seed=0)
+    for kind, holds in rows:
+        c.add(f"{kind} {holds}", 1, 1, kind=kind, holds=holds,
+              note="differs" if kind == "not-comparable" else "")
+    c.write()
+
+
+def test_report_counts_measured_holds_only_and_shows_each_tables_provenance(tmp_dirs, monkeypatch):
+    _table("01_a", "standard", "run1", [("measured", True), ("measured", False),
+                                        ("by-construction", True), ("check", True)], monkeypatch)
+    _table("02_b", "standard", "run1", [("measured", True), ("not-comparable", None)], monkeypatch)
+    text = report.assemble_report().read_text()
+    assert "## 01_a" in text and "## 02_b" in text and "mujoco" in text
+    assert "measured claims: **2 of 3 hold**, 1 do not" in text
+    assert "1 by-construction, 1 check, 1 not-comparable" in text
+    assert text.count("profile `standard`, seed `0`") == 3  # the newest run and both tables
+    assert "stale" not in text
+
+
+def test_report_marks_tables_from_an_older_run_or_another_profile_stale(tmp_dirs, monkeypatch):
+    import time
+    _table("01_a", "standard", "run1", [("measured", True)], monkeypatch)
+    _table("02_b", "standard", "run1", [("measured", True)], monkeypatch)
+    time.sleep(1.1)
+    _table("01_a", "quick", "run2", [("measured", False)], monkeypatch)
+    text = report.assemble_report().read_text()
+    assert "stale tables (not from the newest run): 02_b" in text
+    b = text[text.index("## 02_b"):]
+    assert "**stale**: profile standard (newest run: quick); written by an earlier run" in b
+    a = text[text.index("## 01_a"):text.index("## 02_b")]
+    assert "stale" not in a
+    (tmp_dirs / "fig" / "claims" / "01_a.json").unlink()
+    assert "it has no provenance sidecar" in report.assemble_report().read_text()
 
 
 def test_cache_reuses_same_config_and_recomputes_other(tmp_dirs):
@@ -86,3 +129,41 @@ def test_profiles_table():
     assert profiles.get("quick").name == "quick"
     with pytest.raises(ValueError, match="expected one of quick, standard, paper"):
         profiles.get("fast")
+
+
+def test_cache_key_includes_the_computing_code(tmp_dirs, monkeypatch):
+    e = cache.entry("demo", {"n": 3}, "parquet", system="snake")
+    assert e.system == "snake" and cache.entry("demo", {"n": 3}, "parquet").system == "all"
+    before = e.key
+    monkeypatch.setitem(cache._versions, "snake", "0" * 12)  # as if snake's source changed
+    assert cache.entry("demo", {"n": 3}, "parquet", system="snake").key != before
+    with pytest.raises(ValueError, match="unknown system"):
+        cache.entry("demo", {}, "parquet", system="fish")
+
+
+def test_code_version_follows_the_sources_and_skips_presentation(tmp_path, monkeypatch):
+    pkg = tmp_path / "octolib"
+    for sub in ("core", "arm", "biped", "snake"):
+        (pkg / sub).mkdir(parents=True)
+        (pkg / sub / "model.py").write_text(f"X = '{sub}'\n")
+        (pkg / sub / "plots.py").write_text("COLOR = 1\n")
+    monkeypatch.setattr(cache, "_PACKAGE", pkg)
+    monkeypatch.setattr(cache, "_versions", {})
+    v = {s: cache.code_version(s) for s in ("arm", "biped", "snake")}
+    (pkg / "arm" / "plots.py").write_text("COLOR = 2\n")     # presentation: no change
+    cache._versions.clear()
+    assert {s: cache.code_version(s) for s in v} == v
+    (pkg / "arm" / "model.py").write_text("X = 'arm, changed'\n")  # arm's physics changed
+    cache._versions.clear()
+    after = {s: cache.code_version(s) for s in v}
+    assert after["arm"] != v["arm"] and after["biped"] != v["biped"]  # biped's legs are arms
+    assert after["snake"] == v["snake"]
+
+
+def test_calling_system_is_found_from_the_stack():
+    from octolib.snake import analysis
+    ns = {"__name__": "octolib.snake.analysis", "cache": cache}
+    exec("def f():\n    return cache.entry('x', {}, 'parquet').system\n", ns)
+    assert ns["f"]() == "snake"
+    assert cache.entry("x", {}, "parquet").system == "all"   # from a test module
+    assert analysis.__name__ == "octolib.snake.analysis"

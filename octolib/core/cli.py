@@ -30,9 +30,8 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--ray-address", default=None,
                      help="join this Ray cluster (default: $RAY_ADDRESS, else start a local Ray)")
 
-    rep = sub.add_parser("report", help="assemble figures/REPORT.md from the claims CSVs")
-    rep.add_argument("--profile", default="standard")
-    rep.add_argument("--seed", type=int, default=0)
+    sub.add_parser("report", help="assemble figures/REPORT.md from the claims CSVs and their "
+                   "provenance sidecars")
 
     strip = sub.add_parser("strip", help="remove outputs and execution counts from notebooks")
     strip.add_argument("notebooks", nargs="*", type=Path)
@@ -58,7 +57,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "report":
         from octolib.core.report import assemble_report
 
-        print(assemble_report(args.profile, args.seed))
+        print(assemble_report())
         return 0
     if args.command == "strip":
         from octolib.core.notebooks import strip_outputs, discover_sources

@@ -1,15 +1,21 @@
 """The "paper vs this run" claims tables and the assembled ``figures/REPORT.md``.
 
-A notebook collects its rows in a :class:`Claims` and writes them with one call; each row's
-``ours`` must be a value the run computed. The runner then gathers every notebook's CSV into
-``REPORT.md`` with the profile, seed, commit and library versions on top.
+A claim is one :class:`Row`: the paper's value, ours (computed by this run), the kind of
+evidence it is (:data:`KINDS`) and whether it holds. Each system's ``claims`` module turns the
+computed results into rows; a notebook collects them in a :class:`Claims` and writes them with
+one call: ``figures/claims/<notebook>.csv`` and a provenance sidecar ``<notebook>.json``
+(profile, seed, executor, commit with a dirty flag, UTC time, run id, and the cache keys of the
+results the notebook used). :func:`assemble_report` gathers the tables into ``REPORT.md`` with
+each table's own provenance, marks stale ones, and counts holds among measured rows only.
 """
 from __future__ import annotations
 
+import json
 import math
+import os
 import platform
 import subprocess
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from datetime import datetime, timezone
 from importlib import metadata
 from pathlib import Path
@@ -19,9 +25,16 @@ import pandas as pd
 
 from octolib.core import paths
 
-COLUMNS = ["claim", "paper", "ours", "unit", "holds", "note"]
+COLUMNS = ["claim", "paper", "ours", "unit", "kind", "holds", "note"]
+KINDS = {
+    "measured": "computed by this run; it could have come out either way",
+    "by-construction": "an input, a fitted value or a default read back",
+    "check": "an implementation or mathematical check",
+    "not-comparable": "our task differs from the paper's, so the verdict says nothing about it",
+}
 VERSIONED = ["mujoco", "torch", "stable_baselines3", "gymnasium", "opencv-python-headless",
              "numpy", "pandas", "papermill"]
+RUN_ID_ENV = "OCTOLIB_RUN_ID"
 
 
 def _holds_text(holds: bool | None) -> str:
@@ -35,60 +48,132 @@ def _holds_text(holds: bool | None) -> str:
 def _value_text(value: object) -> str:
     if isinstance(value, (float, np.floating)):
         if math.isnan(value):
-            return "nan"
+            raise ValueError("a claim's value is NaN: say why it is missing instead "
+                             "(pass a string such as 'not measured at quick')")
         return f"{value:.4g}"
     if isinstance(value, (np.integer,)):
         return str(int(value))
     return str(value)
 
 
+@dataclass(frozen=True)
+class Row:
+    """One claim. ``paper`` and ``ours`` are kept as text (numbers to 4 significant digits)."""
+
+    claim: str
+    paper: str
+    ours: str
+    unit: str
+    kind: str
+    holds: str
+    note: str
+
+    @property
+    def held(self) -> bool | None:
+        return {"true": True, "false": False, "n/a": None}[self.holds]
+
+
+def row(claim: str, paper: object, ours: object, unit: str = "", *, kind: str,
+        holds: bool | None = None, note: str = "") -> Row:
+    """A checked :class:`Row`. ``kind`` is one of :data:`KINDS`; a ``not-comparable`` row has
+    no verdict (``holds=None``) and must say why in its ``note``."""
+    if not claim:
+        raise ValueError("a claim needs a non-empty description")
+    if kind not in KINDS:
+        raise ValueError(f"claim {claim!r}: kind {kind!r}, expected one of {sorted(KINDS)}")
+    if kind == "not-comparable" and (holds is not None or not note):
+        raise ValueError(f"claim {claim!r}: a not-comparable row takes holds=None and a note "
+                         "that says why it is not comparable")
+    return Row(claim, _value_text(paper), _value_text(ours), unit, kind, _holds_text(holds), note)
+
+
 @dataclass
 class Claims:
-    """Rows of one notebook's claims table, written to ``figures/claims/<notebook>.csv``."""
+    """Rows of one notebook's claims table, written to ``figures/claims/<notebook>.csv``.
+
+    ``profile``, ``seed`` and ``executor`` are the notebook's parameters; they go into the
+    provenance sidecar with the commit and the cache keys the notebook used."""
 
     notebook: str
-    rows: list[dict] = field(default_factory=list)
+    profile: str = "unknown"
+    seed: int | None = None
+    executor: str = "local"
+    rows: list[Row] = field(default_factory=list)
 
-    def add(self, claim: str, paper: object, ours: object, unit: str = "",
+    def add(self, claim: str, paper: object, ours: object, unit: str = "", *, kind: str,
             holds: bool | None = None, note: str = "") -> None:
-        """One claim: the paper's value, ours (computed by this run), and whether it holds."""
-        if not claim:
-            raise ValueError("a claim needs a non-empty description")
-        self.rows.append({"claim": claim, "paper": _value_text(paper), "ours": _value_text(ours),
-                          "unit": unit, "holds": _holds_text(holds), "note": note})
+        self.rows.append(row(claim, paper, ours, unit, kind=kind, holds=holds, note=note))
+
+    def extend(self, rows: list[Row]) -> "Claims":
+        for r in rows:
+            if not isinstance(r, Row):
+                raise TypeError(f"expected report.Row, got {type(r).__name__}")
+            self.rows.append(r)
+        return self
 
     def frame(self) -> pd.DataFrame:
-        return pd.DataFrame(self.rows, columns=COLUMNS)
+        return pd.DataFrame([asdict(r) for r in self.rows], columns=COLUMNS)
+
+    def provenance(self) -> dict:
+        from octolib.core import cache
+
+        commit, dirty = git_state()
+        return {"notebook": self.notebook, "profile": self.profile, "seed": self.seed,
+                "executor": self.executor, "commit": commit, "dirty": dirty,
+                "written_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+                "run_id": os.environ.get(RUN_ID_ENV, ""), "cache_keys": cache.used_keys(),
+                "versions": versions()}
 
     def write(self) -> pd.DataFrame:
-        """Write the CSV and return the table (so a notebook's last line displays it)."""
+        """Write the CSV and its sidecar; return the table (a notebook's last line shows it)."""
         if not self.rows:
             raise ValueError(f"notebook {self.notebook!r} recorded no claims")
         df = self.frame()
-        df.to_csv(paths.claims_dir() / f"{self.notebook}.csv", index=False)
+        out = paths.claims_dir() / f"{self.notebook}.csv"
+        df.to_csv(out, index=False)
+        out.with_suffix(".json").write_text(json.dumps(self.provenance(), indent=2) + "\n")
         return df
 
 
 def read_claims(csv_path: Path) -> pd.DataFrame:
-    """A claims CSV, checked to have exactly :data:`COLUMNS` and valid ``holds`` values."""
+    """A claims CSV, checked to have exactly :data:`COLUMNS` and valid ``kind``/``holds``."""
     df = pd.read_csv(csv_path, dtype=str, keep_default_na=False)
     if list(df.columns) != COLUMNS:
         raise ValueError(f"{csv_path}: columns {list(df.columns)}, expected {COLUMNS}")
     bad = set(df["holds"]) - {"true", "false", "n/a"}
     if bad:
         raise ValueError(f"{csv_path}: column 'holds' has {sorted(bad)}, expected true/false/n/a")
+    bad = set(df["kind"]) - set(KINDS)
+    if bad:
+        raise ValueError(f"{csv_path}: column 'kind' has {sorted(bad)}, expected {sorted(KINDS)}")
     return df
 
 
-def git_commit() -> str:
+def read_provenance(csv_path: Path) -> dict | None:
+    side = Path(csv_path).with_suffix(".json")
+    if not side.exists():
+        return None
+    try:
+        return json.loads(side.read_text())
+    except json.JSONDecodeError:
+        return None
+
+
+def git_state() -> tuple[str, bool]:
+    """(short commit of HEAD, whether tracked files differ from it); ("unknown", False) outside git."""
     try:
         out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=paths.ROOT,
                              capture_output=True, text=True, check=True).stdout.strip()
         dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
                                cwd=paths.ROOT, capture_output=True, text=True).stdout.strip()
-        return out + ("-dirty" if dirty else "")
+        return out, bool(dirty)
     except (OSError, subprocess.CalledProcessError):
-        return "unknown"
+        return "unknown", False
+
+
+def git_commit() -> str:
+    commit, dirty = git_state()
+    return commit + ("-dirty" if dirty else "")
 
 
 def versions() -> dict[str, str]:
@@ -108,24 +193,69 @@ def _markdown_table(df: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
-def assemble_report(profile: str, seed: int, notebooks: list[str] | None = None) -> Path:
-    """Write ``figures/REPORT.md``: one claims table per notebook, run facts on top."""
+def _provenance_line(prov: dict | None) -> str:
+    if prov is None:
+        return "no provenance sidecar"
+    commit = prov.get("commit", "?") + ("-dirty" if prov.get("dirty") else "")
+    return (f"profile `{prov.get('profile')}`, seed `{prov.get('seed')}`, executor "
+            f"`{prov.get('executor')}`, commit `{commit}`, written {prov.get('written_utc')}")
+
+
+def stale_reasons(prov: dict | None, newest: dict | None) -> list[str]:
+    """Why a table does not belong to the newest run (``newest``: the latest sidecar)."""
+    if prov is None:
+        return ["it has no provenance sidecar"]
+    if newest is None or prov is newest:
+        return []
+    out = []
+    if prov.get("profile") != newest.get("profile"):
+        out.append(f"profile {prov.get('profile')} (newest run: {newest.get('profile')})")
+    if (prov.get("run_id") or prov.get("written_utc")) != (newest.get("run_id") or newest.get("written_utc")):
+        out.append(f"written by an earlier run ({prov.get('written_utc')})")
+    if prov.get("commit") != newest.get("commit") or prov.get("dirty") != newest.get("dirty"):
+        out.append(f"commit {prov.get('commit')} (newest run: {newest.get('commit')})")
+    return out
+
+
+def assemble_report(notebooks: list[str] | None = None) -> Path:
+    """Write ``figures/REPORT.md`` from the claims CSVs and their sidecars.
+
+    The headline counts holds among ``measured`` rows only; the other kinds are listed apart.
+    A table from another profile, an earlier run or another commit than the newest one is
+    marked stale."""
     claims = sorted(paths.claims_dir().glob("*.csv"))
     if notebooks is not None:
         claims = [c for c in claims if c.stem in notebooks]
+    tables = [(c, read_claims(c), read_provenance(c)) for c in claims]
+    dated = [p for _, _, p in tables if p is not None]
+    newest = max(dated, key=lambda p: p.get("written_utc", "")) if dated else None
+    measured = {"true": 0, "false": 0, "n/a": 0}
+    by_kind: dict[str, int] = {k: 0 for k in KINDS}
+    body, stale_names = [], []
+    for csv_path, df, prov in tables:
+        m = df[df["kind"] == "measured"]
+        for k, v in m["holds"].value_counts().items():
+            measured[k] += int(v)
+        for k, v in df["kind"].value_counts().items():
+            by_kind[k] += int(v)
+        stale = stale_reasons(prov, newest)
+        body += [f"## {csv_path.stem}", "", f"- {_provenance_line(prov)}"]
+        if stale:
+            stale_names.append(csv_path.stem)
+            body.append(f"- **stale**: {'; '.join(stale)}")
+        body += ["", _markdown_table(df), ""]
     vers = ", ".join(f"{k} {v}" for k, v in versions().items())
-    parts = ["# Paper vs this run", "",
-             f"- profile: `{profile}`, seed: `{seed}`",
-             f"- commit: `{git_commit()}`, written {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC",
-             f"- versions: {vers}", ""]
-    total = {"true": 0, "false": 0, "n/a": 0}
-    for csv_path in claims:
-        df = read_claims(csv_path)
-        for k, v in df["holds"].value_counts().items():
-            total[k] += int(v)
-        parts += [f"## {csv_path.stem}", "", _markdown_table(df), ""]
-    parts.insert(5, f"- claims: {total['true']} hold, {total['false']} do not, "
-                    f"{total['n/a']} not judged")
+    n_measured = sum(measured.values())
+    head = ["# Paper vs this run", "",
+            f"- measured claims: **{measured['true']} of {n_measured} hold**, "
+            f"{measured['false']} do not, {measured['n/a']} not judged",
+            "- other rows, which do not count as holding: "
+            + ", ".join(f"{by_kind[k]} {k}" for k in KINDS if k != "measured"),
+            f"- newest run: {_provenance_line(newest)}",
+            f"- report written {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC; versions: {vers}"]
+    if stale_names:
+        head.append(f"- stale tables (not from the newest run): {', '.join(stale_names)}")
+    head += ["", "Kinds: " + "; ".join(f"`{k}`: {v}" for k, v in KINDS.items()) + ".", ""]
     out = paths.figures_dir() / "REPORT.md"
-    out.write_text("\n".join(parts) + "\n")
+    out.write_text("\n".join(head + body) + "\n")
     return out

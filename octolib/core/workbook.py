@@ -17,7 +17,7 @@ import nbformat
 from tqdm.auto import tqdm
 
 from octolib.core import paths, profiles
-from octolib.core.report import assemble_report
+from octolib.core.report import RUN_ID_ENV, assemble_report
 
 _STEM = re.compile(r"^(\d\d)_[A-Za-z0-9_]+$")
 
@@ -120,6 +120,8 @@ def run(profile: str = "standard", seed: int = 0, only: list[str] | None = None,
         raise ValueError(f"no notebooks found in {paths.notebooks_dir()}")
     out = paths.build_dir() / "notebooks"
     out.mkdir(parents=True, exist_ok=True)
+    # every notebook of this run writes the same run id into its claims sidecar
+    os.environ[RUN_ID_ENV] = f"{time.strftime('%Y%m%dT%H%M%S', time.gmtime())}-{os.getpid()}"
     address = ray_address or os.environ.get("RAY_ADDRESS") or ""
     head = None
     if executor == "ray" and not address:
@@ -136,5 +138,5 @@ def run(profile: str = "standard", seed: int = 0, only: list[str] | None = None,
     finally:
         if head is not None:
             head.close()
-    assemble_report(profile, seed)
+    assemble_report()
     return runs
