@@ -1,12 +1,27 @@
-"""Shared fixtures. The workbook fixture runs every notebook once at profile quick, with
-figures and executed copies in a temporary folder so a test run never overwrites real ones."""
+"""Shared fixtures. Every test session computes in a fresh, empty ``OCTOLIB_DATA``, so a warm
+``data/`` never lets ``make test`` check results of older code. The workbook fixture runs every
+notebook once at profile quick, with figures and executed copies in a temporary folder so a
+test run never overwrites real ones."""
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import octolib  # noqa: F401  first, so MuJoCo gets the headless GL backend before any test imports it
 
 import pytest
+
+
+@pytest.fixture(scope="session", autouse=True)
+def fresh_data_dir(tmp_path_factory):
+    """A new, empty data folder for the whole session (tests may still point elsewhere)."""
+    old = os.environ.get("OCTOLIB_DATA")
+    os.environ["OCTOLIB_DATA"] = str(tmp_path_factory.mktemp("data"))
+    yield Path(os.environ["OCTOLIB_DATA"])
+    if old is None:
+        os.environ.pop("OCTOLIB_DATA", None)
+    else:
+        os.environ["OCTOLIB_DATA"] = old
 
 
 @pytest.fixture(scope="session")

@@ -136,7 +136,7 @@ class Entry:
 
     def commit(self, write: Callable[[Path], None], extra: dict | None = None) -> Path:
         """Write the result with ``write(tmp_path)``, then the sidecar, both atomically."""
-        from octolib.core.report import git_state, versions
+        from octolib.core.provenance import git_state, versions
         import octolib
 
         tmp = self.path.with_name(self.path.name + f".tmp{os.getpid()}")

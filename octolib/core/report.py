@@ -13,17 +13,15 @@ from __future__ import annotations
 import json
 import math
 import os
-import platform
-import subprocess
 from dataclasses import asdict, dataclass, field
 from datetime import datetime, timezone
-from importlib import metadata
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from octolib.core import paths
+from octolib.core import cache, paths
+from octolib.core.provenance import git_state, versions
 
 COLUMNS = ["claim", "paper", "ours", "unit", "kind", "holds", "note"]
 KINDS = {
@@ -32,8 +30,6 @@ KINDS = {
     "check": "an implementation or mathematical check",
     "not-comparable": "our task differs from the paper's, so the verdict says nothing about it",
 }
-VERSIONED = ["mujoco", "torch", "stable_baselines3", "gymnasium", "opencv-python-headless",
-             "numpy", "pandas", "papermill"]
 RUN_ID_ENV = "OCTOLIB_RUN_ID"
 
 
@@ -115,8 +111,6 @@ class Claims:
         return pd.DataFrame([asdict(r) for r in self.rows], columns=COLUMNS)
 
     def provenance(self) -> dict:
-        from octolib.core import cache
-
         commit, dirty = git_state()
         return {"notebook": self.notebook, "profile": self.profile, "seed": self.seed,
                 "executor": self.executor, "commit": commit, "dirty": dirty,
@@ -157,33 +151,6 @@ def read_provenance(csv_path: Path) -> dict | None:
         return json.loads(side.read_text())
     except json.JSONDecodeError:
         return None
-
-
-def git_state() -> tuple[str, bool]:
-    """(short commit of HEAD, whether tracked files differ from it); ("unknown", False) outside git."""
-    try:
-        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=paths.ROOT,
-                             capture_output=True, text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                               cwd=paths.ROOT, capture_output=True, text=True).stdout.strip()
-        return out, bool(dirty)
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown", False
-
-
-def git_commit() -> str:
-    commit, dirty = git_state()
-    return commit + ("-dirty" if dirty else "")
-
-
-def versions() -> dict[str, str]:
-    found = {"python": platform.python_version()}
-    for name in VERSIONED:
-        try:
-            found[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            found[name] = "not installed"
-    return found
 
 
 def _markdown_table(df: pd.DataFrame) -> str:

@@ -1,0 +1,90 @@
+"""The package's layout: one shared core and one subpackage per robot, layered without circles."""
+from __future__ import annotations
+
+import ast
+import json
+from pathlib import Path
+
+import pytest
+
+import octolib
+
+PKG = Path(octolib.__file__).parent
+SYSTEMS = ("arm", "biped", "snake")
+# what each subpackage may import besides itself
+ALLOWED = {"core": set(), "arm": {"core"}, "biped": {"core", "arm"}, "snake": {"core"}}
+
+
+def _modules() -> dict[str, Path]:
+    out = {}
+    for path in PKG.rglob("*.py"):
+        rel = path.relative_to(PKG.parent).with_suffix("")
+        name = ".".join(rel.parts).removesuffix(".__init__")
+        out[name] = path
+    return out
+
+
+def _imports(name: str, path: Path) -> set[str]:
+    """The octolib modules ``name`` imports (at any depth of the file)."""
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            found |= {a.name for a in node.names if a.name.startswith("octolib")}
+        elif isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("octolib"):
+            for a in node.names:
+                full = f"{node.module}.{a.name}"
+                found.add(full if full in _modules() else node.module)
+    return found - {name}
+
+
+def test_subpackages_import_and_at_most_two_modules_stay_on_top():
+    import octolib.arm, octolib.biped, octolib.core, octolib.snake  # noqa: F401,E401
+    top = sorted(p.name for p in PKG.glob("*.py"))
+    assert len(top) <= 2, top
+    assert {p.name for p in PKG.iterdir() if p.is_dir() and (p / "__init__.py").exists()} == \
+        {"core", *SYSTEMS}
+
+
+@pytest.mark.parametrize("pkg", sorted(ALLOWED))
+def test_subpackage_imports_only_what_its_layer_allows(pkg):
+    mods = _modules()
+    for name, path in mods.items():
+        if name.split(".")[1:2] != [pkg]:
+            continue
+        for imp in _imports(name, path):
+            parts = imp.split(".")
+            other = parts[1] if len(parts) > 1 else "octolib"
+            if other == "octolib":   # `import octolib` / `from octolib import __version__`
+                continue
+            assert other == pkg or other in ALLOWED[pkg], f"{name} imports {imp}"
+
+
+def test_no_import_circle():
+    mods = _modules()
+    graph = {n: {i for i in _imports(n, p) if i in mods and not mods[i].name == "__init__.py"}
+             for n, p in mods.items()}
+    state: dict[str, int] = {}
+
+    def visit(n: str, trail: list[str]) -> None:
+        state[n] = 1
+        for m in graph.get(n, ()):
+            if state.get(m) == 1:
+                raise AssertionError("import circle: " + " -> ".join(trail + [n, m]))
+            if not state.get(m):
+                visit(m, trail + [n])
+        state[n] = 2
+
+    for n in graph:
+        if not state.get(n):
+            visit(n, [])
+
+
+@pytest.mark.parametrize("nb", sorted((PKG.parent / "notebooks").glob("[0-9][0-9]_*.ipynb")),
+                         ids=lambda p: p.stem)
+def test_claims_cell_is_a_few_calls_into_a_claims_module(nb):
+    cells = [c for c in json.loads(nb.read_text())["cells"] if c["cell_type"] == "code"]
+    src = "".join(cells[-1]["source"])
+    lines = [ln for ln in src.splitlines() if ln.strip() and not ln.strip().startswith("#")]
+    assert "Claims(" in src and ".write()" in src, "the last code cell writes the claims"
+    assert len(lines) <= 12, f"claims cell of {nb.stem} has {len(lines)} lines"
+    assert "claims." in src or "_claims." in src, "the rows come from a claims module"
