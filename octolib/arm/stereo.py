@@ -20,8 +20,16 @@ Pieces, in the order a lab uses them:
   images (see :data:`FOLDER_LAYOUT`).
 
 Conventions: OpenCV camera frames (x right, y down, z forward); ``R, T`` map left-camera
-coordinates to right-camera ones, ``X_r = R X_l + T``; lengths in mm; images RGB uint8
-``(height, width, 3)`` in memory, PNG on disk.
+coordinates to right-camera ones, ``X_r = R X_l + T``; lengths in mm; images PNG on disk.
+
+Images in memory are **RGB, uint8, shape (height, width, 3)** - what :func:`read_image`
+returns and what MuJoCo renders. ``cv2.imread`` gives BGR: read with :func:`read_image`, or
+convert with :func:`from_bgr` (``cv2.cvtColor(img, cv2.COLOR_BGR2RGB)``). Every function here
+that takes an image checks it at the door (:func:`check_image`) and raises ``ValueError``
+naming the argument, what it got and what was expected: ``None`` (what ``cv2.imread``
+returns for an unreadable file), empty, grey or 4-channel, not uint8, or (with a
+calibration) not the calibrated image size. An image whose marker colours are found only
+with the red and blue channels swapped is refused as BGR.
 """
 from __future__ import annotations
 
@@ -218,9 +226,64 @@ class StereoCalibration:
                    registration_rms_mm=float(a["registration_rms_mm"]))
 
 
+# --------------------------------------------------------------------------------------------
+# images at the door
+# --------------------------------------------------------------------------------------------
+def from_bgr(image: np.ndarray) -> np.ndarray:
+    """An image in OpenCV's BGR order (``cv2.imread``, ``cv2.VideoCapture``) as RGB."""
+    check_image("image", image)
+    return cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
+
+
+def check_image(name: str, image, image_size: tuple[int, int] | None = None) -> np.ndarray:
+    """``image`` if it is an RGB uint8 array ``(height, width, 3)`` (of ``image_size`` =
+    (width, height) px when given), else ``ValueError`` naming ``name``, what it is and what
+    was expected."""
+    want = "an RGB uint8 array (height, width, 3)"
+    if image is None:
+        raise ValueError(f"{name}: got None, expected {want} (cv2.imread returns None for a file "
+                         "it cannot read; stereo.read_image(path) names the file instead)")
+    if not isinstance(image, np.ndarray):
+        raise ValueError(f"{name}: got {type(image).__name__}, expected {want}")
+    if image.size == 0:
+        raise ValueError(f"{name}: got an empty array of shape {image.shape}, expected {want}")
+    if image.ndim == 2 or (image.ndim == 3 and image.shape[2] == 1):
+        raise ValueError(f"{name}: got a grey image of shape {image.shape}, expected {want} "
+                         "(a grey camera's frames convert with cv2.cvtColor(image, cv2.COLOR_GRAY2RGB))")
+    if image.ndim != 3 or image.shape[2] != 3:
+        hint = " (drop the alpha channel: image[..., :3])" if image.ndim == 3 and \
+            image.shape[2] == 4 else ""
+        raise ValueError(f"{name}: got shape {image.shape}, expected {want}{hint}")
+    if image.dtype != np.uint8:
+        raise ValueError(f"{name}: got dtype {image.dtype}, expected uint8 (0-255); a float "
+                         "image in 0-1 converts with (image * 255).round().astype(np.uint8)")
+    if image_size is not None:
+        w, h = (int(v) for v in image_size)
+        if image.shape[:2] != (h, w):
+            raise ValueError(f"{name}: got a {image.shape[1]}x{image.shape[0]} px image, the "
+                             f"calibration is for {w}x{h} px (measure at the calibrated "
+                             "resolution, or calibrate at this one)")
+    return image
+
+
+def _check_colour_order(name: str, image: np.ndarray, found: int) -> None:
+    """Refuse an image whose markers are found only with red and blue swapped (BGR)."""
+    if found == N_MARKERS:
+        return
+    swapped = detect_markers(image[..., ::-1], _checked=True)
+    n_swapped = sum(s != "missing" for s in swapped.status)
+    if n_swapped > found:
+        raise ValueError(f"{name}: looks like a BGR image ({found} of {N_MARKERS} marker colours "
+                         f"found as RGB, {n_swapped} with red and blue swapped); images are RGB: "
+                         "read with stereo.read_image, or convert cv2.imread's output with "
+                         "stereo.from_bgr")
+
+
 def find_corners(image: np.ndarray, board: Chessboard) -> np.ndarray | None:
-    """Sub-pixel inner corners (n, 1, 2) float32, or None when the board is not found."""
-    grey = cv2.cvtColor(image, cv2.COLOR_RGB2GRAY) if image.ndim == 3 else image
+    """Sub-pixel inner corners (n, 1, 2) float32 of an RGB image, or None when the board is
+    not found."""
+    check_image("image", image)
+    grey = cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
     flags = cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE | cv2.CALIB_CB_FAST_CHECK
     found, corners = cv2.findChessboardCorners(grey, board.pattern, flags=flags)
     if not found:
@@ -243,9 +306,14 @@ def calibrate(view_pairs: list[tuple[np.ndarray, np.ndarray]], board: Chessboard
     if not view_pairs:
         raise ValueError("no calibration views given")
     names = names or [f"view{i:03d}" for i in range(len(view_pairs))]
-    h, w = view_pairs[0][0].shape[:2]
+    if len(names) != len(view_pairs):
+        raise ValueError(f"names: got {len(names)} names for {len(view_pairs)} view pairs")
+    first = check_image(f"calibration view {names[0]} left", view_pairs[0][0])
+    h, w = first.shape[:2]
     obj, img_l, img_r, used, skipped = [], [], [], [], []
     for name, (left, right) in zip(names, view_pairs):
+        for side, img in (("left", left), ("right", right)):
+            check_image(f"calibration view {name} {side}", img)
         if left.shape[:2] != (h, w) or right.shape[:2] != (h, w):
             raise ValueError(f"calibration view {name}: image size {left.shape[:2]}/"
                              f"{right.shape[:2]} differs from the first view's {(h, w)}")
@@ -315,6 +383,8 @@ def register_base(calib: StereoCalibration, reference_pair: tuple[np.ndarray, np
                   ) -> StereoCalibration:
     """Set ``calib.base_from_left`` from a view pair of the board at a known pose in the base
     frame (rotation ``board_R_base``, first-corner position ``board_origin_mm``)."""
+    for side, img in zip(("left", "right"), reference_pair):
+        check_image(f"reference_pair {side}", img, calib.image_size)
     cl, cr = find_corners(reference_pair[0], board), find_corners(reference_pair[1], board)
     if cl is None or cr is None:
         raise ValueError("reference view: chessboard not found in the "
@@ -350,10 +420,13 @@ class MarkerDetection:
 
 
 def detect_markers(image: np.ndarray, min_area_px: int = 4, hue_tol: int = 10,
-                   min_saturation: int = 110, min_value: int = 50) -> MarkerDetection:
+                   min_saturation: int = 110, min_value: int = 50, *,
+                   _checked: bool = False) -> MarkerDetection:
     """Find the five coloured pins in an RGB image by hue; the largest blob of each colour is
     the pin. ``missing`` when none is found, ``ambiguous`` when a second blob at least half as
     big exists."""
+    if not _checked:
+        check_image("image", image)
     hsv = cv2.cvtColor(image, cv2.COLOR_RGB2HSV)
     hue = hsv[..., 0].astype(int)
     sat_ok = (hsv[..., 1] >= min_saturation) & (hsv[..., 2] >= min_value)
@@ -462,7 +535,11 @@ def measure_pair(left: np.ndarray, right: np.ndarray, calib: StereoCalibration,
     """
     if calib.base_from_left is None:
         raise ValueError("calibration has no base frame: call register_base first")
-    det_l, det_r = detect_markers(left), detect_markers(right)
+    check_image("left", left, calib.image_size)
+    check_image("right", right, calib.image_size)
+    det_l, det_r = detect_markers(left, _checked=True), detect_markers(right, _checked=True)
+    for name, img, det in (("left", left, det_l), ("right", right, det_r)):
+        _check_colour_order(name, img, sum(s != "missing" for s in det.status))
     status = []
     for sl, sr in zip(det_l.status, det_r.status):
         status.append("missing" if "missing" in (sl, sr) else
@@ -527,6 +604,8 @@ def read_image(path: str | Path) -> np.ndarray:
 
 
 def write_image(path: str | Path, rgb: np.ndarray) -> None:
+    """Write an RGB uint8 image (PNG by the file's suffix)."""
+    check_image("rgb", rgb)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     if not cv2.imwrite(str(path), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)):
