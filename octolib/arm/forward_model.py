@@ -240,8 +240,10 @@ def load_or_train(pulses_ms: np.ndarray, markers_mm: np.ndarray, config: MLPConf
     from octolib.core import cache
 
     entry = cache.entry("forward_model", {"data": data_hash, "mlp": asdict(config)}, "pt")
-    if entry.exists():
-        return ForwardModel.load(entry.path, expect_config=config, expect_data_hash=data_hash)
+    cached = entry.load(lambda p: ForwardModel.load(p, expect_config=config,
+                                                    expect_data_hash=data_hash))
+    if cached is not None:       # a damaged or unreadable file is reported and retrained
+        return cached
     model = train(pulses_ms, markers_mm, config, data_hash=data_hash, progress=progress)
     entry.commit(model.save)
     return model

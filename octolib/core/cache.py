@@ -6,9 +6,16 @@ time). The hash covers the configuration *and* the version of the code that comp
 result (:func:`code_version`): the sha256 of the sources of the system subpackage that asked
 for the entry, of the subpackages it imports, and of ``octolib.core``, leaving out the modules
 that only present results (:data:`PRESENTATION`). A result is therefore never reused after the
-code behind it changed. Files are written to a temporary name and renamed, so a crash never
-leaves a half-written result behind. :func:`used_keys` lists the entries this process read or
-wrote, for the claims tables' provenance.
+code behind it changed. :func:`used_keys` lists the entries this process read or wrote, for
+the claims tables' provenance.
+
+Durability and healing: files are written to a temporary name, fsynced, renamed and their
+folder fsynced (:func:`write_atomic`), so a crash never leaves a half-written result behind.
+The sidecar records the file's sha256, size and row count (rows of a table, shapes of
+arrays). :meth:`Entry.exists` checks the sha256 before anything reads the file, and
+:func:`frame`/:func:`arrays` check the rows/shapes after reading: a damaged, truncated or
+unreadable entry (or a sidecar that is not JSON) is reported in one line on stderr (which
+entry, what is wrong), removed and recomputed; it is never returned and never fatal.
 """
 from __future__ import annotations
 
@@ -55,6 +62,67 @@ DEPENDS = {"arm": (), "biped": ("arm",), "snake": (), "all": ("arm", "biped", "s
 _PACKAGE = Path(__file__).resolve().parents[1]
 _versions: dict[str, str] = {}
 _used: dict[str, str] = {}
+_healed: list[str] = []     # one line per damaged entry found by this process (for tests)
+
+
+def report_damage(what: str, problem: str) -> None:
+    """One line on stderr: which cached file is damaged and what is wrong; it is recomputed."""
+    line = f"octolib cache: {what}: {problem}; recomputing it"
+    _healed.append(line)
+    print(line, file=sys.stderr, flush=True)
+
+
+def sha256_file(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def fsync_dir(folder: Path) -> None:
+    """Make a rename in ``folder`` durable (no-op where directories cannot be opened)."""
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def write_atomic(path: Path, write: Callable[[Path], None]) -> Path:
+    """``write(tmp)`` to a temporary name beside ``path``, fsync it, rename it to ``path`` and
+    fsync the folder: after a crash ``path`` is either the old file or the complete new one."""
+    path = Path(path)
+    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
+    try:
+        write(tmp)
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    fsync_dir(path.parent)
+    return path
+
+
+def describe_file(path: Path) -> dict:
+    """``sha256``, ``bytes`` and, where the format has them, ``rows`` (parquet) or ``shapes``
+    (npz) of a file: what the sidecar records and :meth:`Entry.check` compares."""
+    path = Path(path)
+    out: dict = {"sha256": sha256_file(path), "bytes": path.stat().st_size}
+    if path.suffix == ".parquet":
+        import pyarrow.parquet as pq
+        out["rows"] = int(pq.ParquetFile(path).metadata.num_rows)
+    elif path.suffix == ".npz":
+        with np.load(path) as z:
+            out["shapes"] = {k: list(z[k].shape) for k in z.files}
+    return out
 
 
 def code_version(system: str) -> str:
@@ -123,10 +191,58 @@ class Entry:
         return self.path.with_suffix(".json")
 
     def exists(self) -> bool:
-        found = self.path.exists() and self.sidecar.exists()
-        if found:
-            self.mark_used()
-        return found
+        """True when the file and its sidecar are on disk and the file's sha256 and size are
+        the sidecar's; a damaged entry is reported (:func:`report_damage`), removed, and
+        False returned, so the caller recomputes it."""
+        if not (self.path.exists() or self.sidecar.exists()):
+            return False
+        problem = self.check()
+        if problem is not None:
+            self.discard(problem)
+            return False
+        self.mark_used()
+        return True
+
+    def check(self) -> str | None:
+        """None when the entry is whole, else what is wrong with it (one phrase)."""
+        if not self.path.exists():
+            return "the sidecar has no data file"
+        if not self.sidecar.exists():
+            return "no sidecar (an unfinished write)"
+        try:
+            meta = json.loads(self.sidecar.read_text())
+            want_sha, want_bytes = meta["sha256"], int(meta["bytes"])
+        except (OSError, ValueError, KeyError, TypeError) as err:
+            return f"sidecar unreadable or without a checksum ({type(err).__name__})"
+        size = self.path.stat().st_size
+        if size != want_bytes:
+            return f"{size} bytes, the sidecar says {want_bytes}"
+        sha = sha256_file(self.path)
+        if sha != want_sha:
+            return f"sha256 {sha[:12]}, the sidecar says {str(want_sha)[:12]}"
+        return None
+
+    def discard(self, problem: str) -> None:
+        """Report ``problem`` and remove the entry's files, so it is recomputed."""
+        report_damage(f"{self.name} ({self.path.name})", problem)
+        for p in (self.path, self.sidecar):
+            p.unlink(missing_ok=True)
+
+    def load(self, read: Callable[[Path], Any], check: Callable[[Any, dict], str | None]
+             | None = None) -> Any | None:
+        """``read(path)`` of a whole entry, or None (the entry is then recomputed) when it is
+        missing, damaged, cannot be read, or ``check(value, sidecar)`` names a problem."""
+        if not self.exists():
+            return None
+        try:
+            value = read(self.path)
+            problem = check(value, self.provenance()) if check else None
+        except Exception as err:                       # unreadable despite its checksum
+            problem = f"cannot be read ({type(err).__name__}: {str(err).splitlines()[0][:120]})"
+        if problem is not None:
+            self.discard(problem)
+            return None
+        return value
 
     def mark_used(self) -> None:
         _used[self.path.stem] = code_version(self.system)
@@ -139,19 +255,17 @@ class Entry:
         from octolib.core.report import git_state, versions
         import octolib
 
-        tmp = self.path.with_name(self.path.name + f".tmp{os.getpid()}")
-        write(tmp)
-        os.replace(tmp, self.path)
+        self.sidecar.unlink(missing_ok=True)   # a data file without its sidecar is not whole
+        write_atomic(self.path, write)
         commit, dirty = git_state()
         meta = {"name": self.name, "hash": self.key, "config": _jsonable(self.config),
                 "system": self.system, "code_version": code_version(self.system),
                 "octolib": octolib.__version__, "commit": commit, "dirty": dirty,
                 "versions": versions(),
                 "written_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-                **(_jsonable(extra) if extra else {})}
-        tmp_meta = self.sidecar.with_name(self.sidecar.name + f".tmp{os.getpid()}")
-        tmp_meta.write_text(json.dumps(meta, indent=2) + "\n")
-        os.replace(tmp_meta, self.sidecar)
+                **(_jsonable(extra) if extra else {}), **describe_file(self.path)}
+        text = json.dumps(meta, indent=2) + "\n"
+        write_atomic(self.sidecar, lambda p: p.write_text(text))
         self.mark_used()
         return self.path
 
@@ -171,8 +285,9 @@ def frame(name: str, config: dict, compute: Callable[[], pd.DataFrame],
     """A DataFrame from ``data/`` if this configuration was computed before by the same code,
     else computed now."""
     e = entry(name, config, "parquet", system or calling_system())
-    if e.exists():
-        return pd.read_parquet(e.path)
+    cached = e.load(pd.read_parquet, rows_match)
+    if cached is not None:
+        return cached
     df = compute()
     if not isinstance(df, pd.DataFrame):
         raise TypeError(f"compute for {name!r} returned {type(df).__name__}, expected a DataFrame")
@@ -184,9 +299,9 @@ def arrays(name: str, config: dict, compute: Callable[[], dict[str, np.ndarray]]
            system: str | None = None) -> dict[str, np.ndarray]:
     """A dict of numpy arrays (``.npz``) from ``data/``, or computed now and stored."""
     e = entry(name, config, "npz", system or calling_system())
-    if e.exists():
-        with np.load(e.path) as z:
-            return {k: z[k] for k in z.files}
+    cached = e.load(_read_npz, _shapes_match)
+    if cached is not None:
+        return cached
     out = compute()
 
     def write(p: Path) -> None:
@@ -195,3 +310,22 @@ def arrays(name: str, config: dict, compute: Callable[[], dict[str, np.ndarray]]
 
     e.commit(write)
     return out
+
+
+def rows_match(df: pd.DataFrame, meta: dict) -> str | None:
+    """A table's row count against its sidecar's."""
+    if len(df) != meta.get("rows"):
+        return f"{len(df)} rows, the sidecar says {meta.get('rows')}"
+    return None
+
+
+def _read_npz(path: Path) -> dict[str, np.ndarray]:
+    with np.load(path, allow_pickle=False) as z:
+        return {k: z[k] for k in z.files}
+
+
+def _shapes_match(arrays: dict[str, np.ndarray], meta: dict) -> str | None:
+    shapes = {k: list(v.shape) for k, v in arrays.items()}
+    if shapes != meta.get("shapes"):
+        return f"arrays {shapes}, the sidecar says {meta.get('shapes')}"
+    return None

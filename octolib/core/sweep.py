@@ -19,6 +19,13 @@ resumes on the next run from the parts on disk. When every chunk is done the par
 merged in chunk order into the cache entry ``data/<name>-<hash>.parquet`` (with its
 provenance sidecar) and removed.
 
+Each part has a sidecar ``part-NNNNN.json`` (chunk index, a digest of its seed and items, row
+count, the sha256 of the part and of its extra files), written after the part. At resume a
+part counts as done only when its sidecar matches its name, the chunk it stands for, its
+own bytes and its ``chunk`` column; a truncated, empty, unreadable or misplaced part (a copy
+of part 0 saved as part 1) is reported in one line, removed and computed again. Files are
+fsynced before and their folder after each atomic rename (:func:`octolib.core.cache.write_atomic`).
+
 Determinism: a chunk's items and its ``seed`` depend only on the sweep's configuration
 (:func:`chunk_seed`), never on which worker ran it or in which order, so every executor and
 worker count gives the same table.
@@ -119,10 +126,68 @@ class Sweep:
         return self.parts_dir / f"part-{index:05d}.parquet"
 
     def done(self) -> set[int]:
-        """Indices of the chunks whose part is on disk."""
+        """Indices of the chunks whose part is on disk and whole (:func:`check_part`); a
+        damaged or misplaced part is reported, removed and left to be computed again."""
         if not self.parts_dir.exists():
             return set()
-        return {int(p.stem.split("-")[1]) for p in self.parts_dir.glob("part-*.parquet")}
+        ok = set()
+        for p in sorted(self.parts_dir.glob("part-*.parquet")):
+            problem, index = check_part(self, p)
+            if problem is None:
+                ok.add(index)
+            else:
+                cache.report_damage(f"sweep {self.name!r} {p.name}", problem)
+                p.unlink(missing_ok=True)
+                p.with_suffix(".json").unlink(missing_ok=True)
+        return ok
+
+
+def items_digest(chunk: Chunk) -> str:
+    """12 hex digits naming a chunk's seed and items (what its part's sidecar records)."""
+    try:
+        return cache.config_hash({"seed": chunk.seed, "items": list(chunk.items)})
+    except TypeError:                                     # items that JSON cannot express
+        import hashlib
+        return hashlib.sha256(repr((chunk.seed, chunk.items)).encode()).hexdigest()[:12]
+
+
+def check_part(sweep: Sweep, path: Path) -> tuple[str | None, int]:
+    """``(None, index)`` when the part at ``path`` is whole and is the part of the chunk its
+    name says, else ``(what is wrong, index)``."""
+    import json
+    try:
+        index = int(path.stem.split("-")[1])
+    except (IndexError, ValueError):
+        return "not a part name", -1
+    if not 0 <= index < len(sweep.chunks):
+        return f"chunk {index} is not in this sweep (0..{len(sweep.chunks) - 1})", index
+    side = path.with_suffix(".json")
+    try:
+        meta = json.loads(side.read_text())
+    except (OSError, ValueError) as err:
+        return f"no readable sidecar ({type(err).__name__}; an unfinished write)", index
+    chunk = sweep.chunks[index]
+    if meta.get("chunk") != index:
+        return f"its sidecar is for chunk {meta.get('chunk')}, the name says {index}", index
+    if meta.get("items") != items_digest(chunk):
+        return f"its items are not chunk {index}'s (another configuration or layout)", index
+    if meta.get("bytes") != path.stat().st_size:
+        return f"{path.stat().st_size} bytes, the sidecar says {meta.get('bytes')}", index
+    if cache.sha256_file(path) != meta.get("sha256"):
+        return "sha256 differs from the sidecar's", index
+    try:
+        import pyarrow.parquet as pq
+        col = pq.read_table(path, columns=["chunk"]).column("chunk").to_pylist()
+    except Exception as err:
+        return f"cannot be read ({type(err).__name__})", index
+    if len(col) != meta.get("rows") or any(c != index for c in col):
+        return f"its rows are not chunk {index}'s", index
+    from octolib.core import paths
+    for fname, sha in (meta.get("files") or {}).items():
+        f = paths.data_dir() / fname
+        if not f.is_file() or cache.sha256_file(f) != sha:
+            return f"its file {fname} is missing or damaged", index
+    return None, index
 
 
 class SweepFailed(RuntimeError):
@@ -476,9 +541,7 @@ def close_worker_state() -> None:
 
 # ---- running a sweep -------------------------------------------------------------------------
 def _write_atomic(path: Path, write: Callable[[Path], None]) -> None:
-    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
-    write(tmp)
-    os.replace(tmp, path)
+    cache.write_atomic(path, write)
 
 
 def _first_item(chunk: Chunk) -> str:
@@ -491,12 +554,21 @@ def _save(sweep: Sweep, chunk: Chunk, result: Any) -> None:
     if not isinstance(part.frame, pd.DataFrame):
         raise TypeError(f"sweep {sweep.name!r}: chunk {chunk.index} returned "
                         f"{type(part.frame).__name__}, expected a DataFrame or Part")
+    import hashlib
+    import json
     from octolib.core import paths
+    files = {}
     for fname, data in part.files.items():
         _write_atomic(paths.data_dir() / fname, lambda p, d=data: p.write_bytes(d))
+        files[fname] = hashlib.sha256(data).hexdigest()
     frame = part.frame.copy()
     frame.insert(0, "chunk", chunk.index)
-    _write_atomic(sweep.part_path(chunk.index), lambda p: frame.to_parquet(p, index=False))
+    path = sweep.part_path(chunk.index)
+    path.with_suffix(".json").unlink(missing_ok=True)
+    _write_atomic(path, lambda p: frame.to_parquet(p, index=False))
+    meta = {"chunk": chunk.index, "items": items_digest(chunk), "rows": len(frame),
+            "bytes": path.stat().st_size, "sha256": cache.sha256_file(path), "files": files}
+    _write_atomic(path.with_suffix(".json"), lambda p: p.write_text(json.dumps(meta) + "\n"))
 
 
 def run(sweep: Sweep, executor: Executor | None = None, progress: bool = True,
@@ -508,8 +580,9 @@ def run(sweep: Sweep, executor: Executor | None = None, progress: bool = True,
     from tqdm.auto import tqdm
 
     entry = sweep.entry
-    if entry.exists():
-        return pd.read_parquet(entry.path)
+    cached = entry.load(pd.read_parquet, cache.rows_match)
+    if cached is not None:
+        return cached
     sweep.parts_dir.mkdir(parents=True, exist_ok=True)
     done = sweep.done()
     todo = [c for c in sweep.chunks if c.index not in done]
