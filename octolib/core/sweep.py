@@ -126,11 +126,19 @@ class Sweep:
         return self.parts_dir / f"part-{index:05d}.parquet"
 
     def done(self) -> set[int]:
-        """Indices of the chunks whose part is on disk and whole (:func:`check_part`); a
-        damaged or misplaced part is reported, removed and left to be computed again."""
+        """Indices of the chunks whose part is on disk and whole (:func:`check_part`); reads
+        only, so it may watch a sweep that another process runs."""
         if not self.parts_dir.exists():
             return set()
+        return {i for p in self.parts_dir.glob("part-*.parquet")
+                for problem, i in [check_part(self, p)] if problem is None}
+
+    def heal(self) -> set[int]:
+        """:meth:`done`, after reporting (one line each) and removing the damaged or
+        misplaced parts, so that they are computed again."""
         ok = set()
+        if not self.parts_dir.exists():
+            return ok
         for p in sorted(self.parts_dir.glob("part-*.parquet")):
             problem, index = check_part(self, p)
             if problem is None:
@@ -584,7 +592,7 @@ def run(sweep: Sweep, executor: Executor | None = None, progress: bool = True,
     if cached is not None:
         return cached
     sweep.parts_dir.mkdir(parents=True, exist_ok=True)
-    done = sweep.done()
+    done = sweep.heal()
     todo = [c for c in sweep.chunks if c.index not in done]
     if stop_after is not None:
         todo = todo[:stop_after]
