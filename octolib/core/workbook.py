@@ -91,6 +91,9 @@ def run_notebook(source: Path, profile: str, seed: int, build: Path,
             parameters={"profile": profile, "seed": seed, **(sweeps or {})},
             kernel_name="python3", cwd=str(source.parent), progress_bar=progress,
             request_save_on_cell_execute=True,
+            # the kernel's "running over TCP without encryption" warning is for remote
+            # kernels; ours listens on loopback with a signed connection file
+            extra_arguments=["--IPKernelApp.log_level=ERROR"],
         )
     except pm.PapermillExecutionError as err:
         cell = _failed_cell(executed)
