@@ -251,17 +251,39 @@ def load_or_collect(profile: str, seed: int = 0, medium: str = "air",
 
 
 def check_columns(df: pd.DataFrame, source: str = "dataset",
-                  required: list[str] | None = None) -> None:
-    """``ValueError`` naming every missing column of ``required`` (default: the dataset's)."""
+                  required: list[str] | None = None, extrapolate: bool = False) -> None:
+    """``ValueError`` naming every missing column of ``required`` (default: the dataset's),
+    or a bad pulse (:func:`check_pulse_columns`)."""
     missing = [c for c in (required or REQUIRED_COLUMNS) if c not in df.columns]
     if missing:
         raise ValueError(f"{source} lacks column(s) {', '.join(missing)}")
+    check_pulse_columns(df, source, extrapolate)
 
 
-def read_dataset(path) -> pd.DataFrame:
-    """A dataset parquet file written by this module, with its columns checked."""
+def check_pulse_columns(df: pd.DataFrame, source: str = "dataset",
+                        extrapolate: bool = False) -> None:
+    """``ValueError`` naming the row, column and value of the first pulse that is NaN/inf or
+    (unless ``extrapolate``) outside the servo range 0.5-2.5 ms: no servo gives such a pulse,
+    and a model trained on it would learn a pose the arm cannot take."""
+    cols = [c for c in PULSE_COLUMNS if c in df.columns]
+    if not cols or df.empty:
+        return
+    x = df[cols].to_numpy(dtype=float)
+    bad = ~np.isfinite(x)
+    if not extrapolate:
+        bad |= (x < servo.PULSE_MIN_MS) | (x > servo.PULSE_MAX_MS)
+    if bad.any():
+        r, c = np.argwhere(bad)[0]
+        raise ValueError(f"{source}: row {r} {cols[c]} = {x[r, c]:g} ms, expected a finite pulse "
+                         f"in {servo.PULSE_MIN_MS}-{servo.PULSE_MAX_MS} ms ({int(bad.any(1).sum())}"
+                         " rows affected)")
+
+
+def read_dataset(path, extrapolate: bool = False) -> pd.DataFrame:
+    """A dataset parquet file written by this module, with its columns and pulses checked
+    (``extrapolate=True`` accepts finite pulses outside 0.5-2.5 ms, e.g. another servo's)."""
     df = pd.read_parquet(path)
-    check_columns(df, str(path))
+    check_columns(df, str(path), extrapolate=extrapolate)
     return df
 
 

@@ -92,6 +92,31 @@ def check_arrays(inputs: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray, n
     return x, y
 
 
+PULSE_TOL_MS = 1e-9   # rounding of pulses computed from pulls (servo.pull_to_pulse)
+
+
+def check_pulses(pulses_ms, extrapolate: bool = False) -> np.ndarray:
+    """Pulses (3,) or (n, 3) as float64; ``ValueError`` for another shape, NaN/inf, or (unless
+    ``extrapolate``) a pulse outside the servo range."""
+    from octolib.arm.servo import PULSE_MAX_MS, PULSE_MIN_MS
+    x = np.asarray(pulses_ms, dtype=np.float64)
+    if x.shape[-1:] != (N_INPUTS,) or x.ndim > 2:
+        raise ValueError(f"pulses_ms has shape {x.shape}, expected ({N_INPUTS},) or "
+                         f"(n, {N_INPUTS})")
+    if not np.isfinite(x).all():
+        bad = np.argwhere(~np.isfinite(np.atleast_2d(x)))[0]
+        raise ValueError(f"pulses_ms[{bad[0]}, {bad[1]}] = {np.atleast_2d(x)[tuple(bad)]}: "
+                         "expected finite pulses in ms")
+    if not extrapolate and (x.min() < PULSE_MIN_MS - PULSE_TOL_MS
+                            or x.max() > PULSE_MAX_MS + PULSE_TOL_MS):
+        xs = np.atleast_2d(x)
+        bad = np.argwhere((xs < PULSE_MIN_MS - PULSE_TOL_MS) | (xs > PULSE_MAX_MS + PULSE_TOL_MS))[0]
+        raise ValueError(f"pulses_ms[{bad[0]}, {bad[1]}] = {xs[tuple(bad)]:g} ms is outside the "
+                         f"servo range {PULSE_MIN_MS}-{PULSE_MAX_MS} ms the model was trained on "
+                         "(extrapolate=True to predict there anyway)")
+    return x
+
+
 @dataclass
 class ForwardModel:
     """A trained network with its normalisation, configuration and training curves."""
@@ -118,15 +143,20 @@ class ForwardModel:
                                    self.state[f"{k}.bias"].numpy().astype(np.float64)) for k in keys]
         return self._numpy_layers
 
-    def predict(self, pulses_ms: np.ndarray) -> np.ndarray:
+    def predict(self, pulses_ms: np.ndarray, extrapolate: bool = False) -> np.ndarray:
         """Marker coordinates in mm, shape ``(n, 15)``, for pulses of shape ``(n, 3)`` or ``(3,)``.
+
+        Pulses must be finite and inside the servo range 0.5-2.5 ms, which every dataset of
+        this workbook covers (:func:`octolib.arm.dataset.pulse_grid`): ``ValueError`` naming
+        the first bad one otherwise. ``extrapolate=True`` lets finite pulses outside the
+        range through (the network then extrapolates; no servo can give such pulses).
 
         Small inputs go through pure numpy (no autograd, no torch dispatch: a single pose costs
         tens of microseconds, the path the posture environment calls every step); batches of
         more than :data:`TORCH_BATCH` poses go through torch, which is faster there
         (``benchmarks/forward_model_inference.py``).
         """
-        x = np.asarray(pulses_ms, dtype=np.float64)
+        x = check_pulses(pulses_ms, extrapolate)
         single = x.ndim == 1
         h = (np.atleast_2d(x) - self.x_mean) / self.x_std
         if len(h) > TORCH_BATCH:

@@ -31,6 +31,18 @@ def check_pulse(x_ms: ArrayLike, name: str = "pulse") -> np.ndarray:
     return x
 
 
+def check_geometry(r_mm: float, l0_mm: float) -> None:
+    """``ValueError`` naming the value unless the turntable radius and the unpulled cable
+    length are positive, finite numbers of mm."""
+    for name, v in (("r_mm", r_mm), ("l0_mm", l0_mm)):
+        try:
+            ok = bool(np.isfinite(v) and v > 0)
+        except TypeError:
+            ok = False
+        if not ok:
+            raise ValueError(f"{name}={v!r}: expected a positive, finite length in mm")
+
+
 def pulse_to_angle(x_ms: ArrayLike) -> np.ndarray:
     """Eq. 1: turntable angle in rad, ``theta = -pi/2 x + 5 pi/4`` (pi at 0.5 ms, 0 at 2.5 ms)."""
     x = check_pulse(x_ms)
@@ -42,8 +54,9 @@ def angle_to_pull(
 ) -> np.ndarray:
     """Eqs. 2-3: cable pull in mm for a turntable angle in rad (0 at 0 rad, 2 r at pi)."""
     theta = np.asarray(theta_rad, dtype=float)
-    if r_mm <= 0 or l0_mm <= 0:
-        raise ValueError(f"r_mm={r_mm} and l0_mm={l0_mm} must both be positive")
+    check_geometry(r_mm, l0_mm)
+    if not np.all(np.isfinite(theta)):
+        raise ValueError(f"theta_rad contains NaN or inf: {theta_rad!r}")
     l1 = np.sqrt(r_mm**2 + (r_mm + l0_mm) ** 2 - 2 * r_mm * (r_mm + l0_mm) * np.cos(theta))
     return l1 - l0_mm
 
@@ -59,6 +72,7 @@ def pull_to_pulse(
     pull_mm: ArrayLike, r_mm: float = TURNTABLE_RADIUS_MM, l0_mm: float = CABLE_L0_MM
 ) -> np.ndarray:
     """Inverse of :func:`pulse_to_pull`: the pulse width in ms that gives ``pull_mm``."""
+    check_geometry(r_mm, l0_mm)
     pull = np.asarray(pull_mm, dtype=float)
     max_pull = 2 * r_mm
     if np.any(~((pull >= 0) & (pull <= max_pull))):
@@ -94,12 +108,14 @@ class Servos:
     """
 
     def __init__(self, start_mm: np.ndarray, speed_deg_s: float = SERVO_SPEED_DEG_S):
-        if not speed_deg_s > 0:
+        if not speed_deg_s > 0:     # NaN fails too; inf is allowed (ideal servos)
             raise ValueError(f"servo speed {speed_deg_s} deg/s must be positive")
         self.speed = np.radians(speed_deg_s)
         self.angle = pull_to_angle_rad(np.asarray(start_mm, float).reshape(6))
 
     def update(self, target_mm: np.ndarray, dt_s: float) -> np.ndarray:
+        if not (np.isfinite(dt_s) and dt_s >= 0):
+            raise ValueError(f"dt_s={dt_s!r}: expected a finite time step >= 0 s")
         goal = pull_to_angle_rad(np.asarray(target_mm, float).reshape(6))
         step = self.speed * dt_s
         self.angle = self.angle + np.clip(goal - self.angle, -step, step)

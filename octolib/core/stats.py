@@ -8,6 +8,9 @@
   so the classic rule with k = 3 can never remove a value from ten trials, however wild it is.
 - ``rule="loo"`` (leave one out): judge each value against the mean and deviation of the
   *other* values, so one wild trial cannot hide by inflating the deviation it is judged by.
+
+Both compute the deviation in two passes (mean first, then squares about it), so a large
+common offset (1e8 + noise of 0.1) gives the same result as the noise alone.
 """
 from __future__ import annotations
 
@@ -48,11 +51,12 @@ def three_sigma(values: np.ndarray, rule: Rule = "classic", k: float = 3.0) -> O
         mean = np.full_like(x, x.mean())
         std = np.full_like(x, x.std(ddof=1))
     elif rule == "loo":
-        n = len(x)
-        others_sum = x.sum() - x
-        mean = others_sum / (n - 1)
-        others_sq = (x ** 2).sum() - x ** 2
-        std = np.sqrt(np.maximum(others_sq - (n - 1) * mean ** 2, 0.0) / (n - 2))
+        # two passes over the other values of each one (O(n^2), n is a count of trials): a
+        # one-pass sum of squares loses every digit of the spread to a large offset
+        others = [np.delete(x, i) for i in range(len(x))]
+        mean = np.array([o.mean() for o in others])
+        std = np.array([np.sqrt(np.sum((o - m) ** 2) / (len(o) - 1))
+                        for o, m in zip(others, mean)])
     else:
         raise ValueError(f"rule {rule!r} is not one of 'classic', 'loo'")
     with np.errstate(divide="ignore", invalid="ignore"):
