@@ -262,6 +262,51 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+def _worker_init(lifeline=None) -> None:
+    """Start of every local worker process: leave Ctrl-C to the driver, and exit at once when
+    the driver dies. ``lifeline`` is the read end of a pipe whose only write end the driver
+    holds: when the driver is gone (``kill -9`` included) the read returns end-of-file and
+    the worker exits, so no worker outlives its driver (nor, then, the resource tracker)."""
+    _ignore_sigint()
+    if lifeline is None:
+        return
+    import threading
+
+    def watch() -> None:
+        try:
+            lifeline.recv_bytes()
+        except (EOFError, OSError):
+            pass
+        os._exit(70)
+
+    threading.Thread(target=watch, name="octolib-lifeline", daemon=True).start()
+
+
+_GUARD = None
+
+
+def _main_without_guard() -> str | None:
+    """The path of the ``__main__`` script when it has no ``if __name__ == "__main__":``
+    guard (spawned workers import it and would run its sweeps again), else None."""
+    import re
+    import sys
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    if not path or not str(path).endswith(".py") or not Path(path).is_file():
+        return None                                 # a notebook, python -c, the REPL
+    try:
+        text = Path(path).read_text(errors="replace")
+    except OSError:
+        return None
+    if re.search(r"""__name__\s*==\s*['"]__main__['"]|['"]__main__['"]\s*==\s*__name__""", text):
+        return None
+    return str(path)
+
+
+class MissingMainGuard(RuntimeError):
+    """The driver script lacks ``if __name__ == "__main__":``, which local workers need."""
+
+
 def _call(fn: ChunkFn, chunk: Chunk, shared: Any, threads: int):
     return fn(chunk, shared, threads)
 
@@ -280,6 +325,7 @@ class LocalExecutor(Executor):
             raise ValueError(f"workers={workers}: use 0 for all cores or a positive count")
         self._workers = workers or _cores()
         self._pool: ProcessPoolExecutor | None = None
+        self._lifeline = None
         self._inflight = 0
 
     @property
@@ -292,9 +338,25 @@ class LocalExecutor(Executor):
     def _get_pool(self) -> ProcessPoolExecutor:
         if self._pool is None:
             import multiprocessing as mp
-            self._pool = ProcessPoolExecutor(self._workers, mp_context=mp.get_context("spawn"),
-                                             initializer=_ignore_sigint)
+            script = _main_without_guard()
+            if script is not None:
+                raise MissingMainGuard(
+                    f"{script} has no `if __name__ == \"__main__\":` guard: the local "
+                    "executor's worker processes start by importing it (multiprocessing "
+                    "'spawn'), which would run its sweeps again in every worker. Put the "
+                    "script's top-level code under that guard, or use workers=1.")
+            ctx = mp.get_context("spawn")
+            # the read end is kept open here too: workers are spawned as they are needed
+            self._lifeline = ctx.Pipe(duplex=False)
+            self._pool = ProcessPoolExecutor(self._workers, mp_context=ctx,
+                                             initializer=_worker_init,
+                                             initargs=(self._lifeline[0],))
         return self._pool
+
+    def _cut_lifeline(self) -> None:
+        for conn in self._lifeline or ():
+            conn.close()
+        self._lifeline = None
 
     def _kill_pool(self) -> None:
         """Stop the workers now, running chunks included (after Ctrl-C or an error)."""
@@ -304,11 +366,13 @@ class LocalExecutor(Executor):
             proc.kill()
         self._pool.shutdown(wait=False, cancel_futures=True)
         self._pool = None
+        self._cut_lifeline()
 
     def close(self) -> None:
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
+        self._cut_lifeline()
 
     def map(self, fn, chunks, shared):
         if self._workers == 1:
