@@ -234,3 +234,22 @@ def test_a_damaged_forward_model_file_is_retrained_and_never_unpickled(data, tmp
     assert not marker.exists()
     np.testing.assert_allclose(again.predict(x[:3]), first.predict(x[:3]), rtol=1e-5)
     assert "octolib cache: forward_model (" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("ext", ["zip", "pt"])
+def test_a_crafted_pickle_in_place_of_a_cached_file_never_reaches_a_reader(data, tmp_path,
+                                                                           capsys, ext):
+    import pickle
+    marker = tmp_path / "code_ran"
+
+    class Evil:
+        def __reduce__(self):
+            return (Path.touch, (marker,))
+
+    e = cache.entry(f"model_{ext}", {"k": 1}, ext)
+    e.commit(lambda p: p.write_bytes(b"PK\x05\x06" + bytes(18)))
+    e.path.write_bytes(pickle.dumps(Evil()))           # dropped into data/ by someone else
+    read = []
+    assert e.load(lambda p: read.append(pickle.loads(p.read_bytes()))) is None
+    assert read == [] and not marker.exists()
+    assert f"octolib cache: model_{ext} (" in capsys.readouterr().err and not e.path.exists()

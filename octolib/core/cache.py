@@ -214,10 +214,13 @@ class Entry:
             want_sha, want_bytes = meta["sha256"], int(meta["bytes"])
         except (OSError, ValueError, KeyError, TypeError) as err:
             return f"sidecar unreadable or without a checksum ({type(err).__name__})"
-        size = self.path.stat().st_size
-        if size != want_bytes:
-            return f"{size} bytes, the sidecar says {want_bytes}"
-        sha = sha256_file(self.path)
+        try:
+            size = self.path.stat().st_size
+            if size != want_bytes:
+                return f"{size} bytes, the sidecar says {want_bytes}"
+            sha = sha256_file(self.path)
+        except OSError as err:
+            return f"cannot be read ({type(err).__name__})"
         if sha != want_sha:
             return f"sha256 {sha[:12]}, the sidecar says {str(want_sha)[:12]}"
         return None
