@@ -97,7 +97,8 @@ def test_outputs_go_under_the_project_folder(tmp_path, monkeypatch):
 def test_root_option_sets_the_project_folder_for_kernels(monkeypatch, tmp_path, capsys):
     monkeypatch.delenv(paths.ROOT_ENV, raising=False)
     monkeypatch.setattr(workbook, "run", lambda *a, **k: [])
-    monkeypatch.delenv("OCTOLIB_DATA", raising=False)
+    for var in ("OCTOLIB_DATA", "OCTOLIB_FIGURES", "OCTOLIB_BUILD"):
+        monkeypatch.delenv(var, raising=False)
     assert cli.main(["--root", str(tmp_path), "run", "--only", "01", "--no-progress"]) == 0
     assert os.environ[paths.ROOT_ENV] == str(tmp_path.resolve())
     assert (tmp_path / "figures").is_dir() and (tmp_path / "build").is_dir()

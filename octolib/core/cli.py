@@ -68,8 +68,11 @@ def _check_run(args) -> list[Path]:
         chosen = workbook.select(found, _only(args.only))
     except ValueError as err:
         raise UsageError(str(err)) from None
-    args.figures = _writable_dir("--figures", args.figures or paths.project_root() / "figures")
-    args.build = _writable_dir("--build", args.build or paths.project_root() / "build")
+    root = paths.project_root()
+    args.figures = _writable_dir("--figures", args.figures or Path(os.environ.get(
+        "OCTOLIB_FIGURES", root / "figures")))
+    args.build = _writable_dir("--build", args.build or Path(os.environ.get(
+        "OCTOLIB_BUILD", root / "build")))
     _writable_dir("data folder", Path(os.environ.get("OCTOLIB_DATA",
                                                       paths.project_root() / "data")))
     return chosen
