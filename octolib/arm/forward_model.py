@@ -11,6 +11,8 @@ Saved models are plain dicts of tensors and numbers, loaded with ``weights_only=
 """
 from __future__ import annotations
 
+import math
+
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
@@ -21,6 +23,7 @@ from torch import nn
 from tqdm.auto import tqdm
 
 from octolib.arm.pose_metrics import N_MARKERS, pose_accuracy
+from octolib.arm.servo import PULSE_MAX_MS, PULSE_MIN_MS
 
 N_INPUTS = 3
 N_OUTPUTS = 3 * N_MARKERS
@@ -98,23 +101,23 @@ PULSE_TOL_MS = 1e-9   # rounding of pulses computed from pulls (servo.pull_to_pu
 def check_pulses(pulses_ms, extrapolate: bool = False) -> np.ndarray:
     """Pulses (3,) or (n, 3) as float64; ``ValueError`` for another shape, NaN/inf, or (unless
     ``extrapolate``) a pulse outside the servo range."""
-    from octolib.arm.servo import PULSE_MAX_MS, PULSE_MIN_MS
     x = np.asarray(pulses_ms, dtype=np.float64)
     if x.shape[-1:] != (N_INPUTS,) or x.ndim > 2:
         raise ValueError(f"pulses_ms has shape {x.shape}, expected ({N_INPUTS},) or "
                          f"(n, {N_INPUTS})")
-    if not np.isfinite(x).all():
-        bad = np.argwhere(~np.isfinite(np.atleast_2d(x)))[0]
-        raise ValueError(f"pulses_ms[{bad[0]}, {bad[1]}] = {np.atleast_2d(x)[tuple(bad)]}: "
-                         "expected finite pulses in ms")
-    if not extrapolate and (x.min() < PULSE_MIN_MS - PULSE_TOL_MS
-                            or x.max() > PULSE_MAX_MS + PULSE_TOL_MS):
-        xs = np.atleast_2d(x)
-        bad = np.argwhere((xs < PULSE_MIN_MS - PULSE_TOL_MS) | (xs > PULSE_MAX_MS + PULSE_TOL_MS))[0]
-        raise ValueError(f"pulses_ms[{bad[0]}, {bad[1]}] = {xs[tuple(bad)]:g} ms is outside the "
-                         f"servo range {PULSE_MIN_MS}-{PULSE_MAX_MS} ms the model was trained on "
-                         "(extrapolate=True to predict there anyway)")
-    return x
+    lo, hi = float(x.min()), float(x.max())     # NaN and inf show in the extremes
+    if math.isfinite(lo) and math.isfinite(hi) and (extrapolate or (
+            lo >= PULSE_MIN_MS - PULSE_TOL_MS and hi <= PULSE_MAX_MS + PULSE_TOL_MS)):
+        return x
+    xs = np.atleast_2d(x)
+    bad = ~np.isfinite(xs)
+    if bad.any():
+        i, j = np.argwhere(bad)[0]
+        raise ValueError(f"pulses_ms[{i}, {j}] = {xs[i, j]}: expected finite pulses in ms")
+    i, j = np.argwhere((xs < PULSE_MIN_MS - PULSE_TOL_MS) | (xs > PULSE_MAX_MS + PULSE_TOL_MS))[0]
+    raise ValueError(f"pulses_ms[{i}, {j}] = {xs[i, j]:g} ms is outside the servo range "
+                     f"{PULSE_MIN_MS}-{PULSE_MAX_MS} ms the model was trained on "
+                     "(extrapolate=True to predict there anyway)")
 
 
 @dataclass
