@@ -253,3 +253,15 @@ def test_a_crafted_pickle_in_place_of_a_cached_file_never_reaches_a_reader(data,
     assert e.load(lambda p: read.append(pickle.loads(p.read_bytes()))) is None
     assert read == [] and not marker.exists()
     assert f"octolib cache: model_{ext} (" in capsys.readouterr().err and not e.path.exists()
+
+
+def test_items_digest_is_stable_for_any_items():
+    class Opaque:
+        pass
+    a = sweep.Chunk(0, 1, (Opaque(),))
+    b = sweep.Chunk(0, 1, (Opaque(),))
+    assert sweep.items_digest(a) == sweep.items_digest(b)          # no memory addresses
+    assert sweep.items_digest(sweep.Chunk(0, 1, (1, 2))) != sweep.items_digest(
+        sweep.Chunk(0, 1, (1, 3)))
+    assert sweep.items_digest(sweep.Chunk(0, 1, (1, 2))) != sweep.items_digest(
+        sweep.Chunk(0, 2, (1, 2)))

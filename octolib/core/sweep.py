@@ -156,7 +156,11 @@ def items_digest(chunk: Chunk) -> str:
         return cache.config_hash({"seed": chunk.seed, "items": list(chunk.items)})
     except TypeError:                                     # items that JSON cannot express
         import hashlib
-        return hashlib.sha256(repr((chunk.seed, chunk.items)).encode()).hexdigest()[:12]
+        import re
+        text = repr((chunk.seed, chunk.items))
+        if re.search(r" at 0x[0-9a-f]+", text):           # addresses change between runs
+            text = repr((chunk.seed, len(chunk.items)))
+        return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
 def check_part(sweep: Sweep, path: Path) -> tuple[str | None, int]:
