@@ -52,7 +52,7 @@ import pandas as pd
 
 from octolib.core import cache
 
-SWEEP_FORMAT = 1   # part of every sweep's cache key: bump when the part layout changes
+SWEEP_FORMAT = 2   # part of every sweep's cache key: bump when the part layout changes
 EXECUTORS = ("local", "ray")
 
 
