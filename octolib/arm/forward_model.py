@@ -11,6 +11,8 @@ Saved models are plain dicts of tensors and numbers, loaded with ``weights_only=
 """
 from __future__ import annotations
 
+import math
+
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
@@ -21,6 +23,7 @@ from torch import nn
 from tqdm.auto import tqdm
 
 from octolib.arm.pose_metrics import N_MARKERS, pose_accuracy
+from octolib.arm.servo import PULSE_MAX_MS, PULSE_MIN_MS
 
 N_INPUTS = 3
 N_OUTPUTS = 3 * N_MARKERS
@@ -92,6 +95,31 @@ def check_arrays(inputs: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray, n
     return x, y
 
 
+PULSE_TOL_MS = 1e-9   # rounding of pulses computed from pulls (servo.pull_to_pulse)
+
+
+def check_pulses(pulses_ms, extrapolate: bool = False) -> np.ndarray:
+    """Pulses (3,) or (n, 3) as float64; ``ValueError`` for another shape, NaN/inf, or (unless
+    ``extrapolate``) a pulse outside the servo range."""
+    x = np.asarray(pulses_ms, dtype=np.float64)
+    if x.shape[-1:] != (N_INPUTS,) or x.ndim > 2:
+        raise ValueError(f"pulses_ms has shape {x.shape}, expected ({N_INPUTS},) or "
+                         f"(n, {N_INPUTS})")
+    lo, hi = float(x.min()), float(x.max())     # NaN and inf show in the extremes
+    if math.isfinite(lo) and math.isfinite(hi) and (extrapolate or (
+            lo >= PULSE_MIN_MS - PULSE_TOL_MS and hi <= PULSE_MAX_MS + PULSE_TOL_MS)):
+        return x
+    xs = np.atleast_2d(x)
+    bad = ~np.isfinite(xs)
+    if bad.any():
+        i, j = np.argwhere(bad)[0]
+        raise ValueError(f"pulses_ms[{i}, {j}] = {xs[i, j]}: expected finite pulses in ms")
+    i, j = np.argwhere((xs < PULSE_MIN_MS - PULSE_TOL_MS) | (xs > PULSE_MAX_MS + PULSE_TOL_MS))[0]
+    raise ValueError(f"pulses_ms[{i}, {j}] = {xs[i, j]:g} ms is outside the servo range "
+                     f"{PULSE_MIN_MS}-{PULSE_MAX_MS} ms the model was trained on "
+                     "(extrapolate=True to predict there anyway)")
+
+
 @dataclass
 class ForwardModel:
     """A trained network with its normalisation, configuration and training curves."""
@@ -118,15 +146,20 @@ class ForwardModel:
                                    self.state[f"{k}.bias"].numpy().astype(np.float64)) for k in keys]
         return self._numpy_layers
 
-    def predict(self, pulses_ms: np.ndarray) -> np.ndarray:
+    def predict(self, pulses_ms: np.ndarray, extrapolate: bool = False) -> np.ndarray:
         """Marker coordinates in mm, shape ``(n, 15)``, for pulses of shape ``(n, 3)`` or ``(3,)``.
+
+        Pulses must be finite and inside the servo range 0.5-2.5 ms, which every dataset of
+        this workbook covers (:func:`octolib.arm.dataset.pulse_grid`): ``ValueError`` naming
+        the first bad one otherwise. ``extrapolate=True`` lets finite pulses outside the
+        range through (the network then extrapolates; no servo can give such pulses).
 
         Small inputs go through pure numpy (no autograd, no torch dispatch: a single pose costs
         tens of microseconds, the path the posture environment calls every step); batches of
         more than :data:`TORCH_BATCH` poses go through torch, which is faster there
         (``benchmarks/forward_model_inference.py``).
         """
-        x = np.asarray(pulses_ms, dtype=np.float64)
+        x = check_pulses(pulses_ms, extrapolate)
         single = x.ndim == 1
         h = (np.atleast_2d(x) - self.x_mean) / self.x_std
         if len(h) > TORCH_BATCH:
@@ -240,8 +273,10 @@ def load_or_train(pulses_ms: np.ndarray, markers_mm: np.ndarray, config: MLPConf
     from octolib.core import cache
 
     entry = cache.entry("forward_model", {"data": data_hash, "mlp": asdict(config)}, "pt")
-    if entry.exists():
-        return ForwardModel.load(entry.path, expect_config=config, expect_data_hash=data_hash)
+    cached = entry.load(lambda p: ForwardModel.load(p, expect_config=config,
+                                                    expect_data_hash=data_hash))
+    if cached is not None:       # a damaged or unreadable file is reported and retrained
+        return cached
     model = train(pulses_ms, markers_mm, config, data_hash=data_hash, progress=progress)
     entry.commit(model.save)
     return model
