@@ -64,6 +64,22 @@ def test_quick_workbook_writes_figures(quick_workbook):
         assert nb.stem[:2] in prefixes, f"{nb.stem} saved no figure"
 
 
+@pytest.mark.workbook
+def test_quick_workbook_builds_the_html_site(quick_workbook):
+    """`octolib run` writes build/site/: every notebook as HTML, and an index that links
+    every figure and every claims table (and no link points at a missing file)."""
+    from octolib.core import site
+
+    index = quick_workbook["build"] / "site" / "index.html"
+    assert index.exists(), "octolib run wrote no build/site/index.html"
+    assert site.missing_links(index, quick_workbook["figures"]) == []
+    found = site.links(index)
+    for nb in SOURCES:
+        assert f"notebooks/{nb.stem}.html" in found
+        assert f"claims/{nb.stem}.csv" in found
+    assert any(t.startswith("figures/") for t in found)
+
+
 def test_failing_notebook_is_named_with_cell(tmp_path):
     nbdir = tmp_path / "notebooks"
     nbdir.mkdir()

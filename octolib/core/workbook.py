@@ -1,7 +1,8 @@
 """Run the workbook: every ``notebooks/NN_*.ipynb`` in paper order through papermill.
 
 Each notebook gets ``profile`` and ``seed`` injected into its ``parameters`` cell; the
-executed copy goes to ``build/notebooks/``, figures and claims to ``figures/``. A failing
+executed copy goes to ``build/notebooks/``, figures and claims to ``figures/``, and an
+HTML report of them all to ``build/site/index.html``. A failing
 cell stops the run with a :class:`NotebookFailed` that names the notebook, the cell and the
 exception, and points to the executed copy.
 """
@@ -102,7 +103,8 @@ def run(profile: str = "standard", seed: int = 0, only: list[str] | None = None,
         figures: Path | None = None, build: Path | None = None,
         progress: bool = True, executor: str = "local", workers: int = 0,
         ray_address: str | None = None) -> list[NotebookRun]:
-    """Run the selected notebooks in order, then assemble ``figures/REPORT.md``.
+    """Run the selected notebooks in order, then assemble ``figures/REPORT.md`` and the
+    HTML report ``build/site/`` (:mod:`octolib.core.site`).
 
     ``executor``/``workers``/``ray_address`` choose where the notebooks' sweeps run (see
     :mod:`octolib.core.sweep`). For ``ray`` without an address, one local Ray is started here
@@ -139,4 +141,7 @@ def run(profile: str = "standard", seed: int = 0, only: list[str] | None = None,
         if head is not None:
             head.close()
     assemble_report()
+    from octolib.core import site
+
+    site.build()  # build/site/index.html: claims beside figures, notebooks as HTML
     return runs
