@@ -1,4 +1,5 @@
-"""``octolib`` command line: run the workbook, rebuild the report, strip notebook outputs."""
+"""``octolib`` command line: run the workbook, rebuild the report, open the HTML report,
+strip notebook outputs."""
 from __future__ import annotations
 
 import argparse
@@ -33,6 +34,9 @@ def main(argv: list[str] | None = None) -> int:
     sub.add_parser("report", help="assemble figures/REPORT.md from the claims CSVs and their "
                    "provenance sidecars")
 
+    sub.add_parser("open", help="rebuild build/site/ (executed notebooks, claims beside "
+                   "figures) and open its index.html in a browser")
+
     strip = sub.add_parser("strip", help="remove outputs and execution counts from notebooks")
     strip.add_argument("notebooks", nargs="*", type=Path)
 
@@ -58,6 +62,15 @@ def main(argv: list[str] | None = None) -> int:
         from octolib.core.report import assemble_report
 
         print(assemble_report())
+        return 0
+    if args.command == "open":
+        import webbrowser
+
+        from octolib.core import site
+
+        uri = site.build().as_uri()
+        print(f"HTML report: {uri}")
+        webbrowser.open(uri)  # no browser here (a server): open the printed address elsewhere
         return 0
     if args.command == "strip":
         from octolib.core.notebooks import strip_outputs, discover_sources
