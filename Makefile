@@ -16,6 +16,13 @@ $(STAMP): environment.txt environment-ray.txt pyproject.toml scripts/setup_syste
 	$(PY) -m pip install --quiet -r environment.txt -r environment-ray.txt
 	$(PY) -m pip install --quiet --no-deps -e .
 	$(PY) -m ipykernel install --sys-prefix --name octolib --display-name "octolib (.venv)" >/dev/null
+	@# notebooks are committed without outputs: .gitattributes sends *.ipynb through nbstripout
+	@if git rev-parse --git-dir >/dev/null 2>&1; then \
+	  git config filter.nbstripout.clean "'$(CURDIR)/$(PY)' -m nbstripout --keep-id" && \
+	  git config filter.nbstripout.smudge cat && \
+	  git config filter.nbstripout.required true && \
+	  git config diff.ipynb.textconv "'$(CURDIR)/$(PY)' -m nbstripout --keep-id -t" && \
+	  echo "setup: git strips notebook outputs on commit (nbstripout filter)"; fi
 	@$(PY) -c "import torch, mujoco, ray; assert '+cpu' in torch.__version__, torch.__version__; print('setup: torch', torch.__version__, '| mujoco', mujoco.__version__, '| ray', ray.__version__)"
 	@touch $@
 

@@ -137,3 +137,87 @@ def test_a_notebook_on_ray_gives_the_claims_of_the_local_run(quick_workbook, tmp
     pd.testing.assert_frame_equal(on_ray, local)
     (meta,) = [json.loads(p.read_text()) for p in (tmp_path / "data").glob("biped_speed_trials-*.json")]
     assert meta["executor"] == "ray" and meta["workers"] == 2
+
+
+def test_git_strips_notebook_outputs_on_commit(tmp_path):
+    """`make venv` defines the nbstripout filter that .gitattributes names; a notebook saved
+    with outputs (as Lab's autosave does) is committed without them and keeps its cell ids."""
+    from octolib.core import paths
+
+    attrs = (paths.ROOT / ".gitattributes").read_text()
+    assert "*.ipynb filter=nbstripout" in attrs.replace(" diff=ipynb", "")
+    make = (paths.ROOT / "Makefile").read_text()
+    assert "git config filter.nbstripout.clean" in make and "-m nbstripout --keep-id" in make
+    pins = (paths.ROOT / "environment.txt").read_text().splitlines()
+    assert any(p.startswith("nbstripout==") for p in pins), "nbstripout is not pinned"
+
+    repo = tmp_path / "repo"
+    repo.mkdir()
+    git = lambda *a: subprocess.run(["git", "-C", str(repo), *a], check=True,
+                                    capture_output=True, text=True).stdout
+    git("init", "-q")
+    git("config", "user.email", "t@example.org"), git("config", "user.name", "t")
+    git("config", "filter.nbstripout.clean", f"'{sys.executable}' -m nbstripout --keep-id")
+    git("config", "filter.nbstripout.smudge", "cat")
+    git("config", "filter.nbstripout.required", "true")
+    (repo / ".gitattributes").write_text(attrs)
+    nb = nbformat.v4.new_notebook()
+    cell = nbformat.v4.new_code_cell("print(1)")
+    cell.outputs = [nbformat.v4.new_output("stream", name="stdout", text="1\n")]
+    cell.execution_count = 7
+    nb.cells = [cell]
+    nbformat.write(nb, repo / "n.ipynb")
+    git("add", "."), git("commit", "-qm", "saved from Lab")
+    committed = nbformat.reads(git("show", "HEAD:n.ipynb"), as_version=4)
+    assert committed.cells[0].outputs == [] and committed.cells[0].execution_count is None
+    assert committed.cells[0].id == cell.id
+    assert committed.cells[0].source == "print(1)"
+
+
+@pytest.mark.parametrize("nb", SOURCES, ids=lambda p: p.stem)
+def test_notebook_names_the_project_kernel_and_defaults_to_quick(nb):
+    book = nbformat.read(nb, as_version=4)
+    assert book.metadata["kernelspec"]["name"] == workbook.KERNEL
+    (params,) = [c for c in book.cells if "parameters" in c.metadata.get("tags", [])]
+    assert '\nprofile = "quick"' in "\n" + params.source
+    assert f'announce("{nb.stem}")' in params.source
+
+
+def test_announce_names_the_profile_papermill_injects_or_the_interactive_default(
+        tmp_path, monkeypatch, capsys):
+    from IPython.core.interactiveshell import InteractiveShell
+
+    monkeypatch.setenv("OCTOLIB_FIGURES", str(tmp_path / "figures"))
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / "data"))
+    shell = InteractiveShell.instance()
+    try:
+        params = 'profile = "quick"\nfrom octolib.core.notebooks import announce\nannounce("06_x")'
+        shell.run_cell(params)
+        shell.run_cell('# Parameters\nprofile = "standard"\n')  # what papermill injects
+        out = capsys.readouterr().out
+        assert "06_x: profile `standard`, passed in by the runner" in out
+        assert "about 10 min" in out
+        shell.run_cell(params)
+        shell.run_cell(params)  # run twice: still one line
+        shell.run_cell("x = 1")
+        out = capsys.readouterr().out
+        assert out.count("06_x: profile `quick`, the default of an interactive run") == 1
+        shell.run_cell("x = 2")
+        assert capsys.readouterr().out == ""  # once only
+    finally:
+        InteractiveShell.clear_instance()
+
+
+def test_announcement_says_what_the_last_run_left_cached(tmp_path, monkeypatch):
+    import json
+
+    monkeypatch.setenv("OCTOLIB_FIGURES", str(tmp_path / "figures"))
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / "data"))
+    from octolib.core import paths
+
+    side = {"profile": "quick", "cache_keys": {"snake_grid-aaa": "v", "snake_ppo-bbb": "v"}}
+    (paths.claims_dir() / "06_x.json").write_text(json.dumps(side))
+    (paths.data_dir() / "snake_grid-aaa.parquet").write_bytes(b"")
+    text = notebooks.announcement("06_x", "quick", passed=False)
+    assert "1 of 2 results of its last `quick` run are cached" in text and "(snake_grid)" in text
+    assert "no earlier `standard` run" in notebooks.announcement("06_x", "standard", passed=True)

@@ -28,3 +28,93 @@ def strip_outputs(nb_path: Path) -> bool:
     if changed:
         nbformat.write(nb, nb_path)
     return changed
+
+
+# Minutes one notebook took with nothing cached, on the 2-core machine the README's profile
+# table was measured on (quick: one `make test` workbook run; standard: one `make reproduce`).
+EXPECTED_MIN = {
+    "quick": {"01": 1.0, "02": 0.5, "03": 0.8, "04": 0.3, "05": 0.3, "06": 0.8},
+    "standard": {"01": 2.9, "02": 0.8, "03": 4.1, "04": 1.0, "05": 3.8, "06": 10.0},
+}
+INTERACTIVE_PROFILE = "quick"  # what a parameters cell says when nobody passes a profile
+
+
+def cached_from_last_run(stem: str, profile: str) -> tuple[list[str], list[str]] | None:
+    """(cache entries still in ``data/``, those gone) among those that the last run of
+    ``stem`` at ``profile`` used, by its claims sidecar; None if no such run is recorded."""
+    from octolib.core.report import read_provenance
+
+    prov = read_provenance(paths.claims_dir() / f"{stem}.csv")
+    if not prov or prov.get("profile") != profile:
+        return None
+    keys = sorted(prov.get("cache_keys") or {})
+    data = paths.data_dir()
+    here = [k for k in keys if any(data.glob(f"{k}.*"))]
+    return here, [k for k in keys if k not in here]
+
+
+def announcement(stem: str, profile: str, passed: bool) -> str:
+    """The line a notebook prints first: which profile runs and why, the expected time and
+    what ``data/`` has cached for it."""
+    if passed:
+        why = "passed in by the runner (octolib run / papermill)"
+    elif profile == INTERACTIVE_PROFILE:
+        why = ("the default of an interactive run; `make reproduce` or `octolib run` pass "
+               "`standard`, where every claim is testable")
+    else:
+        why = "set in the parameters cell"
+    minutes = EXPECTED_MIN.get(profile, {}).get(stem[:2])
+    expect = (f"about {minutes:g} min on 2 cores with nothing cached" if minutes is not None
+              else "no time measured for this profile (see the README's profile table)")
+    found = cached_from_last_run(stem, profile)
+    if found is None:
+        cached = (f"no earlier `{profile}` run of this notebook is recorded in "
+                  f"{paths.claims_dir()}; what it computes is cached in {paths.data_dir()}")
+    elif not found[0] and not found[1]:
+        cached = f"its last `{profile}` run read or wrote no cached results"
+    else:
+        here, gone = found
+        cached = (f"{len(here)} of {len(here) + len(gone)} results of its last `{profile}` run "
+                  f"are cached in {paths.data_dir()} and are reused if the code is unchanged"
+                  + (f" ({', '.join(k.rsplit('-', 1)[0] for k in here)})" if here else ""))
+    return f"{stem}: profile `{profile}`, {why}. Expected time: {expect}. Cache: {cached}."
+
+
+def announce(stem: str) -> None:
+    """Call last in a notebook's ``parameters`` cell: the run's first output then says which
+    profile runs, the expected time and what is cached.
+
+    The values are read when the next cell starts, from the kernel's namespace, so that a
+    profile papermill injects (its cell after this one) is the one announced: after that
+    injected cell when there is one, else at the top of the next cell's output."""
+    from IPython import get_ipython
+
+    ip = get_ipython()
+    if ip is None:  # plain Python: nothing will inject a profile
+        return
+
+    def say(passed: bool) -> None:
+        print(announcement(stem, str(ip.user_ns.get("profile")), passed))
+
+    def after_injected(_result) -> None:
+        ip.events.unregister("post_run_cell", after_injected)
+        say(True)
+
+    def before_next(info) -> None:
+        ip.events.unregister("pre_run_cell", before_next)
+        source = (getattr(info, "raw_cell", "") or "").lstrip()
+        if "announce(" in source:  # the parameters cell again: it announces itself
+            return
+        if source.startswith("# Parameters"):
+            ip.events.register("post_run_cell", after_injected)  # papermill's injected cell
+        else:
+            say(False)
+
+    for old in _pending:  # the parameters cell run again before any other cell
+        if old in ip.events.callbacks["pre_run_cell"]:
+            ip.events.unregister("pre_run_cell", old)
+    _pending[:] = [before_next]
+    ip.events.register("pre_run_cell", before_next)
+
+
+_pending: list = []

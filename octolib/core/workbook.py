@@ -21,6 +21,18 @@ from octolib.core import paths, profiles
 from octolib.core.report import RUN_ID_ENV, assemble_report
 
 _STEM = re.compile(r"^(\d\d)_[A-Za-z0-9_]+$")
+KERNEL = "octolib"  # the kernel `make venv` installs and every notebook names
+
+
+def check_kernel(name: str = KERNEL) -> None:
+    """Raise a ValueError that says how to install the kernel if ``name`` is not installed."""
+    from jupyter_client.kernelspec import KernelSpecManager, NoSuchKernel
+
+    try:
+        KernelSpecManager().get_kernel_spec(name)
+    except NoSuchKernel:
+        raise ValueError(f"Jupyter kernel {name!r} is not installed: run `make venv`, or "
+                         f"`python -m ipykernel install --sys-prefix --name {name}`") from None
 
 
 class NotebookFailed(RuntimeError):
@@ -90,7 +102,7 @@ def run_notebook(source: Path, profile: str, seed: int, build: Path,
         pm.execute_notebook(
             str(source), str(executed),
             parameters={"profile": profile, "seed": seed, **(sweeps or {})},
-            kernel_name="python3", cwd=str(source.parent), progress_bar=progress,
+            kernel_name=KERNEL, cwd=str(source.parent), progress_bar=progress,
             request_save_on_cell_execute=True,
         )
     except pm.PapermillExecutionError as err:
@@ -113,6 +125,7 @@ def run(profile: str = "standard", seed: int = 0, only: list[str] | None = None,
 
     profiles.get(profile)  # fail before any work on an unknown profile
     sweep.make(executor, workers, ray_address)  # and on a bad executor
+    check_kernel()
     if figures is not None:
         os.environ["OCTOLIB_FIGURES"] = str(Path(figures).resolve())
     if build is not None:
