@@ -1,9 +1,11 @@
 """The interactive explorer: ipywidgets controls over a matplotlib figure.
 
 Each explorer is a row of ipywidgets controls over a matplotlib figure that is redrawn when a
-control changes. :meth:`Explorer.show` displays the controls and the figure for the current
-values; under papermill (no front end to move a slider) the cell still runs and leaves that
-static figure in the executed notebook.
+control changes. :meth:`Explorer.show` displays, in a notebook with a front end, the controls
+over one ``ipywidgets.Output`` that holds the figure, what the drawing prints (V, P, ...)
+and any extras (a GIF); moving a control redraws them there. Under papermill (no front end
+to move a slider) it displays only the static figure and extras, which the executed notebook
+keeps. It returns nothing, so a cell ending in ``explorer.show(...)`` shows no stray value.
 """
 from __future__ import annotations
 
@@ -14,6 +16,31 @@ import ipywidgets as W
 import matplotlib.pyplot as plt
 from IPython.display import display
 
+CONTROL_WIDTH = "340px"      # wide enough to read a slider's position
+DESCRIPTION_WIDTH = "90px"   # room for a label with units, "w (rad/s)"
+
+
+def headless() -> bool:
+    """True where no front end can move a control: outside an IPython kernel, or in a run
+    papermill executes (its injected ``# Parameters`` cell is in the input history)."""
+    try:
+        from IPython import get_ipython
+    except ImportError:  # pragma: no cover - IPython is a dependency
+        return True
+    ip = get_ipython()
+    if ip is None or getattr(ip, "kernel", None) is None:
+        return True
+    history = ip.user_ns.get("In", [])
+    return any(str(src).lstrip().startswith("# Parameters") for src in history)
+
+
+def readable(widget: W.Widget) -> W.Widget:
+    """Give a control a readable width and room for its description (unless set already)."""
+    if not widget.layout.width:
+        widget.layout.width = CONTROL_WIDTH
+    if hasattr(widget, "style") and hasattr(widget.style, "description_width"):
+        widget.style.description_width = widget.style.description_width or DESCRIPTION_WIDTH
+    return widget
 
 
 @dataclass
@@ -25,28 +52,42 @@ class Explorer:
     extras: Callable[[], list] | None = None  # more to display after each figure (a GIF, ...)
     output: W.Output = field(default_factory=W.Output)
     figure: plt.Figure | None = None
+    live: bool = False
 
     def values(self) -> dict:
         return {k: w.value for k, w in self.controls.items()}
 
-    def redraw(self, *_: object) -> plt.Figure:
+    def _draw_and_display(self) -> None:
         if self.figure is not None:
             plt.close(self.figure)
         self.figure = self.draw(**self.values())
-        with self.output:
-            self.output.clear_output(wait=True)
-            display(self.figure)
-            for item in (self.extras() if self.extras else []):
-                display(item)
-        return self.figure
-
-    def show(self) -> plt.Figure:
-        """Display controls and figure; returns the figure (for saving)."""
-        for w in self.controls.values():
-            w.observe(self.redraw, names="value")
-        display(W.VBox([W.HBox(list(self.controls.values())), self.output]))
-        fig = self.redraw()
-        display(fig)  # the static copy papermill keeps (a widget view needs a front end)
+        plt.close(self.figure)  # displayed once, below; the inline backend must not repeat it
+        display(self.figure)
         for item in (self.extras() if self.extras else []):
             display(item)
-        return fig
+
+    def redraw(self, *_: object) -> plt.Figure:
+        """Draw for the current values; in a live explorer, into its Output."""
+        if self.live:
+            with self.output:
+                self.output.clear_output(wait=True)
+                self._draw_and_display()
+        else:
+            self._draw_and_display()
+        return self.figure
+
+    def show(self, save_as: str | None = None) -> None:
+        """Display the explorer (live controls, or the static figure under papermill) and
+        save the figure for the initial values as ``figures/<save_as>.png``."""
+        from octolib.core.plots import savefig
+
+        self.live = not headless()
+        for w in self.controls.values():
+            readable(w)
+            w.observe(self.redraw, names="value")
+        if self.live:
+            row = W.HBox(list(self.controls.values()), layout=W.Layout(flex_flow="row wrap"))
+            display(W.VBox([row, self.output]))
+        self.redraw()
+        if save_as is not None:
+            savefig(self.figure, save_as)
