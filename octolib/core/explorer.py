@@ -16,7 +16,7 @@ import ipywidgets as W
 import matplotlib.pyplot as plt
 from IPython.display import display
 
-CONTROL_WIDTH = "340px"      # wide enough to read a slider's position
+CONTROL_WIDTH = "400px"      # wide enough to read a slider's position
 DESCRIPTION_WIDTH = "90px"   # room for a label with units, "w (rad/s)"
 
 
