@@ -16,6 +16,8 @@ import ipywidgets as W
 import matplotlib.pyplot as plt
 from IPython.display import display
 
+from octolib.core.progress import papermill_run
+
 CONTROL_WIDTH = "400px"      # wide enough to read a slider's position
 DESCRIPTION_WIDTH = "90px"   # room for a label with units, "w (rad/s)"
 
@@ -23,15 +25,10 @@ DESCRIPTION_WIDTH = "90px"   # room for a label with units, "w (rad/s)"
 def headless() -> bool:
     """True where no front end can move a control: outside an IPython kernel, or in a run
     papermill executes (its injected ``# Parameters`` cell is in the input history)."""
-    try:
-        from IPython import get_ipython
-    except ImportError:  # pragma: no cover - IPython is a dependency
-        return True
+    from IPython import get_ipython
+
     ip = get_ipython()
-    if ip is None or getattr(ip, "kernel", None) is None:
-        return True
-    history = ip.user_ns.get("In", [])
-    return any(str(src).lstrip().startswith("# Parameters") for src in history)
+    return ip is None or getattr(ip, "kernel", None) is None or papermill_run()
 
 
 def readable(widget: W.Widget) -> W.Widget:

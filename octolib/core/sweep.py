@@ -505,7 +505,7 @@ def run(sweep: Sweep, executor: Executor | None = None, progress: bool = True,
     ``executor`` (default :func:`current`), each part saved as it arrives, then merged in
     chunk order (column ``chunk`` first). ``stop_after`` computes at most that many new chunks
     and raises :class:`SweepInterrupted` (for tests of resumption)."""
-    from tqdm.auto import tqdm
+    from octolib.core.progress import bar as progress_bar
 
     entry = sweep.entry
     if entry.exists():
@@ -519,8 +519,8 @@ def run(sweep: Sweep, executor: Executor | None = None, progress: bool = True,
     started = time.perf_counter()
     if todo:
         executor = executor or current()
-        bar = tqdm(total=len(sweep.chunks), initial=len(done), unit="chunk",
-                   desc=sweep.desc or sweep.name, disable=not progress)
+        bar = progress_bar(len(sweep.chunks), len(done), "chunk", sweep.desc or sweep.name,
+                           disable=not progress)  # plain text in an executed notebook
         left = len(todo)
         try:
             for chunk, result, error in executor.map(sweep.fn, todo, sweep.shared):

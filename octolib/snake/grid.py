@@ -120,24 +120,25 @@ def _grid_chunk(chunk: sweep.Chunk, shared: tuple, threads: int) -> pd.DataFrame
 
 
 def grid_sweep(name: str, kind: snake.Kind, params: snake.SnakeParams, gaits: pd.DataFrame,
-               n_control_steps: int, chunk_gaits: int = 16) -> sweep.Sweep:
-    """The :class:`~octolib.core.sweep.Sweep` of one robot's grid, ``chunk_gaits`` gaits a chunk."""
+               n_control_steps: int, chunk_gaits: int = 16, label: str = "") -> sweep.Sweep:
+    """The :class:`~octolib.core.sweep.Sweep` of one robot's grid, ``chunk_gaits`` gaits a
+    chunk; ``label`` (e.g. ``range_deg = 90``) tells its progress bar from its siblings'."""
     items = [(i, float(g.omega), float(g.amplitude), float(g.phi_deg))
              for i, g in enumerate(gaits[GAIT_COLUMNS].itertuples())]
     return sweep.Sweep(name, grid_config(kind, params, gaits, n_control_steps),
                        sweep.chunked(items, chunk_gaits), _grid_chunk,
                        shared=(kind, params, n_control_steps),
-                       desc=f"{name} {kind} ({len(gaits)} gaits)")
+                       desc=f"{name} {kind}{', ' + label if label else ''} ({len(gaits)} gaits)")
 
 
 def grid(name: str, kind: snake.Kind, params: snake.SnakeParams, gaits: pd.DataFrame,
          n_control_steps: int, chunk_gaits: int = 16, executor: sweep.Executor | None = None,
-         progress: bool = True, stop_after: int | None = None) -> pd.DataFrame:
+         progress: bool = True, stop_after: int | None = None, label: str = "") -> pd.DataFrame:
     """Metrics of ``gaits`` for one robot (one row per gait, in gait order), cached and
     resumable through :func:`octolib.core.sweep.run` on ``executor`` (default: the current one).
     Columns: ``chunk``, ``gait_id``, the gait columns, the metrics of
     :func:`octolib.snake.twin.summarize`, ``robot``."""
-    return sweep.run(grid_sweep(name, kind, params, gaits, n_control_steps, chunk_gaits),
+    return sweep.run(grid_sweep(name, kind, params, gaits, n_control_steps, chunk_gaits, label),
                      executor, progress=progress, stop_after=stop_after)
 
 
@@ -188,7 +189,7 @@ def ablation_grids(sizes, params: snake.SnakeParams = snake.SnakeParams(),
                                 ("torque_limit", sizes.ablation_torques, "rigid_torque_limit")):
         for v in values:
             df = grid("snake_ablation", "rigid", params.with_(**{field: float(v)}), gaits,
-                      sizes.control_steps, sizes.chunk_gaits, executor)
+                      sizes.control_steps, sizes.chunk_gaits, executor, label=f"{what} = {v:g}")
             out.append(df.assign(ablation=what, value=float(v)))
     return pd.concat(out, ignore_index=True)
 
@@ -206,6 +207,6 @@ def stiffness_sweep(sizes, params: snake.SnakeParams = snake.SnakeParams(),
                 ).assign(passive_stiffness=np.nan)]
     for k in sizes.stiffness_values:
         p = params.with_(passive_stiffness_nm_per_rad=float(k), passive_damping_nms=float(k) * ratio)
-        out.append(grid("snake_stiffness", "soft", p, gaits, steps, sizes.chunk_gaits, executor
-                        ).assign(passive_stiffness=float(k)))
+        out.append(grid("snake_stiffness", "soft", p, gaits, steps, sizes.chunk_gaits, executor,
+                        label=f"k = {k:g} N m/rad").assign(passive_stiffness=float(k)))
     return pd.concat(out, ignore_index=True)
