@@ -147,7 +147,7 @@ def test_notebook_01_runs_in_jupyterlab(lab):
         try:
             _open_and_run_all(page, url, token, NOTEBOOK, shots)
             first = page.locator(".jp-CodeCell").nth(1).locator(".jp-OutputArea-output")
-            assert "profile `quick`, the default of an interactive run" in first.first.inner_text()
+            assert "profile `quick`, the default of an interactive run" in first.first.text_content()
             errors = page.locator(ERROR_SELECTOR)
             images = page.locator(".jp-OutputArea-output img")
             if images.count():
