@@ -2,7 +2,7 @@
 
 Usage: python scripts/new_notebook.py SPEC.py OUT.ipynb, where SPEC.py defines ``CELLS``, a
 list of ("md" | "code" | "parameters", source) pairs. The result has no outputs, a
-``parameters``-tagged cell and the python3 kernel, as the workbook's conventions ask.
+``parameters``-tagged cell and the project's ``octolib`` kernel, as the workbook's conventions ask.
 """
 import runpy
 import sys
@@ -12,7 +12,7 @@ import nbformat
 
 def build(cells):
     nb = nbformat.v4.new_notebook()
-    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    nb.metadata["kernelspec"] = {"name": "octolib", "display_name": "octolib (.venv)", "language": "python"}
     nb.metadata["language_info"] = {"name": "python"}
     for kind, src in cells:
         src = src.strip("\n")
