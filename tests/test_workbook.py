@@ -221,3 +221,35 @@ def test_announcement_says_what_the_last_run_left_cached(tmp_path, monkeypatch):
     text = notebooks.announcement("06_x", "quick", passed=False)
     assert "1 of 2 results of its last `quick` run are cached" in text and "(snake_grid)" in text
     assert "no earlier `standard` run" in notebooks.announcement("06_x", "standard", passed=True)
+
+
+def _texts(cell) -> str:
+    out = []
+    for o in cell.get("outputs", []):
+        if o.get("output_type") == "stream":
+            out.append(o.get("text", ""))
+        out.append(str(o.get("data", {}).get("text/plain", "")))
+    return "".join(out)
+
+
+@pytest.mark.workbook
+def test_executed_notebooks_read_well(quick_workbook):
+    """In the executed copies: the first output names the profile the runner passed; each
+    explorer leaves its static figure once and no widget or stray value; sweep progress
+    is plain text, not a widget frozen at 0 %."""
+    for nb in SOURCES:
+        book = nbformat.read(quick_workbook["build"] / "notebooks" / nb.name, as_version=4)
+        code = [c for c in book.cells if c.cell_type == "code"]
+        first = next(_texts(c) for c in code if c.get("outputs"))
+        assert f"{nb.stem}: profile `quick`, passed in by the runner" in first, first[:300]
+        for cell in code:
+            kinds = {k for o in cell.get("outputs", []) for k in o.get("data", {})}
+            text = _texts(cell)
+            if "explorer.show(" in cell.source:
+                assert "application/vnd.jupyter.widget-view+json" not in kinds
+                assert "PosixPath" not in text and "VBox" not in text
+                pngs = [o for o in cell.outputs if "image/png" in o.get("data", {})]
+                assert len(pngs) == 1, f"{nb.stem}: explorer figure shown {len(pngs)} times"
+            for line in text.splitlines():
+                if " chunks" in line and ": " in line:  # a sweep's status line
+                    assert "%|" not in line, line
