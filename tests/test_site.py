@@ -66,3 +66,12 @@ def test_an_old_claims_table_shows_its_error_instead_of_failing(crafted):
     (figures / "claims" / "01_first.csv").write_text("claim,paper,ours,unit,holds,note\nx,1,1,,true,\n")
     text = site.build().read_text()
     assert "columns" in text and "expected" in text
+
+
+def test_a_table_without_sidecar_links_no_provenance(crafted):
+    figures, _ = crafted
+    (figures / "claims" / "02_second.json").unlink()
+    index = site.build()
+    assert site.missing_links(index, figures) == []
+    assert "claims/02_second.json" not in site.links(index)
+    assert "no provenance sidecar" in index.read_text()

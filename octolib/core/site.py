@@ -23,7 +23,7 @@ _STEM = re.compile(r"^(\d\d)_[A-Za-z0-9_]+$")
 MEDIA = ("*.png", "*.gif")
 
 _CSS = """
-body { font-family: system-ui, sans-serif; margin: 1.5rem auto; max-width: 1500px; color: #222; }
+body { font-family: system-ui, sans-serif; margin: 1.5rem auto; padding: 0 1rem; max-width: 1500px; color: #222; }
 h2 { border-bottom: 1px solid #ccc; padding-bottom: .2rem; margin-top: 2.5rem; }
 .nb { display: flex; gap: 1.5rem; align-items: flex-start; flex-wrap: wrap; }
 .claims { flex: 1 1 640px; overflow-x: auto; }
@@ -49,6 +49,7 @@ class Section:
     stem: str
     notebook_html: str | None
     claims_csv: str | None
+    provenance_json: str | None
     figures: tuple[str, ...]
 
 
@@ -86,8 +87,8 @@ def _section_html(sec: Section, figures: Path) -> str:
         links.append(f'<a href="{sec.notebook_html}">executed notebook</a>')
     if sec.claims_csv:
         links.append(f'<a href="{sec.claims_csv}">claims CSV</a>')
-        side = Path(sec.claims_csv).with_suffix(".json").as_posix()
-        links.append(f'<a href="{side}">provenance</a>')
+    if sec.provenance_json:
+        links.append(f'<a href="{sec.provenance_json}">provenance</a>')
     parts = [f'<h2 id="{sec.stem}">{html.escape(sec.stem)}</h2>',
              f'<p class="meta">{" · ".join(links)}</p>']
     if sec.claims_csv:
@@ -124,17 +125,18 @@ def build(build_dir: Path | None = None, figures: Path | None = None) -> Path:
         if stem in executed:
             _notebook_html(executed[stem], site / "notebooks" / f"{stem}.html")
             nb_html = f"notebooks/{stem}.html"
-        csv = None
+        csv = side_json = None
         if stem in tables:
             shutil.copy2(tables[stem], site / "claims" / tables[stem].name)
+            csv = f"claims/{stem}.csv"
             side = tables[stem].with_suffix(".json")
             if side.exists():
                 shutil.copy2(side, site / "claims" / side.name)
-            csv = f"claims/{stem}.csv"
+                side_json = f"claims/{side.name}"
         mine = [p for p in media if _number(p.stem) == _number(stem)]
         for p in mine:
             shutil.copy2(p, site / "figures" / p.name)
-        sections.append(Section(stem, nb_html, csv, tuple(f"figures/{p.name}" for p in mine)))
+        sections.append(Section(stem, nb_html, csv, side_json, tuple(f"figures/{p.name}" for p in mine)))
     report = figures / "REPORT.md"
     extra = ""
     if report.exists():
