@@ -19,21 +19,23 @@ def test_status_line_prints_a_start_and_an_end_line_with_its_label():
                               file=out)
     for _ in range(5):
         bar.update(1)
-    bar.set_postfix_str("failed 0")
+    bar.set_postfix_str("running 0, left 0")
     bar.close()
     bar.close()  # once only
     lines = out.getvalue().splitlines()
     assert lines[0] == "snake_ablation rigid, range_deg = 90: 7 chunks, 2 saved before, running"
     assert lines[1].startswith("snake_ablation rigid, range_deg = 90: done, 7/7 chunks in ")
-    assert lines[1].endswith("(failed 0)") and len(lines) == 2
+    assert lines[1].endswith(" s/chunk") and len(lines) == 2
 
 
 def test_a_stopped_status_line_says_so():
     out = io.StringIO()
     bar = progress.StatusLine(4, desc="toy", unit="chunk", file=out)
     bar.update(1)
+    bar.set_postfix_str("running 2, left 1, failed 1")
     bar.close()
     assert "toy: stopped, 1/4 chunks" in out.getvalue()
+    assert out.getvalue().rstrip().endswith("(running 2, left 1, failed 1)")
 
 
 def test_a_sweep_in_an_executed_notebook_prints_plain_lines(tmp_path, monkeypatch, capsys):

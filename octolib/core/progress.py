@@ -42,7 +42,7 @@ class StatusLine:
         state = "done" if self.n >= self.total else "stopped"
         done_now = self.n - self.initial
         rate = f", {seconds / done_now:.1f} s/{self.unit}" if done_now else ""
-        extra = f" ({self.postfix})" if self.postfix else ""
+        extra = f" ({self.postfix})" if self.postfix and state != "done" else ""
         self._print(f"{self.desc}: {state}, {self.n}/{self.total} {self.unit}s in "
                     f"{seconds:.1f} s{rate}{extra}")
 
