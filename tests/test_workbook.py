@@ -196,7 +196,7 @@ def test_announce_names_the_profile_papermill_injects_or_the_interactive_default
         shell.run_cell('# Parameters\nprofile = "standard"\n')  # what papermill injects
         out = capsys.readouterr().out
         assert "06_x: profile `standard`, passed in by the runner" in out
-        assert "about 10 min" in out
+        assert "about 10 min" in out and "nothing cached" in out
         shell.run_cell(params)
         shell.run_cell(params)  # run twice: still one line
         shell.run_cell("x = 1")

@@ -30,10 +30,12 @@ def strip_outputs(nb_path: Path) -> bool:
     return changed
 
 
-# Minutes one notebook took with nothing cached, on the 2-core machine the README's profile
-# table was measured on (quick: one `make test` workbook run; standard: one `make reproduce`).
+# Minutes one notebook took with nothing cached on the project's 2-core machine: quick,
+# single runs of `octolib run --only NN --workers 2` while other jobs shared the cores (load
+# about 9, so pessimistic; a quiet machine is 3-4x faster); standard, one `make reproduce`
+# (the README's profile table).
 EXPECTED_MIN = {
-    "quick": {"01": 1.0, "02": 0.5, "03": 0.8, "04": 0.3, "05": 0.3, "06": 0.8},
+    "quick": {"01": 1.8, "02": 4.2, "03": 2.3, "04": 1.4, "05": 1.4, "06": 3.4},
     "standard": {"01": 2.9, "02": 0.8, "03": 4.1, "04": 1.0, "05": 3.8, "06": 10.0},
 }
 INTERACTIVE_PROFILE = "quick"  # what a parameters cell says when nobody passes a profile
@@ -64,7 +66,8 @@ def announcement(stem: str, profile: str, passed: bool) -> str:
     else:
         why = "set in the parameters cell"
     minutes = EXPECTED_MIN.get(profile, {}).get(stem[:2])
-    expect = (f"about {minutes:g} min on 2 cores with nothing cached" if minutes is not None
+    expect = (f"up to about {minutes:g} min on 2 shared cores with nothing cached"
+              if minutes is not None
               else "no time measured for this profile (see the README's profile table)")
     found = cached_from_last_run(stem, profile)
     if found is None:
