@@ -107,7 +107,9 @@ ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
 def _open_and_run_all(page, url: str, token: str, notebook: str, shots: Path) -> None:
     """Open ``notebook`` in Lab, Run All Cells, wait until every code cell has run (or one
     shows an error)."""
-    page.goto(f"{url}/lab/tree/{notebook}?token={token}", timeout=120_000)
+    # a workspace of its own, so that no notebook an earlier test opened is restored beside it
+    page.goto(f"{url}/lab/workspaces/{Path(notebook).stem}/tree/{notebook}?reset&token={token}",
+              timeout=120_000)
     page.wait_for_selector(".jp-Notebook .jp-Cell", timeout=120_000)
     # the notebooks name the project's kernel; should Lab still ask, keep the notebook's own
     try:
