@@ -1,5 +1,4 @@
-"""``octolib`` command line: run the workbook, rebuild the report, open the HTML report,
-strip notebook outputs."""
+"""``octolib`` command line: run the workbook, rebuild the report, strip notebook outputs."""
 from __future__ import annotations
 
 import argparse
