@@ -32,7 +32,7 @@ def strip_outputs(nb_path: Path) -> bool:
 
 # Minutes one notebook took with nothing cached on the project's 2-core machine: quick,
 # single runs of `octolib run --only NN --workers 2` while other jobs shared the cores (load
-# about 9, so pessimistic; a quiet machine is 3-4x faster); standard, one `make reproduce`
+# about 9; a quiet machine is faster, a busier one slower); standard, one `make reproduce`
 # (the README's profile table).
 EXPECTED_MIN = {
     "quick": {"01": 1.8, "02": 4.2, "03": 2.3, "04": 1.4, "05": 1.4, "06": 3.4},
@@ -66,7 +66,7 @@ def announcement(stem: str, profile: str, passed: bool) -> str:
     else:
         why = "set in the parameters cell"
     minutes = EXPECTED_MIN.get(profile, {}).get(stem[:2])
-    expect = (f"up to about {minutes:g} min on 2 shared cores with nothing cached"
+    expect = (f"about {minutes:g} min on 2 cores with nothing cached (more when they are busy)"
               if minutes is not None
               else "no time measured for this profile (see the README's profile table)")
     found = cached_from_last_run(stem, profile)
