@@ -75,3 +75,11 @@ def test_a_table_without_sidecar_links_no_provenance(crafted):
     assert site.missing_links(index, figures) == []
     assert "claims/02_second.json" not in site.links(index)
     assert "no provenance sidecar" in index.read_text()
+
+
+def test_figures_of_a_notebook_without_table_or_executed_copy_still_show(crafted):
+    figures, _ = crafted
+    plots.savefig(plt.figure(figsize=(1, 1)), "07_orphan")
+    index = site.build()
+    assert site.missing_links(index, figures) == []
+    assert 'id="07_figures"' in index.read_text()

@@ -107,8 +107,9 @@ def _section_html(sec: Section, figures: Path) -> str:
 
 def build(build_dir: Path | None = None, figures: Path | None = None) -> Path:
     """Write ``<build>/site/`` from ``<build>/notebooks/*.ipynb`` and ``figures/``; return
-    the path of ``index.html``. Notebooks come from the executed copies and the claims
-    tables (a table whose notebook was not executed in this build still shows)."""
+    the path of ``index.html``. Notebooks come from the executed copies, the claims tables
+    (a table whose notebook was not executed in this build still shows) and the figures
+    (every ``NN_*.png`` shows, under notebook NN)."""
     build_dir = Path(build_dir) if build_dir is not None else paths.build_dir()
     figures = Path(figures) if figures is not None else paths.figures_dir()
     site = build_dir / "site"
@@ -119,8 +120,15 @@ def build(build_dir: Path | None = None, figures: Path | None = None) -> Path:
     executed = {p.stem: p for p in (build_dir / "notebooks").glob("*.ipynb") if _STEM.match(p.stem)}
     tables = {p.stem: p for p in (figures / "claims").glob("*.csv") if _STEM.match(p.stem)}
     media = sorted({p for pat in MEDIA for p in figures.glob(pat) if _STEM.match(p.stem)})
+    stems = set(executed) | set(tables)
+    # figures left by a notebook with neither an executed copy nor a table (it failed, or
+    # ran in another build) still show, under the source notebook of their number
+    sources = {_number(p.stem): p.stem for p in paths.notebooks_dir().glob("*.ipynb")
+               if _STEM.match(p.stem)}
+    for num in {_number(p.stem) for p in media} - {_number(s) for s in stems}:
+        stems.add(sources.get(num, f"{num}_figures"))
     sections = []
-    for stem in sorted(set(executed) | set(tables)):
+    for stem in sorted(stems):
         nb_html = None
         if stem in executed:
             _notebook_html(executed[stem], site / "notebooks" / f"{stem}.html")
