@@ -45,6 +45,7 @@ def test_site_shows_each_notebooks_claims_beside_its_figures(crafted):
     text = index.read_text()
     assert "a &lt;b&gt; claim" in text  # the table is on the page, escaped
     assert "profile `quick`" in text    # with its provenance
+    assert "measured claims: 0 of 1 hold" in text
     # the 01 section holds the 01 figures and not the 02 one
     first = text.split('id="01_first"')[1].split('id="02_second"')[0]
     assert "01_line.png" in first and "02_line.png" not in first

@@ -71,6 +71,10 @@ def _claims_html(csv_path: Path) -> str:
         df = read_claims(csv_path)
     except ValueError as err:  # an old or broken table: say so instead of failing the site
         return f'<p class="warn">{html.escape(str(err))}</p>'
+    measured = df[df["kind"] == "measured"]
+    tally = (f'<p class="meta">measured claims: {int((measured["holds"] == "true").sum())} of '
+             f'{len(measured)} hold; {len(df) - len(measured)} other rows '
+             "(by-construction, check, not-comparable) do not count</p>")
     head = "".join(f"<th>{html.escape(c)}</th>" for c in df.columns)
     rows = []
     for rec in df.itertuples(index=False):
@@ -78,7 +82,8 @@ def _claims_html(csv_path: Path) -> str:
         cells = "".join(f'<td class="{c}">{html.escape(str(v))}</td>'
                         for c, v in zip(df.columns, rec))
         rows.append(f'<tr class="{cls}">{cells}</tr>')
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
+    return (f"{tally}<table><thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody>"
+            "</table>")
 
 
 def _section_html(sec: Section, figures: Path) -> str:
