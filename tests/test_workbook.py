@@ -253,3 +253,9 @@ def test_executed_notebooks_read_well(quick_workbook):
             for line in text.splitlines():
                 if " chunks" in line and ": " in line:  # a sweep's status line
                     assert "%|" not in line, line
+
+
+def test_a_missing_kernel_is_a_clear_error():
+    workbook.check_kernel()  # `make venv` installed it
+    with pytest.raises(ValueError, match="kernel 'no_such_kernel' is not installed: run `make venv`"):
+        workbook.check_kernel("no_such_kernel")
