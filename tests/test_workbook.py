@@ -64,6 +64,22 @@ def test_quick_workbook_writes_figures(quick_workbook):
         assert nb.stem[:2] in prefixes, f"{nb.stem} saved no figure"
 
 
+@pytest.mark.workbook
+def test_quick_workbook_builds_the_html_site(quick_workbook):
+    """`octolib run` writes build/site/: every notebook as HTML, and an index that links
+    every figure and every claims table (and no link points at a missing file)."""
+    from octolib.core import site
+
+    index = quick_workbook["build"] / "site" / "index.html"
+    assert index.exists(), "octolib run wrote no build/site/index.html"
+    assert site.missing_links(index, quick_workbook["figures"]) == []
+    found = site.links(index)
+    for nb in SOURCES:
+        assert f"notebooks/{nb.stem}.html" in found
+        assert f"claims/{nb.stem}.csv" in found
+    assert any(t.startswith("figures/") for t in found)
+
+
 def test_failing_notebook_is_named_with_cell(tmp_path):
     nbdir = tmp_path / "notebooks"
     nbdir.mkdir()
@@ -121,3 +137,125 @@ def test_a_notebook_on_ray_gives_the_claims_of_the_local_run(quick_workbook, tmp
     pd.testing.assert_frame_equal(on_ray, local)
     (meta,) = [json.loads(p.read_text()) for p in (tmp_path / "data").glob("biped_speed_trials-*.json")]
     assert meta["executor"] == "ray" and meta["workers"] == 2
+
+
+def test_git_strips_notebook_outputs_on_commit(tmp_path):
+    """`make venv` defines the nbstripout filter that .gitattributes names; a notebook saved
+    with outputs (as Lab's autosave does) is committed without them and keeps its cell ids."""
+    from octolib.core import paths
+
+    attrs = (paths.ROOT / ".gitattributes").read_text()
+    assert "*.ipynb filter=nbstripout" in attrs.replace(" diff=ipynb", "")
+    make = (paths.ROOT / "Makefile").read_text()
+    assert "git config filter.nbstripout.clean" in make and "-m nbstripout --keep-id" in make
+    pins = (paths.ROOT / "environment.txt").read_text().splitlines()
+    assert any(p.startswith("nbstripout==") for p in pins), "nbstripout is not pinned"
+
+    repo = tmp_path / "repo"
+    repo.mkdir()
+    git = lambda *a: subprocess.run(["git", "-C", str(repo), *a], check=True,
+                                    capture_output=True, text=True).stdout
+    git("init", "-q")
+    git("config", "user.email", "t@example.org"), git("config", "user.name", "t")
+    git("config", "filter.nbstripout.clean", f"'{sys.executable}' -m nbstripout --keep-id")
+    git("config", "filter.nbstripout.smudge", "cat")
+    git("config", "filter.nbstripout.required", "true")
+    (repo / ".gitattributes").write_text(attrs)
+    nb = nbformat.v4.new_notebook()
+    cell = nbformat.v4.new_code_cell("print(1)")
+    cell.outputs = [nbformat.v4.new_output("stream", name="stdout", text="1\n")]
+    cell.execution_count = 7
+    nb.cells = [cell]
+    nbformat.write(nb, repo / "n.ipynb")
+    git("add", "."), git("commit", "-qm", "saved from Lab")
+    committed = nbformat.reads(git("show", "HEAD:n.ipynb"), as_version=4)
+    assert committed.cells[0].outputs == [] and committed.cells[0].execution_count is None
+    assert committed.cells[0].id == cell.id
+    assert committed.cells[0].source == "print(1)"
+
+
+@pytest.mark.parametrize("nb", SOURCES, ids=lambda p: p.stem)
+def test_notebook_names_the_project_kernel_and_defaults_to_quick(nb):
+    book = nbformat.read(nb, as_version=4)
+    assert book.metadata["kernelspec"]["name"] == workbook.KERNEL
+    (params,) = [c for c in book.cells if "parameters" in c.metadata.get("tags", [])]
+    assert '\nprofile = "quick"' in "\n" + params.source
+    assert f'announce("{nb.stem}")' in params.source
+
+
+def test_announce_names_the_profile_papermill_injects_or_the_interactive_default(
+        tmp_path, monkeypatch, capsys):
+    from IPython.core.interactiveshell import InteractiveShell
+
+    monkeypatch.setenv("OCTOLIB_FIGURES", str(tmp_path / "figures"))
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / "data"))
+    shell = InteractiveShell.instance()
+    try:
+        params = 'profile = "quick"\nfrom octolib.core.notebooks import announce\nannounce("06_x")'
+        shell.run_cell(params)
+        shell.run_cell('# Parameters\nprofile = "standard"\n')  # what papermill injects
+        out = capsys.readouterr().out
+        assert "06_x: profile `standard`, passed in by the runner" in out
+        assert "about 10 min" in out and "nothing cached" in out
+        shell.run_cell(params)
+        shell.run_cell(params)  # run twice: still one line
+        shell.run_cell("x = 1")
+        out = capsys.readouterr().out
+        assert out.count("06_x: profile `quick`, the default of an interactive run") == 1
+        shell.run_cell("x = 2")
+        assert capsys.readouterr().out == ""  # once only
+    finally:
+        InteractiveShell.clear_instance()
+
+
+def test_announcement_says_what_the_last_run_left_cached(tmp_path, monkeypatch):
+    import json
+
+    monkeypatch.setenv("OCTOLIB_FIGURES", str(tmp_path / "figures"))
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / "data"))
+    from octolib.core import paths
+
+    side = {"profile": "quick", "cache_keys": {"snake_grid-aaa": "v", "snake_ppo-bbb": "v"}}
+    (paths.claims_dir() / "06_x.json").write_text(json.dumps(side))
+    (paths.data_dir() / "snake_grid-aaa.parquet").write_bytes(b"")
+    text = notebooks.announcement("06_x", "quick", passed=False)
+    assert "1 of 2 results of its last `quick` run are cached" in text and "(snake_grid)" in text
+    assert "no earlier `standard` run" in notebooks.announcement("06_x", "standard", passed=True)
+
+
+def _texts(cell) -> str:
+    out = []
+    for o in cell.get("outputs", []):
+        if o.get("output_type") == "stream":
+            out.append(o.get("text", ""))
+        out.append(str(o.get("data", {}).get("text/plain", "")))
+    return "".join(out)
+
+
+@pytest.mark.workbook
+def test_executed_notebooks_read_well(quick_workbook):
+    """In the executed copies: the first output names the profile the runner passed; each
+    explorer leaves its static figure once and no widget or stray value; sweep progress
+    is plain text, not a widget frozen at 0 %."""
+    for nb in SOURCES:
+        book = nbformat.read(quick_workbook["build"] / "notebooks" / nb.name, as_version=4)
+        code = [c for c in book.cells if c.cell_type == "code"]
+        first = next(_texts(c) for c in code if c.get("outputs"))
+        assert f"{nb.stem}: profile `quick`, passed in by the runner" in first, first[:300]
+        for cell in code:
+            kinds = {k for o in cell.get("outputs", []) for k in o.get("data", {})}
+            text = _texts(cell)
+            if "explorer.show(" in cell.source:
+                assert "application/vnd.jupyter.widget-view+json" not in kinds
+                assert "PosixPath" not in text and "VBox" not in text
+                pngs = [o for o in cell.outputs if "image/png" in o.get("data", {})]
+                assert len(pngs) == 1, f"{nb.stem}: explorer figure shown {len(pngs)} times"
+            for line in text.splitlines():
+                if " chunks" in line and ": " in line:  # a sweep's status line
+                    assert "%|" not in line, line
+
+
+def test_a_missing_kernel_is_a_clear_error():
+    workbook.check_kernel()  # `make venv` installed it
+    with pytest.raises(ValueError, match="kernel 'no_such_kernel' is not installed: run `make venv`"):
+        workbook.check_kernel("no_such_kernel")

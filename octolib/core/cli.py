@@ -120,6 +120,9 @@ def _parser() -> _Parser:
     sub.add_parser("report", help="assemble figures/REPORT.md from the claims CSVs and their "
                    "provenance sidecars")
 
+    sub.add_parser("open", help="rebuild build/site/ (executed notebooks, claims beside "
+                   "figures) and open its index.html in a browser")
+
     strip = sub.add_parser("strip", help="remove outputs and execution counts from notebooks")
     strip.add_argument("notebooks", nargs="*", type=Path)
     return parser
@@ -136,7 +139,7 @@ def _set_root(root: Path | None) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
-    sub = next((a for a in argv if a in ("run", "report", "strip")), None)
+    sub = next((a for a in argv if a in ("run", "report", "open", "strip")), None)
     command = f"octolib {sub}" if sub else "octolib"
     try:
         args = _parser().parse_args(argv)
@@ -179,6 +182,15 @@ def main(argv: list[str] | None = None) -> int:
         except (ValueError, OSError) as err:
             print(f"octolib report: {err}", file=sys.stderr)
             return 1
+        return 0
+    if args.command == "open":
+        import webbrowser
+
+        from octolib.core import site
+
+        uri = site.build().as_uri()
+        print(f"HTML report: {uri}")
+        webbrowser.open(uri)  # no browser here (a server): open the printed address elsewhere
         return 0
     from octolib.core.notebooks import strip_outputs
 

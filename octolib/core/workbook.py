@@ -1,7 +1,8 @@
 """Run the workbook: every ``notebooks/NN_*.ipynb`` in paper order through papermill.
 
 Each notebook gets ``profile`` and ``seed`` injected into its ``parameters`` cell; the
-executed copy goes to ``build/notebooks/``, figures and claims to ``figures/``. A failing
+executed copy goes to ``build/notebooks/``, figures and claims to ``figures/``, and an
+HTML report of them all to ``build/site/index.html``. A failing
 cell stops the run with a :class:`NotebookFailed` that names the notebook, the cell and the
 exception, and points to the executed copy.
 """
@@ -20,6 +21,18 @@ from octolib.core import paths, profiles
 from octolib.core.report import RUN_ID_ENV, assemble_report
 
 _STEM = re.compile(r"^(\d\d)_[A-Za-z0-9_]+$")
+KERNEL = "octolib"  # the kernel `make venv` installs and every notebook names
+
+
+def check_kernel(name: str = KERNEL) -> None:
+    """Raise a ValueError that says how to install the kernel if ``name`` is not installed."""
+    from jupyter_client.kernelspec import KernelSpecManager, NoSuchKernel
+
+    try:
+        KernelSpecManager().get_kernel_spec(name)
+    except NoSuchKernel:
+        raise ValueError(f"Jupyter kernel {name!r} is not installed: run `make venv`, or "
+                         f"`python -m ipykernel install --sys-prefix --name {name}`") from None
 
 
 class NotebookFailed(RuntimeError):
@@ -89,7 +102,7 @@ def run_notebook(source: Path, profile: str, seed: int, build: Path,
         pm.execute_notebook(
             str(source), str(executed),
             parameters={"profile": profile, "seed": seed, **(sweeps or {})},
-            kernel_name="python3", cwd=str(source.parent), progress_bar=progress,
+            kernel_name=KERNEL, cwd=str(source.parent), progress_bar=progress,
             request_save_on_cell_execute=True,
             # the kernel's "running over TCP without encryption" warning is for remote
             # kernels; ours listens on loopback with a signed connection file
@@ -105,7 +118,8 @@ def run(profile: str = "standard", seed: int = 0, only: list[str] | None = None,
         figures: Path | None = None, build: Path | None = None,
         progress: bool = True, executor: str = "local", workers: int = 0,
         ray_address: str | None = None) -> list[NotebookRun]:
-    """Run the selected notebooks in order, then assemble ``figures/REPORT.md``.
+    """Run the selected notebooks in order, then assemble ``figures/REPORT.md`` and the
+    HTML report ``build/site/`` (:mod:`octolib.core.site`).
 
     ``executor``/``workers``/``ray_address`` choose where the notebooks' sweeps run (see
     :mod:`octolib.core.sweep`). For ``ray`` without an address, one local Ray is started here
@@ -114,6 +128,7 @@ def run(profile: str = "standard", seed: int = 0, only: list[str] | None = None,
 
     profiles.get(profile)  # fail before any work on an unknown profile
     sweep.make(executor, workers, ray_address)  # and on a bad executor
+    check_kernel()
     if figures is not None:
         os.environ["OCTOLIB_FIGURES"] = str(Path(figures).resolve())
     if build is not None:
@@ -142,4 +157,7 @@ def run(profile: str = "standard", seed: int = 0, only: list[str] | None = None,
         if head is not None:
             head.close()
     assemble_report()
+    from octolib.core import site
+
+    site.build()  # build/site/index.html: claims beside figures, notebooks as HTML
     return runs
