@@ -1,3 +1,5 @@
+import warnings
+
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
@@ -15,23 +17,57 @@ def linear_arm(pulses_ms):
 @pytest.fixture
 def env():
     pool = np.random.default_rng(0).uniform(0, 32, (40, 3))
-    return posture.PostureEnv(linear_arm, pool, np.zeros(15), np.full(15, 10.0))
+    return posture.PostureEnv(linear_arm, pool, None, np.zeros(15), np.full(15, 10.0))
 
 
-def test_env_passes_both_checkers(env):
-    check_env(env, skip_render_check=True)
-    sb3_check_env(env)
+def _no_warnings(fn, *args, **kwargs):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fn(*args, **kwargs)
+
+
+def test_env_passes_both_checkers_without_warnings(env):
+    _no_warnings(check_env, env, skip_render_check=True)
+    _no_warnings(sb3_check_env, env)
+
+
+ENV_ID = "octolib/Posture-v0"
+
+
+def test_default_env_renders_and_passes_both_checkers():
+    import gymnasium as gym
+    if ENV_ID not in gym.registry:  # the package registers it; this test needs only the class
+        gym.register(ENV_ID, entry_point="octolib.arm.posture:PostureEnv")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        env = gym.make(ENV_ID, render_mode="rgb_array").unwrapped
+    assert env.metadata["render_fps"] > 0 and "rgb_array" in env.metadata["render_modes"]
+    _no_warnings(check_env, env)
+    _no_warnings(sb3_check_env, env)
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    assert frame.std() > 5  # an image, not a blank
+    env.close()
+
+
+def test_default_env_is_constructible_without_arguments():
+    env = posture.PostureEnv()
+    obs, info = env.reset(seed=1)
+    assert env.observation_space.contains(obs)
+    assert info["error_mm"] > 0
+    assert env.render() is None  # no render mode: nothing rendered
 
 
 def test_actions_cover_every_cable_move():
     assert posture.ACTIONS.shape == (27, 3)
     assert {tuple(a) for a in posture.ACTIONS} >= {(1, 0, 0), (0, -1, 0), (0, 0, 0)}
+    assert (posture.ACTIONS[posture.HOLD] == 0).all()
 
 
 def test_targets_come_from_the_pool_and_are_reachable(env):
     _, info = env.reset(seed=1)
     assert any(np.allclose(info["target_pulls_mm"], p) for p in env.pulls_pool)
-    # walking the pulls straight to the target must end the episode with success
     done = False
     while not done:
         delta = np.sign(np.round(env.target_pulls - env.pulls))
@@ -41,10 +77,19 @@ def test_targets_come_from_the_pool_and_are_reachable(env):
     assert terminated and info["is_success"] and reward > env.task.success_bonus - 1
 
 
+def test_targets_are_the_given_measured_postures():
+    pool = np.random.default_rng(0).uniform(0, 32, (10, 3))
+    measured = linear_arm(servo.pull_to_pulse(pool)) + 3.0  # off the model everywhere
+    e = posture.PostureEnv(linear_arm, pool, measured)
+    _, info = e.reset(seed=0)
+    j = int(np.flatnonzero((pool == info["target_pulls_mm"]).all(axis=1))[0])
+    np.testing.assert_allclose(e.target, measured[j])
+
+
 def test_reward_is_progress_minus_step_cost(env):
     env.reset(seed=2)
     before = env.error_mm
-    _, reward, terminated, _, info = env.step(13)  # (0, 0, 0): hold
+    _, reward, terminated, _, info = env.step(posture.HOLD)
     assert not terminated
     assert info["error_mm"] == pytest.approx(before)
     assert reward == pytest.approx(-env.task.step_cost)
@@ -70,9 +115,13 @@ def test_misuse_raises(env):
 
 def test_bad_pool_is_named():
     with pytest.raises(ValueError, match=r"expected \(n >= 2, 3\)"):
-        posture.PostureEnv(linear_arm, np.zeros((5, 2)), np.zeros(15), np.ones(15))
+        posture.PostureEnv(linear_arm, np.zeros((5, 2)))
     with pytest.raises(ValueError, match="0-32 mm"):
-        posture.PostureEnv(linear_arm, np.full((5, 3), 40.0), np.zeros(15), np.ones(15))
+        posture.PostureEnv(linear_arm, np.full((5, 3), 40.0))
+    with pytest.raises(ValueError, match="targets_mm"):
+        posture.PostureEnv(linear_arm, np.zeros((5, 3)), np.zeros((4, 15)))
+    with pytest.raises(ValueError, match="render_mode"):
+        posture.PostureEnv(linear_arm, np.zeros((5, 3)), render_mode="human")
 
 
 def test_inverse_solve_recovers_pulls():

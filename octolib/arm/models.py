@@ -122,3 +122,64 @@ def primitive_curves(data: ArmData, model: fm.ForwardModel, points: int = 41
                       "true": data.true_mm[sel].reshape(-1, 5, 3),
                       "model": model.predict(x).reshape(-1, 5, 3)}
     return out
+
+
+@dataclass(frozen=True)
+class Fitted:
+    """The arm dataset's usable arrays, the paper's network trained on them and its split."""
+
+    data: ArmData
+    model: fm.ForwardModel
+    config: fm.MLPConfig
+    train_idx: np.ndarray
+    test_idx: np.ndarray
+
+
+def fitted_model(profile: str, seed: int = 0, medium: str = "air", executor=None,
+                 progress: bool = True) -> Fitted:
+    """The one forward model of a profile, as notebooks 02 and 03 both use it: the dataset
+    (:func:`octolib.arm.dataset.load_or_collect`), the 7 x 64 network with the profile's
+    epochs (:func:`octolib.arm.forward_model.load_or_train`) and its train/test split."""
+    from octolib.core import profiles
+
+    P = profiles.get(profile)
+    df = arm_dataset.load_or_collect(profile, seed, medium, executor=executor, progress=progress)
+    data = arrays(df, dataset_hash(profile, seed, medium))
+    config = fm.MLPConfig(epochs=P.model.epochs, seed=seed)
+    model = fm.load_or_train(data.pulses_ms, data.measured_mm, config, data.data_hash,
+                             progress=progress)
+    train_idx, test_idx = fm.train_test_indices(len(data.pulses_ms), config)
+    return Fitted(data, model, config, train_idx, test_idx)
+
+
+def fresh_pulses(n: int, seed: int) -> np.ndarray:
+    """``n`` random servo settings ``(n, 3)`` ms, uniform over 0.5-2.5 ms (seeded)."""
+    rng = np.random.default_rng([seed, 2022])
+    return rng.uniform(servo.PULSE_MIN_MS, servo.PULSE_MAX_MS, (n, 3))
+
+
+def measure_fresh(profile: str, seed: int, n: int, medium: str = "air", executor=None,
+                  progress: bool = True) -> pd.DataFrame:
+    """Poses at :func:`fresh_pulses` measured through the same stereo chain and screening as
+    the dataset (cached like it); pose ids from 100,000 so their noise differs."""
+    pulses = fresh_pulses(n, seed)
+    poses = pd.DataFrame(pulses, columns=arm_dataset.PULSE_COLUMNS).assign(kind="fresh")
+    poses.insert(0, "pose_id", 100_000 + np.arange(n))
+    setup = arm_dataset.setup_for(profile, seed, medium)
+    calib = arm_dataset.calibration_for(profile, seed, medium)
+    return arm_dataset.collect(poses, setup, calib, executor=executor, progress=progress)
+
+
+def target_pool(fitted: Fitted, fresh: pd.DataFrame):
+    """The posture pool of notebook 03: the test split's poses and the usable fresh ones,
+    all stereo-measured at pulses the network was not trained on
+    (:class:`octolib.arm.posture_control.TargetPool`)."""
+    from octolib.arm.posture_control import TargetPool
+
+    d, t = fitted.data, fitted.test_idx
+    ok = fresh[fresh["usable"]]
+    return TargetPool(
+        np.vstack([d.pulls_mm[t], ok[arm_dataset.PULL_COLUMNS].to_numpy(float)]),
+        np.vstack([d.measured_mm[t], ok[arm_dataset.MARKER_COLUMNS].to_numpy(float)]),
+        np.vstack([d.true_mm[t], ok[arm_dataset.TRUE_COLUMNS].to_numpy(float)]),
+        np.array(["test"] * len(t) + ["fresh"] * len(ok)))

@@ -115,13 +115,21 @@ def episode_3d(trace: np.ndarray, target: np.ndarray, every: int = 1) -> plt.Fig
     return fig
 
 
-def threshold_curve(thresholds: np.ndarray, rates: dict[str, np.ndarray], chosen: float
-                    ) -> plt.Figure:
-    fig, ax = plt.subplots(figsize=(5.5, 3.4))
+def threshold_curve(thresholds: np.ndarray, rates: dict[str, np.ndarray], chosen: float,
+                    per_unit_mm: float | None = None) -> plt.Figure:
+    """Success (%) against the threshold (mm) per controller; with ``per_unit_mm`` a top axis
+    in units of it (the stereo chain's RMS marker error)."""
+    fig, ax = plt.subplots(figsize=(6, 3.8))
     for name, r in rates.items():
         ax.plot(thresholds, 100 * r, label=name)
-    ax.axvline(chosen, color=COLORS["paper"], ls=":", label=f"threshold used ({chosen:g} mm)")
+    ax.axvline(chosen, color=COLORS["paper"], ls=":", label=f"threshold used ({chosen:.2f} mm)")
     ax.set(xlabel="success threshold: mean marker error (mm)", ylabel="success (%)",
-           ylim=(0, 101), title="Success rate against the threshold")
-    ax.legend()
+           ylim=(0, 101), xlim=(0, float(np.max(thresholds))))
+    if per_unit_mm:
+        top = ax.secondary_xaxis("top", functions=(lambda x: x / per_unit_mm,
+                                                   lambda k: k * per_unit_mm))
+        top.set_xlabel("threshold / stereo RMS marker error (k)")
+    ax.set_title("Success rate against the threshold", fontsize=10, pad=8)
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
     return fig

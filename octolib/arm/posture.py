@@ -1,21 +1,29 @@
-"""Posture control of the soft arm inside the learned forward model (Wu et al. 2022, Figs. 8-9).
+"""Posture control of the soft arm inside a forward model (Wu et al. 2022, Figs. 8-9).
 
 :class:`PostureEnv` is a Gymnasium environment: the agent changes the three cable pulls by a
-fixed step until the arm's five feature points (as the forward model predicts them) match a
-target posture. Start and target postures are drawn from the dataset's servo settings, so
-every target is reachable by construction.
+fixed step until the arm's five feature points (as ``predict`` says they are for the current
+pulls) match a target posture. Start pulls and target postures come from a pool of
+**measured** postures (``pulls_mm`` with the stereo-measured markers ``targets_mm`` at those
+pulls), so a target is the measurement of a real pose, which the model reaches only up to its
+own error: no target is exactly reachable by construction.
 
 Choices where the paper is silent (its Tables S2-S3 are not in the text):
 
 - **actions**: ``Discrete(27)``, every combination of (-step, hold, +step) on the three
   cables, so the agent may move several cables in one step; pulls are clipped to 0-32 mm.
-- **observation** (33 values, float32): current 15 coordinates and target 15 coordinates,
-  standardised with the model's output statistics, and the three pulls scaled to [-1, 1].
+- **observation** (33 values, float32, in [-20, 20]): current 15 coordinates and target 15
+  coordinates, standardised with ``y_mean``/``y_std``, and the three pulls scaled to [-1, 1]
+  (:func:`observation`).
 - **posture error**: mean Euclidean distance of the five markers, mm
   (:func:`octolib.arm.pose_metrics.posture_error_mm`).
 - **reward**: progress ``(e_prev - e_new) / progress_scale_mm`` minus a step cost, plus
   ``success_bonus`` when the error falls under ``success_mm`` (which ends the episode);
   episodes are truncated after ``max_steps``.
+
+``PostureEnv()`` with no arguments builds a demonstration environment on the analytic
+constant-curvature model of the arm (:func:`default_predict`; no data needed), as
+``gym.make("octolib/Posture-v0")`` does; notebook 03 passes the learned model and measured
+postures. ``render_mode="rgb_array"`` renders the MuJoCo twin of the arm at the current pulls.
 """
 from __future__ import annotations
 
@@ -31,6 +39,9 @@ from octolib.arm.pose_metrics import posture_error_mm
 
 PULL_MAX_MM = 2 * servo.TURNTABLE_RADIUS_MM  # 32 mm at 0.5 ms
 ACTIONS = np.array(list(itertools.product((-1, 0, 1), repeat=3)), dtype=float)  # (27, 3)
+HOLD = int(np.flatnonzero((ACTIONS == 0).all(axis=1))[0])
+OBS_LIMIT = 20.0
+RENDER_FPS = 4
 
 
 @dataclass(frozen=True)
@@ -44,50 +55,113 @@ class PostureTask:
     step_cost: float = 0.02
     success_bonus: float = 5.0
 
+    def __post_init__(self) -> None:
+        if not (self.step_mm > 0 and self.success_mm > 0 and self.max_steps >= 1):
+            raise ValueError(f"step_mm={self.step_mm}, success_mm={self.success_mm} must be > 0 "
+                             f"and max_steps={self.max_steps} >= 1")
+
 
 def pulls_to_pulses(pulls_mm: np.ndarray) -> np.ndarray:
     return servo.pull_to_pulse(np.clip(pulls_mm, 0.0, PULL_MAX_MM))
 
 
-class PostureEnv(gym.Env):
-    """Move the arm from a start posture to a target posture by stepping cable pulls.
+def observation(current_mm: np.ndarray, target_mm: np.ndarray, pulls_mm: np.ndarray,
+                y_mean: np.ndarray, y_std: np.ndarray) -> np.ndarray:
+    """The 33-value observation (float32): standardised current and target markers, pulls in
+    [-1, 1]; clipped to +-:data:`OBS_LIMIT`."""
+    cur = (np.asarray(current_mm, float) - y_mean) / y_std
+    tgt = (np.asarray(target_mm, float) - y_mean) / y_std
+    pulls = np.asarray(pulls_mm, float) / PULL_MAX_MM * 2 - 1
+    return np.clip(np.concatenate([cur, tgt, pulls]), -OBS_LIMIT, OBS_LIMIT).astype(np.float32)
 
-    ``predict`` maps pulses ``(3,)`` in ms to markers ``(15,)`` in mm (a trained
-    :class:`octolib.arm.forward_model.ForwardModel`'s ``predict``, or the twin's measurement).
-    ``pulls_mm`` ``(n, 3)`` are the dataset's pull settings that start and target postures
-    are drawn from. ``y_mean``/``y_std`` ``(15,)`` standardise coordinates in the observation.
+
+def default_predict() -> Callable[[np.ndarray], np.ndarray]:
+    """The analytic constant-curvature model of the default arm (:mod:`octolib.arm.pcc`, its
+    geometric moment arm, no axial shortening): pulses ``(3,)`` or ``(n, 3)`` ms -> markers
+    ``(15,)`` or ``(n, 15)`` mm. A stand-in that needs no data; it is not the learned model."""
+    from octolib.arm import models, pcc
+
+    params = pcc.PCCParams(d_mm=models.geometric_moment_arm_mm())
+
+    def predict(pulses_ms: np.ndarray) -> np.ndarray:
+        x = np.asarray(pulses_ms, float)
+        y = models.pcc_predict(servo.pulse_to_pull(np.atleast_2d(x)), params)
+        return y[0] if x.ndim == 1 else y
+
+    return predict
+
+
+def default_pool(predict: Callable[[np.ndarray], np.ndarray], n: int = 200, seed: int = 0
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` random pull settings ``(n, 3)`` mm and ``predict``'s markers there ``(n, 15)``."""
+    pulls = np.random.default_rng(seed).uniform(0, PULL_MAX_MM, (n, 3))
+    return pulls, np.asarray(predict(pulls_to_pulses(pulls)), float).reshape(n, 15)
+
+
+class PostureEnv(gym.Env):
+    """Move the arm from a start pose to a target posture by stepping cable pulls.
+
+    ``predict`` maps pulses ``(3,)`` ms to markers ``(15,)`` mm (a trained
+    :class:`octolib.arm.forward_model.ForwardModel`'s ``predict``). ``pulls_mm`` ``(n, 3)`` and
+    ``targets_mm`` ``(n, 15)`` are a pool of poses: the pulls and the measured markers there.
+    An episode starts at the pulls of one pose and aims at the markers of another.
+    ``y_mean``/``y_std`` ``(15,)`` standardise coordinates in the observation (default: the
+    pool's statistics). ``episodes`` ``(m, 2)`` fixes (start, target) index pairs, used in
+    turn; otherwise they are drawn at random on reset.
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": RENDER_FPS}
 
-    def __init__(self, predict: Callable[[np.ndarray], np.ndarray], pulls_mm: np.ndarray,
-                 y_mean: np.ndarray, y_std: np.ndarray, task: PostureTask = PostureTask(),
-                 episodes: np.ndarray | None = None):
+    def __init__(self, predict: Callable[[np.ndarray], np.ndarray] | None = None,
+                 pulls_mm: np.ndarray | None = None, targets_mm: np.ndarray | None = None,
+                 y_mean: np.ndarray | None = None, y_std: np.ndarray | None = None,
+                 task: PostureTask = PostureTask(), episodes: np.ndarray | None = None,
+                 render_mode: str | None = None):
         super().__init__()
+        if predict is None:
+            predict = default_predict()
+        if pulls_mm is None:
+            pulls_mm, default_targets = default_pool(predict)
+            targets_mm = default_targets if targets_mm is None else targets_mm
         pulls = np.asarray(pulls_mm, dtype=float)
         if pulls.ndim != 2 or pulls.shape[1] != 3 or len(pulls) < 2:
             raise ValueError(f"pulls_mm has shape {pulls.shape}, expected (n >= 2, 3)")
-        if pulls.min() < 0 or pulls.max() > PULL_MAX_MM:
-            raise ValueError(f"pulls_mm must lie in 0-{PULL_MAX_MM:g} mm, "
-                             f"got {pulls.min():.3g}-{pulls.max():.3g}")
-        self.predict, self.pulls_pool, self.task = predict, pulls, task
-        self.y_mean, self.y_std = np.asarray(y_mean, float), np.asarray(y_std, float)
-        # fixed (start, target) index pairs for evaluation; None draws at random on reset
+        if not np.isfinite(pulls).all() or pulls.min() < 0 or pulls.max() > PULL_MAX_MM:
+            raise ValueError(f"pulls_mm must be finite and lie in 0-{PULL_MAX_MM:g} mm, "
+                             f"got {np.nanmin(pulls):.3g}-{np.nanmax(pulls):.3g}")
+        if targets_mm is None:
+            targets_mm = np.asarray(predict(pulls_to_pulses(pulls)), float).reshape(len(pulls), 15)
+        targets = np.asarray(targets_mm, dtype=float)
+        if targets.shape != (len(pulls), 15) or not np.isfinite(targets).all():
+            raise ValueError(f"targets_mm has shape {targets.shape} (or NaN), expected finite "
+                             f"({len(pulls)}, 15): one measured posture per row of pulls_mm")
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode={render_mode!r}, expected None or 'rgb_array'")
+        self.predict, self.pulls_pool, self.targets_pool, self.task = predict, pulls, targets, task
+        self.y_mean = targets.mean(0) if y_mean is None else np.asarray(y_mean, float)
+        self.y_std = targets.std(0) + 1e-6 if y_std is None else np.asarray(y_std, float)
         self.episodes = None if episodes is None else np.asarray(episodes, dtype=int)
+        if self.episodes is not None and (self.episodes.ndim != 2 or self.episodes.shape[1] != 2
+                                          or self.episodes.min() < 0
+                                          or self.episodes.max() >= len(pulls)):
+            raise ValueError(f"episodes must be (m, 2) indices into the pool of {len(pulls)}")
+        self.render_mode = render_mode
         self._episode_no = 0
         self.action_space = gym.spaces.Discrete(len(ACTIONS))
-        self.observation_space = gym.spaces.Box(-20.0, 20.0, shape=(33,), dtype=np.float32)
+        self.observation_space = gym.spaces.Box(-OBS_LIMIT, OBS_LIMIT, shape=(33,),
+                                                dtype=np.float32)
         self._done = True
+        self._renderer = None
+        self.pulls = pulls[0].copy()
+        self.target = targets[1].copy()
+        self.target_pulls = pulls[1].copy()
 
     # -- helpers -------------------------------------------------------------------------
     def _markers(self, pulls_mm: np.ndarray) -> np.ndarray:
-        return np.asarray(self.predict(pulls_to_pulses(pulls_mm)), dtype=float)
+        return np.asarray(self.predict(pulls_to_pulses(pulls_mm)), dtype=float).reshape(15)
 
     def _obs(self) -> np.ndarray:
-        cur = (self.current - self.y_mean) / self.y_std
-        tgt = (self.target - self.y_mean) / self.y_std
-        pulls = self.pulls / PULL_MAX_MM * 2 - 1
-        return np.clip(np.concatenate([cur, tgt, pulls]), -20, 20).astype(np.float32)
+        return observation(self.current, self.target, self.pulls, self.y_mean, self.y_std)
 
     def _info(self) -> dict:
         return {"error_mm": self.error_mm, "is_success": self.error_mm < self.task.success_mm,
@@ -104,7 +178,7 @@ class PostureEnv(gym.Env):
             i, j = self.np_random.choice(len(self.pulls_pool), size=2, replace=False)
         self.pulls = self.pulls_pool[i].copy()
         self.target_pulls = self.pulls_pool[j].copy()
-        self.target = self._markers(self.target_pulls)
+        self.target = self.targets_pool[j].copy()
         self.current = self._markers(self.pulls)
         self.error_mm = float(posture_error_mm(self.target, self.current)[0])
         self.steps = 0
@@ -129,3 +203,27 @@ class PostureEnv(gym.Env):
         truncated = not terminated and self.steps >= t.max_steps
         self._done = terminated or truncated
         return self._obs(), float(reward), terminated, truncated, self._info()
+
+    def render(self):
+        """``rgb_array``: the MuJoCo twin settled at the current pulls, (240, 320, 3) uint8."""
+        if self.render_mode is None:
+            return None
+        import mujoco
+        from octolib.arm import twin as arm_twin
+        from octolib.core import gl
+
+        if self._renderer is None:
+            gl.require_backend()
+            self._twin = arm_twin.ArmTwin()
+            self._renderer = mujoco.Renderer(self._twin.model, 240, 320)
+            self._camera = mujoco.MjvCamera()
+            self._camera.lookat[:] = [0.0, 0.0, -0.1]
+            self._camera.distance, self._camera.elevation, self._camera.azimuth = 0.5, -10, 60
+        self._twin.settle_pull(self.pulls, from_rest=False)
+        self._renderer.update_scene(self._twin.data, camera=self._camera)
+        return self._renderer.render().copy()
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

@@ -1,28 +1,415 @@
-"""Train and evaluate posture controllers for :class:`octolib.arm.posture.PostureEnv`.
+"""Posture controllers for the soft arm and the episodes that compare them (notebook 03).
 
-- :func:`train_dqn`: stable-baselines3 DQN with epsilon-greedy exploration that decays from
-  1.0 (explore) to ``final_eps`` (exploit) over ``exploration_fraction`` of training, and a
-  rolling success rate over training episodes (the counterpart of the paper's Fig. 9).
-- :func:`run_episodes`: a policy on fixed (start, target) pairs, one row per episode.
-- :func:`inverse_solve`: the baseline without RL, a bounded least-squares solve of the three
-  pulls through the forward model.
+Four controllers, each a small class with ``reset()`` and ``act(pulls_mm, observed_mm,
+target_mm) -> new pulls (3,) mm or None`` (None: the controller stops):
+
+- :class:`RandomController`: one of the 27 actions of :data:`~octolib.arm.posture.ACTIONS`
+  at random every step (the floor).
+- :class:`GreedyController`: one-step search on the model: of the 27 moves it takes the one
+  whose *predicted change* of the markers, added to the observed markers, lands closest to the
+  target; it stops when holding still is best.
+- :class:`InverseController`: the bounded least-squares inverse of the model, one shot: it
+  moves the pulls once to the solution and stops.
+- :class:`DQNController`: the greedy action of a trained Q-network (:class:`QPolicy`) on the
+  same observation as :class:`~octolib.arm.posture.PostureEnv`; it stops when it chooses to
+  hold (a deterministic policy that holds in a deterministic world would hold for ever).
+
+:func:`run_episodes` runs a controller on a *plant* (:class:`ModelPlant`: the forward model,
+optionally with measurement noise; :class:`StereoPlant`: the physics twin measured by the
+stereo chain, render -> markers -> act) for fixed (start, target) pairs of a
+:class:`TargetPool` of stereo-measured postures, on the same episode budget, one row per
+episode (success, final error, steps, wall time). Success is judged on the plant's truth
+(:meth:`ModelPlant.truth`; for the twin the stereo measurement itself, as in a lab).
+
+:func:`train_dqn` trains the stable-baselines3 DQN; the policy is cached as a ``state_dict`` of
+tensors (``torch.save``) and loaded with ``torch.load(weights_only=True)`` into a freshly
+built policy: nothing from ``data/`` is ever unpickled. A file that does not load is
+reported in one line and the policy is trained again.
 """
 from __future__ import annotations
 
 import time
 from dataclasses import asdict, dataclass
-from typing import Callable
+from typing import Callable, Protocol
 
 import numpy as np
 import pandas as pd
 from scipy.optimize import least_squares
 from tqdm.auto import tqdm
 
-from octolib.core import cache
-from octolib.arm.posture import PULL_MAX_MM, PostureEnv, pulls_to_pulses
+from octolib.core import cache, sweep
+from octolib.arm.posture import (ACTIONS, HOLD, PULL_MAX_MM, PostureEnv, PostureTask,
+                                 observation, pulls_to_pulses)
 from octolib.arm.pose_metrics import posture_error_mm
 
+K_RMS = 3.0  # success: mean marker error under K_RMS x the stereo chain's RMS marker error
 
+
+# ---- the posture pool ------------------------------------------------------------------------
+@dataclass(frozen=True)
+class TargetPool:
+    """Stereo-measured poses: pulls ``(n, 3)`` mm, measured markers ``(n, 15)`` mm (what a
+    target is), the twin's true markers ``(n, 15)`` mm and where each pose comes from
+    (``source``: ``test`` split or ``fresh`` random pulses)."""
+
+    pulls_mm: np.ndarray
+    measured_mm: np.ndarray
+    true_mm: np.ndarray
+    source: np.ndarray
+
+    def __post_init__(self) -> None:
+        n = len(self.pulls_mm)
+        if self.pulls_mm.shape != (n, 3) or self.measured_mm.shape != (n, 15) or n < 2:
+            raise ValueError(f"pool arrays have shapes {self.pulls_mm.shape} and "
+                             f"{self.measured_mm.shape}, expected (n >= 2, 3) and (n, 15)")
+
+    def __len__(self) -> int:
+        return len(self.pulls_mm)
+
+
+def episode_pairs(n_pool: int, n: int, seed: int) -> np.ndarray:
+    """``n`` random (start, target) index pairs ``(n, 2)`` into a pool of ``n_pool``, start
+    and target different."""
+    if n_pool < 2:
+        raise ValueError(f"a pool of {n_pool} poses has no two different poses")
+    rng = np.random.default_rng(seed)
+    return np.array([rng.choice(n_pool, 2, replace=False) for _ in range(n)], dtype=int)
+
+
+def stereo_rms_mm(measured_mm: np.ndarray, true_mm: np.ndarray) -> float:
+    """RMS 3-D marker error of the stereo chain (mm) over poses ``(n, 15)``: the root mean
+    square of ``|measured - true|`` over every marker of every pose."""
+    d = np.linalg.norm((np.asarray(measured_mm) - np.asarray(true_mm)).reshape(-1, 3), axis=1)
+    if not len(d) or not np.isfinite(d).all():
+        raise ValueError("stereo_rms_mm needs finite measured and true markers")
+    return float(np.sqrt(np.mean(d ** 2)))
+
+
+# ---- plants ----------------------------------------------------------------------------------
+class Plant(Protocol):
+    def reset(self, pulls_mm: np.ndarray, episode: int) -> np.ndarray: ...
+    def observe(self, pulls_mm: np.ndarray) -> np.ndarray: ...
+    def truth(self, pulls_mm: np.ndarray, observed_mm: np.ndarray) -> np.ndarray: ...
+
+
+class ModelPlant:
+    """The forward model as the world: markers ``predict(pulses)``, plus Gaussian noise of
+    ``noise_mm`` per coordinate on what the controller observes (0: exact). The truth is the
+    noise-free prediction."""
+
+    def __init__(self, predict: Callable[[np.ndarray], np.ndarray], noise_mm: float = 0.0,
+                 seed: int = 0):
+        if not noise_mm >= 0:
+            raise ValueError(f"noise_mm={noise_mm}: expected >= 0")
+        self.predict, self.noise_mm, self.seed = predict, float(noise_mm), seed
+        self.rng = np.random.default_rng(seed)
+
+    def _exact(self, pulls_mm: np.ndarray) -> np.ndarray:
+        return np.asarray(self.predict(pulls_to_pulses(pulls_mm)), float).reshape(15)
+
+    def reset(self, pulls_mm: np.ndarray, episode: int) -> np.ndarray:
+        self.rng = np.random.default_rng([self.seed, episode])
+        return self.observe(pulls_mm)
+
+    def observe(self, pulls_mm: np.ndarray) -> np.ndarray:
+        y = self._exact(pulls_mm)
+        return y + self.rng.normal(0, self.noise_mm, 15) if self.noise_mm else y
+
+    def truth(self, pulls_mm: np.ndarray, observed_mm: np.ndarray) -> np.ndarray:
+        return self._exact(pulls_mm) if self.noise_mm else observed_mm
+
+
+class StereoPlant:
+    """The physics twin in front of the stereo rig: every observation settles the twin from
+    where it is at the new pulls, renders the pair with sensor noise and measures the markers
+    (:func:`octolib.arm.stereo.measure_pair`, the dataset's screening thresholds). A marker
+    that cannot be measured keeps its last measured value (counted in ``failed``). The truth
+    is the measurement itself; :attr:`true_mm` keeps the twin's own marker positions."""
+
+    def __init__(self, station, seed: int = 0):
+        self.w, self.seed = station, seed
+        self.failed = 0
+        self.last = np.full(15, np.nan)
+        self.true_mm = np.full(15, np.nan)
+
+    def reset(self, pulls_mm: np.ndarray, episode: int) -> np.ndarray:
+        self.rng = np.random.default_rng([self.seed, 31, episode])
+        self.failed = 0
+        self.last = np.full(15, np.nan)
+        self.w.twin.settle_pull(np.clip(pulls_mm, 0, PULL_MAX_MM), from_rest=True)
+        return self._measure()
+
+    def observe(self, pulls_mm: np.ndarray) -> np.ndarray:
+        self.w.twin.settle_pull(np.clip(pulls_mm, 0, PULL_MAX_MM), from_rest=False)
+        return self._measure()
+
+    def _measure(self) -> np.ndarray:
+        from octolib.arm import dataset as arm_dataset, stereo, stereo_rig
+
+        w = self.w
+        left, right = w.scene.render_pair()
+        sigma = w.setup.noise_sigma
+        left = stereo_rig.add_noise(left, sigma, self.rng)
+        right = stereo_rig.add_noise(right, sigma, self.rng)
+        meas = stereo.measure_pair(left, right, w.calib, w.matcher, w.rectifier,
+                                   max_row_diff_px=arm_dataset.MAX_ROW_DIFF_PX,
+                                   max_depth_diff_mm=arm_dataset.MAX_DEPTH_DIFF_MM,
+                                   depth_window_px=arm_dataset.DEPTH_WINDOW_PX)
+        y = meas.markers_mm.reshape(15).astype(float)
+        bad = ~np.isfinite(y)
+        if bad.any():
+            self.failed += 1
+            y[bad] = self.last[bad]
+        self.last = y
+        self.true_mm = w.twin.markers_mm().reshape(15)
+        return y
+
+    def truth(self, pulls_mm: np.ndarray, observed_mm: np.ndarray) -> np.ndarray:
+        return observed_mm
+
+
+# ---- controllers -----------------------------------------------------------------------------
+def _error(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return posture_error_mm(np.asarray(a).reshape(-1, 15), np.asarray(b).reshape(-1, 15))
+
+
+class RandomController:
+    """A random one of the 27 actions every step (never stops by itself)."""
+
+    name = "random"
+
+    def __init__(self, step_mm: float = 1.0, seed: int = 0):
+        self.step_mm, self.seed = step_mm, seed
+        self.rng = np.random.default_rng(seed)
+
+    def reset(self, episode: int = 0) -> None:
+        self.rng = np.random.default_rng([self.seed, episode])
+
+    def act(self, pulls_mm, observed_mm, target_mm):
+        return pulls_mm + ACTIONS[self.rng.integers(len(ACTIONS))] * self.step_mm
+
+
+class GreedyController:
+    """One-step search on the model: the move (of the 27) whose predicted marker change,
+    added to the observation, comes closest to the target; None when holding is best."""
+
+    name = "greedy"
+
+    def __init__(self, predict: Callable[[np.ndarray], np.ndarray], step_mm: float = 1.0):
+        self.predict, self.step_mm = predict, step_mm
+
+    def reset(self, episode: int = 0) -> None:
+        pass
+
+    def act(self, pulls_mm, observed_mm, target_mm):
+        cands = np.clip(pulls_mm + ACTIONS * self.step_mm, 0, PULL_MAX_MM)
+        pred = np.asarray(self.predict(pulls_to_pulses(cands)), float).reshape(len(cands), 15)
+        est = observed_mm + pred - pred[HOLD]
+        best = int(np.argmin(_error(target_mm, est)))
+        return None if best == HOLD or np.allclose(cands[best], pulls_mm) else cands[best]
+
+
+def inverse_solve(predict: Callable[[np.ndarray], np.ndarray], target_mm: np.ndarray,
+                  start_pulls_mm: np.ndarray) -> tuple[np.ndarray, float]:
+    """Pulls (mm, ``(3,)``) that best reproduce ``target_mm`` ``(15,)`` through ``predict``.
+
+    Bounded least squares from ``start_pulls_mm``; returns the pulls and the model's posture
+    error there (mm)."""
+    target_mm = np.asarray(target_mm, float).reshape(15)
+
+    def residual(pulls: np.ndarray) -> np.ndarray:
+        return np.asarray(predict(pulls_to_pulses(pulls)), float).reshape(15) - target_mm
+
+    sol = least_squares(residual, np.clip(start_pulls_mm, 0, PULL_MAX_MM),
+                        bounds=(0.0, PULL_MAX_MM), diff_step=1e-3)
+    return sol.x, float(_error(target_mm, predict(pulls_to_pulses(sol.x)))[0])
+
+
+class InverseController:
+    """The least-squares inverse of the model, one shot: the first call returns the solution,
+    the next ones None."""
+
+    name = "inverse"
+
+    def __init__(self, predict: Callable[[np.ndarray], np.ndarray]):
+        self.predict = predict
+        self.done = False
+
+    def reset(self, episode: int = 0) -> None:
+        self.done = False
+
+    def act(self, pulls_mm, observed_mm, target_mm):
+        if self.done:
+            return None
+        self.done = True
+        return inverse_solve(self.predict, target_mm, pulls_mm)[0]
+
+
+@dataclass
+class QPolicy:
+    """The Q-network of an SB3 ``DQNPolicy`` as numpy layers (ReLU MLP): ``action(obs)`` is
+    the arg-max of the Q-values. Built from the policy's ``state_dict``; picklable."""
+
+    layers: list[tuple[np.ndarray, np.ndarray]]
+
+    @classmethod
+    def from_state_dict(cls, state: dict) -> "QPolicy":
+        keys = sorted({k.rsplit(".", 1)[0] for k in state if k.startswith("q_net.q_net.")},
+                      key=lambda k: int(k.rsplit(".", 1)[1]))
+        if not keys:
+            raise ValueError("state_dict has no q_net.q_net.* layers: not an SB3 DQN policy")
+        return cls([(state[f"{k}.weight"].detach().cpu().numpy().T.astype(np.float64),
+                     state[f"{k}.bias"].detach().cpu().numpy().astype(np.float64)) for k in keys])
+
+    def q_values(self, obs: np.ndarray) -> np.ndarray:
+        h = np.asarray(obs, np.float64)
+        for w, b in self.layers[:-1]:
+            h = np.maximum(h @ w + b, 0.0)
+        w, b = self.layers[-1]
+        return h @ w + b
+
+    def action(self, obs: np.ndarray) -> int:
+        return int(np.argmax(self.q_values(obs)))
+
+
+class DQNController:
+    """The greedy action of a trained :class:`QPolicy` on the env's observation; None when it
+    chooses to hold."""
+
+    name = "DQN"
+
+    def __init__(self, policy: QPolicy, y_mean: np.ndarray, y_std: np.ndarray,
+                 step_mm: float = 1.0):
+        self.policy, self.y_mean, self.y_std, self.step_mm = policy, y_mean, y_std, step_mm
+
+    def reset(self, episode: int = 0) -> None:
+        pass
+
+    def act(self, pulls_mm, observed_mm, target_mm):
+        a = self.policy.action(observation(observed_mm, target_mm, pulls_mm, self.y_mean,
+                                           self.y_std))
+        return None if a == HOLD else pulls_mm + ACTIONS[a] * self.step_mm
+
+
+# ---- episodes --------------------------------------------------------------------------------
+def run_episode(controller, plant: Plant, start_pulls_mm: np.ndarray, target_mm: np.ndarray,
+                success_mm: float, max_steps: int, episode: int = 0,
+                record: bool = False) -> dict:
+    """One episode: from ``start_pulls_mm`` the controller acts until it stops, succeeds (the
+    observed error under ``success_mm``) or spends ``max_steps``; returns success (on the
+    plant's truth), final true and observed error (mm), steps, wall seconds."""
+    t0 = time.perf_counter()
+    controller.reset(episode)
+    pulls = np.clip(np.asarray(start_pulls_mm, float), 0, PULL_MAX_MM)
+    obs = plant.reset(pulls, episode)
+    start_error = float(_error(target_mm, plant.truth(pulls, obs))[0])
+    trace = [obs.copy()]
+    steps = 0
+    while steps < max_steps and _error(target_mm, obs)[0] >= success_mm:
+        new = controller.act(pulls, obs, target_mm)
+        if new is None:
+            break
+        pulls = np.clip(np.asarray(new, float), 0, PULL_MAX_MM)
+        obs = plant.observe(pulls)
+        steps += 1
+        if record:
+            trace.append(obs.copy())
+    final = float(_error(target_mm, plant.truth(pulls, obs))[0])
+    row = {"episode": episode, "success": bool(final < success_mm), "start_error_mm": start_error,
+           "final_error_mm": final, "observed_error_mm": float(_error(target_mm, obs)[0]),
+           "steps": steps, "seconds": time.perf_counter() - t0}
+    if record:
+        row["trace"], row["target"] = np.array(trace), np.asarray(target_mm).copy()
+    return row
+
+
+def run_episodes(controller, plant: Plant, pool: TargetPool, episodes: np.ndarray,
+                 success_mm: float, max_steps: int, record: bool = False,
+                 progress: bool = False) -> pd.DataFrame:
+    """:func:`run_episode` for every (start, target) pair of ``episodes`` ``(m, 2)``;
+    one row each, with column ``controller``."""
+    rows = []
+    for k, (i, j) in enumerate(tqdm(episodes, desc=controller.name, disable=not progress)):
+        rows.append(run_episode(controller, plant, pool.pulls_mm[i], pool.measured_mm[j],
+                                success_mm, max_steps, episode=k, record=record))
+    df = pd.DataFrame(rows)
+    df.insert(0, "controller", controller.name)
+    return df
+
+
+def summary(results: pd.DataFrame) -> pd.DataFrame:
+    """Per controller: success rate, median final error (mm), mean steps, median wall time
+    per target (ms), episodes."""
+    g = results.groupby("controller", sort=False)
+    return pd.DataFrame({"success_rate": g["success"].mean(),
+                         "median_final_error_mm": g["final_error_mm"].median(),
+                         "mean_steps": g["steps"].mean(),
+                         "median_ms_per_target": g["seconds"].median() * 1e3,
+                         "episodes": g.size()})
+
+
+def success_vs_threshold(final_error_mm: np.ndarray, thresholds_mm: np.ndarray) -> np.ndarray:
+    """Share of episodes whose final posture error is below each threshold."""
+    e = np.asarray(final_error_mm)[:, None]
+    return (e < np.asarray(thresholds_mm)[None, :]).mean(axis=0)
+
+
+# ---- closed loop on the twin through the stereo chain ---------------------------------------
+def _closed_loop_chunk(chunk: sweep.Chunk, shared: tuple, threads: int) -> pd.DataFrame:
+    """Items ``(controller name, episode k)``: run each on the twin + stereo chain."""
+    from octolib.arm import dataset as arm_dataset
+
+    setup, calib, predict, qpolicy, y_mean, y_std, pool, episodes, task, seed = shared
+    w = sweep.worker_state(("arm_station", cache.config_hash({"setup": asdict(setup),
+                                                              "calib": calib})),
+                           lambda: arm_dataset._station(setup, calib))
+    plant = StereoPlant(w, seed)
+    rows = []
+    for name, k in chunk.items:
+        ctrl = make_controllers(predict, qpolicy, y_mean, y_std, task.step_mm, seed)[name]
+        i, j = episodes[k]
+        row = run_episode(ctrl, plant, pool.pulls_mm[i], pool.measured_mm[j], task.success_mm,
+                          task.max_steps, episode=int(k))
+        rows.append({"controller": name, **row, "failed_measurements": plant.failed,
+                     "true_final_error_mm": float(_error(pool.true_mm[j], plant.true_mm)[0])})
+    return pd.DataFrame(rows)
+
+
+def closed_loop(setup, calib_arrays: dict, model, qpolicy: QPolicy, pool: TargetPool,
+                episodes: np.ndarray, task: PostureTask, seed: int, key: dict,
+                executor=None, progress: bool = True) -> pd.DataFrame:
+    """Every controller on the twin with the stereo chain in the loop, for each pair of
+    ``episodes``; a resumable :class:`~octolib.core.sweep.Sweep` (one episode of one
+    controller per item), cached under ``key`` (which must name the model, policy and pool).
+    Rows as :func:`run_episodes`, plus ``failed_measurements`` and ``true_final_error_mm``
+    (the twin's true markers against the target's true markers)."""
+    names = list(make_controllers(model.predict, qpolicy, model.y_mean, model.y_std,
+                                  task.step_mm, seed))
+    items = [(n, k) for k in range(len(episodes)) for n in names]
+    shared = (setup, calib_arrays, model.predict, qpolicy, model.y_mean, model.y_std, pool,
+              np.asarray(episodes), task, seed)
+    sw = sweep.Sweep("posture_closed_loop",
+                     {**key, "episodes": np.asarray(episodes).tolist(), "task": asdict(task),
+                      "seed": seed, "calib": calib_arrays},
+                     sweep.chunked(items, 2, seed), _closed_loop_chunk, shared=shared,
+                     desc=f"closed loop on the twin ({len(items)} episodes)")
+    df = sweep.run(sw, executor, progress=progress).drop(columns="chunk")
+    order = {n: i for i, n in enumerate(names)}
+    return df.sort_values(["controller", "episode"], key=lambda s: s.map(order) if
+                          s.name == "controller" else s).reset_index(drop=True)
+
+
+def make_controllers(predict, qpolicy: QPolicy | None, y_mean, y_std, step_mm: float = 1.0,
+                     seed: int = 0) -> dict:
+    """The four controllers (random, greedy, inverse, DQN) by name; DQN only with a policy."""
+    out = {"random": RandomController(step_mm, seed), "greedy": GreedyController(predict, step_mm),
+           "inverse": InverseController(predict)}
+    if qpolicy is not None:
+        out["DQN"] = DQNController(qpolicy, y_mean, y_std, step_mm)
+    return out
+
+
+# ---- DQN -------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class DQNConfig:
     timesteps: int = 50_000
@@ -72,22 +459,49 @@ def rolling_success(log: pd.DataFrame, window: int = 100) -> pd.DataFrame:
     return out
 
 
-def train_dqn(make_env: Callable[[], PostureEnv], config: DQNConfig, cache_config: dict,
-              progress: bool = True):
-    """Train (or load from ``data/``) a DQN agent; returns ``(model, episode_log)``.
+def fresh_policy(env: PostureEnv, config: DQNConfig):
+    """An untrained SB3 ``DQNPolicy`` shaped like the one :func:`train_dqn` trains."""
+    from stable_baselines3.dqn.policies import DQNPolicy
 
-    ``cache_config`` names everything the environment depends on (forward-model hash, task);
-    it is hashed together with ``config`` so an agent is reused only for the same setup.
+    return DQNPolicy(env.observation_space, env.action_space, lambda _: config.learning_rate,
+                     net_arch=[config.net_width] * config.net_depth)
+
+
+def load_policy(path, env: PostureEnv, config: DQNConfig) -> QPolicy:
+    """A saved policy: ``torch.load(weights_only=True)`` (tensors only, no code can run) into
+    a freshly built policy (``load_state_dict``, strict: every tensor must fit)."""
+    import torch
+
+    state = torch.load(path, weights_only=True, map_location="cpu")
+    if not isinstance(state, dict):
+        raise ValueError(f"{path} holds a {type(state).__name__}, expected a state_dict")
+    policy = fresh_policy(env, config)
+    policy.load_state_dict(state)
+    return QPolicy.from_state_dict(policy.state_dict())
+
+
+def train_dqn(make_env: Callable[[], PostureEnv], config: DQNConfig, cache_config: dict,
+              progress: bool = True) -> tuple[QPolicy, pd.DataFrame]:
+    """Train (or load from ``data/``) a DQN agent; returns ``(policy, episode_log)``.
+
+    ``cache_config`` names everything the environment depends on (forward-model hash, task,
+    pool); it is hashed together with ``config`` so an agent is reused only for the same
+    setup. The cached policy is a ``state_dict`` (see :func:`load_policy`); one that does not
+    load is reported and trained again.
     """
     from stable_baselines3 import DQN
     import torch
 
     key = {"dqn": asdict(config), **cache_config}
-    entry = cache.entry("dqn_posture", key, "zip")
+    entry = cache.entry("dqn_posture", key, "pt")
     log_entry = cache.entry("dqn_posture_log", key, "parquet")
     env = make_env()
     if entry.exists() and log_entry.exists():
-        return DQN.load(entry.path, env=env, device="cpu"), pd.read_parquet(log_entry.path)
+        try:
+            return load_policy(entry.path, env, config), pd.read_parquet(log_entry.path)
+        except Exception as err:  # a damaged or foreign file: never trusted, trained again
+            print(f"dqn_posture: {entry.path.name} does not load as a policy "
+                  f"({type(err).__name__}: {str(err).splitlines()[0][:120]}); training again")
     torch.manual_seed(config.seed)
     threads = torch.get_num_threads()
     torch.set_num_threads(1)  # a 2 x 256 MLP on batches of 128 runs fastest on one thread
@@ -100,7 +514,7 @@ def train_dqn(make_env: Callable[[], PostureEnv], config: DQNConfig, cache_confi
                 learning_starts=config.learning_starts,
                 policy_kwargs={"net_arch": [config.net_width] * config.net_depth},
                 seed=config.seed, device="cpu", verbose=0)
-    bar = tqdm(total=config.timesteps, desc="DQN", unit="step", disable=not progress)
+    bar = tqdm(total=config.timesteps, desc="DQN training", unit="step", disable=not progress)
     callback = _episode_log()(bar if progress else None)
     try:
         model.learn(total_timesteps=config.timesteps, callback=callback)
@@ -108,65 +522,21 @@ def train_dqn(make_env: Callable[[], PostureEnv], config: DQNConfig, cache_confi
         torch.set_num_threads(threads)
         bar.close()
     log = pd.DataFrame(callback.rows, columns=["timestep", "success", "error_mm", "steps"])
-    entry.commit(lambda p: model.save(p))
+    state = {k: v.detach().cpu().clone() for k, v in model.policy.state_dict().items()}
+    entry.commit(lambda p: torch.save(state, p))
     log_entry.commit(lambda p: log.to_parquet(p, index=False))
-    return model, log
+    return QPolicy.from_state_dict(state), log
 
 
-def run_episodes(policy: Callable[[np.ndarray], int], env: PostureEnv, n: int,
-                 record: bool = False, progress: bool = False) -> pd.DataFrame:
-    """Run ``n`` episodes; one row each (success, final error, steps, start/target indices).
-
-    With ``record`` the row also holds the markers at every step (for drawing an episode).
-    """
-    rows = []
-    for k in tqdm(range(n), desc="episodes", disable=not progress):
-        obs, info = env.reset(seed=k)
-        trace = [env.current.copy()]
-        start_error = info["error_mm"]
-        done = False
-        while not done:
-            obs, _, terminated, truncated, info = env.step(policy(obs))
-            done = terminated or truncated
-            if record:
-                trace.append(env.current.copy())
-        row = {"episode": k, "success": bool(terminated), "start_error_mm": start_error,
-               "final_error_mm": info["error_mm"], "steps": info["steps"]}
-        if record:
-            row["trace"] = np.array(trace)
-            row["target"] = env.target.copy()
-        rows.append(row)
-    return pd.DataFrame(rows)
-
-
-def inverse_solve(predict: Callable[[np.ndarray], np.ndarray], target_mm: np.ndarray,
-                  start_pulls_mm: np.ndarray) -> tuple[np.ndarray, float]:
-    """Pulls (mm, shape ``(3,)``) that best reproduce ``target_mm`` ``(15,)`` through ``predict``.
-
-    Bounded least squares from ``start_pulls_mm``; returns the pulls and the posture error (mm).
-    """
-    def residual(pulls: np.ndarray) -> np.ndarray:
-        return np.asarray(predict(pulls_to_pulses(pulls)), float) - target_mm
-
-    sol = least_squares(residual, np.clip(start_pulls_mm, 0, PULL_MAX_MM),
-                        bounds=(0.0, PULL_MAX_MM), diff_step=1e-3)
-    err = float(posture_error_mm(target_mm, predict(pulls_to_pulses(sol.x)))[0])
-    return sol.x, err
-
-
-def inverse_baseline(env: PostureEnv, n: int, success_mm: float) -> pd.DataFrame:
-    """The least-squares inverse on the same ``n`` episodes as :func:`run_episodes`."""
-    rows = []
-    for k in range(n):
-        env.reset(seed=k)
-        t0 = time.perf_counter()
-        pulls, err = inverse_solve(env.predict, env.target, env.pulls)
-        rows.append({"episode": k, "success": err < success_mm, "final_error_mm": err,
-                     "seconds": time.perf_counter() - t0})
-    return pd.DataFrame(rows)
-
-
-def success_vs_threshold(final_error_mm: np.ndarray, thresholds_mm: np.ndarray) -> np.ndarray:
-    """Share of episodes whose final posture error is below each threshold."""
-    e = np.asarray(final_error_mm)[:, None]
-    return (e < np.asarray(thresholds_mm)[None, :]).mean(axis=0)
+def compare_on_model(predict, qpolicy: QPolicy | None, y_mean, y_std, pool: TargetPool,
+                     episodes: np.ndarray, task: PostureTask, noise_mm: float = 0.0,
+                     max_steps: int | None = None, seed: int = 0,
+                     record: bool = False) -> pd.DataFrame:
+    """Every controller of :func:`make_controllers` on the same ``episodes`` of ``pool`` inside
+    the model (:class:`ModelPlant`, observation noise ``noise_mm`` per coordinate), budget
+    ``max_steps`` (default the task's); rows of :func:`run_episodes` for all of them."""
+    plant = ModelPlant(predict, noise_mm, seed)
+    ctrls = make_controllers(predict, qpolicy, y_mean, y_std, task.step_mm, seed)
+    return pd.concat([run_episodes(c, plant, pool, episodes, task.success_mm,
+                                   max_steps or task.max_steps, record=record)
+                      for c in ctrls.values()], ignore_index=True)

@@ -47,8 +47,9 @@ class PostureSizes:
     """Notebook 03, DQN posture control."""
 
     dqn_timesteps: int            # environment steps of DQN training
-    eval_episodes: int            # held-out episodes on the learned model
-    twin_episodes: int            # of those, episodes replayed closed-loop on the twin
+    eval_episodes: int            # (start, target) episodes on the learned model, per controller
+    twin_episodes: int            # of those, episodes run closed-loop on the twin + stereo chain
+    fresh_targets: int            # fresh random servo settings measured as extra targets
 
 
 @dataclass(frozen=True)
@@ -124,7 +125,8 @@ PROFILES: dict[str, Profile] = {
                      grid_points_per_servo=5, primitive_points=8, medium_poses=3),
         model=ModelSizes(epochs=150, sweep_depths=(1, 3, 7), sweep_widths=(16, 64),
                          sweep_epochs=60),
-        posture=PostureSizes(dqn_timesteps=20_000, eval_episodes=100, twin_episodes=5),
+        posture=PostureSizes(dqn_timesteps=12_000, eval_episodes=100, twin_episodes=2,
+                             fresh_targets=24),
         snake=SnakeSizes(omega_every=4, amplitude_every=4, phi_every=5, control_steps=250,
                          chunk_gaits=16, convergence_steps=150,
                          ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(1, 3, 6, 9, 12),
@@ -143,7 +145,8 @@ PROFILES: dict[str, Profile] = {
                      grid_points_per_servo=10, primitive_points=16, medium_poses=6),
         model=ModelSizes(epochs=400, sweep_depths=(1, 3, 5, 7, 9), sweep_widths=(16, 32, 64, 128),
                          sweep_epochs=150),
-        posture=PostureSizes(dqn_timesteps=150_000, eval_episodes=500, twin_episodes=40),
+        posture=PostureSizes(dqn_timesteps=150_000, eval_episodes=500, twin_episodes=8,
+                             fresh_targets=100),
         snake=SnakeSizes(omega_every=2, amplitude_every=3, phi_every=3, control_steps=1000,
                          chunk_gaits=16, convergence_steps=500,
                          ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(1, 3, 6, 9, 12),
@@ -163,7 +166,8 @@ PROFILES: dict[str, Profile] = {
                      grid_points_per_servo=21, primitive_points=21, medium_poses=11),
         model=ModelSizes(epochs=1000, sweep_depths=tuple(range(1, 10)),
                          sweep_widths=(16, 32, 64, 128), sweep_epochs=400),
-        posture=PostureSizes(dqn_timesteps=500_000, eval_episodes=1000, twin_episodes=200),
+        posture=PostureSizes(dqn_timesteps=500_000, eval_episodes=1000, twin_episodes=40,
+                             fresh_targets=400),
         snake=SnakeSizes(omega_every=1, amplitude_every=1, phi_every=1, control_steps=1000,
                          chunk_gaits=32, convergence_steps=1000,
                          ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(1, 3, 6, 9, 12),

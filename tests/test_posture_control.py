@@ -1,0 +1,145 @@
+"""The four controllers, the episode runner and the DQN cache on crafted models."""
+import os
+import pickle
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from octolib.arm import posture, posture_control as pc, servo
+
+
+def linear_arm(pulses_ms):
+    pulls = servo.pulse_to_pull(np.asarray(pulses_ms))
+    return np.tile(pulls, 5) * np.repeat(np.arange(1, 6), 3) / 5
+
+
+def steep_arm(pulses_ms):
+    """A crafted model on which a 1 mm lattice is too coarse: every marker moves 4 mm per mm
+    of pull, so a target between lattice points stays > 3 mm away for one-step search."""
+    return 4.0 * np.tile(servo.pulse_to_pull(np.asarray(pulses_ms)), 5)
+
+
+def _pool(pulls, predict):
+    pulls = np.asarray(pulls, float)
+    y = np.asarray(predict(servo.pull_to_pulse(pulls)), float).reshape(len(pulls), 15)
+    return pc.TargetPool(pulls, y, y, np.array(["test"] * len(pulls)))
+
+
+def test_greedy_fails_where_the_inverse_succeeds():
+    pool = _pool([[5.0, 5.0, 5.0], [15.5, 20.5, 10.5]], steep_arm)
+    ep = np.array([[0, 1]])
+    plant = pc.ModelPlant(steep_arm)
+    greedy = pc.run_episodes(pc.GreedyController(steep_arm), plant, pool, ep, 1.0, 60).iloc[0]
+    assert not greedy.success and greedy.steps < 60  # it stops: holding is best
+    assert greedy.final_error_mm > 3.0
+    inverse = pc.run_episodes(pc.InverseController(steep_arm), plant, pool, ep, 1.0, 60).iloc[0]
+    assert inverse.success and inverse.steps == 1 and inverse.final_error_mm < 0.05
+
+
+def test_greedy_and_inverse_solve_a_smooth_model_random_does_not():
+    rng = np.random.default_rng(0)
+    pool = _pool(rng.uniform(0, 32, (12, 3)), linear_arm)
+    ep = pc.episode_pairs(len(pool), 10, 0)
+    res = pc.compare_on_model(linear_arm, None, np.zeros(15), np.ones(15), pool, ep,
+                              posture.PostureTask(success_mm=1.0), seed=0)
+    s = pc.summary(res)
+    assert s.loc["greedy", "success_rate"] == 1.0
+    assert s.loc["inverse", "success_rate"] == 1.0 and (res[res.controller == "inverse"].steps <= 1).all()
+    assert s.loc["random", "success_rate"] < 0.5
+    assert list(s.columns) == ["success_rate", "median_final_error_mm", "mean_steps",
+                               "median_ms_per_target", "episodes"]
+
+
+def test_budget_and_noise_are_applied():
+    pool = _pool([[0.0, 0.0, 0.0], [30.0, 30.0, 30.0]], linear_arm)
+    ep = np.array([[0, 1]])
+    row = pc.run_episodes(pc.GreedyController(linear_arm), pc.ModelPlant(linear_arm), pool, ep,
+                          0.5, 8).iloc[0]
+    assert row.steps == 8 and not row.success
+    noisy = pc.ModelPlant(linear_arm, noise_mm=0.3, seed=1)
+    obs = noisy.reset(np.array([1.0, 2.0, 3.0]), 0)
+    truth = noisy.truth(np.array([1.0, 2.0, 3.0]), obs)
+    assert 0.05 < np.std(obs - truth) < 1.0
+    with pytest.raises(ValueError, match="noise_mm"):
+        pc.ModelPlant(linear_arm, noise_mm=-1)
+
+
+def test_success_is_judged_on_the_truth_not_the_noisy_observation():
+    class Liar:
+        """Observes the target exactly, whatever the pulls; the truth is elsewhere."""
+        def reset(self, pulls, episode): return self.observe(pulls)
+        def observe(self, pulls): return np.zeros(15)
+        def truth(self, pulls, obs): return np.full(15, 5.0)
+    row = pc.run_episode(pc.RandomController(), Liar(), np.zeros(3), np.zeros(15), 1.0, 10)
+    assert row["steps"] == 0 and not row["success"] and row["observed_error_mm"] == 0
+
+
+def test_stereo_rms_and_pairs():
+    m = np.zeros((4, 15)); t = np.zeros((4, 15)); t[:, 0] = 2.0
+    assert pc.stereo_rms_mm(m, t) == pytest.approx(np.sqrt(4 / 5))
+    pairs = pc.episode_pairs(5, 50, 0)
+    assert pairs.shape == (50, 2) and (pairs[:, 0] != pairs[:, 1]).all()
+    with pytest.raises(ValueError):
+        pc.episode_pairs(1, 3, 0)
+
+
+def _tiny_env():
+    pool = np.random.default_rng(0).uniform(0, 32, (20, 3))
+    return posture.PostureEnv(linear_arm, pool, None, np.zeros(15), np.full(15, 10.0))
+
+
+TINY = pc.DQNConfig(timesteps=300, learning_starts=100, buffer_size=1000, batch_size=16,
+                    net_width=16, target_update_interval=100)
+
+
+def test_qpolicy_matches_sb3(tmp_path, monkeypatch):
+    import torch
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
+    env = _tiny_env()
+    sb3 = pc.fresh_policy(env, TINY)
+    q = pc.QPolicy.from_state_dict(sb3.state_dict())
+    obs = np.random.default_rng(1).normal(size=(5, 33)).astype(np.float32)
+    with torch.no_grad():
+        ref = sb3.q_net(torch.as_tensor(obs)).numpy()
+    np.testing.assert_allclose(q.q_values(obs), ref, rtol=1e-5, atol=1e-5)
+
+
+class _Evil:
+    def __init__(self, marker):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (os.system, (f"touch {self.marker}",))
+
+
+@pytest.mark.parametrize("kind", ["pickle", "torch-pickle", "truncated"])
+def test_a_crafted_policy_file_runs_no_code_and_is_retrained(tmp_path, monkeypatch, capsys, kind):
+    import torch
+    from octolib.core import cache
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / "data"))
+    key = {"test": kind}
+    q1, log1 = pc.train_dqn(_tiny_env, TINY, key, progress=False)
+    entry = cache.entry("dqn_posture", {"dqn": pc.asdict(TINY), **key}, "pt",
+                        system="arm")
+    assert entry.exists()
+    # the saved file is plain tensors: loads with weights_only
+    state = torch.load(entry.path, weights_only=True)
+    assert all(isinstance(v, torch.Tensor) for v in state.values())
+    marker = tmp_path / "ran"
+    if kind == "pickle":
+        entry.path.write_bytes(pickle.dumps(_Evil(marker)))
+    elif kind == "torch-pickle":
+        torch.save({"q_net.q_net.0.weight": _Evil(marker)}, entry.path)
+    else:
+        entry.path.write_bytes(entry.path.read_bytes()[:100])
+    q2, log2 = pc.train_dqn(_tiny_env, TINY, key, progress=False)
+    assert not marker.exists()
+    assert "training again" in capsys.readouterr().out
+    # recomputed: the file loads again, the same deterministic policy
+    state = torch.load(entry.path, weights_only=True)
+    obs = np.zeros(33, np.float32)
+    np.testing.assert_allclose(q2.q_values(obs), q1.q_values(obs), rtol=1e-6)
+    q3, _ = pc.train_dqn(_tiny_env, TINY, key, progress=False)
+    assert "training again" not in capsys.readouterr().out
+    np.testing.assert_allclose(q3.q_values(obs), q1.q_values(obs), rtol=1e-6)
