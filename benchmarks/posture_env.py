@@ -1,5 +1,6 @@
-"""Posture environment: steps per second against the bare forward-model call, and DQN
-training wall time per 100k steps. Run: python benchmarks/posture_env.py
+"""Posture environment: steps per second against the bare forward-model call, wall time per
+target of each controller (random, greedy, inverse, DQN) inside the model, and DQN training
+wall time per 100k steps. Run: python benchmarks/posture_env.py
 """
 from __future__ import annotations
 
@@ -21,7 +22,7 @@ def main() -> None:
     model = fm.ForwardModel(fm.MLPConfig(), np.full(3, 1.5), np.full(3, 0.5), np.zeros(15),
                             np.full(15, 20.0), {k: v.detach() for k, v in net.state_dict().items()})
     pool = np.random.default_rng(0).uniform(0, 32, (500, 3))
-    env = posture.PostureEnv(model.predict, pool, model.y_mean, model.y_std)
+    env = posture.PostureEnv(model.predict, pool, None, model.y_mean, model.y_std)
     env.reset(seed=0)
     rng = np.random.default_rng(1)
     actions = rng.integers(0, 27, 5000)
@@ -40,12 +41,21 @@ def main() -> None:
 
     os.environ["OCTOLIB_DATA"] = tempfile.mkdtemp()
     steps = 10_000
-    make = lambda: posture.PostureEnv(model.predict, pool, model.y_mean, model.y_std)
+    make = lambda: posture.PostureEnv(model.predict, pool, None, model.y_mean, model.y_std)
     t0 = time.perf_counter()
-    posture_control.train_dqn(make, posture_control.DQNConfig(timesteps=steps), {"bench": 1},
-                              progress=False)
+    qpolicy, _ = posture_control.train_dqn(make, posture_control.DQNConfig(timesteps=steps),
+                                           {"bench": 1}, progress=False)
     wall = time.perf_counter() - t0
     print(f"DQN training: {wall:.1f} s for {steps} steps -> {wall * 100_000 / steps:.0f} s per 100k steps")
+
+    y = model.predict(posture.pulls_to_pulses(pool[:100]))
+    targets = posture_control.TargetPool(pool[:100], y, y, np.array(["bench"] * 100))
+    episodes = posture_control.episode_pairs(100, 100, 0)
+    res = posture_control.compare_on_model(model.predict, qpolicy, model.y_mean, model.y_std,
+                                           targets, episodes, posture.PostureTask(), seed=0)
+    per = posture_control.summary(res)["median_ms_per_target"]
+    print("wall time per target inside the model (median ms): "
+          + ", ".join(f"{c} {v:.1f}" for c, v in per.items()))
 
 
 if __name__ == "__main__":

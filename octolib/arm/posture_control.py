@@ -122,7 +122,9 @@ class ModelPlant:
 class StereoPlant:
     """The physics twin in front of the stereo rig: every observation settles the twin from
     where it is at the new pulls, renders the pair with sensor noise and measures the markers
-    (:func:`octolib.arm.stereo.measure_pair`, the dataset's screening thresholds). A marker
+    (:func:`octolib.arm.stereo.measure_pair`: colour blobs, rectification, triangulation, the
+    epipolar check). The SGBM depth cross-check, a screening step of the dataset, is left out
+    of the loop (it costs more than the rest of the measurement and changes no marker). A marker
     that cannot be measured keeps its last measured value (counted in ``failed``). The truth
     is the measurement itself; :attr:`true_mm` keeps the twin's own marker positions."""
 
@@ -151,10 +153,8 @@ class StereoPlant:
         sigma = w.setup.noise_sigma
         left = stereo_rig.add_noise(left, sigma, self.rng)
         right = stereo_rig.add_noise(right, sigma, self.rng)
-        meas = stereo.measure_pair(left, right, w.calib, w.matcher, w.rectifier,
-                                   max_row_diff_px=arm_dataset.MAX_ROW_DIFF_PX,
-                                   max_depth_diff_mm=arm_dataset.MAX_DEPTH_DIFF_MM,
-                                   depth_window_px=arm_dataset.DEPTH_WINDOW_PX)
+        meas = stereo.measure_pair(left, right, w.calib, None, w.rectifier,
+                                   max_row_diff_px=arm_dataset.MAX_ROW_DIFF_PX)
         y = meas.markers_mm.reshape(15).astype(float)
         bad = ~np.isfinite(y)
         if bad.any():
@@ -391,7 +391,7 @@ def closed_loop(setup, calib_arrays: dict, model, qpolicy: QPolicy, pool: Target
     sw = sweep.Sweep("posture_closed_loop",
                      {**key, "episodes": np.asarray(episodes).tolist(), "task": asdict(task),
                       "seed": seed, "calib": calib_arrays},
-                     sweep.chunked(items, 2, seed), _closed_loop_chunk, shared=shared,
+                     sweep.chunked(items, 1, seed), _closed_loop_chunk, shared=shared,
                      desc=f"closed loop on the twin ({len(items)} episodes)")
     df = sweep.run(sw, executor, progress=progress).drop(columns="chunk")
     order = {n: i for i, n in enumerate(names)}
