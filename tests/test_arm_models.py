@@ -49,3 +49,28 @@ def test_pin_offsets_face_the_cameras():
     assert off.shape == (5, 3)
     assert np.all(off[:, 1] < 0) and np.allclose(off[:, 0], 0, atol=1e-9)
     assert 0 < arm_models.geometric_moment_arm_mm() < arm.ArmParams().base_radius_mm
+
+
+def test_target_pool_is_the_test_split_plus_usable_fresh_poses():
+    from octolib.arm import forward_model as fm
+    df = crafted_dataset(40)
+    data = arm_models.arrays(df, "h")
+    train, test = fm.split_indices(len(data.pulses_ms), 0.15, 0)
+    fitted = arm_models.Fitted(data, None, fm.MLPConfig(), train, test)
+    fresh = crafted_dataset(6, seed=1).assign(kind="fresh")
+    fresh.loc[2, "usable"] = False
+    pool = arm_models.target_pool(fitted, fresh)
+    assert len(pool) == len(test) + 5
+    assert list(pool.source).count("fresh") == 5
+    # no training pose among the targets, and targets are the measured markers
+    train_pulls = {tuple(p) for p in data.pulls_mm[train]}
+    assert not any(tuple(p) in train_pulls for p in pool.pulls_mm)
+    np.testing.assert_allclose(pool.measured_mm[:len(test)], data.measured_mm[test])
+    assert not np.allclose(pool.measured_mm, pool.true_mm)  # measurement noise kept
+
+
+def test_fresh_pulses_cover_the_servo_range_and_are_seeded():
+    a, b = arm_models.fresh_pulses(200, 0), arm_models.fresh_pulses(200, 0)
+    np.testing.assert_array_equal(a, b)
+    assert a.shape == (200, 3) and a.min() >= 0.5 and a.max() <= 2.5
+    assert not np.allclose(a, arm_models.fresh_pulses(200, 1))

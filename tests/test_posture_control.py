@@ -143,3 +143,40 @@ def test_a_crafted_policy_file_runs_no_code_and_is_retrained(tmp_path, monkeypat
     q3, _ = pc.train_dqn(_tiny_env, TINY, key, progress=False)
     assert "training again" not in capsys.readouterr().out
     np.testing.assert_allclose(q3.q_values(obs), q1.q_values(obs), rtol=1e-6)
+
+
+def test_closed_loop_through_the_stereo_chain_reaches_a_measured_target(tmp_path, monkeypatch):
+    """Greedy search and the inverse on the twin, markers measured from rendered images."""
+    from octolib.arm import dataset as arm_dataset, twin as arm
+
+    setup = arm_dataset.setup_for("quick", 0)
+    calib = arm_dataset.calibrate_setup(setup, 6).calib
+    station = arm_dataset._station(setup, calib.to_arrays())
+    try:
+        plant = pc.StereoPlant(station, seed=0)
+        start, goal = np.array([2.0, 2.0, 2.0]), np.array([20.0, 6.0, 2.0])
+        target = plant.reset(goal, 99)  # the target: the stereo measurement of a real pose
+        assert np.isfinite(target).all() and plant.failed == 0
+        other = arm.ArmTwin()  # a model close to the twin: a second twin's true markers
+        model = lambda x: np.asarray(
+            [other.settle(p).markers_mm.reshape(15) for p in np.atleast_2d(x)]
+        ).reshape(np.shape(x)[:-1] + (15,))
+        row = pc.run_episode(pc.InverseController(model), plant, start, target, 1.5, 5)
+        assert row["steps"] == 1 and row["success"], row
+        assert row["start_error_mm"] > 3.0
+    finally:
+        station.close()
+    # the sweep that runs every controller this way: one row per (controller, episode)
+    import types
+    from octolib.core import sweep
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
+    pool = pc.TargetPool(np.vstack([start, goal]), np.vstack([np.zeros(15), target]),
+                         np.vstack([np.zeros(15), target]), np.array(["test", "test"]))
+    lin = types.SimpleNamespace(predict=linear_arm, y_mean=np.zeros(15), y_std=np.ones(15))
+    q = pc.QPolicy.from_state_dict(pc.fresh_policy(_tiny_env(), TINY).state_dict())
+    df = pc.closed_loop(setup, calib.to_arrays(), lin, q, pool, np.array([[0, 1]]),
+                        posture.PostureTask(success_mm=1.0, max_steps=2), 0, {"test": 1},
+                        executor=sweep.make("local", 1), progress=False)
+    assert list(df.controller) == ["random", "greedy", "inverse", "DQN"]
+    assert (df.steps <= 2).all() and (df.failed_measurements == 0).all()
+    assert np.isfinite(df.true_final_error_mm).all()

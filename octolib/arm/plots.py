@@ -119,7 +119,7 @@ def threshold_curve(thresholds: np.ndarray, rates: dict[str, np.ndarray], chosen
                     per_unit_mm: float | None = None) -> plt.Figure:
     """Success (%) against the threshold (mm) per controller; with ``per_unit_mm`` a top axis
     in units of it (the stereo chain's RMS marker error)."""
-    fig, ax = plt.subplots(figsize=(6, 3.8))
+    fig, ax = plt.subplots(figsize=(7.2, 3.8))
     for name, r in rates.items():
         ax.plot(thresholds, 100 * r, label=name)
     ax.axvline(chosen, color=COLORS["paper"], ls=":", label=f"threshold used ({chosen:.2f} mm)")
@@ -130,6 +130,6 @@ def threshold_curve(thresholds: np.ndarray, rates: dict[str, np.ndarray], chosen
                                                    lambda k: k * per_unit_mm))
         top.set_xlabel("threshold / stereo RMS marker error (k)")
     ax.set_title("Success rate against the threshold", fontsize=10, pad=8)
-    ax.legend(loc="lower right", fontsize=8)
+    ax.legend(loc="center left", bbox_to_anchor=(1.02, 0.5), fontsize=8)  # outside: covers no data
     fig.tight_layout()
     return fig
