@@ -145,7 +145,7 @@ PROFILES: dict[str, Profile] = {
                      grid_points_per_servo=10, primitive_points=16, medium_poses=6),
         model=ModelSizes(epochs=400, sweep_depths=(1, 3, 5, 7, 9), sweep_widths=(16, 32, 64, 128),
                          sweep_epochs=150),
-        posture=PostureSizes(dqn_timesteps=150_000, eval_episodes=500, twin_episodes=6,
+        posture=PostureSizes(dqn_timesteps=100_000, eval_episodes=500, twin_episodes=4,
                              fresh_targets=100),
         snake=SnakeSizes(omega_every=2, amplitude_every=3, phi_every=3, control_steps=1000,
                          chunk_gaits=16, convergence_steps=500,
