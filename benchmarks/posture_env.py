@@ -48,13 +48,15 @@ def main() -> None:
     wall = time.perf_counter() - t0
     print(f"DQN training: {wall:.1f} s for {steps} steps -> {wall * 100_000 / steps:.0f} s per 100k steps")
 
-    y = model.predict(posture.pulls_to_pulses(pool[:100]))
+    # controllers need a model whose markers move with the pulls: the analytic PCC stand-in
+    pcc = posture.default_predict()
+    y = pcc(posture.pulls_to_pulses(pool[:100]))
     targets = posture_control.TargetPool(pool[:100], y, y, np.array(["bench"] * 100))
     episodes = posture_control.episode_pairs(100, 100, 0)
-    res = posture_control.compare_on_model(model.predict, qpolicy, model.y_mean, model.y_std,
-                                           targets, episodes, posture.PostureTask(), seed=0)
+    res = posture_control.compare_on_model(pcc, qpolicy, y.mean(0), y.std(0), targets, episodes,
+                                           posture.PostureTask(), seed=0)
     per = posture_control.summary(res)["median_ms_per_target"]
-    print("wall time per target inside the model (median ms): "
+    print("wall time per target on the PCC model (median ms; the DQN is untrained there): "
           + ", ".join(f"{c} {v:.1f}" for c, v in per.items()))
 
 
