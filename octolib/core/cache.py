@@ -55,8 +55,11 @@ def _jsonable(obj: Any) -> Any:
 
 
 # Modules that only present results; editing them does not invalidate cached results.
+# The profile table is left out too: the sizes it gives enter every key through the
+# configuration, so a new size for one notebook does not recompute the others.
 PRESENTATION = {"plots.py", "widgets.py", "explorer.py", "report.py", "claims.py", "cli.py",
-                "notebooks.py", "workbook.py", "media.py"}
+                "notebooks.py", "workbook.py", "media.py", "site.py", "progress.py",
+                "profiles.py"}
 # What each system's results are computed from, besides itself and octolib.core.
 DEPENDS = {"arm": (), "biped": ("arm",), "snake": (), "all": ("arm", "biped", "snake")}
 _PACKAGE = Path(__file__).resolve().parents[1]
