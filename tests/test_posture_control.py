@@ -135,7 +135,9 @@ def test_a_crafted_policy_file_runs_no_code_and_is_retrained(tmp_path, monkeypat
         entry.path.write_bytes(entry.path.read_bytes()[:100])
     q2, log2 = pc.train_dqn(_tiny_env, TINY, key, progress=False)
     assert not marker.exists()
-    assert "training again" in capsys.readouterr().out
+    said = capsys.readouterr()
+    # refused either by the cache's checksum (stderr) or by the weights-only load (stdout)
+    assert "recomputing it" in said.err or "training again" in said.out
     # recomputed: the file loads again, the same deterministic policy
     state = torch.load(entry.path, weights_only=True)
     obs = np.zeros(33, np.float32)
