@@ -30,7 +30,8 @@ def test_mass_and_size(models, kind):
     sizes = m.geom_size[m.geom_bodyid > 0]  # the robot's boxes (world holds a visual floor)
     assert 2 * sizes[:, 0].sum() == pytest.approx(0.270, rel=1e-9)  # boxes end to end
     assert np.allclose(2 * sizes[:, 1], 0.005) and np.allclose(2 * sizes[:, 2], 0.015)
-    assert np.allclose(m.opt.gravity, 0) and m.opt.density == 1000 and m.opt.viscosity == 0.0009
+    assert np.allclose(m.opt.gravity, 0) and m.opt.density == 1000
+    assert m.opt.viscosity == pytest.approx(snake.fluid_viscosity_pa_s(m.nbody - 1))  # see test_snake_fluid
 
 
 def test_joint_counts_ranges_and_torque_ratio(models):
@@ -90,7 +91,7 @@ def test_unstable_gaits_are_flagged_not_dropped(tmp_path, monkeypatch):
 
 
 def test_summarize_flags_nan_and_reset():
-    series = {"com_vel": np.zeros((3, 4, 2)), "power_w": np.zeros((3, 8)),
+    series = {"com_vel": np.zeros((3, 4, 2)), "power_w": np.zeros((3, 8)), "power_seg_w": np.zeros((3, 8)),
               "time_s": np.tile(np.arange(1, 9) * 0.005, (3, 1)), "root_xy": np.zeros((3, 4, 2))}
     series["com_vel"][1, 2, 0] = np.nan
     series["time_s"][2, 5] = 0.0  # MuJoCo reset the data

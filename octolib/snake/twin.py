@@ -92,41 +92,66 @@ class SnakeParams:
         return replace(self, **changes)
 
 
-def _slices(kind: Kind) -> tuple[int, list[str]]:
-    """Number of bodies and the type of each hinge between consecutive bodies."""
+def _slices(kind: Kind, active_per_segment: int = ACTIVE_PER_SEGMENT) -> tuple[int, list[str]]:
+    """Number of bodies and the type of each hinge between consecutive bodies.
+    ``active_per_segment`` (soft only; default 12) sets the discretisation: a segment has
+    that many active hinges alternating with one fewer passive ones."""
     if kind == "rigid":
         return RIGID_LINKS, ["active"] * (RIGID_LINKS - 1)
     if kind != "soft":
         raise ValueError(f"kind must be 'soft' or 'rigid', not {kind!r}")
-    seg = ["active" if i % 2 == 0 else "passive"
-           for i in range(ACTIVE_PER_SEGMENT + PASSIVE_PER_SEGMENT)]
+    if active_per_segment < 1:
+        raise ValueError(f"active_per_segment must be >= 1, not {active_per_segment}")
+    seg = ["active" if i % 2 == 0 else "passive" for i in range(2 * active_per_segment - 1)]
     hinges = seg * N_SEGMENTS
     return len(hinges) + 1, hinges
 
 
-def fluid_thickness_m(kind: Kind) -> float:
-    """Thickness (m) of each body's box as MuJoCo's fluid model sees it.
+def fluid_thickness_m(nbody: int) -> float:
+    """Thickness (m) of each of ``nbody`` bodies' boxes as MuJoCo's fluid model sees it.
 
-    The inertia-based fluid model gives every body the drag of its own box, so a chain of
-    n bodies meets axial flow with n frontal faces (116 for the soft robot, 6 for the rigid
-    one) where the real, continuous robot has one. Each body therefore gets a fluid
-    thickness of 0.5 cm / n: both robots then have the frontal area of one 1.5 x 0.5 cm
-    cross-section and the full lateral area (27 x 1.5 cm). The same box sets the body's
-    inertia (so inertia about the bending axis is m (l^2 + t_eff^2) / 12, slightly below
-    the solid slice's; mass and centre are unchanged).
+    The inertia-based fluid model (MuJoCo documentation, "Fluid forces") gives each body
+    of equivalent-inertia box sides (s_x, s_y, s_z) a quadratic drag -rho/2 s_j s_k |v_i| v_i
+    along each body axis i and a linear viscous drag -3 pi beta d v with
+    d = (s_x + s_y + s_z) / 3. A chain of n bodies meets axial flow with n frontal faces
+    where the real, continuous robot has one; each body therefore gets a fluid thickness of
+    0.5 cm / n: the chain then has the frontal area of one 1.5 x 0.5 cm cross-section and the
+    full lateral area (27 x 1.5 cm), so its quadratic drag along and across equals that of
+    one continuous box. The same box sets the body's inertia (inertia about the bending
+    axis m (l^2 + t_eff^2) / 12, slightly below the solid slice's; mass and centre
+    unchanged). The viscous term is corrected by :func:`fluid_viscosity_pa_s`.
     """
-    nbody, _ = _slices(kind)
     return THICKNESS_M / nbody
 
 
-def build_spec(kind: Kind, params: SnakeParams = SnakeParams()) -> mujoco.MjSpec:
+def fluid_viscosity_pa_s(nbody: int) -> float:
+    """The model viscosity (Pa s) that gives a chain of ``nbody`` fluid boxes
+    (:func:`fluid_thickness_m`) the linear viscous drag of one continuous 27 x 1.5 x 0.5 cm
+    box in water (0.0009 Pa s).
+
+    The viscous force is isotropic and proportional to the sum of each body's box sides, so
+    n boxes of sides (L/n, T/n, W) sum to L + T + n W where the continuous body has
+    L + T + W (116 slices: 2.015 m against 0.29 m). MuJoCo has one viscosity per model, so
+    the model's viscosity is scaled by (L + T + W) / (L + T + n W): 0.144 x water for the
+    116-slice soft robot, 0.795 x for the 6-link rigid one. Translational drag then matches
+    in every direction; the angular viscous term of each slice (proportional to d^3) is
+    negligible and the chain's yaw drag is set by the lateral drag of its slices, which is
+    discretisation-independent (tested in ``tests/test_snake_fluid.py``).
+    """
+    sides_chain = LENGTH_M + THICKNESS_M + nbody * WIDTH_M
+    return FLUID_VISCOSITY * (LENGTH_M + THICKNESS_M + WIDTH_M) / sides_chain
+
+
+def build_spec(kind: Kind, params: SnakeParams = SnakeParams(),
+               active_per_segment: int = ACTIVE_PER_SEGMENT) -> mujoco.MjSpec:
     """The MjSpec of the ``kind`` robot, lying along +x with its head at the origin.
+    ``active_per_segment`` changes the soft robot's discretisation (tests only).
 
     Actuators are named ``m<segment>_<k>`` (soft, 12 per segment) or ``m<joint>`` (rigid);
     sensors: ``com_vel`` (subtree linear velocity of the root, 3), then one ``actuatorfrc``
     and one ``actuatorvel`` per actuator.
     """
-    nbody, hinges = _slices(kind)
+    nbody, hinges = _slices(kind, active_per_segment)
     seg_len = LENGTH_M / nbody
     mass = MASS_KG / nbody
     spec = mujoco.MjSpec()
@@ -135,8 +160,13 @@ def build_spec(kind: Kind, params: SnakeParams = SnakeParams()) -> mujoco.MjSpec
     opt.timestep = params.physics_dt_s
     opt.gravity = [0.0, 0.0, 0.0]
     opt.density = FLUID_DENSITY
-    opt.viscosity = FLUID_VISCOSITY
+    opt.viscosity = fluid_viscosity_pa_s(nbody)  # see fluid_viscosity_pa_s
     opt.integrator = mujoco.mjtIntegrator.mjINT_EULER  # implicit joint damping; implicitfast's fluid derivatives cost 15x
+    # measured (benchmarks/grid_throughput.py --solvers): on the soft robot's 115 hinges the
+    # dense Jacobian with PGS is about 1.3x faster than the sparse Newton default, with V
+    # equal to 1e-5 relative
+    opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
+    opt.solver = mujoco.mjtSolver.mjSOL_PGS
     spec.compiler.degree = False  # ranges below are given in radians
 
     rng_active = np.radians(params.soft_range_deg if kind == "soft" else params.rigid_range_deg)
@@ -168,7 +198,7 @@ def build_spec(kind: Kind, params: SnakeParams = SnakeParams()) -> mujoco.MjSpec
                 j.solref_limit = [params.limit_timeconst_s, 1.0]
                 j.solimp_limit = [0.99, 0.999, 0.001, 0.5, 2.0]
                 j.damping = [params.joint_damping_nms, 0.0, 0.0]
-                channel = (active_count // ACTIVE_PER_SEGMENT) if kind == "soft" else active_count
+                channel = (active_count // active_per_segment) if kind == "soft" else active_count
                 actuated.append((j.name, channel))
                 active_count += 1
             else:
@@ -176,7 +206,7 @@ def build_spec(kind: Kind, params: SnakeParams = SnakeParams()) -> mujoco.MjSpec
                 j.damping = [params.passive_damping_nms, 0.0, 0.0]
         # inertia of the *fluid-equivalent* box (see fluid_thickness_m): MuJoCo's
         # inertia-based fluid model reads each body's box dimensions from its inertia
-        t_eff = fluid_thickness_m(kind)
+        t_eff = fluid_thickness_m(nbody)
         body.explicitinertial = True
         body.mass = mass
         body.ipos = [0.0, 0.0, 0.0]
@@ -191,7 +221,7 @@ def build_spec(kind: Kind, params: SnakeParams = SnakeParams()) -> mujoco.MjSpec
 
     for jname, channel in actuated:
         k = sum(1 for a in spec.actuators)
-        name = f"m{channel}_{k % ACTIVE_PER_SEGMENT}" if kind == "soft" else f"m{channel}"
+        name = f"m{channel}_{k % active_per_segment}" if kind == "soft" else f"m{channel}"
         act = spec.add_actuator(name=name, target=jname, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         act.gainprm[0] = 1.0
         act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
@@ -210,9 +240,10 @@ def build_spec(kind: Kind, params: SnakeParams = SnakeParams()) -> mujoco.MjSpec
     return spec
 
 
-def build_model(kind: Kind, params: SnakeParams = SnakeParams()) -> mujoco.MjModel:
+def build_model(kind: Kind, params: SnakeParams = SnakeParams(),
+                active_per_segment: int = ACTIVE_PER_SEGMENT) -> mujoco.MjModel:
     """Compiled model of :func:`build_spec`."""
-    return build_spec(kind, params).compile()
+    return build_spec(kind, params, active_per_segment).compile()
 
 
 def channel_map(model: mujoco.MjModel) -> np.ndarray:
@@ -281,16 +312,25 @@ def block_series(state: np.ndarray, sensordata: np.ndarray, model: mujoco.MjMode
     integrates, with control k applied. ``nstep`` must be a multiple of ``substeps``.
 
     Returns ``com_vel`` (nbatch, nstep/substeps, 2) m/s at the 50 Hz control instants,
-    ``power_w`` (nbatch, nstep) sum_j |tau_j omega_j| over actuated joints, ``time_s``
+    ``power_w`` (nbatch, nstep) eq. 6 per hinge, sum_j |tau_j omega_j| over actuated joints,
+    ``power_seg_w`` (nbatch, nstep) eq. 6 per segment actuator, sum_n |sum_{j in n} tau_j
+    omega_j| over the 5 control channels (equal to ``power_w`` for the rigid robot), ``time_s``
     (nbatch, nstep) and ``root_xy`` (nbatch, nstep/substeps, 2) m.
     """
     lay = sensor_layout(model)
+    work = sensordata[..., lay.force] * sensordata[..., lay.velocity]  # (nbatch, nstep, nu) W
     return {
         "com_vel": sensordata[:, ::substeps, lay.com_vel][..., :2],
-        "power_w": np.abs(sensordata[..., lay.force] * sensordata[..., lay.velocity]).sum(-1),
+        "power_w": np.abs(work).sum(-1),
+        "power_seg_w": np.abs(work @ channel_onehot(model)).sum(-1),
         "time_s": state[..., 0],
         "root_xy": state[:, ::substeps, 1:3],
     }
+
+
+def channel_onehot(model: mujoco.MjModel) -> np.ndarray:
+    """(nu, 5) matrix that sums per-actuator values into their control channels."""
+    return np.eye(N_SEGMENTS)[channel_map(model)]
 
 
 def concat_series(blocks: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
@@ -305,7 +345,8 @@ def summarize(series: dict[str, np.ndarray], max_speed_m_s: float = 1.0
     ``speed_m_s``: eq. 5, mean over the T control steps of the CoM speed sqrt(vx^2 + vy^2).
     ``power_w``: eq. 6 without its extra Delta t, the time mean of sum_j |tau_j omega_j|
     over all actuated joints and physics steps, in W; the paper's printed P equals
-    ``power_w * 0.02 s`` (J per control step). ``net_speed_m_s``: straight-line head
+    ``power_w * 0.02 s`` (J per control step). ``power_seg_w``: the same with one actuator
+    per segment, |tau_n sum_{j in n} omega_j| (see :func:`block_series`). ``net_speed_m_s``: straight-line head
     displacement over the run / duration. ``speed_cv``: std / mean of the CoM speed.
     ``unstable``: NaN/inf, a MuJoCo reset (time not increasing) or a CoM speed above
     ``max_speed_m_s``; flagged gaits are kept (their numbers are not trusted).
@@ -324,6 +365,7 @@ def summarize(series: dict[str, np.ndarray], max_speed_m_s: float = 1.0
         mean_speed = speed.mean(axis=1)
         cv = speed.std(axis=1) / mean_speed
     return {"speed_m_s": mean_speed, "power_w": series["power_w"].mean(axis=1),
+            "power_seg_w": series["power_seg_w"].mean(axis=1),
             "net_speed_m_s": net, "speed_cv": cv, "unstable": ~finite | reset | too_fast}
 
 
@@ -340,11 +382,12 @@ def initial_state(model: mujoco.MjModel) -> np.ndarray:
 def simulate_gait(kind: Kind, amplitude: float, omega: float, phi_deg: float,
                   n_control_steps: int, params: SnakeParams = SnakeParams(),
                   ) -> dict[str, np.ndarray]:
-    """One gait with a plain ``mj_step`` loop (reference and tests). Returns the metrics of
-    :func:`summarize` for a batch of one plus ``com_vel`` (T, 2) at 50 Hz, ``qpos`` (T, nq)
-    at 50 Hz, ``net_power_w`` (mean of sum_j tau_j omega_j, signed), ``negative_work_fraction``
-    (share of sum |tau omega| that is negative work) and ``time_at_limit`` (mean share of
-    actuated joints within 5 % of their range limit)."""
+    """One gait with a plain ``mj_step`` loop (reference, energy budget and tests). Returns
+    the metrics of :func:`summarize` for a batch of one plus ``com_vel`` (T, 2) at 50 Hz,
+    ``qpos`` (T, nq) at 50 Hz, ``net_power_w`` (mean of sum_j tau_j omega_j, signed),
+    ``negative_work_fraction`` (share of sum |tau omega| that is negative work),
+    ``time_at_limit`` (mean share of actuated joints within 5 % of their range limit) and
+    ``budget``, the run's energy budget (J, see :func:`energy_budget_terms`)."""
     model = build_model(kind, params)
     data = mujoco.MjData(model)
     limit = params.soft_torque_limit if kind == "soft" else params.rigid_torque_limit
@@ -358,9 +401,12 @@ def simulate_gait(kind: Kind, amplitude: float, omega: float, phi_deg: float,
     active = np.array([model.actuator_trnid[i, 0] for i in range(model.nu)])
     qadr, top = model.jnt_qposadr[active], model.jnt_range[active, 1]
     at_limit = np.empty(nstep)
+    ledger = _Ledger(model)
     for k in range(nstep):
         data.ctrl[:] = ctrl[k]
+        v0 = data.qvel.copy()
         mujoco.mj_step(model, data)
+        ledger.add(data, v0)
         mujoco.mj_getState(model, data, state[0, k], spec)
         sens[0, k] = data.sensordata
         at_limit[k] = np.mean(np.abs(data.qpos[qadr]) > 0.95 * top)
@@ -373,4 +419,69 @@ def simulate_gait(kind: Kind, amplitude: float, omega: float, phi_deg: float,
     out["time_at_limit"] = float(at_limit.mean())
     out["com_vel"] = series["com_vel"][0]
     out["qpos"] = state[0, ::params.substeps, 1:1 + model.nq]
+    out["budget"] = ledger.terms(data)
+    return out
+
+
+class _Ledger:
+    """Accumulates the work of each generalised force over ``mj_step`` calls (semi-implicit
+    Euler with implicit joint damping): the forces MuJoCo evaluated at the start of a step
+    times the step's mean velocity (v_k + v_k+1) / 2 times dt; damping acts at v_k+1."""
+
+    def __init__(self, model: mujoco.MjModel):
+        self.model = model
+        self.dt = model.opt.timestep
+        self.w = {"actuator": 0.0, "fluid": 0.0, "damping_active": 0.0, "damping_passive": 0.0,
+                  "limits": 0.0, "spring": 0.0, "actuator_abs_hinge": 0.0}
+        dofs = model.jnt_dofadr
+        self.active = np.zeros(model.nv, bool)
+        self.passive = np.zeros(model.nv, bool)
+        for j in range(1, model.njnt):
+            if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE and j > 2:
+                (self.active if model.jnt_limited[j] else self.passive)[dofs[j]] = True
+        self.e_spring0 = 0.0
+
+    def add(self, data: mujoco.MjData, v0: np.ndarray) -> None:
+        v1 = data.qvel
+        vm = 0.5 * (v0 + v1) * self.dt
+        d = self.model.dof_damping
+        self.w["actuator"] += float(data.qfrc_actuator @ vm)
+        self.w["actuator_abs_hinge"] += float(np.abs(data.actuator_force * data.actuator_velocity).sum()) * self.dt
+        self.w["fluid"] += float(data.qfrc_fluid @ vm)
+        damp = -d * v1 * vm
+        self.w["damping_active"] += float(damp[self.active].sum())
+        self.w["damping_passive"] += float(damp[self.passive].sum())
+        self.w["limits"] += float(data.qfrc_constraint @ vm)
+        self.w["spring"] += float(data.qfrc_spring @ vm)
+
+    def terms(self, data: mujoco.MjData) -> dict[str, float]:
+        return energy_budget_terms(self.model, data, self.w)
+
+
+def energy_budget_terms(model: mujoco.MjModel, data: mujoco.MjData, work: dict[str, float]
+                        ) -> dict[str, float]:
+    """The energy budget of a run from rest (J): ``actuator`` net work of the motors on the
+    joints, the losses ``fluid``, ``damping_active`` (actuated hinges' damping),
+    ``damping_passive`` (the elastomer's damping) and ``limits`` (work absorbed by the joint
+    limit constraints), the stored ``elastic`` (passive springs) and ``kinetic`` energy at
+    the end (rotor inertia included), ``residual`` = actuator - losses - stored and
+    ``closure`` = |residual| / actuator. ``actuator_abs_hinge``: eq. 6's sum |tau omega| dt."""
+    q = data.qpos
+    k = model.jnt_stiffness
+    elastic = 0.0
+    for j in range(model.njnt):
+        if k[j] > 0:
+            a = model.jnt_qposadr[j]
+            elastic += 0.5 * k[j] * (q[a] - model.qpos_spring[a]) ** 2
+    mujoco.mj_forward(model, data)
+    mv = np.zeros(model.nv)
+    mujoco.mj_mulM(model, data, mv, data.qvel)  # M includes the rotor inertia (armature)
+    kinetic = 0.5 * float(data.qvel @ mv)
+    out = {"actuator": work["actuator"], "actuator_abs_hinge": work["actuator_abs_hinge"],
+           "fluid": -work["fluid"], "damping_active": -work["damping_active"],
+           "damping_passive": -work["damping_passive"], "limits": -work["limits"],
+           "elastic": elastic, "kinetic": kinetic, "spring_work": work["spring"]}
+    losses = out["fluid"] + out["damping_active"] + out["damping_passive"] + out["limits"]
+    out["residual"] = out["actuator"] - losses - elastic - kinetic
+    out["closure"] = abs(out["residual"]) / max(abs(out["actuator"]), 1e-300)
     return out
