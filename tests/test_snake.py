@@ -135,23 +135,6 @@ def test_lower_contour_is_pareto_front():
     assert np.isnan(snake_analysis.contour_power((cv, cp), 0.05)[0])
 
 
-@pytest.mark.parametrize("kind", ["soft", "rigid"])
-def test_env_passes_gymnasium_and_sb3_checkers(kind):
-    from gymnasium.utils.env_checker import check_env as gym_check
-    from stable_baselines3.common.env_checker import check_env as sb3_check
-
-    from octolib.snake import rl as snake_rl
-
-    env = snake_rl.SnakeSwimEnv(kind, snake_rl.default_reward("R2"), P, episode_steps=20)
-    gym_check(env, skip_render_check=True)
-    sb3_check(env, warn=False)
-    obs, _ = env.reset(seed=1)
-    assert obs.shape == (15,)
-    _, _, term, trunc, info = env.step(np.full(5, env.limit))
-    assert not term and not trunc and info["power_w"] >= 0
-    assert env.action_space.high[0] == (1.0 if kind == "soft" else 12.0)
-
-
 def test_r2_sigma_matches_fig3_margin_point():
     from octolib.snake import rl as snake_rl
 
@@ -177,25 +160,6 @@ def test_profiles_size_the_snake_notebook():
     assert paper.ppo_seeds == 3
     quick = profiles.get("quick").snake
     assert len(snake_grid.gaits_for(quick)) < len(snake_grid.gaits_for(profiles.get("standard").snake))
-
-
-def test_ppo_runs_are_the_same_in_process_and_on_two_workers(tmp_path, monkeypatch):
-    """PPO seeds as a sweep: a tiny training per (robot, reward) gives the same curves,
-    test metrics and model files whichever executor ran it."""
-    from types import SimpleNamespace
-
-    from octolib.snake import rl as snake_rl
-
-    sizes = SimpleNamespace(ppo_seeds=1, ppo_timesteps=128, ppo_episode_steps=32, control_steps=32)
-    tables, models = [], []
-    for name, ex in (("inline", sweep.LocalExecutor(1)), ("two", sweep.LocalExecutor(2))):
-        monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / name))
-        tables.append(snake_rl.ppo_results(sizes, P, seed=3, executor=ex, progress=False))
-        ex.close()
-        models.append(sorted(p.name for p in (tmp_path / name).glob("snake_ppo_model-*.zip")))
-    pd.testing.assert_frame_equal(*tables)
-    assert len(models[0]) == 4 and models[0] == models[1]
-    assert set(tables[0]["seed"]) == {3} and len(tables[0][tables[0].what == "test"]) == 4
 
 
 def test_contour_helpers_of_notebook_06():

@@ -56,7 +56,8 @@ class SnakeSizes:
     """Notebook 06, soft vs rigid snake (Li et al. 2023).
 
     The gait grid is Table 1 (18 omega x 20 A x 10 phi) keeping every k-th value of each
-    axis (the last value always kept); ``paper`` keeps all 3,600 gaits.
+    axis (the last value always kept); ``paper`` keeps all 3,600 gaits. Every grid, ablation
+    and sensitivity run uses ``control_steps`` (the paper's 1,000 except at ``quick``).
     """
 
     omega_every: int  # keep every k-th of the 18 temporal frequencies
@@ -66,13 +67,13 @@ class SnakeSizes:
     chunk_gaits: int  # gaits per cached parquet chunk (resumable grid)
     convergence_steps: int  # control steps of the physics-timestep check
     ablation_ranges_deg: tuple[float, ...]  # rigid joint ranges of Fig. 7A
-    ablation_torques: tuple[float, ...]  # rigid torque limits (paper units) of Fig. 7B
+    ablation_torques: tuple[float, ...]  # rigid torque limits (paper units): Fig. 7B's 1/3/6/9/12 and limits that bind
     ppo_timesteps: int  # PPO environment steps per (robot, reward, seed); 0 skips PPO
     ppo_seeds: int  # random seeds per (robot, reward)
     ppo_episode_steps: int  # control steps per PPO episode (paper: 1000)
-    stiffness_values: tuple[float, ...]  # passive-hinge stiffnesses (N m/rad) of the soft sensitivity run
-    stiffness_every: tuple[int, int, int]  # its Table 1 sub-sampling (omega, A, phi)
-    stiffness_control_steps: int  # its control steps per test
+    sensitivity_omega: tuple[float, ...]  # gaits of the one-at-a-time sensitivity runs (rad/s),
+    sensitivity_amplitude: tuple[float, ...]  # ... amplitudes (paper units)
+    sensitivity_phi_deg: tuple[float, ...]  # ... phase lags (deg), all Table 1 values
 
 
 @dataclass(frozen=True)
@@ -127,10 +128,10 @@ PROFILES: dict[str, Profile] = {
         posture=PostureSizes(dqn_timesteps=20_000, eval_episodes=100, twin_episodes=5),
         snake=SnakeSizes(omega_every=4, amplitude_every=4, phi_every=5, control_steps=250,
                          chunk_gaits=16, convergence_steps=150,
-                         ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(1, 3, 6, 9, 12),
-                         ppo_timesteps=1024, ppo_seeds=1, ppo_episode_steps=250,
-                         stiffness_values=(5e-4,), stiffness_every=(9, 10, 10),
-                         stiffness_control_steps=100),
+                         ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(0.25, 0.5, 1, 2, 3, 6, 9, 12),
+                         ppo_timesteps=2048, ppo_seeds=1, ppo_episode_steps=250,
+                         sensitivity_omega=(1.1, 2.1), sensitivity_amplitude=(0.2, 0.5, 1.0),
+                         sensitivity_phi_deg=(72.0,)),
         biped=BipedSizes(straight_cycles=2, turn_cycles=2, dt_check_cycles=2, strip_frames=6,
                          video_cycles=1, video_fps=15, render_width=320, render_height=240),
         speed=SpeedSizes(periods_s=(0.3, 0.6, 1.0), trials=3, cycles=1),
@@ -144,12 +145,13 @@ PROFILES: dict[str, Profile] = {
         model=ModelSizes(epochs=400, sweep_depths=(1, 3, 5, 7, 9), sweep_widths=(16, 32, 64, 128),
                          sweep_epochs=150),
         posture=PostureSizes(dqn_timesteps=150_000, eval_episodes=500, twin_episodes=40),
-        snake=SnakeSizes(omega_every=2, amplitude_every=3, phi_every=3, control_steps=1000,
+        snake=SnakeSizes(omega_every=3, amplitude_every=3, phi_every=2, control_steps=1000,
                          chunk_gaits=16, convergence_steps=500,
-                         ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(1, 3, 6, 9, 12),
-                         ppo_timesteps=20480, ppo_seeds=1, ppo_episode_steps=1000,
-                         stiffness_values=(1e-4, 5e-4, 2e-3, 8e-3), stiffness_every=(4, 4, 5),
-                         stiffness_control_steps=250),
+                         ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(0.25, 0.5, 1, 2, 3, 6, 9, 12),
+                         ppo_timesteps=40960, ppo_seeds=1, ppo_episode_steps=1000,
+                         sensitivity_omega=(1.1, 1.6, 2.1, 3.1),
+                         sensitivity_amplitude=(0.2, 0.4, 0.7, 1.0),
+                         sensitivity_phi_deg=(54.0, 90.0)),
         biped=BipedSizes(straight_cycles=6, turn_cycles=4, dt_check_cycles=4, strip_frames=8,
                          video_cycles=2, video_fps=20, render_width=480, render_height=320),
         speed=SpeedSizes(periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=10, cycles=2),
@@ -166,10 +168,11 @@ PROFILES: dict[str, Profile] = {
         posture=PostureSizes(dqn_timesteps=500_000, eval_episodes=1000, twin_episodes=200),
         snake=SnakeSizes(omega_every=1, amplitude_every=1, phi_every=1, control_steps=1000,
                          chunk_gaits=32, convergence_steps=1000,
-                         ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(1, 3, 6, 9, 12),
+                         ablation_ranges_deg=(12, 24, 36, 48), ablation_torques=(0.25, 0.5, 1, 2, 3, 6, 9, 12),
                          ppo_timesteps=2_000_000, ppo_seeds=3, ppo_episode_steps=1000,
-                         stiffness_values=(3e-5, 1e-4, 3e-4, 1e-3, 2e-3, 5e-3, 1e-2),
-                         stiffness_every=(2, 3, 3), stiffness_control_steps=1000),
+                         sensitivity_omega=(0.6, 1.1, 1.6, 2.1, 2.6, 3.1, 4.1),
+                         sensitivity_amplitude=(0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.3),
+                         sensitivity_phi_deg=(36.0, 54.0, 72.0, 90.0, 108.0)),
         biped=BipedSizes(straight_cycles=9, turn_cycles=8, dt_check_cycles=8, strip_frames=8,
                          video_cycles=4, video_fps=25, render_width=640, render_height=480),
         speed=SpeedSizes(periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=10, cycles=5),

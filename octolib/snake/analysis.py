@@ -72,9 +72,57 @@ def cheapest_near(df: pd.DataFrame, speed_m_s: float, tol_m_s: float) -> pd.Seri
     return near.loc[near["power_w"].idxmin()]
 
 
-def grid_contour(df: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
-    """The lower contour of the stable gaits of one grid table."""
-    return lower_contour(*stable(df)[["speed_m_s", "power_w"]].to_numpy().T)
+def grid_contour(df: pd.DataFrame, power: str = "power_w") -> tuple[np.ndarray, np.ndarray]:
+    """The lower contour of the stable gaits of one grid table (``power``: "power_w", eq. 6
+    per hinge, or "power_seg_w", per segment actuator)."""
+    return lower_contour(*stable(df)[["speed_m_s", power]].to_numpy().T)
+
+
+def iso_speed_power(df: pd.DataFrame, v_m_s: float, power: str = "power_w") -> dict:
+    """Least power (W) needed for ``v_m_s`` by iso-speed interpolation: for each (omega, phi)
+    of one robot's stable gaits, V and P are interpolated linearly along the amplitude to the
+    first amplitude where V reaches ``v_m_s``; the cheapest (omega, phi) wins. Returns
+    ``power_w`` (NaN if no (omega, phi) reaches the speed), ``omega``, ``phi_deg``,
+    ``amplitude`` (interpolated) and ``n_lines`` (how many (omega, phi) reach it)."""
+    best = {"power_w": np.nan, "omega": np.nan, "phi_deg": np.nan, "amplitude": np.nan, "n_lines": 0}
+    for (w, ph), g in stable(df).groupby(["omega", "phi_deg"]):
+        g = g.sort_values("amplitude")
+        a, v, p = (g[c].to_numpy(float) for c in ("amplitude", "speed_m_s", power))
+        for i in range(len(a) - 1):
+            lo, hi = sorted((v[i], v[i + 1]))
+            if lo <= v_m_s <= hi and hi > lo:
+                t = (v_m_s - v[i]) / (v[i + 1] - v[i])
+                pw = p[i] + t * (p[i + 1] - p[i])
+                best["n_lines"] += 1
+                if not pw >= best["power_w"]:
+                    best.update(power_w=float(pw), omega=float(w), phi_deg=float(ph),
+                                amplitude=float(a[i] + t * (a[i + 1] - a[i])))
+                break
+    return best
+
+
+POWER_READINGS = {"per hinge": "power_w", "per segment": "power_seg_w"}
+
+
+def headline(grid: pd.DataFrame, v_m_s: float) -> pd.DataFrame:
+    """P_soft / P_rigid at ``v_m_s`` for both readings of eq. 6 (per hinge, per segment
+    actuator) and both methods (lower contour, iso-speed interpolation along A). Columns
+    ``reading``, ``method``, ``P_soft_w``, ``P_rigid_w``, ``ratio_pct`` (NaN where a robot
+    does not reach the speed), ``note``."""
+    rows = []
+    for reading, col in POWER_READINGS.items():
+        c = {k: grid_contour(grid[grid.robot == k], col) for k in ("soft", "rigid")}
+        pc = {k: float(contour_power(c[k], v_m_s)[0]) for k in c}
+        iso = {k: iso_speed_power(grid[grid.robot == k], v_m_s, col) for k in c}
+        for method, pk, note in (
+                ("contour", pc, ""),
+                ("iso-speed", {k: iso[k]["power_w"] for k in iso},
+                 "; ".join(f"{k}: omega {iso[k]['omega']:g}, phi {iso[k]['phi_deg']:g}, A {iso[k]['amplitude']:.3f}"
+                           for k in iso))):
+            ratio = 100 * pk["soft"] / pk["rigid"] if np.isfinite(pk["soft"]) and np.isfinite(pk["rigid"]) else np.nan
+            rows.append({"reading": reading, "method": method, "P_soft_w": pk["soft"],
+                         "P_rigid_w": pk["rigid"], "ratio_pct": ratio, "note": note})
+    return pd.DataFrame(rows)
 
 
 def steady_speed_cv(com_vel: np.ndarray) -> float:
@@ -102,21 +150,37 @@ def powers_at(contours: dict[float, tuple[np.ndarray, np.ndarray]], v_m_s: float
     return v_ref, {k: float(contour_power(c, v_ref)[0]) for k, c in contours.items()}
 
 
-def stiffness_table(stiff: pd.DataFrame, v_m_s: float):
-    """The stiffness sweep (:func:`octolib.snake.grid.stiffness_sweep`) reduced to contours:
-    returns (rigid contour, {stiffness: soft contour}, table with, per stiffness, the soft
-    robot's top speed, P_soft / P_rigid at ``v_m_s`` (%), the share of common speeds where
-    soft is cheaper (%) and its unstable gaits)."""
-    c_rig = grid_contour(stiff[stiff.robot == "rigid"])
-    soft, rows = {}, []
-    for k, g in stiff[stiff.robot == "soft"].groupby("passive_stiffness"):
-        c = soft[k] = grid_contour(g)
-        vs = common_speeds(c, c_rig, 40)
-        rows.append({"passive_stiffness_Nm_per_rad": k, "soft_max_speed_m_s": float(g.speed_m_s.max()),
-                     f"ratio_at_{v_m_s}_%": 100 * float(contour_power(c, v_m_s)[0]
-                                                        / contour_power(c_rig, v_m_s)[0]),
-                     "soft_below_rigid_%": 100 * float(np.mean(contour_power(c, vs)
-                                                               < contour_power(c_rig, vs)))
-                     if len(vs) else np.nan,
-                     "unstable": int(g.unstable.sum())})
-    return c_rig, soft, pd.DataFrame(rows)
+def sensitivity_table(sens: pd.DataFrame, v_m_s: float) -> pd.DataFrame:
+    """The sensitivity runs (:func:`octolib.snake.grid.sensitivity_grids`) reduced to the
+    headline: per (parameter, value), P_soft / P_rigid at ``v_m_s`` per hinge and per
+    segment by iso-speed interpolation (%; NaN where a robot does not reach the speed), and
+    the number of unstable gaits."""
+    rows = []
+    for (name, value), g in sens.groupby(["parameter", "value"], dropna=False, sort=False):
+        row = {"parameter": name, "value": value}
+        for reading, col in POWER_READINGS.items():
+            p = {k: iso_speed_power(g[g.robot == k], v_m_s, col)["power_w"] for k in ("soft", "rigid")}
+            row[f"ratio {reading}_%"] = 100 * p["soft"] / p["rigid"]
+        row["unstable"] = int(g.unstable.sum())
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def budget_table(budgets: dict[str, dict[str, float]]) -> pd.DataFrame:
+    """Energy budgets (:func:`octolib.snake.twin.energy_budget_terms`, J) as shares of each
+    robot's net actuator work (%), one row per robot."""
+    rows = []
+    for k, b in budgets.items():
+        w = b["actuator"]
+        rows.append({"robot": k, "actuator_work_uJ": 1e6 * w,
+                     **{f"{t}_%": 100 * b[t] / w for t in ("fluid", "damping_active", "damping_passive",
+                                                           "limits", "elastic", "kinetic", "residual")},
+                     "closure_%": 100 * b["closure"]})
+    return pd.DataFrame(rows).set_index("robot")
+
+
+def binding_limits(grid: pd.DataFrame, limits: tuple[float, ...]) -> dict[float, float]:
+    """Share of a grid's gaits (%) whose gait torque A exceeds each torque limit (paper
+    units), i.e. where the limit clips the gait equation."""
+    a = grid["amplitude"].to_numpy(float)
+    return {float(l): 100 * float(np.mean(a > l)) for l in limits}

@@ -180,32 +180,66 @@ def robot_grids(sizes, params: snake.SnakeParams = snake.SnakeParams(),
 def ablation_grids(sizes, params: snake.SnakeParams = snake.SnakeParams(),
                    executor: sweep.Executor | None = None) -> pd.DataFrame:
     """Fig. 7: the rigid robot's grid with other joint ranges (deg) and torque limits (paper
-    units). Columns of :func:`grid` plus ``ablation`` ("range_deg" or "torque_limit") and
-    ``value``."""
+    units), at the profile's run length. Columns of :func:`grid` plus ``ablation``
+    ("range_deg" or "torque_limit") and ``value``. Grids share the main grid's cache name,
+    so the default robot (36 deg, limit 12) is computed once."""
     gaits = gaits_for(sizes)
     out = []
     for what, values, field in (("range_deg", sizes.ablation_ranges_deg, "rigid_range_deg"),
                                 ("torque_limit", sizes.ablation_torques, "rigid_torque_limit")):
         for v in values:
-            df = grid("snake_ablation", "rigid", params.with_(**{field: float(v)}), gaits,
+            df = grid("snake_grid", "rigid", params.with_(**{field: float(v)}), gaits,
                       sizes.control_steps, sizes.chunk_gaits, executor)
             out.append(df.assign(ablation=what, value=float(v)))
     return pd.concat(out, ignore_index=True)
 
 
-def stiffness_sweep(sizes, params: snake.SnakeParams = snake.SnakeParams(),
-                    executor: sweep.Executor | None = None) -> pd.DataFrame:
-    """Sensitivity of the soft robot to its elastomer: the soft grid for each passive
-    stiffness in ``sizes.stiffness_values`` (damping scaled with it, keeping the default
-    damping / stiffness ratio of 1 ms), plus the rigid robot on the same gaits. Columns of
-    :func:`grid` plus ``passive_stiffness`` (NaN for the rigid rows)."""
-    gaits = table1_gaits(*sizes.stiffness_every)
-    steps = sizes.stiffness_control_steps
-    ratio = params.passive_damping_nms / params.passive_stiffness_nm_per_rad
-    out = [grid("snake_stiffness", "rigid", params, gaits, steps, sizes.chunk_gaits, executor
-                ).assign(passive_stiffness=np.nan)]
-    for k in sizes.stiffness_values:
-        p = params.with_(passive_stiffness_nm_per_rad=float(k), passive_damping_nms=float(k) * ratio)
-        out.append(grid("snake_stiffness", "soft", p, gaits, steps, sizes.chunk_gaits, executor
-                        ).assign(passive_stiffness=float(k)))
+#: The unknowns the paper does not give, each with a documented plausible range around our
+#: default (one-at-a-time sensitivity, issue 16 item 5). ``robots`` says which robot a
+#: parameter changes. Elastomer: stiffness and damping together (damping / stiffness = 1 ms),
+#: a quarter to four times the default; joint damping: none to four times; rotor inertia
+#: (armature): a third to three times; torque scale: half to twice (the amplitude range then
+#: spans slower or faster gaits).
+SENSITIVITY: dict[str, tuple[tuple[str, ...], tuple[float, ...]]] = {
+    "passive_stiffness_nm_per_rad": (("soft",), (5.0e-4, 8.0e-3)),
+    "joint_damping_nms": (("soft", "rigid"), (0.0, 4.0e-6)),
+    "armature_kgm2": (("soft", "rigid"), (1.0e-8, 1.0e-7)),
+    "torque_scale_nm": (("soft", "rigid"), (1.5e-5, 6.0e-5)),
+}
+
+
+def sensitivity_params(params: snake.SnakeParams, name: str, value: float) -> snake.SnakeParams:
+    """``params`` with one unknown set to ``value`` (the elastomer's damping follows its
+    stiffness at the default ratio)."""
+    if name not in SENSITIVITY:
+        raise ValueError(f"unknown sensitivity parameter {name!r}: expected one of {list(SENSITIVITY)}")
+    if name == "passive_stiffness_nm_per_rad":
+        ratio = params.passive_damping_nms / params.passive_stiffness_nm_per_rad
+        return params.with_(passive_stiffness_nm_per_rad=value, passive_damping_nms=value * ratio)
+    return params.with_(**{name: value})
+
+
+def sensitivity_gaits(sizes) -> pd.DataFrame:
+    """The sensitivity runs' gaits: every combination of the profile's values."""
+    W, A, P = np.meshgrid(sizes.sensitivity_omega, sizes.sensitivity_amplitude,
+                          sizes.sensitivity_phi_deg, indexing="ij")
+    return pd.DataFrame({"omega": W.ravel(), "amplitude": A.ravel(), "phi_deg": P.ravel()})
+
+
+def sensitivity_grids(sizes, params: snake.SnakeParams = snake.SnakeParams(),
+                      executor: sweep.Executor | None = None) -> pd.DataFrame:
+    """Both robots on :func:`sensitivity_gaits` at the default parameters and with each
+    unknown of :data:`SENSITIVITY` at the ends of its range (the other robot at its
+    default when the unknown is not its own). Columns of :func:`grid` plus ``parameter``
+    ("default" or a field of :class:`~octolib.snake.twin.SnakeParams`) and ``value``."""
+    gaits = sensitivity_gaits(sizes)
+    run = lambda kind, p: grid("snake_sensitivity", kind, p, gaits, sizes.control_steps,
+                               sizes.chunk_gaits, executor)
+    base = {k: run(k, params) for k in ("soft", "rigid")}
+    out = [pd.concat(list(base.values())).assign(parameter="default", value=np.nan)]
+    for name, (robots, values) in SENSITIVITY.items():
+        for v in values:
+            p = sensitivity_params(params, name, float(v))
+            frames = [run(k, p) if k in robots else base[k] for k in ("soft", "rigid")]
+            out.append(pd.concat(frames).assign(parameter=name, value=float(v)))
     return pd.concat(out, ignore_index=True)
