@@ -7,6 +7,17 @@ import numpy as np
 from octolib.snake import twin as snake
 
 
+CAMERA_DISTANCE_M = 0.35
+
+
+def metres_per_pixel(kind: snake.Kind, params: snake.SnakeParams, height: int = 200) -> float:
+    """Scale of :func:`render_frames` at the robot's plane (m per pixel): the top camera
+    at ``CAMERA_DISTANCE_M`` sees 2 d tan(fovy / 2) over ``height`` pixels."""
+    model = snake.build_model(kind, params)
+    fovy = np.radians(model.vis.global_.fovy)
+    return float(2 * CAMERA_DISTANCE_M * np.tan(fovy / 2) / height)
+
+
 def render_frames(kind: snake.Kind, qpos: np.ndarray, params: snake.SnakeParams,
                   width: int = 480, height: int = 200) -> list[np.ndarray]:
     """Top views of the robot at the given joint positions ``qpos`` (k, nq); camera centred
@@ -15,7 +26,7 @@ def render_frames(kind: snake.Kind, qpos: np.ndarray, params: snake.SnakeParams,
     data = mujoco.MjData(model)
     cam = mujoco.MjvCamera()
     cam.type = mujoco.mjtCamera.mjCAMERA_FREE
-    cam.elevation, cam.azimuth, cam.distance = -90.0, 90.0, 0.35
+    cam.elevation, cam.azimuth, cam.distance = -90.0, 90.0, CAMERA_DISTANCE_M
     frames = []
     with mujoco.Renderer(model, height, width) as r:
         for q in qpos:

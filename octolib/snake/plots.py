@@ -41,10 +41,20 @@ def grid_scatter(grid: pd.DataFrame, contours: dict[str, Contour], v_mark_m_s: f
 
 def power_ratio(speeds_m_s: np.ndarray, p_soft_w: np.ndarray, p_rigid_w: np.ndarray,
                 contours: dict[str, Contour], v_paper_m_s: float, paper_pct: float) -> plt.Figure:
-    """P_soft / P_rigid along the common contour speeds, and the cost of transport."""
+    """P_soft / P_rigid along the common contour speeds, and the cost of transport. The ratio
+    axis is set by the ratios above 0.005 m/s (near V = 0 both powers vanish and their
+    ratio spikes); points outside it are clipped to the frame and said so."""
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.6))
-    a1.plot(speeds_m_s, 100 * p_soft_w / p_rigid_w, color=COLORS["soft"], lw=2, label="this run")
+    ratio = 100 * p_soft_w / p_rigid_w
+    a1.plot(speeds_m_s, ratio, color=COLORS["soft"], lw=2, label="this run")
     a1.axhline(100, color="k", lw=0.8)
+    core = ratio[(speeds_m_s > 0.005) & np.isfinite(ratio)]
+    if len(core):
+        top = max(110.0, 1.15 * float(core.max()), 1.2 * paper_pct)
+        a1.set_ylim(0, top)
+        if np.nanmax(ratio) > top:
+            a1.text(0.02, 0.96, f"clipped: up to {np.nanmax(ratio):.0f} % below 0.005 m/s",
+                    transform=a1.transAxes, fontsize=7, va="top")
     a1.plot([v_paper_m_s], [paper_pct], "o", color=COLORS["paper"],
             label=f"paper: {paper_pct:.2f} % at {v_paper_m_s} m/s")
     a1.set_xlabel("V (m/s)"); a1.set_ylabel("P_soft / P_rigid on the contours (%)")
@@ -112,28 +122,79 @@ def ablation(abl_contours: dict[tuple[str, float], Contour]) -> plt.Figure:
     """Rigid-robot lower contours for each joint range and torque limit (Fig. 7)."""
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), sharey=True)
     for ax, what, label in ((axes[0], "range_deg", "joint range ± {:.0f}°"),
-                            (axes[1], "torque_limit", "torque limit ± {:.0f}")):
+                            (axes[1], "torque_limit", "torque limit ± {:g}")):
         values = sorted(v for w, v in abl_contours if w == what)
         for i, v in enumerate(values):
             c = abl_contours[(what, v)]
-            ax.plot(c[0], 1e3 * c[1], "o-", ms=2, lw=1.5, color=plt.cm.viridis(i / 4),
-                    label=label.format(v))
+            ax.plot(c[0], 1e3 * c[1], "o-", ms=2, lw=1.5 if v < 2 or what == "range_deg" else 3 - 0.25 * i,
+                    color=plt.cm.viridis(i / max(1, len(values) - 1)), label=label.format(v))
         ax.set_yscale("log"); ax.set_xlabel("V (m/s)"); ax.legend(fontsize=8)
     axes[0].set_ylabel("P on the lower contour (mW)")
-    axes[0].set_title("rigid robot: joint range"); axes[1].set_title("rigid robot: torque limit")
+    axes[0].set_title("rigid robot: joint range")
+    axes[1].set_title("rigid robot: torque limit (>= 2 cannot bind: curves overlay)", fontsize=9)
     return fig
 
 
-def stiffness(rigid_contour: Contour, soft_contours: dict[float, Contour], n_gaits: int,
-              control_steps: int) -> plt.Figure:
-    """The rigid contour against the soft one for each passive stiffness (N m/rad)."""
-    fig, ax = plt.subplots(figsize=(6.5, 4))
-    ax.plot(rigid_contour[0], 1e3 * rigid_contour[1], color=COLORS["rigid"], lw=2.5, label="rigid")
-    n = len(soft_contours)
-    for i, (k, c) in enumerate(sorted(soft_contours.items())):
-        ax.plot(c[0], 1e3 * c[1], "o-", ms=2, color=plt.cm.Greens(0.4 + 0.6 * i / max(1, n - 1)),
-                label=f"soft, k = {k:g} N m/rad")
-    ax.set_yscale("log"); ax.set_xlabel("V (m/s)"); ax.set_ylabel("P on the lower contour (mW)")
-    ax.set_title(f"Soft robot vs passive stiffness ({n_gaits} gaits x {control_steps} steps)")
-    ax.legend(fontsize=8)
+def energy_budget(table: pd.DataFrame) -> plt.Figure:
+    """Where each robot's actuator work goes (:func:`octolib.snake.analysis.budget_table`):
+    stacked shares of the net actuator work (%)."""
+    parts = [("fluid_%", "fluid (the swimming)", "#4c72b0"),
+             ("damping_active_%", "joint damping (actuated hinges)", "#dd8452"),
+             ("damping_passive_%", "elastomer damping (passive hinges)", "#55a868"),
+             ("limits_%", "joint-limit constraints", "#c44e52"),
+             ("elastic_%", "elastic energy at the end", "#8172b3"),
+             ("kinetic_%", "kinetic energy at the end", "#937860"),
+             ("residual_%", "residual (budget error)", "#bbbbbb")]
+    fig, ax = plt.subplots(figsize=(7.5, 2.8))
+    robots = list(table.index)
+    left = np.zeros(len(robots))
+    for col, label, color in parts:
+        w = table[col].to_numpy(float)
+        ax.barh(robots, w, left=left, color=color, label=label)
+        for i, (x, wi) in enumerate(zip(left, w)):
+            if wi > 6:
+                ax.text(x + wi / 2, i, f"{wi:.0f}", ha="center", va="center", fontsize=8, color="w")
+        left = left + np.clip(w, 0, None)
+    ax.set_xlabel("share of the net actuator work over the run (%)")
+    ax.set_xlim(0, max(100.0, float(left.max())) * 1.02)
+    ax.set_title("Energy budget of the selected gaits near 0.024 m/s")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.tight_layout()
+    return fig
+
+
+def sensitivity(table: pd.DataFrame, paper_pct: float) -> plt.Figure:
+    """P_soft / P_rigid at 0.024 m/s (iso-speed, both readings) for each one-at-a-time
+    change of an unknown (:func:`octolib.snake.analysis.sensitivity_table`)."""
+    labels = [("default" if p == "default" else f"{p} = {v:g}") for p, v in zip(table.parameter, table.value)]
+    y = np.arange(len(table))
+    fig, ax = plt.subplots(figsize=(7, 0.32 * len(table) + 1.2))
+    ax.barh(y - 0.2, table["ratio per hinge_%"], height=0.4, color=COLORS["soft"], label="per hinge")
+    ax.barh(y + 0.2, table["ratio per segment_%"], height=0.4, color="#7fbfa6", label="per segment")
+    ax.axvline(100, color="k", lw=0.8)
+    ax.axvline(paper_pct, color=COLORS["paper"], ls=":", label=f"paper {paper_pct:.1f} %")
+    ax.set_yticks(y, labels, fontsize=7); ax.invert_yaxis()
+    ax.set_xlabel("P_soft / P_rigid at 0.024 m/s (%, iso-speed; missing bar: speed not reached)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def frames(runs: dict[str, dict], t_s: np.ndarray, params, n_frames: int = 4) -> plt.Figure:
+    """Top views of each selected gait over its second half, with a 5 cm scale bar (Fig. 10)."""
+    from octolib.snake import filming
+
+    fig, axes = plt.subplots(2, n_frames, figsize=(12, 3.2))
+    for row, k in enumerate(("rigid", "soft")):
+        q = runs[k]["qpos"]
+        picks = np.linspace(len(q) // 2, len(q) - 1, n_frames).astype(int)
+        imgs = filming.render_frames(k, q[picks], params)
+        px = 0.05 / filming.metres_per_pixel(k, params, imgs[0].shape[0])
+        for ax, img, i in zip(axes[row], imgs, picks):
+            ax.imshow(img); ax.set_xticks([]); ax.set_yticks([]); ax.grid(False)
+            h, w = img.shape[:2]
+            ax.plot([w - 12 - px, w - 12], [h - 12, h - 12], color="k", lw=2.5)
+            ax.text(w - 12 - px / 2, h - 18, "5 cm", ha="center", va="bottom", fontsize=7)
+            ax.set_title(f"{k}, t = {t_s[i]:.2f} s", fontsize=8)
+    fig.suptitle("Selected gaits, top view (counterpart of Fig. 10)")
     return fig
