@@ -7,8 +7,12 @@ Compares, on the same model and the same number of threads:
 and the PPO environment's steps per second against raw control steps per second
 (``mj_step`` x substeps, no observation or reward).
 
+and, with ``--solvers``, raw rollout of the same gaits with the dense and the sparse
+Jacobian and the Newton and PGS solvers (the twin uses the fastest: dense + PGS), and the
+estimated time of the ``paper`` grid (3,600 gaits x 1,000 steps per robot) on N cores.
+
 Usage: .venv/bin/python benchmarks/grid_throughput.py [--kind soft] [--gaits 8]
-       [--steps 100] [--repeat 3] [--threads 2]
+       [--steps 100] [--repeat 3] [--threads 2] [--solvers]
 """
 from __future__ import annotations
 
@@ -49,6 +53,38 @@ def python_loop(kind, params, gaits, steps):
         float(np.mean(speed)), float(np.mean(power))
 
 
+def solvers(a, params, gaits) -> None:
+    """Interleaved medians of raw rollout for each (Jacobian, solver) on one model."""
+    J, S = mujoco.mjtJacobian, mujoco.mjtSolver
+    model = snake.build_model(a.kind, params)
+    ctrl = snake_grid.gait_controls(a.kind, params, gaits, a.steps, model)
+    x0 = np.repeat(snake.initial_state(model)[None], len(gaits), axis=0)
+    datas = [mujoco.MjData(model) for _ in range(a.threads)]
+    pool = mujoco.rollout.Rollout(nthread=a.threads)
+    combos = [(j, s) for j in (J.mjJAC_DENSE, J.mjJAC_SPARSE) for s in (S.mjSOL_NEWTON, S.mjSOL_PGS)]
+    times = {c: [] for c in combos}
+    speed = {}
+    for _ in range(a.repeat):
+        for j, s in combos:
+            model.opt.jacobian, model.opt.solver = j, s
+            t = time.perf_counter()
+            _, sens = pool.rollout(model, datas, x0, ctrl)
+            times[(j, s)].append(time.perf_counter() - t)
+            speed[(j, s)] = np.linalg.norm(sens[:, ::params.substeps, :2], axis=-1).mean()
+    pool.close()
+    nsteps = len(gaits) * ctrl.shape[1]
+    ref = speed[(J.mjJAC_DENSE, S.mjSOL_PGS)]
+    for (j, s), ts in times.items():
+        rate = nsteps / statistics.median(ts)
+        print(f"  {j.name:12s} {s.name:12s}: {rate:9.0f} physics steps/s on {a.threads} threads; "
+              f"mean V {speed[(j, s)]:.6f} ({100 * (speed[(j, s)] / ref - 1):+.4f} % vs dense PGS)")
+    model.opt.jacobian, model.opt.solver = J.mjJAC_DENSE, S.mjSOL_PGS
+    best = nsteps / statistics.median(times[(J.mjJAC_DENSE, S.mjSOL_PGS)]) / a.threads
+    hours = 3600 * 1000 * params.substeps / best / 3600
+    print(f"  paper grid ({a.kind}, 3,600 gaits x 1,000 steps): {hours:.2f} core-hours; "
+          f"{hours / 2:.2f} h on 2 cores, {60 * hours / 64:.1f} min on a 64-core Ray cluster")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--kind", default="soft", choices=["soft", "rigid"])
@@ -56,9 +92,13 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=100, help="control steps per gait")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--solvers", action="store_true", help="compare Jacobian and solver choices")
     a = ap.parse_args()
     params = snake.SnakeParams()
     gaits = snake_grid.table1_gaits(2, 3, 3).sample(a.gaits, random_state=0)
+    if a.solvers:
+        solvers(a, params, gaits)
+        return
 
     engine = snake_grid.Engine(a.kind, params, a.threads)
     ctrl = snake_grid.gait_controls(a.kind, params, gaits, a.steps, engine.model)
@@ -87,7 +127,7 @@ def main() -> None:
           f"(engine is {t_loop / t_engine:.2f}x faster; aim >= 1.7x)")
 
     n = a.steps * 2
-    env = snake_rl.SnakeSwimEnv(a.kind, snake_rl.RewardConfig(), params, episode_steps=n + 1)
+    env = snake_rl.SnakeSwimEnv(a.kind, "R1", params=params, episode_steps=n + 1)
     env.reset(seed=0)
     act = np.full(5, 0.5)
     t_env = median_time(lambda: [env.step(act) for _ in range(n)], a.repeat)

@@ -51,13 +51,14 @@ def test_speed_variation():
 
 
 def test_ablations():
-    limits = {0.25: 3.0, 0.5: 2.0, 1.0: 1.05, 2.0: 1.0, 3.0: 1.0, 6.0: 1.0, 9.0: 1.0, 12.0: 1.0}
+    limits = {1.0: 1.05, 2.0: 1.0, 3.0: 1.0, 6.0: 1.0, 9.0: 1.0, 12.0: 1.0}
     binding = {k: 50.0 for k in limits}
-    ok = sc.ablations({12.0: 3.0, 24.0: 2.0, 36.0: 1.0, 48.0: 1.5}, 0.024, limits, 0.024, binding, NOTE)
+    ok = sc.ablations({12.0: 3.0, 24.0: 2.0, 36.0: 1.0, 48.0: 1.5}, 0.024, limits, 0.024, binding, NOTE,
+                      {0.25: 3.0, 0.5: 2.0, 12.0: 1.0}, 0.01)
     assert _verdict(ok, "original rigid range 36") is True
     assert _verdict(ok, "torque-limit contours") is True
     assert _verdict(ok, "torque limits >= 2") is True
-    assert [r.kind for r in ok if r.claim.startswith("torque limits below")] == ["not-comparable"]
+    assert [r.kind for r in ok if r.claim.startswith("contour power with torque limits")] == ["not-comparable"]
     bad = sc.ablations({12.0: 3.0, 24.0: 0.5, 36.0: 1.0, 48.0: 1.5}, 0.024,
                        {**limits, 1.0: 2.0, 12.0: 1.1}, 0.024, binding, NOTE)
     assert _verdict(bad, "original rigid range 36") is False

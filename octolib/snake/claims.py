@@ -73,15 +73,17 @@ def speed_variation(cv_speed: dict[str, float]) -> list[Row]:
 
 
 def ablations(p_range: dict[float, float], v_range: float, p_torque: dict[float, float],
-              v_torque: float, binding_pct: dict[float, float], note: str) -> list[Row]:
+              v_torque: float, binding_pct: dict[float, float], note: str,
+              p_low: dict[float, float] | None = None, v_low: float | None = None) -> list[Row]:
     """Fig. 7: 36 deg the most efficient range; the paper's torque limits 1-12 give similar
-    contours (spread below 10 %); limits that bind (below 2) beside them."""
+    contours at ``v_torque`` (spread below 10 %); limits that bind (below 1, ``p_low`` at
+    ``v_low``, a speed they all reach) beside them."""
     best = min(p_range, key=p_range.get)
     paper_limits = {k: v for k, v in p_torque.items() if k in (1.0, 3.0, 6.0, 9.0, 12.0)}
     spread = (max(paper_limits.values()) / min(paper_limits.values()) - 1) * 100
     above2 = {k: v for k, v in p_torque.items() if k >= 2.0}
     spread_above2 = (max(above2.values()) / min(above2.values()) - 1) * 100
-    low = {k: v for k, v in p_torque.items() if k < 1.0}
+    low = {k: v for k, v in (p_low or {}).items()}
     rows = [row("original rigid range 36 deg is the most efficient of 12/24/36/48", 36, best, "deg",
                 kind="measured", holds=bool(best == 36.0),
                 note=f"least contour power at V = {v_range:.4f} m/s; {note}"),
@@ -93,10 +95,10 @@ def ablations(p_range: dict[float, float], v_range: float, p_torque: dict[float,
                 kind="check", holds=bool(spread_above2 < 1e-6),
                 note="gait torque A sin(.) never exceeds 2, so these grids are identical")]
     if low:
-        rows.append(row("torque limits below 1 (not in the paper)", "not tested",
+        rows.append(row("contour power with torque limits that bind (0.25, 0.5; not in the paper)", "not tested",
                         "; ".join(f"{k:g}: {1e3 * v:.4g} mW" for k, v in sorted(low.items())), "",
                         kind="not-comparable",
-                        note="contour power at the same speed; limits that clip most gaits, "
+                        note=f"contour power at V = {v_low:.4f} m/s, which every limit reaches; limits that clip most gaits, "
                              "added to show what a binding limit does; the paper's 1-12 cannot test it"))
     return rows
 
