@@ -40,19 +40,26 @@ def grid_scatter(grid: pd.DataFrame, contours: dict[str, Contour], v_mark_m_s: f
 
 
 def power_ratio(speeds_m_s: np.ndarray, p_soft_w: np.ndarray, p_rigid_w: np.ndarray,
-                contours: dict[str, Contour], v_paper_m_s: float, paper_pct: float) -> plt.Figure:
+                contours: dict[str, Contour], v_paper_m_s: float, paper_pct: float,
+                per_segment: dict[str, Contour] | None = None) -> plt.Figure:
     """P_soft / P_rigid along the common contour speeds, and the cost of transport. The ratio
     axis is set by the ratios above 0.005 m/s (near V = 0 both powers vanish and their
     ratio spikes); points outside it are clipped to the frame and said so."""
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.6))
     ratio = 100 * p_soft_w / p_rigid_w
-    a1.plot(speeds_m_s, ratio, color=COLORS["soft"], lw=2, label="this run")
+    a1.plot(speeds_m_s, ratio, color=COLORS["soft"], lw=2, label="this run, eq. 6 per hinge")
+    if per_segment is not None:
+        vs = sa.common_speeds(per_segment["soft"], per_segment["rigid"], len(speeds_m_s))
+        if len(vs):
+            with np.errstate(invalid="ignore", divide="ignore"):
+                rs = 100 * sa.contour_power(per_segment["soft"], vs) / sa.contour_power(per_segment["rigid"], vs)
+            a1.plot(vs, rs, color=COLORS["soft"], lw=1.5, ls="--", label="this run, per segment actuator")
     a1.axhline(100, color="k", lw=0.8)
     core = ratio[(speeds_m_s > 0.005) & np.isfinite(ratio)]
     if len(core):
         top = max(110.0, 1.15 * float(core.max()), 1.2 * paper_pct)
         a1.set_ylim(0, top)
-        if np.nanmax(ratio) > top:
+        if np.nanmax(ratio) > top:  # the spike near V = 0
             a1.text(0.02, 0.96, f"clipped: up to {np.nanmax(ratio):.0f} % below 0.005 m/s",
                     transform=a1.transAxes, fontsize=7, va="top")
     a1.plot([v_paper_m_s], [paper_pct], "o", color=COLORS["paper"],
