@@ -297,8 +297,13 @@ def train(kind: snake.Kind, reward: RewardConfig, params: snake.SnakeParams, tim
     model.learn(total_timesteps=timesteps)
     wall = time.perf_counter() - t0
     mon = venv.venv
-    ep_rewards = [r for e in mon.get_attr("episode_returns") for r in e]
-    ep_t = np.cumsum([l for e in mon.get_attr("episode_lengths") for l in e])
+    # each environment's episodes end at its own step count; with n_envs stepped in lockstep
+    # the training has taken n_envs times as many steps by then; sort the episodes by that
+    ends = [(int(t) * n_envs, float(r)) for rs, ls in zip(mon.get_attr("episode_returns"),
+                                                         mon.get_attr("episode_lengths"))
+            for t, r in zip(np.cumsum(ls), rs)]
+    ends.sort()
+    ep_t, ep_rewards = [t for t, _ in ends], [r for _, r in ends]
     venv.training = False
     if model_path is not None:
         torch.save(policy_tensors(model, venv), model_path)
