@@ -120,24 +120,25 @@ def _grid_chunk(chunk: sweep.Chunk, shared: tuple, threads: int) -> pd.DataFrame
 
 
 def grid_sweep(name: str, kind: snake.Kind, params: snake.SnakeParams, gaits: pd.DataFrame,
-               n_control_steps: int, chunk_gaits: int = 16) -> sweep.Sweep:
-    """The :class:`~octolib.core.sweep.Sweep` of one robot's grid, ``chunk_gaits`` gaits a chunk."""
+               n_control_steps: int, chunk_gaits: int = 16, label: str = "") -> sweep.Sweep:
+    """The :class:`~octolib.core.sweep.Sweep` of one robot's grid, ``chunk_gaits`` gaits a
+    chunk; ``label`` (which variant) goes into its progress bar only."""
     items = [(i, float(g.omega), float(g.amplitude), float(g.phi_deg))
              for i, g in enumerate(gaits[GAIT_COLUMNS].itertuples())]
     return sweep.Sweep(name, grid_config(kind, params, gaits, n_control_steps),
                        sweep.chunked(items, chunk_gaits), _grid_chunk,
                        shared=(kind, params, n_control_steps),
-                       desc=f"{name} {kind} ({len(gaits)} gaits)")
+                       desc=f"{name} {kind}{' ' + label if label else ''} ({len(gaits)} gaits)")
 
 
 def grid(name: str, kind: snake.Kind, params: snake.SnakeParams, gaits: pd.DataFrame,
          n_control_steps: int, chunk_gaits: int = 16, executor: sweep.Executor | None = None,
-         progress: bool = True, stop_after: int | None = None) -> pd.DataFrame:
+         progress: bool = True, stop_after: int | None = None, label: str = "") -> pd.DataFrame:
     """Metrics of ``gaits`` for one robot (one row per gait, in gait order), cached and
     resumable through :func:`octolib.core.sweep.run` on ``executor`` (default: the current one).
     Columns: ``chunk``, ``gait_id``, the gait columns, the metrics of
     :func:`octolib.snake.twin.summarize`, ``robot``."""
-    return sweep.run(grid_sweep(name, kind, params, gaits, n_control_steps, chunk_gaits),
+    return sweep.run(grid_sweep(name, kind, params, gaits, n_control_steps, chunk_gaits, label),
                      executor, progress=progress, stop_after=stop_after)
 
 
@@ -189,7 +190,7 @@ def ablation_grids(sizes, params: snake.SnakeParams = snake.SnakeParams(),
                                 ("torque_limit", sizes.ablation_torques, "rigid_torque_limit")):
         for v in values:
             df = grid("snake_grid", "rigid", params.with_(**{field: float(v)}), gaits,
-                      sizes.control_steps, sizes.chunk_gaits, executor)
+                      sizes.control_steps, sizes.chunk_gaits, executor, label=f"{what} {v:g}")
             out.append(df.assign(ablation=what, value=float(v)))
     return pd.concat(out, ignore_index=True)
 
@@ -233,13 +234,13 @@ def sensitivity_grids(sizes, params: snake.SnakeParams = snake.SnakeParams(),
     default when the unknown is not its own). Columns of :func:`grid` plus ``parameter``
     ("default" or a field of :class:`~octolib.snake.twin.SnakeParams`) and ``value``."""
     gaits = sensitivity_gaits(sizes)
-    run = lambda kind, p: grid("snake_sensitivity", kind, p, gaits, sizes.control_steps,
-                               sizes.chunk_gaits, executor)
-    base = {k: run(k, params) for k in ("soft", "rigid")}
+    run = lambda kind, p, label: grid("snake_sensitivity", kind, p, gaits, sizes.control_steps,
+                                      sizes.chunk_gaits, executor, label=label)
+    base = {k: run(k, params, "default") for k in ("soft", "rigid")}
     out = [pd.concat(list(base.values())).assign(parameter="default", value=np.nan)]
     for name, (robots, values) in SENSITIVITY.items():
         for v in values:
             p = sensitivity_params(params, name, float(v))
-            frames = [run(k, p) if k in robots else base[k] for k in ("soft", "rigid")]
+            frames = [run(k, p, f"{name} {v:g}") if k in robots else base[k] for k in ("soft", "rigid")]
             out.append(pd.concat(frames).assign(parameter=name, value=float(v)))
     return pd.concat(out, ignore_index=True)
