@@ -1,4 +1,6 @@
-"""Soft vs rigid swimming snakes (Li et al. 2023): the two MuJoCo twins
-(:mod:`~octolib.snake.twin`), the gait-grid engine (:mod:`~octolib.snake.grid`), contours and
-power ratios (:mod:`~octolib.snake.analysis`), PPO (:mod:`~octolib.snake.rl`), filming, plots,
-the explorer and the claims of notebook 06. Imports neither arm nor biped."""
+"""Soft vs rigid swimming snakes (Li et al. 2023): the two MuJoCo twins and their energy
+budget (:mod:`~octolib.snake.twin`), the tow test of their drag (:mod:`~octolib.snake.fluid`),
+the gait-grid engine, ablations and sensitivity runs (:mod:`~octolib.snake.grid`), contours,
+iso-speed interpolation and power ratios (:mod:`~octolib.snake.analysis`), PPO
+(:mod:`~octolib.snake.rl`), filming, plots, the explorer and the claims of notebook 06
+(:mod:`~octolib.snake.claims`). Imports neither arm nor biped."""
