@@ -59,7 +59,8 @@ def test_target_pool_is_the_test_split_plus_usable_fresh_poses():
     fitted = arm_models.Fitted(data, None, fm.MLPConfig(), train, test)
     fresh = crafted_dataset(6, seed=1).assign(kind="fresh")
     fresh.loc[2, "usable"] = False
-    pool = arm_models.target_pool(fitted, fresh)
+    from octolib.arm import posture_control
+    pool = posture_control.target_pool(fitted, fresh)
     assert len(pool) == len(test) + 5
     assert list(pool.source).count("fresh") == 5
     # no training pose among the targets, and targets are the measured markers

@@ -168,18 +168,3 @@ def measure_fresh(profile: str, seed: int, n: int, medium: str = "air", executor
     setup = arm_dataset.setup_for(profile, seed, medium)
     calib = arm_dataset.calibration_for(profile, seed, medium)
     return arm_dataset.collect(poses, setup, calib, executor=executor, progress=progress)
-
-
-def target_pool(fitted: Fitted, fresh: pd.DataFrame):
-    """The posture pool of notebook 03: the test split's poses and the usable fresh ones,
-    all stereo-measured at pulses the network was not trained on
-    (:class:`octolib.arm.posture_control.TargetPool`)."""
-    from octolib.arm.posture_control import TargetPool
-
-    d, t = fitted.data, fitted.test_idx
-    ok = fresh[fresh["usable"]]
-    return TargetPool(
-        np.vstack([d.pulls_mm[t], ok[arm_dataset.PULL_COLUMNS].to_numpy(float)]),
-        np.vstack([d.measured_mm[t], ok[arm_dataset.MARKER_COLUMNS].to_numpy(float)]),
-        np.vstack([d.true_mm[t], ok[arm_dataset.TRUE_COLUMNS].to_numpy(float)]),
-        np.array(["test"] * len(t) + ["fresh"] * len(ok)))

@@ -38,6 +38,7 @@ from scipy.optimize import least_squares
 from tqdm.auto import tqdm
 
 from octolib.core import cache, sweep
+from octolib.arm import dataset as arm_dataset, models
 from octolib.arm.posture import (ACTIONS, HOLD, PULL_MAX_MM, PostureEnv, PostureTask,
                                  observation, pulls_to_pulses)
 from octolib.arm.pose_metrics import posture_error_mm
@@ -65,6 +66,19 @@ class TargetPool:
 
     def __len__(self) -> int:
         return len(self.pulls_mm)
+
+
+def target_pool(fitted: "models.Fitted", fresh: pd.DataFrame) -> "TargetPool":
+    """The posture pool of notebook 03: the test split's poses and the usable fresh ones,
+    all stereo-measured at pulses the network was not trained on
+    (:class:`TargetPool`); ``fitted`` from :func:`octolib.arm.models.fitted_model`."""
+    d, t = fitted.data, fitted.test_idx
+    ok = fresh[fresh["usable"]]
+    return TargetPool(
+        np.vstack([d.pulls_mm[t], ok[arm_dataset.PULL_COLUMNS].to_numpy(float)]),
+        np.vstack([d.measured_mm[t], ok[arm_dataset.MARKER_COLUMNS].to_numpy(float)]),
+        np.vstack([d.true_mm[t], ok[arm_dataset.TRUE_COLUMNS].to_numpy(float)]),
+        np.array(["test"] * len(t) + ["fresh"] * len(ok)))
 
 
 def episode_pairs(n_pool: int, n: int, seed: int) -> np.ndarray:
