@@ -46,11 +46,16 @@ def test_height_is_about_0p2_m(flat):
     assert 0.17 < flat.height_m() < 0.25
 
 
-def test_one_cable_32_mm_bends_the_leg_about_25_deg_and_2_plus_3_mirror_it():
-    bend1, az1 = biped.leg_bend_deg([32, 0, 0])
-    bend23, az23 = biped.leg_bend_deg([0, 32, 32])
+@pytest.mark.parametrize("reading,mirror_tol_deg", [("tangent", 1.5), ("chord", 2.0)])
+def test_one_cable_32_mm_bends_the_leg_about_25_deg_and_2_plus_3_mirror_it(reading,
+                                                                          mirror_tol_deg):
+    # the stiffer chord-fitted cables compress the leg more when two pull at once, so the
+    # 2+3 bend falls about 1.7 deg short of the cable-1 bend (shown in notebook 04)
+    leg = biped.leg_params(reading)
+    bend1, az1 = biped.leg_bend_deg([32, 0, 0], leg, reading=reading)
+    bend23, az23 = biped.leg_bend_deg([0, 32, 32], leg, reading=reading)
     assert bend1 == pytest.approx(25, abs=1.5)
-    assert bend23 == pytest.approx(bend1, abs=1.5)
+    assert bend23 == pytest.approx(bend1, abs=mirror_tol_deg)
     assert abs(((az23 - az1) % 360) - 180) < 2
     assert abs(az1) < 2    # cable 1 bends towards +x, the robot's front
 

@@ -75,3 +75,20 @@ def cached_filmed_run(name: str, cfg: walking.WalkConfig, times_s: list[float],
     stable = bool(full and traj["tilt_deg"].max() <= cfg.tilt_limit_deg)
     return walking.WalkRun(cfg, traj, cycle_s, stable, float("nan"),
                            cfg.settle_s + cfg.cycles * cycle_s), frames
+
+
+def strip_times(cfg: walking.WalkConfig, n_frames: int) -> tuple[list[float], float]:
+    """Gait times (s) of ``n_frames`` evenly spaced frames over one cycle, the second cycle
+    when the run has one (the first starts from standing), and that cycle's start (s)."""
+    if n_frames < 1:
+        raise ValueError(f"n_frames={n_frames}: a strip needs at least one frame")
+    cyc = walking.make_sequencer(cfg).cycle_s
+    k = min(1, cfg.cycles - 1)
+    return list(k * cyc + np.arange(n_frames) * cyc / n_frames), k * cyc
+
+
+def video_times(cfg: walking.WalkConfig, cycles: int, fps: float) -> list[float]:
+    """Gait times (s) of a video's frames: ``fps`` frames a second over the first ``cycles``
+    cycles (at most the run's)."""
+    cyc = walking.make_sequencer(cfg).cycle_s
+    return list(np.arange(0, min(cycles, cfg.cycles) * cyc, 1 / fps))

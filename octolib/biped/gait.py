@@ -50,6 +50,20 @@ def straight() -> pd.DataFrame:
                   [f"action {i}" for i in range(1, 5)])
 
 
+def straight_keep() -> pd.DataFrame:
+    """The straight table with the paper's other meaning of ``O``, "the last state", on the
+    back cables of a leg that starts its swing: in actions 1 and 3 the swinging leg pulls its
+    front cable while its back cables keep their B pull, so all three cables pull and the
+    leg shortens (lifts) before it bends forward in the next action. The paper's single-arm
+    sequence keeps cables 2 and 3 "as last action" in the same way (its action 2)."""
+    #        cables 123 456
+    return _table(["FBB" + "OOO",    # 1: leg 1 lifts (all three pull), leg 2 relaxed
+                   "FOO" + "OBB",    # 2: leg 1 forward, leg 2 pushes back
+                   "OOO" + "FBB",    # 3: leg 1 relaxes to the ground, leg 2 lifts
+                   "OBB" + "FOO"],   # 4: leg 1 pushes back, leg 2 forward
+                  [f"action {i}" for i in range(1, 5)])
+
+
 def turn(direction: str) -> pd.DataFrame:
     """A turning gait of our design (the paper shows turns but not their commands).
 
@@ -67,7 +81,7 @@ def turn(direction: str) -> pd.DataFrame:
     return _table(rows, [f"action {i}" for i in range(1, 5)])
 
 
-GAITS = {"straight": straight, "left": lambda: turn("left"), "right": lambda: turn("right")}
+GAITS = {"straight": straight, "straight_keep": straight_keep, "left": lambda: turn("left"), "right": lambda: turn("right")}
 
 
 def gait(name: str) -> pd.DataFrame:
@@ -99,6 +113,14 @@ def check_period(period_s: float) -> float:
     if not (np.isfinite(T) and lo - 1e-9 <= T <= hi + 1e-9):
         raise ValueError(f"motion period T={period_s!r} s is outside {lo}-{hi} s")
     return T
+
+
+def swing_mask(df: pd.DataFrame) -> np.ndarray:
+    """Which leg swings in each action, shape (n_actions, 2) bool: a leg swings while its
+    front cable (1 or 4) is ``F`` (bent forward, off the ground in the paper's actions)."""
+    check_table(df)
+    vals = df.to_numpy()
+    return np.stack([vals[:, j] == "F" for j in FRONT], axis=1)
 
 
 def pulls_mm(df: pd.DataFrame, pull_mm: float = 32.0, bias_mm: float = 0.0,

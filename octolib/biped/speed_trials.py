@@ -10,6 +10,10 @@ perturbation (:func:`trial_config`):
 - sand: a fresh height field per trial (the height-field seed);
 - cables: each cable's F/B pull off by N(0, 0.5 mm) for the whole trial (winding error).
 
+None of these spreads has a source in the paper (it describes no trial-to-trial variation);
+they are assumed ranges, so the spread between trials is a sensitivity range of the twin, not
+a model of the paper's scatter.
+
 Trials run as a sweep (:func:`run_trials`, on the local or the Ray executor of
 :mod:`octolib.core.sweep`), each saved as it finishes, and their table is cached in ``data/``. :func:`summarize` filters each period's speeds with
 :func:`octolib.core.stats.three_sigma` (classic or leave-one-out), and :func:`fit_line` fits speed
@@ -66,11 +70,15 @@ def _one(floor: str, period_s: float, trial: int, cfg: walking.WalkConfig) -> di
            "wall_s": run.wall_s}
     try:
         m = walking.metrics(run.frame, run.cycle_s, run.stable)
+        c = walking.swing_clearance(run.frame, run.cycle_s)
         row.update(mean_speed_cm_s=m.mean_speed_cm_s, distance_per_cycle_cm=m.distance_per_cycle_cm,
-                   heading_deg_per_cycle=m.heading_deg_per_cycle, max_tilt_deg=m.max_tilt_deg)
+                   heading_deg_per_cycle=m.heading_deg_per_cycle, max_tilt_deg=m.max_tilt_deg,
+                   late_on_floor_share=c.late_on_floor_share, min_clearance_mm=c.min_clearance_mm,
+                   measured_cycles=walking.whole_cycles(run.frame["t_s"].to_numpy(), run.cycle_s) - 1)
     except ValueError:          # the run stopped before one whole cycle
         row.update(mean_speed_cm_s=np.nan, distance_per_cycle_cm=np.nan,
-                   heading_deg_per_cycle=np.nan, max_tilt_deg=float(run.frame["tilt_deg"].max()))
+                   heading_deg_per_cycle=np.nan, max_tilt_deg=float(run.frame["tilt_deg"].max()),
+                   late_on_floor_share=np.nan, min_clearance_mm=np.nan, measured_cycles=0)
     row["stable"] = bool(row["stable"] and np.isfinite(row["mean_speed_cm_s"]))
     return row
 
@@ -87,7 +95,9 @@ def run_trials(floors: list[str], periods_s: list[float], trials: int, seed: int
     ``executor`` (default: the current one), resumable and cached as
     ``data/<name>-<hash>.parquet``. One row per trial, in (floor, period, trial) order:
     floor, period_s, trial, stable, mean_speed_cm_s, distance_per_cycle_cm,
-    heading_deg_per_cycle, max_tilt_deg, wall_s."""
+    heading_deg_per_cycle, max_tilt_deg, late_on_floor_share, min_clearance_mm (swing
+    clearance, :func:`octolib.biped.walking.swing_clearance`), measured_cycles (whole cycles
+    after the first), wall_s."""
     for T in periods_s:
         walking.gaits.check_period(T)
     for f in floors:
@@ -97,7 +107,7 @@ def run_trials(floors: list[str], periods_s: list[float], trials: int, seed: int
     jobs = [(f, float(T), k, trial_config(f, T, k, seed, cycles, spread=spread))
             for f in floors for T in periods_s for k in range(trials)]
     config = {"jobs": [walking.cache_config(j[3]) for j in jobs], "spread": spread.as_dict(),
-              "v": 1}
+              "v": 2}
     sw = sweep.Sweep(name, config, sweep.chunked(jobs, 1, seed), _trial_chunk,
                      desc=f"walking trials ({len(jobs)})")
     return sweep.run(sw, executor, progress=progress).drop(columns="chunk")
@@ -106,7 +116,8 @@ def run_trials(floors: list[str], periods_s: list[float], trials: int, seed: int
 def summarize(trials: pd.DataFrame, rule: stats.Rule = "classic", k: float = 3.0
               ) -> pd.DataFrame:
     """Per (floor, period): trials run, stable, kept after the ``rule``, mean and sample
-    deviation of the kept speeds (cm/s), and a ``flag`` saying why a row has no mean.
+    deviation of the kept speeds (cm/s), the kept trials' mean distance per cycle (cm), and a
+    ``flag`` saying why a row has no mean.
 
     Unstable trials (tipped over, blew up) are left out before the rule. Fewer than
     :data:`MIN_TRIALS` trials at a period raises ``ValueError`` naming it; a period whose
@@ -121,7 +132,7 @@ def summarize(trials: pd.DataFrame, rule: stats.Rule = "classic", k: float = 3.0
         ok = g[g["stable"] & np.isfinite(g["mean_speed_cm_s"])]
         row = {"floor": floor, "period_s": T, "frequency_hz": 1.0 / T, "trials": len(g),
                "stable": len(ok), "kept": 0, "removed": 0, "mean_speed_cm_s": np.nan,
-               "std_speed_cm_s": np.nan, "flag": ""}
+               "std_speed_cm_s": np.nan, "mean_distance_per_cycle_cm": np.nan, "flag": ""}
         if len(ok) == 0:
             row["flag"] = "all trials unstable"
         elif len(ok) < MIN_TRIALS:
@@ -129,8 +140,11 @@ def summarize(trials: pd.DataFrame, rule: stats.Rule = "classic", k: float = 3.0
         else:
             res = stats.three_sigma(ok["mean_speed_cm_s"].to_numpy(), rule=rule, k=k)
             kept = ok["mean_speed_cm_s"].to_numpy()[res.keep]
+            dist = (ok["distance_per_cycle_cm"].to_numpy()[res.keep]
+                    if "distance_per_cycle_cm" in ok else np.full(int(res.keep.sum()), np.nan))
             row.update(kept=int(res.keep.sum()), removed=res.removed,
                        mean_speed_cm_s=float(kept.mean()),
+                       mean_distance_per_cycle_cm=float(dist.mean()),
                        std_speed_cm_s=float(kept.std(ddof=1)) if len(kept) > 1 else np.nan)
         rows.append(row)
     return pd.DataFrame(rows)
@@ -164,3 +178,30 @@ def fit_line(freq_hz: np.ndarray, speed_cm_s: np.ndarray, through_origin: bool) 
     ss_tot = float(((v - v.mean()) ** 2).sum())
     r2 = 1 - float((res ** 2).sum()) / ss_tot if ss_tot > 0 else float("nan")
     return LineFit(slope, icpt, r2, through_origin, len(f))
+
+
+@dataclass(frozen=True)
+class Trend:
+    """Spearman's rank correlation of speed with frequency over every stable trial of one
+    floor (all periods together): ``rho`` in [-1, 1], its two-sided ``p`` value, ``n`` trials
+    and ``periods`` distinct periods."""
+
+    rho: float
+    p: float
+    n: int
+    periods: int
+
+
+def speed_trend(trials: pd.DataFrame, floor: str) -> Trend:
+    """:class:`Trend` of ``mean_speed_cm_s`` against ``1 / period_s`` for ``floor``'s stable
+    trials. ``ValueError`` with fewer than 3 periods or 4 trials (no test is possible)."""
+    from scipy.stats import spearmanr
+
+    g = trials[(trials["floor"] == floor) & trials["stable"]
+               & np.isfinite(trials["mean_speed_cm_s"])]
+    periods = int(g["period_s"].nunique())
+    if periods < 3 or len(g) < 4:
+        raise ValueError(f"{floor}: {len(g)} stable trials over {periods} periods; a trend "
+                         "test needs at least 4 trials over 3 periods")
+    res = spearmanr(1.0 / g["period_s"].to_numpy(), g["mean_speed_cm_s"].to_numpy())
+    return Trend(float(res.statistic), float(res.pvalue), int(len(g)), periods)

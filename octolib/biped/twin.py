@@ -59,21 +59,36 @@ TANK_M = (0.80, 0.45, 0.45)   # inner length, width, depth of the paper's tank
 FLOORS = ("flat", "sand")
 
 
-def leg_params(**changes) -> arm.ArmParams:
+BEND_READINGS = ("tangent", "chord")
+# What the paper's "bending angle 25 deg at 32 mm" (Fig. 12) measures: the angle of the tip's
+# axis from the base axis ("tangent") or of the base-to-tip line ("chord"). Default: chord,
+# argued in notebook 04 (only that reading lets the paper's 14.5 cm per cycle be walked
+# without slip).
+DEFAULT_BEND_READING = "chord"
+# fitted once with calibrate_cable_stiffness() for each reading (25 deg at 32 mm in air);
+# tests/test_biped_stroke.py re-fits them
+LEG_CABLE_STIFFNESS_N_M = {"tangent": 95.0, "chord": 455.0}
+
+
+def check_reading(reading: str) -> str:
+    """``reading`` if it is one of :data:`BEND_READINGS`, else ``ValueError`` naming it."""
+    if reading not in BEND_READINGS:
+        raise ValueError(f"bend reading {reading!r}: expected one of {', '.join(BEND_READINGS)}")
+    return reading
+
+
+def leg_params(reading: str = DEFAULT_BEND_READING, **changes) -> arm.ArmParams:
     """The biped's leg: 150 mm, radius 15 -> 5 mm (taper 7.63 deg), ten discs, no pins.
 
     ``cable_stiffness_n_m`` is the value :func:`calibrate_cable_stiffness` finds for a
-    25 deg bend at 32 mm in air (rounded); ``changes`` override any field.
+    25 deg bend at 32 mm in air under ``reading`` (see :data:`BEND_READINGS`, rounded);
+    ``changes`` override any field.
     """
     base = dict(length_mm=150.0, base_radius_mm=15.0, tip_radius_mm=5.0, n_discs=10,
-                cable_stiffness_n_m=LEG_CABLE_STIFFNESS_N_M, first_cable_deg=0.0,
-                marker_side_deg=-90.0)
+                cable_stiffness_n_m=LEG_CABLE_STIFFNESS_N_M[check_reading(reading)],
+                first_cable_deg=0.0, marker_side_deg=-90.0)
     base.update(changes)
     return arm.ArmParams(**base)
-
-
-# fitted once with calibrate_cable_stiffness() (25 deg at 32 mm in air); see the test
-LEG_CABLE_STIFFNESS_N_M = 95.0
 
 
 @dataclass(frozen=True)
@@ -177,6 +192,7 @@ class BipedHandle:
     balloon_bodies: list[str] = field(default_factory=list)
     start_pos_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
     floor_top_m: float = 0.0
+    surface: object = None        # surface(x, y): floor height (m) at a point
 
     @property
     def actuators(self) -> list[str]:
@@ -295,7 +311,8 @@ def build_spec(params: BipedParams = BipedParams(), floor: str = "flat",
     floor_top = float(np.mean([surface(start_x_m, -half), surface(start_x_m, half)]))
     z0 = foot_floor + leg_len + hz + leg.tip_radius_mm * 1e-3 + 0.001
     start = np.array([start_x_m, 0.0, z0])
-    h = BipedHandle(params=p, floor=fp, start_pos_m=start, floor_top_m=floor_top)
+    h = BipedHandle(params=p, floor=fp, start_pos_m=start, floor_top_m=floor_top,
+                    surface=surface)
     body = spec.worldbody.add_body(name=h.root_body, pos=list(start))
     body.add_freejoint(name="root")
     plat = body.add_geom(name="platform_geom", type=mujoco.mjtGeom.mjGEOM_BOX,
@@ -418,6 +435,12 @@ class BipedTwin:
         self._root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, self.handle.root_body)
         self._feet = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n)
                                for n in self.handle.foot_geoms])
+        self._floor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        self._leg_geoms = [set(int(g) for g in range(m.ngeom)
+                               if mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) is not None
+                               and mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g)
+                               .startswith(f"{lh.prefix}_") and m.geom_contype[g] | m.geom_conaffinity[g])
+                           for lh in self.handle.legs]
         self.start_yaw_deg = start_yaw_deg
         self.reset()
         self.rest_length_m = self.data.ten_length[
@@ -491,33 +514,130 @@ class BipedTwin:
                       + (m.geom_size[g, 2] if m.geom_type[g] == 6 else 0))
         return float(top - self.handle.floor_top_m)
 
+    def legs_on_floor(self) -> np.ndarray:
+        """Whether each leg (its foot or its lower discs) touches the floor now, (2,) bool."""
+        d = self.data
+        on = np.zeros(N_LEGS, bool)
+        if d.ncon == 0:
+            return on
+        geom = np.asarray(d.contact.geom).reshape(-1, 2)[:d.ncon]
+        hit = geom[(geom == self._floor).any(axis=1)]
+        others = set(int(g) for g in hit.ravel()) - {self._floor}
+        for i, gs in enumerate(self._leg_geoms):
+            on[i] = bool(others & gs)
+        return on
+
+    def foot_clearance_m(self) -> np.ndarray:
+        """Height of each foot's lowest point above the floor surface under it (m), (2,)."""
+        r = self.params.leg.tip_radius_mm * 1e-3
+        xyz = self.data.geom_xpos[self._feet]
+        return np.array([xyz[i, 2] - r - self.handle.surface(xyz[i, 0], xyz[i, 1])
+                         for i in range(N_LEGS)])
+
     def foot_heights_m(self) -> np.ndarray:
         """Height of the two feet's lowest points above z = 0 (m), shape (2,)."""
         r = self.params.leg.tip_radius_mm * 1e-3
         return self.data.geom_xpos[self._feet, 2] - r
 
 
-def leg_bend_deg(pull_mm: ArrayLike, leg: arm.ArmParams | None = None,
-                 medium: str = "air") -> tuple[float, float]:
-    """Static bend of one leg (clamped at its base, hanging) under cable pulls (mm, (3,)):
-    returns (tip bend from the base axis, bend direction about the axis from cable 1), deg."""
-    leg = leg or leg_params()
+def _settle_leg(pull_mm: ArrayLike, leg: arm.ArmParams, medium: str) -> arm.SettleResult:
     twin = arm.ArmTwin(leg, medium=medium)
-    res = twin.settle_pull(np.asarray(pull_mm, float),
-                           arm.SettleOptions(max_time_s=4.0, tol_mm=0.01))
-    return res.tip_bend_deg, res.bend_azimuth_deg
+    return twin.settle_pull(np.asarray(pull_mm, float),
+                            arm.SettleOptions(max_time_s=4.0, tol_mm=0.01))
+
+
+def chord_deg(tip_mm: ArrayLike) -> float:
+    """Angle (deg) between the base axis (-z, hanging) and the base-to-tip line of a leg whose
+    tip is at ``tip_mm`` (3,) in the base frame."""
+    x, y, z = np.asarray(tip_mm, float)
+    return float(np.degrees(np.arctan2(np.hypot(x, y), -z)))
+
+
+def leg_bend_deg(pull_mm: ArrayLike, leg: arm.ArmParams | None = None,
+                 medium: str = "air", reading: str = "tangent") -> tuple[float, float]:
+    """Static bend of one leg (clamped at its base, hanging) under cable pulls (mm, (3,)):
+    returns (bend, bend direction about the axis from cable 1), deg. ``reading`` picks the
+    bend: ``tangent`` the tip axis from the base axis, ``chord`` the base-to-tip line."""
+    check_reading(reading)
+    res = _settle_leg(pull_mm, leg or leg_params(), medium)
+    bend = res.tip_bend_deg if reading == "tangent" else chord_deg(res.centerline_mm[-1])
+    return bend, res.bend_azimuth_deg
 
 
 def calibrate_cable_stiffness(target_deg: float = 25.0, pull_mm: float = 32.0,
-                              lo: float = 10.0, hi: float = 200.0, iters: int = 12,
-                              medium: str = "air") -> float:
+                              lo: float = 10.0, hi: float = 2000.0, iters: int = 14,
+                              medium: str = "air", reading: str = "tangent") -> float:
     """Cable series stiffness (N/m) at which one ``pull_mm`` pull bends the leg
-    ``target_deg`` (bisection; the bend grows with the stiffness)."""
+    ``target_deg`` under ``reading`` (bisection on a log scale; the bend grows with the
+    stiffness)."""
+    check_reading(reading)
     for _ in range(iters):
-        mid = 0.5 * (lo + hi)
-        bend, _ = leg_bend_deg([pull_mm, 0, 0], leg_params(cable_stiffness_n_m=mid), medium)
+        mid = float(np.sqrt(lo * hi))
+        bend, _ = leg_bend_deg([pull_mm, 0, 0], leg_params(cable_stiffness_n_m=mid), medium,
+                               reading)
         lo, hi = (mid, hi) if bend < target_deg else (lo, mid)
-    return 0.5 * (lo + hi)
+    return float(np.sqrt(lo * hi))
+
+
+@dataclass(frozen=True)
+class LegStroke:
+    """What one leg's three states (O, F, B) do to its foot, clamped at its base (mm, deg).
+
+    Tip positions are in the base frame (x forward = cable 1's side, z up; the leg hangs
+    along -z). ``travel_mm`` is the fore-aft distance between the F and B tips; ``lift_*_mm``
+    how far a state raises the tip above the straight leg's; ``push_mm`` the fore-aft
+    distance between the O and B tips (the stance stroke of the paper's gait, which lands a
+    foot in O and pushes in B). A leg stepping without slip moves the body at most its
+    travel per stance, two stances per cycle: ``bound_cm_per_cycle = 2 travel``.
+    """
+
+    reading: str
+    cable_stiffness_n_m: float
+    tangent_f_deg: float
+    chord_f_deg: float
+    tip_o_mm: tuple[float, float, float]
+    tip_f_mm: tuple[float, float, float]
+    tip_b_mm: tuple[float, float, float]
+    travel_mm: float
+    push_mm: float
+    lift_f_mm: float
+    lift_b_mm: float
+    bound_cm_per_cycle: float
+    push_bound_cm_per_cycle: float
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def leg_stroke(leg: arm.ArmParams | None = None, pull_mm: float = 32.0,
+               bias_mm: float = 4.0, medium: str = "air", reading: str = "") -> LegStroke:
+    """Tip travel, foot lift and the no-slip distance bound of ``leg`` (default: the twin's),
+    from its own settled poses: straight, O (``bias_mm`` on cable 1), F (``pull_mm`` on
+    cable 1) and B (``pull_mm`` on cables 2 and 3). ``reading`` only labels the result."""
+    leg = leg or leg_params()
+    tips = {}
+    res_f = None
+    for key, pull in (("straight", [0, 0, 0]), ("O", [bias_mm, 0, 0]), ("F", [pull_mm, 0, 0]),
+                      ("B", [0, pull_mm, pull_mm])):
+        res = _settle_leg(pull, leg, medium)
+        tips[key] = res.centerline_mm[-1].copy()
+        if key == "F":
+            res_f = res
+    z0 = tips["straight"][2]
+    travel = float(tips["F"][0] - tips["B"][0])
+    push = float(tips["O"][0] - tips["B"][0])
+    return LegStroke(
+        reading=reading, cable_stiffness_n_m=float(leg.cable_stiffness_n_m),
+        tangent_f_deg=float(res_f.tip_bend_deg), chord_f_deg=chord_deg(tips["F"]),
+        tip_o_mm=tuple(map(float, tips["O"])), tip_f_mm=tuple(map(float, tips["F"])),
+        tip_b_mm=tuple(map(float, tips["B"])), travel_mm=travel, push_mm=push,
+        lift_f_mm=float(tips["F"][2] - z0), lift_b_mm=float(tips["B"][2] - z0),
+        bound_cm_per_cycle=2 * travel / 10, push_bound_cm_per_cycle=2 * push / 10)
+
+
+def params_for_reading(reading: str, **changes) -> BipedParams:
+    """The biped with legs calibrated under ``reading``; ``changes`` go to :class:`BipedParams`."""
+    return BipedParams(leg=leg_params(reading), **changes)
 
 
 def with_params(params: BipedParams, **changes) -> BipedParams:

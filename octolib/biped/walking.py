@@ -36,6 +36,9 @@ from octolib.biped import gait as gaits
 from octolib.arm import servo
 
 TANK_RUN_M = 0.8
+FRAME_COLUMNS = ["t_s", "x_m", "y_m", "z_m", "yaw_rad", "tilt_deg", "action", "foot1_z_m",
+                 "foot2_z_m", "foot1_clear_m", "foot2_clear_m", "leg1_on_floor",
+                 "leg2_on_floor", "leg1_swing", "leg2_swing"]
 
 
 @dataclass(frozen=True)
@@ -72,8 +75,9 @@ class WalkConfig:
 
 @dataclass
 class WalkRun:
-    """A recorded run: ``frame`` with columns t_s, x_m, y_m, z_m, yaw_rad, tilt_deg,
-    action (1-based), foot1_z_m, foot2_z_m; ``cycle_s`` the cycle length; ``stable``
+    """A recorded run: ``frame`` with columns :data:`FRAME_COLUMNS` (t_s, CoM x/y/z in m,
+    yaw_rad, tilt_deg, action (1-based), each foot's height above z = 0 and above the floor
+    under it (m), whether each leg touches the floor, whether each leg is commanded to swing); ``cycle_s`` the cycle length; ``stable``
     False if it tipped over or the simulation blew up; ``wall_s`` the run's wall time."""
 
     config: WalkConfig
@@ -117,14 +121,16 @@ def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=Non
     frames = sorted(frames_at_s or [])
     rows = []
     stable = True
+    swing = gaits.swing_mask(gaits.gait(cfg.gait))    # (n_actions, 2): leg's front cable F
     n_steps = int(round(cfg.cycles * seq.cycle_s / m.opt.timestep))
     for step in range(n_steps + 1):
         t = step * m.opt.timestep
         if step % every == 0:
             com = twin.com_m()
             feet = twin.foot_heights_m()
-            rows.append((t, *com, twin.yaw_rad(), twin.tilt_deg(), seq.action_at(t) + 1,
-                         *feet))
+            act = seq.action_at(t)
+            rows.append((t, *com, twin.yaw_rad(), twin.tilt_deg(), act + 1, *feet,
+                         *twin.foot_clearance_m(), *twin.legs_on_floor(), *swing[act]))
             if not np.all(np.isfinite(d.qpos)) or twin.tilt_deg() > cfg.tilt_limit_deg:
                 stable = False
                 break
@@ -136,8 +142,7 @@ def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=Non
             break
         twin.set_pull_mm(servos.update(seq.target_mm(t), m.opt.timestep))
         mujoco.mj_step(m, d)
-    df = pd.DataFrame(rows, columns=["t_s", "x_m", "y_m", "z_m", "yaw_rad", "tilt_deg",
-                                     "action", "foot1_z_m", "foot2_z_m"])
+    df = pd.DataFrame(rows, columns=FRAME_COLUMNS)
     if len(df):
         df["yaw_rad"] = np.unwrap(df["yaw_rad"].to_numpy())
     return WalkRun(cfg, df, seq.cycle_s, stable, time.perf_counter() - wall0,
@@ -292,7 +297,7 @@ def metrics(frame: pd.DataFrame, cycle_s: float, stable: bool = True,
         max_tilt_deg=float(frame["tilt_deg"].max()), stable=bool(stable))
 
 
-MODEL_VERSION = 1   # bump when the twin changes in a way its parameters do not show
+MODEL_VERSION = 2   # bump when the twin changes in a way its parameters do not show
 
 
 def cache_config(cfg: WalkConfig) -> dict:
@@ -335,3 +340,87 @@ def foot_lift_mm(frame: pd.DataFrame, cycle_s: float, skip_cycles: int = 1) -> f
     sel = frame[frame["t_s"] >= frame["t_s"].iloc[0] + skip * cycle_s - 1e-9]
     return float(np.mean([(sel[c].max() - sel[c].median()) * 1e3
                           for c in ("foot1_z_m", "foot2_z_m")]))
+
+
+@dataclass(frozen=True)
+class Clearance:
+    """How the swing feet clear the floor over the measured cycles.
+
+    ``on_floor_share`` the share of swing time (samples where a leg is commanded to swing)
+    during which that leg touches the floor, both legs pooled; ``late_on_floor_share`` the
+    same over the second half of each swing (after the leg had half a swing to lift);
+    ``min_clearance_mm`` the smallest height of a swinging foot above the floor over the
+    second halves; ``mean_clearance_mm`` its mean there."""
+
+    on_floor_share: float
+    late_on_floor_share: float
+    min_clearance_mm: float
+    mean_clearance_mm: float
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def swing_clearance(frame: pd.DataFrame, cycle_s: float, skip_cycles: int = 1) -> Clearance:
+    """:class:`Clearance` of a recorded run (``frame`` as in :class:`WalkRun`), the first
+    ``skip_cycles`` cycles left out as in :func:`metrics`. ``ValueError`` if no leg swings."""
+    n_all = whole_cycles(frame["t_s"].to_numpy(), cycle_s)
+    skip = skip_cycles if n_all > skip_cycles else 0
+    f = frame[frame["t_s"] >= frame["t_s"].iloc[0] + skip * cycle_s - 1e-9]
+    on, late, clear = [], [], []
+    for i in (1, 2):
+        sw = f[f"leg{i}_swing"].to_numpy().astype(bool)
+        if not sw.any():
+            continue
+        # split the swing samples into runs; the second half of each run is "late"
+        idx = np.nonzero(sw)[0]
+        breaks = np.nonzero(np.diff(idx) > 1)[0] + 1
+        for seg in np.split(idx, breaks):
+            half = seg[len(seg) // 2:]
+            on.append(f[f"leg{i}_on_floor"].to_numpy()[seg].astype(bool))
+            late.append(f[f"leg{i}_on_floor"].to_numpy()[half].astype(bool))
+            clear.append(f[f"foot{i}_clear_m"].to_numpy()[half])
+    if not on:
+        raise ValueError("no leg swings in this run (no action has a front cable in F)")
+    on, late, clear = np.concatenate(on), np.concatenate(late), np.concatenate(clear)
+    return Clearance(on_floor_share=float(on.mean()), late_on_floor_share=float(late.mean()),
+                     min_clearance_mm=float(clear.min() * 1e3),
+                     mean_clearance_mm=float(clear.mean() * 1e3))
+
+
+def run_row(label: str, cfg: WalkConfig) -> dict:
+    """Walk ``cfg`` and return one row: its label, servo speed, period, reading-free metrics
+    (:class:`WalkMetrics`) and swing clearance (:class:`Clearance`); NaN where the run
+    stopped before a whole cycle."""
+    run = run_walk(cfg)
+    row = {"label": label, "period_s": cfg.period_s, "servo_speed_deg_s": cfg.servo_speed_deg_s,
+           "cable_stiffness_n_m": cfg.params.leg.cable_stiffness_n_m, "stable": run.stable}
+    try:
+        row.update(metrics(run.frame, run.cycle_s, run.stable).as_dict())
+        row.update(swing_clearance(run.frame, run.cycle_s).as_dict())
+    except ValueError:
+        row.update(mean_speed_cm_s=np.nan, distance_per_cycle_cm=np.nan, on_floor_share=np.nan,
+                   min_clearance_mm=np.nan, stable=False)
+    return row
+
+
+def _runs_chunk(chunk, shared: None, threads: int) -> pd.DataFrame:
+    """Walk the (label, WalkConfig) items of one sweep chunk."""
+    return pd.DataFrame([run_row(label, cfg) for label, cfg in chunk.items])
+
+
+def sweep_runs(name: str, configs: dict[str, WalkConfig], executor=None, seed: int = 0,
+               progress: bool = True) -> pd.DataFrame:
+    """Walk every labelled config as one chunk of an :mod:`octolib.core.sweep` (resumable,
+    cached as ``data/<name>-<hash>.parquet``); one :func:`run_row` per config, in order."""
+    from octolib.core import sweep
+
+    if not configs:
+        raise ValueError("sweep_runs needs at least one config")
+    items = list(configs.items())
+    config = {"runs": {k: cache_config(c) for k, c in items}, "v": 1}
+    sw = sweep.Sweep(name, config, sweep.chunked(items, 1, seed), _runs_chunk,
+                     desc=f"walking runs ({len(items)})")
+    out = sweep.run(sw, executor, progress=progress)
+    out = out.drop(columns="chunk").set_index("label").loc[[k for k, _ in items]]
+    return out.reset_index()

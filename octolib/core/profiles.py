@@ -88,6 +88,7 @@ class BipedSizes:
     video_fps: int
     render_width: int           # pixels of rendered frames
     render_height: int
+    sweep_cycles: int = 3       # cycles of each servo-speed / bend-reading run
 
 
 @dataclass(frozen=True)
@@ -96,7 +97,8 @@ class SpeedSizes:
 
     periods_s: tuple[float, ...]   # motion periods T (s), within 0.3-1.0
     trials: int                    # trials per period and floor (>= 3 for the 3-sigma rule)
-    cycles: int                    # gait cycles per trial (the first is left out if > 1)
+    cycles: int                    # gait cycles per trial (>= 6: the first is left out, the
+                                   # speed is measured over the >= 4 whole cycles after it)
 
 
 @dataclass(frozen=True)
@@ -132,8 +134,9 @@ PROFILES: dict[str, Profile] = {
                          stiffness_values=(5e-4,), stiffness_every=(9, 10, 10),
                          stiffness_control_steps=100),
         biped=BipedSizes(straight_cycles=2, turn_cycles=2, dt_check_cycles=2, strip_frames=6,
-                         video_cycles=1, video_fps=15, render_width=320, render_height=240),
-        speed=SpeedSizes(periods_s=(0.3, 0.6, 1.0), trials=3, cycles=1),
+                         video_cycles=1, video_fps=15, render_width=320, render_height=240,
+                         sweep_cycles=2),
+        speed=SpeedSizes(periods_s=(0.3, 0.6, 1.0), trials=3, cycles=6),
     ),
     "standard": Profile(
         name="standard",
@@ -152,7 +155,7 @@ PROFILES: dict[str, Profile] = {
                          stiffness_control_steps=250),
         biped=BipedSizes(straight_cycles=6, turn_cycles=4, dt_check_cycles=4, strip_frames=8,
                          video_cycles=2, video_fps=20, render_width=480, render_height=320),
-        speed=SpeedSizes(periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=10, cycles=2),
+        speed=SpeedSizes(periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=5, cycles=6),
     ),
     "paper": Profile(
         name="paper",
@@ -171,8 +174,9 @@ PROFILES: dict[str, Profile] = {
                          stiffness_values=(3e-5, 1e-4, 3e-4, 1e-3, 2e-3, 5e-3, 1e-2),
                          stiffness_every=(2, 3, 3), stiffness_control_steps=1000),
         biped=BipedSizes(straight_cycles=9, turn_cycles=8, dt_check_cycles=8, strip_frames=8,
-                         video_cycles=4, video_fps=25, render_width=640, render_height=480),
-        speed=SpeedSizes(periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=10, cycles=5),
+                         video_cycles=4, video_fps=25, render_width=640, render_height=480,
+                         sweep_cycles=6),
+        speed=SpeedSizes(periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=10, cycles=8),
     ),
 }
 

@@ -1,0 +1,51 @@
+"""Swing-foot clearance measured on crafted frames, and the swing mask of the gait tables."""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from octolib.biped import gait, walking
+
+
+def _frame(on1, clear1, n=400, cycle_s=1.0):
+    t = np.linspace(0, 2 * cycle_s, n, endpoint=False)
+    phase = (t % cycle_s) / cycle_s
+    sw1 = phase < 0.5
+    sw2 = ~sw1
+    df = pd.DataFrame({"t_s": t, "leg1_swing": sw1, "leg2_swing": sw2,
+                       "leg1_on_floor": np.where(sw1, on1(phase), True),
+                       "leg2_on_floor": np.where(sw2, False, True),
+                       "foot1_clear_m": np.where(sw1, clear1(phase), 0.0),
+                       "foot2_clear_m": np.where(sw2, 0.02, 0.0)})
+    return df
+
+
+def test_clear_swing_gives_no_floor_time_and_positive_clearance():
+    df = _frame(lambda p: np.zeros_like(p, bool), lambda p: 0.01 + 0 * p)
+    c = walking.swing_clearance(df, 1.0)
+    assert c.on_floor_share == 0 and c.late_on_floor_share == 0
+    assert c.min_clearance_mm == pytest.approx(10)
+
+
+def test_dragging_swing_is_seen():
+    # leg 1 drags for its whole swing at zero clearance
+    df = _frame(lambda p: np.ones_like(p, bool), lambda p: 0 * p)
+    c = walking.swing_clearance(df, 1.0)
+    assert c.on_floor_share == pytest.approx(0.5, abs=0.02)
+    assert c.late_on_floor_share == pytest.approx(0.5, abs=0.02)
+    assert c.min_clearance_mm == pytest.approx(0)
+
+
+def test_no_swing_is_refused():
+    df = _frame(lambda p: np.zeros_like(p, bool), lambda p: 0 * p)
+    df["leg1_swing"] = False
+    df["leg2_swing"] = False
+    with pytest.raises(ValueError, match="no leg swings"):
+        walking.swing_clearance(df, 1.0)
+
+
+def test_swing_mask_follows_the_front_cables():
+    m = gait.swing_mask(gait.straight())
+    assert m.tolist() == [[True, False], [True, False], [False, True], [False, True]]
+    assert gait.swing_mask(gait.straight_keep()).tolist() == m.tolist()
