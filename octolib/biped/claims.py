@@ -173,9 +173,10 @@ def speed_frequency(summ: pd.DataFrame, trends: Mapping, fits: Mapping, removed:
                         holds=bool(tr.rho > 0 and tr.p < 0.05),
                         note=f"{tr.n} stable trials over {tr.periods} periods; holds if rho > 0 at p < 0.05"))
         f0, f1 = fits[floor]
-        rows.append(row(f"{floor}: speed approximately proportional to frequency (R² through 0 >= 0.9)",
-                        "approximately proportional", _num(f0.r2), "R²", kind="measured",
-                        holds=bool(f0.r2 >= 0.9),
+        rows.append(row(f"{floor}: speed approximately proportional to frequency "
+                        "(slope > 0, R² through 0 >= 0.9)",
+                        "approximately positively proportional", _num(f0.r2), "R²",
+                        kind="measured", holds=bool(f0.slope > 0 and f0.r2 >= 0.9),
                         note=f"slope {f0.slope:.2f} cm/s per Hz; with intercept R² {f1.r2:.2f}, "
                              f"intercept {f1.intercept:.2f} cm/s"))
     at = lambda floor, col: float(summ[(summ.floor == floor) & np.isclose(summ.period_s, fast)][col].iloc[0])

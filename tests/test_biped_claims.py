@@ -1,0 +1,133 @@
+"""octolib.biped.claims: every measured verdict holds on one crafted input and fails on another;
+read-backs are never measured."""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from octolib.biped import claims as bc, speed_trials as st
+from octolib.biped.twin import BuoyancyBudget, LegStroke
+
+
+def _metrics(**over):
+    base = dict(mean_speed_cm_s=7.5, max_speed_cm_s=12.0, distance_per_cycle_cm=14.0,
+                com_fluctuation_cm=0.65, cycles_over_0p8m=5.6, crossed_0p8m=False,
+                heading_deg_per_cycle=0.1, lateral_drift_cm=0.0, max_tilt_deg=5.0, stable=True)
+    base.update(over)
+    return base
+
+
+def _M(good: bool):
+    if good:
+        rows = {"flat": _metrics(), "flat_T0.3": _metrics(mean_speed_cm_s=6.0),
+                "sand": _metrics(mean_speed_cm_s=5.2, distance_per_cycle_cm=10.0,
+                                 com_fluctuation_cm=0.95, cycles_over_0p8m=8.0),
+                "left": _metrics(heading_deg_per_cycle=5.0),
+                "right": _metrics(heading_deg_per_cycle=-5.0)}
+    else:
+        rows = {"flat": _metrics(mean_speed_cm_s=1.0, max_speed_cm_s=3.0, distance_per_cycle_cm=2.0,
+                                 com_fluctuation_cm=0.2, cycles_over_0p8m=40.0,
+                                 heading_deg_per_cycle=9.0),
+                "flat_T0.3": _metrics(mean_speed_cm_s=1.0),
+                "sand": _metrics(mean_speed_cm_s=2.0, distance_per_cycle_cm=3.0,
+                                 com_fluctuation_cm=0.2, cycles_over_0p8m=30.0),
+                "left": _metrics(heading_deg_per_cycle=-5.0),
+                "right": _metrics(heading_deg_per_cycle=5.0)}
+    return pd.DataFrame(rows).T
+
+
+def _measured(rows):
+    return {r.claim: r.holds for r in rows if r.kind == "measured"}
+
+
+def test_walking_verdicts_flip():
+    good, bad = _measured(bc.walking(_M(True), 0.5, 0.3)), _measured(bc.walking(_M(False), 0.5, 0.3))
+    assert set(good) == set(bad) and len(good) == 14
+    assert all(v == "true" for v in good.values()), good
+    assert all(v == "false" for v in bad.values()), bad
+
+
+def test_within_is_relative_and_rejects_nan():
+    assert bc.within(8.0, 7.78) and not bc.within(10.0, 7.78) and not bc.within(np.nan, 7.78)
+
+
+def _stroke(bound_cm):
+    return LegStroke("chord", 455.0, 80.0, 25.0, (8, 0, -149), (56, 0, -120), (-52, 0, -120),
+                     bound_cm * 5, bound_cm * 3, 30.0, 30.0, bound_cm, bound_cm * 0.6)
+
+
+def test_design_rows_are_read_backs_or_checks():
+    budget = BuoyancyBudget(0.4, 3.92, 0.5, 0.3, 3.0, 3.52, 0.1, 33.0, -0.4)
+    rows = bc.design(0.4, 0.2, budget, 25.0, "chord", 180.0, 23.3,
+                     {"chord": _stroke(21.6), "tangent": _stroke(7.8)})
+    assert {r.kind for r in rows} <= {"by-construction", "check"}
+    bound = {r.claim: r.holds for r in rows if "no-slip bound" in r.claim}
+    assert list(bound.values()) == ["true", "false"]
+
+
+def _servo_runs(v05, v10, clear=True):
+    rows = []
+    for T, vs in ((0.5, v05), (1.0, v10)):
+        for s, v in zip((187.5, 375.0, 750.0, np.inf), vs):
+            rows.append({"period_s": T, "servo_speed_deg_s": s, "mean_speed_cm_s": v,
+                         "late_on_floor_share": 0.0 if clear else 0.6,
+                         "on_floor_share": 0.1 if clear else 0.7,
+                         "min_clearance_mm": 5.0 if clear else -1.0})
+    return pd.DataFrame(rows)
+
+
+def test_servo_robustness_verdicts_flip():
+    good = _measured(bc.servo_robustness(_servo_runs([-1, 3, 3.5, 4], [1, 2, 2.5, 2]), 375.0))
+    # backwards at ideal servos (0.5 s), less than half the speed kept (1.0 s), feet dragging
+    bad = _measured(bc.servo_robustness(_servo_runs([1, 3, 2, -0.5], [1, 4, 1.5, 1.0], False), 375.0))
+    assert set(good) == set(bad) and len(good) == 4
+    assert all(v == "true" for v in good.values()), good
+    assert all(v == "false" for v in bad.values()), bad
+
+
+def _trials(slope, sand_offset, unstable=0):
+    rng = np.random.default_rng(0)
+    rows = []
+    for floor in ("flat", "sand"):
+        for T in (0.3, 0.5, 0.7, 1.0):
+            for k in range(5):
+                v = slope / T + (sand_offset if floor == "sand" else 0) + rng.normal(0, 0.05)
+                rows.append({"floor": floor, "period_s": T, "trial": k, "stable": True,
+                             "mean_speed_cm_s": v, "distance_per_cycle_cm": v * 4 * T})
+    df = pd.DataFrame(rows)
+    df.loc[:unstable - 1, "stable"] = False
+    return df
+
+
+def _speed_rows(trials):
+    summ = st.summarize(trials, "loo")
+    trends = {f: st.speed_trend(trials, f) for f in ("flat", "sand")}
+    fits = {f: (st.fit_line(g.frequency_hz, g.mean_speed_cm_s, True),
+                st.fit_line(g.frequency_hz, g.mean_speed_cm_s, False))
+            for f, g in summ.groupby("floor")}
+    return bc.speed_frequency(summ, trends, fits, {"classic": 0, "loo": 0},
+                              int(trials.stable.sum()), int((~trials.stable).sum()), 5, 2.85, 5)
+
+
+def test_speed_frequency_verdicts_flip():
+    # proportional to frequency, sand 5.3 at 0.3 s and slower than flat, all stable
+    good = _measured(_speed_rows(_trials(1.59, -0.5)))
+    # falling with frequency, sand faster than flat and far from 5.3, one trial unstable
+    bad = _measured(_speed_rows(_trials(-1.0, 1.0, unstable=1)))
+    judged = {k: v for k, v in good.items() if v != "n/a"}
+    assert len(judged) == 7
+    assert all(v == "true" for v in judged.values()), good
+    assert all(bad[k] == "false" for k in judged), bad
+
+
+def test_flat_speed_without_a_period_is_not_comparable():
+    rows = _speed_rows(_trials(1.59, -0.5))
+    r = [r for r in rows if r.claim.startswith("flat: mean speed")][0]
+    assert r.kind == "not-comparable" and r.holds == "n/a"
+
+
+def test_sand_slower_is_one_definition():
+    assert bc.sand_slower(4.0, 5.0, 0.3).holds == "true"
+    assert bc.sand_slower(5.0, 4.0, 0.3).holds == "false"
+    assert bc.sand_slower(np.nan, 4.0, 0.3).holds == "false"
