@@ -66,8 +66,10 @@ def velocity(runs: dict, cycles: dict[str, int], M: pd.DataFrame,
         ax.set_ylabel("CoM velocity (cm/s)")
         ax.set_title(f"{key}: mean {M.loc[key, 'mean_speed_cm_s']:.2f} cm/s, smoothed max "
                      f"{M.loc[key, 'max_speed_cm_s']:.2f} cm/s")
-        ax.legend(loc="upper right")
-    fig.tight_layout()
+    # one legend below the panels, clear of the curves
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
+    fig.legend(handles, labels, loc="lower center", ncol=2, frameon=False)
     return fig
 
 
@@ -95,11 +97,20 @@ def turns_top(runs: dict, M: pd.DataFrame) -> plt.Figure:
 
 def frame_strip(images: list[np.ndarray], times_s: list[float], t0_s: float, period_s: float,
                 name: str) -> plt.Figure:
-    """Rendered frames of one gait cycle in a row, each titled with its time and action."""
-    fig, axes = plt.subplots(1, len(images), figsize=(2.2 * len(images), 2.0))
-    for ax, img, t in zip(axes, images, times_s):
-        ax.imshow(img)
-        ax.set_title(f"t = {t - t0_s:.2f} s (action {int((t - t0_s) // period_s) + 1})", fontsize=8)
+    """Rendered frames of one gait cycle in two rows, each titled with its time into the cycle
+    and the action then commanded (1-4)."""
+    n = len(images)
+    ncol = int(np.ceil(n / 2)) if n > 3 else n
+    nrow = int(np.ceil(n / ncol))
+    h, w = images[0].shape[:2]
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.3 * ncol, 3.3 * ncol * h / w * nrow / ncol + 0.8),
+                             squeeze=False)
+    for ax in axes.ravel():
         ax.axis("off")
-    fig.suptitle(f"{name}: one cycle, T = {period_s} s")
+    for ax, img, t in zip(axes.ravel(), images, times_s):
+        ax.imshow(img)
+        ax.set_title(f"{t - t0_s:.2f} s into the cycle, action {int((t - t0_s) // period_s) + 1}",
+                     fontsize=9)
+    fig.suptitle(f"Straight walk on the {name} floor: one gait cycle (4 actions of T = {period_s} s)")
+    fig.tight_layout()
     return fig

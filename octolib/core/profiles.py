@@ -89,6 +89,9 @@ class BipedSizes:
     render_width: int           # pixels of rendered frames
     render_height: int
     sweep_cycles: int = 3       # cycles of each servo-speed / bend-reading run
+    sweep_gaits: tuple[str, ...] = ("straight", "straight_keep")   # gait tables of that sweep
+    sweep_readings: tuple[str, ...] = ("chord", "tangent")         # bend readings of that sweep
+    sweep_servo_factors: tuple[float, ...] = (0.5, 1.0, 2.0, float("inf"))  # x the assumed speed
 
 
 @dataclass(frozen=True)
@@ -135,7 +138,8 @@ PROFILES: dict[str, Profile] = {
                          stiffness_control_steps=100),
         biped=BipedSizes(straight_cycles=2, turn_cycles=2, dt_check_cycles=2, strip_frames=6,
                          video_cycles=1, video_fps=15, render_width=320, render_height=240,
-                         sweep_cycles=2),
+                         sweep_cycles=2, sweep_gaits=("straight",), sweep_readings=("chord",),
+                         sweep_servo_factors=(1.0, 2.0, float("inf"))),
         speed=SpeedSizes(periods_s=(0.3, 0.6, 1.0), trials=3, cycles=6),
     ),
     "standard": Profile(
