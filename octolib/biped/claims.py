@@ -116,15 +116,18 @@ def walking(M: pd.DataFrame, flat_period_s: float, sand_period_s: float) -> list
     return r
 
 
-def physics(max_tilt_deg: float, all_stable: bool, v_fine_cm_s: float, v_coarse_cm_s: float,
+def physics(max_tilt_deg: float, all_stable: bool, timestep: Mapping[str, tuple[float, float]],
             cycles: int) -> list[Row]:
-    """No run tips over; halving the timestep changes the mean speed by < 5 % (checks)."""
-    change = abs(v_fine_cm_s - v_coarse_cm_s) / max(abs(v_coarse_cm_s), 1e-9) * 100
-    return [row("no run tips over or blows up", "stable", f"max tilt {max_tilt_deg:.1f} deg",
-                "deg", kind="check", holds=bool(all_stable)),
-            row("halving the timestep changes mean speed by < 5 %", "< 5", _num(change), "%",
-                kind="check", holds=bool(change < 5),
-                note=f"{cycles} cycles at 1 and 0.5 ms: {v_coarse_cm_s:.3f} vs {v_fine_cm_s:.3f} cm/s")]
+    """No run tips over; per bend reading, halving the timestep (1 -> 0.5 ms) changes the
+    mean speed by < 5 % (checks). ``timestep[reading] = (speed at 1 ms, speed at 0.5 ms)``."""
+    rows = [row("no run tips over or blows up", "stable", f"max tilt {max_tilt_deg:.1f} deg",
+                "deg", kind="check", holds=bool(all_stable))]
+    for reading, (v_coarse, v_fine) in timestep.items():
+        change = abs(v_fine - v_coarse) / max(abs(v_coarse), 1e-9) * 100
+        rows.append(row(f"halving the timestep changes mean speed by < 5 % ({reading} reading)",
+                        "< 5", _num(change), "%", kind="check", holds=bool(change < 5),
+                        note=f"{cycles} cycles at 1 and 0.5 ms: {v_coarse:.3f} vs {v_fine:.3f} cm/s"))
+    return rows
 
 
 def servo_robustness(runs: pd.DataFrame, datasheet_deg_s: float) -> list[Row]:

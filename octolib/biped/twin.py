@@ -35,8 +35,11 @@ Modelling choices (all documented in notebook 04):
 - **Stance**: legs 40 mm apart (10 mm between the 15 mm bases), balloons resting on the
   platform, left and right (70 mm apart, the swing foot hardly clears the floor); the feet
   get torsional friction (condim 4, 1 cm) for the contact patch of a soft tip.
-- **Water**: density and viscosity from :mod:`octolib.arm.twin` (MuJoCo's inertia-box fluid
-  model gives drag on every body).
+- **Water**: density and viscosity from :mod:`octolib.arm.twin`; MuJoCo's inertia-box fluid
+  model gives drag on every body, and no added mass (nor does its ellipsoid model: a test
+  pushes a sphere in still water and finds its bare mass). Each body therefore carries the
+  potential-flow added mass of the water it displaces (:data:`ADDED_MASS_COEF`, scaled by
+  ``added_mass_scale``) as extra inertia whose weight ``gravcomp`` cancels.
 - **Floors**: ``flat`` is a rigid plane (wet silicone on a plastic tank bottom, friction
   0.8). ``sand`` is a 1-2 cm layer: a height field of smooth random bumps (seeded), with a
   softer contact (time constant 25 ms instead of 5 ms, so feet sink in by a few mm) and more
@@ -61,10 +64,11 @@ FLOORS = ("flat", "sand")
 
 BEND_READINGS = ("tangent", "chord")
 # What the paper's "bending angle 25 deg at 32 mm" (Fig. 12) measures: the angle of the tip's
-# axis from the base axis ("tangent") or of the base-to-tip line ("chord"). Default: chord,
-# argued in notebook 04 (only that reading lets the paper's 14.5 cm per cycle be walked
-# without slip).
-DEFAULT_BEND_READING = "chord"
+# axis from the base axis ("tangent") or of the base-to-tip line ("chord"). The paper's walking
+# statements favour the chord (only it lets 14.5 cm per cycle be walked without slip, and only
+# its bent leg clearly leaves the ground), but the twin's walk with chord-fitted cables does not
+# converge in the timestep (notebook 04), so the default stays on the tangent reading.
+DEFAULT_BEND_READING = "tangent"
 # fitted once with calibrate_cable_stiffness() for each reading (25 deg at 32 mm in air);
 # tests/test_biped_stroke.py re-fits them
 LEG_CABLE_STIFFNESS_N_M = {"tangent": 95.0, "chord": 455.0}
@@ -150,6 +154,7 @@ class BipedParams:
     medium: str = "water"
     bias_pull_mm: float = 4.0             # cable 1/4 pull of the "original" (O) state
     foot_friction_torsional: float = 0.01   # m: torque per normal force of a foot's patch
+    added_mass_scale: float = 1.0         # x the potential-flow added mass (0: none)
 
     @property
     def platform_mass_kg(self) -> float:
@@ -193,6 +198,7 @@ class BipedHandle:
     start_pos_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
     floor_top_m: float = 0.0
     surface: object = None        # surface(x, y): floor height (m) at a point
+    added_mass_kg: dict = field(default_factory=dict)   # body name -> water's added mass
 
     @property
     def actuators(self) -> list[str]:
@@ -368,9 +374,30 @@ def _leg_mass_volume(leg: arm.ArmParams) -> tuple[float, float]:
     return vol * leg.density_kg_m3, vol
 
 
+# Added-mass coefficients (added mass / displaced water mass) of potential flow: a sphere 1/2;
+# a cylinder moving across its axis 1 (along it about 0, taken as 1 too: one isotropic value
+# per body); a flat box about 1 (a plate broadside is more, edgewise less).
+ADDED_MASS_COEF = {"sphere": 0.5, "cylinder": 1.0, "box": 1.0}
+
+
+def balloon_added_mass_kg(p: BipedParams) -> float:
+    """Water's added mass on one balloon (kg): scale x 1/2 x rho x its volume."""
+    rho = arm.medium(p.medium).density
+    return p.added_mass_scale * ADDED_MASS_COEF["sphere"] * rho * 4 / 3 * np.pi * \
+        (p.balloon_radius_mm * 1e-3) ** 3
+
+
 def _set_mass_and_buoyancy(spec: mujoco.MjSpec, h: BipedHandle) -> None:
-    """Platform mass = total - legs - balloons; buoyancy on every body via ``gravcomp``."""
+    """Platform mass = total - legs - balloons; buoyancy on every body via ``gravcomp``.
+
+    Water's added mass (MuJoCo's fluid models give drag and lift, no added mass; checked in
+    tests/test_biped_added_mass.py) is added to each body's mass, ``added_mass_scale`` x
+    :data:`ADDED_MASS_COEF` x the water it displaces, and its weight is cancelled in
+    ``gravcomp``, so it adds inertia only: the wet weight and every lift stay as without it.
+    """
     p = h.params
+    if p.added_mass_scale < 0:
+        raise ValueError(f"added_mass_scale={p.added_mass_scale} must be >= 0")
     rho = arm.medium(p.medium).density
     spec.option.density = rho
     spec.option.viscosity = arm.medium(p.medium).viscosity
@@ -379,21 +406,57 @@ def _set_mass_and_buoyancy(spec: mujoco.MjSpec, h: BipedHandle) -> None:
     if plat_m <= 0:
         raise ValueError(f"legs and balloons ({N_LEGS * leg_m + 2 * p.balloon_shell_kg:.3f} kg) "
                          f"outweigh total_mass_kg={p.total_mass_kg}")
-    spec.geom("platform_geom").mass = plat_m
     hx, hy, hz = (v * 1e-3 for v in p.platform_half_mm)
     plat_v = 8 * hx * hy * hz
-    for lh in h.legs:   # legs: fully immersed silicone, lift = rho/rho_silicone of weight
-        for name in lh.disc_bodies:
-            spec.body(name).gravcomp = rho / p.leg.density_kg_m3
+    k = p.added_mass_scale
+    plat_add = k * ADDED_MASS_COEF["box"] * rho * plat_v
+    spec.geom("platform_geom").mass = plat_m + plat_add
+    h.added_mass_kg[h.root_body] = plat_add
+    # legs: fully immersed silicone, lift = rho/rho_silicone of its dry weight
+    rho_leg = p.leg.density_kg_m3
+    leg_add_density = k * ADDED_MASS_COEF["cylinder"] * rho
+    s_mid = (np.arange(p.leg.n_discs) + 0.5) * p.leg.disc_length_mm
+    disc_v = np.pi * (p.leg.radius_mm(s_mid) * 1e-3) ** 2 * p.leg.disc_length_mm * 1e-3
+    for lh in h.legs:
+        for i, name in enumerate(lh.disc_bodies):
+            spec.geom(f"{name}_geom").density = rho_leg + leg_add_density
+            spec.body(name).gravcomp = (rho + leg_add_density) / (rho_leg + leg_add_density)
+            h.added_mass_kg[name] = float(leg_add_density * disc_v[i])
     other_lift = (N_LEGS * leg_v + plat_v) * rho * G
     balloon_lift = p.total_mass_kg * G - p.target_wet_weight_n() - other_lift
     if balloon_lift < 0:
         raise ValueError(f"wet weight {p.target_wet_weight_n():.3f} N needs negative balloon "
                          "lift: the legs and platform alone displace too little water")
     # platform body: its own volume's lift; the balloons' lift on the balloon bodies
-    spec.body(h.root_body).gravcomp = plat_v * rho / plat_m
+    spec.body(h.root_body).gravcomp = (plat_v * rho + plat_add) / (plat_m + plat_add)
+    bal_add = balloon_added_mass_kg(p)
     for name in h.balloon_bodies:
-        spec.body(name).gravcomp = balloon_lift / 2 / (p.balloon_shell_kg * G)
+        spec.geom(f"{name}_geom").mass = p.balloon_shell_kg + bal_add
+        spec.body(name).gravcomp = (balloon_lift / 2 / G + bal_add) / (p.balloon_shell_kg + bal_add)
+        h.added_mass_kg[name] = bal_add
+
+
+def balloon_effective_mass_kg(p: BipedParams = BipedParams(), force_n: float = 0.05,
+                              timestep_s: float = 1e-4, steps: int = 20) -> float:
+    """A check of the added mass: one balloon of ``p``, free in still water without gravity,
+    pushed from rest by ``force_n``; returns force / acceleration minus its shell (kg), the
+    mass the water adds (should be half the displaced water). The water's drag (inertia-box
+    model) is on, but vanishes at rest."""
+    spec = mujoco.MjSpec()
+    spec.option.timestep = timestep_s
+    spec.option.gravity = [0.0, 0.0, 0.0]
+    spec.option.density = arm.medium(p.medium).density
+    spec.option.viscosity = arm.medium(p.medium).viscosity
+    b = spec.worldbody.add_body(name="balloon")
+    b.add_freejoint()
+    b.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[p.balloon_radius_mm * 1e-3, 0, 0],
+               mass=p.balloon_shell_kg + balloon_added_mass_kg(p))
+    m = spec.compile()
+    d = mujoco.MjData(m)
+    d.xfrc_applied[1, 0] = force_n
+    for _ in range(steps):
+        mujoco.mj_step(m, d)
+    return float(force_n / (d.qvel[0] / d.time) - p.balloon_shell_kg)
 
 
 @dataclass(frozen=True)
@@ -478,15 +541,23 @@ class BipedTwin:
         R = self.data.xmat[self._root].reshape(3, 3)
         return float(np.degrees(np.arccos(np.clip(R[2, 2], -1, 1))))
 
+    def added_mass_total_kg(self) -> float:
+        """Water's added mass carried by the robot's bodies (kg); inertia only."""
+        return float(sum(self.handle.added_mass_kg.values()))
+
     def total_mass_kg(self) -> float:
-        return float(self.model.body_subtreemass[self._root])
+        """Dry mass of the robot (kg): the compiled mass less the water's added mass."""
+        return float(self.model.body_subtreemass[self._root]) - self.added_mass_total_kg()
 
     def buoyancy_budget(self) -> BuoyancyBudget:
         """The vertical force balance (N) as compiled: weight, each part's lift, wet weight."""
         m = self.model
         p = self.params
         rho = arm.medium(p.medium).density
-        lift = m.body_gravcomp * m.body_mass * G
+        added = np.zeros(m.nbody)
+        for name, kg in self.handle.added_mass_kg.items():
+            added[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)] = kg
+        lift = (m.body_gravcomp * m.body_mass - added) * G
         leg_ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n)
                    for lh in self.handle.legs for n in lh.disc_bodies]
         bal_ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n)
