@@ -131,3 +131,8 @@ def test_sand_slower_is_one_definition():
     assert bc.sand_slower(4.0, 5.0, 0.3).holds == "true"
     assert bc.sand_slower(5.0, 4.0, 0.3).holds == "false"
     assert bc.sand_slower(np.nan, 4.0, 0.3).holds == "false"
+
+
+def test_added_mass_check_flips():
+    assert bc.added_mass(0.0896, 0.0896).holds == "true" and bc.added_mass(0.0896, 0.0896).kind == "check"
+    assert bc.added_mass(0.0, 0.0896).holds == "false"

@@ -204,3 +204,13 @@ def speed_frequency(summ: pd.DataFrame, trends: Mapping, fits: Mapping, removed:
                     "cycles", kind="by-construction", holds=bool(measured_cycles >= 4),
                     note="profile setting"))
     return rows
+
+
+def added_mass(balloon_added_kg: float, half_displaced_kg: float) -> Row:
+    """Check: a balloon pushed from rest in still water feels about half its displaced water
+    (within 5 %)."""
+    return row("a balloon accelerated in still water feels half its displaced water",
+               f"{half_displaced_kg * 1e3:.1f} g (potential flow)", f"{balloon_added_kg * 1e3:.1f} g",
+               "g", kind="check",
+               holds=bool(abs(balloon_added_kg - half_displaced_kg) <= 0.05 * half_displaced_kg),
+               note="MuJoCo's fluid models add no added mass; the twin adds it as inertia")
