@@ -49,3 +49,30 @@ def test_swing_mask_follows_the_front_cables():
     m = gait.swing_mask(gait.straight())
     assert m.tolist() == [[True, False], [True, False], [False, True], [False, True]]
     assert gait.swing_mask(gait.straight_keep()).tolist() == m.tolist()
+
+
+def test_strip_and_video_times_cover_one_and_the_first_cycles():
+    from octolib.biped import filming
+
+    cfg = walking.WalkConfig(period_s=0.5, cycles=3)
+    times, t0 = filming.strip_times(cfg, 4)
+    assert t0 == pytest.approx(2.0) and times == pytest.approx([2.0, 2.5, 3.0, 3.5])
+    one = walking.WalkConfig(period_s=0.5, cycles=1)
+    assert filming.strip_times(one, 2) == (pytest.approx([0.0, 1.0]), 0.0)
+    assert len(filming.video_times(cfg, 2, 10)) == 40
+    with pytest.raises(ValueError, match="n_frames=0"):
+        filming.strip_times(cfg, 0)
+
+
+def test_sweep_runs_gives_one_row_per_config_in_order(tmp_path, monkeypatch):
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
+    from octolib.core import sweep
+
+    cfgs = {"b": walking.WalkConfig(period_s=0.3, cycles=1, settle_s=0.2),
+            "a": walking.WalkConfig(period_s=0.3, cycles=1, settle_s=0.2, servo_speed_deg_s=np.inf)}
+    out = walking.sweep_runs("t_runs", cfgs, executor=sweep.make("local", 1), progress=False)
+    assert list(out["label"]) == ["b", "a"]
+    assert np.isinf(out["servo_speed_deg_s"].iloc[1])
+    assert {"mean_speed_cm_s", "late_on_floor_share", "min_clearance_mm"} <= set(out.columns)
+    with pytest.raises(ValueError, match="at least one config"):
+        walking.sweep_runs("t_runs", {})

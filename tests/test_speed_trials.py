@@ -59,3 +59,15 @@ def test_run_trials_refuses_bad_periods(tmp_path, monkeypatch):
         st.run_trials(["flat"], [0.2], trials=3, seed=0, cycles=1)
     with pytest.raises(ValueError, match="'mud'"):
         st.run_trials(["mud"], [0.5], trials=3, seed=0, cycles=1)
+
+
+def test_speed_trend_sees_a_rising_and_a_falling_speed_and_refuses_too_few_periods():
+    rows = [{"floor": "flat", "period_s": T, "trial": k, "stable": True,
+             "mean_speed_cm_s": 1.0 / T + 0.01 * k} for T in (0.3, 0.5, 0.7, 1.0) for k in range(3)]
+    df = pd.DataFrame(rows)
+    up = st.speed_trend(df, "flat")
+    assert up.rho > 0.9 and up.p < 0.01 and up.n == 12 and up.periods == 4
+    df["mean_speed_cm_s"] = -df["mean_speed_cm_s"]
+    assert st.speed_trend(df, "flat").rho < -0.9
+    with pytest.raises(ValueError, match="3 periods"):
+        st.speed_trend(df[df.period_s < 0.6], "flat")
