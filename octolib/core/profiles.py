@@ -140,7 +140,7 @@ PROFILES: dict[str, Profile] = {
                          video_cycles=1, video_fps=15, render_width=320, render_height=240,
                          sweep_cycles=2, sweep_gaits=("straight",), sweep_readings=("tangent",),
                          sweep_servo_factors=(1.0, 2.0, float("inf"))),
-        speed=SpeedSizes(periods_s=(0.3, 0.6, 1.0), trials=3, cycles=6),
+        speed=SpeedSizes(periods_s=(0.3, 0.5, 0.7), trials=3, cycles=6),
     ),
     "standard": Profile(
         name="standard",
