@@ -90,6 +90,10 @@ class BipedSizes:
     video_fps: int
     render_width: int           # pixels of rendered frames
     render_height: int
+    sweep_cycles: int = 3       # cycles of each servo-speed / bend-reading run
+    sweep_gaits: tuple[str, ...] = ("straight", "straight_keep")   # gait tables of that sweep
+    sweep_readings: tuple[str, ...] = ("chord", "tangent")         # bend readings of that sweep
+    sweep_servo_factors: tuple[float, ...] = (0.5, 1.0, 2.0, float("inf"))  # x the assumed speed
 
 
 @dataclass(frozen=True)
@@ -98,7 +102,8 @@ class SpeedSizes:
 
     periods_s: tuple[float, ...]   # motion periods T (s), within 0.3-1.0
     trials: int                    # trials per period and floor (>= 3 for the 3-sigma rule)
-    cycles: int                    # gait cycles per trial (the first is left out if > 1)
+    cycles: int                    # gait cycles per trial (>= 6: the first is left out, the
+                                   # speed is measured over the >= 4 whole cycles after it)
 
 
 @dataclass(frozen=True)
@@ -135,8 +140,10 @@ PROFILES: dict[str, Profile] = {
                          sensitivity_omega=(1.1, 2.1), sensitivity_amplitude=(0.2, 0.5, 1.0),
                          sensitivity_phi_deg=(72.0,)),
         biped=BipedSizes(straight_cycles=2, turn_cycles=2, dt_check_cycles=2, strip_frames=6,
-                         video_cycles=1, video_fps=15, render_width=320, render_height=240),
-        speed=SpeedSizes(periods_s=(0.3, 0.6, 1.0), trials=3, cycles=1),
+                         video_cycles=1, video_fps=15, render_width=320, render_height=240,
+                         sweep_cycles=2, sweep_gaits=("straight",), sweep_readings=("tangent",),
+                         sweep_servo_factors=(1.0, 2.0, float("inf"))),
+        speed=SpeedSizes(periods_s=(0.3, 0.5, 0.7), trials=3, cycles=6),
     ),
     "standard": Profile(
         name="standard",
@@ -157,7 +164,7 @@ PROFILES: dict[str, Profile] = {
                          sensitivity_phi_deg=(54.0, 90.0)),
         biped=BipedSizes(straight_cycles=6, turn_cycles=4, dt_check_cycles=4, strip_frames=8,
                          video_cycles=2, video_fps=20, render_width=480, render_height=320),
-        speed=SpeedSizes(periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=10, cycles=2),
+        speed=SpeedSizes(periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=5, cycles=6),
     ),
     "paper": Profile(
         name="paper",
@@ -178,8 +185,9 @@ PROFILES: dict[str, Profile] = {
                          sensitivity_amplitude=(0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.3),
                          sensitivity_phi_deg=(36.0, 54.0, 72.0, 90.0, 108.0)),
         biped=BipedSizes(straight_cycles=9, turn_cycles=8, dt_check_cycles=8, strip_frames=8,
-                         video_cycles=4, video_fps=25, render_width=640, render_height=480),
-        speed=SpeedSizes(periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=10, cycles=5),
+                         video_cycles=4, video_fps=25, render_width=640, render_height=480,
+                         sweep_cycles=6),
+        speed=SpeedSizes(periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=10, cycles=8),
     ),
 }
 

@@ -1,0 +1,78 @@
+"""Swing-foot clearance measured on crafted frames, and the swing mask of the gait tables."""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from octolib.biped import gait, walking
+
+
+def _frame(on1, clear1, n=400, cycle_s=1.0):
+    t = np.linspace(0, 2 * cycle_s, n, endpoint=False)
+    phase = (t % cycle_s) / cycle_s
+    sw1 = phase < 0.5
+    sw2 = ~sw1
+    df = pd.DataFrame({"t_s": t, "leg1_swing": sw1, "leg2_swing": sw2,
+                       "leg1_on_floor": np.where(sw1, on1(phase), True),
+                       "leg2_on_floor": np.where(sw2, False, True),
+                       "foot1_clear_m": np.where(sw1, clear1(phase), 0.0),
+                       "foot2_clear_m": np.where(sw2, 0.02, 0.0)})
+    return df
+
+
+def test_clear_swing_gives_no_floor_time_and_positive_clearance():
+    df = _frame(lambda p: np.zeros_like(p, bool), lambda p: 0.01 + 0 * p)
+    c = walking.swing_clearance(df, 1.0)
+    assert c.on_floor_share == 0 and c.late_on_floor_share == 0
+    assert c.min_clearance_mm == pytest.approx(10)
+
+
+def test_dragging_swing_is_seen():
+    # leg 1 drags for its whole swing at zero clearance
+    df = _frame(lambda p: np.ones_like(p, bool), lambda p: 0 * p)
+    c = walking.swing_clearance(df, 1.0)
+    assert c.on_floor_share == pytest.approx(0.5, abs=0.02)
+    assert c.late_on_floor_share == pytest.approx(0.5, abs=0.02)
+    assert c.min_clearance_mm == pytest.approx(0)
+
+
+def test_no_swing_is_refused():
+    df = _frame(lambda p: np.zeros_like(p, bool), lambda p: 0 * p)
+    df["leg1_swing"] = False
+    df["leg2_swing"] = False
+    with pytest.raises(ValueError, match="no leg swings"):
+        walking.swing_clearance(df, 1.0)
+
+
+def test_swing_mask_follows_the_front_cables():
+    m = gait.swing_mask(gait.straight())
+    assert m.tolist() == [[True, False], [True, False], [False, True], [False, True]]
+    assert gait.swing_mask(gait.straight_keep()).tolist() == m.tolist()
+
+
+def test_strip_and_video_times_cover_one_and_the_first_cycles():
+    from octolib.biped import filming
+
+    cfg = walking.WalkConfig(period_s=0.5, cycles=3)
+    times, t0 = filming.strip_times(cfg, 4)
+    assert t0 == pytest.approx(2.0) and times == pytest.approx([2.0, 2.5, 3.0, 3.5])
+    one = walking.WalkConfig(period_s=0.5, cycles=1)
+    assert filming.strip_times(one, 2) == (pytest.approx([0.0, 1.0]), 0.0)
+    assert len(filming.video_times(cfg, 2, 10)) == 40
+    with pytest.raises(ValueError, match="n_frames=0"):
+        filming.strip_times(cfg, 0)
+
+
+def test_sweep_runs_gives_one_row_per_config_in_order(tmp_path, monkeypatch):
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
+    from octolib.core import sweep
+
+    cfgs = {"b": walking.WalkConfig(period_s=0.3, cycles=1, settle_s=0.2),
+            "a": walking.WalkConfig(period_s=0.3, cycles=1, settle_s=0.2, servo_speed_deg_s=np.inf)}
+    out = walking.sweep_runs("t_runs", cfgs, executor=sweep.make("local", 1), progress=False)
+    assert list(out["label"]) == ["b", "a"]
+    assert np.isinf(out["servo_speed_deg_s"].iloc[1])
+    assert {"mean_speed_cm_s", "late_on_floor_share", "min_clearance_mm"} <= set(out.columns)
+    with pytest.raises(ValueError, match="at least one config"):
+        walking.sweep_runs("t_runs", {})
