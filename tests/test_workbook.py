@@ -51,7 +51,7 @@ def test_every_notebook_runs_at_quick_and_writes_claims(quick_workbook):
         assert len(df) > 0
         assert (quick_workbook["build"] / "notebooks" / f"{stem}.ipynb").exists()
     text = (quick_workbook["figures"] / "REPORT.md").read_text()
-    assert "profile: `quick`" in text
+    assert "newest run: profile `quick`" in text and "stale" not in text
     for stem in ran:
         assert f"## {stem}" in text
 
