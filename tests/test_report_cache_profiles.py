@@ -167,3 +167,22 @@ def test_calling_system_is_found_from_the_stack():
     assert ns["f"]() == "snake"
     assert cache.entry("x", {}, "parquet").system == "all"   # from a test module
     assert analysis.__name__ == "octolib.snake.analysis"
+
+
+def test_rewritten_figures_do_not_make_a_claims_table_dirty(tmp_path, monkeypatch):
+    import subprocess
+    repo = tmp_path / "repo"
+    (repo / "figures").mkdir(parents=True)
+    (repo / "octolib").mkdir()
+    for f in ("figures/a.png", "octolib/x.py"):
+        (repo / f).write_text("v1\n")
+    run = lambda *a: subprocess.run(["git", *a], cwd=repo, check=True, capture_output=True)
+    run("init", "-q")
+    run("-c", "user.name=t", "-c", "user.email=t@t", "add", "-A")
+    run("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "x")
+    monkeypatch.setattr(report.paths, "ROOT", repo)
+    assert report.source_dirty() is False
+    (repo / "figures" / "a.png").write_text("v2\n")        # what a run does to its figures
+    assert report.source_dirty() is False
+    (repo / "octolib" / "x.py").write_text("v2\n")         # an edit to the code
+    assert report.source_dirty() is True

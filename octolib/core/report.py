@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import subprocess
 from dataclasses import asdict, dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
@@ -111,7 +112,8 @@ class Claims:
         return pd.DataFrame([asdict(r) for r in self.rows], columns=COLUMNS)
 
     def provenance(self) -> dict:
-        commit, dirty = git_state()
+        commit, _ = git_state()
+        dirty = source_dirty()
         return {"notebook": self.notebook, "profile": self.profile, "seed": self.seed,
                 "executor": self.executor, "commit": commit, "dirty": dirty,
                 "written_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
@@ -168,6 +170,19 @@ def _provenance_line(prov: dict | None) -> str:
             f"`{prov.get('executor')}`, commit `{commit}`, written {prov.get('written_utc')}")
 
 
+def source_dirty() -> bool:
+    """Whether tracked files other than the run's own outputs (``figures/``, ``data/``)
+    differ from HEAD. A run rewrites the tracked figures as it goes; those do not make the
+    code that computed them dirty."""
+    try:
+        out = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".",
+                              ":(exclude)figures", ":(exclude)data"], cwd=paths.ROOT,
+                             capture_output=True, text=True, check=True).stdout.strip()
+        return bool(out)
+    except (OSError, subprocess.CalledProcessError):
+        return False
+
+
 def stale_reasons(prov: dict | None, newest: dict | None) -> list[str]:
     """Why a table does not belong to the newest run (``newest``: the latest sidecar)."""
     if prov is None:
@@ -179,7 +194,7 @@ def stale_reasons(prov: dict | None, newest: dict | None) -> list[str]:
         out.append(f"profile {prov.get('profile')} (newest run: {newest.get('profile')})")
     if (prov.get("run_id") or prov.get("written_utc")) != (newest.get("run_id") or newest.get("written_utc")):
         out.append(f"written by an earlier run ({prov.get('written_utc')})")
-    if prov.get("commit") != newest.get("commit") or prov.get("dirty") != newest.get("dirty"):
+    if prov.get("commit") != newest.get("commit"):
         out.append(f"commit {prov.get('commit')} (newest run: {newest.get('commit')})")
     return out
 
