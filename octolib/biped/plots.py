@@ -95,10 +95,30 @@ def turns_top(runs: dict, M: pd.DataFrame) -> plt.Figure:
     return fig
 
 
+def camera_px_per_m(height_px: int, camera: str = "follow") -> float:
+    """Pixels per metre in a frame ``height_px`` high from ``camera`` of the biped's scene, in
+    the vertical plane of the platform, which the camera faces from ``|y|`` metres away
+    (pinhole: ``height_px / (2 d tan(fovy / 2))``)."""
+    model = biped.build_spec()[0].compile()
+    cam = model.cam(camera)
+    distance_m = abs(float(model.cam_pos[cam.id][1]))
+    return height_px / (2 * distance_m * np.tan(np.radians(float(cam.fovy[0])) / 2))
+
+
+def scale_bar(ax: plt.Axes, px_per_m: float, length_m: float = 0.05, color: str = "white") -> None:
+    """A ``length_m`` bar in the lower left of an image axis, labelled in cm."""
+    h, w = ax.get_images()[0].get_array().shape[:2]
+    x0, y0, n = 0.05 * w, 0.92 * h, length_m * px_per_m
+    ax.plot([x0, x0 + n], [y0, y0], color=color, lw=3, solid_capstyle="butt")
+    ax.text(x0 + n / 2, y0 - 0.03 * h, f"{100 * length_m:g} cm", color=color, ha="center",
+            va="bottom", fontsize=8)
+
+
 def frame_strip(images: list[np.ndarray], times_s: list[float], t0_s: float, period_s: float,
-                name: str) -> plt.Figure:
+                name: str, px_per_m: float | None = None) -> plt.Figure:
     """Rendered frames of one gait cycle in two rows, each titled with its time into the cycle
-    and the action then commanded (1-4)."""
+    and the action then commanded (1-4); with ``px_per_m`` (:func:`camera_px_per_m`) each
+    frame gets a 5 cm scale bar, true in the robot's plane."""
     n = len(images)
     ncol = int(np.ceil(n / 2)) if n > 3 else n
     nrow = int(np.ceil(n / ncol))
@@ -111,6 +131,8 @@ def frame_strip(images: list[np.ndarray], times_s: list[float], t0_s: float, per
         ax.imshow(img)
         ax.set_title(f"{t - t0_s:.2f} s into the cycle, action {int((t - t0_s) // period_s) + 1}",
                      fontsize=9)
+        if px_per_m:
+            scale_bar(ax, px_per_m)
     fig.suptitle(f"Straight walk on the {name} floor: one gait cycle (4 actions of T = {period_s} s)")
     fig.tight_layout()
     return fig

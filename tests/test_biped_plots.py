@@ -1,0 +1,23 @@
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+
+from octolib.biped import plots
+
+
+def test_follow_camera_scale_is_the_pinhole_scale_at_the_platform():
+    # follow camera: fovy 40 deg, 0.42 m in front of the platform
+    assert plots.camera_px_per_m(320) == pytest.approx(320 / (2 * 0.42 * np.tan(np.radians(20))))
+    assert plots.camera_px_per_m(640) == pytest.approx(2 * plots.camera_px_per_m(320))
+
+
+def test_frame_strip_draws_a_5_cm_bar_on_every_frame():
+    images = [np.zeros((100, 150, 3), np.uint8) for _ in range(4)]
+    fig = plots.frame_strip(images, [1.0, 1.1, 1.2, 1.3], 1.0, 0.1, "flat", px_per_m=400.0)
+    for ax in fig.axes:
+        (bar,) = ax.get_lines()
+        assert np.ptp(bar.get_xdata()) == pytest.approx(0.05 * 400.0)
+        assert any(t.get_text() == "5 cm" for t in ax.texts)
+    plain = plots.frame_strip(images, [1.0, 1.1, 1.2, 1.3], 1.0, 0.1, "flat")
+    assert all(not ax.get_lines() for ax in plain.axes)
+    plt.close("all")
