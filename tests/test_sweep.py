@@ -209,7 +209,7 @@ print("finished", flush=True)
 
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT], ids=["kill-9", "ctrl-c"])
 def test_killed_sweep_resumes_to_the_uninterrupted_rows(tmp_path, monkeypatch, sig):
-    n, steps = 16, 300  # long enough chunks that a loaded machine still sees some finish
+    n, steps = 16, 600  # the sweep lasts several seconds, so a loaded watcher still sees parts
     gaits = snake_grid.table1_gaits(6, 7, 4).head(n)
     killed_data = tmp_path / "killed"
     sw = snake_grid.grid_sweep("snake_kill", "soft", P, gaits, steps, chunk_gaits=1)
