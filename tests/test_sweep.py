@@ -209,14 +209,17 @@ print("finished", flush=True)
 
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT], ids=["kill-9", "ctrl-c"])
 def test_killed_sweep_resumes_to_the_uninterrupted_rows(tmp_path, monkeypatch, sig):
-    n, steps = 16, 600  # the sweep lasts several seconds, so a loaded watcher still sees parts
+    n, steps = 16, 300  # long enough chunks that a loaded machine still sees some finish
     gaits = snake_grid.table1_gaits(6, 7, 4).head(n)
     killed_data = tmp_path / "killed"
     sw = snake_grid.grid_sweep("snake_kill", "soft", P, gaits, steps, chunk_gaits=1)
     env = {**os.environ, "OCTOLIB_DATA": str(killed_data)}
+    # Ctrl-C must reach the driver as in a terminal, even when this test runs under a parent
+    # that ignores SIGINT (a background job, nohup): an ignored disposition is inherited
     proc = subprocess.Popen([sys.executable, "-c", _KILLED_RUN.format(n=n, steps=steps)],
                             env=env, start_new_session=True, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
+                            stderr=subprocess.STDOUT, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     monkeypatch.setenv("OCTOLIB_DATA", str(killed_data))
     deadline = time.monotonic() + 120
     while len(sw.done()) < 3 and time.monotonic() < deadline and proc.poll() is None:
