@@ -200,12 +200,15 @@ def ablation_grids(sizes, params: snake.SnakeParams = snake.SnakeParams(),
 #: parameter changes. Elastomer: stiffness and damping together (damping / stiffness = 1 ms),
 #: a quarter to four times the default; joint damping: none to four times; rotor inertia
 #: (armature): a third to three times; torque scale: half to twice (the amplitude range then
-#: spans slower or faster gaits).
+#: spans slower or faster gaits); the rigid robot's joint damping and armature relative to a
+#: soft hinge (``rigid_hinge_scale``): the series rule (1/12) and the capacity rule (12) of
+#: :data:`octolib.snake.twin.RIGID_HINGE_RULES` beside the default (same hinge, 1).
 SENSITIVITY: dict[str, tuple[tuple[str, ...], tuple[float, ...]]] = {
     "passive_stiffness_nm_per_rad": (("soft",), (5.0e-4, 8.0e-3)),
     "joint_damping_nms": (("soft", "rigid"), (0.0, 4.0e-6)),
     "armature_kgm2": (("soft", "rigid"), (1.0e-8, 1.0e-7)),
     "torque_scale_nm": (("soft", "rigid"), (1.5e-5, 6.0e-5)),
+    "rigid_hinge_scale": (("rigid",), (1.0 / snake.ACTIVE_PER_SEGMENT, float(snake.ACTIVE_PER_SEGMENT))),
 }
 
 

@@ -42,6 +42,11 @@ CONTROL_DT_S = 0.02  # 50 Hz control
 FLUID_DENSITY = 1000.0  # kg/m^3
 FLUID_VISCOSITY = 0.0009  # Pa s
 
+#: The rules for the rigid robot's joint damping and armature relative to one soft hinge
+#: (values of ``SnakeParams.rigid_hinge_scale``); the paper is silent.
+RIGID_HINGE_RULES = {"same hinge": 1.0, "series (1/12)": 1.0 / ACTIVE_PER_SEGMENT,
+                     "capacity (x12)": float(ACTIVE_PER_SEGMENT)}
+
 # Table 1 of the paper
 TABLE1_OMEGA = np.round(np.arange(0.1, 8.6 + 1e-9, 0.5), 3)  # rad/s, 18 values
 TABLE1_AMPLITUDE = np.round(np.arange(0.1, 2.0 + 1e-9, 0.1), 3)  # paper torque units, 20
@@ -59,6 +64,12 @@ class SnakeParams:
     hinge of the soft robot. ``joint_damping_nms``: small damping on every actuated hinge of
     both robots. ``armature_kgm2``: rotor inertia added to every hinge (keeps the 2.3 mm
     slices integrable at millisecond steps; same value on both robots).
+    ``rigid_hinge_scale``: multiplies the rigid robot's joint damping and armature. The paper
+    gives neither; three rules are defensible (see :data:`RIGID_HINGE_RULES`): the same
+    hinge hardware on every joint (1, the default, what one MuJoCo joint default class gives
+    both models), series mechanics (1/12: twelve hinges in series bent to the same segment
+    angle dissipate and store a twelfth of what one hinge does), and the paper's own capacity
+    rule for torque (12: the rigid joint stands for the segment's twelve actuators).
     ``limit_timeconst_s``: time constant of the joint-limit constraints (MuJoCo solref; with
     solimp 0.99-0.999 so that limits hold to a fraction of a degree on the light slices);
     it must stay >= 2 physics steps. ``physics_dt_s``: physics step; control is held for ``CONTROL_DT_S / physics_dt_s``
@@ -74,6 +85,7 @@ class SnakeParams:
     passive_damping_nms: float = 2.0e-6
     joint_damping_nms: float = 1.0e-6
     armature_kgm2: float = 3.0e-8
+    rigid_hinge_scale: float = 1.0
     physics_dt_s: float = 0.005
     limit_timeconst_s: float = 0.01
 
@@ -84,6 +96,11 @@ class SnakeParams:
         if abs(n - round(n)) > 1e-9 or round(n) < 1:
             raise ValueError(f"physics_dt_s {self.physics_dt_s} must divide {CONTROL_DT_S} s")
         return int(round(n))
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.rigid_hinge_scale) and self.rigid_hinge_scale > 0):
+            raise ValueError(f"rigid_hinge_scale must be a positive finite number, "
+                             f"not {self.rigid_hinge_scale!r}")
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -169,6 +186,7 @@ def build_spec(kind: Kind, params: SnakeParams = SnakeParams(),
     opt.solver = mujoco.mjtSolver.mjSOL_PGS
     spec.compiler.degree = False  # ranges below are given in radians
 
+    hinge_scale = params.rigid_hinge_scale if kind == "rigid" else 1.0
     rng_active = np.radians(params.soft_range_deg if kind == "soft" else params.rigid_range_deg)
     limit = (params.soft_torque_limit if kind == "soft" else params.rigid_torque_limit)
     limit_nm = limit * params.torque_scale_nm
@@ -191,13 +209,14 @@ def build_spec(kind: Kind, params: SnakeParams = SnakeParams(),
         else:
             htype = hinges[i - 1]
             j = body.add_joint(name=f"j{i}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1],
-                               pos=[seg_len / 2, 0, 0], armature=params.armature_kgm2)
+                               pos=[seg_len / 2, 0, 0],
+                               armature=params.armature_kgm2 * hinge_scale)
             if htype == "active":
                 j.limited = mujoco.mjtLimited.mjLIMITED_TRUE
                 j.range = [-rng_active, rng_active]
                 j.solref_limit = [params.limit_timeconst_s, 1.0]
                 j.solimp_limit = [0.99, 0.999, 0.001, 0.5, 2.0]
-                j.damping = [params.joint_damping_nms, 0.0, 0.0]
+                j.damping = [params.joint_damping_nms * hinge_scale, 0.0, 0.0]
                 channel = (active_count // active_per_segment) if kind == "soft" else active_count
                 actuated.append((j.name, channel))
                 active_count += 1

@@ -1,0 +1,146 @@
+"""The paper-size Table 1 grid on record (issue 16 item 9).
+
+The full grid (3,600 gaits per robot, 1,000 control steps) takes about 1.5 core-hours, too
+long for ``make reproduce`` at ``standard``. :func:`record` runs it once, resumably (through
+the ordinary cached :func:`octolib.snake.grid.grid` sweep, so an interrupted run picks up
+where it stopped), and writes the per-gait table beside the cache, in the tracked folder
+``data/paper/``:
+
+- ``snake_table1.parquet``: one row per (robot, gait), columns :data:`COLUMNS`;
+- ``snake_table1.json``: provenance (git commit and dirty flag, :func:`twin_version`, the
+  twin's parameters, MuJoCo version, run length, the file's sha256, when and how long).
+
+:func:`load` reads it back, verifies the sha256, and says whether the twin that produced it
+is the twin of this checkout. Run it with ``python -m octolib.snake.paper_grid`` (options:
+``--executor``, ``--workers``, ``--ray-address``).
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import pandas as pd
+
+from octolib.core import paths, profiles, provenance, sweep
+from octolib.snake import grid as snake_grid
+from octolib.snake import twin as snake
+
+NAME = "snake_table1"
+#: the modules whose code decides a gait's V and P
+TWIN_MODULES = ("twin.py", "fluid.py", "grid.py")
+COLUMNS = ["robot", "omega", "amplitude", "phi_deg", "speed_m_s", "power_w", "power_seg_w",
+           "net_speed_m_s", "speed_cv", "unstable"]
+
+
+def record_dir() -> Path:
+    """``data/paper/`` of the project (tracked by git, unlike the cache beside it)."""
+    return paths.project_root() / "data" / "paper"
+
+
+def twin_version() -> str:
+    """12-hex-digit sha256 of :data:`TWIN_MODULES` and the MuJoCo version: what must be
+    equal for a recorded grid to be this checkout's twin."""
+    h = hashlib.sha256(mujoco.__version__.encode())
+    here = Path(__file__).parent
+    for name in TWIN_MODULES:
+        h.update(name.encode() + b"\0" + (here / name).read_bytes())
+    return h.hexdigest()[:12]
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+@dataclass
+class Record:
+    """A recorded grid: ``table`` (columns :data:`COLUMNS`), ``meta`` (the sidecar) and
+    ``current`` (whether :func:`twin_version` and the parameters match this checkout's)."""
+
+    table: pd.DataFrame
+    meta: dict
+    current: bool
+
+    def describe(self) -> str:
+        """One line: which commit and twin produced it, and whether it is this twin."""
+        m = self.meta
+        state = "this checkout's twin" if self.current else "NOT this checkout's twin (stale)"
+        return (f"{m['gaits_per_robot']} gaits x {m['control_steps']} control steps per robot, "
+                f"commit {m['commit'][:7]}{' (dirty)' if m['dirty'] else ''}, "
+                f"twin {m['twin_version']}, {m['finished_utc'][:10]}; {state}")
+
+
+def record(executor: sweep.Executor | None = None, progress: bool = True,
+           out_dir: Path | None = None, params: snake.SnakeParams = snake.SnakeParams(),
+           gaits: pd.DataFrame | None = None, control_steps: int | None = None) -> Path:
+    """Run (or resume) the full Table 1 grid of both robots and write the record; returns
+    the parquet's path. ``gaits`` and ``control_steps`` default to the ``paper`` profile's
+    (the whole Table 1, 1,000 steps); smaller values are for tests."""
+    sizes = profiles.get("paper").snake
+    gaits = snake_grid.gaits_for(sizes) if gaits is None else gaits
+    steps = sizes.control_steps if control_steps is None else control_steps
+    t0 = time.time()
+    frames = [snake_grid.grid("snake_grid", kind, params, gaits, steps,
+                              sizes.chunk_gaits, executor, progress=progress, label="paper record")
+              for kind in ("soft", "rigid")]
+    table = pd.concat(frames, ignore_index=True)[COLUMNS]
+    out = Path(out_dir) if out_dir is not None else record_dir()
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"{NAME}.parquet"
+    tmp = path.with_suffix(".parquet.tmp")
+    table.to_parquet(tmp, index=False)
+    os.replace(tmp, path)
+    commit, dirty = provenance.git_state()
+    meta = {"name": NAME, "rows": len(table), "gaits_per_robot": len(gaits),
+            "control_steps": steps, "params": params.as_dict(),
+            "twin_version": twin_version(), "mujoco": mujoco.__version__,
+            "commit": commit, "dirty": dirty, "sha256": _sha256(path),
+            "finished_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+            "wall_s_this_call": round(time.time() - t0, 1)}
+    path.with_suffix(".json").write_text(json.dumps(meta, indent=1) + "\n")
+    return path
+
+
+def load(folder: Path | None = None, params: snake.SnakeParams = snake.SnakeParams()
+         ) -> Record | None:
+    """The recorded grid, or None when there is none. ``ValueError`` naming the file when
+    its sha256 or row count disagrees with its sidecar (a damaged or hand-edited record)."""
+    folder = Path(folder) if folder is not None else record_dir()
+    path, side = folder / f"{NAME}.parquet", folder / f"{NAME}.json"
+    if not (path.exists() and side.exists()):
+        return None
+    meta = json.loads(side.read_text())
+    if _sha256(path) != meta.get("sha256"):
+        raise ValueError(f"{path}: sha256 differs from {side.name}; the record is damaged "
+                         f"or was edited (rerun python -m octolib.snake.paper_grid)")
+    table = pd.read_parquet(path)
+    if len(table) != meta.get("rows") or list(table.columns) != COLUMNS:
+        raise ValueError(f"{path}: {len(table)} rows with columns {list(table.columns)}, "
+                         f"expected {meta.get('rows')} rows with {COLUMNS}")
+    current = meta.get("twin_version") == twin_version() and meta.get("params") == params.as_dict()
+    return Record(table, meta, current)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m octolib.snake.paper_grid",
+                                 description="Run the full Table 1 grid and record it in data/paper/.")
+    ap.add_argument("--executor", default="local", choices=["local", "ray"])
+    ap.add_argument("--workers", type=int, default=0, help="0: one per core")
+    ap.add_argument("--ray-address", default=None)
+    args = ap.parse_args(argv)
+    executor = sweep.use(args.executor, args.workers, args.ray_address)
+    try:
+        path = record(executor)
+    finally:
+        executor.close()
+    print(f"recorded {path}: {load(path.parent).describe()}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,27 @@
+"""The paper-size grid record: written with provenance, read back, damage refused."""
+import pandas as pd
+import pytest
+
+from octolib.snake import paper_grid
+
+
+def test_record_roundtrip_and_damage(tmp_path):
+    gaits = pd.DataFrame({"omega": [1.6, 2.1], "amplitude": [0.3, 0.5], "phi_deg": [54.0, 90.0]})
+    path = paper_grid.record(progress=False, out_dir=tmp_path, gaits=gaits, control_steps=20)
+    rec = paper_grid.load(tmp_path)
+    assert rec is not None and rec.current
+    assert len(rec.table) == 4 and set(rec.table.robot) == {"soft", "rigid"}
+    assert rec.meta["gaits_per_robot"] == 2 and rec.meta["control_steps"] == 20
+    assert rec.meta["twin_version"] == paper_grid.twin_version()
+    assert "2 gaits x 20 control steps" in rec.describe()
+    # another twin's parameters: still readable, marked stale
+    other = paper_grid.load(tmp_path, params=paper_grid.snake.SnakeParams(armature_kgm2=1e-7))
+    assert not other.current and "stale" in other.describe()
+    # a damaged file is refused, naming it
+    path.write_bytes(path.read_bytes()[:-10])
+    with pytest.raises(ValueError, match="snake_table1.parquet"):
+        paper_grid.load(tmp_path)
+
+
+def test_no_record_is_none(tmp_path):
+    assert paper_grid.load(tmp_path) is None
