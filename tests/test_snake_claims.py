@@ -124,3 +124,31 @@ def test_checks():
 def test_context_rows_are_not_measured():
     rows = sc.context(3600, "paper", {"soft": 0.05, "rigid": 0.04}, {"soft": 0})
     assert [r.kind for r in rows] == ["by-construction", "not-comparable"]
+
+
+def _rule_table(soft_cheaper_everywhere: bool) -> pd.DataFrame:
+    capacity = 40.0 if soft_cheaper_everywhere else 130.0
+    return pd.DataFrame({"parameter": ["default", "rigid_hinge_scale", "rigid_hinge_scale"],
+                         "value": [np.nan, 1 / 12, 12.0],
+                         "ratio per hinge_%": [70.0, 34.0, capacity],
+                         "ratio per segment_%": [60.0, 30.0, 50.0], "unstable": [0, 0, 0]})
+
+
+def test_hinge_rule_flips():
+    assert sc.hinge_rule(_rule_table(True))[0].held is True
+    bad = sc.hinge_rule(_rule_table(False))[0]
+    assert bad.held is False and "x12: 130.0" in bad.ours
+
+
+def _head(ratio: float) -> pd.DataFrame:
+    return pd.DataFrame({"reading": ["per hinge"], "method": ["contour"], "P_soft_w": [1e-5],
+                         "P_rigid_w": [1e-5 * 100 / ratio], "ratio_pct": [ratio], "note": [""]})
+
+
+def test_paper_record_flips_and_stale_is_not_judged():
+    assert sc.paper_record(_head(21.0), "rec", True, 0.024)[0].held is True
+    assert sc.paper_record(_head(80.0), "rec", True, 0.024)[0].held is False
+    stale = sc.paper_record(_head(21.0), "rec", False, 0.024)[0]
+    assert stale.held is None and "full grid" in stale.claim and stale.kind == "measured"
+    missing = sc.paper_record(None, "", False, 0.024)[0]
+    assert missing.kind == "not-comparable" and missing.held is None

@@ -6,6 +6,8 @@ an input where it holds and one where it does not.
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 
@@ -123,6 +125,40 @@ def sensitivity(table: pd.DataFrame) -> list[Row]:
             row("unknown that moves P_soft / P_rigid most", "not given", top, "", kind="not-comparable",
                 note="the paper does not give stiffness, damping, torque scale or rotor inertia"
                      + (f"; it moves the ratio by up to {moves.max():.0f} points" if top != "n/a" else ""))]
+
+
+def hinge_rule(table: pd.DataFrame) -> list[Row]:
+    """P_soft / P_rigid (per hinge, iso-speed) under the three rules for the rigid joints'
+    damping and armature (``rigid_hinge_scale`` 1/12, 1, 12; the sensitivity runs); holds
+    if soft is cheaper under every rule. The paper gives no rule."""
+    col = "ratio per hinge_%"
+    base = table[table.parameter == "default"]
+    rules = pd.concat([base.assign(value=1.0), table[table.parameter == "rigid_hinge_scale"]])
+    if rules.empty:
+        return []
+    vals = {float(v): float(r) for v, r in zip(rules.value, rules[col])}
+    text = "; ".join(f"x{v:.3g}: " + (f"{r:.1f}" if np.isfinite(r) else "not reached")
+                     for v, r in sorted(vals.items()))
+    ok = bool(all(np.isfinite(r) and r < 100.0 for r in vals.values()))
+    return [row("soft cheaper than rigid under every rule for the rigid joints' damping and armature",
+                "soft cheaper", text, "% P_soft / P_rigid", kind="measured", holds=ok,
+                note="rigid joint damping and rotor inertia x1/12 (series), x1 (same hinge, default), "
+                     "x12 (the paper's capacity rule); sensitivity sub-grid, iso-speed, per hinge")]
+
+
+def paper_record(table: pd.DataFrame | None, record_text: str, current: bool, v_m_s: float) -> list[Row]:
+    """The headline from the paper-size grid on record (``data/paper/``,
+    :mod:`octolib.snake.paper_grid`): one row per (reading, method), judged like
+    :func:`headline` when the record is this checkout's twin, not judged when stale or missing."""
+    if table is None:
+        return [row("P_soft / P_rigid at 0.024 m/s on the full 3,600-gait grid", PAPER_RATIO_PCT,
+                    "not recorded", "%", kind="not-comparable",
+                    note="no data/paper/ record; python -m octolib.snake.paper_grid makes it (about 1.5 core-hours)")]
+    note = f"full Table 1 grid on record: {record_text}"
+    return [replace(r, claim=r.claim.replace(f"at V = {v_m_s} m/s", f"at V = {v_m_s} m/s, full grid"),
+                    holds=r.holds if current else "n/a",
+                    note=r.note if current else f"not judged: the record is not this twin's; {r.note}")
+            for r in headline(table, v_m_s, note)]
 
 
 def within_grid(test: pd.Series, contours: dict) -> bool:
