@@ -186,3 +186,14 @@ def test_rewritten_figures_do_not_make_a_claims_table_dirty(tmp_path, monkeypatc
     assert report.source_dirty() is False
     (repo / "octolib" / "x.py").write_text("v2\n")         # an edit to the code
     assert report.source_dirty() is True
+
+
+def test_a_sweep_is_keyed_on_the_system_of_its_chunk_function():
+    import pandas as pd
+    from octolib.snake import grid as snake_grid
+    gaits = pd.DataFrame({"omega": [1.6], "amplitude": [0.3], "phi_deg": [54.0]})
+    s = snake_grid.grid_sweep("x", "rigid", snake_grid.snake.SnakeParams(), gaits, 10)
+    assert s.entry.system == "snake"          # not "all": the stack walk is not used
+    assert cache.module_system("octolib.biped.speed_trials") == "biped"
+    assert cache.module_system("octolib.core.sweep") is None
+    assert cache.module_system("functools") is None

@@ -145,6 +145,15 @@ def code_version(system: str) -> str:
     return _versions[system]
 
 
+def module_system(module: str) -> str | None:
+    """The system subpackage of a module name (``octolib.snake.grid`` -> ``snake``), or None
+    for a module outside the systems (core, a notebook, a test, the standard library)."""
+    parts = module.split(".")
+    if parts[0] == "octolib" and len(parts) > 2 and parts[1] in DEPENDS:
+        return parts[1]
+    return None
+
+
 def calling_system(depth: int = 2) -> str:
     """The system subpackage (``arm``/``biped``/``snake``) of the nearest caller outside
     ``octolib.core``; ``all`` when the caller is a notebook, a test or a script."""
