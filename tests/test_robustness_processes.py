@@ -12,6 +12,8 @@ from pathlib import Path
 
 import pytest
 
+from octolib.core import sweep
+
 _DRIVER = """
 import os, sys, time
 from pathlib import Path
@@ -109,3 +111,98 @@ def test_a_script_without_main_guard_is_told_so_at_once(tmp_path):
     ok = subprocess.run([sys.executable, str(guarded)], env=env, capture_output=True,
                         text=True, timeout=120)
     assert ok.returncode == 0, ok.stderr[-2000:]
+
+
+_RAY_DRIVER = """
+import ipaddress, json, os, subprocess, sys
+import psutil
+from octolib.core import sweep
+
+def square(chunk, shared, threads):
+    return [x * x for x in chunk.items]
+
+JOIN = '''
+import sys
+from octolib.core import sweep
+ex = sweep.RayExecutor(address=sys.argv[1])
+print(ex.workers, flush=True)
+'''
+
+if __name__ == "__main__":
+    ex = sweep.RayExecutor(2)                       # the local Ray octolib starts
+    address = ex.start_local()
+    done = sorted(r for _, r, _ in ex.map(square, sweep.chunked(range(4), 1), None))
+    # a second driver joins by address from an environment without the switch (a user's own
+    # Lab kernel); the executor sets it for a loopback address; its worker count shows it
+    env = {k: v for k, v in os.environ.items() if k != sweep.RAY_CLUSTER_ENV}
+    joined = subprocess.run([sys.executable, "-c", JOIN, address], env=env,
+                            capture_output=True, text=True, timeout=120)
+    import ray
+    node = ray._private.worker._global_node
+    me = psutil.Process()
+    listening, dashboards = [], []
+    for p in [me, *me.children(recursive=True)]:
+        try:
+            name, cmd, conns = p.name(), p.cmdline(), p.net_connections(kind="inet")
+        except psutil.Error:
+            continue
+        mine = [[name, c.laddr.ip, c.laddr.port] for c in conns      # TCP listeners, UDP
+                if c.status == psutil.CONN_LISTEN or c.type == 2]
+        listening += mine
+        if any(a.endswith("dashboard/dashboard.py") for a in cmd):
+            dashboards.append([cmd, mine])
+    print(json.dumps({"address": address, "done": done, "listening": listening,
+                      "dashboards": dashboards,
+                      "webui_url": node.address_info.get("webui_url"),
+                      "joined": [joined.returncode, joined.stdout.strip(), joined.stderr[-1500:]],
+                      "switch_during": os.environ.get(sweep.RAY_CLUSTER_ENV)}))
+    ex.close()
+    print(json.dumps({"switch_after": os.environ.get(sweep.RAY_CLUSTER_ENV)}))
+"""
+
+
+def _loopback(ip: str) -> bool:
+    import ipaddress
+
+    addr = ipaddress.ip_address(ip)
+    mapped = getattr(addr, "ipv4_mapped", None)       # ::ffff:127.0.0.1
+    return addr.is_loopback or (mapped is not None and mapped.is_loopback)
+
+
+@pytest.mark.ray
+def test_a_local_ray_listens_on_loopback_only_with_its_dashboard_off(tmp_path):
+    """The local Ray of the `ray` executor: every TCP listener and UDP socket of the driver,
+    the GCS, the raylet, the agents and the workers is on 127.0.0.1 (or ::1), the dashboard
+    is not started, a second driver can still join it by address, and the switch that does
+    it is undone when the executor closes."""
+    import json
+
+    script = tmp_path / "ray_driver.py"
+    script.write_text(_RAY_DRIVER)
+    env = {k: v for k, v in os.environ.items() if not k.startswith("RAY_")}
+    env.update(RAY_USAGE_STATS_ENABLED="0", OCTOLIB_DATA=str(tmp_path / "data"))
+    proc = subprocess.run([sys.executable, str(script)], env=env, capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    lines = [json.loads(line) for line in proc.stdout.splitlines() if line.startswith("{")]
+    seen, after = lines
+    assert seen["done"] == [[0], [1], [4], [9]]
+    assert seen["address"].startswith("127.0.0.1:"), seen["address"]
+    names = {name for name, _, _ in seen["listening"]}
+    assert {"gcs_server", "raylet"} <= names, seen["listening"]
+    wide = [entry for entry in seen["listening"] if not _loopback(entry[1])]
+    assert not wide, f"Ray processes listen beyond loopback: {wide}"
+    # dashboard off: no web UI; Ray 2.60 still starts dashboard.py as its "API server" for
+    # usage stats only (--minimal, --disable-frontend), which listens on nothing
+    assert not seen["webui_url"] and 8265 not in {port for _, _, port in seen["listening"]}
+    for cmd, listeners in seen["dashboards"]:
+        assert "--minimal" in cmd and "--disable-frontend" in cmd and not listeners, cmd
+    assert seen["joined"][0] == 0 and seen["joined"][1] == "2", seen["joined"]
+    assert seen["switch_during"] == "0" and after["switch_after"] is None
+
+
+def test_loopback_addresses_are_recognised():
+    assert sweep._on_loopback("127.0.0.1:6379") and sweep._on_loopback("localhost:6379")
+    assert sweep._on_loopback("[::1]:6379") and sweep._on_loopback("ray://127.0.0.1:10001")
+    assert not sweep._on_loopback("10.0.0.5:6379") and not sweep._on_loopback("head:6379")
+    assert not sweep._on_loopback("auto")

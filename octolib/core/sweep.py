@@ -9,8 +9,9 @@ configuration that fixes its result, a list of :class:`Chunk` s and a chunk func
 
 - ``local`` (default): worker processes on this machine, all cores unless ``workers`` says
   otherwise; ``workers=1`` computes in this process (no start-up cost, easiest to debug);
-- ``ray``: Ray tasks. Without an address it starts a local Ray; with ``address`` (or the
-  environment variable ``RAY_ADDRESS``, Ray's own) it joins an existing cluster.
+- ``ray``: Ray tasks. Without an address it starts a local Ray, on loopback only and with
+  its dashboard off; with ``address`` (or the environment variable ``RAY_ADDRESS``, Ray's
+  own) it joins an existing cluster.
 
 Durability: each finished chunk is written at once, atomically, as
 ``data/<name>-<hash>.parts/part-NNNNN.parquet``; the driver writes it, so workers of a
@@ -457,9 +458,46 @@ def _error_text(err: BaseException) -> str:
     return tb
 
 
+# Ray's switch for multi-machine clusters (on by default on Linux). Off, Ray takes 127.0.0.1
+# as this node's address (ray._private.services.get_node_ip_address), and the GCS, raylet,
+# object manager, agents and workers of a local Ray listen there and nowhere else. Ray 2.60
+# has no bind option: ``ray.init(_node_ip_address="127.0.0.1")`` is turned back into the
+# host's address (services.resolve_ip_for_localhost) while the switch is on.
+RAY_CLUSTER_ENV = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
+
+
+def _ray_cluster_switch(ray_constants, enabled: bool | None) -> None:
+    """Set Ray's cluster switch in the environment (read by the processes Ray starts) and in
+    the imported ``ray_constants`` (read once, when ray was first imported); ``None``
+    removes it, back to Ray's default."""
+    if enabled is None:
+        os.environ.pop(RAY_CLUSTER_ENV, None)
+    else:
+        os.environ[RAY_CLUSTER_ENV] = "1" if enabled else "0"
+    ray_constants.ENABLE_RAY_CLUSTER = ray_constants.env_bool(
+        RAY_CLUSTER_ENV, not ray_constants.IS_WINDOWS_OR_OSX)
+
+
+def _on_loopback(address: str) -> bool:
+    """Whether a Ray address (``host:port``, ``[::1]:port``, ``ray://host:port``) names
+    this machine's loopback."""
+    import ipaddress
+
+    host = address.split("://", 1)[-1].rsplit(":", 1)[0].strip("[]")
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
 class RayExecutor(Executor):
     """Ray tasks, one per chunk (``num_cpus=1`` each). ``address`` (or ``RAY_ADDRESS``) joins
-    a running cluster; otherwise a local Ray with ``workers`` CPUs (0: all cores) is started.
+    a running cluster; otherwise a local Ray with ``workers`` CPUs (0: all cores) is started,
+    with its dashboard off and every process listening on 127.0.0.1 only (set
+    ``RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=1`` to have it listen on all interfaces, as Ray does
+    by default on Linux).
     Ray retries a task whose worker died once; an exception raised by the chunk is not
     retried. Workers must be able to import ``octolib`` (same environment on every node)."""
 
@@ -474,6 +512,7 @@ class RayExecutor(Executor):
         self.runtime_env = runtime_env
         self._inflight = 0
         self._remote = None
+        self._loopback_set = False   # this executor set Ray's cluster switch off
 
     def _ray(self):
         if self.address:
@@ -492,10 +531,20 @@ class RayExecutor(Executor):
                         "ignore_reinit_error": True}
             if self.runtime_env:
                 kw["runtime_env"] = self.runtime_env
-            if self.address:
-                ray.init(address=self.address, **kw)
-            else:
-                ray.init(num_cpus=self._want or _cores(), **kw)
+            # a Ray on this machine only: started here, or joined on a loopback address (a
+            # driver with the switch on finds no node of its own address there, and hangs)
+            if (not self.address or _on_loopback(self.address)) and RAY_CLUSTER_ENV not in os.environ:
+                from ray._private import ray_constants     # the user's choice stands
+                _ray_cluster_switch(ray_constants, False)
+                self._loopback_set = True
+            try:
+                if self.address:
+                    ray.init(address=self.address, **kw)
+                else:
+                    ray.init(num_cpus=self._want or _cores(), **kw)
+            except BaseException:
+                self._restore_cluster_switch()
+                raise
         if self._remote is None:
             self._remote = ray.remote(num_cpus=1, max_retries=1)(_call)
         return ray
@@ -548,6 +597,15 @@ class RayExecutor(Executor):
         if ray.is_initialized():
             ray.shutdown()
         self._remote = None
+        self._restore_cluster_switch()
+
+    def _restore_cluster_switch(self) -> None:
+        """Undo the loopback switch once this executor's local Ray is gone, so a later join
+        of a remote cluster from this process resolves this node's address as Ray would."""
+        if self._loopback_set:
+            from ray._private import ray_constants
+            _ray_cluster_switch(ray_constants, None)
+            self._loopback_set = False
 
 
 _CURRENT: Executor | None = None
