@@ -93,6 +93,18 @@ TINY = pc.DQNConfig(timesteps=300, learning_starts=100, buffer_size=1000, batch_
                     net_width=16, target_update_interval=100)
 
 
+def test_dqn_training_in_an_executed_notebook_prints_plain_lines(tmp_path, monkeypatch, capsys):
+    """Notebook 03's training bar: two text lines through octolib.core.progress, no widget."""
+    from octolib.core import progress
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
+    monkeypatch.setattr(progress, "papermill_run", lambda: True)
+    pc.train_dqn(_tiny_env, TINY, {"test": "progress"}, progress=True)
+    out = capsys.readouterr()
+    assert "DQN training: 300 steps, running" in out.out
+    assert "DQN training: done, 300/300 steps in " in out.out
+    assert "%|" not in out.out + out.err
+
+
 def test_qpolicy_matches_sb3(tmp_path, monkeypatch):
     import torch
     monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))

@@ -20,10 +20,10 @@ import numpy as np
 import pandas as pd
 import torch
 from torch import nn
-from tqdm.auto import tqdm
 
 from octolib.arm.pose_metrics import N_MARKERS, pose_accuracy
 from octolib.arm.servo import PULSE_MAX_MS, PULSE_MIN_MS
+from octolib.core.progress import bar as progress_bar
 
 N_INPUTS = 3
 N_OUTPUTS = 3 * N_MARKERS
@@ -226,9 +226,9 @@ def train(pulses_ms: np.ndarray, markers_mm: np.ndarray, config: MLPConfig = MLP
     loss_fn = nn.MSELoss()
     rows = []
     tr = torch.as_tensor(train_idx)
-    bar = tqdm(range(config.epochs), desc=f"MLP {config.depth}x{config.width}", unit="epoch",
-               disable=not progress, leave=False)
-    for epoch in bar:
+    bar = progress_bar(config.epochs, unit="epoch", desc=f"MLP {config.depth}x{config.width}",
+                       disable=not progress, leave=False)  # plain text in an executed notebook
+    for epoch in range(config.epochs):
         net.train()
         perm = tr[torch.randperm(len(tr), generator=gen)]
         for start in range(0, len(perm), config.batch_size):
@@ -248,7 +248,9 @@ def train(pulses_ms: np.ndarray, markers_mm: np.ndarray, config: MLPConfig = MLP
             row[f"{name}_rmse_mm"] = float(np.sqrt(np.mean(diff ** 2)))
             row[f"{name}_accuracy"] = pose_accuracy(y[idx], pred[idx], config.accuracy_tol_mm)
         rows.append(row)
-        bar.set_postfix(test_rmse_mm=f"{row['test_rmse_mm']:.2f}")
+        bar.update(1)
+        bar.set_postfix_str(f"test RMSE {row['test_rmse_mm']:.2f} mm")
+    bar.close()
     state = {k: v.detach().clone() for k, v in net.state_dict().items()}
     return ForwardModel(config, x_mean, x_std, y_mean, y_std, state, data_hash,
                         pd.DataFrame(rows))

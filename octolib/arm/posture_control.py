@@ -35,9 +35,9 @@ from typing import Callable, Protocol
 import numpy as np
 import pandas as pd
 from scipy.optimize import least_squares
-from tqdm.auto import tqdm
 
 from octolib.core import cache, sweep
+from octolib.core.progress import bar as progress_bar
 from octolib.arm import dataset as arm_dataset, models
 from octolib.arm.posture import (ACTIONS, HOLD, PULL_MAX_MM, PostureEnv, PostureTask,
                                  observation, pulls_to_pulses)
@@ -343,9 +343,12 @@ def run_episodes(controller, plant: Plant, pool: TargetPool, episodes: np.ndarra
     """:func:`run_episode` for every (start, target) pair of ``episodes`` ``(m, 2)``;
     one row each, with column ``controller``."""
     rows = []
-    for k, (i, j) in enumerate(tqdm(episodes, desc=controller.name, disable=not progress)):
+    bar = progress_bar(len(episodes), unit="episode", desc=controller.name, disable=not progress)
+    for k, (i, j) in enumerate(episodes):
         rows.append(run_episode(controller, plant, pool.pulls_mm[i], pool.measured_mm[j],
                                 success_mm, max_steps, episode=k, record=record))
+        bar.update(1)
+    bar.close()
     df = pd.DataFrame(rows)
     df.insert(0, "controller", controller.name)
     return df
@@ -447,7 +450,8 @@ def _episode_log() -> "object":
     class EpisodeLog(BaseCallback):
         """Records every finished training episode: timestep, success, final error, steps."""
 
-        def __init__(self, bar: tqdm | None):
+        def __init__(self, bar=None):
+            """``bar``: a :func:`octolib.core.progress.bar` advanced to the timestep, or None."""
             super().__init__()
             self.rows: list[dict] = []
             self.bar = bar
@@ -528,7 +532,8 @@ def train_dqn(make_env: Callable[[], PostureEnv], config: DQNConfig, cache_confi
                 learning_starts=config.learning_starts,
                 policy_kwargs={"net_arch": [config.net_width] * config.net_depth},
                 seed=config.seed, device="cpu", verbose=0)
-    bar = tqdm(total=config.timesteps, desc="DQN training", unit="step", disable=not progress)
+    # plain text in an executed notebook (SB3's own progress_bar is a rich bar, not ours)
+    bar = progress_bar(config.timesteps, unit="step", desc="DQN training", disable=not progress)
     callback = _episode_log()(bar if progress else None)
     try:
         model.learn(total_timesteps=config.timesteps, callback=callback)

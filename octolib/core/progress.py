@@ -4,6 +4,7 @@
 papermill executes nobody watches, and a widget bar would be saved as its first state
 (``0%| 0/7``); there it gives a :class:`StatusLine` instead, which prints one line when the
 work starts and one when it ends, both saved as plain text in the executed notebook.
+Sweeps, the MLP's epochs and the DQN's training steps all go through it.
 """
 from __future__ import annotations
 
@@ -41,7 +42,7 @@ class StatusLine:
         seconds = time.perf_counter() - self.started
         state = "done" if self.n >= self.total else "stopped"
         done_now = self.n - self.initial
-        rate = f", {seconds / done_now:.1f} s/{self.unit}" if done_now else ""
+        rate = f", {_rate(seconds, done_now, self.unit)}" if done_now else ""
         extra = f" ({self.postfix})" if self.postfix and state != "done" else ""
         self._print(f"{self.desc}: {state}, {self.n}/{self.total} {self.unit}s in "
                     f"{seconds:.1f} s{rate}{extra}")
@@ -51,6 +52,15 @@ class StatusLine:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+def _rate(seconds: float, count: int, unit: str) -> str:
+    """Seconds per unit for slow work (``2.5 s/chunk``), units per second for fast work
+    (``850 steps/s``), so neither reads as ``0.0``."""
+    if seconds >= 0.1 * count or seconds <= 0:
+        return f"{seconds / count:.1f} s/{unit}"
+    per_s = count / seconds
+    return f"{per_s:.0f} {unit}s/s" if per_s >= 10 else f"{per_s:.1f} {unit}s/s"
 
 
 def papermill_run() -> bool:
@@ -66,10 +76,13 @@ def papermill_run() -> bool:
 
 
 def bar(total: int, initial: int = 0, unit: str = "it", desc: str = "",
-        disable: bool = False):
-    """A labelled bar: a :class:`StatusLine` in an executed notebook, else ``tqdm.auto``."""
+        disable: bool = False, leave: bool = True):
+    """A labelled bar: a :class:`StatusLine` in an executed notebook, else ``tqdm.auto``
+    (``leave=False``: the live bar disappears when done; the status line always stays).
+    Advance it with ``update(n)``; ``n`` is the count so far."""
     if papermill_run():
         return StatusLine(total, initial, unit, desc, disable)
     from tqdm.auto import tqdm
 
-    return tqdm(total=total, initial=initial, unit=unit, desc=desc, disable=disable)
+    return tqdm(total=total, initial=initial, unit=unit, desc=desc, disable=disable,
+                leave=leave)
