@@ -114,7 +114,7 @@ def test_a_script_without_main_guard_is_told_so_at_once(tmp_path):
 
 
 _RAY_DRIVER = """
-import ipaddress, json, os, subprocess, sys
+import json, os, socket, subprocess, sys
 import psutil
 from octolib.core import sweep
 
@@ -147,7 +147,7 @@ if __name__ == "__main__":
         except psutil.Error:
             continue
         mine = [[name, c.laddr.ip, c.laddr.port] for c in conns      # TCP listeners, UDP
-                if c.status == psutil.CONN_LISTEN or c.type == 2]
+                if c.status == psutil.CONN_LISTEN or c.type == socket.SOCK_DGRAM]
         listening += mine
         if any(a.endswith("dashboard/dashboard.py") for a in cmd):
             dashboards.append([cmd, mine])

@@ -532,9 +532,10 @@ class RayExecutor(Executor):
             if self.runtime_env:
                 kw["runtime_env"] = self.runtime_env
             # a Ray on this machine only: started here, or joined on a loopback address (a
-            # driver with the switch on finds no node of its own address there, and hangs)
-            if (not self.address or _on_loopback(self.address)) and RAY_CLUSTER_ENV not in os.environ:
-                from ray._private import ray_constants     # the user's choice stands
+            # driver with the switch on hung joining a loopback-only Ray, in the test)
+            local = not self.address or _on_loopback(self.address)
+            if local and RAY_CLUSTER_ENV not in os.environ:   # else the user's choice stands
+                from ray._private import ray_constants
                 _ray_cluster_switch(ray_constants, False)
                 self._loopback_set = True
             try:
