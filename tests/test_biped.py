@@ -66,17 +66,18 @@ def test_floor_variants_build_and_stand(floor):
     twin = biped.BipedTwin(floor=floor)
     twin.set_pull_mm([4, 0, 0, 4, 0, 0])
     for _ in range(500):
-        mujoco.mj_step(twin.model, twin.data)
+        twin.step()
     assert np.all(np.isfinite(twin.data.qpos))
     assert twin.tilt_deg() < 10
-    assert twin.data.ncon > 0          # the feet touch the floor
+    assert twin.legs_on_floor().all()  # the feet touch the floor (or stand in the sand)
     assert twin.model.opt.density == pytest.approx(998)
 
 
-def test_sand_is_softer_rougher_and_grippier_than_flat():
+def test_sand_is_a_granular_layer_on_the_same_rigid_bottom():
     f, s = biped.floor_params("flat"), biped.floor_params("sand")
-    assert s.friction > f.friction and s.solref_s > f.solref_s and s.bump_m > 0
-    assert 0.01 - 1e-12 <= s.layer_m - s.bump_m / 2 and s.layer_m + s.bump_m / 2 <= 0.02 + 1e-12
+    assert s.granular and not f.granular and 0.01 <= s.layer_m <= 0.02
+    # nothing about the sand is set through the contact: it acts through RFT forces only
+    assert (s.friction, s.solref_s, s.solimp_width_m) == (f.friction, f.solref_s, f.solimp_width_m)
 
 
 def test_unknown_floor_is_named():

@@ -41,9 +41,10 @@ Modelling choices (all documented in notebook 04):
   potential-flow added mass of the water it displaces (:data:`ADDED_MASS_COEF`, scaled by
   ``added_mass_scale``) as extra inertia whose weight ``gravcomp`` cancels.
 - **Floors**: ``flat`` is a rigid plane (wet silicone on a plastic tank bottom, friction
-  0.8). ``sand`` is a 1-2 cm layer: a height field of smooth random bumps (seeded), with a
-  softer contact (time constant 25 ms instead of 5 ms, so feet sink in by a few mm) and more
-  friction (1.1); :class:`FloorParams` holds the numbers.
+  0.8). ``sand`` is a 1.5 cm layer of submerged quartz sand on that same rigid bottom: the
+  feet meet granular resistive forces (:mod:`octolib.biped.sand`, Li, Zhang & Goldman 2013,
+  buoyancy-reduced), applied as external forces each step; the tank bottom below the layer
+  keeps its rigid contact. :class:`FloorParams` holds the numbers.
 """
 from __future__ import annotations
 
@@ -54,6 +55,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from octolib.arm import twin as arm
+from octolib.biped import sand
 
 G = 9.81
 N_LEGS = 2
@@ -99,10 +101,10 @@ def leg_params(reading: str = DEFAULT_BEND_READING, **changes) -> arm.ArmParams:
 class FloorParams:
     """Contact model of one floor. Lengths in m, time constant in s.
 
-    ``friction`` is the sliding friction coefficient of foot on floor; ``solref_s`` the
-    contact's time constant (softness: larger sinks deeper); ``solimp_width_m`` the depth
-    over which the contact stiffens; ``bump_m`` the height range of the sand's bumps and
-    ``bump_wavelength_m`` their typical spacing; ``layer_m`` the mean sand thickness.
+    ``friction`` is the sliding friction coefficient of foot on the rigid tank bottom;
+    ``solref_s`` that contact's time constant and ``solimp_width_m`` the depth over which it
+    stiffens; ``layer_m`` the thickness of a granular layer on it (0: none) whose resistance
+    on the feet is RFT (:mod:`octolib.biped.sand`) when ``granular``.
     """
 
     name: str
@@ -110,16 +112,14 @@ class FloorParams:
     solref_s: float
     solimp_width_m: float
     layer_m: float = 0.0
-    bump_m: float = 0.0
-    bump_wavelength_m: float = 0.05
-    hfield_cells: int = 160     # along x (the y count follows the aspect ratio)
+    granular: bool = False
 
 
 FLOOR_PARAMS: dict[str, FloorParams] = {
     "flat": FloorParams("flat", friction=0.8, solref_s=0.005, solimp_width_m=0.001),
-    # 1-2 cm of sand: the surface varies between 1 and 2 cm above the tank bottom
-    "sand": FloorParams("sand", friction=1.1, solref_s=0.025, solimp_width_m=0.004,
-                        layer_m=0.015, bump_m=0.010, bump_wavelength_m=0.06),
+    # the paper's 1-2 cm of sand: a 1.5 cm layer, flat, over the same rigid tank bottom
+    "sand": FloorParams("sand", friction=0.8, solref_s=0.005, solimp_width_m=0.001,
+                        layer_m=0.015, granular=True),
 }
 
 
@@ -206,24 +206,6 @@ class BipedHandle:
         return [a for leg in self.legs for a in leg.actuators]
 
 
-def _sand_heights(fp: FloorParams, nrow: int, ncol: int, seed: int) -> np.ndarray:
-    """Smooth random bumps in [0, 1], shape (nrow, ncol): a sum of random plane waves of
-    wavelength around ``bump_wavelength_m`` over the tank floor."""
-    rng = np.random.default_rng(seed)
-    x = np.linspace(-TANK_M[0] / 2, TANK_M[0] / 2, ncol)
-    y = np.linspace(-TANK_M[1] / 2, TANK_M[1] / 2, nrow)
-    X, Y = np.meshgrid(x, y)
-    h = np.zeros_like(X)
-    for _ in range(24):
-        lam = fp.bump_wavelength_m * rng.uniform(0.6, 1.8)
-        ang = rng.uniform(0, 2 * np.pi)
-        k = 2 * np.pi / lam
-        h += rng.uniform(0.5, 1.0) * np.cos(k * (np.cos(ang) * X + np.sin(ang) * Y)
-                                            + rng.uniform(0, 2 * np.pi))
-    h -= h.min()
-    return h / h.max()
-
-
 def _add_tank(spec: mujoco.MjSpec, fp: FloorParams, seed: int):
     """Floor and four walls; returns ``surface(x, y)``, the floor height (m) at a point."""
     wb = spec.worldbody
@@ -243,36 +225,16 @@ def _add_tank(spec: mujoco.MjSpec, fp: FloorParams, seed: int):
     solref = [fp.solref_s, 1.0]
     solimp = [0.9, 0.95, fp.solimp_width_m, 0.5, 2.0]
     friction = [fp.friction, 0.005, 0.0001]
-    if fp.name == "flat":
-        wb.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1.0, 1.0, 0.01],
-                    rgba=[0.82, 0.84, 0.86, 1.0], friction=friction, solref=solref,
-                    solimp=solimp, material="floor_mat")
+    wb.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1.0, 1.0, 0.01],
+                rgba=[0.82, 0.84, 0.86, 1.0], friction=friction, solref=solref,
+                solimp=solimp, material="floor_mat")
+    if fp.layer_m <= 0:
         return lambda x, y: 0.0
-    ncol = fp.hfield_cells
-    nrow = max(8, int(round(ncol * W / L)))
-    heights = _sand_heights(fp, nrow, ncol, seed)
-    # height field: elevation 0..bump_m above its frame, a base below; the frame sits so the
-    # surface spans layer - bump/2 .. layer + bump/2 above the tank bottom (1-2 cm)
-    spec.add_hfield(name="sand", nrow=nrow, ncol=ncol,
-                    size=[L / 2, W / 2, fp.bump_m, fp.layer_m - fp.bump_m / 2],
-                    userdata=heights.ravel().tolist())
-    wb.add_geom(name="floor_under", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1.0, 1.0, 0.01],
-                rgba=[0.55, 0.5, 0.42, 1.0], contype=0, conaffinity=0)
-    wb.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname="sand",
-                pos=[0, 0, fp.layer_m - fp.bump_m / 2], rgba=[0.85, 0.76, 0.55, 1.0],
-                friction=friction, solref=solref, solimp=solimp)
-    base = fp.layer_m - fp.bump_m / 2
-
-    def surface(x: float, y: float) -> float:
-        j = (x + L / 2) / L * (ncol - 1)
-        i = (y + W / 2) / W * (nrow - 1)
-        i0, j0 = int(np.clip(np.floor(i), 0, nrow - 2)), int(np.clip(np.floor(j), 0, ncol - 2))
-        a, b = i - i0, j - j0
-        hh = heights[i0:i0 + 2, j0:j0 + 2]
-        v = (hh[0, 0] * (1 - a) * (1 - b) + hh[1, 0] * a * (1 - b) + hh[0, 1] * (1 - a) * b
-             + hh[1, 1] * a * b)
-        return float(base + fp.bump_m * v)
-    return surface
+    # the sand layer: drawn only (the feet meet it through RFT forces, not contacts)
+    wb.add_geom(name="sand_layer", type=mujoco.mjtGeom.mjGEOM_BOX,
+                pos=[0, 0, fp.layer_m / 2], size=[L / 2, W / 2, fp.layer_m / 2],
+                rgba=[0.85, 0.76, 0.55, 0.55], contype=0, conaffinity=0, group=2)
+    return lambda x, y: float(fp.layer_m)
 
 
 def build_spec(params: BipedParams = BipedParams(), floor: str = "flat",
@@ -281,8 +243,8 @@ def build_spec(params: BipedParams = BipedParams(), floor: str = "flat",
                ) -> tuple[mujoco.MjSpec, BipedHandle]:
     """The biped standing in the tank on ``floor``; start at ``start_x_m`` (m, world x).
 
-    ``seed`` draws the sand's height field (unused on ``flat``); ``friction_scale``
-    multiplies the floor's friction (trial-to-trial variation). Raises ``ValueError``
+    ``seed`` is kept for callers (the flat sand layer draws nothing); ``friction_scale``
+    multiplies the rigid floor's friction (trial-to-trial variation). Raises ``ValueError``
     naming an unknown floor. Cameras: ``side`` (looks along +y at the walking line),
     ``top`` (from above), ``follow`` (side view tracking the robot).
     """
@@ -486,7 +448,8 @@ class BipedTwin:
 
     def __init__(self, params: BipedParams = BipedParams(), floor: str = "flat",
                  timestep_s: float = 1e-3, start_x_m: float = -0.28, seed: int = 0,
-                 start_yaw_deg: float = 0.0, friction_scale: float = 1.0):
+                 start_yaw_deg: float = 0.0, friction_scale: float = 1.0,
+                 sand_scale: float = 1.0):
         self.params, self.floor_name, self.seed = params, floor, seed
         self.spec, self.handle = build_spec(params, floor, timestep_s, start_x_m, seed,
                                             friction_scale=friction_scale)
@@ -505,6 +468,11 @@ class BipedTwin:
                                .startswith(f"{lh.prefix}_") and m.geom_contype[g] | m.geom_conaffinity[g])
                            for lh in self.handle.legs]
         self.start_yaw_deg = start_yaw_deg
+        self.sand = None
+        if self.handle.floor.granular:
+            self.sand = sand.SandFeet(m, self._feet, self.handle.floor.layer_m,
+                                      sand.SandMedium(scale=sand_scale,
+                                                      water_density_kg_m3=arm.medium(params.medium).density))
         self.reset()
         self.rest_length_m = self.data.ten_length[
             [m.actuator_trnid[a, 0] for a in self._act]].copy()
@@ -518,6 +486,16 @@ class BipedTwin:
         mujoco.mj_forward(self.model, self.data)
         if hasattr(self, "rest_length_m"):
             self.data.ctrl[self._act] = self.rest_length_m
+
+    def step(self) -> None:
+        """One physics step; on a granular floor the feet's RFT forces are set from the
+        state at the start of the step (``mj_step1``, forces, ``mj_step2``)."""
+        if self.sand is None:
+            mujoco.mj_step(self.model, self.data)
+            return
+        mujoco.mj_step1(self.model, self.data)
+        self.sand.apply(self.data)
+        mujoco.mj_step2(self.model, self.data)
 
     def set_pull_mm(self, pull_mm: ArrayLike) -> None:
         """Free length of cables 1..6 = rest - pull; ``pull_mm`` shape (6,), mm, >= 0."""
@@ -586,9 +564,10 @@ class BipedTwin:
         return float(top - self.handle.floor_top_m)
 
     def legs_on_floor(self) -> np.ndarray:
-        """Whether each leg (its foot or its lower discs) touches the floor now, (2,) bool."""
+        """Whether each leg touches the floor now, (2,) bool: its foot or lower discs in
+        contact with the rigid floor, or (sand) its foot below the sand's surface."""
         d = self.data
-        on = np.zeros(N_LEGS, bool)
+        on = np.zeros(N_LEGS, bool) if self.sand is None else self.foot_clearance_m() < 0
         if d.ncon == 0:
             return on
         geom = np.asarray(d.contact.geom).reshape(-1, 2)[:d.ncon]

@@ -61,6 +61,7 @@ class WalkConfig:
     params: biped.BipedParams = biped.BipedParams()
     tilt_limit_deg: float = 60.0     # beyond this the robot counts as tipped over
     friction_scale: float = 1.0      # multiplies the floor's friction (trial variation)
+    sand_scale: float = 1.0          # multiplies the sand's RFT scale zeta (an unknown)
     pull_offset_mm: tuple[float, ...] = (0.0,) * 6   # per-cable error added to F/B pulls
 
     def __post_init__(self) -> None:
@@ -109,13 +110,13 @@ def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=Non
 
     wall0 = time.perf_counter()
     twin = biped.BipedTwin(cfg.params, cfg.floor, cfg.timestep_s, cfg.start_x_m, cfg.seed,
-                           cfg.start_yaw_deg, cfg.friction_scale)
+                           cfg.start_yaw_deg, cfg.friction_scale, cfg.sand_scale)
     m, d = twin.model, twin.data
     seq = make_sequencer(cfg)
     twin.set_pull_mm(seq.start())
     servos = servo.Servos(seq.start(), cfg.servo_speed_deg_s)
     while d.time < cfg.settle_s - 1e-12:
-        mujoco.mj_step(m, d)
+        twin.step()
     t_start = d.time
     every = max(1, int(round(1.0 / (cfg.sample_hz * m.opt.timestep))))
     frames = sorted(frames_at_s or [])
@@ -141,7 +142,7 @@ def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=Non
         if step == n_steps:
             break
         twin.set_pull_mm(servos.update(seq.target_mm(t), m.opt.timestep))
-        mujoco.mj_step(m, d)
+        twin.step()
     df = pd.DataFrame(rows, columns=FRAME_COLUMNS)
     if len(df):
         df["yaw_rad"] = np.unwrap(df["yaw_rad"].to_numpy())
@@ -297,7 +298,7 @@ def metrics(frame: pd.DataFrame, cycle_s: float, stable: bool = True,
         max_tilt_deg=float(frame["tilt_deg"].max()), stable=bool(stable))
 
 
-MODEL_VERSION = 2   # bump when the twin changes in a way its parameters do not show
+MODEL_VERSION = 3   # bump when the twin changes in a way its parameters do not show
 
 
 def cache_config(cfg: WalkConfig) -> dict:

@@ -1,0 +1,85 @@
+"""Granular resistive forces (RFT, Li, Zhang & Goldman 2013) on the biped's feet."""
+import numpy as np
+import pytest
+
+from octolib.biped import sand, twin as biped
+
+MED = sand.SandMedium()
+
+
+def test_generic_fit_is_normalised_to_vertical_penetration():
+    ax, az = sand.alpha_generic(0.0, np.pi / 2)
+    assert az == pytest.approx(1.0, abs=1e-12) and ax == pytest.approx(0.0, abs=1e-12)
+
+
+def test_series_without_trig_matches_the_fourier_form():
+    rng = np.random.default_rng(1)
+    b, g = rng.uniform(-np.pi / 2, np.pi / 2, 200), rng.uniform(-np.pi / 2, np.pi / 2, 200)
+    ax, az = sand.alpha_generic(b, g)
+    ax2, az2 = sand._series(np.cos(2 * b), np.sin(2 * b), np.cos(g), np.sin(g))
+    assert np.allclose(ax, ax2, atol=1e-14) and np.allclose(az, az2, atol=1e-14)
+
+
+def test_submerged_scale_is_buoyancy_reduced():
+    assert MED.zeta_n_m3 == pytest.approx(0.8e6 * (2650 - 998) / 2650)
+    assert sand.SandMedium(scale=2.0).zeta_n_m3 == pytest.approx(2 * MED.zeta_n_m3)
+    with pytest.raises(ValueError, match="grain density"):
+        sand.SandMedium(grain_density_kg_m3=900.0)
+
+
+def test_plate_pushed_down_meets_force_proportional_to_depth():
+    area = 1e-4
+    depths = np.array([0.002, 0.004, 0.008])
+    f = np.array([sand.element_forces([[0, 0, -1]], [[0, 0, -0.05]], [d], [area], MED,
+                                      fade=False)[0] for d in depths])
+    # published slope: alpha_z(0, pi/2) = zeta (generic value 1), per unit area
+    assert np.allclose(f[:, 2] / depths, MED.zeta_n_m3 * area, rtol=1e-12)
+    assert np.allclose(f[:, :2], 0, atol=1e-15)
+    # a plate above the surface, or a trailing face, feels nothing
+    assert not sand.element_forces([[0, 0, -1]], [[0, 0, -0.05]], [-0.001], [area], MED).any()
+    assert not sand.element_forces([[0, 0, 1]], [[0, 0, -0.05]], [0.004], [area], MED).any()
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_drag_opposes_horizontal_motion(sign):
+    # a vertical plate (normal along the motion) dragged sideways at 5 mm depth: alpha_x 0.37
+    for axis in (0, 1):
+        n = np.zeros(3)
+        n[axis] = sign
+        f = sand.element_forces([n], [0.05 * n], [0.005], [1e-4], MED, fade=False)[0]
+        assert f[axis] * sign < 0
+        assert abs(f[axis]) == pytest.approx(0.37 * MED.zeta_n_m3 * 0.005 * 1e-4, rel=1e-9)
+        assert abs(f[1 - axis]) < 1e-15
+        assert f[2] == pytest.approx(0.037 * MED.zeta_n_m3 * 0.005 * 1e-4, rel=1e-9)
+
+
+def test_pulling_up_meets_downward_resistance():
+    f = sand.element_forces([[0, 0, 1]], [[0, 0, 0.05]], [0.005], [1e-4], MED, fade=False)[0]
+    # alpha_z(0, -pi/2) = 0.206 + 0.169 - 0.212 - 0.358 - 0.055 = -0.25
+    assert f[2] == pytest.approx(-0.25 * MED.zeta_n_m3 * 0.005 * 1e-4, rel=1e-9)
+
+
+def test_fade_in_and_sphere_force():
+    c = np.array([0.0, 0.0, 0.010])
+    f_fast, _ = sand.sphere_force(c, 0.005, [0, 0, -0.2], np.zeros(3), 0.015, MED)
+    f_slow, _ = sand.sphere_force(c, 0.005, [0, 0, -0.001], np.zeros(3), 0.015, MED)
+    assert f_fast[2] > 0 and 0 < f_slow[2] < 0.25 * f_fast[2]
+    f_x, _ = sand.sphere_force(c, 0.005, [0.2, 0, 0], np.zeros(3), 0.015, MED)
+    assert f_x[0] < 0 and abs(f_x[1]) < 1e-9 * abs(f_x[0])
+    out, _ = sand.sphere_force(np.array([0, 0, 0.03]), 0.005, [0, 0, -0.2], np.zeros(3), 0.015, MED)
+    assert not out.any()
+
+
+def test_standing_twin_is_carried_by_the_sand_and_deterministic():
+    runs = []
+    for _ in range(2):
+        t = biped.BipedTwin(biped.BipedParams(), "sand")
+        for _ in range(1200):
+            t.step()
+        runs.append((t.data.qpos.copy(), t.sand.last_force_n.copy(), t.foot_clearance_m()))
+    (q1, f1, c1), (q2, _, _) = runs
+    assert np.array_equal(q1, q2)
+    wet = biped.BipedTwin(biped.BipedParams(), "flat").buoyancy_budget().wet_weight_n
+    assert f1[:, 2].sum() == pytest.approx(wet, rel=0.2)
+    layer = biped.floor_params("sand").layer_m
+    assert np.all(c1 < 0) and np.all(c1 > -layer)    # sunk in, above the rigid bottom
