@@ -136,3 +136,39 @@ def test_sand_slower_is_one_definition():
 def test_added_mass_check_flips():
     assert bc.added_mass(0.0896, 0.0896).holds == "true" and bc.added_mass(0.0896, 0.0896).kind == "check"
     assert bc.added_mass(0.0, 0.0896).holds == "false"
+
+
+def _ident(good: bool):
+    from octolib.biped import identify
+
+    def r(v, d, dz):
+        return {"mean_speed_cm_s": v, "distance_per_cycle_cm": d, "com_fluctuation_cm": dz}
+
+    if good:
+        preds = {"flat T=0.3": r(9.0, 10.8, 0.60), "flat T=0.5": r(7.8, 15.6, 0.66),
+                 "flat T=1": r(4.0, 16.0, 0.7), "sand": r(5.2, 10.2, 0.95),
+                 "sand lo": r(5.5, 6.6, 0.9), "sand hi": r(4.9, 5.9, 1.0)}
+    else:
+        preds = {"flat T=0.3": r(1.0, 1.2, 0.60), "flat T=0.5": r(4.0, 8.0, 0.2),
+                 "flat T=1": r(2.0, 8.0, 0.7), "sand": r(1.5, 1.8, 0.3),
+                 "sand lo": r(1.2, 1.4, 0.3), "sand hi": r(1.6, 1.9, 0.3)}
+    P = pd.DataFrame(preds).T
+    idx = pd.DataFrame([{"output": "mean_speed_cm_s", "unknown": n, "mu_star": 3.0 - i,
+                         "mu": 0.0, "sigma": 0.1, "mu_star_conf": 0.1, "rank": i + 1}
+                        for i, n in enumerate(identify.FLAT_UNKNOWNS)])
+    grid = np.array([200.0, 450.0, 1000.0])
+    gr = pd.DataFrame({"mean_speed_cm_s": [3.0, 8.0, 1.0]})
+    return identify.Identification(pd.DataFrame(), pd.DataFrame(), idx, "servo_speed_deg_s", grid,
+                                   gr, 430.0, good, P, (0.3, 0.5, 1.0))
+
+
+def test_identification_verdicts_flip_and_fits_are_not_measured():
+    good, bad = bc.identification(_ident(True)), bc.identification(_ident(False))
+    mg, mb = _measured(good), _measured(bad)
+    assert set(mg) == set(mb) and len(mg) == 7
+    assert all(v == "true" for v in mg.values()), mg
+    assert all(v == "false" for v in mb.values()), mb
+    kinds = {r.claim: r.kind for r in good}
+    assert kinds["calibrated servo_speed_deg_s (fit on the flat 7.78 cm/s)"] == "by-construction"
+    assert kinds["flat mean speed at the calibrated value (T = 0.5 s)"] == "by-construction"
+    assert [r for r in good if r.kind == "not-comparable"][0].holds in (None, "", "n/a")

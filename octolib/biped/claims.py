@@ -214,3 +214,66 @@ def added_mass(balloon_added_kg: float, half_displaced_kg: float) -> Row:
                "g", kind="check",
                holds=bool(abs(balloon_added_kg - half_displaced_kg) <= 0.05 * half_displaced_kg),
                note="MuJoCo's fluid models add no added mass; the twin adds it as inertia")
+
+
+def identification(ident) -> list[Row]:
+    """Rows of the identification (:class:`octolib.biped.identify.Identification`): the Morris
+    ranking (not-comparable: the paper runs no sensitivity analysis), the calibrated value and
+    speed (by-construction: fitted on the paper's 7.78 cm/s), the flat distance per cycle
+    (by-construction: the fitted speed times the cycle), and the out-of-sample predictions at
+    the calibrated value (measured)."""
+    P = ident.predictions
+    T0, Ts = ident.base_period_s, ident.sand_period_s
+    cal, flat_s, sand = ident.calibrated, P.loc[f"flat T={Ts:g}"], P.loc["sand"]
+    top = ident.indices[ident.indices["output"] == "mean_speed_cm_s"].sort_values("rank")
+    ranking = ", ".join(f"{r.unknown} {r.mu_star:.2f}" for r in top.itertuples())
+    v_cal = float(cal["mean_speed_cm_s"])
+    g = ident.grid_runs["mean_speed_cm_s"].to_numpy(float)
+    rows = [
+        row("most influential unknown on the flat speed (Morris mu*)", "not stated", ident.name,
+            "", kind="not-comparable",
+            note=f"the paper runs no sensitivity analysis; mu* in cm/s over each range: {ranking}"),
+        row(f"calibrated {ident.name} (fit on the flat 7.78 cm/s)", "not stated",
+            float(ident.value), "", kind="by-construction",
+            note=("the range brackets 7.78 cm/s" if ident.reached else
+                  "7.78 cm/s not reached in the range: closest grid value")
+                 + f"; grid speeds {np.nanmin(g):.2f} to {np.nanmax(g):.2f} cm/s"
+                 + (f"; fastest of the {len(ident.morris_runs)} Morris runs (all four unknowns "
+                    f"moved) {ident.morris_runs['mean_speed_cm_s'].max():.2f} cm/s"
+                    if len(ident.morris_runs) else "")),
+        row(f"flat mean speed at the calibrated value (T = {T0:g} s)", ident.target_cm_s,
+            _num(v_cal), "cm/s", kind="by-construction", holds=within(v_cal, ident.target_cm_s),
+            note="the calibration target"),
+        row("flat distance per cycle at the calibrated value", PAPER_DISTANCE_PER_CYCLE_CM,
+            _num(cal["distance_per_cycle_cm"]), "cm", kind="by-construction",
+            holds=within(cal["distance_per_cycle_cm"], PAPER_DISTANCE_PER_CYCLE_CM),
+            note=f"follows from the fitted speed x the 4 x {T0:g} s cycle"),
+    ]
+    lo, hi = P.loc["sand lo", "mean_speed_cm_s"], P.loc["sand hi", "mean_speed_cm_s"]
+    for label, paper, val, unit, note in (
+            (f"predicted sand mean speed (T = {Ts:g} s)", 5.3, sand["mean_speed_cm_s"], "cm/s",
+             f"sand scale at the ends of its range: {lo:.2f} to {hi:.2f} cm/s"),
+            ("predicted sand distance per cycle", 10, sand["distance_per_cycle_cm"], "cm", ""),
+            ("predicted sand CoM peak-to-peak fluctuation", 0.95, sand["com_fluctuation_cm"], "cm", ""),
+            (f"predicted flat CoM peak-to-peak fluctuation (T = {T0:g} s)", 0.65,
+             cal["com_fluctuation_cm"], "cm", "")):
+        rows.append(row(label, paper, _num(val), unit, kind="measured",
+                        holds=within(val, paper), note="at the calibrated value; " + note))
+    rows.append(sand_slower(sand["mean_speed_cm_s"], flat_s["mean_speed_cm_s"], Ts))
+    rows.append(row(f"predicted: sand fluctuates more than flat (same T = {Ts:g} s)", "0.95 > 0.65",
+                    f"{sand['com_fluctuation_cm']:.2f} vs {flat_s['com_fluctuation_cm']:.2f}", "cm",
+                    kind="measured",
+                    holds=bool(sand["com_fluctuation_cm"] > 1.1 * flat_s["com_fluctuation_cm"]),
+                    note="at the calibrated value; holds if at least 10 % larger"))
+    from scipy.stats import spearmanr
+
+    per = sorted(ident.periods_s)
+    v = np.array([P.loc[f"flat T={T:g}", "mean_speed_cm_s"] for T in per], float)
+    rho = float(spearmanr(1 / np.array(per), v).statistic) if np.all(np.isfinite(v)) else np.nan
+    rows.append(row("predicted: flat speed rises with frequency (Spearman over periods)", "rises",
+                    _num(rho, "a run gave no speed"), "rho", kind="measured",
+                    holds=bool(np.isfinite(rho) and rho >= 0.8),
+                    note="at the calibrated value; T (s): cm/s = "
+                         + ", ".join(f"{T:g}: {x:.2f}" for T, x in zip(per, v))
+                         + "; holds if rho >= 0.8 (one run per period)"))
+    return rows

@@ -7,7 +7,7 @@ perturbation (:func:`trial_config`):
 
 - start pose: heading N(0, 2 deg), start position x uniform within +-1 cm;
 - floor friction: multiplied by U(0.9, 1.1) (wetness, dirt);
-- sand: a fresh height field per trial (the height-field seed);
+- sand: nothing more (its layer is flat and its RFT scale fixed; the seed is still drawn);
 - cables: each cable's F/B pull off by N(0, 0.5 mm) for the whole trial (winding error).
 
 None of these spreads has a source in the paper (it describes no trial-to-trial variation);

@@ -400,8 +400,9 @@ def run_row(label: str, cfg: WalkConfig) -> dict:
         row.update(metrics(run.frame, run.cycle_s, run.stable).as_dict())
         row.update(swing_clearance(run.frame, run.cycle_s).as_dict())
     except ValueError:
-        row.update(mean_speed_cm_s=np.nan, distance_per_cycle_cm=np.nan, on_floor_share=np.nan,
-                   min_clearance_mm=np.nan, stable=False)
+        row.update({k: np.nan for k in WalkMetrics.__dataclass_fields__ if k != "stable"})
+        row.update({k: np.nan for k in Clearance.__dataclass_fields__})
+        row.update(crossed_0p8m=False, stable=False)
     return row
 
 

@@ -94,6 +94,10 @@ class BipedSizes:
     sweep_gaits: tuple[str, ...] = ("straight", "straight_keep")   # gait tables of that sweep
     sweep_readings: tuple[str, ...] = ("chord", "tangent")         # bend readings of that sweep
     sweep_servo_factors: tuple[float, ...] = (0.5, 1.0, 2.0, float("inf"))  # x the assumed speed
+    morris_r: int = 6           # Morris trajectories of the identification (r (k + 1) runs)
+    calib_points: int = 5       # grid points of the one-unknown calibration
+    id_cycles: int = 4          # cycles of each identification run (the first is left out)
+    predict_periods: tuple[float, ...] = (0.3, 0.5, 0.7, 1.0)  # flat predictions over T (s)
 
 
 @dataclass(frozen=True)
@@ -142,7 +146,8 @@ PROFILES: dict[str, Profile] = {
         biped=BipedSizes(straight_cycles=2, turn_cycles=2, dt_check_cycles=2, strip_frames=6,
                          video_cycles=1, video_fps=15, render_width=320, render_height=240,
                          sweep_cycles=2, sweep_gaits=("straight",), sweep_readings=("tangent",),
-                         sweep_servo_factors=(1.0, 2.0, float("inf"))),
+                         sweep_servo_factors=(1.0, 2.0, float("inf")), morris_r=2,
+                         calib_points=3, id_cycles=2, predict_periods=(0.3, 0.5, 1.0)),
         speed=SpeedSizes(periods_s=(0.3, 0.5, 0.7), trials=3, cycles=6),
     ),
     "standard": Profile(
@@ -186,7 +191,7 @@ PROFILES: dict[str, Profile] = {
                          sensitivity_phi_deg=(36.0, 54.0, 72.0, 90.0, 108.0)),
         biped=BipedSizes(straight_cycles=9, turn_cycles=8, dt_check_cycles=8, strip_frames=8,
                          video_cycles=4, video_fps=25, render_width=640, render_height=480,
-                         sweep_cycles=6),
+                         sweep_cycles=6, morris_r=10, calib_points=7, id_cycles=6),
         speed=SpeedSizes(periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=10, cycles=8),
     ),
 }

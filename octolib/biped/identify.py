@@ -1,0 +1,249 @@
+"""Identification, then prediction: the biped twin's unknowns (issue 17, item 5).
+
+The paper does not give five numbers the twin needs. Each gets a documented plausible range
+(:data:`UNKNOWNS`):
+
+- ``servo_speed_deg_s``: the JX6621's no-load speed. The twin's default 375 deg/s is the
+  sales figure of JX's 20 kg-class digital servos at 6 V (60 deg in 0.16 s), not checked
+  against a JX6621 datasheet; servos of that class are sold at 0.20-0.06 s per 60 deg
+  (300-1000 deg/s), and a loaded servo is slower: 200-1000 deg/s, log-uniform.
+- ``floor_friction``: wet silicone on the tank's plastic bottom, 0.5-1.1 (the twin's 0.8).
+- ``cable_stiffness_n_m``: the cable compliance, between the fits of the two readings of the
+  paper's "25 deg at 32 mm" (tip tangent 95 N/m, base-to-tip chord 455 N/m), log-uniform.
+  The chord end's walk is not timestep-converged (notebook 04).
+- ``added_mass_scale``: x the potential-flow added mass of every body, 0.5-1.5 (the real
+  shapes are neither spheres nor long cylinders; near the floor the added mass grows).
+- ``sand_scale``: x the sand's RFT scale (dry zeta 0.8 N/cm^3, :mod:`octolib.biped.sand`),
+  0.4-1.9, i.e. dry zeta 0.3-1.5 N/cm^3. It acts only on sand, so it has no effect on the
+  flat walk by construction; it is swept on the sand prediction instead.
+
+:func:`morris_design` draws a Morris design (SALib 1.6.0) over the four flat unknowns for
+the flat walk's mean speed, distance per cycle and CoM fluctuation; :func:`morris_indices`
+analyses it. :func:`calibration_grid` and :func:`calibrate` fit the most influential unknown
+on one paper number, the flat mean speed 7.78 cm/s; the other paper numbers are then
+predicted at the calibrated values (:func:`prediction_configs`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+import pandas as pd
+
+from octolib.biped import twin as biped, walking
+
+PAPER_FLAT_SPEED_CM_S = 7.78
+
+
+@dataclass(frozen=True)
+class Unknown:
+    """One unknown: its range [lo, hi], whether it is sampled on a log scale, the twin's
+    default value, its unit and where the range comes from."""
+
+    name: str
+    lo: float
+    hi: float
+    log: bool
+    default: float
+    unit: str
+    source: str
+
+    def from_unit(self, u: np.ndarray) -> np.ndarray:
+        """Map u in [0, 1] onto the range (log-uniform when ``log``)."""
+        u = np.asarray(u, float)
+        if self.log:
+            return np.exp(np.log(self.lo) + u * (np.log(self.hi) - np.log(self.lo)))
+        return self.lo + u * (self.hi - self.lo)
+
+
+UNKNOWNS: dict[str, Unknown] = {u.name: u for u in (
+    Unknown("servo_speed_deg_s", 200.0, 1000.0, True, 375.0, "deg/s",
+            "JX 20 kg-class servos sold at 0.20-0.06 s/60 deg; slower under load"),
+    Unknown("floor_friction", 0.5, 1.1, False, 0.8, "",
+            "wet silicone on plastic"),
+    Unknown("cable_stiffness_n_m", 95.0, 455.0, True, biped.LEG_CABLE_STIFFNESS_N_M["tangent"],
+            "N/m", "fits of the tangent (95) and chord (455) readings of 25 deg at 32 mm"),
+    Unknown("added_mass_scale", 0.5, 1.5, False, 1.0, "x",
+            "potential-flow added mass of spheres and cylinders; floor proximity"),
+    Unknown("sand_scale", 0.4, 1.9, False, 1.0, "x",
+            "dry zeta 0.3-1.5 N/cm^3 around the assumed 0.8 (sand only)"),
+)}
+FLAT_UNKNOWNS = ("servo_speed_deg_s", "floor_friction", "cable_stiffness_n_m", "added_mass_scale")
+OUTPUTS = ("mean_speed_cm_s", "distance_per_cycle_cm", "com_fluctuation_cm")
+
+
+def with_unknowns(base: walking.WalkConfig, values: dict[str, float]) -> walking.WalkConfig:
+    """``base`` with the unknowns in ``values`` set (names of :data:`UNKNOWNS`); ``ValueError``
+    naming an unknown name."""
+    cfg = base
+    for name, v in values.items():
+        v = float(v)
+        if name == "servo_speed_deg_s":
+            cfg = replace(cfg, servo_speed_deg_s=v)
+        elif name == "floor_friction":
+            cfg = replace(cfg, friction_scale=v / biped.floor_params("flat").friction)
+        elif name == "cable_stiffness_n_m":
+            leg = replace(cfg.params.leg, cable_stiffness_n_m=v)
+            cfg = replace(cfg, params=replace(cfg.params, leg=leg))
+        elif name == "added_mass_scale":
+            cfg = replace(cfg, params=replace(cfg.params, added_mass_scale=v))
+        elif name == "sand_scale":
+            cfg = replace(cfg, sand_scale=v)
+        else:
+            raise ValueError(f"unknown {name!r}: expected one of {', '.join(UNKNOWNS)}")
+    return cfg
+
+
+def problem(names: tuple[str, ...] = FLAT_UNKNOWNS) -> dict:
+    """SALib problem over ``names``, each on [0, 1] (mapped by :meth:`Unknown.from_unit`)."""
+    return {"num_vars": len(names), "names": list(names), "bounds": [[0.0, 1.0]] * len(names)}
+
+
+def morris_design(r: int, seed: int, names: tuple[str, ...] = FLAT_UNKNOWNS,
+                  levels: int = 4) -> pd.DataFrame:
+    """Morris design of ``r`` trajectories (``r (k + 1)`` points): one row per point with the
+    unit coordinates ``u_<name>`` and the values ``<name>``."""
+    from SALib.sample import morris
+
+    if r < 2:
+        raise ValueError(f"r={r}: Morris needs at least 2 trajectories")
+    X = morris.sample(problem(names), N=r, num_levels=levels, seed=seed)
+    df = pd.DataFrame({f"u_{n}": X[:, i] for i, n in enumerate(names)})
+    for i, n in enumerate(names):
+        df[n] = UNKNOWNS[n].from_unit(X[:, i])
+    return df
+
+
+def morris_indices(design: pd.DataFrame, results: pd.DataFrame, seed: int,
+                   names: tuple[str, ...] = FLAT_UNKNOWNS, outputs: tuple[str, ...] = OUTPUTS,
+                   levels: int = 4) -> pd.DataFrame:
+    """Morris elementary-effect statistics, one row per (output, unknown): ``mu_star`` (mean
+    absolute effect, in the output's unit per whole range), ``mu``, ``sigma`` and the 95 %
+    bootstrap half-width ``mu_star_conf``; ``rank`` 1 = most influential. A point whose run
+    failed (NaN) makes SALib refuse: those raise ``ValueError`` naming the output."""
+    from SALib.analyze import morris
+
+    X = design[[f"u_{n}" for n in names]].to_numpy()
+    rows = []
+    for out in outputs:
+        Y = results[out].to_numpy(float)
+        if not np.all(np.isfinite(Y)):
+            raise ValueError(f"{out}: {int((~np.isfinite(Y)).sum())} Morris runs gave no value")
+        Si = morris.analyze(problem(names), X, Y, num_levels=levels, seed=seed,
+                            print_to_console=False)
+        order = np.argsort(-np.asarray(Si["mu_star"]))
+        rank = np.empty(len(names), int)
+        rank[order] = np.arange(1, len(names) + 1)
+        for i, n in enumerate(names):
+            rows.append({"output": out, "unknown": n, "mu_star": float(Si["mu_star"][i]),
+                         "mu": float(Si["mu"][i]), "sigma": float(Si["sigma"][i]),
+                         "mu_star_conf": float(Si["mu_star_conf"][i]), "rank": int(rank[i])})
+    return pd.DataFrame(rows)
+
+
+def most_influential(indices: pd.DataFrame, output: str = "mean_speed_cm_s") -> str:
+    """The unknown with the largest mu_star on ``output``."""
+    g = indices[indices["output"] == output]
+    return str(g.loc[g["mu_star"].idxmax(), "unknown"])
+
+
+def calibration_grid(name: str, points: int) -> np.ndarray:
+    """``points`` values of unknown ``name`` spread evenly (log-evenly when ``log``) over its
+    range, ends included."""
+    if points < 2:
+        raise ValueError(f"points={points}: a calibration grid needs at least 2")
+    return UNKNOWNS[name].from_unit(np.linspace(0, 1, points))
+
+
+def calibrate(values: np.ndarray, speeds_cm_s: np.ndarray, name: str,
+              target_cm_s: float = PAPER_FLAT_SPEED_CM_S) -> tuple[float, bool]:
+    """(value, bracketed): where the speed curve over the grid ``values`` crosses
+    ``target_cm_s`` (linear interpolation between the first bracketing pair, on the log
+    scale for log unknowns), else the grid value whose speed is closest to it."""
+    x = np.asarray(values, float)
+    v = np.asarray(speeds_cm_s, float)
+    ok = np.isfinite(v)
+    if ok.sum() < 1:
+        raise ValueError(f"{name}: no calibration run gave a speed")
+    x, v = x[ok], v[ok]
+    log = UNKNOWNS[name].log
+    for i in range(len(x) - 1):
+        a, b = v[i] - target_cm_s, v[i + 1] - target_cm_s
+        if a == 0:
+            return float(x[i]), True
+        if a * b < 0:
+            xa, xb = (np.log(x[i]), np.log(x[i + 1])) if log else (x[i], x[i + 1])
+            xc = xa + (xb - xa) * a / (a - b)
+            return float(np.exp(xc) if log else xc), True
+    return float(x[np.argmin(np.abs(v - target_cm_s))]), False
+
+
+def prediction_configs(base: walking.WalkConfig, calibrated: dict[str, float],
+                       periods_s: tuple[float, ...], sand_period_s: float = 0.3
+                       ) -> dict[str, walking.WalkConfig]:
+    """The runs that predict the other paper numbers at the calibrated unknowns: flat at each
+    period of ``periods_s``; flat and sand at the paper's sand period; sand at the ends of the
+    sand scale's range."""
+    cal = with_unknowns(base, calibrated)
+    out = {f"flat T={T:g}": replace(cal, floor="flat", period_s=float(T)) for T in periods_s}
+    out[f"flat T={sand_period_s:g}"] = replace(cal, floor="flat", period_s=sand_period_s)
+    out["sand"] = replace(cal, floor="sand", period_s=sand_period_s)
+    s = UNKNOWNS["sand_scale"]
+    out["sand lo"] = with_unknowns(out["sand"], {"sand_scale": s.lo})
+    out["sand hi"] = with_unknowns(out["sand"], {"sand_scale": s.hi})
+    return out
+
+
+@dataclass
+class Identification:
+    """Everything :func:`run` computed: the Morris ``design`` and its ``morris_runs`` (one
+    :func:`octolib.biped.walking.run_row` per point), the ``indices``; the calibrated unknown
+    ``name``, its ``grid`` and ``grid_runs``, its fitted ``value`` and whether the range
+    brackets the paper's speed (``reached``); the ``predictions`` (rows by label of
+    :func:`prediction_configs`), the prediction ``periods_s`` and ``sand_period_s``."""
+
+    design: pd.DataFrame
+    morris_runs: pd.DataFrame
+    indices: pd.DataFrame
+    name: str
+    grid: np.ndarray
+    grid_runs: pd.DataFrame
+    value: float
+    reached: bool
+    predictions: pd.DataFrame
+    periods_s: tuple[float, ...]
+    sand_period_s: float = 0.3
+    base_period_s: float = 0.5
+    target_cm_s: float = PAPER_FLAT_SPEED_CM_S
+
+    @property
+    def calibrated(self) -> pd.Series:
+        """The prediction run at the calibrated value and the base period (flat)."""
+        return self.predictions.loc[f"flat T={self.base_period_s:g}"]
+
+
+def run(base: walking.WalkConfig, r: int, points: int, periods_s: tuple[float, ...],
+        seed: int, progress: bool = True) -> Identification:
+    """Morris screening of :data:`FLAT_UNKNOWNS` on ``base`` (the flat walk), a ``points``
+    calibration grid of the unknown with the largest mu_star on the mean speed, the fit on
+    7.78 cm/s, and the predictions at the fitted value. Each stage is a cached, resumable
+    sweep of walking runs (:func:`octolib.biped.walking.sweep_runs`)."""
+    if base.floor != "flat":
+        raise ValueError(f"base.floor={base.floor!r}: the unknowns are identified on the flat walk")
+    design = morris_design(r, seed)
+    cfgs = {f"morris {i:03d}": with_unknowns(base, row[list(FLAT_UNKNOWNS)].to_dict())
+            for i, row in design.iterrows()}
+    morris_runs = walking.sweep_runs("biped_morris", cfgs, seed=seed, progress=progress)
+    indices = morris_indices(design, morris_runs, seed)
+    name = most_influential(indices)
+    grid = calibration_grid(name, points)
+    grid_runs = walking.sweep_runs(
+        "biped_calibration", {f"{name}={v:.6g}": with_unknowns(base, {name: v}) for v in grid},
+        seed=seed, progress=progress)
+    value, reached = calibrate(grid, grid_runs["mean_speed_cm_s"].to_numpy(), name)
+    periods = tuple(sorted(set(periods_s) | {base.period_s}))
+    preds = walking.sweep_runs("biped_predictions",
+                               prediction_configs(base, {name: value}, periods),
+                               seed=seed, progress=progress).set_index("label")
+    return Identification(design, morris_runs, indices, name, grid, grid_runs, value, reached,
+                          preds, periods, base_period_s=base.period_s)
