@@ -158,8 +158,9 @@ def _ident(good: bool):
                         for i, n in enumerate(identify.FLAT_UNKNOWNS)])
     grid = np.array([200.0, 450.0, 1000.0])
     gr = pd.DataFrame({"mean_speed_cm_s": [3.0, 8.0, 1.0]})
-    return identify.Identification(pd.DataFrame(), pd.DataFrame(), idx, "servo_speed_deg_s", grid,
-                                   gr, 430.0, good, P, (0.3, 0.5, 1.0))
+    return identify.Identification(pd.DataFrame(), pd.DataFrame(), idx, {"servo_speed_deg_s": 430.0},
+                                   {"servo_speed_deg_s": grid}, {"servo_speed_deg_s": gr}, good, P,
+                                   (0.3, 0.5, 1.0))
 
 
 def test_identification_verdicts_flip_and_fits_are_not_measured():

@@ -29,11 +29,11 @@ def _num(v: float, why: str = "not measured (run stopped before a whole cycle)")
     return float(v) if np.isfinite(v) else why
 
 
-def sand_slower(sand_cm_s: float, flat_cm_s: float, period_s: float) -> Row:
+def sand_slower(sand_cm_s: float, flat_cm_s: float, period_s: float, prefix: str = "") -> Row:
     """The one definition notebooks 04 and 05 share: mean sand speed below mean flat speed at
-    the same motion period."""
+    the same motion period (``prefix`` starts the claim's name)."""
     ok = bool(np.isfinite(sand_cm_s) and np.isfinite(flat_cm_s) and sand_cm_s < flat_cm_s)
-    return row(f"sand is slower than flat (same T = {period_s:g} s)", "slower",
+    return row(f"{prefix}sand is slower than flat (same T = {period_s:g} s)", "slower",
                f"{sand_cm_s:.2f} vs {flat_cm_s:.2f}", "cm/s", kind="measured", holds=ok)
 
 
@@ -228,22 +228,25 @@ def identification(ident) -> list[Row]:
     top = ident.indices[ident.indices["output"] == "mean_speed_cm_s"].sort_values("rank")
     ranking = ", ".join(f"{r.unknown} {r.mu_star:.2f}" for r in top.itertuples())
     v_cal = float(cal["mean_speed_cm_s"])
-    g = ident.grid_runs["mean_speed_cm_s"].to_numpy(float)
     rows = [
         row("most influential unknown on the flat speed (Morris mu*)", "not stated", ident.name,
             "", kind="not-comparable",
-            note=f"the paper runs no sensitivity analysis; mu* in cm/s over each range: {ranking}"),
-        row(f"calibrated {ident.name} (fit on the flat 7.78 cm/s)", "not stated",
-            float(ident.value), "", kind="by-construction",
-            note=("the range brackets 7.78 cm/s" if ident.reached else
-                  "7.78 cm/s not reached in the range: closest grid value")
-                 + f"; grid speeds {np.nanmin(g):.2f} to {np.nanmax(g):.2f} cm/s"
-                 + (f"; fastest of the {len(ident.morris_runs)} Morris runs (all four unknowns "
-                    f"moved) {ident.morris_runs['mean_speed_cm_s'].max():.2f} cm/s"
-                    if len(ident.morris_runs) else "")),
+            note=f"the paper runs no sensitivity analysis; mu* in cm/s over each range: {ranking}")]
+    last = list(ident.values)[-1]
+    for name, value in ident.values.items():
+        g = ident.grid_runs[name]["mean_speed_cm_s"].to_numpy(float)
+        hit = ident.reached and name == last
+        rows.append(row(f"calibrated {name} (fit on the flat 7.78 cm/s)", "not stated",
+                        float(value), "", kind="by-construction",
+                        note=("the range brackets 7.78 cm/s" if hit else
+                              "7.78 cm/s not reached in the range: closest grid value")
+                             + f"; grid speeds {np.nanmin(g):.2f} to {np.nanmax(g):.2f} cm/s"))
+    rows += [
         row(f"flat mean speed at the calibrated value (T = {T0:g} s)", ident.target_cm_s,
             _num(v_cal), "cm/s", kind="by-construction", holds=within(v_cal, ident.target_cm_s),
-            note="the calibration target"),
+            note="the calibration target" + (
+                f"; fastest of the {len(ident.morris_runs)} Morris runs (all four unknowns moved) "
+                f"{ident.morris_runs['mean_speed_cm_s'].max():.2f} cm/s" if len(ident.morris_runs) else "")),
         row("flat distance per cycle at the calibrated value", PAPER_DISTANCE_PER_CYCLE_CM,
             _num(cal["distance_per_cycle_cm"]), "cm", kind="by-construction",
             holds=within(cal["distance_per_cycle_cm"], PAPER_DISTANCE_PER_CYCLE_CM),
@@ -259,7 +262,7 @@ def identification(ident) -> list[Row]:
              cal["com_fluctuation_cm"], "cm", "")):
         rows.append(row(label, paper, _num(val), unit, kind="measured",
                         holds=within(val, paper), note="at the calibrated value; " + note))
-    rows.append(sand_slower(sand["mean_speed_cm_s"], flat_s["mean_speed_cm_s"], Ts))
+    rows.append(sand_slower(sand["mean_speed_cm_s"], flat_s["mean_speed_cm_s"], Ts, "predicted: "))
     rows.append(row(f"predicted: sand fluctuates more than flat (same T = {Ts:g} s)", "0.95 > 0.65",
                     f"{sand['com_fluctuation_cm']:.2f} vs {flat_s['com_fluctuation_cm']:.2f}", "cm",
                     kind="measured",

@@ -194,21 +194,27 @@ def prediction_configs(base: walking.WalkConfig, calibrated: dict[str, float],
     return out
 
 
+def ranked(indices: pd.DataFrame, output: str = "mean_speed_cm_s") -> list[str]:
+    """Unknowns by decreasing mu_star on ``output``."""
+    g = indices[indices["output"] == output].sort_values("mu_star", ascending=False)
+    return [str(n) for n in g["unknown"]]
+
+
 @dataclass
 class Identification:
     """Everything :func:`run` computed: the Morris ``design`` and its ``morris_runs`` (one
-    :func:`octolib.biped.walking.run_row` per point), the ``indices``; the calibrated unknown
-    ``name``, its ``grid`` and ``grid_runs``, its fitted ``value`` and whether the range
-    brackets the paper's speed (``reached``); the ``predictions`` (rows by label of
-    :func:`prediction_configs`), the prediction ``periods_s`` and ``sand_period_s``."""
+    :func:`octolib.biped.walking.run_row` per point), the ``indices``; the calibrated unknowns
+    in the order they were fitted (``values``: name -> fitted value, ``grids`` and
+    ``grid_runs`` per name), whether the last fit brackets the paper's speed (``reached``);
+    the ``predictions`` (rows by label of :func:`prediction_configs`), the prediction
+    ``periods_s``, ``sand_period_s`` and the base period."""
 
     design: pd.DataFrame
     morris_runs: pd.DataFrame
     indices: pd.DataFrame
-    name: str
-    grid: np.ndarray
-    grid_runs: pd.DataFrame
-    value: float
+    values: dict
+    grids: dict
+    grid_runs: dict
     reached: bool
     predictions: pd.DataFrame
     periods_s: tuple[float, ...]
@@ -217,17 +223,24 @@ class Identification:
     target_cm_s: float = PAPER_FLAT_SPEED_CM_S
 
     @property
+    def name(self) -> str:
+        """The most influential unknown (the first one fitted)."""
+        return next(iter(self.values))
+
+    @property
     def calibrated(self) -> pd.Series:
-        """The prediction run at the calibrated value and the base period (flat)."""
+        """The prediction run at the calibrated values and the base period (flat)."""
         return self.predictions.loc[f"flat T={self.base_period_s:g}"]
 
 
 def run(base: walking.WalkConfig, r: int, points: int, periods_s: tuple[float, ...],
-        seed: int, progress: bool = True) -> Identification:
-    """Morris screening of :data:`FLAT_UNKNOWNS` on ``base`` (the flat walk), a ``points``
-    calibration grid of the unknown with the largest mu_star on the mean speed, the fit on
-    7.78 cm/s, and the predictions at the fitted value. Each stage is a cached, resumable
-    sweep of walking runs (:func:`octolib.biped.walking.sweep_runs`)."""
+        seed: int, n_fit: int = 2, progress: bool = True) -> Identification:
+    """Morris screening of :data:`FLAT_UNKNOWNS` on ``base`` (the flat walk); then a
+    coordinate search on 7.78 cm/s: a ``points`` grid of the unknown with the largest mu_star
+    on the mean speed (the others at their defaults), fitted; if the paper's speed is not
+    bracketed, the same for the next unknown with the first held at its fit, up to
+    ``n_fit`` unknowns; then the predictions at the fitted values. Each stage is a cached,
+    resumable sweep of walking runs (:func:`octolib.biped.walking.sweep_runs`)."""
     if base.floor != "flat":
         raise ValueError(f"base.floor={base.floor!r}: the unknowns are identified on the flat walk")
     design = morris_design(r, seed)
@@ -235,15 +248,20 @@ def run(base: walking.WalkConfig, r: int, points: int, periods_s: tuple[float, .
             for i, row in design.iterrows()}
     morris_runs = walking.sweep_runs("biped_morris", cfgs, seed=seed, progress=progress)
     indices = morris_indices(design, morris_runs, seed)
-    name = most_influential(indices)
-    grid = calibration_grid(name, points)
-    grid_runs = walking.sweep_runs(
-        "biped_calibration", {f"{name}={v:.6g}": with_unknowns(base, {name: v}) for v in grid},
-        seed=seed, progress=progress)
-    value, reached = calibrate(grid, grid_runs["mean_speed_cm_s"].to_numpy(), name)
+    values, grids, grid_runs, reached = {}, {}, {}, False
+    for name in ranked(indices)[:n_fit]:
+        grid = calibration_grid(name, points)
+        fixed = with_unknowns(base, values)
+        runs = walking.sweep_runs(
+            f"biped_calibration_{name}",
+            {f"{name}={v:.6g}": with_unknowns(fixed, {name: v}) for v in grid},
+            seed=seed, progress=progress)
+        values[name], reached = calibrate(grid, runs["mean_speed_cm_s"].to_numpy(), name)
+        grids[name], grid_runs[name] = grid, runs
+        if reached:
+            break
     periods = tuple(sorted(set(periods_s) | {base.period_s}))
-    preds = walking.sweep_runs("biped_predictions",
-                               prediction_configs(base, {name: value}, periods),
+    preds = walking.sweep_runs("biped_predictions", prediction_configs(base, values, periods),
                                seed=seed, progress=progress).set_index("label")
-    return Identification(design, morris_runs, indices, name, grid, grid_runs, value, reached,
+    return Identification(design, morris_runs, indices, values, grids, grid_runs, reached,
                           preds, periods, base_period_s=base.period_s)

@@ -139,12 +139,15 @@ def frame_strip(images: list[np.ndarray], times_s: list[float], t0_s: float, per
 
 
 def identification(ident) -> plt.Figure:
-    """Left: Morris mu* (bars, 95 % bootstrap half-width) of each unknown on each flat output.
-    Right: the calibration grid's flat speed against the fitted unknown, with the paper's
-    7.78 cm/s and the fitted value. ``ident``: :class:`octolib.biped.identify.Identification`."""
+    """Left: Morris mu* (bars, 95 % bootstrap half-width) of each unknown on each flat output,
+    scaled by the output's largest mu*. Then one panel per fitted unknown: the calibration
+    grid's flat speed, the paper's 7.78 cm/s and the fitted value.
+    ``ident``: :class:`octolib.biped.identify.Identification`."""
     from octolib.biped import identify
 
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 3.8))
+    n = 1 + len(ident.values)
+    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 3.8))
+    ax = axes[0]
     idx = ident.indices
     outs = list(dict.fromkeys(idx["output"]))
     names = list(dict.fromkeys(idx["unknown"]))
@@ -154,18 +157,19 @@ def identification(ident) -> plt.Figure:
         scale = max(g["mu_star"].max(), 1e-12)
         ax.bar(np.arange(len(names)) + (k - (len(outs) - 1) / 2) * w, g["mu_star"] / scale, w,
                yerr=g["mu_star_conf"] / scale, capsize=2, label=out)
-    ax.set_xticks(range(len(names)), [n.replace("_", " ") for n in names], fontsize=7, rotation=15)
+    ax.set_xticks(range(len(names)), [n_.replace("_", " ") for n_ in names], fontsize=7, rotation=15)
     ax.set(ylabel="mu* / largest mu* of that output", title="Morris screening (flat walk)")
     ax.legend(fontsize=7)
-    u = identify.UNKNOWNS[ident.name]
-    ax2.plot(ident.grid, ident.grid_runs["mean_speed_cm_s"], "o-", color=COLORS["soft"],
-             label="twin (others at defaults)")
-    ax2.axhline(ident.target_cm_s, color="k", ls="--", lw=1, label="paper 7.78 cm/s")
-    ax2.axvline(ident.value, color=COLORS["rigid"], lw=1, label=f"fitted {ident.value:.3g}")
-    if u.log:
-        ax2.set_xscale("log")
-    ax2.set(xlabel=f"{u.name} ({u.unit})", ylabel="flat mean speed (cm/s)",
-            title="Calibration on the flat speed")
-    ax2.legend(fontsize=7)
+    for ax2, (name, value) in zip(axes[1:], ident.values.items()):
+        u = identify.UNKNOWNS[name]
+        ax2.plot(ident.grids[name], ident.grid_runs[name]["mean_speed_cm_s"], "o-",
+                 color=COLORS["soft"], label="twin")
+        ax2.axhline(ident.target_cm_s, color="k", ls="--", lw=1, label="paper 7.78 cm/s")
+        ax2.axvline(value, color=COLORS["rigid"], lw=1, label=f"fitted {value:.3g}")
+        if u.log:
+            ax2.set_xscale("log")
+        ax2.set(xlabel=f"{name} ({u.unit})", ylabel="flat mean speed (cm/s)",
+                title=f"Calibration on the flat speed: {name}")
+        ax2.legend(fontsize=7)
     fig.tight_layout()
     return fig
