@@ -149,10 +149,12 @@ def most_influential(indices: pd.DataFrame, output: str = "mean_speed_cm_s") -> 
 
 def calibration_grid(name: str, points: int) -> np.ndarray:
     """``points`` values of unknown ``name`` spread evenly (log-evenly when ``log``) over its
-    range, ends included."""
+    range, ends included, plus the twin's default (so a fit is never worse than the default),
+    sorted."""
     if points < 2:
         raise ValueError(f"points={points}: a calibration grid needs at least 2")
-    return UNKNOWNS[name].from_unit(np.linspace(0, 1, points))
+    u = UNKNOWNS[name]
+    return np.unique(np.append(u.from_unit(np.linspace(0, 1, points)), u.default))
 
 
 def calibrate(values: np.ndarray, speeds_cm_s: np.ndarray, name: str,
