@@ -118,13 +118,15 @@ def walking(M: pd.DataFrame, flat_period_s: float, sand_period_s: float) -> list
 
 def physics(max_tilt_deg: float, all_stable: bool, timestep: Mapping[str, tuple[float, float]],
             cycles: int) -> list[Row]:
-    """No run tips over; per bend reading, halving the timestep (1 -> 0.5 ms) changes the
-    mean speed by < 5 % (checks). ``timestep[reading] = (speed at 1 ms, speed at 0.5 ms)``."""
+    """No run tips over; per bend reading (flat floor) and per extra case (a key that is not a
+    reading, e.g. ``"sand floor"``), halving the timestep (1 -> 0.5 ms) changes the mean speed
+    by < 5 % (checks). ``timestep[key] = (speed at 1 ms, speed at 0.5 ms)``."""
     rows = [row("no run tips over or blows up", "stable", f"max tilt {max_tilt_deg:.1f} deg",
                 "deg", kind="check", holds=bool(all_stable))]
     for reading, (v_coarse, v_fine) in timestep.items():
         change = abs(v_fine - v_coarse) / max(abs(v_coarse), 1e-9) * 100
-        rows.append(row(f"halving the timestep changes mean speed by < 5 % ({reading} reading)",
+        what = f"{reading} reading" if reading in ("tangent", "chord") else reading
+        rows.append(row(f"halving the timestep changes mean speed by < 5 % ({what})",
                         "< 5", _num(change), "%", kind="check", holds=bool(change < 5),
                         note=f"{cycles} cycles at 1 and 0.5 ms: {v_coarse:.3f} vs {v_fine:.3f} cm/s"))
     return rows
