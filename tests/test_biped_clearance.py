@@ -76,3 +76,29 @@ def test_sweep_runs_gives_one_row_per_config_in_order(tmp_path, monkeypatch):
     assert {"mean_speed_cm_s", "late_on_floor_share", "min_clearance_mm"} <= set(out.columns)
     with pytest.raises(ValueError, match="at least one config"):
         walking.sweep_runs("t_runs", {})
+
+
+def test_a_swing_cut_by_the_end_of_the_record_does_not_count():
+    # leg 1 swings cleanly in its whole swings; the record ends one sample into a new swing,
+    # where the foot is still on the floor (the lift has just been commanded)
+    df = _frame(lambda p: np.zeros_like(p, bool), lambda p: 0.01 + 0 * p)
+    last = pd.DataFrame({**{c: [df[c].iloc[0]] for c in df.columns}, "t_s": [2.0]})
+    last["leg1_on_floor"], last["foot1_clear_m"] = True, -0.0004
+    c = walking.swing_clearance(pd.concat([df, last], ignore_index=True), 1.0)
+    assert c.late_on_floor_share == 0 and c.min_clearance_mm == pytest.approx(10)
+
+
+def test_the_default_gait_lifts_before_it_swings_and_pushes_without_a_back_bend():
+    t = gait.gait(gait.DEFAULT_GAIT)
+    assert gait.swing_mask(t).tolist() == [[True, False], [True, False], [False, True], [False, True]]
+    assert "B" not in set(t[["cable 2", "cable 3"]].iloc[[1, 2, 3]].to_numpy().ravel())
+    assert list(t.iloc[0]) == list("FBBfOO")
+    p = gait.pulls_mm(t, 32.0, 4.0)
+    assert p[0].tolist() == [32, 32, 32, 16, 0, 0] and p[3].tolist() == [4, 0, 0, 32, 0, 0]
+
+
+def test_half_pull_letters_belong_to_their_own_cables():
+    bad = gait.straight().copy()
+    bad.iloc[0, 0] = "b"
+    with pytest.raises(ValueError, match=r"cable 1 has state\(s\) \['b'\]"):
+        gait.check_table(bad)

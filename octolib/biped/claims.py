@@ -71,7 +71,8 @@ def design(total_mass_kg: float, height_m: float, budget: BuoyancyBudget, bend_d
                         PAPER_DISTANCE_PER_CYCLE_CM, s.bound_cm_per_cycle, "cm", kind="check",
                         holds=bool(s.bound_cm_per_cycle >= PAPER_DISTANCE_PER_CYCLE_CM),
                         note="bound = 2 x F-to-B tip travel of the twin's own leg; O-to-B "
-                             f"push alone gives {s.push_bound_cm_per_cycle:.1f} cm"))
+                             f"push alone gives {s.push_bound_cm_per_cycle:.1f} cm, the default "
+                             f"gait's F-to-O push {(s.tip_f_mm[0] - s.tip_o_mm[0]) / 5:.1f} cm"))
     return rows
 
 
@@ -132,13 +133,15 @@ def physics(max_tilt_deg: float, all_stable: bool, timestep: Mapping[str, tuple[
     return rows
 
 
-def servo_robustness(runs: pd.DataFrame, datasheet_deg_s: float) -> list[Row]:
+def servo_robustness(runs: pd.DataFrame, datasheet_deg_s: float, gait: str = "") -> list[Row]:
     """Per motion period of ``runs`` (one row per run: period_s, servo_speed_deg_s,
     mean_speed_cm_s, late_on_floor_share, min_clearance_mm): does the straight walk go
     forward for every servo speed from ``datasheet_deg_s`` to ideal and keep at least half
     its fastest speed; and at the datasheet speed, does the swing foot clear the floor (on the
-    floor for at most 10 % of the second half of its swings, and above it at its lowest)."""
+    floor for at most 10 % of the second half of its swings, and above it at its lowest).
+    ``gait`` (a gait table's name) goes into the claims' wording."""
     rows = []
+    which = f" ({gait})" if gait else ""
     for T, g in runs.groupby("period_s", sort=True):
         g = g[g["servo_speed_deg_s"] >= datasheet_deg_s - 1e-9].sort_values("servo_speed_deg_s")
         v = g["mean_speed_cm_s"].to_numpy(float)
@@ -146,7 +149,7 @@ def servo_robustness(runs: pd.DataFrame, datasheet_deg_s: float) -> list[Row]:
                            for s, x in zip(g["servo_speed_deg_s"], v))
         ok = bool(len(v) > 1 and np.all(np.isfinite(v)) and np.all(v > 0)
                   and v.min() >= 0.5 * v.max())
-        rows.append(row(f"straight walk forward for every servo speed, datasheet to ideal "
+        rows.append(row(f"straight walk{which} forward for every servo speed, datasheet to ideal "
                         f"(T = {T:g} s)", "walks forward", f"{np.nanmin(v):.2f} to {np.nanmax(v):.2f}",
                         "cm/s", kind="measured", holds=ok,
                         note=f"deg/s: cm/s = {speeds}; holds if all > 0 and slowest >= half the fastest"))
@@ -154,7 +157,7 @@ def servo_robustness(runs: pd.DataFrame, datasheet_deg_s: float) -> list[Row]:
         if len(d):
             d = d.iloc[0]
             clear = bool(d["late_on_floor_share"] <= 0.1 and d["min_clearance_mm"] > 0)
-            rows.append(row(f"swing foot leaves the ground (T = {T:g} s, datasheet servo)",
+            rows.append(row(f"swing foot leaves the ground{which} (T = {T:g} s, datasheet servo)",
                             "leaves the ground", f"{d['late_on_floor_share'] * 100:.0f} % on floor, "
                             f"min {d['min_clearance_mm']:.1f} mm", "", kind="measured", holds=clear,
                             note=f"whole swing on the floor {d['on_floor_share'] * 100:.0f} %; "

@@ -12,8 +12,16 @@ straight walking"):
 Letters: ``F`` pull a front cable (1 or 4) to bend its leg forward; ``B`` pull a back cable
 (2, 3, 5 or 6) to bend its leg backwards; ``O`` the cable at its original setting (the
 robot's original pose has its legs slightly bent forward: a front cable in ``O`` keeps a
-small bias pull, a back cable is slack). "Keep the last state" is written out as the letter
-the cable already had, so each row is a complete command.
+small bias pull, a back cable is slack). Lower-case ``f`` and ``b`` are the same cables at
+half the pull (a pull level between O and F/B). "Keep the last state" is written out as the
+letter the cable already had, so each row is a complete command.
+
+A leg's three cables give it four useful poses (the twin's leg, notebook 04): straight
+(``OOO``, the longest), bent forward (``FOO``) or back (``OBB``), both about 4-6 mm shorter,
+and lifted in place (``FBB``: all three pull, the tip about 4 mm up and hardly moved fore-aft).
+:func:`straight_lift` is built from those poses so that a swinging leg is always the shorter
+one; :func:`straight` is the paper's actions read literally. :data:`DEFAULT_GAIT` is the
+one the notebooks walk.
 
 A gait is played by :class:`Sequencer`: each action lasts the motion period ``T``
 (0.3-1.0 s, the paper's range), a cycle is ``len(table) * T``; the servos
@@ -29,7 +37,9 @@ import pandas as pd
 CABLES = [f"cable {i}" for i in range(1, 7)]
 FRONT = (0, 3)            # cable 1 and 4 (0-based)
 BACK = (1, 2, 4, 5)       # cables 2, 3, 5, 6
-STATES = ("F", "B", "O")
+STATES = ("F", "B", "O", "f", "b")
+FRONT_STATES = {"F", "f", "O"}
+BACK_STATES = {"B", "b", "O"}
 PERIOD_RANGE_S = (0.3, 1.0)
 
 
@@ -41,7 +51,8 @@ def _table(rows: list[str], names: list[str]) -> pd.DataFrame:
 
 
 def straight() -> pd.DataFrame:
-    """The straight-walking table, shape (4 actions, 6 cables), from the described actions."""
+    """The paper's straight-walking actions read literally, shape (4 actions, 6 cables): a
+    leg swings by bending forward (F) and pushes by bending back (B)."""
     #        cables 123 456
     return _table(["FOO" + "OOO",    # 1: leg 1 forward (lifts), leg 2 relaxed
                    "FOO" + "OBB",    # 2: leg 1 holds, leg 2 pushes back
@@ -64,28 +75,57 @@ def straight_keep() -> pd.DataFrame:
                   [f"action {i}" for i in range(1, 5)])
 
 
+def straight_lift() -> pd.DataFrame:
+    """The default straight gait (our design inside the paper's four actions), shape
+    (4 actions, 6 cables). Each leg plays, half a cycle apart:
+
+    1. **lift** (``FBB``): all three cables pull, so the leg shortens in place;
+    2. **swing** (``FOO``): the back cables let go and the lifted leg bends forward;
+    3. **push, first half** (``fOO``): the front cable lets go halfway and the foot, back on
+       the floor, moves backwards under the body;
+    4. **push, second half** (``OOO``): the leg straightens, its longest pose.
+
+    The paper's push by a backward bend (B) is left out: in the twin a back-bent leg is
+    about 5 mm shorter than a straight one, so a leg pushing into B unloads its own foot
+    and the swinging leg lands and drags (notebook 04 measures both tables). Here the
+    pushing leg lengthens while the other one lifts and swings, and the push is spread over
+    two actions, so its foot grips even with ideal (instant) servos.
+    """
+    #        cables 123 456
+    return _table(["FBB" + "fOO",    # 1: leg 1 lifts, leg 2 pushes (half)
+                   "FOO" + "OOO",    # 2: leg 1 swings forward, leg 2 straightens
+                   "fOO" + "FBB",    # 3: leg 1 pushes (half), leg 2 lifts
+                   "OOO" + "FOO"],   # 4: leg 1 straightens, leg 2 swings forward
+                  [f"action {i}" for i in range(1, 5)])
+
+
 def turn(direction: str) -> pd.DataFrame:
     """A turning gait of our design (the paper shows turns but not their commands).
 
-    Both legs keep the straight gait's swing (F, hold, O); only the leg on the outside of
-    the turn pushes (B). A push of one leg on the ground drives that side of the robot
-    forward, so the robot yaws towards the other leg: ``left`` pushes with leg 1 (the right
-    leg), ``right`` with leg 2 (the left leg). Raises ``ValueError`` for another direction.
+    The leg on the outside of the turn walks :func:`straight_lift`'s cycle (lift, swing,
+    push in two halves); the inside leg only lifts in place and sets down again (``FBB``
+    for one action, then ``OOO``), so it steps without pushing. A push of one leg drives that
+    side of the robot forward, so the robot yaws towards the other leg: ``left`` pushes with
+    leg 1 (the right leg), ``right`` with leg 2 (the left leg). Raises ``ValueError`` for
+    another direction.
     """
-    if direction == "left":      # right leg (cables 1-3) pushes, left leg only steps
-        rows = ["FOO" + "OOO", "FOO" + "OOO", "OOO" + "FOO", "OBB" + "FOO"]
-    elif direction == "right":   # left leg (cables 4-6) pushes, right leg only steps
-        rows = ["FOO" + "OOO", "FOO" + "OBB", "OOO" + "FOO", "OOO" + "FOO"]
+    if direction == "left":      # right leg (cables 1-3) walks, left leg steps in place
+        rows = ["FBB" + "OOO", "FOO" + "OOO", "fOO" + "FBB", "OOO" + "OOO"]
+    elif direction == "right":   # left leg (cables 4-6) walks, right leg steps in place
+        rows = ["FBB" + "fOO", "OOO" + "OOO", "OOO" + "FBB", "OOO" + "FOO"]
     else:
         raise ValueError(f"turn direction {direction!r}: expected 'left' or 'right'")
     return _table(rows, [f"action {i}" for i in range(1, 5)])
 
 
-GAITS = {"straight": straight, "straight_keep": straight_keep, "left": lambda: turn("left"), "right": lambda: turn("right")}
+GAITS = {"straight_lift": straight_lift, "straight": straight, "straight_keep": straight_keep,
+         "left": lambda: turn("left"), "right": lambda: turn("right")}
+DEFAULT_GAIT = "straight_lift"   # the straight gait the notebooks walk
+PAPER_GAIT = "straight"          # the paper's actions read literally
 
 
 def gait(name: str) -> pd.DataFrame:
-    """The gait table called ``name`` (straight, left, right)."""
+    """The gait table called ``name`` (one of :data:`GAITS`)."""
     try:
         return GAITS[name]()
     except KeyError:
@@ -94,13 +134,13 @@ def gait(name: str) -> pd.DataFrame:
 
 def check_table(df: pd.DataFrame) -> None:
     """Raise ``ValueError`` unless ``df`` has the six cable columns, at least one action, and
-    only letters a cable can take (front cables F/O, back cables B/O)."""
+    only letters a cable can take (front cables F/f/O, back cables B/b/O)."""
     if list(df.columns) != CABLES:
         raise ValueError(f"gait table columns {list(df.columns)}, expected {CABLES}")
     if len(df) < 1:
         raise ValueError("gait table has no actions")
     for j, col in enumerate(CABLES):
-        allowed = {"F", "O"} if j in FRONT else {"B", "O"}
+        allowed = FRONT_STATES if j in FRONT else BACK_STATES
         bad = set(df[col]) - allowed
         if bad:
             raise ValueError(f"{col} has state(s) {sorted(bad)}; it can take {sorted(allowed)}")
@@ -130,12 +170,16 @@ def pulls_mm(df: pd.DataFrame, pull_mm: float = 32.0, bias_mm: float = 0.0,
     ``F`` and ``B`` pull ``pull_mm`` (32 mm, the servo's full travel); ``O`` pulls
     ``bias_mm`` on a front cable (the slight forward bend of the original pose), 0 on a back
     cable. ``back_pull_mm`` (default ``pull_mm``) sets the pull of a ``B`` cable alone.
+    ``f`` and ``b`` pull half of their upper-case letter's pull.
     """
     check_table(df)
     out = np.zeros(df.shape)
     vals = df.to_numpy()
+    back = pull_mm if back_pull_mm is None else back_pull_mm
     out[vals == "F"] = pull_mm
-    out[vals == "B"] = pull_mm if back_pull_mm is None else back_pull_mm
+    out[vals == "B"] = back
+    out[vals == "f"] = pull_mm / 2
+    out[vals == "b"] = back / 2
     for j in FRONT:
         out[vals[:, j] == "O", j] = bias_mm
     return out

@@ -12,16 +12,19 @@ import pandas as pd
 from octolib.biped import twin as biped, walking
 from octolib.core.plots import COLORS
 
-CABLE_CODES = {"O": 0, "F": 1, "B": 2}
+CABLE_CODES = {"O": 0, "f": 1, "F": 2, "b": 3, "B": 4}
 
 
 def gait_tables(tables: dict[str, pd.DataFrame]) -> plt.Figure:
-    """The cable states (F, B, O) of each action of each gait."""
-    fig, axes = plt.subplots(1, len(tables), figsize=(11, 2.6))
-    cmap = plt.matplotlib.colors.ListedColormap(["#dddddd", COLORS["cable1"], COLORS["cable2"]])
+    """The cable states (F, B, O; f, b at half pull) of each action of each gait."""
+    fig, axes = plt.subplots(1, len(tables), figsize=(3.2 * len(tables) + 1, 2.6))
+    axes = np.atleast_1d(axes)
+    half = [plt.matplotlib.colors.to_rgba(COLORS[c], 0.45) for c in ("cable1", "cable2")]
+    cmap = plt.matplotlib.colors.ListedColormap(["#dddddd", half[0], COLORS["cable1"], half[1],
+                                                 COLORS["cable2"]])
     for ax, (name, df) in zip(axes, tables.items()):
-        ax.imshow(df.replace(CABLE_CODES).to_numpy(dtype=float), cmap=cmap, vmin=0, vmax=2,
-                  aspect="auto")
+        codes = df.apply(lambda col: col.map(CABLE_CODES)).to_numpy(dtype=float)
+        ax.imshow(codes, cmap=cmap, vmin=0, vmax=len(CABLE_CODES) - 1, aspect="auto")
         for i in range(df.shape[0]):
             for j in range(df.shape[1]):
                 ax.text(j, i, df.iat[i, j], ha="center", va="center", fontsize=10)
@@ -31,7 +34,7 @@ def gait_tables(tables: dict[str, pd.DataFrame]) -> plt.Figure:
         ax.set_ylabel("action")
         ax.set_title(f"{name} gait")
         ax.grid(False)
-    fig.suptitle("Cable states per action (F forward, B back, O original)")
+    fig.suptitle("Cable states per action (F forward, B back, O original; f, b half pull)")
     return fig
 
 

@@ -45,7 +45,7 @@ FRAME_COLUMNS = ["t_s", "x_m", "y_m", "z_m", "yaw_rad", "tilt_deg", "action", "f
 class WalkConfig:
     """One walking run. Periods in s, lengths in mm (pulls) or m, rates in Hz."""
 
-    gait: str = "straight"
+    gait: str = gaits.DEFAULT_GAIT
     floor: str = "flat"
     period_s: float = 0.5
     cycles: int = 4
@@ -95,7 +95,7 @@ def make_sequencer(cfg: WalkConfig) -> gaits.Sequencer:
     active = table.to_numpy() != "O"
     pulls = np.clip(pulls + active * np.asarray(cfg.pull_offset_mm, float).reshape(1, 6),
                     0.0, 32.0)
-    start = gaits.pulls_mm(table.iloc[:1].replace({"F": "O", "B": "O"}), cfg.pull_mm,
+    start = gaits.pulls_mm(table.iloc[:1].replace({"F": "O", "B": "O", "f": "O", "b": "O"}), cfg.pull_mm,
                           cfg.params.bias_pull_mm)[0]
     return gaits.Sequencer(pulls, cfg.period_s, start_mm=start)
 
@@ -364,7 +364,9 @@ class Clearance:
 
 def swing_clearance(frame: pd.DataFrame, cycle_s: float, skip_cycles: int = 1) -> Clearance:
     """:class:`Clearance` of a recorded run (``frame`` as in :class:`WalkRun`), the first
-    ``skip_cycles`` cycles left out as in :func:`metrics`. ``ValueError`` if no leg swings."""
+    ``skip_cycles`` cycles left out as in :func:`metrics`. Only whole swings count (a swing
+    cut short by the record's end is left out).
+    ``ValueError`` if no leg swings."""
     n_all = whole_cycles(frame["t_s"].to_numpy(), cycle_s)
     skip = skip_cycles if n_all > skip_cycles else 0
     f = frame[frame["t_s"] >= frame["t_s"].iloc[0] + skip * cycle_s - 1e-9]
@@ -376,7 +378,11 @@ def swing_clearance(frame: pd.DataFrame, cycle_s: float, skip_cycles: int = 1) -
         # split the swing samples into runs; the second half of each run is "late"
         idx = np.nonzero(sw)[0]
         breaks = np.nonzero(np.diff(idx) > 1)[0] + 1
-        for seg in np.split(idx, breaks):
+        segs = np.split(idx, breaks)
+        # a swing cut by the end of the record is not a whole swing: its "late half" would be
+        # its first samples (a run's last sample is often the next lift's first)
+        longest = max(len(seg) for seg in segs)
+        for seg in (seg for seg in segs if not (seg[-1] == len(f) - 1 and len(seg) < 0.9 * longest)):
             half = seg[len(seg) // 2:]
             on.append(f[f"leg{i}_on_floor"].to_numpy()[seg].astype(bool))
             late.append(f[f"leg{i}_on_floor"].to_numpy()[half].astype(bool))

@@ -91,7 +91,7 @@ class BipedSizes:
     render_width: int           # pixels of rendered frames
     render_height: int
     sweep_cycles: int = 3       # cycles of each servo-speed / bend-reading run
-    sweep_gaits: tuple[str, ...] = ("straight", "straight_keep")   # gait tables of that sweep
+    sweep_gaits: tuple[str, ...] = ("straight_lift", "straight", "straight_keep")  # gait tables of that sweep
     sweep_readings: tuple[str, ...] = ("chord", "tangent")         # bend readings of that sweep
     sweep_servo_factors: tuple[float, ...] = (0.5, 1.0, 2.0, float("inf"))  # x the assumed speed
     morris_r: int = 6           # Morris trajectories of the identification (r (k + 1) runs)
@@ -145,7 +145,7 @@ PROFILES: dict[str, Profile] = {
                          sensitivity_phi_deg=(72.0,)),
         biped=BipedSizes(straight_cycles=2, turn_cycles=2, dt_check_cycles=2, strip_frames=6,
                          video_cycles=1, video_fps=15, render_width=320, render_height=240,
-                         sweep_cycles=2, sweep_gaits=("straight",), sweep_readings=("tangent",),
+                         sweep_cycles=2, sweep_gaits=("straight_lift",), sweep_readings=("tangent",),
                          sweep_servo_factors=(1.0, 2.0, float("inf")), morris_r=2,
                          calib_points=3, id_cycles=2, predict_periods=(0.3, 0.5, 1.0)),
         speed=SpeedSizes(periods_s=(0.3, 0.5, 0.7), trials=3, cycles=6),
