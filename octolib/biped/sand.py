@@ -56,6 +56,10 @@ D = {(1, 0): 0.088}
 ZETA_DRY_N_CM3 = 0.8          # assumed dry-sand scale (see the module docstring)
 GRAIN_DENSITY_KG_M3 = 2650.0  # quartz
 V0_M_S = 0.005                # speed over which the rate-free RFT force fades in
+FD_STEP = 0.02                # finite-difference step of the Newton Jacobian, in units of v0
+NEWTON_TOL = 1e-3             # velocity residual of the implicit solve, in units of v0
+NEWTON_MAX_ITER = 8
+NEWTON_HALVINGS = 6
 
 
 def alpha_generic(beta: np.ndarray, gamma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -119,47 +123,75 @@ class SandMedium:
         return asdict(self)
 
 
+def leading_share(cos_nv: np.ndarray, cap_sin: float) -> np.ndarray:
+    """Share of a small element's area on the leading side of a sphere: the element taken as
+    a flat disc of angular radius ``asin(cap_sin)`` centred at ``cos_nv`` = normal . v_hat
+    (the sine of its centre's elevation over the great circle that splits leading from
+    trailing); the disc-segment area fraction, 0 .. 1, continuous in the velocity's
+    direction. ``cap_sin`` = 0 is the sharp switch (1 where ``cos_nv`` > 0, else 0)."""
+    c = np.asarray(cos_nv, float)
+    if cap_sin <= 0:
+        return (c > 0).astype(float)
+    x = np.clip(c / cap_sin, -1.0, 1.0)
+    return 0.5 + (np.arcsin(x) + x * np.sqrt(1 - x * x)) / np.pi
+
+
 def element_forces(normal: np.ndarray, velocity: np.ndarray, depth_m: np.ndarray,
-                   area_m2: np.ndarray, medium: SandMedium, fade: bool = True) -> np.ndarray:
+                   area_m2: np.ndarray, medium: SandMedium, fade: bool = True,
+                   cap_sin: float = 0.0) -> np.ndarray:
     """RFT force (N) on plate elements, shape (n, 3) world (z up).
 
     ``normal`` (n, 3) outward unit normals; ``velocity`` (n, 3) m/s; ``depth_m`` (n,) below
     the surface (<= 0: out of the sand, no force); ``area_m2`` (n,). Only leading elements
-    (normal . velocity > 0) feel a force. ``fade`` multiplies by tanh(|v| / v0)."""
+    (normal . velocity > 0) feel a force; with ``cap_sin`` > 0 each element's area counts by
+    its :func:`leading_share` instead. ``fade`` multiplies by tanh(|v| / v0)."""
     n = np.atleast_2d(np.asarray(normal, float))
     v = np.atleast_2d(np.asarray(velocity, float))
     depth = np.atleast_1d(np.asarray(depth_m, float))
     area = np.broadcast_to(np.asarray(area_m2, float), depth.shape)
-    out = np.zeros_like(v)
-    on = (depth > 0) & ((n * v).sum(axis=1) > 0)
-    if not on.any():
-        return out
-    n, v, depth, area = n[on], v[on], depth[on], area[on]
-    vh = np.hypot(v[:, 0], v[:, 1])
-    speed = np.hypot(vh, v[:, 2])
-    ex, ey = v[:, 0].copy(), v[:, 1].copy()
+    scale = medium.zeta_n_m3 * np.where(depth > 0, depth, 0.0) * area
+    return _rft_rows(n, v, scale, medium.v0_m_s if fade else 0.0, cap_sin)
+
+
+def _rft_rows(n: np.ndarray, v: np.ndarray, scale_n: np.ndarray, v0_m_s: float,
+              cap_sin: float) -> np.ndarray:
+    """:func:`element_forces` on prepared rows: ``scale_n`` (n,) = zeta depth area (N; 0 out
+    of the sand), ``v0_m_s`` the fade speed (0: no fade). No masking: trailing, resting and
+    dry rows get exactly zero."""
+    vx, vy, vz = v[:, 0], v[:, 1], v[:, 2]
+    vh = np.hypot(vx, vy)
+    speed = np.hypot(vh, vz)
+    moving = speed > 0
+    inv_speed = np.where(moving, 1.0 / np.where(moving, speed, 1.0), 0.0)
+    nv = n[:, 0] * vx + n[:, 1] * vy + n[:, 2] * vz
+    share = leading_share(nv * inv_speed, cap_sin) * moving
     vertical = vh <= 1e-9 * speed
     if vertical.any():   # straight up or down: the normal's horizontal part sets the plane
-        nx, ny = n[vertical, 0], n[vertical, 1]
-        flat = np.hypot(nx, ny) <= 1e-12
-        ex[vertical], ey[vertical] = np.where(flat, 1.0, nx), np.where(flat, 0.0, ny)
-    eh_len = np.hypot(ex, ey)
-    ex, ey = ex / eh_len, ey / eh_len
+        nh_len = np.hypot(n[:, 0], n[:, 1])
+        flat = nh_len <= 1e-12
+        vx = np.where(vertical, np.where(flat, 1.0, n[:, 0]), vx)
+        vy = np.where(vertical, np.where(flat, 0.0, n[:, 1]), vy)
+        vh_dir = np.hypot(vx, vy)
+    else:
+        vh_dir = vh
+    inv_vh = 1.0 / np.where(vh_dir > 0, vh_dir, 1.0)
+    ex, ey = vx * inv_vh, vy * inv_vh
     n_h = n[:, 0] * ex + n[:, 1] * ey
     n_z = n[:, 2]
     inplane2 = n_h ** 2 + n_z ** 2
-    inplane = np.sqrt(inplane2)
+    inv_in2 = 1.0 / np.maximum(inplane2, 1e-300)
     # beta = atan2(n_h, -n_z) folded into [-pi/2, pi/2] and gamma = atan2(-v_z, v_h); the
     # series needs only cos/sin of 2 beta (blind to the fold) and of gamma
-    c2b = (n_z ** 2 - n_h ** 2) / np.maximum(inplane2, 1e-300)
-    s2b = -2 * n_h * n_z / np.maximum(inplane2, 1e-300)
-    cg, sg = vh / speed, -v[:, 2] / speed
+    c2b = (n_z ** 2 - n_h ** 2) * inv_in2
+    s2b = -2 * n_h * n_z * inv_in2
+    cg, sg = vh * inv_speed, -v[:, 2] * inv_speed
     ax, az = _series(c2b, s2b, cg, sg)
-    mag = medium.zeta_n_m3 * depth * area * inplane
-    if fade:
-        mag = mag * np.tanh(speed / medium.v0_m_s)
+    mag = scale_n * share * np.sqrt(inplane2)
+    if v0_m_s > 0:
+        mag = mag * np.tanh(speed / v0_m_s)
     fh = -ax * mag
-    out[on] = np.column_stack([fh * ex, fh * ey, az * mag])
+    out = np.empty_like(v)
+    out[:, 0], out[:, 1], out[:, 2] = fh * ex, fh * ey, az * mag
     return out
 
 
@@ -181,10 +213,19 @@ def sphere_elements(n: int = 48) -> tuple[np.ndarray, float]:
     return _ELEMENTS[n], 1.0 / n
 
 
+def element_cap_sin(n: int) -> float:
+    """Sine of the angular radius of a spherical cap with 1/n of the sphere's area
+    (1 - cos = 2 / n): the size of one of :func:`sphere_elements`' elements."""
+    c = 1 - 2 / n
+    return float(np.sqrt(1 - c * c))
+
+
 def sphere_force(center_m: np.ndarray, radius_m: float, lin_vel: np.ndarray, ang_vel: np.ndarray,
-                 surface_z_m: float, medium: SandMedium, n: int = 48, fade: bool = True
-                 ) -> tuple[np.ndarray, np.ndarray]:
-    """(force (3,) N, torque (3,) N m about ``center_m``) of RFT on a sphere foot."""
+                 surface_z_m: float, medium: SandMedium, n: int = 48, fade: bool = True,
+                 smooth_lead: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """(force (3,) N, torque (3,) N m about ``center_m``) of RFT on a sphere foot.
+    ``smooth_lead`` counts each element by its :func:`leading_share` (continuous in the
+    velocity's direction); ``False`` is the sharp leading-side switch."""
     normals, share = sphere_elements(n)
     rel = radius_m * normals
     depth = surface_z_m - (float(center_m[2]) + rel[:, 2])
@@ -196,40 +237,181 @@ def sphere_force(center_m: np.ndarray, radius_m: float, lin_vel: np.ndarray, ang
     vel = np.asarray(lin_vel, float) + np.column_stack([
         w[1] * rel[:, 2] - w[2] * rel[:, 1], w[2] * rel[:, 0] - w[0] * rel[:, 2],
         w[0] * rel[:, 1] - w[1] * rel[:, 0]])
-    f = element_forces(nrm, vel, depth, 4 * np.pi * radius_m ** 2 * share, medium, fade)
+    f = element_forces(nrm, vel, depth, 4 * np.pi * radius_m ** 2 * share, medium, fade,
+                       element_cap_sin(n) if smooth_lead else 0.0)
     tau = np.array([(rel[:, 1] * f[:, 2] - rel[:, 2] * f[:, 1]).sum(),
                     (rel[:, 2] * f[:, 0] - rel[:, 0] * f[:, 2]).sum(),
                     (rel[:, 0] * f[:, 1] - rel[:, 1] * f[:, 0]).sum()])
     return f.sum(axis=0), tau
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b over the last axis (shape (..., 3)); ``np.cross`` costs more for small arrays."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+
+
+def _solve_small(M: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x with M x = b; Cramer's rule for 3 x 3 (cheaper than ``np.linalg.solve`` here)."""
+    if M.shape != (3, 3):
+        return np.linalg.solve(M, b)
+    c0, c1, c2 = M[:, 0], M[:, 1], M[:, 2]
+    x12 = _cross(c1, c2)
+    det = c0 @ x12
+    if not abs(det) > 1e-300:
+        return np.linalg.solve(M, b)
+    return np.array([b @ x12, c0 @ _cross(b, c2), c0 @ _cross(c1, b)]) / det
+
+
 class SandFeet:
     """Applies RFT to sphere feet of a compiled model: :meth:`apply` writes each foot's force
-    and torque into ``data.xfrc_applied`` of its body (at the body's centre of mass)."""
+    and torque into ``data.xfrc_applied`` of its body (at the body's centre of mass).
+
+    ``implicit`` (default) solves for the force at the end-of-step velocity (backward Euler,
+    see the module docstring); ``implicit=False`` is the explicit force from the velocity at
+    the start of the step (kept to show the difference; it does not converge in ``dt``)."""
 
     def __init__(self, model: mujoco.MjModel, foot_geoms: list[int], surface_z_m: float,
-                 medium: SandMedium, n: int = 48):
+                 medium: SandMedium, n: int = 48, implicit: bool = True):
         self.model, self.geoms = model, [int(g) for g in foot_geoms]
         self.bodies = [int(model.geom_bodyid[g]) for g in self.geoms]
         self.radii = [float(model.geom_size[g, 0]) for g in self.geoms]
         self.surface_z_m, self.medium, self.n = float(surface_z_m), medium, n
+        self.implicit = bool(implicit)
+        if self.implicit and model.opt.integrator not in (mujoco.mjtIntegrator.mjINT_EULER,
+                                                         mujoco.mjtIntegrator.mjINT_IMPLICITFAST):
+            raise ValueError(f"integrator {model.opt.integrator}: the implicit sand force "
+                             "models Euler or implicitfast (damping implicit, M + dt D)")
         self._vel = np.zeros(6)
+        self._M = np.zeros((model.nv, model.nv))
+        self._jac = np.zeros((3, model.nv))
         self.last_force_n = np.zeros((len(self.geoms), 3))
+        self.last_iterations = 0          # Newton iterations of the last implicit solve
+        self.last_residual_m_s = 0.0      # its velocity residual (max norm)
+        self._last_u = None               # (time, {foot: u}) of the last solve, a warm start
 
     def apply(self, data: mujoco.MjData) -> None:
-        """Set the feet's external forces from the current positions and velocities (call
-        after ``mj_step1``, before ``mj_step2``)."""
+        """Set the feet's external forces (call after ``mj_step1``, before ``mj_step2``).
+
+        Explicit: from the positions and velocities at the start of the step. Implicit: from
+        the positions at the start and the velocities at the end of the step."""
+        wet = []
+        lowest = sphere_elements(self.n)[0][:, 2].min()     # the lowest element's normal z
         for i, (g, b, r) in enumerate(zip(self.geoms, self.bodies, self.radii)):
-            c = data.geom_xpos[g]
             data.xfrc_applied[b] = 0.0
-            if c[2] - r >= self.surface_z_m:
-                self.last_force_n[i] = 0.0
-                continue
-            mujoco.mj_objectVelocity(self.model, data, mujoco.mjtObj.mjOBJ_GEOM, g, self._vel, 0)
-            f, tau = sphere_force(c, r, self._vel[3:], self._vel[:3], self.surface_z_m,
-                                  self.medium, self.n)
+            self.last_force_n[i] = 0.0
+            if data.geom_xpos[g][2] + r * lowest < self.surface_z_m:   # an element is under
+                wet.append(i)
+        self.last_iterations, self.last_residual_m_s = 0, 0.0
+        if not wet:
+            return
+        lin, ang = [], []
+        for i in wet:
+            mujoco.mj_objectVelocity(self.model, data, mujoco.mjtObj.mjOBJ_GEOM, self.geoms[i],
+                                     self._vel, 0)
+            ang.append(self._vel[:3].copy())
+            lin.append(self._vel[3:].copy())
+        if self.implicit:
+            forces = zip(*self._solve(data, wet, ang))
+        else:
+            forces = (sphere_force(data.geom_xpos[self.geoms[i]], self.radii[i], v, w,
+                                   self.surface_z_m, self.medium, self.n)
+                      for i, v, w in zip(wet, lin, ang))
+        for i, (f, tau) in zip(wet, forces):
+            g, b = self.geoms[i], self.bodies[i]
+            c = data.geom_xpos[g]
             # about the body's centre of mass, where xfrc_applied acts
-            tau = tau + np.cross(c - data.xipos[b], f)
             data.xfrc_applied[b, :3] = f
-            data.xfrc_applied[b, 3:] = tau
+            data.xfrc_applied[b, 3:] = tau + _cross(c - data.xipos[b], f)
             self.last_force_n[i] = f
+
+    def mobility(self, data: mujoco.MjData, wet: list[int]) -> tuple[np.ndarray, np.ndarray]:
+        """(v_free (3k,) m/s, A (3k, 3k) m/s per N s) of the ``k`` feet ``wet``: the centres'
+        velocities at the end of this step without sand forces, and their change per impulse
+        (N s) applied at the centres, ``A = J (M + dt D)^-1 J^T`` (``D`` the dofs' damping,
+        which the Euler and implicitfast integrators take implicitly). ``data`` must be after
+        ``mj_step1`` with the feet's ``xfrc_applied`` zero; this runs the actuation,
+        acceleration and constraint stages (``mj_step2`` runs them again with the forces)."""
+        m, dt = self.model, self.model.opt.timestep
+        mujoco.mj_fwdActuation(m, data)
+        mujoco.mj_fwdAcceleration(m, data)
+        mujoco.mj_fwdConstraint(m, data)
+        mujoco.mj_fullM(m, data, self._M)
+        H = self._M + np.diag(dt * m.dof_damping)
+        J = np.empty((3 * len(wet), m.nv))
+        for k, i in enumerate(wet):
+            mujoco.mj_jacGeom(m, data, self._jac, None, self.geoms[i])
+            J[3 * k:3 * k + 3] = self._jac
+        X = np.linalg.solve(H, np.column_stack([data.qfrc_smooth + data.qfrc_constraint, J.T]))
+        return J @ (data.qvel + dt * X[:, 0]), dt * (J @ X[:, 1:])
+
+    def _solve(self, data: mujoco.MjData, wet: list[int], ang: list[np.ndarray]
+               ) -> tuple[np.ndarray, np.ndarray]:
+        """(force (k, 3) N, torque (k, 3) N m about the centres) on the feet ``wet`` at the
+        end-of-step centre velocities u with ``u = v_free + A F_rft(u)``: damped Newton with a
+        finite-difference Jacobian, started from the last step's solution where there is one,
+        else from ``v_free``. The torque is that of the same element forces."""
+        v_free, A = self.mobility(data, wet)
+        k = len(wet)
+        normals, share = sphere_elements(self.n)
+        cap = element_cap_sin(self.n)
+        v0 = self.medium.v0_m_s
+        h = FD_STEP * v0
+        probes = np.vstack([np.zeros(3), h * np.eye(3)])          # (4, 3): u, u + h e_x, ...
+        nrm, scale, spin, rels, counts = [], [], [], [], []
+        for i, w in zip(wet, ang):
+            r = self.radii[i]
+            rel = r * normals
+            dep = self.surface_z_m - (float(data.geom_xpos[self.geoms[i]][2]) + rel[:, 2])
+            sub = dep > 0
+            rel = rel[sub]
+            rels.append(rel)
+            s = _cross(w, rel)
+            sc = self.medium.zeta_n_m3 * (4 * np.pi * r ** 2 * share) * dep[sub]
+            nrm.append(np.tile(normals[sub], (4, 1))), scale.append(np.tile(sc, 4))
+            spin.append(np.tile(s, (4, 1))), counts.extend([len(s)] * 4)   # foot, probe, element
+        nrm, scale, spin = (np.concatenate(x) if k > 1 else x[0] for x in (nrm, scale, spin))
+        starts = np.r_[0, np.cumsum(counts)[:-1]]
+        reps = np.repeat(np.arange(4 * k), counts)
+
+        def evaluate(u):
+            lin = (u.reshape(k, 1, 3) + probes).reshape(4 * k, 3)
+            rows = _rft_rows(nrm, lin[reps] + spin, scale, v0, cap)
+            f = np.add.reduceat(rows, starts, axis=0).reshape(k, 4, 3)
+            C = np.zeros((3 * k, 3 * k))
+            for j in range(k):
+                C[3 * j:3 * j + 3, 3 * j:3 * j + 3] = (f[j, 1:] - f[j, 0]).T / h
+            res = u - v_free - A @ f[:, 0].ravel()
+            return res, C, float(np.abs(res).max()), rows
+
+        tol = NEWTON_TOL * v0
+        u = v_free.copy()
+        prev = self._last_u
+        if prev is not None and abs(prev[0] + self.model.opt.timestep - data.time) \
+                < 1e-3 * self.model.opt.timestep:
+            for j, i in enumerate(wet):
+                if i in prev[1]:
+                    u[3 * j:3 * j + 3] = prev[1][i]
+        res, C, err, rows = evaluate(u)
+        it = 0
+        while err > tol and it < NEWTON_MAX_ITER:
+            it += 1
+            du = _solve_small(np.eye(3 * k) - A @ C, -res)
+            for _ in range(NEWTON_HALVINGS + 1):    # backtrack until the residual drops
+                trial = evaluate(u + du)
+                if trial[2] < err:
+                    break
+                du = 0.5 * du
+            else:
+                break
+            u = u + du
+            res, C, err, rows = trial
+        self.last_iterations, self.last_residual_m_s = it, err
+        self._last_u = (float(data.time), {i: u[3 * j:3 * j + 3].copy() for j, i in enumerate(wet)})
+        force, torque = np.empty((k, 3)), np.empty((k, 3))
+        for j, rel in enumerate(rels):
+            f = rows[starts[4 * j]:starts[4 * j] + len(rel)]    # probe 0 of foot j
+            force[j], torque[j] = f.sum(axis=0), _cross(rel, f).sum(axis=0)
+        return force, torque
