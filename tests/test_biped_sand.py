@@ -1,4 +1,5 @@
 """Granular resistive forces (RFT, Li, Zhang & Goldman 2013) on the biped's feet."""
+import mujoco
 import numpy as np
 import pytest
 
@@ -83,3 +84,67 @@ def test_standing_twin_is_carried_by_the_sand_and_deterministic():
     assert f1[:, 2].sum() == pytest.approx(wet, rel=0.2)
     layer = biped.floor_params("sand").layer_m
     assert np.all(c1 < 0) and np.all(c1 > -layer)    # sunk in, above the rigid bottom
+
+
+def _ball_in_sand(timestep_s: float, implicit: bool, vx_m_s: float = 0.02):
+    """A free 3 g sphere (radius 5 mm) half buried in sand, sliding along x, no gravity."""
+    spec = mujoco.MjSpec()
+    spec.option.timestep = timestep_s
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.gravity = [0, 0, 0]
+    body = spec.worldbody.add_body(name="ball", pos=[0, 0, 0.0])
+    body.add_freejoint()
+    body.add_geom(name="foot", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.005, 0, 0], mass=0.003,
+                  contype=0, conaffinity=0)
+    m = spec.compile()
+    d = mujoco.MjData(m)
+    d.qvel[0] = vx_m_s
+    mujoco.mj_forward(m, d)
+    feet = sand.SandFeet(m, [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "foot")], 0.0, MED,
+                         implicit=implicit)
+    return m, d, feet
+
+
+def _step(m, d, feet):
+    mujoco.mj_step1(m, d)
+    feet.apply(d)
+    mujoco.mj_step2(m, d)
+
+
+@pytest.mark.parametrize("dt", [5e-3, 2e-2, 1e-1, 1.0])
+def test_implicit_force_never_reverses_the_foot_in_one_step(dt):
+    m, d, feet = _ball_in_sand(dt, implicit=True)
+    _step(m, d, feet)
+    assert feet.last_force_n[0, 0] < 0                 # drag against the motion ...
+    assert 0 <= d.qvel[0] < 0.02                       # ... that slows it, never reverses it
+    assert feet.last_residual_m_s <= sand.NEWTON_TOL * MED.v0_m_s
+    # the explicit force from the start-of-step velocity overshoots at these step sizes
+    # (drag ~0.05 N on 3 g: dt F / m >> 2 cm/s), which is why it does not converge in dt
+    m, d, feet = _ball_in_sand(dt, implicit=False)
+    _step(m, d, feet)
+    assert d.qvel[0] < 0
+
+
+def test_implicit_force_tends_to_the_explicit_one_as_dt_shrinks():
+    gap = []
+    for dt in (1e-6, 1e-5, 1e-4, 1e-3):
+        f = []
+        for implicit in (True, False):
+            m, d, feet = _ball_in_sand(dt, implicit)
+            _step(m, d, feet)
+            f.append(feet.last_force_n[0].copy())
+        gap.append(np.linalg.norm(f[0] - f[1]) / np.linalg.norm(f[1]))
+    # first order in dt: about x 10 per decade, the same force in the limit
+    assert gap[0] < 2e-3 and all(5 < b / a < 20 for a, b in zip(gap[:2], gap[1:3]))
+    assert gap[3] > 0.3                                # at 1 ms the ball stops in one step
+
+
+def test_standing_twin_sinks_to_the_same_depth_at_half_the_timestep():
+    depth = {}
+    for dt in (1e-3, 5e-4):
+        t = biped.BipedTwin(biped.BipedParams(), "sand", timestep_s=dt)
+        for _ in range(int(round(1.2 / dt))):
+            t.step()
+        depth[dt] = t.foot_clearance_m()
+    assert np.all(depth[1e-3] < -0.005)                # sunk several mm into the sand
+    assert np.allclose(depth[1e-3], depth[5e-4], atol=2e-5)   # within 20 um

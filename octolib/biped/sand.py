@@ -40,6 +40,44 @@ force is faded in with ``tanh(|v| / v0)`` (``V0_M_S`` = 5 mm/s), which makes a l
 creep slowly downwards (the sand yields) instead of jumping between the signs of a
 discontinuous law. The forces are applied as external forces on the feet each physics step
 (:meth:`SandFeet.apply`); the tank's rigid floor stays as the contact below the layer.
+
+**Leading side, continuous in direction.** With a sharp leading-side switch an element's
+whole stress appears or vanishes when its normal crosses the plane perpendicular to the
+velocity, so the foot's net force jumps (by about 1/20 of it for 48 elements) as the
+velocity turns. The continuous sphere has no such jumps (the leading hemisphere turns with
+the velocity), so on a sphere each element counts by its leading share: the element taken as
+a flat disc of its area (a cap of angular radius ``asin`` :func:`element_cap_sin`, 17 deg for
+48 elements), the fraction of the disc on the leading side (:func:`leading_share`; 1 for an
+element whose centre is more than its radius ahead, 0 behind, 1/2 on the dividing circle).
+Stress law, coefficients, ``zeta``, buoyancy and elements are unchanged; the plate function
+:func:`element_forces` keeps the sharp switch by default (``cap_sin=0``).
+
+**Time stepping: backward Euler in the foot's velocity.** The fade makes the force stiff in
+the velocity: below ``v0`` it is a damper ``c ~ G / v0`` (``G`` the unfaded force; 0.17 N
+for a standing foot 7 mm deep, so ``c ~ 33`` N s/m, and several times more under the walking
+load), acting on a foot whose effective mass across the leg is about 3 g (25-45 g along it,
+where the leg's axial damping is taken implicitly by the integrator). ``c dt / m ~ 11`` at
+1 ms (above 2 an explicit damper overshoots), so a force computed from the velocity at the
+start of the step reversed the foot's velocity every step; bounded only by the tanh, the
+chatter made the sand walk's speed change by 7-16 % between dt = 1 ms and 0.5 ms.
+:meth:`SandFeet.apply` therefore evaluates RFT at the velocity at the *end* of the step (the
+positions stay those at its start). After ``mj_step1`` it asks MuJoCo for the step without
+sand forces (actuation, smooth acceleration and the constraint forces), giving the feet
+centres' free end velocities ``v_free = J (qvel + dt H^-1 (qfrc_smooth + qfrc_constraint))``
+and their response to an impulse, ``A = dt J H^-1 J^T`` with ``H = M + dt D`` (``D`` the dofs'
+damping, as the implicitfast and Euler integrators take it; the constraint forces are held
+at their sand-free value and fluid-force derivatives are left out), and solves
+
+    u = v_free + A F_rft(u)       (both feet together when both are in the sand)
+
+for the end velocities ``u`` by damped Newton (finite-difference Jacobian, halving the step
+until the residual drops, warm-started from the last step; tolerance ``NEWTON_TOL`` v0 =
+5 um/s). The force and torque applied are those of the elements at ``u`` (the torque is the
+elements' own, not rescaled; the foot's spin is taken at the start of the step). As
+dt -> 0, ``A -> 0`` and this is the explicit force (first order in dt); at any dt a foot
+the sand can stop within the step ends it at a small velocity of its own sign instead of
+reversing (tests: a 3 g ball at dt = 5 ms .. 1 s). ``SandFeet(implicit=False)`` keeps the
+explicit force for comparison.
 """
 from __future__ import annotations
 
@@ -58,7 +96,7 @@ GRAIN_DENSITY_KG_M3 = 2650.0  # quartz
 V0_M_S = 0.005                # speed over which the rate-free RFT force fades in
 FD_STEP = 0.02                # finite-difference step of the Newton Jacobian, in units of v0
 NEWTON_TOL = 1e-3             # velocity residual of the implicit solve, in units of v0
-NEWTON_MAX_ITER = 8
+NEWTON_MAX_ITER = 16
 NEWTON_HALVINGS = 6
 
 
@@ -358,8 +396,7 @@ class SandFeet:
         normals, share = sphere_elements(self.n)
         cap = element_cap_sin(self.n)
         v0 = self.medium.v0_m_s
-        h = FD_STEP * v0
-        probes = np.vstack([np.zeros(3), h * np.eye(3)])          # (4, 3): u, u + h e_x, ...
+        unit = np.vstack([np.zeros(3), np.eye(3)])                 # (4, 3): u, u + h e_x, ...
         nrm, scale, spin, rels, counts = [], [], [], [], []
         for i, w in zip(wet, ang):
             r = self.radii[i]
@@ -377,12 +414,15 @@ class SandFeet:
         reps = np.repeat(np.arange(4 * k), counts)
 
         def evaluate(u):
-            lin = (u.reshape(k, 1, 3) + probes).reshape(4 * k, 3)
+            # the force is ~ homogeneous of degree 1 in u below v0: step relative to |u|
+            uk = u.reshape(k, 3)
+            h = FD_STEP * np.clip(np.sqrt((uk * uk).sum(axis=1)), 1e-6 * v0, v0)
+            lin = (uk[:, None, :] + h[:, None, None] * unit).reshape(4 * k, 3)
             rows = _rft_rows(nrm, lin[reps] + spin, scale, v0, cap)
             f = np.add.reduceat(rows, starts, axis=0).reshape(k, 4, 3)
             C = np.zeros((3 * k, 3 * k))
             for j in range(k):
-                C[3 * j:3 * j + 3, 3 * j:3 * j + 3] = (f[j, 1:] - f[j, 0]).T / h
+                C[3 * j:3 * j + 3, 3 * j:3 * j + 3] = (f[j, 1:] - f[j, 0]).T / h[j]
             res = u - v_free - A @ f[:, 0].ravel()
             return res, C, float(np.abs(res).max()), rows
 
