@@ -170,7 +170,7 @@ def leading_share(cos_nv: np.ndarray, cap_sin: float) -> np.ndarray:
     c = np.asarray(cos_nv, float)
     if cap_sin <= 0:
         return (c > 0).astype(float)
-    x = np.clip(c / cap_sin, -1.0, 1.0)
+    x = np.minimum(np.maximum(c / cap_sin, -1.0), 1.0)
     return 0.5 + (np.arcsin(x) + x * np.sqrt(1 - x * x)) / np.pi
 
 
@@ -405,25 +405,29 @@ class SandFeet:
             sub = dep > 0
             rel = rel[sub]
             rels.append(rel)
-            s = _cross(w, rel)
-            sc = self.medium.zeta_n_m3 * (4 * np.pi * r ** 2 * share) * dep[sub]
-            nrm.append(np.tile(normals[sub], (4, 1))), scale.append(np.tile(sc, 4))
-            spin.append(np.tile(s, (4, 1))), counts.extend([len(s)] * 4)   # foot, probe, element
-        nrm, scale, spin = (np.concatenate(x) if k > 1 else x[0] for x in (nrm, scale, spin))
-        starts = np.r_[0, np.cumsum(counts)[:-1]]
-        reps = np.repeat(np.arange(4 * k), counts)
+            spin.append(_cross(w, rel))
+            nrm.append(normals[sub])
+            scale.append(self.medium.zeta_n_m3 * (4 * np.pi * r ** 2 * share) * dep[sub])
+            counts.append(len(rel))
+        # rows: probe (u, u + h e_x, u + h e_y, u + h e_z), then foot, then element
+        nrm, scale, spin = (np.tile(np.concatenate(x), (4, 1) if x[0].ndim == 2 else 4)
+                            for x in (nrm, scale, spin))
+        per_probe = int(sum(counts))
+        starts = (np.r_[0, np.cumsum(counts)[:-1]] + per_probe * np.arange(4)[:, None]).ravel()
+        reps = np.repeat(np.arange(4 * k), np.tile(counts, 4))
+        lo = 1e-6 * v0
 
         def evaluate(u):
             # the force is ~ homogeneous of degree 1 in u below v0: step relative to |u|
             uk = u.reshape(k, 3)
-            h = FD_STEP * np.clip(np.sqrt((uk * uk).sum(axis=1)), 1e-6 * v0, v0)
-            lin = (uk[:, None, :] + h[:, None, None] * unit).reshape(4 * k, 3)
+            h = FD_STEP * np.minimum(np.maximum(np.sqrt((uk * uk).sum(axis=1)), lo), v0)
+            lin = (uk[None] + h[None, :, None] * unit[:, None, :]).reshape(4 * k, 3)
             rows = _rft_rows(nrm, lin[reps] + spin, scale, v0, cap)
-            f = np.add.reduceat(rows, starts, axis=0).reshape(k, 4, 3)
+            f = np.add.reduceat(rows, starts, axis=0).reshape(4, k, 3)
             C = np.zeros((3 * k, 3 * k))
             for j in range(k):
-                C[3 * j:3 * j + 3, 3 * j:3 * j + 3] = (f[j, 1:] - f[j, 0]).T / h[j]
-            res = u - v_free - A @ f[:, 0].ravel()
+                C[3 * j:3 * j + 3, 3 * j:3 * j + 3] = (f[1:, j] - f[0, j]).T / h[j]
+            res = u - v_free - A @ f[0].ravel()
             return res, C, float(np.abs(res).max()), rows
 
         tol = NEWTON_TOL * v0
@@ -452,6 +456,6 @@ class SandFeet:
         self._last_u = (float(data.time), {i: u[3 * j:3 * j + 3].copy() for j, i in enumerate(wet)})
         force, torque = np.empty((k, 3)), np.empty((k, 3))
         for j, rel in enumerate(rels):
-            f = rows[starts[4 * j]:starts[4 * j] + len(rel)]    # probe 0 of foot j
+            f = rows[starts[j]:starts[j] + len(rel)]            # probe 0 of foot j
             force[j], torque[j] = f.sum(axis=0), _cross(rel, f).sum(axis=0)
         return force, torque
