@@ -148,3 +148,29 @@ def test_standing_twin_sinks_to_the_same_depth_at_half_the_timestep():
         depth[dt] = t.foot_clearance_m()
     assert np.all(depth[1e-3] < -0.005)                # sunk several mm into the sand
     assert np.allclose(depth[1e-3], depth[5e-4], atol=2e-5)   # within 20 um
+
+
+def test_leading_share_is_a_continuous_disc_fraction():
+    cap = sand.element_cap_sin(48)
+    assert cap == pytest.approx(np.sqrt(1 - (1 - 2 / 48) ** 2))
+    share = sand.leading_share(np.array([-1.0, -cap, 0.0, cap, 1.0]), cap)
+    assert np.allclose(share, [0, 0, 0.5, 1, 1], atol=1e-15)
+    c = np.linspace(-cap, cap, 2001)
+    s = sand.leading_share(c, cap)
+    assert np.all(np.diff(s) >= 0) and np.abs(np.diff(s)).max() < 2e-3   # no jumps
+    assert np.allclose(s + sand.leading_share(-c, cap), 1)               # odd about 1/2
+    assert np.array_equal(sand.leading_share(c, 0.0), (c > 0).astype(float))
+
+
+def test_smooth_leading_side_removes_the_jumps_but_keeps_the_force():
+    c = np.array([0.0, 0.0, 0.012])
+    angles = np.radians(np.linspace(0, 30, 301))      # turn a 5 cm/s velocity in the x-z plane
+    f = {}
+    for smooth in (True, False):
+        f[smooth] = np.array([sand.sphere_force(c, 0.005, 0.05 * np.array([np.cos(a), 0, -np.sin(a)]),
+                                                np.zeros(3), 0.015, MED, smooth_lead=smooth)[0]
+                              for a in angles])
+    scale = np.abs(f[False]).max()
+    assert np.abs(np.diff(f[False], axis=0)).max() > 0.02 * scale   # sharp switch: jumps
+    assert np.abs(np.diff(f[True], axis=0)).max() < 0.005 * scale   # smooth share: none
+    assert np.allclose(f[True], f[False], atol=0.1 * scale)        # the same force otherwise
