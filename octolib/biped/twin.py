@@ -488,8 +488,9 @@ class BipedTwin:
             self.data.ctrl[self._act] = self.rest_length_m
 
     def step(self) -> None:
-        """One physics step; on a granular floor the feet's RFT forces are set from the
-        state at the start of the step (``mj_step1``, forces, ``mj_step2``)."""
+        """One physics step; on a granular floor the feet's RFT forces are set between
+        ``mj_step1`` and ``mj_step2``, from the positions at the start of the step and the
+        feet's velocities at its end (backward Euler, :class:`octolib.biped.sand.SandFeet`)."""
         if self.sand is None:
             mujoco.mj_step(self.model, self.data)
             return
