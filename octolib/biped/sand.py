@@ -95,7 +95,7 @@ ZETA_DRY_N_CM3 = 0.8          # assumed dry-sand scale (see the module docstring
 GRAIN_DENSITY_KG_M3 = 2650.0  # quartz
 V0_M_S = 0.005                # speed over which the rate-free RFT force fades in
 FD_STEP = 0.02                # finite-difference step of the Newton Jacobian, in units of v0
-NEWTON_TOL = 1e-3             # velocity residual of the implicit solve, in units of v0
+NEWTON_TOL = 1e-2             # velocity residual of the implicit solve, in units of v0
 NEWTON_MAX_ITER = 16
 NEWTON_HALVINGS = 6
 
@@ -286,9 +286,11 @@ def sphere_force(center_m: np.ndarray, radius_m: float, lin_vel: np.ndarray, ang
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a x b over the last axis (shape (..., 3)); ``np.cross`` costs more for small arrays."""
     a, b = np.asarray(a, float), np.asarray(b, float)
-    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
-                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
 
 
 def _solve_small(M: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -323,12 +325,20 @@ class SandFeet:
             raise ValueError(f"integrator {model.opt.integrator}: the implicit sand force "
                              "models Euler or implicitfast (damping implicit, M + dt D)")
         self._vel = np.zeros(6)
-        self._M = np.zeros((model.nv, model.nv))
+        self._diag = model.M_rowadr + model.M_rownnz - 1    # diagonal of the sparse M (CSR)
+        if self.implicit:   # the layout :meth:`mobility` relies on (rows end at the diagonal)
+            d = mujoco.MjData(model)
+            mujoco.mj_forward(model, d)
+            full = np.zeros((model.nv, model.nv))
+            mujoco.mj_fullM(model, d, full)
+            if not np.array_equal(d.M[self._diag], np.diag(full)):
+                raise RuntimeError("MuJoCo's sparse inertia layout is not the one expected "
+                                   "(row ends at the diagonal); the implicit sand force needs it")
         self._jac = np.zeros((3, model.nv))
         self.last_force_n = np.zeros((len(self.geoms), 3))
         self.last_iterations = 0          # Newton iterations of the last implicit solve
         self.last_residual_m_s = 0.0      # its velocity residual (max norm)
-        self._last_u = None               # (time, {foot: u}) of the last solve, a warm start
+        self._last_u = None               # (time, feet, u, C, F) of the last solve: a warm start
 
     def apply(self, data: mujoco.MjData) -> None:
         """Set the feet's external forces (call after ``mj_step1``, before ``mj_step2``).
@@ -376,14 +386,23 @@ class SandFeet:
         mujoco.mj_fwdActuation(m, data)
         mujoco.mj_fwdAcceleration(m, data)
         mujoco.mj_fwdConstraint(m, data)
-        mujoco.mj_fullM(m, data, self._M)
-        H = self._M + np.diag(dt * m.dof_damping)
-        J = np.empty((3 * len(wet), m.nv))
+        rhs = np.empty((1 + 3 * len(wet), m.nv))
+        rhs[0] = data.qfrc_smooth + data.qfrc_constraint
         for k, i in enumerate(wet):
             mujoco.mj_jacGeom(m, data, self._jac, None, self.geoms[i])
-            J[3 * k:3 * k + 3] = self._jac
-        X = np.linalg.solve(H, np.column_stack([data.qfrc_smooth + data.qfrc_constraint, J.T]))
-        return J @ (data.qvel + dt * X[:, 0]), dt * (J @ X[:, 1:])
+            rhs[1 + 3 * k:4 + 3 * k] = self._jac
+        # H^-1 by MuJoCo's sparse factorisation: add dt D to the diagonal of M, factor,
+        # solve, then put M and its factor back exactly as mj_step2 expects them
+        diag = self._diag
+        saved = data.M[diag].copy()
+        data.M[diag] = saved + dt * m.dof_damping
+        mujoco.mj_factorM(m, data)
+        X = np.empty_like(rhs)
+        mujoco.mj_solveM(m, data, X, rhs)
+        data.M[diag] = saved
+        mujoco.mj_factorM(m, data)
+        J = rhs[1:]
+        return J @ (data.qvel + dt * X[0]), dt * (J @ X[1:].T)
 
     def _solve(self, data: mujoco.MjData, wet: list[int], ang: list[np.ndarray]
                ) -> tuple[np.ndarray, np.ndarray]:
@@ -428,17 +447,22 @@ class SandFeet:
             for j in range(k):
                 C[3 * j:3 * j + 3, 3 * j:3 * j + 3] = (f[1:, j] - f[0, j]).T / h[j]
             res = u - v_free - A @ f[0].ravel()
-            return res, C, float(np.abs(res).max()), rows
+            return res, C, float(np.abs(res).max()), rows, f[0].ravel()
 
         tol = NEWTON_TOL * v0
         u = v_free.copy()
         prev = self._last_u
         if prev is not None and abs(prev[0] + self.model.opt.timestep - data.time) \
                 < 1e-3 * self.model.opt.timestep:
-            for j, i in enumerate(wet):
-                if i in prev[1]:
-                    u[3 * j:3 * j + 3] = prev[1][i]
-        res, C, err, rows = evaluate(u)
+            if prev[1] == tuple(wet):   # predictor: a Newton step with the last step's F, C
+                u_p, C_p, F_p = prev[2:]
+                u = u_p + _solve_small(np.eye(3 * k) - A @ C_p, v_free + A @ F_p - u_p)
+            else:                       # the last end velocity of the feet that were wet
+                for j, i in enumerate(wet):
+                    if i in prev[1]:
+                        jp = prev[1].index(i)
+                        u[3 * j:3 * j + 3] = prev[2][3 * jp:3 * jp + 3]
+        res, C, err, rows, F = evaluate(u)
         it = 0
         while err > tol and it < NEWTON_MAX_ITER:
             it += 1
@@ -451,9 +475,9 @@ class SandFeet:
             else:
                 break
             u = u + du
-            res, C, err, rows = trial
+            res, C, err, rows, F = trial
         self.last_iterations, self.last_residual_m_s = it, err
-        self._last_u = (float(data.time), {i: u[3 * j:3 * j + 3].copy() for j, i in enumerate(wet)})
+        self._last_u = (float(data.time), tuple(wet), u.copy(), C, F)
         force, torque = np.empty((k, 3)), np.empty((k, 3))
         for j, rel in enumerate(rels):
             f = rows[starts[j]:starts[j] + len(rel)]            # probe 0 of foot j
