@@ -125,7 +125,9 @@ def test_implicit_force_never_reverses_the_foot_in_one_step(dt):
     assert d.qvel[0] < 0
 
 
-def test_implicit_force_tends_to_the_explicit_one_as_dt_shrinks():
+def test_implicit_force_tends_to_the_explicit_one_as_dt_shrinks(monkeypatch):
+    # the scheme's limit, solved tightly (the default tolerance would stop before the gap)
+    monkeypatch.setattr(sand, "NEWTON_TOL", 1e-6)
     gap = []
     for dt in (1e-6, 1e-5, 1e-4, 1e-3):
         f = []
