@@ -169,9 +169,9 @@ def test_smooth_leading_side_removes_the_jumps_but_keeps_the_force():
     angles = np.radians(np.linspace(0, 30, 301))      # turn a 5 cm/s velocity in the x-z plane
     f = {}
     for smooth in (True, False):
-        f[smooth] = np.array([sand.sphere_force(c, 0.005, 0.05 * np.array([np.cos(a), 0, -np.sin(a)]),
-                                                np.zeros(3), 0.015, MED, smooth_lead=smooth)[0]
-                              for a in angles])
+        f[smooth] = np.array([
+            sand.sphere_force(c, 0.005, 0.05 * np.array([np.cos(a), 0, -np.sin(a)]), np.zeros(3),
+                              0.015, MED, smooth_lead=smooth)[0] for a in angles])
     scale = np.abs(f[False]).max()
     assert np.abs(np.diff(f[False], axis=0)).max() > 0.02 * scale   # sharp switch: jumps
     assert np.abs(np.diff(f[True], axis=0)).max() < 0.005 * scale   # smooth share: none

@@ -57,8 +57,9 @@ the velocity: below ``v0`` it is a damper ``c ~ G / v0`` (``G`` the unfaded forc
 for a standing foot 7 mm deep, so ``c ~ 33`` N s/m, and several times more under the walking
 load), acting on a foot whose effective mass across the leg is about 3 g (25-45 g along it,
 where the leg's axial damping is taken implicitly by the integrator). ``c dt / m ~ 11`` at
-1 ms (above 2 an explicit damper overshoots), so a force computed from the velocity at the
-start of the step reversed the foot's velocity every step; bounded only by the tanh, the
+1 ms (an explicit damper reverses the velocity above 1 and grows above 2), so a force from
+the velocity at the start of the step reversed the foot's velocity every step; bounded only
+by the tanh, the
 chatter made the sand walk's speed change by 7-16 % between dt = 1 ms and 0.5 ms.
 :meth:`SandFeet.apply` therefore evaluates RFT at the velocity at the *end* of the step (the
 positions stay those at its start). After ``mj_step1`` it asks MuJoCo for the step without
@@ -70,10 +71,18 @@ at their sand-free value and fluid-force derivatives are left out), and solves
 
     u = v_free + A F_rft(u)       (both feet together when both are in the sand)
 
-for the end velocities ``u`` by damped Newton (finite-difference Jacobian, halving the step
-until the residual drops, warm-started from the last step; tolerance ``NEWTON_TOL`` v0 =
-5 um/s). The force and torque applied are those of the elements at ``u`` (the torque is the
-elements' own, not rescaled; the foot's spin is taken at the start of the step). As
+for the end velocities ``u`` by damped Newton (finite-difference Jacobian with a step
+relative to ``min(|u|, v0)``, halving the step until the residual drops; the first guess is a
+Newton step from the last step's solution with its force and Jacobian, which alone meets the
+tolerance in about 2 of 3 walking steps). The tolerance, ``NEWTON_TOL`` v0 = 50 um/s on the
+velocity, bounds the force's error by about 1 % of the unfaded force. Where the force is
+still not smooth in ``u`` (presumably a velocity turning through the vertical, where the
+elements' planes turn with it) Newton stops at its cap or when halving no longer helps, with
+the best iterate (in a 2-cycle walk at 1 ms: residual below 0.01 v0 in 90 % of the steps,
+below 0.04 v0 in 99 %, at most 0.2 v0). ``H^-1`` comes from MuJoCo's sparse factorisation of
+``M`` with ``dt D`` added to its diagonal, put back before ``mj_step2``. The force and torque
+applied are those of the elements at ``u`` (the torque is the elements' own, not rescaled;
+the foot's spin is taken at the start of the step). As
 dt -> 0, ``A -> 0`` and this is the explicit force (first order in dt); at any dt a foot
 the sand can stop within the step ends it at a small velocity of its own sign instead of
 reversing (tests: a 3 g ball at dt = 5 ms .. 1 s). ``SandFeet(implicit=False)`` keeps the
