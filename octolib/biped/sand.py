@@ -348,6 +348,7 @@ class SandFeet:
         self.last_iterations = 0          # Newton iterations of the last implicit solve
         self.last_residual_m_s = 0.0      # its velocity residual (max norm)
         self._last_u = None               # (time, feet, u, C, F) of the last solve: a warm start
+        self._layout = None               # rows of the last solve (reused while the same)
 
     def apply(self, data: mujoco.MjData) -> None:
         """Set the feet's external forces (call after ``mj_step1``, before ``mj_step2``).
@@ -425,24 +426,29 @@ class SandFeet:
         cap = element_cap_sin(self.n)
         v0 = self.medium.v0_m_s
         unit = np.vstack([np.zeros(3), np.eye(3)])                 # (4, 3): u, u + h e_x, ...
-        nrm, scale, spin, rels, counts = [], [], [], [], []
+        rels, subs, scale, spin = [], [], [], []
         for i, w in zip(wet, ang):
             r = self.radii[i]
             rel = r * normals
             dep = self.surface_z_m - (float(data.geom_xpos[self.geoms[i]][2]) + rel[:, 2])
             sub = dep > 0
             rel = rel[sub]
-            rels.append(rel)
+            rels.append(rel), subs.append(sub)
             spin.append(_cross(w, rel))
-            nrm.append(normals[sub])
             scale.append(self.medium.zeta_n_m3 * (4 * np.pi * r ** 2 * share) * dep[sub])
-            counts.append(len(rel))
-        # rows: probe (u, u + h e_x, u + h e_y, u + h e_z), then foot, then element
-        nrm, scale, spin = (np.tile(np.concatenate(x), (4, 1) if x[0].ndim == 2 else 4)
-                            for x in (nrm, scale, spin))
-        per_probe = int(sum(counts))
-        starts = (np.r_[0, np.cumsum(counts)[:-1]] + per_probe * np.arange(4)[:, None]).ravel()
-        reps = np.repeat(np.arange(4 * k), np.tile(counts, 4))
+        # rows: probe (u, u + h e_x, u + h e_y, u + h e_z), then foot, then element; the
+        # layout changes only when an element enters or leaves the sand
+        key = (tuple(wet), b"".join(np.packbits(x).tobytes() for x in subs))
+        if self._layout is None or self._layout[0] != key:
+            counts = [len(x) for x in rels]
+            per_probe = int(sum(counts))
+            starts = (np.r_[0, np.cumsum(counts)[:-1]] + per_probe * np.arange(4)[:, None]).ravel()
+            reps = np.repeat(np.arange(4 * k), np.tile(counts, 4))
+            nrm = np.tile(np.concatenate([normals[x] for x in subs]), (4, 1))
+            self._layout = (key, starts, reps, nrm)
+        _, starts, reps, nrm = self._layout
+        scale = np.tile(np.concatenate(scale) if k > 1 else scale[0], 4)
+        spin = np.tile(np.concatenate(spin) if k > 1 else spin[0], (4, 1))
         lo = 1e-6 * v0
 
         def evaluate(u):
