@@ -386,10 +386,10 @@ class SandFeet:
             self.last_force_n[i] = f
 
     def mobility(self, data: mujoco.MjData, wet: list[int]) -> tuple[np.ndarray, np.ndarray]:
-        """(v_free (3k,) m/s, A (3k, 3k) m/s per N s) of the ``k`` feet ``wet``: the centres'
-        velocities at the end of this step without sand forces, and their change per impulse
-        (N s) applied at the centres, ``A = J (M + dt D)^-1 J^T`` (``D`` the dofs' damping,
-        which the Euler and implicitfast integrators take implicitly). ``data`` must be after
+        """(v_free (3k,) m/s, A (3k, 3k) m/s per N) of the ``k`` feet ``wet``: the centres'
+        velocities at the end of this step without sand forces, and their change per force
+        held on the centres over the step, ``A = dt J (M + dt D)^-1 J^T`` (``D`` the dofs'
+        damping, which the Euler and implicitfast integrators take implicitly). ``data`` must be after
         ``mj_step1`` with the feet's ``xfrc_applied`` zero; this runs the actuation,
         acceleration and constraint stages (``mj_step2`` runs them again with the forces)."""
         m, dt = self.model, self.model.opt.timestep
@@ -418,8 +418,9 @@ class SandFeet:
                ) -> tuple[np.ndarray, np.ndarray]:
         """(force (k, 3) N, torque (k, 3) N m about the centres) on the feet ``wet`` at the
         end-of-step centre velocities u with ``u = v_free + A F_rft(u)``: damped Newton with a
-        finite-difference Jacobian, started from the last step's solution where there is one,
-        else from ``v_free``. The torque is that of the same element forces."""
+        finite-difference Jacobian, started from a Newton step off the last step's solution
+        (its force and Jacobian) where the same feet were wet, else from the last solution's
+        or ``v_free``. The torque is that of the same element forces."""
         v_free, A = self.mobility(data, wet)
         k = len(wet)
         normals, share = sphere_elements(self.n)
