@@ -40,6 +40,53 @@ force is faded in with ``tanh(|v| / v0)`` (``V0_M_S`` = 5 mm/s), which makes a l
 creep slowly downwards (the sand yields) instead of jumping between the signs of a
 discontinuous law. The forces are applied as external forces on the feet each physics step
 (:meth:`SandFeet.apply`); the tank's rigid floor stays as the contact below the layer.
+
+**Leading side, continuous in direction.** With a sharp leading-side switch an element's
+whole stress appears or vanishes when its normal crosses the plane perpendicular to the
+velocity, so the foot's net force jumps (by about 1/20 of it for 48 elements) as the
+velocity turns. The continuous sphere has no such jumps (the leading hemisphere turns with
+the velocity), so on a sphere each element counts by its leading share: the element taken as
+a flat disc of its area (a cap of angular radius ``asin`` :func:`element_cap_sin`, 17 deg for
+48 elements), the fraction of the disc on the leading side (:func:`leading_share`; 1 for an
+element whose centre is more than its radius ahead, 0 behind, 1/2 on the dividing circle).
+Stress law, coefficients, ``zeta``, buoyancy and elements are unchanged; the plate function
+:func:`element_forces` keeps the sharp switch by default (``cap_sin=0``).
+
+**Time stepping: backward Euler in the foot's velocity.** The fade makes the force stiff in
+the velocity: below ``v0`` it is a damper ``c ~ G / v0`` (``G`` the unfaded force; 0.17 N
+for a standing foot 7 mm deep, so ``c ~ 33`` N s/m, and several times more under the walking
+load), acting on a foot whose effective mass across the leg is about 3 g (25-45 g along it,
+where the leg's axial damping is taken implicitly by the integrator). ``c dt / m ~ 11`` at
+1 ms (an explicit damper reverses the velocity above 1 and grows above 2), so a force from
+the velocity at the start of the step reversed the foot's velocity every step; bounded only
+by the tanh, the
+chatter made the sand walk's speed change by 7-16 % between dt = 1 ms and 0.5 ms.
+:meth:`SandFeet.apply` therefore evaluates RFT at the velocity at the *end* of the step (the
+positions stay those at its start). After ``mj_step1`` it asks MuJoCo for the step without
+sand forces (actuation, smooth acceleration and the constraint forces), giving the feet
+centres' free end velocities ``v_free = J (qvel + dt H^-1 (qfrc_smooth + qfrc_constraint))``
+and their response to an impulse, ``A = dt J H^-1 J^T`` with ``H = M + dt D`` (``D`` the dofs'
+damping, as the implicitfast and Euler integrators take it; the constraint forces are held
+at their sand-free value and fluid-force derivatives are left out), and solves
+
+    u = v_free + A F_rft(u)       (both feet together when both are in the sand)
+
+for the end velocities ``u`` by damped Newton (finite-difference Jacobian with a step
+relative to ``min(|u|, v0)``, halving the step until the residual drops; the first guess is a
+Newton step from the last step's solution with its force and Jacobian, which alone meets the
+tolerance in about 2 of 3 walking steps). The tolerance, ``NEWTON_TOL`` v0 = 50 um/s on the
+velocity, bounds the force's error by about 1 % of the unfaded force. Where the force is
+still not smooth in ``u`` (presumably a velocity turning through the vertical, where the
+elements' planes turn with it) Newton stops at its cap or when halving no longer helps, with
+the best iterate (in a 2-cycle walk at 1 ms: residual below 0.01 v0 in 90 % of the steps,
+below 0.04 v0 in 99 %, at most 0.2 v0). ``H^-1`` comes from MuJoCo's sparse factorisation of
+``M`` with ``dt D`` added to its diagonal, put back before ``mj_step2``. The force and torque
+applied are those of the elements at ``u`` (the torque is the elements' own, not rescaled;
+the foot's spin is taken at the start of the step). As
+dt -> 0, ``A -> 0`` and this is the explicit force (first order in dt); at any dt a foot
+the sand can stop within the step ends it at a small velocity of its own sign instead of
+reversing (tests: a 3 g ball at dt = 5 ms .. 1 s). ``SandFeet(implicit=False)`` keeps the
+explicit force for comparison.
 """
 from __future__ import annotations
 
@@ -56,6 +103,10 @@ D = {(1, 0): 0.088}
 ZETA_DRY_N_CM3 = 0.8          # assumed dry-sand scale (see the module docstring)
 GRAIN_DENSITY_KG_M3 = 2650.0  # quartz
 V0_M_S = 0.005                # speed over which the rate-free RFT force fades in
+FD_STEP = 0.02                # finite-difference step of the Newton Jacobian, in units of v0
+NEWTON_TOL = 1e-2             # velocity residual of the implicit solve, in units of v0
+NEWTON_MAX_ITER = 16
+NEWTON_HALVINGS = 6
 
 
 def alpha_generic(beta: np.ndarray, gamma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -119,47 +170,75 @@ class SandMedium:
         return asdict(self)
 
 
+def leading_share(cos_nv: np.ndarray, cap_sin: float) -> np.ndarray:
+    """Share of a small element's area on the leading side of a sphere: the element taken as
+    a flat disc of angular radius ``asin(cap_sin)`` centred at ``cos_nv`` = normal . v_hat
+    (the sine of its centre's elevation over the great circle that splits leading from
+    trailing); the disc-segment area fraction, 0 .. 1, continuous in the velocity's
+    direction. ``cap_sin`` = 0 is the sharp switch (1 where ``cos_nv`` > 0, else 0)."""
+    c = np.asarray(cos_nv, float)
+    if cap_sin <= 0:
+        return (c > 0).astype(float)
+    x = np.minimum(np.maximum(c / cap_sin, -1.0), 1.0)
+    return 0.5 + (np.arcsin(x) + x * np.sqrt(1 - x * x)) / np.pi
+
+
 def element_forces(normal: np.ndarray, velocity: np.ndarray, depth_m: np.ndarray,
-                   area_m2: np.ndarray, medium: SandMedium, fade: bool = True) -> np.ndarray:
+                   area_m2: np.ndarray, medium: SandMedium, fade: bool = True,
+                   cap_sin: float = 0.0) -> np.ndarray:
     """RFT force (N) on plate elements, shape (n, 3) world (z up).
 
     ``normal`` (n, 3) outward unit normals; ``velocity`` (n, 3) m/s; ``depth_m`` (n,) below
     the surface (<= 0: out of the sand, no force); ``area_m2`` (n,). Only leading elements
-    (normal . velocity > 0) feel a force. ``fade`` multiplies by tanh(|v| / v0)."""
+    (normal . velocity > 0) feel a force; with ``cap_sin`` > 0 each element's area counts by
+    its :func:`leading_share` instead. ``fade`` multiplies by tanh(|v| / v0)."""
     n = np.atleast_2d(np.asarray(normal, float))
     v = np.atleast_2d(np.asarray(velocity, float))
     depth = np.atleast_1d(np.asarray(depth_m, float))
     area = np.broadcast_to(np.asarray(area_m2, float), depth.shape)
-    out = np.zeros_like(v)
-    on = (depth > 0) & ((n * v).sum(axis=1) > 0)
-    if not on.any():
-        return out
-    n, v, depth, area = n[on], v[on], depth[on], area[on]
-    vh = np.hypot(v[:, 0], v[:, 1])
-    speed = np.hypot(vh, v[:, 2])
-    ex, ey = v[:, 0].copy(), v[:, 1].copy()
+    scale = medium.zeta_n_m3 * np.where(depth > 0, depth, 0.0) * area
+    return _rft_rows(n, v, scale, medium.v0_m_s if fade else 0.0, cap_sin)
+
+
+def _rft_rows(n: np.ndarray, v: np.ndarray, scale_n: np.ndarray, v0_m_s: float,
+              cap_sin: float) -> np.ndarray:
+    """:func:`element_forces` on prepared rows: ``scale_n`` (n,) = zeta depth area (N; 0 out
+    of the sand), ``v0_m_s`` the fade speed (0: no fade). No masking: trailing, resting and
+    dry rows get exactly zero."""
+    vx, vy, vz = v[:, 0], v[:, 1], v[:, 2]
+    vh = np.hypot(vx, vy)
+    speed = np.hypot(vh, vz)
+    moving = speed > 0
+    inv_speed = np.where(moving, 1.0 / np.where(moving, speed, 1.0), 0.0)
+    nv = n[:, 0] * vx + n[:, 1] * vy + n[:, 2] * vz
+    share = leading_share(nv * inv_speed, cap_sin) * moving
     vertical = vh <= 1e-9 * speed
     if vertical.any():   # straight up or down: the normal's horizontal part sets the plane
-        nx, ny = n[vertical, 0], n[vertical, 1]
-        flat = np.hypot(nx, ny) <= 1e-12
-        ex[vertical], ey[vertical] = np.where(flat, 1.0, nx), np.where(flat, 0.0, ny)
-    eh_len = np.hypot(ex, ey)
-    ex, ey = ex / eh_len, ey / eh_len
+        nh_len = np.hypot(n[:, 0], n[:, 1])
+        flat = nh_len <= 1e-12
+        vx = np.where(vertical, np.where(flat, 1.0, n[:, 0]), vx)
+        vy = np.where(vertical, np.where(flat, 0.0, n[:, 1]), vy)
+        vh_dir = np.hypot(vx, vy)
+    else:
+        vh_dir = vh
+    inv_vh = 1.0 / np.where(vh_dir > 0, vh_dir, 1.0)
+    ex, ey = vx * inv_vh, vy * inv_vh
     n_h = n[:, 0] * ex + n[:, 1] * ey
     n_z = n[:, 2]
     inplane2 = n_h ** 2 + n_z ** 2
-    inplane = np.sqrt(inplane2)
+    inv_in2 = 1.0 / np.maximum(inplane2, 1e-300)
     # beta = atan2(n_h, -n_z) folded into [-pi/2, pi/2] and gamma = atan2(-v_z, v_h); the
     # series needs only cos/sin of 2 beta (blind to the fold) and of gamma
-    c2b = (n_z ** 2 - n_h ** 2) / np.maximum(inplane2, 1e-300)
-    s2b = -2 * n_h * n_z / np.maximum(inplane2, 1e-300)
-    cg, sg = vh / speed, -v[:, 2] / speed
+    c2b = (n_z ** 2 - n_h ** 2) * inv_in2
+    s2b = -2 * n_h * n_z * inv_in2
+    cg, sg = vh * inv_speed, -v[:, 2] * inv_speed
     ax, az = _series(c2b, s2b, cg, sg)
-    mag = medium.zeta_n_m3 * depth * area * inplane
-    if fade:
-        mag = mag * np.tanh(speed / medium.v0_m_s)
+    mag = scale_n * share * np.sqrt(inplane2)
+    if v0_m_s > 0:
+        mag = mag * np.tanh(speed / v0_m_s)
     fh = -ax * mag
-    out[on] = np.column_stack([fh * ex, fh * ey, az * mag])
+    out = np.empty_like(v)
+    out[:, 0], out[:, 1], out[:, 2] = fh * ex, fh * ey, az * mag
     return out
 
 
@@ -181,10 +260,19 @@ def sphere_elements(n: int = 48) -> tuple[np.ndarray, float]:
     return _ELEMENTS[n], 1.0 / n
 
 
+def element_cap_sin(n: int) -> float:
+    """Sine of the angular radius of a spherical cap with 1/n of the sphere's area
+    (1 - cos = 2 / n): the size of one of :func:`sphere_elements`' elements."""
+    c = 1 - 2 / n
+    return float(np.sqrt(1 - c * c))
+
+
 def sphere_force(center_m: np.ndarray, radius_m: float, lin_vel: np.ndarray, ang_vel: np.ndarray,
-                 surface_z_m: float, medium: SandMedium, n: int = 48, fade: bool = True
-                 ) -> tuple[np.ndarray, np.ndarray]:
-    """(force (3,) N, torque (3,) N m about ``center_m``) of RFT on a sphere foot."""
+                 surface_z_m: float, medium: SandMedium, n: int = 48, fade: bool = True,
+                 smooth_lead: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """(force (3,) N, torque (3,) N m about ``center_m``) of RFT on a sphere foot.
+    ``smooth_lead`` counts each element by its :func:`leading_share` (continuous in the
+    velocity's direction); ``False`` is the sharp leading-side switch."""
     normals, share = sphere_elements(n)
     rel = radius_m * normals
     depth = surface_z_m - (float(center_m[2]) + rel[:, 2])
@@ -196,40 +284,218 @@ def sphere_force(center_m: np.ndarray, radius_m: float, lin_vel: np.ndarray, ang
     vel = np.asarray(lin_vel, float) + np.column_stack([
         w[1] * rel[:, 2] - w[2] * rel[:, 1], w[2] * rel[:, 0] - w[0] * rel[:, 2],
         w[0] * rel[:, 1] - w[1] * rel[:, 0]])
-    f = element_forces(nrm, vel, depth, 4 * np.pi * radius_m ** 2 * share, medium, fade)
+    f = element_forces(nrm, vel, depth, 4 * np.pi * radius_m ** 2 * share, medium, fade,
+                       element_cap_sin(n) if smooth_lead else 0.0)
     tau = np.array([(rel[:, 1] * f[:, 2] - rel[:, 2] * f[:, 1]).sum(),
                     (rel[:, 2] * f[:, 0] - rel[:, 0] * f[:, 2]).sum(),
                     (rel[:, 0] * f[:, 1] - rel[:, 1] * f[:, 0]).sum()])
     return f.sum(axis=0), tau
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b over the last axis (shape (..., 3)); ``np.cross`` costs more for small arrays."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
+def _solve_small(M: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x with M x = b; Cramer's rule for 3 x 3 (cheaper than ``np.linalg.solve`` here)."""
+    if M.shape != (3, 3):
+        return np.linalg.solve(M, b)
+    c0, c1, c2 = M[:, 0], M[:, 1], M[:, 2]
+    x12 = _cross(c1, c2)
+    det = c0 @ x12
+    if not abs(det) > 1e-300:
+        return np.linalg.solve(M, b)
+    return np.array([b @ x12, c0 @ _cross(b, c2), c0 @ _cross(c1, b)]) / det
+
+
 class SandFeet:
     """Applies RFT to sphere feet of a compiled model: :meth:`apply` writes each foot's force
-    and torque into ``data.xfrc_applied`` of its body (at the body's centre of mass)."""
+    and torque into ``data.xfrc_applied`` of its body (at the body's centre of mass).
+
+    ``implicit`` (default) solves for the force at the end-of-step velocity (backward Euler,
+    see the module docstring); ``implicit=False`` is the explicit force from the velocity at
+    the start of the step (kept to show the difference; it does not converge in ``dt``)."""
 
     def __init__(self, model: mujoco.MjModel, foot_geoms: list[int], surface_z_m: float,
-                 medium: SandMedium, n: int = 48):
+                 medium: SandMedium, n: int = 48, implicit: bool = True):
         self.model, self.geoms = model, [int(g) for g in foot_geoms]
         self.bodies = [int(model.geom_bodyid[g]) for g in self.geoms]
         self.radii = [float(model.geom_size[g, 0]) for g in self.geoms]
         self.surface_z_m, self.medium, self.n = float(surface_z_m), medium, n
+        self.implicit = bool(implicit)
+        if self.implicit and model.opt.integrator not in (mujoco.mjtIntegrator.mjINT_EULER,
+                                                         mujoco.mjtIntegrator.mjINT_IMPLICITFAST):
+            raise ValueError(f"integrator {model.opt.integrator}: the implicit sand force "
+                             "models Euler or implicitfast (damping implicit, M + dt D)")
         self._vel = np.zeros(6)
+        self._diag = model.M_rowadr + model.M_rownnz - 1    # diagonal of the sparse M (CSR)
+        if self.implicit:   # the layout :meth:`mobility` relies on (rows end at the diagonal)
+            d = mujoco.MjData(model)
+            mujoco.mj_forward(model, d)
+            full = np.zeros((model.nv, model.nv))
+            mujoco.mj_fullM(model, d, full)
+            if not np.array_equal(d.M[self._diag], np.diag(full)):
+                raise RuntimeError("MuJoCo's sparse inertia layout is not the one expected "
+                                   "(row ends at the diagonal); the implicit sand force needs it")
+        self._jac = np.zeros((3, model.nv))
         self.last_force_n = np.zeros((len(self.geoms), 3))
+        self.last_iterations = 0          # Newton iterations of the last implicit solve
+        self.last_residual_m_s = 0.0      # its velocity residual (max norm)
+        self._last_u = None               # (time, feet, u, C, F) of the last solve: a warm start
+        self._layout = None               # rows of the last solve (reused while the same)
 
     def apply(self, data: mujoco.MjData) -> None:
-        """Set the feet's external forces from the current positions and velocities (call
-        after ``mj_step1``, before ``mj_step2``)."""
+        """Set the feet's external forces (call after ``mj_step1``, before ``mj_step2``).
+
+        Explicit: from the positions and velocities at the start of the step. Implicit: from
+        the positions at the start and the velocities at the end of the step."""
+        wet = []
+        lowest = sphere_elements(self.n)[0][:, 2].min()     # the lowest element's normal z
         for i, (g, b, r) in enumerate(zip(self.geoms, self.bodies, self.radii)):
-            c = data.geom_xpos[g]
             data.xfrc_applied[b] = 0.0
-            if c[2] - r >= self.surface_z_m:
-                self.last_force_n[i] = 0.0
-                continue
-            mujoco.mj_objectVelocity(self.model, data, mujoco.mjtObj.mjOBJ_GEOM, g, self._vel, 0)
-            f, tau = sphere_force(c, r, self._vel[3:], self._vel[:3], self.surface_z_m,
-                                  self.medium, self.n)
+            self.last_force_n[i] = 0.0
+            if data.geom_xpos[g][2] + r * lowest < self.surface_z_m:   # an element is under
+                wet.append(i)
+        self.last_iterations, self.last_residual_m_s = 0, 0.0
+        if not wet:
+            return
+        lin, ang = [], []
+        for i in wet:
+            mujoco.mj_objectVelocity(self.model, data, mujoco.mjtObj.mjOBJ_GEOM, self.geoms[i],
+                                     self._vel, 0)
+            ang.append(self._vel[:3].copy())
+            lin.append(self._vel[3:].copy())
+        if self.implicit:
+            forces = zip(*self._solve(data, wet, ang))
+        else:
+            forces = (sphere_force(data.geom_xpos[self.geoms[i]], self.radii[i], v, w,
+                                   self.surface_z_m, self.medium, self.n)
+                      for i, v, w in zip(wet, lin, ang))
+        for i, (f, tau) in zip(wet, forces):
+            g, b = self.geoms[i], self.bodies[i]
+            c = data.geom_xpos[g]
             # about the body's centre of mass, where xfrc_applied acts
-            tau = tau + np.cross(c - data.xipos[b], f)
             data.xfrc_applied[b, :3] = f
-            data.xfrc_applied[b, 3:] = tau
+            data.xfrc_applied[b, 3:] = tau + _cross(c - data.xipos[b], f)
             self.last_force_n[i] = f
+
+    def mobility(self, data: mujoco.MjData, wet: list[int]) -> tuple[np.ndarray, np.ndarray]:
+        """(v_free (3k,) m/s, A (3k, 3k) m/s per N) of the ``k`` feet ``wet``: the centres'
+        velocities at the end of this step without sand forces, and their change per force
+        held on the centres over the step, ``A = dt J (M + dt D)^-1 J^T`` (``D`` the dofs'
+        damping, which the Euler and implicitfast integrators take implicitly). ``data`` must be after
+        ``mj_step1`` with the feet's ``xfrc_applied`` zero; this runs the actuation,
+        acceleration and constraint stages (``mj_step2`` runs them again with the forces)."""
+        m, dt = self.model, self.model.opt.timestep
+        mujoco.mj_fwdActuation(m, data)
+        mujoco.mj_fwdAcceleration(m, data)
+        mujoco.mj_fwdConstraint(m, data)
+        rhs = np.empty((1 + 3 * len(wet), m.nv))
+        rhs[0] = data.qfrc_smooth + data.qfrc_constraint
+        for k, i in enumerate(wet):
+            mujoco.mj_jacGeom(m, data, self._jac, None, self.geoms[i])
+            rhs[1 + 3 * k:4 + 3 * k] = self._jac
+        # H^-1 by MuJoCo's sparse factorisation: add dt D to the diagonal of M, factor,
+        # solve, then put M and its factor back exactly as mj_step2 expects them
+        diag = self._diag
+        saved = data.M[diag].copy()
+        data.M[diag] = saved + dt * m.dof_damping
+        mujoco.mj_factorM(m, data)
+        X = np.empty_like(rhs)
+        mujoco.mj_solveM(m, data, X, rhs)
+        data.M[diag] = saved
+        mujoco.mj_factorM(m, data)
+        J = rhs[1:]
+        return J @ (data.qvel + dt * X[0]), dt * (J @ X[1:].T)
+
+    def _solve(self, data: mujoco.MjData, wet: list[int], ang: list[np.ndarray]
+               ) -> tuple[np.ndarray, np.ndarray]:
+        """(force (k, 3) N, torque (k, 3) N m about the centres) on the feet ``wet`` at the
+        end-of-step centre velocities u with ``u = v_free + A F_rft(u)``: damped Newton with a
+        finite-difference Jacobian, started from a Newton step off the last step's solution
+        (its force and Jacobian) where the same feet were wet, else from the last solution's
+        or ``v_free``. The torque is that of the same element forces."""
+        v_free, A = self.mobility(data, wet)
+        k = len(wet)
+        normals, share = sphere_elements(self.n)
+        cap = element_cap_sin(self.n)
+        v0 = self.medium.v0_m_s
+        unit = np.vstack([np.zeros(3), np.eye(3)])                 # (4, 3): u, u + h e_x, ...
+        rels, subs, scale, spin = [], [], [], []
+        for i, w in zip(wet, ang):
+            r = self.radii[i]
+            rel = r * normals
+            dep = self.surface_z_m - (float(data.geom_xpos[self.geoms[i]][2]) + rel[:, 2])
+            sub = dep > 0
+            rel = rel[sub]
+            rels.append(rel), subs.append(sub)
+            spin.append(_cross(w, rel))
+            scale.append(self.medium.zeta_n_m3 * (4 * np.pi * r ** 2 * share) * dep[sub])
+        # rows: probe (u, u + h e_x, u + h e_y, u + h e_z), then foot, then element; the
+        # layout changes only when an element enters or leaves the sand
+        key = (tuple(wet), b"".join(np.packbits(x).tobytes() for x in subs))
+        if self._layout is None or self._layout[0] != key:
+            counts = [len(x) for x in rels]
+            per_probe = int(sum(counts))
+            starts = (np.r_[0, np.cumsum(counts)[:-1]] + per_probe * np.arange(4)[:, None]).ravel()
+            reps = np.repeat(np.arange(4 * k), np.tile(counts, 4))
+            nrm = np.tile(np.concatenate([normals[x] for x in subs]), (4, 1))
+            self._layout = (key, starts, reps, nrm)
+        _, starts, reps, nrm = self._layout
+        scale = np.tile(np.concatenate(scale) if k > 1 else scale[0], 4)
+        spin = np.tile(np.concatenate(spin) if k > 1 else spin[0], (4, 1))
+        lo = 1e-6 * v0
+
+        def evaluate(u):
+            # the force is ~ homogeneous of degree 1 in u below v0: step relative to |u|
+            uk = u.reshape(k, 3)
+            h = FD_STEP * np.minimum(np.maximum(np.sqrt((uk * uk).sum(axis=1)), lo), v0)
+            lin = (uk[None] + h[None, :, None] * unit[:, None, :]).reshape(4 * k, 3)
+            rows = _rft_rows(nrm, lin[reps] + spin, scale, v0, cap)
+            f = np.add.reduceat(rows, starts, axis=0).reshape(4, k, 3)
+            C = np.zeros((3 * k, 3 * k))
+            for j in range(k):
+                C[3 * j:3 * j + 3, 3 * j:3 * j + 3] = (f[1:, j] - f[0, j]).T / h[j]
+            res = u - v_free - A @ f[0].ravel()
+            return res, C, float(np.abs(res).max()), rows, f[0].ravel()
+
+        tol = NEWTON_TOL * v0
+        u = v_free.copy()
+        prev = self._last_u
+        if prev is not None and abs(prev[0] + self.model.opt.timestep - data.time) \
+                < 1e-3 * self.model.opt.timestep:
+            if prev[1] == tuple(wet):   # predictor: a Newton step with the last step's F, C
+                u_p, C_p, F_p = prev[2:]
+                u = u_p + _solve_small(np.eye(3 * k) - A @ C_p, v_free + A @ F_p - u_p)
+            else:                       # the last end velocity of the feet that were wet
+                for j, i in enumerate(wet):
+                    if i in prev[1]:
+                        jp = prev[1].index(i)
+                        u[3 * j:3 * j + 3] = prev[2][3 * jp:3 * jp + 3]
+        res, C, err, rows, F = evaluate(u)
+        it = 0
+        while err > tol and it < NEWTON_MAX_ITER:
+            it += 1
+            du = _solve_small(np.eye(3 * k) - A @ C, -res)
+            for _ in range(NEWTON_HALVINGS + 1):    # backtrack until the residual drops
+                trial = evaluate(u + du)
+                if trial[2] < err:
+                    break
+                du = 0.5 * du
+            else:
+                break
+            u = u + du
+            res, C, err, rows, F = trial
+        self.last_iterations, self.last_residual_m_s = it, err
+        self._last_u = (float(data.time), tuple(wet), u.copy(), C, F)
+        force, torque = np.empty((k, 3)), np.empty((k, 3))
+        for j, rel in enumerate(rels):
+            f = rows[starts[j]:starts[j] + len(rel)]            # probe 0 of foot j
+            force[j], torque[j] = f.sum(axis=0), _cross(rel, f).sum(axis=0)
+        return force, torque
