@@ -173,3 +173,20 @@ def test_identification_verdicts_flip_and_fits_are_not_measured():
     assert kinds["calibrated servo_speed_deg_s (fit on the flat 7.78 cm/s)"] == "by-construction"
     assert kinds["flat mean speed at the calibrated value (T = 0.5 s)"] == "by-construction"
     assert [r for r in good if r.kind == "not-comparable"][0].holds in (None, "", "n/a")
+
+
+def test_a_trend_with_one_swap_in_four_periods_holds_and_two_swaps_do_not():
+    from dataclasses import replace
+
+    def trend(speeds):
+        ident = _ident(True)
+        P = ident.predictions.copy()
+        for T, v in zip((0.3, 0.5, 0.7, 1.0), speeds):
+            P.loc[f"flat T={T:g}", "mean_speed_cm_s"] = v
+        rows = bc.identification(replace(ident, predictions=P, periods_s=(0.3, 0.5, 0.7, 1.0)))
+        return [r for r in rows if "rises with frequency" in r.claim][0]
+
+    one = trend([1.82, 2.06, 1.70, 1.01])      # rho = 0.8 exactly in ranks
+    assert one.holds in (True, "true") and abs(float(one.ours) - 0.8) < 1e-9
+    two = trend([1.70, 2.06, 1.82, 1.01])      # rho = 0.4
+    assert two.holds in (False, "false")

@@ -280,7 +280,9 @@ def identification(ident) -> list[Row]:
     rho = float(spearmanr(1 / np.array(per), v).statistic) if np.all(np.isfinite(v)) else np.nan
     rows.append(row("predicted: flat speed rises with frequency (Spearman over periods)", "rises",
                     _num(rho, "a run gave no speed"), "rho", kind="measured",
-                    holds=bool(np.isfinite(rho) and rho >= 0.8),
+                    # rank correlations are exact fractions (one swap in four: 0.8) that
+                    # floating point can leave a hair below; compare at 1e-9
+                    holds=bool(np.isfinite(rho) and rho >= 0.8 - 1e-9),
                     note="at the calibrated value; T (s): cm/s = "
                          + ", ".join(f"{T:g}: {x:.2f}" for T, x in zip(per, v))
                          + "; holds if rho >= 0.8 (one run per period)"))
