@@ -21,10 +21,20 @@ def test_straight_table_shape_and_states():
 
 @pytest.mark.parametrize("name", ["left", "right"])
 def test_turn_tables_push_with_one_leg_only(name):
+    # the walking leg pushes (its front cable lets go from F through the half pull f); the
+    # other leg only lifts in place (B on its back cables only together with F in front)
     df = gait.gait(name)
-    pushing = {"left": "cable 2", "right": "cable 5"}[name]
-    idle = {"left": "cable 5", "right": "cable 2"}[name]
-    assert (df[pushing] == "B").any() and not (df[idle] == "B").any()
+    walker, stepper = {"left": ("cable 1", "cable 4"), "right": ("cable 4", "cable 1")}[name]
+    back = {"cable 1": "cable 2", "cable 4": "cable 5"}[stepper]
+    assert (df[walker] == "f").any() and not (df[stepper] == "f").any()
+    assert ((df[back] != "B") | (df[stepper] == "F")).all() and (df[back] == "B").any()
+
+
+@pytest.mark.parametrize("name, sign", [("left", 1), ("right", -1)])
+def test_turns_turn_their_way(name, sign):
+    run = walking.run_walk(walking.WalkConfig(gait=name, period_s=0.5, cycles=3, settle_s=0.5))
+    heading = walking.metrics(run.frame, run.cycle_s, run.stable).heading_deg_per_cycle
+    assert run.stable and sign * heading > 5, heading
 
 
 def test_bad_tables_and_names_are_refused():
