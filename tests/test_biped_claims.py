@@ -190,3 +190,13 @@ def test_a_trend_with_one_swap_in_four_periods_holds_and_two_swaps_do_not():
     assert one.holds in (True, "true") and abs(float(one.ours) - 0.8) < 1e-9
     two = trend([1.70, 2.06, 1.82, 1.01])      # rho = 0.4
     assert two.holds in (False, "false")
+
+
+def test_morris_forward_flips_and_names_the_stiff_cables():
+    ok = pd.DataFrame({"mean_speed_cm_s": [0.5, 1.2, 2.0], "cable_stiffness_n_m": [95, 455, 200]})
+    bad = ok.assign(mean_speed_cm_s=[0.5, -0.2, 2.0])
+    (good,), (fail,) = bc.morris_forward(ok), bc.morris_forward(bad)
+    assert good.kind == "measured" and good.holds in (True, "true")
+    assert fail.holds in (False, "false") and "stiffness >= 455 N/m" in fail.note
+    assert "the 2 runs with softer cables all walk forward" in fail.note
+    assert bc.morris_forward(pd.DataFrame()) == []

@@ -221,6 +221,26 @@ def added_mass(balloon_added_kg: float, half_displaced_kg: float) -> Row:
                note="MuJoCo's fluid models add no added mass; the twin adds it as inertia")
 
 
+def morris_forward(runs: pd.DataFrame) -> list[Row]:
+    """Does the flat walk go forward in every Morris run, that is across the unknowns' whole
+    ranges (measured)? The note says which cable stiffnesses the backward runs had. No row
+    for an empty table."""
+    if not len(runs):
+        return []
+    v = runs["mean_speed_cm_s"].to_numpy(float)
+    back = runs[~(v > 0)]
+    note = f"{len(back)} of {len(runs)} runs at or below 0 cm/s"
+    if len(back) and "cable_stiffness_n_m" in runs:
+        k = runs["cable_stiffness_n_m"].to_numpy(float)
+        note += (f", all with cable stiffness >= {back['cable_stiffness_n_m'].min():.0f} N/m; "
+                 f"the {int((k < back['cable_stiffness_n_m'].min()).sum())} runs with softer "
+                 "cables all walk forward")
+    return [row("flat walk forward across the unknowns' ranges (every Morris run)",
+                "not stated", f"{np.nanmin(v):.2f} to {np.nanmax(v):.2f}", "cm/s",
+                kind="measured", holds=bool(np.all(v > 0)),
+                note=note + "; holds if every run goes forward")]
+
+
 def identification(ident) -> list[Row]:
     """Rows of the identification (:class:`octolib.biped.identify.Identification`): the Morris
     ranking (not-comparable: the paper runs no sensitivity analysis), the calibrated value and
@@ -237,6 +257,7 @@ def identification(ident) -> list[Row]:
         row("most influential unknown on the flat speed (Morris mu*)", "not stated", ident.name,
             "", kind="not-comparable",
             note=f"the paper runs no sensitivity analysis; mu* in cm/s over each range: {ranking}")]
+    rows += morris_forward(ident.morris_runs)
     last = list(ident.values)[-1]
     for name, value in ident.values.items():
         g = ident.grid_runs[name]["mean_speed_cm_s"].to_numpy(float)
