@@ -1,4 +1,5 @@
 """Shared timing helper for the benchmark scripts: repeat, report the median."""
+
 from __future__ import annotations
 
 import statistics

@@ -14,6 +14,7 @@ estimated time of the ``paper`` grid (3,600 gaits x 1,000 steps per robot) on N 
 Usage: .venv/bin/python benchmarks/grid_throughput.py [--kind soft] [--gaits 8]
        [--steps 100] [--repeat 3] [--threads 2] [--solvers]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -24,7 +25,9 @@ import mujoco
 import mujoco.rollout
 import numpy as np
 
-from octolib.snake import twin as snake, grid as snake_grid, rl as snake_rl
+from octolib.snake import grid as snake_grid
+from octolib.snake import rl as snake_rl
+from octolib.snake import twin as snake
 
 
 def median_time(fn, repeat: int) -> float:
@@ -61,7 +64,9 @@ def solvers(a, params, gaits) -> None:
     x0 = np.repeat(snake.initial_state(model)[None], len(gaits), axis=0)
     datas = [mujoco.MjData(model) for _ in range(a.threads)]
     pool = mujoco.rollout.Rollout(nthread=a.threads)
-    combos = [(j, s) for j in (J.mjJAC_DENSE, J.mjJAC_SPARSE) for s in (S.mjSOL_NEWTON, S.mjSOL_PGS)]
+    combos = [
+        (j, s) for j in (J.mjJAC_DENSE, J.mjJAC_SPARSE) for s in (S.mjSOL_NEWTON, S.mjSOL_PGS)
+    ]
     times = {c: [] for c in combos}
     speed = {}
     for _ in range(a.repeat):
@@ -70,19 +75,23 @@ def solvers(a, params, gaits) -> None:
             t = time.perf_counter()
             _, sens = pool.rollout(model, datas, x0, ctrl)
             times[(j, s)].append(time.perf_counter() - t)
-            speed[(j, s)] = np.linalg.norm(sens[:, ::params.substeps, :2], axis=-1).mean()
+            speed[(j, s)] = np.linalg.norm(sens[:, :: params.substeps, :2], axis=-1).mean()
     pool.close()
     nsteps = len(gaits) * ctrl.shape[1]
     ref = speed[(J.mjJAC_DENSE, S.mjSOL_PGS)]
     for (j, s), ts in times.items():
         rate = nsteps / statistics.median(ts)
-        print(f"  {j.name:12s} {s.name:12s}: {rate:9.0f} physics steps/s on {a.threads} threads; "
-              f"mean V {speed[(j, s)]:.6f} ({100 * (speed[(j, s)] / ref - 1):+.4f} % vs dense PGS)")
+        print(
+            f"  {j.name:12s} {s.name:12s}: {rate:9.0f} physics steps/s on {a.threads} threads; "
+            f"mean V {speed[(j, s)]:.6f} ({100 * (speed[(j, s)] / ref - 1):+.4f} % vs dense PGS)"
+        )
     model.opt.jacobian, model.opt.solver = J.mjJAC_DENSE, S.mjSOL_PGS
     best = nsteps / statistics.median(times[(J.mjJAC_DENSE, S.mjSOL_PGS)]) / a.threads
     hours = 3600 * 1000 * params.substeps / best / 3600
-    print(f"  paper grid ({a.kind}, 3,600 gaits x 1,000 steps): {hours:.2f} core-hours; "
-          f"{hours / 2:.2f} h on 2 cores, {60 * hours / 64:.1f} min on a 64-core Ray cluster")
+    print(
+        f"  paper grid ({a.kind}, 3,600 gaits x 1,000 steps): {hours:.2f} core-hours; "
+        f"{hours / 2:.2f} h on 2 cores, {60 * hours / 64:.1f} min on a 64-core Ray cluster"
+    )
 
 
 def main() -> None:
@@ -107,9 +116,11 @@ def main() -> None:
     datas = [mujoco.MjData(engine.model) for _ in range(a.threads)]
     # interleaved repeats (raw, engine, loop, raw, ...) so that load from other processes
     # on a shared machine hits all three alike; medians of each
-    runs = {"raw": lambda: pool.rollout(engine.model, datas, x0, ctrl),
-            "engine": lambda: engine.run(gaits, a.steps),
-            "loop": lambda: python_loop(a.kind, params, gaits, a.steps)}
+    runs = {
+        "raw": lambda: pool.rollout(engine.model, datas, x0, ctrl),
+        "engine": lambda: engine.run(gaits, a.steps),
+        "loop": lambda: python_loop(a.kind, params, gaits, a.steps),
+    }
     times = {k: [] for k in runs}
     for _ in range(a.repeat):
         for k, fn in runs.items():
@@ -117,14 +128,23 @@ def main() -> None:
     t_raw, t_engine, t_loop = (statistics.median(times[k]) for k in ("raw", "engine", "loop"))
     pool.close()
     engine.close()
-    per_min = lambda t: 60 * len(gaits) / t
-    print(f"{a.kind} robot, {len(gaits)} gaits x {a.steps} control steps "
-          f"({a.steps * params.substeps} physics steps), {a.threads} threads, median of {a.repeat}")
+
+    def per_min(t):
+        return 60 * len(gaits) / t
+
+    print(
+        f"{a.kind} robot, {len(gaits)} gaits x {a.steps} control steps "
+        f"({a.steps * params.substeps} physics steps), {a.threads} threads, median of {a.repeat}"
+    )
     print(f"  raw mujoco.rollout : {per_min(t_raw):8.1f} gaits/min")
-    print(f"  octolib engine     : {per_min(t_engine):8.1f} gaits/min  "
-          f"({t_raw / t_engine:.2f}x raw rollout; aim >= 0.9x)")
-    print(f"  Python mj_step loop: {per_min(t_loop):8.1f} gaits/min  "
-          f"(engine is {t_loop / t_engine:.2f}x faster; aim >= 1.7x)")
+    print(
+        f"  octolib engine     : {per_min(t_engine):8.1f} gaits/min  "
+        f"({t_raw / t_engine:.2f}x raw rollout; aim >= 0.9x)"
+    )
+    print(
+        f"  Python mj_step loop: {per_min(t_loop):8.1f} gaits/min  "
+        f"(engine is {t_loop / t_engine:.2f}x faster; aim >= 1.7x)"
+    )
 
     n = a.steps * 2
     env = snake_rl.SnakeSwimEnv(a.kind, "R1", params=params, episode_steps=n + 1)
@@ -140,8 +160,10 @@ def main() -> None:
             mujoco.mj_step(model, data)
 
     t_sim = median_time(raw, a.repeat)
-    print(f"  PPO env            : {n / t_env:8.1f} control steps/s  "
-          f"({t_sim / t_env:.2f}x raw mj_step at {n / t_sim:.1f} control steps/s, one thread)")
+    print(
+        f"  PPO env            : {n / t_env:8.1f} control steps/s  "
+        f"({t_sim / t_env:.2f}x raw mj_step at {n / t_sim:.1f} control steps/s, one thread)"
+    )
 
 
 if __name__ == "__main__":

@@ -14,6 +14,7 @@ every configuration is repeated ``--repeats`` times and the median is reported.
 
 Run: .venv/bin/python benchmarks/sweep_scaling.py [--repeats 3] [--gaits 16] [--steps 300]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -24,15 +25,16 @@ import time
 
 os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
 
-from octolib.snake import twin as snake, grid as snake_grid
 from octolib.biped import speed_trials
 from octolib.core import sweep  # noqa: E402
+from octolib.snake import grid as snake_grid
+from octolib.snake import twin as snake
 
 
 def timed(fn, repeats: int) -> float:
     times = []
     for _ in range(repeats):
-        with tempfile.TemporaryDirectory() as tmp:     # nothing cached is reused
+        with tempfile.TemporaryDirectory() as tmp:  # nothing cached is reused
             os.environ["OCTOLIB_DATA"] = tmp
             t0 = time.perf_counter()
             fn()
@@ -71,20 +73,31 @@ def main() -> None:
     ray2 = sweep.RayExecutor(workers=2)
     ray2.start_local()
     ray_start = time.perf_counter() - t0
-    executors = {"local x1": sweep.LocalExecutor(1), "local x2": sweep.LocalExecutor(2),
-                 "ray x1": sweep.RayExecutor(workers=1), "ray x2": ray2}
+    executors = {
+        "local x1": sweep.LocalExecutor(1),
+        "local x2": sweep.LocalExecutor(2),
+        "ray x1": sweep.RayExecutor(workers=1),
+        "ray x2": ray2,
+    }
     t0 = time.perf_counter()
-    with tempfile.TemporaryDirectory() as tmp:          # warm up: start the worker processes
+    with tempfile.TemporaryDirectory() as tmp:  # warm up: start the worker processes
         os.environ["OCTOLIB_DATA"] = tmp
         for name, ex in executors.items():
-            if name != "local x1":                      # in process: nothing to start
+            if name != "local x1":  # in process: nothing to start
                 trials(ex)
-    print(f"start-up: local Ray {ray_start:.1f} s; warm-up of all executors "
-          f"{time.perf_counter() - t0:.1f} s (not counted below)")
+    print(
+        f"start-up: local Ray {ray_start:.1f} s; warm-up of all executors "
+        f"{time.perf_counter() - t0:.1f} s (not counted below)"
+    )
 
-    for label, fn, limit in ((f"snake grid, {a.gaits} soft gaits x {a.steps} steps, "
-                              f"{a.chunk} a chunk", grid, grid_limit),
-                             (f"walking trials, {a.trials} x 1 cycle", trials, trials_limit)):
+    for label, fn, limit in (
+        (
+            f"snake grid, {a.gaits} soft gaits x {a.steps} steps, {a.chunk} a chunk",
+            grid,
+            grid_limit,
+        ),
+        (f"walking trials, {a.trials} x 1 cycle", trials, trials_limit),
+    ):
         t_limit = timed(limit, a.repeats)
         res = {name: timed(lambda ex=ex: fn(ex), a.repeats) for name, ex in executors.items()}
         print(f"\n{label}\n  limit (one call, one thread, no sweep): {t_limit:.2f} s")

@@ -4,6 +4,7 @@ Usage: python scripts/new_notebook.py SPEC.py OUT.ipynb, where SPEC.py defines `
 list of ("md" | "code" | "parameters", source) pairs. The result has no outputs, a
 ``parameters``-tagged cell and the project's ``octolib`` kernel, as the workbook's conventions ask.
 """
+
 import runpy
 import sys
 
@@ -12,7 +13,11 @@ import nbformat
 
 def build(cells):
     nb = nbformat.v4.new_notebook()
-    nb.metadata["kernelspec"] = {"name": "octolib", "display_name": "octolib (.venv)", "language": "python"}
+    nb.metadata["kernelspec"] = {
+        "name": "octolib",
+        "display_name": "octolib (.venv)",
+        "language": "python",
+    }
     nb.metadata["language_info"] = {"name": "python"}
     for kind, src in cells:
         src = src.strip("\n")

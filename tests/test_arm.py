@@ -1,12 +1,14 @@
 """The soft-arm twin: taper, section stiffness, pull-only cables, settling, directions, media."""
+
 from __future__ import annotations
 
+import mujoco  # noqa: E402
 import numpy as np
 import pytest
 
-from octolib.arm import twin as arm  # first: octolib picks the headless GL backend before mujoco loads
-
-import mujoco  # noqa: E402
+from octolib.arm import (
+    twin as arm,
+)  # first: octolib picks the headless GL backend before mujoco loads
 
 
 @pytest.fixture(scope="module")
@@ -28,12 +30,16 @@ def test_taper_and_section_stiffness_per_disc(air):
     p, m = air.params, air.model
     assert p.n_discs >= 20
     assert p.taper_deg == pytest.approx(5.71, abs=0.02)
-    gid = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{n}_geom") for n in air.handle.disc_bodies]
+    gid = [
+        mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{n}_geom") for n in air.handle.disc_bodies
+    ]
     radii = m.geom_size[gid, 0] * 1e3
     assert np.all(np.diff(radii) < 0), "discs must get thinner towards the tip"
     assert radii[0] == pytest.approx(15 - 10 / p.n_discs / 2, abs=1e-6)
     assert radii[-1] == pytest.approx(5 + 10 / p.n_discs / 2, abs=1e-6)
-    jid = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{n}_bx") for n in air.handle.disc_bodies]
+    jid = [
+        mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{n}_bx") for n in air.handle.disc_bodies
+    ]
     k = m.jnt_stiffness[jid]
     r = p.radius_mm(p.joint_arc_mm()) * 1e-3
     expected = p.young_modulus_pa * np.pi * r**4 / 4 / (p.disc_length_mm * 1e-3)
@@ -73,12 +79,16 @@ def test_single_cables_bend_towards_their_side_120_deg_apart(air):
 def test_cables_2_and_3_mirror_cable_1(air):
     one = air.settle([0.5, 2.5, 2.5])
     two_three = air.settle([2.5, 0.5, 0.5])
-    assert _azimuth_gap(one.bend_azimuth_deg, two_three.bend_azimuth_deg) == pytest.approx(180, abs=3)
+    assert _azimuth_gap(one.bend_azimuth_deg, two_three.bend_azimuth_deg) == pytest.approx(
+        180, abs=3
+    )
     assert two_three.tip_bend_deg == pytest.approx(one.tip_bend_deg, rel=0.15)
 
 
 def test_cables_only_pull(air):
-    acts = [mujoco.mj_name2id(air.model, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in air.handle.actuators]
+    acts = [
+        mujoco.mj_name2id(air.model, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in air.handle.actuators
+    ]
     assert np.all(air.model.actuator_forcerange[acts, 1] == 0)
     with pytest.raises(ValueError, match="cables only pull"):
         air.set_pull_mm([-1, 0, 0])
@@ -91,7 +101,9 @@ def test_not_settled_is_flagged(air):
 
 
 def test_pulse_out_of_range_names_the_servo(air):
-    with pytest.raises(ValueError, match=r"servo 2 pulse 2\.7 ms is outside the servo range 0\.5-2\.5"):
+    with pytest.raises(
+        ValueError, match=r"servo 2 pulse 2\.7 ms is outside the servo range 0\.5-2\.5"
+    ):
         air.settle([1.0, 2.7, 1.0])
     with pytest.raises(ValueError, match="expected 3 pulses"):
         air.settle([1.0, 2.0])
@@ -118,13 +130,17 @@ def test_builder_adds_arms_to_an_existing_body():
     platform = spec.worldbody.add_body(name="platform", pos=[0, 0, 0.3])
     platform.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.05, 0.05, 0.01])
     leg = arm.ArmParams(length_mm=150, base_radius_mm=15, tip_radius_mm=5)
-    hs = [arm.add_arm(platform, leg, prefix=p, pos_m=[x, 0, 0], spec=spec)
-          for p, x in (("leg1", -0.03), ("leg2", 0.03))]
+    hs = [
+        arm.add_arm(platform, leg, prefix=p, pos_m=[x, 0, 0], spec=spec)
+        for p, x in (("leg1", -0.03), ("leg2", 0.03))
+    ]
     model = spec.compile()
     assert model.ntendon == 6 and model.nu == 6
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
-    tip = data.site_xpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, hs[1].centerline_sites[-1])]
+    tip = data.site_xpos[
+        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, hs[1].centerline_sites[-1])
+    ]
     np.testing.assert_allclose(tip, [0.03, 0, 0.3 - 0.15], atol=1e-9)
     assert leg.taper_deg == pytest.approx(7.63, abs=0.01)
     rest = arm.cable_rest_lengths_m(model, hs[0])

@@ -1,9 +1,10 @@
 """octolib.arm.claims: every measured verdict flips on crafted inputs; kinds are honest."""
+
 import numpy as np
 import pandas as pd
-import pytest
 
-from octolib.arm import claims, forward_model as fm
+from octolib.arm import claims
+from octolib.arm import forward_model as fm
 
 
 def by_claim(rows, text):
@@ -16,15 +17,28 @@ def by_claim(rows, text):
 def media(water_rise=0.3, air_rise=0.2, water_bend=(10, 26), air_bend=(9, 25)):
     rows = []
     for med, rise, bends in (("water", water_rise, water_bend), ("air", air_rise, air_bend)):
-        for x1, b in zip((1.5, 0.5), bends):
-            rows.append({"medium": med, "x1_ms": x1, "rise_time_s": rise, "settle_time_s": rise * 2,
-                         "tip_bend_deg": b})
+        for x1, b in zip((1.5, 0.5), bends, strict=False):
+            rows.append(
+                {
+                    "medium": med,
+                    "x1_ms": x1,
+                    "rise_time_s": rise,
+                    "settle_time_s": rise * 2,
+                    "tip_bend_deg": b,
+                }
+            )
     return pd.DataFrame(rows)
 
 
 def bending(gaps=(120, 121, 119), mirror=(10.0, 190.0), bends=(25.0, 24.5), m=None):
-    return claims.arm_bending(dict(zip(("1-2", "2-3", "3-1"), gaps)), bends[0], mirror[0],
-                              bends[1], mirror[1], media() if m is None else m)
+    return claims.arm_bending(
+        dict(zip(("1-2", "2-3", "3-1"), gaps, strict=False)),
+        bends[0],
+        mirror[0],
+        bends[1],
+        mirror[1],
+        media() if m is None else m,
+    )
 
 
 def test_servo_rows_are_checks():
@@ -53,10 +67,23 @@ def test_bending_verdicts_flip():
 def stereo(err=0.3, tip_steps=(1, 3, 3, 1)):
     tip = np.cumsum(np.r_[0, tip_steps])[:, None] * np.array([[1.0, 0, 0]])
     drops = pd.DataFrame({"reason": ["kept"], "poses": [10]})
-    return claims.stereo_chain(0.2, 10, (640, 480), {"focal_max_rel_err_pct": 0.1,
-                               "focal_max_abs_err_px": 0.5, "focal_true_px": 580.0,
-                               "baseline_err_mm": 0.1, "baseline_mm": 80.1}, 80.0,
-                               np.full((10, 5), err), 12, drops, tip)
+    return claims.stereo_chain(
+        0.2,
+        10,
+        (640, 480),
+        {
+            "focal_max_rel_err_pct": 0.1,
+            "focal_max_abs_err_px": 0.5,
+            "focal_true_px": 580.0,
+            "baseline_err_mm": 0.1,
+            "baseline_mm": 80.1,
+        },
+        80.0,
+        np.full((10, 5), err),
+        12,
+        drops,
+        tip,
+    )
 
 
 def test_stereo_verdicts_flip():
@@ -71,10 +98,28 @@ def table(mlp=0.5, pcc=2.0):
     rows = []
     for model, rmse in (("MLP 7x64", mlp), ("PCC", pcc)):
         for against in ("measured", "true"):
-            rows.append({"model": model, "against": against, "rmse_mm": rmse, "tip_mean_mm": rmse,
-                         "tip_p95_mm": rmse, "r2": 0.99, "accuracy": 0.9})
-    rows.append({"model": "stereo measurement itself", "against": "true", "rmse_mm": 0.2,
-                 "tip_mean_mm": 0.2, "tip_p95_mm": 0.3, "r2": 1.0, "accuracy": 1.0})
+            rows.append(
+                {
+                    "model": model,
+                    "against": against,
+                    "rmse_mm": rmse,
+                    "tip_mean_mm": rmse,
+                    "tip_p95_mm": rmse,
+                    "r2": 0.99,
+                    "accuracy": 0.9,
+                }
+            )
+    rows.append(
+        {
+            "model": "stereo measurement itself",
+            "against": "true",
+            "rmse_mm": 0.2,
+            "tip_mean_mm": 0.2,
+            "tip_p95_mm": 0.3,
+            "r2": 1.0,
+            "accuracy": 1.0,
+        }
+    )
     return pd.DataFrame(rows)
 
 
@@ -88,31 +133,49 @@ def test_data_model_verdicts_flip_and_read_backs_are_not_measured():
     assert by_claim(rows, "architecture").kind == "by-construction"
     assert by_claim(rows, "split").kind == "by-construction"
     assert by_claim(rows, "lower than the analytic PCC").held is True
-    assert by_claim(claims.data_model(cfg, cfg, 85, 15, table(mlp=3.0), arch()),
-                    "lower than the analytic PCC").held is False
+    assert (
+        by_claim(
+            claims.data_model(cfg, cfg, 85, 15, table(mlp=3.0), arch()),
+            "lower than the analytic PCC",
+        ).held
+        is False
+    )
     assert by_claim(rows, "saturates").held is True
-    assert by_claim(claims.data_model(cfg, cfg, 85, 15, table(), arch(ref=0.7)),
-                    "saturates").held is False
+    assert (
+        by_claim(claims.data_model(cfg, cfg, 85, 15, table(), arch(ref=0.7)), "saturates").held
+        is False
+    )
     no_ref = claims.data_model(cfg, cfg, 85, 15, table(), arch().assign(depth=[5, 9]))
     assert by_claim(no_ref, "saturates").held is None
 
 
 # ---- 03 -----------------------------------------------------------------------------------
 def summary(greedy=1.0, inverse=1.0, dqn=0.9, random=0.05, inverse_err=0.2, n=100):
-    s = pd.DataFrame({"success_rate": [random, greedy, inverse, dqn],
-                      "median_final_error_mm": [7.0, 0.9, inverse_err, 0.95],
-                      "mean_steps": [60, 15, 1, 20], "median_ms_per_target": [3, 4, 10, 2],
-                      "episodes": [n] * 4},
-                     index=pd.Index(["random", "greedy", "inverse", "DQN"], name="controller"))
+    s = pd.DataFrame(
+        {
+            "success_rate": [random, greedy, inverse, dqn],
+            "median_final_error_mm": [7.0, 0.9, inverse_err, 0.95],
+            "mean_steps": [60, 15, 1, 20],
+            "median_ms_per_target": [3, 4, 10, 2],
+            "episodes": [n] * 4,
+        },
+        index=pd.Index(["random", "greedy", "inverse", "DQN"], name="controller"),
+    )
     return s
 
 
 def posture_rows(model=None, twin=None, twin_model=None, variants=None):
-    return claims.posture(summary() if model is None else model,
-                          summary(n=3) if twin is None else twin,
-                          summary(n=3) if twin_model is None else twin_model,
-                          {"noise": summary()} if variants is None else variants,
-                          0.93, 1.05, 3.0, 0.35, 60)
+    return claims.posture(
+        summary() if model is None else model,
+        summary(n=3) if twin is None else twin,
+        summary(n=3) if twin_model is None else twin_model,
+        {"noise": summary()} if variants is None else variants,
+        0.93,
+        1.05,
+        3.0,
+        0.35,
+        60,
+    )
 
 
 def test_posture_verdicts_flip():
@@ -124,8 +187,12 @@ def test_posture_verdicts_flip():
     assert by_claim(rows, "best baseline").held is False
     assert by_claim(posture_rows(model=summary(dqn=1.0)), "best baseline").held is True
     assert by_claim(rows, "DQN beats greedy search: noise").held is False
-    assert by_claim(posture_rows(variants={"noise": summary(greedy=0.5)}),
-                    "DQN beats greedy search: noise").held is True
+    assert (
+        by_claim(
+            posture_rows(variants={"noise": summary(greedy=0.5)}), "DQN beats greedy search: noise"
+        ).held
+        is True
+    )
     assert by_claim(rows, "carries over to the twin").held is True
     assert by_claim(posture_rows(twin=summary(inverse=0.3, n=3)), "carries over").held is False
 

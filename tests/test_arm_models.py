@@ -2,7 +2,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from octolib.arm import twin as arm, dataset as arm_dataset, models as arm_models, pcc, servo
+from octolib.arm import dataset as arm_dataset
+from octolib.arm import models as arm_models
+from octolib.arm import pcc, servo
+from octolib.arm import twin as arm
 
 
 def crafted_dataset(n=60, seed=0) -> pd.DataFrame:
@@ -53,6 +56,7 @@ def test_pin_offsets_face_the_cameras():
 
 def test_target_pool_is_the_test_split_plus_usable_fresh_poses():
     from octolib.arm import forward_model as fm
+
     df = crafted_dataset(40)
     data = arm_models.arrays(df, "h")
     train, test = fm.split_indices(len(data.pulses_ms), 0.15, 0)
@@ -60,13 +64,14 @@ def test_target_pool_is_the_test_split_plus_usable_fresh_poses():
     fresh = crafted_dataset(6, seed=1).assign(kind="fresh")
     fresh.loc[2, "usable"] = False
     from octolib.arm import posture_control
+
     pool = posture_control.target_pool(fitted, fresh)
     assert len(pool) == len(test) + 5
     assert list(pool.source).count("fresh") == 5
     # no training pose among the targets, and targets are the measured markers
     train_pulls = {tuple(p) for p in data.pulls_mm[train]}
     assert not any(tuple(p) in train_pulls for p in pool.pulls_mm)
-    np.testing.assert_allclose(pool.measured_mm[:len(test)], data.measured_mm[test])
+    np.testing.assert_allclose(pool.measured_mm[: len(test)], data.measured_mm[test])
     assert not np.allclose(pool.measured_mm, pool.true_mm)  # measurement noise kept
 
 

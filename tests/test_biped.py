@@ -1,4 +1,5 @@
 """The biped twin: mass, buoyancy, geometry, leg calibration, floors, bad input."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -20,11 +21,14 @@ def test_buoyancy_budget_balances_to_the_wet_weight(flat):
     b = flat.buoyancy_budget()
     assert b.weight_n == pytest.approx(0.4 * biped.G)
     # two 3.5 cm balloons in water lift rho * 2 * 4/3 pi r^3 * g = 3.52 N
-    assert b.paper_balloon_lift_n == pytest.approx(998 * 2 * 4 / 3 * np.pi * 0.035**3 * 9.81, rel=1e-9)
+    assert b.paper_balloon_lift_n == pytest.approx(
+        998 * 2 * 4 / 3 * np.pi * 0.035**3 * 9.81, rel=1e-9
+    )
     assert b.paper_balloon_lift_n == pytest.approx(3.52, abs=0.01)
     assert b.wet_weight_n == pytest.approx(biped.BipedParams().wet_weight_n, abs=1e-6)
-    assert b.legs_lift_n + b.platform_lift_n + b.balloon_lift_n + b.wet_weight_n == \
-        pytest.approx(b.weight_n)
+    assert b.legs_lift_n + b.platform_lift_n + b.balloon_lift_n + b.wet_weight_n == pytest.approx(
+        b.weight_n
+    )
     # with full 3.5 cm balloons the 0.4 kg robot would float (the paper's budget ignores
     # the water the legs and the platform displace)
     assert b.paper_wet_weight_n < 0
@@ -47,8 +51,7 @@ def test_height_is_about_0p2_m(flat):
 
 
 @pytest.mark.parametrize("reading,mirror_tol_deg", [("tangent", 1.5), ("chord", 2.0)])
-def test_one_cable_32_mm_bends_the_leg_about_25_deg_and_2_plus_3_mirror_it(reading,
-                                                                          mirror_tol_deg):
+def test_one_cable_32_mm_bends_the_leg_about_25_deg_and_2_plus_3_mirror_it(reading, mirror_tol_deg):
     # the stiffer chord-fitted cables compress the leg more when two pull at once, so the
     # 2+3 bend falls about 1.7 deg short of the cable-1 bend (shown in notebook 04)
     leg = biped.leg_params(reading)
@@ -57,12 +60,12 @@ def test_one_cable_32_mm_bends_the_leg_about_25_deg_and_2_plus_3_mirror_it(readi
     assert bend1 == pytest.approx(25, abs=1.5)
     assert bend23 == pytest.approx(bend1, abs=mirror_tol_deg)
     assert abs(((az23 - az1) % 360) - 180) < 2
-    assert abs(az1) < 2    # cable 1 bends towards +x, the robot's front
+    assert abs(az1) < 2  # cable 1 bends towards +x, the robot's front
 
 
 @pytest.mark.parametrize("floor", biped.FLOORS)
 def test_floor_variants_build_and_stand(floor):
-    import mujoco
+
     twin = biped.BipedTwin(floor=floor)
     twin.set_pull_mm([4, 0, 0, 4, 0, 0])
     for _ in range(500):

@@ -1,5 +1,6 @@
 """Water's added mass on the biped: a balloon pushed in still water feels half its displaced
 water; MuJoCo's own fluid models add none; the added mass changes inertia, not weight."""
+
 from __future__ import annotations
 
 import mujoco

@@ -1,39 +1,67 @@
 """octolib.biped.claims: every measured verdict holds on one crafted input and fails on another;
 read-backs are never measured."""
+
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-import pytest
 
-from octolib.biped import claims as bc, speed_trials as st
+from octolib.biped import claims as bc
+from octolib.biped import speed_trials as st
 from octolib.biped.twin import BuoyancyBudget, LegStroke
 
 
 def _metrics(**over):
-    base = dict(mean_speed_cm_s=7.5, max_speed_cm_s=12.0, distance_per_cycle_cm=14.0,
-                com_fluctuation_cm=0.65, cycles_over_0p8m=5.6, crossed_0p8m=False,
-                heading_deg_per_cycle=0.1, lateral_drift_cm=0.0, max_tilt_deg=5.0, stable=True)
+    base = dict(
+        mean_speed_cm_s=7.5,
+        max_speed_cm_s=12.0,
+        distance_per_cycle_cm=14.0,
+        com_fluctuation_cm=0.65,
+        cycles_over_0p8m=5.6,
+        crossed_0p8m=False,
+        heading_deg_per_cycle=0.1,
+        lateral_drift_cm=0.0,
+        max_tilt_deg=5.0,
+        stable=True,
+    )
     base.update(over)
     return base
 
 
 def _M(good: bool):
     if good:
-        rows = {"flat": _metrics(), "flat_T0.3": _metrics(mean_speed_cm_s=6.0),
-                "sand": _metrics(mean_speed_cm_s=5.2, distance_per_cycle_cm=10.0,
-                                 com_fluctuation_cm=0.95, cycles_over_0p8m=8.0),
-                "left": _metrics(heading_deg_per_cycle=5.0),
-                "right": _metrics(heading_deg_per_cycle=-5.0)}
+        rows = {
+            "flat": _metrics(),
+            "flat_T0.3": _metrics(mean_speed_cm_s=6.0),
+            "sand": _metrics(
+                mean_speed_cm_s=5.2,
+                distance_per_cycle_cm=10.0,
+                com_fluctuation_cm=0.95,
+                cycles_over_0p8m=8.0,
+            ),
+            "left": _metrics(heading_deg_per_cycle=5.0),
+            "right": _metrics(heading_deg_per_cycle=-5.0),
+        }
     else:
-        rows = {"flat": _metrics(mean_speed_cm_s=1.0, max_speed_cm_s=3.0, distance_per_cycle_cm=2.0,
-                                 com_fluctuation_cm=0.2, cycles_over_0p8m=40.0,
-                                 heading_deg_per_cycle=9.0),
-                "flat_T0.3": _metrics(mean_speed_cm_s=1.0),
-                "sand": _metrics(mean_speed_cm_s=2.0, distance_per_cycle_cm=3.0,
-                                 com_fluctuation_cm=0.2, cycles_over_0p8m=30.0),
-                "left": _metrics(heading_deg_per_cycle=-5.0),
-                "right": _metrics(heading_deg_per_cycle=5.0)}
+        rows = {
+            "flat": _metrics(
+                mean_speed_cm_s=1.0,
+                max_speed_cm_s=3.0,
+                distance_per_cycle_cm=2.0,
+                com_fluctuation_cm=0.2,
+                cycles_over_0p8m=40.0,
+                heading_deg_per_cycle=9.0,
+            ),
+            "flat_T0.3": _metrics(mean_speed_cm_s=1.0),
+            "sand": _metrics(
+                mean_speed_cm_s=2.0,
+                distance_per_cycle_cm=3.0,
+                com_fluctuation_cm=0.2,
+                cycles_over_0p8m=30.0,
+            ),
+            "left": _metrics(heading_deg_per_cycle=-5.0),
+            "right": _metrics(heading_deg_per_cycle=5.0),
+        }
     return pd.DataFrame(rows).T
 
 
@@ -42,7 +70,10 @@ def _measured(rows):
 
 
 def test_walking_verdicts_flip():
-    good, bad = _measured(bc.walking(_M(True), 0.5, 0.3)), _measured(bc.walking(_M(False), 0.5, 0.3))
+    good, bad = (
+        _measured(bc.walking(_M(True), 0.5, 0.3)),
+        _measured(bc.walking(_M(False), 0.5, 0.3)),
+    )
     assert set(good) == set(bad) and len(good) == 14
     assert all(v == "true" for v in good.values()), good
     assert all(v == "false" for v in bad.values()), bad
@@ -53,14 +84,35 @@ def test_within_is_relative_and_rejects_nan():
 
 
 def _stroke(bound_cm):
-    return LegStroke("chord", 455.0, 80.0, 25.0, (8, 0, -149), (56, 0, -120), (-52, 0, -120),
-                     bound_cm * 5, bound_cm * 3, 30.0, 30.0, bound_cm, bound_cm * 0.6)
+    return LegStroke(
+        "chord",
+        455.0,
+        80.0,
+        25.0,
+        (8, 0, -149),
+        (56, 0, -120),
+        (-52, 0, -120),
+        bound_cm * 5,
+        bound_cm * 3,
+        30.0,
+        30.0,
+        bound_cm,
+        bound_cm * 0.6,
+    )
 
 
 def test_design_rows_are_read_backs_or_checks():
     budget = BuoyancyBudget(0.4, 3.92, 0.5, 0.3, 3.0, 3.52, 0.1, 33.0, -0.4)
-    rows = bc.design(0.4, 0.2, budget, 25.0, "chord", 180.0, 23.3,
-                     {"chord": _stroke(21.6), "tangent": _stroke(7.8)})
+    rows = bc.design(
+        0.4,
+        0.2,
+        budget,
+        25.0,
+        "chord",
+        180.0,
+        23.3,
+        {"chord": _stroke(21.6), "tangent": _stroke(7.8)},
+    )
     assert {r.kind for r in rows} <= {"by-construction", "check"}
     bound = {r.claim: r.holds for r in rows if "no-slip bound" in r.claim}
     assert list(bound.values()) == ["true", "false"]
@@ -69,18 +121,26 @@ def test_design_rows_are_read_backs_or_checks():
 def _servo_runs(v05, v10, clear=True):
     rows = []
     for T, vs in ((0.5, v05), (1.0, v10)):
-        for s, v in zip((187.5, 375.0, 750.0, np.inf), vs):
-            rows.append({"period_s": T, "servo_speed_deg_s": s, "mean_speed_cm_s": v,
-                         "late_on_floor_share": 0.0 if clear else 0.6,
-                         "on_floor_share": 0.1 if clear else 0.7,
-                         "min_clearance_mm": 5.0 if clear else -1.0})
+        for s, v in zip((187.5, 375.0, 750.0, np.inf), vs, strict=False):
+            rows.append(
+                {
+                    "period_s": T,
+                    "servo_speed_deg_s": s,
+                    "mean_speed_cm_s": v,
+                    "late_on_floor_share": 0.0 if clear else 0.6,
+                    "on_floor_share": 0.1 if clear else 0.7,
+                    "min_clearance_mm": 5.0 if clear else -1.0,
+                }
+            )
     return pd.DataFrame(rows)
 
 
 def test_servo_robustness_verdicts_flip():
     good = _measured(bc.servo_robustness(_servo_runs([-1, 3, 3.5, 4], [1, 2, 2.5, 2]), 375.0))
     # backwards at ideal servos (0.5 s), less than half the speed kept (1.0 s), feet dragging
-    bad = _measured(bc.servo_robustness(_servo_runs([1, 3, 2, -0.5], [1, 4, 1.5, 1.0], False), 375.0))
+    bad = _measured(
+        bc.servo_robustness(_servo_runs([1, 3, 2, -0.5], [1, 4, 1.5, 1.0], False), 375.0)
+    )
     assert set(good) == set(bad) and len(good) == 4
     assert all(v == "true" for v in good.values()), good
     assert all(v == "false" for v in bad.values()), bad
@@ -93,21 +153,42 @@ def _trials(slope, sand_offset, unstable=0):
         for T in (0.3, 0.5, 0.7, 1.0):
             for k in range(5):
                 v = slope / T + (sand_offset if floor == "sand" else 0) + rng.normal(0, 0.05)
-                rows.append({"floor": floor, "period_s": T, "trial": k, "stable": True,
-                             "mean_speed_cm_s": v, "distance_per_cycle_cm": v * 4 * T})
+                rows.append(
+                    {
+                        "floor": floor,
+                        "period_s": T,
+                        "trial": k,
+                        "stable": True,
+                        "mean_speed_cm_s": v,
+                        "distance_per_cycle_cm": v * 4 * T,
+                    }
+                )
     df = pd.DataFrame(rows)
-    df.loc[:unstable - 1, "stable"] = False
+    df.loc[: unstable - 1, "stable"] = False
     return df
 
 
 def _speed_rows(trials):
     summ = st.summarize(trials, "loo")
     trends = {f: st.speed_trend(trials, f) for f in ("flat", "sand")}
-    fits = {f: (st.fit_line(g.frequency_hz, g.mean_speed_cm_s, True),
-                st.fit_line(g.frequency_hz, g.mean_speed_cm_s, False))
-            for f, g in summ.groupby("floor")}
-    return bc.speed_frequency(summ, trends, fits, {"classic": 0, "loo": 0},
-                              int(trials.stable.sum()), int((~trials.stable).sum()), 5, 2.85, 5)
+    fits = {
+        f: (
+            st.fit_line(g.frequency_hz, g.mean_speed_cm_s, True),
+            st.fit_line(g.frequency_hz, g.mean_speed_cm_s, False),
+        )
+        for f, g in summ.groupby("floor")
+    }
+    return bc.speed_frequency(
+        summ,
+        trends,
+        fits,
+        {"classic": 0, "loo": 0},
+        int(trials.stable.sum()),
+        int((~trials.stable).sum()),
+        5,
+        2.85,
+        5,
+    )
 
 
 def test_speed_frequency_verdicts_flip():
@@ -134,7 +215,10 @@ def test_sand_slower_is_one_definition():
 
 
 def test_added_mass_check_flips():
-    assert bc.added_mass(0.0896, 0.0896).holds == "true" and bc.added_mass(0.0896, 0.0896).kind == "check"
+    assert (
+        bc.added_mass(0.0896, 0.0896).holds == "true"
+        and bc.added_mass(0.0896, 0.0896).kind == "check"
+    )
     assert bc.added_mass(0.0, 0.0896).holds == "false"
 
 
@@ -145,22 +229,51 @@ def _ident(good: bool):
         return {"mean_speed_cm_s": v, "distance_per_cycle_cm": d, "com_fluctuation_cm": dz}
 
     if good:
-        preds = {"flat T=0.3": r(9.0, 10.8, 0.60), "flat T=0.5": r(7.8, 15.6, 0.66),
-                 "flat T=1": r(4.0, 16.0, 0.7), "sand": r(5.2, 10.2, 0.95),
-                 "sand lo": r(5.5, 6.6, 0.9), "sand hi": r(4.9, 5.9, 1.0)}
+        preds = {
+            "flat T=0.3": r(9.0, 10.8, 0.60),
+            "flat T=0.5": r(7.8, 15.6, 0.66),
+            "flat T=1": r(4.0, 16.0, 0.7),
+            "sand": r(5.2, 10.2, 0.95),
+            "sand lo": r(5.5, 6.6, 0.9),
+            "sand hi": r(4.9, 5.9, 1.0),
+        }
     else:
-        preds = {"flat T=0.3": r(1.0, 1.2, 0.60), "flat T=0.5": r(4.0, 8.0, 0.2),
-                 "flat T=1": r(2.0, 8.0, 0.7), "sand": r(1.5, 1.8, 0.3),
-                 "sand lo": r(1.2, 1.4, 0.3), "sand hi": r(1.6, 1.9, 0.3)}
+        preds = {
+            "flat T=0.3": r(1.0, 1.2, 0.60),
+            "flat T=0.5": r(4.0, 8.0, 0.2),
+            "flat T=1": r(2.0, 8.0, 0.7),
+            "sand": r(1.5, 1.8, 0.3),
+            "sand lo": r(1.2, 1.4, 0.3),
+            "sand hi": r(1.6, 1.9, 0.3),
+        }
     P = pd.DataFrame(preds).T
-    idx = pd.DataFrame([{"output": "mean_speed_cm_s", "unknown": n, "mu_star": 3.0 - i,
-                         "mu": 0.0, "sigma": 0.1, "mu_star_conf": 0.1, "rank": i + 1}
-                        for i, n in enumerate(identify.FLAT_UNKNOWNS)])
+    idx = pd.DataFrame(
+        [
+            {
+                "output": "mean_speed_cm_s",
+                "unknown": n,
+                "mu_star": 3.0 - i,
+                "mu": 0.0,
+                "sigma": 0.1,
+                "mu_star_conf": 0.1,
+                "rank": i + 1,
+            }
+            for i, n in enumerate(identify.FLAT_UNKNOWNS)
+        ]
+    )
     grid = np.array([200.0, 450.0, 1000.0])
     gr = pd.DataFrame({"mean_speed_cm_s": [3.0, 8.0, 1.0]})
-    return identify.Identification(pd.DataFrame(), pd.DataFrame(), idx, {"servo_speed_deg_s": 430.0},
-                                   {"servo_speed_deg_s": grid}, {"servo_speed_deg_s": gr}, good, P,
-                                   (0.3, 0.5, 1.0))
+    return identify.Identification(
+        pd.DataFrame(),
+        pd.DataFrame(),
+        idx,
+        {"servo_speed_deg_s": 430.0},
+        {"servo_speed_deg_s": grid},
+        {"servo_speed_deg_s": gr},
+        good,
+        P,
+        (0.3, 0.5, 1.0),
+    )
 
 
 def test_identification_verdicts_flip_and_fits_are_not_measured():
@@ -181,14 +294,14 @@ def test_a_trend_with_one_swap_in_four_periods_holds_and_two_swaps_do_not():
     def trend(speeds):
         ident = _ident(True)
         P = ident.predictions.copy()
-        for T, v in zip((0.3, 0.5, 0.7, 1.0), speeds):
+        for T, v in zip((0.3, 0.5, 0.7, 1.0), speeds, strict=False):
             P.loc[f"flat T={T:g}", "mean_speed_cm_s"] = v
         rows = bc.identification(replace(ident, predictions=P, periods_s=(0.3, 0.5, 0.7, 1.0)))
         return [r for r in rows if "rises with frequency" in r.claim][0]
 
-    one = trend([1.82, 2.06, 1.70, 1.01])      # rho = 0.8 exactly in ranks
+    one = trend([1.82, 2.06, 1.70, 1.01])  # rho = 0.8 exactly in ranks
     assert one.holds in (True, "true") and abs(float(one.ours) - 0.8) < 1e-9
-    two = trend([1.70, 2.06, 1.82, 1.01])      # rho = 0.4
+    two = trend([1.70, 2.06, 1.82, 1.01])  # rho = 0.4
     assert two.holds in (False, "false")
 
 

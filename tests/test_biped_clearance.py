@@ -1,4 +1,5 @@
 """Swing-foot clearance measured on crafted frames, and the swing mask of the gait tables."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -13,11 +14,17 @@ def _frame(on1, clear1, n=400, cycle_s=1.0):
     phase = (t % cycle_s) / cycle_s
     sw1 = phase < 0.5
     sw2 = ~sw1
-    df = pd.DataFrame({"t_s": t, "leg1_swing": sw1, "leg2_swing": sw2,
-                       "leg1_on_floor": np.where(sw1, on1(phase), True),
-                       "leg2_on_floor": np.where(sw2, False, True),
-                       "foot1_clear_m": np.where(sw1, clear1(phase), 0.0),
-                       "foot2_clear_m": np.where(sw2, 0.02, 0.0)})
+    df = pd.DataFrame(
+        {
+            "t_s": t,
+            "leg1_swing": sw1,
+            "leg2_swing": sw2,
+            "leg1_on_floor": np.where(sw1, on1(phase), True),
+            "leg2_on_floor": np.where(sw2, False, True),
+            "foot1_clear_m": np.where(sw1, clear1(phase), 0.0),
+            "foot2_clear_m": np.where(sw2, 0.02, 0.0),
+        }
+    )
     return df
 
 
@@ -68,8 +75,10 @@ def test_sweep_runs_gives_one_row_per_config_in_order(tmp_path, monkeypatch):
     monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
     from octolib.core import sweep
 
-    cfgs = {"b": walking.WalkConfig(period_s=0.3, cycles=1, settle_s=0.2),
-            "a": walking.WalkConfig(period_s=0.3, cycles=1, settle_s=0.2, servo_speed_deg_s=np.inf)}
+    cfgs = {
+        "b": walking.WalkConfig(period_s=0.3, cycles=1, settle_s=0.2),
+        "a": walking.WalkConfig(period_s=0.3, cycles=1, settle_s=0.2, servo_speed_deg_s=np.inf),
+    }
     out = walking.sweep_runs("t_runs", cfgs, executor=sweep.make("local", 1), progress=False)
     assert list(out["label"]) == ["b", "a"]
     assert np.isinf(out["servo_speed_deg_s"].iloc[1])
@@ -90,7 +99,12 @@ def test_a_swing_cut_by_the_end_of_the_record_does_not_count():
 
 def test_the_default_gait_lifts_before_it_swings_and_pushes_without_a_back_bend():
     t = gait.gait(gait.DEFAULT_GAIT)
-    assert gait.swing_mask(t).tolist() == [[True, False], [True, False], [False, True], [False, True]]
+    assert gait.swing_mask(t).tolist() == [
+        [True, False],
+        [True, False],
+        [False, True],
+        [False, True],
+    ]
     assert "B" not in set(t[["cable 2", "cable 3"]].iloc[[1, 2, 3]].to_numpy().ravel())
     assert list(t.iloc[0]) == list("FBBfOO")
     p = gait.pulls_mm(t, 32.0, 4.0)

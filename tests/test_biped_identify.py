@@ -1,16 +1,25 @@
 """octolib.biped.identify: unknowns, Morris screening (SALib) and the one-number calibration."""
+
 import numpy as np
 import pandas as pd
 import pytest
 
-from octolib.biped import identify, twin as biped, walking
+from octolib.biped import identify, walking
+from octolib.biped import twin as biped
 
 
 def test_unknowns_map_onto_the_walk_config():
     base = walking.WalkConfig()
-    cfg = identify.with_unknowns(base, {"servo_speed_deg_s": 500, "floor_friction": 1.0,
-                                        "cable_stiffness_n_m": 200, "added_mass_scale": 0.5,
-                                        "sand_scale": 1.5})
+    cfg = identify.with_unknowns(
+        base,
+        {
+            "servo_speed_deg_s": 500,
+            "floor_friction": 1.0,
+            "cable_stiffness_n_m": 200,
+            "added_mass_scale": 0.5,
+            "sand_scale": 1.5,
+        },
+    )
     assert cfg.servo_speed_deg_s == 500 and cfg.sand_scale == 1.5
     assert cfg.friction_scale * biped.floor_params("flat").friction == pytest.approx(1.0)
     assert cfg.params.leg.cable_stiffness_n_m == 200 and cfg.params.added_mass_scale == 0.5
@@ -23,7 +32,7 @@ def test_defaults_lie_inside_their_ranges_and_log_grid_is_geometric():
         assert u.lo <= u.default <= u.hi, u.name
     g = identify.calibration_grid("servo_speed_deg_s", 3)
     assert len(g) == 4 and g[0] == pytest.approx(200) and g[-1] == pytest.approx(1000)
-    assert g[1] == 375.0 and g[2] == pytest.approx(np.sqrt(200 * 1000))   # default included
+    assert g[1] == 375.0 and g[2] == pytest.approx(np.sqrt(200 * 1000))  # default included
 
 
 def test_morris_ranks_a_known_function():

@@ -1,9 +1,11 @@
 """Granular resistive forces (RFT, Li, Zhang & Goldman 2013) on the biped's feet."""
+
 import mujoco
 import numpy as np
 import pytest
 
-from octolib.biped import sand, twin as biped
+from octolib.biped import sand
+from octolib.biped import twin as biped
 
 MED = sand.SandMedium()
 
@@ -31,8 +33,12 @@ def test_submerged_scale_is_buoyancy_reduced():
 def test_plate_pushed_down_meets_force_proportional_to_depth():
     area = 1e-4
     depths = np.array([0.002, 0.004, 0.008])
-    f = np.array([sand.element_forces([[0, 0, -1]], [[0, 0, -0.05]], [d], [area], MED,
-                                      fade=False)[0] for d in depths])
+    f = np.array(
+        [
+            sand.element_forces([[0, 0, -1]], [[0, 0, -0.05]], [d], [area], MED, fade=False)[0]
+            for d in depths
+        ]
+    )
     # published slope: alpha_z(0, pi/2) = zeta (generic value 1), per unit area
     assert np.allclose(f[:, 2] / depths, MED.zeta_n_m3 * area, rtol=1e-12)
     assert np.allclose(f[:, :2], 0, atol=1e-15)
@@ -83,7 +89,7 @@ def test_standing_twin_is_carried_by_the_sand_and_deterministic():
     wet = biped.BipedTwin(biped.BipedParams(), "flat").buoyancy_budget().wet_weight_n
     assert f1[:, 2].sum() == pytest.approx(wet, rel=0.2)
     layer = biped.floor_params("sand").layer_m
-    assert np.all(c1 < 0) and np.all(c1 > -layer)    # sunk in, above the rigid bottom
+    assert np.all(c1 < 0) and np.all(c1 > -layer)  # sunk in, above the rigid bottom
 
 
 def _ball_in_sand(timestep_s: float, implicit: bool, vx_m_s: float = 0.02):
@@ -94,14 +100,21 @@ def _ball_in_sand(timestep_s: float, implicit: bool, vx_m_s: float = 0.02):
     spec.option.gravity = [0, 0, 0]
     body = spec.worldbody.add_body(name="ball", pos=[0, 0, 0.0])
     body.add_freejoint()
-    body.add_geom(name="foot", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.005, 0, 0], mass=0.003,
-                  contype=0, conaffinity=0)
+    body.add_geom(
+        name="foot",
+        type=mujoco.mjtGeom.mjGEOM_SPHERE,
+        size=[0.005, 0, 0],
+        mass=0.003,
+        contype=0,
+        conaffinity=0,
+    )
     m = spec.compile()
     d = mujoco.MjData(m)
     d.qvel[0] = vx_m_s
     mujoco.mj_forward(m, d)
-    feet = sand.SandFeet(m, [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "foot")], 0.0, MED,
-                         implicit=implicit)
+    feet = sand.SandFeet(
+        m, [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "foot")], 0.0, MED, implicit=implicit
+    )
     return m, d, feet
 
 
@@ -115,8 +128,8 @@ def _step(m, d, feet):
 def test_implicit_force_never_reverses_the_foot_in_one_step(dt):
     m, d, feet = _ball_in_sand(dt, implicit=True)
     _step(m, d, feet)
-    assert feet.last_force_n[0, 0] < 0                 # drag against the motion ...
-    assert 0 <= d.qvel[0] < 0.02                       # ... that slows it, never reverses it
+    assert feet.last_force_n[0, 0] < 0  # drag against the motion ...
+    assert 0 <= d.qvel[0] < 0.02  # ... that slows it, never reverses it
     assert feet.last_residual_m_s <= sand.NEWTON_TOL * MED.v0_m_s
     # the explicit force from the start-of-step velocity overshoots at these step sizes
     # (drag ~0.05 N on 3 g: dt F / m >> 2 cm/s), which is why it does not converge in dt
@@ -137,8 +150,8 @@ def test_implicit_force_tends_to_the_explicit_one_as_dt_shrinks(monkeypatch):
             f.append(feet.last_force_n[0].copy())
         gap.append(np.linalg.norm(f[0] - f[1]) / np.linalg.norm(f[1]))
     # first order in dt: about x 10 per decade, the same force in the limit
-    assert gap[0] < 2e-3 and all(5 < b / a < 20 for a, b in zip(gap[:2], gap[1:3]))
-    assert gap[3] > 0.3                                # at 1 ms the ball stops in one step
+    assert gap[0] < 2e-3 and all(5 < b / a < 20 for a, b in zip(gap[:2], gap[1:3], strict=False))
+    assert gap[3] > 0.3  # at 1 ms the ball stops in one step
 
 
 def test_standing_twin_sinks_to_the_same_depth_at_half_the_timestep():
@@ -148,8 +161,8 @@ def test_standing_twin_sinks_to_the_same_depth_at_half_the_timestep():
         for _ in range(int(round(1.2 / dt))):
             t.step()
         depth[dt] = t.foot_clearance_m()
-    assert np.all(depth[1e-3] < -0.005)                # sunk several mm into the sand
-    assert np.allclose(depth[1e-3], depth[5e-4], atol=2e-5)   # within 20 um
+    assert np.all(depth[1e-3] < -0.005)  # sunk several mm into the sand
+    assert np.allclose(depth[1e-3], depth[5e-4], atol=2e-5)  # within 20 um
 
 
 def test_leading_share_is_a_continuous_disc_fraction():
@@ -159,20 +172,31 @@ def test_leading_share_is_a_continuous_disc_fraction():
     assert np.allclose(share, [0, 0, 0.5, 1, 1], atol=1e-15)
     c = np.linspace(-cap, cap, 2001)
     s = sand.leading_share(c, cap)
-    assert np.all(np.diff(s) >= 0) and np.abs(np.diff(s)).max() < 2e-3   # no jumps
-    assert np.allclose(s + sand.leading_share(-c, cap), 1)               # odd about 1/2
+    assert np.all(np.diff(s) >= 0) and np.abs(np.diff(s)).max() < 2e-3  # no jumps
+    assert np.allclose(s + sand.leading_share(-c, cap), 1)  # odd about 1/2
     assert np.array_equal(sand.leading_share(c, 0.0), (c > 0).astype(float))
 
 
 def test_smooth_leading_side_removes_the_jumps_but_keeps_the_force():
     c = np.array([0.0, 0.0, 0.012])
-    angles = np.radians(np.linspace(0, 30, 301))      # turn a 5 cm/s velocity in the x-z plane
+    angles = np.radians(np.linspace(0, 30, 301))  # turn a 5 cm/s velocity in the x-z plane
     f = {}
     for smooth in (True, False):
-        f[smooth] = np.array([
-            sand.sphere_force(c, 0.005, 0.05 * np.array([np.cos(a), 0, -np.sin(a)]), np.zeros(3),
-                              0.015, MED, smooth_lead=smooth)[0] for a in angles])
+        f[smooth] = np.array(
+            [
+                sand.sphere_force(
+                    c,
+                    0.005,
+                    0.05 * np.array([np.cos(a), 0, -np.sin(a)]),
+                    np.zeros(3),
+                    0.015,
+                    MED,
+                    smooth_lead=smooth,
+                )[0]
+                for a in angles
+            ]
+        )
     scale = np.abs(f[False]).max()
-    assert np.abs(np.diff(f[False], axis=0)).max() > 0.02 * scale   # sharp switch: jumps
-    assert np.abs(np.diff(f[True], axis=0)).max() < 0.005 * scale   # smooth share: none
-    assert np.allclose(f[True], f[False], atol=0.1 * scale)        # the same force otherwise
+    assert np.abs(np.diff(f[False], axis=0)).max() > 0.02 * scale  # sharp switch: jumps
+    assert np.abs(np.diff(f[True], axis=0)).max() < 0.005 * scale  # smooth share: none
+    assert np.allclose(f[True], f[False], atol=0.1 * scale)  # the same force otherwise

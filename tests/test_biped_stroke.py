@@ -1,4 +1,5 @@
 """The leg's stroke under both readings of "25 deg at 32 mm" (tip tangent, base-to-tip chord)."""
+
 from __future__ import annotations
 
 import numpy as np

@@ -9,6 +9,7 @@ cell, the printed V and P there too, no stray value, and moving a slider redraws
 Screenshots go to ``build/browser/``. Outside CI the test is skipped when Chromium is
 missing; under CI (``CI=true``) a missing browser fails it, since ``.ci/run`` installs it.
 """
+
 from __future__ import annotations
 
 import os
@@ -32,7 +33,9 @@ pytestmark = pytest.mark.browser
 # how JupyterLab 4 renders an exception's traceback in an output area
 # (checked against a notebook with a failing cell: the traceback is a stderr output with
 # ANSI-coloured spans)
-ERROR_SELECTOR = ".jp-OutputArea-output[data-mime-type='application/vnd.jupyter.stderr']:has(.ansi-red-fg)"
+ERROR_SELECTOR = (
+    ".jp-OutputArea-output[data-mime-type='application/vnd.jupyter.stderr']:has(.ansi-red-fg)"
+)
 
 
 def _free_port() -> int:
@@ -47,8 +50,7 @@ EXPLORER_CELLS = [
     "from octolib.snake import twin as snake, widgets\n"
     "grid = pd.DataFrame({'robot': ['soft', 'rigid'], 'speed_m_s': [0.01, 0.02],\n"
     "                     'power_w': [1e-5, 2e-5], 'unstable': [False, False]})",
-    "explorer = widgets.snake_explorer(grid, snake.SnakeParams(), 60, 'clip.gif')\n"
-    "explorer.show()",
+    "explorer = widgets.snake_explorer(grid, snake.SnakeParams(), 60, 'clip.gif')\nexplorer.show()",
 ]
 
 
@@ -67,13 +69,28 @@ def lab(tmp_path_factory):
     small.cells = [nbformat.v4.new_code_cell(src) for src in EXPLORER_CELLS]
     nbformat.write(small, root / EXPLORER)
     port, token = _free_port(), secrets.token_hex(16)
-    env = {**os.environ, "OCTOLIB_FIGURES": str(tmp_path / "figures"),
-           "OCTOLIB_BUILD": str(tmp_path / "build"), "JUPYTER_CONFIG_DIR": str(tmp_path / "cfg"),
-           "JUPYTER_RUNTIME_DIR": str(tmp_path / "runtime")}
-    cmd = [sys.executable, "-m", "jupyterlab", "--no-browser", "--ip", "127.0.0.1",
-           "--port", str(port), f"--IdentityProvider.token={token}",
-           f"--ServerApp.root_dir={root}", "--ServerApp.open_browser=False",
-           "--LabApp.news_url=", "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"]
+    env = {
+        **os.environ,
+        "OCTOLIB_FIGURES": str(tmp_path / "figures"),
+        "OCTOLIB_BUILD": str(tmp_path / "build"),
+        "JUPYTER_CONFIG_DIR": str(tmp_path / "cfg"),
+        "JUPYTER_RUNTIME_DIR": str(tmp_path / "runtime"),
+    }
+    cmd = [
+        sys.executable,
+        "-m",
+        "jupyterlab",
+        "--no-browser",
+        "--ip",
+        "127.0.0.1",
+        "--port",
+        str(port),
+        f"--IdentityProvider.token={token}",
+        f"--ServerApp.root_dir={root}",
+        "--ServerApp.open_browser=False",
+        "--LabApp.news_url=",
+        "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate",
+    ]
     if os.geteuid() == 0:
         cmd.append("--allow-root")
     log = open(tmp_path / "lab.log", "w")
@@ -100,24 +117,32 @@ def lab(tmp_path_factory):
         log.close()
 
 
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-        "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
 
 
 def _open_and_run_all(page, url: str, token: str, notebook: str, shots: Path) -> None:
     """Open ``notebook`` in Lab, Run All Cells, wait until every code cell has run (or one
     shows an error)."""
     # a workspace of its own, so that no notebook an earlier test opened is restored beside it
-    page.goto(f"{url}/lab/workspaces/{Path(notebook).stem}/tree/{notebook}?reset&token={token}",
-              timeout=120_000)
+    page.goto(
+        f"{url}/lab/workspaces/{Path(notebook).stem}/tree/{notebook}?reset&token={token}",
+        timeout=120_000,
+    )
     page.wait_for_selector(".jp-Notebook .jp-Cell", timeout=120_000)
     # the notebooks name the project's kernel; should Lab still ask, keep the notebook's own
     try:
         page.locator(".jp-Dialog .jp-mod-accept").click(timeout=5_000)
     except Exception:
         pass
-    page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']",
-                           timeout=120_000)
+    page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']", timeout=120_000)
     page.click("li.lm-MenuBar-item:has-text('Run')")
     page.click("li.lm-Menu-item:has-text('Run All Cells')")
     n_code = page.locator(".jp-CodeCell").count()
@@ -126,12 +151,15 @@ def _open_and_run_all(page, url: str, token: str, notebook: str, shots: Path) ->
         .map(e => e.textContent.trim())"""
     try:
         page.wait_for_function(
-        """([n, errSel]) => {
+            """([n, errSel]) => {
             if (document.querySelector(errSel)) return true;  // Run All stops here
             const p = [...document.querySelectorAll('.jp-CodeCell .jp-InputPrompt')]
                 .map(e => e.textContent.trim());
             return p.length === n && p.every(t => /^\\[\\d+\\]:$/.test(t));
-        }""", arg=[n_code, ERROR_SELECTOR], timeout=480_000)
+        }""",
+            arg=[n_code, ERROR_SELECTOR],
+            timeout=480_000,
+        )
     except Exception:
         page.screenshot(path=str(shots / f"{Path(notebook).stem}_timeout.png"))
         raise AssertionError(f"cells did not all run; prompts: {page.evaluate(prompts_js)}")
@@ -149,7 +177,9 @@ def test_notebook_01_runs_in_jupyterlab(lab):
         try:
             _open_and_run_all(page, url, token, NOTEBOOK, shots)
             first = page.locator(".jp-CodeCell").nth(1).locator(".jp-OutputArea-output")
-            assert "profile `quick`, the default of an interactive run" in first.first.text_content()
+            assert (
+                "profile `quick`, the default of an interactive run" in first.first.text_content()
+            )
             errors = page.locator(ERROR_SELECTOR)
             images = page.locator(".jp-OutputArea-output img")
             if images.count():
@@ -172,15 +202,19 @@ def test_explorer_slider_redraws_its_one_figure_in_jupyterlab(lab):
         page = browser.new_page(viewport={"width": 1400, "height": 1000})
         try:
             _open_and_run_all(page, url, token, EXPLORER, shots)
-            assert page.locator(ERROR_SELECTOR).count() == 0, \
-                page.locator(ERROR_SELECTOR).first.inner_text()[-2000:]
+            assert page.locator(ERROR_SELECTOR).count() == 0, page.locator(
+                ERROR_SELECTOR
+            ).first.inner_text()[-2000:]
             cell = page.locator(".jp-CodeCell").nth(1)
             out = cell.locator(".widget-output")
             page.wait_for_function(  # the figure, then the clip
                 """() => document.querySelectorAll('.jp-CodeCell')[1]
-                    ?.querySelectorAll('.widget-output img').length >= 2""", timeout=120_000)
-            page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']",
-                                   timeout=120_000)
+                    ?.querySelectorAll('.widget-output img').length >= 2""",
+                timeout=120_000,
+            )
+            page.wait_for_selector(
+                ".jp-Notebook-ExecutionIndicator[data-status='idle']", timeout=120_000
+            )
             page.screenshot(path=str(shots / "explorer_before.png"))
             images = cell.locator(".jp-OutputArea-output img")
             assert images.count() == 2, "one figure and one clip, each shown once"
@@ -205,10 +239,14 @@ def test_explorer_slider_redraws_its_one_figure_in_jupyterlab(lab):
                 """([sel, old]) => { const i = document.querySelectorAll(sel)[1]
                         ?.querySelector('.widget-output img');
                     return i && i.getAttribute('src') !== old; }""",
-                arg=[".jp-CodeCell", before], timeout=120_000)
+                arg=[".jp-CodeCell", before],
+                timeout=120_000,
+            )
             page.wait_for_function(  # and the new clip; then still one of each
                 """() => document.querySelectorAll('.jp-CodeCell')[1]
-                    ?.querySelectorAll('.widget-output img').length >= 2""", timeout=120_000)
+                    ?.querySelectorAll('.widget-output img').length >= 2""",
+                timeout=120_000,
+            )
             page.screenshot(path=str(shots / "explorer_after.png"))
             assert out.inner_text() != printed, "the printed V and P follow the slider"
             assert images.count() == 2

@@ -13,9 +13,9 @@ def synthetic(n=240, seed=0):
     s = np.linspace(0.2, 1.0, 5)
     bend = np.stack([np.cos(a) * (2.5 - x[:, i]) for i, a in enumerate((0, 2.09, 4.19))]).sum(0)
     side = np.stack([np.sin(a) * (2.5 - x[:, i]) for i, a in enumerate((0, 2.09, 4.19))]).sum(0)
-    px = 30 * np.outer(bend, s ** 2)
-    py = 30 * np.outer(side, s ** 2)
-    pz = -200 * s[None, :] + 5 * np.outer(bend ** 2 + side ** 2, s)
+    px = 30 * np.outer(bend, s**2)
+    py = 30 * np.outer(side, s**2)
+    pz = -200 * s[None, :] + 5 * np.outer(bend**2 + side**2, s)
     y = np.stack([px, py, pz], axis=2).reshape(n, 15) + rng.normal(0, 0.2, (n, 15))
     return x, y
 
@@ -127,7 +127,10 @@ def test_architecture_sweep_is_the_same_in_process_and_on_two_workers(tmp_path, 
     tables = []
     for name, ex in (("inline", sweep.LocalExecutor(1)), ("two", sweep.LocalExecutor(2))):
         monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / name))
-        tables.append(fm.architecture_sweep(x, y, [1, 2], [4, 8], fm.MLPConfig(epochs=3), "h",
-                                            progress=False, executor=ex))
+        tables.append(
+            fm.architecture_sweep(
+                x, y, [1, 2], [4, 8], fm.MLPConfig(epochs=3), "h", progress=False, executor=ex
+            )
+        )
         ex.close()
     pd.testing.assert_frame_equal(*tables)

@@ -1,4 +1,5 @@
 """Gait tables, the sequencer, the servos, and the walking measurements on crafted data."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -74,7 +75,9 @@ def test_sequencer_timing():
 # -- measurements on crafted trajectories ----------------------------------------------
 def _line(speed_m_s=0.05, T=0.5, cycles=3, hz=100, bob_m=0.0):
     t = np.arange(0, cycles * 4 * T + 1e-9, 1 / hz)
-    com = np.column_stack([speed_m_s * t, 0 * t, 0.15 + bob_m / 2 * np.sin(2 * np.pi * t / (2 * T))])
+    com = np.column_stack(
+        [speed_m_s * t, 0 * t, 0.15 + bob_m / 2 * np.sin(2 * np.pi * t / (2 * T))]
+    )
     return t, com, 4 * T
 
 
@@ -88,7 +91,7 @@ def test_straight_line_gives_its_speed_and_distance():
 
 
 def test_crossing_measured_when_reached():
-    t, com, cyc = _line(0.2, cycles=3)       # 40 cm per cycle: 0.8 m after 2 cycles
+    t, com, cyc = _line(0.2, cycles=3)  # 40 cm per cycle: 0.8 m after 2 cycles
     n, crossed = walking.cycles_to_cross(t, com, cyc)
     assert crossed and n == pytest.approx(2.0, abs=0.01)
 
@@ -105,8 +108,8 @@ def test_vertical_fluctuation_and_smoothed_peak():
 def test_heading_change_of_a_known_arc():
     T = 0.5
     t = np.arange(0, 3 * 4 * T + 1e-9, 0.01)
-    yaw = np.radians(15.0) * t / (4 * T)        # 15 deg per cycle, counter-clockwise
-    yaw_wrapped = np.angle(np.exp(1j * (yaw + 3.0)))   # crosses +-pi: must unwrap
+    yaw = np.radians(15.0) * t / (4 * T)  # 15 deg per cycle, counter-clockwise
+    yaw_wrapped = np.angle(np.exp(1j * (yaw + 3.0)))  # crosses +-pi: must unwrap
     assert walking.heading_change_deg_per_cycle(t, yaw_wrapped, 4 * T) == pytest.approx(15.0)
 
 
@@ -128,6 +131,6 @@ def test_short_walk_runs_and_is_measured():
 
 def test_foot_lift_of_a_crafted_step():
     t = np.arange(0, 4.0 + 1e-9, 0.01)
-    lift = np.where((t % 2.0) < 0.5, 0.004, 0.0)        # each foot 4 mm up a quarter of the time
+    lift = np.where((t % 2.0) < 0.5, 0.004, 0.0)  # each foot 4 mm up a quarter of the time
     frame = pd.DataFrame({"t_s": t, "foot1_z_m": lift, "foot2_z_m": lift})
     assert walking.foot_lift_mm(frame, 2.0) == pytest.approx(4.0)

@@ -1,6 +1,7 @@
 """`import octolib` registers the workbook's environments under Gymnasium ids; made with
 ``gym.make`` and rendering, they pass both checkers with warnings treated as errors, and the
 README's SB3 example runs."""
+
 from __future__ import annotations
 
 import re
@@ -18,12 +19,17 @@ import octolib  # noqa: F401  registers the ids
 README = Path(__file__).resolve().parents[1] / "README.md"
 
 
-@pytest.mark.parametrize("env_id, kwargs", [
-    ("octolib/Posture-v0", {}),
-    ("octolib/SnakeSwim-v0", {"robot": "soft", "reward": "R1", "episode_steps": 20}),
-    ("octolib/SnakeSwim-v0", {"robot": "rigid", "reward": "R2", "target_speed_m_s": 0.02,
-                              "episode_steps": 20}),
-])
+@pytest.mark.parametrize(
+    "env_id, kwargs",
+    [
+        ("octolib/Posture-v0", {}),
+        ("octolib/SnakeSwim-v0", {"robot": "soft", "reward": "R1", "episode_steps": 20}),
+        (
+            "octolib/SnakeSwim-v0",
+            {"robot": "rigid", "reward": "R2", "target_speed_m_s": 0.02, "episode_steps": 20},
+        ),
+    ],
+)
 def test_registered_env_renders_and_passes_both_checkers(env_id, kwargs):
     env = gym.make(env_id, render_mode="rgb_array", **kwargs)
     try:
@@ -31,8 +37,11 @@ def test_registered_env_renders_and_passes_both_checkers(env_id, kwargs):
         env.reset(seed=0)
         frame = env.render()
         assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
-        assert env.action_space.low.min() == -1 and env.action_space.high.max() == 1 \
-            if isinstance(env.action_space, gym.spaces.Box) else True
+        assert (
+            env.action_space.low.min() == -1 and env.action_space.high.max() == 1
+            if isinstance(env.action_space, gym.spaces.Box)
+            else True
+        )
         with warnings.catch_warnings():
             warnings.simplefilter("error")
             check_env(env.unwrapped)
@@ -47,4 +56,6 @@ def test_readme_sb3_example_runs(tmp_path, monkeypatch):
     code = block.group(1)
     assert len([ln for ln in code.splitlines() if ln.strip()]) <= 7
     monkeypatch.chdir(tmp_path)
-    exec(compile(code.replace("total_timesteps=2_000", "total_timesteps=256"), "README", "exec"), {})
+    exec(
+        compile(code.replace("total_timesteps=2_000", "total_timesteps=256"), "README", "exec"), {}
+    )

@@ -1,5 +1,6 @@
 """A complete package: pyproject.toml declares every third-party package octolib imports
 (found by an ast scan), with a range the exact pins of environment.txt satisfy."""
+
 from __future__ import annotations
 
 import ast
@@ -13,9 +14,14 @@ from packaging.utils import canonicalize_name
 
 ROOT = Path(__file__).resolve().parents[1]
 # import name -> distribution name, where they differ
-DISTRIBUTION = {"cv2": "opencv-python-headless", "PIL": "pillow", "IPython": "ipython",
-                "stable_baselines3": "stable-baselines3", "yaml": "pyyaml"}
-RUNTIME_ONLY = {"ipykernel"}          # declared, not imported: the kernel papermill starts
+DISTRIBUTION = {
+    "cv2": "opencv-python-headless",
+    "PIL": "pillow",
+    "IPython": "ipython",
+    "stable_baselines3": "stable-baselines3",
+    "yaml": "pyyaml",
+}
+RUNTIME_ONLY = {"ipykernel"}  # declared, not imported: the kernel papermill starts
 
 
 def imported_packages(folder: Path = ROOT / "octolib") -> dict[str, set[str]]:
@@ -39,9 +45,11 @@ def imported_packages(folder: Path = ROOT / "octolib") -> dict[str, set[str]]:
 def _declared() -> tuple[dict[str, Requirement], dict[str, Requirement]]:
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
     main = {canonicalize_name(r.name): r for r in map(Requirement, project["dependencies"])}
-    extra = {canonicalize_name(r.name): r
-             for reqs in project.get("optional-dependencies", {}).values()
-             for r in map(Requirement, reqs)}
+    extra = {
+        canonicalize_name(r.name): r
+        for reqs in project.get("optional-dependencies", {}).values()
+        for r in map(Requirement, reqs)
+    }
     return main, extra
 
 
@@ -57,8 +65,11 @@ def _pins() -> dict[str, str]:
 
 def test_every_imported_package_is_declared():
     main, extra = _declared()
-    missing = {mod: sorted(files)[:2] for mod, files in imported_packages().items()
-               if canonicalize_name(DISTRIBUTION.get(mod, mod)) not in main | extra}
+    missing = {
+        mod: sorted(files)[:2]
+        for mod, files in imported_packages().items()
+        if canonicalize_name(DISTRIBUTION.get(mod, mod)) not in main | extra
+    }
     assert not missing, f"imported but not in pyproject.toml dependencies: {missing}"
 
 
@@ -76,12 +87,21 @@ def test_declared_ranges_hold_the_pinned_versions():
         assert str(req.specifier), f"{name}: give a version range"
         assert name in pins, f"{name}: no exact pin in environment.txt"
         version = pins[name].split("+")[0]
-        assert req.specifier.contains(version, prereleases=True), \
+        assert req.specifier.contains(version, prereleases=True), (
             f"{name}: pinned {pins[name]} is outside the declared range {req.specifier}"
+        )
 
 
 def test_the_scan_sees_the_packages_the_issue_named():
     found = imported_packages()
-    for mod in ("torch", "stable_baselines3", "gymnasium", "cv2", "scipy", "ipywidgets",
-                "IPython", "PIL"):
+    for mod in (
+        "torch",
+        "stable_baselines3",
+        "gymnasium",
+        "cv2",
+        "scipy",
+        "ipywidgets",
+        "IPython",
+        "PIL",
+    ):
         assert mod in found

@@ -17,8 +17,9 @@ def test_single_cable_bends_towards_its_side_and_keeps_arc_length():
         pulls = np.zeros((1, 3))
         pulls[0, i] = 10.0
         tip = pcc.markers(pulls, S, 200, pcc.PCCParams(10, 0)).reshape(5, 3)[-1]
-        assert np.degrees(np.angle(tip[0] + 1j * tip[1])) == pytest.approx(np.degrees(
-            np.angle(np.exp(1j * beta))), abs=1e-6)
+        assert np.degrees(np.angle(tip[0] + 1j * tip[1])) == pytest.approx(
+            np.degrees(np.angle(np.exp(1j * beta))), abs=1e-6
+        )
     # curvature from the closed form: kappa d s = 2/3 * 10 -> bend angle kappa s = 2/3 rad
     pulls = np.array([[10.0, 0, 0]])
     tip = pcc.markers(pulls, S, 200, pcc.PCCParams(10, 0)).reshape(5, 3)[-1]
@@ -47,5 +48,6 @@ def test_offsets_turn_with_the_cross_section():
     a = pcc.markers(pulls, S, 200, pcc.PCCParams(10, 0), offsets_mm=offx).reshape(5, 3)
     b = pcc.markers(pulls, S, 200, pcc.PCCParams(10, 0)).reshape(5, 3)
     theta = 2 / 3 * S / 200  # bend angle at each marker
-    np.testing.assert_allclose(a - b, np.stack([5 * np.cos(theta), 0 * theta, 5 * np.sin(theta)], 1),
-                               atol=1e-9)
+    np.testing.assert_allclose(
+        a - b, np.stack([5 * np.cos(theta), 0 * theta, 5 * np.sin(theta)], 1), atol=1e-9
+    )

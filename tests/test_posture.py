@@ -36,6 +36,7 @@ ENV_ID = "octolib/Posture-v0"
 
 def test_default_env_renders_and_passes_both_checkers():
     import gymnasium as gym
+
     if ENV_ID not in gym.registry:  # the package registers it; this test needs only the class
         gym.register(ENV_ID, entry_point="octolib.arm.posture:PostureEnv")
     with warnings.catch_warnings():

@@ -1,12 +1,13 @@
 """The four controllers, the episode runner and the DQN cache on crafted models."""
+
 import os
 import pickle
 
 import numpy as np
-import pandas as pd
 import pytest
 
-from octolib.arm import posture, posture_control as pc, servo
+from octolib.arm import posture, servo
+from octolib.arm import posture_control as pc
 
 
 def linear_arm(pulses_ms):
@@ -41,21 +42,38 @@ def test_greedy_and_inverse_solve_a_smooth_model_random_does_not():
     rng = np.random.default_rng(0)
     pool = _pool(rng.uniform(0, 32, (12, 3)), linear_arm)
     ep = pc.episode_pairs(len(pool), 10, 0)
-    res = pc.compare_on_model(linear_arm, None, np.zeros(15), np.ones(15), pool, ep,
-                              posture.PostureTask(success_mm=1.0), seed=0)
+    res = pc.compare_on_model(
+        linear_arm,
+        None,
+        np.zeros(15),
+        np.ones(15),
+        pool,
+        ep,
+        posture.PostureTask(success_mm=1.0),
+        seed=0,
+    )
     s = pc.summary(res)
     assert s.loc["greedy", "success_rate"] == 1.0
-    assert s.loc["inverse", "success_rate"] == 1.0 and (res[res.controller == "inverse"].steps <= 1).all()
+    assert (
+        s.loc["inverse", "success_rate"] == 1.0
+        and (res[res.controller == "inverse"].steps <= 1).all()
+    )
     assert s.loc["random", "success_rate"] < 0.5
-    assert list(s.columns) == ["success_rate", "median_final_error_mm", "mean_steps",
-                               "median_ms_per_target", "episodes"]
+    assert list(s.columns) == [
+        "success_rate",
+        "median_final_error_mm",
+        "mean_steps",
+        "median_ms_per_target",
+        "episodes",
+    ]
 
 
 def test_budget_and_noise_are_applied():
     pool = _pool([[0.0, 0.0, 0.0], [30.0, 30.0, 30.0]], linear_arm)
     ep = np.array([[0, 1]])
-    row = pc.run_episodes(pc.GreedyController(linear_arm), pc.ModelPlant(linear_arm), pool, ep,
-                          0.5, 8).iloc[0]
+    row = pc.run_episodes(
+        pc.GreedyController(linear_arm), pc.ModelPlant(linear_arm), pool, ep, 0.5, 8
+    ).iloc[0]
     assert row.steps == 8 and not row.success
     noisy = pc.ModelPlant(linear_arm, noise_mm=0.3, seed=1)
     obs = noisy.reset(np.array([1.0, 2.0, 3.0]), 0)
@@ -68,15 +86,24 @@ def test_budget_and_noise_are_applied():
 def test_success_is_judged_on_the_truth_not_the_noisy_observation():
     class Liar:
         """Observes the target exactly, whatever the pulls; the truth is elsewhere."""
-        def reset(self, pulls, episode): return self.observe(pulls)
-        def observe(self, pulls): return np.zeros(15)
-        def truth(self, pulls, obs): return np.full(15, 5.0)
+
+        def reset(self, pulls, episode):
+            return self.observe(pulls)
+
+        def observe(self, pulls):
+            return np.zeros(15)
+
+        def truth(self, pulls, obs):
+            return np.full(15, 5.0)
+
     row = pc.run_episode(pc.RandomController(), Liar(), np.zeros(3), np.zeros(15), 1.0, 10)
     assert row["steps"] == 0 and not row["success"] and row["observed_error_mm"] == 0
 
 
 def test_stereo_rms_and_pairs():
-    m = np.zeros((4, 15)); t = np.zeros((4, 15)); t[:, 0] = 2.0
+    m = np.zeros((4, 15))
+    t = np.zeros((4, 15))
+    t[:, 0] = 2.0
     assert pc.stereo_rms_mm(m, t) == pytest.approx(np.sqrt(4 / 5))
     pairs = pc.episode_pairs(5, 50, 0)
     assert pairs.shape == (50, 2) and (pairs[:, 0] != pairs[:, 1]).all()
@@ -89,13 +116,20 @@ def _tiny_env():
     return posture.PostureEnv(linear_arm, pool, None, np.zeros(15), np.full(15, 10.0))
 
 
-TINY = pc.DQNConfig(timesteps=300, learning_starts=100, buffer_size=1000, batch_size=16,
-                    net_width=16, target_update_interval=100)
+TINY = pc.DQNConfig(
+    timesteps=300,
+    learning_starts=100,
+    buffer_size=1000,
+    batch_size=16,
+    net_width=16,
+    target_update_interval=100,
+)
 
 
 def test_dqn_training_in_an_executed_notebook_prints_plain_lines(tmp_path, monkeypatch, capsys):
     """Notebook 03's training bar: two text lines through octolib.core.progress, no widget."""
     from octolib.core import progress
+
     monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
     monkeypatch.setattr(progress, "papermill_run", lambda: True)
     pc.train_dqn(_tiny_env, TINY, {"test": "progress"}, progress=True)
@@ -107,6 +141,7 @@ def test_dqn_training_in_an_executed_notebook_prints_plain_lines(tmp_path, monke
 
 def test_qpolicy_matches_sb3(tmp_path, monkeypatch):
     import torch
+
     monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
     env = _tiny_env()
     sb3 = pc.fresh_policy(env, TINY)
@@ -128,12 +163,13 @@ class _Evil:
 @pytest.mark.parametrize("kind", ["pickle", "torch-pickle", "truncated"])
 def test_a_crafted_policy_file_runs_no_code_and_is_retrained(tmp_path, monkeypatch, capsys, kind):
     import torch
+
     from octolib.core import cache
+
     monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / "data"))
     key = {"test": kind}
     q1, log1 = pc.train_dqn(_tiny_env, TINY, key, progress=False)
-    entry = cache.entry("dqn_posture", {"dqn": pc.asdict(TINY), **key}, "pt",
-                        system="arm")
+    entry = cache.entry("dqn_posture", {"dqn": pc.asdict(TINY), **key}, "pt", system="arm")
     assert entry.exists()
     # the saved file is plain tensors: loads with weights_only
     state = torch.load(entry.path, weights_only=True)
@@ -161,7 +197,8 @@ def test_a_crafted_policy_file_runs_no_code_and_is_retrained(tmp_path, monkeypat
 
 def test_closed_loop_through_the_stereo_chain_reaches_a_measured_target(tmp_path, monkeypatch):
     """Greedy search and the inverse on the twin, markers measured from rendered images."""
-    from octolib.arm import dataset as arm_dataset, twin as arm
+    from octolib.arm import dataset as arm_dataset
+    from octolib.arm import twin as arm
 
     setup = arm_dataset.setup_for("quick", 0)
     calib = arm_dataset.calibrate_setup(setup, 6).calib
@@ -172,9 +209,12 @@ def test_closed_loop_through_the_stereo_chain_reaches_a_measured_target(tmp_path
         target = plant.reset(goal, 99)  # the target: the stereo measurement of a real pose
         assert np.isfinite(target).all() and plant.failed == 0
         other = arm.ArmTwin()  # a model close to the twin: a second twin's true markers
-        model = lambda x: np.asarray(
-            [other.settle(p).markers_mm.reshape(15) for p in np.atleast_2d(x)]
-        ).reshape(np.shape(x)[:-1] + (15,))
+
+        def model(x):
+            return np.asarray(
+                [other.settle(p).markers_mm.reshape(15) for p in np.atleast_2d(x)]
+            ).reshape(np.shape(x)[:-1] + (15,))
+
         row = pc.run_episode(pc.InverseController(model), plant, start, target, 1.5, 5)
         assert row["steps"] == 1 and row["success"], row
         assert row["start_error_mm"] > 3.0
@@ -182,15 +222,31 @@ def test_closed_loop_through_the_stereo_chain_reaches_a_measured_target(tmp_path
         station.close()
     # the sweep that runs every controller this way: one row per (controller, episode)
     import types
+
     from octolib.core import sweep
+
     monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
-    pool = pc.TargetPool(np.vstack([start, goal]), np.vstack([np.zeros(15), target]),
-                         np.vstack([np.zeros(15), target]), np.array(["test", "test"]))
+    pool = pc.TargetPool(
+        np.vstack([start, goal]),
+        np.vstack([np.zeros(15), target]),
+        np.vstack([np.zeros(15), target]),
+        np.array(["test", "test"]),
+    )
     lin = types.SimpleNamespace(predict=linear_arm, y_mean=np.zeros(15), y_std=np.ones(15))
     q = pc.QPolicy.from_state_dict(pc.fresh_policy(_tiny_env(), TINY).state_dict())
-    df = pc.closed_loop(setup, calib.to_arrays(), lin, q, pool, np.array([[0, 1]]),
-                        posture.PostureTask(success_mm=1.0, max_steps=2), 0, {"test": 1},
-                        executor=sweep.make("local", 1), progress=False)
+    df = pc.closed_loop(
+        setup,
+        calib.to_arrays(),
+        lin,
+        q,
+        pool,
+        np.array([[0, 1]]),
+        posture.PostureTask(success_mm=1.0, max_steps=2),
+        0,
+        {"test": 1},
+        executor=sweep.make("local", 1),
+        progress=False,
+    )
     assert list(df.controller) == ["random", "greedy", "inverse", "DQN"]
     assert (df.steps <= 2).all() and (df.failed_measurements == 0).all()
     assert np.isfinite(df.true_final_error_mm).all()

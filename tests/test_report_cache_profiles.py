@@ -1,4 +1,3 @@
-
 import numpy as np
 import pandas as pd
 import pytest
@@ -61,14 +60,25 @@ def _table(nb, profile, run_id, rows, monkeypatch):
     monkeypatch.setenv(report.RUN_ID_ENV, run_id)
     c = report.Claims(nb, profile=profile, seed=0)
     for kind, holds in rows:
-        c.add(f"{kind} {holds}", 1, 1, kind=kind, holds=holds,
-              note="differs" if kind == "not-comparable" else "")
+        c.add(
+            f"{kind} {holds}",
+            1,
+            1,
+            kind=kind,
+            holds=holds,
+            note="differs" if kind == "not-comparable" else "",
+        )
     c.write()
 
 
 def test_report_counts_measured_holds_only_and_shows_each_tables_provenance(tmp_dirs, monkeypatch):
-    _table("01_a", "standard", "run1", [("measured", True), ("measured", False),
-                                        ("by-construction", True), ("check", True)], monkeypatch)
+    _table(
+        "01_a",
+        "standard",
+        "run1",
+        [("measured", True), ("measured", False), ("by-construction", True), ("check", True)],
+        monkeypatch,
+    )
     _table("02_b", "standard", "run1", [("measured", True), ("not-comparable", None)], monkeypatch)
     text = report.assemble_report().read_text()
     assert "## 01_a" in text and "## 02_b" in text and "mujoco" in text
@@ -80,15 +90,16 @@ def test_report_counts_measured_holds_only_and_shows_each_tables_provenance(tmp_
 
 def test_report_marks_tables_from_an_older_run_or_another_profile_stale(tmp_dirs, monkeypatch):
     import time
+
     _table("01_a", "standard", "run1", [("measured", True)], monkeypatch)
     _table("02_b", "standard", "run1", [("measured", True)], monkeypatch)
     time.sleep(1.1)
     _table("01_a", "quick", "run2", [("measured", False)], monkeypatch)
     text = report.assemble_report().read_text()
     assert "stale tables (not from the newest run): 02_b" in text
-    b = text[text.index("## 02_b"):]
+    b = text[text.index("## 02_b") :]
     assert "**stale**: profile standard (newest run: quick); written by an earlier run" in b
-    a = text[text.index("## 01_a"):text.index("## 02_b")]
+    a = text[text.index("## 01_a") : text.index("## 02_b")]
     assert "stale" not in a
     (tmp_dirs / "fig" / "claims" / "01_a.json").unlink()
     assert "it has no provenance sidecar" in report.assemble_report().read_text()
@@ -150,7 +161,7 @@ def test_code_version_follows_the_sources_and_skips_presentation(tmp_path, monke
     monkeypatch.setattr(cache, "_PACKAGE", pkg)
     monkeypatch.setattr(cache, "_versions", {})
     v = {s: cache.code_version(s) for s in ("arm", "biped", "snake")}
-    (pkg / "arm" / "plots.py").write_text("COLOR = 2\n")     # presentation: no change
+    (pkg / "arm" / "plots.py").write_text("COLOR = 2\n")  # presentation: no change
     cache._versions.clear()
     assert {s: cache.code_version(s) for s in v} == v
     (pkg / "arm" / "model.py").write_text("X = 'arm, changed'\n")  # arm's physics changed
@@ -162,38 +173,45 @@ def test_code_version_follows_the_sources_and_skips_presentation(tmp_path, monke
 
 def test_calling_system_is_found_from_the_stack():
     from octolib.snake import analysis
+
     ns = {"__name__": "octolib.snake.analysis", "cache": cache}
     exec("def f():\n    return cache.entry('x', {}, 'parquet').system\n", ns)
     assert ns["f"]() == "snake"
-    assert cache.entry("x", {}, "parquet").system == "all"   # from a test module
+    assert cache.entry("x", {}, "parquet").system == "all"  # from a test module
     assert analysis.__name__ == "octolib.snake.analysis"
 
 
 def test_rewritten_figures_do_not_make_a_claims_table_dirty(tmp_path, monkeypatch):
     import subprocess
+
     repo = tmp_path / "repo"
     (repo / "figures").mkdir(parents=True)
     (repo / "octolib").mkdir()
     for f in ("figures/a.png", "octolib/x.py"):
         (repo / f).write_text("v1\n")
-    run = lambda *a: subprocess.run(["git", *a], cwd=repo, check=True, capture_output=True)
+
+    def run(*a):
+        return subprocess.run(["git", *a], cwd=repo, check=True, capture_output=True)
+
     run("init", "-q")
     run("-c", "user.name=t", "-c", "user.email=t@t", "add", "-A")
     run("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "x")
     monkeypatch.setattr(report.paths, "ROOT", repo)
     assert report.source_dirty() is False
-    (repo / "figures" / "a.png").write_text("v2\n")        # what a run does to its figures
+    (repo / "figures" / "a.png").write_text("v2\n")  # what a run does to its figures
     assert report.source_dirty() is False
-    (repo / "octolib" / "x.py").write_text("v2\n")         # an edit to the code
+    (repo / "octolib" / "x.py").write_text("v2\n")  # an edit to the code
     assert report.source_dirty() is True
 
 
 def test_a_sweep_is_keyed_on_the_system_of_its_chunk_function():
     import pandas as pd
+
     from octolib.snake import grid as snake_grid
+
     gaits = pd.DataFrame({"omega": [1.6], "amplitude": [0.3], "phi_deg": [54.0]})
     s = snake_grid.grid_sweep("x", "rigid", snake_grid.snake.SnakeParams(), gaits, 10)
-    assert s.entry.system == "snake"          # not "all": the stack walk is not used
+    assert s.entry.system == "snake"  # not "all": the stack walk is not used
     assert cache.module_system("octolib.biped.speed_trials") == "biped"
     assert cache.module_system("octolib.core.sweep") is None
     assert cache.module_system("functools") is None

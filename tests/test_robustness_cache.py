@@ -1,6 +1,7 @@
 """Caches that heal: a damaged cached file or sweep part is reported in one line and
 recomputed, never returned and never fatal; parts that do not belong where they lie are
 rejected."""
+
 from __future__ import annotations
 
 import json
@@ -33,6 +34,7 @@ def _counting(make):
     def compute():
         calls.append(1)
         return make()
+
     return compute, calls
 
 
@@ -68,7 +70,7 @@ def test_a_valid_table_with_other_rows_is_not_returned(data, capsys):
     compute, calls = _counting(lambda: TABLE.copy())
     cache.frame("t", {"k": 1}, compute)
     e = cache.entry("t", {"k": 1}, "parquet")
-    TABLE.head(10).to_parquet(e.path, index=False)     # a whole file, 10 rows instead of 1000
+    TABLE.head(10).to_parquet(e.path, index=False)  # a whole file, 10 rows instead of 1000
     assert len(cache.frame("t", {"k": 1}, compute)) == 1000 and len(calls) == 2
     assert "sidecar says" in capsys.readouterr().err
     # even with a sidecar whose checksum was made to fit, the row count catches it
@@ -99,16 +101,18 @@ def test_a_damaged_pt_and_zip_entry_are_recomputed(data, capsys):
         with zipfile.ZipFile(p, "w") as z:
             z.writestr("policy.bin", bytes(range(256)) * 64)
 
-    readers = {"pt": lambda p: torch.load(p, weights_only=True)["w"].sum().item(),
-               "zip": lambda p: len(zipfile.ZipFile(p).read("policy.bin"))}
+    readers = {
+        "pt": lambda p: torch.load(p, weights_only=True)["w"].sum().item(),
+        "zip": lambda p: len(zipfile.ZipFile(p).read("policy.bin")),
+    }
     for ext, make in (("pt", make_pt), ("zip", make_zip)):
         e = cache.entry(f"m_{ext}", {"k": 1}, ext)
         e.commit(make)
         good = e.load(readers[ext])
         _truncate(e.path)
-        assert e.load(readers[ext]) is None                  # reported, never returned
+        assert e.load(readers[ext]) is None  # reported, never returned
         assert not e.path.exists()
-        e.commit(make)                                       # the caller recomputes
+        e.commit(make)  # the caller recomputes
         assert e.load(readers[ext]) == good
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and all("bytes, the sidecar says" in line for line in err)
@@ -118,6 +122,7 @@ def test_a_file_that_passes_its_checksum_but_cannot_be_read_is_recomputed(data, 
     e = cache.entry("m", {"k": 1}, "pt")
     e.commit(lambda p: p.write_bytes(b"not a torch file"))
     import torch
+
     assert e.load(lambda p: torch.load(p, weights_only=True)) is None
     assert "cannot be read" in capsys.readouterr().err and not e.path.exists()
 
@@ -132,6 +137,7 @@ def test_write_atomic_leaves_no_temporary_file_on_error(tmp_path):
     def bad(p):
         p.write_bytes(b"half")
         raise RuntimeError("disk full")
+
     with pytest.raises(RuntimeError):
         cache.write_atomic(tmp_path / "x.bin", bad)
     assert list(tmp_path.iterdir()) == []
@@ -139,8 +145,9 @@ def test_write_atomic_leaves_no_temporary_file_on_error(tmp_path):
 
 # ---- sweep parts ---------------------------------------------------------------------------
 def _chunk(chunk: sweep.Chunk, shared, threads: int) -> pd.DataFrame:
-    return pd.DataFrame({"x": list(chunk.items), "x2": [x * x for x in chunk.items],
-                         "seed": chunk.seed})
+    return pd.DataFrame(
+        {"x": list(chunk.items), "x2": [x * x for x in chunk.items], "seed": chunk.seed}
+    )
 
 
 def _sweep() -> sweep.Sweep:
@@ -169,9 +176,18 @@ def _damage(sw: sweep.Sweep, how: str) -> None:
         p1.with_suffix(".json").write_text(json.dumps(meta))
 
 
-@pytest.mark.parametrize("how", ["truncated", "empty", "no sidecar", "copy of part 0 as part 1",
-                                 "copy of part 0 as part 1, sidecar kept",
-                                 "part of another sweep", "sidecar of other items"])
+@pytest.mark.parametrize(
+    "how",
+    [
+        "truncated",
+        "empty",
+        "no sidecar",
+        "copy of part 0 as part 1",
+        "copy of part 0 as part 1, sidecar kept",
+        "part of another sweep",
+        "sidecar of other items",
+    ],
+)
 def test_damaged_or_misplaced_parts_are_recomputed_at_resume(data, capsys, how):
     full = sweep.run(_sweep(), sweep.LocalExecutor(1), progress=False)
     shutil.rmtree(data)
@@ -183,7 +199,7 @@ def test_damaged_or_misplaced_parts_are_recomputed_at_resume(data, capsys, how):
     capsys.readouterr()
     out = sweep.run(_sweep(), sweep.LocalExecutor(1), progress=False)
     pd.testing.assert_frame_equal(out, full)
-    assert out["x"].tolist() == list(range(12))              # no duplicate rows
+    assert out["x"].tolist() == list(range(12))  # no duplicate rows
     err = [l for l in capsys.readouterr().err.splitlines() if l.startswith("octolib cache:")]
     assert len(err) == 1 and "sweep 'heal' part-0000" in err[0]
 
@@ -198,6 +214,7 @@ def test_a_damaged_merged_sweep_table_is_recomputed(data, capsys):
 def test_a_parts_damaged_extra_file_is_recomputed(data, capsys):
     def with_file(chunk, shared, threads):
         return sweep.Part(_chunk(chunk, shared, threads), {f"f{chunk.index}.bin": b"x" * 100})
+
     sw = sweep.Sweep("files", {"n": 6}, sweep.chunked(range(6), 2), with_file)
     with pytest.raises(sweep.SweepInterrupted):
         sweep.run(sw, sweep.LocalExecutor(1), progress=False, stop_after=2)
@@ -208,9 +225,11 @@ def test_a_parts_damaged_extra_file_is_recomputed(data, capsys):
 
 
 @pytest.mark.parametrize("damage", ["truncate", "crafted pickle"])
-def test_a_damaged_forward_model_file_is_retrained_and_never_unpickled(data, tmp_path, capsys,
-                                                                       damage):
+def test_a_damaged_forward_model_file_is_retrained_and_never_unpickled(
+    data, tmp_path, capsys, damage
+):
     import pickle
+
     from octolib.arm import forward_model as fm
 
     rng = np.random.default_rng(0)
@@ -237,9 +256,11 @@ def test_a_damaged_forward_model_file_is_retrained_and_never_unpickled(data, tmp
 
 
 @pytest.mark.parametrize("ext", ["zip", "pt"])
-def test_a_crafted_pickle_in_place_of_a_cached_file_never_reaches_a_reader(data, tmp_path,
-                                                                           capsys, ext):
+def test_a_crafted_pickle_in_place_of_a_cached_file_never_reaches_a_reader(
+    data, tmp_path, capsys, ext
+):
     import pickle
+
     marker = tmp_path / "code_ran"
 
     class Evil:
@@ -248,7 +269,7 @@ def test_a_crafted_pickle_in_place_of_a_cached_file_never_reaches_a_reader(data,
 
     e = cache.entry(f"model_{ext}", {"k": 1}, ext)
     e.commit(lambda p: p.write_bytes(b"PK\x05\x06" + bytes(18)))
-    e.path.write_bytes(pickle.dumps(Evil()))           # dropped into data/ by someone else
+    e.path.write_bytes(pickle.dumps(Evil()))  # dropped into data/ by someone else
     read = []
     assert e.load(lambda p: read.append(pickle.loads(p.read_bytes()))) is None
     assert read == [] and not marker.exists()
@@ -258,10 +279,13 @@ def test_a_crafted_pickle_in_place_of_a_cached_file_never_reaches_a_reader(data,
 def test_items_digest_is_stable_for_any_items():
     class Opaque:
         pass
+
     a = sweep.Chunk(0, 1, (Opaque(),))
     b = sweep.Chunk(0, 1, (Opaque(),))
-    assert sweep.items_digest(a) == sweep.items_digest(b)          # no memory addresses
+    assert sweep.items_digest(a) == sweep.items_digest(b)  # no memory addresses
     assert sweep.items_digest(sweep.Chunk(0, 1, (1, 2))) != sweep.items_digest(
-        sweep.Chunk(0, 1, (1, 3)))
+        sweep.Chunk(0, 1, (1, 3))
+    )
     assert sweep.items_digest(sweep.Chunk(0, 1, (1, 2))) != sweep.items_digest(
-        sweep.Chunk(0, 2, (1, 2)))
+        sweep.Chunk(0, 2, (1, 2))
+    )

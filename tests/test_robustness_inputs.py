@@ -1,12 +1,14 @@
 """Inputs to the models: NaN and out-of-range pulses refused (with an explicit flag to
 extrapolate), a numerically stable 3-sigma rule, servo geometry validated."""
+
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from octolib.arm import dataset, forward_model as fm, servo
+from octolib.arm import dataset, servo
+from octolib.arm import forward_model as fm
 from octolib.core import stats
 
 
@@ -14,24 +16,26 @@ from octolib.core import stats
 def model():
     rng = np.random.default_rng(0)
     x = rng.uniform(0.5, 2.5, (80, 3))
-    return fm.train(x, np.tile(x, 5) * 10, fm.MLPConfig(depth=1, width=4, epochs=2),
-                    progress=False)
+    return fm.train(x, np.tile(x, 5) * 10, fm.MLPConfig(depth=1, width=4, epochs=2), progress=False)
 
 
-@pytest.mark.parametrize("pulses, message", [
-    ([np.nan, 1.0, 1.0], r"pulses_ms\[0, 0\] = nan: expected finite pulses"),
-    ([[1.0, 1.0, 1.0], [1.0, np.inf, 1.0]], r"pulses_ms\[1, 1\] = inf"),
-    ([9.0, 1.0, 1.0], r"pulses_ms\[0, 0\] = 9 ms is outside the servo range 0.5-2.5 ms"),
-    ([1.0, 0.1, 1.0], r"pulses_ms\[0, 1\] = 0.1 ms is outside"),
-    ([1.0, 1.0], r"pulses_ms has shape \(2,\), expected \(3,\) or \(n, 3\)"),
-])
+@pytest.mark.parametrize(
+    "pulses, message",
+    [
+        ([np.nan, 1.0, 1.0], r"pulses_ms\[0, 0\] = nan: expected finite pulses"),
+        ([[1.0, 1.0, 1.0], [1.0, np.inf, 1.0]], r"pulses_ms\[1, 1\] = inf"),
+        ([9.0, 1.0, 1.0], r"pulses_ms\[0, 0\] = 9 ms is outside the servo range 0.5-2.5 ms"),
+        ([1.0, 0.1, 1.0], r"pulses_ms\[0, 1\] = 0.1 ms is outside"),
+        ([1.0, 1.0], r"pulses_ms has shape \(2,\), expected \(3,\) or \(n, 3\)"),
+    ],
+)
 def test_predict_refuses_nan_and_out_of_range_pulses(model, pulses, message):
     with pytest.raises(ValueError, match=message):
         model.predict(np.array(pulses))
 
 
 def test_predict_extrapolates_only_when_asked(model):
-    big = np.full((200, 3), 1.5)           # the torch path (more than TORCH_BATCH poses)
+    big = np.full((200, 3), 1.5)  # the torch path (more than TORCH_BATCH poses)
     big[7, 2] = 9.0
     with pytest.raises(ValueError, match=r"pulses_ms\[7, 2\] = 9 ms"):
         model.predict(big)
@@ -49,9 +53,17 @@ def _table(pulse: float) -> pd.DataFrame:
     return pd.DataFrame([row, {**row, "pose_id": 1, "x2_ms": 1.0}])
 
 
-@pytest.mark.parametrize("pulse, message", [(7.0, r"row 0 x2_ms = 7 ms, expected a finite pulse "
-                                                  r"in 0.5-2.5 ms"),
-                                            (np.nan, r"row 0 x2_ms = nan ms")])
+@pytest.mark.parametrize(
+    "pulse, message",
+    [
+        (
+            7.0,
+            r"row 0 x2_ms = 7 ms, expected a finite pulse "
+            r"in 0.5-2.5 ms",
+        ),
+        (np.nan, r"row 0 x2_ms = nan ms"),
+    ],
+)
 def test_the_dataset_loader_refuses_bad_pulses(tmp_path, pulse, message):
     path = tmp_path / "ds.parquet"
     _table(pulse).to_parquet(path, index=False)
@@ -82,8 +94,17 @@ def test_three_sigma_loo_still_finds_the_wild_value():
     assert res.keep.tolist() == [True] * 9 + [False]
 
 
-@pytest.mark.parametrize("kw", [{"r_mm": 0.0}, {"r_mm": -16.0}, {"r_mm": np.nan},
-                                {"l0_mm": np.inf}, {"l0_mm": -1.0}, {"l0_mm": "15"}])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {"r_mm": 0.0},
+        {"r_mm": -16.0},
+        {"r_mm": np.nan},
+        {"l0_mm": np.inf},
+        {"l0_mm": -1.0},
+        {"l0_mm": "15"},
+    ],
+)
 def test_servo_geometry_must_be_positive_and_finite(kw):
     name = next(iter(kw))
     with pytest.raises(ValueError, match=rf"{name}=.*expected a positive, finite length in mm"):

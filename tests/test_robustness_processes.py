@@ -1,5 +1,6 @@
 """Processes: local workers exit when their driver dies (kill -9 of the driver alone), and a
 script without a __main__ guard is told so at once."""
+
 from __future__ import annotations
 
 import os
@@ -58,17 +59,18 @@ def test_workers_and_resource_tracker_exit_when_the_driver_is_killed(tmp_path):
     pids = tmp_path / "pids"
     pids.mkdir()
     env = {**os.environ, "OCTOLIB_DATA": str(tmp_path / "data")}
-    driver = subprocess.Popen([sys.executable, str(script), str(pids)], env=env,
-                              start_new_session=True)
+    driver = subprocess.Popen(
+        [sys.executable, str(script), str(pids)], env=env, start_new_session=True
+    )
     try:
         deadline = time.monotonic() + 120
         while len(list(pids.glob("*.pid"))) < 2 and time.monotonic() < deadline:
             time.sleep(0.1)
         workers = {int(p.stem) for p in pids.glob("*.pid")}
         assert len(workers) == 2, "the workers did not start"
-        helpers = _children(driver.pid)          # the workers and the resource tracker
+        helpers = _children(driver.pid)  # the workers and the resource tracker
         assert workers <= helpers
-        os.kill(driver.pid, signal.SIGKILL)      # the driver alone, not its process group
+        os.kill(driver.pid, signal.SIGKILL)  # the driver alone, not its process group
         driver.wait(timeout=30)
         deadline = time.monotonic() + 20
         while any(_alive(p) for p in helpers) and time.monotonic() < deadline:
@@ -85,7 +87,8 @@ def test_workers_and_resource_tracker_exit_when_the_driver_is_killed(tmp_path):
 
 def test_a_script_without_main_guard_is_told_so_at_once(tmp_path):
     script = tmp_path / "noguard.py"
-    script.write_text(textwrap.dedent("""
+    script.write_text(
+        textwrap.dedent("""
         import pandas as pd
         from octolib.core import sweep
 
@@ -94,22 +97,28 @@ def test_a_script_without_main_guard_is_told_so_at_once(tmp_path):
 
         sw = sweep.Sweep("noguard", {}, sweep.chunked(range(4), 1), square)
         print(sweep.run(sw, sweep.LocalExecutor(2), progress=False))
-    """))
+    """)
+    )
     env = {**os.environ, "OCTOLIB_DATA": str(tmp_path / "data")}
     start = time.monotonic()
-    out = subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True,
-                         timeout=120)
+    out = subprocess.run(
+        [sys.executable, str(script)], env=env, capture_output=True, text=True, timeout=120
+    )
     assert out.returncode != 0
-    assert "has no `if __name__ == \"__main__\":` guard" in out.stderr, out.stderr[-2000:]
+    assert 'has no `if __name__ == "__main__":` guard' in out.stderr, out.stderr[-2000:]
     assert "MissingMainGuard" in out.stderr
     assert time.monotonic() - start < 60
     # with the guard, the same script runs
     guarded = tmp_path / "guarded.py"
-    body = script.read_text().replace("\nsw = ", "\nif __name__ == '__main__':\n    sw = ") \
+    body = (
+        script.read_text()
+        .replace("\nsw = ", "\nif __name__ == '__main__':\n    sw = ")
         .replace("\nprint(", "\n    print(")
+    )
     guarded.write_text(body)
-    ok = subprocess.run([sys.executable, str(guarded)], env=env, capture_output=True,
-                        text=True, timeout=120)
+    ok = subprocess.run(
+        [sys.executable, str(guarded)], env=env, capture_output=True, text=True, timeout=120
+    )
     assert ok.returncode == 0, ok.stderr[-2000:]
 
 
@@ -165,7 +174,7 @@ def _loopback(ip: str) -> bool:
     import ipaddress
 
     addr = ipaddress.ip_address(ip)
-    mapped = getattr(addr, "ipv4_mapped", None)       # ::ffff:127.0.0.1
+    mapped = getattr(addr, "ipv4_mapped", None)  # ::ffff:127.0.0.1
     return addr.is_loopback or (mapped is not None and mapped.is_loopback)
 
 
@@ -181,8 +190,9 @@ def test_a_local_ray_listens_on_loopback_only_with_its_dashboard_off(tmp_path):
     script.write_text(_RAY_DRIVER)
     env = {k: v for k, v in os.environ.items() if not k.startswith("RAY_")}
     env.update(RAY_USAGE_STATS_ENABLED="0", OCTOLIB_DATA=str(tmp_path / "data"))
-    proc = subprocess.run([sys.executable, str(script)], env=env, capture_output=True,
-                          text=True, timeout=300)
+    proc = subprocess.run(
+        [sys.executable, str(script)], env=env, capture_output=True, text=True, timeout=300
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     lines = [json.loads(line) for line in proc.stdout.splitlines() if line.startswith("{")]
     seen, after = lines

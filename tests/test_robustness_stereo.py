@@ -1,12 +1,14 @@
 """Stereo at the door: images that do not fit the calibration are refused with a clear
 error naming the argument, never measured into markers marked "ok"."""
+
 from __future__ import annotations
 
 import cv2
 import numpy as np
 import pytest
 
-from octolib.arm import twin as arm, stereo, stereo_rig
+from octolib.arm import stereo, stereo_rig
+from octolib.arm import twin as arm
 
 RIG = stereo.StereoRig()
 BOARD = stereo.Chessboard()
@@ -34,8 +36,11 @@ def test_other_image_sizes_than_the_calibration_are_refused(rig_and_pair, size):
     cal, left, right = rig_and_pair
     l2, r2 = (cv2.resize(im, size, interpolation=cv2.INTER_LINEAR) for im in (left, right))
     w, h = size
-    with pytest.raises(ValueError, match=rf"left: got a {w}x{h} px image, the calibration "
-                                         r"is for 640x480 px"):
+    with pytest.raises(
+        ValueError,
+        match=rf"left: got a {w}x{h} px image, the calibration "
+        r"is for 640x480 px",
+    ):
         stereo.measure_pair(l2, r2, cal.calib)
     with pytest.raises(ValueError, match=r"right: got a"):
         stereo.measure_pair(left, r2, cal.calib)
@@ -53,15 +58,18 @@ def test_bgr_from_cv2_imread_is_refused_with_the_way_out(rig_and_pair, tmp_path)
     assert ok.status == ["ok"] * 5
 
 
-@pytest.mark.parametrize("bad, message", [
-    (None, r"left: got None, expected an RGB uint8 array .*cv2.imread returns None"),
-    (np.zeros((0, 0, 3), np.uint8), r"left: got an empty array of shape \(0, 0, 3\)"),
-    (np.zeros((480, 640), np.uint8), r"left: got a grey image of shape \(480, 640\)"),
-    (np.zeros((480, 640, 1), np.uint8), r"left: got a grey image"),
-    (np.zeros((480, 640, 4), np.uint8), r"left: got shape \(480, 640, 4\).*alpha"),
-    (np.zeros((480, 640, 3), np.float64), r"left: got dtype float64, expected uint8"),
-    ([[1, 2, 3]], r"left: got list, expected an RGB uint8 array"),
-])
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        (None, r"left: got None, expected an RGB uint8 array .*cv2.imread returns None"),
+        (np.zeros((0, 0, 3), np.uint8), r"left: got an empty array of shape \(0, 0, 3\)"),
+        (np.zeros((480, 640), np.uint8), r"left: got a grey image of shape \(480, 640\)"),
+        (np.zeros((480, 640, 1), np.uint8), r"left: got a grey image"),
+        (np.zeros((480, 640, 4), np.uint8), r"left: got shape \(480, 640, 4\).*alpha"),
+        (np.zeros((480, 640, 3), np.float64), r"left: got dtype float64, expected uint8"),
+        ([[1, 2, 3]], r"left: got list, expected an RGB uint8 array"),
+    ],
+)
 def test_none_empty_grey_and_float_images_name_the_argument(rig_and_pair, bad, message):
     cal, _, right = rig_and_pair
     with pytest.raises(ValueError, match=message):
@@ -74,13 +82,13 @@ def test_calibration_functions_check_their_images(rig_and_pair):
     with pytest.raises(ValueError, match=r"calibration view view000 left: got a grey image"):
         stereo.calibrate([(grey, right)] * 4, BOARD)
     with pytest.raises(ValueError, match=r"calibration view b right: got dtype float32"):
-        stereo.calibrate([(left, right), (left, right.astype(np.float32))], BOARD,
-                         names=["a", "b"])
+        stereo.calibrate([(left, right), (left, right.astype(np.float32))], BOARD, names=["a", "b"])
     with pytest.raises(ValueError, match=r"calibration view view000 left: got None"):
         stereo.calibrate([(None, right)], BOARD)
     small = cv2.resize(left, (320, 240))
     with pytest.raises(ValueError, match=r"reference_pair left: got a 320x240 px image"):
-        stereo.register_base(cal.calib, (small, small), BOARD,
-                             stereo.board_rotation_upright(), [0, 0, 0])
+        stereo.register_base(
+            cal.calib, (small, small), BOARD, stereo.board_rotation_upright(), [0, 0, 0]
+        )
     with pytest.raises(ValueError, match=r"image: got None"):
         stereo.find_corners(None, BOARD)

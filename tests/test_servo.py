@@ -55,7 +55,7 @@ def test_out_of_range_inside_array():
 
 def test_servos_are_rate_limited_and_reach_the_target():
     s = servo.Servos(np.zeros(6), speed_deg_s=375.0)
-    for _ in range(300):       # 0.3 s: 112.5 deg of the 180 deg travel
+    for _ in range(300):  # 0.3 s: 112.5 deg of the 180 deg travel
         p = s.update(np.full(6, 32.0), 1e-3)
     assert 20 < p[0] < 30
     for _ in range(300):

@@ -1,4 +1,5 @@
 """The HTML report (octolib.core.site) built from a small crafted build."""
+
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
@@ -17,7 +18,9 @@ def crafted(tmp_path, monkeypatch):
     for stem in ("01_first", "02_second"):
         nb = nbformat.v4.new_notebook()
         code = nbformat.v4.new_code_cell("print('hello from %s')" % stem)
-        code.outputs = [nbformat.v4.new_output("stream", name="stdout", text=f"hello from {stem}\n")]
+        code.outputs = [
+            nbformat.v4.new_output("stream", name="stdout", text=f"hello from {stem}\n")
+        ]
         nb.cells = [nbformat.v4.new_markdown_cell(f"# {stem}"), code]
         nbformat.write(nb, build / "notebooks" / f"{stem}.ipynb")
         fig, ax = plt.subplots(figsize=(2, 2))
@@ -26,9 +29,11 @@ def crafted(tmp_path, monkeypatch):
         plt.close(fig)
     plots.savefig(plt.figure(figsize=(1, 1)), "01_more")
     report.Claims("01_first", profile="quick", seed=0).extend(
-        [report.row("a <b> claim", 1, 2, "mm", kind="measured", holds=False)]).write()
+        [report.row("a <b> claim", 1, 2, "mm", kind="measured", holds=False)]
+    ).write()
     report.Claims("02_second", profile="quick", seed=0).extend(
-        [report.row("another", 1, 1, "mm", kind="check", holds=True)]).write()
+        [report.row("another", 1, 1, "mm", kind="check", holds=True)]
+    ).write()
     report.assemble_report()
     return figures, build
 
@@ -39,12 +44,18 @@ def test_site_shows_each_notebooks_claims_beside_its_figures(crafted):
     assert index == build / "site" / "index.html"
     assert site.missing_links(index, figures) == []
     found = site.links(index)
-    assert {"figures/01_line.png", "figures/01_more.png", "figures/02_line.png",
-            "claims/01_first.csv", "claims/01_first.json", "notebooks/01_first.html",
-            "notebooks/02_second.html"} <= found
+    assert {
+        "figures/01_line.png",
+        "figures/01_more.png",
+        "figures/02_line.png",
+        "claims/01_first.csv",
+        "claims/01_first.json",
+        "notebooks/01_first.html",
+        "notebooks/02_second.html",
+    } <= found
     text = index.read_text()
     assert "a &lt;b&gt; claim" in text  # the table is on the page, escaped
-    assert "profile `quick`" in text    # with its provenance
+    assert "profile `quick`" in text  # with its provenance
     assert "measured claims: 0 of 1 hold" in text
     # the 01 section holds the 01 figures and not the 02 one
     first = text.split('id="01_first"')[1].split('id="02_second"')[0]
@@ -64,7 +75,9 @@ def test_missing_links_names_an_unlinked_figure_and_a_dead_link(crafted):
 
 def test_an_old_claims_table_shows_its_error_instead_of_failing(crafted):
     figures, _ = crafted
-    (figures / "claims" / "01_first.csv").write_text("claim,paper,ours,unit,holds,note\nx,1,1,,true,\n")
+    (figures / "claims" / "01_first.csv").write_text(
+        "claim,paper,ours,unit,holds,note\nx,1,1,,true,\n"
+    )
     text = site.build().read_text()
     assert "columns" in text and "expected" in text
 

@@ -1,4 +1,5 @@
 """Soft and rigid snake models, gait controller, metrics, grid engine and analysis."""
+
 from __future__ import annotations
 
 import mujoco
@@ -6,8 +7,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from octolib.snake import twin as snake, analysis as snake_analysis, grid as snake_grid
 from octolib.core import sweep
+from octolib.snake import analysis as snake_analysis
+from octolib.snake import grid as snake_grid
+from octolib.snake import twin as snake
 
 P = snake.SnakeParams()
 
@@ -31,12 +34,17 @@ def test_mass_and_size(models, kind):
     assert 2 * sizes[:, 0].sum() == pytest.approx(0.270, rel=1e-9)  # boxes end to end
     assert np.allclose(2 * sizes[:, 1], 0.005) and np.allclose(2 * sizes[:, 2], 0.015)
     assert np.allclose(m.opt.gravity, 0) and m.opt.density == 1000
-    assert m.opt.viscosity == pytest.approx(snake.fluid_viscosity_pa_s(m.nbody - 1))  # see test_snake_fluid
+    assert m.opt.viscosity == pytest.approx(
+        snake.fluid_viscosity_pa_s(m.nbody - 1)
+    )  # see test_snake_fluid
 
 
 def test_joint_counts_ranges_and_torque_ratio(models):
     soft, rigid = models["soft"], models["rigid"]
-    hinge = lambda m: [j for j in range(m.njnt) if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE][1:]
+
+    def hinge(m):
+        return [j for j in range(m.njnt) if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE][1:]
+
     s_act = [j for j in hinge(soft) if soft.jnt_limited[j]]
     s_pas = [j for j in hinge(soft) if not soft.jnt_limited[j]]
     assert len(s_act) == 60 and len(s_pas) == 55 and soft.nu == 60
@@ -91,8 +99,13 @@ def test_unstable_gaits_are_flagged_not_dropped(tmp_path, monkeypatch):
 
 
 def test_summarize_flags_nan_and_reset():
-    series = {"com_vel": np.zeros((3, 4, 2)), "power_w": np.zeros((3, 8)), "power_seg_w": np.zeros((3, 8)),
-              "time_s": np.tile(np.arange(1, 9) * 0.005, (3, 1)), "root_xy": np.zeros((3, 4, 2))}
+    series = {
+        "com_vel": np.zeros((3, 4, 2)),
+        "power_w": np.zeros((3, 8)),
+        "power_seg_w": np.zeros((3, 8)),
+        "time_s": np.tile(np.arange(1, 9) * 0.005, (3, 1)),
+        "root_xy": np.zeros((3, 4, 2)),
+    }
     series["com_vel"][1, 2, 0] = np.nan
     series["time_s"][2, 5] = 0.0  # MuJoCo reset the data
     assert snake.summarize(series)["unstable"].tolist() == [False, True, True]
@@ -102,8 +115,9 @@ def test_resumed_grid_equals_uninterrupted(tmp_data, tmp_path, monkeypatch):
     gaits = snake_grid.table1_gaits(6, 7, 4).head(10)
     inline = sweep.LocalExecutor(workers=1)
     with pytest.raises(sweep.SweepInterrupted):
-        snake_grid.grid("snake_test", "rigid", P, gaits, 40, chunk_gaits=3, executor=inline,
-                        stop_after=2)
+        snake_grid.grid(
+            "snake_test", "rigid", P, gaits, 40, chunk_gaits=3, executor=inline, stop_after=2
+        )
     sw = snake_grid.grid_sweep("snake_test", "rigid", P, gaits, 40, chunk_gaits=3)
     assert sw.done() == {0, 1}
     resumed = snake_grid.grid("snake_test", "rigid", P, gaits, 40, chunk_gaits=3, executor=inline)
@@ -159,7 +173,9 @@ def test_profiles_size_the_snake_notebook():
     assert len(snake_grid.gaits_for(paper)) == 3600 and paper.control_steps == 1000
     assert paper.ppo_seeds == 3
     quick = profiles.get("quick").snake
-    assert len(snake_grid.gaits_for(quick)) < len(snake_grid.gaits_for(profiles.get("standard").snake))
+    assert len(snake_grid.gaits_for(quick)) < len(
+        snake_grid.gaits_for(profiles.get("standard").snake)
+    )
 
 
 def test_contour_helpers_of_notebook_06():
@@ -167,7 +183,7 @@ def test_contour_helpers_of_notebook_06():
     b = (np.array([0.015, 0.04]), np.array([2.0, 4.0]))
     v, p = snake_analysis.powers_at({"a": a, "b": b}, 0.024)
     assert v == 0.024 and p["a"] == pytest.approx(2.4)
-    v, _ = snake_analysis.powers_at({"a": a, "b": b}, 0.05)       # beyond a's range
+    v, _ = snake_analysis.powers_at({"a": a, "b": b}, 0.05)  # beyond a's range
     assert v == pytest.approx(0.5 * (0.015 + 0.03))
     vel = np.column_stack([np.r_[np.zeros(10), np.full(10, 0.02)], np.zeros(20)])
     assert snake_analysis.steady_speed_cv(vel) == pytest.approx(0.0, abs=1e-12)  # start-up ignored

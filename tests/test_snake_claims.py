@@ -1,9 +1,9 @@
 """Notebook 06's claims: every measured verdict holds on one crafted input and fails on another."""
+
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-import pytest
 
 from octolib.snake import claims as sc
 
@@ -16,8 +16,16 @@ def _verdict(rows, start):
 
 
 def _head(ratio_pct):
-    return pd.DataFrame({"reading": ["per hinge"], "method": ["contour"], "P_soft_w": [1.0],
-                         "P_rigid_w": [1.0], "ratio_pct": [ratio_pct], "note": [""]})
+    return pd.DataFrame(
+        {
+            "reading": ["per hinge"],
+            "method": ["contour"],
+            "P_soft_w": [1.0],
+            "P_rigid_w": [1.0],
+            "ratio_pct": [ratio_pct],
+            "note": [""],
+        }
+    )
 
 
 def test_headline_within_five_points():
@@ -39,7 +47,9 @@ def test_contour_comparison_below_and_gap():
     assert _verdict(good, "soft lower contour below") is True and _verdict(good, "gap") is True
     bad = sc.contour_comparison(v, 12 * v, rigid, NOTE)
     assert _verdict(bad, "soft lower contour below") is False and _verdict(bad, "gap") is False
-    shrinking = sc.contour_comparison(v, rigid - 0.5 + 10 * v, rigid, NOTE)  # gap 0.5 - 10 v shrinks
+    shrinking = sc.contour_comparison(
+        v, rigid - 0.5 + 10 * v, rigid, NOTE
+    )  # gap 0.5 - 10 v shrinks
     assert _verdict(shrinking, "gap") is False
     none = sc.contour_comparison(np.array([]), np.array([]), np.array([]), NOTE)
     assert [r.held for r in none] == [False, False]
@@ -53,23 +63,45 @@ def test_speed_variation():
 def test_ablations():
     limits = {1.0: 1.05, 2.0: 1.0, 3.0: 1.0, 6.0: 1.0, 9.0: 1.0, 12.0: 1.0}
     binding = {k: 50.0 for k in limits}
-    ok = sc.ablations({12.0: 3.0, 24.0: 2.0, 36.0: 1.0, 48.0: 1.5}, 0.024, limits, 0.024, binding, NOTE,
-                      {0.25: 3.0, 0.5: 2.0, 12.0: 1.0}, 0.01)
+    ok = sc.ablations(
+        {12.0: 3.0, 24.0: 2.0, 36.0: 1.0, 48.0: 1.5},
+        0.024,
+        limits,
+        0.024,
+        binding,
+        NOTE,
+        {0.25: 3.0, 0.5: 2.0, 12.0: 1.0},
+        0.01,
+    )
     assert _verdict(ok, "original rigid range 36") is True
     assert _verdict(ok, "torque-limit contours") is True
     assert _verdict(ok, "torque limits >= 2") is True
-    assert [r.kind for r in ok if r.claim.startswith("contour power with torque limits")] == ["not-comparable"]
-    bad = sc.ablations({12.0: 3.0, 24.0: 0.5, 36.0: 1.0, 48.0: 1.5}, 0.024,
-                       {**limits, 1.0: 2.0, 12.0: 1.1}, 0.024, binding, NOTE)
+    assert [r.kind for r in ok if r.claim.startswith("contour power with torque limits")] == [
+        "not-comparable"
+    ]
+    bad = sc.ablations(
+        {12.0: 3.0, 24.0: 0.5, 36.0: 1.0, 48.0: 1.5},
+        0.024,
+        {**limits, 1.0: 2.0, 12.0: 1.1},
+        0.024,
+        binding,
+        NOTE,
+    )
     assert _verdict(bad, "original rigid range 36") is False
     assert _verdict(bad, "torque-limit contours") is False
     assert _verdict(bad, "torque limits >= 2") is False
 
 
 def _sens(ratios):
-    return pd.DataFrame({"parameter": ["default", "joint_damping_nms", "armature_kgm2"],
-                         "value": [np.nan, 0.0, 1e-7], "ratio per hinge_%": ratios,
-                         "ratio per segment_%": ratios, "unstable": [0, 0, 0]})
+    return pd.DataFrame(
+        {
+            "parameter": ["default", "joint_damping_nms", "armature_kgm2"],
+            "value": [np.nan, 0.0, 1e-7],
+            "ratio per hinge_%": ratios,
+            "ratio per segment_%": ratios,
+            "unstable": [0, 0, 0],
+        }
+    )
 
 
 def test_sensitivity_soft_cheaper_over_ranges():
@@ -84,7 +116,9 @@ def _ppo(speeds_untrained, speeds, powers, power_scale=1.0):
     for i, (k, rk) in enumerate([("soft", "R1"), ("soft", "R2"), ("rigid", "R1"), ("rigid", "R2")]):
         base = {"robot": k, "reward": rk, "seed": 0, "unstable": False, "speed_cv": 0.1}
         rows.append({**base, "what": "untrained", "speed_m_s": speeds_untrained[i], "power_w": 0.0})
-        rows.append({**base, "what": "test", "speed_m_s": speeds[i], "power_w": powers[i] * power_scale})
+        rows.append(
+            {**base, "what": "test", "speed_m_s": speeds[i], "power_w": powers[i] * power_scale}
+        )
     return pd.DataFrame(rows)
 
 
@@ -92,14 +126,20 @@ CONTOURS = {k: (np.array([0.0, 0.05]), np.array([0.0, 1e-3])) for k in ("soft", 
 
 
 def test_ppo_claims_flip():
-    good = sc.ppo(_ppo([0.0] * 4, [0.02, 0.03, 0.02, 0.03], [5e-4, 8e-4, 5e-4, 8e-4]), CONTOURS, 100)
+    good = sc.ppo(
+        _ppo([0.0] * 4, [0.02, 0.03, 0.02, 0.03], [5e-4, 8e-4, 5e-4, 8e-4]), CONTOURS, 100
+    )
     assert [r.held for r in good] == [True, True, True, True]
-    bad = sc.ppo(_ppo([0.02] * 4, [0.02, 0.01, 0.02, 0.01], [8e-4, 5e-4, 8e-4, 5e-4]), CONTOURS, 100)
+    bad = sc.ppo(
+        _ppo([0.02] * 4, [0.02, 0.01, 0.02, 0.01], [8e-4, 5e-4, 8e-4, 5e-4]), CONTOURS, 100
+    )
     held = {r.claim.split(" (")[0].split(":")[0]: r.held for r in bad}
     assert held["PPO learns"] is False
     assert held["R2 finds faster gaits than R1"] is False
     assert held["R1 finds cheaper gaits than R2"] is False
-    outside = sc.ppo(_ppo([0.0] * 4, [0.02, 0.03, 0.02, 0.03], [1e-6] * 4), CONTOURS, 100)  # below the contour
+    outside = sc.ppo(
+        _ppo([0.0] * 4, [0.02, 0.03, 0.02, 0.03], [1e-6] * 4), CONTOURS, 100
+    )  # below the contour
     assert _verdict(outside, "PPO test gaits lie within") is False
     assert _verdict(good, "PPO test gaits lie within") is True
 
@@ -107,12 +147,20 @@ def test_ppo_claims_flip():
 def test_within_grid():
     t = pd.Series({"robot": "soft", "speed_m_s": 0.02, "power_w": 5e-4})
     assert sc.within_grid(t, CONTOURS)
-    assert not sc.within_grid(t.copy().replace({0.02: 0.08}), CONTOURS)  # faster than 1.1 x grid max
+    assert not sc.within_grid(
+        t.copy().replace({0.02: 0.08}), CONTOURS
+    )  # faster than 1.1 x grid max
 
 
 def test_checks():
-    tow = pd.DataFrame({"along_viscous_vs_box": [1.0, 1.01], "across_quadratic_vs_box": [1.0, 0.99],
-                        "yaw_viscous_vs_box": [1.0, 2.0]}, index=["box", "soft"])
+    tow = pd.DataFrame(
+        {
+            "along_viscous_vs_box": [1.0, 1.01],
+            "across_quadratic_vs_box": [1.0, 0.99],
+            "yaw_viscous_vs_box": [1.0, 2.0],
+        },
+        index=["box", "soft"],
+    )
     budgets = {"soft": {"closure": 0.01}, "rigid": {"closure": 0.002}}
     rows = sc.checks(tow, 1.0, budgets)
     assert all(r.kind == "check" for r in rows) and [r.held for r in rows] == [True, True, True]
@@ -128,10 +176,15 @@ def test_context_rows_are_not_measured():
 
 def _rule_table(soft_cheaper_everywhere: bool) -> pd.DataFrame:
     capacity = 40.0 if soft_cheaper_everywhere else 130.0
-    return pd.DataFrame({"parameter": ["default", "rigid_hinge_scale", "rigid_hinge_scale"],
-                         "value": [np.nan, 1 / 12, 12.0],
-                         "ratio per hinge_%": [70.0, 34.0, capacity],
-                         "ratio per segment_%": [60.0, 30.0, 50.0], "unstable": [0, 0, 0]})
+    return pd.DataFrame(
+        {
+            "parameter": ["default", "rigid_hinge_scale", "rigid_hinge_scale"],
+            "value": [np.nan, 1 / 12, 12.0],
+            "ratio per hinge_%": [70.0, 34.0, capacity],
+            "ratio per segment_%": [60.0, 30.0, 50.0],
+            "unstable": [0, 0, 0],
+        }
+    )
 
 
 def test_hinge_rule_flips():
@@ -141,8 +194,16 @@ def test_hinge_rule_flips():
 
 
 def _head(ratio: float) -> pd.DataFrame:
-    return pd.DataFrame({"reading": ["per hinge"], "method": ["contour"], "P_soft_w": [1e-5],
-                         "P_rigid_w": [1e-5 * 100 / ratio], "ratio_pct": [ratio], "note": [""]})
+    return pd.DataFrame(
+        {
+            "reading": ["per hinge"],
+            "method": ["contour"],
+            "P_soft_w": [1e-5],
+            "P_rigid_w": [1e-5 * 100 / ratio],
+            "ratio_pct": [ratio],
+            "note": [""],
+        }
+    )
 
 
 def test_paper_record_flips_and_stale_is_not_judged():

@@ -1,11 +1,14 @@
 """Energy budget, eq. 6 per segment, iso-speed interpolation and sensitivity helpers (issue 16)."""
+
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from octolib.snake import analysis as sa, grid as snake_grid, twin
+from octolib.snake import analysis as sa
+from octolib.snake import grid as snake_grid
+from octolib.snake import twin
 
 P = twin.SnakeParams()
 
@@ -18,7 +21,9 @@ def test_energy_budget_closes(kind):
     assert b["closure"] < 0.02
     # the booked actuator work is eq. 6's signed counterpart: |tau omega| is at least as large
     assert b["actuator_abs_hinge"] >= b["actuator"]
-    assert b["actuator_abs_hinge"] / (100 * twin.CONTROL_DT_S) == pytest.approx(r["power_w"][0], rel=0.05)
+    assert b["actuator_abs_hinge"] / (100 * twin.CONTROL_DT_S) == pytest.approx(
+        r["power_w"][0], rel=0.05
+    )
 
 
 def test_budget_residual_sees_a_missing_loss():
@@ -45,9 +50,18 @@ def _lines():
     rows = []
     for w, scale in ((1.0, 1.0), (2.0, 3.0)):
         for a in (0.1, 0.2, 0.4):
-            rows.append({"robot": "soft", "omega": w, "phi_deg": 72.0, "amplitude": a,
-                         "speed_m_s": 0.1 * a, "power_w": scale * a, "power_seg_w": scale * a / 2,
-                         "unstable": False})
+            rows.append(
+                {
+                    "robot": "soft",
+                    "omega": w,
+                    "phi_deg": 72.0,
+                    "amplitude": a,
+                    "speed_m_s": 0.1 * a,
+                    "power_w": scale * a,
+                    "power_seg_w": scale * a / 2,
+                    "unstable": False,
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -63,15 +77,18 @@ def test_headline_table_has_both_readings_and_methods():
     soft = _lines()
     rigid = soft.assign(robot="rigid", power_w=soft.power_w * 4, power_seg_w=soft.power_w * 4)
     h = sa.headline(pd.concat([soft, rigid]), 0.03)
-    assert set(zip(h.reading, h.method)) == {(r, m) for r in ("per hinge", "per segment")
-                                             for m in ("contour", "iso-speed")}
+    assert set(zip(h.reading, h.method, strict=False)) == {
+        (r, m) for r in ("per hinge", "per segment") for m in ("contour", "iso-speed")
+    }
     iso = h[(h.reading == "per hinge") & (h.method == "iso-speed")].ratio_pct.iloc[0]
     assert iso == pytest.approx(25.0)
 
 
 def test_sensitivity_parameters_and_binding_limits():
     p = snake_grid.sensitivity_params(P, "passive_stiffness_nm_per_rad", 8e-3)
-    assert p.passive_damping_nms == pytest.approx(8e-3 * P.passive_damping_nms / P.passive_stiffness_nm_per_rad)
+    assert p.passive_damping_nms == pytest.approx(
+        8e-3 * P.passive_damping_nms / P.passive_stiffness_nm_per_rad
+    )
     assert snake_grid.sensitivity_params(P, "armature_kgm2", 1e-7).armature_kgm2 == 1e-7
     with pytest.raises(ValueError, match="unknown sensitivity parameter"):
         snake_grid.sensitivity_params(P, "colour", 1.0)

@@ -1,4 +1,5 @@
 """Issue 16 item 1: the snakes' fluid forces do not depend on the discretisation."""
+
 from __future__ import annotations
 
 import pytest
@@ -41,7 +42,9 @@ def test_yaw_drag_is_set_by_the_slices_lateral_drag(tow):
     assert tow.loc["rigid", "yaw_quadratic_vs_box"] == pytest.approx(1.0, abs=0.06)
     for r in ("soft", "soft_half", "rigid"):
         assert tow.loc[r, "yaw_viscous"] < 0.01 * tow.loc[r, "yaw_quadratic"]
-    assert tow.loc["soft", "yaw_viscous"] == pytest.approx(tow.loc["rigid", "yaw_viscous"], rel=0.02)
+    assert tow.loc["soft", "yaw_viscous"] == pytest.approx(
+        tow.loc["rigid", "yaw_viscous"], rel=0.02
+    )
 
 
 def test_half_slices_model_is_a_valid_soft_robot():

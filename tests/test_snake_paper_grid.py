@@ -1,4 +1,5 @@
 """The paper-size grid record: written with provenance, read back, damage refused."""
+
 import pandas as pd
 import pytest
 

@@ -1,4 +1,5 @@
 """Snake PPO environment (issue 19 item 1) and policies stored without pickle (issue 15 item 3)."""
+
 from __future__ import annotations
 
 import pickle
@@ -28,8 +29,9 @@ def test_env_passes_both_checkers_without_any_warning(robot):
     from gymnasium.utils.env_checker import check_env as gym_check
     from stable_baselines3.common.env_checker import check_env as sb3_check
 
-    env = _make(robot=robot, reward="R2", target_speed_m_s=0.024, episode_steps=20,
-                render_mode="rgb_array")
+    env = _make(
+        robot=robot, reward="R2", target_speed_m_s=0.024, episode_steps=20, render_mode="rgb_array"
+    )
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         gym_check(env.unwrapped)
@@ -39,7 +41,9 @@ def test_env_passes_both_checkers_without_any_warning(robot):
     img = env.render()
     assert img.shape == (240, 480, 3) and img.dtype == np.uint8 and img.std() > 0
     assert env.metadata["render_fps"] == 50
-    assert env.action_space.low.tolist() == [-1.0] * 5 and env.action_space.high.tolist() == [1.0] * 5
+    assert (
+        env.action_space.low.tolist() == [-1.0] * 5 and env.action_space.high.tolist() == [1.0] * 5
+    )
     _, _, term, trunc, info = env.step(np.ones(5, np.float32))
     assert not term and not trunc and info["power_w"] > 0
     u = env.unwrapped
@@ -76,7 +80,11 @@ def test_ppo_runs_are_the_same_in_process_and_on_two_workers(tmp_path, monkeypat
     pd.testing.assert_frame_equal(*tables)
     assert len(models[0]) == 4 and models[0] == models[1]
     t = tables[0]
-    assert set(t["seed"]) == {3} and len(t[t.what == "test"]) == 4 and len(t[t.what == "untrained"]) == 4
+    assert (
+        set(t["seed"]) == {3}
+        and len(t[t.what == "test"]) == 4
+        and len(t[t.what == "untrained"]) == 4
+    )
     policy = rl.saved_policy(("rigid", "R1", 3), sizes, P)
     test = rl.test_policy(policy, "rigid", P, 32)
     row = t[(t.what == "test") & (t.robot == "rigid") & (t.reward == "R1")].iloc[0]
@@ -86,6 +94,7 @@ def test_ppo_runs_are_the_same_in_process_and_on_two_workers(tmp_path, monkeypat
 class _Exploit:
     def __reduce__(self):
         import os
+
         return (os.system, (f"touch {_Exploit.marker}",))
 
 
@@ -97,6 +106,7 @@ def test_a_crafted_pickle_in_place_of_a_policy_runs_no_code(tmp_path):
         rl.load_policy(bad, "rigid", P)
     assert not _Exploit.marker.exists()
     import torch
+
     torch.save({"obs_mean": _Exploit()}, tmp_path / "zip.pt")  # torch's own zip format
     with pytest.raises(pickle.UnpicklingError):
         rl.load_policy(tmp_path / "zip.pt", "rigid", P)

@@ -1,4 +1,5 @@
 """Speed-frequency trials: seeded perturbations, summaries with the 3-sigma rules, fits."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -21,13 +22,20 @@ def _trials(speeds: dict, stable=None) -> pd.DataFrame:
     rows = []
     for T, vs in speeds.items():
         for k, v in enumerate(vs):
-            rows.append({"floor": "flat", "period_s": T, "trial": k, "mean_speed_cm_s": v,
-                         "stable": True if stable is None else stable[T][k]})
+            rows.append(
+                {
+                    "floor": "flat",
+                    "period_s": T,
+                    "trial": k,
+                    "mean_speed_cm_s": v,
+                    "stable": True if stable is None else stable[T][k],
+                }
+            )
     return pd.DataFrame(rows)
 
 
 def test_classic_rule_cannot_remove_one_of_ten_but_loo_can():
-    vs = [5.0, 5.1, 4.9, 5.0, 5.05, 4.95, 5.02, 4.98, 5.01, 50.0]   # one wild trial
+    vs = [5.0, 5.1, 4.9, 5.0, 5.05, 4.95, 5.02, 4.98, 5.01, 50.0]  # one wild trial
     classic = st.summarize(_trials({0.5: vs}), "classic").iloc[0]
     loo = st.summarize(_trials({0.5: vs}), "loo").iloc[0]
     assert classic.removed == 0 and loo.removed == 1
@@ -37,8 +45,9 @@ def test_classic_rule_cannot_remove_one_of_ten_but_loo_can():
 def test_too_few_trials_raise_and_unstable_periods_are_flagged():
     with pytest.raises(ValueError, match="T=0.5 s has 2 trials"):
         st.summarize(_trials({0.5: [1.0, 2.0]}))
-    df = _trials({0.5: [1, 2, 3], 0.6: [1, 2, 3]},
-                 stable={0.5: [False] * 3, 0.6: [True, True, False]})
+    df = _trials(
+        {0.5: [1, 2, 3], 0.6: [1, 2, 3]}, stable={0.5: [False] * 3, 0.6: [True, True, False]}
+    )
     s = st.summarize(df).set_index("period_s")
     assert s.loc[0.5, "flag"] == "all trials unstable" and np.isnan(s.loc[0.5, "mean_speed_cm_s"])
     assert s.loc[0.6, "flag"] == "only 2 stable trials" and np.isnan(s.loc[0.6, "mean_speed_cm_s"])
@@ -62,8 +71,17 @@ def test_run_trials_refuses_bad_periods(tmp_path, monkeypatch):
 
 
 def test_speed_trend_sees_a_rising_and_a_falling_speed_and_refuses_too_few_periods():
-    rows = [{"floor": "flat", "period_s": T, "trial": k, "stable": True,
-             "mean_speed_cm_s": 1.0 / T + 0.01 * k} for T in (0.3, 0.5, 0.7, 1.0) for k in range(3)]
+    rows = [
+        {
+            "floor": "flat",
+            "period_s": T,
+            "trial": k,
+            "stable": True,
+            "mean_speed_cm_s": 1.0 / T + 0.01 * k,
+        }
+        for T in (0.3, 0.5, 0.7, 1.0)
+        for k in range(3)
+    ]
     df = pd.DataFrame(rows)
     up = st.speed_trend(df, "flat")
     assert up.rho > 0.9 and up.p < 0.01 and up.n == 12 and up.periods == 4

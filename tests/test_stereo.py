@@ -1,10 +1,13 @@
 """The stereo chain on rendered images: calibration vs truth, markers vs truth, folders, errors."""
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from octolib.arm import twin as arm, stereo, stereo_rig as stereo_twin
+from octolib.arm import stereo
+from octolib.arm import stereo_rig as stereo_twin
+from octolib.arm import twin as arm
 
 RIG = stereo.StereoRig()
 BOARD = stereo.Chessboard()
@@ -72,8 +75,8 @@ def test_marker_detection_reports_missing():
     det = stereo.detect_markers(grey)
     assert det.status == ["missing"] * 5 and np.isnan(det.centers_px).all()
     img = grey.copy()
-    img[10:16, 10:16] = (255, 13, 13)      # red pin 1
-    img[40:46, 60:66] = (255, 13, 13)      # a second red blob of the same size
+    img[10:16, 10:16] = (255, 13, 13)  # red pin 1
+    img[40:46, 60:66] = (255, 13, 13)  # a second red blob of the same size
     det = stereo.detect_markers(img)
     assert det.status[0] == "ambiguous"
     np.testing.assert_allclose(det.centers_px[0], [12.5, 12.5], atol=0.01)
@@ -83,9 +86,15 @@ def test_folder_session_round_trip(tmp_path, scene, calibrated):
     twin, sc = scene
     res = twin.settle([2.5, 1.0, 2.5])
     pair = sc.render_pair()
-    stereo.save_session(tmp_path / "lab", BOARD, calibrated.views[:6], calibrated.reference,
-                        stereo.board_rotation_upright(), stereo_twin.REFERENCE_BOARD_ORIGIN_MM,
-                        arm_pairs=[pair])
+    stereo.save_session(
+        tmp_path / "lab",
+        BOARD,
+        calibrated.views[:6],
+        calibrated.reference,
+        stereo.board_rotation_upright(),
+        stereo_twin.REFERENCE_BOARD_ORIGIN_MM,
+        arm_pairs=[pair],
+    )
     calib, board = stereo.load_session(tmp_path / "lab")
     assert board == BOARD
     assert calib.errors_vs(RIG)["focal_max_rel_err_pct"] < 1.0

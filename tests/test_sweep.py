@@ -1,5 +1,6 @@
 """The sweep executors: durable parts, resumption after kill -9, determinism across
 executors and worker counts, failures reported per chunk."""
+
 from __future__ import annotations
 
 import os
@@ -14,8 +15,9 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from octolib.snake import twin as snake, grid as snake_grid
 from octolib.core import sweep
+from octolib.snake import grid as snake_grid
+from octolib.snake import twin as snake
 
 TESTS = Path(__file__).resolve().parent
 P = snake.SnakeParams()
@@ -57,9 +59,16 @@ def _square(chunk: sweep.Chunk, shared, threads: int) -> pd.DataFrame:
 
 
 def _toy(n: int = 10, size: int = 3, **shared) -> sweep.Sweep:
-    return sweep.Sweep("toy", {"n": n, **{k: list(v) if isinstance(v, tuple) else v
-                                         for k, v in shared.items() if k != "once"}},
-                       sweep.chunked(range(n), size, seed=7), _square, shared)
+    return sweep.Sweep(
+        "toy",
+        {
+            "n": n,
+            **{k: list(v) if isinstance(v, tuple) else v for k, v in shared.items() if k != "once"},
+        },
+        sweep.chunked(range(n), size, seed=7),
+        _square,
+        shared,
+    )
 
 
 def test_chunks_and_seeds_depend_only_on_sweep_seed_and_index():
@@ -82,11 +91,15 @@ def test_bad_executor_names_the_choices():
 @pytest.mark.ray
 def test_grid_is_identical_inline_on_two_workers_and_on_ray(tmp_path, monkeypatch, ray_executor):
     tables = {}
-    for name, ex in (("inline", sweep.LocalExecutor(1)), ("local2", sweep.LocalExecutor(2)),
-                     ("ray", ray_executor)):
+    for name, ex in (
+        ("inline", sweep.LocalExecutor(1)),
+        ("local2", sweep.LocalExecutor(2)),
+        ("ray", ray_executor),
+    ):
         monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / name))
-        tables[name] = snake_grid.grid("snake_test", "rigid", P, GAITS, STEPS, chunk_gaits=2,
-                                       executor=ex, progress=False)
+        tables[name] = snake_grid.grid(
+            "snake_test", "rigid", P, GAITS, STEPS, chunk_gaits=2, executor=ex, progress=False
+        )
         if ex is not ray_executor:
             ex.close()
         meta = snake_grid.grid_sweep("snake_test", "rigid", P, GAITS, STEPS, 2).entry.provenance()
@@ -120,15 +133,35 @@ def test_joining_a_cluster_started_with_ray_start(tmp_path, monkeypatch):
     ray_cli = str(Path(sys.executable).with_name("ray"))
     env = {k: v for k, v in os.environ.items() if not k.startswith("RAY_")}
     env.update(RAY_USAGE_STATS_ENABLED="0", OCTOLIB_DATA=str(tmp_path / "joined"))
-    short = tempfile.mkdtemp(prefix="ray", dir="/tmp")      # Ray's sockets need a short path
+    short = tempfile.mkdtemp(prefix="ray", dir="/tmp")  # Ray's sockets need a short path
     # --block keeps this cluster in one process group, so stopping it leaves other Rays alone
-    head = subprocess.Popen([ray_cli, "start", "--head", "--block", "--port", str(port),
-                             "--num-cpus", "2", "--include-dashboard=false", "--temp-dir", short],
-                            env=env, start_new_session=True, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+    head = subprocess.Popen(
+        [
+            ray_cli,
+            "start",
+            "--head",
+            "--block",
+            "--port",
+            str(port),
+            "--num-cpus",
+            "2",
+            "--include-dashboard=false",
+            "--temp-dir",
+            short,
+        ],
+        env=env,
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     try:
-        proc = subprocess.run([sys.executable, "-c", _JOIN_RUN.format(address=f"127.0.0.1:{port}")],
-                              env=env, capture_output=True, text=True, timeout=300)
+        proc = subprocess.run(
+            [sys.executable, "-c", _JOIN_RUN.format(address=f"127.0.0.1:{port}")],
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
     finally:
         os.killpg(head.pid, signal.SIGTERM)
         try:
@@ -148,18 +181,20 @@ def test_joining_a_cluster_started_with_ray_start(tmp_path, monkeypatch):
     pd.testing.assert_frame_equal(joined, inline)
 
 
-@pytest.mark.parametrize("where", ["inline", "local2",
-                                   pytest.param("ray", marks=pytest.mark.ray)])
+@pytest.mark.parametrize("where", ["inline", "local2", pytest.param("ray", marks=pytest.mark.ray)])
 def test_a_failing_chunk_is_named_and_the_others_are_kept(tmp_data, where, request):
-    ex = (request.getfixturevalue("ray_executor") if where == "ray"
-          else sweep.LocalExecutor(1 if where == "inline" else 2))
+    ex = (
+        request.getfixturevalue("ray_executor")
+        if where == "ray"
+        else sweep.LocalExecutor(1 if where == "inline" else 2)
+    )
     sw = _toy(bad=(4,))
     with pytest.raises(sweep.SweepFailed, match=r"1 of 4 chunks failed") as err:
         sweep.run(sw, ex, progress=False)
-    assert err.value.failures[0][0] == 1                       # items 3, 4, 5
+    assert err.value.failures[0][0] == 1  # items 3, 4, 5
     assert "chunk 1 (first item 3)" in str(err.value)
     assert "item 4 is bad on purpose" in str(err.value)
-    assert sw.done() == {0, 2, 3}                              # the others are on disk
+    assert sw.done() == {0, 2, 3}  # the others are on disk
     # once the cause is gone (same configuration), only chunk 1 is computed
     fixed = _toy(bad=(4,))
     fixed.shared = {}
@@ -186,7 +221,7 @@ def test_a_ray_task_whose_worker_died_is_retried(tmp_data, tmp_path, ray_executo
 def test_a_dying_worker_is_retried_alone_then_reported(tmp_data, tmp_path):
     ex = sweep.LocalExecutor(2)
     once = _toy(die=(7,), once=str(tmp_path / "died-once"))
-    out = sweep.run(once, ex, progress=False)                  # died once, retried: complete
+    out = sweep.run(once, ex, progress=False)  # died once, retried: complete
     assert (tmp_path / "died-once").exists() and out["x"].tolist() == list(range(10))
     always = _toy(n=9, die=(1,))
     with pytest.raises(sweep.SweepFailed, match="worker process died") as err:
@@ -216,15 +251,20 @@ def test_killed_sweep_resumes_to_the_uninterrupted_rows(tmp_path, monkeypatch, s
     env = {**os.environ, "OCTOLIB_DATA": str(killed_data)}
     # Ctrl-C must reach the driver as in a terminal, even when this test runs under a parent
     # that ignores SIGINT (a background job, nohup): an ignored disposition is inherited
-    proc = subprocess.Popen([sys.executable, "-c", _KILLED_RUN.format(n=n, steps=steps)],
-                            env=env, start_new_session=True, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    proc = subprocess.Popen(
+        [sys.executable, "-c", _KILLED_RUN.format(n=n, steps=steps)],
+        env=env,
+        start_new_session=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     monkeypatch.setenv("OCTOLIB_DATA", str(killed_data))
     deadline = time.monotonic() + 120
     while len(sw.done()) < 3 and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.05)
-    os.killpg(proc.pid, sig)                                   # the driver and its workers
+    os.killpg(proc.pid, sig)  # the driver and its workers
     proc.wait(timeout=60)
     output = proc.stdout.read()
     done = sw.done()
@@ -235,11 +275,19 @@ def test_killed_sweep_resumes_to_the_uninterrupted_rows(tmp_path, monkeypatch, s
     calls = []
     sw.fn = lambda c, s, t: (calls.append(c.index), snake_grid._grid_chunk(c, s, t))[1]
     resumed = sweep.run(sw, sweep.LocalExecutor(1), progress=False)
-    assert sorted(calls) == sorted(set(range(n)) - done)       # nothing finished is redone
+    assert sorted(calls) == sorted(set(range(n)) - done)  # nothing finished is redone
     monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / "whole"))
-    whole = snake_grid.grid("snake_kill", "soft", P, gaits, steps, chunk_gaits=1,
-                            executor=sweep.LocalExecutor(1), progress=False)
-    pd.testing.assert_frame_equal(resumed, whole)              # no row lost or duplicated
+    whole = snake_grid.grid(
+        "snake_kill",
+        "soft",
+        P,
+        gaits,
+        steps,
+        chunk_gaits=1,
+        executor=sweep.LocalExecutor(1),
+        progress=False,
+    )
+    pd.testing.assert_frame_equal(resumed, whole)  # no row lost or duplicated
     assert resumed["gait_id"].tolist() == list(range(n))
 
 
@@ -248,10 +296,10 @@ def test_interrupted_run_keeps_parts_and_cache_needs_same_config(tmp_data):
     with pytest.raises(sweep.SweepInterrupted):
         sweep.run(sw, sweep.LocalExecutor(1), progress=False, stop_after=2)
     assert sw.done() == {0, 1}
-    other = _toy(size=2)                                       # other chunking: other key
+    other = _toy(size=2)  # other chunking: other key
     assert other.entry.key != sw.entry.key and other.done() == set()
     out = sweep.run(sw, sweep.LocalExecutor(1), progress=False)
-    assert not sw.parts_dir.exists() and sw.entry.exists()     # merged, parts removed
+    assert not sw.parts_dir.exists() and sw.entry.exists()  # merged, parts removed
     assert out["x2"].tolist() == [x * x for x in range(10)]
 
 
@@ -270,7 +318,7 @@ def test_worker_state_is_built_once_and_closed(monkeypatch):
     a = sweep.worker_state("a", lambda: Thing("a"))
     assert sweep.worker_state("a", lambda: Thing("a")) is a
     sweep.worker_state("b", lambda: Thing("b"))
-    sweep.worker_state("c", lambda: Thing("c"))               # keep=2: "a" is closed
+    sweep.worker_state("c", lambda: Thing("c"))  # keep=2: "a" is closed
     assert built == ["a", "b", "c"] and closed == ["a"]
     sweep.close_worker_state()
     assert sorted(closed) == ["a", "b", "c"]

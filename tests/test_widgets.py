@@ -3,10 +3,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from octolib.core import explorer as core_explorer
-
 from octolib.arm import widgets as arm_widgets
 from octolib.biped import widgets as biped_widgets
+from octolib.core import explorer as core_explorer
 from octolib.snake import widgets as snake_widgets
 
 
@@ -36,10 +35,17 @@ def test_snake_explorer_marks_the_gait_and_writes_a_clip(tmp_path):
 
     from octolib.snake import twin as snake
 
-    grid = pd.DataFrame({"robot": ["soft", "rigid"], "speed_m_s": [0.01, 0.02],
-                         "power_w": [1e-5, 2e-5], "unstable": [False, False]})
-    ex = snake_widgets.snake_explorer(grid, snake.SnakeParams(), 60, tmp_path / "clip.gif",
-                                ("soft", 1.0, 4.6, 72.0))
+    grid = pd.DataFrame(
+        {
+            "robot": ["soft", "rigid"],
+            "speed_m_s": [0.01, 0.02],
+            "power_w": [1e-5, 2e-5],
+            "unstable": [False, False],
+        }
+    )
+    ex = snake_widgets.snake_explorer(
+        grid, snake.SnakeParams(), 60, tmp_path / "clip.gif", ("soft", 1.0, 4.6, 72.0)
+    )
     ex.show()
     fig = ex.figure
     assert "A=1.0" in fig.axes[0].get_title() and "V=" in fig.axes[0].get_title()
@@ -65,9 +71,11 @@ def _tiny_explorer(printed: list):
         printed.append(a)
         return fig
 
-    return core_explorer.Explorer({"a": W.FloatSlider(value=1.0, min=0, max=2,
-                                                      description="a (mm)")}, draw,
-                                  extras=lambda: ["a GIF"])
+    return core_explorer.Explorer(
+        {"a": W.FloatSlider(value=1.0, min=0, max=2, description="a (mm)")},
+        draw,
+        extras=lambda: ["a GIF"],
+    )
 
 
 @pytest.fixture

@@ -1,4 +1,5 @@
 """The workbook as a whole: every notebook runs at quick, writes its claims, carries no outputs."""
+
 from __future__ import annotations
 
 import os
@@ -29,15 +30,17 @@ def test_notebook_is_committed_without_outputs(nb):
 @pytest.mark.parametrize("nb", SOURCES, ids=lambda p: p.stem)
 def test_notebook_conventions(nb):
     cells = nbformat.read(nb, as_version=4).cells
-    assert cells[0].cell_type == "markdown" and "Paper" in cells[0].source, \
+    assert cells[0].cell_type == "markdown" and "Paper" in cells[0].source, (
         "first cell must be markdown naming the paper section"
+    )
     tagged = [c for c in cells if "parameters" in c.metadata.get("tags", [])]
     assert len(tagged) == 1, "exactly one cell tagged 'parameters'"
     assert "profile" in tagged[0].source and "seed" in tagged[0].source
-    for name in ("executor", "workers", "ray_address"):   # injected by `octolib run`
+    for name in ("executor", "workers", "ray_address"):  # injected by `octolib run`
         assert f"\n{name} = " in tagged[0].source, f"parameters cell lacks {name!r}"
-    assert any("sweep.use(executor, workers, ray_address" in c.source for c in cells), \
+    assert any("sweep.use(executor, workers, ray_address" in c.source for c in cells), (
         "the notebook must hand its executor parameters to octolib.core.sweep.use"
+    )
     assert any("claims.write()" in c.source for c in cells), "the notebook must write its claims"
 
 
@@ -84,16 +87,38 @@ def test_failing_notebook_is_named_with_cell(tmp_path):
     nbdir = tmp_path / "notebooks"
     nbdir.mkdir()
     nb = nbformat.v4.new_notebook()
-    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
-    nb.cells = [nbformat.v4.new_markdown_cell("# 99 broken\n**Paper:** none"),
-                nbformat.v4.new_code_cell('profile = "quick"\nseed = 0', metadata={"tags": ["parameters"]}),
-                nbformat.v4.new_code_cell("x = 1"),
-                nbformat.v4.new_code_cell("raise ZeroDivisionError('boom in cell three')")]
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
+    nb.cells = [
+        nbformat.v4.new_markdown_cell("# 99 broken\n**Paper:** none"),
+        nbformat.v4.new_code_cell('profile = "quick"\nseed = 0', metadata={"tags": ["parameters"]}),
+        nbformat.v4.new_code_cell("x = 1"),
+        nbformat.v4.new_code_cell("raise ZeroDivisionError('boom in cell three')"),
+    ]
     nbformat.write(nb, nbdir / "99_broken.ipynb")
     env = {**__import__("os").environ, "OCTOLIB_NOTEBOOKS": str(nbdir)}
-    proc = subprocess.run([sys.executable, "-m", "octolib.core.cli", "run", "--profile", "quick",
-                           "--figures", str(tmp_path / "fig"), "--build", str(tmp_path / "b"),
-                           "--no-progress"], capture_output=True, text=True, env=env, timeout=300)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "octolib.core.cli",
+            "run",
+            "--profile",
+            "quick",
+            "--figures",
+            str(tmp_path / "fig"),
+            "--build",
+            str(tmp_path / "b"),
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
     assert proc.returncode == 1
     assert "99_broken" in proc.stderr
     assert "cell 4 of 4" in proc.stderr  # counted from 1, markdown included
@@ -126,16 +151,39 @@ def test_a_notebook_on_ray_gives_the_claims_of_the_local_run(quick_workbook, tmp
 
     env = {**os.environ, "OCTOLIB_DATA": str(tmp_path / "data"), "RAY_USAGE_STATS_ENABLED": "0"}
     env.pop("RAY_ADDRESS", None)
-    proc = subprocess.run([sys.executable, "-m", "octolib.core.cli", "run", "--profile", "quick",
-                           "--only", "05", "--executor", "ray", "--workers", "2",
-                           "--figures", str(tmp_path / "figures"), "--build", str(tmp_path / "build"),
-                           "--no-progress"], env=env, capture_output=True, text=True, timeout=900)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "octolib.core.cli",
+            "run",
+            "--profile",
+            "quick",
+            "--only",
+            "05",
+            "--executor",
+            "ray",
+            "--workers",
+            "2",
+            "--figures",
+            str(tmp_path / "figures"),
+            "--build",
+            str(tmp_path / "build"),
+            "--no-progress",
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     stem = "05_speed_3sigma"
     on_ray = report.read_claims(tmp_path / "figures" / "claims" / f"{stem}.csv")
     local = report.read_claims(quick_workbook["figures"] / "claims" / f"{stem}.csv")
     pd.testing.assert_frame_equal(on_ray, local)
-    (meta,) = [json.loads(p.read_text()) for p in (tmp_path / "data").glob("biped_speed_trials-*.json")]
+    (meta,) = [
+        json.loads(p.read_text()) for p in (tmp_path / "data").glob("biped_speed_trials-*.json")
+    ]
     assert meta["executor"] == "ray" and meta["workers"] == 2
 
 
@@ -153,8 +201,12 @@ def test_git_strips_notebook_outputs_on_commit(tmp_path):
 
     repo = tmp_path / "repo"
     repo.mkdir()
-    git = lambda *a: subprocess.run(["git", "-C", str(repo), *a], check=True,
-                                    capture_output=True, text=True).stdout
+
+    def git(*a):
+        return subprocess.run(
+            ["git", "-C", str(repo), *a], check=True, capture_output=True, text=True
+        ).stdout
+
     git("init", "-q")
     git("config", "user.email", "t@example.org"), git("config", "user.name", "t")
     git("config", "filter.nbstripout.clean", f"'{sys.executable}' -m nbstripout --keep-id")
@@ -184,7 +236,8 @@ def test_notebook_names_the_project_kernel_and_defaults_to_quick(nb):
 
 
 def test_announce_names_the_profile_papermill_injects_or_the_interactive_default(
-        tmp_path, monkeypatch, capsys):
+    tmp_path, monkeypatch, capsys
+):
     from IPython.core.interactiveshell import InteractiveShell
 
     monkeypatch.setenv("OCTOLIB_FIGURES", str(tmp_path / "figures"))
@@ -257,5 +310,7 @@ def test_executed_notebooks_read_well(quick_workbook):
 
 def test_a_missing_kernel_is_a_clear_error():
     workbook.check_kernel()  # `make venv` installed it
-    with pytest.raises(ValueError, match="kernel 'no_such_kernel' is not installed: run `make venv`"):
+    with pytest.raises(
+        ValueError, match="kernel 'no_such_kernel' is not installed: run `make venv`"
+    ):
         workbook.check_kernel("no_such_kernel")

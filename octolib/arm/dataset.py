@@ -13,6 +13,7 @@ Use :func:`load_or_collect`; the table is cached as ``data/arm_dataset-<hash>.pa
 provenance sidecar, keyed by the profile's sizes, the arm parameters, medium, rig and seed.
 Columns (mm in the arm base frame, ms): see :data:`REQUIRED_COLUMNS`.
 """
+
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
@@ -20,7 +21,9 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import pandas as pd
 
-from octolib.arm import twin as arm, servo, stereo, stereo_rig as stereo_twin
+from octolib.arm import servo, stereo
+from octolib.arm import stereo_rig as stereo_twin
+from octolib.arm import twin as arm
 from octolib.core import cache, profiles, sweep
 
 AXES = ("x", "y", "z")
@@ -28,15 +31,25 @@ MARKER_COLUMNS = [f"p{m}_{a}_mm" for m in range(1, arm.N_MARKERS + 1) for a in A
 TRUE_COLUMNS = [f"true_{c}" for c in MARKER_COLUMNS]
 PULSE_COLUMNS = ["x1_ms", "x2_ms", "x3_ms"]
 PULL_COLUMNS = ["pull1_mm", "pull2_mm", "pull3_mm"]
-REQUIRED_COLUMNS = (["pose_id", "kind", "medium", *PULSE_COLUMNS, *PULL_COLUMNS,
-                     *MARKER_COLUMNS, *TRUE_COLUMNS, "settled", "usable", "drop_reason"])
+REQUIRED_COLUMNS = [
+    "pose_id",
+    "kind",
+    "medium",
+    *PULSE_COLUMNS,
+    *PULL_COLUMNS,
+    *MARKER_COLUMNS,
+    *TRUE_COLUMNS,
+    "settled",
+    "usable",
+    "drop_reason",
+]
 # bump when the measurement or screening code changes what a row contains: part of the cache key
 DATASET_VERSION = 2
-NOISE_SIGMA = 2.0          # grey levels of Gaussian sensor noise on every rendered image
-SPACING_TOL_MM = 6.0       # screening: measured marker spacing vs the arc spacing
-MAX_ROW_DIFF_PX = 1.5      # screening: rectified row mismatch of a marker (epipolar check)
-MAX_DEPTH_DIFF_MM = 15.0   # screening: triangulated marker vs the SGBM surface near it
-DEPTH_WINDOW_PX = 6        # half-width of the SGBM window searched around a marker
+NOISE_SIGMA = 2.0  # grey levels of Gaussian sensor noise on every rendered image
+SPACING_TOL_MM = 6.0  # screening: measured marker spacing vs the arc spacing
+MAX_ROW_DIFF_PX = 1.5  # screening: rectified row mismatch of a marker (epipolar check)
+MAX_DEPTH_DIFF_MM = 15.0  # screening: triangulated marker vs the SGBM surface near it
+DEPTH_WINDOW_PX = 6  # half-width of the SGBM window searched around a marker
 
 
 def pulse_grid(points_per_servo: int) -> np.ndarray:
@@ -58,11 +71,17 @@ def primitive_pulses(points: int, cable: int) -> np.ndarray:
 
 def poses_for(sizes: profiles.ArmSizes) -> pd.DataFrame:
     """The pose list of a profile: ``kind`` (grid / primitive1..3) and the pulses."""
-    parts = [pd.DataFrame(pulse_grid(sizes.grid_points_per_servo), columns=PULSE_COLUMNS)
-             .assign(kind="grid")]
+    parts = [
+        pd.DataFrame(pulse_grid(sizes.grid_points_per_servo), columns=PULSE_COLUMNS).assign(
+            kind="grid"
+        )
+    ]
     for c in (1, 2, 3):
-        parts.append(pd.DataFrame(primitive_pulses(sizes.primitive_points, c),
-                                  columns=PULSE_COLUMNS).assign(kind=f"primitive{c}"))
+        parts.append(
+            pd.DataFrame(primitive_pulses(sizes.primitive_points, c), columns=PULSE_COLUMNS).assign(
+                kind=f"primitive{c}"
+            )
+        )
     df = pd.concat(parts, ignore_index=True)
     df.insert(0, "pose_id", np.arange(len(df)))
     return df
@@ -81,15 +100,19 @@ class CollectionSetup:
     settle: arm.SettleOptions = arm.SettleOptions()
 
 
-def setup_for(profile: str | profiles.Profile, seed: int, medium: str = "air",
-              params: arm.ArmParams | None = None) -> CollectionSetup:
+def setup_for(
+    profile: str | profiles.Profile,
+    seed: int,
+    medium: str = "air",
+    params: arm.ArmParams | None = None,
+) -> CollectionSetup:
     P = profiles.get(profile) if isinstance(profile, str) else profile
     rig = stereo.StereoRig(width=P.arm.image_width, height=P.arm.image_height)
     return CollectionSetup(params or arm.ArmParams(), rig, stereo.Chessboard(), medium, seed)
 
 
 # ---- one worker: scene + calibration, measures chunks of poses ------------------------------
-POSES_PER_CHUNK = 16       # poses per saved part of the collection sweep (part of its cache key)
+POSES_PER_CHUNK = 16  # poses per saved part of the collection sweep (part of its cache key)
 
 
 @dataclass
@@ -110,8 +133,14 @@ class _Station:
 def _station(setup: CollectionSetup, calib_arrays: dict) -> _Station:
     twin, scene = stereo_twin.build_scene(setup.arm, setup.medium, setup.rig, setup.board)
     calib = stereo.StereoCalibration.from_arrays(calib_arrays)
-    return _Station(setup, twin, scene, calib, stereo.sgbm_matcher(calib, (250.0, 550.0)),
-                    stereo.Rectifier(calib))
+    return _Station(
+        setup,
+        twin,
+        scene,
+        calib,
+        stereo.sgbm_matcher(calib, (250.0, 550.0)),
+        stereo.Rectifier(calib),
+    )
 
 
 def _screen(settled: bool, meas: stereo.PairMeasurement, spacing_mm: float) -> str:
@@ -133,24 +162,46 @@ def measure_pose(w: _Station, pose_id: int, pulses_ms: np.ndarray) -> dict:
     res = w.twin.settle(pulses_ms, setup.settle)
     left, right = w.scene.render_pair()
     rng = np.random.default_rng([setup.seed, pose_id])
-    left, right = (stereo_twin.add_noise(left, setup.noise_sigma, rng),
-                   stereo_twin.add_noise(right, setup.noise_sigma, rng))
-    meas = stereo.measure_pair(left, right, w.calib, w.matcher, w.rectifier,
-                               max_row_diff_px=MAX_ROW_DIFF_PX,
-                               max_depth_diff_mm=MAX_DEPTH_DIFF_MM, depth_window_px=DEPTH_WINDOW_PX)
+    left, right = (
+        stereo_twin.add_noise(left, setup.noise_sigma, rng),
+        stereo_twin.add_noise(right, setup.noise_sigma, rng),
+    )
+    meas = stereo.measure_pair(
+        left,
+        right,
+        w.calib,
+        w.matcher,
+        w.rectifier,
+        max_row_diff_px=MAX_ROW_DIFF_PX,
+        max_depth_diff_mm=MAX_DEPTH_DIFF_MM,
+        depth_window_px=DEPTH_WINDOW_PX,
+    )
     spacing = setup.arm.length_mm / arm.N_MARKERS
-    row = {"pose_id": int(pose_id), "medium": setup.medium,
-           **{c: float(v) for c, v in zip(PULSE_COLUMNS, res.pulses_ms)},
-           **{c: float(v) for c, v in zip(PULL_COLUMNS, res.pull_mm)},
-           **dict(zip(MARKER_COLUMNS, meas.markers_mm.ravel().tolist())),
-           **dict(zip(TRUE_COLUMNS, res.markers_mm.ravel().tolist())),
-           **{f"axis_{c}": v for c, v in zip(MARKER_COLUMNS, res.features_mm.ravel().tolist())},
-           **{f"sgbm_{c}": v for c, v in zip(MARKER_COLUMNS, meas.markers_sgbm_mm.ravel().tolist())},
-           **{f"status_p{m + 1}": s for m, s in enumerate(meas.status)},
-           **{f"err_p{m + 1}_mm": float(np.linalg.norm(meas.markers_mm[m] - res.markers_mm[m]))
-              for m in range(arm.N_MARKERS)},
-           "settled": bool(res.settled), "settle_sim_s": res.sim_time_s,
-           "tip_bend_deg": res.tip_bend_deg, "bend_azimuth_deg": res.bend_azimuth_deg}
+    row = {
+        "pose_id": int(pose_id),
+        "medium": setup.medium,
+        **{c: float(v) for c, v in zip(PULSE_COLUMNS, res.pulses_ms, strict=False)},
+        **{c: float(v) for c, v in zip(PULL_COLUMNS, res.pull_mm, strict=False)},
+        **dict(zip(MARKER_COLUMNS, meas.markers_mm.ravel().tolist(), strict=False)),
+        **dict(zip(TRUE_COLUMNS, res.markers_mm.ravel().tolist(), strict=False)),
+        **{
+            f"axis_{c}": v
+            for c, v in zip(MARKER_COLUMNS, res.features_mm.ravel().tolist(), strict=False)
+        },
+        **{
+            f"sgbm_{c}": v
+            for c, v in zip(MARKER_COLUMNS, meas.markers_sgbm_mm.ravel().tolist(), strict=False)
+        },
+        **{f"status_p{m + 1}": s for m, s in enumerate(meas.status)},
+        **{
+            f"err_p{m + 1}_mm": float(np.linalg.norm(meas.markers_mm[m] - res.markers_mm[m]))
+            for m in range(arm.N_MARKERS)
+        },
+        "settled": bool(res.settled),
+        "settle_sim_s": res.sim_time_s,
+        "tip_bend_deg": res.tip_bend_deg,
+        "bend_azimuth_deg": res.bend_azimuth_deg,
+    }
     row["drop_reason"] = _screen(res.settled, meas, spacing)
     row["usable"] = row["drop_reason"] == ""
     return row
@@ -160,9 +211,10 @@ def _measure_chunk(chunk: sweep.Chunk, shared: tuple, threads: int) -> pd.DataFr
     """A chunk of poses (items: pose_id, kind, x1, x2, x3 ms) measured at this worker's
     station; column ``kind`` second."""
     setup, calib_arrays = shared
-    w = sweep.worker_state(("arm_station", cache.config_hash({"setup": asdict(setup),
-                                                              "calib": calib_arrays})),
-                           lambda: _station(setup, calib_arrays))
+    w = sweep.worker_state(
+        ("arm_station", cache.config_hash({"setup": asdict(setup), "calib": calib_arrays})),
+        lambda: _station(setup, calib_arrays),
+    )
     df = pd.DataFrame([measure_pose(w, i, np.array(x)) for i, _, *x in chunk.items])
     df.insert(1, "kind", [kind for _, kind, *_ in chunk.items])
     return df
@@ -173,66 +225,104 @@ def calibrate_setup(setup: CollectionSetup, n_views: int) -> stereo_twin.Rendere
     """Calibrate the setup's rig from ``n_views`` rendered chessboard pairs (seeded)."""
     twin, scene = stereo_twin.build_scene(setup.arm, setup.medium, setup.rig, setup.board)
     try:
-        return stereo_twin.calibrate_rendered(scene, setup.board, n_views, setup.seed, setup.noise_sigma)
+        return stereo_twin.calibrate_rendered(
+            scene, setup.board, n_views, setup.seed, setup.noise_sigma
+        )
     finally:
         scene.close()
 
 
-def collection_sweep(poses: pd.DataFrame, setup: CollectionSetup, calib_arrays: dict | None,
-                     config: dict) -> sweep.Sweep:
+def collection_sweep(
+    poses: pd.DataFrame, setup: CollectionSetup, calib_arrays: dict | None, config: dict
+) -> sweep.Sweep:
     """The pose measurements as an :class:`~octolib.core.sweep.Sweep`, cached as
     ``data/arm_dataset-<hash>.parquet`` under ``config``. ``calib_arrays``
     (:meth:`~octolib.arm.stereo.StereoCalibration.to_arrays`) may be filled in later, once it is
     known that the sweep has work to do."""
-    items = [(int(r.pose_id), str(r.kind), float(r.x1_ms), float(r.x2_ms), float(r.x3_ms))
-             for r in poses.itertuples()]
-    return sweep.Sweep("arm_dataset", config, sweep.chunked(items, POSES_PER_CHUNK, setup.seed),
-                       _measure_chunk, shared=(setup, calib_arrays),
-                       desc=f"arm poses ({setup.medium})")
+    items = [
+        (int(r.pose_id), str(r.kind), float(r.x1_ms), float(r.x2_ms), float(r.x3_ms))
+        for r in poses.itertuples()
+    ]
+    return sweep.Sweep(
+        "arm_dataset",
+        config,
+        sweep.chunked(items, POSES_PER_CHUNK, setup.seed),
+        _measure_chunk,
+        shared=(setup, calib_arrays),
+        desc=f"arm poses ({setup.medium})",
+    )
 
 
 def _rows_by_pose(df: pd.DataFrame) -> pd.DataFrame:
     return df.drop(columns="chunk").sort_values("pose_id").reset_index(drop=True)
 
 
-def collect(poses: pd.DataFrame, setup: CollectionSetup, calib: stereo.StereoCalibration,
-            executor: sweep.Executor | None = None, progress: bool = True) -> pd.DataFrame:
+def collect(
+    poses: pd.DataFrame,
+    setup: CollectionSetup,
+    calib: stereo.StereoCalibration,
+    executor: sweep.Executor | None = None,
+    progress: bool = True,
+) -> pd.DataFrame:
     """Measure every pose of ``poses`` (columns ``pose_id``, ``kind``, x1..x3 ms) on
     ``executor`` (default: the current one); rows in ``pose_id`` order whatever the executor
     or the number of workers. Finished chunks are saved as they arrive (keyed by the setup,
     the calibration and the poses), so an interrupted collection resumes."""
     arrays = calib.to_arrays()
-    config = {"setup": asdict(setup), "calib": arrays, "poses": poses.to_numpy().tolist(),
-              "version": DATASET_VERSION}
-    return _rows_by_pose(sweep.run(collection_sweep(poses, setup, arrays, config), executor,
-                                   progress=progress))
+    config = {
+        "setup": asdict(setup),
+        "calib": arrays,
+        "poses": poses.to_numpy().tolist(),
+        "version": DATASET_VERSION,
+    }
+    return _rows_by_pose(
+        sweep.run(collection_sweep(poses, setup, arrays, config), executor, progress=progress)
+    )
 
 
-def calibration_for(profile: str, seed: int, medium: str = "air",
-                    params: arm.ArmParams | None = None) -> stereo.StereoCalibration:
+def calibration_for(
+    profile: str, seed: int, medium: str = "air", params: arm.ArmParams | None = None
+) -> stereo.StereoCalibration:
     """The profile's rig calibration, cached as ``data/arm_stereo_calibration-<hash>.npz``."""
     P = profiles.get(profile)
     setup = setup_for(P, seed, medium, params)
     config = {"setup": asdict(setup), "views": P.arm.calibration_views}
-    arrays = cache.arrays("arm_stereo_calibration", config,
-                          lambda: calibrate_setup(setup, P.arm.calibration_views).calib.to_arrays())
+    arrays = cache.arrays(
+        "arm_stereo_calibration",
+        config,
+        lambda: calibrate_setup(setup, P.arm.calibration_views).calib.to_arrays(),
+    )
     return stereo.StereoCalibration.from_arrays(arrays)
 
 
-def dataset_config(profile: str, seed: int, medium: str = "air",
-                   params: arm.ArmParams | None = None) -> dict:
+def dataset_config(
+    profile: str, seed: int, medium: str = "air", params: arm.ArmParams | None = None
+) -> dict:
     P = profiles.get(profile)
     setup = setup_for(P, seed, medium, params)
-    return {"setup": asdict(setup), "sizes": asdict(P.arm), "profile": P.name,
-            "version": DATASET_VERSION,
-            "screening": {"spacing_tol_mm": SPACING_TOL_MM, "max_row_diff_px": MAX_ROW_DIFF_PX,
-                          "max_depth_diff_mm": MAX_DEPTH_DIFF_MM,
-                          "depth_window_px": DEPTH_WINDOW_PX}}
+    return {
+        "setup": asdict(setup),
+        "sizes": asdict(P.arm),
+        "profile": P.name,
+        "version": DATASET_VERSION,
+        "screening": {
+            "spacing_tol_mm": SPACING_TOL_MM,
+            "max_row_diff_px": MAX_ROW_DIFF_PX,
+            "max_depth_diff_mm": MAX_DEPTH_DIFF_MM,
+            "depth_window_px": DEPTH_WINDOW_PX,
+        },
+    }
 
 
-def load_or_collect(profile: str, seed: int = 0, medium: str = "air",
-                    params: arm.ArmParams | None = None, executor: sweep.Executor | None = None,
-                    screened: bool = False, progress: bool = True) -> pd.DataFrame:
+def load_or_collect(
+    profile: str,
+    seed: int = 0,
+    medium: str = "air",
+    params: arm.ArmParams | None = None,
+    executor: sweep.Executor | None = None,
+    screened: bool = False,
+    progress: bool = True,
+) -> pd.DataFrame:
     """The arm dataset of a profile: from ``data/`` when the configuration matches, else
     collected now (calibration first, then every pose) and cached.
 
@@ -241,17 +331,22 @@ def load_or_collect(profile: str, seed: int = 0, medium: str = "air",
     """
     P = profiles.get(profile)
     setup = setup_for(P, seed, medium, params)
-    sw = collection_sweep(poses_for(P.arm), setup, None,
-                          dataset_config(profile, seed, medium, params))
-    if not sw.entry.exists():                  # calibrate only when poses are to be measured
+    sw = collection_sweep(
+        poses_for(P.arm), setup, None, dataset_config(profile, seed, medium, params)
+    )
+    if not sw.entry.exists():  # calibrate only when poses are to be measured
         sw.shared = (setup, calibration_for(profile, seed, medium, params).to_arrays())
     df = _rows_by_pose(sweep.run(sw, executor, progress=progress))
     check_columns(df, "arm_dataset")
     return df[df["usable"]].reset_index(drop=True) if screened else df
 
 
-def check_columns(df: pd.DataFrame, source: str = "dataset",
-                  required: list[str] | None = None, extrapolate: bool = False) -> None:
+def check_columns(
+    df: pd.DataFrame,
+    source: str = "dataset",
+    required: list[str] | None = None,
+    extrapolate: bool = False,
+) -> None:
     """``ValueError`` naming every missing column of ``required`` (default: the dataset's),
     or a bad pulse (:func:`check_pulse_columns`)."""
     missing = [c for c in (required or REQUIRED_COLUMNS) if c not in df.columns]
@@ -260,8 +355,9 @@ def check_columns(df: pd.DataFrame, source: str = "dataset",
     check_pulse_columns(df, source, extrapolate)
 
 
-def check_pulse_columns(df: pd.DataFrame, source: str = "dataset",
-                        extrapolate: bool = False) -> None:
+def check_pulse_columns(
+    df: pd.DataFrame, source: str = "dataset", extrapolate: bool = False
+) -> None:
     """``ValueError`` naming the row, column and value of the first pulse that is NaN/inf or
     (unless ``extrapolate``) outside the servo range 0.5-2.5 ms: no servo gives such a pulse,
     and a model trained on it would learn a pose the arm cannot take."""
@@ -274,9 +370,11 @@ def check_pulse_columns(df: pd.DataFrame, source: str = "dataset",
         bad |= (x < servo.PULSE_MIN_MS) | (x > servo.PULSE_MAX_MS)
     if bad.any():
         r, c = np.argwhere(bad)[0]
-        raise ValueError(f"{source}: row {r} {cols[c]} = {x[r, c]:g} ms, expected a finite pulse "
-                         f"in {servo.PULSE_MIN_MS}-{servo.PULSE_MAX_MS} ms ({int(bad.any(1).sum())}"
-                         " rows affected)")
+        raise ValueError(
+            f"{source}: row {r} {cols[c]} = {x[r, c]:g} ms, expected a finite pulse "
+            f"in {servo.PULSE_MIN_MS}-{servo.PULSE_MAX_MS} ms ({int(bad.any(1).sum())}"
+            " rows affected)"
+        )
 
 
 def read_dataset(path, extrapolate: bool = False) -> pd.DataFrame:
@@ -328,5 +426,8 @@ def primitive_directions(df: pd.DataFrame, which: str = "measured") -> dict[str,
 def direction_gaps(directions: dict[str, float]) -> dict[str, float]:
     """Pairwise angles between the three bend directions (deg, 0-180)."""
     d = directions
-    return {"1-2": _gap_deg(d["cable1"], d["cable2"]), "2-3": _gap_deg(d["cable2"], d["cable3"]),
-            "3-1": _gap_deg(d["cable3"], d["cable1"])}
+    return {
+        "1-2": _gap_deg(d["cable1"], d["cable2"]),
+        "2-3": _gap_deg(d["cable2"], d["cable3"]),
+        "3-1": _gap_deg(d["cable3"], d["cable1"]),
+    }

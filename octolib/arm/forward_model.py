@@ -9,10 +9,10 @@ statistics of the training split only.
 Training is deterministic: the same data, configuration and seed give the same weights.
 Saved models are plain dicts of tensors and numbers, loaded with ``weights_only=True``.
 """
+
 from __future__ import annotations
 
 import math
-
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
@@ -72,8 +72,10 @@ def split_indices(n: int, test_fraction: float, seed: int) -> tuple[np.ndarray, 
     """Random (train, test) index arrays; ``ValueError`` when ``n`` is too small to split."""
     n_test = int(round(n * test_fraction))
     if n < 10 or n_test < 2 or n - n_test < 5:
-        raise ValueError(f"{n} samples are too few to split {1 - test_fraction:.0%}/"
-                         f"{test_fraction:.0%} (need at least 10)")
+        raise ValueError(
+            f"{n} samples are too few to split {1 - test_fraction:.0%}/"
+            f"{test_fraction:.0%} (need at least 10)"
+        )
     order = np.random.default_rng(seed).permutation(n)
     return np.sort(order[n_test:]), np.sort(order[:n_test])
 
@@ -90,12 +92,14 @@ def check_arrays(inputs: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray, n
         raise ValueError(f"{len(x)} inputs but {len(y)} targets")
     bad = ~np.isfinite(x).all(axis=1) | ~np.isfinite(y).all(axis=1)
     if bad.any():
-        raise ValueError(f"{int(bad.sum())} rows contain NaN or inf (first: row {int(np.argmax(bad))});"
-                         " drop them first")
+        raise ValueError(
+            f"{int(bad.sum())} rows contain NaN or inf (first: row {int(np.argmax(bad))});"
+            " drop them first"
+        )
     return x, y
 
 
-PULSE_TOL_MS = 1e-9   # rounding of pulses computed from pulls (servo.pull_to_pulse)
+PULSE_TOL_MS = 1e-9  # rounding of pulses computed from pulls (servo.pull_to_pulse)
 
 
 def check_pulses(pulses_ms, extrapolate: bool = False) -> np.ndarray:
@@ -103,11 +107,17 @@ def check_pulses(pulses_ms, extrapolate: bool = False) -> np.ndarray:
     ``extrapolate``) a pulse outside the servo range."""
     x = np.asarray(pulses_ms, dtype=np.float64)
     if x.shape[-1:] != (N_INPUTS,) or x.ndim > 2:
-        raise ValueError(f"pulses_ms has shape {x.shape}, expected ({N_INPUTS},) or "
-                         f"(n, {N_INPUTS})")
-    lo, hi = float(x.min()), float(x.max())     # NaN and inf show in the extremes
-    if math.isfinite(lo) and math.isfinite(hi) and (extrapolate or (
-            lo >= PULSE_MIN_MS - PULSE_TOL_MS and hi <= PULSE_MAX_MS + PULSE_TOL_MS)):
+        raise ValueError(
+            f"pulses_ms has shape {x.shape}, expected ({N_INPUTS},) or (n, {N_INPUTS})"
+        )
+    lo, hi = float(x.min()), float(x.max())  # NaN and inf show in the extremes
+    if (
+        math.isfinite(lo)
+        and math.isfinite(hi)
+        and (
+            extrapolate or (lo >= PULSE_MIN_MS - PULSE_TOL_MS and hi <= PULSE_MAX_MS + PULSE_TOL_MS)
+        )
+    ):
         return x
     xs = np.atleast_2d(x)
     bad = ~np.isfinite(xs)
@@ -115,9 +125,11 @@ def check_pulses(pulses_ms, extrapolate: bool = False) -> np.ndarray:
         i, j = np.argwhere(bad)[0]
         raise ValueError(f"pulses_ms[{i}, {j}] = {xs[i, j]}: expected finite pulses in ms")
     i, j = np.argwhere((xs < PULSE_MIN_MS - PULSE_TOL_MS) | (xs > PULSE_MAX_MS + PULSE_TOL_MS))[0]
-    raise ValueError(f"pulses_ms[{i}, {j}] = {xs[i, j]:g} ms is outside the servo range "
-                     f"{PULSE_MIN_MS}-{PULSE_MAX_MS} ms the model was trained on "
-                     "(extrapolate=True to predict there anyway)")
+    raise ValueError(
+        f"pulses_ms[{i}, {j}] = {xs[i, j]:g} ms is outside the servo range "
+        f"{PULSE_MIN_MS}-{PULSE_MAX_MS} ms the model was trained on "
+        "(extrapolate=True to predict there anyway)"
+    )
 
 
 @dataclass
@@ -141,9 +153,16 @@ class ForwardModel:
 
     def _layers(self) -> list[tuple[np.ndarray, np.ndarray]]:
         if self._numpy_layers is None:
-            keys = sorted({k.rsplit(".", 1)[0] for k in self.state}, key=lambda k: int(k.split(".")[1]))
-            self._numpy_layers = [(self.state[f"{k}.weight"].numpy().T.astype(np.float64),
-                                   self.state[f"{k}.bias"].numpy().astype(np.float64)) for k in keys]
+            keys = sorted(
+                {k.rsplit(".", 1)[0] for k in self.state}, key=lambda k: int(k.split(".")[1])
+            )
+            self._numpy_layers = [
+                (
+                    self.state[f"{k}.weight"].numpy().T.astype(np.float64),
+                    self.state[f"{k}.bias"].numpy().astype(np.float64),
+                )
+                for k in keys
+            ]
         return self._numpy_layers
 
     def predict(self, pulses_ms: np.ndarray, extrapolate: bool = False) -> np.ndarray:
@@ -174,37 +193,58 @@ class ForwardModel:
         return y[0] if single else y
 
     def save(self, path: Path) -> Path:
-        payload = {"config": asdict(self.config), "x_mean": torch.tensor(self.x_mean),
-                   "x_std": torch.tensor(self.x_std), "y_mean": torch.tensor(self.y_mean),
-                   "y_std": torch.tensor(self.y_std), "state": self.state,
-                   "data_hash": self.data_hash,
-                   "history": {c: torch.tensor(self.history[c].to_numpy(dtype=float))
-                               for c in self.history.columns}}
+        payload = {
+            "config": asdict(self.config),
+            "x_mean": torch.tensor(self.x_mean),
+            "x_std": torch.tensor(self.x_std),
+            "y_mean": torch.tensor(self.y_mean),
+            "y_std": torch.tensor(self.y_std),
+            "state": self.state,
+            "data_hash": self.data_hash,
+            "history": {
+                c: torch.tensor(self.history[c].to_numpy(dtype=float)) for c in self.history.columns
+            },
+        }
         tmp = Path(str(path) + ".tmp")
         torch.save(payload, tmp)
         tmp.replace(path)
         return path
 
     @classmethod
-    def load(cls, path: Path, expect_config: MLPConfig | None = None,
-             expect_data_hash: str | None = None) -> "ForwardModel":
+    def load(
+        cls, path: Path, expect_config: MLPConfig | None = None, expect_data_hash: str | None = None
+    ) -> "ForwardModel":
         """Load a saved model; ``ValueError`` if it was trained with another config or data."""
         raw = torch.load(path, weights_only=True)
         config = MLPConfig(**raw["config"])
         if expect_config is not None and config != expect_config:
             raise ValueError(f"{path}: saved with {config}, expected {expect_config}")
         if expect_data_hash is not None and raw["data_hash"] != expect_data_hash:
-            raise ValueError(f"{path}: trained on dataset {raw['data_hash']!r}, "
-                             f"expected {expect_data_hash!r}")
+            raise ValueError(
+                f"{path}: trained on dataset {raw['data_hash']!r}, expected {expect_data_hash!r}"
+            )
         history = pd.DataFrame({c: v.numpy() for c, v in raw["history"].items()})
         if "epoch" in history:
             history["epoch"] = history["epoch"].astype(int)
-        return cls(config, raw["x_mean"].numpy(), raw["x_std"].numpy(), raw["y_mean"].numpy(),
-                   raw["y_std"].numpy(), raw["state"], raw["data_hash"], history)
+        return cls(
+            config,
+            raw["x_mean"].numpy(),
+            raw["x_std"].numpy(),
+            raw["y_mean"].numpy(),
+            raw["y_std"].numpy(),
+            raw["state"],
+            raw["data_hash"],
+            history,
+        )
 
 
-def train(pulses_ms: np.ndarray, markers_mm: np.ndarray, config: MLPConfig = MLPConfig(),
-          data_hash: str = "", progress: bool = True) -> ForwardModel:
+def train(
+    pulses_ms: np.ndarray,
+    markers_mm: np.ndarray,
+    config: MLPConfig = MLPConfig(),
+    data_hash: str = "",
+    progress: bool = True,
+) -> ForwardModel:
     """Train the MLP on an 85/15 split (``config.test_fraction``); returns the model with curves.
 
     ``history`` has one row per epoch: train/test MSE (normalised units), train/test RMSE of
@@ -220,19 +260,25 @@ def train(pulses_ms: np.ndarray, markers_mm: np.ndarray, config: MLPConfig = MLP
     torch.manual_seed(config.seed)
     net = MLP(config.depth, config.width)
     opt = torch.optim.Adam(net.parameters(), lr=config.lr)
-    sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=config.epochs,
-                                                       eta_min=config.lr_final)
+    sched = torch.optim.lr_scheduler.CosineAnnealingLR(
+        opt, T_max=config.epochs, eta_min=config.lr_final
+    )
     gen = torch.Generator().manual_seed(config.seed)
     loss_fn = nn.MSELoss()
     rows = []
     tr = torch.as_tensor(train_idx)
-    bar = progress_bar(config.epochs, unit="epoch", desc=f"MLP {config.depth}x{config.width}",
-                       disable=not progress, leave=False)  # plain text in an executed notebook
+    bar = progress_bar(
+        config.epochs,
+        unit="epoch",
+        desc=f"MLP {config.depth}x{config.width}",
+        disable=not progress,
+        leave=False,
+    )  # plain text in an executed notebook
     for epoch in range(config.epochs):
         net.train()
         perm = tr[torch.randperm(len(tr), generator=gen)]
         for start in range(0, len(perm), config.batch_size):
-            batch = perm[start:start + config.batch_size]
+            batch = perm[start : start + config.batch_size]
             opt.zero_grad()
             loss = loss_fn(net(xs[batch]), ys[batch])
             loss.backward()
@@ -245,15 +291,14 @@ def train(pulses_ms: np.ndarray, markers_mm: np.ndarray, config: MLPConfig = MLP
         for name, idx in (("train", train_idx), ("test", test_idx)):
             diff = pred[idx] - y[idx]
             row[f"{name}_mse"] = float(np.mean((diff / y_std) ** 2))
-            row[f"{name}_rmse_mm"] = float(np.sqrt(np.mean(diff ** 2)))
+            row[f"{name}_rmse_mm"] = float(np.sqrt(np.mean(diff**2)))
             row[f"{name}_accuracy"] = pose_accuracy(y[idx], pred[idx], config.accuracy_tol_mm)
         rows.append(row)
         bar.update(1)
         bar.set_postfix_str(f"test RMSE {row['test_rmse_mm']:.2f} mm")
     bar.close()
     state = {k: v.detach().clone() for k, v in net.state_dict().items()}
-    return ForwardModel(config, x_mean, x_std, y_mean, y_std, state, data_hash,
-                        pd.DataFrame(rows))
+    return ForwardModel(config, x_mean, x_std, y_mean, y_std, state, data_hash, pd.DataFrame(rows))
 
 
 def train_test_indices(n: int, config: MLPConfig) -> tuple[np.ndarray, np.ndarray]:
@@ -265,8 +310,13 @@ def with_architecture(config: MLPConfig, depth: int, width: int) -> MLPConfig:
     return replace(config, depth=depth, width=width)
 
 
-def load_or_train(pulses_ms: np.ndarray, markers_mm: np.ndarray, config: MLPConfig,
-                  data_hash: str, progress: bool = True) -> ForwardModel:
+def load_or_train(
+    pulses_ms: np.ndarray,
+    markers_mm: np.ndarray,
+    config: MLPConfig,
+    data_hash: str,
+    progress: bool = True,
+) -> ForwardModel:
     """The model for this dataset and configuration from ``data/``, or trained now and saved.
 
     The cache key is the dataset hash plus the configuration, so a model is never reused for
@@ -275,9 +325,10 @@ def load_or_train(pulses_ms: np.ndarray, markers_mm: np.ndarray, config: MLPConf
     from octolib.core import cache
 
     entry = cache.entry("forward_model", {"data": data_hash, "mlp": asdict(config)}, "pt")
-    cached = entry.load(lambda p: ForwardModel.load(p, expect_config=config,
-                                                    expect_data_hash=data_hash))
-    if cached is not None:       # a damaged or unreadable file is reported and retrained
+    cached = entry.load(
+        lambda p: ForwardModel.load(p, expect_config=config, expect_data_hash=data_hash)
+    )
+    if cached is not None:  # a damaged or unreadable file is reported and retrained
         return cached
     model = train(pulses_ms, markers_mm, config, data_hash=data_hash, progress=progress)
     entry.commit(model.save)
@@ -291,8 +342,9 @@ def _architecture_chunk(chunk, shared: tuple, threads: int) -> pd.DataFrame:
     before = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
-        return pd.DataFrame([_architecture_row(x, y, config, data_hash, d, w)
-                             for d, w in chunk.items])
+        return pd.DataFrame(
+            [_architecture_row(x, y, config, data_hash, d, w) for d, w in chunk.items]
+        )
     finally:
         torch.set_num_threads(before)
 
@@ -304,15 +356,27 @@ def _architecture_row(x, y, config: MLPConfig, data_hash: str, d: int, w: int) -
     m = train(x, y, with_architecture(config, d, w), data_hash, progress=False)
     s = error_summary(y[test], m.predict(x[test]), config.accuracy_tol_mm)
     n_par = sum(int(v.numel()) for v in m.state.values())
-    return {"depth": d, "width": w, "parameters": n_par,
-            "test_rmse_mm": s["rmse_mm"], "test_tip_mean_mm": s["tip_mean_mm"],
-            "test_accuracy": s["accuracy"],
-            "best_test_accuracy": float(m.history["test_accuracy"].max())}
+    return {
+        "depth": d,
+        "width": w,
+        "parameters": n_par,
+        "test_rmse_mm": s["rmse_mm"],
+        "test_tip_mean_mm": s["tip_mean_mm"],
+        "test_accuracy": s["accuracy"],
+        "best_test_accuracy": float(m.history["test_accuracy"].max()),
+    }
 
 
-def architecture_sweep(pulses_ms: np.ndarray, markers_mm: np.ndarray, depths: list[int],
-                       widths: list[int], config: MLPConfig, data_hash: str,
-                       progress: bool = True, executor=None) -> pd.DataFrame:
+def architecture_sweep(
+    pulses_ms: np.ndarray,
+    markers_mm: np.ndarray,
+    depths: list[int],
+    widths: list[int],
+    config: MLPConfig,
+    data_hash: str,
+    progress: bool = True,
+    executor=None,
+) -> pd.DataFrame:
     """Train every depth x width on the same split, one network a chunk of an
     :mod:`octolib.core.sweep` on ``executor`` (default: the current one); one row each with final
     test metrics.
@@ -324,9 +388,13 @@ def architecture_sweep(pulses_ms: np.ndarray, markers_mm: np.ndarray, depths: li
 
     x, y = check_arrays(pulses_ms, markers_mm)
     grid = [(int(d), int(w)) for d in depths for w in widths]
-    key = {"data": data_hash, "depths": list(depths), "widths": list(widths),
-           "mlp": asdict(config)}
-    sw = sweep.Sweep("architecture_sweep", key, sweep.chunked(grid, 1, config.seed),
-                     _architecture_chunk, shared=(x, y, config, data_hash),
-                     desc=f"architectures ({len(grid)})")
+    key = {"data": data_hash, "depths": list(depths), "widths": list(widths), "mlp": asdict(config)}
+    sw = sweep.Sweep(
+        "architecture_sweep",
+        key,
+        sweep.chunked(grid, 1, config.seed),
+        _architecture_chunk,
+        shared=(x, y, config, data_hash),
+        desc=f"architectures ({len(grid)})",
+    )
     return sweep.run(sw, executor, progress=progress).drop(columns="chunk")

@@ -4,6 +4,7 @@ Glue between :mod:`octolib.arm.dataset` (the measured table), :mod:`octolib.arm.
 (the paper's MLP) and :mod:`octolib.arm.pcc` (the analytic baseline): one split, the same
 metrics, errors against the stereo measurement and against the twin's true markers.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -11,10 +12,12 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from octolib.arm import twin as arm, dataset as arm_dataset, pcc, servo
-from octolib.core import cache
+from octolib.arm import dataset as arm_dataset
 from octolib.arm import forward_model as fm
+from octolib.arm import pcc, servo
+from octolib.arm import twin as arm
 from octolib.arm.pose_metrics import error_summary, marker_distances
+from octolib.core import cache
 
 
 @dataclass(frozen=True)
@@ -38,11 +41,14 @@ def arrays(df: pd.DataFrame, data_hash: str) -> ArmData:
     if (~finite).any():
         print(f"dropping {int((~finite).sum())} usable rows with NaN coordinates")
     usable = usable[finite]
-    return ArmData(usable[arm_dataset.PULSE_COLUMNS].to_numpy(float),
-                   usable[arm_dataset.PULL_COLUMNS].to_numpy(float),
-                   usable[arm_dataset.MARKER_COLUMNS].to_numpy(float),
-                   usable[arm_dataset.TRUE_COLUMNS].to_numpy(float),
-                   usable["kind"].to_numpy(), data_hash)
+    return ArmData(
+        usable[arm_dataset.PULSE_COLUMNS].to_numpy(float),
+        usable[arm_dataset.PULL_COLUMNS].to_numpy(float),
+        usable[arm_dataset.MARKER_COLUMNS].to_numpy(float),
+        usable[arm_dataset.TRUE_COLUMNS].to_numpy(float),
+        usable["kind"].to_numpy(),
+        data_hash,
+    )
 
 
 def dataset_hash(profile: str, seed: int, medium: str) -> str:
@@ -69,33 +75,54 @@ def geometric_moment_arm_mm(params: arm.ArmParams = arm.ArmParams()) -> float:
     return float(np.mean(params.cable_offset_ratio * params.radius_mm(s)))
 
 
-def fit_pcc(data: ArmData, train_idx: np.ndarray, params: arm.ArmParams = arm.ArmParams()
-            ) -> pcc.PCCParams:
+def fit_pcc(
+    data: ArmData, train_idx: np.ndarray, params: arm.ArmParams = arm.ArmParams()
+) -> pcc.PCCParams:
     """PCC parameters fitted to the measured markers of the training split."""
-    return pcc.fit(data.pulls_mm[train_idx], data.measured_mm[train_idx],
-                   params.marker_arc_mm(), params.length_mm,
-                   start=pcc.PCCParams(d_mm=params.cable_offset_ratio * params.base_radius_mm),
-                   cable_angles_rad=params.cable_angles_rad(), offsets_mm=pin_offsets_mm(params))
+    return pcc.fit(
+        data.pulls_mm[train_idx],
+        data.measured_mm[train_idx],
+        params.marker_arc_mm(),
+        params.length_mm,
+        start=pcc.PCCParams(d_mm=params.cable_offset_ratio * params.base_radius_mm),
+        cable_angles_rad=params.cable_angles_rad(),
+        offsets_mm=pin_offsets_mm(params),
+    )
 
 
-def pcc_predict(pulls_mm: np.ndarray, fitted: pcc.PCCParams,
-                params: arm.ArmParams = arm.ArmParams()) -> np.ndarray:
-    return pcc.markers(pulls_mm, params.marker_arc_mm(), params.length_mm, fitted,
-                       params.cable_angles_rad(), pin_offsets_mm(params))
+def pcc_predict(
+    pulls_mm: np.ndarray, fitted: pcc.PCCParams, params: arm.ArmParams = arm.ArmParams()
+) -> np.ndarray:
+    return pcc.markers(
+        pulls_mm,
+        params.marker_arc_mm(),
+        params.length_mm,
+        fitted,
+        params.cable_angles_rad(),
+        pin_offsets_mm(params),
+    )
 
 
-def compare(data: ArmData, model: fm.ForwardModel, fitted: pcc.PCCParams,
-            test_idx: np.ndarray, params: arm.ArmParams = arm.ArmParams()) -> pd.DataFrame:
+def compare(
+    data: ArmData,
+    model: fm.ForwardModel,
+    fitted: pcc.PCCParams,
+    test_idx: np.ndarray,
+    params: arm.ArmParams = arm.ArmParams(),
+) -> pd.DataFrame:
     """Test-split metrics of MLP and PCC, against measured and true markers (one row each)."""
-    preds = {"MLP 7x64": model.predict(data.pulses_ms[test_idx]),
-             "PCC": pcc_predict(data.pulls_mm[test_idx], fitted, params)}
+    preds = {
+        "MLP 7x64": model.predict(data.pulses_ms[test_idx]),
+        "PCC": pcc_predict(data.pulls_mm[test_idx], fitted, params),
+    }
     rows = []
     for name, pred in preds.items():
         for ref_name, ref in (("measured", data.measured_mm), ("true", data.true_mm)):
             s = error_summary(ref[test_idx], pred, model.config.accuracy_tol_mm)
             rows.append({"model": name, "against": ref_name, **s})
-    s = error_summary(data.true_mm[test_idx], data.measured_mm[test_idx],
-                      model.config.accuracy_tol_mm)
+    s = error_summary(
+        data.true_mm[test_idx], data.measured_mm[test_idx], model.config.accuracy_tol_mm
+    )
     rows.append({"model": "stereo measurement itself", "against": "true", **s})
     return pd.DataFrame(rows)
 
@@ -103,12 +130,20 @@ def compare(data: ArmData, model: fm.ForwardModel, fitted: pcc.PCCParams,
 def tip_error_map(data: ArmData, model: fm.ForwardModel) -> pd.DataFrame:
     """Tip error (mm) of the MLP against the measurement for every usable pose, with pulses."""
     err = marker_distances(data.measured_mm, model.predict(data.pulses_ms))[:, -1]
-    return pd.DataFrame({"x1_ms": data.pulses_ms[:, 0], "x2_ms": data.pulses_ms[:, 1],
-                         "x3_ms": data.pulses_ms[:, 2], "tip_error_mm": err, "kind": data.kind})
+    return pd.DataFrame(
+        {
+            "x1_ms": data.pulses_ms[:, 0],
+            "x2_ms": data.pulses_ms[:, 1],
+            "x3_ms": data.pulses_ms[:, 2],
+            "tip_error_mm": err,
+            "kind": data.kind,
+        }
+    )
 
 
-def primitive_curves(data: ArmData, model: fm.ForwardModel, points: int = 41
-                     ) -> dict[int, dict[str, np.ndarray]]:
+def primitive_curves(
+    data: ArmData, model: fm.ForwardModel, points: int = 41
+) -> dict[int, dict[str, np.ndarray]]:
     """Per cable: measured primitive markers ``(k, 5, 3)`` and the model's dense curve
     ``(points, 5, 3)`` over the full pulse range with the other two cables slack."""
     out = {}
@@ -118,9 +153,11 @@ def primitive_curves(data: ArmData, model: fm.ForwardModel, points: int = 41
         sel = data.kind == kind
         x = np.full((points, 3), servo.PULSE_MAX_MS)
         x[:, c] = dense
-        out[c + 1] = {"measured": data.measured_mm[sel].reshape(-1, 5, 3),
-                      "true": data.true_mm[sel].reshape(-1, 5, 3),
-                      "model": model.predict(x).reshape(-1, 5, 3)}
+        out[c + 1] = {
+            "measured": data.measured_mm[sel].reshape(-1, 5, 3),
+            "true": data.true_mm[sel].reshape(-1, 5, 3),
+            "model": model.predict(x).reshape(-1, 5, 3),
+        }
     return out
 
 
@@ -135,8 +172,9 @@ class Fitted:
     test_idx: np.ndarray
 
 
-def fitted_model(profile: str, seed: int = 0, medium: str = "air", executor=None,
-                 progress: bool = True) -> Fitted:
+def fitted_model(
+    profile: str, seed: int = 0, medium: str = "air", executor=None, progress: bool = True
+) -> Fitted:
     """The one forward model of a profile, as notebooks 02 and 03 both use it: the dataset
     (:func:`octolib.arm.dataset.load_or_collect`), the 7 x 64 network with the profile's
     epochs (:func:`octolib.arm.forward_model.load_or_train`) and its train/test split."""
@@ -146,8 +184,9 @@ def fitted_model(profile: str, seed: int = 0, medium: str = "air", executor=None
     df = arm_dataset.load_or_collect(profile, seed, medium, executor=executor, progress=progress)
     data = arrays(df, dataset_hash(profile, seed, medium))
     config = fm.MLPConfig(epochs=P.model.epochs, seed=seed)
-    model = fm.load_or_train(data.pulses_ms, data.measured_mm, config, data.data_hash,
-                             progress=progress)
+    model = fm.load_or_train(
+        data.pulses_ms, data.measured_mm, config, data.data_hash, progress=progress
+    )
     train_idx, test_idx = fm.train_test_indices(len(data.pulses_ms), config)
     return Fitted(data, model, config, train_idx, test_idx)
 
@@ -158,8 +197,9 @@ def fresh_pulses(n: int, seed: int) -> np.ndarray:
     return rng.uniform(servo.PULSE_MIN_MS, servo.PULSE_MAX_MS, (n, 3))
 
 
-def measure_fresh(profile: str, seed: int, n: int, medium: str = "air", executor=None,
-                  progress: bool = True) -> pd.DataFrame:
+def measure_fresh(
+    profile: str, seed: int, n: int, medium: str = "air", executor=None, progress: bool = True
+) -> pd.DataFrame:
     """Poses at :func:`fresh_pulses` measured through the same stereo chain and screening as
     the dataset (cached like it); pose ids from 100,000 so their noise differs."""
     pulses = fresh_pulses(n, seed)

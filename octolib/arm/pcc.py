@@ -15,6 +15,7 @@ the servo's pull becomes bending) and ``axial_ratio``, the share of the mean pul
 the centre line. Markers that sit off the centre line (pins on the surface) are given as fixed
 offsets that turn with the cross-section.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -37,9 +38,14 @@ def _rotate(v: np.ndarray, axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     return v * c + np.cross(axis, v) * s + axis * (axis * v).sum(-1, keepdims=True) * (1 - c)
 
 
-def markers(pulls_mm: np.ndarray, marker_s_mm: np.ndarray, length_mm: float,
-            params: PCCParams, cable_angles_rad: np.ndarray = CABLE_ANGLES_RAD,
-            offsets_mm: np.ndarray | None = None) -> np.ndarray:
+def markers(
+    pulls_mm: np.ndarray,
+    marker_s_mm: np.ndarray,
+    length_mm: float,
+    params: PCCParams,
+    cable_angles_rad: np.ndarray = CABLE_ANGLES_RAD,
+    offsets_mm: np.ndarray | None = None,
+) -> np.ndarray:
     """Marker positions in mm, shape ``(n, 3 * len(marker_s_mm))``, for pulls ``(n, 3)`` in mm.
 
     ``marker_s_mm`` are the markers' arc lengths from the base on the unloaded arm.
@@ -57,8 +63,9 @@ def markers(pulls_mm: np.ndarray, marker_s_mm: np.ndarray, length_mm: float,
     ks = kappa[:, None] * s
     small = np.abs(kappa) < 1e-9
     with np.errstate(invalid="ignore", divide="ignore"):
-        radial = np.where(small[:, None], 0.5 * kappa[:, None] * s ** 2,
-                          (1 - np.cos(ks)) / kappa[:, None])
+        radial = np.where(
+            small[:, None], 0.5 * kappa[:, None] * s**2, (1 - np.cos(ks)) / kappa[:, None]
+        )
         down = np.where(small[:, None], s, np.sin(ks) / kappa[:, None])
     pts = np.stack([radial * np.cos(phi)[:, None], radial * np.sin(phi)[:, None], -down], axis=2)
     if offsets_mm is not None:
@@ -69,17 +76,25 @@ def markers(pulls_mm: np.ndarray, marker_s_mm: np.ndarray, length_mm: float,
     return pts.reshape(len(pulls), -1)
 
 
-def fit(pulls_mm: np.ndarray, markers_mm: np.ndarray, marker_s_mm: np.ndarray,
-        length_mm: float, start: PCCParams = PCCParams(),
-        cable_angles_rad: np.ndarray = CABLE_ANGLES_RAD,
-        offsets_mm: np.ndarray | None = None) -> PCCParams:
+def fit(
+    pulls_mm: np.ndarray,
+    markers_mm: np.ndarray,
+    marker_s_mm: np.ndarray,
+    length_mm: float,
+    start: PCCParams = PCCParams(),
+    cable_angles_rad: np.ndarray = CABLE_ANGLES_RAD,
+    offsets_mm: np.ndarray | None = None,
+) -> PCCParams:
     """Least-squares fit of ``d_mm`` and ``axial_ratio`` to measured markers ``(n, 15)``."""
     target = np.asarray(markers_mm, float)
 
     def residual(p: np.ndarray) -> np.ndarray:
-        return (markers(pulls_mm, marker_s_mm, length_mm, PCCParams(*p), cable_angles_rad,
-                        offsets_mm) - target).ravel()
+        return (
+            markers(pulls_mm, marker_s_mm, length_mm, PCCParams(*p), cable_angles_rad, offsets_mm)
+            - target
+        ).ravel()
 
-    sol = least_squares(residual, [start.d_mm, start.axial_ratio],
-                        bounds=([0.5, -5.0], [200.0, 5.0]))
+    sol = least_squares(
+        residual, [start.d_mm, start.axial_ratio], bounds=([0.5, -5.0], [200.0, 5.0])
+    )
     return PCCParams(float(sol.x[0]), float(sol.x[1]))

@@ -3,6 +3,7 @@
 Shared by the forward model, the PCC baseline and the posture controller so that every
 "error" in the workbook means the same thing: Euclidean distance per marker, in mm.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -12,8 +13,9 @@ N_MARKERS = 5
 
 def marker_distances(y_true_mm: np.ndarray, y_pred_mm: np.ndarray) -> np.ndarray:
     """Euclidean error per pose and marker in mm, shape ``(n, 5)``."""
-    d = np.asarray(y_pred_mm, float).reshape(-1, N_MARKERS, 3) - \
-        np.asarray(y_true_mm, float).reshape(-1, N_MARKERS, 3)
+    d = np.asarray(y_pred_mm, float).reshape(-1, N_MARKERS, 3) - np.asarray(
+        y_true_mm, float
+    ).reshape(-1, N_MARKERS, 3)
     return np.linalg.norm(d, axis=2)
 
 
@@ -35,8 +37,14 @@ def error_summary(y_true_mm: np.ndarray, y_pred_mm: np.ndarray, tol_mm: float = 
     tip = dist[:, -1]
     ss_res = np.sum((yt - yp) ** 2)
     ss_tot = np.sum((yt - yt.mean(axis=0)) ** 2)
-    out.update({"rmse_mm": float(np.sqrt(np.mean(dist ** 2))),
-                "tip_mean_mm": float(tip.mean()), "tip_p95_mm": float(np.percentile(tip, 95)),
-                "tip_max_mm": float(tip.max()), "r2": float(1 - ss_res / ss_tot),
-                "accuracy": pose_accuracy(yt, yp, tol_mm)})
+    out.update(
+        {
+            "rmse_mm": float(np.sqrt(np.mean(dist**2))),
+            "tip_mean_mm": float(tip.mean()),
+            "tip_p95_mm": float(np.percentile(tip, 95)),
+            "tip_max_mm": float(tip.max()),
+            "r2": float(1 - ss_res / ss_tot),
+            "accuracy": pose_accuracy(yt, yp, tol_mm),
+        }
+    )
     return out

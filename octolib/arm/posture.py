@@ -25,6 +25,7 @@ constant-curvature model of the arm (:func:`default_predict`; no data needed), a
 ``gym.make("octolib/Posture-v0")`` does; notebook 03 passes the learned model and measured
 postures. ``render_mode="rgb_array"`` renders the MuJoCo twin of the arm at the current pulls.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -57,16 +58,23 @@ class PostureTask:
 
     def __post_init__(self) -> None:
         if not (self.step_mm > 0 and self.success_mm > 0 and self.max_steps >= 1):
-            raise ValueError(f"step_mm={self.step_mm}, success_mm={self.success_mm} must be > 0 "
-                             f"and max_steps={self.max_steps} >= 1")
+            raise ValueError(
+                f"step_mm={self.step_mm}, success_mm={self.success_mm} must be > 0 "
+                f"and max_steps={self.max_steps} >= 1"
+            )
 
 
 def pulls_to_pulses(pulls_mm: np.ndarray) -> np.ndarray:
     return servo.pull_to_pulse(np.clip(pulls_mm, 0.0, PULL_MAX_MM))
 
 
-def observation(current_mm: np.ndarray, target_mm: np.ndarray, pulls_mm: np.ndarray,
-                y_mean: np.ndarray, y_std: np.ndarray) -> np.ndarray:
+def observation(
+    current_mm: np.ndarray,
+    target_mm: np.ndarray,
+    pulls_mm: np.ndarray,
+    y_mean: np.ndarray,
+    y_std: np.ndarray,
+) -> np.ndarray:
     """The 33-value observation (float32): standardised current and target markers, pulls in
     [-1, 1]; clipped to +-:data:`OBS_LIMIT`."""
     cur = (np.asarray(current_mm, float) - y_mean) / y_std
@@ -91,8 +99,9 @@ def default_predict() -> Callable[[np.ndarray], np.ndarray]:
     return predict
 
 
-def default_pool(predict: Callable[[np.ndarray], np.ndarray], n: int = 200, seed: int = 0
-                 ) -> tuple[np.ndarray, np.ndarray]:
+def default_pool(
+    predict: Callable[[np.ndarray], np.ndarray], n: int = 200, seed: int = 0
+) -> tuple[np.ndarray, np.ndarray]:
     """``n`` random pull settings ``(n, 3)`` mm and ``predict``'s markers there ``(n, 15)``."""
     pulls = np.random.default_rng(seed).uniform(0, PULL_MAX_MM, (n, 3))
     return pulls, np.asarray(predict(pulls_to_pulses(pulls)), float).reshape(n, 15)
@@ -112,11 +121,17 @@ class PostureEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": RENDER_FPS}
 
-    def __init__(self, predict: Callable[[np.ndarray], np.ndarray] | None = None,
-                 pulls_mm: np.ndarray | None = None, targets_mm: np.ndarray | None = None,
-                 y_mean: np.ndarray | None = None, y_std: np.ndarray | None = None,
-                 task: PostureTask = PostureTask(), episodes: np.ndarray | None = None,
-                 render_mode: str | None = None):
+    def __init__(
+        self,
+        predict: Callable[[np.ndarray], np.ndarray] | None = None,
+        pulls_mm: np.ndarray | None = None,
+        targets_mm: np.ndarray | None = None,
+        y_mean: np.ndarray | None = None,
+        y_std: np.ndarray | None = None,
+        task: PostureTask = PostureTask(),
+        episodes: np.ndarray | None = None,
+        render_mode: str | None = None,
+    ):
         super().__init__()
         if predict is None:
             predict = default_predict()
@@ -127,29 +142,37 @@ class PostureEnv(gym.Env):
         if pulls.ndim != 2 or pulls.shape[1] != 3 or len(pulls) < 2:
             raise ValueError(f"pulls_mm has shape {pulls.shape}, expected (n >= 2, 3)")
         if not np.isfinite(pulls).all() or pulls.min() < 0 or pulls.max() > PULL_MAX_MM:
-            raise ValueError(f"pulls_mm must be finite and lie in 0-{PULL_MAX_MM:g} mm, "
-                             f"got {np.nanmin(pulls):.3g}-{np.nanmax(pulls):.3g}")
+            raise ValueError(
+                f"pulls_mm must be finite and lie in 0-{PULL_MAX_MM:g} mm, "
+                f"got {np.nanmin(pulls):.3g}-{np.nanmax(pulls):.3g}"
+            )
         if targets_mm is None:
             targets_mm = np.asarray(predict(pulls_to_pulses(pulls)), float).reshape(len(pulls), 15)
         targets = np.asarray(targets_mm, dtype=float)
         if targets.shape != (len(pulls), 15) or not np.isfinite(targets).all():
-            raise ValueError(f"targets_mm has shape {targets.shape} (or NaN), expected finite "
-                             f"({len(pulls)}, 15): one measured posture per row of pulls_mm")
+            raise ValueError(
+                f"targets_mm has shape {targets.shape} (or NaN), expected finite "
+                f"({len(pulls)}, 15): one measured posture per row of pulls_mm"
+            )
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode={render_mode!r}, expected None or 'rgb_array'")
         self.predict, self.pulls_pool, self.targets_pool, self.task = predict, pulls, targets, task
         self.y_mean = targets.mean(0) if y_mean is None else np.asarray(y_mean, float)
         self.y_std = targets.std(0) + 1e-6 if y_std is None else np.asarray(y_std, float)
         self.episodes = None if episodes is None else np.asarray(episodes, dtype=int)
-        if self.episodes is not None and (self.episodes.ndim != 2 or self.episodes.shape[1] != 2
-                                          or self.episodes.min() < 0
-                                          or self.episodes.max() >= len(pulls)):
+        if self.episodes is not None and (
+            self.episodes.ndim != 2
+            or self.episodes.shape[1] != 2
+            or self.episodes.min() < 0
+            or self.episodes.max() >= len(pulls)
+        ):
             raise ValueError(f"episodes must be (m, 2) indices into the pool of {len(pulls)}")
         self.render_mode = render_mode
         self._episode_no = 0
         self.action_space = gym.spaces.Discrete(len(ACTIONS))
-        self.observation_space = gym.spaces.Box(-OBS_LIMIT, OBS_LIMIT, shape=(33,),
-                                                dtype=np.float32)
+        self.observation_space = gym.spaces.Box(
+            -OBS_LIMIT, OBS_LIMIT, shape=(33,), dtype=np.float32
+        )
         self._done = True
         self._renderer = None
         self.pulls = pulls[0].copy()
@@ -164,9 +187,13 @@ class PostureEnv(gym.Env):
         return observation(self.current, self.target, self.pulls, self.y_mean, self.y_std)
 
     def _info(self) -> dict:
-        return {"error_mm": self.error_mm, "is_success": self.error_mm < self.task.success_mm,
-                "pulls_mm": self.pulls.copy(), "target_pulls_mm": self.target_pulls.copy(),
-                "steps": self.steps}
+        return {
+            "error_mm": self.error_mm,
+            "is_success": self.error_mm < self.task.success_mm,
+            "pulls_mm": self.pulls.copy(),
+            "target_pulls_mm": self.target_pulls.copy(),
+            "steps": self.steps,
+        }
 
     # -- gymnasium API ---------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -209,6 +236,7 @@ class PostureEnv(gym.Env):
         if self.render_mode is None:
             return None
         import mujoco
+
         from octolib.arm import twin as arm_twin
         from octolib.core import gl
 

@@ -26,6 +26,7 @@ tensors (``torch.save``) and loaded with ``torch.load(weights_only=True)`` into 
 built policy: nothing from ``data/`` is ever unpickled. A file that does not load is
 reported in one line and the policy is trained again.
 """
+
 from __future__ import annotations
 
 import time
@@ -36,12 +37,20 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import least_squares
 
+from octolib.arm import dataset as arm_dataset
+from octolib.arm import models
+from octolib.arm.pose_metrics import posture_error_mm
+from octolib.arm.posture import (
+    ACTIONS,
+    HOLD,
+    PULL_MAX_MM,
+    PostureEnv,
+    PostureTask,
+    observation,
+    pulls_to_pulses,
+)
 from octolib.core import cache, sweep
 from octolib.core.progress import bar as progress_bar
-from octolib.arm import dataset as arm_dataset, models
-from octolib.arm.posture import (ACTIONS, HOLD, PULL_MAX_MM, PostureEnv, PostureTask,
-                                 observation, pulls_to_pulses)
-from octolib.arm.pose_metrics import posture_error_mm
 
 K_RMS = 3.0  # success: mean marker error under K_RMS x the stereo chain's RMS marker error
 
@@ -61,8 +70,10 @@ class TargetPool:
     def __post_init__(self) -> None:
         n = len(self.pulls_mm)
         if self.pulls_mm.shape != (n, 3) or self.measured_mm.shape != (n, 15) or n < 2:
-            raise ValueError(f"pool arrays have shapes {self.pulls_mm.shape} and "
-                             f"{self.measured_mm.shape}, expected (n >= 2, 3) and (n, 15)")
+            raise ValueError(
+                f"pool arrays have shapes {self.pulls_mm.shape} and "
+                f"{self.measured_mm.shape}, expected (n >= 2, 3) and (n, 15)"
+            )
 
     def __len__(self) -> int:
         return len(self.pulls_mm)
@@ -78,7 +89,8 @@ def target_pool(fitted: "models.Fitted", fresh: pd.DataFrame) -> "TargetPool":
         np.vstack([d.pulls_mm[t], ok[arm_dataset.PULL_COLUMNS].to_numpy(float)]),
         np.vstack([d.measured_mm[t], ok[arm_dataset.MARKER_COLUMNS].to_numpy(float)]),
         np.vstack([d.true_mm[t], ok[arm_dataset.TRUE_COLUMNS].to_numpy(float)]),
-        np.array(["test"] * len(t) + ["fresh"] * len(ok)))
+        np.array(["test"] * len(t) + ["fresh"] * len(ok)),
+    )
 
 
 def episode_pairs(n_pool: int, n: int, seed: int) -> np.ndarray:
@@ -96,7 +108,7 @@ def stereo_rms_mm(measured_mm: np.ndarray, true_mm: np.ndarray) -> float:
     d = np.linalg.norm((np.asarray(measured_mm) - np.asarray(true_mm)).reshape(-1, 3), axis=1)
     if not len(d) or not np.isfinite(d).all():
         raise ValueError("stereo_rms_mm needs finite measured and true markers")
-    return float(np.sqrt(np.mean(d ** 2)))
+    return float(np.sqrt(np.mean(d**2)))
 
 
 # ---- plants ----------------------------------------------------------------------------------
@@ -111,8 +123,9 @@ class ModelPlant:
     ``noise_mm`` per coordinate on what the controller observes (0: exact). The truth is the
     noise-free prediction."""
 
-    def __init__(self, predict: Callable[[np.ndarray], np.ndarray], noise_mm: float = 0.0,
-                 seed: int = 0):
+    def __init__(
+        self, predict: Callable[[np.ndarray], np.ndarray], noise_mm: float = 0.0, seed: int = 0
+    ):
         if not noise_mm >= 0:
             raise ValueError(f"noise_mm={noise_mm}: expected >= 0")
         self.predict, self.noise_mm, self.seed = predict, float(noise_mm), seed
@@ -160,15 +173,17 @@ class StereoPlant:
         return self._measure()
 
     def _measure(self) -> np.ndarray:
-        from octolib.arm import dataset as arm_dataset, stereo, stereo_rig
+        from octolib.arm import dataset as arm_dataset
+        from octolib.arm import stereo, stereo_rig
 
         w = self.w
         left, right = w.scene.render_pair()
         sigma = w.setup.noise_sigma
         left = stereo_rig.add_noise(left, sigma, self.rng)
         right = stereo_rig.add_noise(right, sigma, self.rng)
-        meas = stereo.measure_pair(left, right, w.calib, None, w.rectifier,
-                                   max_row_diff_px=arm_dataset.MAX_ROW_DIFF_PX)
+        meas = stereo.measure_pair(
+            left, right, w.calib, None, w.rectifier, max_row_diff_px=arm_dataset.MAX_ROW_DIFF_PX
+        )
         y = meas.markers_mm.reshape(15).astype(float)
         bad = ~np.isfinite(y)
         if bad.any():
@@ -223,8 +238,9 @@ class GreedyController:
         return None if best == HOLD or np.allclose(cands[best], pulls_mm) else cands[best]
 
 
-def inverse_solve(predict: Callable[[np.ndarray], np.ndarray], target_mm: np.ndarray,
-                  start_pulls_mm: np.ndarray) -> tuple[np.ndarray, float]:
+def inverse_solve(
+    predict: Callable[[np.ndarray], np.ndarray], target_mm: np.ndarray, start_pulls_mm: np.ndarray
+) -> tuple[np.ndarray, float]:
     """Pulls (mm, ``(3,)``) that best reproduce ``target_mm`` ``(15,)`` through ``predict``.
 
     Bounded least squares from ``start_pulls_mm``; returns the pulls and the model's posture
@@ -234,8 +250,9 @@ def inverse_solve(predict: Callable[[np.ndarray], np.ndarray], target_mm: np.nda
     def residual(pulls: np.ndarray) -> np.ndarray:
         return np.asarray(predict(pulls_to_pulses(pulls)), float).reshape(15) - target_mm
 
-    sol = least_squares(residual, np.clip(start_pulls_mm, 0, PULL_MAX_MM),
-                        bounds=(0.0, PULL_MAX_MM), diff_step=1e-3)
+    sol = least_squares(
+        residual, np.clip(start_pulls_mm, 0, PULL_MAX_MM), bounds=(0.0, PULL_MAX_MM), diff_step=1e-3
+    )
     return sol.x, float(_error(target_mm, predict(pulls_to_pulses(sol.x)))[0])
 
 
@@ -268,12 +285,21 @@ class QPolicy:
 
     @classmethod
     def from_state_dict(cls, state: dict) -> "QPolicy":
-        keys = sorted({k.rsplit(".", 1)[0] for k in state if k.startswith("q_net.q_net.")},
-                      key=lambda k: int(k.rsplit(".", 1)[1]))
+        keys = sorted(
+            {k.rsplit(".", 1)[0] for k in state if k.startswith("q_net.q_net.")},
+            key=lambda k: int(k.rsplit(".", 1)[1]),
+        )
         if not keys:
             raise ValueError("state_dict has no q_net.q_net.* layers: not an SB3 DQN policy")
-        return cls([(state[f"{k}.weight"].detach().cpu().numpy().T.astype(np.float64),
-                     state[f"{k}.bias"].detach().cpu().numpy().astype(np.float64)) for k in keys])
+        return cls(
+            [
+                (
+                    state[f"{k}.weight"].detach().cpu().numpy().T.astype(np.float64),
+                    state[f"{k}.bias"].detach().cpu().numpy().astype(np.float64),
+                )
+                for k in keys
+            ]
+        )
 
     def q_values(self, obs: np.ndarray) -> np.ndarray:
         h = np.asarray(obs, np.float64)
@@ -292,23 +318,32 @@ class DQNController:
 
     name = "DQN"
 
-    def __init__(self, policy: QPolicy, y_mean: np.ndarray, y_std: np.ndarray,
-                 step_mm: float = 1.0):
+    def __init__(
+        self, policy: QPolicy, y_mean: np.ndarray, y_std: np.ndarray, step_mm: float = 1.0
+    ):
         self.policy, self.y_mean, self.y_std, self.step_mm = policy, y_mean, y_std, step_mm
 
     def reset(self, episode: int = 0) -> None:
         pass
 
     def act(self, pulls_mm, observed_mm, target_mm):
-        a = self.policy.action(observation(observed_mm, target_mm, pulls_mm, self.y_mean,
-                                           self.y_std))
+        a = self.policy.action(
+            observation(observed_mm, target_mm, pulls_mm, self.y_mean, self.y_std)
+        )
         return None if a == HOLD else pulls_mm + ACTIONS[a] * self.step_mm
 
 
 # ---- episodes --------------------------------------------------------------------------------
-def run_episode(controller, plant: Plant, start_pulls_mm: np.ndarray, target_mm: np.ndarray,
-                success_mm: float, max_steps: int, episode: int = 0,
-                record: bool = False) -> dict:
+def run_episode(
+    controller,
+    plant: Plant,
+    start_pulls_mm: np.ndarray,
+    target_mm: np.ndarray,
+    success_mm: float,
+    max_steps: int,
+    episode: int = 0,
+    record: bool = False,
+) -> dict:
     """One episode: from ``start_pulls_mm`` the controller acts until it stops, succeeds (the
     observed error under ``success_mm``) or spends ``max_steps``; returns success (on the
     plant's truth), final true and observed error (mm), steps, wall seconds."""
@@ -329,24 +364,47 @@ def run_episode(controller, plant: Plant, start_pulls_mm: np.ndarray, target_mm:
         if record:
             trace.append(obs.copy())
     final = float(_error(target_mm, plant.truth(pulls, obs))[0])
-    row = {"episode": episode, "success": bool(final < success_mm), "start_error_mm": start_error,
-           "final_error_mm": final, "observed_error_mm": float(_error(target_mm, obs)[0]),
-           "steps": steps, "seconds": time.perf_counter() - t0}
+    row = {
+        "episode": episode,
+        "success": bool(final < success_mm),
+        "start_error_mm": start_error,
+        "final_error_mm": final,
+        "observed_error_mm": float(_error(target_mm, obs)[0]),
+        "steps": steps,
+        "seconds": time.perf_counter() - t0,
+    }
     if record:
         row["trace"], row["target"] = np.array(trace), np.asarray(target_mm).copy()
     return row
 
 
-def run_episodes(controller, plant: Plant, pool: TargetPool, episodes: np.ndarray,
-                 success_mm: float, max_steps: int, record: bool = False,
-                 progress: bool = False) -> pd.DataFrame:
+def run_episodes(
+    controller,
+    plant: Plant,
+    pool: TargetPool,
+    episodes: np.ndarray,
+    success_mm: float,
+    max_steps: int,
+    record: bool = False,
+    progress: bool = False,
+) -> pd.DataFrame:
     """:func:`run_episode` for every (start, target) pair of ``episodes`` ``(m, 2)``;
     one row each, with column ``controller``."""
     rows = []
     bar = progress_bar(len(episodes), unit="episode", desc=controller.name, disable=not progress)
     for k, (i, j) in enumerate(episodes):
-        rows.append(run_episode(controller, plant, pool.pulls_mm[i], pool.measured_mm[j],
-                                success_mm, max_steps, episode=k, record=record))
+        rows.append(
+            run_episode(
+                controller,
+                plant,
+                pool.pulls_mm[i],
+                pool.measured_mm[j],
+                success_mm,
+                max_steps,
+                episode=k,
+                record=record,
+            )
+        )
         bar.update(1)
     bar.close()
     df = pd.DataFrame(rows)
@@ -358,11 +416,15 @@ def summary(results: pd.DataFrame) -> pd.DataFrame:
     """Per controller: success rate, median final error (mm), mean steps, median wall time
     per target (ms), episodes."""
     g = results.groupby("controller", sort=False)
-    return pd.DataFrame({"success_rate": g["success"].mean(),
-                         "median_final_error_mm": g["final_error_mm"].median(),
-                         "mean_steps": g["steps"].mean(),
-                         "median_ms_per_target": g["seconds"].median() * 1e3,
-                         "episodes": g.size()})
+    return pd.DataFrame(
+        {
+            "success_rate": g["success"].mean(),
+            "median_final_error_mm": g["final_error_mm"].median(),
+            "mean_steps": g["steps"].mean(),
+            "median_ms_per_target": g["seconds"].median() * 1e3,
+            "episodes": g.size(),
+        }
+    )
 
 
 def success_vs_threshold(final_error_mm: np.ndarray, thresholds_mm: np.ndarray) -> np.ndarray:
@@ -377,50 +439,99 @@ def _closed_loop_chunk(chunk: sweep.Chunk, shared: tuple, threads: int) -> pd.Da
     from octolib.arm import dataset as arm_dataset
 
     setup, calib, predict, qpolicy, y_mean, y_std, pool, episodes, task, seed = shared
-    w = sweep.worker_state(("arm_station", cache.config_hash({"setup": asdict(setup),
-                                                              "calib": calib})),
-                           lambda: arm_dataset._station(setup, calib))
+    w = sweep.worker_state(
+        ("arm_station", cache.config_hash({"setup": asdict(setup), "calib": calib})),
+        lambda: arm_dataset._station(setup, calib),
+    )
     plant = StereoPlant(w, seed)
     rows = []
     for name, k in chunk.items:
         ctrl = make_controllers(predict, qpolicy, y_mean, y_std, task.step_mm, seed)[name]
         i, j = episodes[k]
-        row = run_episode(ctrl, plant, pool.pulls_mm[i], pool.measured_mm[j], task.success_mm,
-                          task.max_steps, episode=int(k))
-        rows.append({"controller": name, **row, "failed_measurements": plant.failed,
-                     "true_final_error_mm": float(_error(pool.true_mm[j], plant.true_mm)[0])})
+        row = run_episode(
+            ctrl,
+            plant,
+            pool.pulls_mm[i],
+            pool.measured_mm[j],
+            task.success_mm,
+            task.max_steps,
+            episode=int(k),
+        )
+        rows.append(
+            {
+                "controller": name,
+                **row,
+                "failed_measurements": plant.failed,
+                "true_final_error_mm": float(_error(pool.true_mm[j], plant.true_mm)[0]),
+            }
+        )
     return pd.DataFrame(rows)
 
 
-def closed_loop(setup, calib_arrays: dict, model, qpolicy: QPolicy, pool: TargetPool,
-                episodes: np.ndarray, task: PostureTask, seed: int, key: dict,
-                executor=None, progress: bool = True) -> pd.DataFrame:
+def closed_loop(
+    setup,
+    calib_arrays: dict,
+    model,
+    qpolicy: QPolicy,
+    pool: TargetPool,
+    episodes: np.ndarray,
+    task: PostureTask,
+    seed: int,
+    key: dict,
+    executor=None,
+    progress: bool = True,
+) -> pd.DataFrame:
     """Every controller on the twin with the stereo chain in the loop, for each pair of
     ``episodes``; a resumable :class:`~octolib.core.sweep.Sweep` (one episode of one
     controller per item), cached under ``key`` (which must name the model, policy and pool).
     Rows as :func:`run_episodes`, plus ``failed_measurements`` and ``true_final_error_mm``
     (the twin's true markers against the target's true markers)."""
-    names = list(make_controllers(model.predict, qpolicy, model.y_mean, model.y_std,
-                                  task.step_mm, seed))
+    names = list(
+        make_controllers(model.predict, qpolicy, model.y_mean, model.y_std, task.step_mm, seed)
+    )
     items = [(n, k) for k in range(len(episodes)) for n in names]
-    shared = (setup, calib_arrays, model.predict, qpolicy, model.y_mean, model.y_std, pool,
-              np.asarray(episodes), task, seed)
-    sw = sweep.Sweep("posture_closed_loop",
-                     {**key, "episodes": np.asarray(episodes).tolist(), "task": asdict(task),
-                      "seed": seed, "calib": calib_arrays},
-                     sweep.chunked(items, 1, seed), _closed_loop_chunk, shared=shared,
-                     desc=f"closed loop on the twin ({len(items)} episodes)")
+    shared = (
+        setup,
+        calib_arrays,
+        model.predict,
+        qpolicy,
+        model.y_mean,
+        model.y_std,
+        pool,
+        np.asarray(episodes),
+        task,
+        seed,
+    )
+    sw = sweep.Sweep(
+        "posture_closed_loop",
+        {
+            **key,
+            "episodes": np.asarray(episodes).tolist(),
+            "task": asdict(task),
+            "seed": seed,
+            "calib": calib_arrays,
+        },
+        sweep.chunked(items, 1, seed),
+        _closed_loop_chunk,
+        shared=shared,
+        desc=f"closed loop on the twin ({len(items)} episodes)",
+    )
     df = sweep.run(sw, executor, progress=progress).drop(columns="chunk")
     order = {n: i for i, n in enumerate(names)}
-    return df.sort_values(["controller", "episode"], key=lambda s: s.map(order) if
-                          s.name == "controller" else s).reset_index(drop=True)
+    return df.sort_values(
+        ["controller", "episode"], key=lambda s: s.map(order) if s.name == "controller" else s
+    ).reset_index(drop=True)
 
 
-def make_controllers(predict, qpolicy: QPolicy | None, y_mean, y_std, step_mm: float = 1.0,
-                     seed: int = 0) -> dict:
+def make_controllers(
+    predict, qpolicy: QPolicy | None, y_mean, y_std, step_mm: float = 1.0, seed: int = 0
+) -> dict:
     """The four controllers (random, greedy, inverse, DQN) by name; DQN only with a policy."""
-    out = {"random": RandomController(step_mm, seed), "greedy": GreedyController(predict, step_mm),
-           "inverse": InverseController(predict)}
+    out = {
+        "random": RandomController(step_mm, seed),
+        "greedy": GreedyController(predict, step_mm),
+        "inverse": InverseController(predict),
+    }
     if qpolicy is not None:
         out["DQN"] = DQNController(qpolicy, y_mean, y_std, step_mm)
     return out
@@ -457,12 +568,16 @@ def _episode_log() -> "object":
             self.bar = bar
 
         def _on_step(self) -> bool:
-            for done, info in zip(self.locals["dones"], self.locals["infos"]):
+            for done, info in zip(self.locals["dones"], self.locals["infos"], strict=False):
                 if done:
-                    self.rows.append({"timestep": self.num_timesteps,
-                                      "success": bool(info["is_success"]),
-                                      "error_mm": float(info["error_mm"]),
-                                      "steps": int(info["steps"])})
+                    self.rows.append(
+                        {
+                            "timestep": self.num_timesteps,
+                            "success": bool(info["is_success"]),
+                            "error_mm": float(info["error_mm"]),
+                            "steps": int(info["steps"]),
+                        }
+                    )
             if self.bar is not None:
                 self.bar.update(self.num_timesteps - self.bar.n)
             return True
@@ -481,8 +596,12 @@ def fresh_policy(env: PostureEnv, config: DQNConfig):
     """An untrained SB3 ``DQNPolicy`` shaped like the one :func:`train_dqn` trains."""
     from stable_baselines3.dqn.policies import DQNPolicy
 
-    return DQNPolicy(env.observation_space, env.action_space, lambda _: config.learning_rate,
-                     net_arch=[config.net_width] * config.net_depth)
+    return DQNPolicy(
+        env.observation_space,
+        env.action_space,
+        lambda _: config.learning_rate,
+        net_arch=[config.net_width] * config.net_depth,
+    )
 
 
 def load_policy(path, env: PostureEnv, config: DQNConfig) -> QPolicy:
@@ -498,8 +617,9 @@ def load_policy(path, env: PostureEnv, config: DQNConfig) -> QPolicy:
     return QPolicy.from_state_dict(policy.state_dict())
 
 
-def train_dqn(make_env: Callable[[], PostureEnv], config: DQNConfig, cache_config: dict,
-              progress: bool = True) -> tuple[QPolicy, pd.DataFrame]:
+def train_dqn(
+    make_env: Callable[[], PostureEnv], config: DQNConfig, cache_config: dict, progress: bool = True
+) -> tuple[QPolicy, pd.DataFrame]:
     """Train (or load from ``data/``) a DQN agent; returns ``(policy, episode_log)``.
 
     ``cache_config`` names everything the environment depends on (forward-model hash, task,
@@ -507,8 +627,8 @@ def train_dqn(make_env: Callable[[], PostureEnv], config: DQNConfig, cache_confi
     setup. The cached policy is a ``state_dict`` (see :func:`load_policy`); one that does not
     load is reported and trained again.
     """
-    from stable_baselines3 import DQN
     import torch
+    from stable_baselines3 import DQN
 
     key = {"dqn": asdict(config), **cache_config}
     entry = cache.entry("dqn_posture", key, "pt")
@@ -518,20 +638,31 @@ def train_dqn(make_env: Callable[[], PostureEnv], config: DQNConfig, cache_confi
         try:
             return load_policy(entry.path, env, config), pd.read_parquet(log_entry.path)
         except Exception as err:  # a damaged or foreign file: never trusted, trained again
-            print(f"dqn_posture: {entry.path.name} does not load as a policy "
-                  f"({type(err).__name__}: {str(err).splitlines()[0][:120]}); training again")
+            print(
+                f"dqn_posture: {entry.path.name} does not load as a policy "
+                f"({type(err).__name__}: {str(err).splitlines()[0][:120]}); training again"
+            )
     torch.manual_seed(config.seed)
     threads = torch.get_num_threads()
     torch.set_num_threads(1)  # a 2 x 256 MLP on batches of 128 runs fastest on one thread
-    model = DQN("MlpPolicy", env, learning_rate=config.learning_rate,
-                buffer_size=config.buffer_size, batch_size=config.batch_size,
-                gamma=config.gamma, train_freq=config.train_freq,
-                target_update_interval=config.target_update_interval,
-                exploration_fraction=config.exploration_fraction,
-                exploration_initial_eps=1.0, exploration_final_eps=config.final_eps,
-                learning_starts=config.learning_starts,
-                policy_kwargs={"net_arch": [config.net_width] * config.net_depth},
-                seed=config.seed, device="cpu", verbose=0)
+    model = DQN(
+        "MlpPolicy",
+        env,
+        learning_rate=config.learning_rate,
+        buffer_size=config.buffer_size,
+        batch_size=config.batch_size,
+        gamma=config.gamma,
+        train_freq=config.train_freq,
+        target_update_interval=config.target_update_interval,
+        exploration_fraction=config.exploration_fraction,
+        exploration_initial_eps=1.0,
+        exploration_final_eps=config.final_eps,
+        learning_starts=config.learning_starts,
+        policy_kwargs={"net_arch": [config.net_width] * config.net_depth},
+        seed=config.seed,
+        device="cpu",
+        verbose=0,
+    )
     # plain text in an executed notebook (SB3's own progress_bar is a rich bar, not ours)
     bar = progress_bar(config.timesteps, unit="step", desc="DQN training", disable=not progress)
     callback = _episode_log()(bar if progress else None)
@@ -547,15 +678,36 @@ def train_dqn(make_env: Callable[[], PostureEnv], config: DQNConfig, cache_confi
     return QPolicy.from_state_dict(state), log
 
 
-def compare_on_model(predict, qpolicy: QPolicy | None, y_mean, y_std, pool: TargetPool,
-                     episodes: np.ndarray, task: PostureTask, noise_mm: float = 0.0,
-                     max_steps: int | None = None, seed: int = 0,
-                     record: bool = False) -> pd.DataFrame:
+def compare_on_model(
+    predict,
+    qpolicy: QPolicy | None,
+    y_mean,
+    y_std,
+    pool: TargetPool,
+    episodes: np.ndarray,
+    task: PostureTask,
+    noise_mm: float = 0.0,
+    max_steps: int | None = None,
+    seed: int = 0,
+    record: bool = False,
+) -> pd.DataFrame:
     """Every controller of :func:`make_controllers` on the same ``episodes`` of ``pool`` inside
     the model (:class:`ModelPlant`, observation noise ``noise_mm`` per coordinate), budget
     ``max_steps`` (default the task's); rows of :func:`run_episodes` for all of them."""
     plant = ModelPlant(predict, noise_mm, seed)
     ctrls = make_controllers(predict, qpolicy, y_mean, y_std, task.step_mm, seed)
-    return pd.concat([run_episodes(c, plant, pool, episodes, task.success_mm,
-                                   max_steps or task.max_steps, record=record)
-                      for c in ctrls.values()], ignore_index=True)
+    return pd.concat(
+        [
+            run_episodes(
+                c,
+                plant,
+                pool,
+                episodes,
+                task.success_mm,
+                max_steps or task.max_steps,
+                record=record,
+            )
+            for c in ctrls.values()
+        ],
+        ignore_index=True,
+    )

@@ -7,6 +7,7 @@ when not pulled, so the law of cosines gives its length ``l1`` (eq. 3) and the p
 
 :class:`Servos` turns a set of such servos towards commanded pulls at a finite speed.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -25,8 +26,7 @@ def check_pulse(x_ms: ArrayLike, name: str = "pulse") -> np.ndarray:
     if np.any(bad):
         value = x[bad].flat[0] if x.ndim else float(x)
         raise ValueError(
-            f"{name} {value!r} ms is outside the servo range "
-            f"{PULSE_MIN_MS}-{PULSE_MAX_MS} ms"
+            f"{name} {value!r} ms is outside the servo range {PULSE_MIN_MS}-{PULSE_MAX_MS} ms"
         )
     return x
 
@@ -108,7 +108,7 @@ class Servos:
     """
 
     def __init__(self, start_mm: np.ndarray, speed_deg_s: float = SERVO_SPEED_DEG_S):
-        if not speed_deg_s > 0:     # NaN fails too; inf is allowed (ideal servos)
+        if not speed_deg_s > 0:  # NaN fails too; inf is allowed (ideal servos)
             raise ValueError(f"servo speed {speed_deg_s} deg/s must be positive")
         self.speed = np.radians(speed_deg_s)
         self.angle = pull_to_angle_rad(np.asarray(start_mm, float).reshape(6))

@@ -31,6 +31,7 @@ returns for an unreadable file), empty, grey or 4-channel, not uint8, or (with a
 calibration) not the calibrated image size. An image whose marker colours are found only
 with the red and blue channels swapped is refused as BGR.
 """
+
 from __future__ import annotations
 
 import json
@@ -77,8 +78,10 @@ class StereoRig:
         if not 1.0 < self.fovy_deg < 170.0:
             raise ValueError(f"rig fovy_deg={self.fovy_deg} must be between 1 and 170 deg")
         if self.baseline_mm <= 0 or self.distance_mm <= 0:
-            raise ValueError(f"rig baseline_mm={self.baseline_mm} and distance_mm="
-                             f"{self.distance_mm} must be positive")
+            raise ValueError(
+                f"rig baseline_mm={self.baseline_mm} and distance_mm="
+                f"{self.distance_mm} must be positive"
+            )
 
     @property
     def focal_px(self) -> float:
@@ -125,8 +128,10 @@ class Chessboard:
 
     def __post_init__(self) -> None:
         if len(self.squares) != 2 or min(self.squares) < 3 or self.square_mm <= 0:
-            raise ValueError(f"chessboard squares={self.squares} (need two counts >= 3) and "
-                             f"square_mm={self.square_mm} (> 0)")
+            raise ValueError(
+                f"chessboard squares={self.squares} (need two counts >= 3) and "
+                f"square_mm={self.square_mm} (> 0)"
+            )
 
     @property
     def pattern(self) -> tuple[int, int]:
@@ -151,7 +156,7 @@ def board_rotation_upright() -> np.ndarray:
 class StereoCalibration:
     """Result of :func:`calibrate` (+ :func:`register_base`). Lengths in mm, pixels in px."""
 
-    image_size: tuple[int, int]           # (width, height)
+    image_size: tuple[int, int]  # (width, height)
     K1: np.ndarray
     D1: np.ndarray
     K2: np.ndarray
@@ -166,11 +171,11 @@ class StereoCalibration:
     rms_left_px: float
     rms_right_px: float
     rms_stereo_px: float
-    per_view_error_px: np.ndarray         # (n_used, 2) stereo per-view RMS, left and right
+    per_view_error_px: np.ndarray  # (n_used, 2) stereo per-view RMS, left and right
     used_views: list[str] = field(default_factory=list)
     skipped_views: list[str] = field(default_factory=list)
     corners_left: list[np.ndarray] = field(default_factory=list)
-    base_from_left: np.ndarray | None = None   # 4x4, left camera (mm) -> arm base frame (mm)
+    base_from_left: np.ndarray | None = None  # 4x4, left camera (mm) -> arm base frame (mm)
     registration_rms_mm: float = float("nan")
 
     @property
@@ -182,21 +187,33 @@ class StereoCalibration:
         K = rig.camera_matrix()
         f_true = K[0, 0]
         f = np.array([self.K1[0, 0], self.K1[1, 1], self.K2[0, 0], self.K2[1, 1]])
-        pp = np.array([self.K1[0, 2] - K[0, 2], self.K1[1, 2] - K[1, 2],
-                       self.K2[0, 2] - K[0, 2], self.K2[1, 2] - K[1, 2]])
-        out = {"focal_true_px": f_true, "focal_max_abs_err_px": float(np.max(np.abs(f - f_true))),
-               "focal_max_rel_err_pct": float(100 * np.max(np.abs(f - f_true)) / f_true),
-               "principal_max_abs_err_px": float(np.max(np.abs(pp))),
-               "baseline_true_mm": rig.baseline_mm, "baseline_mm": self.baseline_mm,
-               "baseline_err_mm": self.baseline_mm - rig.baseline_mm,
-               "baseline_rel_err_pct": 100 * (self.baseline_mm - rig.baseline_mm) / rig.baseline_mm}
+        pp = np.array(
+            [
+                self.K1[0, 2] - K[0, 2],
+                self.K1[1, 2] - K[1, 2],
+                self.K2[0, 2] - K[0, 2],
+                self.K2[1, 2] - K[1, 2],
+            ]
+        )
+        out = {
+            "focal_true_px": f_true,
+            "focal_max_abs_err_px": float(np.max(np.abs(f - f_true))),
+            "focal_max_rel_err_pct": float(100 * np.max(np.abs(f - f_true)) / f_true),
+            "principal_max_abs_err_px": float(np.max(np.abs(pp))),
+            "baseline_true_mm": rig.baseline_mm,
+            "baseline_mm": self.baseline_mm,
+            "baseline_err_mm": self.baseline_mm - rig.baseline_mm,
+            "baseline_rel_err_pct": 100 * (self.baseline_mm - rig.baseline_mm) / rig.baseline_mm,
+        }
         if self.base_from_left is not None:
             true = rig.true_base_from_left()
-            out["camera_position_err_mm"] = float(np.linalg.norm(self.base_from_left[:3, 3]
-                                                                 - true[:3, 3]))
+            out["camera_position_err_mm"] = float(
+                np.linalg.norm(self.base_from_left[:3, 3] - true[:3, 3])
+            )
             dR = self.base_from_left[:3, :3].T @ true[:3, :3]
-            out["camera_rotation_err_deg"] = float(np.degrees(np.arccos(
-                np.clip((np.trace(dR) - 1) / 2, -1, 1))))
+            out["camera_rotation_err_deg"] = float(
+                np.degrees(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)))
+            )
         return out
 
     _ARRAYS = ("K1", "D1", "K2", "D2", "R", "T", "R1", "R2", "P1", "P2", "Q", "per_view_error_px")
@@ -208,22 +225,27 @@ class StereoCalibration:
         out["rms_px"] = np.array([self.rms_left_px, self.rms_right_px, self.rms_stereo_px])
         out["used_views"] = np.array(self.used_views, dtype=str)
         out["skipped_views"] = np.array(self.skipped_views, dtype=str)
-        out["base_from_left"] = (self.base_from_left if self.base_from_left is not None
-                                 else np.full((4, 4), np.nan))
+        out["base_from_left"] = (
+            self.base_from_left if self.base_from_left is not None else np.full((4, 4), np.nan)
+        )
         out["registration_rms_mm"] = np.array(self.registration_rms_mm)
         return out
 
     @classmethod
     def from_arrays(cls, a: dict[str, np.ndarray]) -> "StereoCalibration":
         base = a["base_from_left"]
-        return cls(image_size=tuple(int(v) for v in a["image_size"]),
-                   **{k: a[k] for k in cls._ARRAYS if k != "per_view_error_px"},
-                   rms_left_px=float(a["rms_px"][0]), rms_right_px=float(a["rms_px"][1]),
-                   rms_stereo_px=float(a["rms_px"][2]), per_view_error_px=a["per_view_error_px"],
-                   used_views=[str(v) for v in a["used_views"]],
-                   skipped_views=[str(v) for v in a["skipped_views"]],
-                   base_from_left=None if np.isnan(base).any() else base,
-                   registration_rms_mm=float(a["registration_rms_mm"]))
+        return cls(
+            image_size=tuple(int(v) for v in a["image_size"]),
+            **{k: a[k] for k in cls._ARRAYS if k != "per_view_error_px"},
+            rms_left_px=float(a["rms_px"][0]),
+            rms_right_px=float(a["rms_px"][1]),
+            rms_stereo_px=float(a["rms_px"][2]),
+            per_view_error_px=a["per_view_error_px"],
+            used_views=[str(v) for v in a["used_views"]],
+            skipped_views=[str(v) for v in a["skipped_views"]],
+            base_from_left=None if np.isnan(base).any() else base,
+            registration_rms_mm=float(a["registration_rms_mm"]),
+        )
 
 
 # --------------------------------------------------------------------------------------------
@@ -241,28 +263,39 @@ def check_image(name: str, image, image_size: tuple[int, int] | None = None) -> 
     was expected."""
     want = "an RGB uint8 array (height, width, 3)"
     if image is None:
-        raise ValueError(f"{name}: got None, expected {want} (cv2.imread returns None for a file "
-                         "it cannot read; stereo.read_image(path) names the file instead)")
+        raise ValueError(
+            f"{name}: got None, expected {want} (cv2.imread returns None for a file "
+            "it cannot read; stereo.read_image(path) names the file instead)"
+        )
     if not isinstance(image, np.ndarray):
         raise ValueError(f"{name}: got {type(image).__name__}, expected {want}")
     if image.size == 0:
         raise ValueError(f"{name}: got an empty array of shape {image.shape}, expected {want}")
     if image.ndim == 2 or (image.ndim == 3 and image.shape[2] == 1):
-        raise ValueError(f"{name}: got a grey image of shape {image.shape}, expected {want} "
-                         "(a grey camera's frames convert with cv2.cvtColor(image, cv2.COLOR_GRAY2RGB))")
+        raise ValueError(
+            f"{name}: got a grey image of shape {image.shape}, expected {want} "
+            "(a grey camera's frames convert with cv2.cvtColor(image, cv2.COLOR_GRAY2RGB))"
+        )
     if image.ndim != 3 or image.shape[2] != 3:
-        hint = " (drop the alpha channel: image[..., :3])" if image.ndim == 3 and \
-            image.shape[2] == 4 else ""
+        hint = (
+            " (drop the alpha channel: image[..., :3])"
+            if image.ndim == 3 and image.shape[2] == 4
+            else ""
+        )
         raise ValueError(f"{name}: got shape {image.shape}, expected {want}{hint}")
     if image.dtype != np.uint8:
-        raise ValueError(f"{name}: got dtype {image.dtype}, expected uint8 (0-255); a float "
-                         "image in 0-1 converts with (image * 255).round().astype(np.uint8)")
+        raise ValueError(
+            f"{name}: got dtype {image.dtype}, expected uint8 (0-255); a float "
+            "image in 0-1 converts with (image * 255).round().astype(np.uint8)"
+        )
     if image_size is not None:
         w, h = (int(v) for v in image_size)
         if image.shape[:2] != (h, w):
-            raise ValueError(f"{name}: got a {image.shape[1]}x{image.shape[0]} px image, the "
-                             f"calibration is for {w}x{h} px (measure at the calibrated "
-                             "resolution, or calibrate at this one)")
+            raise ValueError(
+                f"{name}: got a {image.shape[1]}x{image.shape[0]} px image, the "
+                f"calibration is for {w}x{h} px (measure at the calibrated "
+                "resolution, or calibrate at this one)"
+            )
     return image
 
 
@@ -273,10 +306,12 @@ def _check_colour_order(name: str, image: np.ndarray, found: int) -> None:
     swapped = detect_markers(image[..., ::-1], _checked=True)
     n_swapped = sum(s != "missing" for s in swapped.status)
     if n_swapped > found:
-        raise ValueError(f"{name}: looks like a BGR image ({found} of {N_MARKERS} marker colours "
-                         f"found as RGB, {n_swapped} with red and blue swapped); images are RGB: "
-                         "read with stereo.read_image, or convert cv2.imread's output with "
-                         "stereo.from_bgr")
+        raise ValueError(
+            f"{name}: looks like a BGR image ({found} of {N_MARKERS} marker colours "
+            f"found as RGB, {n_swapped} with red and blue swapped); images are RGB: "
+            "read with stereo.read_image, or convert cv2.imread's output with "
+            "stereo.from_bgr"
+        )
 
 
 def find_corners(image: np.ndarray, board: Chessboard) -> np.ndarray | None:
@@ -296,8 +331,12 @@ def find_corners(image: np.ndarray, board: Chessboard) -> np.ndarray | None:
     return corners
 
 
-def calibrate(view_pairs: list[tuple[np.ndarray, np.ndarray]], board: Chessboard,
-              names: list[str] | None = None, min_views: int = 4) -> StereoCalibration:
+def calibrate(
+    view_pairs: list[tuple[np.ndarray, np.ndarray]],
+    board: Chessboard,
+    names: list[str] | None = None,
+    min_views: int = 4,
+) -> StereoCalibration:
     """Calibrate both cameras and the pair from chessboard views (see the module docstring).
 
     Views where the board is not found in either image are skipped and listed in
@@ -311,12 +350,14 @@ def calibrate(view_pairs: list[tuple[np.ndarray, np.ndarray]], board: Chessboard
     first = check_image(f"calibration view {names[0]} left", view_pairs[0][0])
     h, w = first.shape[:2]
     obj, img_l, img_r, used, skipped = [], [], [], [], []
-    for name, (left, right) in zip(names, view_pairs):
+    for name, (left, right) in zip(names, view_pairs, strict=False):
         for side, img in (("left", left), ("right", right)):
             check_image(f"calibration view {name} {side}", img)
         if left.shape[:2] != (h, w) or right.shape[:2] != (h, w):
-            raise ValueError(f"calibration view {name}: image size {left.shape[:2]}/"
-                             f"{right.shape[:2]} differs from the first view's {(h, w)}")
+            raise ValueError(
+                f"calibration view {name}: image size {left.shape[:2]}/"
+                f"{right.shape[:2]} differs from the first view's {(h, w)}"
+            )
         cl, cr = find_corners(left, board), find_corners(right, board)
         if cl is None or cr is None:
             skipped.append(name)
@@ -326,46 +367,84 @@ def calibrate(view_pairs: list[tuple[np.ndarray, np.ndarray]], board: Chessboard
         img_r.append(cr)
         used.append(name)
     if len(used) < min_views:
-        raise ValueError(f"only {len(used)} usable calibration views (board found in both images),"
-                         f" need at least {min_views}; skipped: {', '.join(skipped) or 'none'}")
+        raise ValueError(
+            f"only {len(used)} usable calibration views (board found in both images),"
+            f" need at least {min_views}; skipped: {', '.join(skipped) or 'none'}"
+        )
     flags = cv2.CALIB_ZERO_TANGENT_DIST | cv2.CALIB_FIX_K3
     crit = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 100, 1e-9)
-    rms_l, K1, D1, *_ = cv2.calibrateCameraExtended(obj, img_l, (w, h), None, None, flags=flags,
-                                                    criteria=crit)
-    rms_r, K2, D2, *_ = cv2.calibrateCameraExtended(obj, img_r, (w, h), None, None, flags=flags,
-                                                    criteria=crit)
+    rms_l, K1, D1, *_ = cv2.calibrateCameraExtended(
+        obj, img_l, (w, h), None, None, flags=flags, criteria=crit
+    )
+    rms_r, K2, D2, *_ = cv2.calibrateCameraExtended(
+        obj, img_r, (w, h), None, None, flags=flags, criteria=crit
+    )
     out = cv2.stereoCalibrateExtended(
-        obj, img_l, img_r, K1, D1, K2, D2, (w, h), None, None, flags=cv2.CALIB_FIX_INTRINSIC,
-        criteria=crit)
+        obj,
+        img_l,
+        img_r,
+        K1,
+        D1,
+        K2,
+        D2,
+        (w, h),
+        None,
+        None,
+        flags=cv2.CALIB_FIX_INTRINSIC,
+        criteria=crit,
+    )
     rms_s, K1, D1, K2, D2, R, T = out[:7]
-    per_view = out[-1]   # the last output is the per-view error (n_views, 2) in every version
+    per_view = out[-1]  # the last output is the per-view error (n_views, 2) in every version
     if np.asarray(per_view).size != 2 * len(used):
-        raise RuntimeError(f"unexpected stereoCalibrateExtended outputs: {[np.shape(o) for o in out]}")
-    R1, R2, P1, P2, Q, *_ = cv2.stereoRectify(K1, D1, K2, D2, (w, h), R, T,
-                                              flags=cv2.CALIB_ZERO_DISPARITY, alpha=0)
-    return StereoCalibration(image_size=(w, h), K1=K1, D1=D1, K2=K2, D2=D2, R=R, T=T.reshape(3),
-                             R1=R1, R2=R2, P1=P1, P2=P2, Q=Q, rms_left_px=float(rms_l),
-                             rms_right_px=float(rms_r), rms_stereo_px=float(rms_s),
-                             per_view_error_px=np.asarray(per_view).reshape(-1, 2),
-                             used_views=used, skipped_views=skipped, corners_left=img_l)
+        raise RuntimeError(
+            f"unexpected stereoCalibrateExtended outputs: {[np.shape(o) for o in out]}"
+        )
+    R1, R2, P1, P2, Q, *_ = cv2.stereoRectify(
+        K1, D1, K2, D2, (w, h), R, T, flags=cv2.CALIB_ZERO_DISPARITY, alpha=0
+    )
+    return StereoCalibration(
+        image_size=(w, h),
+        K1=K1,
+        D1=D1,
+        K2=K2,
+        D2=D2,
+        R=R,
+        T=T.reshape(3),
+        R1=R1,
+        R2=R2,
+        P1=P1,
+        P2=P2,
+        Q=Q,
+        rms_left_px=float(rms_l),
+        rms_right_px=float(rms_r),
+        rms_stereo_px=float(rms_s),
+        per_view_error_px=np.asarray(per_view).reshape(-1, 2),
+        used_views=used,
+        skipped_views=skipped,
+        corners_left=img_l,
+    )
 
 
-def _rectified_points(calib: StereoCalibration, pts_l: np.ndarray, pts_r: np.ndarray
-                      ) -> tuple[np.ndarray, np.ndarray]:
-    rl = cv2.undistortPoints(pts_l.reshape(-1, 1, 2).astype(np.float64), calib.K1, calib.D1,
-                             R=calib.R1, P=calib.P1).reshape(-1, 2)
-    rr = cv2.undistortPoints(pts_r.reshape(-1, 1, 2).astype(np.float64), calib.K2, calib.D2,
-                             R=calib.R2, P=calib.P2).reshape(-1, 2)
+def _rectified_points(
+    calib: StereoCalibration, pts_l: np.ndarray, pts_r: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    rl = cv2.undistortPoints(
+        pts_l.reshape(-1, 1, 2).astype(np.float64), calib.K1, calib.D1, R=calib.R1, P=calib.P1
+    ).reshape(-1, 2)
+    rr = cv2.undistortPoints(
+        pts_r.reshape(-1, 1, 2).astype(np.float64), calib.K2, calib.D2, R=calib.R2, P=calib.P2
+    ).reshape(-1, 2)
     return rl, rr
 
 
-def triangulate_left_mm(calib: StereoCalibration, pts_l: np.ndarray, pts_r: np.ndarray
-                        ) -> tuple[np.ndarray, np.ndarray]:
+def triangulate_left_mm(
+    calib: StereoCalibration, pts_l: np.ndarray, pts_r: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """3-D points (n, 3) in the left camera frame (mm) from raw pixel points (n, 2) in both
     images, and the rectified row difference (n,) in px (0 for a perfect match)."""
     rl, rr = _rectified_points(calib, pts_l, pts_r)
     X = cv2.triangulatePoints(calib.P1, calib.P2, rl.T, rr.T)
-    X = (X[:3] / X[3]).T                    # rectified left frame
+    X = (X[:3] / X[3]).T  # rectified left frame
     return X @ calib.R1, rl[:, 1] - rr[:, 1]  # R1^T X, row by row
 
 
@@ -378,17 +457,22 @@ def _kabsch(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return R, cb - R @ ca
 
 
-def register_base(calib: StereoCalibration, reference_pair: tuple[np.ndarray, np.ndarray],
-                  board: Chessboard, board_R_base: np.ndarray, board_origin_mm: ArrayLike
-                  ) -> StereoCalibration:
+def register_base(
+    calib: StereoCalibration,
+    reference_pair: tuple[np.ndarray, np.ndarray],
+    board: Chessboard,
+    board_R_base: np.ndarray,
+    board_origin_mm: ArrayLike,
+) -> StereoCalibration:
     """Set ``calib.base_from_left`` from a view pair of the board at a known pose in the base
     frame (rotation ``board_R_base``, first-corner position ``board_origin_mm``)."""
-    for side, img in zip(("left", "right"), reference_pair):
+    for side, img in zip(("left", "right"), reference_pair, strict=False):
         check_image(f"reference_pair {side}", img, calib.image_size)
     cl, cr = find_corners(reference_pair[0], board), find_corners(reference_pair[1], board)
     if cl is None or cr is None:
-        raise ValueError("reference view: chessboard not found in the "
-                         f"{'left' if cl is None else 'right'} image")
+        raise ValueError(
+            f"reference view: chessboard not found in the {'left' if cl is None else 'right'} image"
+        )
     X_left, _ = triangulate_left_mm(calib, cl.reshape(-1, 2), cr.reshape(-1, 2))
     X_base = board.object_points() @ np.asarray(board_R_base).T + np.asarray(board_origin_mm)
     R, t = _kabsch(X_left, X_base)
@@ -407,7 +491,7 @@ def _marker_hues() -> np.ndarray:
     return cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)[:, 0, 0].astype(int)
 
 
-MARKER_HUES = _marker_hues()   # OpenCV hue (0-179) of each pin colour
+MARKER_HUES = _marker_hues()  # OpenCV hue (0-179) of each pin colour
 
 
 @dataclass(frozen=True)
@@ -419,9 +503,15 @@ class MarkerDetection:
     status: list[str]
 
 
-def detect_markers(image: np.ndarray, min_area_px: int = 4, hue_tol: int = 10,
-                   min_saturation: int = 110, min_value: int = 50, *,
-                   _checked: bool = False) -> MarkerDetection:
+def detect_markers(
+    image: np.ndarray,
+    min_area_px: int = 4,
+    hue_tol: int = 10,
+    min_saturation: int = 110,
+    min_value: int = 50,
+    *,
+    _checked: bool = False,
+) -> MarkerDetection:
     """Find the five coloured pins in an RGB image by hue; the largest blob of each colour is
     the pin. ``missing`` when none is found, ``ambiguous`` when a second blob at least half as
     big exists."""
@@ -456,19 +546,29 @@ def detect_markers(image: np.ndarray, min_area_px: int = 4, hue_tol: int = 10,
     return MarkerDetection(centers, areas, status)
 
 
-def sgbm_matcher(calib: StereoCalibration, depth_range_mm: tuple[float, float] = (200.0, 600.0),
-                 block_size: int = 5) -> cv2.StereoSGBM:
+def sgbm_matcher(
+    calib: StereoCalibration,
+    depth_range_mm: tuple[float, float] = (200.0, 600.0),
+    block_size: int = 5,
+) -> cv2.StereoSGBM:
     """An SGBM matcher whose disparity range covers ``depth_range_mm`` for this calibration."""
     f = calib.P1[0, 0]
     b = calib.baseline_mm
     d_min = int(np.floor(f * b / depth_range_mm[1] / 16) * 16)
     d_max = f * b / depth_range_mm[0]
     n_disp = int(np.ceil((d_max - d_min) / 16) * 16)
-    return cv2.StereoSGBM.create(minDisparity=d_min, numDisparities=max(16, n_disp),
-                                 blockSize=block_size, P1=8 * 3 * block_size**2,
-                                 P2=32 * 3 * block_size**2, disp12MaxDiff=2, uniquenessRatio=5,
-                                 speckleWindowSize=50, speckleRange=2,
-                                 mode=cv2.StereoSGBM_MODE_SGBM_3WAY)
+    return cv2.StereoSGBM.create(
+        minDisparity=d_min,
+        numDisparities=max(16, n_disp),
+        blockSize=block_size,
+        P1=8 * 3 * block_size**2,
+        P2=32 * 3 * block_size**2,
+        disp12MaxDiff=2,
+        uniquenessRatio=5,
+        speckleWindowSize=50,
+        speckleRange=2,
+        mode=cv2.StereoSGBM_MODE_SGBM_3WAY,
+    )
 
 
 class Rectifier:
@@ -476,18 +576,23 @@ class Rectifier:
 
     def __init__(self, calib: StereoCalibration):
         w, h = calib.image_size
-        self.maps_l = cv2.initUndistortRectifyMap(calib.K1, calib.D1, calib.R1, calib.P1, (w, h),
-                                                  cv2.CV_16SC2)
-        self.maps_r = cv2.initUndistortRectifyMap(calib.K2, calib.D2, calib.R2, calib.P2, (w, h),
-                                                  cv2.CV_16SC2)
+        self.maps_l = cv2.initUndistortRectifyMap(
+            calib.K1, calib.D1, calib.R1, calib.P1, (w, h), cv2.CV_16SC2
+        )
+        self.maps_r = cv2.initUndistortRectifyMap(
+            calib.K2, calib.D2, calib.R2, calib.P2, (w, h), cv2.CV_16SC2
+        )
 
     def __call__(self, left: np.ndarray, right: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return (cv2.remap(left, *self.maps_l, cv2.INTER_LINEAR),
-                cv2.remap(right, *self.maps_r, cv2.INTER_LINEAR))
+        return (
+            cv2.remap(left, *self.maps_l, cv2.INTER_LINEAR),
+            cv2.remap(right, *self.maps_r, cv2.INTER_LINEAR),
+        )
 
 
-def disparity_map(left_rect: np.ndarray, right_rect: np.ndarray, matcher: cv2.StereoSGBM
-                  ) -> np.ndarray:
+def disparity_map(
+    left_rect: np.ndarray, right_rect: np.ndarray, matcher: cv2.StereoSGBM
+) -> np.ndarray:
     """SGBM disparity in px (float32, NaN where invalid) of a rectified RGB pair."""
     gl = cv2.cvtColor(left_rect, cv2.COLOR_RGB2GRAY)
     gr = cv2.cvtColor(right_rect, cv2.COLOR_RGB2GRAY)
@@ -508,10 +613,10 @@ def depth_map_mm(disparity: np.ndarray, calib: StereoCalibration) -> np.ndarray:
 class PairMeasurement:
     """Markers of one image pair in the arm base frame (mm); NaN rows where not measured."""
 
-    markers_mm: np.ndarray           # (5, 3) triangulated
-    markers_sgbm_mm: np.ndarray      # (5, 3) from the SGBM depth at the left centroid
-    row_diff_px: np.ndarray          # (5,) rectified row mismatch
-    status: list[str]                # per marker: ok / missing / ambiguous / epipolar / depth
+    markers_mm: np.ndarray  # (5, 3) triangulated
+    markers_sgbm_mm: np.ndarray  # (5, 3) from the SGBM depth at the left centroid
+    row_diff_px: np.ndarray  # (5,) rectified row mismatch
+    status: list[str]  # per marker: ok / missing / ambiguous / epipolar / depth
     disparity: np.ndarray | None = None
     left_px: np.ndarray | None = None
     right_px: np.ndarray | None = None
@@ -521,11 +626,17 @@ class PairMeasurement:
         return all(s == "ok" for s in self.status)
 
 
-def measure_pair(left: np.ndarray, right: np.ndarray, calib: StereoCalibration,
-                 matcher: cv2.StereoSGBM | None = None, rectifier: Rectifier | None = None,
-                 max_row_diff_px: float = 1.5, max_depth_diff_mm: float = 15.0,
-                 depth_window_px: int = 6,
-                 keep_disparity: bool = False) -> PairMeasurement:
+def measure_pair(
+    left: np.ndarray,
+    right: np.ndarray,
+    calib: StereoCalibration,
+    matcher: cv2.StereoSGBM | None = None,
+    rectifier: Rectifier | None = None,
+    max_row_diff_px: float = 1.5,
+    max_depth_diff_mm: float = 15.0,
+    depth_window_px: int = 6,
+    keep_disparity: bool = False,
+) -> PairMeasurement:
     """Measure the five markers of an image pair (see the module docstring).
 
     A marker found in both images but whose rectified rows differ by more than
@@ -541,9 +652,10 @@ def measure_pair(left: np.ndarray, right: np.ndarray, calib: StereoCalibration,
     for name, img, det in (("left", left, det_l), ("right", right, det_r)):
         _check_colour_order(name, img, sum(s != "missing" for s in det.status))
     status = []
-    for sl, sr in zip(det_l.status, det_r.status):
-        status.append("missing" if "missing" in (sl, sr) else
-                      "ambiguous" if "ambiguous" in (sl, sr) else "ok")
+    for sl, sr in zip(det_l.status, det_r.status, strict=False):
+        status.append(
+            "missing" if "missing" in (sl, sr) else "ambiguous" if "ambiguous" in (sl, sr) else "ok"
+        )
     found = np.array([s != "missing" for s in status])
     X_left = np.full((N_MARKERS, 3), np.nan)
     row_diff = np.full(N_MARKERS, np.nan)
@@ -561,10 +673,11 @@ def measure_pair(left: np.ndarray, right: np.ndarray, calib: StereoCalibration,
         rectifier = rectifier or Rectifier(calib)
         lr, rr = rectifier(left, right)
         disp = disparity_map(lr, rr, matcher)
-        rl, _ = _rectified_points(calib, np.nan_to_num(det_l.centers_px), np.nan_to_num(
-            det_r.centers_px))
+        rl, _ = _rectified_points(
+            calib, np.nan_to_num(det_l.centers_px), np.nan_to_num(det_r.centers_px)
+        )
         h, w = disp.shape
-        X_rect = X_left @ calib.R1.T                     # triangulated, rectified left frame
+        X_rect = X_left @ calib.R1.T  # triangulated, rectified left frame
         for m in range(N_MARKERS):
             if not found[m]:
                 continue
@@ -574,19 +687,26 @@ def measure_pair(left: np.ndarray, right: np.ndarray, calib: StereoCalibration,
             # (the tip pin sits on it), so a single pixel or a median often reads the backdrop.
             u, v = int(round(rl[m, 0])), int(round(rl[m, 1]))
             k = depth_window_px
-            win = disp[max(0, v - k):min(h, v + k + 1), max(0, u - k):min(w, u + k + 1)]
+            win = disp[max(0, v - k) : min(h, v + k + 1), max(0, u - k) : min(w, u + k + 1)]
             win = win[np.isfinite(win)]
             if win.size:
                 d_tri = -calib.P2[0, 3] / X_rect[m, 2]
                 d = float(win[np.argmin(np.abs(win - d_tri))])
                 p = calib.Q @ np.array([rl[m, 0], rl[m, 1], d, 1.0])
                 sgbm[m] = (p[:3] / p[3]) @ calib.R1 @ T[:3, :3].T + T[:3, 3]
-            if status[m] == "ok" and not (win.size and np.linalg.norm(sgbm[m] - markers[m])
-                                          <= max_depth_diff_mm):
+            if status[m] == "ok" and not (
+                win.size and np.linalg.norm(sgbm[m] - markers[m]) <= max_depth_diff_mm
+            ):
                 status[m] = "depth"
-    return PairMeasurement(markers, sgbm, row_diff, status,
-                           disparity=disp if keep_disparity else None,
-                           left_px=det_l.centers_px, right_px=det_r.centers_px)
+    return PairMeasurement(
+        markers,
+        sgbm,
+        row_diff,
+        status,
+        disparity=disp if keep_disparity else None,
+        left_px=det_l.centers_px,
+        right_px=det_r.centers_px,
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -620,7 +740,7 @@ def list_pairs(folder: str | Path) -> list[tuple[str, Path, Path]]:
         raise FileNotFoundError(f"image folder not found: {folder}")
     out = []
     for left in sorted(folder.glob("left_*.png")):
-        ident = left.stem[len("left_"):]
+        ident = left.stem[len("left_") :]
         right = folder / f"right_{ident}.png"
         if not right.is_file():
             raise FileNotFoundError(f"right image missing for {left}: expected {right}")
@@ -633,11 +753,15 @@ def load_pairs(folder: str | Path) -> list[tuple[str, np.ndarray, np.ndarray]]:
     return [(i, read_image(l), read_image(r)) for i, l, r in list_pairs(folder)]
 
 
-def save_session(folder: str | Path, board: Chessboard,
-                 calib_pairs: list[tuple[np.ndarray, np.ndarray]],
-                 reference_pair: tuple[np.ndarray, np.ndarray], board_R_base: np.ndarray,
-                 board_origin_mm: ArrayLike,
-                 arm_pairs: list[tuple[np.ndarray, np.ndarray]] = ()) -> Path:
+def save_session(
+    folder: str | Path,
+    board: Chessboard,
+    calib_pairs: list[tuple[np.ndarray, np.ndarray]],
+    reference_pair: tuple[np.ndarray, np.ndarray],
+    board_R_base: np.ndarray,
+    board_origin_mm: ArrayLike,
+    arm_pairs: list[tuple[np.ndarray, np.ndarray]] = (),
+) -> Path:
     """Write a measurement session in :data:`FOLDER_LAYOUT` (what a lab would record)."""
     folder = Path(folder)
     for i, (l, r) in enumerate(calib_pairs):
@@ -648,9 +772,13 @@ def save_session(folder: str | Path, board: Chessboard,
     for i, (l, r) in enumerate(arm_pairs):
         write_image(folder / "pairs" / f"left_{i:04d}.png", l)
         write_image(folder / "pairs" / f"right_{i:04d}.png", r)
-    meta = {"board": {"squares": list(board.squares), "square_mm": board.square_mm},
-            "reference_board_pose_base": {"R": np.asarray(board_R_base).tolist(),
-                                          "origin_mm": np.asarray(board_origin_mm, float).tolist()}}
+    meta = {
+        "board": {"squares": list(board.squares), "square_mm": board.square_mm},
+        "reference_board_pose_base": {
+            "R": np.asarray(board_R_base).tolist(),
+            "origin_mm": np.asarray(board_origin_mm, float).tolist(),
+        },
+    }
     (folder / "rig.json").write_text(json.dumps(meta, indent=2) + "\n")
     return folder
 
@@ -671,12 +799,16 @@ def load_session(folder: str | Path, min_views: int = 4) -> tuple[StereoCalibrat
         raise ValueError(f"{meta_path}: malformed rig description ({err!r})") from None
     views = load_pairs(folder / "calib")
     if not views:
-        raise ValueError(f"no calibration views (left_<id>.png/right_<id>.png) in {folder / 'calib'}")
-    calib = calibrate([(l, r) for _, l, r in views], board, names=[i for i, _, _ in views],
-                      min_views=min_views)
+        raise ValueError(
+            f"no calibration views (left_<id>.png/right_<id>.png) in {folder / 'calib'}"
+        )
+    calib = calibrate(
+        [(l, r) for _, l, r in views], board, names=[i for i, _, _ in views], min_views=min_views
+    )
     ref_pairs = load_pairs(folder / "reference")
     if len(ref_pairs) != 1:
-        raise ValueError(f"{folder / 'reference'}: expected one left/right pair, "
-                         f"found {len(ref_pairs)}")
+        raise ValueError(
+            f"{folder / 'reference'}: expected one left/right pair, found {len(ref_pairs)}"
+        )
     register_base(calib, (ref_pairs[0][1], ref_pairs[0][2]), board, R_ref, o_ref)
     return calib, board

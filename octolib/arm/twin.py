@@ -20,6 +20,7 @@ centre of the base face, x towards cable 1, z up. Public functions take and retu
 The paper calls the 15 mm end "distal" and the 5 mm end "proximal", the reverse of the usual
 meaning; the thick end is the base (the end fixed to the servo platform) here.
 """
+
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
@@ -34,13 +35,15 @@ N_CABLES = 3
 N_MARKERS = 5
 # marker pin colours (RGBA), one per feature point, base to tip; saturated so that colour
 # segmentation finds them against the grey arm
-MARKER_RGBA = np.array([
-    [1.00, 0.05, 0.05, 1.0],   # 1 red
-    [0.05, 0.85, 0.05, 1.0],   # 2 green
-    [0.10, 0.20, 1.00, 1.0],   # 3 blue
-    [1.00, 0.85, 0.00, 1.0],   # 4 yellow
-    [1.00, 0.05, 1.00, 1.0],   # 5 magenta
-])
+MARKER_RGBA = np.array(
+    [
+        [1.00, 0.05, 0.05, 1.0],  # 1 red
+        [0.05, 0.85, 0.05, 1.0],  # 2 green
+        [0.10, 0.20, 1.00, 1.0],  # 3 blue
+        [1.00, 0.85, 0.00, 1.0],  # 4 yellow
+        [1.00, 0.05, 1.00, 1.0],  # 5 magenta
+    ]
+)
 
 
 @dataclass(frozen=True)
@@ -53,8 +56,8 @@ class Medium:
 
 
 MEDIA: dict[str, Medium] = {
-    "air": Medium("air", density=1.204, viscosity=1.81e-5),       # 20 C, 1 atm
-    "water": Medium("water", density=998.0, viscosity=1.0e-3),    # fresh water, 20 C
+    "air": Medium("air", density=1.204, viscosity=1.81e-5),  # 20 C, 1 atm
+    "water": Medium("water", density=998.0, viscosity=1.0e-3),  # fresh water, 20 C
 }
 
 
@@ -85,20 +88,22 @@ class ArmParams:
     n_discs: int = 20
     density_kg_m3: float = 1070.0
     young_modulus_pa: float = 1.0e6
-    cable_offset_ratio: float = 0.6      # cable distance from the axis / local radius
-    cable_stiffness_n_m: float = 70.0    # series stiffness of a taut cable (see docstring)
+    cable_offset_ratio: float = 0.6  # cable distance from the axis / local radius
+    cable_stiffness_n_m: float = 70.0  # series stiffness of a taut cable (see docstring)
     cable_max_force_n: float = 60.0
-    first_cable_deg: float = 0.0         # angle of cable 1 about the axis, from +x
-    damping_time_s: float = 0.02         # joint damping = this x joint stiffness (silicone loss)
+    first_cable_deg: float = 0.0  # angle of cable 1 about the axis, from +x
+    damping_time_s: float = 0.02  # joint damping = this x joint stiffness (silicone loss)
     marker_pin_radius_mm: float = 2.5
-    marker_side_deg: float = -90.0       # pins on the side facing -y (towards the cameras)
+    marker_side_deg: float = -90.0  # pins on the side facing -y (towards the cameras)
 
     def __post_init__(self) -> None:
         if self.n_discs < 2:
             raise ValueError(f"n_discs={self.n_discs}: need at least 2 discs")
         if not (self.length_mm > 0 and self.base_radius_mm > 0 and self.tip_radius_mm > 0):
-            raise ValueError("length_mm, base_radius_mm and tip_radius_mm must be positive, got "
-                             f"{self.length_mm}, {self.base_radius_mm}, {self.tip_radius_mm}")
+            raise ValueError(
+                "length_mm, base_radius_mm and tip_radius_mm must be positive, got "
+                f"{self.length_mm}, {self.base_radius_mm}, {self.tip_radius_mm}"
+            )
         if not 0 < self.cable_offset_ratio < 1:
             raise ValueError(f"cable_offset_ratio={self.cable_offset_ratio} must be in (0, 1)")
 
@@ -109,8 +114,9 @@ class ArmParams:
     @property
     def taper_deg(self) -> float:
         """Full cone angle in degrees (the paper's "taper angle")."""
-        return float(np.degrees(2 * np.arctan((self.base_radius_mm - self.tip_radius_mm)
-                                              / self.length_mm)))
+        return float(
+            np.degrees(2 * np.arctan((self.base_radius_mm - self.tip_radius_mm) / self.length_mm))
+        )
 
     def radius_mm(self, s_mm: ArrayLike) -> np.ndarray:
         """Radius in mm at arc length ``s_mm`` from the base (linear taper)."""
@@ -153,8 +159,8 @@ class ArmHandle:
     disc_bodies: list[str] = field(default_factory=list)
     tendons: list[str] = field(default_factory=list)
     actuators: list[str] = field(default_factory=list)
-    marker_sites: list[str] = field(default_factory=list)   # pin heads (what a camera sees)
-    axis_sites: list[str] = field(default_factory=list)     # feature points on the centre line
+    marker_sites: list[str] = field(default_factory=list)  # pin heads (what a camera sees)
+    axis_sites: list[str] = field(default_factory=list)  # feature points on the centre line
     centerline_sites: list[str] = field(default_factory=list)  # every disc boundary + tip
 
 
@@ -162,10 +168,16 @@ def _hinge_axes() -> tuple[np.ndarray, np.ndarray]:
     return np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
 
 
-def add_arm(parent: mujoco.MjsBody, params: ArmParams = ArmParams(), prefix: str = "arm",
-            pos_m: ArrayLike = (0.0, 0.0, 0.0), spec: mujoco.MjSpec | None = None,
-            rgba: ArrayLike = (0.78, 0.78, 0.74, 1.0), material: str | None = None,
-            pins: bool = True) -> ArmHandle:
+def add_arm(
+    parent: mujoco.MjsBody,
+    params: ArmParams = ArmParams(),
+    prefix: str = "arm",
+    pos_m: ArrayLike = (0.0, 0.0, 0.0),
+    spec: mujoco.MjSpec | None = None,
+    rgba: ArrayLike = (0.78, 0.78, 0.74, 1.0),
+    material: str | None = None,
+    pins: bool = True,
+) -> ArmHandle:
     """Add a tapered three-cable arm under ``parent`` (hanging along the parent's -z).
 
     ``spec`` is the :class:`mujoco.MjSpec` that owns ``parent`` (needed for the tendons and
@@ -181,8 +193,9 @@ def add_arm(parent: mujoco.MjsBody, params: ArmParams = ArmParams(), prefix: str
     k_axial = p.axial_stiffness_n_m()
     cable_angles = p.cable_angles_rad()
     marker_arc = p.marker_arc_mm()
-    pin_dir = np.array([np.cos(np.radians(p.marker_side_deg)),
-                        np.sin(np.radians(p.marker_side_deg)), 0.0])
+    pin_dir = np.array(
+        [np.cos(np.radians(p.marker_side_deg)), np.sin(np.radians(p.marker_side_deg)), 0.0]
+    )
 
     h = ArmHandle(prefix=prefix, params=p, base_body=f"{prefix}_base")
     base = parent.add_body(name=h.base_body, pos=list(np.asarray(pos_m, float)))
@@ -191,9 +204,16 @@ def add_arm(parent: mujoco.MjsBody, params: ArmParams = ArmParams(), prefix: str
     # cable exits on the base face (fixed): the tendons start here
     r0 = p.base_radius_mm * 1e-3
     for c, ang in enumerate(cable_angles):
-        base.add_site(name=f"{prefix}_cable{c + 1}_s0", size=[0.0008, 0, 0], group=4,
-                      pos=[p.cable_offset_ratio * r0 * np.cos(ang),
-                           p.cable_offset_ratio * r0 * np.sin(ang), 0.0])
+        base.add_site(
+            name=f"{prefix}_cable{c + 1}_s0",
+            size=[0.0008, 0, 0],
+            group=4,
+            pos=[
+                p.cable_offset_ratio * r0 * np.cos(ang),
+                p.cable_offset_ratio * r0 * np.sin(ang),
+                0.0,
+            ],
+        )
     cable_sites: list[list[str]] = [[f"{prefix}_cable{c + 1}_s0"] for c in range(N_CABLES)]
 
     ax_x, ax_y = _hinge_axes()
@@ -207,15 +227,34 @@ def add_arm(parent: mujoco.MjsBody, params: ArmParams = ArmParams(), prefix: str
         damp_b = p.damping_time_s * k_bend[i]
         damp_a = p.damping_time_s * k_axial[i]
         for axis, tag in ((ax_x, "bx"), (ax_y, "by")):
-            body.add_joint(name=f"{name}_{tag}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=list(axis),
-                           stiffness=[k_bend[i], 0, 0], damping=damp_b, armature=1e-7)
-        body.add_joint(name=f"{name}_ax", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1],
-                       stiffness=[k_axial[i], 0, 0], damping=damp_a, armature=1e-5,
-                       limited=mujoco.mjtLimited.mjLIMITED_TRUE, range=[-0.5 * ds, 0.2 * ds])
-        geom = body.add_geom(name=f"{name}_geom", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
-                             size=[r_mid, ds / 2, 0], pos=[0, 0, -ds / 2],
-                             density=p.density_kg_m3, rgba=list(rgba),
-                             contype=0, conaffinity=0)
+            body.add_joint(
+                name=f"{name}_{tag}",
+                type=mujoco.mjtJoint.mjJNT_HINGE,
+                axis=list(axis),
+                stiffness=[k_bend[i], 0, 0],
+                damping=damp_b,
+                armature=1e-7,
+            )
+        body.add_joint(
+            name=f"{name}_ax",
+            type=mujoco.mjtJoint.mjJNT_SLIDE,
+            axis=[0, 0, 1],
+            stiffness=[k_axial[i], 0, 0],
+            damping=damp_a,
+            armature=1e-5,
+            limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+            range=[-0.5 * ds, 0.2 * ds],
+        )
+        geom = body.add_geom(
+            name=f"{name}_geom",
+            type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+            size=[r_mid, ds / 2, 0],
+            pos=[0, 0, -ds / 2],
+            density=p.density_kg_m3,
+            rgba=list(rgba),
+            contype=0,
+            conaffinity=0,
+        )
         if material:
             geom.material = material
         # cable holes near both faces of the disc
@@ -224,8 +263,12 @@ def add_arm(parent: mujoco.MjsBody, params: ArmParams = ArmParams(), prefix: str
                 s = s_top + frac * p.disc_length_mm
                 rad = p.cable_offset_ratio * float(p.radius_mm(s)) * 1e-3
                 sname = f"{prefix}_cable{c + 1}_d{i:02d}_{k}"
-                body.add_site(name=sname, size=[0.0008, 0, 0], group=4,
-                              pos=[rad * np.cos(ang), rad * np.sin(ang), -frac * ds])
+                body.add_site(
+                    name=sname,
+                    size=[0.0008, 0, 0],
+                    group=4,
+                    pos=[rad * np.cos(ang), rad * np.sin(ang), -frac * ds],
+                )
                 cable_sites[c].append(sname)
         cname = f"{prefix}_c{i + 1}"
         body.add_site(name=cname, pos=[0, 0, -ds], size=[0.001, 0, 0], group=4)
@@ -237,18 +280,28 @@ def add_arm(parent: mujoco.MjsBody, params: ArmParams = ArmParams(), prefix: str
                 r_here = float(p.radius_mm(s_m)) * 1e-3
                 pin_r = p.marker_pin_radius_mm * 1e-3
                 head = pin_dir * (r_here + 0.4 * pin_r) + np.array([0, 0, z])
-                if m == N_MARKERS - 1:   # the tip pin sits on the tip face, seen from the side
+                if m == N_MARKERS - 1:  # the tip pin sits on the tip face, seen from the side
                     head = pin_dir * (r_here + 0.4 * pin_r) + np.array([0, 0, z + pin_r])
-                body.add_site(name=f"{prefix}_feature{m + 1}", pos=[0, 0, z], size=[0.001, 0, 0],
-                              group=4)
-                body.add_site(name=f"{prefix}_marker{m + 1}", pos=list(head), size=[pin_r, 0, 0],
-                              group=4)
+                body.add_site(
+                    name=f"{prefix}_feature{m + 1}", pos=[0, 0, z], size=[0.001, 0, 0], group=4
+                )
+                body.add_site(
+                    name=f"{prefix}_marker{m + 1}", pos=list(head), size=[pin_r, 0, 0], group=4
+                )
                 h.axis_sites.append(f"{prefix}_feature{m + 1}")
                 h.marker_sites.append(f"{prefix}_marker{m + 1}")
                 if pins:
-                    body.add_geom(name=f"{prefix}_pin{m + 1}", type=mujoco.mjtGeom.mjGEOM_SPHERE,
-                                  size=[pin_r, 0, 0], pos=list(head), rgba=list(MARKER_RGBA[m]),
-                                  contype=0, conaffinity=0, density=0, group=1)
+                    body.add_geom(
+                        name=f"{prefix}_pin{m + 1}",
+                        type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                        size=[pin_r, 0, 0],
+                        pos=list(head),
+                        rgba=list(MARKER_RGBA[m]),
+                        contype=0,
+                        conaffinity=0,
+                        density=0,
+                        group=1,
+                    )
     order = np.argsort([int(n[-1]) for n in h.marker_sites])
     h.marker_sites = [h.marker_sites[i] for i in order]
     h.axis_sites = [h.axis_sites[i] for i in order]
@@ -261,14 +314,15 @@ def add_arm(parent: mujoco.MjsBody, params: ArmParams = ArmParams(), prefix: str
         h.tendons.append(tname)
         # pull-only cable: force = k (free_length - length) clipped to [-F_max, 0]; ctrl is the
         # free length in m (see cable_rest_lengths_m / set_cable_pulls)
-        act = spec.add_actuator(name=f"{tname}_servo", target=tname,
-                                trntype=mujoco.mjtTrn.mjTRN_TENDON)
+        act = spec.add_actuator(
+            name=f"{tname}_servo", target=tname, trntype=mujoco.mjtTrn.mjTRN_TENDON
+        )
         act.gaintype = mujoco.mjtGain.mjGAIN_FIXED
         act.biastype = mujoco.mjtBias.mjBIAS_AFFINE
         k = p.cable_stiffness_n_m
-        act.gainprm[0] = k            # force += k * ctrl, ctrl = free length (m)
+        act.gainprm[0] = k  # force += k * ctrl, ctrl = free length (m)
         act.biasprm[0] = 0.0
-        act.biasprm[1] = -k           # force -= k * length
+        act.biasprm[1] = -k  # force -= k * length
         act.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.forcerange = [-p.cable_max_force_n, 0.0]
@@ -287,8 +341,13 @@ def cable_rest_lengths_m(model: mujoco.MjModel, handle: ArmHandle) -> np.ndarray
     return data.ten_length[_ids(model, mujoco.mjtObj.mjOBJ_TENDON, handle.tendons)].copy()
 
 
-def set_cable_pulls(model: mujoco.MjModel, data: mujoco.MjData, handle: ArmHandle,
-                    pull_mm: ArrayLike, rest_length_m: np.ndarray) -> None:
+def set_cable_pulls(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    handle: ArmHandle,
+    pull_mm: ArrayLike,
+    rest_length_m: np.ndarray,
+) -> None:
     """Shorten the free length of each cable of one arm by ``pull_mm`` (3 values, >= 0), in a
     model that may hold several arms (the biped): sets the arm's three ``ctrl`` entries."""
     pull = np.asarray(pull_mm, dtype=float).reshape(N_CABLES)
@@ -320,27 +379,27 @@ class SettleOptions:
     max_time_s: float = 6.0
     window_s: float = 0.1
     tol_mm: float = 0.02
-    tol_speed: float = 0.02          # rad/s (hinges) and m/s (slides)
-    final_band_mm: float = 0.2       # settle time: the tip stays within this of its final position
-    ramp_s: float = 0.0              # 0: pulls applied as a step; else a linear ramp
+    tol_speed: float = 0.02  # rad/s (hinges) and m/s (slides)
+    final_band_mm: float = 0.2  # settle time: the tip stays within this of its final position
+    ramp_s: float = 0.0  # 0: pulls applied as a step; else a linear ramp
 
 
 @dataclass
 class SettleResult:
     """Static pose reached by :meth:`ArmTwin.settle` (positions in mm, base frame)."""
 
-    pulses_ms: np.ndarray          # (3,)
-    pull_mm: np.ndarray            # (3,)
-    markers_mm: np.ndarray         # (5, 3) pin heads: what the cameras see
-    features_mm: np.ndarray        # (5, 3) feature points on the centre line
-    centerline_mm: np.ndarray      # (n_discs + 1, 3)
+    pulses_ms: np.ndarray  # (3,)
+    pull_mm: np.ndarray  # (3,)
+    markers_mm: np.ndarray  # (5, 3) pin heads: what the cameras see
+    features_mm: np.ndarray  # (5, 3) feature points on the centre line
+    centerline_mm: np.ndarray  # (n_discs + 1, 3)
     settled: bool
-    sim_time_s: float              # simulated time until the convergence test passed
-    settle_time_s: float           # first time after which the tip stayed in the final band
-    rise_time_s: float             # first time the tip covered 90 % of its final displacement
-    cable_force_n: np.ndarray      # (3,), >= 0 means pulling
-    tip_bend_deg: float            # angle between the base axis and the tip's axis
-    bend_azimuth_deg: float        # direction of the tip's displacement about z, from +x
+    sim_time_s: float  # simulated time until the convergence test passed
+    settle_time_s: float  # first time after which the tip stayed in the final band
+    rise_time_s: float  # first time the tip covered 90 % of its final displacement
+    cable_force_n: np.ndarray  # (3,), >= 0 means pulling
+    tip_bend_deg: float  # angle between the base axis and the tip's axis
+    bend_azimuth_deg: float  # direction of the tip's displacement about z, from +x
     tip_trace_mm: np.ndarray | None = None  # (n, 4): t_s, x, y, z, if recorded
 
 
@@ -353,9 +412,14 @@ class ArmTwin:
     to it, and pass ``spec`` and ``handle`` here; it is compiled once.
     """
 
-    def __init__(self, params: ArmParams = ArmParams(), medium: str = "air",
-                 timestep_s: float = 1e-3, spec: mujoco.MjSpec | None = None,
-                 handle: ArmHandle | None = None):
+    def __init__(
+        self,
+        params: ArmParams = ArmParams(),
+        medium: str = "air",
+        timestep_s: float = 1e-3,
+        spec: mujoco.MjSpec | None = None,
+        handle: ArmHandle | None = None,
+    ):
         if spec is None:
             spec, handle = build_spec(params, medium, timestep_s)
         elif handle is None:
@@ -366,11 +430,16 @@ class ArmTwin:
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
         m = self.model
-        self._act = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, n)
-                              for n in handle.actuators])
-        self._ten = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, n)
-                              for n in handle.tendons])
-        site = lambda n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, n)
+        self._act = np.array(
+            [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in handle.actuators]
+        )
+        self._ten = np.array(
+            [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, n) for n in handle.tendons]
+        )
+
+        def site(n):
+            return mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, n)
+
         self._marker_sites = np.array([site(n) for n in handle.marker_sites])
         self._axis_sites = np.array([site(n) for n in handle.axis_sites])
         self._center_sites = np.array([site(n) for n in handle.centerline_sites])
@@ -423,8 +492,13 @@ class ArmTwin:
         return bend, float(np.degrees(np.arctan2(tip[1], tip[0])))
 
     # -- settle ----------------------------------------------------------------------------
-    def settle(self, pulses_ms: ArrayLike, options: SettleOptions = SettleOptions(),
-               from_rest: bool = True, record: bool = False) -> SettleResult:
+    def settle(
+        self,
+        pulses_ms: ArrayLike,
+        options: SettleOptions = SettleOptions(),
+        from_rest: bool = True,
+        record: bool = False,
+    ) -> SettleResult:
         """Apply servo pulses (ms, one per cable) and run to static equilibrium.
 
         Raises ``ValueError`` naming the servo for a pulse outside 0.5-2.5 ms. The result's
@@ -439,9 +513,14 @@ class ArmTwin:
         pull = servo.pulse_to_pull(x)
         return self.settle_pull(pull, options, from_rest, record, pulses_ms=x)
 
-    def settle_pull(self, pull_mm: ArrayLike, options: SettleOptions = SettleOptions(),
-                    from_rest: bool = True, record: bool = False,
-                    pulses_ms: np.ndarray | None = None) -> SettleResult:
+    def settle_pull(
+        self,
+        pull_mm: ArrayLike,
+        options: SettleOptions = SettleOptions(),
+        from_rest: bool = True,
+        record: bool = False,
+        pulses_ms: np.ndarray | None = None,
+    ) -> SettleResult:
         """As :meth:`settle`, with cable pulls in mm instead of pulses."""
         m, d = self.model, self.data
         pull = np.asarray(pull_mm, dtype=float).reshape(N_CABLES)
@@ -490,32 +569,46 @@ class ArmTwin:
         if settled and len(tip_mm):
             dist = np.linalg.norm(tip_mm - tip_mm[-1], axis=1)
             outside = np.nonzero(dist > options.final_band_mm)[0]
-            settle_time = (0.0 if not len(outside)
-                           else float(t_arr[min(outside[-1] + 1, len(t_arr) - 1)]))
+            settle_time = (
+                0.0 if not len(outside) else float(t_arr[min(outside[-1] + 1, len(t_arr) - 1)])
+            )
         rise_time = float("nan")
         if settled and len(tip_mm):
             disp = np.linalg.norm(tip_mm - tip_mm[0], axis=1)
             rise_time = float(t_arr[np.argmax(disp >= 0.9 * disp[-1])]) if disp[-1] > 0.5 else 0.0
         bend, azim = self.tip_bend_deg()
         return SettleResult(
-            pulses_ms=np.asarray(pulses_ms, float), pull_mm=pull, markers_mm=self.markers_mm(),
-            features_mm=self.features_mm(), centerline_mm=self.centerline_mm(), settled=settled,
-            sim_time_s=float(d.time - t0), settle_time_s=settle_time, rise_time_s=rise_time,
-            cable_force_n=self.cable_force_n(), tip_bend_deg=bend, bend_azimuth_deg=azim,
-            tip_trace_mm=np.column_stack([t_arr, tip_mm]) if record and len(t_arr) else None)
+            pulses_ms=np.asarray(pulses_ms, float),
+            pull_mm=pull,
+            markers_mm=self.markers_mm(),
+            features_mm=self.features_mm(),
+            centerline_mm=self.centerline_mm(),
+            settled=settled,
+            sim_time_s=float(d.time - t0),
+            settle_time_s=settle_time,
+            rise_time_s=rise_time,
+            cable_force_n=self.cable_force_n(),
+            tip_bend_deg=bend,
+            bend_azimuth_deg=azim,
+            tip_trace_mm=np.column_stack([t_arr, tip_mm]) if record and len(t_arr) else None,
+        )
 
 
-def build_spec(params: ArmParams = ArmParams(), medium_name: str = "air",
-               timestep_s: float = 1e-3, base_pos_m: ArrayLike = (0.0, 0.0, 0.0),
-               material: str | None = None) -> tuple[mujoco.MjSpec, ArmHandle]:
+def build_spec(
+    params: ArmParams = ArmParams(),
+    medium_name: str = "air",
+    timestep_s: float = 1e-3,
+    base_pos_m: ArrayLike = (0.0, 0.0, 0.0),
+    material: str | None = None,
+) -> tuple[mujoco.MjSpec, ArmHandle]:
     """A fresh spec with one arm hanging from a fixed base at ``base_pos_m`` (m, world)."""
     spec = mujoco.MjSpec()
     spec.modelname = "soft_arm"
     spec.option.timestep = timestep_s
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_EULER
     spec.option.gravity = [0.0, 0.0, -9.81]
-    handle = add_arm(spec.worldbody, params, prefix="arm", pos_m=base_pos_m, spec=spec,
-                     material=material)
+    handle = add_arm(
+        spec.worldbody, params, prefix="arm", pos_m=base_pos_m, spec=spec, material=material
+    )
     set_medium(spec, handle, medium_name)
     return spec, handle
-

@@ -6,6 +6,7 @@ Kinds: read-backs of inputs and fitted values are ``by-construction``; the leg's
 the buoyancy arithmetic and Samuelson's bound are ``check``; what a walk gives is ``measured``.
 A number counts as reproduced within +-20 % of the paper's value (:func:`within`).
 """
+
 from __future__ import annotations
 
 from collections.abc import Mapping
@@ -33,46 +34,103 @@ def sand_slower(sand_cm_s: float, flat_cm_s: float, period_s: float, prefix: str
     """The one definition notebooks 04 and 05 share: mean sand speed below mean flat speed at
     the same motion period (``prefix`` starts the claim's name)."""
     ok = bool(np.isfinite(sand_cm_s) and np.isfinite(flat_cm_s) and sand_cm_s < flat_cm_s)
-    return row(f"{prefix}sand is slower than flat (same T = {period_s:g} s)", "slower",
-               f"{sand_cm_s:.2f} vs {flat_cm_s:.2f}", "cm/s", kind="measured", holds=ok)
+    return row(
+        f"{prefix}sand is slower than flat (same T = {period_s:g} s)",
+        "slower",
+        f"{sand_cm_s:.2f} vs {flat_cm_s:.2f}",
+        "cm/s",
+        kind="measured",
+        holds=ok,
+    )
 
 
-def design(total_mass_kg: float, height_m: float, budget: BuoyancyBudget, bend_deg: float,
-           reading: str, mirror_deg: float, bend23_deg: float,
-           strokes: Mapping[str, LegStroke]) -> list[Row]:
+def design(
+    total_mass_kg: float,
+    height_m: float,
+    budget: BuoyancyBudget,
+    bend_deg: float,
+    reading: str,
+    mirror_deg: float,
+    bend23_deg: float,
+    strokes: Mapping[str, LegStroke],
+) -> list[Row]:
     """Rows of the twin itself: mass and bend (read back), height, buoyancy arithmetic, the
     2+3 mirror, and per bend reading the leg's stroke and its no-slip bound (checks)."""
     rows = [
-        row("total mass of the robot", 0.4, total_mass_kg, "kg", kind="by-construction",
-            holds=abs(total_mass_kg - 0.4) < 1e-6, note="input"),
-        row("height of the robot", 0.2, height_m, "m", kind="by-construction",
+        row(
+            "total mass of the robot",
+            0.4,
+            total_mass_kg,
+            "kg",
+            kind="by-construction",
+            holds=abs(total_mass_kg - 0.4) < 1e-6,
+            note="input",
+        ),
+        row(
+            "height of the robot",
+            0.2,
+            height_m,
+            "m",
+            kind="by-construction",
             holds=within(height_m, 0.2, 0.15),
-            note="highest point above the floor; follows from the chosen leg and platform sizes"),
-        row("two 3.5 cm balloons balance the 0.4 kg robot (wet weight >= 0)", "balanced",
-            f"{budget.paper_wet_weight_n:+.2f} N with full balloons", "N", kind="check",
+            note="highest point above the floor; follows from the chosen leg and platform sizes",
+        ),
+        row(
+            "two 3.5 cm balloons balance the 0.4 kg robot (wet weight >= 0)",
+            "balanced",
+            f"{budget.paper_wet_weight_n:+.2f} N with full balloons",
+            "N",
+            kind="check",
             holds=bool(budget.paper_wet_weight_n >= 0),
             note=f"twin uses balloon lift {budget.balloon_lift_n:.2f} N (effective radius "
-                 f"{budget.effective_balloon_radius_mm:.1f} mm) for a wet weight of "
-                 f"{budget.wet_weight_n:.2f} N"),
-        row(f"one cable pulled 32 mm bends a leg ({reading} reading)", 25, bend_deg, "deg",
-            kind="by-construction", holds=abs(bend_deg - 25) < 2,
-            note="cable stiffness fitted to this"),
-        row("cables 2+3 pulled 32 mm mirror cable 1 (direction difference)", 180, mirror_deg,
-            "deg", kind="check", holds=abs(mirror_deg - 180) < 5,
-            note=f"bend {bend23_deg:.1f} deg vs {bend_deg:.1f} deg"),
+            f"{budget.effective_balloon_radius_mm:.1f} mm) for a wet weight of "
+            f"{budget.wet_weight_n:.2f} N",
+        ),
+        row(
+            f"one cable pulled 32 mm bends a leg ({reading} reading)",
+            25,
+            bend_deg,
+            "deg",
+            kind="by-construction",
+            holds=abs(bend_deg - 25) < 2,
+            note="cable stiffness fitted to this",
+        ),
+        row(
+            "cables 2+3 pulled 32 mm mirror cable 1 (direction difference)",
+            180,
+            mirror_deg,
+            "deg",
+            kind="check",
+            holds=abs(mirror_deg - 180) < 5,
+            note=f"bend {bend23_deg:.1f} deg vs {bend_deg:.1f} deg",
+        ),
     ]
     for name, s in strokes.items():
-        rows.append(row(f"leg stroke, {name} reading: F-to-B tip travel", "not stated",
-                        s.travel_mm, "mm", kind="check",
-                        note=f"stiffness {s.cable_stiffness_n_m:.0f} N/m; F tip lifts "
-                             f"{s.lift_f_mm:.1f} mm, B tip {s.lift_b_mm:.1f} mm; tangent "
-                             f"{s.tangent_f_deg:.1f} deg, chord {s.chord_f_deg:.1f} deg"))
-        rows.append(row(f"paper's 14.5 cm per cycle fits the no-slip bound ({name} reading)",
-                        PAPER_DISTANCE_PER_CYCLE_CM, s.bound_cm_per_cycle, "cm", kind="check",
-                        holds=bool(s.bound_cm_per_cycle >= PAPER_DISTANCE_PER_CYCLE_CM),
-                        note="bound = 2 x F-to-B tip travel of the twin's own leg; O-to-B "
-                             f"push alone gives {s.push_bound_cm_per_cycle:.1f} cm, the default "
-                             f"gait's F-to-O push {(s.tip_f_mm[0] - s.tip_o_mm[0]) / 5:.1f} cm"))
+        rows.append(
+            row(
+                f"leg stroke, {name} reading: F-to-B tip travel",
+                "not stated",
+                s.travel_mm,
+                "mm",
+                kind="check",
+                note=f"stiffness {s.cable_stiffness_n_m:.0f} N/m; F tip lifts "
+                f"{s.lift_f_mm:.1f} mm, B tip {s.lift_b_mm:.1f} mm; tangent "
+                f"{s.tangent_f_deg:.1f} deg, chord {s.chord_f_deg:.1f} deg",
+            )
+        )
+        rows.append(
+            row(
+                f"paper's 14.5 cm per cycle fits the no-slip bound ({name} reading)",
+                PAPER_DISTANCE_PER_CYCLE_CM,
+                s.bound_cm_per_cycle,
+                "cm",
+                kind="check",
+                holds=bool(s.bound_cm_per_cycle >= PAPER_DISTANCE_PER_CYCLE_CM),
+                note="bound = 2 x F-to-B tip travel of the twin's own leg; O-to-B "
+                f"push alone gives {s.push_bound_cm_per_cycle:.1f} cm, the default "
+                f"gait's F-to-O push {(s.tip_f_mm[0] - s.tip_o_mm[0]) / 5:.1f} cm",
+            )
+        )
     return rows
 
 
@@ -83,53 +141,142 @@ def walking(M: pd.DataFrame, flat_period_s: float, sand_period_s: float) -> list
     left, right = M.loc["left", "heading_deg_per_cycle"], M.loc["right", "heading_deg_per_cycle"]
     r = []
     for label, paper, key, unit, note in (
-            ("mean speed", 7.78, "mean_speed_cm_s", "cm/s",
-             f"T = {flat_period_s:g} s; the summary says 7.86"),
-            ("max instantaneous speed", 12.8, "max_speed_cm_s", "cm/s",
-             "0.1 s moving average; the summary says 8.5"),
-            ("distance per cycle", 14.5, "distance_per_cycle_cm", "cm", ""),
-            ("CoM peak-to-peak fluctuation", 0.65, "com_fluctuation_cm", "cm", ""),
-            ("cycles to cover 0.8 m", 5.5, "cycles_over_0p8m", "cycles",
-             "measured" if fl.crossed_0p8m else "0.8 m / distance per cycle")):
-        r.append(row(f"flat floor: {label}", paper, _num(fl[key]), unit, kind="measured",
-                     holds=within(fl[key], paper), note=note))
+        (
+            "mean speed",
+            7.78,
+            "mean_speed_cm_s",
+            "cm/s",
+            f"T = {flat_period_s:g} s; the summary says 7.86",
+        ),
+        (
+            "max instantaneous speed",
+            12.8,
+            "max_speed_cm_s",
+            "cm/s",
+            "0.1 s moving average; the summary says 8.5",
+        ),
+        ("distance per cycle", 14.5, "distance_per_cycle_cm", "cm", ""),
+        ("CoM peak-to-peak fluctuation", 0.65, "com_fluctuation_cm", "cm", ""),
+        (
+            "cycles to cover 0.8 m",
+            5.5,
+            "cycles_over_0p8m",
+            "cycles",
+            "measured" if fl.crossed_0p8m else "0.8 m / distance per cycle",
+        ),
+    ):
+        r.append(
+            row(
+                f"flat floor: {label}",
+                paper,
+                _num(fl[key]),
+                unit,
+                kind="measured",
+                holds=within(fl[key], paper),
+                note=note,
+            )
+        )
     for label, paper, key, unit, note in (
-            (f"mean speed (T = {sand_period_s:g} s)", 5.3, "mean_speed_cm_s", "cm/s", ""),
-            ("distance per cycle", 10, "distance_per_cycle_cm", "cm",
-             "paper's 10 cm and 5.3 cm/s imply a 1.9 s cycle, not 4 x 0.3 s"),
-            ("CoM peak-to-peak fluctuation", 0.95, "com_fluctuation_cm", "cm", ""),
-            ("cycles to cover 0.8 m", 8, "cycles_over_0p8m", "cycles", "")):
-        r.append(row(f"sand: {label}", paper, _num(sd[key]), unit, kind="measured",
-                     holds=within(sd[key], paper), note=note))
+        (f"mean speed (T = {sand_period_s:g} s)", 5.3, "mean_speed_cm_s", "cm/s", ""),
+        (
+            "distance per cycle",
+            10,
+            "distance_per_cycle_cm",
+            "cm",
+            "paper's 10 cm and 5.3 cm/s imply a 1.9 s cycle, not 4 x 0.3 s",
+        ),
+        ("CoM peak-to-peak fluctuation", 0.95, "com_fluctuation_cm", "cm", ""),
+        ("cycles to cover 0.8 m", 8, "cycles_over_0p8m", "cycles", ""),
+    ):
+        r.append(
+            row(
+                f"sand: {label}",
+                paper,
+                _num(sd[key]),
+                unit,
+                kind="measured",
+                holds=within(sd[key], paper),
+                note=note,
+            )
+        )
     r.append(sand_slower(sd.mean_speed_cm_s, f03.mean_speed_cm_s, sand_period_s))
-    r.append(row("sand fluctuates more than flat", "0.95 > 0.65",
-                 f"{sd.com_fluctuation_cm:.2f} vs {fl.com_fluctuation_cm:.2f}", "cm",
-                 kind="measured", holds=bool(sd.com_fluctuation_cm > 1.1 * fl.com_fluctuation_cm),
-                 note="holds if at least 10 % larger (the paper's is 46 % larger)"))
-    r.append(row("left turn turns left", "left (not quantified)", _num(left), "deg/cycle",
-                 kind="measured", holds=bool(left > 0), note="our gait design; + = counter-clockwise"))
-    r.append(row("right turn turns right", "right (not quantified)", _num(right), "deg/cycle",
-                 kind="measured", holds=bool(right < 0), note="our gait design"))
-    r.append(row("straight gait keeps its heading", "straight", _num(fl.heading_deg_per_cycle),
-                 "deg/cycle", kind="measured",
-                 holds=bool(abs(fl.heading_deg_per_cycle) < min(abs(left), abs(right))),
-                 note="holds if smaller than either turn's rate"))
+    r.append(
+        row(
+            "sand fluctuates more than flat",
+            "0.95 > 0.65",
+            f"{sd.com_fluctuation_cm:.2f} vs {fl.com_fluctuation_cm:.2f}",
+            "cm",
+            kind="measured",
+            holds=bool(sd.com_fluctuation_cm > 1.1 * fl.com_fluctuation_cm),
+            note="holds if at least 10 % larger (the paper's is 46 % larger)",
+        )
+    )
+    r.append(
+        row(
+            "left turn turns left",
+            "left (not quantified)",
+            _num(left),
+            "deg/cycle",
+            kind="measured",
+            holds=bool(left > 0),
+            note="our gait design; + = counter-clockwise",
+        )
+    )
+    r.append(
+        row(
+            "right turn turns right",
+            "right (not quantified)",
+            _num(right),
+            "deg/cycle",
+            kind="measured",
+            holds=bool(right < 0),
+            note="our gait design",
+        )
+    )
+    r.append(
+        row(
+            "straight gait keeps its heading",
+            "straight",
+            _num(fl.heading_deg_per_cycle),
+            "deg/cycle",
+            kind="measured",
+            holds=bool(abs(fl.heading_deg_per_cycle) < min(abs(left), abs(right))),
+            note="holds if smaller than either turn's rate",
+        )
+    )
     return r
 
 
-def physics(max_tilt_deg: float, all_stable: bool, timestep: Mapping[str, tuple[float, float]],
-            cycles: int) -> list[Row]:
+def physics(
+    max_tilt_deg: float, all_stable: bool, timestep: Mapping[str, tuple[float, float]], cycles: int
+) -> list[Row]:
     """No run tips over; per bend reading (flat floor) and per extra case (a key that is not a
     reading, e.g. ``"sand floor"``), halving the timestep (1 -> 0.5 ms) changes the mean speed
     by < 5 % (checks). ``timestep[key] = (speed at 1 ms, speed at 0.5 ms)``."""
-    rows = [row("no run tips over or blows up", "stable", f"max tilt {max_tilt_deg:.1f} deg",
-                "deg", kind="check", holds=bool(all_stable))]
+    rows = [
+        row(
+            "no run tips over or blows up",
+            "stable",
+            f"max tilt {max_tilt_deg:.1f} deg",
+            "deg",
+            kind="check",
+            holds=bool(all_stable),
+        )
+    ]
     for reading, (v_coarse, v_fine) in timestep.items():
         change = abs(v_fine - v_coarse) / max(abs(v_coarse), 1e-9) * 100
         what = f"{reading} reading" if reading in ("tangent", "chord") else reading
-        rows.append(row(f"halving the timestep changes mean speed by < 5 % ({what})",
-                        "< 5", _num(change), "%", kind="check", holds=bool(change < 5),
-                        note=f"{cycles} cycles at 1 and 0.5 ms: {v_coarse:.3f} vs {v_fine:.3f} cm/s"))
+        rows.append(
+            row(
+                f"halving the timestep changes mean speed by < 5 % ({what})",
+                "< 5",
+                _num(change),
+                "%",
+                kind="check",
+                holds=bool(change < 5),
+                note=f"{cycles} cycles at 1 and 0.5 ms: {v_coarse:.3f} vs {v_fine:.3f} cm/s",
+            )
+        )
     return rows
 
 
@@ -145,29 +292,56 @@ def servo_robustness(runs: pd.DataFrame, datasheet_deg_s: float, gait: str = "")
     for T, g in runs.groupby("period_s", sort=True):
         g = g[g["servo_speed_deg_s"] >= datasheet_deg_s - 1e-9].sort_values("servo_speed_deg_s")
         v = g["mean_speed_cm_s"].to_numpy(float)
-        speeds = ", ".join(f"{'ideal' if not np.isfinite(s) else f'{s:.0f}'}: {x:.2f}"
-                           for s, x in zip(g["servo_speed_deg_s"], v))
-        ok = bool(len(v) > 1 and np.all(np.isfinite(v)) and np.all(v > 0)
-                  and v.min() >= 0.5 * v.max())
-        rows.append(row(f"straight walk{which} forward for every servo speed, datasheet to ideal "
-                        f"(T = {T:g} s)", "walks forward", f"{np.nanmin(v):.2f} to {np.nanmax(v):.2f}",
-                        "cm/s", kind="measured", holds=ok,
-                        note=f"deg/s: cm/s = {speeds}; holds if all > 0 and slowest >= half the fastest"))
+        speeds = ", ".join(
+            f"{'ideal' if not np.isfinite(s) else f'{s:.0f}'}: {x:.2f}"
+            for s, x in zip(g["servo_speed_deg_s"], v, strict=False)
+        )
+        ok = bool(
+            len(v) > 1 and np.all(np.isfinite(v)) and np.all(v > 0) and v.min() >= 0.5 * v.max()
+        )
+        rows.append(
+            row(
+                f"straight walk{which} forward for every servo speed, datasheet to ideal "
+                f"(T = {T:g} s)",
+                "walks forward",
+                f"{np.nanmin(v):.2f} to {np.nanmax(v):.2f}",
+                "cm/s",
+                kind="measured",
+                holds=ok,
+                note=f"deg/s: cm/s = {speeds}; holds if all > 0 and slowest >= half the fastest",
+            )
+        )
         d = g[np.isclose(g["servo_speed_deg_s"], datasheet_deg_s)]
         if len(d):
             d = d.iloc[0]
             clear = bool(d["late_on_floor_share"] <= 0.1 and d["min_clearance_mm"] > 0)
-            rows.append(row(f"swing foot leaves the ground{which} (T = {T:g} s, datasheet servo)",
-                            "leaves the ground", f"{d['late_on_floor_share'] * 100:.0f} % on floor, "
-                            f"min {d['min_clearance_mm']:.1f} mm", "", kind="measured", holds=clear,
-                            note=f"whole swing on the floor {d['on_floor_share'] * 100:.0f} %; "
-                                 "holds if <= 10 % of the late swing on the floor and min clearance > 0"))
+            rows.append(
+                row(
+                    f"swing foot leaves the ground{which} (T = {T:g} s, datasheet servo)",
+                    "leaves the ground",
+                    f"{d['late_on_floor_share'] * 100:.0f} % on floor, "
+                    f"min {d['min_clearance_mm']:.1f} mm",
+                    "",
+                    kind="measured",
+                    holds=clear,
+                    note=f"whole swing on the floor {d['on_floor_share'] * 100:.0f} %; "
+                    "holds if <= 10 % of the late swing on the floor and min clearance > 0",
+                )
+            )
     return rows
 
 
-def speed_frequency(summ: pd.DataFrame, trends: Mapping, fits: Mapping, removed: Mapping[str, int],
-                    stable_trials: int, unstable_trials: int, trials_per_period: int,
-                    samuelson_z10: float, measured_cycles: int) -> list[Row]:
+def speed_frequency(
+    summ: pd.DataFrame,
+    trends: Mapping,
+    fits: Mapping,
+    removed: Mapping[str, int],
+    stable_trials: int,
+    unstable_trials: int,
+    trials_per_period: int,
+    samuelson_z10: float,
+    measured_cycles: int,
+) -> list[Row]:
     """Rows of notebook 05. ``summ``: :func:`octolib.biped.speed_trials.summarize` (the rule
     the notebook judges by); ``trends[floor]``: :class:`~octolib.biped.speed_trials.Trend`;
     ``fits[floor]``: (line through 0, line with intercept); ``removed[rule]``: trials each
@@ -176,49 +350,124 @@ def speed_frequency(summ: pd.DataFrame, trends: Mapping, fits: Mapping, removed:
     fast = float(summ["period_s"].min())
     for floor in sorted(trends):
         tr = trends[floor]
-        rows.append(row(f"{floor}: speed rises with frequency (Spearman, all periods)", "rises",
-                        f"rho {tr.rho:+.2f}, p {tr.p:.2g}", "", kind="measured",
-                        holds=bool(tr.rho > 0 and tr.p < 0.05),
-                        note=f"{tr.n} stable trials over {tr.periods} periods; holds if rho > 0 at p < 0.05"))
+        rows.append(
+            row(
+                f"{floor}: speed rises with frequency (Spearman, all periods)",
+                "rises",
+                f"rho {tr.rho:+.2f}, p {tr.p:.2g}",
+                "",
+                kind="measured",
+                holds=bool(tr.rho > 0 and tr.p < 0.05),
+                note=f"{tr.n} stable trials over {tr.periods} periods; holds if rho > 0 at p < 0.05",
+            )
+        )
         f0, f1 = fits[floor]
-        rows.append(row(f"{floor}: speed approximately proportional to frequency "
-                        "(slope > 0, R² through 0 >= 0.9)",
-                        "approximately positively proportional", _num(f0.r2), "R²",
-                        kind="measured", holds=bool(f0.slope > 0 and f0.r2 >= 0.9),
-                        note=f"slope {f0.slope:.2f} cm/s per Hz; with intercept R² {f1.r2:.2f}, "
-                             f"intercept {f1.intercept:.2f} cm/s"))
-    at = lambda floor, col: float(summ[(summ.floor == floor) & np.isclose(summ.period_s, fast)][col].iloc[0])
+        rows.append(
+            row(
+                f"{floor}: speed approximately proportional to frequency "
+                "(slope > 0, R² through 0 >= 0.9)",
+                "approximately positively proportional",
+                _num(f0.r2),
+                "R²",
+                kind="measured",
+                holds=bool(f0.slope > 0 and f0.r2 >= 0.9),
+                note=f"slope {f0.slope:.2f} cm/s per Hz; with intercept R² {f1.r2:.2f}, "
+                f"intercept {f1.intercept:.2f} cm/s",
+            )
+        )
+
+    def at(floor, col):
+        return float(summ[(summ.floor == floor) & np.isclose(summ.period_s, fast)][col].iloc[0])
+
     v_flat, v_sand = at("flat", "mean_speed_cm_s"), at("sand", "mean_speed_cm_s")
-    rows.append(row(f"sand: mean speed at T = {fast:g} s", 5.3, _num(v_sand), "cm/s",
-                    kind="measured", holds=within(v_sand, 5.3)))
-    rows.append(row(f"flat: mean speed at T = {fast:g} s", 7.78, _num(v_flat), "cm/s",
-                    kind="not-comparable",
-                    note="the paper gives no period for its flat 7.78 cm/s (notebook 04 compares at T = 0.5 s)"))
+    rows.append(
+        row(
+            f"sand: mean speed at T = {fast:g} s",
+            5.3,
+            _num(v_sand),
+            "cm/s",
+            kind="measured",
+            holds=within(v_sand, 5.3),
+        )
+    )
+    rows.append(
+        row(
+            f"flat: mean speed at T = {fast:g} s",
+            7.78,
+            _num(v_flat),
+            "cm/s",
+            kind="not-comparable",
+            note="the paper gives no period for its flat 7.78 cm/s (notebook 04 compares at T = 0.5 s)",
+        )
+    )
     rows.append(sand_slower(v_sand, v_flat, fast))
-    rows.append(row("trials removed by the classic 3-sigma rule", "not stated", removed["classic"],
-                    "trials", kind="measured",
-                    note=f"of {stable_trials} stable; {trials_per_period} trials per period"))
-    rows.append(row("trials removed by the leave-one-out 3-sigma rule", "not stated",
-                    removed["loo"], "trials", kind="measured", note=f"of {stable_trials} stable"))
-    rows.append(row("classic rule cannot remove a single outlier from ten trials",
-                    "(paper applies it to ten)", f"bound {samuelson_z10:.2f} < 3", "sigma",
-                    kind="check", holds=bool(samuelson_z10 < 3), note="Samuelson's inequality"))
-    rows.append(row("unstable trials", 0, unstable_trials, "trials", kind="measured",
-                    holds=bool(unstable_trials == 0)))
-    rows.append(row("whole cycles measured per trial (after the first)", ">= 4", measured_cycles,
-                    "cycles", kind="by-construction", holds=bool(measured_cycles >= 4),
-                    note="profile setting"))
+    rows.append(
+        row(
+            "trials removed by the classic 3-sigma rule",
+            "not stated",
+            removed["classic"],
+            "trials",
+            kind="measured",
+            note=f"of {stable_trials} stable; {trials_per_period} trials per period",
+        )
+    )
+    rows.append(
+        row(
+            "trials removed by the leave-one-out 3-sigma rule",
+            "not stated",
+            removed["loo"],
+            "trials",
+            kind="measured",
+            note=f"of {stable_trials} stable",
+        )
+    )
+    rows.append(
+        row(
+            "classic rule cannot remove a single outlier from ten trials",
+            "(paper applies it to ten)",
+            f"bound {samuelson_z10:.2f} < 3",
+            "sigma",
+            kind="check",
+            holds=bool(samuelson_z10 < 3),
+            note="Samuelson's inequality",
+        )
+    )
+    rows.append(
+        row(
+            "unstable trials",
+            0,
+            unstable_trials,
+            "trials",
+            kind="measured",
+            holds=bool(unstable_trials == 0),
+        )
+    )
+    rows.append(
+        row(
+            "whole cycles measured per trial (after the first)",
+            ">= 4",
+            measured_cycles,
+            "cycles",
+            kind="by-construction",
+            holds=bool(measured_cycles >= 4),
+            note="profile setting",
+        )
+    )
     return rows
 
 
 def added_mass(balloon_added_kg: float, half_displaced_kg: float) -> Row:
     """Check: a balloon pushed from rest in still water feels about half its displaced water
     (within 5 %)."""
-    return row("a balloon accelerated in still water feels half its displaced water",
-               f"{half_displaced_kg * 1e3:.1f} g (potential flow)", f"{balloon_added_kg * 1e3:.1f} g",
-               "g", kind="check",
-               holds=bool(abs(balloon_added_kg - half_displaced_kg) <= 0.05 * half_displaced_kg),
-               note="MuJoCo's fluid models add no added mass; the twin adds it as inertia")
+    return row(
+        "a balloon accelerated in still water feels half its displaced water",
+        f"{half_displaced_kg * 1e3:.1f} g (potential flow)",
+        f"{balloon_added_kg * 1e3:.1f} g",
+        "g",
+        kind="check",
+        holds=bool(abs(balloon_added_kg - half_displaced_kg) <= 0.05 * half_displaced_kg),
+        note="MuJoCo's fluid models add no added mass; the twin adds it as inertia",
+    )
 
 
 def morris_forward(runs: pd.DataFrame) -> list[Row]:
@@ -232,13 +481,22 @@ def morris_forward(runs: pd.DataFrame) -> list[Row]:
     note = f"{len(back)} of {len(runs)} runs at or below 0 cm/s"
     if len(back) and "cable_stiffness_n_m" in runs:
         k = runs["cable_stiffness_n_m"].to_numpy(float)
-        note += (f", all with cable stiffness >= {back['cable_stiffness_n_m'].min():.0f} N/m; "
-                 f"the {int((k < back['cable_stiffness_n_m'].min()).sum())} runs with softer "
-                 "cables all walk forward")
-    return [row("flat walk forward across the unknowns' ranges (every Morris run)",
-                "not stated", f"{np.nanmin(v):.2f} to {np.nanmax(v):.2f}", "cm/s",
-                kind="measured", holds=bool(np.all(v > 0)),
-                note=note + "; holds if every run goes forward")]
+        note += (
+            f", all with cable stiffness >= {back['cable_stiffness_n_m'].min():.0f} N/m; "
+            f"the {int((k < back['cable_stiffness_n_m'].min()).sum())} runs with softer "
+            "cables all walk forward"
+        )
+    return [
+        row(
+            "flat walk forward across the unknowns' ranges (every Morris run)",
+            "not stated",
+            f"{np.nanmin(v):.2f} to {np.nanmax(v):.2f}",
+            "cm/s",
+            kind="measured",
+            holds=bool(np.all(v > 0)),
+            note=note + "; holds if every run goes forward",
+        )
+    ]
 
 
 def identification(ident) -> list[Row]:
@@ -254,57 +512,121 @@ def identification(ident) -> list[Row]:
     ranking = ", ".join(f"{r.unknown} {r.mu_star:.2f}" for r in top.itertuples())
     v_cal = float(cal["mean_speed_cm_s"])
     rows = [
-        row("most influential unknown on the flat speed (Morris mu*)", "not stated", ident.name,
-            "", kind="not-comparable",
-            note=f"the paper runs no sensitivity analysis; mu* in cm/s over each range: {ranking}")]
+        row(
+            "most influential unknown on the flat speed (Morris mu*)",
+            "not stated",
+            ident.name,
+            "",
+            kind="not-comparable",
+            note=f"the paper runs no sensitivity analysis; mu* in cm/s over each range: {ranking}",
+        )
+    ]
     rows += morris_forward(ident.morris_runs)
     last = list(ident.values)[-1]
     for name, value in ident.values.items():
         g = ident.grid_runs[name]["mean_speed_cm_s"].to_numpy(float)
         hit = ident.reached and name == last
-        rows.append(row(f"calibrated {name} (fit on the flat 7.78 cm/s)", "not stated",
-                        float(value), "", kind="by-construction",
-                        note=("the range brackets 7.78 cm/s" if hit else
-                              "7.78 cm/s not reached in the range: closest grid value")
-                             + f"; grid speeds {np.nanmin(g):.2f} to {np.nanmax(g):.2f} cm/s"))
+        rows.append(
+            row(
+                f"calibrated {name} (fit on the flat 7.78 cm/s)",
+                "not stated",
+                float(value),
+                "",
+                kind="by-construction",
+                note=(
+                    "the range brackets 7.78 cm/s"
+                    if hit
+                    else "7.78 cm/s not reached in the range: closest grid value"
+                )
+                + f"; grid speeds {np.nanmin(g):.2f} to {np.nanmax(g):.2f} cm/s",
+            )
+        )
     rows += [
-        row(f"flat mean speed at the calibrated value (T = {T0:g} s)", ident.target_cm_s,
-            _num(v_cal), "cm/s", kind="by-construction", holds=within(v_cal, ident.target_cm_s),
-            note="the calibration target" + (
+        row(
+            f"flat mean speed at the calibrated value (T = {T0:g} s)",
+            ident.target_cm_s,
+            _num(v_cal),
+            "cm/s",
+            kind="by-construction",
+            holds=within(v_cal, ident.target_cm_s),
+            note="the calibration target"
+            + (
                 f"; fastest of the {len(ident.morris_runs)} Morris runs (all four unknowns moved) "
-                f"{ident.morris_runs['mean_speed_cm_s'].max():.2f} cm/s" if len(ident.morris_runs) else "")),
-        row("flat distance per cycle at the calibrated value", PAPER_DISTANCE_PER_CYCLE_CM,
-            _num(cal["distance_per_cycle_cm"]), "cm", kind="by-construction",
+                f"{ident.morris_runs['mean_speed_cm_s'].max():.2f} cm/s"
+                if len(ident.morris_runs)
+                else ""
+            ),
+        ),
+        row(
+            "flat distance per cycle at the calibrated value",
+            PAPER_DISTANCE_PER_CYCLE_CM,
+            _num(cal["distance_per_cycle_cm"]),
+            "cm",
+            kind="by-construction",
             holds=within(cal["distance_per_cycle_cm"], PAPER_DISTANCE_PER_CYCLE_CM),
-            note=f"follows from the fitted speed x the 4 x {T0:g} s cycle"),
+            note=f"follows from the fitted speed x the 4 x {T0:g} s cycle",
+        ),
     ]
     lo, hi = P.loc["sand lo", "mean_speed_cm_s"], P.loc["sand hi", "mean_speed_cm_s"]
     for label, paper, val, unit, note in (
-            (f"predicted sand mean speed (T = {Ts:g} s)", 5.3, sand["mean_speed_cm_s"], "cm/s",
-             f"sand scale at the ends of its range: {lo:.2f} to {hi:.2f} cm/s"),
-            ("predicted sand distance per cycle", 10, sand["distance_per_cycle_cm"], "cm", ""),
-            ("predicted sand CoM peak-to-peak fluctuation", 0.95, sand["com_fluctuation_cm"], "cm", ""),
-            (f"predicted flat CoM peak-to-peak fluctuation (T = {T0:g} s)", 0.65,
-             cal["com_fluctuation_cm"], "cm", "")):
-        rows.append(row(label, paper, _num(val), unit, kind="measured",
-                        holds=within(val, paper), note="at the calibrated value; " + note))
+        (
+            f"predicted sand mean speed (T = {Ts:g} s)",
+            5.3,
+            sand["mean_speed_cm_s"],
+            "cm/s",
+            f"sand scale at the ends of its range: {lo:.2f} to {hi:.2f} cm/s",
+        ),
+        ("predicted sand distance per cycle", 10, sand["distance_per_cycle_cm"], "cm", ""),
+        ("predicted sand CoM peak-to-peak fluctuation", 0.95, sand["com_fluctuation_cm"], "cm", ""),
+        (
+            f"predicted flat CoM peak-to-peak fluctuation (T = {T0:g} s)",
+            0.65,
+            cal["com_fluctuation_cm"],
+            "cm",
+            "",
+        ),
+    ):
+        rows.append(
+            row(
+                label,
+                paper,
+                _num(val),
+                unit,
+                kind="measured",
+                holds=within(val, paper),
+                note="at the calibrated value; " + note,
+            )
+        )
     rows.append(sand_slower(sand["mean_speed_cm_s"], flat_s["mean_speed_cm_s"], Ts, "predicted: "))
-    rows.append(row(f"predicted: sand fluctuates more than flat (same T = {Ts:g} s)", "0.95 > 0.65",
-                    f"{sand['com_fluctuation_cm']:.2f} vs {flat_s['com_fluctuation_cm']:.2f}", "cm",
-                    kind="measured",
-                    holds=bool(sand["com_fluctuation_cm"] > 1.1 * flat_s["com_fluctuation_cm"]),
-                    note="at the calibrated value; holds if at least 10 % larger"))
+    rows.append(
+        row(
+            f"predicted: sand fluctuates more than flat (same T = {Ts:g} s)",
+            "0.95 > 0.65",
+            f"{sand['com_fluctuation_cm']:.2f} vs {flat_s['com_fluctuation_cm']:.2f}",
+            "cm",
+            kind="measured",
+            holds=bool(sand["com_fluctuation_cm"] > 1.1 * flat_s["com_fluctuation_cm"]),
+            note="at the calibrated value; holds if at least 10 % larger",
+        )
+    )
     from scipy.stats import spearmanr
 
     per = sorted(ident.periods_s)
     v = np.array([P.loc[f"flat T={T:g}", "mean_speed_cm_s"] for T in per], float)
     rho = float(spearmanr(1 / np.array(per), v).statistic) if np.all(np.isfinite(v)) else np.nan
-    rows.append(row("predicted: flat speed rises with frequency (Spearman over periods)", "rises",
-                    _num(rho, "a run gave no speed"), "rho", kind="measured",
-                    # rank correlations are exact fractions (one swap in four: 0.8) that
-                    # floating point can leave a hair below; compare at 1e-9
-                    holds=bool(np.isfinite(rho) and rho >= 0.8 - 1e-9),
-                    note="at the calibrated value; T (s): cm/s = "
-                         + ", ".join(f"{T:g}: {x:.2f}" for T, x in zip(per, v))
-                         + "; holds if rho >= 0.8 (one run per period)"))
+    rows.append(
+        row(
+            "predicted: flat speed rises with frequency (Spearman over periods)",
+            "rises",
+            _num(rho, "a run gave no speed"),
+            "rho",
+            kind="measured",
+            # rank correlations are exact fractions (one swap in four: 0.8) that
+            # floating point can leave a hair below; compare at 1e-9
+            holds=bool(np.isfinite(rho) and rho >= 0.8 - 1e-9),
+            note="at the calibrated value; T (s): cm/s = "
+            + ", ".join(f"{T:g}: {x:.2f}" for T, x in zip(per, v, strict=False))
+            + "; holds if rho >= 0.8 (one run per period)",
+        )
+    )
     return rows

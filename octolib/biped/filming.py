@@ -5,22 +5,26 @@ that :func:`octolib.biped.twin.build_spec` puts in the scene: ``side`` (fixed, l
 at the walking line, the paper's Figs. 13 and 17 view), ``follow`` (side view tracking the
 robot) and ``top`` (from above). Images are uint8 RGB arrays, shape (n, height, width, 3).
 """
-from __future__ import annotations
 
-from pathlib import Path
+from __future__ import annotations
 
 import mujoco
 import numpy as np
 
-from octolib.core import cache, gl
 from octolib.biped import walking
+from octolib.core import cache, gl
 
 # bump when camera placement in octolib.biped.twin changes (cameras do not change the physics)
 FILM_VERSION = 2
 
 
-def film_walk(cfg: walking.WalkConfig, times_s: list[float], camera: str = "follow",
-              width: int = 320, height: int = 240) -> tuple[walking.WalkRun, np.ndarray]:
+def film_walk(
+    cfg: walking.WalkConfig,
+    times_s: list[float],
+    camera: str = "follow",
+    width: int = 320,
+    height: int = 240,
+) -> tuple[walking.WalkRun, np.ndarray]:
     """Run ``cfg`` and render ``camera`` at the gait times ``times_s`` (s after the gait
     starts); returns the run and the frames, shape (len(times_s), height, width, 3)."""
     gl.require_backend()
@@ -43,18 +47,25 @@ def film_walk(cfg: walking.WalkConfig, times_s: list[float], camera: str = "foll
     return run, out
 
 
-def cached_frames(name: str, cfg: walking.WalkConfig, times_s: list[float], camera: str,
-                  width: int, height: int) -> np.ndarray:
+def cached_frames(
+    name: str, cfg: walking.WalkConfig, times_s: list[float], camera: str, width: int, height: int
+) -> np.ndarray:
     """:func:`film_walk`'s frames through :func:`octolib.core.cache.arrays` (``data/``)."""
-    config = {**walking.cache_config(cfg), "times_s": [float(t) for t in times_s],
-              "camera": camera, "size": [width, height], "cameras": FILM_VERSION}
-    return cache.arrays(name, config, lambda: {
-        "frames": film_walk(cfg, times_s, camera, width, height)[1]})["frames"]
+    config = {
+        **walking.cache_config(cfg),
+        "times_s": [float(t) for t in times_s],
+        "camera": camera,
+        "size": [width, height],
+        "cameras": FILM_VERSION,
+    }
+    return cache.arrays(
+        name, config, lambda: {"frames": film_walk(cfg, times_s, camera, width, height)[1]}
+    )["frames"]
 
 
-def cached_filmed_run(name: str, cfg: walking.WalkConfig, times_s: list[float],
-                      camera: str, width: int, height: int
-                      ) -> tuple[walking.WalkRun, np.ndarray]:
+def cached_filmed_run(
+    name: str, cfg: walking.WalkConfig, times_s: list[float], camera: str, width: int, height: int
+) -> tuple[walking.WalkRun, np.ndarray]:
     """One simulation for both the trajectory and the frames, each cached in ``data/``
     (``<name>-<hash>.parquet`` and ``<name>_frames-<hash>.npz``)."""
     stash: dict = {}
@@ -64,8 +75,13 @@ def cached_filmed_run(name: str, cfg: walking.WalkConfig, times_s: list[float],
             stash["run"], stash["frames"] = film_walk(cfg, times_s, camera, width, height)
         return stash
 
-    config = {**walking.cache_config(cfg), "times_s": [float(t) for t in times_s],
-              "camera": camera, "size": [width, height], "cameras": FILM_VERSION}
+    config = {
+        **walking.cache_config(cfg),
+        "times_s": [float(t) for t in times_s],
+        "camera": camera,
+        "size": [width, height],
+        "cameras": FILM_VERSION,
+    }
     traj = cache.frame(name, config, lambda: film()["run"].frame)
     frames = cache.arrays(f"{name}_frames", config, lambda: {"frames": film()["frames"]})["frames"]
     if "run" in stash:
@@ -73,8 +89,9 @@ def cached_filmed_run(name: str, cfg: walking.WalkConfig, times_s: list[float],
     cycle_s = walking.make_sequencer(cfg).cycle_s
     full = len(traj) and traj["t_s"].iloc[-1] >= cfg.cycles * cycle_s - 1.5 / cfg.sample_hz
     stable = bool(full and traj["tilt_deg"].max() <= cfg.tilt_limit_deg)
-    return walking.WalkRun(cfg, traj, cycle_s, stable, float("nan"),
-                           cfg.settle_s + cfg.cycles * cycle_s), frames
+    return walking.WalkRun(
+        cfg, traj, cycle_s, stable, float("nan"), cfg.settle_s + cfg.cycles * cycle_s
+    ), frames
 
 
 def strip_times(cfg: walking.WalkConfig, n_frames: int) -> tuple[list[float], float]:

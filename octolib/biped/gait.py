@@ -27,6 +27,7 @@ A gait is played by :class:`Sequencer`: each action lasts the motion period ``T`
 (0.3-1.0 s, the paper's range), a cycle is ``len(table) * T``; the servos
 (:class:`octolib.arm.servo.Servos`) follow each new command at a finite speed, so no cable jumps.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -35,8 +36,8 @@ import numpy as np
 import pandas as pd
 
 CABLES = [f"cable {i}" for i in range(1, 7)]
-FRONT = (0, 3)            # cable 1 and 4 (0-based)
-BACK = (1, 2, 4, 5)       # cables 2, 3, 5, 6
+FRONT = (0, 3)  # cable 1 and 4 (0-based)
+BACK = (1, 2, 4, 5)  # cables 2, 3, 5, 6
 STATES = ("F", "B", "O", "f", "b")
 FRONT_STATES = {"F", "f", "O"}
 BACK_STATES = {"B", "b", "O"}
@@ -44,8 +45,7 @@ PERIOD_RANGE_S = (0.3, 1.0)
 
 
 def _table(rows: list[str], names: list[str]) -> pd.DataFrame:
-    df = pd.DataFrame([list(r) for r in rows], columns=CABLES,
-                      index=pd.Index(names, name="action"))
+    df = pd.DataFrame([list(r) for r in rows], columns=CABLES, index=pd.Index(names, name="action"))
     check_table(df)
     return df
 
@@ -54,11 +54,15 @@ def straight() -> pd.DataFrame:
     """The paper's straight-walking actions read literally, shape (4 actions, 6 cables): a
     leg swings by bending forward (F) and pushes by bending back (B)."""
     #        cables 123 456
-    return _table(["FOO" + "OOO",    # 1: leg 1 forward (lifts), leg 2 relaxed
-                   "FOO" + "OBB",    # 2: leg 1 holds, leg 2 pushes back
-                   "OOO" + "FOO",    # 3: leg 1 relaxes to the ground, leg 2 forward
-                   "OBB" + "FOO"],   # 4: leg 1 pushes back, leg 2 holds
-                  [f"action {i}" for i in range(1, 5)])
+    return _table(
+        [
+            "FOO" + "OOO",  # 1: leg 1 forward (lifts), leg 2 relaxed
+            "FOO" + "OBB",  # 2: leg 1 holds, leg 2 pushes back
+            "OOO" + "FOO",  # 3: leg 1 relaxes to the ground, leg 2 forward
+            "OBB" + "FOO",
+        ],  # 4: leg 1 pushes back, leg 2 holds
+        [f"action {i}" for i in range(1, 5)],
+    )
 
 
 def straight_keep() -> pd.DataFrame:
@@ -68,11 +72,15 @@ def straight_keep() -> pd.DataFrame:
     leg shortens (lifts) before it bends forward in the next action. The paper's single-arm
     sequence keeps cables 2 and 3 "as last action" in the same way (its action 2)."""
     #        cables 123 456
-    return _table(["FBB" + "OOO",    # 1: leg 1 lifts (all three pull), leg 2 relaxed
-                   "FOO" + "OBB",    # 2: leg 1 forward, leg 2 pushes back
-                   "OOO" + "FBB",    # 3: leg 1 relaxes to the ground, leg 2 lifts
-                   "OBB" + "FOO"],   # 4: leg 1 pushes back, leg 2 forward
-                  [f"action {i}" for i in range(1, 5)])
+    return _table(
+        [
+            "FBB" + "OOO",  # 1: leg 1 lifts (all three pull), leg 2 relaxed
+            "FOO" + "OBB",  # 2: leg 1 forward, leg 2 pushes back
+            "OOO" + "FBB",  # 3: leg 1 relaxes to the ground, leg 2 lifts
+            "OBB" + "FOO",
+        ],  # 4: leg 1 pushes back, leg 2 forward
+        [f"action {i}" for i in range(1, 5)],
+    )
 
 
 def straight_lift() -> pd.DataFrame:
@@ -92,11 +100,15 @@ def straight_lift() -> pd.DataFrame:
     two actions, so its foot grips even with ideal (instant) servos.
     """
     #        cables 123 456
-    return _table(["FBB" + "fOO",    # 1: leg 1 lifts, leg 2 pushes (half)
-                   "FOO" + "OOO",    # 2: leg 1 swings forward, leg 2 straightens
-                   "fOO" + "FBB",    # 3: leg 1 pushes (half), leg 2 lifts
-                   "OOO" + "FOO"],   # 4: leg 1 straightens, leg 2 swings forward
-                  [f"action {i}" for i in range(1, 5)])
+    return _table(
+        [
+            "FBB" + "fOO",  # 1: leg 1 lifts, leg 2 pushes (half)
+            "FOO" + "OOO",  # 2: leg 1 swings forward, leg 2 straightens
+            "fOO" + "FBB",  # 3: leg 1 pushes (half), leg 2 lifts
+            "OOO" + "FOO",
+        ],  # 4: leg 1 straightens, leg 2 swings forward
+        [f"action {i}" for i in range(1, 5)],
+    )
 
 
 def turn(direction: str) -> pd.DataFrame:
@@ -109,19 +121,24 @@ def turn(direction: str) -> pd.DataFrame:
     leg 1 (the right leg), ``right`` with leg 2 (the left leg). Raises ``ValueError`` for
     another direction.
     """
-    if direction == "left":      # right leg (cables 1-3) walks, left leg steps in place
+    if direction == "left":  # right leg (cables 1-3) walks, left leg steps in place
         rows = ["FBB" + "OOO", "FOO" + "OOO", "fOO" + "FBB", "OOO" + "OOO"]
-    elif direction == "right":   # left leg (cables 4-6) walks, right leg steps in place
+    elif direction == "right":  # left leg (cables 4-6) walks, right leg steps in place
         rows = ["FBB" + "fOO", "OOO" + "OOO", "OOO" + "FBB", "OOO" + "FOO"]
     else:
         raise ValueError(f"turn direction {direction!r}: expected 'left' or 'right'")
     return _table(rows, [f"action {i}" for i in range(1, 5)])
 
 
-GAITS = {"straight_lift": straight_lift, "straight": straight, "straight_keep": straight_keep,
-         "left": lambda: turn("left"), "right": lambda: turn("right")}
-DEFAULT_GAIT = "straight_lift"   # the straight gait the notebooks walk
-PAPER_GAIT = "straight"          # the paper's actions read literally
+GAITS = {
+    "straight_lift": straight_lift,
+    "straight": straight,
+    "straight_keep": straight_keep,
+    "left": lambda: turn("left"),
+    "right": lambda: turn("right"),
+}
+DEFAULT_GAIT = "straight_lift"  # the straight gait the notebooks walk
+PAPER_GAIT = "straight"  # the paper's actions read literally
 
 
 def gait(name: str) -> pd.DataFrame:
@@ -163,8 +180,9 @@ def swing_mask(df: pd.DataFrame) -> np.ndarray:
     return np.stack([vals[:, j] == "F" for j in FRONT], axis=1)
 
 
-def pulls_mm(df: pd.DataFrame, pull_mm: float = 32.0, bias_mm: float = 0.0,
-             back_pull_mm: float | None = None) -> np.ndarray:
+def pulls_mm(
+    df: pd.DataFrame, pull_mm: float = 32.0, bias_mm: float = 0.0, back_pull_mm: float | None = None
+) -> np.ndarray:
     """Cable pulls (mm) commanded by each action, shape (n_actions, 6).
 
     ``F`` and ``B`` pull ``pull_mm`` (32 mm, the servo's full travel); ``O`` pulls

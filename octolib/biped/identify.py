@@ -23,6 +23,7 @@ analyses it. :func:`calibration_grid` and :func:`calibrate` fit the most influen
 on one paper number, the flat mean speed 7.78 cm/s; the other paper numbers are then
 predicted at the calibrated values (:func:`prediction_configs`).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
@@ -30,7 +31,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pandas as pd
 
-from octolib.biped import twin as biped, walking
+from octolib.biped import twin as biped
+from octolib.biped import walking
 
 PAPER_FLAT_SPEED_CM_S = 7.78
 
@@ -56,18 +58,48 @@ class Unknown:
         return self.lo + u * (self.hi - self.lo)
 
 
-UNKNOWNS: dict[str, Unknown] = {u.name: u for u in (
-    Unknown("servo_speed_deg_s", 200.0, 1000.0, True, 375.0, "deg/s",
-            "JX 20 kg-class servos sold at 0.20-0.06 s/60 deg; slower under load"),
-    Unknown("floor_friction", 0.5, 1.1, False, 0.8, "",
-            "wet silicone on plastic"),
-    Unknown("cable_stiffness_n_m", 95.0, 455.0, True, biped.LEG_CABLE_STIFFNESS_N_M["tangent"],
-            "N/m", "fits of the tangent (95) and chord (455) readings of 25 deg at 32 mm"),
-    Unknown("added_mass_scale", 0.5, 1.5, False, 1.0, "x",
-            "potential-flow added mass of spheres and cylinders; floor proximity"),
-    Unknown("sand_scale", 0.4, 1.9, False, 1.0, "x",
-            "dry zeta 0.3-1.5 N/cm^3 around the assumed 0.8 (sand only)"),
-)}
+UNKNOWNS: dict[str, Unknown] = {
+    u.name: u
+    for u in (
+        Unknown(
+            "servo_speed_deg_s",
+            200.0,
+            1000.0,
+            True,
+            375.0,
+            "deg/s",
+            "JX 20 kg-class servos sold at 0.20-0.06 s/60 deg; slower under load",
+        ),
+        Unknown("floor_friction", 0.5, 1.1, False, 0.8, "", "wet silicone on plastic"),
+        Unknown(
+            "cable_stiffness_n_m",
+            95.0,
+            455.0,
+            True,
+            biped.LEG_CABLE_STIFFNESS_N_M["tangent"],
+            "N/m",
+            "fits of the tangent (95) and chord (455) readings of 25 deg at 32 mm",
+        ),
+        Unknown(
+            "added_mass_scale",
+            0.5,
+            1.5,
+            False,
+            1.0,
+            "x",
+            "potential-flow added mass of spheres and cylinders; floor proximity",
+        ),
+        Unknown(
+            "sand_scale",
+            0.4,
+            1.9,
+            False,
+            1.0,
+            "x",
+            "dry zeta 0.3-1.5 N/cm^3 around the assumed 0.8 (sand only)",
+        ),
+    )
+}
 FLAT_UNKNOWNS = ("servo_speed_deg_s", "floor_friction", "cable_stiffness_n_m", "added_mass_scale")
 OUTPUTS = ("mean_speed_cm_s", "distance_per_cycle_cm", "com_fluctuation_cm")
 
@@ -99,8 +131,9 @@ def problem(names: tuple[str, ...] = FLAT_UNKNOWNS) -> dict:
     return {"num_vars": len(names), "names": list(names), "bounds": [[0.0, 1.0]] * len(names)}
 
 
-def morris_design(r: int, seed: int, names: tuple[str, ...] = FLAT_UNKNOWNS,
-                  levels: int = 4) -> pd.DataFrame:
+def morris_design(
+    r: int, seed: int, names: tuple[str, ...] = FLAT_UNKNOWNS, levels: int = 4
+) -> pd.DataFrame:
     """Morris design of ``r`` trajectories (``r (k + 1)`` points): one row per point with the
     unit coordinates ``u_<name>`` and the values ``<name>``."""
     from SALib.sample import morris
@@ -114,9 +147,14 @@ def morris_design(r: int, seed: int, names: tuple[str, ...] = FLAT_UNKNOWNS,
     return df
 
 
-def morris_indices(design: pd.DataFrame, results: pd.DataFrame, seed: int,
-                   names: tuple[str, ...] = FLAT_UNKNOWNS, outputs: tuple[str, ...] = OUTPUTS,
-                   levels: int = 4) -> pd.DataFrame:
+def morris_indices(
+    design: pd.DataFrame,
+    results: pd.DataFrame,
+    seed: int,
+    names: tuple[str, ...] = FLAT_UNKNOWNS,
+    outputs: tuple[str, ...] = OUTPUTS,
+    levels: int = 4,
+) -> pd.DataFrame:
     """Morris elementary-effect statistics, one row per (output, unknown): ``mu_star`` (mean
     absolute effect, in the output's unit per whole range), ``mu``, ``sigma`` and the 95 %
     bootstrap half-width ``mu_star_conf``; ``rank`` 1 = most influential. A point whose run
@@ -129,15 +167,24 @@ def morris_indices(design: pd.DataFrame, results: pd.DataFrame, seed: int,
         Y = results[out].to_numpy(float)
         if not np.all(np.isfinite(Y)):
             raise ValueError(f"{out}: {int((~np.isfinite(Y)).sum())} Morris runs gave no value")
-        Si = morris.analyze(problem(names), X, Y, num_levels=levels, seed=seed,
-                            print_to_console=False)
+        Si = morris.analyze(
+            problem(names), X, Y, num_levels=levels, seed=seed, print_to_console=False
+        )
         order = np.argsort(-np.asarray(Si["mu_star"]))
         rank = np.empty(len(names), int)
         rank[order] = np.arange(1, len(names) + 1)
         for i, n in enumerate(names):
-            rows.append({"output": out, "unknown": n, "mu_star": float(Si["mu_star"][i]),
-                         "mu": float(Si["mu"][i]), "sigma": float(Si["sigma"][i]),
-                         "mu_star_conf": float(Si["mu_star_conf"][i]), "rank": int(rank[i])})
+            rows.append(
+                {
+                    "output": out,
+                    "unknown": n,
+                    "mu_star": float(Si["mu_star"][i]),
+                    "mu": float(Si["mu"][i]),
+                    "sigma": float(Si["sigma"][i]),
+                    "mu_star_conf": float(Si["mu_star_conf"][i]),
+                    "rank": int(rank[i]),
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -157,8 +204,12 @@ def calibration_grid(name: str, points: int) -> np.ndarray:
     return np.unique(np.append(u.from_unit(np.linspace(0, 1, points)), u.default))
 
 
-def calibrate(values: np.ndarray, speeds_cm_s: np.ndarray, name: str,
-              target_cm_s: float = PAPER_FLAT_SPEED_CM_S) -> tuple[float, bool]:
+def calibrate(
+    values: np.ndarray,
+    speeds_cm_s: np.ndarray,
+    name: str,
+    target_cm_s: float = PAPER_FLAT_SPEED_CM_S,
+) -> tuple[float, bool]:
     """(value, bracketed): where the speed curve over the grid ``values`` crosses
     ``target_cm_s`` (linear interpolation between the first bracketing pair, on the log
     scale for log unknowns), else the grid value whose speed is closest to it."""
@@ -180,9 +231,12 @@ def calibrate(values: np.ndarray, speeds_cm_s: np.ndarray, name: str,
     return float(x[np.argmin(np.abs(v - target_cm_s))]), False
 
 
-def prediction_configs(base: walking.WalkConfig, calibrated: dict[str, float],
-                       periods_s: tuple[float, ...], sand_period_s: float = 0.3
-                       ) -> dict[str, walking.WalkConfig]:
+def prediction_configs(
+    base: walking.WalkConfig,
+    calibrated: dict[str, float],
+    periods_s: tuple[float, ...],
+    sand_period_s: float = 0.3,
+) -> dict[str, walking.WalkConfig]:
     """The runs that predict the other paper numbers at the calibrated unknowns: flat at each
     period of ``periods_s``; flat and sand at the paper's sand period; sand at the ends of the
     sand scale's range."""
@@ -235,8 +289,15 @@ class Identification:
         return self.predictions.loc[f"flat T={self.base_period_s:g}"]
 
 
-def run(base: walking.WalkConfig, r: int, points: int, periods_s: tuple[float, ...],
-        seed: int, n_fit: int = 2, progress: bool = True) -> Identification:
+def run(
+    base: walking.WalkConfig,
+    r: int,
+    points: int,
+    periods_s: tuple[float, ...],
+    seed: int,
+    n_fit: int = 2,
+    progress: bool = True,
+) -> Identification:
     """Morris screening of :data:`FLAT_UNKNOWNS` on ``base`` (the flat walk); then a
     coordinate search on 7.78 cm/s: a ``points`` grid of the unknown with the largest mu_star
     on the mean speed (the others at their defaults), fitted; if the paper's speed is not
@@ -246,8 +307,10 @@ def run(base: walking.WalkConfig, r: int, points: int, periods_s: tuple[float, .
     if base.floor != "flat":
         raise ValueError(f"base.floor={base.floor!r}: the unknowns are identified on the flat walk")
     design = morris_design(r, seed)
-    cfgs = {f"morris {i:03d}": with_unknowns(base, row[list(FLAT_UNKNOWNS)].to_dict())
-            for i, row in design.iterrows()}
+    cfgs = {
+        f"morris {i:03d}": with_unknowns(base, row[list(FLAT_UNKNOWNS)].to_dict())
+        for i, row in design.iterrows()
+    }
     morris_runs = walking.sweep_runs("biped_morris", cfgs, seed=seed, progress=progress)
     indices = morris_indices(design, morris_runs, seed)
     values, grids, grid_runs, reached = {}, {}, {}, False
@@ -257,13 +320,26 @@ def run(base: walking.WalkConfig, r: int, points: int, periods_s: tuple[float, .
         runs = walking.sweep_runs(
             f"biped_calibration_{name}",
             {f"{name}={v:.6g}": with_unknowns(fixed, {name: v}) for v in grid},
-            seed=seed, progress=progress)
+            seed=seed,
+            progress=progress,
+        )
         values[name], reached = calibrate(grid, runs["mean_speed_cm_s"].to_numpy(), name)
         grids[name], grid_runs[name] = grid, runs
         if reached:
             break
     periods = tuple(sorted(set(periods_s) | {base.period_s}))
-    preds = walking.sweep_runs("biped_predictions", prediction_configs(base, values, periods),
-                               seed=seed, progress=progress).set_index("label")
-    return Identification(design, morris_runs, indices, values, grids, grid_runs, reached,
-                          preds, periods, base_period_s=base.period_s)
+    preds = walking.sweep_runs(
+        "biped_predictions", prediction_configs(base, values, periods), seed=seed, progress=progress
+    ).set_index("label")
+    return Identification(
+        design,
+        morris_runs,
+        indices,
+        values,
+        grids,
+        grid_runs,
+        reached,
+        preds,
+        periods,
+        base_period_s=base.period_s,
+    )

@@ -3,13 +3,15 @@
 ``runs`` map a run's name to a :class:`octolib.biped.walking.WalkRun`, ``M`` is the table of
 :func:`octolib.biped.walking.metrics` with one row per run; lengths are plotted in cm.
 """
+
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from octolib.biped import twin as biped, walking
+from octolib.biped import twin as biped
+from octolib.biped import walking
 from octolib.core.plots import COLORS
 
 CABLE_CODES = {"O": 0, "f": 1, "F": 2, "b": 3, "B": 4}
@@ -20,9 +22,10 @@ def gait_tables(tables: dict[str, pd.DataFrame]) -> plt.Figure:
     fig, axes = plt.subplots(1, len(tables), figsize=(3.2 * len(tables) + 1, 2.6))
     axes = np.atleast_1d(axes)
     half = [plt.matplotlib.colors.to_rgba(COLORS[c], 0.45) for c in ("cable1", "cable2")]
-    cmap = plt.matplotlib.colors.ListedColormap(["#dddddd", half[0], COLORS["cable1"], half[1],
-                                                 COLORS["cable2"]])
-    for ax, (name, df) in zip(axes, tables.items()):
+    cmap = plt.matplotlib.colors.ListedColormap(
+        ["#dddddd", half[0], COLORS["cable1"], half[1], COLORS["cable2"]]
+    )
+    for ax, (name, df) in zip(axes, tables.items(), strict=False):
         codes = df.apply(lambda col: col.map(CABLE_CODES)).to_numpy(dtype=float)
         ax.imshow(codes, cmap=cmap, vmin=0, vmax=len(CABLE_CODES) - 1, aspect="auto")
         for i in range(df.shape[0]):
@@ -38,27 +41,38 @@ def gait_tables(tables: dict[str, pd.DataFrame]) -> plt.Figure:
     return fig
 
 
-def com_trajectory(runs: dict, periods_s: dict[str, float], M: pd.DataFrame,
-                   keys: tuple[str, ...] = ("flat", "sand")) -> plt.Figure:
+def com_trajectory(
+    runs: dict,
+    periods_s: dict[str, float],
+    M: pd.DataFrame,
+    keys: tuple[str, ...] = ("flat", "sand"),
+) -> plt.Figure:
     """CoM height change against forward displacement, one panel per run."""
     fig, axes = plt.subplots(len(keys), 1, figsize=(7, 5), sharex=False)
-    for ax, key in zip(axes, keys):
+    for ax, key in zip(axes, keys, strict=False):
         f = runs[key].frame
-        ax.plot((f.x_m - f.x_m.iloc[0]) * 100, (f.z_m - f.z_m.iloc[0]) * 100, color=COLORS["soft"],
-                lw=1.2)
+        ax.plot(
+            (f.x_m - f.x_m.iloc[0]) * 100,
+            (f.z_m - f.z_m.iloc[0]) * 100,
+            color=COLORS["soft"],
+            lw=1.2,
+        )
         ax.set_xlabel("forward CoM displacement x (cm)")
         ax.set_ylabel("CoM height change z (cm)")
-        ax.set_title(f"{key}, T = {periods_s[key]} s: {M.loc[key, 'distance_per_cycle_cm']:.2f} cm "
-                     f"per cycle, {M.loc[key, 'com_fluctuation_cm']:.2f} cm peak-to-peak")
+        ax.set_title(
+            f"{key}, T = {periods_s[key]} s: {M.loc[key, 'distance_per_cycle_cm']:.2f} cm "
+            f"per cycle, {M.loc[key, 'com_fluctuation_cm']:.2f} cm peak-to-peak"
+        )
     fig.tight_layout()
     return fig
 
 
-def velocity(runs: dict, cycles: dict[str, int], M: pd.DataFrame,
-             keys: tuple[str, ...] = ("flat", "sand")) -> plt.Figure:
+def velocity(
+    runs: dict, cycles: dict[str, int], M: pd.DataFrame, keys: tuple[str, ...] = ("flat", "sand")
+) -> plt.Figure:
     """Smoothed horizontal and vertical CoM velocity over time, cycles marked."""
     fig, axes = plt.subplots(len(keys), 1, figsize=(7, 5), sharex=False)
-    for ax, key in zip(axes, keys):
+    for ax, key in zip(axes, keys, strict=False):
         f = runs[key].frame
         v = walking.smoothed_velocity_m_s(f.t_s.to_numpy(), f[["x_m", "y_m", "z_m"]].to_numpy())
         ax.plot(f.t_s, v[:, 0] * 100, color=COLORS["cable1"], label="horizontal (x)")
@@ -67,8 +81,10 @@ def velocity(runs: dict, cycles: dict[str, int], M: pd.DataFrame,
             ax.axvline(k * runs[key].cycle_s, color="0.7", lw=0.6)
         ax.set_xlabel("time since the gait started (s); grey lines: cycles")
         ax.set_ylabel("CoM velocity (cm/s)")
-        ax.set_title(f"{key}: mean {M.loc[key, 'mean_speed_cm_s']:.2f} cm/s, smoothed max "
-                     f"{M.loc[key, 'max_speed_cm_s']:.2f} cm/s")
+        ax.set_title(
+            f"{key}: mean {M.loc[key, 'mean_speed_cm_s']:.2f} cm/s, smoothed max "
+            f"{M.loc[key, 'max_speed_cm_s']:.2f} cm/s"
+        )
     # one legend below the panels, clear of the curves
     handles, labels = axes[0].get_legend_handles_labels()
     fig.tight_layout(rect=(0, 0.06, 1, 1))
@@ -80,16 +96,31 @@ def turns_top(runs: dict, M: pd.DataFrame) -> plt.Figure:
     """CoM paths of the straight and turning gaits in the tank, headings as arrows."""
     fig, ax = plt.subplots(figsize=(7, 4.2))
     L, W = biped.TANK_M[:2]
-    ax.add_patch(plt.Rectangle((-L / 2 * 100, -W / 2 * 100), L * 100, W * 100, fill=False,
-                               color="0.4"))
-    for key, color in (("flat", COLORS["soft"]), ("left", COLORS["cable2"]),
-                       ("right", COLORS["rigid"])):
+    ax.add_patch(
+        plt.Rectangle((-L / 2 * 100, -W / 2 * 100), L * 100, W * 100, fill=False, color="0.4")
+    )
+    for key, color in (
+        ("flat", COLORS["soft"]),
+        ("left", COLORS["cable2"]),
+        ("right", COLORS["rigid"]),
+    ):
         f = runs[key].frame
-        ax.plot(f.x_m * 100, f.y_m * 100, color=color,
-                label=f"{key}: {M.loc[key, 'heading_deg_per_cycle']:+.1f} deg/cycle")
+        ax.plot(
+            f.x_m * 100,
+            f.y_m * 100,
+            color=color,
+            label=f"{key}: {M.loc[key, 'heading_deg_per_cycle']:+.1f} deg/cycle",
+        )
         step = max(1, len(f) // 8)
-        ax.quiver(f.x_m[::step] * 100, f.y_m[::step] * 100, np.cos(f.yaw_rad[::step]),
-                  np.sin(f.yaw_rad[::step]), color=color, scale=25, width=0.004)
+        ax.quiver(
+            f.x_m[::step] * 100,
+            f.y_m[::step] * 100,
+            np.cos(f.yaw_rad[::step]),
+            np.sin(f.yaw_rad[::step]),
+            color=color,
+            scale=25,
+            width=0.004,
+        )
     ax.set_aspect("equal")
     ax.set_xlabel("x (cm), tank length")
     ax.set_ylabel("y (cm), left")
@@ -113,12 +144,25 @@ def scale_bar(ax: plt.Axes, px_per_m: float, length_m: float = 0.05, color: str 
     h, w = ax.get_images()[0].get_array().shape[:2]
     x0, y0, n = 0.05 * w, 0.92 * h, length_m * px_per_m
     ax.plot([x0, x0 + n], [y0, y0], color=color, lw=3, solid_capstyle="butt")
-    ax.text(x0 + n / 2, y0 - 0.03 * h, f"{100 * length_m:g} cm", color=color, ha="center",
-            va="bottom", fontsize=8)
+    ax.text(
+        x0 + n / 2,
+        y0 - 0.03 * h,
+        f"{100 * length_m:g} cm",
+        color=color,
+        ha="center",
+        va="bottom",
+        fontsize=8,
+    )
 
 
-def frame_strip(images: list[np.ndarray], times_s: list[float], t0_s: float, period_s: float,
-                name: str, px_per_m: float | None = None) -> plt.Figure:
+def frame_strip(
+    images: list[np.ndarray],
+    times_s: list[float],
+    t0_s: float,
+    period_s: float,
+    name: str,
+    px_per_m: float | None = None,
+) -> plt.Figure:
     """Rendered frames of one gait cycle in two rows, each titled with its time into the cycle
     and the action then commanded (1-4); with ``px_per_m`` (:func:`camera_px_per_m`) each
     frame gets a 5 cm scale bar, true in the robot's plane."""
@@ -126,17 +170,21 @@ def frame_strip(images: list[np.ndarray], times_s: list[float], t0_s: float, per
     ncol = int(np.ceil(n / 2)) if n > 3 else n
     nrow = int(np.ceil(n / ncol))
     h, w = images[0].shape[:2]
-    fig, axes = plt.subplots(nrow, ncol, figsize=(3.3 * ncol, 3.3 * ncol * h / w * nrow / ncol + 0.8),
-                             squeeze=False)
+    fig, axes = plt.subplots(
+        nrow, ncol, figsize=(3.3 * ncol, 3.3 * ncol * h / w * nrow / ncol + 0.8), squeeze=False
+    )
     for ax in axes.ravel():
         ax.axis("off")
-    for ax, img, t in zip(axes.ravel(), images, times_s):
+    for ax, img, t in zip(axes.ravel(), images, times_s, strict=False):
         ax.imshow(img)
-        ax.set_title(f"{t - t0_s:.2f} s into the cycle, action {int((t - t0_s) // period_s) + 1}",
-                     fontsize=9)
+        ax.set_title(
+            f"{t - t0_s:.2f} s into the cycle, action {int((t - t0_s) // period_s) + 1}", fontsize=9
+        )
         if px_per_m:
             scale_bar(ax, px_per_m)
-    fig.suptitle(f"Straight walk on the {name} floor: one gait cycle (4 actions of T = {period_s} s)")
+    fig.suptitle(
+        f"Straight walk on the {name} floor: one gait cycle (4 actions of T = {period_s} s)"
+    )
     fig.tight_layout()
     return fig
 
@@ -158,21 +206,37 @@ def identification(ident) -> plt.Figure:
     for k, out in enumerate(outs):
         g = idx[idx.output == out].set_index("unknown").loc[names]
         scale = max(g["mu_star"].max(), 1e-12)
-        ax.bar(np.arange(len(names)) + (k - (len(outs) - 1) / 2) * w, g["mu_star"] / scale, w,
-               yerr=g["mu_star_conf"] / scale, capsize=2, label=out)
-    ax.set_xticks(range(len(names)), [n_.replace("_", " ") for n_ in names], fontsize=7, rotation=15)
+        ax.bar(
+            np.arange(len(names)) + (k - (len(outs) - 1) / 2) * w,
+            g["mu_star"] / scale,
+            w,
+            yerr=g["mu_star_conf"] / scale,
+            capsize=2,
+            label=out,
+        )
+    ax.set_xticks(
+        range(len(names)), [n_.replace("_", " ") for n_ in names], fontsize=7, rotation=15
+    )
     ax.set(ylabel="mu* / largest mu* of that output", title="Morris screening (flat walk)")
     ax.legend(fontsize=7)
-    for ax2, (name, value) in zip(axes[1:], ident.values.items()):
+    for ax2, (name, value) in zip(axes[1:], ident.values.items(), strict=False):
         u = identify.UNKNOWNS[name]
-        ax2.plot(ident.grids[name], ident.grid_runs[name]["mean_speed_cm_s"], "o-",
-                 color=COLORS["soft"], label="twin")
+        ax2.plot(
+            ident.grids[name],
+            ident.grid_runs[name]["mean_speed_cm_s"],
+            "o-",
+            color=COLORS["soft"],
+            label="twin",
+        )
         ax2.axhline(ident.target_cm_s, color="k", ls="--", lw=1, label="paper 7.78 cm/s")
         ax2.axvline(value, color=COLORS["rigid"], lw=1, label=f"fitted {value:.3g}")
         if u.log:
             ax2.set_xscale("log")
-        ax2.set(xlabel=f"{name} ({u.unit})", ylabel="flat mean speed (cm/s)",
-                title=f"Calibration on the flat speed: {name}")
+        ax2.set(
+            xlabel=f"{name} ({u.unit})",
+            ylabel="flat mean speed (cm/s)",
+            title=f"Calibration on the flat speed: {name}",
+        )
         ax2.legend(fontsize=7)
     fig.tight_layout()
     return fig

@@ -88,6 +88,7 @@ the sand can stop within the step ends it at a small velocity of its own sign in
 reversing (tests: a 3 g ball at dt = 5 ms .. 1 s). ``SandFeet(implicit=False)`` keeps the
 explicit force for comparison.
 """
+
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
@@ -100,11 +101,11 @@ A = {(0, 0): 0.206, (1, 0): 0.169}
 B = {(1, 1): 0.212, (0, 1): 0.358, (-1, 1): 0.055}
 C = {(1, 1): -0.124, (0, 1): 0.253, (-1, 1): 0.007}
 D = {(1, 0): 0.088}
-ZETA_DRY_N_CM3 = 0.8          # assumed dry-sand scale (see the module docstring)
+ZETA_DRY_N_CM3 = 0.8  # assumed dry-sand scale (see the module docstring)
 GRAIN_DENSITY_KG_M3 = 2650.0  # quartz
-V0_M_S = 0.005                # speed over which the rate-free RFT force fades in
-FD_STEP = 0.02                # finite-difference step of the Newton Jacobian, in units of v0
-NEWTON_TOL = 1e-2             # velocity residual of the implicit solve, in units of v0
+V0_M_S = 0.005  # speed over which the rate-free RFT force fades in
+FD_STEP = 0.02  # finite-difference step of the Newton Jacobian, in units of v0
+NEWTON_TOL = 1e-2  # velocity residual of the implicit solve, in units of v0
 NEWTON_MAX_ITER = 16
 NEWTON_HALVINGS = 6
 
@@ -130,9 +131,9 @@ def alpha_generic(beta: np.ndarray, gamma: np.ndarray) -> tuple[np.ndarray, np.n
 
 def _series(c2b, s2b, cg, sg):
     """:func:`alpha_generic` from cos/sin of 2 beta and of gamma (no trigonometric calls)."""
-    cp, sp = c2b * cg - s2b * sg, s2b * cg + c2b * sg      # 2 beta + gamma
-    cm, sm = c2b * cg + s2b * sg, c2b * sg - s2b * cg      # -2 beta + gamma
-    az = (A[(0, 0)] + A[(1, 0)] * c2b + B[(1, 1)] * sp + B[(0, 1)] * sg + B[(-1, 1)] * sm)
+    cp, sp = c2b * cg - s2b * sg, s2b * cg + c2b * sg  # 2 beta + gamma
+    cm, sm = c2b * cg + s2b * sg, c2b * sg - s2b * cg  # -2 beta + gamma
+    az = A[(0, 0)] + A[(1, 0)] * c2b + B[(1, 1)] * sp + B[(0, 1)] * sg + B[(-1, 1)] * sm
     ax = C[(1, 1)] * cp + C[(0, 1)] * cg + C[(-1, 1)] * cm + D[(1, 0)] * s2b
     return ax, az
 
@@ -153,8 +154,10 @@ class SandMedium:
         if not (self.zeta_dry_n_cm3 > 0 and self.scale >= 0 and self.v0_m_s > 0):
             raise ValueError(f"sand medium {self}: zeta and v0 must be > 0, scale >= 0")
         if not self.grain_density_kg_m3 > self.water_density_kg_m3:
-            raise ValueError(f"grain density {self.grain_density_kg_m3} kg/m^3 must exceed the "
-                             f"water's {self.water_density_kg_m3} (the sand would float)")
+            raise ValueError(
+                f"grain density {self.grain_density_kg_m3} kg/m^3 must exceed the "
+                f"water's {self.water_density_kg_m3} (the sand would float)"
+            )
 
     @property
     def buoyancy_factor(self) -> float:
@@ -183,9 +186,15 @@ def leading_share(cos_nv: np.ndarray, cap_sin: float) -> np.ndarray:
     return 0.5 + (np.arcsin(x) + x * np.sqrt(1 - x * x)) / np.pi
 
 
-def element_forces(normal: np.ndarray, velocity: np.ndarray, depth_m: np.ndarray,
-                   area_m2: np.ndarray, medium: SandMedium, fade: bool = True,
-                   cap_sin: float = 0.0) -> np.ndarray:
+def element_forces(
+    normal: np.ndarray,
+    velocity: np.ndarray,
+    depth_m: np.ndarray,
+    area_m2: np.ndarray,
+    medium: SandMedium,
+    fade: bool = True,
+    cap_sin: float = 0.0,
+) -> np.ndarray:
     """RFT force (N) on plate elements, shape (n, 3) world (z up).
 
     ``normal`` (n, 3) outward unit normals; ``velocity`` (n, 3) m/s; ``depth_m`` (n,) below
@@ -200,8 +209,9 @@ def element_forces(normal: np.ndarray, velocity: np.ndarray, depth_m: np.ndarray
     return _rft_rows(n, v, scale, medium.v0_m_s if fade else 0.0, cap_sin)
 
 
-def _rft_rows(n: np.ndarray, v: np.ndarray, scale_n: np.ndarray, v0_m_s: float,
-              cap_sin: float) -> np.ndarray:
+def _rft_rows(
+    n: np.ndarray, v: np.ndarray, scale_n: np.ndarray, v0_m_s: float, cap_sin: float
+) -> np.ndarray:
     """:func:`element_forces` on prepared rows: ``scale_n`` (n,) = zeta depth area (N; 0 out
     of the sand), ``v0_m_s`` the fade speed (0: no fade). No masking: trailing, resting and
     dry rows get exactly zero."""
@@ -213,7 +223,7 @@ def _rft_rows(n: np.ndarray, v: np.ndarray, scale_n: np.ndarray, v0_m_s: float,
     nv = n[:, 0] * vx + n[:, 1] * vy + n[:, 2] * vz
     share = leading_share(nv * inv_speed, cap_sin) * moving
     vertical = vh <= 1e-9 * speed
-    if vertical.any():   # straight up or down: the normal's horizontal part sets the plane
+    if vertical.any():  # straight up or down: the normal's horizontal part sets the plane
         nh_len = np.hypot(n[:, 0], n[:, 1])
         flat = nh_len <= 1e-12
         vx = np.where(vertical, np.where(flat, 1.0, n[:, 0]), vx)
@@ -225,11 +235,11 @@ def _rft_rows(n: np.ndarray, v: np.ndarray, scale_n: np.ndarray, v0_m_s: float,
     ex, ey = vx * inv_vh, vy * inv_vh
     n_h = n[:, 0] * ex + n[:, 1] * ey
     n_z = n[:, 2]
-    inplane2 = n_h ** 2 + n_z ** 2
+    inplane2 = n_h**2 + n_z**2
     inv_in2 = 1.0 / np.maximum(inplane2, 1e-300)
     # beta = atan2(n_h, -n_z) folded into [-pi/2, pi/2] and gamma = atan2(-v_z, v_h); the
     # series needs only cos/sin of 2 beta (blind to the fold) and of gamma
-    c2b = (n_z ** 2 - n_h ** 2) * inv_in2
+    c2b = (n_z**2 - n_h**2) * inv_in2
     s2b = -2 * n_h * n_z * inv_in2
     cg, sg = vh * inv_speed, -v[:, 2] * inv_speed
     ax, az = _series(c2b, s2b, cg, sg)
@@ -253,8 +263,8 @@ def sphere_elements(n: int = 48) -> tuple[np.ndarray, float]:
     if n not in _ELEMENTS:
         k = np.arange(n) + 0.5
         z = 1 - 2 * k / n
-        r = np.sqrt(1 - z ** 2)
-        phi = np.pi * (1 + 5 ** 0.5) * k
+        r = np.sqrt(1 - z**2)
+        phi = np.pi * (1 + 5**0.5) * k
         _ELEMENTS[n] = np.column_stack([r * np.cos(phi), r * np.sin(phi), z])
         _ELEMENTS[n].flags.writeable = False
     return _ELEMENTS[n], 1.0 / n
@@ -267,9 +277,17 @@ def element_cap_sin(n: int) -> float:
     return float(np.sqrt(1 - c * c))
 
 
-def sphere_force(center_m: np.ndarray, radius_m: float, lin_vel: np.ndarray, ang_vel: np.ndarray,
-                 surface_z_m: float, medium: SandMedium, n: int = 48, fade: bool = True,
-                 smooth_lead: bool = True) -> tuple[np.ndarray, np.ndarray]:
+def sphere_force(
+    center_m: np.ndarray,
+    radius_m: float,
+    lin_vel: np.ndarray,
+    ang_vel: np.ndarray,
+    surface_z_m: float,
+    medium: SandMedium,
+    n: int = 48,
+    fade: bool = True,
+    smooth_lead: bool = True,
+) -> tuple[np.ndarray, np.ndarray]:
     """(force (3,) N, torque (3,) N m about ``center_m``) of RFT on a sphere foot.
     ``smooth_lead`` counts each element by its :func:`leading_share` (continuous in the
     velocity's direction); ``False`` is the sharp leading-side switch."""
@@ -281,14 +299,29 @@ def sphere_force(center_m: np.ndarray, radius_m: float, lin_vel: np.ndarray, ang
         return np.zeros(3), np.zeros(3)
     rel, depth, nrm = rel[sub], depth[sub], normals[sub]
     w = np.asarray(ang_vel, float)
-    vel = np.asarray(lin_vel, float) + np.column_stack([
-        w[1] * rel[:, 2] - w[2] * rel[:, 1], w[2] * rel[:, 0] - w[0] * rel[:, 2],
-        w[0] * rel[:, 1] - w[1] * rel[:, 0]])
-    f = element_forces(nrm, vel, depth, 4 * np.pi * radius_m ** 2 * share, medium, fade,
-                       element_cap_sin(n) if smooth_lead else 0.0)
-    tau = np.array([(rel[:, 1] * f[:, 2] - rel[:, 2] * f[:, 1]).sum(),
-                    (rel[:, 2] * f[:, 0] - rel[:, 0] * f[:, 2]).sum(),
-                    (rel[:, 0] * f[:, 1] - rel[:, 1] * f[:, 0]).sum()])
+    vel = np.asarray(lin_vel, float) + np.column_stack(
+        [
+            w[1] * rel[:, 2] - w[2] * rel[:, 1],
+            w[2] * rel[:, 0] - w[0] * rel[:, 2],
+            w[0] * rel[:, 1] - w[1] * rel[:, 0],
+        ]
+    )
+    f = element_forces(
+        nrm,
+        vel,
+        depth,
+        4 * np.pi * radius_m**2 * share,
+        medium,
+        fade,
+        element_cap_sin(n) if smooth_lead else 0.0,
+    )
+    tau = np.array(
+        [
+            (rel[:, 1] * f[:, 2] - rel[:, 2] * f[:, 1]).sum(),
+            (rel[:, 2] * f[:, 0] - rel[:, 0] * f[:, 2]).sum(),
+            (rel[:, 0] * f[:, 1] - rel[:, 1] * f[:, 0]).sum(),
+        ]
+    )
     return f.sum(axis=0), tau
 
 
@@ -322,33 +355,46 @@ class SandFeet:
     see the module docstring); ``implicit=False`` is the explicit force from the velocity at
     the start of the step (kept to show the difference; it does not converge in ``dt``)."""
 
-    def __init__(self, model: mujoco.MjModel, foot_geoms: list[int], surface_z_m: float,
-                 medium: SandMedium, n: int = 48, implicit: bool = True):
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        foot_geoms: list[int],
+        surface_z_m: float,
+        medium: SandMedium,
+        n: int = 48,
+        implicit: bool = True,
+    ):
         self.model, self.geoms = model, [int(g) for g in foot_geoms]
         self.bodies = [int(model.geom_bodyid[g]) for g in self.geoms]
         self.radii = [float(model.geom_size[g, 0]) for g in self.geoms]
         self.surface_z_m, self.medium, self.n = float(surface_z_m), medium, n
         self.implicit = bool(implicit)
-        if self.implicit and model.opt.integrator not in (mujoco.mjtIntegrator.mjINT_EULER,
-                                                         mujoco.mjtIntegrator.mjINT_IMPLICITFAST):
-            raise ValueError(f"integrator {model.opt.integrator}: the implicit sand force "
-                             "models Euler or implicitfast (damping implicit, M + dt D)")
+        if self.implicit and model.opt.integrator not in (
+            mujoco.mjtIntegrator.mjINT_EULER,
+            mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+        ):
+            raise ValueError(
+                f"integrator {model.opt.integrator}: the implicit sand force "
+                "models Euler or implicitfast (damping implicit, M + dt D)"
+            )
         self._vel = np.zeros(6)
-        self._diag = model.M_rowadr + model.M_rownnz - 1    # diagonal of the sparse M (CSR)
-        if self.implicit:   # the layout :meth:`mobility` relies on (rows end at the diagonal)
+        self._diag = model.M_rowadr + model.M_rownnz - 1  # diagonal of the sparse M (CSR)
+        if self.implicit:  # the layout :meth:`mobility` relies on (rows end at the diagonal)
             d = mujoco.MjData(model)
             mujoco.mj_forward(model, d)
             full = np.zeros((model.nv, model.nv))
             mujoco.mj_fullM(model, d, full)
             if not np.array_equal(d.M[self._diag], np.diag(full)):
-                raise RuntimeError("MuJoCo's sparse inertia layout is not the one expected "
-                                   "(row ends at the diagonal); the implicit sand force needs it")
+                raise RuntimeError(
+                    "MuJoCo's sparse inertia layout is not the one expected "
+                    "(row ends at the diagonal); the implicit sand force needs it"
+                )
         self._jac = np.zeros((3, model.nv))
         self.last_force_n = np.zeros((len(self.geoms), 3))
-        self.last_iterations = 0          # Newton iterations of the last implicit solve
-        self.last_residual_m_s = 0.0      # its velocity residual (max norm)
-        self._last_u = None               # (time, feet, u, C, F) of the last solve: a warm start
-        self._layout = None               # rows of the last solve (reused while the same)
+        self.last_iterations = 0  # Newton iterations of the last implicit solve
+        self.last_residual_m_s = 0.0  # its velocity residual (max norm)
+        self._last_u = None  # (time, feet, u, C, F) of the last solve: a warm start
+        self._layout = None  # rows of the last solve (reused while the same)
 
     def apply(self, data: mujoco.MjData) -> None:
         """Set the feet's external forces (call after ``mj_step1``, before ``mj_step2``).
@@ -356,28 +402,38 @@ class SandFeet:
         Explicit: from the positions and velocities at the start of the step. Implicit: from
         the positions at the start and the velocities at the end of the step."""
         wet = []
-        lowest = sphere_elements(self.n)[0][:, 2].min()     # the lowest element's normal z
-        for i, (g, b, r) in enumerate(zip(self.geoms, self.bodies, self.radii)):
+        lowest = sphere_elements(self.n)[0][:, 2].min()  # the lowest element's normal z
+        for i, (g, b, r) in enumerate(zip(self.geoms, self.bodies, self.radii, strict=False)):
             data.xfrc_applied[b] = 0.0
             self.last_force_n[i] = 0.0
-            if data.geom_xpos[g][2] + r * lowest < self.surface_z_m:   # an element is under
+            if data.geom_xpos[g][2] + r * lowest < self.surface_z_m:  # an element is under
                 wet.append(i)
         self.last_iterations, self.last_residual_m_s = 0, 0.0
         if not wet:
             return
         lin, ang = [], []
         for i in wet:
-            mujoco.mj_objectVelocity(self.model, data, mujoco.mjtObj.mjOBJ_GEOM, self.geoms[i],
-                                     self._vel, 0)
+            mujoco.mj_objectVelocity(
+                self.model, data, mujoco.mjtObj.mjOBJ_GEOM, self.geoms[i], self._vel, 0
+            )
             ang.append(self._vel[:3].copy())
             lin.append(self._vel[3:].copy())
         if self.implicit:
-            forces = zip(*self._solve(data, wet, ang))
+            forces = zip(*self._solve(data, wet, ang), strict=False)
         else:
-            forces = (sphere_force(data.geom_xpos[self.geoms[i]], self.radii[i], v, w,
-                                   self.surface_z_m, self.medium, self.n)
-                      for i, v, w in zip(wet, lin, ang))
-        for i, (f, tau) in zip(wet, forces):
+            forces = (
+                sphere_force(
+                    data.geom_xpos[self.geoms[i]],
+                    self.radii[i],
+                    v,
+                    w,
+                    self.surface_z_m,
+                    self.medium,
+                    self.n,
+                )
+                for i, v, w in zip(wet, lin, ang, strict=False)
+            )
+        for i, (f, tau) in zip(wet, forces, strict=False):
             g, b = self.geoms[i], self.bodies[i]
             c = data.geom_xpos[g]
             # about the body's centre of mass, where xfrc_applied acts
@@ -400,7 +456,7 @@ class SandFeet:
         rhs[0] = data.qfrc_smooth + data.qfrc_constraint
         for k, i in enumerate(wet):
             mujoco.mj_jacGeom(m, data, self._jac, None, self.geoms[i])
-            rhs[1 + 3 * k:4 + 3 * k] = self._jac
+            rhs[1 + 3 * k : 4 + 3 * k] = self._jac
         # H^-1 by MuJoCo's sparse factorisation: add dt D to the diagonal of M, factor,
         # solve, then put M and its factor back exactly as mj_step2 expects them
         diag = self._diag
@@ -414,8 +470,9 @@ class SandFeet:
         J = rhs[1:]
         return J @ (data.qvel + dt * X[0]), dt * (J @ X[1:].T)
 
-    def _solve(self, data: mujoco.MjData, wet: list[int], ang: list[np.ndarray]
-               ) -> tuple[np.ndarray, np.ndarray]:
+    def _solve(
+        self, data: mujoco.MjData, wet: list[int], ang: list[np.ndarray]
+    ) -> tuple[np.ndarray, np.ndarray]:
         """(force (k, 3) N, torque (k, 3) N m about the centres) on the feet ``wet`` at the
         end-of-step centre velocities u with ``u = v_free + A F_rft(u)``: damped Newton with a
         finite-difference Jacobian, started from a Newton step off the last step's solution
@@ -426,9 +483,9 @@ class SandFeet:
         normals, share = sphere_elements(self.n)
         cap = element_cap_sin(self.n)
         v0 = self.medium.v0_m_s
-        unit = np.vstack([np.zeros(3), np.eye(3)])                 # (4, 3): u, u + h e_x, ...
+        unit = np.vstack([np.zeros(3), np.eye(3)])  # (4, 3): u, u + h e_x, ...
         rels, subs, scale, spin = [], [], [], []
-        for i, w in zip(wet, ang):
+        for i, w in zip(wet, ang, strict=False):
             r = self.radii[i]
             rel = r * normals
             dep = self.surface_z_m - (float(data.geom_xpos[self.geoms[i]][2]) + rel[:, 2])
@@ -436,7 +493,7 @@ class SandFeet:
             rel = rel[sub]
             rels.append(rel), subs.append(sub)
             spin.append(_cross(w, rel))
-            scale.append(self.medium.zeta_n_m3 * (4 * np.pi * r ** 2 * share) * dep[sub])
+            scale.append(self.medium.zeta_n_m3 * (4 * np.pi * r**2 * share) * dep[sub])
         # rows: probe (u, u + h e_x, u + h e_y, u + h e_z), then foot, then element; the
         # layout changes only when an element enters or leaves the sand
         key = (tuple(wet), b"".join(np.packbits(x).tobytes() for x in subs))
@@ -461,29 +518,31 @@ class SandFeet:
             f = np.add.reduceat(rows, starts, axis=0).reshape(4, k, 3)
             C = np.zeros((3 * k, 3 * k))
             for j in range(k):
-                C[3 * j:3 * j + 3, 3 * j:3 * j + 3] = (f[1:, j] - f[0, j]).T / h[j]
+                C[3 * j : 3 * j + 3, 3 * j : 3 * j + 3] = (f[1:, j] - f[0, j]).T / h[j]
             res = u - v_free - A @ f[0].ravel()
             return res, C, float(np.abs(res).max()), rows, f[0].ravel()
 
         tol = NEWTON_TOL * v0
         u = v_free.copy()
         prev = self._last_u
-        if prev is not None and abs(prev[0] + self.model.opt.timestep - data.time) \
-                < 1e-3 * self.model.opt.timestep:
-            if prev[1] == tuple(wet):   # predictor: a Newton step with the last step's F, C
+        if (
+            prev is not None
+            and abs(prev[0] + self.model.opt.timestep - data.time) < 1e-3 * self.model.opt.timestep
+        ):
+            if prev[1] == tuple(wet):  # predictor: a Newton step with the last step's F, C
                 u_p, C_p, F_p = prev[2:]
                 u = u_p + _solve_small(np.eye(3 * k) - A @ C_p, v_free + A @ F_p - u_p)
-            else:                       # the last end velocity of the feet that were wet
+            else:  # the last end velocity of the feet that were wet
                 for j, i in enumerate(wet):
                     if i in prev[1]:
                         jp = prev[1].index(i)
-                        u[3 * j:3 * j + 3] = prev[2][3 * jp:3 * jp + 3]
+                        u[3 * j : 3 * j + 3] = prev[2][3 * jp : 3 * jp + 3]
         res, C, err, rows, F = evaluate(u)
         it = 0
         while err > tol and it < NEWTON_MAX_ITER:
             it += 1
             du = _solve_small(np.eye(3 * k) - A @ C, -res)
-            for _ in range(NEWTON_HALVINGS + 1):    # backtrack until the residual drops
+            for _ in range(NEWTON_HALVINGS + 1):  # backtrack until the residual drops
                 trial = evaluate(u + du)
                 if trial[2] < err:
                     break
@@ -496,6 +555,6 @@ class SandFeet:
         self._last_u = (float(data.time), tuple(wet), u.copy(), C, F)
         force, torque = np.empty((k, 3)), np.empty((k, 3))
         for j, rel in enumerate(rels):
-            f = rows[starts[j]:starts[j] + len(rel)]            # probe 0 of foot j
+            f = rows[starts[j] : starts[j] + len(rel)]  # probe 0 of foot j
             force[j], torque[j] = f.sum(axis=0), _cross(rel, f).sum(axis=0)
         return force, torque

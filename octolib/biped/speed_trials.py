@@ -20,6 +20,7 @@ Trials run as a sweep (:func:`run_trials`, on the local or the Ray executor of
 against frequency. Frequency is the motion frequency ``f = 1 / T`` (per action, as the paper
 converts it); one gait cycle (four actions) takes ``4 T``.
 """
+
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, replace
@@ -27,7 +28,8 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 import pandas as pd
 
-from octolib.biped import twin as biped, walking
+from octolib.biped import twin as biped
+from octolib.biped import walking
 from octolib.core import stats, sweep
 
 PERIODS_S = tuple(np.round(np.arange(0.3, 1.0001, 0.1), 1).tolist())
@@ -47,38 +49,65 @@ class Perturbation:
         return asdict(self)
 
 
-def trial_config(floor: str, period_s: float, trial: int, seed: int, cycles: int,
-                 base: walking.WalkConfig | None = None,
-                 spread: Perturbation = Perturbation()) -> walking.WalkConfig:
+def trial_config(
+    floor: str,
+    period_s: float,
+    trial: int,
+    seed: int,
+    cycles: int,
+    base: walking.WalkConfig | None = None,
+    spread: Perturbation = Perturbation(),
+) -> walking.WalkConfig:
     """The walking run of one trial; the draw depends only on (seed, floor, T, trial)."""
     base = base or walking.WalkConfig()
-    rng = np.random.default_rng([int(seed), biped.FLOORS.index(floor),
-                                 int(round(period_s * 1000)), int(trial)])
+    rng = np.random.default_rng(
+        [int(seed), biped.FLOORS.index(floor), int(round(period_s * 1000)), int(trial)]
+    )
     lo, hi = spread.friction_range
     return replace(
-        base, floor=floor, period_s=float(period_s), cycles=int(cycles),
+        base,
+        floor=floor,
+        period_s=float(period_s),
+        cycles=int(cycles),
         start_yaw_deg=float(rng.normal(0, spread.yaw_sd_deg)),
         start_x_m=float(base.start_x_m + rng.uniform(-1, 1) * spread.start_x_halfwidth_m),
         friction_scale=float(rng.uniform(lo, hi)),
         pull_offset_mm=tuple(float(v) for v in rng.normal(0, spread.pull_sd_mm, 6)),
-        seed=int(rng.integers(0, 2**31 - 1)))
+        seed=int(rng.integers(0, 2**31 - 1)),
+    )
 
 
 def _one(floor: str, period_s: float, trial: int, cfg: walking.WalkConfig) -> dict:
     run = walking.run_walk(cfg)
-    row = {"floor": floor, "period_s": period_s, "trial": trial, "stable": run.stable,
-           "wall_s": run.wall_s}
+    row = {
+        "floor": floor,
+        "period_s": period_s,
+        "trial": trial,
+        "stable": run.stable,
+        "wall_s": run.wall_s,
+    }
     try:
         m = walking.metrics(run.frame, run.cycle_s, run.stable)
         c = walking.swing_clearance(run.frame, run.cycle_s)
-        row.update(mean_speed_cm_s=m.mean_speed_cm_s, distance_per_cycle_cm=m.distance_per_cycle_cm,
-                   heading_deg_per_cycle=m.heading_deg_per_cycle, max_tilt_deg=m.max_tilt_deg,
-                   late_on_floor_share=c.late_on_floor_share, min_clearance_mm=c.min_clearance_mm,
-                   measured_cycles=walking.whole_cycles(run.frame["t_s"].to_numpy(), run.cycle_s) - 1)
-    except ValueError:          # the run stopped before one whole cycle
-        row.update(mean_speed_cm_s=np.nan, distance_per_cycle_cm=np.nan,
-                   heading_deg_per_cycle=np.nan, max_tilt_deg=float(run.frame["tilt_deg"].max()),
-                   late_on_floor_share=np.nan, min_clearance_mm=np.nan, measured_cycles=0)
+        row.update(
+            mean_speed_cm_s=m.mean_speed_cm_s,
+            distance_per_cycle_cm=m.distance_per_cycle_cm,
+            heading_deg_per_cycle=m.heading_deg_per_cycle,
+            max_tilt_deg=m.max_tilt_deg,
+            late_on_floor_share=c.late_on_floor_share,
+            min_clearance_mm=c.min_clearance_mm,
+            measured_cycles=walking.whole_cycles(run.frame["t_s"].to_numpy(), run.cycle_s) - 1,
+        )
+    except ValueError:  # the run stopped before one whole cycle
+        row.update(
+            mean_speed_cm_s=np.nan,
+            distance_per_cycle_cm=np.nan,
+            heading_deg_per_cycle=np.nan,
+            max_tilt_deg=float(run.frame["tilt_deg"].max()),
+            late_on_floor_share=np.nan,
+            min_clearance_mm=np.nan,
+            measured_cycles=0,
+        )
     row["stable"] = bool(row["stable"] and np.isfinite(row["mean_speed_cm_s"]))
     return row
 
@@ -88,9 +117,17 @@ def _trial_chunk(chunk: sweep.Chunk, shared: None, threads: int) -> pd.DataFrame
     return pd.DataFrame([_one(*job) for job in chunk.items])
 
 
-def run_trials(floors: list[str], periods_s: list[float], trials: int, seed: int, cycles: int,
-               executor: sweep.Executor | None = None, spread: Perturbation = Perturbation(),
-               name: str = "biped_speed_trials", progress: bool = True) -> pd.DataFrame:
+def run_trials(
+    floors: list[str],
+    periods_s: list[float],
+    trials: int,
+    seed: int,
+    cycles: int,
+    executor: sweep.Executor | None = None,
+    spread: Perturbation = Perturbation(),
+    name: str = "biped_speed_trials",
+    progress: bool = True,
+) -> pd.DataFrame:
     """Every (floor, period, trial) run, one trial a chunk of an :mod:`octolib.core.sweep` on
     ``executor`` (default: the current one), resumable and cached as
     ``data/<name>-<hash>.parquet``. One row per trial, in (floor, period, trial) order:
@@ -104,17 +141,28 @@ def run_trials(floors: list[str], periods_s: list[float], trials: int, seed: int
         biped.floor_params(f)
     if trials < 1:
         raise ValueError(f"trials={trials}: need at least one trial")
-    jobs = [(f, float(T), k, trial_config(f, T, k, seed, cycles, spread=spread))
-            for f in floors for T in periods_s for k in range(trials)]
-    config = {"jobs": [walking.cache_config(j[3]) for j in jobs], "spread": spread.as_dict(),
-              "v": 2}
-    sw = sweep.Sweep(name, config, sweep.chunked(jobs, 1, seed), _trial_chunk,
-                     desc=f"walking trials ({len(jobs)})")
+    jobs = [
+        (f, float(T), k, trial_config(f, T, k, seed, cycles, spread=spread))
+        for f in floors
+        for T in periods_s
+        for k in range(trials)
+    ]
+    config = {
+        "jobs": [walking.cache_config(j[3]) for j in jobs],
+        "spread": spread.as_dict(),
+        "v": 2,
+    }
+    sw = sweep.Sweep(
+        name,
+        config,
+        sweep.chunked(jobs, 1, seed),
+        _trial_chunk,
+        desc=f"walking trials ({len(jobs)})",
+    )
     return sweep.run(sw, executor, progress=progress).drop(columns="chunk")
 
 
-def summarize(trials: pd.DataFrame, rule: stats.Rule = "classic", k: float = 3.0
-              ) -> pd.DataFrame:
+def summarize(trials: pd.DataFrame, rule: stats.Rule = "classic", k: float = 3.0) -> pd.DataFrame:
     """Per (floor, period): trials run, stable, kept after the ``rule``, mean and sample
     deviation of the kept speeds (cm/s), the kept trials' mean distance per cycle (cm), and a
     ``flag`` saying why a row has no mean.
@@ -127,12 +175,23 @@ def summarize(trials: pd.DataFrame, rule: stats.Rule = "classic", k: float = 3.0
     rows = []
     for (floor, T), g in trials.groupby(["floor", "period_s"], sort=True):
         if len(g) < MIN_TRIALS:
-            raise ValueError(f"{floor} T={T} s has {len(g)} trials; the 3-sigma rule needs "
-                             f"at least {MIN_TRIALS}")
+            raise ValueError(
+                f"{floor} T={T} s has {len(g)} trials; the 3-sigma rule needs at least {MIN_TRIALS}"
+            )
         ok = g[g["stable"] & np.isfinite(g["mean_speed_cm_s"])]
-        row = {"floor": floor, "period_s": T, "frequency_hz": 1.0 / T, "trials": len(g),
-               "stable": len(ok), "kept": 0, "removed": 0, "mean_speed_cm_s": np.nan,
-               "std_speed_cm_s": np.nan, "mean_distance_per_cycle_cm": np.nan, "flag": ""}
+        row = {
+            "floor": floor,
+            "period_s": T,
+            "frequency_hz": 1.0 / T,
+            "trials": len(g),
+            "stable": len(ok),
+            "kept": 0,
+            "removed": 0,
+            "mean_speed_cm_s": np.nan,
+            "std_speed_cm_s": np.nan,
+            "mean_distance_per_cycle_cm": np.nan,
+            "flag": "",
+        }
         if len(ok) == 0:
             row["flag"] = "all trials unstable"
         elif len(ok) < MIN_TRIALS:
@@ -140,12 +199,18 @@ def summarize(trials: pd.DataFrame, rule: stats.Rule = "classic", k: float = 3.0
         else:
             res = stats.three_sigma(ok["mean_speed_cm_s"].to_numpy(), rule=rule, k=k)
             kept = ok["mean_speed_cm_s"].to_numpy()[res.keep]
-            dist = (ok["distance_per_cycle_cm"].to_numpy()[res.keep]
-                    if "distance_per_cycle_cm" in ok else np.full(int(res.keep.sum()), np.nan))
-            row.update(kept=int(res.keep.sum()), removed=res.removed,
-                       mean_speed_cm_s=float(kept.mean()),
-                       mean_distance_per_cycle_cm=float(dist.mean()),
-                       std_speed_cm_s=float(kept.std(ddof=1)) if len(kept) > 1 else np.nan)
+            dist = (
+                ok["distance_per_cycle_cm"].to_numpy()[res.keep]
+                if "distance_per_cycle_cm" in ok
+                else np.full(int(res.keep.sum()), np.nan)
+            )
+            row.update(
+                kept=int(res.keep.sum()),
+                removed=res.removed,
+                mean_speed_cm_s=float(kept.mean()),
+                mean_distance_per_cycle_cm=float(dist.mean()),
+                std_speed_cm_s=float(kept.std(ddof=1)) if len(kept) > 1 else np.nan,
+            )
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -176,7 +241,7 @@ def fit_line(freq_hz: np.ndarray, speed_cm_s: np.ndarray, through_origin: bool) 
         slope, icpt = (float(c) for c in np.polyfit(f, v, 1))
     res = v - (slope * f + icpt)
     ss_tot = float(((v - v.mean()) ** 2).sum())
-    r2 = 1 - float((res ** 2).sum()) / ss_tot if ss_tot > 0 else float("nan")
+    r2 = 1 - float((res**2).sum()) / ss_tot if ss_tot > 0 else float("nan")
     return LineFit(slope, icpt, r2, through_origin, len(f))
 
 
@@ -197,11 +262,14 @@ def speed_trend(trials: pd.DataFrame, floor: str) -> Trend:
     trials. ``ValueError`` with fewer than 3 periods or 4 trials (no test is possible)."""
     from scipy.stats import spearmanr
 
-    g = trials[(trials["floor"] == floor) & trials["stable"]
-               & np.isfinite(trials["mean_speed_cm_s"])]
+    g = trials[
+        (trials["floor"] == floor) & trials["stable"] & np.isfinite(trials["mean_speed_cm_s"])
+    ]
     periods = int(g["period_s"].nunique())
     if periods < 3 or len(g) < 4:
-        raise ValueError(f"{floor}: {len(g)} stable trials over {periods} periods; a trend "
-                         "test needs at least 4 trials over 3 periods")
+        raise ValueError(
+            f"{floor}: {len(g)} stable trials over {periods} periods; a trend "
+            "test needs at least 4 trials over 3 periods"
+        )
     res = spearmanr(1.0 / g["period_s"].to_numpy(), g["mean_speed_cm_s"].to_numpy())
     return Trend(float(res.statistic), float(res.pvalue), int(len(g)), periods)

@@ -46,6 +46,7 @@ Modelling choices (all documented in notebook 04):
   buoyancy-reduced), applied as external forces each step; the tank bottom below the layer
   keeps its rigid contact. :class:`FloorParams` holds the numbers.
 """
+
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, replace
@@ -60,7 +61,7 @@ from octolib.biped import sand
 G = 9.81
 N_LEGS = 2
 N_CABLES = 6
-TANK_M = (0.80, 0.45, 0.45)   # inner length, width, depth of the paper's tank
+TANK_M = (0.80, 0.45, 0.45)  # inner length, width, depth of the paper's tank
 FLOORS = ("flat", "sand")
 
 
@@ -90,9 +91,15 @@ def leg_params(reading: str = DEFAULT_BEND_READING, **changes) -> arm.ArmParams:
     25 deg bend at 32 mm in air under ``reading`` (see :data:`BEND_READINGS`, rounded);
     ``changes`` override any field.
     """
-    base = dict(length_mm=150.0, base_radius_mm=15.0, tip_radius_mm=5.0, n_discs=10,
-                cable_stiffness_n_m=LEG_CABLE_STIFFNESS_N_M[check_reading(reading)],
-                first_cable_deg=0.0, marker_side_deg=-90.0)
+    base = dict(
+        length_mm=150.0,
+        base_radius_mm=15.0,
+        tip_radius_mm=5.0,
+        n_discs=10,
+        cable_stiffness_n_m=LEG_CABLE_STIFFNESS_N_M[check_reading(reading)],
+        first_cable_deg=0.0,
+        marker_side_deg=-90.0,
+    )
     base.update(changes)
     return arm.ArmParams(**base)
 
@@ -118,8 +125,9 @@ class FloorParams:
 FLOOR_PARAMS: dict[str, FloorParams] = {
     "flat": FloorParams("flat", friction=0.8, solref_s=0.005, solimp_width_m=0.001),
     # the paper's 1-2 cm of sand: a 1.5 cm layer, flat, over the same rigid tank bottom
-    "sand": FloorParams("sand", friction=0.8, solref_s=0.005, solimp_width_m=0.001,
-                        layer_m=0.015, granular=True),
+    "sand": FloorParams(
+        "sand", friction=0.8, solref_s=0.005, solimp_width_m=0.001, layer_m=0.015, granular=True
+    ),
 }
 
 
@@ -143,18 +151,18 @@ class BipedParams:
 
     leg: arm.ArmParams = field(default_factory=leg_params)
     total_mass_kg: float = 0.4
-    platform_footprint_mm: tuple[float, float] = (70.0, 100.0)   # x, y of the servo box
-    platform_density_kg_m3: float = 3000.0   # servos (metal gears) + frame: sets its volume
-    leg_spacing_mm: float = 40.0          # distance between the two leg axes (along y)
+    platform_footprint_mm: tuple[float, float] = (70.0, 100.0)  # x, y of the servo box
+    platform_density_kg_m3: float = 3000.0  # servos (metal gears) + frame: sets its volume
+    leg_spacing_mm: float = 40.0  # distance between the two leg axes (along y)
     balloon_radius_mm: float = 35.0
-    balloon_lift_mm: float = 35.0         # balloon centres above the platform's top face
-    balloon_inset_mm: float = 15.0        # balloon centres from the platform's side edges
-    balloon_shell_kg: float = 0.003       # rubber of one balloon
-    wet_weight_n: float | None = 0.10     # None: the paper's budget, 0.4 kg g - balloons' lift
+    balloon_lift_mm: float = 35.0  # balloon centres above the platform's top face
+    balloon_inset_mm: float = 15.0  # balloon centres from the platform's side edges
+    balloon_shell_kg: float = 0.003  # rubber of one balloon
+    wet_weight_n: float | None = 0.10  # None: the paper's budget, 0.4 kg g - balloons' lift
     medium: str = "water"
-    bias_pull_mm: float = 4.0             # cable 1/4 pull of the "original" (O) state
-    foot_friction_torsional: float = 0.01   # m: torque per normal force of a foot's patch
-    added_mass_scale: float = 1.0         # x the potential-flow added mass (0: none)
+    bias_pull_mm: float = 4.0  # cable 1/4 pull of the "original" (O) state
+    foot_friction_torsional: float = 0.01  # m: torque per normal force of a foot's patch
+    added_mass_scale: float = 1.0  # x the potential-flow added mass (0: none)
 
     @property
     def platform_mass_kg(self) -> float:
@@ -197,8 +205,8 @@ class BipedHandle:
     balloon_bodies: list[str] = field(default_factory=list)
     start_pos_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
     floor_top_m: float = 0.0
-    surface: object = None        # surface(x, y): floor height (m) at a point
-    added_mass_kg: dict = field(default_factory=dict)   # body name -> water's added mass
+    surface: object = None  # surface(x, y): floor height (m) at a point
+    added_mass_kg: dict = field(default_factory=dict)  # body name -> water's added mass
 
     @property
     def actuators(self) -> list[str]:
@@ -220,27 +228,52 @@ def _add_tank(spec: mujoco.MjSpec, fp: FloorParams, seed: int):
     ):
         # the near wall (y < 0, between the tank and the side camera) is in group 3, which
         # renders hidden by default; all walls collide
-        wb.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, pos=pos, size=size,
-                    rgba=wall_rgba, group=3 if name == "wall_right" else 2)
+        wb.add_geom(
+            name=name,
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            pos=pos,
+            size=size,
+            rgba=wall_rgba,
+            group=3 if name == "wall_right" else 2,
+        )
     solref = [fp.solref_s, 1.0]
     solimp = [0.9, 0.95, fp.solimp_width_m, 0.5, 2.0]
     friction = [fp.friction, 0.005, 0.0001]
-    wb.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1.0, 1.0, 0.01],
-                rgba=[0.82, 0.84, 0.86, 1.0], friction=friction, solref=solref,
-                solimp=solimp, material="floor_mat")
+    wb.add_geom(
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[1.0, 1.0, 0.01],
+        rgba=[0.82, 0.84, 0.86, 1.0],
+        friction=friction,
+        solref=solref,
+        solimp=solimp,
+        material="floor_mat",
+    )
     if fp.layer_m <= 0:
         return lambda x, y: 0.0
     # the sand layer: drawn only (the feet meet it through RFT forces, not contacts)
-    wb.add_geom(name="sand_layer", type=mujoco.mjtGeom.mjGEOM_BOX,
-                pos=[0, 0, fp.layer_m / 2], size=[L / 2, W / 2, fp.layer_m / 2],
-                rgba=[0.85, 0.76, 0.55, 0.55], contype=0, conaffinity=0, group=2)
+    wb.add_geom(
+        name="sand_layer",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        pos=[0, 0, fp.layer_m / 2],
+        size=[L / 2, W / 2, fp.layer_m / 2],
+        rgba=[0.85, 0.76, 0.55, 0.55],
+        contype=0,
+        conaffinity=0,
+        group=2,
+    )
     return lambda x, y: float(fp.layer_m)
 
 
-def build_spec(params: BipedParams = BipedParams(), floor: str = "flat",
-               timestep_s: float = 1e-3, start_x_m: float = -0.28, seed: int = 0,
-               camera_size: tuple[int, int] = (480, 320), friction_scale: float = 1.0
-               ) -> tuple[mujoco.MjSpec, BipedHandle]:
+def build_spec(
+    params: BipedParams = BipedParams(),
+    floor: str = "flat",
+    timestep_s: float = 1e-3,
+    start_x_m: float = -0.28,
+    seed: int = 0,
+    camera_size: tuple[int, int] = (480, 320),
+    friction_scale: float = 1.0,
+) -> tuple[mujoco.MjSpec, BipedHandle]:
     """The biped standing in the tank on ``floor``; start at ``start_x_m`` (m, world x).
 
     ``seed`` is kept for callers (the flat sand layer draws nothing); ``friction_scale``
@@ -261,45 +294,71 @@ def build_spec(params: BipedParams = BipedParams(), floor: str = "flat",
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.visual.global_.offwidth = max(640, camera_size[0])
     spec.visual.global_.offheight = max(480, camera_size[1])
-    spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
-                           builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=256, height=256,
-                           rgb1=[0.78, 0.80, 0.83], rgb2=[0.70, 0.72, 0.76])
+    spec.add_texture(
+        name="grid",
+        type=mujoco.mjtTexture.mjTEXTURE_2D,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+        width=256,
+        height=256,
+        rgb1=[0.78, 0.80, 0.83],
+        rgb2=[0.70, 0.72, 0.76],
+    )
     mat = spec.add_material(name="floor_mat", texrepeat=[8, 4.5])
     mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
     surface = _add_tank(spec, fp, seed)
-    spec.worldbody.add_light(name="sun", pos=[0, -0.3, 1.2], dir=[0, 0.25, -1],
-                             diffuse=[0.8, 0.8, 0.8])
+    spec.worldbody.add_light(
+        name="sun", pos=[0, -0.3, 1.2], dir=[0, 0.25, -1], diffuse=[0.8, 0.8, 0.8]
+    )
 
     leg = p.leg
     hx, hy, hz = (v * 1e-3 for v in p.platform_half_mm)
     leg_len = leg.length_mm * 1e-3
     half = p.leg_spacing_mm / 2e3
-    foot_floor = max(surface(start_x_m + dx, dy) for dx in (-0.01, 0, 0.01)
-                     for dy in (-half, half))
+    foot_floor = max(surface(start_x_m + dx, dy) for dx in (-0.01, 0, 0.01) for dy in (-half, half))
     floor_top = float(np.mean([surface(start_x_m, -half), surface(start_x_m, half)]))
     z0 = foot_floor + leg_len + hz + leg.tip_radius_mm * 1e-3 + 0.001
     start = np.array([start_x_m, 0.0, z0])
-    h = BipedHandle(params=p, floor=fp, start_pos_m=start, floor_top_m=floor_top,
-                    surface=surface)
+    h = BipedHandle(params=p, floor=fp, start_pos_m=start, floor_top_m=floor_top, surface=surface)
     body = spec.worldbody.add_body(name=h.root_body, pos=list(start))
     body.add_freejoint(name="root")
-    plat = body.add_geom(name="platform_geom", type=mujoco.mjtGeom.mjGEOM_BOX,
-                         size=[hx, hy, hz], rgba=[0.25, 0.28, 0.32, 1.0], mass=0.1,
-                         contype=1, conaffinity=1)
+    plat = body.add_geom(
+        name="platform_geom",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[hx, hy, hz],
+        rgba=[0.25, 0.28, 0.32, 1.0],
+        mass=0.1,
+        contype=1,
+        conaffinity=1,
+    )
     plat.friction = [0.5, 0.005, 0.0001]
     # balloons on the platform, left and right of its centre line
     br = p.balloon_radius_mm * 1e-3
     for side, y in (("right", -1.0), ("left", 1.0)):
         name = f"balloon_{side}"
-        b = body.add_body(name=name, pos=[0.0, y * (hy - p.balloon_inset_mm * 1e-3),
-                                          hz + p.balloon_lift_mm * 1e-3])
-        b.add_geom(name=f"{name}_geom", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[br, 0, 0],
-                   mass=p.balloon_shell_kg, rgba=[0.95, 0.35, 0.30, 0.85], contype=1,
-                   conaffinity=1)
+        b = body.add_body(
+            name=name,
+            pos=[0.0, y * (hy - p.balloon_inset_mm * 1e-3), hz + p.balloon_lift_mm * 1e-3],
+        )
+        b.add_geom(
+            name=f"{name}_geom",
+            type=mujoco.mjtGeom.mjGEOM_SPHERE,
+            size=[br, 0, 0],
+            mass=p.balloon_shell_kg,
+            rgba=[0.95, 0.35, 0.30, 0.85],
+            contype=1,
+            conaffinity=1,
+        )
         h.balloon_bodies.append(name)
     for i, y in enumerate((-p.leg_spacing_mm / 2e3, p.leg_spacing_mm / 2e3)):
-        lh = arm.add_arm(body, leg, prefix=f"leg{i + 1}", pos_m=(0.0, y, -hz), spec=spec,
-                         pins=False, rgba=(0.80, 0.78, 0.70, 1.0))
+        lh = arm.add_arm(
+            body,
+            leg,
+            prefix=f"leg{i + 1}",
+            pos_m=(0.0, y, -hz),
+            spec=spec,
+            pins=False,
+            rgba=(0.80, 0.78, 0.70, 1.0),
+        )
         h.legs.append(lh)
         ds = leg.disc_length_mm * 1e-3
         # contact geometry (the builder's discs have none): lowest three discs and the foot
@@ -307,23 +366,39 @@ def build_spec(params: BipedParams = BipedParams(), floor: str = "flat",
             s_mid = (leg.n_discs - 3 + k + 0.5) * leg.disc_length_mm
             r = float(leg.radius_mm(s_mid)) * 1e-3
             spec.body(dname).add_geom(
-                name=f"{lh.prefix}_shin{k}", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
-                size=[r, ds / 2 - r / 2 if ds / 2 > r else 1e-4, 0], pos=[0, 0, -ds / 2],
-                density=0, rgba=[0.8, 0.78, 0.7, 0.0], group=3,
-                friction=[fp.friction, p.foot_friction_torsional, 1e-4])
+                name=f"{lh.prefix}_shin{k}",
+                type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                size=[r, ds / 2 - r / 2 if ds / 2 > r else 1e-4, 0],
+                pos=[0, 0, -ds / 2],
+                density=0,
+                rgba=[0.8, 0.78, 0.7, 0.0],
+                group=3,
+                friction=[fp.friction, p.foot_friction_torsional, 1e-4],
+            )
         foot = f"{lh.prefix}_foot"
         spec.body(lh.disc_bodies[-1]).add_geom(
-            name=foot, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[leg.tip_radius_mm * 1e-3, 0, 0],
-            pos=[0, 0, -ds], density=0, rgba=[0.35, 0.32, 0.28, 1.0], condim=4,
-            friction=[fp.friction, p.foot_friction_torsional, 1e-4])
+            name=foot,
+            type=mujoco.mjtGeom.mjGEOM_SPHERE,
+            size=[leg.tip_radius_mm * 1e-3, 0, 0],
+            pos=[0, 0, -ds],
+            density=0,
+            rgba=[0.35, 0.32, 0.28, 1.0],
+            condim=4,
+            friction=[fp.friction, p.foot_friction_torsional, 1e-4],
+        )
         h.foot_geoms.append(foot)
     # cameras: side (fixed, looks along +y), top (fixed), follow (tracks the platform)
-    spec.worldbody.add_camera(name="side", pos=[-0.20, -0.62, 0.13],
-                              xyaxes=[1, 0, 0, 0, 0.12, 1], fovy=38)
-    spec.worldbody.add_camera(name="top", pos=[0.0, 0.0, 0.95], xyaxes=[1, 0, 0, 0, 1, 0],
-                              fovy=50)
-    body.add_camera(name="follow", pos=[0.0, -0.42, -0.03], xyaxes=[1, 0, 0, 0, 0.05, 1],
-                    fovy=40, mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM)
+    spec.worldbody.add_camera(
+        name="side", pos=[-0.20, -0.62, 0.13], xyaxes=[1, 0, 0, 0, 0.12, 1], fovy=38
+    )
+    spec.worldbody.add_camera(name="top", pos=[0.0, 0.0, 0.95], xyaxes=[1, 0, 0, 0, 1, 0], fovy=50)
+    body.add_camera(
+        name="follow",
+        pos=[0.0, -0.42, -0.03],
+        xyaxes=[1, 0, 0, 0, 0.05, 1],
+        fovy=40,
+        mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
+    )
     _set_mass_and_buoyancy(spec, h)
     return spec, h
 
@@ -345,8 +420,15 @@ ADDED_MASS_COEF = {"sphere": 0.5, "cylinder": 1.0, "box": 1.0}
 def balloon_added_mass_kg(p: BipedParams) -> float:
     """Water's added mass on one balloon (kg): scale x 1/2 x rho x its volume."""
     rho = arm.medium(p.medium).density
-    return p.added_mass_scale * ADDED_MASS_COEF["sphere"] * rho * 4 / 3 * np.pi * \
-        (p.balloon_radius_mm * 1e-3) ** 3
+    return (
+        p.added_mass_scale
+        * ADDED_MASS_COEF["sphere"]
+        * rho
+        * 4
+        / 3
+        * np.pi
+        * (p.balloon_radius_mm * 1e-3) ** 3
+    )
 
 
 def _set_mass_and_buoyancy(spec: mujoco.MjSpec, h: BipedHandle) -> None:
@@ -366,8 +448,10 @@ def _set_mass_and_buoyancy(spec: mujoco.MjSpec, h: BipedHandle) -> None:
     leg_m, leg_v = _leg_mass_volume(p.leg)
     plat_m = p.total_mass_kg - N_LEGS * leg_m - 2 * p.balloon_shell_kg
     if plat_m <= 0:
-        raise ValueError(f"legs and balloons ({N_LEGS * leg_m + 2 * p.balloon_shell_kg:.3f} kg) "
-                         f"outweigh total_mass_kg={p.total_mass_kg}")
+        raise ValueError(
+            f"legs and balloons ({N_LEGS * leg_m + 2 * p.balloon_shell_kg:.3f} kg) "
+            f"outweigh total_mass_kg={p.total_mass_kg}"
+        )
     hx, hy, hz = (v * 1e-3 for v in p.platform_half_mm)
     plat_v = 8 * hx * hy * hz
     k = p.added_mass_scale
@@ -387,8 +471,10 @@ def _set_mass_and_buoyancy(spec: mujoco.MjSpec, h: BipedHandle) -> None:
     other_lift = (N_LEGS * leg_v + plat_v) * rho * G
     balloon_lift = p.total_mass_kg * G - p.target_wet_weight_n() - other_lift
     if balloon_lift < 0:
-        raise ValueError(f"wet weight {p.target_wet_weight_n():.3f} N needs negative balloon "
-                         "lift: the legs and platform alone displace too little water")
+        raise ValueError(
+            f"wet weight {p.target_wet_weight_n():.3f} N needs negative balloon "
+            "lift: the legs and platform alone displace too little water"
+        )
     # platform body: its own volume's lift; the balloons' lift on the balloon bodies
     spec.body(h.root_body).gravcomp = (plat_v * rho + plat_add) / (plat_m + plat_add)
     bal_add = balloon_added_mass_kg(p)
@@ -398,8 +484,9 @@ def _set_mass_and_buoyancy(spec: mujoco.MjSpec, h: BipedHandle) -> None:
         h.added_mass_kg[name] = bal_add
 
 
-def balloon_effective_mass_kg(p: BipedParams = BipedParams(), force_n: float = 0.05,
-                              timestep_s: float = 1e-4, steps: int = 20) -> float:
+def balloon_effective_mass_kg(
+    p: BipedParams = BipedParams(), force_n: float = 0.05, timestep_s: float = 1e-4, steps: int = 20
+) -> float:
     """A check of the added mass: one balloon of ``p``, free in still water without gravity,
     pushed from rest by ``force_n``; returns force / acceleration minus its shell (kg), the
     mass the water adds (should be half the displaced water). The water's drag (inertia-box
@@ -411,8 +498,11 @@ def balloon_effective_mass_kg(p: BipedParams = BipedParams(), force_n: float = 0
     spec.option.viscosity = arm.medium(p.medium).viscosity
     b = spec.worldbody.add_body(name="balloon")
     b.add_freejoint()
-    b.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[p.balloon_radius_mm * 1e-3, 0, 0],
-               mass=p.balloon_shell_kg + balloon_added_mass_kg(p))
+    b.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_SPHERE,
+        size=[p.balloon_radius_mm * 1e-3, 0, 0],
+        mass=p.balloon_shell_kg + balloon_added_mass_kg(p),
+    )
     m = spec.compile()
     d = mujoco.MjData(m)
     d.xfrc_applied[1, 0] = force_n
@@ -429,11 +519,11 @@ class BuoyancyBudget:
     weight_n: float
     legs_lift_n: float
     platform_lift_n: float
-    balloon_lift_n: float             # the twin's (keeps the wet weight)
-    paper_balloon_lift_n: float       # two 3.5 cm balloons
-    wet_weight_n: float               # weight - all lifts (what presses the feet down)
+    balloon_lift_n: float  # the twin's (keeps the wet weight)
+    paper_balloon_lift_n: float  # two 3.5 cm balloons
+    wet_weight_n: float  # weight - all lifts (what presses the feet down)
     effective_balloon_radius_mm: float
-    paper_wet_weight_n: float         # the twin's parts with full 3.5 cm balloons
+    paper_wet_weight_n: float  # the twin's parts with full 3.5 cm balloons
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -446,36 +536,57 @@ class BipedTwin:
     the paper (1-3 right leg, 4-6 left leg).
     """
 
-    def __init__(self, params: BipedParams = BipedParams(), floor: str = "flat",
-                 timestep_s: float = 1e-3, start_x_m: float = -0.28, seed: int = 0,
-                 start_yaw_deg: float = 0.0, friction_scale: float = 1.0,
-                 sand_scale: float = 1.0):
+    def __init__(
+        self,
+        params: BipedParams = BipedParams(),
+        floor: str = "flat",
+        timestep_s: float = 1e-3,
+        start_x_m: float = -0.28,
+        seed: int = 0,
+        start_yaw_deg: float = 0.0,
+        friction_scale: float = 1.0,
+        sand_scale: float = 1.0,
+    ):
         self.params, self.floor_name, self.seed = params, floor, seed
-        self.spec, self.handle = build_spec(params, floor, timestep_s, start_x_m, seed,
-                                            friction_scale=friction_scale)
+        self.spec, self.handle = build_spec(
+            params, floor, timestep_s, start_x_m, seed, friction_scale=friction_scale
+        )
         self.model = self.spec.compile()
         self.data = mujoco.MjData(self.model)
         m = self.model
-        self._act = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, n)
-                              for n in self.handle.actuators])
+        self._act = np.array(
+            [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in self.handle.actuators]
+        )
         self._root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, self.handle.root_body)
-        self._feet = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n)
-                               for n in self.handle.foot_geoms])
+        self._feet = np.array(
+            [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n) for n in self.handle.foot_geoms]
+        )
         self._floor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
-        self._leg_geoms = [set(int(g) for g in range(m.ngeom)
-                               if mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) is not None
-                               and mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g)
-                               .startswith(f"{lh.prefix}_") and m.geom_contype[g] | m.geom_conaffinity[g])
-                           for lh in self.handle.legs]
+        self._leg_geoms = [
+            set(
+                int(g)
+                for g in range(m.ngeom)
+                if mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) is not None
+                and mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g).startswith(f"{lh.prefix}_")
+                and m.geom_contype[g] | m.geom_conaffinity[g]
+            )
+            for lh in self.handle.legs
+        ]
         self.start_yaw_deg = start_yaw_deg
         self.sand = None
         if self.handle.floor.granular:
-            self.sand = sand.SandFeet(m, self._feet, self.handle.floor.layer_m,
-                                      sand.SandMedium(scale=sand_scale,
-                                                      water_density_kg_m3=arm.medium(params.medium).density))
+            self.sand = sand.SandFeet(
+                m,
+                self._feet,
+                self.handle.floor.layer_m,
+                sand.SandMedium(
+                    scale=sand_scale, water_density_kg_m3=arm.medium(params.medium).density
+                ),
+            )
         self.reset()
         self.rest_length_m = self.data.ten_length[
-            [m.actuator_trnid[a, 0] for a in self._act]].copy()
+            [m.actuator_trnid[a, 0] for a in self._act]
+        ].copy()
         self.reset()
 
     def reset(self) -> None:
@@ -537,20 +648,33 @@ class BipedTwin:
         for name, kg in self.handle.added_mass_kg.items():
             added[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)] = kg
         lift = (m.body_gravcomp * m.body_mass - added) * G
-        leg_ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n)
-                   for lh in self.handle.legs for n in lh.disc_bodies]
-        bal_ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n)
-                   for n in self.handle.balloon_bodies]
+        leg_ids = [
+            mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n)
+            for lh in self.handle.legs
+            for n in lh.disc_bodies
+        ]
+        bal_ids = [
+            mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n) for n in self.handle.balloon_bodies
+        ]
         weight = self.total_mass_kg() * G
-        legs_l, bal_l, plat_l = float(lift[leg_ids].sum()), float(lift[bal_ids].sum()), \
-            float(lift[self._root])
+        legs_l, bal_l, plat_l = (
+            float(lift[leg_ids].sum()),
+            float(lift[bal_ids].sum()),
+            float(lift[self._root]),
+        )
         r_eff = (bal_l / 2 / (rho * G) * 3 / (4 * np.pi)) ** (1 / 3) * 1e3
         paper_bal = p.paper_balloon_lift_n()
         return BuoyancyBudget(
-            total_mass_kg=self.total_mass_kg(), weight_n=weight, legs_lift_n=legs_l,
-            platform_lift_n=plat_l, balloon_lift_n=bal_l, paper_balloon_lift_n=paper_bal,
-            wet_weight_n=weight - legs_l - plat_l - bal_l, effective_balloon_radius_mm=r_eff,
-            paper_wet_weight_n=weight - legs_l - plat_l - paper_bal)
+            total_mass_kg=self.total_mass_kg(),
+            weight_n=weight,
+            legs_lift_n=legs_l,
+            platform_lift_n=plat_l,
+            balloon_lift_n=bal_l,
+            paper_balloon_lift_n=paper_bal,
+            wet_weight_n=weight - legs_l - plat_l - bal_l,
+            effective_balloon_radius_mm=r_eff,
+            paper_wet_weight_n=weight - legs_l - plat_l - paper_bal,
+        )
 
     def height_m(self) -> float:
         """Height of the robot's highest point above the floor under it (m): the top of its
@@ -560,8 +684,12 @@ class BipedTwin:
         for g in range(m.ngeom):
             if m.geom_bodyid[g] == 0:
                 continue
-            top = max(top, d.geom_xpos[g, 2] + m.geom_rbound[g] * (m.geom_type[g] == 2)
-                      + (m.geom_size[g, 2] if m.geom_type[g] == 6 else 0))
+            top = max(
+                top,
+                d.geom_xpos[g, 2]
+                + m.geom_rbound[g] * (m.geom_type[g] == 2)
+                + (m.geom_size[g, 2] if m.geom_type[g] == 6 else 0),
+            )
         return float(top - self.handle.floor_top_m)
 
     def legs_on_floor(self) -> np.ndarray:
@@ -571,7 +699,7 @@ class BipedTwin:
         on = np.zeros(N_LEGS, bool) if self.sand is None else self.foot_clearance_m() < 0
         if d.ncon == 0:
             return on
-        geom = np.asarray(d.contact.geom).reshape(-1, 2)[:d.ncon]
+        geom = np.asarray(d.contact.geom).reshape(-1, 2)[: d.ncon]
         hit = geom[(geom == self._floor).any(axis=1)]
         others = set(int(g) for g in hit.ravel()) - {self._floor}
         for i, gs in enumerate(self._leg_geoms):
@@ -582,8 +710,9 @@ class BipedTwin:
         """Height of each foot's lowest point above the floor surface under it (m), (2,)."""
         r = self.params.leg.tip_radius_mm * 1e-3
         xyz = self.data.geom_xpos[self._feet]
-        return np.array([xyz[i, 2] - r - self.handle.surface(xyz[i, 0], xyz[i, 1])
-                         for i in range(N_LEGS)])
+        return np.array(
+            [xyz[i, 2] - r - self.handle.surface(xyz[i, 0], xyz[i, 1]) for i in range(N_LEGS)]
+        )
 
     def foot_heights_m(self) -> np.ndarray:
         """Height of the two feet's lowest points above z = 0 (m), shape (2,)."""
@@ -593,8 +722,9 @@ class BipedTwin:
 
 def _settle_leg(pull_mm: ArrayLike, leg: arm.ArmParams, medium: str) -> arm.SettleResult:
     twin = arm.ArmTwin(leg, medium=medium)
-    return twin.settle_pull(np.asarray(pull_mm, float),
-                            arm.SettleOptions(max_time_s=4.0, tol_mm=0.01))
+    return twin.settle_pull(
+        np.asarray(pull_mm, float), arm.SettleOptions(max_time_s=4.0, tol_mm=0.01)
+    )
 
 
 def chord_deg(tip_mm: ArrayLike) -> float:
@@ -604,8 +734,12 @@ def chord_deg(tip_mm: ArrayLike) -> float:
     return float(np.degrees(np.arctan2(np.hypot(x, y), -z)))
 
 
-def leg_bend_deg(pull_mm: ArrayLike, leg: arm.ArmParams | None = None,
-                 medium: str = "air", reading: str = "tangent") -> tuple[float, float]:
+def leg_bend_deg(
+    pull_mm: ArrayLike,
+    leg: arm.ArmParams | None = None,
+    medium: str = "air",
+    reading: str = "tangent",
+) -> tuple[float, float]:
     """Static bend of one leg (clamped at its base, hanging) under cable pulls (mm, (3,)):
     returns (bend, bend direction about the axis from cable 1), deg. ``reading`` picks the
     bend: ``tangent`` the tip axis from the base axis, ``chord`` the base-to-tip line."""
@@ -615,17 +749,24 @@ def leg_bend_deg(pull_mm: ArrayLike, leg: arm.ArmParams | None = None,
     return bend, res.bend_azimuth_deg
 
 
-def calibrate_cable_stiffness(target_deg: float = 25.0, pull_mm: float = 32.0,
-                              lo: float = 10.0, hi: float = 2000.0, iters: int = 14,
-                              medium: str = "air", reading: str = "tangent") -> float:
+def calibrate_cable_stiffness(
+    target_deg: float = 25.0,
+    pull_mm: float = 32.0,
+    lo: float = 10.0,
+    hi: float = 2000.0,
+    iters: int = 14,
+    medium: str = "air",
+    reading: str = "tangent",
+) -> float:
     """Cable series stiffness (N/m) at which one ``pull_mm`` pull bends the leg
     ``target_deg`` under ``reading`` (bisection on a log scale; the bend grows with the
     stiffness)."""
     check_reading(reading)
     for _ in range(iters):
         mid = float(np.sqrt(lo * hi))
-        bend, _ = leg_bend_deg([pull_mm, 0, 0], leg_params(cable_stiffness_n_m=mid), medium,
-                               reading)
+        bend, _ = leg_bend_deg(
+            [pull_mm, 0, 0], leg_params(cable_stiffness_n_m=mid), medium, reading
+        )
         lo, hi = (mid, hi) if bend < target_deg else (lo, mid)
     return float(np.sqrt(lo * hi))
 
@@ -660,16 +801,25 @@ class LegStroke:
         return asdict(self)
 
 
-def leg_stroke(leg: arm.ArmParams | None = None, pull_mm: float = 32.0,
-               bias_mm: float = 4.0, medium: str = "air", reading: str = "") -> LegStroke:
+def leg_stroke(
+    leg: arm.ArmParams | None = None,
+    pull_mm: float = 32.0,
+    bias_mm: float = 4.0,
+    medium: str = "air",
+    reading: str = "",
+) -> LegStroke:
     """Tip travel, foot lift and the no-slip distance bound of ``leg`` (default: the twin's),
     from its own settled poses: straight, O (``bias_mm`` on cable 1), F (``pull_mm`` on
     cable 1) and B (``pull_mm`` on cables 2 and 3). ``reading`` only labels the result."""
     leg = leg or leg_params()
     tips = {}
     res_f = None
-    for key, pull in (("straight", [0, 0, 0]), ("O", [bias_mm, 0, 0]), ("F", [pull_mm, 0, 0]),
-                      ("B", [0, pull_mm, pull_mm])):
+    for key, pull in (
+        ("straight", [0, 0, 0]),
+        ("O", [bias_mm, 0, 0]),
+        ("F", [pull_mm, 0, 0]),
+        ("B", [0, pull_mm, pull_mm]),
+    ):
         res = _settle_leg(pull, leg, medium)
         tips[key] = res.centerline_mm[-1].copy()
         if key == "F":
@@ -678,12 +828,20 @@ def leg_stroke(leg: arm.ArmParams | None = None, pull_mm: float = 32.0,
     travel = float(tips["F"][0] - tips["B"][0])
     push = float(tips["O"][0] - tips["B"][0])
     return LegStroke(
-        reading=reading, cable_stiffness_n_m=float(leg.cable_stiffness_n_m),
-        tangent_f_deg=float(res_f.tip_bend_deg), chord_f_deg=chord_deg(tips["F"]),
-        tip_o_mm=tuple(map(float, tips["O"])), tip_f_mm=tuple(map(float, tips["F"])),
-        tip_b_mm=tuple(map(float, tips["B"])), travel_mm=travel, push_mm=push,
-        lift_f_mm=float(tips["F"][2] - z0), lift_b_mm=float(tips["B"][2] - z0),
-        bound_cm_per_cycle=2 * travel / 10, push_bound_cm_per_cycle=2 * push / 10)
+        reading=reading,
+        cable_stiffness_n_m=float(leg.cable_stiffness_n_m),
+        tangent_f_deg=float(res_f.tip_bend_deg),
+        chord_f_deg=chord_deg(tips["F"]),
+        tip_o_mm=tuple(map(float, tips["O"])),
+        tip_f_mm=tuple(map(float, tips["F"])),
+        tip_b_mm=tuple(map(float, tips["B"])),
+        travel_mm=travel,
+        push_mm=push,
+        lift_f_mm=float(tips["F"][2] - z0),
+        lift_b_mm=float(tips["B"][2] - z0),
+        bound_cm_per_cycle=2 * travel / 10,
+        push_bound_cm_per_cycle=2 * push / 10,
+    )
 
 
 def params_for_reading(reading: str, **changes) -> BipedParams:

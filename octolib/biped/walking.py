@@ -22,23 +22,37 @@ Measurement definitions (the paper gives its numbers, not its procedure):
 - **heading change per cycle**: the platform's yaw, unwrapped, end minus start over whole
   cycles, divided by their number (deg; positive = counter-clockwise seen from above = left).
 """
+
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
-import mujoco
 import numpy as np
 import pandas as pd
 
+from octolib.arm import servo
+from octolib.biped import gait as gaits
 from octolib.biped import twin as biped
 from octolib.core import cache
-from octolib.biped import gait as gaits
-from octolib.arm import servo
 
 TANK_RUN_M = 0.8
-FRAME_COLUMNS = ["t_s", "x_m", "y_m", "z_m", "yaw_rad", "tilt_deg", "action", "foot1_z_m",
-                 "foot2_z_m", "foot1_clear_m", "foot2_clear_m", "leg1_on_floor",
-                 "leg2_on_floor", "leg1_swing", "leg2_swing"]
+FRAME_COLUMNS = [
+    "t_s",
+    "x_m",
+    "y_m",
+    "z_m",
+    "yaw_rad",
+    "tilt_deg",
+    "action",
+    "foot1_z_m",
+    "foot2_z_m",
+    "foot1_clear_m",
+    "foot2_clear_m",
+    "leg1_on_floor",
+    "leg2_on_floor",
+    "leg1_swing",
+    "leg2_swing",
+]
 
 
 @dataclass(frozen=True)
@@ -49,20 +63,20 @@ class WalkConfig:
     floor: str = "flat"
     period_s: float = 0.5
     cycles: int = 4
-    settle_s: float = 1.0            # standing in the original (O) pose before the gait
+    settle_s: float = 1.0  # standing in the original (O) pose before the gait
     sample_hz: float = 100.0
-    pull_mm: float = 32.0            # F pull (full servo travel)
+    pull_mm: float = 32.0  # F pull (full servo travel)
     back_pull_mm: float | None = None  # B pull; None: same as pull_mm
-    servo_speed_deg_s: float = servo.SERVO_SPEED_DEG_S   # inf: ideal servos
+    servo_speed_deg_s: float = servo.SERVO_SPEED_DEG_S  # inf: ideal servos
     timestep_s: float = 1e-3
     start_x_m: float = -0.30
     start_yaw_deg: float = 0.0
-    seed: int = 0                    # sand height field
+    seed: int = 0  # sand height field
     params: biped.BipedParams = biped.BipedParams()
-    tilt_limit_deg: float = 60.0     # beyond this the robot counts as tipped over
-    friction_scale: float = 1.0      # multiplies the floor's friction (trial variation)
-    sand_scale: float = 1.0          # multiplies the sand's RFT scale zeta (an unknown)
-    pull_offset_mm: tuple[float, ...] = (0.0,) * 6   # per-cable error added to F/B pulls
+    tilt_limit_deg: float = 60.0  # beyond this the robot counts as tipped over
+    friction_scale: float = 1.0  # multiplies the floor's friction (trial variation)
+    sand_scale: float = 1.0  # multiplies the sand's RFT scale zeta (an unknown)
+    pull_offset_mm: tuple[float, ...] = (0.0,) * 6  # per-cable error added to F/B pulls
 
     def __post_init__(self) -> None:
         gaits.check_period(self.period_s)
@@ -93,15 +107,16 @@ def make_sequencer(cfg: WalkConfig) -> gaits.Sequencer:
     table = gaits.gait(cfg.gait)
     pulls = gaits.pulls_mm(table, cfg.pull_mm, cfg.params.bias_pull_mm, cfg.back_pull_mm)
     active = table.to_numpy() != "O"
-    pulls = np.clip(pulls + active * np.asarray(cfg.pull_offset_mm, float).reshape(1, 6),
-                    0.0, 32.0)
-    start = gaits.pulls_mm(table.iloc[:1].replace({"F": "O", "B": "O", "f": "O", "b": "O"}), cfg.pull_mm,
-                          cfg.params.bias_pull_mm)[0]
+    pulls = np.clip(pulls + active * np.asarray(cfg.pull_offset_mm, float).reshape(1, 6), 0.0, 32.0)
+    start = gaits.pulls_mm(
+        table.iloc[:1].replace({"F": "O", "B": "O", "f": "O", "b": "O"}),
+        cfg.pull_mm,
+        cfg.params.bias_pull_mm,
+    )[0]
     return gaits.Sequencer(pulls, cfg.period_s, start_mm=start)
 
 
-def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=None
-             ) -> WalkRun:
+def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=None) -> WalkRun:
     """Simulate ``cfg``: stand ``settle_s`` in the original pose, then play the gait for
     ``cycles`` cycles. ``render(twin, t_s)`` is called at the gait times ``frames_at_s``
     (for frame strips and video). Stops early, with ``stable=False``, if the platform tilts
@@ -109,8 +124,16 @@ def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=Non
     import time
 
     wall0 = time.perf_counter()
-    twin = biped.BipedTwin(cfg.params, cfg.floor, cfg.timestep_s, cfg.start_x_m, cfg.seed,
-                           cfg.start_yaw_deg, cfg.friction_scale, cfg.sand_scale)
+    twin = biped.BipedTwin(
+        cfg.params,
+        cfg.floor,
+        cfg.timestep_s,
+        cfg.start_x_m,
+        cfg.seed,
+        cfg.start_yaw_deg,
+        cfg.friction_scale,
+        cfg.sand_scale,
+    )
     m, d = twin.model, twin.data
     seq = make_sequencer(cfg)
     twin.set_pull_mm(seq.start())
@@ -122,7 +145,7 @@ def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=Non
     frames = sorted(frames_at_s or [])
     rows = []
     stable = True
-    swing = gaits.swing_mask(gaits.gait(cfg.gait))    # (n_actions, 2): leg's front cable F
+    swing = gaits.swing_mask(gaits.gait(cfg.gait))  # (n_actions, 2): leg's front cable F
     n_steps = int(round(cfg.cycles * seq.cycle_s / m.opt.timestep))
     for step in range(n_steps + 1):
         t = step * m.opt.timestep
@@ -130,8 +153,19 @@ def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=Non
             com = twin.com_m()
             feet = twin.foot_heights_m()
             act = seq.action_at(t)
-            rows.append((t, *com, twin.yaw_rad(), twin.tilt_deg(), act + 1, *feet,
-                         *twin.foot_clearance_m(), *twin.legs_on_floor(), *swing[act]))
+            rows.append(
+                (
+                    t,
+                    *com,
+                    twin.yaw_rad(),
+                    twin.tilt_deg(),
+                    act + 1,
+                    *feet,
+                    *twin.foot_clearance_m(),
+                    *twin.legs_on_floor(),
+                    *swing[act],
+                )
+            )
             if not np.all(np.isfinite(d.qpos)) or twin.tilt_deg() > cfg.tilt_limit_deg:
                 stable = False
                 break
@@ -146,8 +180,14 @@ def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=Non
     df = pd.DataFrame(rows, columns=FRAME_COLUMNS)
     if len(df):
         df["yaw_rad"] = np.unwrap(df["yaw_rad"].to_numpy())
-    return WalkRun(cfg, df, seq.cycle_s, stable, time.perf_counter() - wall0,
-                   float(d.time - t_start) + cfg.settle_s)
+    return WalkRun(
+        cfg,
+        df,
+        seq.cycle_s,
+        stable,
+        time.perf_counter() - wall0,
+        float(d.time - t_start) + cfg.settle_s,
+    )
 
 
 # -- measurements on arrays ----------------------------------------------------------------
@@ -170,8 +210,11 @@ def whole_cycles(t_s: np.ndarray, cycle_s: float) -> int:
 
 
 def _at(t: np.ndarray, values: np.ndarray, when: float) -> np.ndarray:
-    return np.array([np.interp(when, t, values[:, k]) for k in range(values.shape[1])]) \
-        if values.ndim == 2 else np.interp(when, t, values)
+    return (
+        np.array([np.interp(when, t, values[:, k]) for k in range(values.shape[1])])
+        if values.ndim == 2
+        else np.interp(when, t, values)
+    )
 
 
 def mean_speed_cm_s(t_s: np.ndarray, com_m: np.ndarray, cycle_s: float) -> float:
@@ -184,8 +227,7 @@ def mean_speed_cm_s(t_s: np.ndarray, com_m: np.ndarray, cycle_s: float) -> float
     return float((_at(t, c[:, 0], t1) - c[0, 0]) / (t1 - t[0]) * 100)
 
 
-def smoothed_velocity_m_s(t_s: np.ndarray, com_m: np.ndarray, window_s: float = 0.1
-                          ) -> np.ndarray:
+def smoothed_velocity_m_s(t_s: np.ndarray, com_m: np.ndarray, window_s: float = 0.1) -> np.ndarray:
     """CoM velocity (n, 3) m/s: central differences, then a centred moving average over
     ``window_s`` seconds (odd number of samples; shrinks at the ends)."""
     t, c = _check(t_s, com_m)
@@ -214,9 +256,14 @@ def per_cycle(t_s: np.ndarray, com_m: np.ndarray, cycle_s: float) -> pd.DataFram
         a, b = t[0] + k * cycle_s, t[0] + (k + 1) * cycle_s
         sel = (t >= a - 1e-9) & (t <= b + 1e-9)
         z = c[sel, 2]
-        rows.append({"cycle": k + 1, "t0_s": a,
-                     "dx_cm": float((_at(t, c[:, 0], b) - _at(t, c[:, 0], a)) * 100),
-                     "dz_pp_cm": float((z.max() - z.min()) * 100)})
+        rows.append(
+            {
+                "cycle": k + 1,
+                "t0_s": a,
+                "dx_cm": float((_at(t, c[:, 0], b) - _at(t, c[:, 0], a)) * 100),
+                "dz_pp_cm": float((z.max() - z.min()) * 100),
+            }
+        )
     return pd.DataFrame(rows, columns=["cycle", "t0_s", "dx_cm", "dz_pp_cm"])
 
 
@@ -230,8 +277,9 @@ def com_fluctuation_cm(t_s, com_m, cycle_s: float) -> float:
     return float(per_cycle(t_s, com_m, cycle_s)["dz_pp_cm"].mean())
 
 
-def cycles_to_cross(t_s, com_m, cycle_s: float, distance_m: float = TANK_RUN_M
-                    ) -> tuple[float, bool]:
+def cycles_to_cross(
+    t_s, com_m, cycle_s: float, distance_m: float = TANK_RUN_M
+) -> tuple[float, bool]:
     """(cycles needed to cover ``distance_m`` forward, measured): measured=True when the run
     itself got that far (the cycle count at the crossing, fractional), else the estimate
     ``distance / distance per cycle`` (inf when the robot does not advance)."""
@@ -274,8 +322,13 @@ class WalkMetrics:
         return asdict(self)
 
 
-def metrics(frame: pd.DataFrame, cycle_s: float, stable: bool = True,
-            window_s: float = 0.1, skip_cycles: int = 1) -> WalkMetrics:
+def metrics(
+    frame: pd.DataFrame,
+    cycle_s: float,
+    stable: bool = True,
+    window_s: float = 0.1,
+    skip_cycles: int = 1,
+) -> WalkMetrics:
     """All measurements of a recorded run (``frame`` as in :class:`WalkRun`).
 
     The first ``skip_cycles`` cycles start from standing and are left out when the run has
@@ -291,21 +344,26 @@ def metrics(frame: pd.DataFrame, cycle_s: float, stable: bool = True,
         max_speed_cm_s=max_speed_cm_s(t, com, window_s),
         distance_per_cycle_cm=distance_per_cycle_cm(t, com, cycle_s),
         com_fluctuation_cm=com_fluctuation_cm(t, com, cycle_s),
-        cycles_over_0p8m=n_cross, crossed_0p8m=crossed,
-        heading_deg_per_cycle=heading_change_deg_per_cycle(t, frame["yaw_rad"].to_numpy(),
-                                                          cycle_s),
+        cycles_over_0p8m=n_cross,
+        crossed_0p8m=crossed,
+        heading_deg_per_cycle=heading_change_deg_per_cycle(t, frame["yaw_rad"].to_numpy(), cycle_s),
         lateral_drift_cm=float((com[-1, 1] - com[0, 1]) * 100),
-        max_tilt_deg=float(frame["tilt_deg"].max()), stable=bool(stable))
+        max_tilt_deg=float(frame["tilt_deg"].max()),
+        stable=bool(stable),
+    )
 
 
-MODEL_VERSION = 3   # bump when the twin changes in a way its parameters do not show
+MODEL_VERSION = 3  # bump when the twin changes in a way its parameters do not show
 
 
 def cache_config(cfg: WalkConfig) -> dict:
     """Everything that changes a run's result: the run, the floor's contact model, and the
     twin's code version (for the cache key)."""
-    return {"walk": cfg.as_dict(), "floor": asdict(biped.floor_params(cfg.floor)),
-            "octolib_walk": MODEL_VERSION}
+    return {
+        "walk": cfg.as_dict(),
+        "floor": asdict(biped.floor_params(cfg.floor)),
+        "octolib_walk": MODEL_VERSION,
+    }
 
 
 def cached_run(name: str, cfg: WalkConfig) -> WalkRun:
@@ -327,8 +385,11 @@ def cached_run(name: str, cfg: WalkConfig) -> WalkRun:
         return computed["run"]
     cycle_s = make_sequencer(cfg).cycle_s
     full = len(df) and df["t_s"].iloc[-1] >= cfg.cycles * cycle_s - 1.5 / cfg.sample_hz
-    stable = bool(full and np.all(np.isfinite(df[["x_m", "y_m", "z_m"]].to_numpy()))
-                  and df["tilt_deg"].max() <= cfg.tilt_limit_deg)
+    stable = bool(
+        full
+        and np.all(np.isfinite(df[["x_m", "y_m", "z_m"]].to_numpy()))
+        and df["tilt_deg"].max() <= cfg.tilt_limit_deg
+    )
     return WalkRun(cfg, df, cycle_s, stable, math.nan, cfg.settle_s + cfg.cycles * cycle_s)
 
 
@@ -339,8 +400,9 @@ def foot_lift_mm(frame: pd.DataFrame, cycle_s: float, skip_cycles: int = 1) -> f
     n_all = whole_cycles(frame["t_s"].to_numpy(), cycle_s)
     skip = skip_cycles if n_all > skip_cycles else 0
     sel = frame[frame["t_s"] >= frame["t_s"].iloc[0] + skip * cycle_s - 1e-9]
-    return float(np.mean([(sel[c].max() - sel[c].median()) * 1e3
-                          for c in ("foot1_z_m", "foot2_z_m")]))
+    return float(
+        np.mean([(sel[c].max() - sel[c].median()) * 1e3 for c in ("foot1_z_m", "foot2_z_m")])
+    )
 
 
 @dataclass(frozen=True)
@@ -382,17 +444,22 @@ def swing_clearance(frame: pd.DataFrame, cycle_s: float, skip_cycles: int = 1) -
         # a swing cut by the end of the record is not a whole swing: its "late half" would be
         # its first samples (a run's last sample is often the next lift's first)
         longest = max(len(seg) for seg in segs)
-        for seg in (seg for seg in segs if not (seg[-1] == len(f) - 1 and len(seg) < 0.9 * longest)):
-            half = seg[len(seg) // 2:]
+        for seg in (
+            seg for seg in segs if not (seg[-1] == len(f) - 1 and len(seg) < 0.9 * longest)
+        ):
+            half = seg[len(seg) // 2 :]
             on.append(f[f"leg{i}_on_floor"].to_numpy()[seg].astype(bool))
             late.append(f[f"leg{i}_on_floor"].to_numpy()[half].astype(bool))
             clear.append(f[f"foot{i}_clear_m"].to_numpy()[half])
     if not on:
         raise ValueError("no leg swings in this run (no action has a front cable in F)")
     on, late, clear = np.concatenate(on), np.concatenate(late), np.concatenate(clear)
-    return Clearance(on_floor_share=float(on.mean()), late_on_floor_share=float(late.mean()),
-                     min_clearance_mm=float(clear.min() * 1e3),
-                     mean_clearance_mm=float(clear.mean() * 1e3))
+    return Clearance(
+        on_floor_share=float(on.mean()),
+        late_on_floor_share=float(late.mean()),
+        min_clearance_mm=float(clear.min() * 1e3),
+        mean_clearance_mm=float(clear.mean() * 1e3),
+    )
 
 
 def run_row(label: str, cfg: WalkConfig) -> dict:
@@ -400,8 +467,13 @@ def run_row(label: str, cfg: WalkConfig) -> dict:
     (:class:`WalkMetrics`) and swing clearance (:class:`Clearance`); NaN where the run
     stopped before a whole cycle."""
     run = run_walk(cfg)
-    row = {"label": label, "period_s": cfg.period_s, "servo_speed_deg_s": cfg.servo_speed_deg_s,
-           "cable_stiffness_n_m": cfg.params.leg.cable_stiffness_n_m, "stable": run.stable}
+    row = {
+        "label": label,
+        "period_s": cfg.period_s,
+        "servo_speed_deg_s": cfg.servo_speed_deg_s,
+        "cable_stiffness_n_m": cfg.params.leg.cable_stiffness_n_m,
+        "stable": run.stable,
+    }
     try:
         row.update(metrics(run.frame, run.cycle_s, run.stable).as_dict())
         row.update(swing_clearance(run.frame, run.cycle_s).as_dict())
@@ -417,8 +489,9 @@ def _runs_chunk(chunk, shared: None, threads: int) -> pd.DataFrame:
     return pd.DataFrame([run_row(label, cfg) for label, cfg in chunk.items])
 
 
-def sweep_runs(name: str, configs: dict[str, WalkConfig], executor=None, seed: int = 0,
-               progress: bool = True) -> pd.DataFrame:
+def sweep_runs(
+    name: str, configs: dict[str, WalkConfig], executor=None, seed: int = 0, progress: bool = True
+) -> pd.DataFrame:
     """Walk every labelled config as one chunk of an :mod:`octolib.core.sweep` (resumable,
     cached as ``data/<name>-<hash>.parquet``); one :func:`run_row` per config, in order."""
     from octolib.core import sweep
@@ -427,8 +500,13 @@ def sweep_runs(name: str, configs: dict[str, WalkConfig], executor=None, seed: i
         raise ValueError("sweep_runs needs at least one config")
     items = list(configs.items())
     config = {"runs": {k: cache_config(c) for k, c in items}, "v": 1}
-    sw = sweep.Sweep(name, config, sweep.chunked(items, 1, seed), _runs_chunk,
-                     desc=f"walking runs ({len(items)})")
+    sw = sweep.Sweep(
+        name,
+        config,
+        sweep.chunked(items, 1, seed),
+        _runs_chunk,
+        desc=f"walking runs ({len(items)})",
+    )
     out = sweep.run(sw, executor, progress=progress)
     out = out.drop(columns="chunk").set_index("label").loc[[k for k, _ in items]]
     return out.reset_index()

@@ -17,6 +17,7 @@ arrays). :meth:`Entry.exists` checks the sha256 before anything reads the file, 
 unreadable entry (or a sidecar that is not JSON) is reported in one line on stderr (which
 entry, what is wrong), removed and recomputed; it is never returned and never fatal.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -47,25 +48,39 @@ def _jsonable(obj: Any) -> Any:
         return float(obj)
     if hasattr(obj, "__dataclass_fields__"):
         from dataclasses import asdict
+
         return _jsonable(asdict(obj))
     if isinstance(obj, (str, int, bool)) or obj is None:
         return obj
-    raise TypeError(f"configuration value {obj!r} ({type(obj).__name__}) cannot be hashed; "
-                    "use numbers, strings, lists, dicts or dataclasses")
+    raise TypeError(
+        f"configuration value {obj!r} ({type(obj).__name__}) cannot be hashed; "
+        "use numbers, strings, lists, dicts or dataclasses"
+    )
 
 
 # Modules that only present results; editing them does not invalidate cached results.
 # The profile table is left out too: the sizes it gives enter every key through the
 # configuration, so a new size for one notebook does not recompute the others.
-PRESENTATION = {"plots.py", "widgets.py", "explorer.py", "report.py", "claims.py", "cli.py",
-                "notebooks.py", "workbook.py", "media.py", "site.py", "progress.py",
-                "profiles.py"}
+PRESENTATION = {
+    "plots.py",
+    "widgets.py",
+    "explorer.py",
+    "report.py",
+    "claims.py",
+    "cli.py",
+    "notebooks.py",
+    "workbook.py",
+    "media.py",
+    "site.py",
+    "progress.py",
+    "profiles.py",
+}
 # What each system's results are computed from, besides itself and octolib.core.
 DEPENDS = {"arm": (), "biped": ("arm",), "snake": (), "all": ("arm", "biped", "snake")}
 _PACKAGE = Path(__file__).resolve().parents[1]
 _versions: dict[str, str] = {}
 _used: dict[str, str] = {}
-_healed: list[str] = []     # one line per damaged entry found by this process (for tests)
+_healed: list[str] = []  # one line per damaged entry found by this process (for tests)
 
 
 def report_damage(what: str, problem: str) -> None:
@@ -121,6 +136,7 @@ def describe_file(path: Path) -> dict:
     out: dict = {"sha256": sha256_file(path), "bytes": path.stat().st_size}
     if path.suffix == ".parquet":
         import pyarrow.parquet as pq
+
         out["rows"] = int(pq.ParquetFile(path).metadata.num_rows)
     elif path.suffix == ".npz":
         with np.load(path) as z:
@@ -243,8 +259,9 @@ class Entry:
         for p in (self.path, self.sidecar):
             p.unlink(missing_ok=True)
 
-    def load(self, read: Callable[[Path], Any], check: Callable[[Any, dict], str | None]
-             | None = None) -> Any | None:
+    def load(
+        self, read: Callable[[Path], Any], check: Callable[[Any, dict], str | None] | None = None
+    ) -> Any | None:
         """``read(path)`` of a whole entry, or None (the entry is then recomputed) when it is
         missing, damaged, cannot be read, or ``check(value, sidecar)`` names a problem."""
         if not self.exists():
@@ -252,7 +269,7 @@ class Entry:
         try:
             value = read(self.path)
             problem = check(value, self.provenance()) if check else None
-        except Exception as err:                       # unreadable despite its checksum
+        except Exception as err:  # unreadable despite its checksum
             problem = f"cannot be read ({type(err).__name__}: {str(err).splitlines()[0][:120]})"
         if problem is not None:
             self.discard(problem)
@@ -267,18 +284,26 @@ class Entry:
 
     def commit(self, write: Callable[[Path], None], extra: dict | None = None) -> Path:
         """Write the result with ``write(tmp_path)``, then the sidecar, both atomically."""
-        from octolib.core.provenance import git_state, versions
         import octolib
+        from octolib.core.provenance import git_state, versions
 
-        self.sidecar.unlink(missing_ok=True)   # a data file without its sidecar is not whole
+        self.sidecar.unlink(missing_ok=True)  # a data file without its sidecar is not whole
         write_atomic(self.path, write)
         commit, dirty = git_state()
-        meta = {"name": self.name, "hash": self.key, "config": _jsonable(self.config),
-                "system": self.system, "code_version": code_version(self.system),
-                "octolib": octolib.__version__, "commit": commit, "dirty": dirty,
-                "versions": versions(),
-                "written_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-                **(_jsonable(extra) if extra else {}), **describe_file(self.path)}
+        meta = {
+            "name": self.name,
+            "hash": self.key,
+            "config": _jsonable(self.config),
+            "system": self.system,
+            "code_version": code_version(self.system),
+            "octolib": octolib.__version__,
+            "commit": commit,
+            "dirty": dirty,
+            "versions": versions(),
+            "written_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+            **(_jsonable(extra) if extra else {}),
+            **describe_file(self.path),
+        }
         text = json.dumps(meta, indent=2) + "\n"
         write_atomic(self.sidecar, lambda p: p.write_text(text))
         self.mark_used()
@@ -295,8 +320,9 @@ def entry(name: str, config: dict, ext: str, system: str | None = None) -> Entry
     return Entry(name, dict(config), ext, system)
 
 
-def frame(name: str, config: dict, compute: Callable[[], pd.DataFrame],
-          system: str | None = None) -> pd.DataFrame:
+def frame(
+    name: str, config: dict, compute: Callable[[], pd.DataFrame], system: str | None = None
+) -> pd.DataFrame:
     """A DataFrame from ``data/`` if this configuration was computed before by the same code,
     else computed now."""
     e = entry(name, config, "parquet", system or calling_system())
@@ -310,8 +336,9 @@ def frame(name: str, config: dict, compute: Callable[[], pd.DataFrame],
     return df
 
 
-def arrays(name: str, config: dict, compute: Callable[[], dict[str, np.ndarray]],
-           system: str | None = None) -> dict[str, np.ndarray]:
+def arrays(
+    name: str, config: dict, compute: Callable[[], dict[str, np.ndarray]], system: str | None = None
+) -> dict[str, np.ndarray]:
     """A dict of numpy arrays (``.npz``) from ``data/``, or computed now and stored."""
     e = entry(name, config, "npz", system or calling_system())
     cached = e.load(_read_npz, _shapes_match)

@@ -5,6 +5,7 @@ and executor, notebooks that exist, output folders that can be written); a bad o
 reported in one line on stderr with exit code 2. Outputs go under the project folder
 (``--root``, default: see :func:`octolib.core.paths.project_root`).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -40,8 +41,9 @@ def _writable_dir(option: str, folder: Path) -> Path:
         with tempfile.NamedTemporaryFile(dir=folder, prefix=".octolib-write-test-"):
             pass
     except OSError as err:
-        raise UsageError(f"{option} {folder}: not a writable folder "
-                         f"({err.strerror or type(err).__name__})") from None
+        raise UsageError(
+            f"{option} {folder}: not a writable folder ({err.strerror or type(err).__name__})"
+        ) from None
     return folder.resolve()
 
 
@@ -56,7 +58,9 @@ def _check_run(args) -> list[Path]:
     if args.executor == "local" and args.ray_address:
         raise UsageError(f"--ray-address {args.ray_address} needs --executor ray")
     if args.executor == "ray" and importlib.util.find_spec("ray") is None:
-        raise UsageError("--executor ray: Ray is not installed (pip install -r environment-ray.txt)")
+        raise UsageError(
+            "--executor ray: Ray is not installed (pip install -r environment-ray.txt)"
+        )
     try:
         sweep.make(args.executor, args.workers, args.ray_address)
     except ValueError as err:
@@ -69,12 +73,15 @@ def _check_run(args) -> list[Path]:
     except ValueError as err:
         raise UsageError(str(err)) from None
     root = paths.project_root()
-    args.figures = _writable_dir("--figures", args.figures or Path(os.environ.get(
-        "OCTOLIB_FIGURES", root / "figures")))
-    args.build = _writable_dir("--build", args.build or Path(os.environ.get(
-        "OCTOLIB_BUILD", root / "build")))
-    _writable_dir("data folder", Path(os.environ.get("OCTOLIB_DATA",
-                                                      paths.project_root() / "data")))
+    args.figures = _writable_dir(
+        "--figures", args.figures or Path(os.environ.get("OCTOLIB_FIGURES", root / "figures"))
+    )
+    args.build = _writable_dir(
+        "--build", args.build or Path(os.environ.get("OCTOLIB_BUILD", root / "build"))
+    )
+    _writable_dir(
+        "data folder", Path(os.environ.get("OCTOLIB_DATA", paths.project_root() / "data"))
+    )
     return chosen
 
 
@@ -97,10 +104,14 @@ def _check_notebooks(files: list[Path]) -> list[Path]:
 
 def _parser() -> _Parser:
     parser = _Parser(prog="octolib", description=__doc__.splitlines()[0])
-    parser.add_argument("--root", type=Path, default=None,
-                        help="project folder for data/, figures/ and build/ (default: the "
-                             "nearest folder with a notebooks/ folder at or above the current "
-                             "one, else the current folder)")
+    parser.add_argument(
+        "--root",
+        type=Path,
+        default=None,
+        help="project folder for data/, figures/ and build/ (default: the "
+        "nearest folder with a notebooks/ folder at or above the current "
+        "one, else the current folder)",
+    )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     run = sub.add_parser("run", help="execute the notebooks in paper order with papermill")
@@ -110,18 +121,34 @@ def _parser() -> _Parser:
     run.add_argument("--figures", type=Path, help="write figures/claims/REPORT.md here instead")
     run.add_argument("--build", type=Path, help="write executed notebooks under here instead")
     run.add_argument("--no-progress", action="store_true", help="hide the progress bars")
-    run.add_argument("--executor", default="local", choices=["local", "ray"],
-                     help="where sweeps run: local worker processes (default) or Ray tasks")
-    run.add_argument("--workers", type=int, default=0,
-                     help="parallel chunks (0: all cores, or all CPUs of the Ray cluster)")
-    run.add_argument("--ray-address", default=None,
-                     help="join this Ray cluster (default: $RAY_ADDRESS, else start a local Ray)")
+    run.add_argument(
+        "--executor",
+        default="local",
+        choices=["local", "ray"],
+        help="where sweeps run: local worker processes (default) or Ray tasks",
+    )
+    run.add_argument(
+        "--workers",
+        type=int,
+        default=0,
+        help="parallel chunks (0: all cores, or all CPUs of the Ray cluster)",
+    )
+    run.add_argument(
+        "--ray-address",
+        default=None,
+        help="join this Ray cluster (default: $RAY_ADDRESS, else start a local Ray)",
+    )
 
-    sub.add_parser("report", help="assemble figures/REPORT.md from the claims CSVs and their "
-                   "provenance sidecars")
+    sub.add_parser(
+        "report",
+        help="assemble figures/REPORT.md from the claims CSVs and their provenance sidecars",
+    )
 
-    sub.add_parser("open", help="rebuild build/site/ (executed notebooks, claims beside "
-                   "figures) and open its index.html in a browser")
+    sub.add_parser(
+        "open",
+        help="rebuild build/site/ (executed notebooks, claims beside "
+        "figures) and open its index.html in a browser",
+    )
 
     strip = sub.add_parser("strip", help="remove outputs and execution counts from notebooks")
     strip.add_argument("notebooks", nargs="*", type=Path)
@@ -149,10 +176,13 @@ def main(argv: list[str] | None = None) -> int:
             chosen = _check_run(args)
         elif args.command == "strip":
             from octolib.core.notebooks import discover_sources
+
             files = _check_notebooks(args.notebooks or discover_sources())
         else:
-            _writable_dir("figures folder", Path(os.environ.get(
-                "OCTOLIB_FIGURES", paths.project_root() / "figures")))
+            _writable_dir(
+                "figures folder",
+                Path(os.environ.get("OCTOLIB_FIGURES", paths.project_root() / "figures")),
+            )
     except UsageError as err:
         print(f"{command}: {err}", file=sys.stderr)
         return 2
@@ -161,10 +191,17 @@ def main(argv: list[str] | None = None) -> int:
         from octolib.core import workbook
 
         try:
-            runs = workbook.run(args.profile, args.seed, [p.stem for p in chosen], args.figures,
-                                args.build, progress=not args.no_progress,
-                                executor=args.executor, workers=args.workers,
-                                ray_address=args.ray_address)
+            runs = workbook.run(
+                args.profile,
+                args.seed,
+                [p.stem for p in chosen],
+                args.figures,
+                args.build,
+                progress=not args.no_progress,
+                executor=args.executor,
+                workers=args.workers,
+                ray_address=args.ray_address,
+            )
         except workbook.NotebookFailed as err:
             print(f"octolib run: {err}", file=sys.stderr)
             return 1

@@ -7,6 +7,7 @@ and any extras (a GIF); moving a control redraws them there. Under papermill (no
 to move a slider) it displays only the static figure and extras, which the executed notebook
 keeps. It returns nothing, so a cell ending in ``explorer.show(...)`` shows no stray value.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -18,8 +19,8 @@ from IPython.display import display
 
 from octolib.core.progress import papermill_run
 
-CONTROL_WIDTH = "400px"      # wide enough to read a slider's position
-DESCRIPTION_WIDTH = "90px"   # room for a label with units, "w (rad/s)"
+CONTROL_WIDTH = "400px"  # wide enough to read a slider's position
+DESCRIPTION_WIDTH = "90px"  # room for a label with units, "w (rad/s)"
 
 
 def headless() -> bool:
@@ -60,7 +61,7 @@ class Explorer:
         self.figure = self.draw(**self.values())
         plt.close(self.figure)  # displayed once, below; the inline backend must not repeat it
         display(self.figure)
-        for item in (self.extras() if self.extras else []):
+        for item in self.extras() if self.extras else []:
             display(item)
 
     def redraw(self, *_: object) -> plt.Figure:

@@ -4,6 +4,7 @@ MuJoCo reads ``MUJOCO_GL`` once, when it is first imported, so the choice has to
 before that; :func:`select_backend` runs on ``import octolib``. A value the user already set
 is respected.
 """
+
 from __future__ import annotations
 
 import ctypes

@@ -1,5 +1,6 @@
 """Writers for rendered frames: RGB uint8 arrays of shape (n, height, width, 3) to an
 animated GIF (plays inline in every browser) or an mp4."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -17,8 +18,9 @@ def write_gif(frames: np.ndarray, path: Path, fps: int) -> Path:
         raise ValueError(f"frames must have shape (n, h, w, 3) with n > 0, got {frames.shape}")
     images = [Image.fromarray(f) for f in frames]
     path = Path(path)
-    images[0].save(path, save_all=True, append_images=images[1:], loop=0,
-                   duration=int(round(1000 / fps)))
+    images[0].save(
+        path, save_all=True, append_images=images[1:], loop=0, duration=int(round(1000 / fps))
+    )
     return path
 
 

@@ -1,4 +1,5 @@
 """Notebook hygiene: committed notebooks carry no outputs or execution counts."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -14,8 +15,9 @@ def discover_sources() -> list[Path]:
 
 def has_outputs(nb_path: Path) -> bool:
     nb = nbformat.read(nb_path, as_version=4)
-    return any(c.get("outputs") or c.get("execution_count")
-               for c in nb.cells if c.cell_type == "code")
+    return any(
+        c.get("outputs") or c.get("execution_count") for c in nb.cells if c.cell_type == "code"
+    )
 
 
 def strip_outputs(nb_path: Path) -> bool:
@@ -61,25 +63,33 @@ def announcement(stem: str, profile: str, passed: bool) -> str:
     if passed:
         why = "passed in by the runner (octolib run / papermill)"
     elif profile == INTERACTIVE_PROFILE:
-        why = ("the default of an interactive run; `make reproduce` or `octolib run` pass "
-               "`standard`, where every claim is testable")
+        why = (
+            "the default of an interactive run; `make reproduce` or `octolib run` pass "
+            "`standard`, where every claim is testable"
+        )
     else:
         why = "set in the parameters cell"
     minutes = EXPECTED_MIN.get(profile, {}).get(stem[:2])
-    expect = (f"about {minutes:g} min on 2 cores with nothing cached (more when they are busy)"
-              if minutes is not None
-              else "no time measured for this profile (see the README's profile table)")
+    expect = (
+        f"about {minutes:g} min on 2 cores with nothing cached (more when they are busy)"
+        if minutes is not None
+        else "no time measured for this profile (see the README's profile table)"
+    )
     found = cached_from_last_run(stem, profile)
     if found is None:
-        cached = (f"no earlier `{profile}` run of this notebook is recorded in "
-                  f"{paths.claims_dir()}; what it computes is cached in {paths.data_dir()}")
+        cached = (
+            f"no earlier `{profile}` run of this notebook is recorded in "
+            f"{paths.claims_dir()}; what it computes is cached in {paths.data_dir()}"
+        )
     elif not found[0] and not found[1]:
         cached = f"its last `{profile}` run read or wrote no cached results"
     else:
         here, gone = found
-        cached = (f"{len(here)} of {len(here) + len(gone)} results of its last `{profile}` run "
-                  f"are cached in {paths.data_dir()} and are reused if the code is unchanged"
-                  + (f" ({', '.join(k.rsplit('-', 1)[0] for k in here)})" if here else ""))
+        cached = (
+            f"{len(here)} of {len(here) + len(gone)} results of its last `{profile}` run "
+            f"are cached in {paths.data_dir()} and are reused if the code is unchanged"
+            + (f" ({', '.join(k.rsplit('-', 1)[0] for k in here)})" if here else "")
+        )
     return f"{stem}: profile `{profile}`, {why}. Expected time: {expect}. Cache: {cached}."
 
 

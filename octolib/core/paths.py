@@ -10,13 +10,14 @@ Every location can also be redirected on its own, which is how the tests and
 ``octolib run --figures/--build`` keep a test run from overwriting a real one:
 ``OCTOLIB_DATA``, ``OCTOLIB_FIGURES``, ``OCTOLIB_BUILD``, ``OCTOLIB_NOTEBOOKS``.
 """
+
 from __future__ import annotations
 
 import os
 from pathlib import Path
 
-PACKAGE_ROOT = Path(__file__).resolve().parents[2]   # the checkout the package came from
-ROOT = PACKAGE_ROOT                                  # kept for git provenance (report.py)
+PACKAGE_ROOT = Path(__file__).resolve().parents[2]  # the checkout the package came from
+ROOT = PACKAGE_ROOT  # kept for git provenance (report.py)
 ROOT_ENV = "OCTOLIB_ROOT"
 
 

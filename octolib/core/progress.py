@@ -6,6 +6,7 @@ papermill executes nobody watches, and a widget bar would be saved as its first 
 work starts and one when it ends, both saved as plain text in the executed notebook.
 Sweeps, the MLP's epochs and the DQN's training steps all go through it.
 """
+
 from __future__ import annotations
 
 import sys
@@ -15,8 +16,15 @@ import time
 class StatusLine:
     """The part of tqdm's interface the sweeps use, printed as a start and an end line."""
 
-    def __init__(self, total: int, initial: int = 0, unit: str = "it", desc: str = "",
-                 disable: bool = False, file=None):
+    def __init__(
+        self,
+        total: int,
+        initial: int = 0,
+        unit: str = "it",
+        desc: str = "",
+        disable: bool = False,
+        file=None,
+    ):
         self.total, self.n, self.unit, self.desc = total, initial, unit, desc
         self.initial, self.disable, self.postfix = initial, disable, ""
         self.file = file or sys.stdout
@@ -44,8 +52,10 @@ class StatusLine:
         done_now = self.n - self.initial
         rate = f", {_rate(seconds, done_now, self.unit)}" if done_now else ""
         extra = f" ({self.postfix})" if self.postfix and state != "done" else ""
-        self._print(f"{self.desc}: {state}, {self.n}/{self.total} {self.unit}s in "
-                    f"{seconds:.1f} s{rate}{extra}")
+        self._print(
+            f"{self.desc}: {state}, {self.n}/{self.total} {self.unit}s in "
+            f"{seconds:.1f} s{rate}{extra}"
+        )
 
     def __enter__(self) -> "StatusLine":
         return self
@@ -75,8 +85,14 @@ def papermill_run() -> bool:
     return any(str(s).lstrip().startswith("# Parameters") for s in ip.user_ns.get("In", []))
 
 
-def bar(total: int, initial: int = 0, unit: str = "it", desc: str = "",
-        disable: bool = False, leave: bool = True):
+def bar(
+    total: int,
+    initial: int = 0,
+    unit: str = "it",
+    desc: str = "",
+    disable: bool = False,
+    leave: bool = True,
+):
     """A labelled bar: a :class:`StatusLine` in an executed notebook, else ``tqdm.auto``
     (``leave=False``: the live bar disappears when done; the status line always stays).
     Advance it with ``update(n)``; ``n`` is the count so far."""
@@ -84,5 +100,4 @@ def bar(total: int, initial: int = 0, unit: str = "it", desc: str = "",
         return StatusLine(total, initial, unit, desc, disable)
     from tqdm.auto import tqdm
 
-    return tqdm(total=total, initial=initial, unit=unit, desc=desc, disable=disable,
-                leave=leave)
+    return tqdm(total=total, initial=initial, unit=unit, desc=desc, disable=disable, leave=leave)

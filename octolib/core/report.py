@@ -8,6 +8,7 @@ one call: ``figures/claims/<notebook>.csv`` and a provenance sidecar ``<notebook
 results the notebook used). :func:`assemble_report` gathers the tables into ``REPORT.md`` with
 each table's own provenance, marks stale ones, and counts holds among measured rows only.
 """
+
 from __future__ import annotations
 
 import json
@@ -45,8 +46,10 @@ def _holds_text(holds: bool | None) -> str:
 def _value_text(value: object) -> str:
     if isinstance(value, (float, np.floating)):
         if math.isnan(value):
-            raise ValueError("a claim's value is NaN: say why it is missing instead "
-                             "(pass a string such as 'not measured at quick')")
+            raise ValueError(
+                "a claim's value is NaN: say why it is missing instead "
+                "(pass a string such as 'not measured at quick')"
+            )
         return f"{value:.4g}"
     if isinstance(value, (np.integer,)):
         return str(int(value))
@@ -70,8 +73,16 @@ class Row:
         return {"true": True, "false": False, "n/a": None}[self.holds]
 
 
-def row(claim: str, paper: object, ours: object, unit: str = "", *, kind: str,
-        holds: bool | None = None, note: str = "") -> Row:
+def row(
+    claim: str,
+    paper: object,
+    ours: object,
+    unit: str = "",
+    *,
+    kind: str,
+    holds: bool | None = None,
+    note: str = "",
+) -> Row:
     """A checked :class:`Row`. ``kind`` is one of :data:`KINDS`; a ``not-comparable`` row has
     no verdict (``holds=None``) and must say why in its ``note``."""
     if not claim:
@@ -79,8 +90,10 @@ def row(claim: str, paper: object, ours: object, unit: str = "", *, kind: str,
     if kind not in KINDS:
         raise ValueError(f"claim {claim!r}: kind {kind!r}, expected one of {sorted(KINDS)}")
     if kind == "not-comparable" and (holds is not None or not note):
-        raise ValueError(f"claim {claim!r}: a not-comparable row takes holds=None and a note "
-                         "that says why it is not comparable")
+        raise ValueError(
+            f"claim {claim!r}: a not-comparable row takes holds=None and a note "
+            "that says why it is not comparable"
+        )
     return Row(claim, _value_text(paper), _value_text(ours), unit, kind, _holds_text(holds), note)
 
 
@@ -97,8 +110,17 @@ class Claims:
     executor: str = "local"
     rows: list[Row] = field(default_factory=list)
 
-    def add(self, claim: str, paper: object, ours: object, unit: str = "", *, kind: str,
-            holds: bool | None = None, note: str = "") -> None:
+    def add(
+        self,
+        claim: str,
+        paper: object,
+        ours: object,
+        unit: str = "",
+        *,
+        kind: str,
+        holds: bool | None = None,
+        note: str = "",
+    ) -> None:
         self.rows.append(row(claim, paper, ours, unit, kind=kind, holds=holds, note=note))
 
     def extend(self, rows: list[Row]) -> "Claims":
@@ -114,11 +136,18 @@ class Claims:
     def provenance(self) -> dict:
         commit, _ = git_state()
         dirty = source_dirty()
-        return {"notebook": self.notebook, "profile": self.profile, "seed": self.seed,
-                "executor": self.executor, "commit": commit, "dirty": dirty,
-                "written_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-                "run_id": os.environ.get(RUN_ID_ENV, ""), "cache_keys": cache.used_keys(),
-                "versions": versions()}
+        return {
+            "notebook": self.notebook,
+            "profile": self.profile,
+            "seed": self.seed,
+            "executor": self.executor,
+            "commit": commit,
+            "dirty": dirty,
+            "written_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+            "run_id": os.environ.get(RUN_ID_ENV, ""),
+            "cache_keys": cache.used_keys(),
+            "versions": versions(),
+        }
 
     def write(self) -> pd.DataFrame:
         """Write the CSV and its sidecar; return the table (a notebook's last line shows it)."""
@@ -156,7 +185,9 @@ def read_provenance(csv_path: Path) -> dict | None:
 
 
 def _markdown_table(df: pd.DataFrame) -> str:
-    cells = lambda row: "| " + " | ".join(str(v).replace("|", "\\|") for v in row) + " |"
+    def cells(row):
+        return "| " + " | ".join(str(v).replace("|", "\\|") for v in row) + " |"
+
     lines = [cells(df.columns), "|" + "---|" * len(df.columns)]
     lines += [cells(row) for row in df.itertuples(index=False)]
     return "\n".join(lines)
@@ -166,8 +197,10 @@ def _provenance_line(prov: dict | None) -> str:
     if prov is None:
         return "no provenance sidecar"
     commit = prov.get("commit", "?") + ("-dirty" if prov.get("dirty") else "")
-    return (f"profile `{prov.get('profile')}`, seed `{prov.get('seed')}`, executor "
-            f"`{prov.get('executor')}`, commit `{commit}`, written {prov.get('written_utc')}")
+    return (
+        f"profile `{prov.get('profile')}`, seed `{prov.get('seed')}`, executor "
+        f"`{prov.get('executor')}`, commit `{commit}`, written {prov.get('written_utc')}"
+    )
 
 
 def source_dirty() -> bool:
@@ -175,9 +208,22 @@ def source_dirty() -> bool:
     differ from HEAD. A run rewrites the tracked figures as it goes; those do not make the
     code that computed them dirty."""
     try:
-        out = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".",
-                              ":(exclude)figures", ":(exclude)data"], cwd=paths.ROOT,
-                             capture_output=True, text=True, check=True).stdout.strip()
+        out = subprocess.run(
+            [
+                "git",
+                "status",
+                "--porcelain",
+                "--untracked-files=no",
+                "--",
+                ".",
+                ":(exclude)figures",
+                ":(exclude)data",
+            ],
+            cwd=paths.ROOT,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
         return bool(out)
     except (OSError, subprocess.CalledProcessError):
         return False
@@ -192,7 +238,9 @@ def stale_reasons(prov: dict | None, newest: dict | None) -> list[str]:
     out = []
     if prov.get("profile") != newest.get("profile"):
         out.append(f"profile {prov.get('profile')} (newest run: {newest.get('profile')})")
-    if (prov.get("run_id") or prov.get("written_utc")) != (newest.get("run_id") or newest.get("written_utc")):
+    if (prov.get("run_id") or prov.get("written_utc")) != (
+        newest.get("run_id") or newest.get("written_utc")
+    ):
         out.append(f"written by an earlier run ({prov.get('written_utc')})")
     if prov.get("commit") != newest.get("commit"):
         out.append(f"commit {prov.get('commit')} (newest run: {newest.get('commit')})")
@@ -228,13 +276,16 @@ def assemble_report(notebooks: list[str] | None = None) -> Path:
         body += ["", _markdown_table(df), ""]
     vers = ", ".join(f"{k} {v}" for k, v in versions().items())
     n_measured = sum(measured.values())
-    head = ["# Paper vs this run", "",
-            f"- measured claims: **{measured['true']} of {n_measured} hold**, "
-            f"{measured['false']} do not, {measured['n/a']} not judged",
-            "- other rows, which do not count as holding: "
-            + ", ".join(f"{by_kind[k]} {k}" for k in KINDS if k != "measured"),
-            f"- newest run: {_provenance_line(newest)}",
-            f"- report written {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC; versions: {vers}"]
+    head = [
+        "# Paper vs this run",
+        "",
+        f"- measured claims: **{measured['true']} of {n_measured} hold**, "
+        f"{measured['false']} do not, {measured['n/a']} not judged",
+        "- other rows, which do not count as holding: "
+        + ", ".join(f"{by_kind[k]} {k}" for k in KINDS if k != "measured"),
+        f"- newest run: {_provenance_line(newest)}",
+        f"- report written {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC; versions: {vers}",
+    ]
     if stale_names:
         head.append(f"- stale tables (not from the newest run): {', '.join(stale_names)}")
     head += ["", "Kinds: " + "; ".join(f"`{k}`: {v}" for k, v in KINDS.items()) + ".", ""]

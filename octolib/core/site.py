@@ -7,6 +7,7 @@ nbconvert and writes ``index.html``: per notebook, its claims table
 the folder is self-contained: open ``build/site/index.html`` in a browser, or run
 ``octolib open``. :func:`missing_links` lists what a site fails to link (the tests use it).
 """
+
 from __future__ import annotations
 
 import html
@@ -17,7 +18,7 @@ from html.parser import HTMLParser
 from pathlib import Path
 
 from octolib.core import paths
-from octolib.core.report import read_claims, read_provenance, _provenance_line
+from octolib.core.report import _provenance_line, read_claims, read_provenance
 
 _STEM = re.compile(r"^(\d\d)_[A-Za-z0-9_]+$")
 MEDIA = ("*.png", "*.gif")
@@ -58,11 +59,12 @@ def _number(stem: str) -> str:
 
 
 def _notebook_html(executed: Path, out: Path) -> None:
-    from nbconvert import HTMLExporter
     import nbformat
+    from nbconvert import HTMLExporter
 
     body, _ = HTMLExporter(template_name="lab").from_notebook_node(
-        nbformat.read(executed, as_version=4))
+        nbformat.read(executed, as_version=4)
+    )
     out.write_text(body, encoding="utf-8")
 
 
@@ -72,18 +74,21 @@ def _claims_html(csv_path: Path) -> str:
     except ValueError as err:  # an old or broken table: say so instead of failing the site
         return f'<p class="warn">{html.escape(str(err))}</p>'
     measured = df[df["kind"] == "measured"]
-    tally = (f'<p class="meta">measured claims: {int((measured["holds"] == "true").sum())} of '
-             f'{len(measured)} hold; {len(df) - len(measured)} other rows '
-             "(by-construction, check, not-comparable) do not count</p>")
+    tally = (
+        f'<p class="meta">measured claims: {int((measured["holds"] == "true").sum())} of '
+        f"{len(measured)} hold; {len(df) - len(measured)} other rows "
+        "(by-construction, check, not-comparable) do not count</p>"
+    )
     head = "".join(f"<th>{html.escape(c)}</th>" for c in df.columns)
     rows = []
     for rec in df.itertuples(index=False):
         cls = {"true": "true", "false": "false"}.get(rec.holds, "na")
-        cells = "".join(f'<td class="{c}">{html.escape(str(v))}</td>'
-                        for c, v in zip(df.columns, rec))
+        cells = "".join(
+            f'<td class="{c}">{html.escape(str(v))}</td>'
+            for c, v in zip(df.columns, rec, strict=False)
+        )
         rows.append(f'<tr class="{cls}">{cells}</tr>')
-    return (f"{tally}<table><thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody>"
-            "</table>")
+    return f"{tally}<table><thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
 
 
 def _section_html(sec: Section, figures: Path) -> str:
@@ -94,19 +99,27 @@ def _section_html(sec: Section, figures: Path) -> str:
         links.append(f'<a href="{sec.claims_csv}">claims CSV</a>')
     if sec.provenance_json:
         links.append(f'<a href="{sec.provenance_json}">provenance</a>')
-    parts = [f'<h2 id="{sec.stem}">{html.escape(sec.stem)}</h2>',
-             f'<p class="meta">{" · ".join(links)}</p>']
+    parts = [
+        f'<h2 id="{sec.stem}">{html.escape(sec.stem)}</h2>',
+        f'<p class="meta">{" · ".join(links)}</p>',
+    ]
     if sec.claims_csv:
         prov = read_provenance(figures / "claims" / f"{sec.stem}.csv")
         parts.append(f'<p class="meta">{html.escape(_provenance_line(prov))}</p>')
         claims = _claims_html(figures / "claims" / f"{sec.stem}.csv")
     else:
         claims = '<p class="warn">no claims table (the notebook has not written one)</p>'
-    figs = "".join(f'<figure><a href="{f}"><img src="{f}" alt="{Path(f).stem}" loading="lazy">'
-                   f'</a><figcaption>{html.escape(Path(f).name)}</figcaption></figure>'
-                   for f in sec.figures) or '<p class="warn">no figures</p>'
-    parts.append(f'<div class="nb"><div class="claims">{claims}</div>'
-                 f'<div class="figures">{figs}</div></div>')
+    figs = (
+        "".join(
+            f'<figure><a href="{f}"><img src="{f}" alt="{Path(f).stem}" loading="lazy">'
+            f"</a><figcaption>{html.escape(Path(f).name)}</figcaption></figure>"
+            for f in sec.figures
+        )
+        or '<p class="warn">no figures</p>'
+    )
+    parts.append(
+        f'<div class="nb"><div class="claims">{claims}</div><div class="figures">{figs}</div></div>'
+    )
     return "\n".join(parts)
 
 
@@ -128,8 +141,11 @@ def build(build_dir: Path | None = None, figures: Path | None = None) -> Path:
     stems = set(executed) | set(tables)
     # figures left by a notebook with neither an executed copy nor a table (it failed, or
     # ran in another build) still show, under the source notebook of their number
-    sources = {_number(p.stem): p.stem for p in paths.notebooks_dir().glob("*.ipynb")
-               if _STEM.match(p.stem)}
+    sources = {
+        _number(p.stem): p.stem
+        for p in paths.notebooks_dir().glob("*.ipynb")
+        if _STEM.match(p.stem)
+    }
     for num in {_number(p.stem) for p in media} - {_number(s) for s in stems}:
         stems.add(sources.get(num, f"{num}_figures"))
     sections = []
@@ -149,17 +165,23 @@ def build(build_dir: Path | None = None, figures: Path | None = None) -> Path:
         mine = [p for p in media if _number(p.stem) == _number(stem)]
         for p in mine:
             shutil.copy2(p, site / "figures" / p.name)
-        sections.append(Section(stem, nb_html, csv, side_json, tuple(f"figures/{p.name}" for p in mine)))
+        sections.append(
+            Section(stem, nb_html, csv, side_json, tuple(f"figures/{p.name}" for p in mine))
+        )
     report = figures / "REPORT.md"
     extra = ""
     if report.exists():
         shutil.copy2(report, site / "REPORT.md")
         extra = ' · <a href="REPORT.md">REPORT.md</a>'
     toc = " · ".join(f'<a href="#{s.stem}">{html.escape(s.stem)}</a>' for s in sections)
-    page = ["<!doctype html>", '<html lang="en"><head><meta charset="utf-8">',
-            "<title>octolib: paper vs this run</title>", f"<style>{_CSS}</style></head><body>",
-            "<h1>octolib: paper vs this run</h1>",
-            f'<p class="meta">{toc or "no notebooks have run yet"}{extra}</p>']
+    page = [
+        "<!doctype html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        "<title>octolib: paper vs this run</title>",
+        f"<style>{_CSS}</style></head><body>",
+        "<h1>octolib: paper vs this run</h1>",
+        f'<p class="meta">{toc or "no notebooks have run yet"}{extra}</p>',
+    ]
     page += [_section_html(s, figures) for s in sections]
     page.append("</body></html>")
     index = site / "index.html"
@@ -190,8 +212,11 @@ def missing_links(index: Path, figures: Path) -> list[str]:
     claims table not linked from the index, and each link whose file is not in the site."""
     index = Path(index)
     found = links(index)
-    missing = [f"link to {t} (no such file)" for t in sorted(found)
-               if "://" not in t and not (index.parent / t).exists()]
+    missing = [
+        f"link to {t} (no such file)"
+        for t in sorted(found)
+        if "://" not in t and not (index.parent / t).exists()
+    ]
     for p in sorted(Path(figures).glob("*.png")):
         if _STEM.match(p.stem) and f"figures/{p.name}" not in found:
             missing.append(f"figure {p.name} is not linked")

@@ -12,6 +12,7 @@
 Both compute the deviation in two passes (mean first, then squares about it), so a large
 common offset (1e8 + noise of 0.1) gives the same result as the noise alone.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -46,7 +47,9 @@ def three_sigma(values: np.ndarray, rule: Rule = "classic", k: float = 3.0) -> O
     if len(x) < 3:
         raise ValueError(f"the 3-sigma rule needs at least 3 values, got {len(x)}")
     if not np.all(np.isfinite(x)):
-        raise ValueError(f"values contain NaN or inf at positions {np.flatnonzero(~np.isfinite(x)).tolist()}")
+        raise ValueError(
+            f"values contain NaN or inf at positions {np.flatnonzero(~np.isfinite(x)).tolist()}"
+        )
     if rule == "classic":
         mean = np.full_like(x, x.mean())
         std = np.full_like(x, x.std(ddof=1))
@@ -55,8 +58,12 @@ def three_sigma(values: np.ndarray, rule: Rule = "classic", k: float = 3.0) -> O
         # one-pass sum of squares loses every digit of the spread to a large offset
         others = [np.delete(x, i) for i in range(len(x))]
         mean = np.array([o.mean() for o in others])
-        std = np.array([np.sqrt(np.sum((o - m) ** 2) / (len(o) - 1))
-                        for o, m in zip(others, mean)])
+        std = np.array(
+            [
+                np.sqrt(np.sum((o - m) ** 2) / (len(o) - 1))
+                for o, m in zip(others, mean, strict=False)
+            ]
+        )
     else:
         raise ValueError(f"rule {rule!r} is not one of 'classic', 'loo'")
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -64,6 +71,8 @@ def three_sigma(values: np.ndarray, rule: Rule = "classic", k: float = 3.0) -> O
     z = np.where(std > 0, z, np.where(x == mean, 0.0, np.inf))
     keep = z <= k
     ref = "the mean of all values" if rule == "classic" else "the other values"
-    reasons = [f"{'kept' if kp else 'dropped'}: {zi:.2f} sd from {ref} (limit {k:g})"
-               for kp, zi in zip(keep, z)]
+    reasons = [
+        f"{'kept' if kp else 'dropped'}: {zi:.2f} sd from {ref} (limit {k:g})"
+        for kp, zi in zip(keep, z, strict=False)
+    ]
     return OutlierResult(keep, z, reasons)

@@ -34,6 +34,7 @@ worker count gives the same table.
 A chunk that raises does not stop the others: they finish and are kept, and :func:`run` then
 raises :class:`SweepFailed` naming each failed chunk, its first item and its error.
 """
+
 from __future__ import annotations
 
 import os
@@ -53,7 +54,7 @@ import pandas as pd
 
 from octolib.core import cache
 
-SWEEP_FORMAT = 2   # part of every sweep's cache key: bump when the part layout changes
+SWEEP_FORMAT = 2  # part of every sweep's cache key: bump when the part layout changes
 EXECUTORS = ("local", "ray")
 
 
@@ -89,8 +90,10 @@ def chunked(items: Sequence, size: int, seed: int = 0) -> list[Chunk]:
     if size < 1:
         raise ValueError(f"chunk size {size}: need at least 1 item per chunk")
     items = list(items)
-    return [Chunk(i, chunk_seed(seed, i), tuple(items[s:s + size]))
-            for i, s in enumerate(range(0, len(items), size))]
+    return [
+        Chunk(i, chunk_seed(seed, i), tuple(items[s : s + size]))
+        for i, s in enumerate(range(0, len(items), size))
+    ]
 
 
 @dataclass
@@ -110,7 +113,9 @@ class Sweep:
         if not self.chunks:
             raise ValueError(f"sweep {self.name!r} has no chunks")
         if [c.index for c in self.chunks] != list(range(len(self.chunks))):
-            raise ValueError(f"sweep {self.name!r}: chunk indices must be 0..{len(self.chunks) - 1} in order")
+            raise ValueError(
+                f"sweep {self.name!r}: chunk indices must be 0..{len(self.chunks) - 1} in order"
+            )
 
     @cached_property
     def entry(self) -> cache.Entry:
@@ -119,8 +124,12 @@ class Sweep:
         # keyed on the code of the system whose chunk function computes it (the stack walk
         # of cache.calling_system would stop at functools' frame and give "all")
         system = cache.module_system(getattr(self.fn, "__module__", "") or "") or "all"
-        return cache.entry(self.name, {"sweep": self.config, "chunks": layout,
-                                       "format": SWEEP_FORMAT}, "parquet", system)
+        return cache.entry(
+            self.name,
+            {"sweep": self.config, "chunks": layout, "format": SWEEP_FORMAT},
+            "parquet",
+            system,
+        )
 
     @property
     def parts_dir(self) -> Path:
@@ -134,8 +143,12 @@ class Sweep:
         only, so it may watch a sweep that another process runs."""
         if not self.parts_dir.exists():
             return set()
-        return {i for p in self.parts_dir.glob("part-*.parquet")
-                for problem, i in [check_part(self, p)] if problem is None}
+        return {
+            i
+            for p in self.parts_dir.glob("part-*.parquet")
+            for problem, i in [check_part(self, p)]
+            if problem is None
+        }
 
     def heal(self) -> set[int]:
         """:meth:`done`, after reporting (one line each) and removing the damaged or
@@ -158,11 +171,12 @@ def items_digest(chunk: Chunk) -> str:
     """12 hex digits naming a chunk's seed and items (what its part's sidecar records)."""
     try:
         return cache.config_hash({"seed": chunk.seed, "items": list(chunk.items)})
-    except TypeError:                                     # items that JSON cannot express
+    except TypeError:  # items that JSON cannot express
         import hashlib
         import re
+
         text = repr((chunk.seed, chunk.items))
-        if re.search(r" at 0x[0-9a-f]+", text):           # addresses change between runs
+        if re.search(r" at 0x[0-9a-f]+", text):  # addresses change between runs
             text = repr((chunk.seed, len(chunk.items)))
         return hashlib.sha256(text.encode()).hexdigest()[:12]
 
@@ -171,6 +185,7 @@ def check_part(sweep: Sweep, path: Path) -> tuple[str | None, int]:
     """``(None, index)`` when the part at ``path`` is whole and is the part of the chunk its
     name says, else ``(what is wrong, index)``."""
     import json
+
     try:
         index = int(path.stem.split("-")[1])
     except (IndexError, ValueError):
@@ -193,12 +208,14 @@ def check_part(sweep: Sweep, path: Path) -> tuple[str | None, int]:
         return "sha256 differs from the sidecar's", index
     try:
         import pyarrow.parquet as pq
+
         col = pq.read_table(path, columns=["chunk"]).column("chunk").to_pylist()
     except Exception as err:
         return f"cannot be read ({type(err).__name__})", index
     if len(col) != meta.get("rows") or any(c != index for c in col):
         return f"its rows are not chunk {index}'s", index
     from octolib.core import paths
+
     for fname, sha in (meta.get("files") or {}).items():
         f = paths.data_dir() / fname
         if not f.is_file() or cache.sha256_file(f) != sha:
@@ -212,13 +229,18 @@ class SweepFailed(RuntimeError):
 
     def __init__(self, sweep: Sweep, failures: list[tuple[int, str, str]]):
         self.failures = failures
-        lines = [f"  chunk {i} (first item {item}): {err.strip().splitlines()[-1] if err.strip() else err}"
-                 for i, item, err in failures]
+        lines = [
+            f"  chunk {i} (first item {item}): {err.strip().splitlines()[-1] if err.strip() else err}"
+            for i, item, err in failures
+        ]
         kept = len(sweep.done())
         super().__init__(
             f"sweep {sweep.name!r}: {len(failures)} of {len(sweep.chunks)} chunks failed; "
-            f"{kept} finished chunks are kept in {sweep.parts_dir}\n" + "\n".join(lines)
-            + "\nfirst traceback:\n" + failures[0][2])
+            f"{kept} finished chunks are kept in {sweep.parts_dir}\n"
+            + "\n".join(lines)
+            + "\nfirst traceback:\n"
+            + failures[0][2]
+        )
 
 
 class SweepInterrupted(RuntimeError):
@@ -243,8 +265,9 @@ class Executor(ABC):
         return 1
 
     @abstractmethod
-    def map(self, fn: ChunkFn, chunks: list[Chunk], shared: Any
-            ) -> Iterator[tuple[Chunk, Any, str | None]]:
+    def map(
+        self, fn: ChunkFn, chunks: list[Chunk], shared: Any
+    ) -> Iterator[tuple[Chunk, Any, str | None]]:
         """Yield ``(chunk, result, None)`` or ``(chunk, None, error text)`` per chunk, in the
         order they finish."""
 
@@ -267,6 +290,7 @@ def _ignore_sigint() -> None:
     """Worker processes leave Ctrl-C to the driver, which stops them (a terminal's or a
     Jupyter kernel's SIGINT reaches the whole process group)."""
     import signal
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
@@ -298,10 +322,11 @@ def _main_without_guard() -> str | None:
     guard (spawned workers import it and would run its sweeps again), else None."""
     import re
     import sys
+
     main = sys.modules.get("__main__")
     path = getattr(main, "__file__", None)
     if not path or not str(path).endswith(".py") or not Path(path).is_file():
-        return None                                 # a notebook, python -c, the REPL
+        return None  # a notebook, python -c, the REPL
     try:
         text = Path(path).read_text(errors="replace")
     except OSError:
@@ -346,19 +371,24 @@ class LocalExecutor(Executor):
     def _get_pool(self) -> ProcessPoolExecutor:
         if self._pool is None:
             import multiprocessing as mp
+
             script = _main_without_guard()
             if script is not None:
                 raise MissingMainGuard(
-                    f"{script} has no `if __name__ == \"__main__\":` guard: the local "
+                    f'{script} has no `if __name__ == "__main__":` guard: the local '
                     "executor's worker processes start by importing it (multiprocessing "
                     "'spawn'), which would run its sweeps again in every worker. Put the "
-                    "script's top-level code under that guard, or use workers=1.")
+                    "script's top-level code under that guard, or use workers=1."
+                )
             ctx = mp.get_context("spawn")
             # the read end is kept open here too: workers are spawned as they are needed
             self._lifeline = ctx.Pipe(duplex=False)
-            self._pool = ProcessPoolExecutor(self._workers, mp_context=ctx,
-                                             initializer=_worker_init,
-                                             initargs=(self._lifeline[0],))
+            self._pool = ProcessPoolExecutor(
+                self._workers,
+                mp_context=ctx,
+                initializer=_worker_init,
+                initargs=(self._lifeline[0],),
+            )
         return self._pool
 
     def _cut_lifeline(self) -> None:
@@ -387,7 +417,7 @@ class LocalExecutor(Executor):
             yield from self._inline(fn, chunks, shared)
             return
         queue = list(chunks)
-        suspects: list[Chunk] = []          # running when a worker died: rerun one at a time
+        suspects: list[Chunk] = []  # running when a worker died: rerun one at a time
         running: dict[Future, Chunk] = {}
         fresh_pools_broken = 0
         try:
@@ -396,18 +426,22 @@ class LocalExecutor(Executor):
                 alone = bool(suspects)
                 try:
                     if alone and not running:
-                        running[pool.submit(_call, fn, suspects[0], shared, self.threads)] = suspects[0]
+                        running[pool.submit(_call, fn, suspects[0], shared, self.threads)] = (
+                            suspects[0]
+                        )
                         suspects.pop(0)
                     while not alone and queue and len(running) < self._workers:
                         running[pool.submit(_call, fn, queue[0], shared, self.threads)] = queue[0]
                         queue.pop(0)
-                except BrokenProcessPool:       # a running chunk's worker died meanwhile
-                    if not running:             # or the workers die as they start
+                except BrokenProcessPool:  # a running chunk's worker died meanwhile
+                    if not running:  # or the workers die as they start
                         self._kill_pool()
                         fresh_pools_broken += 1
                         if fresh_pools_broken > 2:
-                            raise RuntimeError("the local executor's worker processes die as "
-                                               "they start; see their messages above") from None
+                            raise RuntimeError(
+                                "the local executor's worker processes die as "
+                                "they start; see their messages above"
+                            ) from None
                         continue
                 self._inflight = len(running)
                 finished, _ = wait(running, return_when=FIRST_COMPLETED)
@@ -419,19 +453,25 @@ class LocalExecutor(Executor):
                     except BrokenProcessPool:
                         broken = True
                         if alone:
-                            yield c, None, ("a worker process died while computing this chunk, "
-                                            "also when it ran alone")
+                            yield (
+                                c,
+                                None,
+                                (
+                                    "a worker process died while computing this chunk, "
+                                    "also when it ran alone"
+                                ),
+                            )
                         else:
                             suspects.append(c)
-                    except Exception as err:                     # the chunk raised
+                    except Exception as err:  # the chunk raised
                         yield c, None, _error_text(err)
                     else:
                         yield c, result, None
-                if broken:                                       # the pool is gone: new one
+                if broken:  # the pool is gone: new one
                     suspects += running.values()
                     running.clear()
                     self._kill_pool()
-        except BaseException:                                    # Ctrl-C, or the caller stopped
+        except BaseException:  # Ctrl-C, or the caller stopped
             self._kill_pool()
             raise
         finally:
@@ -457,7 +497,7 @@ def _error_text(err: BaseException) -> str:
     tb = "".join(traceback.format_exception(type(err), err, err.__traceback__))
     cause = err.__cause__
     if cause is not None and type(cause).__name__ == "_RemoteTraceback":
-        tb = str(cause) + tb                                     # the worker's own traceback
+        tb = str(cause) + tb  # the worker's own traceback
     return tb
 
 
@@ -478,7 +518,8 @@ def _ray_cluster_switch(ray_constants, enabled: bool | None) -> None:
     else:
         os.environ[RAY_CLUSTER_ENV] = "1" if enabled else "0"
     ray_constants.ENABLE_RAY_CLUSTER = ray_constants.env_bool(
-        RAY_CLUSTER_ENV, not ray_constants.IS_WINDOWS_OR_OSX)
+        RAY_CLUSTER_ENV, not ray_constants.IS_WINDOWS_OR_OSX
+    )
 
 
 def _on_loopback(address: str) -> bool:
@@ -506,8 +547,9 @@ class RayExecutor(Executor):
 
     name = "ray"
 
-    def __init__(self, workers: int = 0, address: str | None = None,
-                 runtime_env: dict | None = None):
+    def __init__(
+        self, workers: int = 0, address: str | None = None, runtime_env: dict | None = None
+    ):
         if workers < 0:
             raise ValueError(f"workers={workers}: use 0 for all CPUs or a positive count")
         self.address = address or os.environ.get("RAY_ADDRESS") or None
@@ -515,7 +557,7 @@ class RayExecutor(Executor):
         self.runtime_env = runtime_env
         self._inflight = 0
         self._remote = None
-        self._loopback_set = False   # this executor set Ray's cluster switch off
+        self._loopback_set = False  # this executor set Ray's cluster switch off
 
     def _ray(self):
         if self.address:
@@ -526,19 +568,25 @@ class RayExecutor(Executor):
         try:
             import ray
         except ImportError as err:
-            raise ImportError("executor 'ray' needs Ray: pip install -r environment-ray.txt "
-                              "(README: 'Running profile paper on a Ray cluster')") from err
+            raise ImportError(
+                "executor 'ray' needs Ray: pip install -r environment-ray.txt "
+                "(README: 'Running profile paper on a Ray cluster')"
+            ) from err
         if not ray.is_initialized():
             os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
-            kw: dict = {"include_dashboard": False, "log_to_driver": False,
-                        "ignore_reinit_error": True}
+            kw: dict = {
+                "include_dashboard": False,
+                "log_to_driver": False,
+                "ignore_reinit_error": True,
+            }
             if self.runtime_env:
                 kw["runtime_env"] = self.runtime_env
             # a Ray on this machine only: started here, or joined on a loopback address (a
             # driver with the switch on hung joining a loopback-only Ray, in the test)
             local = not self.address or _on_loopback(self.address)
-            if local and RAY_CLUSTER_ENV not in os.environ:   # else the user's choice stands
+            if local and RAY_CLUSTER_ENV not in os.environ:  # else the user's choice stands
                 from ray._private import ray_constants
+
                 _ray_cluster_switch(ray_constants, False)
                 self._loopback_set = True
             try:
@@ -572,7 +620,7 @@ class RayExecutor(Executor):
 
     def map(self, fn, chunks, shared):
         ray = self._ray()
-        limit = self.workers                # chunks in flight: exactly the workers asked for
+        limit = self.workers  # chunks in flight: exactly the workers asked for
         shared_ref = ray.put(shared)
         queue = list(chunks)
         running: dict = {}
@@ -598,6 +646,7 @@ class RayExecutor(Executor):
 
     def close(self) -> None:
         import ray
+
         if ray.is_initialized():
             ray.shutdown()
         self._remote = None
@@ -608,6 +657,7 @@ class RayExecutor(Executor):
         of a remote cluster from this process resolves this node's address as Ray would."""
         if self._loopback_set:
             from ray._private import ray_constants
+
             _ray_cluster_switch(ray_constants, None)
             self._loopback_set = False
 
@@ -619,15 +669,18 @@ def make(executor: str = "local", workers: int = 0, address: str | None = None) 
     """An executor by name: ``local`` or ``ray`` (see the module docstring)."""
     if executor == "local":
         if address:
-            raise ValueError(f"ray_address={address!r} given with executor 'local'; use executor='ray'")
+            raise ValueError(
+                f"ray_address={address!r} given with executor 'local'; use executor='ray'"
+            )
         return LocalExecutor(workers)
     if executor == "ray":
         return RayExecutor(workers, address)
     raise ValueError(f"executor {executor!r}: expected one of {', '.join(EXECUTORS)}")
 
 
-def use(executor: str | Executor = "local", workers: int = 0, address: str | None = None
-        ) -> Executor:
+def use(
+    executor: str | Executor = "local", workers: int = 0, address: str | None = None
+) -> Executor:
     """Make ``executor`` the default of every sweep in this process (notebooks call this
     with their ``executor`` and ``workers`` parameters); returns it."""
     global _CURRENT
@@ -643,8 +696,10 @@ def current() -> Executor:
     ``OCTOLIB_EXECUTOR`` (local | ray) and ``OCTOLIB_WORKERS`` (0 = all cores)."""
     global _CURRENT
     if _CURRENT is None:
-        _CURRENT = make(os.environ.get("OCTOLIB_EXECUTOR", "local"),
-                        int(os.environ.get("OCTOLIB_WORKERS", "0") or 0))
+        _CURRENT = make(
+            os.environ.get("OCTOLIB_EXECUTOR", "local"),
+            int(os.environ.get("OCTOLIB_WORKERS", "0") or 0),
+        )
     return _CURRENT
 
 
@@ -657,7 +712,7 @@ def worker_state(key: Any, factory: Callable[[], Any], keep: int = 2) -> Any:
     scene, a compiled model); the least recently used is closed when more than ``keep``
     are held."""
     if key in _STATE:
-        _STATE[key] = _STATE.pop(key)          # most recent last
+        _STATE[key] = _STATE.pop(key)  # most recent last
         return _STATE[key]
     while len(_STATE) >= keep:
         old_key = next(iter(_STATE))
@@ -690,11 +745,15 @@ def _first_item(chunk: Chunk) -> str:
 def _save(sweep: Sweep, chunk: Chunk, result: Any) -> None:
     part = result if isinstance(result, Part) else Part(result)
     if not isinstance(part.frame, pd.DataFrame):
-        raise TypeError(f"sweep {sweep.name!r}: chunk {chunk.index} returned "
-                        f"{type(part.frame).__name__}, expected a DataFrame or Part")
+        raise TypeError(
+            f"sweep {sweep.name!r}: chunk {chunk.index} returned "
+            f"{type(part.frame).__name__}, expected a DataFrame or Part"
+        )
     import hashlib
     import json
+
     from octolib.core import paths
+
     files = {}
     for fname, data in part.files.items():
         _write_atomic(paths.data_dir() / fname, lambda p, d=data: p.write_bytes(d))
@@ -704,13 +763,23 @@ def _save(sweep: Sweep, chunk: Chunk, result: Any) -> None:
     path = sweep.part_path(chunk.index)
     path.with_suffix(".json").unlink(missing_ok=True)
     _write_atomic(path, lambda p: frame.to_parquet(p, index=False))
-    meta = {"chunk": chunk.index, "items": items_digest(chunk), "rows": len(frame),
-            "bytes": path.stat().st_size, "sha256": cache.sha256_file(path), "files": files}
+    meta = {
+        "chunk": chunk.index,
+        "items": items_digest(chunk),
+        "rows": len(frame),
+        "bytes": path.stat().st_size,
+        "sha256": cache.sha256_file(path),
+        "files": files,
+    }
     _write_atomic(path.with_suffix(".json"), lambda p: p.write_text(json.dumps(meta) + "\n"))
 
 
-def run(sweep: Sweep, executor: Executor | None = None, progress: bool = True,
-        stop_after: int | None = None) -> pd.DataFrame:
+def run(
+    sweep: Sweep,
+    executor: Executor | None = None,
+    progress: bool = True,
+    stop_after: int | None = None,
+) -> pd.DataFrame:
     """The sweep's table: from the cache if complete, else the missing chunks computed on
     ``executor`` (default :func:`current`), each part saved as it arrives, then merged in
     chunk order (column ``chunk`` first). ``stop_after`` computes at most that many new chunks
@@ -730,8 +799,9 @@ def run(sweep: Sweep, executor: Executor | None = None, progress: bool = True,
     started = time.perf_counter()
     if todo:
         executor = executor or current()
-        bar = progress_bar(len(sweep.chunks), len(done), "chunk", sweep.desc or sweep.name,
-                           disable=not progress)  # plain text in an executed notebook
+        bar = progress_bar(
+            len(sweep.chunks), len(done), "chunk", sweep.desc or sweep.name, disable=not progress
+        )  # plain text in an executed notebook
         left = len(todo)
         try:
             for chunk, result, error in executor.map(sweep.fn, todo, sweep.shared):
@@ -741,22 +811,30 @@ def run(sweep: Sweep, executor: Executor | None = None, progress: bool = True,
                     bar.update(1)
                 else:
                     failures.append((chunk.index, _first_item(chunk), error))
-                bar.set_postfix_str(f"running {executor.running()}, left {left}"
-                                    + (f", failed {len(failures)}" if failures else ""))
+                bar.set_postfix_str(
+                    f"running {executor.running()}, left {left}"
+                    + (f", failed {len(failures)}" if failures else "")
+                )
         except KeyboardInterrupt:
             bar.close()
-            print(f"sweep {sweep.name!r} interrupted: {len(sweep.done())} of "
-                  f"{len(sweep.chunks)} chunks are saved in {sweep.parts_dir}; run again to resume")
+            print(
+                f"sweep {sweep.name!r} interrupted: {len(sweep.done())} of "
+                f"{len(sweep.chunks)} chunks are saved in {sweep.parts_dir}; run again to resume"
+            )
             raise
         bar.close()
     if failures:
         raise SweepFailed(sweep, failures)
     if stop_after is not None and len(sweep.done()) < len(sweep.chunks):
         raise SweepInterrupted(f"sweep {sweep.name!r} stopped after {len(todo)} new chunks")
-    merged = pd.concat([pd.read_parquet(sweep.part_path(c.index)) for c in sweep.chunks],
-                       ignore_index=True)
-    extra = {"chunks": len(sweep.chunks), "rows": len(merged),
-             "seconds": round(time.perf_counter() - started, 1)}
+    merged = pd.concat(
+        [pd.read_parquet(sweep.part_path(c.index)) for c in sweep.chunks], ignore_index=True
+    )
+    extra = {
+        "chunks": len(sweep.chunks),
+        "rows": len(merged),
+        "seconds": round(time.perf_counter() - started, 1),
+    }
     if todo:
         extra.update(executor.describe())
     entry.commit(lambda p: merged.to_parquet(p, index=False), extra=extra)

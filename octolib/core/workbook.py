@@ -6,6 +6,7 @@ HTML report of them all to ``build/site/index.html``. A failing
 cell stops the run with a :class:`NotebookFailed` that names the notebook, the cell and the
 exception, and points to the executed copy.
 """
+
 from __future__ import annotations
 
 import os
@@ -31,21 +32,24 @@ def check_kernel(name: str = KERNEL) -> None:
     try:
         KernelSpecManager().get_kernel_spec(name)
     except NoSuchKernel:
-        raise ValueError(f"Jupyter kernel {name!r} is not installed: run `make venv`, or "
-                         f"`python -m ipykernel install --sys-prefix --name {name}`") from None
+        raise ValueError(
+            f"Jupyter kernel {name!r} is not installed: run `make venv`, or "
+            f"`python -m ipykernel install --sys-prefix --name {name}`"
+        ) from None
 
 
 class NotebookFailed(RuntimeError):
     """A notebook's cell raised; ``notebook``, ``cell`` (counted from 1) and ``executed`` say where."""
 
-    def __init__(self, notebook: str, cell: tuple[int, int, str] | None, exception: str,
-                 executed: Path):
+    def __init__(
+        self, notebook: str, cell: tuple[int, int, str] | None, exception: str, executed: Path
+    ):
         self.notebook, self.exception, self.executed = notebook, exception, executed
         self.cell = cell[0] if cell else None
-        where = (f"cell {cell[0]} of {cell[1]} (`{cell[2][:60]}`)" if cell
-                 else "an unknown cell")
-        super().__init__(f"notebook {notebook} failed in {where}: {exception}\n"
-                         f"  executed copy: {executed}")
+        where = f"cell {cell[0]} of {cell[1]} (`{cell[2][:60]}`)" if cell else "an unknown cell"
+        super().__init__(
+            f"notebook {notebook} failed in {where}: {exception}\n  executed copy: {executed}"
+        )
 
 
 @dataclass(frozen=True)
@@ -89,8 +93,14 @@ def _failed_cell(executed: Path) -> tuple[int, int, str] | None:
     return None
 
 
-def run_notebook(source: Path, profile: str, seed: int, build: Path,
-                 progress: bool = True, sweeps: dict | None = None) -> NotebookRun:
+def run_notebook(
+    source: Path,
+    profile: str,
+    seed: int,
+    build: Path,
+    progress: bool = True,
+    sweeps: dict | None = None,
+) -> NotebookRun:
     """Execute one notebook with papermill; raise :class:`NotebookFailed` on error.
     ``sweeps`` (``executor``, ``workers``, ``ray_address``) is injected beside the profile
     and seed."""
@@ -100,9 +110,12 @@ def run_notebook(source: Path, profile: str, seed: int, build: Path,
     start = time.perf_counter()
     try:
         pm.execute_notebook(
-            str(source), str(executed),
+            str(source),
+            str(executed),
             parameters={"profile": profile, "seed": seed, **(sweeps or {})},
-            kernel_name=KERNEL, cwd=str(source.parent), progress_bar=progress,
+            kernel_name=KERNEL,
+            cwd=str(source.parent),
+            progress_bar=progress,
             request_save_on_cell_execute=True,
             # the kernel's "running over TCP without encryption" warning is for remote
             # kernels; ours listens on loopback with a signed connection file
@@ -114,10 +127,17 @@ def run_notebook(source: Path, profile: str, seed: int, build: Path,
     return NotebookRun(source.stem, time.perf_counter() - start, executed)
 
 
-def run(profile: str = "standard", seed: int = 0, only: list[str] | None = None,
-        figures: Path | None = None, build: Path | None = None,
-        progress: bool = True, executor: str = "local", workers: int = 0,
-        ray_address: str | None = None) -> list[NotebookRun]:
+def run(
+    profile: str = "standard",
+    seed: int = 0,
+    only: list[str] | None = None,
+    figures: Path | None = None,
+    build: Path | None = None,
+    progress: bool = True,
+    executor: str = "local",
+    workers: int = 0,
+    ray_address: str | None = None,
+) -> list[NotebookRun]:
     """Run the selected notebooks in order, then assemble ``figures/REPORT.md`` and the
     HTML report ``build/site/`` (:mod:`octolib.core.site`).
 
@@ -150,9 +170,16 @@ def run(profile: str = "standard", seed: int = 0, only: list[str] | None = None,
         bar = tqdm(notebooks, desc="workbook", unit="notebook", disable=not progress)
         for nb in bar:
             bar.set_postfix_str(nb.stem)
-            runs.append(run_notebook(nb, profile, seed, out, progress=progress,
-                                     sweeps={"executor": executor, "workers": workers,
-                                             "ray_address": address}))
+            runs.append(
+                run_notebook(
+                    nb,
+                    profile,
+                    seed,
+                    out,
+                    progress=progress,
+                    sweeps={"executor": executor, "workers": workers, "ray_address": address},
+                )
+            )
     finally:
         if head is not None:
             head.close()

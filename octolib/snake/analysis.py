@@ -1,5 +1,6 @@
 """Analysis of snake grid results: lower contours (Fig. 4), power ratios, cost of transport,
 and selected gaits (Fig. 8)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -28,8 +29,9 @@ def lower_contour(speed_m_s: np.ndarray, power_w: np.ndarray) -> tuple[np.ndarra
     return np.array(keep_v[::-1]), np.array(keep_p[::-1])
 
 
-def contour_power(contour: tuple[np.ndarray, np.ndarray], speed_m_s: np.ndarray | float
-                  ) -> np.ndarray:
+def contour_power(
+    contour: tuple[np.ndarray, np.ndarray], speed_m_s: np.ndarray | float
+) -> np.ndarray:
     """Power (W) of a lower contour at the given speeds, linear between its points; NaN
     outside the contour's speed range."""
     cv, cp = contour
@@ -39,8 +41,9 @@ def contour_power(contour: tuple[np.ndarray, np.ndarray], speed_m_s: np.ndarray 
     return out
 
 
-def common_speeds(a: tuple[np.ndarray, np.ndarray], b: tuple[np.ndarray, np.ndarray],
-                  n: int = 50) -> np.ndarray:
+def common_speeds(
+    a: tuple[np.ndarray, np.ndarray], b: tuple[np.ndarray, np.ndarray], n: int = 50
+) -> np.ndarray:
     """``n`` speeds spanning the overlap of two contours' speed ranges (m/s)."""
     lo = max(a[0][0], b[0][0])
     hi = min(a[0][-1], b[0][-1])
@@ -84,7 +87,13 @@ def iso_speed_power(df: pd.DataFrame, v_m_s: float, power: str = "power_w") -> d
     first amplitude where V reaches ``v_m_s``; the cheapest (omega, phi) wins. Returns
     ``power_w`` (NaN if no (omega, phi) reaches the speed), ``omega``, ``phi_deg``,
     ``amplitude`` (interpolated) and ``n_lines`` (how many (omega, phi) reach it)."""
-    best = {"power_w": np.nan, "omega": np.nan, "phi_deg": np.nan, "amplitude": np.nan, "n_lines": 0}
+    best = {
+        "power_w": np.nan,
+        "omega": np.nan,
+        "phi_deg": np.nan,
+        "amplitude": np.nan,
+        "n_lines": 0,
+    }
     for (w, ph), g in stable(df).groupby(["omega", "phi_deg"]):
         g = g.sort_values("amplitude")
         a, v, p = (g[c].to_numpy(float) for c in ("amplitude", "speed_m_s", power))
@@ -95,8 +104,12 @@ def iso_speed_power(df: pd.DataFrame, v_m_s: float, power: str = "power_w") -> d
                 pw = p[i] + t * (p[i + 1] - p[i])
                 best["n_lines"] += 1
                 if not pw >= best["power_w"]:
-                    best.update(power_w=float(pw), omega=float(w), phi_deg=float(ph),
-                                amplitude=float(a[i] + t * (a[i + 1] - a[i])))
+                    best.update(
+                        power_w=float(pw),
+                        omega=float(w),
+                        phi_deg=float(ph),
+                        amplitude=float(a[i] + t * (a[i + 1] - a[i])),
+                    )
                 break
     return best
 
@@ -115,13 +128,31 @@ def headline(grid: pd.DataFrame, v_m_s: float) -> pd.DataFrame:
         pc = {k: float(contour_power(c[k], v_m_s)[0]) for k in c}
         iso = {k: iso_speed_power(grid[grid.robot == k], v_m_s, col) for k in c}
         for method, pk, note in (
-                ("contour", pc, ""),
-                ("iso-speed", {k: iso[k]["power_w"] for k in iso},
-                 "; ".join(f"{k}: omega {iso[k]['omega']:g}, phi {iso[k]['phi_deg']:g}, A {iso[k]['amplitude']:.3f}"
-                           for k in iso))):
-            ratio = 100 * pk["soft"] / pk["rigid"] if np.isfinite(pk["soft"]) and np.isfinite(pk["rigid"]) else np.nan
-            rows.append({"reading": reading, "method": method, "P_soft_w": pk["soft"],
-                         "P_rigid_w": pk["rigid"], "ratio_pct": ratio, "note": note})
+            ("contour", pc, ""),
+            (
+                "iso-speed",
+                {k: iso[k]["power_w"] for k in iso},
+                "; ".join(
+                    f"{k}: omega {iso[k]['omega']:g}, phi {iso[k]['phi_deg']:g}, A {iso[k]['amplitude']:.3f}"
+                    for k in iso
+                ),
+            ),
+        ):
+            ratio = (
+                100 * pk["soft"] / pk["rigid"]
+                if np.isfinite(pk["soft"]) and np.isfinite(pk["rigid"])
+                else np.nan
+            )
+            rows.append(
+                {
+                    "reading": reading,
+                    "method": method,
+                    "P_soft_w": pk["soft"],
+                    "P_rigid_w": pk["rigid"],
+                    "ratio_pct": ratio,
+                    "note": note,
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -129,19 +160,22 @@ def steady_speed_cv(com_vel: np.ndarray) -> float:
     """Coefficient of variation (std / mean) of the CoM speed over the run's second half
     (steady swimming, start-up excluded); ``com_vel`` (nstep, 2 or 3) in m/s."""
     sp = np.linalg.norm(com_vel, axis=1)
-    steady = sp[len(sp) // 2:]
+    steady = sp[len(sp) // 2 :]
     return float(steady.std() / steady.mean())
 
 
 def ablation_contours(abl: pd.DataFrame) -> dict[tuple[str, float], tuple[np.ndarray, np.ndarray]]:
     """Lower contour of each ablated rigid grid, keyed by (ablation, value)."""
-    return {(what, v): grid_contour(g)
-            for what in ("range_deg", "torque_limit")
-            for v, g in abl[abl.ablation == what].groupby("value")}
+    return {
+        (what, v): grid_contour(g)
+        for what in ("range_deg", "torque_limit")
+        for v, g in abl[abl.ablation == what].groupby("value")
+    }
 
 
-def powers_at(contours: dict[float, tuple[np.ndarray, np.ndarray]], v_m_s: float
-              ) -> tuple[float, dict[float, float]]:
+def powers_at(
+    contours: dict[float, tuple[np.ndarray, np.ndarray]], v_m_s: float
+) -> tuple[float, dict[float, float]]:
     """Contour power (W) of each contour at ``v_m_s`` if every contour reaches it, else at
     the middle of their common speed range; returns (speed used, {key: power})."""
     hi = min(c[0][-1] for c in contours.values())
@@ -159,7 +193,10 @@ def sensitivity_table(sens: pd.DataFrame, v_m_s: float) -> pd.DataFrame:
     for (name, value), g in sens.groupby(["parameter", "value"], dropna=False, sort=False):
         row = {"parameter": name, "value": value}
         for reading, col in POWER_READINGS.items():
-            p = {k: iso_speed_power(g[g.robot == k], v_m_s, col)["power_w"] for k in ("soft", "rigid")}
+            p = {
+                k: iso_speed_power(g[g.robot == k], v_m_s, col)["power_w"]
+                for k in ("soft", "rigid")
+            }
             row[f"ratio {reading}_%"] = 100 * p["soft"] / p["rigid"]
         row["unstable"] = int(g.unstable.sum())
         rows.append(row)
@@ -172,10 +209,25 @@ def budget_table(budgets: dict[str, dict[str, float]]) -> pd.DataFrame:
     rows = []
     for k, b in budgets.items():
         w = b["actuator"]
-        rows.append({"robot": k, "actuator_work_uJ": 1e6 * w,
-                     **{f"{t}_%": 100 * b[t] / w for t in ("fluid", "damping_active", "damping_passive",
-                                                           "limits", "elastic", "kinetic", "residual")},
-                     "closure_%": 100 * b["closure"]})
+        rows.append(
+            {
+                "robot": k,
+                "actuator_work_uJ": 1e6 * w,
+                **{
+                    f"{t}_%": 100 * b[t] / w
+                    for t in (
+                        "fluid",
+                        "damping_active",
+                        "damping_passive",
+                        "limits",
+                        "elastic",
+                        "kinetic",
+                        "residual",
+                    )
+                },
+                "closure_%": 100 * b["closure"],
+            }
+        )
     return pd.DataFrame(rows).set_index("robot")
 
 

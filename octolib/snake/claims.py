@@ -4,6 +4,7 @@ Each function takes computed results (tables, dicts) and returns ``list[Row]``; 
 ``measured`` verdict is decided here, and ``tests/test_snake_claims.py`` shows for each one
 an input where it holds and one where it does not.
 """
+
 from __future__ import annotations
 
 from dataclasses import replace
@@ -24,7 +25,7 @@ def _fmt(x: float, spec: str = ".4g", missing: str = "not reached") -> str | flo
 
 def run_note(n_gaits: int, control_steps: int) -> str:
     """What every grid claim was computed on; says when runs are shorter than the paper's."""
-    short = "" if control_steps >= 1000 else f" (shorter than the paper's 1,000: profile quick)"
+    short = "" if control_steps >= 1000 else " (shorter than the paper's 1,000: profile quick)"
     return f"{n_gaits} gaits x {control_steps} control steps per robot{short}"
 
 
@@ -33,50 +34,107 @@ def headline(table: pd.DataFrame, v_m_s: float, note: str) -> list[Row]:
     (reading, method); holds if within 5 points of the paper's 19.60 %."""
     out = []
     for r in table.itertuples():
-        ok = bool(np.isfinite(r.ratio_pct) and abs(r.ratio_pct - PAPER_RATIO_PCT) <= RATIO_TOLERANCE_POINTS)
-        amb = ("eq. 6 as printed sums |tau omega| over every actuated joint (60 soft hinges)"
-               if r.reading == "per hinge" else
-               "one actuator per segment, |tau_n sum omega_j| (the paper's action space has 5 actuators)")
-        out.append(row(f"P_soft / P_rigid at V = {v_m_s} m/s ({r.reading}, {r.method})", PAPER_RATIO_PCT,
-                       _fmt(r.ratio_pct, missing="a robot does not reach the speed"), "%",
-                       kind="measured", holds=ok,
-                       note=f"holds within {RATIO_TOLERANCE_POINTS:g} points; {amb}; {note}"
-                            + (f"; {r.note}" if r.note else "")))
+        ok = bool(
+            np.isfinite(r.ratio_pct)
+            and abs(r.ratio_pct - PAPER_RATIO_PCT) <= RATIO_TOLERANCE_POINTS
+        )
+        amb = (
+            "eq. 6 as printed sums |tau omega| over every actuated joint (60 soft hinges)"
+            if r.reading == "per hinge"
+            else "one actuator per segment, |tau_n sum omega_j| (the paper's action space has 5 actuators)"
+        )
+        out.append(
+            row(
+                f"P_soft / P_rigid at V = {v_m_s} m/s ({r.reading}, {r.method})",
+                PAPER_RATIO_PCT,
+                _fmt(r.ratio_pct, missing="a robot does not reach the speed"),
+                "%",
+                kind="measured",
+                holds=ok,
+                note=f"holds within {RATIO_TOLERANCE_POINTS:g} points; {amb}; {note}"
+                + (f"; {r.note}" if r.note else ""),
+            )
+        )
     return out
 
 
-def contour_comparison(speeds: np.ndarray, p_soft: np.ndarray, p_rigid: np.ndarray,
-                       note: str) -> list[Row]:
+def contour_comparison(
+    speeds: np.ndarray, p_soft: np.ndarray, p_rigid: np.ndarray, note: str
+) -> list[Row]:
     """Soft contour below rigid over the common speed range (holds at >= 95 % of speeds) and
     the gap P_rigid - P_soft growing with speed (upper vs lower quartile, positive)."""
     if len(speeds) == 0:
-        return [row("soft lower contour below rigid over the common speed range", "100",
-                    "no common speed range", "% of speeds", kind="measured", holds=False, note=note),
-                row("gap P_rigid - P_soft grows with speed", "grows", "no common speed range", "",
-                    kind="measured", holds=False, note=note)]
+        return [
+            row(
+                "soft lower contour below rigid over the common speed range",
+                "100",
+                "no common speed range",
+                "% of speeds",
+                kind="measured",
+                holds=False,
+                note=note,
+            ),
+            row(
+                "gap P_rigid - P_soft grows with speed",
+                "grows",
+                "no common speed range",
+                "",
+                kind="measured",
+                holds=False,
+                note=note,
+            ),
+        ]
     below = float(np.mean(p_soft < p_rigid))
     q1, q3 = len(speeds) // 4, 3 * len(speeds) // 4
     lo, hi = p_rigid[q1] - p_soft[q1], p_rigid[q3] - p_soft[q3]
-    return [row("soft lower contour below rigid over the common speed range", "100", 100 * below,
-                "% of speeds", kind="measured", holds=below >= 0.95,
-                note=f"common range {speeds[0]:.4f}-{speeds[-1]:.4f} m/s; holds at >= 95 %; {note}"),
-            row("gap P_rigid - P_soft grows with speed (upper vs lower quartile of common range)",
-                "grows", f"{1e3 * lo:.4g} -> {1e3 * hi:.4g} mW", "", kind="measured",
-                holds=bool(hi > lo > 0), note=f"at {speeds[q1]:.4f} and {speeds[q3]:.4f} m/s; "
-                                                "holds if the gap is positive and larger at the faster speed")]
+    return [
+        row(
+            "soft lower contour below rigid over the common speed range",
+            "100",
+            100 * below,
+            "% of speeds",
+            kind="measured",
+            holds=below >= 0.95,
+            note=f"common range {speeds[0]:.4f}-{speeds[-1]:.4f} m/s; holds at >= 95 %; {note}",
+        ),
+        row(
+            "gap P_rigid - P_soft grows with speed (upper vs lower quartile of common range)",
+            "grows",
+            f"{1e3 * lo:.4g} -> {1e3 * hi:.4g} mW",
+            "",
+            kind="measured",
+            holds=bool(hi > lo > 0),
+            note=f"at {speeds[q1]:.4f} and {speeds[q3]:.4f} m/s; "
+            "holds if the gap is positive and larger at the faster speed",
+        ),
+    ]
 
 
 def speed_variation(cv_speed: dict[str, float]) -> list[Row]:
     """Fig. 9: the rigid robot's CoM speed varies more than the soft one's."""
-    return [row("rigid CoM speed varies more than soft (selected gaits near 0.024 m/s)", "rigid > soft",
-                f"CV rigid {cv_speed['rigid']:.3f}, soft {cv_speed['soft']:.3f}", "", kind="measured",
-                holds=bool(cv_speed["rigid"] > cv_speed["soft"]),
-                note="coefficient of variation (std/mean) of the CoM speed over the run's second half")]
+    return [
+        row(
+            "rigid CoM speed varies more than soft (selected gaits near 0.024 m/s)",
+            "rigid > soft",
+            f"CV rigid {cv_speed['rigid']:.3f}, soft {cv_speed['soft']:.3f}",
+            "",
+            kind="measured",
+            holds=bool(cv_speed["rigid"] > cv_speed["soft"]),
+            note="coefficient of variation (std/mean) of the CoM speed over the run's second half",
+        )
+    ]
 
 
-def ablations(p_range: dict[float, float], v_range: float, p_torque: dict[float, float],
-              v_torque: float, binding_pct: dict[float, float], note: str,
-              p_low: dict[float, float] | None = None, v_low: float | None = None) -> list[Row]:
+def ablations(
+    p_range: dict[float, float],
+    v_range: float,
+    p_torque: dict[float, float],
+    v_torque: float,
+    binding_pct: dict[float, float],
+    note: str,
+    p_low: dict[float, float] | None = None,
+    v_low: float | None = None,
+) -> list[Row]:
     """Fig. 7: 36 deg the most efficient range; the paper's torque limits 1-12 give similar
     contours at ``v_torque`` (spread below 10 %); limits that bind (below 1, ``p_low`` at
     ``v_low``, a speed they all reach) beside them."""
@@ -86,22 +144,48 @@ def ablations(p_range: dict[float, float], v_range: float, p_torque: dict[float,
     above2 = {k: v for k, v in p_torque.items() if k >= 2.0}
     spread_above2 = (max(above2.values()) / min(above2.values()) - 1) * 100
     low = {k: v for k, v in (p_low or {}).items()}
-    rows = [row("original rigid range 36 deg is the most efficient of 12/24/36/48", 36, best, "deg",
-                kind="measured", holds=bool(best == 36.0),
-                note=f"least contour power at V = {v_range:.4f} m/s; {note}"),
-            row("torque-limit contours 1/3/6/9/12 are similar", "similar", spread, "% spread",
-                kind="measured", holds=bool(spread < 10.0),
-                note=f"at V = {v_torque:.4f} m/s; holds below 10 %; limit 1 clips "
-                     f"{binding_pct.get(1.0, float('nan')):.0f} % of the gaits"),
-            row("torque limits >= 2 cannot bind on Table 1 (A <= 2)", "0", spread_above2, "% spread",
-                kind="check", holds=bool(spread_above2 < 1e-6),
-                note="gait torque A sin(.) never exceeds 2, so these grids are identical")]
+    rows = [
+        row(
+            "original rigid range 36 deg is the most efficient of 12/24/36/48",
+            36,
+            best,
+            "deg",
+            kind="measured",
+            holds=bool(best == 36.0),
+            note=f"least contour power at V = {v_range:.4f} m/s; {note}",
+        ),
+        row(
+            "torque-limit contours 1/3/6/9/12 are similar",
+            "similar",
+            spread,
+            "% spread",
+            kind="measured",
+            holds=bool(spread < 10.0),
+            note=f"at V = {v_torque:.4f} m/s; holds below 10 %; limit 1 clips "
+            f"{binding_pct.get(1.0, float('nan')):.0f} % of the gaits",
+        ),
+        row(
+            "torque limits >= 2 cannot bind on Table 1 (A <= 2)",
+            "0",
+            spread_above2,
+            "% spread",
+            kind="check",
+            holds=bool(spread_above2 < 1e-6),
+            note="gait torque A sin(.) never exceeds 2, so these grids are identical",
+        ),
+    ]
     if low:
-        rows.append(row("contour power with torque limits that bind (0.25, 0.5; not in the paper)", "not tested",
-                        "; ".join(f"{k:g}: {1e3 * v:.4g} mW" for k, v in sorted(low.items())), "",
-                        kind="not-comparable",
-                        note=f"contour power at V = {v_low:.4f} m/s, which every limit reaches; limits that clip most gaits, "
-                             "added to show what a binding limit does; the paper's 1-12 cannot test it"))
+        rows.append(
+            row(
+                "contour power with torque limits that bind (0.25, 0.5; not in the paper)",
+                "not tested",
+                "; ".join(f"{k:g}: {1e3 * v:.4g} mW" for k, v in sorted(low.items())),
+                "",
+                kind="not-comparable",
+                note=f"contour power at V = {v_low:.4f} m/s, which every limit reaches; limits that clip most gaits, "
+                "added to show what a binding limit does; the paper's 1-12 cannot test it",
+            )
+        )
     return rows
 
 
@@ -114,17 +198,34 @@ def sensitivity(table: pd.DataFrame) -> list[Row]:
     ok = bool(len(finite) == len(table) and worst < 100.0)
     base = table.loc[table.parameter == "default", col]
     base = float(base.iloc[0]) if len(base) else float("nan")
-    moves = (finite[finite.parameter != "default"].assign(d=lambda d: (d[col] - base).abs())
-             .groupby("parameter")["d"].max())
+    moves = (
+        finite[finite.parameter != "default"]
+        .assign(d=lambda d: (d[col] - base).abs())
+        .groupby("parameter")["d"]
+        .max()
+    )
     top = moves.idxmax() if len(moves) and np.isfinite(base) else "n/a"
-    return [row("soft cheaper than rigid at 0.024 m/s over the unknowns' plausible ranges", "soft cheaper",
-                _fmt(worst, missing="no run reaches the speed"), "% (largest P_soft / P_rigid)",
-                kind="measured", holds=ok,
-                note=f"{len(table)} one-at-a-time runs (iso-speed, per hinge); "
-                     f"{len(table) - len(finite)} do not reach 0.024 m/s"),
-            row("unknown that moves P_soft / P_rigid most", "not given", top, "", kind="not-comparable",
-                note="the paper does not give stiffness, damping, torque scale or rotor inertia"
-                     + (f"; it moves the ratio by up to {moves.max():.0f} points" if top != "n/a" else ""))]
+    return [
+        row(
+            "soft cheaper than rigid at 0.024 m/s over the unknowns' plausible ranges",
+            "soft cheaper",
+            _fmt(worst, missing="no run reaches the speed"),
+            "% (largest P_soft / P_rigid)",
+            kind="measured",
+            holds=ok,
+            note=f"{len(table)} one-at-a-time runs (iso-speed, per hinge); "
+            f"{len(table) - len(finite)} do not reach 0.024 m/s",
+        ),
+        row(
+            "unknown that moves P_soft / P_rigid most",
+            "not given",
+            top,
+            "",
+            kind="not-comparable",
+            note="the paper does not give stiffness, damping, torque scale or rotor inertia"
+            + (f"; it moves the ratio by up to {moves.max():.0f} points" if top != "n/a" else ""),
+        ),
+    ]
 
 
 def hinge_rule(table: pd.DataFrame) -> list[Row]:
@@ -136,29 +237,53 @@ def hinge_rule(table: pd.DataFrame) -> list[Row]:
     rules = pd.concat([base.assign(value=1.0), table[table.parameter == "rigid_hinge_scale"]])
     if rules.empty:
         return []
-    vals = {float(v): float(r) for v, r in zip(rules.value, rules[col])}
-    text = "; ".join(f"x{v:.3g}: " + (f"{r:.1f}" if np.isfinite(r) else "not reached")
-                     for v, r in sorted(vals.items()))
+    vals = {float(v): float(r) for v, r in zip(rules.value, rules[col], strict=False)}
+    text = "; ".join(
+        f"x{v:.3g}: " + (f"{r:.1f}" if np.isfinite(r) else "not reached")
+        for v, r in sorted(vals.items())
+    )
     ok = bool(all(np.isfinite(r) and r < 100.0 for r in vals.values()))
-    return [row("soft cheaper than rigid under every rule for the rigid joints' damping and armature",
-                "soft cheaper", text, "% P_soft / P_rigid", kind="measured", holds=ok,
-                note="rigid joint damping and rotor inertia x1/12 (series), x1 (same hinge, default), "
-                     "x12 (the paper's capacity rule); sensitivity sub-grid, iso-speed, per hinge")]
+    return [
+        row(
+            "soft cheaper than rigid under every rule for the rigid joints' damping and armature",
+            "soft cheaper",
+            text,
+            "% P_soft / P_rigid",
+            kind="measured",
+            holds=ok,
+            note="rigid joint damping and rotor inertia x1/12 (series), x1 (same hinge, default), "
+            "x12 (the paper's capacity rule); sensitivity sub-grid, iso-speed, per hinge",
+        )
+    ]
 
 
-def paper_record(table: pd.DataFrame | None, record_text: str, current: bool, v_m_s: float) -> list[Row]:
+def paper_record(
+    table: pd.DataFrame | None, record_text: str, current: bool, v_m_s: float
+) -> list[Row]:
     """The headline from the paper-size grid on record (``data/paper/``,
     :mod:`octolib.snake.paper_grid`): one row per (reading, method), judged like
     :func:`headline` when the record is this checkout's twin, not judged when stale or missing."""
     if table is None:
-        return [row("P_soft / P_rigid at 0.024 m/s on the full 3,600-gait grid", PAPER_RATIO_PCT,
-                    "not recorded", "%", kind="not-comparable",
-                    note="no data/paper/ record; python -m octolib.snake.paper_grid makes it (about 1.5 core-hours)")]
+        return [
+            row(
+                "P_soft / P_rigid at 0.024 m/s on the full 3,600-gait grid",
+                PAPER_RATIO_PCT,
+                "not recorded",
+                "%",
+                kind="not-comparable",
+                note="no data/paper/ record; python -m octolib.snake.paper_grid makes it (about 1.5 core-hours)",
+            )
+        ]
     note = f"full Table 1 grid on record: {record_text}"
-    return [replace(r, claim=r.claim.replace(f"at V = {v_m_s} m/s", f"at V = {v_m_s} m/s, full grid"),
-                    holds=r.holds if current else "n/a",
-                    note=r.note if current else f"not judged: the record is not this twin's; {r.note}")
-            for r in headline(table, v_m_s, note)]
+    return [
+        replace(
+            r,
+            claim=r.claim.replace(f"at V = {v_m_s} m/s", f"at V = {v_m_s} m/s, full grid"),
+            holds=r.holds if current else "n/a",
+            note=r.note if current else f"not judged: the record is not this twin's; {r.note}",
+        )
+        for r in headline(table, v_m_s, note)
+    ]
 
 
 def within_grid(test: pd.Series, contours: dict) -> bool:
@@ -175,49 +300,121 @@ def ppo(results: pd.DataFrame, contours: dict, timesteps: int) -> list[Row]:
     tests = results[results.what == "test"]
     untrained = results[results.what == "untrained"]
     note = f"{timesteps} PPO steps per run (paper: about 2 M)"
-    learned = tests.groupby(["robot", "reward"]).speed_m_s.mean() > 1.5 * untrained.groupby(
-        ["robot", "reward"]).speed_m_s.mean() + 1e-3
+    learned = (
+        tests.groupby(["robot", "reward"]).speed_m_s.mean()
+        > 1.5 * untrained.groupby(["robot", "reward"]).speed_m_s.mean() + 1e-3
+    )
     inside = tests.apply(lambda t: within_grid(t, contours), axis=1) & ~tests.unstable.astype(bool)
     m = tests.groupby(["robot", "reward"])[["speed_m_s", "power_w"]].mean()
     kinds = ("soft", "rigid")
     r2_faster = all(m.loc[(k, "R2"), "speed_m_s"] > m.loc[(k, "R1"), "speed_m_s"] for k in kinds)
     r1_cheaper = all(m.loc[(k, "R1"), "power_w"] < m.loc[(k, "R2"), "power_w"] for k in kinds)
-    return [row("PPO learns: trained test speed above the untrained policy's", "rising curves",
-                f"{int(learned.sum())}/{len(learned)}", "runs", kind="measured", holds=bool(learned.all()),
-                note=f"holds if every (robot, reward) beats 1.5 x untrained + 1 mm/s; {note}"),
-            row("PPO test gaits lie within or near the grid's range", "almost all",
-                f"{int(inside.sum())}/{len(tests)}", "runs", kind="measured", holds=bool(inside.mean() >= 0.75),
-                note=f"within: speed <= 1.1 x grid max, power >= 0.9 x grid contour; {note}"),
-            row("R2 finds faster gaits than R1 (both robots)", "yes",
-                "; ".join(f"{k}: R1 {m.loc[(k, 'R1'), 'speed_m_s']:.4f}, R2 {m.loc[(k, 'R2'), 'speed_m_s']:.4f}"
-                          for k in kinds), "m/s", kind="measured", holds=r2_faster, note="mean test speed over seeds"),
-            row("R1 finds cheaper gaits than R2 (both robots)", "yes",
-                "; ".join(f"{k}: R1 {1e3 * m.loc[(k, 'R1'), 'power_w']:.3g}, R2 {1e3 * m.loc[(k, 'R2'), 'power_w']:.3g}"
-                          for k in kinds), "mW", kind="measured", holds=r1_cheaper, note="mean test power over seeds")]
+    return [
+        row(
+            "PPO learns: trained test speed above the untrained policy's",
+            "rising curves",
+            f"{int(learned.sum())}/{len(learned)}",
+            "runs",
+            kind="measured",
+            holds=bool(learned.all()),
+            note=f"holds if every (robot, reward) beats 1.5 x untrained + 1 mm/s; {note}",
+        ),
+        row(
+            "PPO test gaits lie within or near the grid's range",
+            "almost all",
+            f"{int(inside.sum())}/{len(tests)}",
+            "runs",
+            kind="measured",
+            holds=bool(inside.mean() >= 0.75),
+            note=f"within: speed <= 1.1 x grid max, power >= 0.9 x grid contour; {note}",
+        ),
+        row(
+            "R2 finds faster gaits than R1 (both robots)",
+            "yes",
+            "; ".join(
+                f"{k}: R1 {m.loc[(k, 'R1'), 'speed_m_s']:.4f}, R2 {m.loc[(k, 'R2'), 'speed_m_s']:.4f}"
+                for k in kinds
+            ),
+            "m/s",
+            kind="measured",
+            holds=r2_faster,
+            note="mean test speed over seeds",
+        ),
+        row(
+            "R1 finds cheaper gaits than R2 (both robots)",
+            "yes",
+            "; ".join(
+                f"{k}: R1 {1e3 * m.loc[(k, 'R1'), 'power_w']:.3g}, R2 {1e3 * m.loc[(k, 'R2'), 'power_w']:.3g}"
+                for k in kinds
+            ),
+            "mW",
+            kind="measured",
+            holds=r1_cheaper,
+            note="mean test power over seeds",
+        ),
+    ]
 
 
-def checks(tow: pd.DataFrame, max_dt_change_pct: float, budgets: dict[str, dict[str, float]]) -> list[Row]:
+def checks(
+    tow: pd.DataFrame, max_dt_change_pct: float, budgets: dict[str, dict[str, float]]
+) -> list[Row]:
     """Twin checks: tow drag equals one continuous body's (within 5 %, translational terms),
     halving the physics step changes V and P by < 5 %, and the energy budget closes to 5 %."""
     cols = [c for c in tow.columns if c.endswith("_vs_box") and not c.startswith("yaw")]
     dev = 100 * float((tow.drop(index="box")[cols] - 1).abs().max().max())
     worst = max(b["closure"] for b in budgets.values())
-    return [row("tow test: drag along and across equals one continuous body's (soft, soft with half "
-                "the slices, rigid; viscous and quadratic)", "< 5 (issue 16)", dev, "% largest deviation",
-                kind="check", holds=bool(dev < 5.0), note="towed straight at 0.024 m/s, mj_forward"),
-            row("halving the 5 ms physics step changes V and P of reference gaits", "< 5 (issue)",
-                max_dt_change_pct, "%", kind="check", holds=bool(max_dt_change_pct < 5.0),
-                note="3 gaits per robot; 100 Hz (paper) is not used"),
-            row("energy budget closes (actuator work = losses + stored energy)", "< 5 (issue 16)",
-                100 * worst, "% residual", kind="check", holds=bool(worst < 0.05),
-                note="selected gaits, both robots: fluid, joint damping, limit constraints, elastic and kinetic energy")]
+    return [
+        row(
+            "tow test: drag along and across equals one continuous body's (soft, soft with half "
+            "the slices, rigid; viscous and quadratic)",
+            "< 5 (issue 16)",
+            dev,
+            "% largest deviation",
+            kind="check",
+            holds=bool(dev < 5.0),
+            note="towed straight at 0.024 m/s, mj_forward",
+        ),
+        row(
+            "halving the 5 ms physics step changes V and P of reference gaits",
+            "< 5 (issue)",
+            max_dt_change_pct,
+            "%",
+            kind="check",
+            holds=bool(max_dt_change_pct < 5.0),
+            note="3 gaits per robot; 100 Hz (paper) is not used",
+        ),
+        row(
+            "energy budget closes (actuator work = losses + stored energy)",
+            "< 5 (issue 16)",
+            100 * worst,
+            "% residual",
+            kind="check",
+            holds=bool(worst < 0.05),
+            note="selected gaits, both robots: fluid, joint damping, limit constraints, elastic and kinetic energy",
+        ),
+    ]
 
 
-def context(n_gaits: int, profile: str, vmax: dict[str, float], unstable: dict[str, int]) -> list[Row]:
+def context(
+    n_gaits: int, profile: str, vmax: dict[str, float], unstable: dict[str, int]
+) -> list[Row]:
     """Read-backs of the run's size and the fastest gait (no verdict on the paper)."""
-    return [row("grid size per robot", 3600, n_gaits, "gaits", kind="by-construction",
-                holds=(n_gaits == 3600) if profile == "paper" else None,
-                note=f"profile {profile}; unstable soft {unstable.get('soft', 0)}, rigid {unstable.get('rigid', 0)}"),
-            row("fastest grid gait (paper plots V below 0.03 m/s)", "< 0.03 shown",
-                f"soft {vmax['soft']:.4f}, rigid {vmax['rigid']:.4f}", "m/s", kind="not-comparable",
-                note="our torque scale is a choice; the paper's plot is cut at 0.03 m/s")]
+    return [
+        row(
+            "grid size per robot",
+            3600,
+            n_gaits,
+            "gaits",
+            kind="by-construction",
+            holds=(n_gaits == 3600) if profile == "paper" else None,
+            note=f"profile {profile}; unstable soft {unstable.get('soft', 0)}, rigid {unstable.get('rigid', 0)}",
+        ),
+        row(
+            "fastest grid gait (paper plots V below 0.03 m/s)",
+            "< 0.03 shown",
+            f"soft {vmax['soft']:.4f}, rigid {vmax['rigid']:.4f}",
+            "m/s",
+            kind="not-comparable",
+            note="our torque scale is a choice; the paper's plot is cut at 0.03 m/s",
+        ),
+    ]

@@ -1,11 +1,11 @@
 """Top-view frames of a snake twin at recorded joint positions (the paper's Fig. 10)."""
+
 from __future__ import annotations
 
 import mujoco
 import numpy as np
 
 from octolib.snake import twin as snake
-
 
 CAMERA_DISTANCE_M = 0.35
 
@@ -18,8 +18,13 @@ def metres_per_pixel(kind: snake.Kind, params: snake.SnakeParams, height: int = 
     return float(2 * CAMERA_DISTANCE_M * np.tan(fovy / 2) / height)
 
 
-def render_frames(kind: snake.Kind, qpos: np.ndarray, params: snake.SnakeParams,
-                  width: int = 480, height: int = 200) -> list[np.ndarray]:
+def render_frames(
+    kind: snake.Kind,
+    qpos: np.ndarray,
+    params: snake.SnakeParams,
+    width: int = 480,
+    height: int = 200,
+) -> list[np.ndarray]:
     """Top views of the robot at the given joint positions ``qpos`` (k, nq); camera centred
     on each frame's mean body position. Returns k RGB images (height, width, 3)."""
     model = snake.build_model(kind, params)

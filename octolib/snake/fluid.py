@@ -6,12 +6,12 @@ body, or spun about its centre (yaw), and the fluid's generalised force on the r
 inertia-based model are separated by switching density or viscosity off. The reference is
 one rigid 27 x 1.5 x 0.5 cm box of the same mass in water (0.0009 Pa s, 1000 kg/m^3).
 """
+
 from __future__ import annotations
 
 from typing import Literal
 
 import mujoco
-import numpy as np
 import pandas as pd
 
 from octolib.snake import twin
@@ -33,14 +33,23 @@ def continuous_body_model() -> mujoco.MjModel:
     body.explicitinertial = True
     body.mass = m
     body.ipos = [0.0, 0.0, 0.0]
-    body.inertia = [m / 12 * (T ** 2 + W ** 2), m / 12 * (L ** 2 + W ** 2), m / 12 * (L ** 2 + T ** 2)]
-    body.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[L / 2, T / 2, W / 2], mass=0.0,
-                  contype=0, conaffinity=0)
+    body.inertia = [m / 12 * (T**2 + W**2), m / 12 * (L**2 + W**2), m / 12 * (L**2 + T**2)]
+    body.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[L / 2, T / 2, W / 2],
+        mass=0.0,
+        contype=0,
+        conaffinity=0,
+    )
     return spec.compile()
 
 
-def tow_force(model: mujoco.MjModel, direction: Direction, speed: float,
-              term: Literal["viscous", "quadratic", "both"] = "both") -> float:
+def tow_force(
+    model: mujoco.MjModel,
+    direction: Direction,
+    speed: float,
+    term: Literal["viscous", "quadratic", "both"] = "both",
+) -> float:
     """Fluid drag on the straight ``model`` moving rigidly at ``speed``: m/s ``along`` its
     body (x) or ``across`` it (y), in N; or spinning about its centre of mass at ``speed``
     rad/s (``yaw``), torque in N m. Positive values oppose the motion. ``term`` keeps only
@@ -84,13 +93,19 @@ def tow_table(speed_m_s: float = 0.024, yaw_rad_s: float = 1.0) -> pd.DataFrame:
     the rigid robot (6 links) and the continuous box: drag along, across (N, at
     ``speed_m_s``) and yaw torque (N m, at ``yaw_rad_s``) per term, and each robot's
     ratio to the continuous box (``*_vs_box``)."""
-    models = {"soft": twin.build_model("soft"),
-              "soft_half": twin.build_model("soft", active_per_segment=twin.ACTIVE_PER_SEGMENT // 2),
-              "rigid": twin.build_model("rigid"), "box": continuous_body_model()}
+    models = {
+        "soft": twin.build_model("soft"),
+        "soft_half": twin.build_model("soft", active_per_segment=twin.ACTIVE_PER_SEGMENT // 2),
+        "rigid": twin.build_model("rigid"),
+        "box": continuous_body_model(),
+    }
     rows = []
     for name, model in models.items():
-        row = {"model": name, "bodies": model.nbody - 1,
-               "viscosity_pa_s": float(model.opt.viscosity)}
+        row = {
+            "model": name,
+            "bodies": model.nbody - 1,
+            "viscosity_pa_s": float(model.opt.viscosity),
+        }
         for d, s in (("along", speed_m_s), ("across", speed_m_s), ("yaw", yaw_rad_s)):
             for term in ("viscous", "quadratic"):
                 row[f"{d}_{term}"] = tow_force(model, d, s, term)

@@ -10,11 +10,10 @@ Ray executor, each finished chunk saved at once, resumable after any interruptio
 the merged table as ``data/<name>-<hash>.parquet``. The hash covers the robot, its
 parameters, the gaits and the run length, so any change recomputes.
 """
+
 from __future__ import annotations
 
 import os
-from pathlib import Path
-from typing import Callable
 
 import mujoco
 import mujoco.rollout
@@ -27,11 +26,13 @@ from octolib.snake import twin as snake
 GAIT_COLUMNS = ["omega", "amplitude", "phi_deg"]
 
 
-def table1_gaits(omega_every: int = 1, amplitude_every: int = 1, phi_every: int = 1
-                 ) -> pd.DataFrame:
+def table1_gaits(
+    omega_every: int = 1, amplitude_every: int = 1, phi_every: int = 1
+) -> pd.DataFrame:
     """The Table 1 grid (18 omega x 20 A x 10 phi = 3,600 gaits), optionally sub-sampled
     by keeping every k-th value of each axis (the last value is always kept). Columns
     ``omega`` (rad/s), ``amplitude`` (paper torque units), ``phi_deg`` (deg)."""
+
     def every(values: np.ndarray, k: int) -> np.ndarray:
         idx = sorted(set(range(0, len(values), k)) | {len(values) - 1})
         return values[idx]
@@ -43,21 +44,41 @@ def table1_gaits(omega_every: int = 1, amplitude_every: int = 1, phi_every: int 
     return pd.DataFrame({"omega": W.ravel(), "amplitude": A.ravel(), "phi_deg": P.ravel()})
 
 
-def gait_controls(kind: snake.Kind, params: snake.SnakeParams, gaits: pd.DataFrame,
-                  n_control_steps: int, model: mujoco.MjModel) -> np.ndarray:
+def gait_controls(
+    kind: snake.Kind,
+    params: snake.SnakeParams,
+    gaits: pd.DataFrame,
+    n_control_steps: int,
+    model: mujoco.MjModel,
+) -> np.ndarray:
     """Per-actuator controls of every gait, (ngait, n_control_steps * substeps, nu), N m."""
     limit = params.soft_torque_limit if kind == "soft" else params.rigid_torque_limit
-    tau = np.stack([snake.gait_torques(g.amplitude, g.omega, np.radians(g.phi_deg),
-                                       n_control_steps, limit, params.torque_scale_nm)
-                    for g in gaits.itertuples()])
+    tau = np.stack(
+        [
+            snake.gait_torques(
+                g.amplitude,
+                g.omega,
+                np.radians(g.phi_deg),
+                n_control_steps,
+                limit,
+                params.torque_scale_nm,
+            )
+            for g in gaits.itertuples()
+        ]
+    )
     return snake.expand_controls(tau, model, params.substeps)
 
 
 class Engine:
     """A rollout thread pool bound to one compiled model (``nthread`` defaults to the cores)."""
 
-    def __init__(self, kind: snake.Kind, params: snake.SnakeParams = snake.SnakeParams(),
-                 nthread: int | None = None, block_control_steps: int = 250):
+    def __init__(
+        self,
+        kind: snake.Kind,
+        params: snake.SnakeParams = snake.SnakeParams(),
+        nthread: int | None = None,
+        block_control_steps: int = 250,
+    ):
         self.kind, self.params = kind, params
         self.model = snake.build_model(kind, params)
         self.nthread = nthread or os.cpu_count() or 1
@@ -83,7 +104,7 @@ class Engine:
         x = np.repeat(self.x0[None], controls.shape[0], axis=0)
         blocks = []
         for start in range(0, nstep, self.block * sub):
-            ctrl = np.ascontiguousarray(controls[:, start:start + self.block * sub])
+            ctrl = np.ascontiguousarray(controls[:, start : start + self.block * sub])
             state, sens = self._pool.rollout(self.model, self.datas, x, ctrl)
             blocks.append(snake.block_series(state, sens, self.model, sub))
             x = state[:, -1].copy()
@@ -100,50 +121,88 @@ class Engine:
         return out
 
 
-def grid_config(kind: snake.Kind, params: snake.SnakeParams, gaits: pd.DataFrame,
-                n_control_steps: int) -> dict:
+def grid_config(
+    kind: snake.Kind, params: snake.SnakeParams, gaits: pd.DataFrame, n_control_steps: int
+) -> dict:
     """Everything that changes a grid's result (used for its cache hash)."""
-    return {"kind": kind, "params": params.as_dict(), "n_control_steps": n_control_steps,
-            "gaits": gaits[GAIT_COLUMNS].to_numpy().round(6).tolist(),
-            "mujoco": mujoco.__version__}
+    return {
+        "kind": kind,
+        "params": params.as_dict(),
+        "n_control_steps": n_control_steps,
+        "gaits": gaits[GAIT_COLUMNS].to_numpy().round(6).tolist(),
+        "mujoco": mujoco.__version__,
+    }
 
 
 def _grid_chunk(chunk: sweep.Chunk, shared: tuple, threads: int) -> pd.DataFrame:
     """Metrics of one chunk of gaits (items: gait_id, omega, amplitude, phi_deg)."""
     kind, params, n_control_steps = shared
-    engine = sweep.worker_state(("snake_engine", kind, cache.config_hash(params.as_dict()), threads),
-                                lambda: Engine(kind, params, threads))
+    engine = sweep.worker_state(
+        ("snake_engine", kind, cache.config_hash(params.as_dict()), threads),
+        lambda: Engine(kind, params, threads),
+    )
     gaits = pd.DataFrame(list(chunk.items), columns=["gait_id", *GAIT_COLUMNS])
     df = engine.run(gaits, n_control_steps)
     df.insert(0, "gait_id", gaits["gait_id"].to_numpy())
     return df
 
 
-def grid_sweep(name: str, kind: snake.Kind, params: snake.SnakeParams, gaits: pd.DataFrame,
-               n_control_steps: int, chunk_gaits: int = 16, label: str = "") -> sweep.Sweep:
+def grid_sweep(
+    name: str,
+    kind: snake.Kind,
+    params: snake.SnakeParams,
+    gaits: pd.DataFrame,
+    n_control_steps: int,
+    chunk_gaits: int = 16,
+    label: str = "",
+) -> sweep.Sweep:
     """The :class:`~octolib.core.sweep.Sweep` of one robot's grid, ``chunk_gaits`` gaits a
     chunk; ``label`` (which variant) goes into its progress bar only."""
-    items = [(i, float(g.omega), float(g.amplitude), float(g.phi_deg))
-             for i, g in enumerate(gaits[GAIT_COLUMNS].itertuples())]
-    return sweep.Sweep(name, grid_config(kind, params, gaits, n_control_steps),
-                       sweep.chunked(items, chunk_gaits), _grid_chunk,
-                       shared=(kind, params, n_control_steps),
-                       desc=f"{name} {kind}{', ' + label if label else ''} ({len(gaits)} gaits)")
+    items = [
+        (i, float(g.omega), float(g.amplitude), float(g.phi_deg))
+        for i, g in enumerate(gaits[GAIT_COLUMNS].itertuples())
+    ]
+    return sweep.Sweep(
+        name,
+        grid_config(kind, params, gaits, n_control_steps),
+        sweep.chunked(items, chunk_gaits),
+        _grid_chunk,
+        shared=(kind, params, n_control_steps),
+        desc=f"{name} {kind}{', ' + label if label else ''} ({len(gaits)} gaits)",
+    )
 
 
-def grid(name: str, kind: snake.Kind, params: snake.SnakeParams, gaits: pd.DataFrame,
-         n_control_steps: int, chunk_gaits: int = 16, executor: sweep.Executor | None = None,
-         progress: bool = True, stop_after: int | None = None, label: str = "") -> pd.DataFrame:
+def grid(
+    name: str,
+    kind: snake.Kind,
+    params: snake.SnakeParams,
+    gaits: pd.DataFrame,
+    n_control_steps: int,
+    chunk_gaits: int = 16,
+    executor: sweep.Executor | None = None,
+    progress: bool = True,
+    stop_after: int | None = None,
+    label: str = "",
+) -> pd.DataFrame:
     """Metrics of ``gaits`` for one robot (one row per gait, in gait order), cached and
     resumable through :func:`octolib.core.sweep.run` on ``executor`` (default: the current one).
     Columns: ``chunk``, ``gait_id``, the gait columns, the metrics of
     :func:`octolib.snake.twin.summarize`, ``robot``."""
-    return sweep.run(grid_sweep(name, kind, params, gaits, n_control_steps, chunk_gaits, label),
-                     executor, progress=progress, stop_after=stop_after)
+    return sweep.run(
+        grid_sweep(name, kind, params, gaits, n_control_steps, chunk_gaits, label),
+        executor,
+        progress=progress,
+        stop_after=stop_after,
+    )
 
 
-def timestep_check(kind: snake.Kind, params: snake.SnakeParams, gaits: pd.DataFrame,
-                   n_control_steps: int, nthread: int | None = None) -> pd.DataFrame:
+def timestep_check(
+    kind: snake.Kind,
+    params: snake.SnakeParams,
+    gaits: pd.DataFrame,
+    n_control_steps: int,
+    nthread: int | None = None,
+) -> pd.DataFrame:
     """V and P of ``gaits`` at the physics step of ``params`` and at half of it (control
     stays at 50 Hz). Columns: gait columns, ``speed_m_s``, ``power_w``, ``speed_half_dt``,
     ``power_half_dt``, ``speed_change_pct``, ``power_change_pct`` (relative to the
@@ -167,30 +226,55 @@ def gaits_for(sizes) -> pd.DataFrame:
     return table1_gaits(sizes.omega_every, sizes.amplitude_every, sizes.phi_every)
 
 
-def robot_grids(sizes, params: snake.SnakeParams = snake.SnakeParams(),
-                executor: sweep.Executor | None = None, progress: bool = True) -> pd.DataFrame:
+def robot_grids(
+    sizes,
+    params: snake.SnakeParams = snake.SnakeParams(),
+    executor: sweep.Executor | None = None,
+    progress: bool = True,
+) -> pd.DataFrame:
     """Grid results of both robots for one profile (cached, resumable); column ``robot``."""
     gaits = gaits_for(sizes)
     out = []
     for kind in ("soft", "rigid"):
-        out.append(grid("snake_grid", kind, params, gaits, sizes.control_steps,
-                        sizes.chunk_gaits, executor, progress=progress))
+        out.append(
+            grid(
+                "snake_grid",
+                kind,
+                params,
+                gaits,
+                sizes.control_steps,
+                sizes.chunk_gaits,
+                executor,
+                progress=progress,
+            )
+        )
     return pd.concat(out, ignore_index=True)
 
 
-def ablation_grids(sizes, params: snake.SnakeParams = snake.SnakeParams(),
-                   executor: sweep.Executor | None = None) -> pd.DataFrame:
+def ablation_grids(
+    sizes, params: snake.SnakeParams = snake.SnakeParams(), executor: sweep.Executor | None = None
+) -> pd.DataFrame:
     """Fig. 7: the rigid robot's grid with other joint ranges (deg) and torque limits (paper
     units), at the profile's run length. Columns of :func:`grid` plus ``ablation``
     ("range_deg" or "torque_limit") and ``value``. Grids share the main grid's cache name,
     so the default robot (36 deg, limit 12) is computed once."""
     gaits = gaits_for(sizes)
     out = []
-    for what, values, field in (("range_deg", sizes.ablation_ranges_deg, "rigid_range_deg"),
-                                ("torque_limit", sizes.ablation_torques, "rigid_torque_limit")):
+    for what, values, field in (
+        ("range_deg", sizes.ablation_ranges_deg, "rigid_range_deg"),
+        ("torque_limit", sizes.ablation_torques, "rigid_torque_limit"),
+    ):
         for v in values:
-            df = grid("snake_grid", "rigid", params.with_(**{field: float(v)}), gaits,
-                      sizes.control_steps, sizes.chunk_gaits, executor, label=f"{what} = {v:g}")
+            df = grid(
+                "snake_grid",
+                "rigid",
+                params.with_(**{field: float(v)}),
+                gaits,
+                sizes.control_steps,
+                sizes.chunk_gaits,
+                executor,
+                label=f"{what} = {v:g}",
+            )
             out.append(df.assign(ablation=what, value=float(v)))
     return pd.concat(out, ignore_index=True)
 
@@ -208,7 +292,10 @@ SENSITIVITY: dict[str, tuple[tuple[str, ...], tuple[float, ...]]] = {
     "joint_damping_nms": (("soft", "rigid"), (0.0, 4.0e-6)),
     "armature_kgm2": (("soft", "rigid"), (1.0e-8, 1.0e-7)),
     "torque_scale_nm": (("soft", "rigid"), (1.5e-5, 6.0e-5)),
-    "rigid_hinge_scale": (("rigid",), (1.0 / snake.ACTIVE_PER_SEGMENT, float(snake.ACTIVE_PER_SEGMENT))),
+    "rigid_hinge_scale": (
+        ("rigid",),
+        (1.0 / snake.ACTIVE_PER_SEGMENT, float(snake.ACTIVE_PER_SEGMENT)),
+    ),
 }
 
 
@@ -216,7 +303,9 @@ def sensitivity_params(params: snake.SnakeParams, name: str, value: float) -> sn
     """``params`` with one unknown set to ``value`` (the elastomer's damping follows its
     stiffness at the default ratio)."""
     if name not in SENSITIVITY:
-        raise ValueError(f"unknown sensitivity parameter {name!r}: expected one of {list(SENSITIVITY)}")
+        raise ValueError(
+            f"unknown sensitivity parameter {name!r}: expected one of {list(SENSITIVITY)}"
+        )
     if name == "passive_stiffness_nm_per_rad":
         ratio = params.passive_damping_nms / params.passive_stiffness_nm_per_rad
         return params.with_(passive_stiffness_nm_per_rad=value, passive_damping_nms=value * ratio)
@@ -225,25 +314,43 @@ def sensitivity_params(params: snake.SnakeParams, name: str, value: float) -> sn
 
 def sensitivity_gaits(sizes) -> pd.DataFrame:
     """The sensitivity runs' gaits: every combination of the profile's values."""
-    W, A, P = np.meshgrid(sizes.sensitivity_omega, sizes.sensitivity_amplitude,
-                          sizes.sensitivity_phi_deg, indexing="ij")
+    W, A, P = np.meshgrid(
+        sizes.sensitivity_omega,
+        sizes.sensitivity_amplitude,
+        sizes.sensitivity_phi_deg,
+        indexing="ij",
+    )
     return pd.DataFrame({"omega": W.ravel(), "amplitude": A.ravel(), "phi_deg": P.ravel()})
 
 
-def sensitivity_grids(sizes, params: snake.SnakeParams = snake.SnakeParams(),
-                      executor: sweep.Executor | None = None) -> pd.DataFrame:
+def sensitivity_grids(
+    sizes, params: snake.SnakeParams = snake.SnakeParams(), executor: sweep.Executor | None = None
+) -> pd.DataFrame:
     """Both robots on :func:`sensitivity_gaits` at the default parameters and with each
     unknown of :data:`SENSITIVITY` at the ends of its range (the other robot at its
     default when the unknown is not its own). Columns of :func:`grid` plus ``parameter``
     ("default" or a field of :class:`~octolib.snake.twin.SnakeParams`) and ``value``."""
     gaits = sensitivity_gaits(sizes)
-    run = lambda kind, p, label: grid("snake_sensitivity", kind, p, gaits, sizes.control_steps,
-                                      sizes.chunk_gaits, executor, label=label)
+
+    def run(kind, p, label):
+        return grid(
+            "snake_sensitivity",
+            kind,
+            p,
+            gaits,
+            sizes.control_steps,
+            sizes.chunk_gaits,
+            executor,
+            label=label,
+        )
+
     base = {k: run(k, params, "default") for k in ("soft", "rigid")}
     out = [pd.concat(list(base.values())).assign(parameter="default", value=np.nan)]
     for name, (robots, values) in SENSITIVITY.items():
         for v in values:
             p = sensitivity_params(params, name, float(v))
-            frames = [run(k, p, f"{name} {v:g}") if k in robots else base[k] for k in ("soft", "rigid")]
+            frames = [
+                run(k, p, f"{name} {v:g}") if k in robots else base[k] for k in ("soft", "rigid")
+            ]
             out.append(pd.concat(frames).assign(parameter=name, value=float(v)))
     return pd.concat(out, ignore_index=True)

@@ -14,6 +14,7 @@ where it stopped), and writes the per-gait table beside the cache, in the tracke
 is the twin of this checkout. Run it with ``python -m octolib.snake.paper_grid`` (options:
 ``--executor``, ``--workers``, ``--ray-address``).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -34,8 +35,18 @@ from octolib.snake import twin as snake
 NAME = "snake_table1"
 #: the modules whose code decides a gait's V and P
 TWIN_MODULES = ("twin.py", "fluid.py", "grid.py")
-COLUMNS = ["robot", "omega", "amplitude", "phi_deg", "speed_m_s", "power_w", "power_seg_w",
-           "net_speed_m_s", "speed_cv", "unstable"]
+COLUMNS = [
+    "robot",
+    "omega",
+    "amplitude",
+    "phi_deg",
+    "speed_m_s",
+    "power_w",
+    "power_seg_w",
+    "net_speed_m_s",
+    "speed_cv",
+    "unstable",
+]
 
 
 def record_dir() -> Path:
@@ -70,14 +81,21 @@ class Record:
         """One line: which commit and twin produced it, and whether it is this twin."""
         m = self.meta
         state = "this checkout's twin" if self.current else "NOT this checkout's twin (stale)"
-        return (f"{m['gaits_per_robot']} gaits x {m['control_steps']} control steps per robot, "
-                f"commit {m['commit'][:7]}{' (dirty)' if m['dirty'] else ''}, "
-                f"twin {m['twin_version']}, {m['finished_utc'][:10]}; {state}")
+        return (
+            f"{m['gaits_per_robot']} gaits x {m['control_steps']} control steps per robot, "
+            f"commit {m['commit'][:7]}{' (dirty)' if m['dirty'] else ''}, "
+            f"twin {m['twin_version']}, {m['finished_utc'][:10]}; {state}"
+        )
 
 
-def record(executor: sweep.Executor | None = None, progress: bool = True,
-           out_dir: Path | None = None, params: snake.SnakeParams = snake.SnakeParams(),
-           gaits: pd.DataFrame | None = None, control_steps: int | None = None) -> Path:
+def record(
+    executor: sweep.Executor | None = None,
+    progress: bool = True,
+    out_dir: Path | None = None,
+    params: snake.SnakeParams = snake.SnakeParams(),
+    gaits: pd.DataFrame | None = None,
+    control_steps: int | None = None,
+) -> Path:
     """Run (or resume) the full Table 1 grid of both robots and write the record; returns
     the parquet's path. ``gaits`` and ``control_steps`` default to the ``paper`` profile's
     (the whole Table 1, 1,000 steps); smaller values are for tests."""
@@ -85,9 +103,20 @@ def record(executor: sweep.Executor | None = None, progress: bool = True,
     gaits = snake_grid.gaits_for(sizes) if gaits is None else gaits
     steps = sizes.control_steps if control_steps is None else control_steps
     t0 = time.time()
-    frames = [snake_grid.grid("snake_grid", kind, params, gaits, steps,
-                              sizes.chunk_gaits, executor, progress=progress, label="paper record")
-              for kind in ("soft", "rigid")]
+    frames = [
+        snake_grid.grid(
+            "snake_grid",
+            kind,
+            params,
+            gaits,
+            steps,
+            sizes.chunk_gaits,
+            executor,
+            progress=progress,
+            label="paper record",
+        )
+        for kind in ("soft", "rigid")
+    ]
     table = pd.concat(frames, ignore_index=True)[COLUMNS]
     out = Path(out_dir) if out_dir is not None else record_dir()
     out.mkdir(parents=True, exist_ok=True)
@@ -96,18 +125,27 @@ def record(executor: sweep.Executor | None = None, progress: bool = True,
     table.to_parquet(tmp, index=False)
     os.replace(tmp, path)
     commit, dirty = provenance.git_state()
-    meta = {"name": NAME, "rows": len(table), "gaits_per_robot": len(gaits),
-            "control_steps": steps, "params": params.as_dict(),
-            "twin_version": twin_version(), "mujoco": mujoco.__version__,
-            "commit": commit, "dirty": dirty, "sha256": _sha256(path),
-            "finished_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-            "wall_s_this_call": round(time.time() - t0, 1)}
+    meta = {
+        "name": NAME,
+        "rows": len(table),
+        "gaits_per_robot": len(gaits),
+        "control_steps": steps,
+        "params": params.as_dict(),
+        "twin_version": twin_version(),
+        "mujoco": mujoco.__version__,
+        "commit": commit,
+        "dirty": dirty,
+        "sha256": _sha256(path),
+        "finished_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+        "wall_s_this_call": round(time.time() - t0, 1),
+    }
     path.with_suffix(".json").write_text(json.dumps(meta, indent=1) + "\n")
     return path
 
 
-def load(folder: Path | None = None, params: snake.SnakeParams = snake.SnakeParams()
-         ) -> Record | None:
+def load(
+    folder: Path | None = None, params: snake.SnakeParams = snake.SnakeParams()
+) -> Record | None:
     """The recorded grid, or None when there is none. ``ValueError`` naming the file when
     its sha256 or row count disagrees with its sidecar (a damaged or hand-edited record)."""
     folder = Path(folder) if folder is not None else record_dir()
@@ -116,19 +154,25 @@ def load(folder: Path | None = None, params: snake.SnakeParams = snake.SnakePara
         return None
     meta = json.loads(side.read_text())
     if _sha256(path) != meta.get("sha256"):
-        raise ValueError(f"{path}: sha256 differs from {side.name}; the record is damaged "
-                         f"or was edited (rerun python -m octolib.snake.paper_grid)")
+        raise ValueError(
+            f"{path}: sha256 differs from {side.name}; the record is damaged "
+            f"or was edited (rerun python -m octolib.snake.paper_grid)"
+        )
     table = pd.read_parquet(path)
     if len(table) != meta.get("rows") or list(table.columns) != COLUMNS:
-        raise ValueError(f"{path}: {len(table)} rows with columns {list(table.columns)}, "
-                         f"expected {meta.get('rows')} rows with {COLUMNS}")
+        raise ValueError(
+            f"{path}: {len(table)} rows with columns {list(table.columns)}, "
+            f"expected {meta.get('rows')} rows with {COLUMNS}"
+        )
     current = meta.get("twin_version") == twin_version() and meta.get("params") == params.as_dict()
     return Record(table, meta, current)
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m octolib.snake.paper_grid",
-                                 description="Run the full Table 1 grid and record it in data/paper/.")
+    ap = argparse.ArgumentParser(
+        prog="python -m octolib.snake.paper_grid",
+        description="Run the full Table 1 grid and record it in data/paper/.",
+    )
     ap.add_argument("--executor", default="local", choices=["local", "ray"])
     ap.add_argument("--workers", type=int, default=0, help="0: one per core")
     ap.add_argument("--ray-address", default=None)

@@ -3,31 +3,42 @@
 Inputs are the tables of :mod:`octolib.snake.grid` and :mod:`octolib.snake.rl` and the
 contours of :mod:`octolib.snake.analysis`; speeds in m/s, powers in W (plotted in mW).
 """
+
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from octolib.snake import analysis as sa
 from octolib.core.plots import COLORS
+from octolib.snake import analysis as sa
 
 Contour = tuple[np.ndarray, np.ndarray]
 
 
-def grid_scatter(grid: pd.DataFrame, contours: dict[str, Contour], v_mark_m_s: float
-                 ) -> plt.Figure:
+def grid_scatter(grid: pd.DataFrame, contours: dict[str, Contour], v_mark_m_s: float) -> plt.Figure:
     """Every gait's (V, P) with the lower contours, unstable gaits as crosses (Fig. 4)."""
     n_gaits = int((grid.robot == "soft").sum())
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     for kind in ("rigid", "soft"):
         g = grid[grid.robot == kind]
         ok = ~g.unstable.astype(bool)
-        ax.scatter(g.speed_m_s[ok], 1e3 * g.power_w[ok], s=8, alpha=0.35, color=COLORS[kind],
-                   label=f"{kind} gaits")
+        ax.scatter(
+            g.speed_m_s[ok],
+            1e3 * g.power_w[ok],
+            s=8,
+            alpha=0.35,
+            color=COLORS[kind],
+            label=f"{kind} gaits",
+        )
         if (~ok).any():
-            ax.scatter(g.speed_m_s[~ok].clip(upper=0.1), 1e3 * g.power_w[~ok], marker="x",
-                       color=COLORS[kind], label=f"{kind} unstable ({int((~ok).sum())})")
+            ax.scatter(
+                g.speed_m_s[~ok].clip(upper=0.1),
+                1e3 * g.power_w[~ok],
+                marker="x",
+                color=COLORS[kind],
+                label=f"{kind} unstable ({int((~ok).sum())})",
+            )
         cv, cp = contours[kind]
         ax.plot(cv, 1e3 * cp, color=COLORS[kind], lw=2, label=f"{kind} lower contour")
     ax.axvline(v_mark_m_s, color=COLORS["paper"], ls=":", lw=1, label=f"V = {v_mark_m_s} m/s")
@@ -39,9 +50,15 @@ def grid_scatter(grid: pd.DataFrame, contours: dict[str, Contour], v_mark_m_s: f
     return fig
 
 
-def power_ratio(speeds_m_s: np.ndarray, p_soft_w: np.ndarray, p_rigid_w: np.ndarray,
-                contours: dict[str, Contour], v_paper_m_s: float, paper_pct: float,
-                per_segment: dict[str, Contour] | None = None) -> plt.Figure:
+def power_ratio(
+    speeds_m_s: np.ndarray,
+    p_soft_w: np.ndarray,
+    p_rigid_w: np.ndarray,
+    contours: dict[str, Contour],
+    v_paper_m_s: float,
+    paper_pct: float,
+    per_segment: dict[str, Contour] | None = None,
+) -> plt.Figure:
     """P_soft / P_rigid along the common contour speeds, and the cost of transport. The ratio
     axis is set by the ratios above 0.005 m/s (near V = 0 both powers vanish and their
     ratio spikes); points outside it are clipped to the frame and said so."""
@@ -52,73 +69,130 @@ def power_ratio(speeds_m_s: np.ndarray, p_soft_w: np.ndarray, p_rigid_w: np.ndar
         vs = sa.common_speeds(per_segment["soft"], per_segment["rigid"], len(speeds_m_s))
         if len(vs):
             with np.errstate(invalid="ignore", divide="ignore"):
-                rs = 100 * sa.contour_power(per_segment["soft"], vs) / sa.contour_power(per_segment["rigid"], vs)
-            a1.plot(vs, rs, color=COLORS["soft"], lw=1.5, ls="--", label="this run, per segment actuator")
+                rs = (
+                    100
+                    * sa.contour_power(per_segment["soft"], vs)
+                    / sa.contour_power(per_segment["rigid"], vs)
+                )
+            a1.plot(
+                vs,
+                rs,
+                color=COLORS["soft"],
+                lw=1.5,
+                ls="--",
+                label="this run, per segment actuator",
+            )
     a1.axhline(100, color="k", lw=0.8)
     core = ratio[(speeds_m_s > 0.005) & np.isfinite(ratio)]
     if len(core):
         top = max(110.0, 1.15 * float(core.max()), 1.2 * paper_pct)
         a1.set_ylim(0, top)
         if np.nanmax(ratio) > top:  # the spike near V = 0
-            a1.text(0.02, 0.96, f"clipped: up to {np.nanmax(ratio):.0f} % below 0.005 m/s",
-                    transform=a1.transAxes, fontsize=7, va="top")
-    a1.plot([v_paper_m_s], [paper_pct], "o", color=COLORS["paper"],
-            label=f"paper: {paper_pct:.2f} % at {v_paper_m_s} m/s")
-    a1.set_xlabel("V (m/s)"); a1.set_ylabel("P_soft / P_rigid on the contours (%)")
+            a1.text(
+                0.02,
+                0.96,
+                f"clipped: up to {np.nanmax(ratio):.0f} % below 0.005 m/s",
+                transform=a1.transAxes,
+                fontsize=7,
+                va="top",
+            )
+    a1.plot(
+        [v_paper_m_s],
+        [paper_pct],
+        "o",
+        color=COLORS["paper"],
+        label=f"paper: {paper_pct:.2f} % at {v_paper_m_s} m/s",
+    )
+    a1.set_xlabel("V (m/s)")
+    a1.set_ylabel("P_soft / P_rigid on the contours (%)")
     a1.legend(fontsize=8)
     for kind in ("soft", "rigid"):
         cv, cp = contours[kind]
         a2.plot(cv, sa.cost_of_transport(cp, cv), "o-", ms=3, color=COLORS[kind], label=kind)
-    a2.set_yscale("log"); a2.set_xlabel("V (m/s)"); a2.set_ylabel("cost of transport P / (m g V)")
-    a2.set_title("along the lower contours"); a2.legend(fontsize=8)
+    a2.set_yscale("log")
+    a2.set_xlabel("V (m/s)")
+    a2.set_ylabel("cost of transport P / (m g V)")
+    a2.set_title("along the lower contours")
+    a2.legend(fontsize=8)
     return fig
 
 
-def com_speed(runs: dict[str, dict], selected: pd.DataFrame, t_s: np.ndarray,
-              cv_speed: dict[str, float]) -> plt.Figure:
+def com_speed(
+    runs: dict[str, dict], selected: pd.DataFrame, t_s: np.ndarray, cv_speed: dict[str, float]
+) -> plt.Figure:
     """CoM speed over time of the selected gait of each robot (Fig. 9)."""
     fig, ax = plt.subplots(figsize=(7, 3.4))
     for k, r in runs.items():
-        ax.plot(t_s, np.linalg.norm(r["com_vel"], axis=1), color=COLORS[k], lw=1,
-                label=f"{k}: A={selected.loc[k, 'amplitude']:.1f}, ω={selected.loc[k, 'omega']:.1f}, "
-                      f"φ={selected.loc[k, 'phi_deg']:.0f}°; CV {cv_speed[k]:.2f}")
-    ax.set_xlabel("time (s)"); ax.set_ylabel("CoM speed (m/s)")
-    ax.set_title("CoM speed of the selected gaits (counterpart of Fig. 9)"); ax.legend(fontsize=8)
+        ax.plot(
+            t_s,
+            np.linalg.norm(r["com_vel"], axis=1),
+            color=COLORS[k],
+            lw=1,
+            label=f"{k}: A={selected.loc[k, 'amplitude']:.1f}, ω={selected.loc[k, 'omega']:.1f}, "
+            f"φ={selected.loc[k, 'phi_deg']:.0f}°; CV {cv_speed[k]:.2f}",
+        )
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("CoM speed (m/s)")
+    ax.set_title("CoM speed of the selected gaits (counterpart of Fig. 9)")
+    ax.legend(fontsize=8)
     return fig
 
 
 def ppo_training(curves: pd.DataFrame, timesteps: int) -> plt.Figure:
     """Episode reward over training, per robot, reward and seed (Fig. 5)."""
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.4))
-    for ax, kind in zip(axes, ("soft", "rigid")):
+    for ax, kind in zip(axes, ("soft", "rigid"), strict=False):
         for rk, ls in (("R1", "-"), ("R2", "--")):
             c = curves[(curves.robot == kind) & (curves.reward == rk)]
             for _, g in c.groupby("seed"):
                 g = g.sort_values("timestep")
-                ax.plot(g.timestep, g.episode_reward, ls, color=COLORS[kind], alpha=0.8,
-                        label=f"{rk}, seed {int(g.seed.iloc[0])}")
-        ax.set_xlabel("environment steps"); ax.set_ylabel("episode reward")
+                ax.plot(
+                    g.timestep,
+                    g.episode_reward,
+                    ls,
+                    color=COLORS[kind],
+                    alpha=0.8,
+                    label=f"{rk}, seed {int(g.seed.iloc[0])}",
+                )
+        ax.set_xlabel("environment steps")
+        ax.set_ylabel("episode reward")
         ax.set_title(f"{kind} robot")
         ax.legend(fontsize=7)
     fig.suptitle(f"PPO training, {timesteps} steps per run (counterpart of Fig. 5)")
     return fig
 
 
-def ppo_vs_grid(grid: pd.DataFrame, contours: dict[str, Contour], tests: pd.DataFrame
-                ) -> plt.Figure:
+def ppo_vs_grid(
+    grid: pd.DataFrame, contours: dict[str, Contour], tests: pd.DataFrame
+) -> plt.Figure:
     """PPO test runs on top of the grid's (V, P) scatter (Fig. 6)."""
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), sharey=True)
-    for ax, kind in zip(axes, ("rigid", "soft")):
+    for ax, kind in zip(axes, ("rigid", "soft"), strict=False):
         g = sa.stable(grid[grid.robot == kind])
-        ax.scatter(g.speed_m_s, 1e3 * g.power_w, s=6, alpha=0.25, color=COLORS[kind],
-                   label="grid gaits")
-        ax.plot(contours[kind][0], 1e3 * contours[kind][1], color=COLORS[kind], lw=1.5,
-                label="grid lower contour")
+        ax.scatter(
+            g.speed_m_s, 1e3 * g.power_w, s=6, alpha=0.25, color=COLORS[kind], label="grid gaits"
+        )
+        ax.plot(
+            contours[kind][0],
+            1e3 * contours[kind][1],
+            color=COLORS[kind],
+            lw=1.5,
+            label="grid lower contour",
+        )
         for rk, mk in (("R1", "o"), ("R2", "^")):
             t = tests[(tests.robot == kind) & (tests.reward == rk)]
-            ax.scatter(t.speed_m_s, 1e3 * t.power_w, marker=mk, s=60, edgecolor="k", color="w",
-                       label=f"PPO {rk}")
-        ax.set_yscale("log"); ax.set_xlabel("V (m/s)"); ax.set_title(f"{kind} robot")
+            ax.scatter(
+                t.speed_m_s,
+                1e3 * t.power_w,
+                marker=mk,
+                s=60,
+                edgecolor="k",
+                color="w",
+                label=f"PPO {rk}",
+            )
+        ax.set_yscale("log")
+        ax.set_xlabel("V (m/s)")
+        ax.set_title(f"{kind} robot")
         ax.legend(fontsize=7)
     axes[0].set_ylabel("P (mW)")
     fig.suptitle("PPO test runs on the grid scatter (counterpart of Fig. 6)")
@@ -128,14 +202,25 @@ def ppo_vs_grid(grid: pd.DataFrame, contours: dict[str, Contour], tests: pd.Data
 def ablation(abl_contours: dict[tuple[str, float], Contour]) -> plt.Figure:
     """Rigid-robot lower contours for each joint range and torque limit (Fig. 7)."""
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), sharey=True)
-    for ax, what, label in ((axes[0], "range_deg", "joint range ± {:.0f}°"),
-                            (axes[1], "torque_limit", "torque limit ± {:g}")):
+    for ax, what, label in (
+        (axes[0], "range_deg", "joint range ± {:.0f}°"),
+        (axes[1], "torque_limit", "torque limit ± {:g}"),
+    ):
         values = sorted(v for w, v in abl_contours if w == what)
         for i, v in enumerate(values):
             c = abl_contours[(what, v)]
-            ax.plot(c[0], 1e3 * c[1], "o-", ms=2, lw=1.5 if v < 2 or what == "range_deg" else 3 - 0.25 * i,
-                    color=plt.cm.viridis(i / max(1, len(values) - 1)), label=label.format(v))
-        ax.set_yscale("log"); ax.set_xlabel("V (m/s)"); ax.legend(fontsize=8)
+            ax.plot(
+                c[0],
+                1e3 * c[1],
+                "o-",
+                ms=2,
+                lw=1.5 if v < 2 or what == "range_deg" else 3 - 0.25 * i,
+                color=plt.cm.viridis(i / max(1, len(values) - 1)),
+                label=label.format(v),
+            )
+        ax.set_yscale("log")
+        ax.set_xlabel("V (m/s)")
+        ax.legend(fontsize=8)
     axes[0].set_ylabel("P on the lower contour (mW)")
     axes[0].set_title("rigid robot: joint range")
     axes[1].set_title("rigid robot: torque limit (>= 2 cannot bind: curves overlay)", fontsize=9)
@@ -145,20 +230,22 @@ def ablation(abl_contours: dict[tuple[str, float], Contour]) -> plt.Figure:
 def energy_budget(table: pd.DataFrame) -> plt.Figure:
     """Where each robot's actuator work goes (:func:`octolib.snake.analysis.budget_table`):
     stacked shares of the net actuator work (%)."""
-    parts = [("fluid_%", "fluid (the swimming)", "#4c72b0"),
-             ("damping_active_%", "joint damping (actuated hinges)", "#dd8452"),
-             ("damping_passive_%", "elastomer damping (passive hinges)", "#55a868"),
-             ("limits_%", "joint-limit constraints", "#c44e52"),
-             ("elastic_%", "elastic energy at the end", "#8172b3"),
-             ("kinetic_%", "kinetic energy at the end", "#937860"),
-             ("residual_%", "residual (budget error)", "#bbbbbb")]
+    parts = [
+        ("fluid_%", "fluid (the swimming)", "#4c72b0"),
+        ("damping_active_%", "joint damping (actuated hinges)", "#dd8452"),
+        ("damping_passive_%", "elastomer damping (passive hinges)", "#55a868"),
+        ("limits_%", "joint-limit constraints", "#c44e52"),
+        ("elastic_%", "elastic energy at the end", "#8172b3"),
+        ("kinetic_%", "kinetic energy at the end", "#937860"),
+        ("residual_%", "residual (budget error)", "#bbbbbb"),
+    ]
     fig, ax = plt.subplots(figsize=(7.5, 2.8))
     robots = list(table.index)
     left = np.zeros(len(robots))
     for col, label, color in parts:
         w = table[col].to_numpy(float)
         ax.barh(robots, w, left=left, color=color, label=label)
-        for i, (x, wi) in enumerate(zip(left, w)):
+        for i, (x, wi) in enumerate(zip(left, w, strict=False)):
             if wi > 6:
                 ax.text(x + wi / 2, i, f"{wi:.0f}", ha="center", va="center", fontsize=8, color="w")
         left = left + np.clip(w, 0, None)
@@ -173,14 +260,20 @@ def energy_budget(table: pd.DataFrame) -> plt.Figure:
 def sensitivity(table: pd.DataFrame, paper_pct: float) -> plt.Figure:
     """P_soft / P_rigid at 0.024 m/s (iso-speed, both readings) for each one-at-a-time
     change of an unknown (:func:`octolib.snake.analysis.sensitivity_table`)."""
-    labels = [("default" if p == "default" else f"{p} = {v:g}") for p, v in zip(table.parameter, table.value)]
+    labels = [
+        ("default" if p == "default" else f"{p} = {v:g}")
+        for p, v in zip(table.parameter, table.value, strict=False)
+    ]
     y = np.arange(len(table))
     fig, ax = plt.subplots(figsize=(7, 0.32 * len(table) + 1.2))
-    ax.barh(y - 0.2, table["ratio per hinge_%"], height=0.4, color=COLORS["soft"], label="per hinge")
+    ax.barh(
+        y - 0.2, table["ratio per hinge_%"], height=0.4, color=COLORS["soft"], label="per hinge"
+    )
     ax.barh(y + 0.2, table["ratio per segment_%"], height=0.4, color="#7fbfa6", label="per segment")
     ax.axvline(100, color="k", lw=0.8)
     ax.axvline(paper_pct, color=COLORS["paper"], ls=":", label=f"paper {paper_pct:.1f} %")
-    ax.set_yticks(y, labels, fontsize=7); ax.invert_yaxis()
+    ax.set_yticks(y, labels, fontsize=7)
+    ax.invert_yaxis()
     ax.set_xlabel("P_soft / P_rigid at 0.024 m/s (%, iso-speed; missing bar: speed not reached)")
     ax.legend(fontsize=7)
     fig.tight_layout()
@@ -197,8 +290,11 @@ def frames(runs: dict[str, dict], t_s: np.ndarray, params, n_frames: int = 4) ->
         picks = np.linspace(len(q) // 2, len(q) - 1, n_frames).astype(int)
         imgs = filming.render_frames(k, q[picks], params)
         px = 0.05 / filming.metres_per_pixel(k, params, imgs[0].shape[0])
-        for ax, img, i in zip(axes[row], imgs, picks):
-            ax.imshow(img); ax.set_xticks([]); ax.set_yticks([]); ax.grid(False)
+        for ax, img, i in zip(axes[row], imgs, picks, strict=False):
+            ax.imshow(img)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            ax.grid(False)
             h, w = img.shape[:2]
             ax.plot([w - 12 - px, w - 12], [h - 12, h - 12], color="k", lw=2.5)
             ax.text(w - 12 - px / 2, h - 18, "5 cm", ha="center", va="bottom", fontsize=7)

@@ -23,6 +23,7 @@ R2 = alpha f(Vel_x; mu, sigma) - beta E (eq. 3), with E = sum_j |tau_j omega_j| 
 actuator energy of the step (J) and f a normal density. Fig. 3's margin point
 (0.003 m/s, 0.1) is read as f(mu + 0.003) = 0.1, which gives sigma = :data:`SIGMA_R2`.
 """
+
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, replace
@@ -40,7 +41,10 @@ from octolib.snake import twin as snake
 
 def _sigma_from_margin(dv: float = 0.003, value: float = 0.1) -> float:
     """The narrow sigma with N(mu + dv; mu, sigma) = value (normal density)."""
-    f = lambda s: np.exp(-dv ** 2 / (2 * s ** 2)) / (s * np.sqrt(2 * np.pi)) - value
+
+    def f(s):
+        return np.exp(-(dv**2) / (2 * s**2)) / (s * np.sqrt(2 * np.pi)) - value
+
     peak_sigma = dv  # density at mu + dv is largest near sigma = dv
     return float(brentq(f, dv / 20, peak_sigma))
 
@@ -90,10 +94,17 @@ class SnakeSwimEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": int(round(1 / snake.CONTROL_DT_S))}
 
-    def __init__(self, robot: snake.Kind = "soft", reward: "str | RewardConfig" = "R1",
-                 target_speed_m_s: float = 0.024, params: snake.SnakeParams = snake.SnakeParams(),
-                 episode_steps: int = 1000, render_mode: str | None = None,
-                 width: int = 480, height: int = 240):
+    def __init__(
+        self,
+        robot: snake.Kind = "soft",
+        reward: "str | RewardConfig" = "R1",
+        target_speed_m_s: float = 0.024,
+        params: snake.SnakeParams = snake.SnakeParams(),
+        episode_steps: int = 1000,
+        render_mode: str | None = None,
+        width: int = 480,
+        height: int = 240,
+    ):
         if robot not in ("soft", "rigid"):
             raise ValueError(f"robot must be 'soft' or 'rigid', not {robot!r}")
         if isinstance(reward, str):
@@ -101,7 +112,9 @@ class SnakeSwimEnv(gym.Env):
                 raise ValueError(f"reward must be 'R1', 'R2' or a RewardConfig, not {reward!r}")
             reward = replace(default_reward(reward), mu_m_s=float(target_speed_m_s))
         if not (np.isfinite(target_speed_m_s) and target_speed_m_s > 0):
-            raise ValueError(f"target_speed_m_s must be a positive speed in m/s, not {target_speed_m_s!r}")
+            raise ValueError(
+                f"target_speed_m_s must be a positive speed in m/s, not {target_speed_m_s!r}"
+            )
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', not {render_mode!r}")
         if episode_steps < 1:
@@ -119,7 +132,9 @@ class SnakeSwimEnv(gym.Env):
         nb = self.model.nbody - 1
         if robot == "soft":
             per = nb // snake.N_SEGMENTS
-            self.groups = [np.arange(1 + k * per, 1 + (k + 1) * per) for k in range(snake.N_SEGMENTS)]
+            self.groups = [
+                np.arange(1 + k * per, 1 + (k + 1) * per) for k in range(snake.N_SEGMENTS)
+            ]
         else:
             self.groups = [np.array([2 + k]) for k in range(snake.N_SEGMENTS)]
         self.mass = self.model.body_mass
@@ -130,8 +145,9 @@ class SnakeSwimEnv(gym.Env):
 
     def _segment_xy(self) -> np.ndarray:
         xp = self.data.xipos
-        return np.stack([(xp[g, :2] * self.mass[g, None]).sum(0) / self.mass[g].sum()
-                         for g in self.groups])  # (5, 2)
+        return np.stack(
+            [(xp[g, :2] * self.mass[g, None]).sum(0) / self.mass[g].sum() for g in self.groups]
+        )  # (5, 2)
 
     def _obs(self, xy: np.ndarray) -> np.ndarray:
         vel = (xy - self._prev) / snake.CONTROL_DT_S
@@ -157,19 +173,28 @@ class SnakeSwimEnv(gym.Env):
         dt = self.model.opt.timestep
         for _ in range(self.params.substeps):
             mujoco.mj_step(self.model, self.data)
-            energy_j += float(np.abs(self.data.actuator_force * self.data.actuator_velocity).sum()) * dt
+            energy_j += (
+                float(np.abs(self.data.actuator_force * self.data.actuator_velocity).sum()) * dt
+            )
         self._t += 1
         com_vel = self.data.sensordata[:2]
         vel_x = float(com_vel[0])
         xy = self._segment_xy()
         obs = self._obs(xy)
         self._prev = xy
-        bad = (not np.all(np.isfinite(self.data.qpos)) or not np.all(np.isfinite(obs))
-               or self.data.time < self._t * snake.CONTROL_DT_S - 1e-9
-               or bool(np.any(np.abs(obs[:10]) > MAX_SPEED_M_S)))
+        bad = (
+            not np.all(np.isfinite(self.data.qpos))
+            or not np.all(np.isfinite(obs))
+            or self.data.time < self._t * snake.CONTROL_DT_S - 1e-9
+            or bool(np.any(np.abs(obs[:10]) > MAX_SPEED_M_S))
+        )
         reward = self.reward_cfg.speed_term(vel_x) - self.reward_cfg.beta * energy_j
-        info = {"power_w": energy_j / snake.CONTROL_DT_S, "com_speed_m_s": float(np.hypot(*com_vel)),
-                "vel_x_m_s": vel_x, "unstable": bad}
+        info = {
+            "power_w": energy_j / snake.CONTROL_DT_S,
+            "com_speed_m_s": float(np.hypot(*com_vel)),
+            "vel_x_m_s": vel_x,
+            "unstable": bad,
+        }
         if bad:
             obs = np.zeros(15)
             reward = -10.0
@@ -195,11 +220,12 @@ class SnakeSwimEnv(gym.Env):
             self._renderer = None
 
 
-def make_env(kind: snake.Kind, reward: RewardConfig, params: snake.SnakeParams,
-             episode_steps: int):
+def make_env(kind: snake.Kind, reward: RewardConfig, params: snake.SnakeParams, episode_steps: int):
     def _f():
         from stable_baselines3.common.monitor import Monitor
+
         return Monitor(SnakeSwimEnv(kind, reward, params=params, episode_steps=episode_steps))
+
     return _f
 
 
@@ -217,9 +243,12 @@ def test_policy(policy, kind: snake.Kind, params: snake.SnakeParams, n_steps: in
         if term or trunc:
             break
     s = np.array(speeds)
-    return {"speed_m_s": float(s.mean()), "power_w": float(np.mean(powers)),
-            "speed_cv": float(s.std() / s.mean()) if s.mean() > 0 else float("nan"),
-            "unstable": bool(unstable)}
+    return {
+        "speed_m_s": float(s.mean()),
+        "power_w": float(np.mean(powers)),
+        "speed_cv": float(s.std() / s.mean()) if s.mean() > 0 else float("nan"),
+        "unstable": bool(unstable),
+    }
 
 
 # ---- policies as tensors (no pickle) -------------------------------------------------------
@@ -242,8 +271,9 @@ def build_policy(kind: snake.Kind, params: snake.SnakeParams = snake.SnakeParams
     from stable_baselines3.common.policies import ActorCriticPolicy
 
     env = SnakeSwimEnv(kind, "R1", params=params, episode_steps=1)
-    return ActorCriticPolicy(env.observation_space, env.action_space, lambda _: 0.0,
-                             net_arch=NET_ARCH)
+    return ActorCriticPolicy(
+        env.observation_space, env.action_space, lambda _: 0.0, net_arch=NET_ARCH
+    )
 
 
 def load_policy(path: Path, kind: snake.Kind, params: snake.SnakeParams = snake.SnakeParams()):
@@ -254,9 +284,13 @@ def load_policy(path: Path, kind: snake.Kind, params: snake.SnakeParams = snake.
 
     blob = torch.load(path, map_location="cpu", weights_only=True)
     if not isinstance(blob, dict) or "obs_mean" not in blob:
-        raise ValueError(f"{path}: not a snake PPO policy (expected policy tensors and obs statistics)")
+        raise ValueError(
+            f"{path}: not a snake PPO policy (expected policy tensors and obs statistics)"
+        )
     policy = build_policy(kind, params)
-    policy.load_state_dict({k[len("policy."):]: v for k, v in blob.items() if k.startswith("policy.")})
+    policy.load_state_dict(
+        {k[len("policy.") :]: v for k, v in blob.items() if k.startswith("policy.")}
+    )
     policy.set_training_mode(False)
     mean, var = blob["obs_mean"].numpy(), blob["obs_var"].numpy()
     clip, eps = float(blob["obs_clip"]), float(blob["obs_epsilon"])
@@ -264,12 +298,21 @@ def load_policy(path: Path, kind: snake.Kind, params: snake.SnakeParams = snake.
     def act(obs):
         o = np.clip((np.asarray(obs, np.float64) - mean) / np.sqrt(var + eps), -clip, clip)
         return policy.predict(o.astype(np.float32), deterministic=True)[0]
+
     return act
 
 
-def train(kind: snake.Kind, reward: RewardConfig, params: snake.SnakeParams, timesteps: int,
-          episode_steps: int, seed: int, n_envs: int = 2, test_steps: int = 1000,
-          model_path: Path | None = None) -> pd.DataFrame:
+def train(
+    kind: snake.Kind,
+    reward: RewardConfig,
+    params: snake.SnakeParams,
+    timesteps: int,
+    episode_steps: int,
+    seed: int,
+    n_envs: int = 2,
+    test_steps: int = 1000,
+    model_path: Path | None = None,
+) -> pd.DataFrame:
     """Train PPO (policy and value nets 2 x 256, ``VecNormalize`` on observations and
     rewards) on ``n_envs`` environments stepped in this process (parallelism comes from
     running several trainings at once, one per core, see :func:`ppo_results`) and test the
@@ -286,8 +329,16 @@ def train(kind: snake.Kind, reward: RewardConfig, params: snake.SnakeParams, tim
     fns = [make_env(kind, reward, params, episode_steps) for _ in range(n_envs)]
     venv = VecNormalize(DummyVecEnv(fns), norm_obs=True, norm_reward=True, gamma=0.99)
     n_steps = max(64, min(1024, timesteps // n_envs))
-    model = PPO("MlpPolicy", venv, n_steps=n_steps, batch_size=min(256, n_steps * n_envs),
-                seed=seed, verbose=0, device="cpu", policy_kwargs={"net_arch": NET_ARCH})
+    model = PPO(
+        "MlpPolicy",
+        venv,
+        n_steps=n_steps,
+        batch_size=min(256, n_steps * n_envs),
+        seed=seed,
+        verbose=0,
+        device="cpu",
+        policy_kwargs={"net_arch": NET_ARCH},
+    )
 
     def act(o):
         return model.predict(venv.normalize_obs(o), deterministic=True)[0]
@@ -299,16 +350,22 @@ def train(kind: snake.Kind, reward: RewardConfig, params: snake.SnakeParams, tim
     mon = venv.venv
     # each environment's episodes end at its own step count; with n_envs stepped in lockstep
     # the training has taken n_envs times as many steps by then; sort the episodes by that
-    ends = [(int(t) * n_envs, float(r)) for rs, ls in zip(mon.get_attr("episode_returns"),
-                                                         mon.get_attr("episode_lengths"))
-            for t, r in zip(np.cumsum(ls), rs)]
+    ends = [
+        (int(t) * n_envs, float(r))
+        for rs, ls in zip(
+            mon.get_attr("episode_returns"), mon.get_attr("episode_lengths"), strict=False
+        )
+        for t, r in zip(np.cumsum(ls), rs, strict=False)
+    ]
     ends.sort()
     ep_t, ep_rewards = [t for t, _ in ends], [r for _, r in ends]
     venv.training = False
     if model_path is not None:
         torch.save(policy_tensors(model, venv), model_path)
-    rows = [{"what": "curve", "episode": i, "timestep": int(t), "episode_reward": float(r)}
-            for i, (t, r) in enumerate(zip(ep_t, ep_rewards))]
+    rows = [
+        {"what": "curve", "episode": i, "timestep": int(t), "episode_reward": float(r)}
+        for i, (t, r) in enumerate(zip(ep_t, ep_rewards, strict=False))
+    ]
     rows.append({"what": "untrained", **untrained})
     test = test_policy(act, kind, params, test_steps)
     rows.append({"what": "test", **test, "env_steps_per_s": model.num_timesteps / wall})
@@ -324,11 +381,19 @@ def _ppo_chunk(chunk: sweep.Chunk, shared: tuple, threads: int) -> sweep.Part:
     import tempfile
 
     params, timesteps, episode_steps, test_steps = shared
-    (kind, rk, s), = chunk.items
+    ((kind, rk, s),) = chunk.items
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "model.pt"
-        df = train(kind, default_reward(rk), params, timesteps, episode_steps, s,
-                   test_steps=test_steps, model_path=path)
+        df = train(
+            kind,
+            default_reward(rk),
+            params,
+            timesteps,
+            episode_steps,
+            s,
+            test_steps=test_steps,
+            model_path=path,
+        )
         model = path.read_bytes()
     return sweep.Part(df, {f"{model_file_stem(chunk.items[0], shared)}.incoming": model})
 
@@ -337,9 +402,16 @@ def model_config(run: tuple, shared: tuple) -> dict:
     """The cache configuration of one training (robot, reward kind, seed) and its sizes."""
     params, timesteps, episode_steps, test_steps = shared
     kind, rk, s = run
-    return {"kind": kind, "reward": asdict(default_reward(rk)), "params": params.as_dict(),
-            "timesteps": timesteps, "episode_steps": episode_steps, "test_steps": test_steps,
-            "seed": s, "format": "policy-tensors-v1"}
+    return {
+        "kind": kind,
+        "reward": asdict(default_reward(rk)),
+        "params": params.as_dict(),
+        "timesteps": timesteps,
+        "episode_steps": episode_steps,
+        "test_steps": test_steps,
+        "seed": s,
+        "format": "policy-tensors-v1",
+    }
 
 
 def model_entry(run: tuple, shared: tuple):
@@ -363,7 +435,10 @@ def _commit_models(runs: list[tuple], shared: tuple) -> None:
         e = model_entry(run, shared)
         if raw.exists():
             data = raw.read_bytes()
-            e.commit(lambda p: p.write_bytes(data), extra={"robot": run[0], "reward": run[1], "seed": run[2]})
+            e.commit(
+                lambda p: p.write_bytes(data),
+                extra={"robot": run[0], "reward": run[1], "seed": run[2]},
+            )
             raw.unlink()
 
 
@@ -375,20 +450,40 @@ def saved_policy(run: tuple, sizes, params: snake.SnakeParams = snake.SnakeParam
     return load_policy(e.path, run[0], params) if e.exists() else None
 
 
-def ppo_results(sizes, params: snake.SnakeParams = snake.SnakeParams(), seed: int = 0,
-                executor: sweep.Executor | None = None, progress: bool = True) -> pd.DataFrame:
+def ppo_results(
+    sizes,
+    params: snake.SnakeParams = snake.SnakeParams(),
+    seed: int = 0,
+    executor: sweep.Executor | None = None,
+    progress: bool = True,
+) -> pd.DataFrame:
     """PPO for both robots, both rewards and ``sizes.ppo_seeds`` seeds (from ``seed``): one
     training a chunk of an :mod:`octolib.core.sweep` on ``executor``, cached in ``data/`` (the
     trained policies as tensors in :func:`model_entry`, read back by :func:`saved_policy`)."""
-    runs = [(kind, rk, s) for kind in ("soft", "rigid") for rk in ("R1", "R2")
-            for s in range(seed, seed + sizes.ppo_seeds)]
+    runs = [
+        (kind, rk, s)
+        for kind in ("soft", "rigid")
+        for rk in ("R1", "R2")
+        for s in range(seed, seed + sizes.ppo_seeds)
+    ]
     shared = (params, sizes.ppo_timesteps, sizes.ppo_episode_steps, sizes.control_steps)
-    config = {"runs": runs, "rewards": {rk: asdict(default_reward(rk)) for rk in ("R1", "R2")},
-              "params": params.as_dict(), "timesteps": sizes.ppo_timesteps,
-              "episode_steps": sizes.ppo_episode_steps, "test_steps": sizes.control_steps,
-              "format": "policy-tensors-v1"}
-    sw = sweep.Sweep("snake_ppo", config, sweep.chunked(runs, 1, seed), _ppo_chunk, shared,
-                     desc=f"PPO trainings ({len(runs)})")
+    config = {
+        "runs": runs,
+        "rewards": {rk: asdict(default_reward(rk)) for rk in ("R1", "R2")},
+        "params": params.as_dict(),
+        "timesteps": sizes.ppo_timesteps,
+        "episode_steps": sizes.ppo_episode_steps,
+        "test_steps": sizes.control_steps,
+        "format": "policy-tensors-v1",
+    }
+    sw = sweep.Sweep(
+        "snake_ppo",
+        config,
+        sweep.chunked(runs, 1, seed),
+        _ppo_chunk,
+        shared,
+        desc=f"PPO trainings ({len(runs)})",
+    )
     out = sweep.run(sw, executor, progress=progress).drop(columns="chunk")
     _commit_models(runs, shared)
     return out

@@ -20,6 +20,7 @@ an actuator limit of 1 (soft) or 12 (rigid) paper units is ``torque_scale_nm`` o
 ``12 torque_scale_nm`` newton metres, and the gait amplitude ``A`` (paper units, 0.1-2.0)
 becomes ``A * torque_scale_nm`` N m.
 """
+
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, replace
@@ -44,8 +45,11 @@ FLUID_VISCOSITY = 0.0009  # Pa s
 
 #: The rules for the rigid robot's joint damping and armature relative to one soft hinge
 #: (values of ``SnakeParams.rigid_hinge_scale``); the paper is silent.
-RIGID_HINGE_RULES = {"same hinge": 1.0, "series (1/12)": 1.0 / ACTIVE_PER_SEGMENT,
-                     "capacity (x12)": float(ACTIVE_PER_SEGMENT)}
+RIGID_HINGE_RULES = {
+    "same hinge": 1.0,
+    "series (1/12)": 1.0 / ACTIVE_PER_SEGMENT,
+    "capacity (x12)": float(ACTIVE_PER_SEGMENT),
+}
 
 # Table 1 of the paper
 TABLE1_OMEGA = np.round(np.arange(0.1, 8.6 + 1e-9, 0.5), 3)  # rad/s, 18 values
@@ -99,8 +103,10 @@ class SnakeParams:
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.rigid_hinge_scale) and self.rigid_hinge_scale > 0):
-            raise ValueError(f"rigid_hinge_scale must be a positive finite number, "
-                             f"not {self.rigid_hinge_scale!r}")
+            raise ValueError(
+                f"rigid_hinge_scale must be a positive finite number, "
+                f"not {self.rigid_hinge_scale!r}"
+            )
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -159,8 +165,9 @@ def fluid_viscosity_pa_s(nbody: int) -> float:
     return FLUID_VISCOSITY * (LENGTH_M + THICKNESS_M + WIDTH_M) / sides_chain
 
 
-def build_spec(kind: Kind, params: SnakeParams = SnakeParams(),
-               active_per_segment: int = ACTIVE_PER_SEGMENT) -> mujoco.MjSpec:
+def build_spec(
+    kind: Kind, params: SnakeParams = SnakeParams(), active_per_segment: int = ACTIVE_PER_SEGMENT
+) -> mujoco.MjSpec:
     """The MjSpec of the ``kind`` robot, lying along +x with its head at the origin.
     ``active_per_segment`` changes the soft robot's discretisation (tests only).
 
@@ -178,7 +185,9 @@ def build_spec(kind: Kind, params: SnakeParams = SnakeParams(),
     opt.gravity = [0.0, 0.0, 0.0]
     opt.density = FLUID_DENSITY
     opt.viscosity = fluid_viscosity_pa_s(nbody)  # see fluid_viscosity_pa_s
-    opt.integrator = mujoco.mjtIntegrator.mjINT_EULER  # implicit joint damping; implicitfast's fluid derivatives cost 15x
+    opt.integrator = (
+        mujoco.mjtIntegrator.mjINT_EULER
+    )  # implicit joint damping; implicitfast's fluid derivatives cost 15x
     # measured (benchmarks/grid_throughput.py --solvers): on the soft robot's 115 hinges the
     # dense Jacobian with PGS is about 1.3x faster than the sparse Newton default, with V
     # equal to 1e-5 relative
@@ -188,14 +197,19 @@ def build_spec(kind: Kind, params: SnakeParams = SnakeParams(),
 
     hinge_scale = params.rigid_hinge_scale if kind == "rigid" else 1.0
     rng_active = np.radians(params.soft_range_deg if kind == "soft" else params.rigid_range_deg)
-    limit = (params.soft_torque_limit if kind == "soft" else params.rigid_torque_limit)
+    limit = params.soft_torque_limit if kind == "soft" else params.rigid_torque_limit
     limit_nm = limit * params.torque_scale_nm
 
     # visuals only (no contact, no mass): a light and a sea floor 5 cm below the robot
     spec.worldbody.add_light(pos=[0.0, 0.0, 1.0], dir=[0.0, 0.0, -1.0], diffuse=[0.5, 0.5, 0.5])
-    spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[2.0, 2.0, 0.1],
-                            pos=[0.0, 0.0, -0.05], contype=0, conaffinity=0,
-                            rgba=[0.75, 0.85, 0.95, 1.0])
+    spec.worldbody.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[2.0, 2.0, 0.1],
+        pos=[0.0, 0.0, -0.05],
+        contype=0,
+        conaffinity=0,
+        rgba=[0.75, 0.85, 0.95, 1.0],
+    )
     parent = spec.worldbody
     actuated: list[tuple[str, int]] = []  # (joint name, control channel)
     active_count = 0
@@ -208,9 +222,13 @@ def build_spec(kind: Kind, params: SnakeParams = SnakeParams(),
             body.add_joint(name="root_yaw", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1])
         else:
             htype = hinges[i - 1]
-            j = body.add_joint(name=f"j{i}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1],
-                               pos=[seg_len / 2, 0, 0],
-                               armature=params.armature_kgm2 * hinge_scale)
+            j = body.add_joint(
+                name=f"j{i}",
+                type=mujoco.mjtJoint.mjJNT_HINGE,
+                axis=[0, 0, 1],
+                pos=[seg_len / 2, 0, 0],
+                armature=params.armature_kgm2 * hinge_scale,
+            )
             if htype == "active":
                 j.limited = mujoco.mjtLimited.mjLIMITED_TRUE
                 j.range = [-rng_active, rng_active]
@@ -229,13 +247,19 @@ def build_spec(kind: Kind, params: SnakeParams = SnakeParams(),
         body.explicitinertial = True
         body.mass = mass
         body.ipos = [0.0, 0.0, 0.0]
-        body.inertia = [mass / 12 * (t_eff ** 2 + WIDTH_M ** 2),
-                        mass / 12 * (seg_len ** 2 + WIDTH_M ** 2),
-                        mass / 12 * (seg_len ** 2 + t_eff ** 2)]
-        body.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX,
-                      size=[seg_len / 2, THICKNESS_M / 2, WIDTH_M / 2], mass=0.0,
-                      contype=0, conaffinity=0,
-                      rgba=[0.1, 0.62, 0.47, 1] if kind == "soft" else [0.85, 0.37, 0.01, 1])
+        body.inertia = [
+            mass / 12 * (t_eff**2 + WIDTH_M**2),
+            mass / 12 * (seg_len**2 + WIDTH_M**2),
+            mass / 12 * (seg_len**2 + t_eff**2),
+        ]
+        body.add_geom(
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[seg_len / 2, THICKNESS_M / 2, WIDTH_M / 2],
+            mass=0.0,
+            contype=0,
+            conaffinity=0,
+            rgba=[0.1, 0.62, 0.47, 1] if kind == "soft" else [0.85, 0.37, 0.01, 1],
+        )
         parent = body
 
     for jname, channel in actuated:
@@ -248,19 +272,32 @@ def build_spec(kind: Kind, params: SnakeParams = SnakeParams(),
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.forcerange = [-limit_nm, limit_nm]
 
-    spec.add_sensor(name="com_vel", type=mujoco.mjtSensor.mjSENS_SUBTREELINVEL,
-                    objtype=mujoco.mjtObj.mjOBJ_BODY, objname="b0")
+    spec.add_sensor(
+        name="com_vel",
+        type=mujoco.mjtSensor.mjSENS_SUBTREELINVEL,
+        objtype=mujoco.mjtObj.mjOBJ_BODY,
+        objname="b0",
+    )
     for a in spec.actuators:
-        spec.add_sensor(name=f"frc_{a.name}", type=mujoco.mjtSensor.mjSENS_ACTUATORFRC,
-                        objtype=mujoco.mjtObj.mjOBJ_ACTUATOR, objname=a.name)
+        spec.add_sensor(
+            name=f"frc_{a.name}",
+            type=mujoco.mjtSensor.mjSENS_ACTUATORFRC,
+            objtype=mujoco.mjtObj.mjOBJ_ACTUATOR,
+            objname=a.name,
+        )
     for a in spec.actuators:
-        spec.add_sensor(name=f"vel_{a.name}", type=mujoco.mjtSensor.mjSENS_ACTUATORVEL,
-                        objtype=mujoco.mjtObj.mjOBJ_ACTUATOR, objname=a.name)
+        spec.add_sensor(
+            name=f"vel_{a.name}",
+            type=mujoco.mjtSensor.mjSENS_ACTUATORVEL,
+            objtype=mujoco.mjtObj.mjOBJ_ACTUATOR,
+            objname=a.name,
+        )
     return spec
 
 
-def build_model(kind: Kind, params: SnakeParams = SnakeParams(),
-                active_per_segment: int = ACTIVE_PER_SEGMENT) -> mujoco.MjModel:
+def build_model(
+    kind: Kind, params: SnakeParams = SnakeParams(), active_per_segment: int = ACTIVE_PER_SEGMENT
+) -> mujoco.MjModel:
     """Compiled model of :func:`build_spec`."""
     return build_spec(kind, params, active_per_segment).compile()
 
@@ -283,8 +320,14 @@ def torque_limit_nm(model: mujoco.MjModel) -> float:
 # gait equation controller
 
 
-def gait_torques(amplitude: float, omega: float, phi_rad: float, n_steps: int,
-                 limit_paper: float, torque_scale_nm: float) -> np.ndarray:
+def gait_torques(
+    amplitude: float,
+    omega: float,
+    phi_rad: float,
+    n_steps: int,
+    limit_paper: float,
+    torque_scale_nm: float,
+) -> np.ndarray:
     """Eq. 1, tau(n, t) = A sin(omega t + n phi), for channels n = 0..4 at the 50 Hz control
     times t = k * 0.02 s, k = 0..n_steps-1, clipped at +-``limit_paper``; returned in N m,
     shape (n_steps, 5). ``amplitude`` and ``limit_paper`` in paper torque units, ``omega``
@@ -295,8 +338,9 @@ def gait_torques(amplitude: float, omega: float, phi_rad: float, n_steps: int,
     return np.clip(tau, -limit_paper, limit_paper) * torque_scale_nm
 
 
-def expand_controls(channel_torques: np.ndarray, model: mujoco.MjModel,
-                    substeps: int) -> np.ndarray:
+def expand_controls(
+    channel_torques: np.ndarray, model: mujoco.MjModel, substeps: int
+) -> np.ndarray:
     """(..., n_steps, 5) channel torques -> (..., n_steps * substeps, nu) per-actuator
     controls, each control held for ``substeps`` physics steps (zero-order hold)."""
     ctrl = channel_torques[..., channel_map(model)]
@@ -321,8 +365,9 @@ def sensor_layout(model: mujoco.MjModel) -> SensorLayout:
     return SensorLayout(slice(0, 3), slice(3, 3 + nu), slice(3 + nu, 3 + 2 * nu))
 
 
-def block_series(state: np.ndarray, sensordata: np.ndarray, model: mujoco.MjModel,
-                 substeps: int) -> dict[str, np.ndarray]:
+def block_series(
+    state: np.ndarray, sensordata: np.ndarray, model: mujoco.MjModel, substeps: int
+) -> dict[str, np.ndarray]:
     """Reduce one block of rollout output to the time series the metrics need.
 
     ``state`` (nbatch, nstep, nstate): full-physics states after each physics step (time
@@ -357,8 +402,7 @@ def concat_series(blocks: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
     return {k: np.concatenate([b[k] for b in blocks], axis=1) for k in blocks[0]}
 
 
-def summarize(series: dict[str, np.ndarray], max_speed_m_s: float = 1.0
-              ) -> dict[str, np.ndarray]:
+def summarize(series: dict[str, np.ndarray], max_speed_m_s: float = 1.0) -> dict[str, np.ndarray]:
     """Eq. 5 and eq. 6 per gait from :func:`block_series` output (each result (nbatch,)).
 
     ``speed_m_s``: eq. 5, mean over the T control steps of the CoM speed sqrt(vx^2 + vy^2).
@@ -373,8 +417,11 @@ def summarize(series: dict[str, np.ndarray], max_speed_m_s: float = 1.0
     vel = series["com_vel"]
     speed = np.linalg.norm(vel, axis=-1)
     t = series["time_s"]
-    finite = (np.isfinite(vel).all(axis=(1, 2)) & np.isfinite(series["power_w"]).all(axis=1)
-              & np.isfinite(series["root_xy"]).all(axis=(1, 2)))
+    finite = (
+        np.isfinite(vel).all(axis=(1, 2))
+        & np.isfinite(series["power_w"]).all(axis=1)
+        & np.isfinite(series["root_xy"]).all(axis=(1, 2))
+    )
     reset = (np.diff(t, axis=1) <= 0).any(axis=1)
     too_fast = ~(np.nan_to_num(speed, nan=np.inf).max(axis=1) <= max_speed_m_s)
     xy = series["root_xy"]  # sampled every control step
@@ -383,9 +430,14 @@ def summarize(series: dict[str, np.ndarray], max_speed_m_s: float = 1.0
         net = np.hypot(*(xy[:, -1] - xy[:, 0]).T) / duration
         mean_speed = speed.mean(axis=1)
         cv = speed.std(axis=1) / mean_speed
-    return {"speed_m_s": mean_speed, "power_w": series["power_w"].mean(axis=1),
-            "power_seg_w": series["power_seg_w"].mean(axis=1),
-            "net_speed_m_s": net, "speed_cv": cv, "unstable": ~finite | reset | too_fast}
+    return {
+        "speed_m_s": mean_speed,
+        "power_w": series["power_w"].mean(axis=1),
+        "power_seg_w": series["power_seg_w"].mean(axis=1),
+        "net_speed_m_s": net,
+        "speed_cv": cv,
+        "unstable": ~finite | reset | too_fast,
+    }
 
 
 def initial_state(model: mujoco.MjModel) -> np.ndarray:
@@ -398,9 +450,14 @@ def initial_state(model: mujoco.MjModel) -> np.ndarray:
     return out
 
 
-def simulate_gait(kind: Kind, amplitude: float, omega: float, phi_deg: float,
-                  n_control_steps: int, params: SnakeParams = SnakeParams(),
-                  ) -> dict[str, np.ndarray]:
+def simulate_gait(
+    kind: Kind,
+    amplitude: float,
+    omega: float,
+    phi_deg: float,
+    n_control_steps: int,
+    params: SnakeParams = SnakeParams(),
+) -> dict[str, np.ndarray]:
     """One gait with a plain ``mj_step`` loop (reference, energy budget and tests). Returns
     the metrics of :func:`summarize` for a batch of one plus ``com_vel`` (T, 2) at 50 Hz,
     ``qpos`` (T, nq) at 50 Hz, ``net_power_w`` (mean of sum_j tau_j omega_j, signed),
@@ -410,8 +467,9 @@ def simulate_gait(kind: Kind, amplitude: float, omega: float, phi_deg: float,
     model = build_model(kind, params)
     data = mujoco.MjData(model)
     limit = params.soft_torque_limit if kind == "soft" else params.rigid_torque_limit
-    tau = gait_torques(amplitude, omega, np.radians(phi_deg), n_control_steps, limit,
-                       params.torque_scale_nm)
+    tau = gait_torques(
+        amplitude, omega, np.radians(phi_deg), n_control_steps, limit, params.torque_scale_nm
+    )
     ctrl = expand_controls(tau, model, params.substeps)
     nstep = ctrl.shape[0]
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -437,7 +495,7 @@ def simulate_gait(kind: Kind, amplitude: float, omega: float, phi_deg: float,
     out["negative_work_fraction"] = float(-work[work < 0].sum() / max(np.abs(work).sum(), 1e-300))
     out["time_at_limit"] = float(at_limit.mean())
     out["com_vel"] = series["com_vel"][0]
-    out["qpos"] = state[0, ::params.substeps, 1:1 + model.nq]
+    out["qpos"] = state[0, :: params.substeps, 1 : 1 + model.nq]
     out["budget"] = ledger.terms(data)
     return out
 
@@ -450,8 +508,15 @@ class _Ledger:
     def __init__(self, model: mujoco.MjModel):
         self.model = model
         self.dt = model.opt.timestep
-        self.w = {"actuator": 0.0, "fluid": 0.0, "damping_active": 0.0, "damping_passive": 0.0,
-                  "limits": 0.0, "spring": 0.0, "actuator_abs_hinge": 0.0}
+        self.w = {
+            "actuator": 0.0,
+            "fluid": 0.0,
+            "damping_active": 0.0,
+            "damping_passive": 0.0,
+            "limits": 0.0,
+            "spring": 0.0,
+            "actuator_abs_hinge": 0.0,
+        }
         dofs = model.jnt_dofadr
         self.active = np.zeros(model.nv, bool)
         self.passive = np.zeros(model.nv, bool)
@@ -465,7 +530,9 @@ class _Ledger:
         vm = 0.5 * (v0 + v1) * self.dt
         d = self.model.dof_damping
         self.w["actuator"] += float(data.qfrc_actuator @ vm)
-        self.w["actuator_abs_hinge"] += float(np.abs(data.actuator_force * data.actuator_velocity).sum()) * self.dt
+        self.w["actuator_abs_hinge"] += (
+            float(np.abs(data.actuator_force * data.actuator_velocity).sum()) * self.dt
+        )
         self.w["fluid"] += float(data.qfrc_fluid @ vm)
         damp = -d * v1 * vm
         self.w["damping_active"] += float(damp[self.active].sum())
@@ -477,8 +544,9 @@ class _Ledger:
         return energy_budget_terms(self.model, data, self.w)
 
 
-def energy_budget_terms(model: mujoco.MjModel, data: mujoco.MjData, work: dict[str, float]
-                        ) -> dict[str, float]:
+def energy_budget_terms(
+    model: mujoco.MjModel, data: mujoco.MjData, work: dict[str, float]
+) -> dict[str, float]:
     """The energy budget of a run from rest (J): ``actuator`` net work of the motors on the
     joints, the losses ``fluid``, ``damping_active`` (actuated hinges' damping),
     ``damping_passive`` (the elastomer's damping) and ``limits`` (work absorbed by the joint
@@ -496,10 +564,17 @@ def energy_budget_terms(model: mujoco.MjModel, data: mujoco.MjData, work: dict[s
     mv = np.zeros(model.nv)
     mujoco.mj_mulM(model, data, mv, data.qvel)  # M includes the rotor inertia (armature)
     kinetic = 0.5 * float(data.qvel @ mv)
-    out = {"actuator": work["actuator"], "actuator_abs_hinge": work["actuator_abs_hinge"],
-           "fluid": -work["fluid"], "damping_active": -work["damping_active"],
-           "damping_passive": -work["damping_passive"], "limits": -work["limits"],
-           "elastic": elastic, "kinetic": kinetic, "spring_work": work["spring"]}
+    out = {
+        "actuator": work["actuator"],
+        "actuator_abs_hinge": work["actuator_abs_hinge"],
+        "fluid": -work["fluid"],
+        "damping_active": -work["damping_active"],
+        "damping_passive": -work["damping_passive"],
+        "limits": -work["limits"],
+        "elastic": elastic,
+        "kinetic": kinetic,
+        "spring_work": work["spring"],
+    }
     losses = out["fluid"] + out["damping_active"] + out["damping_passive"] + out["limits"]
     out["residual"] = out["actuator"] - losses - elastic - kinetic
     out["closure"] = abs(out["residual"]) / max(abs(out["actuator"]), 1e-300)
