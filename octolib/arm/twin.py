@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from octolib.arm import servo
+from octolib.core.fluid import AIR, WATER, Fluid
 
 N_CABLES = 3
 N_MARKERS = 5
@@ -46,23 +47,14 @@ MARKER_RGBA = np.array(
 )
 
 
-@dataclass(frozen=True)
-class Medium:
-    """A fluid around the arm: ``density`` in kg/m^3, dynamic ``viscosity`` in Pa s."""
-
-    name: str
-    density: float
-    viscosity: float
+Medium = Fluid  # a fluid around the arm (octolib.core.fluid): density, viscosity
+#: the media the arm works in, from :mod:`octolib.core.fluid`
+MEDIA: dict[str, Fluid] = {"air": AIR, "water": WATER}
 
 
-MEDIA: dict[str, Medium] = {
-    "air": Medium("air", density=1.204, viscosity=1.81e-5),  # 20 C, 1 atm
-    "water": Medium("water", density=998.0, viscosity=1.0e-3),  # fresh water, 20 C
-}
-
-
-def medium(name: str) -> Medium:
-    """The medium called ``name`` (``air`` or ``water``); ``ValueError`` otherwise."""
+def medium(name: str) -> Fluid:
+    """The medium called ``name`` (``air`` or ``water``, :mod:`octolib.core.fluid`);
+    ``ValueError`` otherwise."""
     try:
         return MEDIA[name]
     except KeyError:

@@ -96,6 +96,8 @@ from dataclasses import asdict, dataclass
 import mujoco
 import numpy as np
 
+from octolib.core.fluid import WATER
+
 # generic coefficients of Li et al. 2013 (supplement Table S2); key (m, n): phase 2 m beta + n gamma
 A = {(0, 0): 0.206, (1, 0): 0.169}
 B = {(1, 1): 0.212, (0, 1): 0.358, (-1, 1): 0.055}
@@ -147,7 +149,7 @@ class SandMedium:
     zeta_dry_n_cm3: float = ZETA_DRY_N_CM3
     scale: float = 1.0
     grain_density_kg_m3: float = GRAIN_DENSITY_KG_M3
-    water_density_kg_m3: float = 998.0
+    water_density_kg_m3: float = WATER.density_kg_m3
     v0_m_s: float = V0_M_S
 
     def __post_init__(self) -> None:

@@ -29,6 +29,8 @@ from typing import Literal
 import mujoco
 import numpy as np
 
+from octolib.core.fluid import SNAKE_WATER
+
 Kind = Literal["soft", "rigid"]
 
 LENGTH_M = 0.270
@@ -40,8 +42,8 @@ ACTIVE_PER_SEGMENT = 12
 PASSIVE_PER_SEGMENT = 11
 RIGID_LINKS = 6
 CONTROL_DT_S = 0.02  # 50 Hz control
-FLUID_DENSITY = 1000.0  # kg/m^3
-FLUID_VISCOSITY = 0.0009  # Pa s
+FLUID_DENSITY = SNAKE_WATER.density_kg_m3  # kg/m^3 (octolib.core.fluid)
+FLUID_VISCOSITY = SNAKE_WATER.viscosity_pa_s  # Pa s
 
 #: The rules for the rigid robot's joint damping and armature relative to one soft hinge
 #: (values of ``SnakeParams.rigid_hinge_scale``); the paper is silent.
