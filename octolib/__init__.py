@@ -1,28 +1,20 @@
 """octolib: the shared library behind the octopus-biped and soft-snake workbook.
 
-Importing the package picks a headless OpenGL backend for MuJoCo (see :mod:`octolib.core.gl`)
-before any submodule imports ``mujoco``, and registers the Gymnasium ids
-``octolib/Posture-v0`` and ``octolib/SnakeSwim-v0``. Subpackages: :mod:`octolib.core` (shared
-machinery, no robot), :mod:`octolib.arm`, :mod:`octolib.biped`, :mod:`octolib.snake`.
+Subpackages: :mod:`octolib.core` (shared machinery, no robot) and one per robot, each declared
+by its ``manifest`` (:mod:`octolib.core.robots`): :mod:`octolib.arm`, :mod:`octolib.biped`,
+:mod:`octolib.snake`.
+
+Importing the package or anything in ``octolib.core`` imports neither MuJoCo nor Gymnasium
+and changes no setting: a robot subpackage picks a headless OpenGL backend when it is
+imported (its modules import MuJoCo, which reads ``MUJOCO_GL`` then), a robot's plots module
+sets the figure style, and ``import octolib.envs`` registers the Gymnasium ids
+``octolib/Posture-v0`` and ``octolib/SnakeSwim-v0``. Where Gymnasium is already imported
+(``import gymnasium as gym; import octolib``), this import registers them too, at no cost.
 """
 
-from octolib.core import gl as _gl
-
-_gl.select_backend()
-
-
-def _register_envs() -> None:
-    """Gymnasium ids for the workbook's environments (entry points load lazily)."""
-    from gymnasium.envs.registration import register, registry
-
-    for env_id, entry in (
-        ("octolib/Posture-v0", "octolib.arm.posture:PostureEnv"),
-        ("octolib/SnakeSwim-v0", "octolib.snake.rl:SnakeSwimEnv"),
-    ):
-        if env_id not in registry:
-            register(id=env_id, entry_point=entry)
-
-
-_register_envs()
+import sys as _sys
 
 __version__ = "0.1.0"
+
+if "gymnasium" in _sys.modules:  # registering costs nothing once Gymnasium is loaded
+    import octolib.envs  # noqa: F401

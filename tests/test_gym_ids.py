@@ -1,4 +1,4 @@
-"""`import octolib` registers the workbook's environments under Gymnasium ids; made with
+"""`import octolib.envs` registers the workbook's environments under Gymnasium ids; made with
 ``gym.make`` and rendering, they pass both checkers with warnings treated as errors, and the
 README's SB3 example runs."""
 
@@ -14,7 +14,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-import octolib  # noqa: F401  registers the ids
+import octolib.envs  # noqa: F401  registers the ids
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 

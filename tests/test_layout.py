@@ -10,10 +10,13 @@ import pytest
 
 import octolib
 
+from octolib.core import robots
+
 PKG = Path(octolib.__file__).parent
-SYSTEMS = ("arm", "biped", "snake")
-# what each subpackage may import besides itself
-ALLOWED = {"core": set(), "arm": {"core"}, "biped": {"core", "arm"}, "snake": {"core"}}
+SYSTEMS = robots.names()  # found from their manifests, not listed
+# what each subpackage may import besides itself: core nothing, a robot core and what its
+# manifest says it depends on
+ALLOWED = {"core": set(), **{r.name: {"core", *r.depends} for r in robots.discover().values()}}
 
 
 def _modules() -> dict[str, Path]:
@@ -42,7 +45,7 @@ def test_subpackages_import_and_at_most_two_modules_stay_on_top():
     import octolib.arm  # noqa: F401,E401
 
     top = sorted(p.name for p in PKG.glob("*.py"))
-    assert len(top) <= 2, top
+    assert top == ["__init__.py", "envs.py"], top
     assert {p.name for p in PKG.iterdir() if p.is_dir() and (p / "__init__.py").exists()} == {
         "core",
         *SYSTEMS,

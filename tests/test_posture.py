@@ -5,6 +5,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
+import octolib.envs  # noqa: F401  registers the Gymnasium ids
 from octolib.arm import posture, posture_control, servo
 
 

@@ -152,33 +152,8 @@ def test_cache_key_includes_the_computing_code(tmp_dirs, monkeypatch):
         cache.entry("demo", {}, "parquet", system="fish")
 
 
-def test_code_version_follows_the_sources_and_skips_presentation(tmp_path, monkeypatch):
-    pkg = tmp_path / "octolib"
-    for sub in ("core", "arm", "biped", "snake"):
-        (pkg / sub).mkdir(parents=True)
-        (pkg / sub / "model.py").write_text(f"X = '{sub}'\n")
-        (pkg / sub / "plots.py").write_text("COLOR = 1\n")
-    monkeypatch.setattr(cache, "_PACKAGE", pkg)
-    monkeypatch.setattr(cache, "_versions", {})
-    v = {s: cache.code_version(s) for s in ("arm", "biped", "snake")}
-    (pkg / "arm" / "plots.py").write_text("COLOR = 2\n")  # presentation: no change
-    cache._versions.clear()
-    assert {s: cache.code_version(s) for s in v} == v
-    (pkg / "arm" / "model.py").write_text("X = 'arm, changed'\n")  # arm's physics changed
-    cache._versions.clear()
-    after = {s: cache.code_version(s) for s in v}
-    assert after["arm"] != v["arm"] and after["biped"] != v["biped"]  # biped's legs are arms
-    assert after["snake"] == v["snake"]
-
-
-def test_calling_system_is_found_from_the_stack():
-    from octolib.snake import analysis
-
-    ns = {"__name__": "octolib.snake.analysis", "cache": cache}
-    exec("def f():\n    return cache.entry('x', {}, 'parquet').system\n", ns)
-    assert ns["f"]() == "snake"
-    assert cache.entry("x", {}, "parquet").system == "all"  # from a test module
-    assert analysis.__name__ == "octolib.snake.analysis"
+# how the code version follows the sources and skips presentation, and how a result's system
+# is found: tests/test_robots_and_keys.py
 
 
 def test_rewritten_figures_do_not_make_a_claims_table_dirty(tmp_path, monkeypatch):
@@ -211,7 +186,7 @@ def test_a_sweep_is_keyed_on_the_system_of_its_chunk_function():
 
     gaits = pd.DataFrame({"omega": [1.6], "amplitude": [0.3], "phi_deg": [54.0]})
     s = snake_grid.grid_sweep("x", "rigid", snake_grid.snake.SnakeParams(), gaits, 10)
-    assert s.entry.system == "snake"  # not "all": the stack walk is not used
+    assert s.entry.system == "snake"  # the system of its chunk function
     assert cache.module_system("octolib.biped.speed_trials") == "biped"
     assert cache.module_system("octolib.core.sweep") is None
     assert cache.module_system("functools") is None

@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+import octolib.envs  # noqa: F401  registers the Gymnasium ids
 from octolib.core import sweep
 from octolib.snake import rl, twin
 

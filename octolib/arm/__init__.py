@@ -5,3 +5,8 @@ the measured dataset (:mod:`~octolib.arm.dataset`), the PCC baseline and the MLP
 (:mod:`~octolib.arm.pcc`, :mod:`~octolib.arm.forward_model`, :mod:`~octolib.arm.models`),
 posture control (:mod:`~octolib.arm.posture`, :mod:`~octolib.arm.posture_control`), plots,
 the explorer and the claims of notebooks 01-03."""
+
+from octolib.core import gl as _gl
+
+# MuJoCo reads MUJOCO_GL when it is first imported, which this package's modules do
+_gl.select_backend()

@@ -324,7 +324,7 @@ def load_or_train(
     """
     from octolib.core import cache
 
-    entry = cache.entry("forward_model", {"data": data_hash, "mlp": asdict(config)}, "pt")
+    entry = cache.entry("forward_model", {"data": data_hash, "mlp": asdict(config)}, "pt", "arm")
     cached = entry.load(
         lambda p: ForwardModel.load(p, expect_config=config, expect_data_hash=data_hash)
     )

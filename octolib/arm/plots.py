@@ -7,7 +7,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from octolib.core.plots import COLORS
+from octolib.core.plots import COLORS, use_style
+
+use_style()  # the workbook's figure style, for the figures made here
 
 CABLE_COLORS = [COLORS["cable1"], COLORS["cable2"], COLORS["cable3"]]
 

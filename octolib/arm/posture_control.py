@@ -631,8 +631,8 @@ def train_dqn(
     from stable_baselines3 import DQN
 
     key = {"dqn": asdict(config), **cache_config}
-    entry = cache.entry("dqn_posture", key, "pt")
-    log_entry = cache.entry("dqn_posture_log", key, "parquet")
+    entry = cache.entry("dqn_posture", key, "pt", "arm")
+    log_entry = cache.entry("dqn_posture_log", key, "parquet", "arm")
     env = make_env()
     if entry.exists() and log_entry.exists():
         try:

@@ -2,3 +2,8 @@
 (:mod:`~octolib.biped.twin`), gait tables (:mod:`~octolib.biped.gait`), walking runs and their
 measurements (:mod:`~octolib.biped.walking`), the speed trials (:mod:`~octolib.biped.speed_trials`),
 filming, plots, the explorer and the claims of notebooks 04-05. Uses :mod:`octolib.arm`."""
+
+from octolib.core import gl as _gl
+
+# MuJoCo reads MUJOCO_GL when it is first imported, which this package's modules do
+_gl.select_backend()

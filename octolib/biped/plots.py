@@ -12,7 +12,9 @@ import pandas as pd
 
 from octolib.biped import twin as biped
 from octolib.biped import walking
-from octolib.core.plots import COLORS
+from octolib.core.plots import COLORS, use_style
+
+use_style()  # the workbook's figure style, for the figures made here
 
 CABLE_CODES = {"O": 0, "f": 1, "F": 2, "b": 3, "B": 4}
 

@@ -3,9 +3,9 @@
 Each entry is ``data/<name>-<hash12>.<ext>`` with a provenance sidecar
 ``data/<name>-<hash12>.json`` (configuration, hash, code version, library versions, commit,
 time). The hash covers the configuration *and* the version of the code that computes the
-result (:func:`code_version`): the sha256 of the sources of the system subpackage that asked
-for the entry, of the subpackages it imports, and of ``octolib.core``, leaving out the modules
-that only present results (:data:`PRESENTATION`). A result is therefore never reused after the
+result (:func:`code_version`): the sha256 of the sources of every module the computing system
+depends on, followed through the import graph and leaving out the modules declared
+presentation-only (:mod:`octolib.core.codehash`). A result is therefore never reused after the
 code behind it changed. :func:`used_keys` lists the entries this process read or wrote, for
 the claims tables' provenance.
 
@@ -58,26 +58,6 @@ def _jsonable(obj: Any) -> Any:
     )
 
 
-# Modules that only present results; editing them does not invalidate cached results.
-# The profile table is left out too: the sizes it gives enter every key through the
-# configuration, so a new size for one notebook does not recompute the others.
-PRESENTATION = {
-    "plots.py",
-    "widgets.py",
-    "explorer.py",
-    "report.py",
-    "claims.py",
-    "cli.py",
-    "notebooks.py",
-    "workbook.py",
-    "media.py",
-    "site.py",
-    "progress.py",
-    "profiles.py",
-}
-# What each system's results are computed from, besides itself and octolib.core.
-DEPENDS = {"arm": (), "biped": ("arm",), "snake": (), "all": ("arm", "biped", "snake")}
-_PACKAGE = Path(__file__).resolve().parents[1]
 _versions: dict[str, str] = {}
 _used: dict[str, str] = {}
 _healed: list[str] = []  # one line per damaged entry found by this process (for tests)
@@ -145,44 +125,26 @@ def describe_file(path: Path) -> dict:
 
 
 def code_version(system: str) -> str:
-    """12-hex-digit sha256 of the computing sources behind ``system`` (``arm``, ``biped``,
-    ``snake``, or ``all``): its subpackage, those it imports and ``octolib.core``, without
-    :data:`PRESENTATION` modules. Computed once per process."""
-    if system not in DEPENDS:
-        raise ValueError(f"unknown system {system!r}, expected one of {sorted(DEPENDS)}")
+    """12-hex-digit sha256 of the code behind ``system`` (a robot's name, or ``all``):
+    :func:`octolib.core.codehash.code_version`, computed once per process."""
     if system not in _versions:
-        h = hashlib.sha256()
-        packages = ["core"] + ([] if system == "all" else [system]) + list(DEPENDS[system])
-        for pkg in sorted(set(packages)):
-            for src in sorted((_PACKAGE / pkg).glob("*.py")):
-                if src.name not in PRESENTATION:
-                    h.update(f"{pkg}/{src.name}\0".encode() + src.read_bytes())
-        _versions[system] = h.hexdigest()[:12]
+        from octolib.core import codehash
+
+        _versions[system] = codehash.code_version(system)
     return _versions[system]
 
 
 def module_system(module: str) -> str | None:
-    """The system subpackage of a module name (``octolib.snake.grid`` -> ``snake``), or None
-    for a module outside the systems (core, a notebook, a test, the standard library)."""
-    parts = module.split(".")
-    if parts[0] == "octolib" and len(parts) > 2 and parts[1] in DEPENDS:
-        return parts[1]
-    return None
+    """The robot subpackage of a module name (``octolib.snake.grid`` -> ``snake``), or None."""
+    from octolib.core import codehash
+
+    return codehash.module_system(module)
 
 
-def calling_system(depth: int = 2) -> str:
-    """The system subpackage (``arm``/``biped``/``snake``) of the nearest caller outside
-    ``octolib.core``; ``all`` when the caller is a notebook, a test or a script."""
-    frame = sys._getframe(depth)
-    while frame is not None:
-        mod = frame.f_globals.get("__name__", "")
-        parts = mod.split(".")
-        if parts[0] == "octolib" and len(parts) > 2 and parts[1] in DEPENDS:
-            return parts[1]
-        if not (parts[0] == "octolib" and (len(parts) < 2 or parts[1] == "core")):
-            return "all"
-        frame = frame.f_back
-    return "all"
+def system_of(fn: Any) -> str:
+    """The system whose code computes ``fn``: the robot of the module that defines it, else
+    ``all`` (a notebook's, a test's or a script's function)."""
+    return module_system(getattr(fn, "__module__", "") or "") or "all"
 
 
 def used_keys() -> dict[str, str]:
@@ -311,11 +273,13 @@ class Entry:
 
 
 def entry(name: str, config: dict, ext: str, system: str | None = None) -> Entry:
-    """The cache entry of ``name`` at ``config``. ``system`` names whose code computes it;
-    by default the system subpackage of the caller (``all`` from a notebook or test)."""
+    """The cache entry of ``name`` at ``config``. ``system`` names whose code computes it (a
+    robot, ``all``, or a module name such as ``__name__``); ``all`` when not given."""
     if not name.replace("_", "").isalnum():
         raise ValueError(f"cache name {name!r} must be letters, digits and underscores")
-    system = system or calling_system()
+    if system and (system.startswith("octolib.") or system == "__main__"):
+        system = module_system(system) or "all"
+    system = system or "all"
     code_version(system)  # validates the name
     return Entry(name, dict(config), ext, system)
 
@@ -324,8 +288,9 @@ def frame(
     name: str, config: dict, compute: Callable[[], pd.DataFrame], system: str | None = None
 ) -> pd.DataFrame:
     """A DataFrame from ``data/`` if this configuration was computed before by the same code,
-    else computed now."""
-    e = entry(name, config, "parquet", system or calling_system())
+    else computed now; keyed on the code of ``system``, by default that of ``compute``'s
+    module (:func:`system_of`)."""
+    e = entry(name, config, "parquet", system or system_of(compute))
     cached = e.load(pd.read_parquet, rows_match)
     if cached is not None:
         return cached
@@ -340,7 +305,7 @@ def arrays(
     name: str, config: dict, compute: Callable[[], dict[str, np.ndarray]], system: str | None = None
 ) -> dict[str, np.ndarray]:
     """A dict of numpy arrays (``.npz``) from ``data/``, or computed now and stored."""
-    e = entry(name, config, "npz", system or calling_system())
+    e = entry(name, config, "npz", system or system_of(compute))
     cached = e.load(_read_npz, _shapes_match)
     if cached is not None:
         return cached

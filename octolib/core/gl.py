@@ -1,8 +1,10 @@
 """Headless OpenGL for MuJoCo rendering: EGL (Mesa) first, OSMesa as the fallback.
 
 MuJoCo reads ``MUJOCO_GL`` once, when it is first imported, so the choice has to be made
-before that; :func:`select_backend` runs on ``import octolib``. A value the user already set
-is respected.
+before that: :func:`select_backend` runs when a robot subpackage is imported (``octolib.arm``
+and the others, whose modules import MuJoCo), not on ``import octolib`` or ``octolib.core``;
+:func:`require_backend` checks it when a renderer is made. A value the user already set is
+respected.
 """
 
 from __future__ import annotations

@@ -35,11 +35,14 @@ def strip_outputs(nb_path: Path) -> bool:
 # Minutes one notebook took with nothing cached on the project's 2-core machine: quick,
 # single runs of `octolib run --only NN --workers 2` while other jobs shared the cores (load
 # about 9; a quiet machine is faster, a busier one slower); standard, one `make reproduce`
-# (the README's profile table).
-EXPECTED_MIN = {
-    "quick": {"01": 1.8, "02": 4.2, "03": 2.3, "04": 1.4, "05": 1.4, "06": 3.4},
-    "standard": {"01": 2.9, "02": 0.8, "03": 4.1, "04": 1.0, "05": 3.8, "06": 10.0},
-}
+# (the README's profile table). Each robot's manifest gives its notebooks' minutes.
+def expected_minutes() -> dict[str, dict[str, float]]:
+    """``{profile: {notebook number: minutes}}`` (:func:`octolib.core.robots.notebook_minutes`)."""
+    from octolib.core import robots
+
+    return robots.notebook_minutes()
+
+
 INTERACTIVE_PROFILE = "quick"  # what a parameters cell says when nobody passes a profile
 
 
@@ -69,7 +72,7 @@ def announcement(stem: str, profile: str, passed: bool) -> str:
         )
     else:
         why = "set in the parameters cell"
-    minutes = EXPECTED_MIN.get(profile, {}).get(stem[:2])
+    minutes = expected_minutes().get(profile, {}).get(stem[:2])
     expect = (
         f"about {minutes:g} min on 2 cores with nothing cached (more when they are busy)"
         if minutes is not None
@@ -99,8 +102,13 @@ def announce(stem: str) -> None:
 
     The values are read when the next cell starts, from the kernel's namespace, so that a
     profile papermill injects (its cell after this one) is the one announced: after that
-    injected cell when there is one, else at the top of the next cell's output."""
+    injected cell when there is one, else at the top of the next cell's output. It also sets
+    the workbook's figure style (:func:`octolib.core.plots.use_style`) for the notebook."""
     from IPython import get_ipython
+
+    from octolib.core.plots import use_style
+
+    use_style()
 
     ip = get_ipython()
     if ip is None:  # plain Python: nothing will inject a profile

@@ -1,4 +1,7 @@
-"""One figure style and one way to save figures: ``figures/NN_<name>.png``."""
+"""One figure style and one way to save figures: ``figures/NN_<name>.png``.
+
+Importing this module changes no matplotlib setting: :func:`use_style` applies the style, and
+each robot's plots module calls it when it is loaded, before it makes a figure."""
 
 from __future__ import annotations
 
@@ -35,6 +38,7 @@ _NAME = re.compile(r"^\d\d_[a-z0-9_]+$")
 
 
 def use_style() -> None:
+    """Apply :data:`STYLE` to matplotlib's rcParams (figures made afterwards use it)."""
     plt.rcParams.update(STYLE)
 
 
@@ -48,6 +52,3 @@ def savefig(fig: plt.Figure, name: str) -> Path:
     path = paths.figures_dir() / f"{name}.png"
     fig.savefig(path)
     return path
-
-
-use_style()

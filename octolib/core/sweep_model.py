@@ -85,9 +85,7 @@ class Sweep:
     def entry(self) -> cache.Entry:
         """The cache entry of the merged table (hash of the configuration and the layout)."""
         layout = [len(c.items) for c in self.chunks]
-        # keyed on the code of the system whose chunk function computes it (the stack walk
-        # of cache.calling_system would stop at functools' frame and give "all")
-        system = cache.module_system(getattr(self.fn, "__module__", "") or "") or "all"
+        system = cache.system_of(self.fn)  # keyed on the code of its chunk function's system
         return cache.entry(
             self.name,
             {"sweep": self.config, "chunks": layout, "format": SWEEP_FORMAT},

@@ -4,3 +4,8 @@ the gait-grid engine, ablations and sensitivity runs (:mod:`~octolib.snake.grid`
 iso-speed interpolation and power ratios (:mod:`~octolib.snake.analysis`), PPO
 (:mod:`~octolib.snake.rl`), filming, plots, the explorer and the claims of notebook 06
 (:mod:`~octolib.snake.claims`). Imports neither arm nor biped."""
+
+from octolib.core import gl as _gl
+
+# MuJoCo reads MUJOCO_GL when it is first imported, which this package's modules do
+_gl.select_backend()

@@ -1,4 +1,4 @@
-"""The paper-size Table 1 grid on record (issue 16 item 9).
+"""The paper-size Table 1 grid on record.
 
 The full grid (3,600 gaits per robot, 1,000 control steps) takes about 1.5 core-hours, too
 long for ``make reproduce`` at ``standard``. :func:`record` runs it once, resumably (through
@@ -18,7 +18,6 @@ is the twin of this checkout. Run it with ``python -m octolib.snake.paper_grid``
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import os
 import time
@@ -28,13 +27,13 @@ from pathlib import Path
 import mujoco
 import pandas as pd
 
-from octolib.core import paths, profiles, provenance, sweep
+from octolib.core import cache, codehash, paths, profiles, provenance, sweep
 from octolib.snake import grid as snake_grid
 from octolib.snake import twin as snake
 
 NAME = "snake_table1"
-#: the modules whose code decides a gait's V and P
-TWIN_MODULES = ("twin.py", "fluid.py", "grid.py")
+#: the modules whose code decides a gait's V and P (with every module they import)
+TWIN_MODULES = ("twin", "fluid", "grid")
 COLUMNS = [
     "robot",
     "omega",
@@ -55,17 +54,13 @@ def record_dir() -> Path:
 
 
 def twin_version() -> str:
-    """12-hex-digit sha256 of :data:`TWIN_MODULES` and the MuJoCo version: what must be
-    equal for a recorded grid to be this checkout's twin."""
-    h = hashlib.sha256(mujoco.__version__.encode())
-    here = Path(__file__).parent
-    for name in TWIN_MODULES:
-        h.update(name.encode() + b"\0" + (here / name).read_bytes())
-    return h.hexdigest()[:12]
-
-
-def _sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
+    """12-hex-digit sha256 of the code of :data:`TWIN_MODULES`, the modules they import and
+    the MuJoCo version (:func:`octolib.core.codehash.modules_version`, the cache keys' hash):
+    what must be equal for a recorded grid to be this checkout's twin."""
+    modules = [f"octolib.snake.{m}" for m in TWIN_MODULES]
+    return codehash.modules_version(
+        codehash.closure(modules, codehash.presentation()), mujoco.__version__
+    )
 
 
 @dataclass
@@ -135,7 +130,7 @@ def record(
         "mujoco": mujoco.__version__,
         "commit": commit,
         "dirty": dirty,
-        "sha256": _sha256(path),
+        "sha256": cache.sha256_file(path),
         "finished_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
         "wall_s_this_call": round(time.time() - t0, 1),
     }
@@ -153,7 +148,7 @@ def load(
     if not (path.exists() and side.exists()):
         return None
     meta = json.loads(side.read_text())
-    if _sha256(path) != meta.get("sha256"):
+    if cache.sha256_file(path) != meta.get("sha256"):
         raise ValueError(
             f"{path}: sha256 differs from {side.name}; the record is damaged "
             f"or was edited (rerun python -m octolib.snake.paper_grid)"

@@ -10,8 +10,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from octolib.core.plots import COLORS
+from octolib.core.plots import COLORS, use_style
 from octolib.snake import analysis as sa
+
+use_style()  # the workbook's figure style, for the figures made here
 
 Contour = tuple[np.ndarray, np.ndarray]
 

@@ -1,0 +1,16 @@
+"""What core needs to know about the underwater biped (:class:`octolib.core.robots.Robot`)."""
+
+from octolib.biped.sizes import SIZES
+from octolib.core.robots import Robot
+
+ROBOT = Robot(
+    name="biped",
+    title="underwater biped on two soft arms (Wu et al. 2022)",
+    sizes=SIZES,
+    depends=("arm",),  # its legs are arms: every arm module is part of its code
+    presentation=("plots", "widgets", "claims", "sizes"),
+    notebooks={
+        "04_gait_design": {"quick": 1.4, "standard": 1.0},
+        "05_speed_3sigma": {"quick": 1.4, "standard": 3.8},
+    },
+)

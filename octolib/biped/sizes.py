@@ -1,0 +1,99 @@
+"""Run sizes of the biped (notebooks 04-05): one frozen dataclass per notebook part and their values
+at each profile (read through :mod:`octolib.core.profiles`; declared in the manifest)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class BipedSizes:
+    """Notebook 04, biped walking twin and gait design."""
+
+    straight_cycles: int  # gait cycles of the straight runs (flat T=0.5 s, T=0.3 s, sand);
+    # at most 9: the 0.8 m tank leaves the robot about 0.6 m to walk
+    turn_cycles: int  # gait cycles of each turning run
+    dt_check_cycles: int  # cycles of the run repeated at half the physics timestep
+    strip_frames: int  # frames in each side-camera strip (one cycle)
+    video_cycles: int  # cycles in the mp4
+    video_fps: int
+    render_width: int  # pixels of rendered frames
+    render_height: int
+    sweep_cycles: int = 3  # cycles of each servo-speed / bend-reading run
+    sweep_gaits: tuple[str, ...] = (
+        "straight_lift",
+        "straight",
+        "straight_keep",
+    )  # gait tables of that sweep
+    sweep_readings: tuple[str, ...] = ("chord", "tangent")  # bend readings of that sweep
+    sweep_servo_factors: tuple[float, ...] = (0.5, 1.0, 2.0, float("inf"))  # x the assumed speed
+    morris_r: int = 6  # Morris trajectories of the identification (r (k + 1) runs)
+    calib_points: int = 5  # grid points of the one-unknown calibration
+    id_cycles: int = 4  # cycles of each identification run (the first is left out)
+    predict_periods: tuple[float, ...] = (0.3, 0.5, 0.7, 1.0)  # flat predictions over T (s)
+
+
+@dataclass(frozen=True)
+class SpeedSizes:
+    """Notebook 05, walking speed against gait frequency (trials per motion period)."""
+
+    periods_s: tuple[float, ...]  # motion periods T (s), within 0.3-1.0
+    trials: int  # trials per period and floor (>= 3 for the 3-sigma rule)
+    cycles: int  # gait cycles per trial (>= 6: the first is left out, the
+
+
+SIZES = {
+    "quick": {
+        "biped": BipedSizes(
+            straight_cycles=2,
+            turn_cycles=2,
+            dt_check_cycles=2,
+            strip_frames=6,
+            video_cycles=1,
+            video_fps=15,
+            render_width=320,
+            render_height=240,
+            sweep_cycles=2,
+            sweep_gaits=("straight_lift",),
+            sweep_readings=("tangent",),
+            sweep_servo_factors=(1.0, 2.0, float("inf")),
+            morris_r=2,
+            calib_points=3,
+            id_cycles=2,
+            predict_periods=(0.3, 0.5, 1.0),
+        ),
+        "speed": SpeedSizes(periods_s=(0.3, 0.5, 0.7), trials=3, cycles=6),
+    },
+    "standard": {
+        "biped": BipedSizes(
+            straight_cycles=6,
+            turn_cycles=4,
+            dt_check_cycles=4,
+            strip_frames=8,
+            video_cycles=2,
+            video_fps=20,
+            render_width=480,
+            render_height=320,
+        ),
+        "speed": SpeedSizes(periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=5, cycles=6),
+    },
+    "paper": {
+        "biped": BipedSizes(
+            straight_cycles=9,
+            turn_cycles=8,
+            dt_check_cycles=8,
+            strip_frames=8,
+            video_cycles=4,
+            video_fps=25,
+            render_width=640,
+            render_height=480,
+            sweep_cycles=6,
+            morris_r=10,
+            calib_points=7,
+            id_cycles=6,
+        ),
+        "speed": SpeedSizes(
+            periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=10, cycles=8
+        ),
+    },
+}

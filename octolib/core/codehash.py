@@ -1,0 +1,161 @@
+"""One hashing scheme for "the code behind a result": the sha256 of the sources of a set of
+modules and of every ``octolib`` module they import, followed through the import graph
+(read from the sources, at any depth of a file, so nothing is imported to hash it).
+
+A system's code (:func:`system_modules`) is every module of its robot subpackage and of the
+robots its manifest ``depends`` on, plus what they import; a cache key carries its
+:func:`code_version`. Left out by declaration, never by file name: each robot's manifest
+lists its presentation-only modules, :data:`CORE_PRESENTATION` lists core's, and manifests are
+declarations, not computation. Editing a physics module therefore changes the key of every
+result whose system imports it, and editing a plot changes none. The paper-grid record
+(:func:`octolib.snake.paper_grid.twin_version`) hashes its modules with :func:`modules_version`.
+"""
+
+from __future__ import annotations
+
+import ast
+import hashlib
+from functools import lru_cache
+from pathlib import Path
+
+from octolib.core import robots
+
+# core modules that only present, run or describe results: editing them keeps every key
+CORE_PRESENTATION = frozenset(
+    f"octolib.core.{m}"
+    for m in (
+        "plots",
+        "explorer",
+        "report",
+        "cli",
+        "notebooks",
+        "workbook",
+        "media",
+        "site",
+        "progress",
+        "profiles",  # the sizes reach every key through the configuration
+        "robots",
+        "codehash",  # what is hashed, not what computes
+    )
+)
+ALL = "all"  # the system of a notebook, a test or a script: every robot's code
+
+
+def _package_dirs() -> list[Path]:
+    import octolib
+
+    return [Path(p) for p in octolib.__path__]
+
+
+def module_file(module: str) -> Path | None:
+    """The source file of an ``octolib`` module (``octolib.arm.twin`` -> ``.../arm/twin.py``),
+    found on ``octolib.__path__`` without importing it; None when there is none."""
+    parts = module.split(".")
+    if parts[0] != "octolib" or len(parts) < 2:
+        return None
+    for base in _package_dirs():
+        stem = base.joinpath(*parts[1:])
+        for path in (stem.with_suffix(".py"), stem / "__init__.py"):
+            if path.is_file():
+                return path
+    return None
+
+
+def package_modules(package: str) -> list[str]:
+    """Every module of an ``octolib`` subpackage (``octolib.snake``), its ``__init__`` too."""
+    init = module_file(package)
+    if init is None or init.name != "__init__.py":
+        raise ValueError(f"{package!r} is not a package of octolib")
+    root = init.parent
+    out = []
+    for path in sorted(root.rglob("*.py")):
+        rel = path.relative_to(root).with_suffix("").parts
+        out.append(".".join((package, *rel)).removesuffix(".__init__"))
+    return out
+
+
+@lru_cache(maxsize=None)
+def imports_of(module: str) -> frozenset[str]:
+    """The ``octolib`` modules (or packages) ``module`` imports, anywhere in its source."""
+    path = module_file(module)
+    if path is None:
+        return frozenset()
+    package = module if path.name == "__init__.py" else module.rsplit(".", 1)[0]
+    found: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_bytes(), filename=str(path))):
+        if isinstance(node, ast.Import):
+            found |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:  # relative: from . import x, from .twin import y
+                up = package.split(".")[: len(package.split(".")) - node.level + 1]
+                base = ".".join(up + ([base] if base else []))
+            for a in node.names:
+                full = f"{base}.{a.name}"
+                found.add(full if module_file(full) is not None else base)
+    return frozenset(m for m in found if m.startswith("octolib.") and module_file(m) is not None)
+
+
+def presentation() -> frozenset[str]:
+    """Modules declared presentation-only (core's and every robot's), and the manifests."""
+    out = set(CORE_PRESENTATION)
+    for robot in robots.discover().values():
+        out |= {f"{robot.package}.{m}" for m in robot.presentation}
+        out.add(f"{robot.package}.manifest")
+    return frozenset(out)
+
+
+def closure(modules: list[str] | tuple[str, ...], skip: frozenset[str] = frozenset()) -> list[str]:
+    """``modules`` and every ``octolib`` module they import, transitively, sorted, without
+    ``skip`` (neither hashed nor followed)."""
+    seen: set[str] = set()
+    todo = [m for m in modules if m not in skip]
+    while todo:
+        m = todo.pop()
+        if m in seen:
+            continue
+        seen.add(m)
+        todo += [i for i in imports_of(m) if i not in seen and i not in skip]
+    return sorted(seen)
+
+
+def module_system(module: str) -> str | None:
+    """The robot subpackage of a module name (``octolib.snake.grid`` -> ``snake``), or None
+    for a module outside the robots (core, a notebook, a test, the standard library)."""
+    parts = module.split(".")
+    if parts[0] == "octolib" and len(parts) > 2 and parts[1] in robots.discover():
+        return parts[1]
+    return None
+
+
+def system_modules(system: str) -> list[str]:
+    """The modules whose code a result of ``system`` (a robot's name, or ``all``) depends on:
+    its package, the packages its manifest depends on, and what they import, without the
+    presentation-only modules."""
+    found = robots.discover()
+    if system == ALL:
+        packages = list(found)
+    elif system in found:
+        packages = [system, *found[system].depends]
+    else:
+        raise ValueError(f"unknown system {system!r}, expected one of {sorted([*found, ALL])}")
+    skip = presentation()
+    start = [m for p in packages for m in package_modules(f"octolib.{p}")]
+    return closure(start, skip)
+
+
+def modules_version(modules: list[str] | tuple[str, ...], salt: str = "") -> str:
+    """12-hex-digit sha256 of ``salt`` and the sources of ``modules`` (names, then bytes, in
+    name order): the one function behind every code version of the project."""
+    h = hashlib.sha256(salt.encode())
+    for m in sorted(set(modules)):
+        path = module_file(m)
+        if path is None:
+            raise ValueError(f"no source file for module {m!r}")
+        h.update(f"{m}\0".encode() + path.read_bytes())
+    return h.hexdigest()[:12]
+
+
+def code_version(system: str) -> str:
+    """12-hex-digit sha256 of the code behind ``system`` (:func:`system_modules`)."""
+    return modules_version(system_modules(system))

@@ -1,0 +1,14 @@
+"""What core needs to know about the swimming snakes (:class:`octolib.core.robots.Robot`)."""
+
+from octolib.core.robots import GymEnv, Robot
+from octolib.snake.sizes import SIZES
+
+ROBOT = Robot(
+    name="snake",
+    title="soft vs rigid swimming snakes (Li et al. 2023)",
+    sizes=SIZES,
+    presentation=("plots", "widgets", "claims", "sizes"),
+    # Swimmer-v5's 1,000 steps, the env's default episode_steps (it also truncates by itself)
+    envs=(GymEnv("octolib/SnakeSwim-v0", "octolib.snake.rl:SnakeSwimEnv", 1000),),
+    notebooks={"06_soft_vs_rigid_energy": {"quick": 3.4, "standard": 10.0}},
+)
