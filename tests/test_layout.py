@@ -9,7 +9,6 @@ from pathlib import Path
 import pytest
 
 import octolib
-
 from octolib.core import robots
 
 PKG = Path(octolib.__file__).parent

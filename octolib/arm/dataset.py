@@ -24,6 +24,7 @@ import pandas as pd
 from octolib.arm import servo, stereo
 from octolib.arm import stereo_rig as stereo_twin
 from octolib.arm import twin as arm
+from octolib.arm.sizes import ArmSizes
 from octolib.core import cache, profiles, sweep
 
 AXES = ("x", "y", "z")
@@ -69,7 +70,22 @@ def primitive_pulses(points: int, cable: int) -> np.ndarray:
     return x
 
 
-def poses_for(sizes: profiles.ArmSizes) -> pd.DataFrame:
+Sizes = ArmSizes | profiles.Profile | str  # the arm's sizes, a profile, or a profile's name
+
+
+def arm_sizes(sizes: Sizes) -> ArmSizes:
+    """The arm's sizes: ``sizes`` itself, a profile's ``arm``, or the ``arm`` of the profile
+    called ``sizes`` (the only place this module looks a profile up by name)."""
+    if isinstance(sizes, ArmSizes):
+        return sizes
+    if isinstance(sizes, str):
+        sizes = profiles.get(sizes)
+    if isinstance(sizes, profiles.Profile):
+        return sizes.arm
+    raise TypeError(f"expected ArmSizes, a Profile or a profile name, not {type(sizes).__name__}")
+
+
+def poses_for(sizes: ArmSizes) -> pd.DataFrame:
     """The pose list of a profile: ``kind`` (grid / primitive1..3) and the pulses."""
     parts = [
         pd.DataFrame(pulse_grid(sizes.grid_points_per_servo), columns=PULSE_COLUMNS).assign(
@@ -101,13 +117,14 @@ class CollectionSetup:
 
 
 def setup_for(
-    profile: str | profiles.Profile,
+    sizes: Sizes,
     seed: int,
     medium: str = "air",
     params: arm.ArmParams | None = None,
 ) -> CollectionSetup:
-    P = profiles.get(profile) if isinstance(profile, str) else profile
-    rig = stereo.StereoRig(width=P.arm.image_width, height=P.arm.image_height)
+    """The collection setup (arm, rig at the sizes' image size, board, medium, seed)."""
+    sizes = arm_sizes(sizes)
+    rig = stereo.StereoRig(width=sizes.image_width, height=sizes.image_height)
     return CollectionSetup(params or arm.ArmParams(), rig, stereo.Chessboard(), medium, seed)
 
 
@@ -281,29 +298,35 @@ def collect(
 
 
 def calibration_for(
-    profile: str, seed: int, medium: str = "air", params: arm.ArmParams | None = None
+    sizes: Sizes, seed: int, medium: str = "air", params: arm.ArmParams | None = None
 ) -> stereo.StereoCalibration:
-    """The profile's rig calibration, cached as ``data/arm_stereo_calibration-<hash>.npz``."""
-    P = profiles.get(profile)
-    setup = setup_for(P, seed, medium, params)
-    config = {"setup": asdict(setup), "views": P.arm.calibration_views}
+    """The rig calibration, cached as ``data/arm_stereo_calibration-<hash>.npz``."""
+    sizes = arm_sizes(sizes)
+    return _calibration(setup_for(sizes, seed, medium, params), sizes)
+
+
+def _calibration(setup: CollectionSetup, sizes: ArmSizes) -> stereo.StereoCalibration:
+    config = {"setup": asdict(setup), "views": sizes.calibration_views}
     arrays = cache.arrays(
         "arm_stereo_calibration",
         config,
-        lambda: calibrate_setup(setup, P.arm.calibration_views).calib.to_arrays(),
+        lambda: calibrate_setup(setup, sizes.calibration_views).calib.to_arrays(),
     )
     return stereo.StereoCalibration.from_arrays(arrays)
 
 
 def dataset_config(
-    profile: str, seed: int, medium: str = "air", params: arm.ArmParams | None = None
+    sizes: Sizes, seed: int, medium: str = "air", params: arm.ArmParams | None = None
 ) -> dict:
-    P = profiles.get(profile)
-    setup = setup_for(P, seed, medium, params)
+    """What fixes the dataset (its cache key): setup, sizes, version and screening."""
+    sizes = arm_sizes(sizes)
+    return _dataset_config(setup_for(sizes, seed, medium, params), sizes)
+
+
+def _dataset_config(setup: CollectionSetup, sizes: ArmSizes) -> dict:
     return {
         "setup": asdict(setup),
-        "sizes": asdict(P.arm),
-        "profile": P.name,
+        "sizes": asdict(sizes),
         "version": DATASET_VERSION,
         "screening": {
             "spacing_tol_mm": SPACING_TOL_MM,
@@ -315,7 +338,7 @@ def dataset_config(
 
 
 def load_or_collect(
-    profile: str,
+    sizes: Sizes,
     seed: int = 0,
     medium: str = "air",
     params: arm.ArmParams | None = None,
@@ -323,19 +346,17 @@ def load_or_collect(
     screened: bool = False,
     progress: bool = True,
 ) -> pd.DataFrame:
-    """The arm dataset of a profile: from ``data/`` when the configuration matches, else
-    collected now (calibration first, then every pose) and cached.
+    """The arm dataset at ``sizes`` (the arm's sizes, or a profile): from ``data/`` when the
+    configuration matches, else collected now (calibration first, then every pose) and cached.
 
     ``screened=True`` returns only the usable rows. Columns: :data:`REQUIRED_COLUMNS` plus
     diagnostics (``status_p*``, ``err_p*_mm``, ``axis_*`` centre-line points, ``sgbm_*``).
     """
-    P = profiles.get(profile)
-    setup = setup_for(P, seed, medium, params)
-    sw = collection_sweep(
-        poses_for(P.arm), setup, None, dataset_config(profile, seed, medium, params)
-    )
+    sizes = arm_sizes(sizes)
+    setup = setup_for(sizes, seed, medium, params)
+    sw = collection_sweep(poses_for(sizes), setup, None, _dataset_config(setup, sizes))
     if not sw.entry.exists():  # calibrate only when poses are to be measured
-        sw.shared = (setup, calibration_for(profile, seed, medium, params).to_arrays())
+        sw.shared = (setup, _calibration(setup, sizes).to_arrays())
     df = _rows_by_pose(sweep.run(sw, executor, progress=progress))
     check_columns(df, "arm_dataset")
     return df[df["usable"]].reset_index(drop=True) if screened else df

@@ -17,7 +17,7 @@ from octolib.arm import forward_model as fm
 from octolib.arm import pcc, servo
 from octolib.arm import twin as arm
 from octolib.arm.pose_metrics import error_summary, marker_distances
-from octolib.core import cache
+from octolib.core import cache, profiles
 
 
 @dataclass(frozen=True)
@@ -51,8 +51,9 @@ def arrays(df: pd.DataFrame, data_hash: str) -> ArmData:
     )
 
 
-def dataset_hash(profile: str, seed: int, medium: str) -> str:
-    return cache.config_hash(arm_dataset.dataset_config(profile, seed, medium))
+def dataset_hash(sizes: arm_dataset.Sizes, seed: int, medium: str) -> str:
+    """The hash of the dataset's configuration at ``sizes`` (the arm's sizes or a profile)."""
+    return cache.config_hash(arm_dataset.dataset_config(sizes, seed, medium))
 
 
 def pin_offsets_mm(params: arm.ArmParams = arm.ArmParams()) -> np.ndarray:
@@ -173,16 +174,18 @@ class Fitted:
 
 
 def fitted_model(
-    profile: str, seed: int = 0, medium: str = "air", executor=None, progress: bool = True
+    profile: profiles.Profile | str,
+    seed: int = 0,
+    medium: str = "air",
+    executor=None,
+    progress: bool = True,
 ) -> Fitted:
     """The one forward model of a profile, as notebooks 02 and 03 both use it: the dataset
-    (:func:`octolib.arm.dataset.load_or_collect`), the 7 x 64 network with the profile's
-    epochs (:func:`octolib.arm.forward_model.load_or_train`) and its train/test split."""
-    from octolib.core import profiles
-
-    P = profiles.get(profile)
-    df = arm_dataset.load_or_collect(profile, seed, medium, executor=executor, progress=progress)
-    data = arrays(df, dataset_hash(profile, seed, medium))
+    at its arm sizes (:func:`octolib.arm.dataset.load_or_collect`), the 7 x 64 network with its
+    model epochs (:func:`octolib.arm.forward_model.load_or_train`) and its train/test split."""
+    P = profiles.get(profile) if isinstance(profile, str) else profile
+    df = arm_dataset.load_or_collect(P.arm, seed, medium, executor=executor, progress=progress)
+    data = arrays(df, dataset_hash(P.arm, seed, medium))
     config = fm.MLPConfig(epochs=P.model.epochs, seed=seed)
     model = fm.load_or_train(
         data.pulses_ms, data.measured_mm, config, data.data_hash, progress=progress
@@ -198,13 +201,19 @@ def fresh_pulses(n: int, seed: int) -> np.ndarray:
 
 
 def measure_fresh(
-    profile: str, seed: int, n: int, medium: str = "air", executor=None, progress: bool = True
+    sizes: arm_dataset.Sizes,
+    seed: int,
+    n: int,
+    medium: str = "air",
+    executor=None,
+    progress: bool = True,
 ) -> pd.DataFrame:
     """Poses at :func:`fresh_pulses` measured through the same stereo chain and screening as
     the dataset (cached like it); pose ids from 100,000 so their noise differs."""
     pulses = fresh_pulses(n, seed)
     poses = pd.DataFrame(pulses, columns=arm_dataset.PULSE_COLUMNS).assign(kind="fresh")
     poses.insert(0, "pose_id", 100_000 + np.arange(n))
-    setup = arm_dataset.setup_for(profile, seed, medium)
-    calib = arm_dataset.calibration_for(profile, seed, medium)
+    sizes = arm_dataset.arm_sizes(sizes)
+    setup = arm_dataset.setup_for(sizes, seed, medium)
+    calib = arm_dataset.calibration_for(sizes, seed, medium)
     return arm_dataset.collect(poses, setup, calib, executor=executor, progress=progress)
