@@ -63,7 +63,8 @@ def main() -> None:
         params=biped.params_for_reading(a.reading),
     )
     print(
-        f"biped walk: floor {a.floor}, T {a.period} s, {a.cycles} cycles, dt {a.timestep * 1e3:g} ms, {a.reading} reading, "
+        f"biped walk: floor {a.floor}, T {a.period} s, {a.cycles} cycles, "
+        f"dt {a.timestep * 1e3:g} ms, {a.reading} reading, "
         f"mujoco {mujoco.__version__}, {platform.processor() or platform.machine()}"
     )
     walk, bare, explicit = [], [], []

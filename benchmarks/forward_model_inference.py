@@ -1,7 +1,8 @@
 """Forward-model inference: single-pose latency and batch throughput of the 7x64 MLP.
 
 Compares the numpy path the posture environment uses (``ForwardModel.predict``) with the
-obvious alternative, the torch module under ``torch.no_grad``. Run: python benchmarks/forward_model_inference.py
+obvious alternative, the torch module under ``torch.no_grad``.
+Run: python benchmarks/forward_model_inference.py
 """
 
 from __future__ import annotations

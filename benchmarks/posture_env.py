@@ -60,7 +60,8 @@ def main() -> None:
     )
     wall = time.perf_counter() - t0
     print(
-        f"DQN training: {wall:.1f} s for {steps} steps -> {wall * 100_000 / steps:.0f} s per 100k steps"
+        f"DQN training: {wall:.1f} s for {steps} steps -> "
+        f"{wall * 100_000 / steps:.0f} s per 100k steps"
     )
 
     # controllers need a model whose markers move with the pulls: the analytic PCC stand-in

@@ -98,15 +98,20 @@ def main() -> None:
         ),
         (f"walking trials, {a.trials} x 1 cycle", trials, trials_limit),
     ):
-        t_limit = timed(limit, a.repeats)
-        res = {name: timed(lambda ex=ex: fn(ex), a.repeats) for name, ex in executors.items()}
-        print(f"\n{label}\n  limit (one call, one thread, no sweep): {t_limit:.2f} s")
-        for name, t in res.items():
-            print(f"  {name:9s} {t:6.2f} s   {t_limit / t:4.2f}x the limit's speed")
-        for kind in ("local", "ray"):
-            print(f"  {kind}: 1 -> 2 workers speed-up {res[f'{kind} x1'] / res[f'{kind} x2']:.2f}x")
+        _compare(label, fn, limit, executors, a.repeats)
     for ex in executors.values():
         ex.close()
+
+
+def _compare(label: str, fn, limit, executors: dict, repeats: int) -> None:
+    """Print the median time of ``fn`` on each executor against the ``limit`` call's."""
+    t_limit = timed(limit, repeats)
+    res = {name: timed(lambda ex=ex: fn(ex), repeats) for name, ex in executors.items()}
+    print(f"\n{label}\n  limit (one call, one thread, no sweep): {t_limit:.2f} s")
+    for name, t in res.items():
+        print(f"  {name:9s} {t:6.2f} s   {t_limit / t:4.2f}x the limit's speed")
+    for kind in ("local", "ray"):
+        print(f"  {kind}: 1 -> 2 workers speed-up {res[f'{kind} x1'] / res[f'{kind} x2']:.2f}x")
 
 
 if __name__ == "__main__":

@@ -160,9 +160,11 @@ def _open_and_run_all(page, url: str, token: str, notebook: str, shots: Path) ->
             arg=[n_code, ERROR_SELECTOR],
             timeout=480_000,
         )
-    except Exception:
+    except Exception as err:
         page.screenshot(path=str(shots / f"{Path(notebook).stem}_timeout.png"))
-        raise AssertionError(f"cells did not all run; prompts: {page.evaluate(prompts_js)}")
+        raise AssertionError(
+            f"cells did not all run; prompts: {page.evaluate(prompts_js)}"
+        ) from err
 
 
 def test_notebook_01_runs_in_jupyterlab(lab):

@@ -28,7 +28,7 @@ def test_architecture_is_the_papers():
     linears = [m for m in net.net if isinstance(m, fm.nn.Linear)]
     assert len(linears) == 8
     assert linears[0].in_features == 3 and linears[-1].out_features == 15
-    assert all(l.out_features == 64 for l in linears[:-1])
+    assert all(layer.out_features == 64 for layer in linears[:-1])
     assert sum(isinstance(m, fm.nn.Tanh) for m in net.net) == 7
 
 

@@ -200,7 +200,7 @@ def test_damaged_or_misplaced_parts_are_recomputed_at_resume(data, capsys, how):
     out = sweep.run(_sweep(), sweep.LocalExecutor(1), progress=False)
     pd.testing.assert_frame_equal(out, full)
     assert out["x"].tolist() == list(range(12))  # no duplicate rows
-    err = [l for l in capsys.readouterr().err.splitlines() if l.startswith("octolib cache:")]
+    err = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("octolib cache:")]
     assert len(err) == 1 and "sweep 'heal' part-0000" in err[0]
 
 

@@ -195,7 +195,9 @@ def stereo_chain(
             calib_err["focal_max_rel_err_pct"],
             "%",
             kind="measured",
-            note=f"{calib_err['focal_max_abs_err_px']:.2f} px of {calib_err['focal_true_px']:.1f} px",
+            note=(
+                f"{calib_err['focal_max_abs_err_px']:.2f} px of {calib_err['focal_true_px']:.1f} px"
+            ),
         ),
         row(
             "recovered baseline error vs truth",
@@ -240,7 +242,8 @@ def data_model(
 ) -> list[Row]:
     """The network against the paper's (by construction), its errors and the PCC baseline
     (measured), the architecture sweep (measured). ``table``: rows of
-    :func:`octolib.arm.models.compare`; ``arch``: :func:`~octolib.arm.forward_model.architecture_sweep`."""
+    :func:`octolib.arm.models.compare`; ``arch``:
+    :func:`~octolib.arm.forward_model.architecture_sweep`."""
 
     def pick(m, a):
         return table[(table.model == m) & (table.against == a)].iloc[0]

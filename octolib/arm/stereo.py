@@ -437,6 +437,15 @@ def _rectified_points(
     return rl, rr
 
 
+def rectified_points(
+    calib: StereoCalibration, pts_l: np.ndarray, pts_r: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Pixel points ``(n, 2)`` of the left and right images moved into the rectified views
+    (undistorted, rotated by R1/R2 and projected by P1/P2): where they lie in the rectified
+    pair and its SGBM depth map."""
+    return _rectified_points(calib, pts_l, pts_r)
+
+
 def triangulate_left_mm(
     calib: StereoCalibration, pts_l: np.ndarray, pts_r: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -676,27 +685,9 @@ def measure_pair(
         rl, _ = _rectified_points(
             calib, np.nan_to_num(det_l.centers_px), np.nan_to_num(det_r.centers_px)
         )
-        h, w = disp.shape
-        X_rect = X_left @ calib.R1.T  # triangulated, rectified left frame
-        for m in range(N_MARKERS):
-            if not found[m]:
-                continue
-            # the SGBM surface nearest the marker: among the valid disparities of a window of
-            # +-depth_window_px around its rectified pixel, the one closest to the triangulated
-            # disparity. SGBM smears the far backdrop over the arm's silhouette by a few pixels
-            # (the tip pin sits on it), so a single pixel or a median often reads the backdrop.
-            u, v = int(round(rl[m, 0])), int(round(rl[m, 1]))
-            k = depth_window_px
-            win = disp[max(0, v - k) : min(h, v + k + 1), max(0, u - k) : min(w, u + k + 1)]
-            win = win[np.isfinite(win)]
-            if win.size:
-                d_tri = -calib.P2[0, 3] / X_rect[m, 2]
-                d = float(win[np.argmin(np.abs(win - d_tri))])
-                p = calib.Q @ np.array([rl[m, 0], rl[m, 1], d, 1.0])
-                sgbm[m] = (p[:3] / p[3]) @ calib.R1 @ T[:3, :3].T + T[:3, 3]
-            if status[m] == "ok" and not (
-                win.size and np.linalg.norm(sgbm[m] - markers[m]) <= max_depth_diff_mm
-            ):
+        for m in np.flatnonzero(found):
+            sgbm[m], near = _sgbm_point(disp, rl[m], X_left[m], markers[m], calib, depth_window_px)
+            if status[m] == "ok" and not (near is not None and near <= max_depth_diff_mm):
                 status[m] = "depth"
     return PairMeasurement(
         markers,
@@ -707,6 +698,38 @@ def measure_pair(
         left_px=det_l.centers_px,
         right_px=det_r.centers_px,
     )
+
+
+def _sgbm_point(
+    disp: np.ndarray,
+    rect_px: np.ndarray,
+    x_left_mm: np.ndarray,
+    marker_mm: np.ndarray,
+    calib: StereoCalibration,
+    window_px: int,
+) -> tuple[np.ndarray, float | None]:
+    """The SGBM point of one marker in the base frame (NaN without a valid disparity near its
+    rectified pixel ``rect_px``), and its distance (mm) from the triangulated ``marker_mm``
+    (None without one).
+
+    The SGBM surface nearest the marker: among the valid disparities of a window of
+    +-``window_px`` around its rectified pixel, the one closest to the triangulated disparity.
+    SGBM smears the far backdrop over the arm's silhouette by a few pixels (the tip pin sits on
+    it), so a single pixel or a median often reads the backdrop."""
+    T = calib.base_from_left
+    h, w = disp.shape
+    u, v = int(round(rect_px[0])), int(round(rect_px[1]))
+    k = window_px
+    win = disp[max(0, v - k) : min(h, v + k + 1), max(0, u - k) : min(w, u + k + 1)]
+    win = win[np.isfinite(win)]
+    if not win.size:
+        return np.full(3, np.nan), None
+    x_rect = x_left_mm @ calib.R1.T  # triangulated, rectified left frame
+    d_tri = -calib.P2[0, 3] / x_rect[2]
+    d = float(win[np.argmin(np.abs(win - d_tri))])
+    p = calib.Q @ np.array([rect_px[0], rect_px[1], d, 1.0])
+    point = (p[:3] / p[3]) @ calib.R1 @ T[:3, :3].T + T[:3, 3]
+    return point, float(np.linalg.norm(point - marker_mm))
 
 
 # --------------------------------------------------------------------------------------------
@@ -750,7 +773,7 @@ def list_pairs(folder: str | Path) -> list[tuple[str, Path, Path]]:
 
 def load_pairs(folder: str | Path) -> list[tuple[str, np.ndarray, np.ndarray]]:
     """Every image pair of ``folder`` as ``(id, left_rgb, right_rgb)``."""
-    return [(i, read_image(l), read_image(r)) for i, l, r in list_pairs(folder)]
+    return [(i, read_image(lp), read_image(rp)) for i, lp, rp in list_pairs(folder)]
 
 
 def save_session(
@@ -764,14 +787,14 @@ def save_session(
 ) -> Path:
     """Write a measurement session in :data:`FOLDER_LAYOUT` (what a lab would record)."""
     folder = Path(folder)
-    for i, (l, r) in enumerate(calib_pairs):
-        write_image(folder / "calib" / f"left_{i:03d}.png", l)
-        write_image(folder / "calib" / f"right_{i:03d}.png", r)
+    for i, (left, right) in enumerate(calib_pairs):
+        write_image(folder / "calib" / f"left_{i:03d}.png", left)
+        write_image(folder / "calib" / f"right_{i:03d}.png", right)
     write_image(folder / "reference" / "left_ref.png", reference_pair[0])
     write_image(folder / "reference" / "right_ref.png", reference_pair[1])
-    for i, (l, r) in enumerate(arm_pairs):
-        write_image(folder / "pairs" / f"left_{i:04d}.png", l)
-        write_image(folder / "pairs" / f"right_{i:04d}.png", r)
+    for i, (left, right) in enumerate(arm_pairs):
+        write_image(folder / "pairs" / f"left_{i:04d}.png", left)
+        write_image(folder / "pairs" / f"right_{i:04d}.png", right)
     meta = {
         "board": {"squares": list(board.squares), "square_mm": board.square_mm},
         "reference_board_pose_base": {
@@ -803,7 +826,10 @@ def load_session(folder: str | Path, min_views: int = 4) -> tuple[StereoCalibrat
             f"no calibration views (left_<id>.png/right_<id>.png) in {folder / 'calib'}"
         )
     calib = calibrate(
-        [(l, r) for _, l, r in views], board, names=[i for i, _, _ in views], min_views=min_views
+        [(left, right) for _, left, right in views],
+        board,
+        names=[i for i, _, _ in views],
+        min_views=min_views,
     )
     ref_pairs = load_pairs(folder / "reference")
     if len(ref_pairs) != 1:

@@ -3,8 +3,8 @@
 This is the rendered stand-in for a lab's camera setup; everything that measures images lives
 in :mod:`octolib.arm.stereo` and works on real images as well.
 
-* :func:`add_rig` - cameras ``left``/``right`` of a :class:`~octolib.arm.stereo.StereoRig`, lights and a
-  speckled backdrop (texture for SGBM) in a :class:`mujoco.MjSpec`;
+* :func:`add_rig` - cameras ``left``/``right`` of a :class:`~octolib.arm.stereo.StereoRig`,
+  lights and a speckled backdrop (texture for SGBM) in a :class:`mujoco.MjSpec`;
 * :func:`add_chessboard` - a chessboard on a mocap body (black boxes on a white plate, so the
   corner positions are exact); :func:`random_board_poses` - seeded calibration poses;
 * :class:`StereoScene` - renders left/right RGB images of the arm, or of the board alone;
@@ -280,8 +280,8 @@ def calibrate_rendered(
     rng = np.random.default_rng(seed)
     poses = random_board_poses(n_views, scene.rig, board, rng)
     views = [
-        (add_noise(l, noise_sigma, rng), add_noise(r, noise_sigma, rng))
-        for l, r in scene.render_calibration(poses)
+        (add_noise(left, noise_sigma, rng), add_noise(right, noise_sigma, rng))
+        for left, right in scene.render_calibration(poses)
     ]
     views += list(extra_views or [])
     calib = calibrate(views, board)

@@ -265,39 +265,57 @@ def add_arm(
         cname = f"{prefix}_c{i + 1}"
         body.add_site(name=cname, pos=[0, 0, -ds], size=[0.001, 0, 0], group=4)
         h.centerline_sites.append(cname)
-        # feature points whose arc length falls in this disc (the tip one on the last disc)
-        for m, s_m in enumerate(marker_arc):
-            if s_top < s_m <= s_bot + 1e-9:
-                z = -(s_m - s_top) * 1e-3
-                r_here = float(p.radius_mm(s_m)) * 1e-3
-                pin_r = p.marker_pin_radius_mm * 1e-3
-                head = pin_dir * (r_here + 0.4 * pin_r) + np.array([0, 0, z])
-                if m == N_MARKERS - 1:  # the tip pin sits on the tip face, seen from the side
-                    head = pin_dir * (r_here + 0.4 * pin_r) + np.array([0, 0, z + pin_r])
-                body.add_site(
-                    name=f"{prefix}_feature{m + 1}", pos=[0, 0, z], size=[0.001, 0, 0], group=4
-                )
-                body.add_site(
-                    name=f"{prefix}_marker{m + 1}", pos=list(head), size=[pin_r, 0, 0], group=4
-                )
-                h.axis_sites.append(f"{prefix}_feature{m + 1}")
-                h.marker_sites.append(f"{prefix}_marker{m + 1}")
-                if pins:
-                    body.add_geom(
-                        name=f"{prefix}_pin{m + 1}",
-                        type=mujoco.mjtGeom.mjGEOM_SPHERE,
-                        size=[pin_r, 0, 0],
-                        pos=list(head),
-                        rgba=list(MARKER_RGBA[m]),
-                        contype=0,
-                        conaffinity=0,
-                        density=0,
-                        group=1,
-                    )
+        _add_disc_markers(body, h, (s_top, s_bot), marker_arc, pin_dir, pins)
     order = np.argsort([int(n[-1]) for n in h.marker_sites])
     h.marker_sites = [h.marker_sites[i] for i in order]
     h.axis_sites = [h.axis_sites[i] for i in order]
+    _add_cables(spec, h, cable_sites)
+    return h
 
+
+def _add_disc_markers(
+    body: mujoco.MjsBody,
+    h: ArmHandle,
+    span_mm: tuple[float, float],
+    marker_arc: np.ndarray,
+    pin_dir: np.ndarray,
+    pins: bool,
+) -> None:
+    """The feature points whose arc length falls in this disc (``span_mm``, from its top to
+    its bottom face; the tip one on the last disc): a site on the axis, a marker site at the
+    pin's head and, with ``pins``, the coloured pin itself."""
+    p, prefix = h.params, h.prefix
+    s_top, s_bot = span_mm
+    for m, s_m in enumerate(marker_arc):
+        if not s_top < s_m <= s_bot + 1e-9:
+            continue
+        z = -(s_m - s_top) * 1e-3
+        r_here = float(p.radius_mm(s_m)) * 1e-3
+        pin_r = p.marker_pin_radius_mm * 1e-3
+        head = pin_dir * (r_here + 0.4 * pin_r) + np.array([0, 0, z])
+        if m == N_MARKERS - 1:  # the tip pin sits on the tip face, seen from the side
+            head = pin_dir * (r_here + 0.4 * pin_r) + np.array([0, 0, z + pin_r])
+        body.add_site(name=f"{prefix}_feature{m + 1}", pos=[0, 0, z], size=[0.001, 0, 0], group=4)
+        body.add_site(name=f"{prefix}_marker{m + 1}", pos=list(head), size=[pin_r, 0, 0], group=4)
+        h.axis_sites.append(f"{prefix}_feature{m + 1}")
+        h.marker_sites.append(f"{prefix}_marker{m + 1}")
+        if pins:
+            body.add_geom(
+                name=f"{prefix}_pin{m + 1}",
+                type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                size=[pin_r, 0, 0],
+                pos=list(head),
+                rgba=list(MARKER_RGBA[m]),
+                contype=0,
+                conaffinity=0,
+                density=0,
+                group=1,
+            )
+
+
+def _add_cables(spec: mujoco.MjSpec, h: ArmHandle, cable_sites: list[list[str]]) -> None:
+    """The three cables as tendons through ``cable_sites``, each pulled by a servo actuator."""
+    p, prefix = h.params, h.prefix
     for c in range(N_CABLES):
         tname = f"{prefix}_cable{c + 1}"
         t = spec.add_tendon(name=tname, width=0.0006, rgba=list(np.r_[np.eye(3)[c] * 0.8, 1]))
@@ -319,7 +337,6 @@ def add_arm(
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.forcerange = [-p.cable_max_force_n, 0.0]
         h.actuators.append(act.name)
-    return h
 
 
 def _ids(model: mujoco.MjModel, kind: mujoco.mjtObj, names: list[str]) -> np.ndarray:
@@ -557,17 +574,7 @@ class ArmTwin:
         tip_world = np.array(trace_tip) if trace_tip else np.zeros((0, 3))
         tip_mm = self._to_base_mm(tip_world) if len(tip_world) else tip_world
         t_arr = np.array(trace_t)
-        settle_time = float("nan")
-        if settled and len(tip_mm):
-            dist = np.linalg.norm(tip_mm - tip_mm[-1], axis=1)
-            outside = np.nonzero(dist > options.final_band_mm)[0]
-            settle_time = (
-                0.0 if not len(outside) else float(t_arr[min(outside[-1] + 1, len(t_arr) - 1)])
-            )
-        rise_time = float("nan")
-        if settled and len(tip_mm):
-            disp = np.linalg.norm(tip_mm - tip_mm[0], axis=1)
-            rise_time = float(t_arr[np.argmax(disp >= 0.9 * disp[-1])]) if disp[-1] > 0.5 else 0.0
+        settle_time, rise_time = _step_times(t_arr, tip_mm, options.final_band_mm, settled)
         bend, azim = self.tip_bend_deg()
         return SettleResult(
             pulses_ms=np.asarray(pulses_ms, float),
@@ -584,6 +591,22 @@ class ArmTwin:
             bend_azimuth_deg=azim,
             tip_trace_mm=np.column_stack([t_arr, tip_mm]) if record and len(t_arr) else None,
         )
+
+
+def _step_times(
+    t_s: np.ndarray, tip_mm: np.ndarray, final_band_mm: float, settled: bool
+) -> tuple[float, float]:
+    """(settle time, rise time) in s of a recorded tip trace: the last time the tip was
+    outside ``final_band_mm`` of its final position, and the first time it covered 90 % of
+    its displacement (0 when it moved under 0.5 mm); NaN unless it ``settled``."""
+    if not (settled and len(tip_mm)):
+        return float("nan"), float("nan")
+    dist = np.linalg.norm(tip_mm - tip_mm[-1], axis=1)
+    outside = np.nonzero(dist > final_band_mm)[0]
+    settle_time = 0.0 if not len(outside) else float(t_s[min(outside[-1] + 1, len(t_s) - 1)])
+    disp = np.linalg.norm(tip_mm - tip_mm[0], axis=1)
+    rise_time = float(t_s[np.argmax(disp >= 0.9 * disp[-1])]) if disp[-1] > 0.5 else 0.0
+    return settle_time, rise_time
 
 
 def build_spec(

@@ -358,7 +358,9 @@ def speed_frequency(
                 "",
                 kind="measured",
                 holds=bool(tr.rho > 0 and tr.p < 0.05),
-                note=f"{tr.n} stable trials over {tr.periods} periods; holds if rho > 0 at p < 0.05",
+                note=(
+                    f"{tr.n} stable trials over {tr.periods} periods; holds if rho > 0 at p < 0.05"
+                ),
             )
         )
         f0, f1 = fits[floor]
@@ -397,7 +399,10 @@ def speed_frequency(
             _num(v_flat),
             "cm/s",
             kind="not-comparable",
-            note="the paper gives no period for its flat 7.78 cm/s (notebook 04 compares at T = 0.5 s)",
+            note=(
+                "the paper gives no period for its flat 7.78 cm/s "
+                "(notebook 04 compares at T = 0.5 s)"
+            ),
         )
     )
     rows.append(sand_slower(v_sand, v_flat, fast))

@@ -447,8 +447,8 @@ class SandFeet:
         """(v_free (3k,) m/s, A (3k, 3k) m/s per N) of the ``k`` feet ``wet``: the centres'
         velocities at the end of this step without sand forces, and their change per force
         held on the centres over the step, ``A = dt J (M + dt D)^-1 J^T`` (``D`` the dofs'
-        damping, which the Euler and implicitfast integrators take implicitly). ``data`` must be after
-        ``mj_step1`` with the feet's ``xfrc_applied`` zero; this runs the actuation,
+        damping, which the Euler and implicitfast integrators take implicitly). ``data`` must
+        be after ``mj_step1`` with the feet's ``xfrc_applied`` zero; this runs the actuation,
         acceleration and constraint stages (``mj_step2`` runs them again with the forces)."""
         m, dt = self.model, self.model.opt.timestep
         mujoco.mj_fwdActuation(m, data)
@@ -471,6 +471,29 @@ class SandFeet:
         mujoco.mj_factorM(m, data)
         J = rhs[1:]
         return J @ (data.qvel + dt * X[0]), dt * (J @ X[1:].T)
+
+    def _start(
+        self, data: mujoco.MjData, wet: list[int], v_free: np.ndarray, A: np.ndarray
+    ) -> np.ndarray:
+        """The Newton start of :meth:`_solve`: a Newton step off the last step's solution
+        where the same feet were wet, else the last end velocity of the feet that were, else
+        ``v_free``."""
+        k = len(wet)
+        u = v_free.copy()
+        prev = self._last_u
+        if (
+            prev is not None
+            and abs(prev[0] + self.model.opt.timestep - data.time) < 1e-3 * self.model.opt.timestep
+        ):
+            if prev[1] == tuple(wet):  # predictor: a Newton step with the last step's F, C
+                u_p, C_p, F_p = prev[2:]
+                u = u_p + _solve_small(np.eye(3 * k) - A @ C_p, v_free + A @ F_p - u_p)
+            else:  # the last end velocity of the feet that were wet
+                for j, i in enumerate(wet):
+                    if i in prev[1]:
+                        jp = prev[1].index(i)
+                        u[3 * j : 3 * j + 3] = prev[2][3 * jp : 3 * jp + 3]
+        return u
 
     def _solve(
         self, data: mujoco.MjData, wet: list[int], ang: list[np.ndarray]
@@ -525,20 +548,7 @@ class SandFeet:
             return res, C, float(np.abs(res).max()), rows, f[0].ravel()
 
         tol = NEWTON_TOL * v0
-        u = v_free.copy()
-        prev = self._last_u
-        if (
-            prev is not None
-            and abs(prev[0] + self.model.opt.timestep - data.time) < 1e-3 * self.model.opt.timestep
-        ):
-            if prev[1] == tuple(wet):  # predictor: a Newton step with the last step's F, C
-                u_p, C_p, F_p = prev[2:]
-                u = u_p + _solve_small(np.eye(3 * k) - A @ C_p, v_free + A @ F_p - u_p)
-            else:  # the last end velocity of the feet that were wet
-                for j, i in enumerate(wet):
-                    if i in prev[1]:
-                        jp = prev[1].index(i)
-                        u[3 * j : 3 * j + 3] = prev[2][3 * jp : 3 * jp + 3]
+        u = self._start(data, wet, v_free, A)
         res, C, err, rows, F = evaluate(u)
         it = 0
         while err > tol and it < NEWTON_MAX_ITER:

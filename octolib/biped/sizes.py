@@ -1,5 +1,6 @@
-"""Run sizes of the biped (notebooks 04-05): one frozen dataclass per notebook part and their values
-at each profile (read through :mod:`octolib.core.profiles`; declared in the manifest)."""
+"""Run sizes of the biped (notebooks 04-05): one frozen dataclass per notebook part and
+their values at each profile (read through :mod:`octolib.core.profiles`; named in the
+manifest)."""
 
 from __future__ import annotations
 

@@ -15,7 +15,8 @@ they are assumed ranges, so the spread between trials is a sensitivity range of 
 a model of the paper's scatter.
 
 Trials run as a sweep (:func:`run_trials`, on the local or the Ray executor of
-:mod:`octolib.core.sweep`), each saved as it finishes, and their table is cached in ``data/``. :func:`summarize` filters each period's speeds with
+:mod:`octolib.core.sweep`), each saved as it finishes, and their table is cached in ``data/``.
+:func:`summarize` filters each period's speeds with
 :func:`octolib.core.stats.three_sigma` (classic or leave-one-out), and :func:`fit_line` fits speed
 against frequency. Frequency is the motion frequency ``f = 1 / T`` (per action, as the paper
 converts it); one gait cycle (four actions) takes ``4 T``.

@@ -92,7 +92,8 @@ class WalkConfig:
 class WalkRun:
     """A recorded run: ``frame`` with columns :data:`FRAME_COLUMNS` (t_s, CoM x/y/z in m,
     yaw_rad, tilt_deg, action (1-based), each foot's height above z = 0 and above the floor
-    under it (m), whether each leg touches the floor, whether each leg is commanded to swing); ``cycle_s`` the cycle length; ``stable``
+    under it (m), whether each leg touches the floor, whether each leg is commanded to swing);
+    ``cycle_s`` the cycle length; ``stable``
     False if it tipped over or the simulation blew up; ``wall_s`` the run's wall time."""
 
     config: WalkConfig

@@ -188,47 +188,63 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
     if args.command == "run":
-        from octolib.core import workbook
-
-        try:
-            runs = workbook.run(
-                args.profile,
-                args.seed,
-                [p.stem for p in chosen],
-                args.figures,
-                args.build,
-                progress=not args.no_progress,
-                executor=args.executor,
-                workers=args.workers,
-                ray_address=args.ray_address,
-            )
-        except workbook.NotebookFailed as err:
-            print(f"octolib run: {err}", file=sys.stderr)
-            return 1
-        except (ValueError, ImportError) as err:
-            print(f"octolib run: {err}", file=sys.stderr)
-            return 2
-        for r in runs:
-            print(f"{r.notebook}: {r.seconds:.1f} s -> {r.executed}")
-        return 0
+        return _run(args, chosen)
     if args.command == "report":
-        from octolib.core.report import assemble_report
-
-        try:
-            print(assemble_report())
-        except (ValueError, OSError) as err:
-            print(f"octolib report: {err}", file=sys.stderr)
-            return 1
-        return 0
+        return _report()
     if args.command == "open":
-        import webbrowser
+        return _open()
+    return _strip(files)
 
-        from octolib.core import site
 
-        uri = site.build().as_uri()
-        print(f"HTML report: {uri}")
-        webbrowser.open(uri)  # no browser here (a server): open the printed address elsewhere
-        return 0
+def _run(args: argparse.Namespace, chosen: list[Path]) -> int:
+    from octolib.core import workbook
+
+    try:
+        runs = workbook.run(
+            args.profile,
+            args.seed,
+            [p.stem for p in chosen],
+            args.figures,
+            args.build,
+            progress=not args.no_progress,
+            executor=args.executor,
+            workers=args.workers,
+            ray_address=args.ray_address,
+        )
+    except workbook.NotebookFailed as err:
+        print(f"octolib run: {err}", file=sys.stderr)
+        return 1
+    except (ValueError, ImportError) as err:
+        print(f"octolib run: {err}", file=sys.stderr)
+        return 2
+    for r in runs:
+        print(f"{r.notebook}: {r.seconds:.1f} s -> {r.executed}")
+    return 0
+
+
+def _report() -> int:
+    from octolib.core.report import assemble_report
+
+    try:
+        print(assemble_report())
+    except (ValueError, OSError) as err:
+        print(f"octolib report: {err}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _open() -> int:
+    import webbrowser
+
+    from octolib.core import site
+
+    uri = site.build().as_uri()
+    print(f"HTML report: {uri}")
+    webbrowser.open(uri)  # no browser here (a server): open the printed address elsewhere
+    return 0
+
+
+def _strip(files: list[Path]) -> int:
     from octolib.core.notebooks import strip_outputs
 
     for nb in files:

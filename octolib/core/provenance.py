@@ -22,7 +22,8 @@ VERSIONED = [
 
 
 def git_state() -> tuple[str, bool]:
-    """(short commit of HEAD, whether tracked files differ from it); ("unknown", False) outside git."""
+    """(short commit of HEAD, whether tracked files differ from it); ("unknown", False)
+    outside git."""
     try:
         out = subprocess.run(
             ["git", "rev-parse", "--short", "HEAD"],

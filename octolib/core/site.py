@@ -24,11 +24,13 @@ _STEM = re.compile(r"^(\d\d)_[A-Za-z0-9_]+$")
 MEDIA = ("*.png", "*.gif")
 
 _CSS = """
-body { font-family: system-ui, sans-serif; margin: 1.5rem auto; padding: 0 1rem; max-width: 1500px; color: #222; }
+body { font-family: system-ui, sans-serif; margin: 1.5rem auto; padding: 0 1rem;
+       max-width: 1500px; color: #222; }
 h2 { border-bottom: 1px solid #ccc; padding-bottom: .2rem; margin-top: 2.5rem; }
 .nb { display: flex; gap: 1.5rem; align-items: flex-start; flex-wrap: wrap; }
 .claims { flex: 1 1 640px; overflow-x: auto; }
-.figures { flex: 1 1 480px; display: grid; grid-template-columns: repeat(auto-fill, minmax(230px, 1fr)); gap: .6rem; }
+.figures { flex: 1 1 480px; display: grid; gap: .6rem;
+           grid-template-columns: repeat(auto-fill, minmax(230px, 1fr)); }
 .figures figure { margin: 0; }
 .figures img { width: 100%; border: 1px solid #ddd; }
 .figures figcaption { font-size: .75rem; color: #555; }

@@ -39,7 +39,8 @@ def check_kernel(name: str = KERNEL) -> None:
 
 
 class NotebookFailed(RuntimeError):
-    """A notebook's cell raised; ``notebook``, ``cell`` (counted from 1) and ``executed`` say where."""
+    """A notebook's cell raised; ``notebook``, ``cell`` (counted from 1) and ``executed`` say
+    where."""
 
     def __init__(
         self, notebook: str, cell: tuple[int, int, str] | None, exception: str, executed: Path

@@ -133,7 +133,8 @@ def headline(grid: pd.DataFrame, v_m_s: float) -> pd.DataFrame:
                 "iso-speed",
                 {k: iso[k]["power_w"] for k in iso},
                 "; ".join(
-                    f"{k}: omega {iso[k]['omega']:g}, phi {iso[k]['phi_deg']:g}, A {iso[k]['amplitude']:.3f}"
+                    f"{k}: omega {iso[k]['omega']:g}, phi {iso[k]['phi_deg']:g}, "
+                    f"A {iso[k]['amplitude']:.3f}"
                     for k in iso
                 ),
             ),
@@ -235,4 +236,4 @@ def binding_limits(grid: pd.DataFrame, limits: tuple[float, ...]) -> dict[float,
     """Share of a grid's gaits (%) whose gait torque A exceeds each torque limit (paper
     units), i.e. where the limit clips the gait equation."""
     a = grid["amplitude"].to_numpy(float)
-    return {float(l): 100 * float(np.mean(a > l)) for l in limits}
+    return {float(lim): 100 * float(np.mean(a > lim)) for lim in limits}

@@ -41,7 +41,8 @@ def headline(table: pd.DataFrame, v_m_s: float, note: str) -> list[Row]:
         amb = (
             "eq. 6 as printed sums |tau omega| over every actuated joint (60 soft hinges)"
             if r.reading == "per hinge"
-            else "one actuator per segment, |tau_n sum omega_j| (the paper's action space has 5 actuators)"
+            else "one actuator per segment, |tau_n sum omega_j| "
+            "(the paper's action space has 5 actuators)"
         )
         out.append(
             row(
@@ -182,7 +183,8 @@ def ablations(
                 "; ".join(f"{k:g}: {1e3 * v:.4g} mW" for k, v in sorted(low.items())),
                 "",
                 kind="not-comparable",
-                note=f"contour power at V = {v_low:.4f} m/s, which every limit reaches; limits that clip most gaits, "
+                note=f"contour power at V = {v_low:.4f} m/s, which every limit reaches; "
+                "limits that clip most gaits, "
                 "added to show what a binding limit does; the paper's 1-12 cannot test it",
             )
         )
@@ -271,7 +273,8 @@ def paper_record(
                 "not recorded",
                 "%",
                 kind="not-comparable",
-                note="no data/paper/ record; python -m octolib.snake.paper_grid makes it (about 1.5 core-hours)",
+                note="no data/paper/ record; python -m octolib.snake.paper_grid makes it "
+                "(about 1.5 core-hours)",
             )
         ]
     note = f"full Table 1 grid on record: {record_text}"
@@ -332,7 +335,8 @@ def ppo(results: pd.DataFrame, contours: dict, timesteps: int) -> list[Row]:
             "R2 finds faster gaits than R1 (both robots)",
             "yes",
             "; ".join(
-                f"{k}: R1 {m.loc[(k, 'R1'), 'speed_m_s']:.4f}, R2 {m.loc[(k, 'R2'), 'speed_m_s']:.4f}"
+                f"{k}: R1 {m.loc[(k, 'R1'), 'speed_m_s']:.4f}, "
+                f"R2 {m.loc[(k, 'R2'), 'speed_m_s']:.4f}"
                 for k in kinds
             ),
             "m/s",
@@ -344,7 +348,8 @@ def ppo(results: pd.DataFrame, contours: dict, timesteps: int) -> list[Row]:
             "R1 finds cheaper gaits than R2 (both robots)",
             "yes",
             "; ".join(
-                f"{k}: R1 {1e3 * m.loc[(k, 'R1'), 'power_w']:.3g}, R2 {1e3 * m.loc[(k, 'R2'), 'power_w']:.3g}"
+                f"{k}: R1 {1e3 * m.loc[(k, 'R1'), 'power_w']:.3g}, "
+                f"R2 {1e3 * m.loc[(k, 'R2'), 'power_w']:.3g}"
                 for k in kinds
             ),
             "mW",
@@ -390,7 +395,8 @@ def checks(
             "% residual",
             kind="check",
             holds=bool(worst < 0.05),
-            note="selected gaits, both robots: fluid, joint damping, limit constraints, elastic and kinetic energy",
+            note="selected gaits, both robots: fluid, joint damping, limit constraints, "
+            "elastic and kinetic energy",
         ),
     ]
 
@@ -407,7 +413,8 @@ def context(
             "gaits",
             kind="by-construction",
             holds=(n_gaits == 3600) if profile == "paper" else None,
-            note=f"profile {profile}; unstable soft {unstable.get('soft', 0)}, rigid {unstable.get('rigid', 0)}",
+            note=f"profile {profile}; unstable soft {unstable.get('soft', 0)}, "
+            f"rigid {unstable.get('rigid', 0)}",
         ),
         row(
             "fastest grid gait (paper plots V below 0.03 m/s)",

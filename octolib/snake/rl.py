@@ -436,7 +436,7 @@ def _commit_models(runs: list[tuple], shared: tuple) -> None:
         if raw.exists():
             data = raw.read_bytes()
             e.commit(
-                lambda p: p.write_bytes(data),
+                lambda p, data=data: p.write_bytes(data),
                 extra={"robot": run[0], "reward": run[1], "seed": run[2]},
             )
             raw.unlink()

@@ -1,5 +1,5 @@
 """Run sizes of the snakes (notebook 06): one frozen dataclass per notebook part and their values
-at each profile (read through :mod:`octolib.core.profiles`; declared in the manifest)."""
+at each profile (read through :mod:`octolib.core.profiles`; named in the manifest)."""
 
 from __future__ import annotations
 

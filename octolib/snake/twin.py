@@ -78,8 +78,8 @@ class SnakeParams:
     rule for torque (12: the rigid joint stands for the segment's twelve actuators).
     ``limit_timeconst_s``: time constant of the joint-limit constraints (MuJoCo solref; with
     solimp 0.99-0.999 so that limits hold to a fraction of a degree on the light slices);
-    it must stay >= 2 physics steps. ``physics_dt_s``: physics step; control is held for ``CONTROL_DT_S / physics_dt_s``
-    steps.
+    it must stay >= 2 physics steps. ``physics_dt_s``: physics step; control is held for
+    ``CONTROL_DT_S / physics_dt_s`` steps.
     """
 
     torque_scale_nm: float = 3.0e-5
@@ -411,8 +411,9 @@ def summarize(series: dict[str, np.ndarray], max_speed_m_s: float = 1.0) -> dict
     ``power_w``: eq. 6 without its extra Delta t, the time mean of sum_j |tau_j omega_j|
     over all actuated joints and physics steps, in W; the paper's printed P equals
     ``power_w * 0.02 s`` (J per control step). ``power_seg_w``: the same with one actuator
-    per segment, |tau_n sum_{j in n} omega_j| (see :func:`block_series`). ``net_speed_m_s``: straight-line head
-    displacement over the run / duration. ``speed_cv``: std / mean of the CoM speed.
+    per segment, |tau_n sum_{j in n} omega_j| (see :func:`block_series`). ``net_speed_m_s``:
+    straight-line head displacement over the run / duration. ``speed_cv``: std / mean of the
+    CoM speed.
     ``unstable``: NaN/inf, a MuJoCo reset (time not increasing) or a CoM speed above
     ``max_speed_m_s``; flagged gaits are kept (their numbers are not trusted).
     """
