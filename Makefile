@@ -8,9 +8,9 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 
-.PHONY: venv reproduce test unit lab strip clean
+.PHONY: venv reproduce test unit lint lab strip clean
 
-$(STAMP): environment.txt environment-ray.txt pyproject.toml scripts/setup_system.sh
+$(STAMP): environment.txt environment-ray.txt pyproject.toml scripts/setup_system.sh .pre-commit-config.yaml
 	@py=$$(bash scripts/setup_system.sh | tail -n 1) && \
 	  { test -x $(PY) || $$py -m venv $(VENV); }
 	$(PY) -m pip install --quiet -r environment.txt -r environment-ray.txt
@@ -23,6 +23,10 @@ $(STAMP): environment.txt environment-ray.txt pyproject.toml scripts/setup_syste
 	  git config filter.nbstripout.required true && \
 	  git config diff.ipynb.textconv "'$(CURDIR)/$(PY)' -m nbstripout --keep-id -t" && \
 	  echo "setup: git strips notebook outputs on commit (nbstripout filter)"; fi
+	@# ruff (check and format) and nbstripout before every commit, with the venv's own tools
+	@if git rev-parse --git-dir >/dev/null 2>&1; then \
+	  $(VENV)/bin/pre-commit install >/dev/null && \
+	  echo "setup: pre-commit runs ruff and nbstripout on every commit"; fi
 	@$(PY) -c "import torch, mujoco, ray; assert '+cpu' in torch.__version__, torch.__version__; print('setup: torch', torch.__version__, '| mujoco', mujoco.__version__, '| ray', ray.__version__)"
 	@touch $@
 
@@ -34,8 +38,11 @@ reproduce: venv  ## run the whole workbook (PROFILE=quick|standard|paper EXECUTO
 test: venv  ## unit tests plus every notebook at profile quick
 	$(PY) -m pytest -q --durations=8
 
-unit: venv  ## unit tests only (no notebooks, no browser, no Ray)
-	$(PY) -m pytest -q -m "not workbook and not browser and not ray"
+unit: venv  ## fast unit tests (no slow ones, no notebooks, no browser, no Ray; < 3 min on 2 cores)
+	$(PY) -m pytest -q -m "not slow and not workbook and not browser and not ray"
+
+lint: venv  ## ruff check (what CI runs first)
+	$(VENV)/bin/ruff check .
 
 lab: venv  ## JupyterLab on loopback with the project's kernel
 	$(VENV)/bin/jupyter lab --ip 127.0.0.1 --no-browser --notebook-dir notebooks $(if $(filter 0,$(shell id -u)),--allow-root)

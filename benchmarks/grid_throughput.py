@@ -1,4 +1,4 @@
-"""Throughput of the snake grid engine (issue 6), medians over repeats.
+"""Throughput of the snake grid engine, medians over repeats.
 
 Compares, on the same model and the same number of threads:
   * engine: ``octolib.snake.grid.Engine.run`` (controls, rollout in time blocks, metric reduction);

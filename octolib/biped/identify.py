@@ -1,4 +1,4 @@
-"""Identification, then prediction: the biped twin's unknowns (issue 17, item 5).
+"""Identification, then prediction: the biped twin's unknowns.
 
 The paper does not give five numbers the twin needs. Each gets a documented plausible range
 (:data:`UNKNOWNS`):

@@ -372,7 +372,7 @@ def checks(
         row(
             "tow test: drag along and across equals one continuous body's (soft, soft with half "
             "the slices, rigid; viscous and quadratic)",
-            "< 5 (issue 16)",
+            "< 5 (our criterion)",
             dev,
             "% largest deviation",
             kind="check",
@@ -381,7 +381,7 @@ def checks(
         ),
         row(
             "halving the 5 ms physics step changes V and P of reference gaits",
-            "< 5 (issue)",
+            "< 5 (our criterion)",
             max_dt_change_pct,
             "%",
             kind="check",
@@ -390,7 +390,7 @@ def checks(
         ),
         row(
             "energy budget closes (actuator work = losses + stored energy)",
-            "< 5 (issue 16)",
+            "< 5 (our criterion)",
             100 * worst,
             "% residual",
             kind="check",

@@ -1,4 +1,4 @@
-"""Tow test of the snake twins' fluid forces against one continuous body (issue 16, item 1).
+"""Tow test of the snake twins' fluid forces against one continuous body.
 
 A straight robot is towed through still water at a given speed along (x) or across (y) its
 body, or spun about its centre (yaw), and the fluid's generalised force on the root's slide

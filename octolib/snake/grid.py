@@ -280,7 +280,7 @@ def ablation_grids(
 
 
 #: The unknowns the paper does not give, each with a documented plausible range around our
-#: default (one-at-a-time sensitivity, issue 16 item 5). ``robots`` says which robot a
+#: default (one-at-a-time sensitivity). ``robots`` says which robot a
 #: parameter changes. Elastomer: stiffness and damping together (damping / stiffness = 1 ms),
 #: a quarter to four times the default; joint damping: none to four times; rotor inertia
 #: (armature): a third to three times; torque scale: half to twice (the amplitude range then
