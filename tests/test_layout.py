@@ -97,3 +97,34 @@ def test_claims_cell_is_a_few_calls_into_a_claims_module(nb):
     assert "Claims(" in src and ".write()" in src, "the last code cell writes the claims"
     assert len(lines) <= 12, f"claims cell of {nb.stem} has {len(lines)} lines"
     assert "claims." in src or "_claims." in src, "the rows come from a claims module"
+
+
+def _private_uses(source: str) -> list[str]:
+    """``obj._name`` attributes (not dunders) a notebook cell reaches for."""
+    tree = ast.parse(source)
+    return sorted(
+        {
+            ast.unparse(node)
+            for node in ast.walk(tree)
+            if isinstance(node, ast.Attribute)
+            and node.attr.startswith("_")
+            and not (node.attr.startswith("__") and node.attr.endswith("__"))
+        }
+    )
+
+
+@pytest.mark.parametrize(
+    "nb", sorted((PKG.parent / "notebooks").glob("[0-9][0-9]_*.ipynb")), ids=lambda p: p.stem
+)
+def test_notebook_calls_public_functions_only(nb):
+    cells = [c for c in json.loads(nb.read_text())["cells"] if c["cell_type"] == "code"]
+    found = {i: _private_uses("".join(c["source"])) for i, c in enumerate(cells)}
+    assert not any(found.values()), (
+        f"{nb.stem} uses private names: { {i: f for i, f in found.items() if f} }"
+    )
+
+
+def test_the_private_name_check_finds_one():
+    assert _private_uses("rl = stereo._rectified_points(c, a, b)\nx.__class__") == [
+        "stereo._rectified_points"
+    ]

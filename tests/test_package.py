@@ -17,6 +17,7 @@ ROOT = Path(__file__).resolve().parents[1]
 DISTRIBUTION = {
     "cv2": "opencv-python-headless",
     "PIL": "pillow",
+    "mpl_toolkits": "matplotlib",  # ships with matplotlib
     "IPython": "ipython",
     "stable_baselines3": "stable-baselines3",
     "yaml": "pyyaml",

@@ -419,7 +419,8 @@ def marker_arrays(df: pd.DataFrame, which: str = "measured") -> np.ndarray:
     return df[[prefix + c for c in MARKER_COLUMNS]].to_numpy().reshape(-1, arm.N_MARKERS, 3)
 
 
-def _gap_deg(a: float, b: float) -> float:
+def gap_deg(a: float, b: float) -> float:
+    """The angle between two directions ``a`` and ``b`` (deg), in 0-180."""
     d = abs(a - b) % 360.0
     return min(d, 360.0 - d)
 
@@ -448,7 +449,7 @@ def direction_gaps(directions: dict[str, float]) -> dict[str, float]:
     """Pairwise angles between the three bend directions (deg, 0-180)."""
     d = directions
     return {
-        "1-2": _gap_deg(d["cable1"], d["cable2"]),
-        "2-3": _gap_deg(d["cable2"], d["cable3"]),
-        "3-1": _gap_deg(d["cable3"], d["cable1"]),
+        "1-2": gap_deg(d["cable1"], d["cable2"]),
+        "2-3": gap_deg(d["cable2"], d["cable3"]),
+        "3-1": gap_deg(d["cable3"], d["cable1"]),
     }

@@ -1,4 +1,5 @@
-"""Figures of notebooks 02-03: training curves, arm trajectories in 3-D, error maps,
+"""Figures of notebooks 01-03: the servo curve, the arm sections, the stereo chain and the
+dataset (01), training curves, arm trajectories in 3-D, error maps,
 architecture sweeps, DQN success and one controlled episode. Each function returns a figure."""
 
 from __future__ import annotations
@@ -188,4 +189,206 @@ def threshold_curve(
     ax.set_title("Success rate against the threshold", fontsize=10, pad=8)
     ax.legend(loc="center left", bbox_to_anchor=(1.02, 0.5), fontsize=8)  # outside: covers no data
     fig.tight_layout()
+    return fig
+
+
+# ---- notebook 01: servo, arm twin, stereo chain, dataset ------------------------------------
+def servo_pull(x_ms: np.ndarray, pull_mm: np.ndarray, theta_deg: np.ndarray) -> plt.Figure:
+    """Cable pull and turntable angle over the servo pulse (counterpart of Fig. 2)."""
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    ax.plot(x_ms, pull_mm, color=COLORS["cable1"], lw=2, label="cable pull ΔL (eqs. 1-3)")
+    ax.set_xlabel("servo pulse width x (ms)")
+    ax.set_ylabel("cable pull ΔL (mm)")
+    ax2 = ax.twinx()
+    ax2.plot(x_ms, theta_deg, color=COLORS["paper"], ls="--", lw=1, label="turntable angle θ")
+    ax2.set_ylabel("turntable angle θ (deg)")
+    ax2.grid(False)
+    fig.legend(loc="upper right", bbox_to_anchor=(0.88, 0.95))
+    ax.set_title("Servo pulse to cable pull (counterpart of Fig. 2)")
+    return fig
+
+
+def arm_sections(params) -> plt.Figure:
+    """Disc radius along the arm, and the joints' bending and axial stiffness
+    (``params``: :class:`octolib.arm.twin.ArmParams`)."""
+    s = params.joint_arc_mm()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.2))
+    a1.plot(s, params.radius_mm(s), "o-", ms=3, color=COLORS["soft"])
+    a1.set_xlabel("arc length from base (mm)")
+    a1.set_ylabel("radius (mm)")
+    a1.set_title(f"{params.n_discs} discs, taper {params.taper_deg:.2f}°")
+    a2.semilogy(
+        s,
+        params.bending_stiffness_nm_rad(),
+        "o-",
+        ms=3,
+        color=COLORS["cable1"],
+        label="bending E I/Δs (N m/rad)",
+    )
+    a2.semilogy(
+        s,
+        params.axial_stiffness_n_m() * 1e-3,
+        "s-",
+        ms=3,
+        color=COLORS["cable2"],
+        label="axial E A/Δs (N/mm)",
+    )
+    a2.set_xlabel("arc length of the joint (mm)")
+    a2.legend()
+    a2.set_title("joint stiffness follows the section")
+    return fig
+
+
+def stereo_calibration(view_left: np.ndarray, corners, board, calib) -> plt.Figure:
+    """The detected chessboard corners in one left view, and the per-view reprojection
+    error of the calibration (``calib``: :class:`octolib.arm.stereo.StereoCalibration`)."""
+    import cv2
+
+    view = view_left.copy()
+    cv2.drawChessboardCorners(view, board.pattern, corners, True)
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.6), gridspec_kw={"width_ratios": [1.2, 1]})
+    a1.imshow(view)
+    a1.set_axis_off()
+    a1.set_title("detected corners, left camera, view 0")
+    err = calib.per_view_error_px
+    idx = np.arange(len(err))
+    a2.bar(idx - 0.2, err[:, 0], 0.4, label="left", color=COLORS["cable2"])
+    a2.bar(idx + 0.2, err[:, 1], 0.4, label="right", color=COLORS["cable3"])
+    a2.set_xlabel("calibration view")
+    a2.set_ylabel("RMS reprojection error (px)")
+    a2.legend()
+    a2.set_title(f"per-view error (stereo RMS {calib.rms_stereo_px:.3f} px)")
+    return fig
+
+
+def stereo_depth(
+    left: np.ndarray, meas, depth_mm: np.ndarray, calib, rectified_left_px: np.ndarray
+) -> plt.Figure:
+    """The left image with the detected markers, and the SGBM depth map of the rectified left
+    view with the triangulated markers (``meas``: a :class:`~octolib.arm.stereo.PairMeasurement`,
+    ``rectified_left_px``: :func:`octolib.arm.stereo.rectified_points` of its markers)."""
+    from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
+
+    near = (depth_mm > 250) & (depth_mm < 550)
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
+    a1.imshow(left)
+    a1.set_axis_off()
+    a1.set_title("left image, x = (1.0, 2.0, 2.5) ms")
+    a1.scatter(*meas.left_px.T, s=60, facecolors="none", edgecolors="w", lw=1.2)
+    im = a2.imshow(np.where(near, depth_mm, np.nan), cmap="viridis")
+    a2.scatter(*rectified_left_px.T, s=40, c="r", marker="x", label="triangulated markers")
+    a2.set_axis_off()
+    a2.set_title("SGBM depth, rectified left view")
+    a2.legend(loc="lower left", fontsize=8)
+    px_per_mm = calib.P1[0, 0] / np.nanmedian(depth_mm[near])  # at the arm's depth
+    a2.add_artist(
+        AnchoredSizeBar(a2.transData, 50 * px_per_mm, "50 mm", "lower right", frameon=False)
+    )
+    a1.add_artist(
+        AnchoredSizeBar(
+            a1.transData,
+            50 * px_per_mm * calib.K1[0, 0] / calib.P1[0, 0],
+            "50 mm",
+            "lower right",
+            frameon=False,
+            color="w",
+        )
+    )
+    fig.colorbar(im, ax=a2, shrink=0.8, pad=0.02, label="depth from the left camera (mm)")
+    return fig
+
+
+def dataset_errors(kept: pd.DataFrame, err_mm: np.ndarray) -> plt.Figure:
+    """3-D marker error by feature point, and the tip marker (true and measured) over the
+    servo grid, of the kept poses (``err_mm``: ``(poses, 5)``)."""
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.4))
+    a1.boxplot([err_mm[:, m] for m in range(5)], showfliers=True)
+    a1.set_xticks(range(1, 6), [f"p{m}" for m in range(1, 6)])
+    a1.set_ylabel("|measured - true| (mm)")
+    a1.set_title("3-D marker error by feature point (kept poses)")
+    true_tip = kept[[f"true_p5_{a}_mm" for a in "xyz"]].to_numpy()
+    meas_tip = kept[[f"p5_{a}_mm" for a in "xyz"]].to_numpy()
+    a2.scatter(true_tip[:, 0], true_tip[:, 1], s=12, color=COLORS["paper"], label="true")
+    a2.scatter(meas_tip[:, 0], meas_tip[:, 1], s=5, color=COLORS["cable1"], label="measured")
+    a2.set_aspect("equal")
+    a2.set_xlabel("x (mm)")
+    a2.set_ylabel("y (mm)")
+    a2.legend()
+    a2.set_title(f"tip marker over the servo grid ({len(kept)} poses)")
+    return fig
+
+
+def primitive_markers(primitives: dict[int, np.ndarray]) -> plt.Figure:
+    """The five measured markers along each single-cable primitive in 3-D, and the tip marker
+    from above (``primitives``: cable -> ``(poses, 5, 3)`` mm, poses in pull order)."""
+    fig = plt.figure(figsize=(10, 4.2))
+    ax = fig.add_subplot(1, 2, 1, projection="3d")
+    ax_top = fig.add_subplot(1, 2, 2)
+    for c, pts in primitives.items():
+        color = COLORS[f"cable{c}"]
+        for m in range(5):
+            ax.plot(
+                pts[:, m, 0],
+                pts[:, m, 1],
+                pts[:, m, 2],
+                ".-",
+                ms=3,
+                color=color,
+                label=f"cable {c}" if m == 4 else None,
+            )
+        ax_top.plot(pts[:, 4, 0], pts[:, 4, 1], "o-", ms=3, color=color, label=f"cable {c}")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_zlabel("z (mm)")
+    ax.legend(loc="upper left")
+    ax.set_title("five markers, single-cable primitives (measured)")
+    ax_top.set_aspect("equal")
+    ax_top.set_xlabel("x (mm)")
+    ax_top.set_ylabel("y (mm)")
+    ax_top.set_title("tip marker seen from above")
+    ax_top.legend()
+    return fig
+
+
+def fig12_bends(one, two_three, length_mm: float) -> plt.Figure:
+    """The centre line with cable 1 pulled and with cables 2 and 3 pulled, in the x-z plane
+    (Fig. 12 counterpart; ``one``, ``two_three``: settled twin results)."""
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for res, lab, col in (
+        (one, "cable 1 pulled 32 mm", COLORS["cable1"]),
+        (two_three, "cables 2 and 3 pulled 32 mm", COLORS["cable2"]),
+    ):
+        c = res.centerline_mm
+        ax.plot(c[:, 0], c[:, 2], "-", color=col, lw=3, label=f"{lab}: {res.tip_bend_deg:.1f}°")
+    ax.plot([0, 0], [0, -length_mm], "--", color=COLORS["paper"], label="no pull")
+    ax.set_aspect("equal")
+    ax.set_xlim(-110, 110)
+    ax.set_ylim(-215, 10)
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("z (mm)")
+    ax.legend(fontsize=8, loc="upper center")
+    ax.set_title("Fig. 12 counterpart (air, centre line, x-z plane)")
+    return fig
+
+
+def air_water(media: pd.DataFrame, traces: dict, step_x1_ms: float) -> plt.Figure:
+    """The tip's step response at ``step_x1_ms`` and the static bend over the pull, in air
+    and in water (``media``: one row per medium and level; ``traces``: (medium, x1) -> the
+    tip trace, columns time and x, y, z)."""
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.4))
+    for med, col in (("air", COLORS["cable2"]), ("water", COLORS["soft"])):
+        tr = traces[(med, step_x1_ms)]
+        disp = np.linalg.norm(tr[:, 1:] - tr[0, 1:], axis=1)
+        a1.plot(tr[:, 0], disp, color=col, label=med)
+        sub = media[media.medium == med]
+        a2.plot(sub.pull_mm, sub.tip_bend_deg, "o-", color=col, label=med)
+    a1.set_xlim(0, 0.6)
+    a1.set_xlabel("time after the step (s)")
+    a1.set_ylabel("tip displacement (mm)")
+    a1.set_title(f"x1 = {step_x1_ms:g} ms step")
+    a1.legend()
+    a2.set_xlabel("cable 1 pull (mm)")
+    a2.set_ylabel("static tip bend (deg)")
+    a2.legend()
+    a2.set_title("static bend")
     return fig
