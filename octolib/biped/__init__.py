@@ -1,7 +1,9 @@
 """The underwater biped whose legs are two soft arms (Wu et al. 2022): the twin
 (:mod:`~octolib.biped.twin`), gait tables (:mod:`~octolib.biped.gait`), walking runs and their
-measurements (:mod:`~octolib.biped.walking`), the speed trials (:mod:`~octolib.biped.speed_trials`),
-filming, plots, the explorer and the claims of notebooks 04-05. Uses :mod:`octolib.arm`."""
+measurements (:mod:`~octolib.biped.walking`), the sand floor (:mod:`~octolib.biped.sand`), the
+identification of the twin's unknowns (:mod:`~octolib.biped.identify`), the speed trials
+(:mod:`~octolib.biped.speed_trials`), filming, plots, the explorer and the claims of notebooks
+04-05; its sizes and manifest (:mod:`~octolib.biped.manifest`). Uses :mod:`octolib.arm`."""
 
 from octolib.core import gl as _gl
 
