@@ -10,7 +10,10 @@ from pathlib import Path
 
 import pytest
 
-import octolib  # noqa: F401  first, so MuJoCo gets the headless GL backend before any test imports it
+from octolib.core import gl
+
+# before any test module imports mujoco, which reads MUJOCO_GL once, at its first import
+gl.select_backend()
 
 
 @pytest.fixture(scope="session", autouse=True)
