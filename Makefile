@@ -28,8 +28,9 @@ $(STAMP): environment.txt environment-ray.txt pyproject.toml scripts/setup_syste
 
 venv: $(STAMP)
 
+# only the standard run publishes (figures/, REPORT.md, the README's findings); others write build/<profile>/
 reproduce: venv  ## run the whole workbook (PROFILE=quick|standard|paper EXECUTOR=local|ray WORKERS=N)
-	$(VENV)/bin/octolib run --profile $(PROFILE) --seed $(SEED) --executor $(EXECUTOR) --workers $(WORKERS)
+	$(VENV)/bin/octolib run --profile $(PROFILE) --seed $(SEED) --executor $(EXECUTOR) --workers $(WORKERS) $(if $(filter standard,$(PROFILE)),--publish)
 
 test: venv  ## unit tests plus every notebook at profile quick
 	$(PY) -m pytest -q --durations=8

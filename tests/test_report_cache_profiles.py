@@ -88,21 +88,43 @@ def test_report_counts_measured_holds_only_and_shows_each_tables_provenance(tmp_
     assert "stale" not in text
 
 
-def test_report_marks_tables_from_an_older_run_or_another_profile_stale(tmp_dirs, monkeypatch):
+def test_report_marks_tables_of_another_profile_seed_or_code_stale_not_an_earlier_run(
+    tmp_dirs, monkeypatch
+):
+    import json
     import time
 
     _table("01_a", "standard", "run1", [("measured", True)], monkeypatch)
     _table("02_b", "standard", "run1", [("measured", True)], monkeypatch)
+    _table("03_c", "standard", "run1", [("measured", True)], monkeypatch)
     time.sleep(1.1)
     _table("01_a", "quick", "run2", [("measured", False)], monkeypatch)
+    _table("03_c", "quick", "run3", [("measured", False)], monkeypatch)  # an earlier run
     text = report.assemble_report().read_text()
-    assert "stale tables (not from the newest run): 02_b" in text
-    b = text[text.index("## 02_b") :]
-    assert "**stale**: profile standard (newest run: quick); written by an earlier run" in b
-    a = text[text.index("## 01_a") : text.index("## 02_b")]
-    assert "stale" not in a
-    (tmp_dirs / "fig" / "claims" / "01_a.json").unlink()
+    assert "Profile `quick`: not the reproduction" in text  # the banner
+    assert "stale tables: 02_b (" in text
+    b = text[text.index("## 02_b") : text.index("## 03_c")]
+    assert "**stale**: profile standard (newest table: quick)" in b
+    for stem in ("01_a", "03_c"):  # same profile, seed and code: not stale
+        section = text[text.index(f"## {stem}") :].split("\n## ")[0]
+        assert "stale" not in section
+    # a cached result computed by code that has since changed makes its table stale
+    side = tmp_dirs / "fig" / "claims" / "03_c.json"
+    prov = json.loads(side.read_text())
+    prov["cache_keys"] = {"snake_grid-0123456789ab": "000000000000"}
+    side.write_text(json.dumps(prov))
+    t = report.tally(report.tables())
+    assert t.stale["03_c"] == ["the code behind its cached results (snake_grid) has changed since"]
+    prov["seed"] = 3
+    side.write_text(json.dumps(prov))
+    assert "seed 3 (newest table: 0)" in report.tally(report.tables()).stale["03_c"]
+    side.unlink()
     assert "it has no provenance sidecar" in report.assemble_report().read_text()
+
+
+def test_a_standard_report_has_no_banner(tmp_dirs, monkeypatch):
+    _table("01_a", "standard", "run1", [("measured", True)], monkeypatch)
+    assert "not the reproduction" not in report.assemble_report().read_text()
 
 
 def test_cache_reuses_same_config_and_recomputes_other(tmp_dirs):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import nbformat
 import pandas as pd
@@ -240,8 +241,12 @@ def test_announce_names_the_profile_papermill_injects_or_the_interactive_default
 ):
     from IPython.core.interactiveshell import InteractiveShell
 
+    from octolib.core import timings
+
     monkeypatch.setenv("OCTOLIB_FIGURES", str(tmp_path / "figures"))
+    monkeypatch.setenv("OCTOLIB_BUILD", str(tmp_path / "build"))
     monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / "data"))
+    timings.record("06_x", "standard", 600.0)  # its last standard run here took 10 min
     shell = InteractiveShell.instance()
     try:
         params = 'profile = "quick"\nfrom octolib.core.notebooks import announce\nannounce("06_x")'
@@ -249,12 +254,14 @@ def test_announce_names_the_profile_papermill_injects_or_the_interactive_default
         shell.run_cell('# Parameters\nprofile = "standard"\n')  # what papermill injects
         out = capsys.readouterr().out
         assert "06_x: profile `standard`, passed in by the runner" in out
-        assert "about 10 min" in out and "nothing cached" in out
+        assert "about 10.0 min (its last `standard` run on this machine" in out
+        assert "no earlier `standard` run" in out
         shell.run_cell(params)
         shell.run_cell(params)  # run twice: still one line
         shell.run_cell("x = 1")
         out = capsys.readouterr().out
         assert out.count("06_x: profile `quick`, the default of an interactive run") == 1
+        assert "not known yet (no `quick` run of it is recorded on this machine)" in out
         shell.run_cell("x = 2")
         assert capsys.readouterr().out == ""  # once only
     finally:
@@ -314,3 +321,90 @@ def test_a_missing_kernel_is_a_clear_error():
         ValueError, match="kernel 'no_such_kernel' is not installed: run `make venv`"
     ):
         workbook.check_kernel("no_such_kernel")
+
+
+def _tiny_project(root):
+    """A project folder with one notebook that saves a figure, reports progress and writes
+    its claims, as the workbook's notebooks do."""
+    (root / "notebooks").mkdir(parents=True)
+    nb = nbformat.v4.new_notebook()
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
+    nb.cells = [
+        nbformat.v4.new_markdown_cell("# 01 tiny\n**Paper:** none"),
+        nbformat.v4.new_code_cell(
+            'profile = "quick"\nseed = 0\nfrom octolib.core.notebooks import announce\n'
+            'announce("01_tiny")',
+            metadata={"tags": ["parameters"]},
+        ),
+        nbformat.v4.new_code_cell(
+            "import matplotlib.pyplot as plt\nfrom octolib.core import plots, progress, report\n"
+            "bar = progress.bar(3, unit='chunk', desc='tiny sweep')\nbar.update(3)\nbar.close()\n"
+            "fig, ax = plt.subplots()\nax.plot([0, 1])\nplots.savefig(fig, '01_tiny_line')\n"
+            "report.Claims('01_tiny', profile=profile, seed=seed).extend("
+            "[report.row('one', 1, 1, kind='check', holds=True)]).write()"
+        ),
+    ]
+    nbformat.write(nb, root / "notebooks" / "01_tiny.ipynb")
+
+
+def test_a_run_that_does_not_publish_leaves_the_committed_results_alone(tmp_path):
+    """Without --publish (standard only) a run writes figures, claims, REPORT.md, executed
+    notebooks and the site under build/<profile>/, prints its notebooks' progress lines on
+    stderr and closes with a summary that names the site."""
+    _tiny_project(tmp_path)
+    env = {k: v for k, v in os.environ.items() if k not in ("OCTOLIB_FIGURES", "OCTOLIB_BUILD")}
+    cmd = [sys.executable, "-m", "octolib.core.cli", "--root", str(tmp_path), "run"]
+    proc = subprocess.run(
+        [*cmd, "--profile", "quick"], capture_output=True, text=True, env=env, timeout=300
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    out = tmp_path / "build" / "quick"
+    assert (out / "figures" / "01_tiny_line.png").exists()
+    assert (out / "figures" / "claims" / "01_tiny.csv").exists()
+    assert "Profile `quick`: not the reproduction" in (out / "figures" / "REPORT.md").read_text()
+    assert (out / "notebooks" / "01_tiny.ipynb").exists()
+    assert (out / "site" / "index.html").exists()
+    assert not (tmp_path / "figures").exists()
+    assert "octolib run [1/1] 01_tiny, profile `quick`: expected not known yet" in proc.stderr
+    assert "  tiny sweep: 3 chunks, running" in proc.stderr  # the kernel's line, on stderr
+    assert "  tiny sweep: done, 3/3 chunks" in proc.stderr
+    assert "measured claims: 0 of 0 hold" in proc.stdout
+    assert f"site: {out / 'site' / 'index.html'}" in proc.stdout
+    # the time it took is what the next run announces
+    assert "01_tiny" in (Path(os.environ["OCTOLIB_DATA"]) / "timings.json").read_text()
+    bad = subprocess.run(
+        [*cmd, "--profile", "quick", "--publish"], capture_output=True, text=True, env=env
+    )
+    assert bad.returncode == 2 and "--publish writes the committed figures/" in bad.stderr
+
+
+def test_only_a_standard_publish_writes_the_project_figures(tmp_path, monkeypatch):
+    monkeypatch.delenv("OCTOLIB_FIGURES", raising=False)
+    monkeypatch.delenv("OCTOLIB_BUILD", raising=False)
+    monkeypatch.setenv("OCTOLIB_ROOT", str(tmp_path))
+    root = tmp_path.resolve()
+    assert workbook.outputs("standard", publish=True) == (root / "figures", root / "build")
+    assert workbook.outputs("standard") == (
+        root / "build" / "standard" / "figures",
+        root / "build" / "standard",
+    )
+    assert workbook.outputs("quick", build=tmp_path / "b") == (root / "b" / "figures", root / "b")
+    with pytest.raises(ValueError, match="it takes --profile standard, not 'paper'"):
+        workbook.outputs("paper", publish=True)
+
+
+def test_outside_a_clone_run_says_where_the_notebooks_are_expected(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k != "OCTOLIB_NOTEBOOKS"}
+    env["OCTOLIB_NOTEBOOKS"] = str(tmp_path / "none")
+    proc = subprocess.run(
+        [sys.executable, "-m", "octolib.core.cli", "--root", str(tmp_path), "run"],
+        capture_output=True,
+        text=True,
+        env=env,
+    )
+    assert proc.returncode == 2
+    assert "executes the notebooks of a clone" in proc.stderr and "--root CLONE" in proc.stderr

@@ -67,18 +67,17 @@ def _check_run(args) -> list[Path]:
         raise UsageError(str(err)) from None
     found = workbook.discover()
     if not found:
-        raise UsageError(f"no notebooks (NN_name.ipynb) in {paths.notebooks_dir()}")
+        raise UsageError(workbook.no_notebooks_message())
     try:
         chosen = workbook.select(found, _only(args.only))
     except ValueError as err:
         raise UsageError(str(err)) from None
-    root = paths.project_root()
-    args.figures = _writable_dir(
-        "--figures", args.figures or Path(os.environ.get("OCTOLIB_FIGURES", root / "figures"))
-    )
-    args.build = _writable_dir(
-        "--build", args.build or Path(os.environ.get("OCTOLIB_BUILD", root / "build"))
-    )
+    try:
+        figures, build = workbook.outputs(args.profile, args.publish, args.figures, args.build)
+    except ValueError as err:
+        raise UsageError(str(err)) from None
+    args.figures = _writable_dir("--figures", figures)
+    args.build = _writable_dir("--build", build)
     _writable_dir(
         "data folder", Path(os.environ.get("OCTOLIB_DATA", paths.project_root() / "data"))
     )
@@ -114,13 +113,48 @@ def _parser() -> _Parser:
     )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    run = sub.add_parser("run", help="execute the notebooks in paper order with papermill")
-    run.add_argument("--profile", default="standard", choices=list(profiles.PROFILES))
-    run.add_argument("--only", help="comma-separated notebook numbers or stems, e.g. 01,06")
-    run.add_argument("--seed", type=int, default=0)
-    run.add_argument("--figures", type=Path, help="write figures/claims/REPORT.md here instead")
-    run.add_argument("--build", type=Path, help="write executed notebooks under here instead")
-    run.add_argument("--no-progress", action="store_true", help="hide the progress bars")
+    run = sub.add_parser(
+        "run",
+        help="execute the notebooks in paper order with papermill",
+        description="Execute the notebooks in paper order with papermill. Only "
+        "`--profile standard --publish` (what `make reproduce` runs) writes the committed "
+        "figures/ and REPORT.md; every other run writes under build/<profile>/.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    run.add_argument(
+        "--profile",
+        default="standard",
+        choices=list(profiles.PROFILES),
+        help="sizes of every sweep and training run: quick (tests, < 10 min), standard "
+        "(every claim testable, < 45 min), paper (the papers' full sizes)",
+    )
+    run.add_argument(
+        "--only", help="comma-separated notebook numbers or stems, e.g. 01,06 (default: all)"
+    )
+    run.add_argument(
+        "--seed", type=int, default=0, help="seed of every random draw in the notebooks (>= 0)"
+    )
+    run.add_argument(
+        "--publish",
+        action="store_true",
+        help="write the committed figures/, figures/REPORT.md and build/site/ (profile "
+        "standard only); without it a run writes under build/<profile>/",
+    )
+    run.add_argument(
+        "--figures",
+        type=Path,
+        help="write figures, claims and REPORT.md here (default: build/<profile>/figures, "
+        "or figures/ with --publish)",
+    )
+    run.add_argument(
+        "--build",
+        type=Path,
+        help="write executed notebooks and the site under here (default: build/<profile>, "
+        "or build/ with --publish)",
+    )
+    run.add_argument(
+        "--no-progress", action="store_true", help="no progress bars or progress lines"
+    )
     run.add_argument(
         "--executor",
         default="local",
@@ -141,7 +175,8 @@ def _parser() -> _Parser:
 
     sub.add_parser(
         "report",
-        help="assemble figures/REPORT.md from the claims CSVs and their provenance sidecars",
+        help="assemble figures/REPORT.md from the claims CSVs and their provenance sidecars "
+        "(and, from a standard run, the README's findings block)",
     )
 
     sub.add_parser(
@@ -151,7 +186,9 @@ def _parser() -> _Parser:
     )
 
     strip = sub.add_parser("strip", help="remove outputs and execution counts from notebooks")
-    strip.add_argument("notebooks", nargs="*", type=Path)
+    strip.add_argument(
+        "notebooks", nargs="*", type=Path, help="notebook files (default: every notebooks/*.ipynb)"
+    )
     return parser
 
 
@@ -201,6 +238,7 @@ def main(argv: list[str] | None = None) -> int:
                 executor=args.executor,
                 workers=args.workers,
                 ray_address=args.ray_address,
+                publish=args.publish,
             )
         except workbook.NotebookFailed as err:
             print(f"octolib run: {err}", file=sys.stderr)
@@ -208,8 +246,7 @@ def main(argv: list[str] | None = None) -> int:
         except (ValueError, ImportError) as err:
             print(f"octolib run: {err}", file=sys.stderr)
             return 2
-        for r in runs:
-            print(f"{r.notebook}: {r.seconds:.1f} s -> {r.executed}")
+        print(workbook.summary(runs))
         return 0
     if args.command == "report":
         from octolib.core.report import assemble_report

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import nbformat
 
-from octolib.core import paths
+from octolib.core import paths, timings
 
 
 def discover_sources() -> list[Path]:
@@ -32,14 +33,6 @@ def strip_outputs(nb_path: Path) -> bool:
     return changed
 
 
-# Minutes one notebook took with nothing cached on the project's 2-core machine: quick,
-# single runs of `octolib run --only NN --workers 2` while other jobs shared the cores (load
-# about 9; a quiet machine is faster, a busier one slower); standard, one `make reproduce`
-# (the README's profile table).
-EXPECTED_MIN = {
-    "quick": {"01": 1.8, "02": 4.2, "03": 2.3, "04": 1.4, "05": 1.4, "06": 3.4},
-    "standard": {"01": 2.9, "02": 0.8, "03": 4.1, "04": 1.0, "05": 3.8, "06": 10.0},
-}
 INTERACTIVE_PROFILE = "quick"  # what a parameters cell says when nobody passes a profile
 
 
@@ -69,12 +62,7 @@ def announcement(stem: str, profile: str, passed: bool) -> str:
         )
     else:
         why = "set in the parameters cell"
-    minutes = EXPECTED_MIN.get(profile, {}).get(stem[:2])
-    expect = (
-        f"about {minutes:g} min on 2 cores with nothing cached (more when they are busy)"
-        if minutes is not None
-        else "no time measured for this profile (see the README's profile table)"
-    )
+    expect = timings.describe(stem, profile)
     found = cached_from_last_run(stem, profile)
     if found is None:
         cached = (
@@ -90,12 +78,30 @@ def announcement(stem: str, profile: str, passed: bool) -> str:
             f"are cached in {paths.data_dir()} and are reused if the code is unchanged"
             + (f" ({', '.join(k.rsplit('-', 1)[0] for k in here)})" if here else "")
         )
-    return f"{stem}: profile `{profile}`, {why}. Expected time: {expect}. Cache: {cached}."
+    return (
+        f"{stem}: profile `{profile}`, {why}. Expected time: {expect}. Cache: {cached}. "
+        f"Figures and claims go to {paths.figures_dir()}."
+    )
+
+
+def keep_committed_results() -> None:
+    """Point this kernel's figures and build folders at ``build/<profile>/`` unless a runner
+    chose them: only ``octolib run --publish`` (``make reproduce``) writes ``figures/``."""
+    from IPython import get_ipython
+
+    ip = get_ipython()
+    profile = str(ip.user_ns.get("profile")) if ip is not None else "interactive"
+    if not os.environ.get("OCTOLIB_BUILD"):
+        os.environ["OCTOLIB_BUILD"] = str(paths.project_root() / "build" / profile)
+    if not os.environ.get("OCTOLIB_FIGURES"):
+        os.environ["OCTOLIB_FIGURES"] = str(Path(os.environ["OCTOLIB_BUILD"]) / "figures")
 
 
 def announce(stem: str) -> None:
     """Call last in a notebook's ``parameters`` cell: the run's first output then says which
-    profile runs, the expected time and what is cached.
+    profile runs, the expected time (:mod:`octolib.core.timings`), what is cached and where
+    figures go; a notebook run by hand writes under ``build/<profile>/``
+    (:func:`keep_committed_results`), never into the committed ``figures/``.
 
     The values are read when the next cell starts, from the kernel's namespace, so that a
     profile papermill injects (its cell after this one) is the one announced: after that
@@ -107,6 +113,7 @@ def announce(stem: str) -> None:
         return
 
     def say(passed: bool) -> None:
+        keep_committed_results()
         print(announcement(stem, str(ip.user_ns.get("profile")), passed))
 
     def after_injected(_result) -> None:

@@ -5,12 +5,78 @@ papermill executes nobody watches, and a widget bar would be saved as its first 
 (``0%| 0/7``); there it gives a :class:`StatusLine` instead, which prints one line when the
 work starts and one when it ends, both saved as plain text in the executed notebook.
 Sweeps, the MLP's epochs and the DQN's training steps all go through it.
+
+Under ``octolib run`` nobody sees a notebook's output until it has finished, so a status line
+also goes to the runner's terminal: the kernel appends it to the file named by
+``$OCTOLIB_PROGRESS_LOG`` (:data:`LOG_ENV`), which the runner follows and copies to stderr
+(:class:`Follower`): the start line, then one line at most every :data:`EVERY_S` seconds
+while it runs (how many done, the rate and the time left), and the end line.
 """
 
 from __future__ import annotations
 
+import os
 import sys
+import threading
 import time
+from pathlib import Path
+
+LOG_ENV = "OCTOLIB_PROGRESS_LOG"
+EVERY_S = 20.0  # seconds between two terminal lines of one loop
+
+
+def to_terminal(text: str) -> None:
+    """Append ``text`` as one line to the runner's progress log, if a runner follows one."""
+    log = os.environ.get(LOG_ENV)
+    if not log:
+        return
+    try:
+        with open(log, "a", encoding="utf-8") as f:
+            f.write(text.replace("\n", " ") + "\n")
+    except OSError:  # the terminal copy is a courtesy; the work goes on without it
+        pass
+
+
+class Follower:
+    """Copies the lines that kernels append to a progress log to ``out`` (stderr), each
+    after ``prefix``, from a daemon thread; :meth:`close` copies what is left and stops."""
+
+    def __init__(self, log: Path, out=None, prefix: str = "  ", poll_s: float = 0.5):
+        self.log, self.out, self.prefix, self.poll_s = Path(log), out, prefix, poll_s
+        self.log.parent.mkdir(parents=True, exist_ok=True)
+        self.log.write_text("")
+        self._offset = 0
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._loop, daemon=True)
+        self._thread.start()
+
+    def _copy(self) -> None:
+        try:
+            with open(self.log, encoding="utf-8") as f:
+                f.seek(self._offset)
+                chunk = f.read()
+        except OSError:
+            return
+        done = chunk.rfind("\n") + 1  # whole lines only; a half-written one waits
+        self._offset += len(chunk[:done].encode("utf-8"))
+        for line in chunk[:done].splitlines():
+            write_line(self.prefix + line, self.out)
+
+    def _loop(self) -> None:
+        while not self._stop.wait(self.poll_s):
+            self._copy()
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=5)
+        self._copy()
+
+
+def write_line(text: str, out=None) -> None:
+    """One line on ``out`` (stderr), above any tqdm bar there (papermill's cell bar)."""
+    from tqdm import tqdm
+
+    tqdm.write(text, file=out or sys.stderr)
 
 
 class StatusLine:
@@ -29,6 +95,7 @@ class StatusLine:
         self.initial, self.disable, self.postfix = initial, disable, ""
         self.file = file or sys.stdout
         self.started = time.perf_counter()
+        self._told = self.started
         self.closed = False
         cached = f", {initial} saved before" if initial else ""
         self._print(f"{desc}: {total} {unit}s{cached}, running")
@@ -36,9 +103,28 @@ class StatusLine:
     def _print(self, text: str) -> None:
         if not self.disable:
             print(text, file=self.file, flush=True)
+            to_terminal(text)
 
     def update(self, n: int = 1) -> None:
         self.n += n
+        if self.disable or not os.environ.get(LOG_ENV):
+            return
+        now = time.perf_counter()
+        if now - self._told >= EVERY_S and self.n < self.total:
+            self._told = now
+            to_terminal(self.running_line(now - self.started))
+
+    def running_line(self, seconds: float) -> str:
+        """``desc: 40/336 gaits, 2.5 s/gait, about 12.3 min left``."""
+        done_now = self.n - self.initial
+        if done_now <= 0 or seconds <= 0:
+            return f"{self.desc}: {self.n}/{self.total} {self.unit}s, {seconds:.0f} s so far"
+        left_s = seconds / done_now * (self.total - self.n)
+        left = f"{left_s / 60:.1f} min" if left_s >= 90 else f"{left_s:.0f} s"
+        return (
+            f"{self.desc}: {self.n}/{self.total} {self.unit}s, "
+            f"{_rate(seconds, done_now, self.unit)}, about {left} left"
+        )
 
     def set_postfix_str(self, s: str = "", refresh: bool = True) -> None:
         self.postfix = s

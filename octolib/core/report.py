@@ -15,6 +15,7 @@ import json
 import math
 import os
 import subprocess
+import sys
 from dataclasses import asdict, dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
@@ -229,66 +230,259 @@ def source_dirty() -> bool:
         return False
 
 
-def stale_reasons(prov: dict | None, newest: dict | None) -> list[str]:
-    """Why a table does not belong to the newest run (``newest``: the latest sidecar)."""
+def _notebook_changed(stem: str, commit: str) -> bool:
+    """Whether ``notebooks/<stem>.ipynb`` differs now from the file at ``commit`` (outputs
+    aside: the committed notebooks carry none). False where git cannot tell."""
+    source = paths.notebooks_dir() / f"{stem}.ipynb"
+    if not source.is_file() or not commit or commit == "unknown":
+        return False
+    try:
+        rel = source.resolve().relative_to(paths.ROOT)
+    except ValueError:
+        return False
+    proc = subprocess.run(
+        ["git", "diff", "--quiet", commit, "--", str(rel)],
+        cwd=paths.ROOT,
+        capture_output=True,
+    )
+    return proc.returncode == 1
+
+
+def _code_changed(prov: dict) -> list[str]:
+    """Cached results the table used whose computing code is no longer the current code."""
+    current = set()
+    for system in cache.DEPENDS:
+        try:
+            current.add(cache.code_version(system))
+        except (ValueError, OSError):
+            continue
+    return sorted(
+        {
+            key.rsplit("-", 1)[0]
+            for key, version in (prov.get("cache_keys") or {}).items()
+            if version not in current
+        }
+    )
+
+
+def stale_reasons(prov: dict | None, reference: dict | None) -> list[str]:
+    """Why a claims table is stale: the one definition REPORT.md, the site and the run's
+    summary share. A table is stale when its profile or seed is not those of ``reference``
+    (the newest table), or when the code it depends on has changed since it was written: its
+    notebook differs from the notebook at the table's commit, or a cached result it used was
+    computed by code that is no longer the current code (:func:`octolib.core.cache.code_version`).
+    An earlier run at the same profile, seed and code is not stale."""
     if prov is None:
         return ["it has no provenance sidecar"]
-    if newest is None or prov is newest:
-        return []
     out = []
-    if prov.get("profile") != newest.get("profile"):
-        out.append(f"profile {prov.get('profile')} (newest run: {newest.get('profile')})")
-    if (prov.get("run_id") or prov.get("written_utc")) != (
-        newest.get("run_id") or newest.get("written_utc")
-    ):
-        out.append(f"written by an earlier run ({prov.get('written_utc')})")
-    if prov.get("commit") != newest.get("commit"):
-        out.append(f"commit {prov.get('commit')} (newest run: {newest.get('commit')})")
+    if reference is not None and reference is not prov:
+        for key in ("profile", "seed"):
+            if prov.get(key) != reference.get(key):
+                out.append(f"{key} {prov.get(key)} (newest table: {reference.get(key)})")
+    if _notebook_changed(str(prov.get("notebook", "")), str(prov.get("commit", ""))):
+        out.append(f"the notebook has changed since commit {prov.get('commit')}")
+    changed = _code_changed(prov)
+    if changed:
+        named = ", ".join(changed[:4]) + (
+            f" and {len(changed) - 4} more" if len(changed) > 4 else ""
+        )
+        out.append(f"the code behind its cached results ({named}) has changed since")
     return out
+
+
+def newest(provenances: list[dict | None]) -> dict | None:
+    """The latest sidecar by its write time: the reference for :func:`stale_reasons`."""
+    dated = [p for p in provenances if p is not None]
+    return max(dated, key=lambda p: p.get("written_utc", "")) if dated else None
+
+
+def tables(figures: Path | None = None) -> list[tuple[Path, pd.DataFrame, dict | None]]:
+    """(CSV path, table, sidecar) of every claims table under ``figures/claims``."""
+    folder = (Path(figures) if figures is not None else paths.figures_dir()) / "claims"
+    return [(c, read_claims(c), read_provenance(c)) for c in sorted(folder.glob("*.csv"))]
+
+
+def profile_banner(profile: str | None) -> str | None:
+    """The warning a report or site built from a run at another profile than ``standard``
+    carries (None at ``standard``)."""
+    if profile in (None, "standard"):
+        return None
+    return (
+        f"Profile `{profile}`: not the reproduction. These tables come from a `{profile}` "
+        "run, whose sizes are not those every claim is tested at; the committed results are "
+        "`figures/REPORT.md` of `make reproduce` (profile `standard`)."
+    )
+
+
+@dataclass
+class Tally:
+    """What a set of claims tables says, counted once for REPORT.md, the site and the run's
+    closing summary: holds among measured rows, rows per kind, and the stale tables."""
+
+    measured: dict[str, int]
+    by_kind: dict[str, int]
+    stale: dict[str, list[str]]  # notebook -> reasons
+    reference: dict | None  # the newest table's sidecar
+
+    @property
+    def profile(self) -> str | None:
+        return self.reference.get("profile") if self.reference else None
+
+    def headline(self) -> str:
+        m = self.measured
+        return (
+            f"measured claims: {m['true']} of {sum(m.values())} hold, {m['false']} do not, "
+            f"{m['n/a']} not judged"
+        )
+
+    def others(self) -> str:
+        return ", ".join(f"{self.by_kind[k]} {k}" for k in KINDS if k != "measured")
+
+
+def tally(found: list[tuple[Path, pd.DataFrame, dict | None]]) -> Tally:
+    reference = newest([p for _, _, p in found])
+    measured = {"true": 0, "false": 0, "n/a": 0}
+    by_kind: dict[str, int] = {k: 0 for k in KINDS}
+    stale = {}
+    for csv_path, df, prov in found:
+        for k, v in df.loc[df["kind"] == "measured", "holds"].value_counts().items():
+            measured[k] += int(v)
+        for k, v in df["kind"].value_counts().items():
+            by_kind[k] += int(v)
+        reasons = stale_reasons(prov, reference)
+        if reasons:
+            stale[csv_path.stem] = reasons
+    return Tally(measured, by_kind, stale, reference)
 
 
 def assemble_report(notebooks: list[str] | None = None) -> Path:
     """Write ``figures/REPORT.md`` from the claims CSVs and their sidecars.
 
     The headline counts holds among ``measured`` rows only; the other kinds are listed apart.
-    A table from another profile, an earlier run or another commit than the newest one is
-    marked stale."""
-    claims = sorted(paths.claims_dir().glob("*.csv"))
+    Stale tables (:func:`stale_reasons`) are named at the top and marked in their section.
+    A report of another profile than ``standard`` opens with a banner that says so. When
+    these are the project's own ``figures/`` from a standard run, the README's findings
+    block is regenerated too (:func:`update_readme`)."""
+    found = tables()
     if notebooks is not None:
-        claims = [c for c in claims if c.stem in notebooks]
-    tables = [(c, read_claims(c), read_provenance(c)) for c in claims]
-    dated = [p for _, _, p in tables if p is not None]
-    newest = max(dated, key=lambda p: p.get("written_utc", "")) if dated else None
-    measured = {"true": 0, "false": 0, "n/a": 0}
-    by_kind: dict[str, int] = {k: 0 for k in KINDS}
-    body, stale_names = [], []
-    for csv_path, df, prov in tables:
-        m = df[df["kind"] == "measured"]
-        for k, v in m["holds"].value_counts().items():
-            measured[k] += int(v)
-        for k, v in df["kind"].value_counts().items():
-            by_kind[k] += int(v)
-        stale = stale_reasons(prov, newest)
+        found = [t for t in found if t[0].stem in notebooks]
+    t = tally(found)
+    body = []
+    for csv_path, df, prov in found:
         body += [f"## {csv_path.stem}", "", f"- {_provenance_line(prov)}"]
-        if stale:
-            stale_names.append(csv_path.stem)
-            body.append(f"- **stale**: {'; '.join(stale)}")
+        if csv_path.stem in t.stale:
+            body.append(f"- **stale**: {'; '.join(t.stale[csv_path.stem])}")
         body += ["", _markdown_table(df), ""]
     vers = ", ".join(f"{k} {v}" for k, v in versions().items())
-    n_measured = sum(measured.values())
-    head = [
-        "# Paper vs this run",
-        "",
-        f"- measured claims: **{measured['true']} of {n_measured} hold**, "
-        f"{measured['false']} do not, {measured['n/a']} not judged",
-        "- other rows, which do not count as holding: "
-        + ", ".join(f"{by_kind[k]} {k}" for k in KINDS if k != "measured"),
-        f"- newest run: {_provenance_line(newest)}",
+    head = ["# Paper vs this run", ""]
+    banner = profile_banner(t.profile)
+    if banner:
+        head += [f"> **{banner}**", ""]
+    head += [
+        f"- {t.headline().replace(': ', ': **', 1).replace(' hold,', ' hold**,', 1)}",
+        f"- other rows, which do not count as holding: {t.others()}",
+        f"- newest table: {_provenance_line(t.reference)}",
         f"- report written {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC; versions: {vers}",
     ]
-    if stale_names:
-        head.append(f"- stale tables (not from the newest run): {', '.join(stale_names)}")
+    if t.stale:
+        head.append(f"- stale tables: {', '.join(t.stale)} ({STALE_MEANS})")
     head += ["", "Kinds: " + "; ".join(f"`{k}`: {v}" for k, v in KINDS.items()) + ".", ""]
     out = paths.figures_dir() / "REPORT.md"
     out.write_text("\n".join(head + body) + "\n")
+    own = paths.figures_dir().resolve() == (paths.ROOT / "figures").resolve()
+    if notebooks is None and own and t.profile == "standard":
+        try:
+            update_readme()
+        except ValueError as err:  # a renamed headline claim must not fail a finished run
+            print(f"README findings block not updated: {err}", file=sys.stderr)
     return out
+
+
+STALE_MEANS = "another profile or seed than the newest table, or changed code since"
+
+# the README's findings block: between these markers, written by `octolib report`
+README_START = (
+    "<!-- findings:start (generated by `octolib report` from figures/claims; do not edit) -->"
+)
+README_END = "<!-- findings:end -->"
+VERDICT = {"true": "holds", "false": "does not hold", "n/a": "not judged"}
+
+
+def headline_claims() -> pd.DataFrame:
+    """``docs/headline.csv``: which claims (notebook, claim text) the README's table shows."""
+    path = paths.ROOT / "docs" / "headline.csv"
+    df = pd.read_csv(path, dtype=str, keep_default_na=False)
+    if list(df.columns) != ["notebook", "claim"]:
+        raise ValueError(f"{path}: columns {list(df.columns)}, expected ['notebook', 'claim']")
+    return df
+
+
+def _one_line(note: str, width: int = 90) -> str:
+    first = note.split(";")[0].strip()
+    if len(first) <= width:
+        return first
+    return first[: width - 1].rsplit(" ", 1)[0] + " …"
+
+
+def findings_block(figures: Path | None = None) -> str:
+    """The README's findings: the headline claims of ``docs/headline.csv`` as this run's
+    claims tables have them, with the run's counts. Raises ValueError naming a headline
+    claim that no table has (its text changed: update docs/headline.csv)."""
+    found = tables(figures)
+    by_stem = {c.stem: df for c, df, _ in found}
+    t = tally(found)
+    rows = []
+    for want in headline_claims().itertuples(index=False):
+        df = by_stem.get(want.notebook)
+        hit = df[df["claim"] == want.claim] if df is not None else None
+        if hit is None or hit.empty:
+            raise ValueError(
+                f"docs/headline.csv: claim {want.claim!r} is not in the claims table of "
+                f"{want.notebook} (renamed? update docs/headline.csv)"
+            )
+        r = hit.iloc[0]
+        verdict = "not comparable" if r["kind"] == "not-comparable" else VERDICT[r["holds"]]
+        rows.append(
+            [
+                want.notebook[:2],
+                r["claim"],
+                r["paper"],
+                r["ours"],
+                r["unit"],
+                r["kind"],
+                verdict,
+                _one_line(r["note"]),
+            ]
+        )
+    table = pd.DataFrame(
+        rows, columns=["nb", "claim", "paper", "ours", "unit", "kind", "verdict", "why"]
+    )
+    ref = t.reference or {}
+    commits = sorted({str(p.get("commit")) for _, _, p in found if p})
+    lines = [
+        README_START,
+        f"From the `{ref.get('profile')}` run (seed {ref.get('seed')}, commit "
+        f"{', '.join(commits)}) in [figures/REPORT.md](figures/REPORT.md): "
+        f"**{t.headline()}**; {t.others()} rows do not count as holding.",
+        "",
+        _markdown_table(table),
+        README_END,
+    ]
+    return "\n".join(lines)
+
+
+def update_readme(readme: Path | None = None, figures: Path | None = None) -> bool:
+    """Replace the README's findings block (between :data:`README_START` and
+    :data:`README_END`) with :func:`findings_block`; False if the README has no block."""
+    readme = Path(readme) if readme is not None else paths.ROOT / "README.md"
+    if not readme.is_file():
+        return False
+    text = readme.read_text(encoding="utf-8")
+    if README_START not in text or README_END not in text:
+        return False
+    before, rest = text.split(README_START, 1)
+    after = rest.split(README_END, 1)[1]
+    new = before + findings_block(figures) + after
+    if new != text:
+        readme.write_text(new, encoding="utf-8")
+    return True

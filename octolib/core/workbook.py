@@ -1,10 +1,17 @@
 """Run the workbook: every ``notebooks/NN_*.ipynb`` in paper order through papermill.
 
-Each notebook gets ``profile`` and ``seed`` injected into its ``parameters`` cell; the
-executed copy goes to ``build/notebooks/``, figures and claims to ``figures/``, and an
-HTML report of them all to ``build/site/index.html``. A failing
-cell stops the run with a :class:`NotebookFailed` that names the notebook, the cell and the
-exception, and points to the executed copy.
+Each notebook gets ``profile`` and ``seed`` injected into its ``parameters`` cell. Where a run
+writes (:func:`outputs`): only the standard reproduction (``make reproduce``, or
+``octolib run --profile standard --publish``) writes the committed ``figures/`` (figures,
+claims, ``REPORT.md``) with its executed notebooks in ``build/notebooks/`` and the HTML report
+in ``build/site/``; every other run writes all of that under ``build/<profile>/``, so a quick
+run leaves the checkout as it was. A failing cell stops the run with a :class:`NotebookFailed`
+that names the notebook, the cell and the exception, and points to the executed copy.
+
+On stderr the run says what it is doing: each notebook with the time it took at this profile
+the last time on this machine (:mod:`octolib.core.timings`, kept in ``data/``), the labelled
+progress lines of its sweeps and training loops (:mod:`octolib.core.progress`), and at the
+end a summary (:func:`summary`).
 """
 
 from __future__ import annotations
@@ -16,9 +23,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import nbformat
-from tqdm.auto import tqdm
 
-from octolib.core import paths, profiles
+from octolib.core import paths, profiles, timings
+from octolib.core.progress import LOG_ENV, Follower, write_line
 from octolib.core.report import RUN_ID_ENV, assemble_report
 
 _STEM = re.compile(r"^(\d\d)_[A-Za-z0-9_]+$")
@@ -39,7 +46,8 @@ def check_kernel(name: str = KERNEL) -> None:
 
 
 class NotebookFailed(RuntimeError):
-    """A notebook's cell raised; ``notebook``, ``cell`` (counted from 1) and ``executed`` say where."""
+    """A notebook's cell raised; ``notebook``, ``cell`` (counted from 1) and ``executed``
+    say where."""
 
     def __init__(
         self, notebook: str, cell: tuple[int, int, str] | None, exception: str, executed: Path
@@ -57,6 +65,16 @@ class NotebookRun:
     notebook: str
     seconds: float
     executed: Path
+
+
+def no_notebooks_message() -> str:
+    """What ``octolib run`` says where it finds no notebooks (run outside a clone)."""
+    return (
+        f"no notebooks (NN_name.ipynb) in {paths.notebooks_dir()}: `octolib run` executes "
+        "the notebooks of a clone of the project; run it inside the clone (it looks for "
+        "notebooks/ at or above the current folder), or pass --root CLONE "
+        "(or set OCTOLIB_NOTEBOOKS to the folder of the notebooks)"
+    )
 
 
 def discover(directory: Path | None = None) -> list[Path]:
@@ -127,6 +145,31 @@ def run_notebook(
     return NotebookRun(source.stem, time.perf_counter() - start, executed)
 
 
+PUBLISHED = "standard"  # the one profile whose run may write the committed figures/
+
+
+def outputs(
+    profile: str, publish: bool = False, figures: Path | None = None, build: Path | None = None
+) -> tuple[Path, Path]:
+    """(figures folder, build folder) of a run. ``publish`` (standard only) writes the
+    project's ``figures/`` and ``build/``; any other run ``build/<profile>/figures`` and
+    ``build/<profile>/``. ``figures``/``build`` given explicitly win; then
+    ``$OCTOLIB_FIGURES``/``$OCTOLIB_BUILD``."""
+    if publish and profile != PUBLISHED:
+        raise ValueError(
+            f"--publish writes the committed figures/ and REPORT.md: it takes --profile "
+            f"{PUBLISHED}, not {profile!r}"
+        )
+    root = paths.project_root()
+    if build is None:
+        env = os.environ.get("OCTOLIB_BUILD")
+        build = Path(env) if env else root / "build" / ("" if publish else profile)
+    if figures is None:
+        env = os.environ.get("OCTOLIB_FIGURES")
+        figures = Path(env) if env else (root / "figures" if publish else Path(build) / "figures")
+    return Path(figures).resolve(), Path(build).resolve()
+
+
 def run(
     profile: str = "standard",
     seed: int = 0,
@@ -137,6 +180,7 @@ def run(
     executor: str = "local",
     workers: int = 0,
     ray_address: str | None = None,
+    publish: bool = False,
 ) -> list[NotebookRun]:
     """Run the selected notebooks in order, then assemble ``figures/REPORT.md`` and the
     HTML report ``build/site/`` (:mod:`octolib.core.site`).
@@ -149,15 +193,17 @@ def run(
     profiles.get(profile)  # fail before any work on an unknown profile
     sweep.make(executor, workers, ray_address)  # and on a bad executor
     check_kernel()
-    if figures is not None:
-        os.environ["OCTOLIB_FIGURES"] = str(Path(figures).resolve())
-    if build is not None:
-        os.environ["OCTOLIB_BUILD"] = str(Path(build).resolve())
+    figures, build = outputs(profile, publish, figures, build)
+    os.environ["OCTOLIB_FIGURES"], os.environ["OCTOLIB_BUILD"] = str(figures), str(build)
     notebooks = select(discover(), only)
     if not notebooks:
-        raise ValueError(f"no notebooks found in {paths.notebooks_dir()}")
+        raise ValueError(no_notebooks_message())
     out = paths.build_dir() / "notebooks"
     out.mkdir(parents=True, exist_ok=True)
+    follower = None
+    if progress:
+        follower = Follower(paths.build_dir() / "progress.log")
+        os.environ[LOG_ENV] = str(follower.log)
     # every notebook of this run writes the same run id into its claims sidecar
     os.environ[RUN_ID_ENV] = f"{time.strftime('%Y%m%dT%H%M%S', time.gmtime())}-{os.getpid()}"
     address = ray_address or os.environ.get("RAY_ADDRESS") or ""
@@ -167,24 +213,55 @@ def run(
         address = head.start_local()
     runs = []
     try:
-        bar = tqdm(notebooks, desc="workbook", unit="notebook", disable=not progress)
-        for nb in bar:
-            bar.set_postfix_str(nb.stem)
-            runs.append(
-                run_notebook(
-                    nb,
-                    profile,
-                    seed,
-                    out,
-                    progress=progress,
-                    sweeps={"executor": executor, "workers": workers, "ray_address": address},
+        for i, nb in enumerate(notebooks, 1):
+            if progress:
+                write_line(
+                    f"octolib run [{i}/{len(notebooks)}] {nb.stem}, profile `{profile}`: "
+                    f"expected {timings.describe(nb.stem, profile)}"
                 )
+            done = run_notebook(
+                nb,
+                profile,
+                seed,
+                out,
+                progress=progress,
+                sweeps={"executor": executor, "workers": workers, "ray_address": address},
             )
+            timings.record(nb.stem, profile, done.seconds, executor=executor, workers=workers)
+            runs.append(done)
+            if progress:
+                minutes = done.seconds / 60
+                write_line(f"octolib run [{i}/{len(notebooks)}] {nb.stem}: {minutes:.1f} min")
     finally:
         if head is not None:
             head.close()
+        if follower is not None:
+            follower.close()
+            os.environ.pop(LOG_ENV, None)
     assemble_report()
     from octolib.core import site
 
     site.build()  # build/site/index.html: claims beside figures, notebooks as HTML
     return runs
+
+
+def summary(runs: list[NotebookRun]) -> str:
+    """The closing lines of a run: each notebook's time, the claims held by kind, the stale
+    tables and where the report and the site are (figures and build of this process)."""
+    from octolib.core import report
+
+    t = report.tally(report.tables())
+    total = sum(r.seconds for r in runs)
+    lines = [f"octolib run: {len(runs)} notebooks in {total / 60:.1f} min"]
+    lines += [f"  {r.notebook}: {r.seconds / 60:.1f} min -> {r.executed}" for r in runs]
+    banner = report.profile_banner(t.profile)
+    lines += [
+        f"  {t.headline()}; {t.others()} rows do not count as holding",
+        "  stale tables: "
+        + ("; ".join(f"{k} ({', '.join(v)})" for k, v in t.stale.items()) or "none"),
+        f"  report: {paths.figures_dir() / 'REPORT.md'}",
+        f"  site: {paths.build_dir() / 'site' / 'index.html'}",
+    ]
+    if banner:
+        lines.append(f"  note: {banner}")
+    return "\n".join(lines)
