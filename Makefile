@@ -45,4 +45,4 @@ strip: venv  ## remove outputs from the committed notebooks
 	$(VENV)/bin/octolib strip
 
 clean:
-	rm -rf build .pytest_cache
+	rm -rf build .pytest_cache  # build/ holds setuptools' leftovers too (build/setuptools)

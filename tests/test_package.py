@@ -21,7 +21,8 @@ DISTRIBUTION = {
     "stable_baselines3": "stable-baselines3",
     "yaml": "pyyaml",
 }
-RUNTIME_ONLY = {"ipykernel"}  # declared, not imported: the kernel papermill starts
+RUNTIME_ONLY = {"ipykernel", "jupyterlab"}  # declared, not imported: the kernel papermill
+# starts; JupyterLab (the `lab` extra) to open the notebooks
 
 
 def imported_packages(folder: Path = ROOT / "octolib") -> dict[str, set[str]]:

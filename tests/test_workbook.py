@@ -370,8 +370,8 @@ def test_a_run_that_does_not_publish_leaves_the_committed_results_alone(tmp_path
     assert (out / "site" / "index.html").exists()
     assert not (tmp_path / "figures").exists()
     assert "octolib run [1/1] 01_tiny, profile `quick`: expected not known yet" in proc.stderr
-    assert "  tiny sweep: 3 chunks, running" in proc.stderr  # the kernel's line, on stderr
-    assert "  tiny sweep: done, 3/3 chunks" in proc.stderr
+    assert "  01 | tiny sweep: 3 chunks, running" in proc.stderr  # the kernel's, on stderr
+    assert "  01 | tiny sweep: done, 3/3 chunks" in proc.stderr
     assert "measured claims: 0 of 0 hold" in proc.stdout
     assert f"site: {out / 'site' / 'index.html'}" in proc.stdout
     # the time it took is what the next run announces

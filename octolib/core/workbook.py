@@ -214,6 +214,8 @@ def run(
     runs = []
     try:
         for i, nb in enumerate(notebooks, 1):
+            if follower is not None:
+                follower.prefix = f"  {nb.stem[:2]} | "  # the kernel's lines, by notebook
             if progress:
                 write_line(
                     f"octolib run [{i}/{len(notebooks)}] {nb.stem}, profile `{profile}`: "
