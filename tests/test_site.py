@@ -38,13 +38,14 @@ def crafted(tmp_path, monkeypatch):
     return figures, build
 
 
-def test_site_shows_each_notebooks_claims_beside_its_figures(crafted):
+def test_site_has_a_summary_and_a_page_per_notebook_with_its_claims_and_figures(crafted):
     figures, build = crafted
     index = site.build()
     assert index == build / "site" / "index.html"
     assert site.missing_links(index, figures) == []
     found = site.links(index)
     assert {
+        "01_first.html",
         "figures/01_line.png",
         "figures/01_more.png",
         "figures/02_line.png",
@@ -54,13 +55,63 @@ def test_site_shows_each_notebooks_claims_beside_its_figures(crafted):
         "notebooks/02_second.html",
     } <= found
     text = index.read_text()
-    assert "a &lt;b&gt; claim" in text  # the table is on the page, escaped
-    assert "profile `quick`" in text  # with its provenance
-    assert "measured claims: 0 of 1 hold" in text
-    # the 01 section holds the 01 figures and not the 02 one
+    assert "10.3389/frobt.2022.815435" in text and "10.3389/frobt.2023.1102854" in text
+    assert "Bipedal walking of underwater soft robot" in text  # the papers, with titles
+    assert "measured claims: 0 of 1 hold" in text  # the run's counts
+    assert "Profile `quick`: not the reproduction" in text  # the banner of a quick run
     first = text.split('id="01_first"')[1].split('id="02_second"')[0]
-    assert "01_line.png" in first and "02_line.png" not in first
+    assert "01_first.html" in first and "profile `quick`" in first  # with its provenance
+    page = (build / "site" / "01_first.html").read_text()
+    assert "a &lt;b&gt; claim" in page  # the table is on the notebook's page, escaped
+    assert "01_line.png" in page and "02_line.png" not in page
+    assert "<figcaption><b>01_line.png</b>" in page
     assert "hello from 01_first" in (build / "site" / "notebooks" / "01_first.html").read_text()
+
+
+def test_figures_are_captioned_from_their_titles(crafted):
+    figures, build = crafted
+    fig, ax = plt.subplots()
+    ax.set_title("Cable pull against servo pulse")
+    plots.savefig(fig, "01_titled")
+    plt.close(fig)
+    site.build()
+    page = (build / "site" / "01_first.html").read_text()
+    assert "<b>01_titled.png</b>: Cable pull against servo pulse</figcaption>" in page
+
+
+def test_executed_notebooks_render_maths_offline(crafted):
+    import nbformat
+
+    figures, build = crafted
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_markdown_cell(r"# 01 m\nthe angle $\theta = -\frac{\pi}{2}x$ here")]
+    nbformat.write(nb, build / "notebooks" / "01_first.ipynb")
+    site.build()
+    out = (build / "site" / "notebooks" / "01_first.html").read_text()
+    assert "cdnjs" not in out and '<script src="http' not in out  # no CDN script
+    assert 'class="math"' in out and "data:image/svg+xml;base64," in out
+    assert site.render_maths(r"$\notacommand{x}$").startswith("<code>")  # kept as source
+
+
+def test_staleness_shows_on_the_site_as_in_the_report(crafted, monkeypatch):
+    import time
+
+    figures, build = crafted
+    time.sleep(1.1)  # sidecars are timed to the second
+    report.Claims("02_second", profile="standard", seed=0).extend(
+        [report.row("another", 1, 1, "mm", kind="check", holds=True)]
+    ).write()
+    index = site.build()
+    reasons = report.tally(report.tables()).stale
+    assert (
+        "01_first" in reasons and "profile quick (newest table: standard)" in reasons["01_first"][0]
+    )
+    assert (
+        "stale" in index.read_text()
+        and "profile quick (newest table: standard)"
+        in (build / "site" / "01_first.html").read_text()
+    )
+    assert "not the reproduction" not in index.read_text()  # the newest table is standard
 
 
 def test_missing_links_names_an_unlinked_figure_and_a_dead_link(crafted):
@@ -97,3 +148,4 @@ def test_figures_of_a_notebook_without_table_or_executed_copy_still_show(crafted
     index = site.build()
     assert site.missing_links(index, figures) == []
     assert 'id="07_figures"' in index.read_text()
+    assert "07_orphan.png" in (index.parent / "07_figures.html").read_text()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
@@ -38,16 +39,70 @@ def use_style() -> None:
     plt.rcParams.update(STYLE)
 
 
-def savefig(fig: plt.Figure, name: str) -> Path:
-    """Save ``fig`` as ``figures/<name>.png``; ``name`` is ``NN_words`` (notebook number first)."""
+def figure_texts(fig: plt.Figure) -> dict[str, list[str]]:
+    """The words a reader sees on ``fig``: its titles (suptitle, axes titles), axis labels
+    (colour bars included), legend entries and free texts, each list without blanks."""
+    titles = [fig._suptitle.get_text()] if getattr(fig, "_suptitle", None) else []
+    labels, legends = [], []
+    for ax in fig.axes:
+        titles += [ax.get_title(loc) for loc in ("left", "center", "right")]
+        labels += [ax.get_xlabel(), ax.get_ylabel()]
+        if hasattr(ax, "get_zlabel"):
+            labels.append(ax.get_zlabel())
+        legend = ax.get_legend()
+        if legend is not None:
+            legends += [t.get_text() for t in legend.get_texts()]
+            if legend.get_title() is not None:
+                legends.append(legend.get_title().get_text())
+    for legend in getattr(fig, "legends", []):
+        legends += [t.get_text() for t in legend.get_texts()]
+    texts = [t.get_text() for ax in fig.axes for t in ax.texts]
+    texts += [t.get_text() for t in fig.texts if t is not getattr(fig, "_suptitle", None)]
+
+    def keep(items):
+        return [t.strip() for t in items if t and t.strip()]
+
+    return {
+        "titles": keep(titles),
+        "labels": keep(labels),
+        "legends": keep(legends),
+        "texts": keep(texts),
+    }
+
+
+def caption(fig: plt.Figure) -> str:
+    """A figure's caption from its own titles: the suptitle, else the panels' titles."""
+    titles = figure_texts(fig)["titles"]
+    return titles[0] if getattr(fig, "_suptitle", None) else "; ".join(dict.fromkeys(titles))
+
+
+def savefig(fig: plt.Figure, name: str, caption_text: str | None = None) -> Path:
+    """Save ``fig`` as ``figures/<name>.png``; ``name`` is ``NN_words`` (notebook number first).
+
+    The PNG carries its caption (``caption_text``, else :func:`caption`) as ``Description``
+    and the figure's words (:func:`figure_texts`, JSON) as ``Texts``: the report site
+    captions figures with the first, ``tests/test_figure_labels.py`` reads the second."""
     if not _NAME.match(name):
         raise ValueError(
             f"figure name {name!r} must look like '01_servo_pull' "
             "(two-digit notebook number, underscore, lower-case words)"
         )
     path = paths.figures_dir() / f"{name}.png"
-    fig.savefig(path)
+    metadata = {
+        "Title": name,
+        "Description": caption_text or caption(fig),
+        "Texts": json.dumps(figure_texts(fig), ensure_ascii=False),
+    }
+    fig.savefig(path, metadata=metadata)
     return path
+
+
+def png_metadata(path: Path) -> dict[str, str]:
+    """The text chunks of a PNG written by :func:`savefig` (empty for one written before)."""
+    from PIL import Image
+
+    with Image.open(path) as im:
+        return {k: v for k, v in (getattr(im, "text", None) or {}).items() if isinstance(v, str)}
 
 
 use_style()

@@ -51,18 +51,22 @@ def _one_line(note: str, width: int = 90) -> str:
     return first[: width - 1].rsplit(" ", 1)[0] + " …"
 
 
-def findings_block(figures: Path | None = None) -> str:
-    """The headline claims of ``docs/headline.csv`` as this run's claims tables have them,
-    with the run's counts. Raises ValueError naming a headline claim that no table has (its
-    text changed: update docs/headline.csv)."""
-    found = report.tables(figures)
+COLUMNS = ["nb", "claim", "paper", "ours", "unit", "kind", "verdict", "why"]
+
+
+def headline_rows(found: list, strict: bool = True) -> pd.DataFrame:
+    """The headline claims of ``docs/headline.csv`` as the tables ``found``
+    (:func:`octolib.core.report.tables`) have them, one row each (:data:`COLUMNS`). A headline
+    claim no table has raises ValueError (``strict``; its text changed: update
+    docs/headline.csv) or is left out."""
     by_stem = {c.stem: df for c, df, _ in found}
-    t = report.tally(found)
     rows = []
     for want in headline_claims().itertuples(index=False):
         df = by_stem.get(want.notebook)
         hit = df[df["claim"] == want.claim] if df is not None else None
         if hit is None or hit.empty:
+            if not strict:
+                continue
             raise ValueError(
                 f"docs/headline.csv: claim {want.claim!r} is not in the claims table of "
                 f"{want.notebook} (renamed? update docs/headline.csv)"
@@ -81,7 +85,14 @@ def findings_block(figures: Path | None = None) -> str:
                 _one_line(r["note"]),
             ]
         )
-    columns = ["nb", "claim", "paper", "ours", "unit", "kind", "verdict", "why"]
+    return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def findings_block(figures: Path | None = None) -> str:
+    """The README's findings: :func:`headline_rows` of the claims tables under ``figures``,
+    with the run's counts."""
+    found = report.tables(figures)
+    t = report.tally(found)
     ref = t.reference or {}
     commits = sorted({str(p.get("commit")) for _, _, p in found if p})
     return "\n".join(
@@ -90,7 +101,7 @@ def findings_block(figures: Path | None = None) -> str:
             f"{', '.join(commits)}), all tables in [figures/REPORT.md](figures/REPORT.md): "
             f"**{t.headline()}**; {t.others()} rows do not count as holding.",
             "",
-            report._markdown_table(pd.DataFrame(rows, columns=columns)),
+            report._markdown_table(headline_rows(found)),
         ]
     )
 
