@@ -1,5 +1,6 @@
-"""Figures of notebooks 02-03: training curves, arm trajectories in 3-D, error maps,
-architecture sweeps, DQN success and one controlled episode. Each function returns a figure."""
+"""Figures of notebooks 01-03: the servo pull, the arm in air and water, training curves, arm
+trajectories in 3-D, error maps, architecture sweeps, DQN success and one controlled episode.
+Each function returns a figure."""
 
 from __future__ import annotations
 
@@ -185,5 +186,67 @@ def threshold_curve(
         top.set_xlabel("threshold / stereo RMS marker error (k)")
     ax.set_title("Success rate against the threshold", fontsize=10, pad=8)
     ax.legend(loc="center left", bbox_to_anchor=(1.02, 0.5), fontsize=8)  # outside: covers no data
+    fig.tight_layout()
+    return fig
+
+
+# display names of the fields these figures plot (tests/test_figure_labels.py checks that
+# figures show these, never the field names)
+DISPLAY_NAMES = {
+    "x_ms": "servo pulse width x (ms)",
+    "pull_mm": "cable 1 pull (mm)",
+    "theta_deg": "turntable angle θ (deg)",
+    "tip_bend_deg": "static tip bend (deg)",
+    "tip_trace_mm": "tip displacement (mm)",
+}
+
+
+def servo_pull(x_ms: np.ndarray, pull_mm: np.ndarray, theta_deg: np.ndarray) -> plt.Figure:
+    """Notebook 01: eqs. 1-3, servo pulse to cable pull, with the turntable angle on a second
+    axis; the legend sits below the axes, clear of the title and the curves."""
+    fig, ax = plt.subplots(figsize=(5.5, 3.9))
+    (pull,) = ax.plot(x_ms, pull_mm, color=COLORS["cable1"], lw=2, label="cable pull ΔL (eqs. 1-3)")
+    ax.set_xlabel(DISPLAY_NAMES["x_ms"])
+    ax.set_ylabel("cable pull ΔL (mm)")
+    ax2 = ax.twinx()
+    (angle,) = ax2.plot(
+        x_ms, theta_deg, color=COLORS["paper"], ls="--", lw=1, label="turntable angle θ"
+    )
+    ax2.set_ylabel(DISPLAY_NAMES["theta_deg"])
+    ax2.grid(False)
+    ax.set_title("Servo pulse to cable pull (counterpart of Fig. 2)")
+    ax.legend(
+        handles=[pull, angle], loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2, fontsize=9
+    )
+    fig.tight_layout()
+    return fig
+
+
+def air_water(traces: dict[str, np.ndarray], media: pd.DataFrame, step_ms: float) -> plt.Figure:
+    """Notebook 01: the tip's step response in air and in water (``traces``: medium -> the
+    twin's ``tip_trace_mm``, columns t_s, x, y, z) and the static bend against the pull
+    (``media``: rows of medium, pull_mm, tip_bend_deg). A trace ends where the twin's
+    convergence test passed; a dotted line carries its final value to the common end of
+    the time axis, so both media span the same window."""
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.4))
+    colors = {"air": COLORS["cable2"], "water": COLORS["soft"]}
+    end_s = max(float(tr[-1, 0]) for tr in traces.values())
+    for med, tr in traces.items():
+        disp = np.linalg.norm(tr[:, 1:] - tr[0, 1:], axis=1)
+        a1.plot(tr[:, 0], disp, color=colors.get(med), label=med)
+        if tr[-1, 0] < end_s:
+            a1.plot([tr[-1, 0], end_s], [disp[-1], disp[-1]], ":", color=colors.get(med))
+            a1.plot(tr[-1, 0], disp[-1], "|", color=colors.get(med), ms=10)
+        sub = media[media["medium"] == med]
+        a2.plot(sub["pull_mm"], sub["tip_bend_deg"], "o-", color=colors.get(med), label=med)
+    a1.set_xlim(0, end_s)
+    a1.set_xlabel("time after the step (s)")
+    a1.set_ylabel(DISPLAY_NAMES["tip_trace_mm"])
+    a1.set_title(f"x1 = {step_ms:g} ms step (dotted: settled, final value)")
+    a1.legend()
+    a2.set_xlabel(DISPLAY_NAMES["pull_mm"])
+    a2.set_ylabel(DISPLAY_NAMES["tip_bend_deg"])
+    a2.set_title("static bend")
+    a2.legend()
     fig.tight_layout()
     return fig

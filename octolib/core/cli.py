@@ -249,10 +249,12 @@ def main(argv: list[str] | None = None) -> int:
         print(workbook.summary(runs))
         return 0
     if args.command == "report":
+        from octolib.core.readme import update_if_published
         from octolib.core.report import assemble_report
 
         try:
             print(assemble_report())
+            update_if_published()  # the README's generated blocks, from a standard run
         except (ValueError, OSError) as err:
             print(f"octolib report: {err}", file=sys.stderr)
             return 1

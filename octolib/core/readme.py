@@ -15,6 +15,7 @@ generates now, so the README cannot drift from the results:
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 from typing import Callable
 
@@ -195,3 +196,19 @@ def update(readme: Path | None = None, names: list[str] | None = None) -> list[s
     if text != readme.read_text(encoding="utf-8"):
         readme.write_text(text, encoding="utf-8")
     return done
+
+
+def update_if_published() -> list[str]:
+    """:func:`update` when the figures folder of this process is the checkout's own
+    ``figures/`` and its newest table is of profile ``standard`` (what ``make reproduce`` and
+    ``octolib report`` after it do); a renamed headline claim is reported on stderr, not
+    raised, so it never fails a finished run."""
+    if paths.figures_dir().resolve() != (paths.ROOT / "figures").resolve():
+        return []
+    if report.tally(report.tables()).profile != "standard":
+        return []
+    try:
+        return update()
+    except ValueError as err:
+        print(f"README's generated blocks not updated: {err}", file=sys.stderr)
+        return []

@@ -15,7 +15,6 @@ import json
 import math
 import os
 import subprocess
-import sys
 from dataclasses import asdict, dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
@@ -360,9 +359,8 @@ def assemble_report(notebooks: list[str] | None = None) -> Path:
 
     The headline counts holds among ``measured`` rows only; the other kinds are listed apart.
     Stale tables (:func:`stale_reasons`) are named at the top and marked in their section.
-    A report of another profile than ``standard`` opens with a banner that says so. When
-    these are the project's own ``figures/`` from a standard run, the README's findings
-    block is regenerated too (:func:`octolib.core.readme.update`)."""
+    A report of another profile than ``standard`` opens with a banner that says so. (The
+    README's generated blocks follow with :func:`octolib.core.readme.update_if_published`.)"""
     found = tables()
     if notebooks is not None:
         found = [t for t in found if t[0].stem in notebooks]
@@ -389,14 +387,6 @@ def assemble_report(notebooks: list[str] | None = None) -> Path:
     head += ["", "Kinds: " + "; ".join(f"`{k}`: {v}" for k, v in KINDS.items()) + ".", ""]
     out = paths.figures_dir() / "REPORT.md"
     out.write_text("\n".join(head + body) + "\n")
-    own = paths.figures_dir().resolve() == (paths.ROOT / "figures").resolve()
-    if notebooks is None and own and t.profile == "standard":
-        try:
-            from octolib.core import readme
-
-            readme.update()
-        except ValueError as err:  # a renamed headline claim must not fail a finished run
-            print(f"README findings block not updated: {err}", file=sys.stderr)
     return out
 
 

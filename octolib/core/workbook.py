@@ -241,7 +241,9 @@ def run(
             follower.close()
             os.environ.pop(LOG_ENV, None)
     assemble_report()
-    from octolib.core import site
+    from octolib.core import readme, site
+
+    readme.update_if_published()  # the README's findings, after the standard reproduction
 
     site.build()  # build/site/index.html: claims beside figures, notebooks as HTML
     return runs
