@@ -74,6 +74,8 @@ PRESENTATION = {
     "site.py",
     "progress.py",
     "profiles.py",
+    "readme.py",
+    "timings.py",
 }
 # What each system's results are computed from, besides itself and octolib.core.
 DEPENDS = {"arm": (), "biped": ("arm",), "snake": (), "all": ("arm", "biped", "snake")}

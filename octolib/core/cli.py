@@ -29,6 +29,17 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
+class _Help(argparse.HelpFormatter):
+    """Adds ``(default: X)`` to an option's help unless the help already says its default
+    or there is none to say (a flag, or None)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if "default" in text or any(action.default is v for v in (None, False, argparse.SUPPRESS)):
+            return text
+        return f"{text} (default: {action.default})"
+
+
 def _only(text: str | None) -> list[str] | None:
     return [t.strip() for t in text.split(",") if t.strip()] if text else None
 
@@ -76,8 +87,8 @@ def _check_run(args) -> list[Path]:
         figures, build = workbook.outputs(args.profile, args.publish, args.figures, args.build)
     except ValueError as err:
         raise UsageError(str(err)) from None
+    args.build = _writable_dir("--build", build)  # first: the figures default to under it
     args.figures = _writable_dir("--figures", figures)
-    args.build = _writable_dir("--build", build)
     _writable_dir(
         "data folder", Path(os.environ.get("OCTOLIB_DATA", paths.project_root() / "data"))
     )
@@ -102,7 +113,7 @@ def _check_notebooks(files: list[Path]) -> list[Path]:
 
 
 def _parser() -> _Parser:
-    parser = _Parser(prog="octolib", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="octolib", description=__doc__.splitlines()[0], formatter_class=_Help)
     parser.add_argument(
         "--root",
         type=Path,
@@ -119,7 +130,7 @@ def _parser() -> _Parser:
         description="Execute the notebooks in paper order with papermill. Only "
         "`--profile standard --publish` (what `make reproduce` runs) writes the committed "
         "figures/ and REPORT.md; every other run writes under build/<profile>/.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        formatter_class=_Help,
     )
     run.add_argument(
         "--profile",
@@ -159,7 +170,7 @@ def _parser() -> _Parser:
         "--executor",
         default="local",
         choices=["local", "ray"],
-        help="where sweeps run: local worker processes (default) or Ray tasks",
+        help="where sweeps run: local worker processes or Ray tasks",
     )
     run.add_argument(
         "--workers",
