@@ -55,7 +55,7 @@ def test_every_notebook_runs_at_quick_and_writes_claims(quick_workbook):
         assert len(df) > 0
         assert (quick_workbook["build"] / "notebooks" / f"{stem}.ipynb").exists()
     text = (quick_workbook["figures"] / "REPORT.md").read_text()
-    assert "newest run: profile `quick`" in text and "stale" not in text
+    assert "newest table: profile `quick`" in text and "stale" not in text
     for stem in ran:
         assert f"## {stem}" in text
 
@@ -373,6 +373,9 @@ def test_a_run_that_does_not_publish_leaves_the_committed_results_alone(tmp_path
     assert "  01 | tiny sweep: 3 chunks, running" in proc.stderr  # the kernel's, on stderr
     assert "  01 | tiny sweep: done, 3/3 chunks" in proc.stderr
     assert "measured claims: 0 of 0 hold" in proc.stdout
+    assert "rows that hold, by kind: measured 0 of 0, by-construction 0 of 0, check 1 of 1" in (
+        proc.stdout
+    )
     assert f"site: {out / 'site' / 'index.html'}" in proc.stdout
     # the time it took is what the next run announces
     assert "01_tiny" in (Path(os.environ["OCTOLIB_DATA"]) / "timings.json").read_text()

@@ -322,6 +322,17 @@ class Tally:
     by_kind: dict[str, int]
     stale: dict[str, list[str]]  # notebook -> reasons
     reference: dict | None  # the newest table's sidecar
+    held: dict[str, int] = field(default_factory=dict)  # kind -> rows with holds true
+
+    def by_kind_line(self) -> str:
+        """``measured 27 of 79, check 18 of 21, ...``: rows that hold, per kind."""
+        parts = []
+        for k in KINDS:
+            if k == "not-comparable":
+                parts.append(f"{k} {self.by_kind[k]} (no verdict)")
+            else:
+                parts.append(f"{k} {self.held.get(k, 0)} of {self.by_kind[k]}")
+        return ", ".join(parts)
 
     @property
     def profile(self) -> str | None:
@@ -342,16 +353,18 @@ def tally(found: list[tuple[Path, pd.DataFrame, dict | None]]) -> Tally:
     reference = newest([p for _, _, p in found])
     measured = {"true": 0, "false": 0, "n/a": 0}
     by_kind: dict[str, int] = {k: 0 for k in KINDS}
-    stale = {}
+    stale, held = {}, {}
     for csv_path, df, prov in found:
         for k, v in df.loc[df["kind"] == "measured", "holds"].value_counts().items():
             measured[k] += int(v)
         for k, v in df["kind"].value_counts().items():
             by_kind[k] += int(v)
+        for k, v in df.loc[df["holds"] == "true", "kind"].value_counts().items():
+            held[k] = held.get(k, 0) + int(v)
         reasons = stale_reasons(prov, reference)
         if reasons:
             stale[csv_path.stem] = reasons
-    return Tally(measured, by_kind, stale, reference)
+    return Tally(measured, by_kind, stale, reference, held)
 
 
 def assemble_report(notebooks: list[str] | None = None) -> Path:

@@ -261,6 +261,7 @@ def summary(runs: list[NotebookRun]) -> str:
     banner = report.profile_banner(t.profile)
     lines += [
         f"  {t.headline()}; {t.others()} rows do not count as holding",
+        f"  rows that hold, by kind: {t.by_kind_line()}",
         "  stale tables: "
         + ("; ".join(f"{k} ({', '.join(v)})" for k, v in t.stale.items()) or "none"),
         f"  report: {paths.figures_dir() / 'REPORT.md'}",
