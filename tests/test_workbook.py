@@ -351,6 +351,7 @@ def _tiny_project(root):
     nbformat.write(nb, root / "notebooks" / "01_tiny.ipynb")
 
 
+@pytest.mark.slow
 def test_a_run_that_does_not_publish_leaves_the_committed_results_alone(tmp_path):
     """Without --publish (standard only) a run writes figures, claims, REPORT.md, executed
     notebooks and the site under build/<profile>/, prints its notebooks' progress lines on

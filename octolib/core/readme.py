@@ -137,6 +137,7 @@ def envs_block() -> str:
         env = gym.make(env_id)
         try:
             rate = record.get("envs", {}).get(env_id)
+            cpu = record.get("envs_cpu", {}).get(env_id)
             rows.append(
                 [
                     f"`{env_id}`",
@@ -145,13 +146,22 @@ def envs_block() -> str:
                     str(env.spec.max_episode_steps),
                     ", ".join(env.metadata.get("render_modes", [])) or "none",
                     f"{rate:,.0f}" if rate else "not measured",
+                    f"{cpu:,.0f}" if cpu else "not measured",
                 ]
             )
         finally:
             env.close()
-    columns = ["id", "observation", "action", "max_episode_steps", "render", "steps/s"]
+    columns = [
+        "id",
+        "observation",
+        "action",
+        "max_episode_steps",
+        "render",
+        "steps per wall s",
+        "steps per CPU s",
+    ]
     where = (
-        f"steps/s: median of {record.get('repeats')} runs of {record.get('steps')} random "
+        f"steps per second: median of {record.get('repeats')} runs of {record.get('steps')} random "
         f"steps, `python {ENV_BENCHMARK.parent.parent / 'gym_envs.py'}` on "
         f"{record.get('date')} (load average {record.get('load_average')}, "
         f"{record.get('machine')})"
