@@ -327,8 +327,26 @@ def _card(sec: Section, figures: Path, tally: report.Tally) -> list[str]:
     return card + [_links(sec, page=False), "</div>"]
 
 
+def _in_notebook_order(figures: list[Path], notebook: Path | None) -> list[Path]:
+    """Figures in the order the notebook names them (``savefig(fig, "01_servo_pull")``),
+    those it does not name (saved inside a library call) after them by name."""
+    text = notebook.read_text(encoding="utf-8") if notebook and notebook.is_file() else ""
+
+    def key(p: Path) -> tuple[int, str]:
+        at = text.find(f'\\"{p.stem}\\"')  # as the notebook's JSON writes a string literal
+        return (at if at >= 0 else len(text) + 1, p.name)
+
+    return sorted(figures, key=key)
+
+
 def _copy_section(
-    stem: str, site: Path, executed: dict, tables: dict, media: list, title: str
+    stem: str,
+    site: Path,
+    executed: dict,
+    tables: dict,
+    media: list,
+    title: str,
+    source: Path | None = None,
 ) -> Section:
     """Convert and copy what one notebook's page shows into the site."""
     nb_html = None
@@ -343,7 +361,7 @@ def _copy_section(
         if side.exists():
             shutil.copy2(side, site / "claims" / side.name)
             side_json = f"claims/{side.name}"
-    mine = [p for p in media if _number(p.stem) == _number(stem)]
+    mine = _in_notebook_order([p for p in media if _number(p.stem) == _number(stem)], source)
     for p in mine:
         shutil.copy2(p, site / "figures" / p.name)
     return Section(stem, nb_html, csv, side_json, tuple(f"figures/{p.name}" for p in mine), title)
@@ -388,8 +406,9 @@ def build(build_dir: Path | None = None, figures: Path | None = None) -> Path:
     tally = report.tally(found)
     sections = []
     for stem in sorted(stems):
-        title = _title(executed.get(stem) or sources.get(_number(stem)))
-        sec = _copy_section(stem, site, executed, tables, media, title)
+        source = executed.get(stem) or sources.get(_number(stem))
+        title = _title(source)
+        sec = _copy_section(stem, site, executed, tables, media, title, source)
         (site / sec.page).write_text(_notebook_page(sec, figures, site, tally), encoding="utf-8")
         sections.append(sec)
     extra = ""
