@@ -22,6 +22,7 @@ a site fails to link (the tests use it).
 from __future__ import annotations
 
 import base64
+import functools
 import html
 import io
 import re
@@ -127,15 +128,22 @@ def render_maths(markdown: str) -> str:
     return _MATH.sub(one, markdown)
 
 
+@functools.lru_cache(maxsize=1)
+def _exporter():
+    """One nbconvert exporter for the process (loading the lab template is the slow part)."""
+    from nbconvert import HTMLExporter
+
+    return HTMLExporter(template_name="lab")
+
+
 def _notebook_html(executed: Path, out: Path) -> None:
     import nbformat
-    from nbconvert import HTMLExporter
 
     nb = nbformat.read(executed, as_version=4)
     for cell in nb.cells:
         if cell.cell_type == "markdown":
             cell.source = render_maths(cell.source)
-    body, _ = HTMLExporter(template_name="lab").from_notebook_node(nb)
+    body, _ = _exporter().from_notebook_node(nb)
     body = _MATHJAX.sub("<!-- maths rendered to SVG by octolib.core.site; no MathJax -->", body)
     body = _REMOTE.sub("<!-- network script removed: the site works offline -->", body)
     out.write_text(body, encoding="utf-8")
