@@ -33,6 +33,8 @@ CORE_PRESENTATION = frozenset(
         "media",
         "site",
         "progress",
+        "readme",
+        "timings",
         "profiles",  # the sizes reach every key through the configuration
         "robots",
         "codehash",  # what is hashed, not what computes
