@@ -10,7 +10,9 @@ from pathlib import Path
 
 import pytest
 
-import octolib  # noqa: F401  first, so MuJoCo gets the headless GL backend before any test imports it
+from octolib.core import gl
+
+gl.select_backend()  # first, so MuJoCo gets the headless GL backend before any test imports it
 
 
 @pytest.fixture(scope="session", autouse=True)
