@@ -23,6 +23,7 @@ def test_pose_lists_follow_the_profile():
     assert profiles.get("standard").arm.grid_points_per_servo ** 3 >= 1000
 
 
+@pytest.mark.slow  # over 20 s on 2 cores
 def test_small_collection_is_measured_screened_and_cached(tmp_path, monkeypatch):
     monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
     setup = ad.setup_for("quick", seed=0)

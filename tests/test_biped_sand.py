@@ -77,6 +77,7 @@ def test_fade_in_and_sphere_force():
     assert not out.any()
 
 
+@pytest.mark.slow  # over 20 s on 2 cores
 def test_standing_twin_is_carried_by_the_sand_and_deterministic():
     runs = []
     for _ in range(2):
@@ -154,6 +155,7 @@ def test_implicit_force_tends_to_the_explicit_one_as_dt_shrinks(monkeypatch):
     assert gap[3] > 0.3  # at 1 ms the ball stops in one step
 
 
+@pytest.mark.slow  # over 20 s on 2 cores
 def test_standing_twin_sinks_to_the_same_depth_at_half_the_timestep():
     depth = {}
     for dt in (1e-3, 5e-4):

@@ -112,6 +112,7 @@ def test_load_or_train_reuses_only_matching(tmp_path, monkeypatch):
     assert len(list(tmp_path.glob("forward_model-*.pt"))) == 2
 
 
+@pytest.mark.slow  # over 20 s on 2 cores
 def test_architecture_sweep_rows(tmp_path, monkeypatch):
     monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
     x, y = synthetic(60)
@@ -120,6 +121,7 @@ def test_architecture_sweep_rows(tmp_path, monkeypatch):
     assert df.loc[(df.depth == 1) & (df.width == 4), "parameters"].item() == 3 * 4 + 4 + 4 * 15 + 15
 
 
+@pytest.mark.slow  # over 20 s on 2 cores
 def test_architecture_sweep_is_the_same_in_process_and_on_two_workers(tmp_path, monkeypatch):
     from octolib.core import sweep
 

@@ -50,6 +50,7 @@ def test_registered_env_renders_and_passes_both_checkers(env_id, kwargs):
         env.close()
 
 
+@pytest.mark.slow  # over 20 s on 2 cores
 def test_readme_sb3_example_runs(tmp_path, monkeypatch):
     block = re.search(r"```python\n(import gymnasium as gym\n.*?)```", README.read_text(), re.S)
     assert block, "README shows a gym.make + SB3 example"

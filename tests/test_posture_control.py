@@ -195,6 +195,7 @@ def test_a_crafted_policy_file_runs_no_code_and_is_retrained(tmp_path, monkeypat
     np.testing.assert_allclose(q3.q_values(obs), q1.q_values(obs), rtol=1e-6)
 
 
+@pytest.mark.slow  # over 20 s on 2 cores
 def test_closed_loop_through_the_stereo_chain_reaches_a_measured_target(tmp_path, monkeypatch):
     """Greedy search and the inverse on the twin, markers measured from rendered images."""
     from octolib.arm import dataset as arm_dataset

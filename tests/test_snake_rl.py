@@ -63,6 +63,7 @@ def test_env_kwargs_are_checked():
     assert rl.SnakeSwimEnv("rigid", "R2", target_speed_m_s=0.03).reward_cfg.mu_m_s == 0.03
 
 
+@pytest.mark.slow  # over 20 s on 2 cores
 def test_ppo_runs_are_the_same_in_process_and_on_two_workers(tmp_path, monkeypatch):
     """PPO seeds as a sweep: a tiny training per (robot, reward) gives the same curves, test
     metrics and policy files whichever executor ran it; the policies are cache entries with a

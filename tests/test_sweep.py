@@ -243,6 +243,7 @@ print("finished", flush=True)
 
 
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT], ids=["kill-9", "ctrl-c"])
+@pytest.mark.slow  # over 20 s on 2 cores
 def test_killed_sweep_resumes_to_the_uninterrupted_rows(tmp_path, monkeypatch, sig):
     n, steps = 16, 300  # long enough chunks that a loaded machine still sees some finish
     gaits = snake_grid.table1_gaits(6, 7, 4).head(n)

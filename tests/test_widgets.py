@@ -30,6 +30,7 @@ def test_arm_explorer_redraws_when_a_slider_moves():
     assert ex.controls["x1"].min == 0.5 and ex.controls["x1"].max == 2.5
 
 
+@pytest.mark.slow  # over 20 s on 2 cores
 def test_snake_explorer_marks_the_gait_and_writes_a_clip(tmp_path):
     import pandas as pd
 

@@ -83,6 +83,7 @@ def test_quick_workbook_builds_the_html_site(quick_workbook):
     assert any(t.startswith("figures/") for t in found)
 
 
+@pytest.mark.slow  # over 20 s on 2 cores
 def test_failing_notebook_is_named_with_cell(tmp_path):
     nbdir = tmp_path / "notebooks"
     nbdir.mkdir()
