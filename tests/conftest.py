@@ -12,7 +12,8 @@ import pytest
 
 from octolib.core import gl
 
-gl.select_backend()  # first, so MuJoCo gets the headless GL backend before any test imports it
+# before any test module imports mujoco, which reads MUJOCO_GL once, at its first import
+gl.select_backend()
 
 
 @pytest.fixture(scope="session", autouse=True)
