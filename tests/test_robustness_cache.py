@@ -5,7 +5,10 @@ rejected."""
 from __future__ import annotations
 
 import json
+import os
 import shutil
+import subprocess
+import sys
 import zipfile
 from pathlib import Path
 
@@ -289,3 +292,234 @@ def test_items_digest_is_stable_for_any_items():
     assert sweep.items_digest(sweep.Chunk(0, 1, (1, 2))) != sweep.items_digest(
         sweep.Chunk(0, 2, (1, 2))
     )
+
+
+# ---- entries that know their key (issue 29) -------------------------------------------------
+def _cache_lines(capsys) -> list[str]:
+    err = capsys.readouterr().err.splitlines()
+    return [line for line in err if line.startswith("octolib cache:")]
+
+
+TRAINING = pd.DataFrame({"i": np.arange(149), "v": np.linspace(0, 1, 149)})
+FRESH = pd.DataFrame({"i": np.arange(16), "v": np.linspace(1, 2, 16)})
+
+
+@pytest.mark.parametrize("other", ["another name", "same name, another configuration"])
+def test_a_swapped_file_and_sidecar_pair_is_refused_and_recomputed(data, capsys, other):
+    """The 16-row fresh-target table and its sidecar put in place of the 149-row training set:
+    both are whole, but the sidecar is another entry's."""
+    compute, calls = _counting(lambda: TRAINING.copy())
+    cache.frame("posture_training", {"n": 149}, compute)
+    name, config = (
+        ("fresh_targets", {"n": 149})
+        if other == "another name"
+        else (
+            "posture_training",
+            {"n": 16},
+        )
+    )
+    cache.frame(name, config, lambda: FRESH.copy())
+    mine, theirs = (
+        cache.entry("posture_training", {"n": 149}, "parquet"),
+        cache.entry(name, config, "parquet"),
+    )
+    shutil.copy(theirs.path, mine.path)
+    shutil.copy(theirs.sidecar, mine.sidecar)
+    capsys.readouterr()
+    again = cache.frame("posture_training", {"n": 149}, compute)
+    pd.testing.assert_frame_equal(again, TRAINING)
+    assert len(calls) == 2
+    (line,) = _cache_lines(capsys)
+    assert f"its sidecar is entry {theirs.path.stem}.parquet's, not this one's" in line
+    assert line.endswith("recomputing it")
+    pd.testing.assert_frame_equal(cache.frame("posture_training", {"n": 149}, compute), TRAINING)
+    assert len(calls) == 2  # healed
+
+
+def test_a_sidecar_whose_configuration_was_edited_is_refused(data, capsys):
+    cache.frame("t", {"k": 1}, lambda: TABLE)
+    e = cache.entry("t", {"k": 1}, "parquet")
+    meta = json.loads(e.sidecar.read_text())
+    meta["config"] = {"k": 2}
+    e.sidecar.write_text(json.dumps(meta))
+    compute, calls = _counting(lambda: TABLE.copy())
+    cache.frame("t", {"k": 1}, compute)
+    assert len(calls) == 1
+    assert "configuration or code version is not this entry's" in _cache_lines(capsys)[0]
+
+
+def test_another_entrys_file_under_this_entrys_sidecar_is_refused(data, capsys):
+    cache.frame("t", {"k": 1}, lambda: TABLE)
+    cache.frame("t", {"k": 2}, lambda: TABLE.head(999))
+    a, b = cache.entry("t", {"k": 1}, "parquet"), cache.entry("t", {"k": 2}, "parquet")
+    shutil.copy(b.path, a.path)  # the sidecar stays a's
+    compute, calls = _counting(lambda: TABLE.copy())
+    assert len(cache.frame("t", {"k": 1}, compute)) == 1000 and len(calls) == 1
+    (line,) = _cache_lines(capsys)
+    assert "the sidecar says" in line
+
+
+def test_what_the_checks_do_not_guarantee_crafted_content_with_a_consistent_sidecar(
+    data, tmp_path, capsys
+):
+    """Documented limit: the checks catch damage and mix-ups, they do not authenticate. A
+    whole, readable table written into data/ with a sidecar recomputed to fit (name, key,
+    configuration, sha256, rows) is used. What does hold: a crafted pickle with a consistent
+    sidecar still runs no code (the reader refuses it) and is recomputed."""
+    cache.frame("t", {"k": 1}, lambda: TABLE)
+    e = cache.entry("t", {"k": 1}, "parquet")
+    crafted = TABLE.assign(b=-1.0)
+    crafted.to_parquet(e.path, index=False)
+    meta = json.loads(e.sidecar.read_text())
+    meta.update(cache.describe_file(e.path))
+    e.sidecar.write_text(json.dumps(meta))
+    pd.testing.assert_frame_equal(cache.frame("t", {"k": 1}, lambda: TABLE), crafted)
+    assert _cache_lines(capsys) == []
+
+    import pickle
+
+    import torch
+
+    marker = tmp_path / "code_ran"
+
+    class Evil:
+        def __reduce__(self):
+            return (Path.touch, (marker,))
+
+    m = cache.entry("model", {"k": 1}, "pt")
+    m.commit(lambda p: torch.save({"w": torch.ones(3)}, p))
+    m.path.write_bytes(pickle.dumps(Evil()))
+    meta = json.loads(m.sidecar.read_text())
+    meta.update(cache.describe_file(m.path))
+    m.sidecar.write_text(json.dumps(meta))
+    assert m.load(lambda p: torch.load(p, weights_only=True)) is None
+    assert not marker.exists()
+    (line,) = _cache_lines(capsys)
+    assert "cannot be read (UnpicklingError" in line
+
+
+def _fifo(p: Path) -> None:
+    os.mkfifo(p)
+
+
+@pytest.mark.parametrize("what", ["directory", "link", "dangling link", "fifo"])
+@pytest.mark.parametrize("where", ["path", "sidecar"])
+def test_a_directory_link_or_special_file_in_place_of_an_entry_is_moved_aside(
+    data, capsys, what, where
+):
+    """posture_closed_loop.parquet as a folder once made notebook 03 fail on every run."""
+    compute, calls = _counting(lambda: TABLE.copy())
+    e = cache.entry("posture_closed_loop", {"k": 1}, "parquet")
+    if where == "sidecar":
+        cache.frame("posture_closed_loop", {"k": 1}, compute)
+        e.sidecar.unlink()
+    data.mkdir(parents=True, exist_ok=True)
+    target = getattr(e, where)
+    target.unlink(missing_ok=True)
+    if what == "directory":
+        target.mkdir()
+        (target / "inside.txt").write_text("kept")
+    elif what == "link":
+        other = data / "elsewhere.parquet"
+        TABLE.to_parquet(other, index=False)
+        target.symlink_to(other)
+    elif what == "dangling link":
+        target.symlink_to(data / "nothing-here")
+    else:
+        _fifo(target)
+    capsys.readouterr()
+    out = cache.frame("posture_closed_loop", {"k": 1}, compute)  # never hangs on the FIFO
+    pd.testing.assert_frame_equal(out, TABLE)
+    (line,) = _cache_lines(capsys)
+    kind = {"directory": "a directory", "fifo": "a special file"}.get(what, "a symbolic link")
+    assert f"{target.name} is {kind}" in line
+    assert "moved aside to" in line and line.endswith("recomputing it")
+    assert e.path.is_file() and e.sidecar.is_file() and not e.path.is_symlink()
+    moved = list((data / ".aside").iterdir())
+    assert len(moved) == 1 and moved[0].name.startswith(target.name)
+    if what == "directory":
+        assert (moved[0] / "inside.txt").read_text() == "kept"  # moved, not deleted
+    n = len(calls)
+    pd.testing.assert_frame_equal(cache.frame("posture_closed_loop", {"k": 1}, compute), TABLE)
+    assert len(calls) == n and _cache_lines(capsys) == []
+
+
+def test_commit_over_a_directory_moves_it_aside(data, capsys):
+    e = cache.entry("m", {"k": 1}, "pt")
+    e.path.parent.mkdir(parents=True, exist_ok=True)
+    e.path.mkdir()
+    e.commit(lambda p: p.write_bytes(b"x" * 10))
+    assert e.path.read_bytes() == b"x" * 10 and e.check() is None
+    assert "moved aside to" in _cache_lines(capsys)[0]
+
+
+# ---- temporaries ---------------------------------------------------------------------------
+def _dead_pid() -> int:
+    p = subprocess.Popen([sys.executable, "-c", "pass"])
+    p.wait()
+    return p.pid
+
+
+def test_temporaries_have_unique_names_and_stale_ones_are_cleaned(tmp_path):
+    names = {cache.temporary_name(tmp_path / "x.parquet") for _ in range(100)}
+    assert len(names) == 100
+    assert all(n.name.startswith(".x.parquet.") and n.name.endswith(".tmp") for n in names)
+    host = cache._host()
+    dead, alive = _dead_pid(), os.getpid()
+    stale = tmp_path / f".a.parquet.{host}.{dead}.0123abcd.tmp"
+    old_style = tmp_path / f"b.parquet.tmp{dead}"
+    running = tmp_path / f".c.parquet.{host}.{alive}.0123abcd.tmp"
+    remote_young = tmp_path / f".d.parquet.otherhost.{dead}.0123abcd.tmp"
+    remote_old = tmp_path / f".e.parquet.otherhost.{dead}.0123abcd.tmp"
+    entry = tmp_path / "f.parquet"
+    for f in (stale, old_style, running, remote_young, remote_old, entry):
+        f.write_bytes(b"x")
+    week = 7 * 24 * 3600
+    os.utime(remote_old, (os.path.getmtime(remote_old) - week,) * 2)
+    assert set(cache.clean_temporaries(tmp_path)) == {stale, old_style, remote_old}
+    assert {p.name for p in tmp_path.iterdir()} == {running.name, remote_young.name, entry.name}
+
+
+def test_a_stale_temporary_in_the_data_folder_is_cleaned_when_a_process_starts(tmp_path):
+    """Another process (a fresh interpreter) removes a temporary whose writer died."""
+    folder = tmp_path / "data"
+    folder.mkdir()
+    stale = folder / f".t-0123.parquet.{cache._host()}.{_dead_pid()}.0123abcd.tmp"
+    stale.write_bytes(b"half a table")
+    code = (
+        "import pandas as pd\nfrom octolib.core import cache\n"
+        "cache.frame('t', {'k': 1}, lambda: pd.DataFrame({'a': [1]}))\n"
+    )
+    env = {**os.environ, "OCTOLIB_DATA": str(folder)}
+    subprocess.run([sys.executable, "-c", code], env=env, check=True, timeout=120)
+    assert not stale.exists()
+
+
+def test_a_planted_ppo_incoming_file_never_replaces_a_cached_policy(data, capsys):
+    """A file dropped into data/ under the name a worker's policy arrives by is reported and
+    removed; the cached policy stays. The policy the training's rows name is committed."""
+    from octolib.snake import rl
+    from octolib.snake import twin as snake
+
+    run, shared = ("soft", "R1", 0), (snake.SnakeParams(), 64, 16, 16)
+    good = b"the policy of this training"
+    rows = pd.DataFrame({"robot": ["soft"], "reward": ["R1"], "seed": [0]}).assign(
+        model_sha256=__import__("hashlib").sha256(good).hexdigest()
+    )
+    incoming = data / f"{rl.model_file_stem(run, shared)}.incoming"
+    e = rl.model_entry(run, shared)
+    data.mkdir(parents=True, exist_ok=True)
+    incoming.write_bytes(good)
+    rl._commit_models([run], shared, rows)
+    assert e.path.read_bytes() == good and e.check() is None and not incoming.exists()
+    assert _cache_lines(capsys) == []
+    incoming.write_bytes(b"a planted policy")  # with the cached table and policy in place
+    rl._commit_models([run], shared, rows)
+    assert e.path.read_bytes() == good and not incoming.exists()
+    (line,) = _cache_lines(capsys)
+    assert incoming.name in line and "not the policy this training returned" in line
+    assert line.endswith("removed, not used")
+    e.path.unlink()  # even where the policy is missing, a planted file does not fill it in
+    incoming.write_bytes(b"a planted policy")
+    rl._commit_models([run], shared, rows)
+    assert not e.path.exists() and not incoming.exists()

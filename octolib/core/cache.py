@@ -9,13 +9,30 @@ that only present results (:data:`PRESENTATION`). A result is therefore never re
 code behind it changed. :func:`used_keys` lists the entries this process read or wrote, for
 the claims tables' provenance.
 
-Durability and healing: files are written to a temporary name, fsynced, renamed and their
-folder fsynced (:func:`write_atomic`), so a crash never leaves a half-written result behind.
-The sidecar records the file's sha256, size and row count (rows of a table, shapes of
-arrays). :meth:`Entry.exists` checks the sha256 before anything reads the file, and
-:func:`frame`/:func:`arrays` check the rows/shapes after reading: a damaged, truncated or
-unreadable entry (or a sidecar that is not JSON) is reported in one line on stderr (which
-entry, what is wrong), removed and recomputed; it is never returned and never fatal.
+Durability and healing: files are written to a temporary name of their own (host, process
+and a random token: :func:`temporary_name`), fsynced, renamed by the process that wrote them
+and their folder fsynced (:func:`write_atomic`), so a crash never leaves a half-written
+result behind; temporaries whose writer is gone are removed when a process first locks an
+entry of the folder (:func:`clean_temporaries`). The sidecar records the entry's name, key,
+kind (extension), configuration and code version, and the file's sha256, size and row count
+(rows of a table, shapes of arrays). :meth:`Entry.check` runs before anything reads the
+file: a sidecar of another entry (a swapped or copied pair), a file whose size or sha256 is
+not the sidecar's, and a directory, link or special file in place of the file or its sidecar
+(moved aside to ``data/.aside/``) are refused; :func:`frame`/:func:`arrays` check the
+rows/shapes after reading. A refused entry is reported in one line on stderr (which entry,
+what is wrong), removed and recomputed; it is never returned and never fatal.
+
+What this guarantees: integrity against damage (truncation, bit rot, a crash mid-write) and
+mix-ups (files copied, renamed or swapped between entries, stale temporaries). It does not
+authenticate: someone who can write ``data/`` can craft a file with a consistent sidecar,
+and it is then used. The readers never run code from a cached file (``torch.load(
+weights_only=True)``, ``np.load(allow_pickle=False)``, parquet), so such a file can give
+wrong numbers but cannot run anything.
+
+Concurrency: every entry has a lock (:meth:`Entry.lock`, a ``filelock`` file in
+``data/.locks/``) held while it is checked, read, computed and written, so two processes on
+one data folder never see each other's half-made entries: the second waits (saying so in one
+line) and then reads what the first computed.
 """
 
 from __future__ import annotations
@@ -23,11 +40,14 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
+import stat
 import sys
+from contextlib import contextmanager
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
 import numpy as np
 import pandas as pd
@@ -83,9 +103,10 @@ _used: dict[str, str] = {}
 _healed: list[str] = []  # one line per damaged entry found by this process (for tests)
 
 
-def report_damage(what: str, problem: str) -> None:
-    """One line on stderr: which cached file is damaged and what is wrong; it is recomputed."""
-    line = f"octolib cache: {what}: {problem}; recomputing it"
+def report_damage(what: str, problem: str, then: str = "recomputing it") -> None:
+    """One line on stderr: which cached file is damaged, what is wrong and what happens now
+    (by default: it is recomputed)."""
+    line = f"octolib cache: {what}: {problem}; {then}"
     _healed.append(line)
     print(line, file=sys.stderr, flush=True)
 
@@ -112,11 +133,78 @@ def fsync_dir(folder: Path) -> None:
         os.close(fd)
 
 
-def write_atomic(path: Path, write: Callable[[Path], None]) -> Path:
-    """``write(tmp)`` to a temporary name beside ``path``, fsync it, rename it to ``path`` and
-    fsync the folder: after a crash ``path`` is either the old file or the complete new one."""
+def _host() -> str:
+    import socket
+
+    return re.sub(r"[^A-Za-z0-9-]", "-", socket.gethostname()) or "host"
+
+
+# .<target name>.<host>.<pid>.<token>.tmp, and the pre-issue-29 <target name>.tmp<pid>
+_TEMPORARY = re.compile(
+    r"^\.(?P<target>.+)\.(?P<host>[A-Za-z0-9-]+)\.(?P<pid>\d+)\.[0-9a-f]{8}\.tmp$"
+)
+_OLD_TEMPORARY = re.compile(r"^(?P<target>.+)\.tmp(?P<pid>\d+)$")
+STALE_ELSEWHERE_S = 24 * 3600  # a temporary of another host's process is stale after a day
+
+
+def temporary_name(path: Path) -> Path:
+    """A name beside ``path`` that no other process (nor thread) uses: host, pid and a random
+    token; only the process that made it writes it and renames it to ``path``."""
+    import secrets
+
     path = Path(path)
-    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
+    return path.with_name(f".{path.name}.{_host()}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+
+
+def _pid_alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # alive, another user's
+        return True
+    return True
+
+
+def clean_temporaries(folder: Path) -> list[Path]:
+    """Remove the temporaries in ``folder`` whose writer is gone (a process of this host that
+    no longer runs, or one of another host older than :data:`STALE_ELSEWHERE_S`); returns
+    them. A temporary of a running writer is left alone."""
+    removed: list[Path] = []
+    try:
+        names = os.listdir(folder)
+    except OSError:
+        return removed
+    import time
+
+    for name in names:
+        m = _TEMPORARY.match(name)
+        old = None if m else _OLD_TEMPORARY.match(name)
+        if not (m or old):
+            continue
+        f = Path(folder) / name
+        try:
+            st = f.lstat()
+        except OSError:
+            continue
+        if m and m["host"] != _host():
+            stale = time.time() - st.st_mtime > STALE_ELSEWHERE_S
+        else:
+            stale = not _pid_alive(int((m or old)["pid"]))
+        if stale and not stat.S_ISDIR(st.st_mode):
+            f.unlink(missing_ok=True)
+            removed.append(f)
+    return removed
+
+
+def write_atomic(path: Path, write: Callable[[Path], None]) -> Path:
+    """``write(tmp)`` to a :func:`temporary_name` beside ``path``, fsync it, rename it to
+    ``path`` and fsync the folder: after a crash ``path`` is either the old file or the
+    complete new one."""
+    path = Path(path)
+    tmp = temporary_name(path)
     try:
         write(tmp)
         with open(tmp, "rb+") as f:
@@ -127,6 +215,95 @@ def write_atomic(path: Path, write: Callable[[Path], None]) -> Path:
         raise
     fsync_dir(path.parent)
     return path
+
+
+class CacheError(OSError):
+    """An entry that can be neither used nor moved out of the way (one line)."""
+
+
+def odd_file(path: Path) -> str | None:
+    """What ``path`` is when it exists but is not a regular file (a directory, a symbolic
+    link, a FIFO, a socket, a device), else None."""
+    try:
+        mode = os.lstat(path).st_mode
+    except FileNotFoundError:
+        return None
+    if stat.S_ISREG(mode):
+        return None
+    if stat.S_ISLNK(mode):
+        return "a symbolic link"
+    if stat.S_ISDIR(mode):
+        return "a directory"
+    return "a special file (FIFO, socket or device)"
+
+
+def move_aside(path: Path) -> Path:
+    """Move ``path`` (whatever it is) into ``data/.aside/`` of its folder, under a name of
+    its own; returns where it went. :class:`CacheError` when it cannot be moved."""
+    from datetime import datetime as _dt
+
+    path = Path(path)
+    aside = path.parent / ".aside"
+    stamp = _dt.now(timezone.utc).strftime("%Y%m%dT%H%M%S")
+    target = aside / f"{path.name}.{stamp}.{os.getpid()}.{os.urandom(2).hex()}"
+    try:
+        if os.path.lexists(aside) and (aside.is_symlink() or not aside.is_dir()):
+            raise FileExistsError(f"{aside} is not a folder")
+        aside.mkdir(exist_ok=True)
+        os.rename(path, target)
+    except OSError as err:
+        raise CacheError(
+            f"octolib cache: {path} is {odd_file(path) or 'in the way'} and cannot be moved "
+            f"aside ({type(err).__name__}: {err}); remove it by hand"
+        ) from None
+    return target
+
+
+_locks: dict[str, Any] = {}
+_cleaned: set[str] = set()
+
+
+@contextmanager
+def locked(lock_file: Path, what: str) -> Iterator[None]:
+    """Hold the inter-process lock ``lock_file`` (``filelock``; re-entrant in this thread)
+    while the block runs. When another process holds it, one line on stderr says so and
+    this one waits. A folder where no lock can be made (read-only) is used unlocked."""
+    import filelock
+
+    lock_file = Path(lock_file)
+    folder = lock_file.parent
+    try:
+        if os.path.lexists(folder) and not folder.is_dir():
+            move_aside(folder)
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        yield
+        return
+    data = str(folder.parent)
+    if data not in _cleaned:  # the first lock of a data folder in this process
+        _cleaned.add(data)
+        clean_temporaries(folder.parent)
+    lock = _locks.get(str(lock_file))
+    if lock is None:
+        lock = _locks[str(lock_file)] = filelock.FileLock(lock_file)
+    try:
+        try:
+            lock.acquire(timeout=0)
+        except filelock.Timeout:
+            print(
+                f"octolib cache: {what} is being made by another process; waiting for it "
+                f"(lock {lock_file})",
+                file=sys.stderr,
+                flush=True,
+            )
+            lock.acquire()
+    except OSError:  # a folder where no lock file can be made
+        yield
+        return
+    try:
+        yield
+    finally:
+        lock.release()
 
 
 def describe_file(path: Path) -> dict:
@@ -218,21 +395,37 @@ class Entry:
     def sidecar(self) -> Path:
         return self.path.with_suffix(".json")
 
+    def lock(self):
+        """The inter-process lock of this entry (:func:`locked`): held while it is checked,
+        read, computed (:func:`frame`, :func:`arrays`) and written."""
+        return locked(paths.data_dir() / ".locks" / f"{self.path.stem}.lock", self.label)
+
+    @property
+    def label(self) -> str:
+        return f"{self.name} ({self.path.name})"
+
     def exists(self) -> bool:
-        """True when the file and its sidecar are on disk and the file's sha256 and size are
-        the sidecar's; a damaged entry is reported (:func:`report_damage`), removed, and
-        False returned, so the caller recomputes it."""
-        if not (self.path.exists() or self.sidecar.exists()):
-            return False
-        problem = self.check()
-        if problem is not None:
-            self.discard(problem)
-            return False
-        self.mark_used()
-        return True
+        """True when the file and its sidecar are on disk, the sidecar is this entry's and
+        the file's sha256 and size are the sidecar's (:meth:`check`); a refused entry is
+        reported (:func:`report_damage`), removed or moved aside, and False returned, so
+        the caller recomputes it."""
+        with self.lock():
+            if not (os.path.lexists(self.path) or os.path.lexists(self.sidecar)):
+                return False
+            problem = self.check()
+            if problem is not None:
+                self.discard(problem)
+                return False
+            self.mark_used()
+            return True
 
     def check(self) -> str | None:
-        """None when the entry is whole, else what is wrong with it (one phrase)."""
+        """None when the entry is whole and its sidecar is its own, else what is wrong with
+        it (one phrase). Never opens anything but regular files."""
+        for what, p in (("the file", self.path), ("the sidecar", self.sidecar)):
+            odd = odd_file(p)
+            if odd is not None:
+                return f"{what} {p.name} is {odd}, not a cache file"
         if not self.path.exists():
             return "the sidecar has no data file"
         if not self.sidecar.exists():
@@ -242,6 +435,9 @@ class Entry:
             want_sha, want_bytes = meta["sha256"], int(meta["bytes"])
         except (OSError, ValueError, KeyError, TypeError) as err:
             return f"sidecar unreadable or without a checksum ({type(err).__name__})"
+        foreign = self._foreign(meta)
+        if foreign is not None:
+            return foreign
         try:
             size = self.path.stat().st_size
             if size != want_bytes:
@@ -253,28 +449,58 @@ class Entry:
             return f"sha256 {sha[:12]}, the sidecar says {str(want_sha)[:12]}"
         return None
 
+    def _foreign(self, meta: dict) -> str | None:
+        """What says that the sidecar ``meta`` is not this entry's (None when it is)."""
+        owner = (meta.get("name"), meta.get("hash"), meta.get("kind"))
+        if owner != (self.name, self.key, self.ext):
+            return (
+                f"its sidecar is entry {owner[0]}-{owner[1]}.{owner[2]}'s, not this one's "
+                "(a swapped or copied file and sidecar)"
+            )
+        same_config = json.dumps(meta.get("config"), sort_keys=True) == json.dumps(
+            _jsonable(self.config), sort_keys=True
+        )  # as JSON text, so that a NaN in a configuration equals itself
+        if not same_config or meta.get("code_version") != code_version(self.system):
+            return "its sidecar's configuration or code version is not this entry's"
+        return None
+
     def discard(self, problem: str) -> None:
-        """Report ``problem`` and remove the entry's files, so it is recomputed."""
-        report_damage(f"{self.name} ({self.path.name})", problem)
+        """Report ``problem`` and remove the entry's files (a directory, link or special file
+        is moved aside to ``data/.aside/``, never deleted), so it is recomputed."""
+        moved = self._clear()
+        if moved:
+            problem += "; moved aside to " + ", ".join(str(m) for m in moved)
+        report_damage(self.label, problem)
+
+    def _clear(self) -> list[Path]:
+        """Remove the file and sidecar; move aside what is not a regular file."""
+        moved = []
         for p in (self.path, self.sidecar):
-            p.unlink(missing_ok=True)
+            if odd_file(p) is not None:
+                moved.append(move_aside(p))
+            else:
+                p.unlink(missing_ok=True)
+        return moved
 
     def load(
         self, read: Callable[[Path], Any], check: Callable[[Any, dict], str | None] | None = None
     ) -> Any | None:
         """``read(path)`` of a whole entry, or None (the entry is then recomputed) when it is
-        missing, damaged, cannot be read, or ``check(value, sidecar)`` names a problem."""
-        if not self.exists():
-            return None
-        try:
-            value = read(self.path)
-            problem = check(value, self.provenance()) if check else None
-        except Exception as err:  # unreadable despite its checksum
-            problem = f"cannot be read ({type(err).__name__}: {str(err).splitlines()[0][:120]})"
-        if problem is not None:
-            self.discard(problem)
-            return None
-        return value
+        missing, refused by :meth:`check`, cannot be read, or ``check(value, sidecar)`` names a
+        problem."""
+        with self.lock():
+            if not self.exists():
+                return None
+            try:
+                value = read(self.path)
+                problem = check(value, self.provenance()) if check else None
+            except Exception as err:  # unreadable despite its checksum
+                first = (str(err).splitlines() or [""])[0][:120]
+                problem = f"cannot be read ({type(err).__name__}: {first})"
+            if problem is not None:
+                self.discard(problem)
+                return None
+            return value
 
     def mark_used(self) -> None:
         _used[self.path.stem] = code_version(self.system)
@@ -283,16 +509,24 @@ class Entry:
         return json.loads(self.sidecar.read_text())
 
     def commit(self, write: Callable[[Path], None], extra: dict | None = None) -> Path:
-        """Write the result with ``write(tmp_path)``, then the sidecar, both atomically."""
+        """Write the result with ``write(tmp_path)``, then the sidecar, both atomically, under
+        the entry's lock."""
+        with self.lock():
+            return self._commit(write, extra)
+
+    def _commit(self, write: Callable[[Path], None], extra: dict | None) -> Path:
         import octolib
         from octolib.core.provenance import git_state, versions
 
+        if odd_file(self.path) or odd_file(self.sidecar):
+            self.discard("a directory, link or special file was in its place")
         self.sidecar.unlink(missing_ok=True)  # a data file without its sidecar is not whole
         write_atomic(self.path, write)
         commit, dirty = git_state()
         meta = {
             "name": self.name,
             "hash": self.key,
+            "kind": self.ext,
             "config": _jsonable(self.config),
             "system": self.system,
             "code_version": code_version(self.system),
@@ -304,6 +538,7 @@ class Entry:
             **(_jsonable(extra) if extra else {}),
             **describe_file(self.path),
         }
+        meta.update(name=self.name, hash=self.key, kind=self.ext)  # whatever ``extra`` says
         text = json.dumps(meta, indent=2) + "\n"
         write_atomic(self.sidecar, lambda p: p.write_text(text))
         self.mark_used()
@@ -326,14 +561,17 @@ def frame(
     """A DataFrame from ``data/`` if this configuration was computed before by the same code,
     else computed now."""
     e = entry(name, config, "parquet", system or calling_system())
-    cached = e.load(pd.read_parquet, rows_match)
-    if cached is not None:
-        return cached
-    df = compute()
-    if not isinstance(df, pd.DataFrame):
-        raise TypeError(f"compute for {name!r} returned {type(df).__name__}, expected a DataFrame")
-    e.commit(lambda p: df.to_parquet(p, index=False))
-    return df
+    with e.lock():  # another process computing it: wait, then read its result
+        cached = e.load(pd.read_parquet, rows_match)
+        if cached is not None:
+            return cached
+        df = compute()
+        if not isinstance(df, pd.DataFrame):
+            raise TypeError(
+                f"compute for {name!r} returned {type(df).__name__}, expected a DataFrame"
+            )
+        e.commit(lambda p: df.to_parquet(p, index=False))
+        return df
 
 
 def arrays(
@@ -341,17 +579,18 @@ def arrays(
 ) -> dict[str, np.ndarray]:
     """A dict of numpy arrays (``.npz``) from ``data/``, or computed now and stored."""
     e = entry(name, config, "npz", system or calling_system())
-    cached = e.load(_read_npz, _shapes_match)
-    if cached is not None:
-        return cached
-    out = compute()
+    with e.lock():
+        cached = e.load(_read_npz, _shapes_match)
+        if cached is not None:
+            return cached
+        out = compute()
 
-    def write(p: Path) -> None:
-        with open(p, "wb") as f:
-            np.savez(f, **out)
+        def write(p: Path) -> None:
+            with open(p, "wb") as f:
+                np.savez(f, **out)
 
-    e.commit(write)
-    return out
+        e.commit(write)
+        return out
 
 
 def rows_match(df: pd.DataFrame, meta: dict) -> str | None:

@@ -378,6 +378,7 @@ def train(
 def _ppo_chunk(chunk: sweep.Chunk, shared: tuple, threads: int) -> sweep.Part:
     """One PPO training (items: a single (robot, reward kind, seed)); the model comes back
     as a file for ``data/`` so that it lands on the driver's disk, not a worker's."""
+    import hashlib
     import tempfile
 
     params, timesteps, episode_steps, test_steps = shared
@@ -395,6 +396,9 @@ def _ppo_chunk(chunk: sweep.Chunk, shared: tuple, threads: int) -> sweep.Part:
             model_path=path,
         )
         model = path.read_bytes()
+    # the table (checked by its own sidecar) names the policy it came with, so that only
+    # these bytes are ever committed as this training's policy (_commit_models)
+    df["model_sha256"] = hashlib.sha256(model).hexdigest()
     return sweep.Part(df, {f"{model_file_stem(chunk.items[0], shared)}.incoming": model})
 
 
@@ -426,20 +430,43 @@ def model_file_stem(run: tuple, shared: tuple) -> str:
     return f"snake_ppo_incoming-{cache.config_hash(model_config(run, shared))}"
 
 
-def _commit_models(runs: list[tuple], shared: tuple) -> None:
-    """Move the policies the workers returned into their cache entries (with sidecars)."""
+def _commit_models(runs: list[tuple], shared: tuple, results: pd.DataFrame) -> None:
+    """Move the policies the workers returned into their cache entries (with sidecars). An
+    ``.incoming`` file is committed only when its sha256 is the one its training's rows
+    record (``model_sha256``) and the entry is not already whole; any other is reported in
+    one line and removed, never used."""
+    import hashlib
+
     from octolib.core import paths
 
     for run in runs:
         raw = paths.data_dir() / f"{model_file_stem(run, shared)}.incoming"
         e = model_entry(run, shared)
-        if raw.exists():
+        with e.lock():
+            if cache.odd_file(raw) is not None:
+                odd = cache.odd_file(raw)
+                cache.report_damage(raw.name, f"is {odd}", f"moved to {cache.move_aside(raw)}")
+                continue
+            if not raw.exists():
+                continue
+            mine = results[
+                (results.robot == run[0]) & (results.reward == run[1]) & (results.seed == run[2])
+            ]
+            want = set(mine["model_sha256"]) if "model_sha256" in mine else set()
             data = raw.read_bytes()
-            e.commit(
-                lambda p: p.write_bytes(data),
-                extra={"robot": run[0], "reward": run[1], "seed": run[2]},
-            )
-            raw.unlink()
+            if hashlib.sha256(data).hexdigest() not in want:
+                cache.report_damage(
+                    raw.name,
+                    "not the policy this training returned (its sha256 is not the one its "
+                    "rows record)",
+                    "removed, not used",
+                )
+            elif not e.exists():
+                e.commit(
+                    lambda p, d=data: p.write_bytes(d),
+                    extra={"robot": run[0], "reward": run[1], "seed": run[2]},
+                )
+            raw.unlink(missing_ok=True)
 
 
 def saved_policy(run: tuple, sizes, params: snake.SnakeParams = snake.SnakeParams()):
@@ -485,5 +512,5 @@ def ppo_results(
         desc=f"PPO trainings ({len(runs)})",
     )
     out = sweep.run(sw, executor, progress=progress).drop(columns="chunk")
-    _commit_models(runs, shared)
-    return out
+    _commit_models(runs, shared, out)
+    return out.drop(columns="model_sha256")
