@@ -11,9 +11,11 @@ import textwrap
 import time
 from pathlib import Path
 
+import numpy as np
+import pandas as pd
 import pytest
 
-from octolib.core import sweep
+from octolib.core import cache, sweep
 
 _DRIVER = """
 import os, sys, time
@@ -216,3 +218,78 @@ def test_loopback_addresses_are_recognised():
     assert sweep._on_loopback("[::1]:6379") and sweep._on_loopback("ray://127.0.0.1:10001")
     assert not sweep._on_loopback("10.0.0.5:6379") and not sweep._on_loopback("head:6379")
     assert not sweep._on_loopback("auto")
+
+
+_TWO_DRIVERS = """
+import hashlib, os, sys, time
+from pathlib import Path
+import pandas as pd
+from octolib.core import cache, sweep
+
+def toy(chunk, shared, threads):
+    Path(shared, f"ran-{chunk.seed}-{chunk.index}-{os.getpid()}").touch()
+    time.sleep(0.03)
+    return pd.DataFrame({"x": list(chunk.items), "x2": [x * x for x in chunk.items]})
+
+def slow_table(r):
+    Path(sys.argv[1], f"table-{r}-{os.getpid()}").touch()
+    time.sleep(0.1)
+    return pd.DataFrame({"a": range(50)})
+
+if __name__ == "__main__":
+    marks, rounds = Path(sys.argv[1]), int(sys.argv[2])
+    for r in range(rounds):
+        (marks / f"ready-{r}-{os.getpid()}").touch()   # start each round together
+        while len(list(marks.glob(f"ready-{r}-*"))) < 2:
+            time.sleep(0.005)
+        os.environ["OCTOLIB_DATA"] = str(marks.parent / f"data{r}")
+        sw = sweep.Sweep("toy", {"n": 24}, sweep.chunked(range(24), 4, seed=r), toy, str(marks))
+        table = sweep.run(sw, sweep.LocalExecutor(1), progress=False)
+        other = cache.frame("shared_table", {"r": r}, lambda: slow_table(r))
+        digest = hashlib.sha256(table.to_csv().encode() + other.to_csv().encode()).hexdigest()
+        print(r, digest, flush=True)
+"""
+
+
+def test_two_drivers_on_one_data_folder_both_finish_with_the_same_tables(tmp_path):
+    """Two driver processes run the same toy sweep and cached table on one data folder at
+    the same moment, ten times: both finish every time, with the same tables, each chunk and
+    the table computed once (the second run waits on the lock, then reads), and no parts
+    folder or temporary is left."""
+    rounds = 10
+    script = tmp_path / "driver.py"
+    script.write_text(_TWO_DRIVERS)
+    marks = tmp_path / "marks"
+    marks.mkdir()
+    env = {**os.environ, "OCTOLIB_DATA": str(tmp_path / "unused")}
+    procs = [
+        subprocess.Popen(
+            [sys.executable, str(script), str(marks), str(rounds)],
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for _ in range(2)
+    ]
+    outs = [p.communicate(timeout=300) for p in procs]
+    for p, (_, err) in zip(procs, outs, strict=True):
+        assert p.returncode == 0, err[-3000:]
+        assert "Traceback" not in err and "recomputing" not in err, err[-3000:]
+    tables = [dict(line.split() for line in out.splitlines()) for out, _ in outs]
+    assert len(tables[0]) == rounds and tables[0] == tables[1]
+    expect = pd.DataFrame({"chunk": np.repeat(np.arange(6), 4), "x": range(24)})
+    expect["x2"] = expect["x"] ** 2
+    for r in range(rounds):
+        data = tmp_path / f"data{r}"
+        ran = list(marks.glob(f"ran-{sweep.chunk_seed(r, 0)}-0-*"))
+        assert len(ran) == 1, f"round {r}: chunk 0 computed {len(ran)} times"
+        assert not list(data.glob("*.parts")), f"round {r}: a parts folder was left"
+        assert not [p for p in data.rglob("*") if cache._TEMPORARY.match(p.name)]
+        (entry,) = data.glob("toy-*.parquet")
+        pd.testing.assert_frame_equal(pd.read_parquet(entry), expect, check_dtype=False)
+    assert sum(1 for _ in marks.glob("ran-*")) == 6 * rounds
+    assert len(list(marks.glob("table-*"))) == rounds
+    # the waiting side said so, in one line each time it waited
+    waits = [line for _, err in outs for line in err.splitlines() if "waiting for it" in line]
+    assert waits and all(line.startswith("octolib cache: ") for line in waits)

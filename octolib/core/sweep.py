@@ -20,12 +20,17 @@ resumes on the next run from the parts on disk. When every chunk is done the par
 merged in chunk order into the cache entry ``data/<name>-<hash>.parquet`` (with its
 provenance sidecar) and removed.
 
-Each part has a sidecar ``part-NNNNN.json`` (chunk index, a digest of its seed and items, row
-count, the sha256 of the part and of its extra files), written after the part. At resume a
+Each part has a sidecar ``part-NNNNN.json`` (the sweep's key, chunk index, a digest of its
+seed and items, row count, the sha256 of the part and of its extra files), written after the
+part. At resume a
 part counts as done only when its sidecar matches its name, the chunk it stands for, its
 own bytes and its ``chunk`` column; a truncated, empty, unreadable or misplaced part (a copy
 of part 0 saved as part 1) is reported in one line, removed and computed again. Files are
 fsynced before and their folder after each atomic rename (:func:`octolib.core.cache.write_atomic`).
+
+Concurrency: :func:`run` holds the sweep's lock (that of its cache entry) from the first look
+at the cache to the merge, so two runs of one sweep on one data folder never remove each
+other's parts: the second waits, then reads the merged table.
 
 Determinism: a chunk's items and its ``seed`` depend only on the sweep's configuration
 (:func:`chunk_seed`), never on which worker ran it or in which order, so every executor and
@@ -147,14 +152,32 @@ def run(
     """The sweep's table: from the cache if complete, else the missing chunks computed on
     ``executor`` (default :func:`current`), each part saved as it arrives, then merged in
     chunk order (column ``chunk`` first). ``stop_after`` computes at most that many new chunks
-    and raises :class:`SweepInterrupted` (for tests of resumption)."""
+    and raises :class:`SweepInterrupted` (for tests of resumption).
+
+    The sweep's lock (its entry's, :meth:`octolib.core.cache.Entry.lock`) is held throughout:
+    a second run of the same sweep on the same data folder waits, then reads the table the
+    first one made."""
+    with sweep.entry.lock():
+        return _run_locked(sweep, executor, progress, stop_after)
+
+
+def _run_locked(
+    sweep: Sweep, executor: Executor | None, progress: bool, stop_after: int | None
+) -> pd.DataFrame:
     from octolib.core.progress import bar as progress_bar
 
     entry = sweep.entry
     cached = entry.load(pd.read_parquet, cache.rows_match)
     if cached is not None:
         return cached
+    if os.path.lexists(sweep.parts_dir) and not sweep.parts_dir.is_dir():
+        cache.report_damage(
+            f"sweep {sweep.name!r}",
+            f"{sweep.parts_dir.name} is {cache.odd_file(sweep.parts_dir) or 'a file'}",
+            f"moved to {cache.move_aside(sweep.parts_dir)}",
+        )
     sweep.parts_dir.mkdir(parents=True, exist_ok=True)
+    cache.clean_temporaries(sweep.parts_dir)  # under the lock: their writers are gone
     done = sweep.heal()
     todo = [c for c in sweep.chunks if c.index not in done]
     if stop_after is not None:

@@ -126,8 +126,11 @@ class Sweep:
                 ok.add(index)
             else:
                 cache.report_damage(f"sweep {self.name!r} {p.name}", problem)
-                p.unlink(missing_ok=True)
-                p.with_suffix(".json").unlink(missing_ok=True)
+                for f in (p, p.with_suffix(".json")):
+                    if cache.odd_file(f) is not None:
+                        cache.move_aside(f)  # a directory or link: kept, out of the way
+                    else:
+                        f.unlink(missing_ok=True)
         return ok
 
 
@@ -151,17 +154,23 @@ def check_part(sweep: Sweep, path: Path) -> tuple[str | None, int]:
         return "not a part name", -1
     if not 0 <= index < len(sweep.chunks):
         return f"chunk {index} is not in this sweep (0..{len(sweep.chunks) - 1})", index
+    for f in (path, path.with_suffix(".json")):
+        if cache.odd_file(f) is not None:
+            return f"{f.name} is {cache.odd_file(f)}, not a part file", index
     try:
         meta = json.loads(path.with_suffix(".json").read_text())
     except (OSError, ValueError) as err:
         return f"no readable sidecar ({type(err).__name__}; an unfinished write)", index
-    problem = _sidecar_problem(sweep.chunks[index], path, meta) or _rows_problem(index, path, meta)
+    problem = _sidecar_problem(sweep.chunks[index], path, meta, sweep.entry.key)
+    problem = problem or _rows_problem(index, path, meta)
     return problem, index
 
 
-def _sidecar_problem(chunk: Chunk, path: Path, meta: dict) -> str | None:
+def _sidecar_problem(chunk: Chunk, path: Path, meta: dict, sweep_key: str) -> str | None:
     """What differs between a part's sidecar and the chunk and bytes it should stand for."""
     index = chunk.index
+    if meta.get("sweep") != sweep_key:
+        return f"its sidecar is a part of sweep {meta.get('sweep')}, not of this one"
     if meta.get("chunk") != index:
         return f"its sidecar is for chunk {meta.get('chunk')}, the name says {index}"
     if meta.get("items") != items_digest(chunk):
@@ -239,6 +248,7 @@ def save_part(sweep: Sweep, chunk: Chunk, result: Any) -> None:
     path.with_suffix(".json").unlink(missing_ok=True)
     cache.write_atomic(path, lambda p: frame.to_parquet(p, index=False))
     meta = {
+        "sweep": sweep.entry.key,
         "chunk": chunk.index,
         "items": items_digest(chunk),
         "rows": len(frame),
