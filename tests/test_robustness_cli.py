@@ -7,6 +7,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import nbformat
 import pytest
@@ -138,3 +139,115 @@ def test_papermill_tcp_warning_is_not_shown(tmp_path, capfd):
     workbook.run_notebook(src, "quick", 0, tmp_path / "out", progress=False)
     err = capfd.readouterr().err
     assert "without encryption" not in err
+
+
+# ---- empty paths and one-line failures (issue 29) ---------------------------------------------
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["run", "--figures", ""],
+        ["run", "--build", " "],
+        ["--root", "", "run"],
+        ["strip", ""],
+    ],
+)
+def test_an_empty_path_option_is_refused_in_one_line(no_notebook_runs, capsys, argv):
+    assert cli.main(argv) == 2
+    _one_line(capsys, "an empty path; give a folder or leave the option out")
+
+
+@pytest.mark.parametrize("var", ["OCTOLIB_FIGURES", "OCTOLIB_BUILD", "OCTOLIB_DATA"])
+def test_an_empty_location_variable_is_refused_in_one_line(
+    no_notebook_runs, capsys, monkeypatch, var
+):
+    monkeypatch.setenv(var, "")
+    assert cli.main(["run", "--only", "01"]) == 2
+    _one_line(capsys, f"${var} is set but empty")
+
+
+_SWEEP_FAILED = (
+    "SweepFailed: sweep 'arm_dataset': 1 of 4 chunks failed; 3 finished chunks are kept in "
+    "data/arm_dataset-0123.parts\n  chunk 2 (first item 7): a worker process died while "
+    "computing this chunk, also when it ran alone\nfirst traceback:\nTraceback (most recent "
+    "call last):\n  File ...\nBrokenProcessPool: A process in the process pool was terminated"
+)
+
+
+def _log_of(line: str) -> Path:
+    assert "(full traceback: " in line, line
+    return Path(line.rsplit("(full traceback: ", 1)[1].rstrip(")"))
+
+
+def test_a_lost_worker_in_a_notebook_ends_in_one_line_with_a_log(monkeypatch, tmp_path, capsys):
+    def fail(*a, **k):
+        raise workbook.NotebookFailed(
+            "02_arm_model", (4, 12, "data = dataset.measured(sizes)"), _SWEEP_FAILED, tmp_path
+        )
+
+    monkeypatch.setattr(workbook, "run", fail)
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / "data"))
+    assert cli.main(["run", "--only", "01", "--build", str(tmp_path / "b")]) == 1
+    err = capsys.readouterr().err
+    (line,) = err.strip().splitlines()
+    assert line.startswith("octolib run: notebook 02_arm_model failed in cell 4 of 12")
+    assert "SweepFailed: sweep 'arm_dataset': 1 of 4 chunks failed" in line
+    log = _log_of(line)
+    assert log.parent == (tmp_path / "b" / "logs").resolve() and "Traceback" not in err
+    assert "BrokenProcessPool: A process in the process pool" in log.read_text()
+
+
+def test_a_ray_that_does_not_start_ends_in_one_line_with_a_log(monkeypatch, tmp_path, capsys):
+    """A local Ray that times out at start-up under load printed 26 lines."""
+    ray = pytest.importorskip("ray")
+
+    def slow_start(*a, **k):
+        raise TimeoutError(
+            "Timed out after 60 seconds waiting for the GCS to start.\n"
+            + "\n".join(f"  raylet log line {i}" for i in range(20))
+        )
+
+    monkeypatch.setattr(ray, "init", slow_start)
+    monkeypatch.setattr(workbook, "check_kernel", lambda *a: None)
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / "data"))
+    monkeypatch.setenv("OCTOLIB_FIGURES", str(tmp_path / "f"))
+    argv = ["run", "--only", "01", "--executor", "ray", "--build", str(tmp_path / "b")]
+    assert cli.main(argv) == 1
+    err = capsys.readouterr().err
+    (line,) = err.strip().splitlines()
+    assert line.startswith("octolib run: Ray did not start or was lost (TimeoutError: Timed out")
+    assert "raylet log line 19" in _log_of(line).read_text()
+
+
+def _notebook(path: Path, code: str) -> None:
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [
+        nbformat.v4.new_code_cell("profile = 'quick'\nseed = 0", metadata={"tags": ["parameters"]}),
+        nbformat.v4.new_code_cell(code),
+    ]
+    nb.metadata["kernelspec"] = {
+        "name": workbook.KERNEL,
+        "language": "python",
+        "display_name": "octolib",
+    }
+    nbformat.write(nb, path)
+
+
+def test_a_kernel_that_dies_ends_in_one_line_with_a_log(monkeypatch, tmp_path, capsys):
+    """A notebook that kills its own kernel once gave a 37-line DeadKernelError traceback."""
+    try:
+        workbook.check_kernel()
+    except ValueError as err:
+        pytest.skip(str(err))
+    books = tmp_path / "notebooks"
+    books.mkdir()
+    _notebook(books / "01_dies.ipynb", "import os, signal\nos.kill(os.getpid(), signal.SIGKILL)")
+    monkeypatch.setenv("OCTOLIB_NOTEBOOKS", str(books))
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / "data"))
+    monkeypatch.setenv("OCTOLIB_FIGURES", str(tmp_path / "f"))
+    argv = ["run", "--only", "01", "--no-progress", "--build", str(tmp_path / "b")]
+    assert cli.main(argv) == 1
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()  # papermill's own log lines go to the log file too
+    assert len(lines) == 1 and "Traceback" not in err, err[-3000:]
+    assert lines[0].startswith("octolib run: notebook 01_dies: its kernel died (DeadKernelError")
+    assert "DeadKernelError" in _log_of(lines[0]).read_text()

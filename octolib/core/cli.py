@@ -1,18 +1,27 @@
 """``octolib`` command line: run the workbook, rebuild the report, strip notebook outputs.
 
 Every argument is checked before any notebook starts (seed and workers >= 0, known profile
-and executor, notebooks that exist, output folders that can be written); a bad one is
-reported in one line on stderr with exit code 2. Outputs go under the project folder
-(``--root``, default: see :func:`octolib.core.paths.project_root`).
+and executor, notebooks that exist, output folders that can be written, no empty path); a
+bad one is reported in one line on stderr with exit code 2. Outputs go under the project
+folder (``--root``, default: see :func:`octolib.core.paths.project_root`).
+
+Every failure after that (a notebook's cell raising, a kernel that dies, a Ray that does not
+start, a lost worker) is also one line on stderr, exit code 1: what failed, where, the first
+line of the error and the path of a log file under ``build/logs/`` that holds the full
+traceback (and, for a notebook, the failing cell's own traceback).
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib.util
+import logging
 import os
+import re
 import sys
 import tempfile
+import time
+import traceback
 from pathlib import Path
 
 from octolib.core import paths, profiles
@@ -27,6 +36,24 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str):
         raise UsageError(message)
+
+
+def _path(text: str) -> Path:
+    """An argparse ``type``: a path, refusing an empty one (``--figures ""`` would otherwise
+    mean the current folder)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty path; give a folder or leave the option out")
+    return Path(text)
+
+
+PATH_ENV = ("OCTOLIB_DATA", "OCTOLIB_FIGURES", "OCTOLIB_BUILD", "OCTOLIB_NOTEBOOKS")
+
+
+def _check_env() -> None:
+    """A location variable that is set but empty would mean the current folder: refused."""
+    for var in (*PATH_ENV, paths.ROOT_ENV):
+        if var in os.environ and not os.environ[var].strip():
+            raise UsageError(f"${var} is set but empty: unset it or give it a folder")
 
 
 def _only(text: str | None) -> list[str] | None:
@@ -106,7 +133,7 @@ def _parser() -> _Parser:
     parser = _Parser(prog="octolib", description=__doc__.splitlines()[0])
     parser.add_argument(
         "--root",
-        type=Path,
+        type=_path,
         default=None,
         help="project folder for data/, figures/ and build/ (default: the "
         "nearest folder with a notebooks/ folder at or above the current "
@@ -118,8 +145,8 @@ def _parser() -> _Parser:
     run.add_argument("--profile", default="standard", choices=list(profiles.PROFILES))
     run.add_argument("--only", help="comma-separated notebook numbers or stems, e.g. 01,06")
     run.add_argument("--seed", type=int, default=0)
-    run.add_argument("--figures", type=Path, help="write figures/claims/REPORT.md here instead")
-    run.add_argument("--build", type=Path, help="write executed notebooks under here instead")
+    run.add_argument("--figures", type=_path, help="write figures/claims/REPORT.md here instead")
+    run.add_argument("--build", type=_path, help="write executed notebooks under here instead")
     run.add_argument("--no-progress", action="store_true", help="hide the progress bars")
     run.add_argument(
         "--executor",
@@ -151,7 +178,7 @@ def _parser() -> _Parser:
     )
 
     strip = sub.add_parser("strip", help="remove outputs and execution counts from notebooks")
-    strip.add_argument("notebooks", nargs="*", type=Path)
+    strip.add_argument("notebooks", nargs="*", type=_path)
     return parser
 
 
@@ -171,13 +198,14 @@ def main(argv: list[str] | None = None) -> int:
     try:
         args = _parser().parse_args(argv)
         command = f"octolib {args.command}"
+        _check_env()
         _set_root(args.root)
         if args.command == "run":
-            chosen = _check_run(args)
+            args.chosen = _check_run(args)
         elif args.command == "strip":
             from octolib.core.notebooks import discover_sources
 
-            files = _check_notebooks(args.notebooks or discover_sources())
+            args.files = _check_notebooks(args.notebooks or discover_sources())
         else:
             _writable_dir(
                 "figures folder",
@@ -186,55 +214,197 @@ def main(argv: list[str] | None = None) -> int:
     except UsageError as err:
         print(f"{command}: {err}", file=sys.stderr)
         return 2
+    try:
+        return _COMMANDS[args.command](args)
+    except KeyboardInterrupt:
+        print(f"{command}: interrupted; finished work is kept in data/", file=sys.stderr)
+        return 130
+    except Exception as err:
+        # a bad setting found before any notebook ran (no kernel, unknown profile): usage
+        usage = isinstance(err, (ValueError, ImportError)) and _before_notebooks(err)
+        code = 2 if args.command == "run" and usage else 1
+        print(failure_line(command, err, getattr(args, "build", None)), file=sys.stderr)
+        return code
 
-    if args.command == "run":
-        from octolib.core import workbook
 
-        try:
-            runs = workbook.run(
-                args.profile,
-                args.seed,
-                [p.stem for p in chosen],
-                args.figures,
-                args.build,
-                progress=not args.no_progress,
-                executor=args.executor,
-                workers=args.workers,
-                ray_address=args.ray_address,
-            )
-        except workbook.NotebookFailed as err:
-            print(f"octolib run: {err}", file=sys.stderr)
-            return 1
-        except (ValueError, ImportError) as err:
-            print(f"octolib run: {err}", file=sys.stderr)
-            return 2
-        for r in runs:
-            print(f"{r.notebook}: {r.seconds:.1f} s -> {r.executed}")
-        return 0
-    if args.command == "report":
-        from octolib.core.report import assemble_report
+class _Held(logging.Handler):
+    """Keeps papermill's log records (``Kernel died while waiting...``, unknown parameters)
+    for the log file instead of letting Python print them on stderr."""
 
-        try:
-            print(assemble_report())
-        except (ValueError, OSError) as err:
-            print(f"octolib report: {err}", file=sys.stderr)
-            return 1
-        return 0
-    if args.command == "open":
-        import webbrowser
+    def __init__(self) -> None:
+        super().__init__(logging.INFO)
+        self.lines: list[str] = []
 
-        from octolib.core import site
+    def emit(self, record: logging.LogRecord) -> None:
+        self.lines.append(f"{record.levelname} {record.name}: {record.getMessage()}")
 
-        uri = site.build().as_uri()
-        print(f"HTML report: {uri}")
-        webbrowser.open(uri)  # no browser here (a server): open the printed address elsewhere
-        return 0
+
+_HELD = _Held()
+
+
+def _run(args) -> int:
+    from octolib.core import workbook
+
+    logger = logging.getLogger("papermill")
+    if _HELD not in logger.handlers:
+        logger.addHandler(_HELD)
+    runs = workbook.run(
+        args.profile,
+        args.seed,
+        [p.stem for p in args.chosen],
+        args.figures,
+        args.build,
+        progress=not args.no_progress,
+        executor=args.executor,
+        workers=args.workers,
+        ray_address=args.ray_address,
+    )
+    for r in runs:
+        print(f"{r.notebook}: {r.seconds:.1f} s -> {r.executed}")
+    return 0
+
+
+def _report(args) -> int:
+    from octolib.core.report import assemble_report
+
+    print(assemble_report())
+    return 0
+
+
+def _open(args) -> int:
+    import webbrowser
+
+    from octolib.core import site
+
+    uri = site.build().as_uri()
+    print(f"HTML report: {uri}")
+    webbrowser.open(uri)  # no browser here (a server): open the printed address elsewhere
+    return 0
+
+
+def _strip(args) -> int:
     from octolib.core.notebooks import strip_outputs
 
-    for nb in files:
+    for nb in args.files:
         if strip_outputs(nb):
             print(f"stripped {nb}")
     return 0
+
+
+_COMMANDS = {"run": _run, "report": _report, "open": _open, "strip": _strip}
+
+
+# ---- failures in one line ------------------------------------------------------------------
+def _frames(err: BaseException):
+    """Every frame of ``err``'s traceback and of the exceptions it was raised from."""
+    seen = set()
+    while err is not None and id(err) not in seen:
+        seen.add(id(err))
+        tb = err.__traceback__
+        while tb is not None:
+            yield tb.tb_frame
+            tb = tb.tb_next
+        err = err.__cause__ or err.__context__
+
+
+def _before_notebooks(err: BaseException) -> bool:
+    """Whether ``err`` came from the checks before any notebook ran (a missing kernel, an
+    unknown profile), not from running one."""
+    return not any(f.f_code.co_name == "run_notebook" for f in _frames(err))
+
+
+def _notebook_frame(err: BaseException):
+    """The frame of :func:`octolib.core.workbook.run_notebook` that ``err`` came through."""
+    return next((f for f in _frames(err) if f.f_code.co_name == "run_notebook"), None)
+
+
+def _where(err: BaseException) -> str:
+    """What was running: ``notebook NN_name``, ``Ray``, or ''."""
+    frame = _notebook_frame(err)
+    if frame is not None and frame.f_locals.get("source") is not None:
+        return f"notebook {Path(frame.f_locals['source']).stem}"
+    if any(
+        frame.f_globals.get("__name__", "").startswith(("ray", "octolib.core.executor_ray"))
+        for frame in _frames(err)
+    ):
+        return "Ray"
+    return ""
+
+
+_ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")
+
+
+def _first_line(text: str, limit: int = 240) -> str:
+    line = next((ln.strip() for ln in _ANSI.sub("", text).splitlines() if ln.strip()), "")
+    return line if len(line) <= limit else line[: limit - 3] + "..."
+
+
+def _summary(err: BaseException) -> str:
+    """What failed, where, and the first line of the error."""
+    from octolib.core import workbook
+
+    if isinstance(err, workbook.NotebookFailed):
+        return f"{_first_line(str(err), 400)} (executed copy: {err.executed})"
+    name = type(err).__name__
+    where = _where(err)
+    if name == "DeadKernelError":
+        frame = _notebook_frame(err)
+        executed = frame.f_locals.get("executed") if frame is not None else None
+        copy = f"; executed copy: {executed}" if executed and Path(executed).exists() else ""
+        return (
+            f"{where or 'a notebook'}: its kernel died ({name}: {_first_line(str(err))}); "
+            f"out of memory, a crash in native code or a kill{copy}"
+        )
+    if where == "Ray":
+        return f"Ray did not start or was lost ({name}: {_first_line(str(err))})"
+    return f"{where + ': ' if where else ''}{name}: {_first_line(str(err))}"
+
+
+def _log_text(command: str, err: BaseException) -> str:
+    from octolib.core import workbook
+
+    parts = [f"{command} failed at {time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}\n"]
+    if isinstance(err, workbook.NotebookFailed):
+        parts.append(f"\n{err}\n")
+        parts += [f"\nthe cell's traceback:\n{tb}\n" for tb in _cell_tracebacks(err.executed)]
+    parts.append("\n" + "".join(traceback.format_exception(type(err), err, err.__traceback__)))
+    if _HELD.lines:
+        parts.append("\npapermill's log:\n" + "\n".join(_HELD.lines) + "\n")
+    return "".join(parts)
+
+
+def _cell_tracebacks(executed: Path) -> list[str]:
+    """The error outputs' tracebacks of an executed notebook (ANSI colours removed)."""
+    import nbformat
+
+    try:
+        nb = nbformat.read(executed, as_version=4)
+    except Exception:
+        return []
+    return [
+        _ANSI.sub("", "\n".join(out.get("traceback", [])))
+        for cell in nb.cells
+        for out in cell.get("outputs", [])
+        if out.get("output_type") == "error"
+    ]
+
+
+def failure_line(command: str, err: BaseException, build: Path | None = None) -> str:
+    """One line for a failed command: what failed and the first line of the error, and the
+    log file under ``build/logs/`` where the full traceback was written."""
+    line = f"{command}: {_summary(err)}"
+    try:
+        folder = Path(build) if build else paths.build_dir()
+        log = (
+            folder
+            / "logs"
+            / f"{command.split()[-1]}-{time.strftime('%Y%m%dT%H%M%S')}-{os.getpid()}.log"
+        )
+        log.parent.mkdir(parents=True, exist_ok=True)
+        log.write_text(_log_text(command, err))
+    except Exception as log_err:
+        return f"{line} (no log file: {type(log_err).__name__}: {_first_line(str(log_err))})"
+    return f"{line} (full traceback: {log})"
 
 
 if __name__ == "__main__":
