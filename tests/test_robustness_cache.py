@@ -173,6 +173,15 @@ def _damage(sw: sweep.Sweep, how: str) -> None:
     elif how == "part of another sweep":
         (sw.parts_dir / "part-00007.parquet").write_bytes(p0.read_bytes())
         (sw.parts_dir / "part-00007.json").write_text(p0.with_suffix(".json").read_text())
+    elif how == "a directory as part 1":
+        p1.unlink()
+        p1.mkdir()
+    elif how == "the same chunk of another configuration":
+        other = sweep.Sweep("heal", {"n": 12, "v": 2}, sweep.chunked(range(12), 3), _chunk)
+        with pytest.raises(sweep.SweepInterrupted):
+            sweep.run(other, sweep.LocalExecutor(1), progress=False, stop_after=2)
+        for ext in (".parquet", ".json"):
+            shutil.copy(other.part_path(1).with_suffix(ext), p1.with_suffix(ext))
     elif how == "sidecar of other items":
         meta = json.loads(p1.with_suffix(".json").read_text())
         meta["items"] = "0123456789ab"
@@ -188,6 +197,8 @@ def _damage(sw: sweep.Sweep, how: str) -> None:
         "copy of part 0 as part 1",
         "copy of part 0 as part 1, sidecar kept",
         "part of another sweep",
+        "the same chunk of another configuration",
+        "a directory as part 1",
         "sidecar of other items",
     ],
 )

@@ -26,3 +26,30 @@ def test_record_roundtrip_and_damage(tmp_path):
 
 def test_no_record_is_none(tmp_path):
     assert paper_grid.load(tmp_path) is None
+
+
+def test_the_committed_record_is_found_whatever_the_project_folder(tmp_path, monkeypatch):
+    """`octolib --root DIR run` once made notebook 06 say "not recorded" with no warning."""
+    from octolib.core import paths
+
+    if not (paths.PACKAGE_ROOT / "data" / "paper" / "snake_table1.parquet").exists():
+        pytest.skip("this checkout has no data/paper record")
+    monkeypatch.setenv(paths.ROOT_ENV, str(tmp_path))  # what `octolib --root DIR` sets
+    monkeypatch.chdir(tmp_path)
+    rec = paper_grid.load()
+    assert rec is not None and len(rec.table) == 2 * rec.meta["gaits_per_robot"]
+
+
+def test_a_record_that_should_be_there_but_is_not_is_an_error(tmp_path, monkeypatch):
+    from octolib.core import paths
+
+    checkout = tmp_path / "checkout"
+    (checkout / "data" / "paper").mkdir(parents=True)
+    (checkout / ".git").write_text("gitdir: elsewhere\n")  # a git checkout (a worktree)
+    monkeypatch.setattr(paths, "PACKAGE_ROOT", checkout)
+    with pytest.raises(FileNotFoundError, match="snake_table1.parquet: the paper-grid record"):
+        paper_grid.load()
+    # half a record is an error wherever it lies
+    (tmp_path / "snake_table1.parquet").write_bytes(b"x")
+    with pytest.raises(FileNotFoundError, match="snake_table1.json"):
+        paper_grid.load(tmp_path)

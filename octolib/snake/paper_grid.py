@@ -50,8 +50,10 @@ COLUMNS = [
 
 
 def record_dir() -> Path:
-    """``data/paper/`` of the project (tracked by git, unlike the cache beside it)."""
-    return paths.project_root() / "data" / "paper"
+    """``data/paper/`` of the checkout the package came from (tracked by git, unlike the
+    cache): the committed record is found there whatever ``--root`` or the current folder
+    say."""
+    return paths.PACKAGE_ROOT / "data" / "paper"
 
 
 def twin_version() -> str:
@@ -146,11 +148,22 @@ def record(
 def load(
     folder: Path | None = None, params: snake.SnakeParams = snake.SnakeParams()
 ) -> Record | None:
-    """The recorded grid, or None when there is none. ``ValueError`` naming the file when
-    its sha256 or row count disagrees with its sidecar (a damaged or hand-edited record)."""
+    """The recorded grid, or None when ``folder`` holds none. ``ValueError`` naming the file
+    when its sha256 or row count disagrees with its sidecar (a damaged or hand-edited record).
+    Without ``folder``, the checkout's committed record (:func:`record_dir`): when it is
+    missing from a git checkout, or half of it is missing anywhere, ``FileNotFoundError``
+    naming the file, never a silent "not recorded"."""
+    committed = folder is None and (paths.PACKAGE_ROOT / ".git").exists()
     folder = Path(folder) if folder is not None else record_dir()
     path, side = folder / f"{NAME}.parquet", folder / f"{NAME}.json"
     if not (path.exists() and side.exists()):
+        if committed or path.exists() or side.exists():
+            gone = side if path.exists() else path
+            raise FileNotFoundError(
+                f"{gone}: the paper-grid record is missing (committed in data/paper/; "
+                "restore it with `git checkout -- data/paper`, or rerun "
+                "python -m octolib.snake.paper_grid, about 1.5 core-hours)"
+            )
         return None
     meta = json.loads(side.read_text())
     if _sha256(path) != meta.get("sha256"):
