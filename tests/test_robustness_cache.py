@@ -157,6 +157,25 @@ def _sweep() -> sweep.Sweep:
     return sweep.Sweep("heal", {"n": 12}, sweep.chunked(range(12), 3), _chunk)
 
 
+def _directory_as(part: Path) -> None:
+    part.unlink()
+    part.mkdir()
+
+
+def _part_of_another_configuration(part: Path) -> None:
+    other = sweep.Sweep("heal", {"n": 12, "v": 2}, sweep.chunked(range(12), 3), _chunk)
+    with pytest.raises(sweep.SweepInterrupted):
+        sweep.run(other, sweep.LocalExecutor(1), progress=False, stop_after=2)
+    for ext in (".parquet", ".json"):
+        shutil.copy(other.part_path(1).with_suffix(ext), part.with_suffix(ext))
+
+
+_MIXUPS = {
+    "a directory as part 1": _directory_as,
+    "the same chunk of another configuration": _part_of_another_configuration,
+}
+
+
 def _damage(sw: sweep.Sweep, how: str) -> None:
     p0, p1 = sw.part_path(0), sw.part_path(1)
     if how == "truncated":
@@ -173,15 +192,8 @@ def _damage(sw: sweep.Sweep, how: str) -> None:
     elif how == "part of another sweep":
         (sw.parts_dir / "part-00007.parquet").write_bytes(p0.read_bytes())
         (sw.parts_dir / "part-00007.json").write_text(p0.with_suffix(".json").read_text())
-    elif how == "a directory as part 1":
-        p1.unlink()
-        p1.mkdir()
-    elif how == "the same chunk of another configuration":
-        other = sweep.Sweep("heal", {"n": 12, "v": 2}, sweep.chunked(range(12), 3), _chunk)
-        with pytest.raises(sweep.SweepInterrupted):
-            sweep.run(other, sweep.LocalExecutor(1), progress=False, stop_after=2)
-        for ext in (".parquet", ".json"):
-            shutil.copy(other.part_path(1).with_suffix(ext), p1.with_suffix(ext))
+    elif how in _MIXUPS:
+        _MIXUPS[how](p1)
     elif how == "sidecar of other items":
         meta = json.loads(p1.with_suffix(".json").read_text())
         meta["items"] = "0123456789ab"
@@ -214,7 +226,7 @@ def test_damaged_or_misplaced_parts_are_recomputed_at_resume(data, capsys, how):
     out = sweep.run(_sweep(), sweep.LocalExecutor(1), progress=False)
     pd.testing.assert_frame_equal(out, full)
     assert out["x"].tolist() == list(range(12))  # no duplicate rows
-    err = [l for l in capsys.readouterr().err.splitlines() if l.startswith("octolib cache:")]
+    err = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("octolib cache:")]
     assert len(err) == 1 and "sweep 'heal' part-0000" in err[0]
 
 

@@ -161,6 +161,20 @@ def run(
         return _run_locked(sweep, executor, progress, stop_after)
 
 
+def _prepare_parts(sweep: Sweep) -> set[int]:
+    """The parts folder made ready under the sweep's lock (a file or link in its place moved
+    aside, temporaries of dead writers removed, damaged parts healed); the done chunks."""
+    if os.path.lexists(sweep.parts_dir) and not sweep.parts_dir.is_dir():
+        cache.report_damage(
+            f"sweep {sweep.name!r}",
+            f"{sweep.parts_dir.name} is {cache.odd_file(sweep.parts_dir) or 'a file'}",
+            f"moved to {cache.move_aside(sweep.parts_dir)}",
+        )
+    sweep.parts_dir.mkdir(parents=True, exist_ok=True)
+    cache.clean_temporaries(sweep.parts_dir)
+    return sweep.heal()
+
+
 def _run_locked(
     sweep: Sweep, executor: Executor | None, progress: bool, stop_after: int | None
 ) -> pd.DataFrame:
@@ -170,15 +184,7 @@ def _run_locked(
     cached = entry.load(pd.read_parquet, cache.rows_match)
     if cached is not None:
         return cached
-    if os.path.lexists(sweep.parts_dir) and not sweep.parts_dir.is_dir():
-        cache.report_damage(
-            f"sweep {sweep.name!r}",
-            f"{sweep.parts_dir.name} is {cache.odd_file(sweep.parts_dir) or 'a file'}",
-            f"moved to {cache.move_aside(sweep.parts_dir)}",
-        )
-    sweep.parts_dir.mkdir(parents=True, exist_ok=True)
-    cache.clean_temporaries(sweep.parts_dir)  # under the lock: their writers are gone
-    done = sweep.heal()
+    done = _prepare_parts(sweep)
     todo = [c for c in sweep.chunks if c.index not in done]
     if stop_after is not None:
         todo = todo[:stop_after]
