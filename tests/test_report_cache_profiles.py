@@ -116,6 +116,9 @@ def test_report_marks_tables_of_another_profile_seed_or_code_stale_not_an_earlie
     t = report.tally(report.tables())
     assert t.stale["03_c"] == ["the code behind its cached results (snake_grid) has changed since"]
     prov["seed"] = 3
+    prov["written_utc"] = (
+        "2000-01-01T00:00:00Z"  # not the newest (run2 and run3 may share a second)
+    )
     side.write_text(json.dumps(prov))
     assert "seed 3 (newest table: 0)" in report.tally(report.tables()).stale["03_c"]
     side.unlink()

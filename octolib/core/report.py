@@ -249,8 +249,10 @@ def _notebook_changed(stem: str, commit: str) -> bool:
 
 def _code_changed(prov: dict) -> list[str]:
     """Cached results the table used whose computing code is no longer the current code."""
+    from octolib.core import robots
+
     current = set()
-    for system in cache.DEPENDS:
+    for system in (*robots.names(), "all"):
         try:
             current.add(cache.code_version(system))
         except (ValueError, OSError):
