@@ -48,9 +48,17 @@ def test_joint_counts_ranges_and_torque_ratio(models):
     s_act = [j for j in hinge(soft) if soft.jnt_limited[j]]
     s_pas = [j for j in hinge(soft) if not soft.jnt_limited[j]]
     assert len(s_act) == 60 and len(s_pas) == 55 and soft.nu == 60
-    assert np.all(soft.jnt_stiffness[s_pas] > 0) and np.all(soft.jnt_stiffness[s_act] == 0)
+    # every soft hinge is the elastomer (k = E I / l), the rigid joints have none
+    k = P.hinge_stiffness_nm_per_rad()
+    assert soft.jnt_stiffness[s_pas] == pytest.approx(k) and soft.jnt_stiffness[
+        s_act
+    ] == pytest.approx(k)
+    assert np.all(rigid.jnt_stiffness == 0)
+    former = snake.build_model("soft", P.with_(active_elastic=False))
+    assert np.all(former.jnt_stiffness[s_act] == 0) and np.all(former.jnt_stiffness[s_pas] > 0)
     assert np.degrees(soft.jnt_range[s_act]) == pytest.approx(np.tile([-3, 3], (60, 1)))
     r_act = hinge(rigid)
+    assert np.all(rigid.jnt_stiffness[r_act] == 0)
     assert len(r_act) == 5 and rigid.nu == 5 and rigid.nbody == 7
     assert np.degrees(rigid.jnt_range[r_act]) == pytest.approx(np.tile([-36, 36], (5, 1)))
     assert snake.torque_limit_nm(rigid) == pytest.approx(12 * snake.torque_limit_nm(soft))

@@ -85,10 +85,9 @@ def test_headline_table_has_both_readings_and_methods():
 
 
 def test_sensitivity_parameters_and_binding_limits():
-    p = snake_grid.sensitivity_params(P, "passive_stiffness_nm_per_rad", 8e-3)
-    assert p.passive_damping_nms == pytest.approx(
-        8e-3 * P.passive_damping_nms / P.passive_stiffness_nm_per_rad
-    )
+    p = snake_grid.sensitivity_params(P, "elastomer_modulus_pa", 4e6)
+    assert p.hinge_stiffness_nm_per_rad() == pytest.approx(4 * P.hinge_stiffness_nm_per_rad())
+    assert p.hinge_damping_nms() == pytest.approx(4 * P.hinge_damping_nms())
     assert snake_grid.sensitivity_params(P, "armature_kgm2", 1e-7).armature_kgm2 == 1e-7
     with pytest.raises(ValueError, match="unknown sensitivity parameter"):
         snake_grid.sensitivity_params(P, "colour", 1.0)

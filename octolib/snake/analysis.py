@@ -236,3 +236,130 @@ def binding_limits(grid: pd.DataFrame, limits: tuple[float, ...]) -> dict[float,
     units), i.e. where the limit clips the gait equation."""
     a = grid["amplitude"].to_numpy(float)
     return {float(l): 100 * float(np.mean(a > l)) for l in limits}
+
+
+def iso_speed_lines(df: pd.DataFrame, speeds_m_s: np.ndarray, power: str = "power_w") -> np.ndarray:
+    """For each (omega, phi) line of one robot's stable gaits, the power (W) at each of
+    ``speeds_m_s`` by interpolation along A to the first amplitude where V reaches it (as
+    :func:`iso_speed_power`); NaN where the line does not reach it. (n_lines, n_speeds)"""
+    speeds = np.atleast_1d(np.asarray(speeds_m_s, float))
+    out = []
+    for _, g in stable(df).groupby(["omega", "phi_deg"]):
+        g = g.sort_values("amplitude")
+        v, p = g["speed_m_s"].to_numpy(float), g[power].to_numpy(float)
+        row = np.full(len(speeds), np.nan)
+        for j, s in enumerate(speeds):
+            for i in range(len(v) - 1):
+                lo, hi = sorted((v[i], v[i + 1]))
+                if lo <= s <= hi and hi > lo:
+                    t = (s - v[i]) / (v[i + 1] - v[i])
+                    row[j] = p[i] + t * (p[i + 1] - p[i])
+                    break
+        out.append(row)
+    return np.array(out).reshape(-1, len(speeds))
+
+
+def _nanmin0(a: np.ndarray) -> np.ndarray:
+    ok = np.isfinite(a).any(axis=0)
+    out = np.full(a.shape[1], np.nan)
+    out[ok] = np.nanmin(a[:, ok], axis=0)
+    return out
+
+
+def headline_band(
+    grid: pd.DataFrame,
+    speeds_m_s: np.ndarray,
+    n_boot: int = 200,
+    seed: int = 0,
+    power: str = "power_w",
+) -> dict[str, np.ndarray]:
+    """The headline as a band: P_soft / P_rigid (%) at each target speed, on the grid as run
+    and over ``n_boot`` bootstrap resamples of the grid. ``iso``: iso-speed interpolation
+    with the (omega, phi) lines of each robot resampled with replacement; ``contour``: the
+    lower contour with the gaits resampled with replacement. Returns ``speeds``,
+    ``iso_point`` and ``contour_point`` (n_speeds,) and ``iso_boot``, ``contour_boot``
+    (n_boot, n_speeds; NaN where a resample does not reach the speed)."""
+    rng = np.random.default_rng(seed)
+    speeds = np.asarray(speeds_m_s, float)
+    lines = {k: iso_speed_lines(grid[grid.robot == k], speeds, power) for k in ("soft", "rigid")}
+    iso_point = 100 * _nanmin0(lines["soft"]) / _nanmin0(lines["rigid"])
+    tables = {k: stable(grid[grid.robot == k])[["speed_m_s", power]].to_numpy() for k in lines}
+    cont = {k: lower_contour(*tables[k].T) for k in tables}
+    contour_point = 100 * contour_power(cont["soft"], speeds) / contour_power(cont["rigid"], speeds)
+    iso_boot = np.full((n_boot, len(speeds)), np.nan)
+    contour_boot = np.full((n_boot, len(speeds)), np.nan)
+    for b in range(n_boot):
+        pk, ck = {}, {}
+        for k in lines:
+            n_l = len(lines[k])
+            pk[k] = _nanmin0(lines[k][rng.integers(0, n_l, n_l)]) if n_l else np.nan
+            t = tables[k][rng.integers(0, len(tables[k]), len(tables[k]))]
+            ck[k] = contour_power(lower_contour(*t.T), speeds)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            iso_boot[b] = 100 * pk["soft"] / pk["rigid"]
+            contour_boot[b] = 100 * ck["soft"] / ck["rigid"]
+    return {
+        "speeds": speeds,
+        "iso_point": iso_point,
+        "contour_point": contour_point,
+        "iso_boot": iso_boot,
+        "contour_boot": contour_boot,
+    }
+
+
+def band_summary(band: dict[str, np.ndarray], reading: str) -> pd.DataFrame:
+    """The band pooled over target speeds and resamples, per method: ``median_pct``,
+    ``lo_pct`` and ``hi_pct`` (5th and 95th percentiles), the grid-as-run range over the
+    speeds (``point_min_pct``, ``point_max_pct``) and ``reached_pct`` (share of
+    (resample, speed) pairs where both robots reach the speed)."""
+    rows = []
+    for method in ("iso", "contour"):
+        boot = band[f"{method}_boot"].ravel()
+        ok = boot[np.isfinite(boot)]
+        pts = band[f"{method}_point"]
+        q = np.percentile(ok, [5, 50, 95]) if len(ok) else [np.nan] * 3
+        rows.append(
+            {
+                "reading": reading,
+                "method": "iso-speed" if method == "iso" else "contour",
+                "median_pct": q[1],
+                "lo_pct": q[0],
+                "hi_pct": q[2],
+                "point_min_pct": float(np.nanmin(pts)) if np.isfinite(pts).any() else np.nan,
+                "point_max_pct": float(np.nanmax(pts)) if np.isfinite(pts).any() else np.nan,
+                "reached_pct": 100 * len(ok) / max(len(boot), 1),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def bending_shares(qpos: np.ndarray, model) -> dict[str, float]:
+    """Time at the stops and bending carried by each hinge type, from a run's 50 Hz
+    ``qpos`` (T, nq) of the soft robot (second half, steady swimming): ``time_at_stops``
+    (share of active-hinge samples within 5 % of the range limit), ``active_share`` and
+    ``passive_share`` (each type's share of the summed rms hinge angle), ``active_rms_deg``
+    and ``passive_rms_deg`` (rms angle per hinge of each type) and ``segment_rms_deg`` (rms
+    bend of one segment, the sum of its hinge angles)."""
+    import mujoco
+
+    q = qpos[len(qpos) // 2 :]
+    hinges = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE][1:]
+    act = [j for j in hinges if model.jnt_limited[j]]
+    pas = [j for j in hinges if not model.jnt_limited[j]]
+    qa = q[:, model.jnt_qposadr[act]]
+    qp = q[:, model.jnt_qposadr[pas]] if pas else np.zeros((len(q), 0))
+    top = model.jnt_range[act, 1]
+    rms_a = np.sqrt((qa**2).mean(0))
+    rms_p = np.sqrt((qp**2).mean(0)) if pas else np.zeros(0)
+    tot = rms_a.sum() + rms_p.sum()
+    n_seg = snake.N_SEGMENTS
+    per = len(hinges) // n_seg
+    seg = q[:, model.jnt_qposadr[hinges]].reshape(len(q), n_seg, per).sum(-1)
+    return {
+        "time_at_stops": float(np.mean(np.abs(qa) > 0.95 * top)),
+        "active_share": float(rms_a.sum() / tot),
+        "passive_share": float(rms_p.sum() / tot),
+        "active_rms_deg": float(np.degrees(rms_a.mean())),
+        "passive_rms_deg": float(np.degrees(rms_p.mean())) if pas else 0.0,
+        "segment_rms_deg": float(np.degrees(np.sqrt((seg**2).mean()))),
+    }

@@ -159,10 +159,12 @@ def ablations(
             "similar",
             spread,
             "% spread",
-            kind="measured",
+            kind="check",
             holds=bool(spread < 10.0),
-            note=f"at V = {v_torque:.4f} m/s; holds below 10 %; limit 1 clips "
-            f"{binding_pct.get(1.0, float('nan')):.0f} % of the gaits",
+            note=f"at V = {v_torque:.4f} m/s; holds below 10 %; a check, not a finding: limits >= 2 "
+            f"cannot bind (A <= 2) and the contour's cheap gaits have A below 1, so only limit 1 "
+            f"could differ; it clips {binding_pct.get(1.0, float('nan')):.0f} % of the gaits "
+            "(the binding limits 0.25 and 0.5 are the ablation that can bind, below)",
         ),
         row(
             "torque limits >= 2 cannot bind on Table 1 (A <= 2)",
@@ -418,3 +420,290 @@ def context(
             note="our torque scale is a choice; the paper's plot is cut at 0.03 m/s",
         ),
     ]
+
+
+# ---------------------------------------------------------------------------------------
+# the elastic twin (issue 24)
+
+
+def elastomer(params, modes_row: dict) -> list[Row]:
+    """The elastomer as built: hinge stiffness from E I / l and the actuator's free stroke
+    (inputs and their consequences read back)."""
+    k = params.hinge_stiffness_nm_per_rad()
+    stroke = float(np.degrees(params.soft_torque_limit * params.torque_scale_nm / k))
+    return [
+        row(
+            "soft hinge stiffness k = E I / l (every hinge, the DEA's own elastomer included)",
+            "not given",
+            k,
+            "N m/rad",
+            kind="by-construction",
+            note=f"assumed silicone E = {params.elastomer_modulus_pa / 1e6:g} MPa, bending layer "
+            f"{1e3 * params.elastomer_layer_m:g} mm x 1.5 cm, slice pitch 2.33 mm; damping k x "
+            f"{1e3 * params.elastomer_retardation_s:g} ms",
+        ),
+        row(
+            "free stroke of one active hinge at full torque (tau_max / k)",
+            "+-3 deg range",
+            stroke,
+            "deg",
+            kind="by-construction",
+            note="the layer thickness is chosen so that the DEA's stroke is set by its own "
+            "elasticity at our torque scale (3e-5 N m per paper unit)",
+        ),
+    ]
+
+
+def natural_frequency(table, dry: dict, wet: dict, params=None) -> list[Row]:
+    """The body's first bending mode at the default elastomer (row E_factor == 1 of
+    :func:`octolib.snake.modes.mode_table`): beam formula vs the model's eigenproblem
+    (check, 1 %), free decay without fluid vs eigenproblem (check, 5 %), and the wet mode
+    of the twin (no paper value)."""
+    base = table[np.isclose(table.E_factor, 1.0)].iloc[0]
+    dev_eig = 100 * abs(base.discrete / base.body_dry - 1)
+    dev_decay = 100 * float((table.decay_dry / table.discrete - 1).abs().max())
+    return [
+        row(
+            "first bending mode: beam formula equals the model's eigenproblem",
+            "< 1",
+            dev_eig,
+            "% deviation",
+            kind="check",
+            holds=bool(dev_eig < 1.0),
+            note=f"free-free beam EI = k l: {base.body_dry:.3g} rad/s; eigenproblem K v = w^2 M v "
+            f"{base.discrete:.3g} rad/s",
+        ),
+        row(
+            "free decay without fluid finds the eigen-frequency (every stiffness)",
+            "< 5",
+            dev_decay,
+            "% largest deviation",
+            kind="check",
+            holds=bool(dev_decay < 5.0),
+            note=f"{len(table)} stiffnesses; default: {dry['omega_n']:.3g} rad/s, zeta "
+            f"{dry['zeta']:.3f} (elastomer damping)",
+        ),
+        row(
+            "first bending mode of the body in water (twin, free decay)",
+            "not given (paper: 'near its natural frequency')",
+            wet["omega_d"],
+            "rad/s",
+            kind="not-comparable",
+            note=f"zeta {wet['zeta']:.2f} from the drag; MuJoCo's inertia-based fluid has no added "
+            f"mass, with strip-theory added mass the real body's mode would be "
+            f"{base.body_water:.2g} rad/s; segment alone {base.segment_free_free:.3g} (free-free), "
+            f"{base.segment_clamped_free:.3g} rad/s (clamped-free); Table 1 spans 0.1-8.6 rad/s",
+        ),
+    ]
+
+
+def stops_and_bending(shares: dict[str, dict[str, float]], note: str) -> list[Row]:
+    """Time at the stops and the bending carried by active and passive hinges at the headline
+    gaits (findings, no paper value)."""
+    out = []
+    for gait, s in shares.items():
+        out.append(
+            row(
+                f"soft robot at {gait}: time at the +-3 deg stops; bending share passive / active",
+                "not given",
+                f"{100 * s['time_at_stops']:.0f} % at stops; passive {100 * s['passive_share']:.0f} %, "
+                f"active {100 * s['active_share']:.0f} %",
+                "",
+                kind="not-comparable",
+                note=f"rms per hinge: active {s['active_rms_deg']:.2f} deg, passive "
+                f"{s['passive_rms_deg']:.2f} deg; rms segment bend {s['segment_rms_deg']:.1f} deg; "
+                f"second half of the run; the paper reports no joint angles; {note}",
+            )
+        )
+    return out
+
+
+def resonance_test(verdict: dict, best: pd.DataFrame, v_m_s: float, note: str) -> list[Row]:
+    """The paper's mechanism: over the stiffness sweep, the cheapest soft gait at ``v_m_s``
+    lies near the body's natural frequency (0.5 < omega / omega_n < 2) and is cheaper there
+    than anywhere far from it; and the best ratio over the sweep against 19.6 %."""
+    near, far = verdict["best_near_pct"], verdict["best_far_pct"]
+    ok = bool(
+        np.isfinite(near)
+        and 0.5 <= verdict["best_omega_ratio"] <= 2.0
+        and (not np.isfinite(far) or near < far)
+    )
+    per = "; ".join(
+        f"E x {r.E_factor:g}: "
+        + (
+            f"{r.ratio_pct:.0f} % at w/w_n {r.omega_ratio:.2g}"
+            if np.isfinite(r.ratio_pct)
+            else "not reached"
+        )
+        for r in best.itertuples()
+    )
+    best_ratio = verdict["best_ratio_pct"]
+    return [
+        row(
+            f"soft robot cheaper near its natural frequency (P_soft / P_rigid at {v_m_s} m/s vs omega / omega_n)",
+            "yes (the paper's explanation)",
+            f"best near resonance {near:.0f} %, best far from it {far:.0f} %, "
+            f"cheapest at w/w_n = {verdict['best_omega_ratio']:.2g}",
+            "",
+            kind="measured",
+            holds=ok,
+            note=f"holds if the cheapest (stiffness, omega) has 0.5 <= w/w_n <= 2 and beats every gait "
+            f"outside that band; {verdict['n_near']} near and {verdict['n_far']} far (stiffness, omega) "
+            f"reach the speed; per stiffness: {per}; {note}",
+        ),
+        row(
+            f"P_soft / P_rigid at {v_m_s} m/s at the best elastomer stiffness of the sweep",
+            PAPER_RATIO_PCT,
+            _fmt(best_ratio),
+            "%",
+            kind="measured",
+            holds=bool(
+                np.isfinite(best_ratio)
+                and abs(best_ratio - PAPER_RATIO_PCT) <= RATIO_TOLERANCE_POINTS
+            ),
+            note=f"holds within {RATIO_TOLERANCE_POINTS:g} points; iso-speed, per hinge, best over "
+            f"stiffness and omega; {note}",
+        ),
+    ]
+
+
+def convergence(
+    step: pd.DataFrame, chosen_dt_s: float, knob_changes: pd.DataFrame, reference: dict, note: str
+) -> list[Row]:
+    """Convergence checks: V and P at the chosen step within 2 % of the Richardson estimate
+    (observed order from the three finest steps); and for each other knob (armature, stop
+    softness, integrator) the largest change of V or P between the chosen value and the
+    others."""
+    err = float(step.err_chosen_pct.abs().max())
+    orders = step.order.to_numpy(float)
+    orders = orders[np.isfinite(orders)]
+    rows = [
+        row(
+            f"V and P at the {1e3 * chosen_dt_s:g} ms step within 2 % of the Richardson estimate",
+            "< 2 (issue 24)",
+            err,
+            "% largest error",
+            kind="check",
+            holds=bool(err < 2.0),
+            note=(
+                f"observed order {np.median(orders):.2g} (median; range {orders.min():.2g}-{orders.max():.2g})"
+                if len(orders)
+                else "no observed order (differences do not shrink monotonically)"
+            )
+            + f"; {step.robot.nunique()} robots x {len(step) // (3 * step.robot.nunique())} gaits; {note}",
+        )
+    ]
+    for knob, g in knob_changes.groupby("knob"):
+        if knob == "physics_dt_s":
+            continue
+        cols = [c for c in g.columns if c.endswith("_max_change_pct")]
+        worst = float(g[cols].max(axis=1).max())
+        text = "; ".join(
+            f"{v}: {float(r[cols].max()):.2g} %"
+            for v, (_, r) in zip(g.value, g.iterrows(), strict=True)
+        )
+        rows.append(
+            row(
+                f"V and P independent of {knob} (chosen {reference.get(knob)})",
+                "< 2 (issue 24)",
+                worst,
+                "% largest change",
+                kind="check",
+                holds=bool(worst < 2.0),
+                note=f"largest change of V, P per hinge or per segment against the chosen value: {text}; "
+                f"unstable runs {int(g.unstable.sum())}; {note}",
+            )
+        )
+    return rows
+
+
+def headline_band(
+    summary: pd.DataFrame, speeds: tuple[float, float], n_boot: int, note: str
+) -> list[Row]:
+    """The headline as a band (:func:`octolib.snake.analysis.band_summary`): does 19.6 % lie
+    within the 90 % interval over target speeds ``speeds`` and bootstrap resamples?"""
+    out = []
+    for r in summary.itertuples():
+        ok = bool(np.isfinite(r.lo_pct) and r.lo_pct <= PAPER_RATIO_PCT <= r.hi_pct)
+        out.append(
+            row(
+                f"19.6 % within our band ({r.reading}, {r.method}; V {speeds[0]}-{speeds[1]} m/s)",
+                PAPER_RATIO_PCT,
+                f"median {r.median_pct:.1f}, 90 % interval {r.lo_pct:.1f}-{r.hi_pct:.1f}",
+                "%",
+                kind="measured",
+                holds=ok,
+                note=f"{n_boot} bootstrap resamples of the grid x target speeds; grid as run "
+                f"{r.point_min_pct:.1f}-{r.point_max_pct:.1f} %; both robots reach the speed in "
+                f"{r.reached_pct:.0f} % of (resample, speed); {note}",
+            )
+        )
+    return out
+
+
+def morris_rows(indices: pd.DataFrame, runs: pd.DataFrame, note: str) -> list[Row]:
+    """Global sensitivity: soft cheaper at every Morris point; the unknown with the largest
+    mu*; whether any point of the documented ranges comes within 5 points of 19.6 % (the
+    inverse question), with its rigid hinge rule as the plausibility test."""
+    col = "ratio_per_hinge_pct"
+    r = runs[np.isfinite(runs[col])]
+    cheaper = float(np.mean(r[col] < 100)) if len(r) else float("nan")
+    top = indices.iloc[0] if len(indices) and np.isfinite(indices.mu_star.iloc[0]) else None
+    close = r.loc[(np.log(r[col] / PAPER_RATIO_PCT)).abs().idxmin()] if len(r) else None
+    reach = bool(close is not None and abs(close[col] - PAPER_RATIO_PCT) <= RATIO_TOLERANCE_POINTS)
+    rows = [
+        row(
+            "soft cheaper than rigid at 0.024 m/s over the unknowns' documented ranges (Morris points)",
+            "soft cheaper",
+            100 * cheaper,
+            "% of points",
+            kind="measured",
+            holds=bool(len(r) == len(runs) and cheaper == 1.0),
+            note=f"{len(runs)} Morris points, {len(runs) - len(r)} where a robot does not reach the "
+            f"speed; ratio {r[col].min():.0f}-{r[col].max():.0f} %; {note}"
+            if len(r)
+            else note,
+        ),
+        row(
+            "unknown that moves P_soft / P_rigid most (Morris mu* of log2 ratio)",
+            "not given",
+            top.display if top is not None else "n/a",
+            "",
+            kind="not-comparable",
+            note="the paper gives none of these unknowns"
+            + (
+                "; mu*: "
+                + ", ".join(f"{d.display} {d.mu_star:.2f}" for d in indices.itertuples())
+                + f"; {int(indices.trajectories_used.iloc[0])} trajectories"
+                if top is not None
+                else ""
+            ),
+        ),
+    ]
+    if close is not None:
+        rows.append(
+            row(
+                "a region of the unknowns' ranges reproduces 19.6 % (inverse question)",
+                PAPER_RATIO_PCT,
+                float(close[col]),
+                "% (closest point)",
+                kind="measured",
+                holds=reach,
+                note="closest point: "
+                + ", ".join(
+                    f"{n} {close[n]:.3g}"
+                    for n in (
+                        "elastomer_modulus_pa",
+                        "elastomer_retardation_s",
+                        "joint_damping_nms",
+                        "armature_kgm2",
+                        "torque_scale_nm",
+                        "rigid_hinge_scale",
+                    )
+                    if n in close
+                )
+                + f"; holds within {RATIO_TOLERANCE_POINTS:g} points; plausibility: the rigid robot's "
+                f"joints there are x{close.get('rigid_hinge_scale', float('nan')):.2g} as lossy as a soft hinge",
+            )
+        )
+    return rows

@@ -280,15 +280,16 @@ def ablation_grids(
 
 
 #: The unknowns the paper does not give, each with a documented plausible range around our
-#: default (one-at-a-time sensitivity, issue 16 item 5). ``robots`` says which robot a
-#: parameter changes. Elastomer: stiffness and damping together (damping / stiffness = 1 ms),
-#: a quarter to four times the default; joint damping: none to four times; rotor inertia
+#: default (one-at-a-time sensitivity, issue 16 item 5; the global Morris study of issue 24
+#: is :mod:`octolib.snake.sensitivity`). ``robots`` says which robot a parameter changes.
+#: Elastomer: Young's modulus (stiffness and, through the retardation time, damping
+#: together), a quarter to four times the default; joint damping: none to four times; rotor inertia
 #: (armature): a third to three times; torque scale: half to twice (the amplitude range then
 #: spans slower or faster gaits); the rigid robot's joint damping and armature relative to a
 #: soft hinge (``rigid_hinge_scale``): the series rule (1/12) and the capacity rule (12) of
 #: :data:`octolib.snake.twin.RIGID_HINGE_RULES` beside the default (same hinge, 1).
 SENSITIVITY: dict[str, tuple[tuple[str, ...], tuple[float, ...]]] = {
-    "passive_stiffness_nm_per_rad": (("soft",), (5.0e-4, 8.0e-3)),
+    "elastomer_modulus_pa": (("soft",), (0.25e6, 4.0e6)),
     "joint_damping_nms": (("soft", "rigid"), (0.0, 4.0e-6)),
     "armature_kgm2": (("soft", "rigid"), (1.0e-8, 1.0e-7)),
     "torque_scale_nm": (("soft", "rigid"), (1.5e-5, 6.0e-5)),
@@ -301,14 +302,11 @@ SENSITIVITY: dict[str, tuple[tuple[str, ...], tuple[float, ...]]] = {
 
 def sensitivity_params(params: snake.SnakeParams, name: str, value: float) -> snake.SnakeParams:
     """``params`` with one unknown set to ``value`` (the elastomer's damping follows its
-    stiffness at the default ratio)."""
+    stiffness through the retardation time)."""
     if name not in SENSITIVITY:
         raise ValueError(
             f"unknown sensitivity parameter {name!r}: expected one of {list(SENSITIVITY)}"
         )
-    if name == "passive_stiffness_nm_per_rad":
-        ratio = params.passive_damping_nms / params.passive_stiffness_nm_per_rad
-        return params.with_(passive_stiffness_nm_per_rad=value, passive_damping_nms=value * ratio)
     return params.with_(**{name: value})
 
 

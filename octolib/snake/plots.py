@@ -58,11 +58,29 @@ def power_ratio(
     v_paper_m_s: float,
     paper_pct: float,
     per_segment: dict[str, Contour] | None = None,
+    band: dict | None = None,
+    title: str | None = None,
 ) -> plt.Figure:
     """P_soft / P_rigid along the common contour speeds, and the cost of transport. The ratio
     axis is set by the ratios above 0.005 m/s (near V = 0 both powers vanish and their
-    ratio spikes); points outside it are clipped to the frame and said so."""
+    ratio spikes); points outside it are clipped to the frame and said so. ``band``
+    (:func:`octolib.snake.analysis.headline_band`, per hinge) adds the bootstrap 90 %
+    interval of the iso-speed ratio over its target speeds; ``title`` names the grid."""
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.6))
+    if title:
+        fig.suptitle(title, fontsize=9)
+    if band is not None:
+        with np.errstate(all="ignore"):
+            lo, hi = np.nanpercentile(band["iso_boot"], [5, 95], axis=0)
+        a1.fill_between(
+            band["speeds"],
+            lo,
+            hi,
+            color=COLORS["soft"],
+            alpha=0.2,
+            label="per hinge, iso-speed: 90 % bootstrap band",
+        )
+        a1.plot(band["speeds"], band["iso_point"], ":", color=COLORS["soft"], lw=1.5)
     ratio = 100 * p_soft_w / p_rigid_w
     a1.plot(speeds_m_s, ratio, color=COLORS["soft"], lw=2, label="this run, eq. 6 per hinge")
     if per_segment is not None:
@@ -300,4 +318,147 @@ def frames(runs: dict[str, dict], t_s: np.ndarray, params, n_frames: int = 4) ->
             ax.text(w - 12 - px / 2, h - 18, "5 cm", ha="center", va="bottom", fontsize=7)
             ax.set_title(f"{k}, t = {t_s[i]:.2f} s", fontsize=8)
     fig.suptitle("Selected gaits, top view (counterpart of Fig. 10)")
+    return fig
+
+
+GAIT_BAND_RAD_S = (0.1, 8.6)  # Table 1's omega range
+
+
+def bending_modes(table: pd.DataFrame, dry: dict, wet: dict) -> plt.Figure:
+    """Left: free decay of the first bending mode at the default elastomer, in air (no
+    fluid) and in the twin's water. Right: the first mode against the elastomer's stiffness
+    (beam formula, the model's eigenproblem, free decay), with Table 1's gait band shaded."""
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10.5, 3.6))
+    for r, label, color in ((dry, "no fluid", COLORS["rigid"]), (wet, "water", COLORS["soft"])):
+        a1.plot(
+            r["t_s"],
+            np.degrees(r["signal_rad"]),
+            color=color,
+            lw=1.2,
+            label=f"{label}: ω = {r['omega_d']:.2f} rad/s, ζ = {r['zeta']:.2f}",
+        )
+    a1.set_xlabel("time after release (s)")
+    a1.set_ylabel("mid-body bend (deg)")
+    a1.set_title("free decay of the first bending mode (default elastomer)")
+    a1.legend(fontsize=8)
+    f = table.E_factor.to_numpy(float)
+    fine = np.geomspace(f.min(), f.max(), 50)
+    scale = np.sqrt(fine / 1.0)
+    base = table.loc[np.isclose(table.E_factor, 1.0)].iloc[0]
+    a2.axhspan(*GAIT_BAND_RAD_S, color="0.9", label="Table 1 gait band")
+    a2.plot(fine, base.body_dry * scale, "k-", lw=1, label="beam formula, dry")
+    a2.plot(fine, base.body_water * scale, "k--", lw=1, label="beam formula, with added mass")
+    a2.plot(f, table.discrete, "s", mfc="none", color="k", label="model eigenproblem")
+    a2.plot(f, table.decay_dry, "o", color=COLORS["rigid"], label="free decay, no fluid")
+    a2.plot(f, table.decay_water, "^", color=COLORS["soft"], label="free decay, water (twin)")
+    a2.set_xscale("log")
+    a2.set_yscale("log")
+    a2.set_xlabel("elastomer Young's modulus / default (1 MPa)")
+    a2.set_ylabel("first bending mode ω_n (rad/s)")
+    a2.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def resonance(table: pd.DataFrame, paper_pct: float, v_m_s: float) -> plt.Figure:
+    """The resonance test: P_soft / P_rigid at ``v_m_s`` (iso-speed along A) and the soft
+    robot's cost of transport against omega / omega_n, one line per elastomer stiffness."""
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10.5, 3.8))
+    factors = sorted(table.E_factor.unique())
+    for i, f in enumerate(factors):
+        g = table[table.E_factor == f].sort_values("omega_ratio")
+        color = plt.cm.viridis(i / max(1, len(factors) - 1))
+        label = f"E x {f:g} (ω_n {g.omega_n.iloc[0]:.2g} rad/s)"
+        a1.plot(g.omega_ratio, g.ratio_pct, "o-", ms=3, color=color, label=label)
+        a2.plot(g.omega_ratio, g.cot, "o-", ms=3, color=color, label=label)
+    for ax in (a1, a2):
+        ax.axvspan(0.5, 2.0, color="0.92", zorder=0)
+        ax.axvline(1.0, color="k", lw=0.6, ls=":")
+        ax.set_xscale("log")
+        ax.set_xlabel("gait frequency / body's first bending mode, ω / ω_n")
+    a1.axhline(100, color="k", lw=0.8)
+    a1.axhline(paper_pct, color=COLORS["paper"], ls=":", label=f"paper {paper_pct:.1f} %")
+    a1.set_yscale("log")
+    a1.set_ylabel(f"P_soft / P_rigid at {v_m_s} m/s (%)")
+    a1.set_title("is the soft robot cheaper near resonance?", fontsize=9)
+    a1.legend(fontsize=6)
+    a2.set_yscale("log")
+    a2.set_ylabel(f"soft cost of transport at {v_m_s} m/s")
+    a2.set_title("shaded: 0.5 < ω / ω_n < 2", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def headline_band(band: dict, seg_band: dict | None, paper_pct: float, v_m_s: float) -> plt.Figure:
+    """The headline as a band over target speeds: the grid as run (lines) and the bootstrap
+    median and 90 % interval (shaded), iso-speed and contour, per hinge (and per segment)."""
+    fig, ax = plt.subplots(figsize=(6.5, 3.8))
+    styles = (("iso", "-", "iso-speed"), ("contour", "--", "lower contour"))
+    for b, reading, color in (
+        (band, "per hinge", COLORS["soft"]),
+        (seg_band, "per segment", "#7fbfa6"),
+    ):
+        if b is None:
+            continue
+        s = b["speeds"]
+        for m, ls, name in styles:
+            boot = b[f"{m}_boot"]
+            with np.errstate(all="ignore"):
+                lo, med, hi = np.nanpercentile(boot, [5, 50, 95], axis=0)
+            ax.fill_between(s, lo, hi, color=color, alpha=0.15 if m == "iso" else 0.08)
+            ax.plot(s, b[f"{m}_point"], ls, color=color, lw=1.5, label=f"{reading}, {name}")
+    ax.axhline(100, color="k", lw=0.8)
+    ax.plot([v_m_s], [paper_pct], "o", color=COLORS["paper"], label=f"paper {paper_pct:.2f} %")
+    ax.set_xlabel("target speed V (m/s)")
+    ax.set_ylabel("P_soft / P_rigid (%)")
+    ax.set_title("headline band: lines as run, shaded 90 % bootstrap interval", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def morris(indices: pd.DataFrame, title: str) -> plt.Figure:
+    """Morris mu* (mean absolute elementary effect on log2 of the ratio) per unknown, with
+    its 95 % bootstrap half-width, labelled by display names."""
+    d = indices.iloc[::-1]
+    fig, ax = plt.subplots(figsize=(7, 0.4 * len(d) + 1.2))
+    ax.barh(d.display, d.mu_star, xerr=d.get("mu_star_conf"), color=COLORS["soft"])
+    ax.set_xlabel("Morris μ* of log2(P_soft / P_rigid) over the whole range")
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def step_convergence(study: pd.DataFrame, table: pd.DataFrame) -> plt.Figure:
+    """|error| of V and P against the Richardson estimate versus the physics step, per robot
+    and gait (log-log), for the armature the study was run with."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.4), sharey=True)
+    cols = [c for c in table.columns if c.startswith("err_") and c.endswith("ms_pct")]
+    cols = [c for c in cols if c != "err_chosen_pct"]
+    dt_ms = np.array([float(c[4:-6]) for c in cols])
+    for ax, metric, label in zip(
+        axes,
+        ("speed_m_s", "power_w"),
+        ("mean speed V", "mean power P (eq. 6 per hinge)"),
+        strict=True,
+    ):
+        for _, r in table[table.metric == metric].iterrows():
+            e = np.abs(r[cols].to_numpy(float))
+            ok = np.isfinite(e) & (e > 0)
+            ax.plot(
+                dt_ms[ok],
+                e[ok],
+                "o-",
+                ms=3,
+                color=COLORS[r.robot],
+                label=f"{r.robot} ω {r.omega:g}, A {r.amplitude:g} (order {r.order:.2g})",
+            )
+        ax.axhline(2.0, color="k", ls=":", lw=0.8)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("physics step (ms)")
+        ax.set_title(label, fontsize=9)
+        ax.legend(fontsize=6)
+    axes[0].set_ylabel("|error| vs Richardson estimate (%)")
+    fig.tight_layout()
     return fig

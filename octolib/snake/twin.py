@@ -9,9 +9,25 @@ the body frame), the 1.5 cm width is vertical, as for a flat DEA sheet swimming 
 
 * soft: 5 segments; each segment is a series of 24 thin slices joined alternately by
   12 active and 11 passive hinges (A P A ... P A). Active hinges have a +-3 deg range and a
-  motor each; the 12 motors of a segment share one control input. Passive hinges carry a
-  stiffness and a damping that stand for the elastomer. Consecutive segments are welded
-  (their boundary slices share one body), so the chain has 116 slices and 115 hinges.
+  motor each; the 12 motors of a segment share one control input. Consecutive segments are
+  welded (their boundary slices share one body), so the chain has 116 slices and 115 hinges.
+  Every hinge, active and passive, is the elastomer between two slices (issue 24): a
+  Kelvin-Voigt spring-damper of stiffness k = E I / l and damping c = k t_r
+  (:meth:`SnakeParams.hinge_stiffness_nm_per_rad`), with I = w h^3 / 12 the second moment of
+  the bending elastomer layer (w = 1.5 cm, the body's vertical width; h its thickness), l
+  the slice pitch (27 cm / 116) and t_r the elastomer's retardation time.
+
+  The paper names DEAs but gives no material. Our choice (an assumption, stated): a
+  silicone elastomer with Young's modulus E = 1.0 MPa (the silicones used for DEAs, e.g.
+  Elastosil or Sylgard 186, are about 0.5-1.5 MPa), a bending layer h = 1.0 mm thick and
+  t_r = 10 ms (loss tangent omega t_r = 0.02 at 2 rad/s: a low-loss silicone). Then
+  k = 5.4e-4 N m/rad per hinge, and a hinge driven by its full torque (1 paper unit =
+  ``torque_scale_nm`` = 3e-5 N m) deflects by tau / k = 3.2 deg: the actuator's free stroke
+  matches the paper's +-3 deg range, as a DEA's stroke is set by its own elasticity. This
+  is what ties our torque scale to a physical actuator; the stiffness is swept over
+  1/16-64 x (E) to move the body's natural frequency across the gait band
+  (:mod:`octolib.snake.modes`). ``active_elastic=False`` gives the former twin (stiffness
+  only on the passive hinges).
 * rigid: 6 links of 4.5 cm joined by 5 motorised hinges with a +-36 deg range.
 
 The paper's torque limits (1 N m soft, 12 N m rigid) are not physical on a 7.93 g body; we
@@ -51,6 +67,13 @@ RIGID_HINGE_RULES = {
     "capacity (x12)": float(ACTIVE_PER_SEGMENT),
 }
 
+#: MuJoCo integrators the twin may use (``SnakeParams.integrator``)
+INTEGRATORS = {
+    "euler": mujoco.mjtIntegrator.mjINT_EULER,
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+    "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+}
+
 # Table 1 of the paper
 TABLE1_OMEGA = np.round(np.arange(0.1, 8.6 + 1e-9, 0.5), 3)  # rad/s, 18 values
 TABLE1_AMPLITUDE = np.round(np.arange(0.1, 2.0 + 1e-9, 0.1), 3)  # paper torque units, 20
@@ -64,8 +87,12 @@ class SnakeParams:
     ``torque_scale_nm``: newton metres per paper torque unit (paper: 1 N m).
     ``soft_range_deg`` / ``rigid_range_deg``: active joint range (paper +-3 / +-36 deg).
     ``soft_torque_limit`` / ``rigid_torque_limit``: actuator limits in paper units (1 / 12).
-    ``passive_stiffness_nm_per_rad`` and ``passive_damping_nms``: the elastomer, per passive
-    hinge of the soft robot. ``joint_damping_nms``: small damping on every actuated hinge of
+    ``elastomer_modulus_pa`` (Pa), ``elastomer_layer_m`` (m) and ``elastomer_retardation_s``
+    (s): the soft robot's elastomer (see the module docstring); every soft hinge gets
+    :meth:`hinge_stiffness_nm_per_rad` and :meth:`hinge_damping_nms` (the active ones only
+    when ``active_elastic``). ``passive_stiffness_nm_per_rad`` / ``passive_damping_nms``:
+    when set, they override the elastomer on every elastic hinge (N m/rad, N m s/rad; tests
+    and the former twin). ``joint_damping_nms``: small damping on every actuated hinge of
     both robots. ``armature_kgm2``: rotor inertia added to every hinge (keeps the 2.3 mm
     slices integrable at millisecond steps; same value on both robots).
     ``rigid_hinge_scale``: multiplies the rigid robot's joint damping and armature. The paper
@@ -76,7 +103,8 @@ class SnakeParams:
     rule for torque (12: the rigid joint stands for the segment's twelve actuators).
     ``limit_timeconst_s``: time constant of the joint-limit constraints (MuJoCo solref; with
     solimp 0.99-0.999 so that limits hold to a fraction of a degree on the light slices);
-    it must stay >= 2 physics steps. ``physics_dt_s``: physics step; control is held for ``CONTROL_DT_S / physics_dt_s``
+    it must stay >= 2 physics steps. ``integrator``: "euler" (default), "implicitfast" or
+    "implicit" (:data:`INTEGRATORS`). ``physics_dt_s``: physics step; control is held for ``CONTROL_DT_S / physics_dt_s``
     steps.
     """
 
@@ -85,13 +113,18 @@ class SnakeParams:
     rigid_range_deg: float = 36.0
     soft_torque_limit: float = 1.0
     rigid_torque_limit: float = 12.0
-    passive_stiffness_nm_per_rad: float = 2.0e-3
-    passive_damping_nms: float = 2.0e-6
+    elastomer_modulus_pa: float = 1.0e6
+    elastomer_layer_m: float = 1.0e-3
+    elastomer_retardation_s: float = 0.010
+    active_elastic: bool = True
+    passive_stiffness_nm_per_rad: float | None = None
+    passive_damping_nms: float | None = None
     joint_damping_nms: float = 1.0e-6
     armature_kgm2: float = 3.0e-8
     rigid_hinge_scale: float = 1.0
     physics_dt_s: float = 0.005
     limit_timeconst_s: float = 0.01
+    integrator: str = "euler"
 
     @property
     def substeps(self) -> int:
@@ -102,17 +135,41 @@ class SnakeParams:
         return int(round(n))
 
     def __post_init__(self) -> None:
+        if self.integrator not in INTEGRATORS:
+            raise ValueError(
+                f"integrator must be one of {list(INTEGRATORS)}, not {self.integrator!r}"
+            )
         if not (np.isfinite(self.rigid_hinge_scale) and self.rigid_hinge_scale > 0):
             raise ValueError(
                 f"rigid_hinge_scale must be a positive finite number, "
                 f"not {self.rigid_hinge_scale!r}"
             )
 
+    def hinge_stiffness_nm_per_rad(self, nbody: int = 0) -> float:
+        """k = E I / l (N m/rad) of one soft hinge: I = w h^3 / 12 of the elastomer layer
+        (w = 1.5 cm), l = 27 cm / ``nbody`` (default: the 116-slice soft robot)."""
+        if self.passive_stiffness_nm_per_rad is not None:
+            return float(self.passive_stiffness_nm_per_rad)
+        nbody = nbody or soft_bodies()
+        second_moment = WIDTH_M * self.elastomer_layer_m**3 / 12
+        return self.elastomer_modulus_pa * second_moment / (LENGTH_M / nbody)
+
+    def hinge_damping_nms(self, nbody: int = 0) -> float:
+        """c = k t_r (N m s/rad) of one soft hinge (Kelvin-Voigt elastomer)."""
+        if self.passive_damping_nms is not None:
+            return float(self.passive_damping_nms)
+        return self.hinge_stiffness_nm_per_rad(nbody) * self.elastomer_retardation_s
+
     def as_dict(self) -> dict:
         return asdict(self)
 
     def with_(self, **changes) -> "SnakeParams":
         return replace(self, **changes)
+
+
+def soft_bodies(active_per_segment: int = ACTIVE_PER_SEGMENT) -> int:
+    """Slices of the soft robot (116 at the paper's 12 active hinges per segment)."""
+    return N_SEGMENTS * (2 * active_per_segment - 1) + 1
 
 
 def _slices(kind: Kind, active_per_segment: int = ACTIVE_PER_SEGMENT) -> tuple[int, list[str]]:
@@ -185,9 +242,9 @@ def build_spec(
     opt.gravity = [0.0, 0.0, 0.0]
     opt.density = FLUID_DENSITY
     opt.viscosity = fluid_viscosity_pa_s(nbody)  # see fluid_viscosity_pa_s
-    opt.integrator = (
-        mujoco.mjtIntegrator.mjINT_EULER
-    )  # implicit joint damping; implicitfast's fluid derivatives cost 15x
+    # Euler: implicit joint damping; implicitfast's fluid derivatives cost 15x (issue 16),
+    # kept as an option for the convergence study (octolib.snake.convergence)
+    opt.integrator = INTEGRATORS[params.integrator]
     # measured (benchmarks/grid_throughput.py --solvers): on the soft robot's 115 hinges the
     # dense Jacobian with PGS is about 1.3x faster than the sparse Newton default, with V
     # equal to 1e-5 relative
@@ -196,6 +253,8 @@ def build_spec(
     spec.compiler.degree = False  # ranges below are given in radians
 
     hinge_scale = params.rigid_hinge_scale if kind == "rigid" else 1.0
+    k_hinge = params.hinge_stiffness_nm_per_rad(nbody)
+    c_hinge = params.hinge_damping_nms(nbody)
     rng_active = np.radians(params.soft_range_deg if kind == "soft" else params.rigid_range_deg)
     limit = params.soft_torque_limit if kind == "soft" else params.rigid_torque_limit
     limit_nm = limit * params.torque_scale_nm
@@ -234,13 +293,17 @@ def build_spec(
                 j.range = [-rng_active, rng_active]
                 j.solref_limit = [params.limit_timeconst_s, 1.0]
                 j.solimp_limit = [0.99, 0.999, 0.001, 0.5, 2.0]
-                j.damping = [params.joint_damping_nms * hinge_scale, 0.0, 0.0]
+                damping = params.joint_damping_nms * hinge_scale
+                if kind == "soft" and params.active_elastic:  # the DEA's own elastomer
+                    j.stiffness = [k_hinge, 0.0, 0.0]
+                    damping += c_hinge
+                j.damping = [damping, 0.0, 0.0]
                 channel = (active_count // active_per_segment) if kind == "soft" else active_count
                 actuated.append((j.name, channel))
                 active_count += 1
             else:
-                j.stiffness = [params.passive_stiffness_nm_per_rad, 0.0, 0.0]
-                j.damping = [params.passive_damping_nms, 0.0, 0.0]
+                j.stiffness = [k_hinge, 0.0, 0.0]
+                j.damping = [c_hinge, 0.0, 0.0]
         # inertia of the *fluid-equivalent* box (see fluid_thickness_m): MuJoCo's
         # inertia-based fluid model reads each body's box dimensions from its inertia
         t_eff = fluid_thickness_m(nbody)

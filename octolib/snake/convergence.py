@@ -1,0 +1,236 @@
+"""Convergence of the twin in its numerical knobs (issue 24 item 4).
+
+V and P of reference gaits as one knob of :class:`~octolib.snake.twin.SnakeParams` moves:
+the physics step (halved three or more times), the rotor inertia (armature) towards zero or
+towards the slice's own inertia, the joint-limit softness (solref time constant) and the
+integrator. :func:`knob_study` runs the gaits at each value; :func:`richardson` gives the
+observed order and the extrapolated value from three step sizes in ratio 2.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from octolib.snake import grid as snake_grid
+from octolib.snake import twin as snake
+
+METRICS = ("speed_m_s", "power_w", "power_seg_w")
+
+
+def knob_study(
+    kind: snake.Kind,
+    params: snake.SnakeParams,
+    gaits: pd.DataFrame,
+    knob: str,
+    values: tuple,
+    n_control_steps: int,
+    nthread: int | None = None,
+) -> pd.DataFrame:
+    """V and P (:data:`METRICS`) of ``gaits`` with the field ``knob`` of ``params`` at each
+    of ``values`` (others fixed). Columns ``robot``, ``knob``, ``value``, gait columns,
+    the metrics and ``unstable``."""
+    out = []
+    for v in values:
+        p = params.with_(**{knob: v})
+        with snake_grid.Engine(kind, p, nthread) as e:
+            df = e.run(gaits, n_control_steps)
+        df["knob"], df["value"] = knob, v
+        out.append(df)
+    cols = ["robot", "knob", "value", *snake_grid.GAIT_COLUMNS, *METRICS, "unstable"]
+    return pd.concat(out, ignore_index=True)[cols]
+
+
+def richardson(f_h: float, f_h2: float, f_h4: float) -> tuple[float, float]:
+    """Observed order p = log2((f_h - f_h2) / (f_h2 - f_h4)) and the Richardson estimate
+    f_h4 + (f_h4 - f_h2) / (2^p - 1) from three steps h, h/2, h/4. When the differences do
+    not shrink (p not positive, or of changing sign) the order is NaN and the estimate is
+    the finest value."""
+    d1, d2 = f_h - f_h2, f_h2 - f_h4
+    if d2 == 0 or d1 == 0 or np.sign(d1) != np.sign(d2) or abs(d1) <= abs(d2):
+        return float("nan"), float(f_h4)
+    p = float(np.log2(d1 / d2))
+    return p, float(f_h4 + (f_h4 - f_h2) / (2**p - 1))
+
+
+def step_table(study: pd.DataFrame, chosen_dt_s: float) -> pd.DataFrame:
+    """Per robot, gait and metric from a ``physics_dt_s`` :func:`knob_study` (values in
+    ratio 2): the observed order and Richardson estimate from the three finest steps, and
+    the error of the ``chosen_dt_s`` run against that estimate (``err_chosen_pct``) and of
+    each step (``err_<dt ms>ms_pct``)."""
+    rows = []
+    st = study[study.knob == "physics_dt_s"]
+    for (robot, w, a, ph), g in st.groupby(["robot", *snake_grid.GAIT_COLUMNS]):
+        g = g.sort_values("value", ascending=False)
+        dts = g.value.to_numpy(float)
+        for m in METRICS:
+            f = g[m].to_numpy(float)
+            p, est = richardson(*f[-3:])
+            row = {
+                "robot": robot,
+                "omega": w,
+                "amplitude": a,
+                "phi_deg": ph,
+                "metric": m,
+                "order": p,
+                "richardson": est,
+            }
+            for dt, fv in zip(dts, f, strict=True):
+                row[f"err_{1e3 * dt:g}ms_pct"] = 100 * (fv / est - 1)
+            row["err_chosen_pct"] = 100 * (float(f[np.isclose(dts, chosen_dt_s)][0]) / est - 1)
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def change_table(study: pd.DataFrame, reference) -> pd.DataFrame:
+    """Per knob value: the largest |change| (%) of each metric against the run at
+    ``reference`` (the chosen value of that knob), over robots and gaits."""
+    rows = []
+    for knob, g in study.groupby("knob"):
+        ref = g[g.value == reference.get(knob)] if isinstance(reference, dict) else None
+        if ref is None or ref.empty:
+            continue
+        keys = ["robot", *snake_grid.GAIT_COLUMNS]
+        base = ref.set_index(keys)
+        for v, gv in g.groupby("value"):
+            cur = gv.set_index(keys)
+            row = {"knob": knob, "value": v, "unstable": int(gv.unstable.sum())}
+            for m in METRICS:
+                row[f"{m}_max_change_pct"] = float(
+                    (100 * (cur[m] / base.loc[cur.index, m] - 1)).abs().max()
+                )
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+@dataclass(frozen=True)
+class ConvergenceSizes:
+    """Reference gaits (omega rad/s, A paper units, phi deg), run length and knob values."""
+
+    gaits: tuple[tuple[float, float, float], ...]
+    control_steps: int
+    steps_s: tuple[float, ...]  # physics steps, in ratio 2, coarsest first
+    armatures: tuple[float, ...]  # kg m^2, at the finest two steps (and the chosen one)
+    limit_timeconsts_s: tuple[float, ...]  # at ``solref_step_s``
+    solref_step_s: float
+    integrators: tuple[str, ...]
+
+
+SIZES = {
+    "quick": ConvergenceSizes(
+        ((1.6, 1.0, 72.0), (3.1, 0.8, 72.0)),
+        150,
+        (0.005, 0.0025, 0.00125, 0.000625),
+        (1.0e-8, 3.0e-9),
+        (0.005, 0.02),
+        0.00125,
+        ("implicitfast",),
+    ),
+    "standard": ConvergenceSizes(
+        ((1.6, 0.6, 72.0), (1.6, 1.0, 72.0), (3.1, 0.8, 72.0)),
+        500,
+        (0.005, 0.0025, 0.00125, 0.000625, 0.0003125),
+        (1.0e-8, 3.0e-9, 1.0e-9),
+        (0.005, 0.02, 0.04),
+        0.00125,
+        ("implicitfast",),
+    ),
+}
+SIZES["paper"] = SIZES["standard"]
+
+
+def sizes_for(profile: str) -> ConvergenceSizes:
+    if profile not in SIZES:
+        raise ValueError(f"unknown profile {profile!r}: expected one of {list(SIZES)}")
+    return SIZES[profile]
+
+
+def stable_step_s(params: snake.SnakeParams, steps_s: tuple[float, ...]) -> tuple[float, ...]:
+    """The steps of ``steps_s`` that resolve the soft robot's local hinge mode
+    (omega_local dt < 1.5; semi-implicit Euler on an explicit spring is stable below 2)."""
+    from octolib.snake import modes
+
+    w = modes.analytic_modes(params)["hinge_local"]
+    return tuple(d for d in steps_s if w * d < 1.5)
+
+
+def study(sizes: ConvergenceSizes, params: snake.SnakeParams, nthread: int | None = None):
+    """Every knob of :class:`ConvergenceSizes` on both robots: the physics step at the
+    chosen armature, and at each other armature, the stop softness (at ``solref_step_s``)
+    and the integrator (at the chosen step). Columns of :func:`knob_study` plus
+    ``armature`` and ``base_step_s`` (the step the knob was varied at); integrator values
+    are strings."""
+    g = pd.DataFrame(sizes.gaits, columns=snake_grid.GAIT_COLUMNS)
+    n = sizes.control_steps
+    out = []
+    for kind in ("soft", "rigid"):
+        for arm in (params.armature_kgm2, *sizes.armatures):
+            p = params.with_(armature_kgm2=arm)
+            steps = sizes.steps_s if kind == "rigid" else stable_step_s(p, sizes.steps_s)
+            if arm != params.armature_kgm2:
+                steps = steps[-2:]  # the two finest stable steps
+            if steps:
+                r = knob_study(kind, p, g, "physics_dt_s", steps, n, nthread)
+                out.append(r.assign(armature=arm, base_step_s=np.nan))
+        ps = params.with_(physics_dt_s=sizes.solref_step_s)
+        vals = (params.limit_timeconst_s, *sizes.limit_timeconsts_s)
+        r = knob_study(kind, ps, g, "limit_timeconst_s", vals, n, nthread)
+        out.append(r.assign(armature=params.armature_kgm2, base_step_s=sizes.solref_step_s))
+        r = knob_study(
+            kind, params, g, "integrator", (params.integrator, *sizes.integrators), n, nthread
+        )
+        out.append(r.assign(armature=params.armature_kgm2, base_step_s=params.physics_dt_s))
+    df = pd.concat(out, ignore_index=True)
+    df["value"] = df["value"].astype(str)
+    return df
+
+
+def _as_float(v):
+    try:
+        return float(v)
+    except ValueError:
+        return v
+
+
+def armature_changes(df: pd.DataFrame, params: snake.SnakeParams) -> pd.DataFrame:
+    """The armature's effect: for each armature, V and P at the finest common step against
+    the chosen armature at that step; rows like :func:`change_table` with knob
+    ``armature_kgm2``."""
+    st = df[df.knob == "physics_dt_s"].assign(dt=lambda d: d.value.astype(float))
+    rows = []
+    keys = ["robot", *snake_grid.GAIT_COLUMNS]
+    for arm, g in st.groupby("armature"):
+        if arm == params.armature_kgm2:
+            continue
+        fine = g.dt.min()
+        cur = g[g.dt == fine].set_index(keys)
+        ref = st[(st.armature == params.armature_kgm2) & np.isclose(st.dt, fine)].set_index(keys)
+        common = cur.index.intersection(ref.index)
+        if common.empty:
+            continue
+        row = {"knob": "armature_kgm2", "value": f"{arm:g} (at {1e3 * fine:g} ms)"}
+        row["unstable"] = int(cur.unstable.sum())
+        for m in METRICS:
+            row[f"{m}_max_change_pct"] = float(
+                (100 * (cur.loc[common, m] / ref.loc[common, m] - 1)).abs().max()
+            )
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def knob_changes(df: pd.DataFrame, params: snake.SnakeParams) -> pd.DataFrame:
+    """:func:`change_table` of the stop softness and integrator studies (reference: the
+    chosen values) and :func:`armature_changes`, one table."""
+    other = df[df.knob.isin(["limit_timeconst_s", "integrator"])]
+    ref = {"limit_timeconst_s": str(params.limit_timeconst_s), "integrator": params.integrator}
+    a = change_table(other, ref)
+    return pd.concat([a, armature_changes(df, params)], ignore_index=True)
+
+
+def chosen_step_table(df: pd.DataFrame, params: snake.SnakeParams) -> pd.DataFrame:
+    """:func:`step_table` of the step study at the chosen armature."""
+    st = df[(df.knob == "physics_dt_s") & (df.armature == params.armature_kgm2)].copy()
+    st["value"] = st.value.astype(float)
+    return step_table(st, params.physics_dt_s)

@@ -1,0 +1,207 @@
+"""Bending modes of the soft snake (issue 24 items 1-2): analytic, discrete and measured.
+
+The soft robot is a chain of 116 slices joined by 115 elastomer hinges of stiffness k
+(:meth:`octolib.snake.twin.SnakeParams.hinge_stiffness_nm_per_rad`). Seen from afar it is
+a free-free Euler-Bernoulli beam of bending stiffness EI = k l (l the slice pitch) and mass
+per length mu = m / L, whose first bending mode is
+
+    omega_1 = (beta_1 L)^2 sqrt(EI / (mu L^4)),  beta_1 L = 4.7300 (free-free).
+
+A segment (5.4 cm) has the same formula with its own length (free-free), or beta_1 L =
+1.8751 clamped at one end and free at the other. In water a strip of a flat plate moving
+across its 1.5 cm face carries an added mass rho pi (w / 2)^2 per length (potential flow),
+which lowers the real robot's mode by sqrt(mu / (mu + m_a)); MuJoCo's inertia-based fluid
+model has drag only, no added mass, so the twin's wet mode is its dry mode, damped.
+
+Three ways to get omega_1, from the model's own matrices (:func:`discrete_modes`: the
+generalised eigenproblem K v = omega^2 M v at the straight pose, a check of the beam
+formula), and measured on the twin by free decay (:func:`free_decay`: the body is bent into
+its first mode shape, released at rest, and the mid-body bending angle fitted by a damped
+sinusoid), with the fluid off and on.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pandas as pd
+import scipy.linalg
+import scipy.optimize
+
+from octolib.core.fluid import SNAKE_WATER
+from octolib.snake import twin as snake
+
+BETA1_FREE_FREE = 4.730041
+BETA1_CLAMPED_FREE = 1.875104
+
+
+def bending_stiffness_nm2(params: snake.SnakeParams = snake.SnakeParams()) -> float:
+    """EI (N m^2) of the chain seen as a beam: k l, one elastic hinge per slice pitch (the
+    elastic active hinges included; with ``active_elastic`` False only every other hinge is
+    elastic and EI = 2 k l)."""
+    nbody = snake.soft_bodies()
+    pitch = snake.LENGTH_M / nbody
+    k = params.hinge_stiffness_nm_per_rad(nbody)
+    return k * pitch * (1.0 if params.active_elastic else 2.0)
+
+
+def added_mass_kg_per_m(width_m: float = snake.WIDTH_M) -> float:
+    """Potential-flow added mass per length of a flat strip moving across its face
+    (rho pi (w / 2)^2, kg/m)."""
+    return SNAKE_WATER.density_kg_m3 * np.pi * (width_m / 2) ** 2
+
+
+def beam_mode_rad_s(
+    ei_nm2: float, length_m: float, mass_per_m: float, beta_l: float = BETA1_FREE_FREE
+) -> float:
+    """First bending mode (rad/s) of a uniform beam, (beta L)^2 sqrt(EI / (mu L^4))."""
+    return beta_l**2 * np.sqrt(ei_nm2 / (mass_per_m * length_m**4))
+
+
+def analytic_modes(params: snake.SnakeParams = snake.SnakeParams()) -> dict[str, float]:
+    """First bending modes (rad/s) of the body and of one segment from the beam formula:
+    ``body_dry``, ``body_water`` (with the strip added mass), ``segment_free_free``,
+    ``segment_clamped_free`` (dry), and the local hinge mode ``hinge_local`` =
+    sqrt(k / (armature + the slice's inertia about its hinge)) that the step must resolve."""
+    ei = bending_stiffness_nm2(params)
+    mu = snake.MASS_KG / snake.LENGTH_M
+    seg = snake.LENGTH_M / snake.N_SEGMENTS
+    nbody = snake.soft_bodies()
+    pitch = snake.LENGTH_M / nbody
+    slice_inertia = snake.MASS_KG / nbody * pitch**2 / 3  # about its end
+    k = params.hinge_stiffness_nm_per_rad(nbody)
+    return {
+        "body_dry": beam_mode_rad_s(ei, snake.LENGTH_M, mu),
+        "body_water": beam_mode_rad_s(ei, snake.LENGTH_M, mu + added_mass_kg_per_m()),
+        "segment_free_free": beam_mode_rad_s(ei, seg, mu),
+        "segment_clamped_free": beam_mode_rad_s(ei, seg, mu, BETA1_CLAMPED_FREE),
+        "hinge_local": float(np.sqrt(k / (params.armature_kgm2 + slice_inertia))),
+    }
+
+
+def _hinge_dofs(model: mujoco.MjModel) -> np.ndarray:
+    return np.arange(3, model.nv)
+
+
+def discrete_modes(params: snake.SnakeParams = snake.SnakeParams(), n: int = 3) -> np.ndarray:
+    """The ``n`` lowest bending frequencies (rad/s) of the soft model at the straight pose:
+    K v = omega^2 M v with M MuJoCo's mass matrix (rotor inertia included) and K the hinge
+    stiffnesses; the three rigid-body modes of the free root (zero frequency) are dropped."""
+    model = snake.build_model("soft", params)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    m = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, m)
+    k = np.zeros(model.nv)
+    for j in range(model.njnt):
+        k[model.jnt_dofadr[j]] = model.jnt_stiffness[j]
+    w2 = scipy.linalg.eigh(np.diag(k), m, eigvals_only=True)
+    w2 = np.sort(w2[w2 > 1e-9 * w2.max()])
+    return np.sqrt(w2[:n])
+
+
+def mode_shape_angles(model: mujoco.MjModel, params: snake.SnakeParams) -> np.ndarray:
+    """Hinge angles (rad, one per hinge dof) of the discrete first bending mode."""
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    m = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, m)
+    k = np.zeros(model.nv)
+    for j in range(model.njnt):
+        k[model.jnt_dofadr[j]] = model.jnt_stiffness[j]
+    w2, v = scipy.linalg.eigh(np.diag(k), m)
+    first = int(np.argmax(w2 > 1e-9 * w2.max()))
+    return v[3:, first]
+
+
+def free_decay(
+    params: snake.SnakeParams = snake.SnakeParams(),
+    fluid: bool = True,
+    peak_deg: float = 1.0,
+    duration_s: float | None = None,
+) -> dict:
+    """Free decay of the first bending mode on the twin: the straight soft robot is bent into
+    the discrete first mode (largest hinge angle ``peak_deg``, inside the +-3 deg stops),
+    released at rest and simulated with ``mj_step`` (fluid on or off). The mid-body bending
+    angle (sum of the middle segment's hinge angles) is fitted by
+    a e^(-zeta omega_n t) cos(omega_d t + p) + c. Returns ``omega_d`` (rad/s, the measured
+    damped frequency), ``zeta`` (damping ratio), ``omega_n`` = omega_d / sqrt(1 - zeta^2),
+    ``t_s`` and ``signal_rad`` (the record), ``fit_rms_rad`` (residual)."""
+    p = params
+    model = snake.build_model("soft", p)
+    if not fluid:
+        model.opt.density = 0.0
+        model.opt.viscosity = 0.0
+    data = mujoco.MjData(model)
+    shape = mode_shape_angles(model, p)
+    shape = shape * np.radians(peak_deg) / np.abs(shape).max()
+    hinge_q = model.jnt_qposadr[3:]
+    data.qpos[hinge_q] = shape
+    mujoco.mj_forward(model, data)
+    guess = discrete_modes(p, 1)[0]
+    if duration_s is None:
+        duration_s = float(np.clip(4 * 2 * np.pi / guess, 2.0, 60.0))
+    nstep = int(round(duration_s / model.opt.timestep))
+    nb = len(hinge_q)
+    mid = hinge_q[2 * nb // 5 : 3 * nb // 5]
+    sig = np.empty(nstep)
+    for i in range(nstep):
+        mujoco.mj_step(model, data)
+        sig[i] = data.qpos[mid].sum()
+    t = (np.arange(nstep) + 1) * model.opt.timestep
+
+    def f(tt, a, zw, wd, ph, c):
+        return a * np.exp(-zw * tt) * np.cos(wd * tt + ph) + c
+
+    a0 = float(np.abs(sig).max())
+    best = None
+    for wd0 in (guess, 0.8 * guess, 1.2 * guess):
+        try:
+            par, _ = scipy.optimize.curve_fit(
+                f, t, sig, p0=[a0, 0.1 * wd0, wd0, 0.0, 0.0], maxfev=20000
+            )
+        except RuntimeError:
+            continue
+        rms = float(np.sqrt(np.mean((f(t, *par) - sig) ** 2)))
+        if best is None or rms < best[1]:
+            best = (par, rms)
+    if best is None:
+        raise RuntimeError("free decay: the damped-sinusoid fit did not converge")
+    par, rms = best
+    wd, zw = abs(par[2]), par[1]
+    zeta = float(zw / np.hypot(zw, wd))
+    return {
+        "omega_d": float(wd),
+        "zeta": zeta,
+        "omega_n": float(wd / np.sqrt(max(1 - zeta**2, 1e-12))),
+        "t_s": t,
+        "signal_rad": sig,
+        "fit_rms_rad": rms,
+        "amplitude_rad": a0,
+    }
+
+
+def mode_table(params: snake.SnakeParams, modulus_factors: tuple[float, ...]) -> pd.DataFrame:
+    """For each factor on the elastomer's Young's modulus: the analytic modes, the discrete
+    first mode and the free-decay frequency and damping, dry and in the twin's water (rad/s).
+    Columns ``E_factor``, ``E_pa``, ``k_nm_per_rad``, the :func:`analytic_modes` keys,
+    ``discrete``, ``decay_dry``, ``decay_water``, ``zeta_dry``, ``zeta_water``."""
+    rows = []
+    for fct in modulus_factors:
+        p = params.with_(elastomer_modulus_pa=params.elastomer_modulus_pa * fct)
+        dry = free_decay(p, fluid=False)
+        wet = free_decay(p, fluid=True)
+        rows.append(
+            {
+                "E_factor": fct,
+                "E_pa": p.elastomer_modulus_pa,
+                "k_nm_per_rad": p.hinge_stiffness_nm_per_rad(),
+                **analytic_modes(p),
+                "discrete": float(discrete_modes(p, 1)[0]),
+                "decay_dry": dry["omega_n"],
+                "decay_water": wet["omega_d"],
+                "zeta_dry": dry["zeta"],
+                "zeta_water": wet["zeta"],
+            }
+        )
+    return pd.DataFrame(rows)

@@ -1,0 +1,169 @@
+"""The elastic soft twin (issue 24): elastomer stiffness, bending modes, convergence maths,
+the headline band and the resonance test, each with an input where it holds and one where
+it does not."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from octolib.snake import analysis as sa
+from octolib.snake import claims as sc
+from octolib.snake import convergence as conv
+from octolib.snake import modes, resonance
+from octolib.snake import twin as snake
+
+P = snake.SnakeParams()
+
+
+def test_hinge_stiffness_is_e_i_over_l():
+    k = P.hinge_stiffness_nm_per_rad()
+    i = snake.WIDTH_M * P.elastomer_layer_m**3 / 12
+    assert k == pytest.approx(P.elastomer_modulus_pa * i / (snake.LENGTH_M / 116))
+    assert P.hinge_damping_nms() == pytest.approx(k * P.elastomer_retardation_s)
+    # the DEA's free stroke at full torque is the paper's +-3 deg range (within 10 %)
+    assert np.degrees(P.torque_scale_nm / k) == pytest.approx(3.0, rel=0.1)
+    assert P.with_(passive_stiffness_nm_per_rad=1e-3).hinge_stiffness_nm_per_rad() == 1e-3
+    with pytest.raises(ValueError, match="integrator"):
+        snake.SnakeParams(integrator="rk9")
+
+
+def test_beam_formula_matches_the_models_eigenproblem_and_scales_with_sqrt_e():
+    a = modes.analytic_modes(P)
+    d = modes.discrete_modes(P, 2)
+    assert d[0] == pytest.approx(a["body_dry"], rel=0.01)
+    assert d[1] > 2 * d[0]  # the second mode is well above the first
+    stiff = modes.discrete_modes(P.with_(elastomer_modulus_pa=4 * P.elastomer_modulus_pa), 1)
+    assert stiff[0] == pytest.approx(2 * d[0], rel=0.01)
+    assert a["body_water"] < a["body_dry"] and a["segment_free_free"] > 10 * a["body_dry"]
+
+
+def test_free_decay_finds_the_mode_and_the_fluid_damps_it():
+    dry = modes.free_decay(P, fluid=False)
+    wet = modes.free_decay(P, fluid=True)
+    wn = modes.discrete_modes(P, 1)[0]
+    assert dry["omega_n"] == pytest.approx(wn, rel=0.05)
+    assert dry["zeta"] == pytest.approx(0.5 * wn * P.elastomer_retardation_s, rel=0.3)
+    assert wet["zeta"] > 10 * dry["zeta"]
+
+
+def test_richardson_order_and_estimate():
+    f = [1.0 + 0.3 * h**2 for h in (4.0, 2.0, 1.0)]
+    p, est = conv.richardson(*f)
+    assert p == pytest.approx(2.0) and est == pytest.approx(1.0)
+    p, est = conv.richardson(1.0, 1.1, 1.0)  # not converging monotonically
+    assert np.isnan(p) and est == 1.0
+
+
+def _study(errs_pct, dts=(0.005, 0.0025, 0.00125)):
+    rows = []
+    for dt, e in zip(dts, errs_pct, strict=True):
+        rows.append(
+            {
+                "robot": "soft",
+                "knob": "physics_dt_s",
+                "value": dt,
+                "omega": 1.6,
+                "amplitude": 1.0,
+                "phi_deg": 72.0,
+                "speed_m_s": 0.02 * (1 + e / 100),
+                "power_w": 5e-5 * (1 + e / 100),
+                "power_seg_w": 5e-5 * (1 + e / 100),
+                "unstable": False,
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def test_convergence_rows_flip():
+    empty = pd.DataFrame(columns=["knob"])
+    good = conv.step_table(_study([1.0, 0.5, 0.25]), 0.005)
+    bad = conv.step_table(_study([8.0, 4.0, 2.0]), 0.005)
+    assert good.order.iloc[0] == pytest.approx(1.0)
+    assert sc.convergence(good, 0.005, empty, {}, "")[0].held is True
+    assert sc.convergence(bad, 0.005, empty, {}, "")[0].held is False
+    assert sc.convergence(good, 0.005, empty, {}, "")[0].kind == "check"
+    knobs = pd.DataFrame(
+        {
+            "knob": ["integrator", "integrator"],
+            "value": ["euler", "implicitfast"],
+            "unstable": [0, 0],
+            "speed_m_s_max_change_pct": [0.0, 3.0],
+        }
+    )
+    row = sc.convergence(good, 0.005, knobs, {"integrator": "euler"}, "")[1]
+    assert row.held is False
+    knobs.loc[1, "speed_m_s_max_change_pct"] = 1.0
+    assert sc.convergence(good, 0.005, knobs, {"integrator": "euler"}, "")[1].held is True
+
+
+def _grid(ratio):
+    """Both robots: V = A * omega / 100 on lines (omega, phi); P_rigid = V, P_soft = ratio V."""
+    rows = []
+    for kind, scale in (("soft", ratio), ("rigid", 1.0)):
+        for w in (1.0, 2.0):
+            for ph in (36.0, 72.0):
+                for a in np.linspace(0.1, 2.0, 8):
+                    v = a * w / 100 * (1 + ph / 360)
+                    rows.append(
+                        {
+                            "robot": kind,
+                            "omega": w,
+                            "amplitude": a,
+                            "phi_deg": ph,
+                            "speed_m_s": v,
+                            "power_w": scale * v * (3 - w),
+                            "power_seg_w": scale * v * (3 - w),
+                            "unstable": False,
+                        }
+                    )
+    return pd.DataFrame(rows)
+
+
+def test_headline_band_and_its_row_flip():
+    speeds = np.array([0.020, 0.024, 0.028])
+    for ratio, holds in ((0.196, True), (0.6, False)):
+        band = sa.headline_band(_grid(ratio), speeds, 30, 0)
+        assert np.nanmedian(band["iso_boot"]) == pytest.approx(100 * ratio)
+        assert band["iso_point"] == pytest.approx([100 * ratio] * 3)
+        summary = sa.band_summary(band, "per hinge")
+        rows = sc.headline_band(summary, (0.02, 0.028), 30, "")
+        assert all(r.held is holds for r in rows) and all(r.kind == "measured" for r in rows)
+
+
+def _res(best_ratio_at):
+    """A resonance sweep whose cheapest omega / omega_n is ``best_ratio_at``."""
+    rows = []
+    for f, wn in ((1.0, 2.0), (16.0, 8.0)):
+        for w in (0.5, 1.0, 2.0, 4.0, 8.0):
+            rows.append(
+                {
+                    "E_factor": f,
+                    "omega_n": wn,
+                    "omega": w,
+                    "omega_ratio": w / wn,
+                    "ratio_pct": 30 + 40 * abs(np.log(w / wn / best_ratio_at)),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def test_resonance_verdict_and_row_flip():
+    for at, holds in ((1.0, True), (4.0, False)):
+        t = _res(at)
+        v = resonance.near_resonance_verdict(t)
+        best = resonance.best_per_stiffness(t)
+        (row,) = [r for r in sc.resonance_test(v, best, 0.024, "") if "natural" in r.claim]
+        assert row.held is holds
+
+
+def test_bending_shares_of_a_crafted_pose():
+    m = snake.build_model("soft", P)
+    q = np.zeros((10, m.nq))
+    hinges = np.arange(3, m.njnt)
+    active = [j for j in hinges if m.jnt_limited[j]]
+    q[:, m.jnt_qposadr[active]] = np.radians(3.0)  # every active hinge at its stop
+    s = sa.bending_shares(q, m)
+    assert s["time_at_stops"] == 1.0 and s["active_share"] == 1.0 and s["passive_share"] == 0.0
+    assert s["segment_rms_deg"] == pytest.approx(36.0)
