@@ -167,3 +167,30 @@ def test_bending_shares_of_a_crafted_pose():
     s = sa.bending_shares(q, m)
     assert s["time_at_stops"] == 1.0 and s["active_share"] == 1.0 and s["passive_share"] == 0.0
     assert s["segment_rms_deg"] == pytest.approx(36.0)
+
+
+def test_morris_ranks_the_unknown_that_matters_and_the_inverse_row_flips():
+    from octolib.snake import sensitivity as ss
+
+    d = ss.morris_design(4, 0)
+    # a crafted response: only the rigid hinge rule moves the ratio (log2 ratio = 3 u)
+    d["ratio_per_hinge_pct"] = 100 * 2 ** (-3 * d["u_rigid_hinge_scale"])
+    d["v_used_m_s"] = 0.024
+    idx = ss.morris_indices(d, 0)
+    assert idx.unknown.iloc[0] == "rigid_hinge_scale" and idx.mu_star.iloc[1] < 1e-9
+    (inv,) = [r for r in sc.morris_rows(idx, d, "") if "inverse" in r.claim]
+    assert inv.held is False  # the lowest ratio is 12.5 %, 7 points from 19.6 %
+    d["ratio_per_hinge_pct"] = 100 * 2 ** (-2.35 * d["u_rigid_hinge_scale"])
+    (inv,) = [r for r in sc.morris_rows(ss.morris_indices(d, 0), d, "") if "inverse" in r.claim]
+    assert inv.held is True
+
+
+def test_point_ratio_falls_back_to_a_speed_both_reach():
+    from octolib.snake import sensitivity as ss
+
+    g = _grid(0.5)
+    slow = g.assign(speed_m_s=g.speed_m_s / 10)
+    r = ss.point_ratio({"soft": slow[slow.robot == "soft"], "rigid": g[g.robot == "rigid"]}, 0.024)
+    assert r["v_used_m_s"] < 0.024 and np.isfinite(r["ratio_per_hinge_pct"])
+    r = ss.point_ratio({"soft": g[g.robot == "soft"], "rigid": g[g.robot == "rigid"]}, 0.024)
+    assert r["v_used_m_s"] == 0.024 and r["ratio_per_hinge_pct"] == pytest.approx(50.0)

@@ -643,13 +643,16 @@ def headline_band(
 
 def morris_rows(indices: pd.DataFrame, runs: pd.DataFrame, note: str) -> list[Row]:
     """Global sensitivity: soft cheaper at every Morris point; the unknown with the largest
-    mu*; whether any point of the documented ranges comes within 5 points of 19.6 % (the
-    inverse question), with its rigid hinge rule as the plausibility test."""
+    mu*; whether any point of the documented ranges comes within 5 points of 19.6 % at
+    0.024 m/s (the inverse question), with its rigid hinge rule as the plausibility test."""
     col = "ratio_per_hinge_pct"
+    at_v = runs[np.isclose(runs.v_used_m_s, 0.024)] if "v_used_m_s" in runs else runs
+    fallback = len(runs) - len(at_v)
     r = runs[np.isfinite(runs[col])]
     cheaper = float(np.mean(r[col] < 100)) if len(r) else float("nan")
     top = indices.iloc[0] if len(indices) and np.isfinite(indices.mu_star.iloc[0]) else None
-    close = r.loc[(np.log(r[col] / PAPER_RATIO_PCT)).abs().idxmin()] if len(r) else None
+    r_v = at_v[np.isfinite(at_v[col])]
+    close = r_v.loc[(np.log(r_v[col] / PAPER_RATIO_PCT)).abs().idxmin()] if len(r_v) else None
     reach = bool(close is not None and abs(close[col] - PAPER_RATIO_PCT) <= RATIO_TOLERANCE_POINTS)
     rows = [
         row(
@@ -659,8 +662,9 @@ def morris_rows(indices: pd.DataFrame, runs: pd.DataFrame, note: str) -> list[Ro
             "% of points",
             kind="measured",
             holds=bool(len(r) == len(runs) and cheaper == 1.0),
-            note=f"{len(runs)} Morris points, {len(runs) - len(r)} where a robot does not reach the "
-            f"speed; ratio {r[col].min():.0f}-{r[col].max():.0f} %; {note}"
+            note=f"{len(runs)} Morris points ({fallback} compared at 90 % of the slower robot's top "
+            f"speed: a robot does not reach 0.024 m/s there); ratio {r[col].min():.0f}-"
+            f"{r[col].max():.0f} %; {note}"
             if len(r)
             else note,
         ),
@@ -697,7 +701,7 @@ def morris_rows(indices: pd.DataFrame, runs: pd.DataFrame, note: str) -> list[Ro
                         "elastomer_retardation_s",
                         "joint_damping_nms",
                         "armature_kgm2",
-                        "torque_scale_nm",
+                        "free_stroke_deg",
                         "rigid_hinge_scale",
                     )
                     if n in close

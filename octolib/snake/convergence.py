@@ -47,11 +47,15 @@ def richardson(f_h: float, f_h2: float, f_h4: float) -> tuple[float, float]:
     """Observed order p = log2((f_h - f_h2) / (f_h2 - f_h4)) and the Richardson estimate
     f_h4 + (f_h4 - f_h2) / (2^p - 1) from three steps h, h/2, h/4. When the differences do
     not shrink (p not positive, or of changing sign) the order is NaN and the estimate is
-    the finest value."""
+    the finest value; below order 0.5 (differences at round-off or run-to-run level, where
+    the extrapolation 1 / (2^p - 1) would amplify them) the order is returned and the
+    estimate is the finest value too."""
     d1, d2 = f_h - f_h2, f_h2 - f_h4
     if d2 == 0 or d1 == 0 or np.sign(d1) != np.sign(d2) or abs(d1) <= abs(d2):
         return float("nan"), float(f_h4)
     p = float(np.log2(d1 / d2))
+    if p < 0.5:
+        return p, float(f_h4)
     return p, float(f_h4 + (f_h4 - f_h2) / (2**p - 1))
 
 
@@ -120,11 +124,11 @@ class ConvergenceSizes:
 
 SIZES = {
     "quick": ConvergenceSizes(
-        ((1.6, 1.0, 72.0), (3.1, 0.8, 72.0)),
+        ((1.6, 1.0, 72.0),),
         150,
         (0.005, 0.0025, 0.00125, 0.000625),
-        (1.0e-8, 3.0e-9),
-        (0.005, 0.02),
+        (1.0e-8,),
+        (0.02,),
         0.00125,
         ("implicitfast",),
     ),

@@ -31,11 +31,13 @@ import scipy.optimize
 from octolib.core.fluid import SNAKE_WATER
 from octolib.snake import twin as snake
 
+DEFAULT_PARAMS = snake.SnakeParams()
+
 BETA1_FREE_FREE = 4.730041
 BETA1_CLAMPED_FREE = 1.875104
 
 
-def bending_stiffness_nm2(params: snake.SnakeParams = snake.SnakeParams()) -> float:
+def bending_stiffness_nm2(params: snake.SnakeParams = DEFAULT_PARAMS) -> float:
     """EI (N m^2) of the chain seen as a beam: k l, one elastic hinge per slice pitch (the
     elastic active hinges included; with ``active_elastic`` False only every other hinge is
     elastic and EI = 2 k l)."""
@@ -58,7 +60,7 @@ def beam_mode_rad_s(
     return beta_l**2 * np.sqrt(ei_nm2 / (mass_per_m * length_m**4))
 
 
-def analytic_modes(params: snake.SnakeParams = snake.SnakeParams()) -> dict[str, float]:
+def analytic_modes(params: snake.SnakeParams = DEFAULT_PARAMS) -> dict[str, float]:
     """First bending modes (rad/s) of the body and of one segment from the beam formula:
     ``body_dry``, ``body_water`` (with the strip added mass), ``segment_free_free``,
     ``segment_clamped_free`` (dry), and the local hinge mode ``hinge_local`` =
@@ -83,7 +85,7 @@ def _hinge_dofs(model: mujoco.MjModel) -> np.ndarray:
     return np.arange(3, model.nv)
 
 
-def discrete_modes(params: snake.SnakeParams = snake.SnakeParams(), n: int = 3) -> np.ndarray:
+def discrete_modes(params: snake.SnakeParams = DEFAULT_PARAMS, n: int = 3) -> np.ndarray:
     """The ``n`` lowest bending frequencies (rad/s) of the soft model at the straight pose:
     K v = omega^2 M v with M MuJoCo's mass matrix (rotor inertia included) and K the hinge
     stiffnesses; the three rigid-body modes of the free root (zero frequency) are dropped."""
@@ -115,7 +117,7 @@ def mode_shape_angles(model: mujoco.MjModel, params: snake.SnakeParams) -> np.nd
 
 
 def free_decay(
-    params: snake.SnakeParams = snake.SnakeParams(),
+    params: snake.SnakeParams = DEFAULT_PARAMS,
     fluid: bool = True,
     peak_deg: float = 1.0,
     duration_s: float | None = None,

@@ -146,12 +146,13 @@ def com_speed(
             np.linalg.norm(r["com_vel"], axis=1),
             color=COLORS[k],
             lw=1,
-            label=f"{k}: A={selected.loc[k, 'amplitude']:.1f}, ω={selected.loc[k, 'omega']:.1f}, "
-            f"φ={selected.loc[k, 'phi_deg']:.0f}°; CV {cv_speed[k]:.2f}",
+            label=f"{k}: A={selected.loc[k, 'amplitude']:.2f}, ω={selected.loc[k, 'omega']:.1f}, "
+            f"φ={selected.loc[k, 'phi_deg']:.0f}°; mean V {float(selected.loc[k, 'speed_m_s']):.4f} m/s, "
+            f"steady CV {cv_speed[k]:.2f}",
         )
     ax.set_xlabel("time (s)")
     ax.set_ylabel("CoM speed (m/s)")
-    ax.set_title("CoM speed of the selected gaits (counterpart of Fig. 9)")
+    ax.set_title("CoM speed of gaits at the same mean speed (counterpart of Fig. 9)")
     ax.legend(fontsize=8)
     return fig
 

@@ -24,6 +24,8 @@ from octolib.snake import grid as snake_grid
 from octolib.snake import modes
 from octolib.snake import twin as snake
 
+DEFAULT_PARAMS = snake.SnakeParams()
+
 #: factors on the elastomer's Young's modulus (omega_n ~ sqrt(E): 0.25x to 8x the default's)
 MODULUS_FACTORS = (1 / 16, 1 / 4, 1.0, 4.0, 16.0, 64.0)
 
@@ -41,7 +43,7 @@ class ResonanceSizes:
 
 SIZES = {
     "quick": ResonanceSizes(
-        (1 / 16, 1.0, 16.0), (0.6, 1.6, 3.1, 6.1), (0.3, 0.6, 1.0, 1.5, 2.0), (72.0,), 250
+        (1 / 4, 1.0, 4.0), (1.1, 2.1, 4.1), (0.3, 0.6, 1.0, 1.5, 2.0), (72.0,), 250
     ),
     "standard": ResonanceSizes(
         MODULUS_FACTORS,
@@ -73,7 +75,7 @@ def stiffness_params(params: snake.SnakeParams, factor: float) -> snake.SnakePar
 
 def resonance_grids(
     sizes: ResonanceSizes,
-    params: snake.SnakeParams = snake.SnakeParams(),
+    params: snake.SnakeParams = DEFAULT_PARAMS,
     executor: sweep.Executor | None = None,
     progress: bool = True,
 ) -> pd.DataFrame:
@@ -136,7 +138,7 @@ def best_per_stiffness(table: pd.DataFrame) -> pd.DataFrame:
     """The cheapest omega of each stiffness factor (rows of :func:`resonance_table`); a
     factor whose soft robot reaches the speed at no omega keeps a row of NaNs."""
     rows = []
-    for f, g in table.groupby("E_factor"):
+    for _f, g in table.groupby("E_factor"):
         ok = g[np.isfinite(g.ratio_pct)]
         if len(ok):
             rows.append(ok.loc[ok.ratio_pct.idxmin()])

@@ -22,6 +22,8 @@ from octolib.snake import analysis as sa
 from octolib.snake import grid as snake_grid
 from octolib.snake import twin as snake
 
+DEFAULT_PARAMS = snake.SnakeParams()
+
 
 @dataclass(frozen=True)
 class Unknown:
@@ -85,13 +87,14 @@ UNKNOWNS: dict[str, Unknown] = {
         "rotor inertia per hinge (kg m^2)",
         "numerical stabiliser; 1e-8 and up are converged at the 5 ms step (convergence section)",
     ),
-    "torque_scale_nm": Unknown(
-        "torque_scale_nm",
-        1.5e-5,
-        6.0e-5,
-        True,
-        "N m per paper torque unit",
-        "half to twice our choice (3e-5)",
+    "free_stroke_deg": Unknown(
+        "free_stroke_deg",
+        2.0,
+        6.0,
+        False,
+        "active hinge's free stroke at full torque (deg)",
+        "sets the torque scale, tau_max = k x stroke (ours 3.2 deg, 3e-5 N m per unit); below "
+        "about 2 deg the soft robot cannot reach 0.024 m/s on Table 1's amplitudes",
     ),
     "rigid_hinge_scale": Unknown(
         "rigid_hinge_scale",
@@ -127,7 +130,15 @@ def morris_design(
 
 
 def point_params(base: snake.SnakeParams, point: pd.Series) -> snake.SnakeParams:
-    return base.with_(**{n: float(point[n]) for n in UNKNOWNS if n in point})
+    """``base`` with the point's unknowns; the free stroke sets the torque scale through the
+    point's hinge stiffness (tau_max = k x stroke, both robots keep the 12x ratio)."""
+    fields = {n: float(point[n]) for n in UNKNOWNS if n in point and n != "free_stroke_deg"}
+    p = base.with_(**fields)
+    if "free_stroke_deg" in point:
+        k = p.hinge_stiffness_nm_per_rad()
+        scale = np.radians(float(point["free_stroke_deg"])) * k / p.soft_torque_limit
+        p = p.with_(torque_scale_nm=float(scale))
+    return p
 
 
 @dataclass(frozen=True)
@@ -143,8 +154,8 @@ class MorrisSizes:
 
 
 SIZES = {
-    "quick": MorrisSizes(2, (1.6, 3.1), (0.4, 0.8, 1.3, 2.0), (72.0,), 250),
-    "standard": MorrisSizes(3, (1.1, 1.6, 2.1, 3.1), (0.3, 0.5, 0.8, 1.1, 1.5, 2.0), (72.0,), 1000),
+    "quick": MorrisSizes(2, (1.6, 3.1), (0.1, 0.5, 1.0, 2.0), (72.0,), 150),
+    "standard": MorrisSizes(3, (1.6, 2.1, 3.1), (0.1, 0.3, 0.6, 1.0, 1.5, 2.0), (72.0,), 1000),
 }
 SIZES["paper"] = SIZES["standard"]
 
@@ -164,14 +175,14 @@ def sensitivity_gaits(sizes: MorrisSizes) -> pd.DataFrame:
 def morris_runs(
     design: pd.DataFrame,
     sizes: MorrisSizes,
-    params: snake.SnakeParams = snake.SnakeParams(),
+    params: snake.SnakeParams = DEFAULT_PARAMS,
     v_m_s: float = 0.024,
     executor: sweep.Executor | None = None,
     progress: bool = True,
 ) -> pd.DataFrame:
     """Both robots at every design point (cached grids, name ``snake_morris``); one row per
-    point with P_soft, P_rigid (W) and ``ratio_pct`` per hinge and per segment (NaN where a
-    robot does not reach ``v_m_s``)."""
+    point with P_soft, P_rigid (W) and ``ratio_pct`` per hinge and per segment, at
+    ``v_used_m_s`` (:func:`point_ratio`)."""
     gaits = sensitivity_gaits(sizes)
     rows = []
     for _, pt in design.iterrows():
@@ -189,15 +200,25 @@ def morris_runs(
                 progress=progress,
                 label=f"Morris point {int(pt.point)}",
             )
-        row = {"point": int(pt.point)}
-        for reading, col in sa.POWER_READINGS.items():
-            pw = {k: sa.iso_speed_power(res[k], v_m_s, col)["power_w"] for k in res}
-            key = reading.replace(" ", "_")
-            row[f"P_soft_{key}_w"] = pw["soft"]
-            row[f"P_rigid_{key}_w"] = pw["rigid"]
-            row[f"ratio_{key}_pct"] = 100 * pw["soft"] / pw["rigid"]
+        row = {"point": int(pt.point), **point_ratio(res, v_m_s)}
         rows.append(row)
     return design.merge(pd.DataFrame(rows), on="point")
+
+
+def point_ratio(res: dict[str, pd.DataFrame], v_m_s: float) -> dict:
+    """P_soft / P_rigid of one design point at ``v_m_s`` or, where a robot does not reach it
+    on the gait set, at 90 % of the slower robot's top stable speed (``v_used_m_s``; the
+    inverse question uses only points at ``v_m_s``)."""
+    top = min(float(sa.stable(res[k]).speed_m_s.max()) for k in res)
+    v_used = v_m_s if top >= v_m_s else 0.9 * top
+    row = {"v_used_m_s": v_used}
+    for reading, col in sa.POWER_READINGS.items():
+        pw = {k: sa.iso_speed_power(res[k], v_used, col)["power_w"] for k in res}
+        key = reading.replace(" ", "_")
+        row[f"P_soft_{key}_w"] = pw["soft"]
+        row[f"P_rigid_{key}_w"] = pw["rigid"]
+        row[f"ratio_{key}_pct"] = 100 * pw["soft"] / pw["rigid"]
+    return row
 
 
 def morris_indices(
@@ -238,10 +259,16 @@ def morris_indices(
     return df.sort_values("mu_star", ascending=False).reset_index(drop=True)
 
 
-def inverse_region(runs: pd.DataFrame, target_pct: float, column: str = "ratio_per_hinge_pct"):
-    """The design points nearest the paper's ratio: those within a factor 1.5 of
-    ``target_pct`` (empty if none) and the single closest point (log distance)."""
-    r = runs[np.isfinite(runs[column])]
+def inverse_region(
+    runs: pd.DataFrame,
+    target_pct: float,
+    column: str = "ratio_per_hinge_pct",
+    target_speed_m_s: float = 0.024,
+):
+    """The design points (at ``target_speed_m_s`` only) nearest the paper's ratio: those
+    within a factor 1.5 of ``target_pct`` (empty if none) and the single closest point (log
+    distance)."""
+    r = runs[np.isfinite(runs[column]) & np.isclose(runs.v_used_m_s, target_speed_m_s)]
     near = r[(r[column] <= 1.5 * target_pct) & (r[column] >= target_pct / 1.5)]
     closest = (
         r.loc[(np.log(r[column] / target_pct)).abs().idxmin()] if len(r) else pd.Series(dtype=float)
