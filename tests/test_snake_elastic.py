@@ -154,8 +154,15 @@ def test_resonance_verdict_and_row_flip():
         t = _res(at)
         v = resonance.near_resonance_verdict(t)
         best = resonance.best_per_stiffness(t)
-        (row,) = [r for r in sc.resonance_test(v, best, 0.024, "") if "natural" in r.claim]
-        assert row.held is holds
+        rows = sc.resonance_test(v, best, 0.024, "")
+        assert rows[0].held is holds  # cheapest gait near omega_n at every stiffness
+        assert rows[1].held is holds  # 30 % near resonance, beats every far gait
+        assert rows[2].held is False and all(r.kind == "measured" for r in rows)
+    t = _res(1.0).assign(ratio_pct=lambda d: d.ratio_pct + 100)  # near resonance, but dearer
+    rows = sc.resonance_test(
+        resonance.near_resonance_verdict(t), resonance.best_per_stiffness(t), 0.024, ""
+    )
+    assert rows[0].held is True and rows[1].held is False
 
 
 def test_bending_shares_of_a_crafted_pose():

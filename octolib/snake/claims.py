@@ -519,37 +519,45 @@ def stops_and_bending(shares: dict[str, dict[str, float]], note: str) -> list[Ro
 
 
 def resonance_test(verdict: dict, best: pd.DataFrame, v_m_s: float, note: str) -> list[Row]:
-    """The paper's mechanism: over the stiffness sweep, the cheapest soft gait at ``v_m_s``
-    lies near the body's natural frequency (0.5 < omega / omega_n < 2) and is cheaper there
-    than anywhere far from it; and the best ratio over the sweep against 19.6 %."""
+    """The paper's mechanism, as three measured rows over the stiffness sweep: (1) at every
+    stiffness whose soft robot reaches ``v_m_s``, its cheapest gait lies near the body's
+    natural frequency (0.5 <= omega / omega_n <= 2); (2) near resonance the soft robot is
+    cheaper than the rigid one, and cheaper than at any gait far from resonance; (3) the best
+    ratio over the sweep against 19.6 %."""
     near, far = verdict["best_near_pct"], verdict["best_far_pct"]
-    ok = bool(
-        np.isfinite(near)
-        and 0.5 <= verdict["best_omega_ratio"] <= 2.0
-        and (not np.isfinite(far) or near < far)
-    )
+    reach = best[np.isfinite(best.ratio_pct)]
+    at_mode = reach[(reach.omega_ratio >= 0.5) & (reach.omega_ratio <= 2.0)]
     per = "; ".join(
-        f"E x {r.E_factor:g}: "
+        f"E x {r.E_factor:g} (w_n {r.omega_n:.2g} rad/s): "
         + (
-            f"{r.ratio_pct:.0f} % at w/w_n {r.omega_ratio:.2g}"
+            f"{r.ratio_pct:.0f} % at w {r.omega:g}, w/w_n {r.omega_ratio:.2g}"
             if np.isfinite(r.ratio_pct)
-            else "not reached"
+            else "does not reach the speed"
         )
         for r in best.itertuples()
     )
+    cheaper = bool(np.isfinite(near) and near < 100 and (not np.isfinite(far) or near < far))
     best_ratio = verdict["best_ratio_pct"]
     return [
         row(
-            f"soft robot cheaper near its natural frequency (P_soft / P_rigid at {v_m_s} m/s vs omega / omega_n)",
+            "at every stiffness the soft robot's cheapest gait is near the body's natural frequency",
             "yes (the paper's explanation)",
-            f"best near resonance {near:.0f} %, best far from it {far:.0f} %, "
-            f"cheapest at w/w_n = {verdict['best_omega_ratio']:.2g}",
+            f"{len(at_mode)}/{len(reach)}",
+            "stiffnesses with 0.5 <= w/w_n <= 2",
+            kind="measured",
+            holds=bool(len(reach) and len(at_mode) == len(reach)),
+            note=f"cheapest omega at {v_m_s} m/s per stiffness (iso-speed, per hinge): {per}; {note}",
+        ),
+        row(
+            f"soft robot cheaper than rigid near its natural frequency (P_soft / P_rigid at {v_m_s} m/s)",
+            "yes (the paper's explanation)",
+            f"near resonance (0.5-2 w_n) best {near:.0f} %, far from it best {far:.0f} %",
             "",
             kind="measured",
-            holds=ok,
-            note=f"holds if the cheapest (stiffness, omega) has 0.5 <= w/w_n <= 2 and beats every gait "
-            f"outside that band; {verdict['n_near']} near and {verdict['n_far']} far (stiffness, omega) "
-            f"reach the speed; per stiffness: {per}; {note}",
+            holds=cheaper,
+            note=f"holds if the best near-resonant ratio is below 100 % and below every far one; "
+            f"{verdict['n_near']} near and {verdict['n_far']} far (stiffness, omega) reach the speed; "
+            f"cheapest overall at w/w_n = {verdict['best_omega_ratio']:.2g}; {note}",
         ),
         row(
             f"P_soft / P_rigid at {v_m_s} m/s at the best elastomer stiffness of the sweep",
