@@ -155,9 +155,9 @@ class MorrisSizes:
 
 SIZES = {
     "quick": MorrisSizes(2, (1.6, 3.1), (0.1, 0.5, 1.0, 2.0), (72.0,), 150),
-    "standard": MorrisSizes(3, (1.6, 2.1, 3.1), (0.1, 0.3, 0.6, 1.0, 1.5, 2.0), (72.0,), 1000),
+    "standard": MorrisSizes(2, (1.6, 2.1, 3.1), (0.1, 0.3, 0.6, 1.0, 1.5, 2.0), (72.0,), 1000),
+    "paper": MorrisSizes(6, (1.1, 1.6, 2.1, 3.1), (0.1, 0.3, 0.6, 1.0, 1.5, 2.0), (72.0,), 1000),
 }
-SIZES["paper"] = SIZES["standard"]
 
 
 def sizes_for(profile: str) -> MorrisSizes:
