@@ -80,7 +80,11 @@ class Record:
     def describe(self) -> str:
         """One line: which commit and twin produced it, and whether it is this twin."""
         m = self.meta
-        state = "this checkout's twin" if self.current else "NOT this checkout's twin (stale)"
+        state = (
+            "this checkout's twin"
+            if self.current
+            else "NOT this checkout's twin (a former twin's record)"
+        )
         return (
             f"{m['gaits_per_robot']} gaits x {m['control_steps']} control steps per robot, "
             f"commit {m['commit'][:7]}{' (dirty)' if m['dirty'] else ''}, "
