@@ -218,6 +218,22 @@ def test_closed_loop_through_the_stereo_chain_reaches_a_measured_target(tmp_path
         row = pc.run_episode(pc.InverseController(model), plant, start, target, 1.5, 5)
         assert row["steps"] == 1 and row["success"], row
         assert row["start_error_mm"] > 3.0
+        # in the loop too, a swapped pair is refused and a pair of two poses is not measured
+        a, b = np.array([5.0, 5.0, 25.0]), np.array([25.0, 5.0, 5.0])
+        last = plant.observe(a)
+        left_a, right_a = station.scene.render_pair()
+        station.twin.settle_pull(b, from_rest=True)
+        _, right_b = station.scene.render_pair()
+        monkeypatch.setattr(station.scene, "render_pair", lambda: (right_a, left_a))
+        with pytest.raises(ValueError, match="look swapped"):
+            plant.observe(a)
+        monkeypatch.setattr(station.scene, "render_pair", lambda: (left_a, right_b))
+        failed = plant.failed
+        mixed = plant.observe(a)
+        assert plant.failed == failed + 1
+        kept = (mixed.reshape(5, 3) == last.reshape(5, 3)).all(axis=1)
+        assert kept.sum() >= 3 and kept[-1], kept  # the broken links keep their last ok value
+        monkeypatch.undo()
     finally:
         station.close()
     # the sweep that runs every controller this way: one row per (controller, episode)

@@ -27,6 +27,10 @@ def model():
         ([9.0, 1.0, 1.0], r"pulses_ms\[0, 0\] = 9 ms is outside the servo range 0.5-2.5 ms"),
         ([1.0, 0.1, 1.0], r"pulses_ms\[0, 1\] = 0.1 ms is outside"),
         ([1.0, 1.0], r"pulses_ms has shape \(2,\), expected \(3,\) or \(n, 3\)"),
+        (np.zeros((0, 3)), r"pulses_ms has shape \(0, 3\), expected .* with n >= 1"),
+        (np.zeros((4, 2)), r"pulses_ms has shape \(4, 2\), expected \(3,\) or \(n, 3\)"),
+        (np.zeros((2, 2, 3)), r"pulses_ms has shape \(2, 2, 3\)"),
+        (1.5, r"pulses_ms has shape \(\), expected"),
     ],
 )
 def test_predict_refuses_nan_and_out_of_range_pulses(model, pulses, message):

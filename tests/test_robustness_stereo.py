@@ -14,6 +14,10 @@ RIG = stereo.StereoRig()
 BOARD = stereo.Chessboard()
 
 
+SECOND_POSE: dict[str, np.ndarray] = {}
+SPACING_MM = arm.ArmParams().length_mm / arm.N_MARKERS
+
+
 @pytest.fixture(scope="module")
 def rig_and_pair():
     twin, sc = stereo_rig.build_scene(arm.ArmParams(), "air", RIG, BOARD)
@@ -21,6 +25,9 @@ def rig_and_pair():
         cal = stereo_rig.calibrate_rendered(sc, BOARD, n_views=5, seed=2)
         twin.settle([2.0, 1.5, 1.0])
         left, right = sc.render_pair()
+        twin.settle([1.0, 2.0, 2.4])  # another pose: its right image mismatches the left one
+        _, other_right = sc.render_pair()
+        SECOND_POSE["right"] = other_right
         yield cal, left, right
     finally:
         sc.close()
@@ -29,6 +36,30 @@ def rig_and_pair():
 def test_the_rendered_pair_is_measured_ok(rig_and_pair):
     cal, left, right = rig_and_pair
     assert stereo.measure_pair(left, right, cal.calib).status == ["ok"] * 5
+    assert stereo.measure_pair(left, right, cal.calib, spacing_mm=SPACING_MM).status == ["ok"] * 5
+
+
+@pytest.mark.parametrize("pair", ["swapped", "left twice", "right twice"])
+def test_swapped_pairs_and_one_image_twice_are_refused(rig_and_pair, pair):
+    cal, left, right = rig_and_pair
+    a, b = {"swapped": (right, left), "left twice": (left, left), "right twice": (right, right)}[
+        pair
+    ]
+    with pytest.raises(
+        ValueError, match=r"left/right: 5 of 5 markers triangulate behind a camera or beyond"
+    ):
+        stereo.measure_pair(a, b, cal.calib)
+
+
+def test_a_pair_of_two_poses_is_not_measured_ok(rig_and_pair):
+    """The left image of one pose with the right image of another: the epipolar check flags
+    the tip, and the chain check the links it breaks (without it, four markers pass as ok)."""
+    cal, left, _ = rig_and_pair
+    plain = stereo.measure_pair(left, SECOND_POSE["right"], cal.calib)
+    assert "epipolar" in plain.status
+    checked = stereo.measure_pair(left, SECOND_POSE["right"], cal.calib, spacing_mm=SPACING_MM)
+    assert checked.status.count("ok") <= 1 and "spacing" in checked.status
+    assert not checked.usable
 
 
 @pytest.mark.parametrize("size", [(800, 600), (320, 240)])

@@ -62,3 +62,28 @@ def test_servos_are_rate_limited_and_reach_the_target():
         p = s.update(np.full(6, 32.0), 1e-3)
     assert p[0] == pytest.approx(32.0, abs=1e-6)
     assert servo.angle_to_pull_mm(servo.pull_to_angle_rad(np.array([7.0])))[0] == pytest.approx(7.0)
+
+
+@pytest.mark.parametrize(
+    "target, message",
+    [
+        ([np.inf, 0, 0, 0, 0, 0], r"target_mm\[0\] = inf mm: expected finite pulls"),
+        ([0, 0, 0, np.nan, 0, 0], r"target_mm\[3\] = nan mm"),
+        ([0, 0, -np.inf, 0, 0, 0], r"target_mm\[2\] = -inf mm"),
+        (np.zeros(3), r"target_mm has shape \(3,\), expected \(6,\)"),
+        (np.zeros((2, 6)), r"target_mm has shape \(2, 6\), expected \(6,\)"),
+    ],
+)
+def test_servos_refuse_non_finite_and_misshapen_commands(target, message):
+    s = servo.Servos(np.zeros(6))
+    before = s.pull_mm.copy()
+    with pytest.raises(ValueError, match=message):
+        s.update(np.array(target, float), 0.01)
+    np.testing.assert_array_equal(s.pull_mm, before)  # a refused command moves nothing
+    with pytest.raises(ValueError, match=r"start_mm\[1\] = nan"):
+        servo.Servos(np.array([0, np.nan, 0, 0, 0, 0]))
+
+
+def test_servos_clip_finite_commands_to_the_turntable():
+    s = servo.Servos(np.zeros(6), speed_deg_s=np.inf)
+    assert s.update(np.full(6, 40.0), 0.01) == pytest.approx(np.full(6, 32.0))

@@ -106,9 +106,10 @@ def check_pulses(pulses_ms, extrapolate: bool = False) -> np.ndarray:
     """Pulses (3,) or (n, 3) as float64; ``ValueError`` for another shape, NaN/inf, or (unless
     ``extrapolate``) a pulse outside the servo range."""
     x = np.asarray(pulses_ms, dtype=np.float64)
-    if x.shape[-1:] != (N_INPUTS,) or x.ndim > 2:
+    if x.shape[-1:] != (N_INPUTS,) or x.ndim > 2 or x.size == 0:
         raise ValueError(
-            f"pulses_ms has shape {x.shape}, expected ({N_INPUTS},) or (n, {N_INPUTS})"
+            f"pulses_ms has shape {x.shape}, expected ({N_INPUTS},) or (n, {N_INPUTS}) "
+            "with n >= 1 poses"
         )
     lo, hi = float(x.min()), float(x.max())  # NaN and inf show in the extremes
     if (

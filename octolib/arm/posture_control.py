@@ -150,10 +150,13 @@ class StereoPlant:
     """The physics twin in front of the stereo rig: every observation settles the twin from
     where it is at the new pulls, renders the pair with sensor noise and measures the markers
     (:func:`octolib.arm.stereo.measure_pair`: colour blobs, rectification, triangulation, the
-    epipolar check). The SGBM depth cross-check, a screening step of the dataset, is left out
-    of the loop (it costs more than the rest of the measurement and changes no marker). A marker
-    that cannot be measured keeps its last measured value (counted in ``failed``). The truth
-    is the measurement itself; :attr:`true_mm` keeps the twin's own marker positions."""
+    epipolar and in-front-of-both-cameras checks, and the chain check against the arm's marker
+    spacing, so a swapped pair is refused and a pair of two poses is not measured as one).
+    The SGBM depth cross-check, a screening step of the dataset, is left out of the loop (it
+    costs more than the rest of the measurement and changes no marker). A marker that is not
+    measured ``ok`` keeps its last ``ok`` value (a measurement with any such marker is counted
+    in ``failed``). The truth is the measurement itself; :attr:`true_mm` keeps the twin's own
+    marker positions."""
 
     def __init__(self, station, seed: int = 0):
         self.w, self.seed = station, seed
@@ -175,6 +178,7 @@ class StereoPlant:
     def _measure(self) -> np.ndarray:
         from octolib.arm import dataset as arm_dataset
         from octolib.arm import stereo, stereo_rig
+        from octolib.arm import twin as arm_twin
 
         w = self.w
         left, right = w.scene.render_pair()
@@ -182,10 +186,17 @@ class StereoPlant:
         left = stereo_rig.add_noise(left, sigma, self.rng)
         right = stereo_rig.add_noise(right, sigma, self.rng)
         meas = stereo.measure_pair(
-            left, right, w.calib, None, w.rectifier, max_row_diff_px=arm_dataset.MAX_ROW_DIFF_PX
+            left,
+            right,
+            w.calib,
+            None,
+            w.rectifier,
+            max_row_diff_px=arm_dataset.MAX_ROW_DIFF_PX,
+            spacing_mm=w.setup.arm.length_mm / arm_twin.N_MARKERS,
+            max_spacing_diff_mm=arm_dataset.SPACING_TOL_MM,
         )
         y = meas.markers_mm.reshape(15).astype(float)
-        bad = ~np.isfinite(y)
+        bad = np.repeat([s != "ok" for s in meas.status], 3) | ~np.isfinite(y)
         if bad.any():
             self.failed += 1
             y[bad] = self.last[bad]

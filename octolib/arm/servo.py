@@ -99,24 +99,40 @@ def angle_to_pull_mm(angle_rad: np.ndarray) -> np.ndarray:
     return angle_to_pull(np.asarray(angle_rad, float))
 
 
+def _check_pulls(name: str, pulls_mm: ArrayLike, n: int) -> np.ndarray:
+    """``pulls_mm`` as ``(n,)`` finite floats; ``ValueError`` naming the argument otherwise."""
+    x = np.asarray(pulls_mm, dtype=float)
+    if x.shape != (n,):
+        raise ValueError(f"{name} has shape {x.shape}, expected ({n},): one pull in mm per servo")
+    if not np.isfinite(x).all():
+        i = int(np.flatnonzero(~np.isfinite(x))[0])
+        raise ValueError(
+            f"{name}[{i}] = {float(x[i])} mm: expected finite pulls in mm "
+            f"(0-{2 * TURNTABLE_RADIUS_MM:g} mm; finite values outside are clipped to it)"
+        )
+    return x
+
+
 class Servos:
     """Six servos that turn towards their commanded pull at ``speed_deg_s`` (deg/s).
 
     The state is the turntable angle of each servo (rad; the pull follows from eqs. 2-3);
     :meth:`update` advances it by ``dt_s`` towards ``target_mm`` and returns the pulls (mm).
-    ``speed_deg_s=inf`` makes them ideal (the pull jumps to the command).
+    ``speed_deg_s=inf`` makes them ideal (the pull jumps to the command). Commands are
+    clipped to the 0-32 mm a turntable can give; NaN or infinite ones are refused
+    (``ValueError`` naming the servo), as is a command of another shape than ``(6,)``.
     """
 
     def __init__(self, start_mm: np.ndarray, speed_deg_s: float = SERVO_SPEED_DEG_S):
         if not speed_deg_s > 0:  # NaN fails too; inf is allowed (ideal servos)
             raise ValueError(f"servo speed {speed_deg_s} deg/s must be positive")
         self.speed = np.radians(speed_deg_s)
-        self.angle = pull_to_angle_rad(np.asarray(start_mm, float).reshape(6))
+        self.angle = pull_to_angle_rad(_check_pulls("start_mm", start_mm, 6))
 
     def update(self, target_mm: np.ndarray, dt_s: float) -> np.ndarray:
         if not (np.isfinite(dt_s) and dt_s >= 0):
             raise ValueError(f"dt_s={dt_s!r}: expected a finite time step >= 0 s")
-        goal = pull_to_angle_rad(np.asarray(target_mm, float).reshape(6))
+        goal = pull_to_angle_rad(_check_pulls("target_mm", target_mm, 6))
         step = self.speed * dt_s
         self.angle = self.angle + np.clip(goal - self.angle, -step, step)
         return np.maximum(angle_to_pull_mm(self.angle), 0.0)

@@ -15,7 +15,7 @@ Pieces, in the order a lab uses them:
 * :func:`measure_pair` - colour detection of the five marker pins in both images, rectified
   triangulation, and an SGBM disparity/depth lookup at each marker as a cross-check; results in
   mm in the arm's base frame, with a status per marker (``ok``, ``missing``, ``ambiguous``,
-  ``epipolar``, ``depth``).
+  ``epipolar``, ``depth``, ``spacing``); a swapped pair (or one image twice) is refused.
 * :func:`save_session` / :func:`load_session` - the folder layout a lab can fill with its own
   images (see :data:`FOLDER_LAYOUT`).
 
@@ -616,7 +616,7 @@ class PairMeasurement:
     markers_mm: np.ndarray  # (5, 3) triangulated
     markers_sgbm_mm: np.ndarray  # (5, 3) from the SGBM depth at the left centroid
     row_diff_px: np.ndarray  # (5,) rectified row mismatch
-    status: list[str]  # per marker: ok / missing / ambiguous / epipolar / depth
+    status: list[str]  # per marker: ok / missing / ambiguous / epipolar / depth / spacing
     disparity: np.ndarray | None = None
     left_px: np.ndarray | None = None
     right_px: np.ndarray | None = None
@@ -624,6 +624,48 @@ class PairMeasurement:
     @property
     def usable(self) -> bool:
         return all(s == "ok" for s in self.status)
+
+
+MAX_RANGE_MM = 10_000.0  # a triangulated marker farther than this is a wrong match
+
+
+def _in_front(calib: StereoCalibration, X_left: np.ndarray, max_range_mm: float) -> np.ndarray:
+    """Per point (n, 3) in the left camera frame (mm): in front of both cameras and within
+    ``max_range_mm`` of the left one (False for NaN)."""
+    z_left = X_left[:, 2]
+    z_right = (X_left @ calib.R.T + calib.T.reshape(1, 3))[:, 2]
+    with np.errstate(invalid="ignore"):
+        return (z_left > 0) & (z_right > 0) & (np.linalg.norm(X_left, axis=1) <= max_range_mm)
+
+
+def _check_in_front(
+    calib: StereoCalibration, X_left: np.ndarray, found: np.ndarray, max_range_mm: float
+) -> None:
+    """``ValueError`` when most found markers lie behind a camera or beyond ``max_range_mm``:
+    the left and right images are swapped, or the same image twice."""
+    n_found = int(found.sum())
+    bad = found & ~_in_front(calib, X_left, max_range_mm)
+    if n_found >= 2 and bad.sum() > n_found / 2:
+        z = X_left[found, 2]
+        raise ValueError(
+            f"left/right: {int(bad.sum())} of {n_found} markers triangulate behind a camera or "
+            f"beyond {max_range_mm:g} mm (depth {np.min(z):.4g} to {np.max(z):.4g} mm): the "
+            "images look swapped (the right camera's image given as left) or are the same "
+            "image twice; pass measure_pair(left, right, ...) as the calibration's cameras"
+        )
+
+
+def _flag_broken_links(
+    markers_mm: np.ndarray, status: list[str], spacing_mm: float, tol_mm: float
+) -> None:
+    """Mark ``spacing`` (in place) both ``ok`` markers of every link whose length differs
+    from ``spacing_mm`` by more than ``tol_mm``; a link to a missing marker is not judged."""
+    links = np.linalg.norm(np.diff(markers_mm, axis=0), axis=1)
+    with np.errstate(invalid="ignore"):
+        broken = np.abs(links - spacing_mm) > tol_mm
+    for m in np.flatnonzero(broken):
+        for k in (m, m + 1):
+            status[k] = "spacing" if status[k] == "ok" else status[k]
 
 
 def measure_pair(
@@ -636,13 +678,23 @@ def measure_pair(
     max_depth_diff_mm: float = 15.0,
     depth_window_px: int = 6,
     keep_disparity: bool = False,
+    max_range_mm: float = MAX_RANGE_MM,
+    spacing_mm: float | None = None,
+    max_spacing_diff_mm: float = 6.0,
 ) -> PairMeasurement:
     """Measure the five markers of an image pair (see the module docstring).
 
     A marker found in both images but whose rectified rows differ by more than
-    ``max_row_diff_px`` is ``epipolar`` (wrong match); one where the SGBM depth map shows no
+    ``max_row_diff_px``, or whose triangulated point is not in front of both cameras within
+    ``max_range_mm``, is ``epipolar`` (wrong match); one where the SGBM depth map shows no
     surface within ``max_depth_diff_mm`` of the triangulated point around its pixel is
-    ``depth``. Without SGBM (``matcher=None``) the depth check is skipped.
+    ``depth``. Without SGBM (``matcher=None``) the depth check is skipped. With
+    ``spacing_mm`` (the arc spacing of neighbouring markers), both markers of a link whose
+    measured length differs from it by more than ``max_spacing_diff_mm`` are ``spacing``: a
+    pair whose images show different poses triangulates to a broken chain.
+
+    A pair where most markers lie behind the cameras or at infinity is refused with
+    ``ValueError``: its images are swapped (right given as left) or the same image twice.
     """
     if calib.base_from_left is None:
         raise ValueError("calibration has no base frame: call register_base first")
@@ -662,11 +714,17 @@ def measure_pair(
     if found.any():
         X, dy = triangulate_left_mm(calib, det_l.centers_px[found], det_r.centers_px[found])
         X_left[found], row_diff[found] = X, dy
-    for m in range(N_MARKERS):
-        if status[m] == "ok" and abs(row_diff[m]) > max_row_diff_px:
-            status[m] = "epipolar"
+    _check_in_front(calib, X_left, found, max_range_mm)
+    in_front = _in_front(calib, X_left, max_range_mm)
+    with np.errstate(invalid="ignore"):
+        geometric = (np.abs(row_diff) <= max_row_diff_px) & in_front
+    status = [
+        ("epipolar" if s == "ok" and not g else s) for s, g in zip(status, geometric, strict=True)
+    ]
     T = calib.base_from_left
     markers = X_left @ T[:3, :3].T + T[:3, 3]
+    if spacing_mm is not None:
+        _flag_broken_links(markers, status, spacing_mm, max_spacing_diff_mm)
     sgbm = np.full((N_MARKERS, 3), np.nan)
     disp = None
     if matcher is not None:
