@@ -150,26 +150,54 @@ def test_data_model_verdicts_flip_and_read_backs_are_not_measured():
 
 
 # ---- 03 -----------------------------------------------------------------------------------
-def summary(greedy=1.0, inverse=1.0, dqn=0.9, random=0.05, inverse_err=0.2, n=100):
+def summary(greedy=1.0, inverse=1.0, dqn=0.9, random=0.05, inverse_err=0.2, n=100, oracle=1.0):
+    names = ["random", "greedy", "inverse", "DQN", "oracle"]
     s = pd.DataFrame(
         {
-            "success_rate": [random, greedy, inverse, dqn],
-            "median_final_error_mm": [7.0, 0.9, inverse_err, 0.95],
-            "mean_steps": [60, 15, 1, 20],
-            "median_ms_per_target": [3, 4, 10, 2],
-            "episodes": [n] * 4,
+            "success_rate": [random, greedy, inverse, dqn, oracle],
+            "median_final_error_mm": [7.0, 0.9, inverse_err, 0.95, 0.5],
+            "mean_steps": [60, 15, 1, 20, 14],
+            "median_ms_per_target": [3, 4, 10, 2, 30],
+            "episodes": [n] * 5,
         },
-        index=pd.Index(["random", "greedy", "inverse", "DQN"], name="controller"),
+        index=pd.Index(names, name="controller"),
     )
-    return s
+    return s if oracle is not None else s.drop(index="oracle")
 
 
-def posture_rows(model=None, twin=None, twin_model=None, variants=None):
+def twin(rates=(0.0, 1.0, 1.0, 0.95), truth=None, n=20):
+    from octolib.arm import posture_control as pc
+
+    rows = {}
+    for c, r, t in zip(["random", "greedy", "inverse", "DQN"], rates, truth or rates, strict=True):
+        lo, hi = pc.wilson_interval(round(r * n), n)
+        tlo, thi = pc.wilson_interval(round(t * n), n)
+        rows[c] = {
+            "success_rate": r,
+            "ci_low": lo,
+            "ci_high": hi,
+            "true_success_rate": t,
+            "true_ci_low": tlo,
+            "true_ci_high": thi,
+            "episodes": n,
+        }
+    return pd.DataFrame.from_dict(rows, orient="index")
+
+
+def headroom(greedy=0.19, oracle=0.34, seeds=(0.10, 0.12)):
+    s = summary(greedy=greedy, oracle=oracle).drop(index="DQN")
+    for k, r in enumerate(seeds):
+        s.loc[f"DQN seed {k}"] = [r, 1.0, 20, 2, 100]
+    return claims.Headroom("tight", s, claims.TIGHT_WHY, 0.8)
+
+
+def posture_rows(model=None, twin_s=None, twin_model=None, variants=None, head="default"):
     return claims.posture(
         summary() if model is None else model,
-        summary(n=3) if twin is None else twin,
-        summary(n=3) if twin_model is None else twin_model,
+        twin() if twin_s is None else twin_s,
+        summary(n=20, dqn=0.95, random=0.0) if twin_model is None else twin_model,
         {"noise": summary()} if variants is None else variants,
+        headroom() if head == "default" else head,
         0.93,
         1.05,
         3.0,
@@ -180,12 +208,14 @@ def posture_rows(model=None, twin=None, twin_model=None, variants=None):
 
 def test_posture_verdicts_flip():
     rows = posture_rows()
-    assert by_claim(rows, "greedy one-step").held is True
-    assert by_claim(posture_rows(model=summary(greedy=0.5)), "greedy one-step").held is False
+    assert by_claim(rows, "greedy one-step search on the model").held is True
+    assert by_claim(posture_rows(model=summary(greedy=0.5)), "on the model solves").held is False
     assert by_claim(rows, "non-zero error").held is True
     assert by_claim(posture_rows(model=summary(inverse_err=0.0)), "non-zero error").held is False
     assert by_claim(rows, "best baseline").held is False
     assert by_claim(posture_rows(model=summary(dqn=1.0)), "best baseline").held is True
+    # the oracle is a ceiling, not a baseline: a DQN is not judged against it
+    assert by_claim(posture_rows(model=summary(dqn=1.0, oracle=1.0)), "best baseline").held
     assert by_claim(rows, "DQN beats greedy search: noise").held is False
     assert (
         by_claim(
@@ -193,8 +223,37 @@ def test_posture_verdicts_flip():
         ).held
         is True
     )
+    assert by_claim(rows, "reaches the lattice-oracle ceiling: the task").held is True
+    low = posture_rows(model=summary(greedy=0.9, oracle=0.95))
+    assert by_claim(low, "reaches the lattice-oracle ceiling: the task").held is False
+    assert by_claim(rows, "ceiling: noise").held is True
+    assert by_claim(rows, "leaves headroom above greedy").held is True
+    assert by_claim(posture_rows(head=headroom(oracle=0.2)), "leaves headroom").held is False
+    assert by_claim(rows, "beats greedy search there (every seed)").held is False
+    better = posture_rows(head=headroom(seeds=(0.25, 0.30)))
+    assert by_claim(better, "beats greedy search there (every seed)").held is True
+    mixed = posture_rows(head=headroom(seeds=(0.25, 0.10)))
+    assert by_claim(mixed, "beats greedy search there (every seed)").held is False
     assert by_claim(rows, "carries over to the twin").held is True
-    assert by_claim(posture_rows(twin=summary(inverse=0.3, n=3)), "carries over").held is False
+    off = posture_rows(twin_s=twin(rates=(0.0, 0.6, 1.0, 0.95)))
+    assert by_claim(off, "carries over").held is False
+    assert by_claim(rows, "twin's truth agrees").held is True
+    wrong = posture_rows(twin_s=twin(truth=(0.0, 0.5, 1.0, 0.95)))
+    assert by_claim(wrong, "twin's truth agrees").held is False
+
+
+def test_posture_findings_use_the_tables_numbers():
+    text = claims.posture_findings(
+        summary(greedy=0.97, oracle=0.99),
+        twin(),
+        summary(n=20),
+        {"noise": summary()},
+        headroom(),
+        "quick",
+    )
+    assert "97 %" in text and "ceiling" in text and "99 %" in text
+    assert "10-12 % over 2 seeds" in text and "does not beat greedy search with any seed" in text
+    assert "greedy 100 [84-100] / 100 %" in text
 
 
 def test_posture_kinds_are_honest():
@@ -203,7 +262,15 @@ def test_posture_kinds_are_honest():
     assert paper.kind == "not-comparable" and paper.held is None and "S2-S3" in paper.note
     assert by_claim(rows, "rolling training success").kind == "not-comparable"
     assert by_claim(rows, "success threshold").kind == "by-construction"
-    for text in ("greedy one-step", "non-zero error", "best baseline", "carries over"):
+    for text in (
+        "on the model solves",
+        "non-zero error",
+        "best baseline",
+        "carries over",
+        "leaves headroom",
+        "every seed",
+        "twin's truth",
+    ):
         assert by_claim(rows, text).kind == "measured"
-    without_dqn = posture_rows(model=summary().drop(index="DQN"), variants={})
+    without_dqn = posture_rows(model=summary().drop(index="DQN"), variants={}, head=None)
     assert not [r for r in without_dqn if "DQN" in r.claim]

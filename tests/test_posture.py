@@ -136,3 +136,35 @@ def test_inverse_solve_recovers_pulls():
 def test_success_vs_threshold():
     rates = posture_control.success_vs_threshold(np.array([0.5, 1.0, 3.0]), np.array([0.6, 2, 5]))
     np.testing.assert_allclose(rates, [1 / 3, 2 / 3, 1.0])
+
+
+def test_reset_seed_seeds_the_start_and_info_carries_the_reward_terms(env):
+    starts = [env.reset(seed=s)[1]["pulls_mm"] for s in (5, 5, 6)]
+    np.testing.assert_array_equal(starts[0], starts[1])
+    assert not np.array_equal(starts[0], starts[2])
+    _, info = env.reset(seed=5)
+    assert info["reward_progress"] == info["reward_step"] == info["reward_success"] == 0.0
+    for a in (0, 26, posture.HOLD, 13, 4):
+        _, reward, terminated, truncated, info = env.step(a)
+        terms = info["reward_progress"] + info["reward_step"] + info["reward_success"]
+        assert reward == pytest.approx(terms)
+        assert info["reward_step"] == -env.task.step_cost
+        assert (info["reward_success"] > 0) == terminated
+        if terminated or truncated:
+            break
+
+
+@pytest.mark.parametrize(
+    "action", [np.nan, 3.0, -1, 27, np.array([1, 2, 3]), np.array([0.5]), "1", None]
+)
+def test_actions_outside_the_space_are_refused_by_name(env, action):
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"is not in Discrete\(27\): expected one integer 0-26"):
+        env.step(action)
+    env.step(np.int64(posture.HOLD))  # numpy integers are actions too
+
+
+def test_default_horizon_is_the_module_constant():
+    assert posture.PostureTask().max_steps == posture.MAX_EPISODE_STEPS == 60
+    for word in ("Action space", "Observation space", "Rewards", "Version history", "Discrete(27)"):
+        assert word in posture.__doc__

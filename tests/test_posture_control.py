@@ -4,6 +4,7 @@ import os
 import pickle
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from octolib.arm import posture, servo
@@ -266,3 +267,76 @@ def test_closed_loop_through_the_stereo_chain_reaches_a_measured_target(tmp_path
     assert list(df.controller) == ["random", "greedy", "inverse", "DQN"]
     assert (df.steps <= 2).all() and (df.failed_measurements == 0).all()
     assert np.isfinite(df.true_final_error_mm).all()
+
+
+# ---- the lattice oracle, intervals, headroom ------------------------------------------------
+def test_reachable_pulls_include_the_clipped_lattice_and_count_steps():
+    pulls, steps = pc.reachable_pulls(np.array([0.5, 16.0, 31.7]), 1.0, 2)
+    cable0 = sorted(set(pulls[:, 0]))
+    # 0.5 -> 1.5, 2.5 or 0 (clipped), and from 0 one more step to 1.0
+    assert cable0 == [0.0, 0.5, 1.0, 1.5, 2.5]
+    assert sorted(set(pulls[:, 1])) == [14.0, 15.0, 16.0, 17.0, 18.0]
+    assert sorted(set(pulls[:, 2])) == pytest.approx([29.7, 30.7, 31.0, 31.7, 32.0])
+    assert len(pulls) == 5 * 5 * 5 and steps.max() == 2 and steps.min() == 0
+    i = int(np.flatnonzero((pulls == [1.0, 16.0, 31.7]).all(axis=1))[0])
+    assert steps[i] == 2
+    full, _ = pc.reachable_pulls(np.array([10.3, 5.7, 20.2]), 1.0, 60)
+    assert len(full) == 65**3  # per cable: 32 on its own lattice, 33 whole mm (via a bound)
+    assert full.min() == 0 and full.max() == posture.PULL_MAX_MM
+
+
+def test_oracle_is_a_ceiling_and_the_local_search_matches_the_full_one():
+    """On a crafted model with a coarse lattice, the oracle succeeds wherever greedy does, and
+    more often; the default local search finds the full search's best on every episode."""
+    rng = np.random.default_rng(3)
+    pool = _pool(rng.uniform(0, 32, (12, 3)), steep_arm)
+    eps = pc.episode_pairs(len(pool), 10, 1)
+    task = posture.PostureTask(success_mm=1.2, max_steps=20)
+    res = pc.compare_on_model(steep_arm, None, None, None, pool, eps, task, oracle=False)
+    local = pc.lattice_oracle(steep_arm, pool, eps, task)
+    full = pc.lattice_oracle(steep_arm, pool, eps, task, radius_mm=None)
+    np.testing.assert_allclose(local.final_error_mm, full.final_error_mm, atol=1e-12)
+    greedy = res[res.controller == "greedy"].reset_index(drop=True)
+    assert (full.final_error_mm <= greedy.final_error_mm + 1e-6).all()  # pulls rounded to 1e-9
+    assert full.success.mean() >= greedy.success.mean()
+    assert (full.steps <= task.max_steps).all()
+    short = pc.lattice_oracle(steep_arm, pool, eps, task, max_steps=2)
+    assert (short.steps <= 2).all() and (short.final_error_mm >= full.final_error_mm - 1e-9).all()
+    # rows judged again at another threshold, as the notebook reuses them
+    again = pc.compare_on_model(
+        steep_arm,
+        None,
+        None,
+        None,
+        pool,
+        eps,
+        posture.PostureTask(success_mm=5.0, max_steps=20),
+        oracle=full,
+    )
+    o = again[again.controller == "oracle"]
+    assert (o.success == (o.final_error_mm < 5.0)).all()
+
+
+def test_wilson_interval_and_twin_summary():
+    lo, hi = pc.wilson_interval(20, 20)
+    assert hi == 1.0 and 0.8 < lo < 0.85  # 20 of 20: 83.9-100 %
+    lo, hi = pc.wilson_interval(0, 20)
+    assert lo == 0.0 and 0.15 < hi < 0.17
+    lo, hi = pc.wilson_interval(10, 20)
+    assert lo == pytest.approx(0.299, abs=1e-3) and hi == pytest.approx(0.701, abs=1e-3)
+    with pytest.raises(ValueError, match="3 successes of 2"):
+        pc.wilson_interval(3, 2)
+    df = pd.DataFrame(
+        {
+            "controller": ["greedy"] * 4 + ["inverse"] * 4,
+            "success": [True, True, False, True, True, True, True, True],
+            "final_error_mm": [0.5, 0.6, 2.0, 0.7, 0.1, 0.2, 0.1, 0.3],
+            "true_final_error_mm": [0.5, 1.5, 2.0, 0.7, 0.1, 0.2, 0.1, 0.3],
+            "steps": [10, 12, 60, 9, 1, 1, 1, 1],
+            "failed_measurements": [0, 1, 0, 0, 0, 0, 0, 0],
+        }
+    )
+    s = pc.twin_summary(df, 1.0)
+    assert s.loc["greedy", "success_rate"] == 0.75 and s.loc["greedy", "true_success_rate"] == 0.5
+    assert s.loc["inverse", "true_ci_high"] == 1.0 and s.loc["greedy", "failed_measurements"] == 1
+    assert pc.stuck_share(df.assign(success=[True, False, False, True] * 2), "greedy", 60) == 0.25

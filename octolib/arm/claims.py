@@ -11,6 +11,8 @@ split, the 25 deg bend the cable compliance is fitted to, the success threshold)
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pandas as pd
 
@@ -22,7 +24,8 @@ MARKER_TARGET_MM = 1.0  # mean 3-D marker error target of the stereo chain
 SATURATION_TOL = 1.10  # 7x64 within 10 % of the sweep's best test RMSE holds
 GREEDY_SOLVES = 0.90  # "one-step search solves the task": >= 90 % success
 REACHABLE_TOL_MM = 1e-3  # the inverse's median error above this: targets not hit exactly
-TWIN_GAP = 0.25  # model-only success carries over to the twin within 25 points
+CEILING_TOL = 0.01  # greedy within 1 point of the lattice oracle: it sits on the ceiling
+HEADROOM_MIN = 0.05  # a variant has headroom when the oracle beats greedy by 5 points or more
 NOT_COMPARABLE_71 = (
     "the paper's 71 % is a success rate during training, at a threshold, "
     "action step, state and reward given only in its Supplementary Tables "
@@ -340,6 +343,7 @@ def posture(
     twin_summary: pd.DataFrame,
     twin_model_summary: pd.DataFrame,
     variants: dict[str, pd.DataFrame],
+    headroom: "Headroom | None",
     training_rate: float,
     success_mm: float,
     k_rms: float,
@@ -347,12 +351,15 @@ def posture(
     max_steps: int,
 ) -> list[Row]:
     """Rows of notebook 03. Summaries are :func:`octolib.arm.posture_control.summary` tables
-    (index: controller). ``model_summary``: all episodes on the model; ``twin_summary`` and
-    ``twin_model_summary``: the closed loop on the twin and the same episodes on the model;
-    ``variants``: name -> summary of a harder variant on the model."""
+    (index: controller, with the ``oracle`` ceiling beside the controllers).
+    ``model_summary``: all episodes on the model; ``twin_summary``: the closed loop on the twin
+    (:func:`octolib.arm.posture_control.twin_summary`, with Wilson intervals);
+    ``twin_model_summary``: the same episodes on the model; ``variants``: name -> summary of
+    a harder variant on the model (the DQN trained on the main task); ``headroom``: the
+    variant with headroom above greedy and its own DQN seeds (:class:`Headroom`)."""
     s = model_summary
     n = int(s["episodes"].iloc[0])
-    baselines = s.drop(index="DQN", errors="ignore")
+    baselines = s.drop(index=["DQN", "oracle"], errors="ignore")
     best = baselines["success_rate"].idxmax()
     rows = [
         row(
@@ -384,6 +391,9 @@ def posture(
             f"{s.loc['inverse', 'median_ms_per_target']:.1f} ms per target",
         ),
     ]
+    if "oracle" in s.index:
+        rows.append(_at_ceiling("the task", s, n))
+        rows += [_at_ceiling(name, v, int(v["episodes"].iloc[0])) for name, v in variants.items()]
     if "DQN" in s.index:
         dqn = float(s.loc["DQN", "success_rate"])
         rows += [
@@ -426,27 +436,234 @@ def posture(
                     "%",
                     kind="measured",
                     holds=bool(v.loc["DQN", "success_rate"] > v.loc["greedy", "success_rate"]),
-                    note=f"inverse {100 * v.loc['inverse', 'success_rate']:.0f} %; "
-                    f"{int(v['episodes'].iloc[0])} episodes",
+                    note=f"inverse {100 * v.loc['inverse', 'success_rate']:.0f} %"
+                    + _oracle_note(v)
+                    + f"; {int(v['episodes'].iloc[0])} episodes",
                 )
             )
-    gaps = (twin_model_summary["success_rate"] - twin_summary["success_rate"]).reindex(
-        twin_summary.index
+    if headroom is not None:
+        rows += _headroom_rows(headroom)
+    rows += _twin_rows(twin_summary, twin_model_summary)
+    return rows
+
+
+@dataclass(frozen=True)
+class Headroom:
+    """The variant with headroom above greedy: its ``name``, its summary (controllers, the
+    ``oracle`` and one ``DQN seed <s>`` row per seed trained on it), why it has headroom
+    (``why``) and the share of greedy episodes that stopped at a local minimum (``stuck``)."""
+
+    name: str
+    summary: pd.DataFrame
+    why: str
+    stuck: float
+
+    def seeds(self) -> pd.Series:
+        """Success rate of each DQN seed."""
+        rates = self.summary["success_rate"]
+        return rates[[c for c in rates.index if str(c).startswith("DQN seed")]]
+
+
+def _oracle_note(v: pd.DataFrame) -> str:
+    return (
+        f"; lattice-oracle ceiling {100 * v.loc['oracle', 'success_rate']:.0f} %"
+        if ("oracle" in v.index)
+        else ""
     )
-    n_twin = int(twin_summary["episodes"].iloc[0])
-    rows.append(
+
+
+def _at_ceiling(name: str, v: pd.DataFrame, n: int) -> Row:
+    g, o = float(v.loc["greedy", "success_rate"]), float(v.loc["oracle", "success_rate"])
+    return row(
+        f"greedy one-step search reaches the lattice-oracle ceiling: {name}",
+        "n/a",
+        f"greedy {100 * g:.0f} vs oracle {100 * o:.0f}",
+        "%",
+        kind="measured",
+        holds=bool(g >= o - CEILING_TOL),
+        note=f"within {100 * CEILING_TOL:.0f} points holds: then no controller with these 27 "
+        f"moves can beat greedy here; {n} episodes",
+    )
+
+
+def _headroom_rows(h: Headroom) -> list[Row]:
+    v = h.summary
+    g, o = float(v.loc["greedy", "success_rate"]), float(v.loc["oracle", "success_rate"])
+    seeds = h.seeds()
+    n = int(v["episodes"].iloc[0])
+    rows = [
+        row(
+            f"the {h.name} variant leaves headroom above greedy "
+            f"(oracle >= greedy + {100 * HEADROOM_MIN:.0f} points)",
+            "n/a",
+            f"oracle {100 * o:.0f} vs greedy {100 * g:.0f}",
+            "%",
+            kind="measured",
+            holds=bool(o >= g + HEADROOM_MIN),
+            note=f"{h.why}; {100 * h.stuck:.0f} % of greedy's episodes stop early at a local "
+            f"minimum; {n} episodes",
+        )
+    ]
+    if len(seeds):
+        rows.append(
+            row(
+                f"DQN trained on the {h.name} variant beats greedy search there (every seed)",
+                "n/a",
+                f"DQN {100 * seeds.min():.0f}-{100 * seeds.max():.0f} "
+                f"(mean {100 * seeds.mean():.0f}, {len(seeds)} seeds) vs greedy {100 * g:.0f}",
+                "%",
+                kind="measured",
+                holds=bool(seeds.min() > g),
+                note=f"oracle ceiling {100 * o:.0f} %, inverse "
+                f"{100 * v.loc['inverse', 'success_rate']:.0f} %; {n} episodes per seed",
+            )
+        )
+    return rows
+
+
+def _twin_rows(twin: pd.DataFrame, model: pd.DataFrame) -> list[Row]:
+    n = int(twin["episodes"].iloc[0])
+    ctrl = [c for c in twin.index if c in model.index]
+    inside = {
+        c: bool(twin.loc[c, "ci_low"] <= model.loc[c, "success_rate"] <= twin.loc[c, "ci_high"])
+        for c in ctrl
+    }
+    truth = {
+        c: bool(twin.loc[c, "ci_low"] <= twin.loc[c, "true_success_rate"] <= twin.loc[c, "ci_high"])
+        for c in twin.index
+    }
+
+    def rate(c, col="success_rate", lo="ci_low", hi="ci_high"):
+        t = twin.loc[c]
+        return f"{c} {100 * t[col]:.0f} [{100 * t[lo]:.0f}-{100 * t[hi]:.0f}]"
+
+    return [
         row(
             "model-only success carries over to the twin in closed loop "
-            f"(every controller within {100 * TWIN_GAP:.0f} points)",
+            "(the model's rate inside the twin's 95 % interval, every controller)",
+            "not tested in the paper",
+            ", ".join(rate(c) for c in twin.index),
+            "% on the twin (measured)",
+            kind="measured",
+            holds=bool(all(inside.values())),
+            note=f"{n} episodes per controller through the stereo chain; model on the same "
+            "episodes "
+            + ", ".join(f"{c} {100 * model.loc[c, 'success_rate']:.0f}" for c in ctrl)
+            + (
+                f"; oracle ceiling {100 * model.loc['oracle', 'success_rate']:.0f}"
+                if "oracle" in model.index
+                else ""
+            ),
+        ),
+        row(
+            "closed-loop success on the twin's truth agrees with success on the measurement "
+            "(inside its 95 % interval, every controller)",
             "not tested in the paper",
             ", ".join(
-                f"{c} {100 * twin_summary.loc[c, 'success_rate']:.0f}" for c in twin_summary.index
+                rate(c, "true_success_rate", "true_ci_low", "true_ci_high") for c in twin.index
             ),
-            "% on the twin",
+            "% on the twin (truth)",
             kind="measured",
-            holds=bool((gaps.abs() <= TWIN_GAP).all()),
-            note=f"{n_twin} targets through the stereo chain; gaps (model - twin) "
-            + ", ".join(f"{c} {100 * g:+.0f}" for c, g in gaps.items()),
-        )
+            holds=bool(all(truth.values())),
+            note="truth: the twin's true markers against the target pose's true markers; "
+            "Wilson 95 % intervals",
+        ),
+    ]
+
+
+TIGHT_WHY = (
+    "at so tight a threshold the 1-mm lattice has local minima of the posture error: one-step "
+    "search stops where no single move improves, though a setting the moves can reach within "
+    "the budget lies under the threshold"
+)
+
+
+def _pct(v: pd.DataFrame, c: str, col: str = "success_rate") -> str:
+    return f"{100 * float(v.loc[c, col]):.0f} %"
+
+
+def posture_findings(
+    model_summary: pd.DataFrame,
+    twin_summary: pd.DataFrame,
+    twin_model_summary: pd.DataFrame,
+    variants: dict[str, pd.DataFrame],
+    headroom: Headroom | None,
+    profile: str,
+) -> str:
+    """Notebook 03's findings as Markdown, every number from this run's tables (the same ones
+    that fill its claims table), so the text cannot disagree with the CSV."""
+    s = model_summary
+    n = int(s["episodes"].iloc[0])
+    lines = [
+        f"*Generated from this run's tables (profile `{profile}`, {n} episodes on the model, "
+        f"{int(twin_summary['episodes'].iloc[0])} per controller on the twin).*",
+        "",
+    ]
+    lines.append(
+        f"- **The least-squares inverse of the model** succeeds on {_pct(s, 'inverse')} of "
+        f"the measured targets in one move (median final error "
+        f"{s.loc['inverse', 'median_final_error_mm']:.2f} mm, the network's own error on a "
+        f"measured posture; {s.loc['inverse', 'median_ms_per_target']:.0f} ms per target)."
     )
-    return rows
+    if "oracle" in s.index:
+        lines.append(
+            f"- **Greedy one-step search** succeeds on {_pct(s, 'greedy')} in "
+            f"{s.loc['greedy', 'mean_steps']:.1f} steps on average; the lattice-oracle ceiling "
+            f"(the best any controller with the 27 moves can reach within the budget) is "
+            f"{_pct(s, 'oracle')}, so on this task "
+            + (
+                "no controller with these moves can beat greedy search."
+                if s.loc["greedy", "success_rate"] >= s.loc["oracle", "success_rate"] - CEILING_TOL
+                else "there is room above greedy search."
+            )
+        )
+    if "DQN" in s.index:
+        lines.append(
+            f"- **The DQN** (trained on the task) succeeds on {_pct(s, 'DQN')} against greedy's "
+            f"{_pct(s, 'greedy')} (median final error {s.loc['DQN', 'median_final_error_mm']:.2f} "
+            f"vs {s.loc['greedy', 'median_final_error_mm']:.2f} mm)."
+        )
+    for name, v in variants.items():
+        parts = [f"{c} {_pct(v, c)}" for c in v.index]
+        lines.append(f"- **Variant, {name}:** " + ", ".join(parts) + ".")
+    if headroom is not None:
+        v, seeds = headroom.summary, headroom.seeds()
+        g = float(v.loc["greedy", "success_rate"])
+        text = (
+            f"- **Headroom, {headroom.name}:** the ceiling is {_pct(v, 'oracle')} against "
+            f"greedy's {_pct(v, 'greedy')}: {headroom.why} ({100 * headroom.stuck:.0f} % of "
+            f"greedy's episodes stop early at a local minimum). The inverse reaches "
+            f"{_pct(v, 'inverse')}."
+        )
+        if len(seeds):
+            verdict = (
+                "beats greedy search with every seed"
+                if seeds.min() > g
+                else "does not beat greedy search with every seed"
+                if seeds.max() > g
+                else "does not beat greedy search with any seed"
+            )
+            text += (
+                f" A DQN trained on this variant reaches {100 * seeds.min():.0f}-"
+                f"{100 * seeds.max():.0f} % over {len(seeds)} seeds (mean "
+                f"{100 * seeds.mean():.0f} %): it {verdict}."
+            )
+        lines.append(text)
+    t, m = twin_summary, twin_model_summary
+    lines.append(
+        "- **Closed loop on the twin** (stereo chain in the loop), success on the measurement "
+        "[95 % interval] / on the twin's truth: "
+        + "; ".join(
+            f"{c} {100 * t.loc[c, 'success_rate']:.0f} [{100 * t.loc[c, 'ci_low']:.0f}-"
+            f"{100 * t.loc[c, 'ci_high']:.0f}] / {100 * t.loc[c, 'true_success_rate']:.0f} %"
+            for c in t.index
+        )
+        + "; the model on the same episodes: "
+        + ", ".join(f"{c} {_pct(m, c)}" for c in m.index)
+        + "."
+    )
+    lines.append(
+        "- **The paper's 71 %** is a success rate during training at a threshold, actions and "
+        "reward given only in its Supplementary Tables S2-S3: `not-comparable`."
+    )
+    return "\n".join(lines)

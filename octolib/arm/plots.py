@@ -187,3 +187,43 @@ def threshold_curve(
     ax.legend(loc="center left", bbox_to_anchor=(1.02, 0.5), fontsize=8)  # outside: covers no data
     fig.tight_layout()
     return fig
+
+
+def ceiling_bars(tables: dict[str, pd.DataFrame]) -> plt.Figure:
+    """Success (%) of every controller in every setting (one group of bars per setting, from
+    :func:`octolib.arm.posture_control.summary` or ``twin_summary`` tables), the lattice-oracle
+    ceiling drawn over each group as a black line; error bars where a table has Wilson
+    intervals (``ci_low``/``ci_high``)."""
+    names: list[str] = []
+    for t in tables.values():
+        names += [c for c in t.index if c != "oracle" and c not in names]
+    fig, ax = plt.subplots(figsize=(8.4, 3.8))
+    width = 0.8 / max(1, len(names))
+    cmap = plt.get_cmap("tab10")
+    for g, t in enumerate(tables.values()):
+        for k, name in enumerate(names):
+            if name not in t.index:
+                continue
+            x = g - 0.4 + width * (k + 0.5)
+            rate = 100 * t.loc[name, "success_rate"]
+            err = None
+            if "ci_low" in t.columns:
+                err = [[rate - 100 * t.loc[name, "ci_low"]], [100 * t.loc[name, "ci_high"] - rate]]
+            ax.bar(
+                x, rate, width, yerr=err, color=cmap(k), capsize=2, label=name if g == 0 else None
+            )
+        if "oracle" in t.index:
+            ax.hlines(
+                100 * t.loc["oracle", "success_rate"],
+                g - 0.42,
+                g + 0.42,
+                color="black",
+                lw=2,
+                label="lattice-oracle ceiling" if g == 0 else None,
+            )
+    ax.set_xticks(range(len(tables)), list(tables), fontsize=8)
+    ax.set(ylabel="success (%)", ylim=(0, 105))
+    ax.set_title("Every controller against the lattice-oracle ceiling", fontsize=10, pad=8)
+    ax.legend(loc="center left", bbox_to_anchor=(1.02, 0.5), fontsize=8)
+    fig.tight_layout()
+    return fig

@@ -1,29 +1,51 @@
 """Posture control of the soft arm inside a forward model (Wu et al. 2022, Figs. 8-9).
 
-:class:`PostureEnv` is a Gymnasium environment: the agent changes the three cable pulls by a
-fixed step until the arm's five feature points (as ``predict`` says they are for the current
-pulls) match a target posture. Start pulls and target postures come from a pool of
-**measured** postures (``pulls_mm`` with the stereo-measured markers ``targets_mm`` at those
-pulls), so a target is the measurement of a real pose, which the model reaches only up to its
-own error: no target is exactly reachable by construction.
+:class:`PostureEnv` (``gym.make("octolib/Posture-v0")``) is a Gymnasium environment: the
+agent changes the three cable pulls by a fixed step until the arm's five feature points (as
+``predict`` says they are for the current pulls) match a target posture. Start pulls and
+target postures come from a pool of **measured** postures (``pulls_mm`` with the
+stereo-measured markers ``targets_mm`` at those pulls), so a target is the measurement of a
+real pose, which the model reaches only up to its own error: no target is exactly reachable
+by construction.
 
-Choices where the paper is silent (its Tables S2-S3 are not in the text):
+Action space
+    ``Discrete(27)`` (not a Box: continuous-action agents such as SAC do not apply): action
+    ``a`` moves cable ``i`` by ``ACTIONS[a, i] * step_mm`` with ``ACTIONS`` every combination
+    of (-1, 0, +1) on the three cables (``HOLD`` = 13 holds all three), so several cables may
+    move in one step; pulls are clipped to 0-32 mm. Anything else (a float, NaN, an array, a
+    number outside 0-26) is refused with ``ValueError`` naming it.
+Observation space
+    ``Box(-20, 20, (33,), float32)``: the current 15 marker coordinates and the target's 15,
+    standardised with ``y_mean``/``y_std``, then the three pulls scaled to [-1, 1]
+    (:func:`observation`), clipped to +-:data:`OBS_LIMIT`.
+Rewards
+    ``reward = reward_progress + reward_step + reward_success``: progress
+    ``(e_prev - e_new) / progress_scale_mm`` with ``e`` the posture error (mean Euclidean
+    distance of the five markers, mm; :func:`octolib.arm.pose_metrics.posture_error_mm`), a
+    step cost ``-step_cost`` and ``success_bonus`` when the error falls under ``success_mm``.
+    ``info`` carries the three terms, the error (``error_mm``), ``is_success``, the pulls,
+    the target's pulls and the step count (``reset`` gives the same keys, terms 0).
+Starting state
+    ``reset(seed=...)`` seeds the environment's generator, which draws the (start, target)
+    pair of the pool; with ``episodes`` the pairs are used in turn instead (the seed then
+    changes nothing).
+Episode end
+    terminated when the error is under ``success_mm``; truncated after ``task.max_steps``
+    steps (default :data:`MAX_EPISODE_STEPS` = 60, the ``max_episode_steps`` of the
+    registered id), by the environment itself, so an env built directly truncates too.
+Arguments
+    ``predict`` (pulses ``(3,)`` ms -> markers ``(15,)`` mm; default :func:`default_predict`,
+    the analytic constant-curvature arm, no data needed), ``pulls_mm``/``targets_mm`` (the
+    pool; default 200 random pulls and ``predict`` there), ``y_mean``/``y_std``,
+    ``task`` (:class:`PostureTask`: step, threshold, horizon, reward shape), ``episodes``
+    (fixed pairs), ``render_mode`` (``None`` or ``"rgb_array"``: the MuJoCo twin settled at
+    the current pulls). Notebook 03 passes the learned model and measured postures.
+Version history
+    v0: the environment as described (the reward terms in ``info`` were added without
+    changing any observation, reward or episode end).
 
-- **actions**: ``Discrete(27)``, every combination of (-step, hold, +step) on the three
-  cables, so the agent may move several cables in one step; pulls are clipped to 0-32 mm.
-- **observation** (33 values, float32, in [-20, 20]): current 15 coordinates and target 15
-  coordinates, standardised with ``y_mean``/``y_std``, and the three pulls scaled to [-1, 1]
-  (:func:`observation`).
-- **posture error**: mean Euclidean distance of the five markers, mm
-  (:func:`octolib.arm.pose_metrics.posture_error_mm`).
-- **reward**: progress ``(e_prev - e_new) / progress_scale_mm`` minus a step cost, plus
-  ``success_bonus`` when the error falls under ``success_mm`` (which ends the episode);
-  episodes are truncated after ``max_steps``.
-
-``PostureEnv()`` with no arguments builds a demonstration environment on the analytic
-constant-curvature model of the arm (:func:`default_predict`; no data needed), as
-``gym.make("octolib/Posture-v0")`` does; notebook 03 passes the learned model and measured
-postures. ``render_mode="rgb_array"`` renders the MuJoCo twin of the arm at the current pulls.
+Choices where the paper is silent (its Tables S2-S3 are not in the text): the actions, the
+observation, the error measure and the reward above.
 """
 
 from __future__ import annotations
@@ -43,6 +65,7 @@ ACTIONS = np.array(list(itertools.product((-1, 0, 1), repeat=3)), dtype=float)  
 HOLD = int(np.flatnonzero((ACTIONS == 0).all(axis=1))[0])
 OBS_LIMIT = 20.0
 RENDER_FPS = 4
+MAX_EPISODE_STEPS = 60  # default horizon: PostureTask.max_steps and the registered id's limit
 
 
 @dataclass(frozen=True)
@@ -51,7 +74,7 @@ class PostureTask:
 
     step_mm: float = 1.0
     success_mm: float = 1.5
-    max_steps: int = 60
+    max_steps: int = MAX_EPISODE_STEPS
     progress_scale_mm: float = 2.0
     step_cost: float = 0.02
     success_bonus: float = 5.0
@@ -186,8 +209,11 @@ class PostureEnv(gym.Env):
     def _obs(self) -> np.ndarray:
         return observation(self.current, self.target, self.pulls, self.y_mean, self.y_std)
 
-    def _info(self) -> dict:
+    def _info(self, terms: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> dict:
         return {
+            "reward_progress": terms[0],
+            "reward_step": terms[1],
+            "reward_success": terms[2],
             "error_mm": self.error_mm,
             "is_success": self.error_mm < self.task.success_mm,
             "pulls_mm": self.pulls.copy(),
@@ -216,20 +242,26 @@ class PostureEnv(gym.Env):
         if self._done:
             raise RuntimeError("step() called on a finished episode: call reset() first")
         if not self.action_space.contains(action):
-            raise ValueError(f"action {action!r} is not in {self.action_space}")
+            raise ValueError(
+                f"action {action!r} is not in {self.action_space}: expected one integer "
+                f"0-{len(ACTIONS) - 1}, an index into posture.ACTIONS (each cable -1, 0 or +1 "
+                "step)"
+            )
         t = self.task
         self.pulls = np.clip(self.pulls + ACTIONS[int(action)] * t.step_mm, 0.0, PULL_MAX_MM)
         self.current = self._markers(self.pulls)
         new_error = float(posture_error_mm(self.target, self.current)[0])
-        reward = (self.error_mm - new_error) / t.progress_scale_mm - t.step_cost
+        terminated = new_error < t.success_mm
+        terms = (
+            (self.error_mm - new_error) / t.progress_scale_mm,
+            -t.step_cost,
+            t.success_bonus if terminated else 0.0,
+        )
         self.error_mm = new_error
         self.steps += 1
-        terminated = new_error < t.success_mm
-        if terminated:
-            reward += t.success_bonus
         truncated = not terminated and self.steps >= t.max_steps
         self._done = terminated or truncated
-        return self._obs(), float(reward), terminated, truncated, self._info()
+        return self._obs(), float(sum(terms)), terminated, truncated, self._info(terms)
 
     def render(self):
         """``rgb_array``: the MuJoCo twin settled at the current pulls, (240, 320, 3) uint8."""

@@ -52,6 +52,7 @@ from octolib.arm.posture import (
 from octolib.core import cache, sweep
 from octolib.core.progress import bar as progress_bar
 
+ORACLE_RADIUS_MM = 3.0  # the lattice oracle scores settings within this of its two centres
 K_RMS = 3.0  # success: mean marker error under K_RMS x the stereo chain's RMS marker error
 
 
@@ -333,6 +334,7 @@ class DQNController:
         self, policy: QPolicy, y_mean: np.ndarray, y_std: np.ndarray, step_mm: float = 1.0
     ):
         self.policy, self.y_mean, self.y_std, self.step_mm = policy, y_mean, y_std, step_mm
+        self.name = "DQN"
 
     def reset(self, episode: int = 0) -> None:
         pass
@@ -438,10 +440,169 @@ def summary(results: pd.DataFrame) -> pd.DataFrame:
     )
 
 
+def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """The Wilson score interval of a success rate (95 % at ``z=1.96``): ``(low, high)``;
+    it stays inside 0-1 and is not empty at 0 or n successes, unlike the normal one."""
+    if n < 1 or not 0 <= successes <= n:
+        raise ValueError(f"{successes} successes of {n} episodes: need 0 <= successes <= n >= 1")
+    p = successes / n
+    centre = (p + z**2 / (2 * n)) / (1 + z**2 / n)
+    half = z * np.sqrt(p * (1 - p) / n + z**2 / (4 * n**2)) / (1 + z**2 / n)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def twin_summary(results: pd.DataFrame, success_mm: float) -> pd.DataFrame:
+    """Per controller of a :func:`closed_loop` table: success judged on the stereo measurement
+    (what a lab sees) and on the twin's truth (its true markers against the target pose's
+    true markers, under the same ``success_mm``), each with its 95 % Wilson interval; median
+    final errors (mm), mean steps, measurements with a marker not ``ok``, episodes."""
+    out = {}
+    for name, g in results.groupby("controller", sort=False):
+        n = len(g)
+        meas = int(g["success"].sum())
+        true = int((g["true_final_error_mm"] < success_mm).sum())
+        lo, hi = wilson_interval(meas, n)
+        tlo, thi = wilson_interval(true, n)
+        out[name] = {
+            "success_rate": meas / n,
+            "ci_low": lo,
+            "ci_high": hi,
+            "true_success_rate": true / n,
+            "true_ci_low": tlo,
+            "true_ci_high": thi,
+            "median_final_error_mm": float(g["final_error_mm"].median()),
+            "median_true_error_mm": float(g["true_final_error_mm"].median()),
+            "mean_steps": float(g["steps"].mean()),
+            "failed_measurements": int(g["failed_measurements"].sum()),
+            "episodes": n,
+        }
+    return pd.DataFrame.from_dict(out, orient="index").rename_axis("controller")
+
+
+def stuck_share(results: pd.DataFrame, controller: str, max_steps: int) -> float:
+    """Share of ``controller``'s episodes that stopped by themselves before the budget without
+    success: one-step search held at a local minimum of the posture error on the lattice."""
+    g = results[results["controller"] == controller]
+    return float(((~g["success"]) & (g["steps"] < max_steps)).mean())
+
+
 def success_vs_threshold(final_error_mm: np.ndarray, thresholds_mm: np.ndarray) -> np.ndarray:
     """Share of episodes whose final posture error is below each threshold."""
     e = np.asarray(final_error_mm)[:, None]
     return (e < np.asarray(thresholds_mm)[None, :]).mean(axis=0)
+
+
+# ---- the lattice oracle: the ceiling of any controller with these moves -------------------
+def reachable_pulls(
+    start_pulls_mm: np.ndarray,
+    step_mm: float,
+    max_steps: int,
+    near_mm: np.ndarray | None = None,
+    radius_mm: float = 3.0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every pull setting ``(m, 3)`` mm that the 27 moves of ``step_mm`` reach from
+    ``start_pulls_mm`` in at most ``max_steps`` steps (pulls clipped to 0-32 mm, as the
+    environment does), and the fewest steps each needs ``(m,)``.
+
+    A move changes each cable by -1, 0 or +1 step independently, so the reachable set is the
+    product of each cable's own reachable values (found breadth-first; clipping at 0 or 32 mm
+    shifts a cable onto a second lattice, which this includes) and a setting needs as many
+    steps as its slowest cable. With ``near_mm`` ``(c, 3)``, only the settings within
+    ``radius_mm`` (per cable) of the start, of one of those centres or of its nearest point
+    inside the budget's reach are returned."""
+    per_cable = []
+    for p0 in np.clip(np.asarray(start_pulls_mm, float).reshape(3), 0, PULL_MAX_MM):
+        dist = {round(float(p0), 9): 0}
+        frontier = [float(p0)]
+        for t in range(1, max_steps + 1):
+            new = []
+            for v in frontier:
+                for w in (v - step_mm, v + step_mm):
+                    w = round(min(max(w, 0.0), PULL_MAX_MM), 9)
+                    if w not in dist:
+                        dist[w] = t
+                        new.append(w)
+            if not new:
+                break
+            frontier = new
+        per_cable.append((np.array(list(dist)), np.array(list(dist.values()))))
+    p0 = np.clip(np.asarray(start_pulls_mm, float).reshape(3), 0, PULL_MAX_MM)
+    centres: list = [None]
+    if near_mm is not None:  # each centre, its nearest point of the reachable box, the start
+        near = np.atleast_2d(np.asarray(near_mm, float))
+        reach = max_steps * step_mm
+        centres = [*near, *np.clip(near, p0 - reach, p0 + reach), p0]
+    pulls, steps = [], []
+    for c in centres:
+        keep = [
+            np.ones(len(v), bool) if c is None else np.abs(v - c[i]) <= radius_mm
+            for i, (v, _) in enumerate(per_cable)
+        ]
+        grids = np.meshgrid(
+            *[v[k] for (v, _), k in zip(per_cable, keep, strict=True)], indexing="ij"
+        )
+        dists = np.meshgrid(
+            *[d[k] for (_, d), k in zip(per_cable, keep, strict=True)], indexing="ij"
+        )
+        pulls.append(np.stack([g.ravel() for g in grids], axis=1))
+        steps.append(np.max(np.stack([d.ravel() for d in dists], axis=1), axis=1))
+    pulls, idx = np.unique(np.vstack(pulls), axis=0, return_index=True)
+    return pulls, np.concatenate(steps)[idx]
+
+
+def lattice_oracle(
+    predict: Callable[[np.ndarray], np.ndarray],
+    pool: TargetPool,
+    episodes: np.ndarray,
+    task: PostureTask,
+    max_steps: int | None = None,
+    radius_mm: float | None = ORACLE_RADIUS_MM,
+) -> pd.DataFrame:
+    """The best any controller with the 27 moves can do, episode by episode: the pull settings
+    reachable within the budget (:func:`reachable_pulls`) scored through the model against the
+    measured target; rows as :func:`run_episodes` for controller ``oracle`` (success if the
+    best setting's model error is under ``task.success_mm``; ``final_error_mm`` that error,
+    whatever the threshold; ``steps`` the fewest steps to it). The model is the world here, as
+    in :func:`compare_on_model` without noise.
+
+    ``radius_mm=None`` scores every reachable setting (about 275k at 60 steps of 1 mm: seconds
+    per start). By default only those within ``radius_mm`` of two centres are scored: the pulls
+    at which the target was measured and the model's least-squares optimum from the start
+    (:func:`inverse_solve`), each also moved to its nearest point within the budget's reach,
+    and the start: a few thousand settings. The best reachable setting lies there unless the
+    model has another, distant minimum as good, so this is a lower bound of the ceiling,
+    checked against the full search in ``tests/test_posture_control.py``."""
+    budget = max_steps or task.max_steps
+    rows: list[dict] = []
+    for k, (i, j) in enumerate(np.asarray(episodes, int)):
+        t0 = time.perf_counter()
+        target = pool.measured_mm[j]
+        near = None
+        if radius_mm is not None:
+            near = np.vstack(
+                [pool.pulls_mm[j], inverse_solve(predict, target, pool.pulls_mm[i])[0]]
+            )
+        pulls, steps = reachable_pulls(
+            pool.pulls_mm[i], task.step_mm, budget, near, radius_mm or 0.0
+        )
+        pred = np.asarray(predict(pulls_to_pulses(pulls)), float).reshape(-1, 15)
+        err = _error(target, pred)
+        best = int(np.argmin(err))
+        start = np.asarray(predict(pulls_to_pulses(pool.pulls_mm[i])), float)
+        rows.append(
+            {
+                "episode": k,
+                "success": bool(err[best] < task.success_mm),
+                "start_error_mm": float(_error(target, start)[0]),
+                "final_error_mm": float(err[best]),
+                "observed_error_mm": float(err[best]),
+                "steps": int(steps[best]),
+                "seconds": time.perf_counter() - t0,
+            }
+        )
+    df = pd.DataFrame(rows)
+    df.insert(0, "controller", "oracle")
+    return df
 
 
 # ---- closed loop on the twin through the stereo chain ---------------------------------------
@@ -689,6 +850,54 @@ def train_dqn(
     return QPolicy.from_state_dict(state), log
 
 
+def _dqn_seed_chunk(chunk: sweep.Chunk, shared: tuple, threads: int) -> pd.DataFrame:
+    """Items: seeds; trains (or loads) each seed's DQN, which caches itself; its log back."""
+    env_args, config, cache_config = shared
+    logs = []
+    for seed in chunk.items:
+        _, log = train_dqn(
+            lambda: PostureEnv(*env_args),
+            DQNConfig(**{**asdict(config), "seed": int(seed)}),
+            cache_config,
+            progress=False,
+        )
+        logs.append(log.assign(seed=int(seed)))
+    return pd.concat(logs, ignore_index=True)
+
+
+def train_dqn_seeds(
+    env_args: tuple,
+    config: DQNConfig,
+    seeds: list[int],
+    cache_config: dict,
+    executor=None,
+    progress: bool = True,
+) -> tuple[dict[int, QPolicy], pd.DataFrame]:
+    """One DQN per seed of ``seeds`` (``config`` with its seed replaced), trained in parallel
+    on the sweep executor, one seed per chunk; each agent is cached as :func:`train_dqn` caches
+    it. ``env_args``: the arguments of :class:`~octolib.arm.posture.PostureEnv` (picklable).
+    Returns ``({seed: policy}, training log with column seed)``."""
+    sw = sweep.Sweep(
+        "dqn_posture_seeds",
+        {"dqn": asdict(config), "seeds": [int(s) for s in seeds], **cache_config},
+        sweep.chunked([int(s) for s in seeds], 1, config.seed),
+        _dqn_seed_chunk,
+        shared=(env_args, config, cache_config),
+        desc=f"DQN training, {len(seeds)} seeds of {config.timesteps} steps",
+    )
+    log = sweep.run(sw, executor, progress=progress).drop(columns="chunk")
+    policies = {
+        int(s): train_dqn(
+            lambda: PostureEnv(*env_args),
+            DQNConfig(**{**asdict(config), "seed": int(s)}),
+            cache_config,
+            progress=False,
+        )[0]
+        for s in seeds
+    }
+    return policies, log
+
+
 def compare_on_model(
     predict,
     qpolicy: QPolicy | None,
@@ -701,24 +910,36 @@ def compare_on_model(
     max_steps: int | None = None,
     seed: int = 0,
     record: bool = False,
+    oracle: "bool | pd.DataFrame" = True,
+    extra_policies: dict[str, QPolicy] | None = None,
 ) -> pd.DataFrame:
     """Every controller of :func:`make_controllers` on the same ``episodes`` of ``pool`` inside
     the model (:class:`ModelPlant`, observation noise ``noise_mm`` per coordinate), budget
-    ``max_steps`` (default the task's); rows of :func:`run_episodes` for all of them."""
+    ``max_steps`` (default the task's); rows of :func:`run_episodes` for all of them, then
+    (``oracle``) the :func:`lattice_oracle` ceiling of the same episodes and budget (noise-free:
+    the best a controller with these moves could reach). ``oracle`` may be the oracle rows of
+    an earlier call on the same episodes and budget: its errors do not depend on the threshold
+    or the noise, so they are judged again at this ``task.success_mm``. ``extra_policies``:
+    more trained Q-networks, run as DQN controllers under their names (a variant's seeds)."""
     plant = ModelPlant(predict, noise_mm, seed)
     ctrls = make_controllers(predict, qpolicy, y_mean, y_std, task.step_mm, seed)
-    return pd.concat(
-        [
-            run_episodes(
-                c,
-                plant,
-                pool,
-                episodes,
-                task.success_mm,
-                max_steps or task.max_steps,
-                record=record,
-            )
-            for c in ctrls.values()
-        ],
-        ignore_index=True,
-    )
+    for name, q in (extra_policies or {}).items():
+        ctrls[name] = DQNController(q, y_mean, y_std, task.step_mm)
+        ctrls[name].name = name
+    runs = [
+        run_episodes(
+            c,
+            plant,
+            pool,
+            episodes,
+            task.success_mm,
+            max_steps or task.max_steps,
+            record=record,
+        )
+        for c in ctrls.values()
+    ]
+    if isinstance(oracle, pd.DataFrame):  # the same episodes and budget: judged again
+        runs.append(oracle.assign(success=oracle["final_error_mm"] < task.success_mm))
+    elif oracle:
+        runs.append(lattice_oracle(predict, pool, episodes, task, max_steps))
+    return pd.concat(runs, ignore_index=True)

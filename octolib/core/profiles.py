@@ -51,6 +51,8 @@ class PostureSizes:
     eval_episodes: int  # (start, target) episodes on the learned model, per controller
     twin_episodes: int  # of those, episodes run closed-loop on the twin + stereo chain
     fresh_targets: int  # fresh random servo settings measured as extra targets
+    headroom_dqn_timesteps: int = 8_000  # DQN steps per seed on the tight-threshold variant
+    headroom_seeds: int = 2  # DQN seeds trained on that variant
 
 
 @dataclass(frozen=True)
@@ -207,7 +209,12 @@ PROFILES: dict[str, Profile] = {
             sweep_epochs=150,
         ),
         posture=PostureSizes(
-            dqn_timesteps=100_000, eval_episodes=500, twin_episodes=4, fresh_targets=100
+            dqn_timesteps=100_000,
+            eval_episodes=500,
+            twin_episodes=20,
+            fresh_targets=100,
+            headroom_dqn_timesteps=50_000,
+            headroom_seeds=3,
         ),
         snake=SnakeSizes(
             omega_every=3,
@@ -257,7 +264,12 @@ PROFILES: dict[str, Profile] = {
             sweep_epochs=400,
         ),
         posture=PostureSizes(
-            dqn_timesteps=500_000, eval_episodes=1000, twin_episodes=40, fresh_targets=400
+            dqn_timesteps=500_000,
+            eval_episodes=1000,
+            twin_episodes=40,
+            fresh_targets=400,
+            headroom_dqn_timesteps=200_000,
+            headroom_seeds=5,
         ),
         snake=SnakeSizes(
             omega_every=1,
