@@ -1,6 +1,7 @@
 """Posture environment: steps per second against the bare forward-model call, wall time per
-target of each controller (random, greedy, inverse, DQN) inside the model, and DQN training
-wall time per 100k steps. Run: python benchmarks/posture_env.py
+target of each controller (random, greedy, inverse, DQN) and of the lattice oracle inside the
+model (its local search against scoring every reachable setting), and DQN training wall time
+per 100k steps. Run: python benchmarks/posture_env.py
 """
 
 from __future__ import annotations
@@ -75,6 +76,17 @@ def main() -> None:
     print(
         "wall time per target on the PCC model (median ms; the DQN is untrained there): "
         + ", ".join(f"{c} {v:.1f}" for c, v in per.items())
+    )
+    few, task = episodes[:5], posture.PostureTask()
+    local = median_seconds(
+        lambda: posture_control.lattice_oracle(pcc, targets, few, task), repeats=3
+    )
+    full = median_seconds(
+        lambda: posture_control.lattice_oracle(pcc, targets, few, task, radius_mm=None), repeats=1
+    )
+    print(
+        f"lattice oracle per target (60 steps): local search {local / len(few) * 1e3:.0f} ms, "
+        f"every reachable setting {full / len(few) * 1e3:.0f} ms ({full / local:.0f}x)"
     )
 
 

@@ -302,6 +302,12 @@ def test_oracle_is_a_ceiling_and_the_local_search_matches_the_full_one():
     assert (full.steps <= task.max_steps).all()
     short = pc.lattice_oracle(steep_arm, pool, eps, task, max_steps=2)
     assert (short.steps <= 2).all() and (short.final_error_mm >= full.final_error_mm - 1e-9).all()
+    # a short budget reaches few settings: all are scored, so no controller does better
+    res2 = pc.compare_on_model(
+        steep_arm, None, None, None, pool, eps, task, max_steps=2, oracle=False
+    )
+    for name, g in res2[res2.controller != "inverse"].groupby("controller"):  # 27-move ones
+        assert (short.final_error_mm <= g.reset_index(drop=True).final_error_mm + 1e-6).all(), name
     # rows judged again at another threshold, as the notebook reuses them
     again = pc.compare_on_model(
         steep_arm,

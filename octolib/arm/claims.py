@@ -481,7 +481,7 @@ def _at_ceiling(name: str, v: pd.DataFrame, n: int) -> Row:
         "%",
         kind="measured",
         holds=bool(g >= o - CEILING_TOL),
-        note=f"within {100 * CEILING_TOL:.0f} points holds: then no controller with these 27 "
+        note=f"holds within {100 * CEILING_TOL:.0f} point: then no controller with these 27 "
         f"moves can beat greedy here; {n} episodes",
     )
 

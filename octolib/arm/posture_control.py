@@ -53,6 +53,7 @@ from octolib.core import cache, sweep
 from octolib.core.progress import bar as progress_bar
 
 ORACLE_RADIUS_MM = 3.0  # the lattice oracle scores settings within this of its two centres
+FULL_SEARCH_MAX = 20_000  # ... unless the budget reaches no more settings than this: all of them
 K_RMS = 3.0  # success: mean marker error under K_RMS x the stereo chain's RMS marker error
 
 
@@ -493,6 +494,30 @@ def success_vs_threshold(final_error_mm: np.ndarray, thresholds_mm: np.ndarray) 
 
 
 # ---- the lattice oracle: the ceiling of any controller with these moves -------------------
+def _cable_reach(
+    start_pulls_mm: np.ndarray, step_mm: float, max_steps: int
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Per cable: the values (mm) it reaches in at most ``max_steps`` steps and the fewest
+    steps to each (breadth-first, clipped to 0-32 mm)."""
+    per_cable = []
+    for p0 in np.clip(np.asarray(start_pulls_mm, float).reshape(3), 0, PULL_MAX_MM):
+        dist = {round(float(p0), 9): 0}
+        frontier = [float(p0)]
+        for t in range(1, max_steps + 1):
+            new = []
+            for v in frontier:
+                for w in (v - step_mm, v + step_mm):
+                    w = round(min(max(w, 0.0), PULL_MAX_MM), 9)
+                    if w not in dist:
+                        dist[w] = t
+                        new.append(w)
+            if not new:
+                break
+            frontier = new
+        per_cable.append((np.array(list(dist)), np.array(list(dist.values()))))
+    return per_cable
+
+
 def reachable_pulls(
     start_pulls_mm: np.ndarray,
     step_mm: float,
@@ -510,22 +535,7 @@ def reachable_pulls(
     steps as its slowest cable. With ``near_mm`` ``(c, 3)``, only the settings within
     ``radius_mm`` (per cable) of the start, of one of those centres or of its nearest point
     inside the budget's reach are returned."""
-    per_cable = []
-    for p0 in np.clip(np.asarray(start_pulls_mm, float).reshape(3), 0, PULL_MAX_MM):
-        dist = {round(float(p0), 9): 0}
-        frontier = [float(p0)]
-        for t in range(1, max_steps + 1):
-            new = []
-            for v in frontier:
-                for w in (v - step_mm, v + step_mm):
-                    w = round(min(max(w, 0.0), PULL_MAX_MM), 9)
-                    if w not in dist:
-                        dist[w] = t
-                        new.append(w)
-            if not new:
-                break
-            frontier = new
-        per_cable.append((np.array(list(dist)), np.array(list(dist.values()))))
+    per_cable = _cable_reach(start_pulls_mm, step_mm, max_steps)
     p0 = np.clip(np.asarray(start_pulls_mm, float).reshape(3), 0, PULL_MAX_MM)
     centres: list = [None]
     if near_mm is not None:  # each centre, its nearest point of the reachable box, the start
@@ -565,8 +575,10 @@ def lattice_oracle(
     whatever the threshold; ``steps`` the fewest steps to it). The model is the world here, as
     in :func:`compare_on_model` without noise.
 
-    ``radius_mm=None`` scores every reachable setting (about 275k at 60 steps of 1 mm: seconds
-    per start). By default only those within ``radius_mm`` of two centres are scored: the pulls
+    ``radius_mm=None``, or a budget that reaches at most :data:`FULL_SEARCH_MAX` settings
+    (17^3 at 8 steps of 1 mm), scores every reachable setting. A longer budget reaches about
+    275k (60 steps of 1 mm: seconds per episode); then only those within ``radius_mm`` of two
+    centres are scored: the pulls
     at which the target was measured and the model's least-squares optimum from the start
     (:func:`inverse_solve`), each also moved to its nearest point within the budget's reach,
     and the start: a few thousand settings. The best reachable setting lies there unless the
@@ -578,7 +590,8 @@ def lattice_oracle(
         t0 = time.perf_counter()
         target = pool.measured_mm[j]
         near = None
-        if radius_mm is not None:
+        n_full = np.prod([len(v) for v, _ in _cable_reach(pool.pulls_mm[i], task.step_mm, budget)])
+        if radius_mm is not None and n_full > FULL_SEARCH_MAX:
             near = np.vstack(
                 [pool.pulls_mm[j], inverse_solve(predict, target, pool.pulls_mm[i])[0]]
             )
