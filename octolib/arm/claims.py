@@ -464,6 +464,12 @@ class Headroom:
         return rates[[c for c in rates.index if str(c).startswith("DQN seed")]]
 
 
+def _span(rates: pd.Series) -> str:
+    """``lo-hi`` of a few rates in %, one number when they agree."""
+    lo, hi = f"{100 * rates.min():.0f}", f"{100 * rates.max():.0f}"
+    return lo if lo == hi else f"{lo}-{hi}"
+
+
 def _oracle_note(v: pd.DataFrame) -> str:
     return (
         f"; lattice-oracle ceiling {100 * v.loc['oracle', 'success_rate']:.0f} %"
@@ -509,8 +515,8 @@ def _headroom_rows(h: Headroom) -> list[Row]:
             row(
                 f"DQN trained on the {h.name} variant beats greedy search there (every seed)",
                 "n/a",
-                f"DQN {100 * seeds.min():.0f}-{100 * seeds.max():.0f} "
-                f"(mean {100 * seeds.mean():.0f}, {len(seeds)} seeds) vs greedy {100 * g:.0f}",
+                f"DQN {_span(seeds)} (mean {100 * seeds.mean():.0f}, {len(seeds)} seeds) "
+                f"vs greedy {100 * g:.0f}",
                 "%",
                 kind="measured",
                 holds=bool(seeds.min() > g),
@@ -644,8 +650,8 @@ def posture_findings(
                 else "does not beat greedy search with any seed"
             )
             text += (
-                f" A DQN trained on this variant reaches {100 * seeds.min():.0f}-"
-                f"{100 * seeds.max():.0f} % over {len(seeds)} seeds (mean "
+                f" A DQN trained on this variant reaches {_span(seeds)} % over {len(seeds)} "
+                f"seeds (mean "
                 f"{100 * seeds.mean():.0f} %): it {verdict}."
             )
         lines.append(text)

@@ -3,6 +3,8 @@ architecture sweeps, DQN success and one controlled episode. Each function retur
 
 from __future__ import annotations
 
+import textwrap
+
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
@@ -200,18 +202,19 @@ def ceiling_bars(tables: dict[str, pd.DataFrame]) -> plt.Figure:
     fig, ax = plt.subplots(figsize=(8.4, 3.8))
     width = 0.8 / max(1, len(names))
     cmap = plt.get_cmap("tab10")
+    drawn: set[str] = set()
     for g, t in enumerate(tables.values()):
         for k, name in enumerate(names):
             if name not in t.index:
                 continue
+            label = None if name in drawn else name  # each controller once in the legend
+            drawn.add(name)
             x = g - 0.4 + width * (k + 0.5)
             rate = 100 * t.loc[name, "success_rate"]
             err = None
             if "ci_low" in t.columns:
                 err = [[rate - 100 * t.loc[name, "ci_low"]], [100 * t.loc[name, "ci_high"] - rate]]
-            ax.bar(
-                x, rate, width, yerr=err, color=cmap(k), capsize=2, label=name if g == 0 else None
-            )
+            ax.bar(x, rate, width, yerr=err, color=cmap(k), capsize=2, label=label)
         if "oracle" in t.index:
             ax.hlines(
                 100 * t.loc["oracle", "success_rate"],
@@ -221,9 +224,14 @@ def ceiling_bars(tables: dict[str, pd.DataFrame]) -> plt.Figure:
                 lw=2,
                 label="lattice-oracle ceiling" if g == 0 else None,
             )
-    ax.set_xticks(range(len(tables)), list(tables), fontsize=8)
+    ax.set_xticks(range(len(tables)), [textwrap.fill(k, 16) for k in tables], fontsize=8)
     ax.set(ylabel="success (%)", ylim=(0, 105))
-    ax.set_title("Every controller against the lattice-oracle ceiling", fontsize=10, pad=8)
+    ax.set_title(
+        "Every controller against the lattice-oracle ceiling\n(the inverse is not held to the "
+        "27 moves)",
+        fontsize=10,
+        pad=8,
+    )
     ax.legend(loc="center left", bbox_to_anchor=(1.02, 0.5), fontsize=8)
     fig.tight_layout()
     return fig
