@@ -111,45 +111,7 @@ def test_sensitivity_soft_cheaper_over_ranges():
     assert sc.sensitivity(_sens([60.0, np.nan, 55.0]))[0].held is False  # a run misses the speed
 
 
-def _ppo(speeds_untrained, speeds, powers, power_scale=1.0):
-    rows = []
-    for i, (k, rk) in enumerate([("soft", "R1"), ("soft", "R2"), ("rigid", "R1"), ("rigid", "R2")]):
-        base = {"robot": k, "reward": rk, "seed": 0, "unstable": False, "speed_cv": 0.1}
-        rows.append({**base, "what": "untrained", "speed_m_s": speeds_untrained[i], "power_w": 0.0})
-        rows.append(
-            {**base, "what": "test", "speed_m_s": speeds[i], "power_w": powers[i] * power_scale}
-        )
-    return pd.DataFrame(rows)
-
-
-CONTOURS = {k: (np.array([0.0, 0.05]), np.array([0.0, 1e-3])) for k in ("soft", "rigid")}
-
-
-def test_ppo_claims_flip():
-    good = sc.ppo(
-        _ppo([0.0] * 4, [0.02, 0.03, 0.02, 0.03], [5e-4, 8e-4, 5e-4, 8e-4]), CONTOURS, 100
-    )
-    assert [r.held for r in good] == [True, True, True, True]
-    bad = sc.ppo(
-        _ppo([0.02] * 4, [0.02, 0.01, 0.02, 0.01], [8e-4, 5e-4, 8e-4, 5e-4]), CONTOURS, 100
-    )
-    held = {r.claim.split(" (")[0].split(":")[0]: r.held for r in bad}
-    assert held["PPO learns"] is False
-    assert held["R2 finds faster gaits than R1"] is False
-    assert held["R1 finds cheaper gaits than R2"] is False
-    outside = sc.ppo(
-        _ppo([0.0] * 4, [0.02, 0.03, 0.02, 0.03], [1e-6] * 4), CONTOURS, 100
-    )  # below the contour
-    assert _verdict(outside, "PPO test gaits lie within") is False
-    assert _verdict(good, "PPO test gaits lie within") is True
-
-
-def test_within_grid():
-    t = pd.Series({"robot": "soft", "speed_m_s": 0.02, "power_w": 5e-4})
-    assert sc.within_grid(t, CONTOURS)
-    assert not sc.within_grid(
-        t.copy().replace({0.02: 0.08}), CONTOURS
-    )  # faster than 1.1 x grid max
+# the PPO rows are tested in tests/test_snake_rl.py (test_ppo_claims_can_hold_and_fail)
 
 
 def test_checks():

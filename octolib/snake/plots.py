@@ -1,6 +1,6 @@
 """Figures of notebook 06 (soft vs rigid snake), one function per figure.
 
-Inputs are the tables of :mod:`octolib.snake.grid` and :mod:`octolib.snake.rl` and the
+Inputs are the tables of :mod:`octolib.snake.grid` and :mod:`octolib.snake.ppo_train` and the
 contours of :mod:`octolib.snake.analysis`; speeds in m/s, powers in W (plotted in mW).
 """
 
@@ -138,35 +138,52 @@ def com_speed(
     return fig
 
 
-def ppo_training(curves: pd.DataFrame, timesteps: int) -> plt.Figure:
-    """Episode reward over training, per robot, reward and seed (Fig. 5)."""
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.4))
-    for ax, kind in zip(axes, ("soft", "rigid"), strict=False):
+def ppo_training(curves: pd.DataFrame, v_target: float, title: str) -> plt.Figure:
+    """Per iteration (Fig. 5): mean episode return (symlog) and the mean forward velocity
+    during training against R2's target, per robot, reward and seed; the two windows of the
+    plateau test (:func:`octolib.snake.ppo_train.plateau`) shaded on the return panels."""
+    fig, axes = plt.subplots(2, 2, figsize=(10, 5.6), sharex="col")
+    for j, kind in enumerate(("soft", "rigid")):
+        top, bottom = axes[0, j], axes[1, j]
+        c = curves[curves.robot == kind] if len(curves) else curves
         for rk, ls in (("R1", "-"), ("R2", "--")):
-            c = curves[(curves.robot == kind) & (curves.reward == rk)]
-            for _, g in c.groupby("seed"):
+            for seed, g in c[c.reward == rk].groupby("seed") if len(c) else []:
                 g = g.sort_values("timestep")
-                ax.plot(
-                    g.timestep,
-                    g.episode_reward,
-                    ls,
-                    color=COLORS[kind],
-                    alpha=0.8,
-                    label=f"{rk}, seed {int(g.seed.iloc[0])}",
+                lab = f"{rk}, seed {int(seed)}"
+                top.plot(g.timestep, g.mean_return, ls, color=COLORS[kind], alpha=0.8, label=lab)
+                bottom.plot(
+                    g.timestep, g.mean_vel_x_m_s, ls, color=COLORS[kind], alpha=0.8, label=lab
                 )
-        ax.set_xlabel("environment steps")
-        ax.set_ylabel("episode reward")
-        ax.set_title(f"{kind} robot")
-        ax.legend(fontsize=7)
-    fig.suptitle(f"PPO training, {timesteps} steps per run (counterpart of Fig. 5)")
+        if len(c):
+            t_end = c.timestep.max()
+            top.axvspan(0.7 * t_end, 0.8 * t_end, color="0.85", lw=0)
+            top.axvspan(0.9 * t_end, t_end, color="0.7", lw=0, label="plateau windows")
+        top.set_yscale("symlog", linthresh=100)
+        top.set_ylabel("mean episode return")
+        top.set_title(f"{kind} robot", fontsize=10)
+        top.legend(fontsize=7)
+        bottom.axhline(v_target, color="k", lw=0.8, ls=":", label=f"R2 target {v_target} m/s")
+        bottom.set_ylabel("mean forward velocity (m/s)")
+        bottom.set_xlabel("environment steps")
+        bottom.legend(fontsize=7)
+    fig.suptitle(title, y=0.995)
+    fig.tight_layout()
     return fig
 
 
 def ppo_vs_grid(
-    grid: pd.DataFrame, contours: dict[str, Contour], tests: pd.DataFrame
+    grid: pd.DataFrame,
+    contours: dict[str, Contour],
+    tests: pd.DataFrame,
+    baselines: pd.DataFrame,
+    best_gaits: dict[str, pd.Series],
+    v_target: float,
+    title: str,
 ) -> plt.Figure:
-    """PPO test runs on top of the grid's (V, P) scatter (Fig. 6)."""
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), sharey=True)
+    """PPO test runs on the grid's (V, P) scatter (Fig. 6), beside the baselines: a random
+    policy and the grid's cheapest open-loop gait near the target speed (zero torque sits at
+    V = P = 0, off the log axis)."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.9), sharey=True)
     for ax, kind in zip(axes, ("rigid", "soft"), strict=False):
         g = sa.stable(grid[grid.robot == kind])
         ax.scatter(
@@ -183,19 +200,33 @@ def ppo_vs_grid(
             t = tests[(tests.robot == kind) & (tests.reward == rk)]
             ax.scatter(
                 t.speed_m_s,
-                1e3 * t.power_w,
+                1e3 * t.power_w.clip(lower=1e-12),
                 marker=mk,
                 s=60,
                 edgecolor="k",
                 color="w",
                 label=f"PPO {rk}",
             )
+        r = baselines[(baselines.robot == kind) & (baselines.what == "random")]
+        ax.scatter(r.speed_m_s, 1e3 * r.power_w, marker="x", s=50, color="k", label="random policy")
+        b = best_gaits[kind]
+        ax.scatter(
+            [b.speed_m_s],
+            [1e3 * b.power_w],
+            marker="*",
+            s=120,
+            color="gold",
+            edgecolor="k",
+            label="grid's best gait near target",
+        )
+        ax.axvline(v_target, color="k", lw=0.8, ls=":")
         ax.set_yscale("log")
         ax.set_xlabel("V (m/s)")
-        ax.set_title(f"{kind} robot")
+        ax.set_title(f"{kind} robot", fontsize=10)
         ax.legend(fontsize=7)
     axes[0].set_ylabel("P (mW)")
-    fig.suptitle("PPO test runs on the grid scatter (counterpart of Fig. 6)")
+    fig.suptitle(title, y=0.995)
+    fig.tight_layout()
     return fig
 
 

@@ -1,126 +1,222 @@
-"""PPO (stable-baselines3) on the soft and rigid snake swimmers: environment, rewards,
-training and test runs (Li et al. 2023, section 3.2, eqs. 2-4, Figs 3, 5, 6).
+"""The snake swimming task of Li et al. 2023 (section 3.2, eqs. 2-4, Fig. 3) as a Gymnasium
+environment, its rewards, and test rollouts of a policy with the grid's metrics.
 
-Observation (eq. 4, 15 values): x and y velocities of the five segments' centres (finite
-differences over one control step, m/s) and their y positions relative to the mean of the
-five (m). The paper's eq. 4 names the last five ``Pos_x`` while its text says displacements
-on the y axis; we follow the text. Segments: the soft robot's 5 actuated segments; for the
-rigid robot, links 1-5 (each the child of one motorised joint).
+Training lives in :mod:`octolib.snake.ppo_train`, the paper-budget run on record in
+:mod:`octolib.snake.ppo_record`. This module only needs the twin's public API
+(:func:`~octolib.snake.twin.build_model`, :func:`~octolib.snake.twin.channel_map`,
+:data:`~octolib.snake.twin.CONTROL_DT_S`, ...), so it runs unchanged on a rebuilt twin.
 
-Action: 5 values in [-1, 1], scaled inside the environment to the actuator range (+-1 soft,
-+-12 rigid paper units, times ``SnakeParams.torque_scale_nm``) and applied at 50 Hz like the
-gait equation. Observations are bounded: velocities by +-:data:`MAX_SPEED_M_S` (the grid's
-instability threshold; a faster segment ends the episode as unstable), y positions by the
-body length. Rendering (``render_mode="rgb_array"``): a top view through ``mujoco.Renderer``.
+Rewards (paper eqs. 2-3, per 50 Hz control step, Delta t = 0.02 s):
 
-Training normalises observations and rewards with ``VecNormalize``; the trained policy is
-saved without pickle, as tensors (the policy's ``state_dict`` and the normaliser's running
-means and variances) that :func:`load_policy` reads with ``torch.load(weights_only=True)``
-into a freshly built policy, through :func:`octolib.core.cache.entry` (with a sidecar).
+* R1 = alpha Vel_x - beta E,  R2 = alpha g(Vel_x; mu, sigma) - beta E,
+  E = sum_j |tau_j omega_j| Delta t (J, every actuated hinge, as the grid's eq. 6).
+* The paper's f in R2 is a normal density, so alpha there also absorbs 1 / (sigma sqrt(2 pi)).
+  We write g = exp(-(Vel_x - mu)^2 / (2 sigma^2)), the density scaled to peak 1 (the paper's
+  alpha is ours times sigma sqrt(2 pi), :meth:`RewardConfig.alpha_paper`).
+* Fig. 3's "margin point (0.003, 0.1)" is read as the tolerance margin of dm_control's
+  Gaussian reward (value 0.1 at 0.003 m/s from the target, the library's default value at the
+  margin): g(mu +- 0.003) = 0.1, so sigma = 0.003 / sqrt(2 ln 10) = :data:`SIGMA_R2`
+  (1.40 mm/s). The earlier reading, a density equal to 0.1 there, gives 0.72 mm/s; both give
+  0.1 at mu + 0.003 when alpha = 1 and differ only in the width.
+* alpha, beta: the paper tunes "two groups" and lists none. Our stated choice: the speed term
+  is 1 at the reference speed :data:`V_REF_M_S` (0.024 m/s, the headline speed; R1 alpha =
+  1 / V_REF, R2 alpha = 1 at its peak), and the energy term is half of it at the grid's
+  cheapest power there, :data:`P_REF_W` (17 uW, the geometric mean of the soft (13.2 uW) and
+  rigid (22.0 uW) lower contours of the full Table 1 grid on record at 0.024 m/s), so
+  beta = 0.5 / (P_REF dt) = 1.47e6 per J, the same for both robots and both rewards. A gait
+  on the grid's contour at 0.024 m/s earns +0.5 per step. With contour power growing about
+  as V^2.4, R1's optimum on the contour lies near 0.9 x 0.024 m/s.
+* Instability (NaN, a MuJoCo reset, a segment faster than :data:`MAX_SPEED_M_S`) ends the
+  episode (``terminated``) with reward :data:`UNSTABLE_REWARD` and a zero observation; a
+  MuJoCo bad-state warning (which resets the simulation) counts as instability.
 
-Rewards per control step (dt = 0.02 s): R1 = alpha Vel_x - beta E (eq. 2) and
-R2 = alpha f(Vel_x; mu, sigma) - beta E (eq. 3), with E = sum_j |tau_j omega_j| dt the
-actuator energy of the step (J) and f a normal density. Fig. 3's margin point
-(0.003 m/s, 0.1) is read as f(mu + 0.003) = 0.1, which gives sigma = :data:`SIGMA_R2`.
+Version history: v0 (commits up to 4d5f35b) had alpha 100 /(m/s), beta 1e5 /J and a density
+of sigma 0.72 mm/s peaking at 2.4, no reset noise, no reward terms in ``info``; it stays
+registered for old scripts (:func:`make_v0`, the same rewards and start). v1 (this module's
+default) has the rewards above, seeded initial states, the reward terms in ``info``; both
+refuse non-finite or wrong-shape actions.
 """
 
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, replace
-from pathlib import Path
 
 import gymnasium as gym
 import mujoco
 import numpy as np
-import pandas as pd
-from scipy.optimize import brentq
 
-from octolib.core import cache, sweep
 from octolib.snake import twin as snake
 
+ENV_ID = "octolib/SnakeSwim-v1"
+#: The default episode length in 50 Hz control steps (the paper's 1000-step, 20 s tests).
+MAX_EPISODE_STEPS = 1000
+V_REF_M_S = 0.024  # reference (and R2's default target) speed, the paper's headline speed
+P_REF_W = 1.7e-5  # grid contour power at V_REF (geometric mean of soft and rigid), see above
+ENERGY_SHARE_AT_REF = 0.5  # energy term / speed term at V_REF on the contour
+MARGIN_M_S, VALUE_AT_MARGIN = 0.003, 0.1  # Fig. 3's margin point
+SIGMA_R2 = MARGIN_M_S / float(np.sqrt(-2.0 * np.log(VALUE_AT_MARGIN)))
+MAX_SPEED_M_S = 1.0  # segment speeds above this end an episode as unstable (as in the grid)
+UNSTABLE_REWARD = -100.0
+REWARD_INFO_KEYS = ("speed_term", "energy_term", "target_error_m_s")
+_BAD_STATE_WARNINGS = [
+    int(getattr(mujoco.mjtWarning, n))
+    for n in ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADQACC")
+]
 
-def _sigma_from_margin(dv: float = 0.003, value: float = 0.1) -> float:
-    """The narrow sigma with N(mu + dv; mu, sigma) = value (normal density)."""
 
-    def f(s):
-        return np.exp(-(dv**2) / (2 * s**2)) / (s * np.sqrt(2 * np.pi)) - value
-
-    peak_sigma = dv  # density at mu + dv is largest near sigma = dv
-    return float(brentq(f, dv / 20, peak_sigma))
-
-
-SIGMA_R2 = _sigma_from_margin()
+def _beta() -> float:
+    return ENERGY_SHARE_AT_REF / (P_REF_W * snake.CONTROL_DT_S)
 
 
 @dataclass(frozen=True)
 class RewardConfig:
-    """``kind`` "R1" or "R2"; ``alpha`` per m/s (R1) or per density unit (R2); ``beta`` per
-    J; ``mu_m_s`` target speed of R2; ``sigma_m_s`` its width."""
+    """One reward of eqs. 2-3. ``kind`` "R1" or "R2"; ``alpha`` per m/s (R1) or at R2's peak;
+    ``beta`` per J of actuator energy in a control step; ``mu_m_s`` R2's target speed (R1 uses
+    it only for ``info["target_error_m_s"]``); ``sigma_m_s`` R2's width."""
 
-    kind: str = "R1"
-    alpha: float = 100.0
-    beta: float = 1.0e5
-    mu_m_s: float = 0.024
+    kind: str = "R2"
+    alpha: float = 1.0
+    beta: float = _beta()
+    mu_m_s: float = V_REF_M_S
     sigma_m_s: float = SIGMA_R2
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("R1", "R2"):
+            raise ValueError(f"reward kind must be 'R1' or 'R2', not {self.kind!r}")
+        for name in ("alpha", "beta", "mu_m_s", "sigma_m_s"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v >= 0 and (v > 0 or name == "beta")):
+                raise ValueError(f"RewardConfig.{name} must be a positive finite number, not {v!r}")
 
     def speed_term(self, vel_x: float) -> float:
         if self.kind == "R1":
             return self.alpha * vel_x
-        if self.kind == "R2":
-            z = (vel_x - self.mu_m_s) / self.sigma_m_s
-            return self.alpha * np.exp(-0.5 * z * z) / (self.sigma_m_s * np.sqrt(2 * np.pi))
-        raise ValueError(f"reward kind must be 'R1' or 'R2', not {self.kind!r}")
+        z = (vel_x - self.mu_m_s) / self.sigma_m_s
+        return float(self.alpha * np.exp(-0.5 * z * z))
+
+    def energy_term(self, energy_j: float) -> float:
+        return self.beta * energy_j
+
+    def alpha_paper(self) -> float:
+        """alpha in the paper's notation (R2's f is a normal density)."""
+        return self.alpha * (self.sigma_m_s * np.sqrt(2 * np.pi) if self.kind == "R2" else 1.0)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
 
 
-def default_reward(kind: str) -> RewardConfig:
-    """R1 with alpha 100 /(m/s), beta 1e5 /J; R2 with alpha set so that its peak is 2.4,
-    R1's value at 0.024 m/s."""
+def default_reward(kind: str, target_speed_m_s: float = V_REF_M_S) -> RewardConfig:
+    """The stated alpha, beta of the module docstring: speed term 1 at :data:`V_REF_M_S` (R1)
+    or at the target (R2), energy term :data:`ENERGY_SHARE_AT_REF` of that at :data:`P_REF_W`."""
     if kind == "R1":
-        return RewardConfig("R1")
-    peak = 1.0 / (SIGMA_R2 * np.sqrt(2 * np.pi))
-    return RewardConfig("R2", alpha=2.4 / peak)
+        return RewardConfig("R1", alpha=1.0 / V_REF_M_S, mu_m_s=float(target_speed_m_s))
+    if kind == "R2":
+        return RewardConfig("R2", alpha=1.0, mu_m_s=float(target_speed_m_s))
+    raise ValueError(f"reward must be 'R1', 'R2' or a RewardConfig, not {kind!r}")
 
 
-MAX_SPEED_M_S = 1.0  # segment speeds above this end an episode as unstable (as in the grid)
-NET_ARCH = {"pi": [256, 256], "vf": [256, 256]}
+def route_mujoco_log() -> str:
+    """Send MuJoCo's warning log (``MUJOCO_LOG.TXT``, by default written into the current
+    folder) to ``build/MUJOCO_LOG.TXT`` of the project (:func:`octolib.core.paths.build_dir`),
+    through ``mujoco.MjLogConfig``; the warnings still print to the console. Process-wide;
+    returns the log's path."""
+    from octolib.core import paths
+
+    path = str(paths.build_dir() / "MUJOCO_LOG.TXT")
+    cfg = mujoco.MjLogConfig.get()
+    if cfg.logfile != path:
+        cfg.logfile = path
+        cfg.set()
+    return path
 
 
 class SnakeSwimEnv(gym.Env):
-    """One snake robot swimming from rest for ``episode_steps`` 50 Hz control steps.
+    """One snake robot (Li et al. 2023) swimming in the horizontal plane for
+    ``episode_steps`` 50 Hz control steps (``octolib/SnakeSwim-v1``).
 
+    ## Action space
+    ``Box(-1, 1, (5,), float32)``: one torque command per actuation channel (soft: a segment's
+    12 hinge motors; rigid: one joint), scaled to the actuator limit (+-1 soft, +-12 rigid paper
+    units, times ``SnakeParams.torque_scale_nm`` N m) and held for the control step. Finite
+    actions outside [-1, 1] are clipped; NaN/inf or a shape other than (5,) raise ValueError.
+
+    ## Observation space
+    ``Box((15,), float32)``, eq. 4: x velocities (0-4) and y velocities (5-9) of the five
+    segments' mass centres (m/s, finite differences over one control step, bounded by
+    +-:data:`MAX_SPEED_M_S`), then their y positions relative to the mean of the five (10-14,
+    m, bounded by the body length). Eq. 4 names these ``Pos_x`` while the paper's text says
+    y displacements; we follow the text. Segments: the soft robot's 5 actuated segments; the
+    rigid robot's links 1-5 (each the child of one motorised joint).
+
+    ## Rewards
+    ``reward = speed_term - energy_term`` (module docstring): R1's speed term
+    ``alpha Vel_x``, R2's ``alpha exp(-(Vel_x - mu)^2 / (2 sigma^2))``, the energy term
+    ``beta sum_j |tau_j omega_j| dt``. ``info`` carries both terms and ``target_error_m_s``
+    (Vel_x - mu).
+
+    ## Starting state
+    The straight robot at rest, each hinge angle drawn uniformly within +-``reset_noise_scale``
+    of its range (soft passive hinges: of the active range) from the generator that
+    ``reset(seed=...)`` seeds; ``reset_noise_scale=0`` gives the grid's start from rest.
+
+    ## Episode end
+    Terminated when unstable (NaN, a MuJoCo reset, a segment faster than 1 m/s; reward
+    :data:`UNSTABLE_REWARD`, zero observation); truncated after ``episode_steps`` steps (the
+    registered id also sets ``max_episode_steps`` to :data:`MAX_EPISODE_STEPS`).
+
+    ## Arguments
     ``robot`` "soft" or "rigid"; ``reward`` "R1", "R2" or a :class:`RewardConfig`;
-    ``target_speed_m_s`` R2's target mu (ignored by R1); ``render_mode`` None or "rgb_array".
+    ``target_speed_m_s`` R2's mu (default 0.024 m/s); ``params`` the twin's
+    :class:`~octolib.snake.twin.SnakeParams`; ``episode_steps`` (default 1000);
+    ``reset_noise_scale`` (default 0.1); ``render_mode`` None, "rgb_array" or "depth_array"
+    (a top view through ``mujoco.Renderer``; no "human" mode: the workbook runs headless);
+    ``width``, ``height`` of the frame.
+
+    ## Version history
+    v1: rewards with the stated scales (speed and energy terms of the same order at 0.024 m/s),
+    reward terms in ``info``, seeded initial state, checked actions, "depth_array".
+    v0: alpha 100 /(m/s), beta 1e5 /J, R2 a density of sigma 0.72 mm/s, always from rest.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": int(round(1 / snake.CONTROL_DT_S))}
+    metadata = {
+        "render_modes": ["rgb_array", "depth_array"],
+        "render_fps": int(round(1 / snake.CONTROL_DT_S)),
+    }
 
     def __init__(
         self,
         robot: snake.Kind = "soft",
         reward: "str | RewardConfig" = "R1",
-        target_speed_m_s: float = 0.024,
+        target_speed_m_s: float = V_REF_M_S,
         params: snake.SnakeParams = snake.SnakeParams(),
-        episode_steps: int = 1000,
+        episode_steps: int = MAX_EPISODE_STEPS,
+        reset_noise_scale: float = 0.1,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 240,
     ):
         if robot not in ("soft", "rigid"):
             raise ValueError(f"robot must be 'soft' or 'rigid', not {robot!r}")
-        if isinstance(reward, str):
-            if reward not in ("R1", "R2"):
-                raise ValueError(f"reward must be 'R1', 'R2' or a RewardConfig, not {reward!r}")
-            reward = replace(default_reward(reward), mu_m_s=float(target_speed_m_s))
         if not (np.isfinite(target_speed_m_s) and target_speed_m_s > 0):
             raise ValueError(
                 f"target_speed_m_s must be a positive speed in m/s, not {target_speed_m_s!r}"
             )
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode must be None or 'rgb_array', not {render_mode!r}")
-        if episode_steps < 1:
-            raise ValueError(f"episode_steps must be >= 1, not {episode_steps}")
+        if isinstance(reward, str):
+            reward = default_reward(reward, float(target_speed_m_s))
+        elif not isinstance(reward, RewardConfig):
+            raise ValueError(f"reward must be 'R1', 'R2' or a RewardConfig, not {reward!r}")
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(
+                f"render_mode must be None, 'rgb_array' or 'depth_array', not {render_mode!r}"
+            )
+        if int(episode_steps) != episode_steps or episode_steps < 1:
+            raise ValueError(f"episode_steps must be an integer >= 1, not {episode_steps!r}")
+        if not (np.isfinite(reset_noise_scale) and 0 <= reset_noise_scale <= 1):
+            raise ValueError(f"reset_noise_scale must be in [0, 1], not {reset_noise_scale!r}")
+        route_mujoco_log()
         self.kind, self.reward_cfg, self.params = robot, reward, params
-        self.episode_steps, self.render_mode = episode_steps, render_mode
+        self.episode_steps, self.render_mode = int(episode_steps), render_mode
+        self.reset_noise_scale = float(reset_noise_scale)
         self.model = snake.build_model(robot, params)
         self.data = mujoco.MjData(self.model)
         self.channels = snake.channel_map(self.model)
@@ -128,7 +224,6 @@ class SnakeSwimEnv(gym.Env):
         self.action_space = gym.spaces.Box(-1.0, 1.0, (snake.N_SEGMENTS,), np.float32)
         hi = np.r_[np.full(10, MAX_SPEED_M_S), np.full(5, snake.LENGTH_M)].astype(np.float32)
         self.observation_space = gym.spaces.Box(-hi, hi, (15,), np.float32)
-        # body ids of each observed segment
         nb = self.model.nbody - 1
         if robot == "soft":
             per = nb // snake.N_SEGMENTS
@@ -138,10 +233,21 @@ class SnakeSwimEnv(gym.Env):
         else:
             self.groups = [np.array([2 + k]) for k in range(snake.N_SEGMENTS)]
         self.mass = self.model.body_mass
+        self._hinges, self._hinge_span = self._hinge_noise_span()
         self._t = 0
         self._prev = None
         self._size = (height, width)
         self._renderer = None
+
+    def _hinge_noise_span(self) -> tuple[np.ndarray, np.ndarray]:
+        """qpos addresses of the body hinges (not the root) and their +- noise half-widths."""
+        m = self.model
+        hinge = mujoco.mjtJoint.mjJNT_HINGE
+        joints = [j for j in range(m.njnt) if m.jnt_type[j] == hinge and m.jnt_bodyid[j] != 1]
+        limited = [j for j in joints if m.jnt_limited[j]]
+        ref = float(m.jnt_range[limited[0], 1]) if limited else 0.0
+        span = [float(m.jnt_range[j, 1]) if m.jnt_limited[j] else ref for j in joints]
+        return m.jnt_qposadr[joints], np.asarray(span)
 
     def _segment_xy(self) -> np.ndarray:
         xp = self.data.xipos
@@ -157,18 +263,49 @@ class SnakeSwimEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         mujoco.mj_resetData(self.model, self.data)
+        if self.reset_noise_scale > 0:
+            s = self.reset_noise_scale * self._hinge_span
+            self.data.qpos[self._hinges] = self.np_random.uniform(-s, s)
         mujoco.mj_forward(self.model, self.data)
         self._t = 0
         self._prev = self._segment_xy()
-        return self._obs(self._prev).astype(np.float32), {}
+        obs = np.clip(
+            self._obs(self._prev), self.observation_space.low, self.observation_space.high
+        )
+        return obs.astype(np.float32), self._position_info()
+
+    def _position_info(self) -> dict:
+        xy = self.data.subtree_com[1, :2]
+        return {"x_position_m": float(xy[0]), "y_position_m": float(xy[1])}
+
+    def check_action(self, action) -> np.ndarray:
+        """The action as 5 floats; ValueError naming the value for a wrong shape or NaN/inf."""
+        try:
+            a = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"action must be 5 numbers in [-1, 1], not {action!r}") from e
+        if a.shape != (snake.N_SEGMENTS,):
+            raise ValueError(
+                f"action must have shape ({snake.N_SEGMENTS},) (one torque per channel, in "
+                f"[-1, 1]), not shape {a.shape}: {action!r}"
+            )
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action must be finite (no NaN or inf), not {a.tolist()}")
+        return a
 
     def torques_nm(self, action) -> np.ndarray:
         """The 5 channel torques (N m) of an action in [-1, 1] (clipped)."""
-        a = np.clip(np.asarray(action, float), -1.0, 1.0)
+        a = np.clip(self.check_action(action), -1.0, 1.0)
         return a * self.limit * self.params.torque_scale_nm
+
+    def _bad_state_warnings(self) -> int:
+        """MuJoCo's count of NaN/inf/huge-state warnings (each one resets the data)."""
+        w = self.data.warning
+        return sum(int(w[i].number) for i in _BAD_STATE_WARNINGS)
 
     def step(self, action):
         self.data.ctrl[:] = self.torques_nm(action)[self.channels]
+        warned = self._bad_state_warnings()
         energy_j = 0.0
         dt = self.model.opt.timestep
         for _ in range(self.params.substeps):
@@ -185,28 +322,40 @@ class SnakeSwimEnv(gym.Env):
         bad = (
             not np.all(np.isfinite(self.data.qpos))
             or not np.all(np.isfinite(obs))
+            or not np.isfinite(energy_j)
+            or self._bad_state_warnings() > warned
             or self.data.time < self._t * snake.CONTROL_DT_S - 1e-9
             or bool(np.any(np.abs(obs[:10]) > MAX_SPEED_M_S))
         )
-        reward = self.reward_cfg.speed_term(vel_x) - self.reward_cfg.beta * energy_j
+        cfg = self.reward_cfg
+        speed_term, energy_term = cfg.speed_term(vel_x), cfg.energy_term(energy_j)
         info = {
+            "speed_term": speed_term,
+            "energy_term": energy_term,
+            "target_error_m_s": vel_x - cfg.mu_m_s,
+            "energy_j": energy_j,
             "power_w": energy_j / snake.CONTROL_DT_S,
-            "com_speed_m_s": float(np.hypot(*com_vel)),
             "vel_x_m_s": vel_x,
+            "com_speed_m_s": float(np.hypot(*com_vel)),
             "unstable": bad,
+            **self._position_info(),
         }
+        reward = speed_term - energy_term
         if bad:
             obs = np.zeros(15)
-            reward = -10.0
+            reward = UNSTABLE_REWARD
         obs = np.clip(obs, self.observation_space.low, self.observation_space.high)
         return obs.astype(np.float32), float(reward), bool(bad), self._t >= self.episode_steps, info
 
     def render(self):
-        """Top view (height, width, 3) uint8 centred on the robot, or None without a render mode."""
-        if self.render_mode != "rgb_array":
+        """Top view (height, width, 3) uint8 (``rgb_array``) or (height, width) float32 depth
+        in m (``depth_array``), centred on the robot; None without a render mode."""
+        if self.render_mode is None:
             return None
         if self._renderer is None:
             self._renderer = mujoco.Renderer(self.model, *self._size)
+            if self.render_mode == "depth_array":
+                self._renderer.enable_depth_rendering()
             self._cam = mujoco.MjvCamera()
             self._cam.type = mujoco.mjtCamera.mjCAMERA_FREE
             self._cam.elevation, self._cam.azimuth, self._cam.distance = -90.0, 90.0, 0.35
@@ -220,270 +369,101 @@ class SnakeSwimEnv(gym.Env):
             self._renderer = None
 
 
-def make_env(kind: snake.Kind, reward: RewardConfig, params: snake.SnakeParams, episode_steps: int):
-    def _f():
-        from stable_baselines3.common.monitor import Monitor
-
-        return Monitor(SnakeSwimEnv(kind, reward, params=params, episode_steps=episode_steps))
-
-    return _f
-
-
-def test_policy(policy, kind: snake.Kind, params: snake.SnakeParams, n_steps: int) -> dict:
-    """Run a policy (``policy(obs) -> action`` in [-1, 1]) for ``n_steps`` control steps
-    from rest; eq. 5 speed and eq. 6 power (W) as in the grid, plus the CoM speed's CV."""
-    env = SnakeSwimEnv(kind, RewardConfig(), params=params, episode_steps=n_steps)
-    obs, _ = env.reset(seed=0)
-    speeds, powers, unstable = [], [], False
+# ---- test rollouts with the grid's metrics ----------------------------------------------
+def test_policy(
+    policy,
+    kind: snake.Kind,
+    params: snake.SnakeParams,
+    n_steps: int,
+    seed: int = 0,
+    target_speed_m_s: float = V_REF_M_S,
+) -> dict:
+    """Run ``policy(obs) -> action`` for ``n_steps`` control steps from rest (no reset noise,
+    as the grid's gaits start) and score it like the grid: eq. 5 speed ``speed_m_s``, eq. 6
+    power ``power_w`` (mean over the run), plus the mean forward velocity ``vel_x_m_s``, the
+    CoM speed's CV, whether it went unstable, and the run's return under each default reward
+    (``return_R1``, ``return_R2``, R2 at ``target_speed_m_s``). ``seed`` seeds the env."""
+    env = SnakeSwimEnv(kind, "R1", params=params, episode_steps=n_steps, reset_noise_scale=0.0)
+    rewards = {rk: default_reward(rk, target_speed_m_s) for rk in ("R1", "R2")}
+    obs, _ = env.reset(seed=seed)
+    speeds, vx, powers, unstable = [], [], [], False
+    ret = dict.fromkeys(rewards, 0.0)
     for _ in range(n_steps):
         obs, _, term, trunc, info = env.step(policy(obs))
         speeds.append(info["com_speed_m_s"])
+        vx.append(info["vel_x_m_s"])
         powers.append(info["power_w"])
         unstable |= info["unstable"]
+        for rk, cfg in rewards.items():
+            ret[rk] += (
+                UNSTABLE_REWARD
+                if info["unstable"]
+                else cfg.speed_term(info["vel_x_m_s"]) - cfg.energy_term(info["energy_j"])
+            )
         if term or trunc:
             break
     s = np.array(speeds)
     return {
         "speed_m_s": float(s.mean()),
+        "vel_x_m_s": float(np.mean(vx)),
         "power_w": float(np.mean(powers)),
         "speed_cv": float(s.std() / s.mean()) if s.mean() > 0 else float("nan"),
         "unstable": bool(unstable),
+        "return_R1": float(ret["R1"]),
+        "return_R2": float(ret["R2"]),
     }
 
 
-# ---- policies as tensors (no pickle) -------------------------------------------------------
-def policy_tensors(model, venv) -> dict:
-    """What :func:`load_policy` needs, as a dict of tensors: the PPO policy's ``state_dict``
-    (keys ``policy.<name>``) and the ``VecNormalize`` observation statistics."""
-    import torch
+def zero_policy(obs) -> np.ndarray:
+    """The zero-torque baseline."""
+    return np.zeros(snake.N_SEGMENTS, np.float32)
 
-    out = {f"policy.{k}": v.detach().cpu().clone() for k, v in model.policy.state_dict().items()}
-    rms = venv.obs_rms
-    out["obs_mean"] = torch.as_tensor(np.asarray(rms.mean, np.float64))
-    out["obs_var"] = torch.as_tensor(np.asarray(rms.var, np.float64))
-    out["obs_clip"] = torch.tensor(float(venv.clip_obs), dtype=torch.float64)
-    out["obs_epsilon"] = torch.tensor(float(venv.epsilon), dtype=torch.float64)
+
+def random_policy(seed: int):
+    """A uniform random policy on [-1, 1]^5 with its own seeded generator."""
+    rng = np.random.default_rng(seed)
+    return lambda obs: rng.uniform(-1.0, 1.0, snake.N_SEGMENTS).astype(np.float32)
+
+
+def baselines(kind: snake.Kind, params: snake.SnakeParams, n_steps: int, seed: int = 0) -> list:
+    """Test rows (``what`` = "zero torque", "random") of the two policy baselines."""
+    out = []
+    for what, pol in (("zero torque", zero_policy), ("random", random_policy(seed))):
+        out.append({"what": what, "robot": kind, **test_policy(pol, kind, params, n_steps)})
     return out
 
 
-def build_policy(kind: snake.Kind, params: snake.SnakeParams = snake.SnakeParams()):
-    """A fresh, untrained SB3 actor-critic policy with the training's spaces and networks."""
-    from stable_baselines3.common.policies import ActorCriticPolicy
-
-    env = SnakeSwimEnv(kind, "R1", params=params, episode_steps=1)
-    return ActorCriticPolicy(
-        env.observation_space, env.action_space, lambda _: 0.0, net_arch=NET_ARCH
-    )
+def with_target(cfg: RewardConfig, target_speed_m_s: float) -> RewardConfig:
+    return replace(cfg, mu_m_s=float(target_speed_m_s))
 
 
-def load_policy(path: Path, kind: snake.Kind, params: snake.SnakeParams = snake.SnakeParams()):
-    """The deterministic policy ``obs -> action`` saved at ``path`` by :func:`policy_tensors`.
-    Reads with ``torch.load(weights_only=True)``: a file that is not plain tensors (a crafted
-    pickle, say) is refused with ``pickle.UnpicklingError`` and runs no code."""
-    import torch
+# ---- v0, kept for old scripts ------------------------------------------------------------
+def _v0_sigma(dv: float = MARGIN_M_S, value: float = VALUE_AT_MARGIN) -> float:
+    """v0's reading of Fig. 3: the narrow sigma whose normal density is 0.1 at mu + 0.003."""
+    from scipy.optimize import brentq
 
-    blob = torch.load(path, map_location="cpu", weights_only=True)
-    if not isinstance(blob, dict) or "obs_mean" not in blob:
-        raise ValueError(
-            f"{path}: not a snake PPO policy (expected policy tensors and obs statistics)"
+    def f(s):
+        return np.exp(-(dv**2) / (2 * s**2)) / (s * np.sqrt(2 * np.pi)) - value
+
+    return float(brentq(f, dv / 20, dv))
+
+
+def v0_reward(kind: str, target_speed_m_s: float = V_REF_M_S) -> RewardConfig:
+    """v0's rewards: R1 alpha 100 /(m/s), beta 1e5 /J; R2 the density of sigma 0.72 mm/s
+    scaled to peak 2.4 (R1's value at 0.024 m/s), same beta."""
+    if kind == "R1":
+        return RewardConfig("R1", alpha=100.0, beta=1.0e5, mu_m_s=float(target_speed_m_s))
+    if kind == "R2":
+        return RewardConfig(
+            "R2", alpha=2.4, beta=1.0e5, mu_m_s=float(target_speed_m_s), sigma_m_s=_v0_sigma()
         )
-    policy = build_policy(kind, params)
-    policy.load_state_dict(
-        {k[len("policy.") :]: v for k, v in blob.items() if k.startswith("policy.")}
-    )
-    policy.set_training_mode(False)
-    mean, var = blob["obs_mean"].numpy(), blob["obs_var"].numpy()
-    clip, eps = float(blob["obs_clip"]), float(blob["obs_epsilon"])
-
-    def act(obs):
-        o = np.clip((np.asarray(obs, np.float64) - mean) / np.sqrt(var + eps), -clip, clip)
-        return policy.predict(o.astype(np.float32), deterministic=True)[0]
-
-    return act
+    raise ValueError(f"reward must be 'R1', 'R2' or a RewardConfig, not {kind!r}")
 
 
-def train(
-    kind: snake.Kind,
-    reward: RewardConfig,
-    params: snake.SnakeParams,
-    timesteps: int,
-    episode_steps: int,
-    seed: int,
-    n_envs: int = 2,
-    test_steps: int = 1000,
-    model_path: Path | None = None,
-) -> pd.DataFrame:
-    """Train PPO (policy and value nets 2 x 256, ``VecNormalize`` on observations and
-    rewards) on ``n_envs`` environments stepped in this process (parallelism comes from
-    running several trainings at once, one per core, see :func:`ppo_results`) and test the
-    deterministic policy, untrained and trained. Returns rows ``what`` = "curve" (episode,
-    timestep, episode reward), "untrained" and "test" (test metrics; "test" also
-    ``env_steps_per_s`` of the training). ``model_path``: where :func:`policy_tensors` go."""
-    import time
-
-    import torch
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
-
-    torch.set_num_threads(1)
-    fns = [make_env(kind, reward, params, episode_steps) for _ in range(n_envs)]
-    venv = VecNormalize(DummyVecEnv(fns), norm_obs=True, norm_reward=True, gamma=0.99)
-    n_steps = max(64, min(1024, timesteps // n_envs))
-    model = PPO(
-        "MlpPolicy",
-        venv,
-        n_steps=n_steps,
-        batch_size=min(256, n_steps * n_envs),
-        seed=seed,
-        verbose=0,
-        device="cpu",
-        policy_kwargs={"net_arch": NET_ARCH},
-    )
-
-    def act(o):
-        return model.predict(venv.normalize_obs(o), deterministic=True)[0]
-
-    untrained = test_policy(act, kind, params, test_steps)
-    t0 = time.perf_counter()
-    model.learn(total_timesteps=timesteps)
-    wall = time.perf_counter() - t0
-    mon = venv.venv
-    # each environment's episodes end at its own step count; with n_envs stepped in lockstep
-    # the training has taken n_envs times as many steps by then; sort the episodes by that
-    ends = [
-        (int(t) * n_envs, float(r))
-        for rs, ls in zip(
-            mon.get_attr("episode_returns"), mon.get_attr("episode_lengths"), strict=False
-        )
-        for t, r in zip(np.cumsum(ls), rs, strict=False)
-    ]
-    ends.sort()
-    ep_t, ep_rewards = [t for t, _ in ends], [r for _, r in ends]
-    venv.training = False
-    if model_path is not None:
-        torch.save(policy_tensors(model, venv), model_path)
-    rows = [
-        {"what": "curve", "episode": i, "timestep": int(t), "episode_reward": float(r)}
-        for i, (t, r) in enumerate(zip(ep_t, ep_rewards, strict=False))
-    ]
-    rows.append({"what": "untrained", **untrained})
-    test = test_policy(act, kind, params, test_steps)
-    rows.append({"what": "test", **test, "env_steps_per_s": model.num_timesteps / wall})
-    venv.close()
-    out = pd.DataFrame(rows)
-    out["robot"], out["reward"], out["seed"] = kind, reward.kind, seed
-    return out
-
-
-def _ppo_chunk(chunk: sweep.Chunk, shared: tuple, threads: int) -> sweep.Part:
-    """One PPO training (items: a single (robot, reward kind, seed)); the model comes back
-    as a file for ``data/`` so that it lands on the driver's disk, not a worker's."""
-    import tempfile
-
-    params, timesteps, episode_steps, test_steps = shared
-    ((kind, rk, s),) = chunk.items
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "model.pt"
-        df = train(
-            kind,
-            default_reward(rk),
-            params,
-            timesteps,
-            episode_steps,
-            s,
-            test_steps=test_steps,
-            model_path=path,
-        )
-        model = path.read_bytes()
-    return sweep.Part(df, {f"{model_file_stem(chunk.items[0], shared)}.incoming": model})
-
-
-def model_config(run: tuple, shared: tuple) -> dict:
-    """The cache configuration of one training (robot, reward kind, seed) and its sizes."""
-    params, timesteps, episode_steps, test_steps = shared
-    kind, rk, s = run
-    return {
-        "kind": kind,
-        "reward": asdict(default_reward(rk)),
-        "params": params.as_dict(),
-        "timesteps": timesteps,
-        "episode_steps": episode_steps,
-        "test_steps": test_steps,
-        "seed": s,
-        "format": "policy-tensors-v1",
-    }
-
-
-def model_entry(run: tuple, shared: tuple):
-    """The :func:`octolib.core.cache.entry` (``snake_ppo_model-<key>.pt`` plus sidecar) of one
-    training's policy tensors."""
-    return cache.entry("snake_ppo_model", model_config(run, shared), "pt", system="snake")
-
-
-def model_file_stem(run: tuple, shared: tuple) -> str:
-    """Name stem under which a worker returns one training's policy tensors (the driver then
-    commits them to :func:`model_entry`)."""
-    return f"snake_ppo_incoming-{cache.config_hash(model_config(run, shared))}"
-
-
-def _commit_models(runs: list[tuple], shared: tuple) -> None:
-    """Move the policies the workers returned into their cache entries (with sidecars)."""
-    from octolib.core import paths
-
-    for run in runs:
-        raw = paths.data_dir() / f"{model_file_stem(run, shared)}.incoming"
-        e = model_entry(run, shared)
-        if raw.exists():
-            data = raw.read_bytes()
-            e.commit(
-                lambda p: p.write_bytes(data),
-                extra={"robot": run[0], "reward": run[1], "seed": run[2]},
-            )
-            raw.unlink()
-
-
-def saved_policy(run: tuple, sizes, params: snake.SnakeParams = snake.SnakeParams()):
-    """The trained policy of ``run`` (robot, reward kind, seed) at ``sizes`` from its cache
-    entry (:func:`load_policy`), or None if it is not there."""
-    shared = (params, sizes.ppo_timesteps, sizes.ppo_episode_steps, sizes.control_steps)
-    e = model_entry(run, shared)
-    return load_policy(e.path, run[0], params) if e.exists() else None
-
-
-def ppo_results(
-    sizes,
-    params: snake.SnakeParams = snake.SnakeParams(),
-    seed: int = 0,
-    executor: sweep.Executor | None = None,
-    progress: bool = True,
-) -> pd.DataFrame:
-    """PPO for both robots, both rewards and ``sizes.ppo_seeds`` seeds (from ``seed``): one
-    training a chunk of an :mod:`octolib.core.sweep` on ``executor``, cached in ``data/`` (the
-    trained policies as tensors in :func:`model_entry`, read back by :func:`saved_policy`)."""
-    runs = [
-        (kind, rk, s)
-        for kind in ("soft", "rigid")
-        for rk in ("R1", "R2")
-        for s in range(seed, seed + sizes.ppo_seeds)
-    ]
-    shared = (params, sizes.ppo_timesteps, sizes.ppo_episode_steps, sizes.control_steps)
-    config = {
-        "runs": runs,
-        "rewards": {rk: asdict(default_reward(rk)) for rk in ("R1", "R2")},
-        "params": params.as_dict(),
-        "timesteps": sizes.ppo_timesteps,
-        "episode_steps": sizes.ppo_episode_steps,
-        "test_steps": sizes.control_steps,
-        "format": "policy-tensors-v1",
-    }
-    sw = sweep.Sweep(
-        "snake_ppo",
-        config,
-        sweep.chunked(runs, 1, seed),
-        _ppo_chunk,
-        shared,
-        desc=f"PPO trainings ({len(runs)})",
-    )
-    out = sweep.run(sw, executor, progress=progress).drop(columns="chunk")
-    _commit_models(runs, shared)
-    return out
+def make_v0(reward: "str | RewardConfig" = "R1", target_speed_m_s: float = V_REF_M_S, **kwargs):
+    """``octolib/SnakeSwim-v0``: the env with v0's rewards and start from rest (the same task
+    as before v1; actions are checked and ``info`` carries the reward terms as in v1)."""
+    if isinstance(reward, str):
+        reward = v0_reward(reward, target_speed_m_s)
+    kwargs.setdefault("reset_noise_scale", 0.0)
+    return SnakeSwimEnv(reward=reward, target_speed_m_s=target_speed_m_s, **kwargs)
