@@ -23,9 +23,9 @@ README = Path(__file__).resolve().parents[1] / "README.md"
     "env_id, kwargs",
     [
         ("octolib/Posture-v0", {}),
-        ("octolib/SnakeSwim-v0", {"robot": "soft", "reward": "R1", "episode_steps": 20}),
+        ("octolib/SnakeSwim-v1", {"robot": "soft", "reward": "R1", "episode_steps": 20}),
         (
-            "octolib/SnakeSwim-v0",
+            "octolib/SnakeSwim-v1",
             {"robot": "rigid", "reward": "R2", "target_speed_m_s": 0.02, "episode_steps": 20},
         ),
     ],
@@ -48,6 +48,20 @@ def test_registered_env_renders_and_passes_both_checkers(env_id, kwargs):
             sb3_check_env(env.unwrapped)
     finally:
         env.close()
+
+
+def test_snake_ids_carry_their_episode_length_and_v0_keeps_the_old_rewards():
+    from octolib.snake import rl
+
+    v1 = gym.make("octolib/SnakeSwim-v1", robot="rigid")
+    assert v1.spec.max_episode_steps == rl.MAX_EPISODE_STEPS
+    assert v1.unwrapped.reward_cfg == rl.default_reward("R1")
+    with pytest.warns(DeprecationWarning, match="out of date"):
+        v0 = gym.make("octolib/SnakeSwim-v0", robot="rigid")
+    assert v0.spec.max_episode_steps == rl.MAX_EPISODE_STEPS
+    assert v0.unwrapped.reward_cfg == rl.v0_reward("R1")
+    v0.close()
+    v1.close()
 
 
 def test_readme_sb3_example_runs(tmp_path, monkeypatch):

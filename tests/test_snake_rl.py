@@ -339,7 +339,9 @@ def test_ppo_claims_can_hold_and_fail():
     bad_p = {key: 10 * p_at(abs(v)) for key, v in bad_v.items()}
     bad = _held(sc.ppo(_results(bad_v, bad_p, ret=-1000.0), _grid(), c, 0.024, "b"))
     assert bad["soft PPO R2 swims forward at the target 0.024 m/s within 10 %"] == "false"
-    assert bad["soft PPO R2 power / the grid's lower contour at its speed"] == "false"
+    assert (
+        bad["soft PPO R2 power / the grid's lower contour at its speed"] == "n/a"
+    )  # not at target
     assert bad["Trained PPO beats zero torque and a random policy on its own reward"] == "false"
     assert bad["R2 finds faster gaits than R1"] == "false"
     assert bad["R1 finds cheaper gaits than R2"] == "false"

@@ -363,8 +363,7 @@ def ppo(
             "runs",
             kind="measured",
             holds=bool(beats and all(beats)),
-            note="1000-step test return from rest, trained vs the better baseline: "
-            + "; ".join(detail),
+            note="test return from rest, trained vs the better baseline: " + "; ".join(detail),
         )
     )
     for k in kinds:
@@ -389,6 +388,11 @@ def ppo(
         gait = grid_best_gait(grid, k, v_target)
         lo, hi = PPO_POWER_BAND
         fin = np.isfinite(ratios)
+        gait_note = (
+            f"P_ppo {_spread(1e6 * t.power_w, '.3g')} uW; grid's best open-loop gait near "
+            f"{v_target} m/s: omega {gait.omega:g}, A {gait.amplitude:g}, phi {gait.phi_deg:g} "
+            f"deg at {gait.speed_m_s:.4f} m/s, {1e6 * gait.power_w:.3g} uW; {conv_note}"
+        )
         out.append(
             row(
                 f"{k} PPO R2 power / the grid's lower contour at its speed" + suffix,
@@ -396,11 +400,13 @@ def ppo(
                 _spread(ratios[fin], ".3g") if fin.any() else "contour not reached",
                 "x",
                 kind="measured",
-                holds=bool(fin.all() and ((ratios >= lo) & (ratios <= hi)).all()),
-                note=f"holds within {lo:.2f}-{hi:g}x; P_ppo {_spread(1e6 * t.power_w, '.3g')} uW; "
-                f"grid's best open-loop gait near {v_target} m/s: omega {gait.omega:g}, "
-                f"A {gait.amplitude:g}, phi {gait.phi_deg:g} deg at {gait.speed_m_s:.4f} m/s, "
-                f"{1e6 * gait.power_w:.3g} uW; {conv_note}",
+                holds=bool(fin.all() and ((ratios >= lo) & (ratios <= hi)).all()) if ok else None,
+                note=(
+                    f"holds within {lo:.2f}-{hi:g}x; "
+                    if ok
+                    else "not judged: the policy does not swim at the target speed; "
+                )
+                + gait_note,
             )
         )
     m = tests.groupby(["robot", "reward"])[["speed_m_s", "power_w"]]

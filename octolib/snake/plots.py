@@ -160,8 +160,9 @@ def ppo_training(curves: pd.DataFrame, v_target: float, title: str) -> plt.Figur
             top.axvspan(0.9 * t_end, t_end, color="0.7", lw=0, label="plateau windows")
         top.set_yscale("symlog", linthresh=100)
         top.set_ylabel("mean episode return")
-        top.set_title(f"{kind} robot", fontsize=10)
-        top.legend(fontsize=7)
+        top.set_title(f"{kind} robot" + ("" if len(c) else " (no runs)"), fontsize=10)
+        if len(c):
+            top.legend(fontsize=7)
         bottom.axhline(v_target, color="k", lw=0.8, ls=":", label=f"R2 target {v_target} m/s")
         bottom.set_ylabel("mean forward velocity (m/s)")
         bottom.set_xlabel("environment steps")
