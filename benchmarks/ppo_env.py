@@ -73,8 +73,8 @@ def main() -> None:
             f"({train_sps / roll_sps:.2f}x a bare rollout of the model at {roll_sps:.0f})"
         )
         print(
-            f"  paper budget       : {budget:,} steps = {budget / train_sps / 3600:.1f} core-hours "
-            f"per run at this rate, x12 for 2 robots x 2 rewards x 3 seeds"
+            f"  paper budget       : {budget:,} steps = {budget / train_sps / 3600:.1f} h per run "
+            f"at this rate (one process; x12 for 2 robots x 2 rewards x 3 seeds)"
         )
 
 

@@ -235,7 +235,7 @@ def test_record_on_disk_is_read_back_and_marked_stale(tmp_path, monkeypatch):
     assert {r.holds for r in rows if r.kind == "measured"} == {"n/a"}
     (folder / "curve.parquet").write_bytes(b"damaged")
     with pytest.raises(ValueError, match="curve.parquet"):
-        ppo_record.load()
+        ppo_record.load(retries=0)
     assert sc.ppo_record(None, _grid(), _contours(), 0.024, "")[0].ours == "not recorded"
 
 

@@ -150,7 +150,16 @@ def ppo_training(curves: pd.DataFrame, v_target: float, title: str) -> plt.Figur
             for seed, g in c[c.reward == rk].groupby("seed") if len(c) else []:
                 g = g.sort_values("timestep")
                 lab = f"{rk}, seed {int(seed)}"
-                top.plot(g.timestep, g.mean_return, ls, color=COLORS[kind], alpha=0.8, label=lab)
+                r = g.dropna(subset=["mean_return"])  # iterations in which episodes ended
+                top.plot(
+                    r.timestep,
+                    r.mean_return,
+                    ls,
+                    marker=".",
+                    color=COLORS[kind],
+                    alpha=0.8,
+                    label=lab,
+                )
                 bottom.plot(
                     g.timestep, g.mean_vel_x_m_s, ls, color=COLORS[kind], alpha=0.8, label=lab
                 )

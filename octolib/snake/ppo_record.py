@@ -229,19 +229,25 @@ class RecordedRun:
         return ppo_train.load_policy(self.folder / "policy.pt", self.meta["run"]["robot"])
 
 
-def load(folder: Path | None = None) -> list[RecordedRun]:
-    """Every run on record (sorted by label), with checksums checked (a damaged file is an
-    error naming it)."""
+def load(folder: Path | None = None, retries: int = 3) -> list[RecordedRun]:
+    """Every run on record (sorted by label), with checksums checked. A running training
+    rewrites its files one by one, so a mismatch is read again up to ``retries`` times a
+    second apart; one that stays is an error naming the file."""
     root = Path(folder) if folder is not None else record_dir()
     out = []
     for meta_path in sorted(root.glob("*/record.json")):
-        meta = json.loads(meta_path.read_text())
-        for name, digest in meta["sha256"].items():
-            if cache.sha256_file(meta_path.parent / name) != digest:
-                raise ValueError(f"{meta_path.parent / name}: checksum differs from record.json")
-        out.append(
-            RecordedRun(meta, pd.read_parquet(meta_path.parent / "curve.parquet"), meta_path.parent)
-        )
+        for attempt in range(retries + 1):
+            meta = json.loads(meta_path.read_text())
+            bad = [
+                n for n, d in meta["sha256"].items() if cache.sha256_file(meta_path.parent / n) != d
+            ]
+            if not bad:
+                break
+            if attempt == retries:
+                raise ValueError(f"{meta_path.parent / bad[0]}: checksum differs from record.json")
+            time.sleep(1.0)
+        curve = pd.read_parquet(meta_path.parent / "curve.parquet")
+        out.append(RecordedRun(meta, curve, meta_path.parent))
     return out
 
 
