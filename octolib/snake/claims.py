@@ -380,7 +380,7 @@ def ppo(
                 "m/s",
                 kind="measured",
                 holds=ok,
-                note=f"mean forward CoM velocity of the 1000-step test; eq. 5 speed "
+                note=f"mean forward CoM velocity of the test from rest; eq. 5 speed "
                 f"{_spread(t.speed_m_s)} m/s; {conv_note}; {budget}",
             )
         )

@@ -139,7 +139,7 @@ def com_speed(
 
 
 def ppo_training(curves: pd.DataFrame, v_target: float, title: str) -> plt.Figure:
-    """Per iteration (Fig. 5): mean episode return (symlog) and the mean forward velocity
+    """Per iteration (Fig. 5): mean episode return and the mean forward velocity
     during training against R2's target, per robot, reward and seed; the two windows of the
     plateau test (:func:`octolib.snake.ppo_train.plateau`) shaded on the return panels."""
     fig, axes = plt.subplots(2, 2, figsize=(10, 5.6), sharex="col")
@@ -167,7 +167,6 @@ def ppo_training(curves: pd.DataFrame, v_target: float, title: str) -> plt.Figur
             t_end = c.timestep.max()
             top.axvspan(0.7 * t_end, 0.8 * t_end, color="0.85", lw=0)
             top.axvspan(0.9 * t_end, t_end, color="0.7", lw=0, label="plateau windows")
-        top.set_yscale("symlog", linthresh=100)
         top.set_ylabel("mean episode return")
         top.set_title(f"{kind} robot" + ("" if len(c) else " (no runs)"), fontsize=10)
         if len(c):
