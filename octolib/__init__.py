@@ -8,7 +8,7 @@ Importing the package or anything in ``octolib.core`` imports neither MuJoCo nor
 and changes no setting: a robot subpackage picks a headless OpenGL backend when it is
 imported (its modules import MuJoCo, which reads ``MUJOCO_GL`` then), a robot's plots module
 sets the figure style, and ``import octolib.envs`` registers the Gymnasium ids
-``octolib/Posture-v0`` and ``octolib/SnakeSwim-v0``. Where Gymnasium is already imported
+``octolib/Posture-v0``, ``octolib/SnakeSwim-v1`` (and v0, its old rewards). Where Gymnasium is already imported
 (``import gymnasium as gym; import octolib``), this import registers them too, at no cost.
 """
 

@@ -176,6 +176,10 @@ def test_gymnasium_ids_come_from_the_manifests_with_their_episode_length():
     import octolib.envs
 
     gym.register_envs(octolib.envs)
-    assert set(octolib.envs.IDS) == {"octolib/Posture-v0", "octolib/SnakeSwim-v0"}
-    assert gym.spec("octolib/SnakeSwim-v0").max_episode_steps == 1000
+    assert set(octolib.envs.IDS) == {
+        "octolib/Posture-v0",
+        "octolib/SnakeSwim-v1",
+        "octolib/SnakeSwim-v0",
+    }
+    assert gym.spec("octolib/SnakeSwim-v1").max_episode_steps == 1000
     assert gym.spec("octolib/Posture-v0").max_episode_steps is None  # it truncates itself

@@ -8,7 +8,11 @@ ROBOT = Robot(
     title="soft vs rigid swimming snakes (Li et al. 2023)",
     sizes=SIZES,
     presentation=("plots", "widgets", "claims", "sizes"),
-    # Swimmer-v5's 1,000 steps, the env's default episode_steps (it also truncates by itself)
-    envs=(GymEnv("octolib/SnakeSwim-v0", "octolib.snake.rl:SnakeSwimEnv", 1000),),
+    # Swimmer-v5's 1,000 steps: octolib.snake.rl.MAX_EPISODE_STEPS (a test keeps them equal).
+    # v1 has the paper's rewards; v0 keeps the old ones for old scripts.
+    envs=(
+        GymEnv("octolib/SnakeSwim-v1", "octolib.snake.rl:SnakeSwimEnv", 1000),
+        GymEnv("octolib/SnakeSwim-v0", "octolib.snake.rl:make_v0", 1000),
+    ),
     notebooks={"06_soft_vs_rigid_energy": {"quick": 3.4, "standard": 10.0}},
 )
