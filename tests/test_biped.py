@@ -25,7 +25,8 @@ def test_buoyancy_budget_balances_to_the_wet_weight(flat):
         998 * 2 * 4 / 3 * np.pi * 0.035**3 * 9.81, rel=1e-9
     )
     assert b.paper_balloon_lift_n == pytest.approx(3.52, abs=0.01)
-    assert b.wet_weight_n == pytest.approx(biped.BipedParams().wet_weight_n, abs=1e-6)
+    # the default is the paper's budget: 0.4 kg g - two 3.5 cm balloons = 0.41 N
+    assert b.wet_weight_n == pytest.approx(0.4 * 9.81 - b.paper_balloon_lift_n, abs=1e-6)
     assert b.legs_lift_n + b.platform_lift_n + b.balloon_lift_n + b.wet_weight_n == pytest.approx(
         b.weight_n
     )
@@ -34,10 +35,23 @@ def test_buoyancy_budget_balances_to_the_wet_weight(flat):
     assert b.paper_wet_weight_n < 0
 
 
-def test_paper_budget_option_gives_0p40_n():
-    p = biped.BipedParams(wet_weight_n=None)
+def test_paper_budget_is_the_default_and_one_balloon_radius_gives_it():
+    p = biped.BipedParams()
+    assert p.wet_weight_n is None
     assert p.target_wet_weight_n() == pytest.approx(0.4 * 9.81 - p.paper_balloon_lift_n())
     assert p.target_wet_weight_n() == pytest.approx(0.40, abs=0.01)
+    twin = biped.BipedTwin(p)
+    r = p.twin_balloon_radius_mm()
+    # the balloons' lift, collision, drawing and added mass all use that one radius
+    assert twin.buoyancy_budget().effective_balloon_radius_mm == pytest.approx(r, rel=1e-9)
+    g = twin.model.geom("balloon_left_geom")
+    assert g.size[0] * 1e3 == pytest.approx(r, rel=1e-9)
+    am = biped.balloon_added_mass(p).translation_kg[0]
+    assert am == pytest.approx(0.5 * 998 * 4 / 3 * np.pi * (r * 1e-3) ** 3, rel=1e-9)
+    # a lighter wet weight needs bigger balloons, and the sign of the budget is refused
+    assert biped.BipedParams(wet_weight_n=0.10).twin_balloon_radius_mm() > r
+    with pytest.raises(ValueError, match="negative balloon"):
+        biped.BipedParams(wet_weight_n=3.5).twin_balloon_radius_mm()
 
 
 def test_legs_are_150_mm_with_7p63_deg_taper():
@@ -68,7 +82,7 @@ def test_floor_variants_build_and_stand(floor):
 
     twin = biped.BipedTwin(floor=floor)
     twin.set_pull_mm([4, 0, 0, 4, 0, 0])
-    for _ in range(500):
+    for _ in range(1000):  # it starts 1 mm up; heavy broadside added mass slows its landing
         twin.step()
     assert np.all(np.isfinite(twin.data.qpos))
     assert twin.tilt_deg() < 10
@@ -91,3 +105,16 @@ def test_unknown_floor_is_named():
 def test_negative_pull_is_refused(flat):
     with pytest.raises(ValueError, match="cables only pull"):
         flat.set_pull_mm([-1, 0, 0, 0, 0, 0])
+
+
+def test_at_the_papers_wet_weight_the_standing_twin_tips_back_slowly():
+    # a finding, not a wish: on point feet side by side nothing but the balloons' lift holds
+    # the pitch; at the paper's 0.41 N it does not, at 0.10 N it does
+    tilts = {}
+    for w in (None, 0.10):
+        twin = biped.BipedTwin(biped.BipedParams(wet_weight_n=w))
+        twin.set_pull_mm([4, 0, 0, 4, 0, 0])
+        for _ in range(4000):
+            twin.step()
+        tilts[w] = twin.tilt_deg()
+    assert tilts[None] > 10 and tilts[0.10] < 3, tilts

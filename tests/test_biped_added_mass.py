@@ -1,5 +1,6 @@
-"""Water's added mass on the biped: a balloon pushed in still water feels half its displaced
-water; MuJoCo's own fluid models add none; the added mass changes inertia, not weight."""
+"""Water's added mass on the biped, by shape and per axis: each kind of body, pushed in still
+water in the twin's own construction, feels its shape's potential-flow added mass; MuJoCo's
+own fluid models add none; the added mass changes inertia, not weight."""
 
 from __future__ import annotations
 
@@ -8,23 +9,44 @@ import numpy as np
 import pytest
 
 from octolib.biped import twin as biped
+from octolib.core import fluid
 
 RHO = 998.0
 
 
-def _displaced_kg(r_mm=35.0):
-    return RHO * 4 / 3 * np.pi * (r_mm * 1e-3) ** 3
+@pytest.fixture(scope="module")
+def check():
+    return biped.added_mass_check(biped.BipedParams())
 
 
-def test_balloon_feels_half_its_displaced_water():
-    added = biped.balloon_effective_mass_kg(biped.BipedParams())
-    assert added == pytest.approx(0.5 * _displaced_kg(), rel=0.03)
+def test_every_body_feels_its_shapes_added_mass_per_axis(check):
+    assert set(check["body"]) == {"platform", "balloon", "disc (base)", "disc (tip)"}
+    assert len(check) == 4 * 2 * 3
+    assert check["rel_error"].max() < 0.01
+    t = check[check.kind == "translation"].set_index(["body", "axis"])["measured"]
+    # a sphere: the same on every axis, none on rotation
+    r = biped.BipedParams().twin_balloon_radius_mm() * 1e-3
+    assert t["balloon", "x"] == pytest.approx(0.5 * RHO * 4 / 3 * np.pi * r**3, rel=0.01)
+    rot = check[check.kind == "rotation"].set_index(["body", "axis"])["measured"]
+    assert abs(rot["balloon", "x"]) < 1e-3 * 2 / 5 * 0.003 * r**2 * 100
+    # a slender strip: rho pi r^2 ds across its axis, about nothing along it
+    assert t["disc (base)", "z"] < 0.01 * t["disc (base)", "x"]
+    # the flat platform: much more broadside (z) than edgewise
+    assert t["platform", "z"] > 10 * t["platform", "x"]
 
 
-def test_without_the_correction_mujocos_fluid_model_adds_nothing():
-    added = biped.balloon_effective_mass_kg(biped.BipedParams(added_mass_scale=0.0))
-    assert abs(added) < 0.02 * _displaced_kg()
-    # nor does MuJoCo's ellipsoid fluid model (drag and lift terms only)
+def test_the_check_fails_on_a_wrong_construction(monkeypatch):
+    # a disc whose added mass rides rigidly (no axial slide) would carry it along its axis
+    def rigid(spec, parent, name, pos_m, am):
+        biped._add_point_added_mass(spec, parent, name, pos_m, am.translation_kg[0])
+
+    monkeypatch.setattr(biped, "_add_axial_free_added_mass", rigid)
+    bad = biped.added_mass_check(biped.BipedParams())
+    assert bad[(bad.body == "disc (base)") & (bad.axis == "z")]["rel_error"].max() > 0.5
+
+
+def test_mujocos_fluid_models_add_no_added_mass():
+    # MuJoCo's ellipsoid fluid model (drag and lift terms only) leaves a sphere's bare mass
     xml = f"""<mujoco><option density="{RHO}" viscosity="0.001" gravity="0 0 0" timestep="1e-4"/>
       <worldbody><body><freejoint/><geom type="sphere" size="0.035" mass="0.05"
       fluidshape="ellipsoid"/></body></worldbody></mujoco>"""
@@ -38,15 +60,26 @@ def test_without_the_correction_mujocos_fluid_model_adds_nothing():
 
 @pytest.mark.parametrize("scale", [0.0, 1.0])
 def test_added_mass_keeps_dry_mass_and_wet_weight(scale):
-    twin = biped.BipedTwin(biped.BipedParams(added_mass_scale=scale))
+    p = biped.BipedParams(added_mass_scale=scale)
+    twin = biped.BipedTwin(p)
     b = twin.buoyancy_budget()
     assert twin.total_mass_kg() == pytest.approx(0.4, abs=1e-9)
-    assert b.wet_weight_n == pytest.approx(0.10, abs=1e-6)
+    assert b.wet_weight_n == pytest.approx(p.target_wet_weight_n(), abs=1e-6)
     compiled = float(twin.model.body_subtreemass[twin._root])
     assert compiled - 0.4 == pytest.approx(twin.added_mass_total_kg(), abs=1e-9)
+    # the CoM read-out is the dry robot's, whatever rides on the point bodies
+    mujoco.mj_forward(twin.model, twin.data)
+    assert twin.com_m()[0] == pytest.approx(twin.handle.start_pos_m[0], abs=2e-3)
     if scale:
-        # balloons alone add about 0.18 kg in all (half the water of two 3.5 cm balloons)
-        assert 2 * biped.balloon_added_mass_kg(twin.params) == pytest.approx(0.179, abs=0.002)
+        bal = biped.balloon_added_mass(p).translation_kg[0]
+        legs = sum(a.translation_kg[0] for a in biped.disc_added_mass(p)) * 2
+        assert twin.added_mass_total_kg() == pytest.approx(2 * bal + legs, rel=1e-9)
+        plat = biped.platform_added_mass(p)
+        arm = twin.model.dof_armature[:6]
+        assert arm[:3] == pytest.approx(plat.translation_kg)
+        assert plat == fluid.added_mass_box(
+            tuple(v * 1e-3 for v in p.platform_half_mm), fluid.WATER
+        )
     else:
         assert twin.added_mass_total_kg() == 0
 

@@ -214,12 +214,58 @@ def test_sand_slower_is_one_definition():
     assert bc.sand_slower(np.nan, 4.0, 0.3).holds == "false"
 
 
+def _am_check(err):
+    rows = [
+        {
+            "body": b,
+            "kind": k,
+            "axis": a,
+            "formula": 1.0,
+            "measured": 1.0,
+            "dry": 1.0,
+            "rel_error": err if (b, k, a) == ("balloon", "translation", "z") else 0.0,
+        }
+        for b in ("platform", "balloon")
+        for k in ("translation", "rotation")
+        for a in ("x", "y", "z")
+    ]
+    return pd.DataFrame(rows)
+
+
 def test_added_mass_check_flips():
-    assert (
-        bc.added_mass(0.0896, 0.0896).holds == "true"
-        and bc.added_mass(0.0896, 0.0896).kind == "check"
+    good, bad = bc.added_mass(_am_check(0.001)), bc.added_mass(_am_check(0.2))
+    assert good.holds == "true" and good.kind == "check"
+    assert bad.holds == "false" and "balloon" in bad.ours
+
+
+def test_convergence_rows_order_richardson_and_misses():
+    # v = 2 + dt (first order): 3, 2.5, 2.25 -> order 1, Richardson 2, chosen 50 % off
+    (r,) = bc.convergence({"tangent": (3.0, 2.5, 2.25)}, (1e-3, 5e-4, 2.5e-4))
+    assert "order 1.00" in r.note and "Richardson 2.000" in r.note and r.holds == "false"
+    (r,) = bc.convergence({"sand floor": (2.001, 2.0005, 2.00025)}, (1e-3, 5e-4, 2.5e-4))
+    assert r.holds == "true" and r.kind == "check"
+    (r,) = bc.convergence({"chord": (1.0, 2.0, 1.5)}, (1e-3, 5e-4, 2.5e-4))
+    assert r.holds == "false" and "not monotone" in r.note
+
+
+def test_periodic_and_anchored_rows():
+    from octolib.biped.walking import SteadyState
+
+    ok = SteadyState(3, 8, 0.2, 1.0, (1.0, 3.0, 4.0, 4.1, 3.9, 4.0, 4.0, 4.1, 4.0, 3.9, 4.0))
+    no = SteadyState(0, 0, 3.0, 1.0, (1.0, -2.0, 4.0, 0.0))
+    rows = bc.periodic({"flat": ok, "sand": no}, 8)
+    assert [r.holds for r in rows] == ["true", "true", "false", "false"]
+    bends = pd.DataFrame(
+        {
+            "reading": ["tangent", "chord"],
+            "young_modulus_pa": [1e6, 2e6],
+            "cable_stiffness_n_m": [95.0, 900.0],
+            "bend_deg": [25.3, 24.6],
+        }
     )
-    assert bc.added_mass(0.0, 0.0896).holds == "false"
+    assert bc.anchored_legs(bends).holds == "true"
+    bends.loc[1, "bend_deg"] = 23.5
+    assert bc.anchored_legs(bends).holds == "false"
 
 
 def _ident(good: bool):

@@ -97,8 +97,14 @@ def test_a_swing_cut_by_the_end_of_the_record_does_not_count():
     assert c.late_on_floor_share == 0 and c.min_clearance_mm == pytest.approx(10)
 
 
-def test_the_default_gait_lifts_before_it_swings_and_pushes_without_a_back_bend():
-    t = gait.gait(gait.DEFAULT_GAIT)
+def test_the_default_gait_is_the_papers_table():
+    assert gait.DEFAULT_GAIT == gait.PAPER_GAIT == "straight"
+    assert gait.gait(gait.DEFAULT_GAIT).equals(gait.straight())
+    assert gait.EXTENSION_GAIT == "straight_lift"
+
+
+def test_the_extension_gait_lifts_before_it_swings_and_pushes_without_a_back_bend():
+    t = gait.gait(gait.EXTENSION_GAIT)
     assert gait.swing_mask(t).tolist() == [
         [True, False],
         [True, False],

@@ -15,14 +15,24 @@ def test_unknowns_map_onto_the_walk_config():
         {
             "servo_speed_deg_s": 500,
             "floor_friction": 1.0,
-            "cable_stiffness_n_m": 200,
+            "bend_reading": 0.9,
+            "young_modulus_pa": 2.0e6,
             "added_mass_scale": 0.5,
+            "wet_weight_n": 0.2,
+            "floor_contact_time_s": 0.01,
+            "foot_radius_mm": 8.0,
             "sand_scale": 1.5,
         },
     )
     assert cfg.servo_speed_deg_s == 500 and cfg.sand_scale == 1.5
     assert cfg.friction_scale * biped.floor_params("flat").friction == pytest.approx(1.0)
-    assert cfg.params.leg.cable_stiffness_n_m == 200 and cfg.params.added_mass_scale == 0.5
+    assert cfg.params.added_mass_scale == 0.5 and cfg.params.wet_weight_n == 0.2
+    assert cfg.params.floor_contact_time_s == 0.01 and cfg.params.foot_radius_mm == 8.0
+    # the leg is re-anchored: chord reading, stiffer silicone, cable re-fitted to 25 deg
+    assert cfg.params.reading == "chord" and cfg.params.leg.young_modulus_pa == 2.0e6
+    assert cfg.params.leg.cable_stiffness_n_m > biped.LEG_CABLE_STIFFNESS_N_M["chord"]
+    bend = biped.leg_calibration_deg(cfg.params.leg, "chord")
+    assert bend == pytest.approx(25, abs=biped.CALIBRATION_TOL_DEG)
     with pytest.raises(ValueError, match="'gravity'"):
         identify.with_unknowns(base, {"gravity": 1.0})
 
@@ -39,12 +49,13 @@ def test_morris_ranks_a_known_function():
     design = identify.morris_design(8, seed=3)
     assert len(design) == 8 * (len(identify.FLAT_UNKNOWNS) + 1)
     u = design[[f"u_{n}" for n in identify.FLAT_UNKNOWNS]].to_numpy()
-    y = 5 * u[:, 2] + 1 * u[:, 0] + 0 * u[:, 1] + 0.2 * u[:, 3]
+    k = identify.FLAT_UNKNOWNS.index("wet_weight_n")
+    y = 5 * u[:, k] + 1 * u[:, 0] + 0 * u[:, 1] + 0.2 * u[:, 3]
     res = pd.DataFrame({o: y for o in identify.OUTPUTS})
     idx = identify.morris_indices(design, res, seed=3)
-    assert identify.most_influential(idx) == "cable_stiffness_n_m"
+    assert identify.most_influential(idx) == "wet_weight_n"
     sp = idx[idx.output == "mean_speed_cm_s"].set_index("unknown")
-    assert sp.loc["cable_stiffness_n_m", "mu_star"] == pytest.approx(5, rel=1e-9)
+    assert sp.loc["wet_weight_n", "mu_star"] == pytest.approx(5, rel=1e-9)
     assert sp.loc["floor_friction", "mu_star"] == pytest.approx(0, abs=1e-12)
     res.loc[0, "com_fluctuation_cm"] = np.nan
     with pytest.raises(ValueError, match="com_fluctuation_cm"):

@@ -82,9 +82,18 @@ def design(
             "N",
             kind="check",
             holds=bool(budget.paper_wet_weight_n >= 0),
-            note=f"twin uses balloon lift {budget.balloon_lift_n:.2f} N (effective radius "
-            f"{budget.effective_balloon_radius_mm:.1f} mm) for a wet weight of "
-            f"{budget.wet_weight_n:.2f} N",
+            note=f"the legs and platform displace water too; the twin's balloons, of one "
+            f"radius {budget.effective_balloon_radius_mm:.1f} mm for lift, collision, drag and "
+            f"added mass, lift {budget.balloon_lift_n:.2f} N",
+        ),
+        row(
+            "wet weight (paper's budget: 0.4 kg g - two 3.5 cm balloons)",
+            round(0.4 * 9.81 - budget.paper_balloon_lift_n, 3),
+            budget.wet_weight_n,
+            "N",
+            kind="by-construction",
+            holds=abs(budget.wet_weight_n - (0.4 * 9.81 - budget.paper_balloon_lift_n)) < 0.01,
+            note="input: the twin's default; an unknown of the identification (0.05-0.60 N)",
         ),
         row(
             f"one cable pulled 32 mm bends a leg ({reading} reading)",
@@ -92,8 +101,8 @@ def design(
             bend_deg,
             "deg",
             kind="by-construction",
-            holds=abs(bend_deg - 25) < 2,
-            note="cable stiffness fitted to this",
+            holds=abs(bend_deg - 25) <= 1,
+            note="cable stiffness fitted to this (within 1 deg)",
         ),
         row(
             "cables 2+3 pulled 32 mm mirror cable 1 (direction difference)",
@@ -134,11 +143,28 @@ def design(
     return rows
 
 
-def walking(M: pd.DataFrame, flat_period_s: float, sand_period_s: float) -> list[Row]:
+def walking(
+    M: pd.DataFrame,
+    flat_period_s: float,
+    sand_period_s: float,
+    gait: str = "straight",
+    servo_deg_s: float = 375.0,
+    measured_cycles: Mapping[str, int] | None = None,
+) -> list[Row]:
     """Rows of notebook 04's runs; ``M`` is indexed by run (flat, flat_T0.3, sand, left,
-    right) with the columns of :class:`octolib.biped.walking.WalkMetrics`."""
+    right) with the columns of :class:`octolib.biped.walking.WalkMetrics`. ``gait`` names the
+    straight runs' gait table (the paper's, ``straight``, for the headline) and goes into
+    every note, with the servo speed and the cycles measured (``measured_cycles[run]``)."""
     fl, sd, f03 = M.loc["flat"], M.loc["sand"], M.loc["flat_T0.3"]
     left, right = M.loc["left", "heading_deg_per_cycle"], M.loc["right", "heading_deg_per_cycle"]
+    mc = measured_cycles or {}
+
+    def how(run: str) -> str:
+        n = mc.get(run)
+        return f"gait {gait}, servo {servo_deg_s:.0f} deg/s" + (
+            f", {n} cycles measured" if n is not None else ""
+        )
+
     r = []
     for label, paper, key, unit, note in (
         (
@@ -173,7 +199,7 @@ def walking(M: pd.DataFrame, flat_period_s: float, sand_period_s: float) -> list
                 unit,
                 kind="measured",
                 holds=within(fl[key], paper),
-                note=note,
+                note="; ".join(x for x in (how("flat"), note) if x),
             )
         )
     for label, paper, key, unit, note in (
@@ -196,7 +222,7 @@ def walking(M: pd.DataFrame, flat_period_s: float, sand_period_s: float) -> list
                 unit,
                 kind="measured",
                 holds=within(sd[key], paper),
-                note=note,
+                note="; ".join(x for x in (how("sand"), note) if x),
             )
         )
     r.append(sand_slower(sd.mean_speed_cm_s, f03.mean_speed_cm_s, sand_period_s))
@@ -207,8 +233,10 @@ def walking(M: pd.DataFrame, flat_period_s: float, sand_period_s: float) -> list
             f"{sd.com_fluctuation_cm:.2f} vs {fl.com_fluctuation_cm:.2f}",
             "cm",
             kind="measured",
-            holds=bool(sd.com_fluctuation_cm > 1.1 * fl.com_fluctuation_cm),
-            note="holds if at least 10 % larger (the paper's is 46 % larger)",
+            holds=bool(sd.com_fluctuation_cm > 1.1 * f03.com_fluctuation_cm),
+            note=f"both at T = {sand_period_s:g} s (flat at its own T: "
+            f"{fl.com_fluctuation_cm:.2f}); holds if at least 10 % larger (the paper's is 46 % "
+            f"larger); {how('sand')}",
         )
     )
     r.append(
@@ -219,7 +247,7 @@ def walking(M: pd.DataFrame, flat_period_s: float, sand_period_s: float) -> list
             "deg/cycle",
             kind="measured",
             holds=bool(left > 0),
-            note="our gait design; + = counter-clockwise",
+            note="our gait design (from straight_lift); + = counter-clockwise",
         )
     )
     r.append(
@@ -241,10 +269,120 @@ def walking(M: pd.DataFrame, flat_period_s: float, sand_period_s: float) -> list
             "deg/cycle",
             kind="measured",
             holds=bool(abs(fl.heading_deg_per_cycle) < min(abs(left), abs(right))),
-            note="holds if smaller than either turn's rate",
+            note=f"holds if smaller than either turn's rate; {how('flat')}",
         )
     )
     return r
+
+
+def extension(M: pd.DataFrame, gait: str, flat_period_s: float) -> list[Row]:
+    """Rows of our extension gait (``gait``, not the paper's), labelled as ours: its flat
+    walk at ``flat_period_s`` against the paper's numbers (``M`` indexed by run, ``flat``)."""
+    fl = M.loc["flat"]
+    return [
+        row(
+            f"ours ({gait}, not the paper's gait): flat {label}",
+            paper,
+            _num(fl[key]),
+            unit,
+            kind="measured",
+            holds=within(fl[key], paper),
+            note=f"our extension gait, T = {flat_period_s:g} s; the paper's number is for its "
+            "own gait",
+        )
+        for label, paper, key, unit in (
+            ("mean speed", 7.78, "mean_speed_cm_s", "cm/s"),
+            ("distance per cycle", 14.5, "distance_per_cycle_cm", "cm"),
+            ("CoM peak-to-peak fluctuation", 0.65, "com_fluctuation_cm", "cm"),
+        )
+    ]
+
+
+def periodic(steady: Mapping[str, object], min_cycles: int) -> list[Row]:
+    """Per headline run (``steady[run]``: :class:`octolib.biped.walking.SteadyState`): does
+    its per-cycle advance reach a periodic regime (measured), and are at least
+    ``min_cycles`` whole cycles measured inside it (check of the run length)."""
+    rows = []
+    for run, ss in steady.items():
+        adv = ", ".join(f"{x:.1f}" for x in ss.advances_cm)
+        rows.append(
+            row(
+                f"{run}: the walk reaches a periodic regime (per-cycle advance)",
+                "periodic",
+                f"from cycle {ss.first_cycle}" if ss.periodic else "not periodic",
+                "",
+                kind="measured",
+                holds=bool(ss.periodic),
+                note=f"advance per cycle (cm): {adv}; periodic from the first cycle after which "
+                f"every cycle lies within {ss.tol_cm:.2f} cm of the last three's mean",
+            )
+        )
+        rows.append(
+            row(
+                f"{run}: whole cycles measured in the periodic regime",
+                f">= {min_cycles}",
+                int(ss.cycles),
+                "cycles",
+                kind="check",
+                holds=bool(ss.periodic and ss.cycles >= min_cycles),
+                note="the issue asks for at least 8 (profile standard and paper)",
+            )
+        )
+    return rows
+
+
+def anchored_legs(bends: pd.DataFrame, tol_deg: float = 1.0) -> Row:
+    """Check: every leg walked (``bends``: one row per distinct leg, columns ``reading``,
+    ``young_modulus_pa``, ``cable_stiffness_n_m``, ``bend_deg``) bends 25 deg at 32 mm under
+    its reading within ``tol_deg``."""
+    err = (bends["bend_deg"] - 25).abs()
+    return row(
+        "every leg walked bends 25 deg at 32 mm under its reading",
+        f"25 +- {tol_deg:g}",
+        f"{bends['bend_deg'].min():.2f} to {bends['bend_deg'].max():.2f}",
+        "deg",
+        kind="check",
+        holds=bool(len(bends) and err.max() <= tol_deg),
+        note=f"{len(bends)} distinct legs (readings {', '.join(sorted(set(bends['reading'])))}; "
+        f"cable stiffness {bends['cable_stiffness_n_m'].min():.0f}-"
+        f"{bends['cable_stiffness_n_m'].max():.0f} N/m re-fitted with the modulus)",
+    )
+
+
+def convergence(
+    speeds: Mapping[str, tuple[float, float, float]], steps_s: tuple[float, float, float]
+) -> list[Row]:
+    """Timestep convergence per case (``speeds[case]`` = mean speeds at the three
+    ``steps_s``, coarse to fine, each half the last): the observed order
+    ``p = log2(|v1 - v2| / |v2 - v3|)``, the Richardson estimate ``v3 + (v3 - v2) / (2^p - 1)``
+    and whether the coarsest (chosen) step lies within 2 % of it (check)."""
+    rows = []
+    for case, (v1, v2, v3) in speeds.items():
+        d12, d23 = abs(v1 - v2), abs(v2 - v3)
+        p = float(np.log2(d12 / d23)) if d23 > 0 and d12 > 0 else float("nan")
+        monotone = (v1 - v2) * (v2 - v3) > 0
+        if np.isfinite(p) and p > 0 and monotone:
+            v_star = v3 + (v3 - v2) / (2**p - 1)
+        else:
+            v_star = float("nan")
+        err = abs(v1 - v_star) / max(abs(v_star), 1e-9) * 100 if np.isfinite(v_star) else np.nan
+        what = f"{case} reading" if case in ("tangent", "chord") else case
+        rows.append(
+            row(
+                f"timestep converged ({what}): chosen {steps_s[0] * 1e3:g} ms within 2 % of the "
+                "Richardson estimate",
+                "< 2",
+                _num(err, "no monotone convergence over the three steps"),
+                "%",
+                kind="check",
+                holds=bool(np.isfinite(err) and err < 2),
+                note=f"{', '.join(f'{s * 1e3:g}' for s in steps_s)} ms: "
+                f"{v1:.3f}, {v2:.3f}, {v3:.3f} cm/s; observed order {p:.2f}"
+                + (f", Richardson {v_star:.3f} cm/s" if np.isfinite(v_star) else "")
+                + ("" if monotone else "; not monotone"),
+            )
+        )
+    return rows
 
 
 def physics(
@@ -341,6 +479,7 @@ def speed_frequency(
     trials_per_period: int,
     samuelson_z10: float,
     measured_cycles: int,
+    periodic_trials: int | None = None,
 ) -> list[Row]:
     """Rows of notebook 05. ``summ``: :func:`octolib.biped.speed_trials.summarize` (the rule
     the notebook judges by); ``trends[floor]``: :class:`~octolib.biped.speed_trials.Trend`;
@@ -401,14 +540,29 @@ def speed_frequency(
         )
     )
     rows.append(sand_slower(v_sand, v_flat, fast))
+    bound = (trials_per_period - 1) / np.sqrt(trials_per_period)
     rows.append(
         row(
             "trials removed by the classic 3-sigma rule",
             "not stated",
             removed["classic"],
             "trials",
-            kind="measured",
-            note=f"of {stable_trials} stable; {trials_per_period} trials per period",
+            kind="check",
+            holds=bool(removed["classic"] == 0) if bound < 3 else None,
+            note=f"of {stable_trials} stable; {trials_per_period} trials per period: at n = "
+            f"{trials_per_period} no trial can lie past {bound:.2f} sample deviations "
+            "(Samuelson), so the rule removes none whatever the trials",
+        )
+    )
+    rows.append(
+        row(
+            "trials per motion period",
+            10,
+            trials_per_period,
+            "trials",
+            kind="by-construction",
+            holds=bool(trials_per_period == 10),
+            note="profile setting (the paper's ten)",
         )
     )
     rows.append(
@@ -444,29 +598,44 @@ def speed_frequency(
     )
     rows.append(
         row(
-            "whole cycles measured per trial (after the first)",
-            ">= 4",
+            "whole cycles measured per trial, in its periodic regime (fewest)",
+            ">= 8",
             measured_cycles,
             "cycles",
-            kind="by-construction",
-            holds=bool(measured_cycles >= 4),
-            note="profile setting",
+            kind="check",
+            holds=bool(measured_cycles >= 8),
+            note="after the steady-state test on the per-cycle advance; "
+            + (
+                f"{periodic_trials} of {stable_trials} stable trials periodic"
+                if periodic_trials is not None
+                else ""
+            ),
         )
     )
     return rows
 
 
-def added_mass(balloon_added_kg: float, half_displaced_kg: float) -> Row:
-    """Check: a balloon pushed from rest in still water feels about half its displaced water
-    (within 5 %)."""
+def added_mass(check: pd.DataFrame, tol: float = 0.01) -> Row:
+    """Check: each body kind of the twin, pushed from rest in still water along and about each
+    of its axes (:func:`octolib.biped.twin.added_mass_check`), feels its shape's
+    potential-flow added mass within ``tol`` (relative)."""
+    worst = check.loc[check["rel_error"].idxmax()]
+    t = check[check["kind"] == "translation"].set_index(["body", "axis"])["measured"] * 1e3
+    note = "; ".join(
+        f"{b}: {', '.join(f'{t[b, a]:.1f}' for a in ('x', 'y', 'z'))} g"
+        for b in dict.fromkeys(check["body"])
+    )
     return row(
-        "a balloon accelerated in still water feels half its displaced water",
-        f"{half_displaced_kg * 1e3:.1f} g (potential flow)",
-        f"{balloon_added_kg * 1e3:.1f} g",
-        "g",
+        "added mass by shape: F/a per axis in the twin matches potential flow",
+        "potential flow",
+        f"worst {worst['rel_error'] * 100:.2f} % "
+        f"({worst['body']}, {worst['kind']} {worst['axis']})",
+        "%",
         kind="check",
-        holds=bool(abs(balloon_added_kg - half_displaced_kg) <= 0.05 * half_displaced_kg),
-        note="MuJoCo's fluid models add no added mass; the twin adds it as inertia",
+        holds=bool(check["rel_error"].max() <= tol),
+        note="translational added mass measured (x, y, z): "
+        + note
+        + "; MuJoCo's fluid models add none, the twin enters it as armature and point bodies",
     )
 
 
@@ -522,8 +691,8 @@ def identification(ident) -> list[Row]:
         )
     ]
     rows += morris_forward(ident.morris_runs)
-    last = list(ident.values)[-1]
-    for name, value in ident.values.items():
+    last = list(ident.fitted)[-1]
+    for name, value in ident.fitted.items():
         g = ident.grid_runs[name]["mean_speed_cm_s"].to_numpy(float)
         hit = ident.reached and name == last
         rows.append(

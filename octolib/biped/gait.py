@@ -20,8 +20,8 @@ A leg's three cables give it four useful poses (the twin's leg, notebook 04): st
 (``OOO``, the longest), bent forward (``FOO``) or back (``OBB``), both about 4-6 mm shorter,
 and lifted in place (``FBB``: all three pull, the tip about 4 mm up and hardly moved fore-aft).
 :func:`straight_lift` is built from those poses so that a swinging leg is always the shorter
-one; :func:`straight` is the paper's actions read literally. :data:`DEFAULT_GAIT` is the
-one the notebooks walk.
+one, our extension; :func:`straight` is the paper's actions read literally, and it is
+:data:`DEFAULT_GAIT`, the gait of every headline number of the notebooks.
 
 A gait is played by :class:`Sequencer`: each action lasts the motion period ``T``
 (0.3-1.0 s, the paper's range), a cycle is ``len(table) * T``; the servos
@@ -84,7 +84,8 @@ def straight_keep() -> pd.DataFrame:
 
 
 def straight_lift() -> pd.DataFrame:
-    """The default straight gait (our design inside the paper's four actions), shape
+    """Our extension gait (not the paper's: it adds a half pull ``f`` and an all-cables lift
+    ``FBB`` and never pushes into B), shape
     (4 actions, 6 cables). Each leg plays, half a cycle apart:
 
     1. **lift** (``FBB``): all three cables pull, so the leg shortens in place;
@@ -137,8 +138,9 @@ GAITS = {
     "left": lambda: turn("left"),
     "right": lambda: turn("right"),
 }
-DEFAULT_GAIT = "straight_lift"  # the straight gait the notebooks walk
 PAPER_GAIT = "straight"  # the paper's actions read literally
+DEFAULT_GAIT = PAPER_GAIT  # the gait of the headline numbers
+EXTENSION_GAIT = "straight_lift"  # our labelled extension, with its own rows
 
 
 def gait(name: str) -> pd.DataFrame:

@@ -1,27 +1,31 @@
-"""Identification, then prediction: the biped twin's unknowns (issue 17, item 5).
+"""Identification, then prediction: the biped twin's unknowns (issues 17 and 26).
 
-The paper does not give five numbers the twin needs. Each gets a documented plausible range
-(:data:`UNKNOWNS`):
+The paper does not give the numbers below; each gets a documented plausible range
+(:data:`UNKNOWNS`). Every leg the identification walks keeps the paper's one calibration,
+25 deg at 32 mm under its reading: the leg's stiffness is moved through its silicone's modulus
+(the bending stiffness E I(r) along the whole leg) with the cable stiffness re-fitted to keep
+that bend (:func:`octolib.biped.twin.anchored_leg`), never through the cable alone.
 
-- ``servo_speed_deg_s``: the JX6621's no-load speed. The twin's default 375 deg/s is the
-  sales figure of JX's 20 kg-class digital servos at 6 V (60 deg in 0.16 s), not checked
-  against a JX6621 datasheet; servos of that class are sold at 0.20-0.06 s per 60 deg
-  (300-1000 deg/s), and a loaded servo is slower: 200-1000 deg/s, log-uniform.
+- ``servo_speed_deg_s``: the JX6621's speed under load, 200-1000 deg/s, log-uniform (the
+  twin's 375 deg/s is the sales figure of JX's 20 kg-class servos, 60 deg in 0.16 s).
 - ``floor_friction``: wet silicone on the tank's plastic bottom, 0.5-1.1 (the twin's 0.8).
-- ``cable_stiffness_n_m``: the cable compliance, between the fits of the two readings of the
-  paper's "25 deg at 32 mm" (tip tangent 95 N/m, base-to-tip chord 455 N/m), log-uniform.
-  The chord end's walk is not timestep-converged (notebook 04).
-- ``added_mass_scale``: x the potential-flow added mass of every body, 0.5-1.5 (the real
-  shapes are neither spheres nor long cylinders; near the floor the added mass grows).
+- ``bend_reading``: what "25 deg" measures, tip tangent (u < 0.5) or base-to-tip chord.
+- ``young_modulus_pa``: the leg silicone's modulus, 0.5-2 MPa (platinum-cure silicones of
+  Dragon Skin / Ecoflex class), log-uniform; the cable stiffness follows from the calibration.
+- ``added_mass_scale``: x the potential-flow added mass of every body, 0.5-1.5 (near the floor
+  the added mass grows; the real shapes are not the ideal ones).
+- ``wet_weight_n``: weight minus buoyancy, 0.05-0.60 N; the paper's budget (0.4 kg against two
+  3.5 cm balloons) gives 0.41 N, the twin's default, and the earlier twin used 0.10 N.
+- ``floor_contact_time_s``: the rigid floor contact's time constant, 2-20 ms, log-uniform (a
+  soft silicone tip on plastic; the twin's 5 ms).
+- ``foot_radius_mm``: the foot's shape, a sphere of 5 mm (the tip) to 10 mm (a padded tip).
 - ``sand_scale``: x the sand's RFT scale (dry zeta 0.8 N/cm^3, :mod:`octolib.biped.sand`),
-  0.4-1.9, i.e. dry zeta 0.3-1.5 N/cm^3. It acts only on sand, so it has no effect on the
-  flat walk by construction; it is swept on the sand prediction instead.
+  0.4-1.9; sand only, so swept on the sand prediction.
 
-:func:`morris_design` draws a Morris design (SALib 1.6.0) over the four flat unknowns for
-the flat walk's mean speed, distance per cycle and CoM fluctuation; :func:`morris_indices`
-analyses it. :func:`calibration_grid` and :func:`calibrate` fit the most influential unknown
-on one paper number, the flat mean speed 7.78 cm/s; the other paper numbers are then
-predicted at the calibrated values (:func:`prediction_configs`).
+:func:`morris_design` draws a Morris design (SALib 1.6.0) over :data:`FLAT_UNKNOWNS` for the
+flat walk; :func:`calibrate` fits the most influential continuous unknowns on one paper
+number, the flat mean speed 7.78 cm/s, under the reading whose Morris runs walk faster; the
+other paper numbers are then predicted at the fitted values (:func:`prediction_configs`).
 """
 
 from __future__ import annotations
@@ -71,14 +75,15 @@ UNKNOWNS: dict[str, Unknown] = {
             "JX 20 kg-class servos sold at 0.20-0.06 s/60 deg; slower under load",
         ),
         Unknown("floor_friction", 0.5, 1.1, False, 0.8, "", "wet silicone on plastic"),
+        Unknown("bend_reading", 0.0, 1.0, False, 0.0, "", "u < 0.5 tip tangent, else chord"),
         Unknown(
-            "cable_stiffness_n_m",
-            95.0,
-            455.0,
+            "young_modulus_pa",
+            0.5e6,
+            2.0e6,
             True,
-            biped.LEG_CABLE_STIFFNESS_N_M["tangent"],
-            "N/m",
-            "fits of the tangent (95) and chord (455) readings of 25 deg at 32 mm",
+            1.0e6,
+            "Pa",
+            "platinum-cure silicones; cable stiffness re-fitted to 25 deg at 32 mm",
         ),
         Unknown(
             "added_mass_scale",
@@ -87,8 +92,27 @@ UNKNOWNS: dict[str, Unknown] = {
             False,
             1.0,
             "x",
-            "potential-flow added mass of spheres and cylinders; floor proximity",
+            "potential-flow added mass by shape; floor proximity",
         ),
+        Unknown(
+            "wet_weight_n",
+            0.05,
+            0.60,
+            False,
+            0.4074,
+            "N",
+            "paper's budget 0.41 N (0.4 kg g - two 3.5 cm balloons); earlier twin 0.10 N",
+        ),
+        Unknown(
+            "floor_contact_time_s",
+            0.002,
+            0.02,
+            True,
+            0.005,
+            "s",
+            "soft silicone tip on plastic",
+        ),
+        Unknown("foot_radius_mm", 5.0, 10.0, False, 5.0, "mm", "the tip (5 mm) to a padded tip"),
         Unknown(
             "sand_scale",
             0.4,
@@ -100,29 +124,69 @@ UNKNOWNS: dict[str, Unknown] = {
         ),
     )
 }
-FLAT_UNKNOWNS = ("servo_speed_deg_s", "floor_friction", "cable_stiffness_n_m", "added_mass_scale")
+FLAT_UNKNOWNS = (
+    "servo_speed_deg_s",
+    "floor_friction",
+    "bend_reading",
+    "young_modulus_pa",
+    "added_mass_scale",
+    "wet_weight_n",
+    "floor_contact_time_s",
+    "foot_radius_mm",
+)
+CONTINUOUS = tuple(n for n in FLAT_UNKNOWNS if n != "bend_reading")
 OUTPUTS = ("mean_speed_cm_s", "distance_per_cycle_cm", "com_fluctuation_cm")
 
 
+def reading_of(u: float) -> str:
+    """The bend reading of the unit value ``u`` of ``bend_reading``."""
+    return "tangent" if float(u) < 0.5 else "chord"
+
+
+def _set_servo(cfg, v):
+    return replace(cfg, servo_speed_deg_s=v)
+
+
+def _set_friction(cfg, v):
+    return replace(cfg, friction_scale=v / biped.floor_params("flat").friction)
+
+
+def _set_param(field: str):
+    def setter(cfg, v):
+        return replace(cfg, params=replace(cfg.params, **{field: v}))
+
+    return setter
+
+
+_SETTERS = {
+    "servo_speed_deg_s": _set_servo,
+    "floor_friction": _set_friction,
+    "added_mass_scale": _set_param("added_mass_scale"),
+    "wet_weight_n": _set_param("wet_weight_n"),
+    "floor_contact_time_s": _set_param("floor_contact_time_s"),
+    "foot_radius_mm": _set_param("foot_radius_mm"),
+    "sand_scale": lambda cfg, v: replace(cfg, sand_scale=v),
+}
+_LEG_UNKNOWNS = ("bend_reading", "young_modulus_pa")
+
+
 def with_unknowns(base: walking.WalkConfig, values: dict[str, float]) -> walking.WalkConfig:
-    """``base`` with the unknowns in ``values`` set (names of :data:`UNKNOWNS`); ``ValueError``
-    naming an unknown name."""
+    """``base`` with the unknowns in ``values`` set (names of :data:`UNKNOWNS`); the leg is
+    re-anchored to 25 deg at 32 mm whenever its reading or modulus is among them;
+    ``ValueError`` naming an unknown name."""
     cfg = base
     for name, v in values.items():
-        v = float(v)
-        if name == "servo_speed_deg_s":
-            cfg = replace(cfg, servo_speed_deg_s=v)
-        elif name == "floor_friction":
-            cfg = replace(cfg, friction_scale=v / biped.floor_params("flat").friction)
-        elif name == "cable_stiffness_n_m":
-            leg = replace(cfg.params.leg, cable_stiffness_n_m=v)
-            cfg = replace(cfg, params=replace(cfg.params, leg=leg))
-        elif name == "added_mass_scale":
-            cfg = replace(cfg, params=replace(cfg.params, added_mass_scale=v))
-        elif name == "sand_scale":
-            cfg = replace(cfg, sand_scale=v)
-        else:
+        if name in _LEG_UNKNOWNS:
+            continue
+        if name not in _SETTERS:
             raise ValueError(f"unknown {name!r}: expected one of {', '.join(UNKNOWNS)}")
+        cfg = _SETTERS[name](cfg, float(v))
+    if any(n in values for n in _LEG_UNKNOWNS):
+        r = values.get("bend_reading", cfg.params.reading)
+        reading = r if isinstance(r, str) else reading_of(r)
+        E = float(values.get("young_modulus_pa", cfg.params.leg.young_modulus_pa))
+        leg = biped.anchored_leg(reading, E)
+        cfg = replace(cfg, params=replace(cfg.params, leg=leg, reading=reading))
     return cfg
 
 
@@ -280,8 +344,18 @@ class Identification:
 
     @property
     def name(self) -> str:
-        """The most influential unknown (the first one fitted)."""
-        return next(iter(self.values))
+        """The most influential continuous unknown (the first one fitted)."""
+        return next(iter(self.fitted))
+
+    @property
+    def reading(self) -> str:
+        """The bend reading the calibration ran under."""
+        return str(self.values["bend_reading"])
+
+    @property
+    def fitted(self) -> dict:
+        """The fitted continuous unknowns, name -> value, in the order they were fitted."""
+        return {k: v for k, v in self.values.items() if k != "bend_reading"}
 
     @property
     def calibrated(self) -> pd.Series:
@@ -298,9 +372,10 @@ def run(
     n_fit: int = 2,
     progress: bool = True,
 ) -> Identification:
-    """Morris screening of :data:`FLAT_UNKNOWNS` on ``base`` (the flat walk); then a
-    coordinate search on 7.78 cm/s: a ``points`` grid of the unknown with the largest mu_star
-    on the mean speed (the others at their defaults), fitted; if the paper's speed is not
+    """Morris screening of :data:`FLAT_UNKNOWNS` on ``base`` (the flat walk); then, under the
+    bend reading whose Morris runs walk faster on average, a coordinate search on 7.78 cm/s:
+    a ``points`` grid of the continuous unknown with the largest mu_star on the mean speed
+    (the others at their defaults), fitted; if the paper's speed is not
     bracketed, the same for the next unknown with the first held at its fit, up to
     ``n_fit`` unknowns; then the predictions at the fitted values. Each stage is a cached,
     resumable sweep of walking runs (:func:`octolib.biped.walking.sweep_runs`)."""
@@ -312,9 +387,14 @@ def run(
         for i, row in design.iterrows()
     }
     morris_runs = walking.sweep_runs("biped_morris", cfgs, seed=seed, progress=progress)
+    morris_runs["bend_reading"] = [reading_of(u) for u in design["bend_reading"]]
+    morris_runs["young_modulus_pa"] = design["young_modulus_pa"].to_numpy()
+    morris_runs["wet_weight_n"] = design["wet_weight_n"].to_numpy()
     indices = morris_indices(design, morris_runs, seed)
-    values, grids, grid_runs, reached = {}, {}, {}, False
-    for name in ranked(indices)[:n_fit]:
+    by_reading = morris_runs.groupby("bend_reading")["mean_speed_cm_s"].mean()
+    reading = str(by_reading.idxmax())
+    values, grids, grid_runs, reached = {"bend_reading": reading}, {}, {}, False
+    for name in [n for n in ranked(indices) if n in CONTINUOUS][:n_fit]:
         grid = calibration_grid(name, points)
         fixed = with_unknowns(base, values)
         runs = walking.sweep_runs(

@@ -196,7 +196,7 @@ def identification(ident) -> plt.Figure:
     ``ident``: :class:`octolib.biped.identify.Identification`."""
     from octolib.biped import identify
 
-    n = 1 + len(ident.values)
+    n = 1 + len(ident.fitted)
     fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 3.8))
     ax = axes[0]
     idx = ident.indices
@@ -219,7 +219,7 @@ def identification(ident) -> plt.Figure:
     )
     ax.set(ylabel="mu* / largest mu* of that output", title="Morris screening (flat walk)")
     ax.legend(fontsize=7)
-    for ax2, (name, value) in zip(axes[1:], ident.values.items(), strict=False):
+    for ax2, (name, value) in zip(axes[1:], ident.fitted.items(), strict=False):
         u = identify.UNKNOWNS[name]
         ax2.plot(
             ident.grids[name],

@@ -5,10 +5,15 @@ outliers "by the 3-sigma law" and finds speed roughly proportional to frequency.
 trial is one run of the biped twin (:mod:`octolib.biped.walking`) whose conditions vary by a seeded
 perturbation (:func:`trial_config`):
 
-- start pose: heading N(0, 2 deg), start position x uniform within +-1 cm;
-- floor friction: multiplied by U(0.9, 1.1) (wetness, dirt);
-- sand: nothing more (its layer is flat and its RFT scale fixed; the seed is still drawn);
+- servo timing: each action starts N(0, 10 ms) off its beat, clipped to +-T/3 (a hobby servo
+  takes its command on its next 20 ms PWM frame; the controller's own timing adds to it);
+- start pose: heading N(0, 2 deg); start position x uniform within +-1 cm (on a flat floor
+  this moves nothing but where the tank's wall is);
+- floor friction: multiplied by U(0.9, 1.1) (wetness, dirt; the rigid floor only: on sand
+  the feet meet RFT forces, which the friction does not enter);
 - cables: each cable's F/B pull off by N(0, 0.5 mm) for the whole trial (winding error).
+
+The gait is :data:`octolib.biped.gait.DEFAULT_GAIT`, the paper's table read literally.
 
 None of these spreads has a source in the paper (it describes no trial-to-trial variation);
 they are assumed ranges, so the spread between trials is a sensitivity range of the twin, not
@@ -44,6 +49,7 @@ class Perturbation:
     start_x_halfwidth_m: float = 0.01
     friction_range: tuple[float, float] = (0.9, 1.1)
     pull_sd_mm: float = 0.5
+    timing_sd_s: float = 0.010
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -74,6 +80,8 @@ def trial_config(
         friction_scale=float(rng.uniform(lo, hi)),
         pull_offset_mm=tuple(float(v) for v in rng.normal(0, spread.pull_sd_mm, 6)),
         seed=int(rng.integers(0, 2**31 - 1)),
+        timing_jitter_sd_s=float(min(spread.timing_sd_s, 0.2 * period_s)),
+        jitter_seed=int(rng.integers(0, 2**31 - 1)),
     )
 
 
@@ -87,7 +95,8 @@ def _one(floor: str, period_s: float, trial: int, cfg: walking.WalkConfig) -> di
         "wall_s": run.wall_s,
     }
     try:
-        m = walking.metrics(run.frame, run.cycle_s, run.stable)
+        m = walking.metrics(run.frame, run.cycle_s, run.stable, skip_cycles=None)
+        ss = walking.steady_state(run.frame, run.cycle_s)
         c = walking.swing_clearance(run.frame, run.cycle_s)
         row.update(
             mean_speed_cm_s=m.mean_speed_cm_s,
@@ -96,7 +105,10 @@ def _one(floor: str, period_s: float, trial: int, cfg: walking.WalkConfig) -> di
             max_tilt_deg=m.max_tilt_deg,
             late_on_floor_share=c.late_on_floor_share,
             min_clearance_mm=c.min_clearance_mm,
-            measured_cycles=walking.whole_cycles(run.frame["t_s"].to_numpy(), run.cycle_s) - 1,
+            measured_cycles=ss.cycles
+            if ss.periodic
+            else walking.whole_cycles(run.frame["t_s"].to_numpy(), run.cycle_s) - 1,
+            periodic=ss.periodic,
         )
     except ValueError:  # the run stopped before one whole cycle
         row.update(
@@ -107,6 +119,7 @@ def _one(floor: str, period_s: float, trial: int, cfg: walking.WalkConfig) -> di
             late_on_floor_share=np.nan,
             min_clearance_mm=np.nan,
             measured_cycles=0,
+            periodic=False,
         )
     row["stable"] = bool(row["stable"] and np.isfinite(row["mean_speed_cm_s"]))
     return row
@@ -150,7 +163,7 @@ def run_trials(
     config = {
         "jobs": [walking.cache_config(j[3]) for j in jobs],
         "spread": spread.as_dict(),
-        "v": 2,
+        "v": 3,
     }
     sw = sweep.Sweep(
         name,

@@ -49,14 +49,17 @@ Modelling choices (all documented in notebook 04):
 
 from __future__ import annotations
 
+import functools
 from dataclasses import asdict, dataclass, field, replace
 
 import mujoco
 import numpy as np
+import pandas as pd
 from numpy.typing import ArrayLike
 
 from octolib.arm import twin as arm
 from octolib.biped import sand
+from octolib.core import fluid
 
 G = 9.81
 N_LEGS = 2
@@ -150,19 +153,24 @@ class BipedParams:
     """
 
     leg: arm.ArmParams = field(default_factory=leg_params)
+    reading: str = DEFAULT_BEND_READING  # the bend reading ``leg`` is calibrated under (label)
     total_mass_kg: float = 0.4
     platform_footprint_mm: tuple[float, float] = (70.0, 100.0)  # x, y of the servo box
     platform_density_kg_m3: float = 3000.0  # servos (metal gears) + frame: sets its volume
     leg_spacing_mm: float = 40.0  # distance between the two leg axes (along y)
-    balloon_radius_mm: float = 35.0
-    balloon_lift_mm: float = 35.0  # balloon centres above the platform's top face
+    balloon_radius_mm: float = 35.0  # the paper's: sets its budget (0.4 kg g - 2 balloons)
+    # balloon centres above the platform's top face: where the paper's 3.5 cm balloons,
+    # resting on it, have theirs (the twin's smaller balloons ride on a short stalk)
+    balloon_lift_mm: float = 35.0
     balloon_inset_mm: float = 15.0  # balloon centres from the platform's side edges
     balloon_shell_kg: float = 0.003  # rubber of one balloon
-    wet_weight_n: float | None = 0.10  # None: the paper's budget, 0.4 kg g - balloons' lift
+    wet_weight_n: float | None = None  # None: the paper's budget, 0.4 kg g - balloons' lift
     medium: str = "water"
     bias_pull_mm: float = 4.0  # cable 1/4 pull of the "original" (O) state
     foot_friction_torsional: float = 0.01  # m: torque per normal force of a foot's patch
     added_mass_scale: float = 1.0  # x the potential-flow added mass (0: none)
+    foot_radius_mm: float | None = None  # the foot sphere (foot shape); None: the tip radius
+    floor_contact_time_s: float | None = None  # rigid floor's contact time; None: the floor's
 
     @property
     def platform_mass_kg(self) -> float:
@@ -189,6 +197,30 @@ class BipedParams:
             return float(self.wet_weight_n)
         return self.total_mass_kg * G - self.paper_balloon_lift_n()
 
+    @property
+    def foot_radius_m(self) -> float:
+        """Radius of the foot sphere (m): ``foot_radius_mm``, or the leg's tip radius."""
+        r = self.leg.tip_radius_mm if self.foot_radius_mm is None else self.foot_radius_mm
+        if not r > 0:
+            raise ValueError(f"foot_radius_mm={self.foot_radius_mm} must be positive")
+        return float(r) * 1e-3
+
+    def twin_balloon_radius_mm(self) -> float:
+        """Radius (mm) of the twin's balloons: the one radius that gives them the lift which,
+        with the water the legs and platform displace, leaves :meth:`target_wet_weight_n`.
+        Their collision, drawing, drag and added mass use this same radius."""
+        rho = arm.medium(self.medium).density
+        _, leg_v = _leg_mass_volume(self.leg)
+        hx, hy, hz = (v * 1e-3 for v in self.platform_half_mm)
+        other = (N_LEGS * leg_v + 8 * hx * hy * hz) * rho * G
+        lift = self.total_mass_kg * G - self.target_wet_weight_n() - other
+        if lift <= 0:
+            raise ValueError(
+                f"wet weight {self.target_wet_weight_n():.3f} N needs negative balloon "
+                "lift: the legs and platform alone displace too little water"
+            )
+        return float((lift / 2 / (rho * G) * 3 / (4 * np.pi)) ** (1 / 3) * 1e3)
+
     def as_dict(self) -> dict:
         return asdict(self)
 
@@ -206,7 +238,8 @@ class BipedHandle:
     start_pos_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
     floor_top_m: float = 0.0
     surface: object = None  # surface(x, y): floor height (m) at a point
-    added_mass_kg: dict = field(default_factory=dict)  # body name -> water's added mass
+    added_mass: dict = field(default_factory=dict)  # body name -> fluid.AddedMass (its axes)
+    added_bodies: list[str] = field(default_factory=list)  # point bodies carrying added mass
 
     @property
     def actuators(self) -> list[str]:
@@ -286,6 +319,10 @@ def build_spec(
         raise ValueError(f"friction_scale={friction_scale} must be positive")
     fp = replace(fp, friction=fp.friction * friction_scale)
     p = params
+    if p.floor_contact_time_s is not None:
+        if not p.floor_contact_time_s > 0:
+            raise ValueError(f"floor_contact_time_s={p.floor_contact_time_s} must be positive")
+        fp = replace(fp, solref_s=float(p.floor_contact_time_s))
     spec = mujoco.MjSpec()
     spec.modelname = f"octopus_biped_{floor}"
     spec.option.timestep = timestep_s
@@ -316,11 +353,12 @@ def build_spec(
     half = p.leg_spacing_mm / 2e3
     foot_floor = max(surface(start_x_m + dx, dy) for dx in (-0.01, 0, 0.01) for dy in (-half, half))
     floor_top = float(np.mean([surface(start_x_m, -half), surface(start_x_m, half)]))
-    z0 = foot_floor + leg_len + hz + leg.tip_radius_mm * 1e-3 + 0.001
+    foot_r = p.foot_radius_m
+    z0 = foot_floor + leg_len + hz + foot_r + 0.001
     start = np.array([start_x_m, 0.0, z0])
     h = BipedHandle(params=p, floor=fp, start_pos_m=start, floor_top_m=floor_top, surface=surface)
     body = spec.worldbody.add_body(name=h.root_body, pos=list(start))
-    body.add_freejoint(name="root")
+    _add_root_joints(body)
     plat = body.add_geom(
         name="platform_geom",
         type=mujoco.mjtGeom.mjGEOM_BOX,
@@ -332,7 +370,7 @@ def build_spec(
     )
     plat.friction = [0.5, 0.005, 0.0001]
     # balloons on the platform, left and right of its centre line
-    br = p.balloon_radius_mm * 1e-3
+    br = p.twin_balloon_radius_mm() * 1e-3
     for side, y in (("right", -1.0), ("left", 1.0)):
         name = f"balloon_{side}"
         b = body.add_body(
@@ -379,7 +417,7 @@ def build_spec(
         spec.body(lh.disc_bodies[-1]).add_geom(
             name=foot,
             type=mujoco.mjtGeom.mjGEOM_SPHERE,
-            size=[leg.tip_radius_mm * 1e-3, 0, 0],
+            size=[foot_r, 0, 0],
             pos=[0, 0, -ds],
             density=0,
             rgba=[0.35, 0.32, 0.28, 1.0],
@@ -411,33 +449,112 @@ def _leg_mass_volume(leg: arm.ArmParams) -> tuple[float, float]:
     return vol * leg.density_kg_m3, vol
 
 
-# Added-mass coefficients (added mass / displaced water mass) of potential flow: a sphere 1/2;
-# a cylinder moving across its axis 1 (along it about 0, taken as 1 too: one isotropic value
-# per body); a flat box about 1 (a plate broadside is more, edgewise less).
-ADDED_MASS_COEF = {"sphere": 0.5, "cylinder": 1.0, "box": 1.0}
+ROOT_JOINTS = ("root_x", "root_y", "root_z", "root_yaw", "root_pitch", "root_roll")
+# A leg disc's added mass rides on a point body that slides freely along the disc's axis (a
+# slender leg moves no water along itself) and is held near the disc's centre by a spring this
+# soft and this little damped: its natural frequency is far below a gait's (1-3 Hz actions), so
+# it follows the disc across the axis and hardly along it.
+AXIAL_FREE_HZ = 0.15
+AXIAL_FREE_DAMPING_RATIO = 0.1
+_POINT_INERTIA = 1e-12  # kg m^2: a point body still needs a positive inertia in MuJoCo
 
 
-def balloon_added_mass_kg(p: BipedParams) -> float:
-    """Water's added mass on one balloon (kg): scale x 1/2 x rho x its volume."""
+def _add_root_joints(body: mujoco.MjsBody) -> None:
+    """The platform's six degrees of freedom as three slides along world x, y, z and three
+    hinges (yaw about world z, then pitch, then roll about the platform's own x), so that each
+    carries its own added mass as armature (a free joint has one armature for all six)."""
+    for name, axis in zip(ROOT_JOINTS[:3], np.eye(3), strict=True):
+        body.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=list(axis))
+    for name, axis in zip(ROOT_JOINTS[3:], ([0, 0, 1], [0, 1, 0], [1, 0, 0]), strict=True):
+        body.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=axis)
+
+
+def _add_point_added_mass(
+    spec: mujoco.MjSpec, parent: mujoco.MjsBody, name: str, pos_m, mass_kg: float
+) -> None:
+    """A weightless point body of ``mass_kg`` welded to ``parent`` at ``pos_m``: isotropic
+    translational added mass there, no rotational one (a sphere's)."""
+    b = parent.add_body(name=name, pos=list(pos_m))
+    b.explicitinertial = True
+    b.mass = mass_kg
+    b.inertia = [_POINT_INERTIA] * 3
+    b.gravcomp = 1.0
+
+
+def _add_axial_free_added_mass(
+    spec: mujoco.MjSpec, parent: mujoco.MjsBody, name: str, pos_m, am: fluid.AddedMass
+) -> None:
+    """A weightless point body carrying ``am``'s transverse added mass (``am`` as from
+    :func:`octolib.core.fluid.added_mass_slender_segment`: x = y, z = 0) and its rotational
+    one about the transverse axes, on a soft slide along the parent's z axis: it moves with
+    the parent across the axis and stays behind along it (:data:`AXIAL_FREE_HZ`)."""
+    m = float(am.translation_kg[0])
+    b = parent.add_body(name=name, pos=list(pos_m))
+    w = 2 * np.pi * AXIAL_FREE_HZ
+    b.add_joint(
+        name=f"{name}_axial",
+        type=mujoco.mjtJoint.mjJNT_SLIDE,
+        axis=[0, 0, 1],
+        stiffness=[m * w * w, 0, 0],
+        damping=2 * AXIAL_FREE_DAMPING_RATIO * m * w,
+    )
+    b.explicitinertial = True
+    b.mass = m
+    i = max(float(am.rotation_kg_m2[0]), 2 * _POINT_INERTIA)
+    b.inertia = [i, i, _POINT_INERTIA]
+    b.gravcomp = 1.0
+
+
+def balloon_added_mass(p: BipedParams) -> fluid.AddedMass:
+    """Water's added mass on one balloon of the twin's radius (scaled): 1/2 rho V on each
+    translation axis, none on rotation."""
     rho = arm.medium(p.medium).density
-    return (
+    return fluid.added_mass_sphere(
+        p.twin_balloon_radius_mm() * 1e-3, replace(fluid.WATER, density_kg_m3=rho)
+    ).scaled(p.added_mass_scale)
+
+
+def platform_added_mass(p: BipedParams) -> fluid.AddedMass:
+    """Water's added mass on the platform box (its axes, scaled): the ellipsoid of its
+    proportions and volume (:func:`octolib.core.fluid.added_mass_box`)."""
+    rho = arm.medium(p.medium).density
+    half = tuple(v * 1e-3 for v in p.platform_half_mm)
+    return fluid.added_mass_box(half, replace(fluid.WATER, density_kg_m3=rho)).scaled(
         p.added_mass_scale
-        * ADDED_MASS_COEF["sphere"]
-        * rho
-        * 4
-        / 3
-        * np.pi
-        * (p.balloon_radius_mm * 1e-3) ** 3
     )
 
 
-def _set_mass_and_buoyancy(spec: mujoco.MjSpec, h: BipedHandle) -> None:
-    """Platform mass = total - legs - balloons; buoyancy on every body via ``gravcomp``.
+def disc_added_mass(p: BipedParams) -> list[fluid.AddedMass]:
+    """Water's added mass on each leg disc, base to tip (its axes, scaled): a strip of a
+    slender body (:func:`octolib.core.fluid.added_mass_slender_segment`)."""
+    rho = arm.medium(p.medium).density
+    w = replace(fluid.WATER, density_kg_m3=rho)
+    leg = p.leg
+    s_mid = (np.arange(leg.n_discs) + 0.5) * leg.disc_length_mm
+    return [
+        fluid.added_mass_slender_segment(
+            float(leg.radius_mm(s)) * 1e-3, leg.disc_length_mm * 1e-3, w
+        ).scaled(p.added_mass_scale)
+        for s in s_mid
+    ]
 
-    Water's added mass (MuJoCo's fluid models give drag and lift, no added mass; checked in
-    tests/test_biped_added_mass.py) is added to each body's mass, ``added_mass_scale`` x
-    :data:`ADDED_MASS_COEF` x the water it displaces, and its weight is cancelled in
-    ``gravcomp``, so it adds inertia only: the wet weight and every lift stay as without it.
+
+def _set_mass_and_buoyancy(spec: mujoco.MjSpec, h: BipedHandle) -> None:
+    """Platform mass = total - legs - balloons; buoyancy on every body via ``gravcomp``;
+    water's added mass by shape and per axis, entered so that MuJoCo integrates it.
+
+    MuJoCo's fluid models give drag and lift but no added mass (tests/test_biped_added_mass.py),
+    so ``added_mass_scale`` x the potential-flow added mass of each body's shape
+    (:mod:`octolib.core.fluid`) is entered as inertia only (its weight cancelled):
+
+    - platform (a flat box): per world axis as armature of its three slides, per rotation axis
+      as armature of its yaw, pitch and roll hinges (the platform stays near upright and
+      heads near +x on a straight walk; a turn mixes its x and y values);
+    - balloons (spheres): a welded weightless point mass of 1/2 rho V at each centre (no
+      rotational added mass);
+    - leg discs (strips of a slender leg): a weightless point mass of rho pi r^2 ds that
+      follows the disc across its axis and not along it (:func:`_add_axial_free_added_mass`),
+      with the strips' rotational added mass about the transverse axes.
     """
     p = h.params
     if p.added_mass_scale < 0:
@@ -454,61 +571,133 @@ def _set_mass_and_buoyancy(spec: mujoco.MjSpec, h: BipedHandle) -> None:
         )
     hx, hy, hz = (v * 1e-3 for v in p.platform_half_mm)
     plat_v = 8 * hx * hy * hz
-    k = p.added_mass_scale
-    plat_add = k * ADDED_MASS_COEF["box"] * rho * plat_v
-    spec.geom("platform_geom").mass = plat_m + plat_add
-    h.added_mass_kg[h.root_body] = plat_add
+    spec.geom("platform_geom").mass = plat_m
+    spec.body(h.root_body).gravcomp = plat_v * rho / plat_m
+    plat_am = platform_added_mass(p)
+    h.added_mass[h.root_body] = plat_am
+    arm_v = (*plat_am.translation_kg, plat_am.rotation_kg_m2[2], *plat_am.rotation_kg_m2[1::-1])
+    for name, v in zip(ROOT_JOINTS, arm_v, strict=True):
+        spec.joint(name).armature = float(v)
     # legs: fully immersed silicone, lift = rho/rho_silicone of its dry weight
     rho_leg = p.leg.density_kg_m3
-    leg_add_density = k * ADDED_MASS_COEF["cylinder"] * rho
-    s_mid = (np.arange(p.leg.n_discs) + 0.5) * p.leg.disc_length_mm
-    disc_v = np.pi * (p.leg.radius_mm(s_mid) * 1e-3) ** 2 * p.leg.disc_length_mm * 1e-3
+    discs_am = disc_added_mass(p)
+    ds = p.leg.disc_length_mm * 1e-3
     for lh in h.legs:
         for i, name in enumerate(lh.disc_bodies):
-            spec.geom(f"{name}_geom").density = rho_leg + leg_add_density
-            spec.body(name).gravcomp = (rho + leg_add_density) / (rho_leg + leg_add_density)
-            h.added_mass_kg[name] = float(leg_add_density * disc_v[i])
+            spec.geom(f"{name}_geom").density = rho_leg
+            spec.body(name).gravcomp = rho / rho_leg
+            h.added_mass[name] = discs_am[i]
+            if p.added_mass_scale > 0:
+                _add_axial_free_added_mass(
+                    spec, spec.body(name), f"{name}_water", [0, 0, -ds / 2], discs_am[i]
+                )
+                h.added_bodies.append(f"{name}_water")
     other_lift = (N_LEGS * leg_v + plat_v) * rho * G
     balloon_lift = p.total_mass_kg * G - p.target_wet_weight_n() - other_lift
-    if balloon_lift < 0:
-        raise ValueError(
-            f"wet weight {p.target_wet_weight_n():.3f} N needs negative balloon "
-            "lift: the legs and platform alone displace too little water"
-        )
-    # platform body: its own volume's lift; the balloons' lift on the balloon bodies
-    spec.body(h.root_body).gravcomp = (plat_v * rho + plat_add) / (plat_m + plat_add)
-    bal_add = balloon_added_mass_kg(p)
+    bal_am = balloon_added_mass(p)
     for name in h.balloon_bodies:
-        spec.geom(f"{name}_geom").mass = p.balloon_shell_kg + bal_add
-        spec.body(name).gravcomp = (balloon_lift / 2 / G + bal_add) / (p.balloon_shell_kg + bal_add)
-        h.added_mass_kg[name] = bal_add
+        spec.geom(f"{name}_geom").mass = p.balloon_shell_kg
+        spec.body(name).gravcomp = balloon_lift / 2 / G / p.balloon_shell_kg
+        h.added_mass[name] = bal_am
+        if p.added_mass_scale > 0:
+            _add_point_added_mass(
+                spec, spec.body(name), f"{name}_water", [0, 0, 0], bal_am.translation_kg[0]
+            )
+            h.added_bodies.append(f"{name}_water")
 
 
-def balloon_effective_mass_kg(
-    p: BipedParams = BipedParams(), force_n: float = 0.05, timestep_s: float = 1e-4, steps: int = 20
-) -> float:
-    """A check of the added mass: one balloon of ``p``, free in still water without gravity,
-    pushed from rest by ``force_n``; returns force / acceleration minus its shell (kg), the
-    mass the water adds (should be half the displaced water). The water's drag (inertia-box
-    model) is on, but vanishes at rest."""
+AXES = ("x", "y", "z")
+
+
+def _added_mass_test_model(p: BipedParams, kind: str, timestep_s: float):
+    """One body of the twin's construction alone in still water, no gravity, on three slides
+    and three hinges about its centre: (spec, its shape's
+    :class:`~octolib.core.fluid.AddedMass`)."""
+    rho = arm.medium(p.medium).density
+    hx, hy, hz = (v * 1e-3 for v in p.platform_half_mm)
+    leg = p.leg
+    ds = leg.disc_length_mm * 1e-3
     spec = mujoco.MjSpec()
     spec.option.timestep = timestep_s
     spec.option.gravity = [0.0, 0.0, 0.0]
-    spec.option.density = arm.medium(p.medium).density
+    spec.option.density = rho
     spec.option.viscosity = arm.medium(p.medium).viscosity
-    b = spec.worldbody.add_body(name="balloon")
-    b.add_freejoint()
-    b.add_geom(
-        type=mujoco.mjtGeom.mjGEOM_SPHERE,
-        size=[p.balloon_radius_mm * 1e-3, 0, 0],
-        mass=p.balloon_shell_kg + balloon_added_mass_kg(p),
-    )
-    m = spec.compile()
-    d = mujoco.MjData(m)
-    d.xfrc_applied[1, 0] = force_n
-    for _ in range(steps):
-        mujoco.mj_step(m, d)
-    return float(force_n / (d.qvel[0] / d.time) - p.balloon_shell_kg)
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    b = spec.worldbody.add_body(name="body")
+    _add_root_joints(b)
+    if kind == "platform":
+        b.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[hx, hy, hz], mass=1.0)
+        am = platform_added_mass(p)
+        v = (*am.translation_kg, am.rotation_kg_m2[2], *am.rotation_kg_m2[1::-1])
+        for name, a in zip(ROOT_JOINTS, v, strict=True):
+            spec.joint(name).armature = float(a)
+        return spec, am
+    # no armature here: the added mass must come from the point body
+    if kind == "balloon":
+        br = p.twin_balloon_radius_mm() * 1e-3
+        b.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[br, 0, 0], mass=p.balloon_shell_kg)
+        am = balloon_added_mass(p)
+        _add_point_added_mass(spec, b, "water", [0, 0, 0], am.translation_kg[0])
+        return spec, am
+    i = 0 if kind == "disc (base)" else leg.n_discs - 1
+    r = float(leg.radius_mm((i + 0.5) * leg.disc_length_mm)) * 1e-3
+    b.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[r, ds / 2, 0], density=leg.density_kg_m3)
+    am = disc_added_mass(p)[i]
+    _add_axial_free_added_mass(spec, b, "water", [0, 0, 0], am)
+    return spec, am
+
+
+def added_mass_check(
+    p: BipedParams = BipedParams(), push: float = 1e-3, timestep_s: float = 1e-4, steps: int = 1
+) -> pd.DataFrame:
+    """A check of the added mass as MuJoCo integrates it: each kind of body (the platform, a
+    balloon, the thickest and thinnest leg disc), built with the twin's own construction,
+    floats free in still water without gravity on three slides and three hinges about its
+    centre; it is pushed from rest along (then about) each of its axes by ``push`` (N, N m)
+    for ``steps`` steps, and force / acceleration minus its dry mass (inertia) is set against
+    the potential-flow formula of its shape. One row per (body, kind, axis): ``formula``,
+    ``measured`` (kg, kg m^2), ``rel_error``."""
+    rows = []
+    for kind in ("platform", "balloon", "disc (base)", "disc (tip)"):
+        spec, am = _added_mass_test_model(p, kind, timestep_s)
+        m = spec.compile()
+        bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "body")
+        dry_mass = float(m.body_mass[bid])
+        dry_inertia = m.body_inertia[bid]
+        for what in ("translation", "rotation"):
+            for k, axis in enumerate(AXES):
+                d = mujoco.MjData(m)
+                if what == "translation":
+                    d.xfrc_applied[bid, k] = push
+                else:
+                    d.xfrc_applied[bid, 3 + k] = push
+                for _ in range(steps):
+                    mujoco.mj_step(m, d)
+                if what == "translation":
+                    a = d.qvel[k] / d.time
+                    measured = push / a - dry_mass
+                    formula = am.translation_kg[k]
+                else:
+                    # hinge order yaw (z), pitch (y), roll (x): dof 3 + (2 - k)
+                    a = d.qvel[3 + (2 - k)] / d.time
+                    measured = push / a - float(dry_inertia[k])
+                    formula = am.rotation_kg_m2[k]
+                rows.append(
+                    {
+                        "body": kind,
+                        "kind": what,
+                        "axis": axis,
+                        "formula": float(formula),
+                        "measured": float(measured),
+                        "dry": dry_mass if what == "translation" else float(dry_inertia[k]),
+                    }
+                )
+    df = pd.DataFrame(rows)
+    # error relative to the formula, or to 1 % of the body's largest term of that kind (or of
+    # its dry value) where the formula is 0 (a sphere's rotation, a slender strip's axis)
+    floor = df.groupby(["body", "kind"])[["formula", "dry"]].transform("max").max(axis=1)
+    df["rel_error"] = (df.measured - df.formula).abs() / np.maximum(df.formula.abs(), 0.01 * floor)
+    return df
 
 
 @dataclass(frozen=True)
@@ -558,6 +747,13 @@ class BipedTwin:
             [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in self.handle.actuators]
         )
         self._root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, self.handle.root_body)
+        self._yaw_qpos = m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "root_yaw")]
+        water = {
+            mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n) for n in self.handle.added_bodies
+        }
+        self._water_bodies = np.array(sorted(water), int)
+        self._dry_bodies = np.array([b for b in range(1, m.nbody) if b not in water], int)
+        self._dry_mass = m.body_mass[self._dry_bodies].copy()
         self._feet = np.array(
             [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n) for n in self.handle.foot_geoms]
         )
@@ -593,7 +789,7 @@ class BipedTwin:
         """Robot at its start pose (legs straight, slightly above the floor), cables at rest."""
         mujoco.mj_resetData(self.model, self.data)
         yaw = np.radians(self.start_yaw_deg)
-        self.data.qpos[3:7] = [np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)]
+        self.data.qpos[self._yaw_qpos] = yaw
         mujoco.mj_forward(self.model, self.data)
         if hasattr(self, "rest_length_m"):
             self.data.ctrl[self._act] = self.rest_length_m
@@ -619,7 +815,8 @@ class BipedTwin:
     # -- read-outs ----------------------------------------------------------------------
     def com_m(self) -> np.ndarray:
         """Centre of mass of the whole robot, (3,), m, world."""
-        return self.data.subtree_com[self._root].copy()
+        xi = self.data.xipos[self._dry_bodies]
+        return self._dry_mass @ xi / self._dry_mass.sum()
 
     def yaw_rad(self) -> float:
         """Heading of the platform: angle of its x axis about world z, rad."""
@@ -632,11 +829,16 @@ class BipedTwin:
         return float(np.degrees(np.arccos(np.clip(R[2, 2], -1, 1))))
 
     def added_mass_total_kg(self) -> float:
-        """Water's added mass carried by the robot's bodies (kg); inertia only."""
-        return float(sum(self.handle.added_mass_kg.values()))
+        """Translational added mass carried by the point bodies (balloons' and leg discs'),
+        kg; the platform's is armature, not mass (:func:`platform_added_mass`)."""
+        return (
+            float(self.model.body_mass[self._water_bodies].sum())
+            if len(self._water_bodies)
+            else 0.0
+        )
 
     def total_mass_kg(self) -> float:
-        """Dry mass of the robot (kg): the compiled mass less the water's added mass."""
+        """Dry mass of the robot (kg): the compiled mass less the added-mass point bodies."""
         return float(self.model.body_subtreemass[self._root]) - self.added_mass_total_kg()
 
     def buoyancy_budget(self) -> BuoyancyBudget:
@@ -644,10 +846,9 @@ class BipedTwin:
         m = self.model
         p = self.params
         rho = arm.medium(p.medium).density
-        added = np.zeros(m.nbody)
-        for name, kg in self.handle.added_mass_kg.items():
-            added[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)] = kg
-        lift = (m.body_gravcomp * m.body_mass - added) * G
+        lift = m.body_gravcomp * m.body_mass * G
+        if len(self._water_bodies):
+            lift[self._water_bodies] = 0.0  # their weight is cancelled, they lift nothing
         leg_ids = [
             mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n)
             for lh in self.handle.legs
@@ -708,7 +909,7 @@ class BipedTwin:
 
     def foot_clearance_m(self) -> np.ndarray:
         """Height of each foot's lowest point above the floor surface under it (m), (2,)."""
-        r = self.params.leg.tip_radius_mm * 1e-3
+        r = self.params.foot_radius_m
         xyz = self.data.geom_xpos[self._feet]
         return np.array(
             [xyz[i, 2] - r - self.handle.surface(xyz[i, 0], xyz[i, 1]) for i in range(N_LEGS)]
@@ -716,7 +917,7 @@ class BipedTwin:
 
     def foot_heights_m(self) -> np.ndarray:
         """Height of the two feet's lowest points above z = 0 (m), shape (2,)."""
-        r = self.params.leg.tip_radius_mm * 1e-3
+        r = self.params.foot_radius_m
         return self.data.geom_xpos[self._feet, 2] - r
 
 
@@ -757,15 +958,16 @@ def calibrate_cable_stiffness(
     iters: int = 14,
     medium: str = "air",
     reading: str = "tangent",
+    **leg_changes,
 ) -> float:
     """Cable series stiffness (N/m) at which one ``pull_mm`` pull bends the leg
     ``target_deg`` under ``reading`` (bisection on a log scale; the bend grows with the
-    stiffness)."""
+    stiffness); ``leg_changes`` go to :func:`leg_params` (another modulus, say)."""
     check_reading(reading)
     for _ in range(iters):
         mid = float(np.sqrt(lo * hi))
         bend, _ = leg_bend_deg(
-            [pull_mm, 0, 0], leg_params(cable_stiffness_n_m=mid), medium, reading
+            [pull_mm, 0, 0], leg_params(**leg_changes, cable_stiffness_n_m=mid), medium, reading
         )
         lo, hi = (mid, hi) if bend < target_deg else (lo, mid)
     return float(np.sqrt(lo * hi))
@@ -844,9 +1046,32 @@ def leg_stroke(
     )
 
 
+CALIBRATION_TOL_DEG = 1.0  # every walked leg bends 25 deg at 32 mm within this
+
+
+@functools.lru_cache(maxsize=64)
+def anchored_leg(
+    reading: str = DEFAULT_BEND_READING, young_modulus_pa: float = 1.0e6
+) -> arm.ArmParams:
+    """The leg of modulus ``young_modulus_pa`` (the bending stiffness along it, E I(r)) with
+    its cable stiffness re-fitted so that one 32 mm pull still bends it 25 deg under
+    ``reading``: the quantities an identification may vary while keeping the paper's one
+    calibration. The default modulus returns the committed fit (:data:`LEG_CABLE_STIFFNESS_N_M`)."""
+    check_reading(reading)
+    if young_modulus_pa == arm.ArmParams().young_modulus_pa:
+        return leg_params(reading)
+    k = calibrate_cable_stiffness(reading=reading, young_modulus_pa=young_modulus_pa, iters=16)
+    return leg_params(reading, young_modulus_pa=young_modulus_pa, cable_stiffness_n_m=k)
+
+
+def leg_calibration_deg(leg: arm.ArmParams, reading: str) -> float:
+    """The bend (deg) of ``leg`` under one 32 mm pull in air, read as ``reading``."""
+    return leg_bend_deg([32.0, 0, 0], leg, "air", reading)[0]
+
+
 def params_for_reading(reading: str, **changes) -> BipedParams:
     """The biped with legs calibrated under ``reading``; ``changes`` go to :class:`BipedParams`."""
-    return BipedParams(leg=leg_params(reading), **changes)
+    return BipedParams(leg=leg_params(reading), reading=check_reading(reading), **changes)
 
 
 def with_params(params: BipedParams, **changes) -> BipedParams:

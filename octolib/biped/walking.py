@@ -77,12 +77,18 @@ class WalkConfig:
     friction_scale: float = 1.0  # multiplies the floor's friction (trial variation)
     sand_scale: float = 1.0  # multiplies the sand's RFT scale zeta (an unknown)
     pull_offset_mm: tuple[float, ...] = (0.0,) * 6  # per-cable error added to F/B pulls
+    timing_jitter_sd_s: float = 0.0  # sd of each action's start (servo timing jitter), s
+    jitter_seed: int = 0  # draws the timing jitter
 
     def __post_init__(self) -> None:
         gaits.check_period(self.period_s)
         biped.floor_params(self.floor)
         if self.cycles < 1:
             raise ValueError(f"cycles={self.cycles}: need at least one cycle")
+        if not 0 <= self.timing_jitter_sd_s < self.period_s / 4:
+            raise ValueError(
+                f"timing_jitter_sd_s={self.timing_jitter_sd_s}: expected 0 <= sd < T / 4"
+            )
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -116,6 +122,20 @@ def make_sequencer(cfg: WalkConfig) -> gaits.Sequencer:
     return gaits.Sequencer(pulls, cfg.period_s, start_mm=start)
 
 
+def action_starts_s(cfg: WalkConfig, n_actions: int) -> np.ndarray:
+    """Start time (s since the gait started) of each action of the run: ``k T`` shifted by
+    the servo timing jitter, N(0, ``timing_jitter_sd_s``) clipped to +-T/3 and drawn from
+    ``jitter_seed`` (the first action starts at 0); shape (n_actions + 1,)."""
+    k = np.arange(n_actions + 1, dtype=float)
+    starts = k * cfg.period_s
+    if cfg.timing_jitter_sd_s > 0:
+        rng = np.random.default_rng([int(cfg.jitter_seed), 17])
+        off = rng.normal(0.0, cfg.timing_jitter_sd_s, len(k))
+        starts = starts + np.clip(off, -cfg.period_s / 3, cfg.period_s / 3)
+        starts[0] = 0.0
+    return starts
+
+
 def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=None) -> WalkRun:
     """Simulate ``cfg``: stand ``settle_s`` in the original pose, then play the gait for
     ``cycles`` cycles. ``render(twin, t_s)`` is called at the gait times ``frames_at_s``
@@ -147,12 +167,14 @@ def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=Non
     stable = True
     swing = gaits.swing_mask(gaits.gait(cfg.gait))  # (n_actions, 2): leg's front cable F
     n_steps = int(round(cfg.cycles * seq.cycle_s / m.opt.timestep))
+    starts = action_starts_s(cfg, cfg.cycles * seq.n_actions + 1)
+    table = np.asarray(seq.pulls, float)
     for step in range(n_steps + 1):
         t = step * m.opt.timestep
         if step % every == 0:
             com = twin.com_m()
             feet = twin.foot_heights_m()
-            act = seq.action_at(t)
+            act = int(np.searchsorted(starts, t + 1e-9, side="right") - 1) % seq.n_actions
             rows.append(
                 (
                     t,
@@ -175,7 +197,8 @@ def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=Non
                 render(twin, t)
         if step == n_steps:
             break
-        twin.set_pull_mm(servos.update(seq.target_mm(t), m.opt.timestep))
+        k = int(np.searchsorted(starts, t + 1e-9, side="right") - 1) % seq.n_actions
+        twin.set_pull_mm(servos.update(table[k], m.opt.timestep))
         twin.step()
     df = pd.DataFrame(rows, columns=FRAME_COLUMNS)
     if len(df):
@@ -304,6 +327,52 @@ def heading_change_deg_per_cycle(t_s: np.ndarray, yaw_rad: np.ndarray, cycle_s: 
 
 
 @dataclass(frozen=True)
+class SteadyState:
+    """When a walk's per-cycle advance has settled: ``first_cycle`` (1-based) from which
+    every later cycle lies within ``tol_cm`` of the mean of the last ``window`` cycles
+    (the periodic regime; 0 when none), ``cycles`` whole cycles measured from there,
+    ``spread_cm`` the largest deviation from that mean there, ``advances_cm`` every cycle's."""
+
+    first_cycle: int
+    cycles: int
+    spread_cm: float
+    tol_cm: float
+    advances_cm: tuple[float, ...]
+
+    @property
+    def periodic(self) -> bool:
+        return self.first_cycle > 0
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def steady_state(
+    frame: pd.DataFrame, cycle_s: float, tol_cm: float = 1.0, rel_tol: float = 0.25, window: int = 3
+) -> SteadyState:
+    """The steady-state test on the per-cycle advance (:class:`SteadyState`): the tolerance is
+    the larger of ``tol_cm`` and ``rel_tol`` x |mean of the last ``window`` cycles|; the first
+    cycle is never counted (it starts from standing). ``first_cycle`` 0 when the last
+    ``window`` cycles themselves disagree."""
+    t = frame["t_s"].to_numpy()
+    pc = per_cycle(t, frame[["x_m", "y_m", "z_m"]].to_numpy(), cycle_s)
+    dx = pc["dx_cm"].to_numpy(float)
+    if len(dx) < window + 1:
+        return SteadyState(0, 0, float("nan"), tol_cm, tuple(dx))
+    ref = float(dx[-window:].mean())
+    tol = max(tol_cm, rel_tol * abs(ref))
+    dev = np.abs(dx - ref)
+    if np.any(dev[-window:] > tol):
+        return SteadyState(0, 0, float(dev[-window:].max()), tol, tuple(dx))
+    first = len(dx) - window
+    while first > 1 and dev[first - 1] <= tol:
+        first -= 1
+    return SteadyState(
+        first + 1, len(dx) - first, float(dev[first:].max()), tol, tuple(map(float, dx))
+    )
+
+
+@dataclass(frozen=True)
 class WalkMetrics:
     """The paper's walking numbers for one run (cm, cm/s, deg)."""
 
@@ -327,12 +396,17 @@ def metrics(
     cycle_s: float,
     stable: bool = True,
     window_s: float = 0.1,
-    skip_cycles: int = 1,
+    skip_cycles: int | None = 1,
 ) -> WalkMetrics:
     """All measurements of a recorded run (``frame`` as in :class:`WalkRun`).
 
     The first ``skip_cycles`` cycles start from standing and are left out when the run has
-    more whole cycles than that (so a one-cycle run is measured whole)."""
+    more whole cycles than that (so a one-cycle run is measured whole). ``skip_cycles=None``
+    measures from the first cycle of the periodic regime (:func:`steady_state`), or after
+    the first cycle when the run has none."""
+    if skip_cycles is None:
+        ss = steady_state(frame, cycle_s)
+        skip_cycles = ss.first_cycle - 1 if ss.periodic else 1
     n_all = whole_cycles(frame["t_s"].to_numpy(), cycle_s)
     skip = skip_cycles if n_all > skip_cycles else 0
     frame = frame[frame["t_s"] >= frame["t_s"].iloc[0] + skip * cycle_s - 1e-9]
@@ -353,7 +427,7 @@ def metrics(
     )
 
 
-MODEL_VERSION = 3  # bump when the twin changes in a way its parameters do not show
+MODEL_VERSION = 4  # bump when the twin changes in a way its parameters do not show
 
 
 def cache_config(cfg: WalkConfig) -> dict:

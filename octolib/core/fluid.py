@@ -45,3 +45,108 @@ def fluid(name: str) -> Fluid:
         return FLUIDS[name]
     except KeyError:
         raise ValueError(f"unknown fluid {name!r}: expected one of {', '.join(FLUIDS)}") from None
+
+
+# -- added mass by shape (potential flow), per body axis ------------------------------------
+# A body accelerated through still fluid drags fluid with it: F = (m + m_a) a per axis, and a
+# rotation needs extra inertia I_a. MuJoCo's fluid models give drag and lift but neither term
+# (tests/test_fluid.py), so the twins enter them as inertia. Axes are the body's own.
+
+
+@dataclass(frozen=True)
+class AddedMass:
+    """Added mass of one body in its own axes: ``translation_kg`` (3,) along x, y, z and
+    ``rotation_kg_m2`` (3,) about x, y, z (about its centre)."""
+
+    translation_kg: tuple[float, float, float]
+    rotation_kg_m2: tuple[float, float, float]
+
+    def scaled(self, k: float) -> AddedMass:
+        return AddedMass(
+            tuple(k * v for v in self.translation_kg), tuple(k * v for v in self.rotation_kg_m2)
+        )
+
+
+def _check_positive(what: str, *values: float) -> None:
+    if not all(v > 0 for v in values):
+        raise ValueError(f"{what} must be positive, got {values}")
+
+
+def _ellipsoid_alphas(a: float, b: float, c: float) -> tuple[float, float, float]:
+    """Lamb's (1932, art. 114) integrals alpha_0, beta_0, gamma_0 of an ellipsoid with
+    semi-axes a, b, c: abc times the integral over lambda of 1 / ((a_i^2 + l) Delta(l))."""
+    import numpy as np
+    from scipy.integrate import quad
+
+    lo = 1e-6 * min(a, b, c) ** 2
+    hi = 1e6 * max(a, b, c) ** 2
+
+    def one(ai):
+        def f(u):  # lambda = exp(u): the integrand spans many decades for a flat body
+            lam = np.exp(u)
+            delta = np.sqrt((a * a + lam) * (b * b + lam) * (c * c + lam))
+            return a * b * c / ((ai * ai + lam) * delta) * lam
+
+        mid = float(quad(f, np.log(lo), np.log(hi), limit=400)[0])
+        head = a * b * c / (ai * ai * a * b * c) * lo  # integrand ~ constant below lo
+        tail = a * b * c * 2 / 3 * hi**-1.5  # integrand ~ abc lambda^(-5/2) above hi
+        return mid + head + tail
+
+    return one(a), one(b), one(c)
+
+
+def added_mass_ellipsoid(semi_axes_m: tuple[float, float, float], fluid: Fluid) -> AddedMass:
+    """Potential-flow added mass of an ellipsoid with semi-axes (a, b, c) along its x, y, z
+    (Lamb 1932, arts. 114-115, 373): along x ``alpha_0 / (2 - alpha_0) rho V``; about x
+    ``rho V (b^2 - c^2)^2 (gamma_0 - beta_0) / (5 (2 (b^2 - c^2) + (b^2 + c^2) (beta_0 -
+    gamma_0)))``, and cyclically. A sphere gets 1/2 rho V on each axis and no rotation term."""
+    import numpy as np
+
+    a, b, c = (float(v) for v in semi_axes_m)
+    _check_positive("ellipsoid semi-axes", a, b, c)
+    al = _ellipsoid_alphas(a, b, c)
+    rho = fluid.density_kg_m3
+    vol = 4 / 3 * np.pi * a * b * c
+    trans = tuple(rho * vol * x / (2 - x) for x in al)
+    ax = (a, b, c)
+    rot = []
+    for i in range(3):
+        j, k = (i + 1) % 3, (i + 2) % 3
+        d2 = ax[j] ** 2 - ax[k] ** 2
+        den = 2 * d2 + (ax[j] ** 2 + ax[k] ** 2) * (al[j] - al[k])
+        rot.append(
+            0.0 if abs(d2) < 1e-12 * ax[j] ** 2 else rho * vol / 5 * d2**2 * (al[k] - al[j]) / den
+        )
+    return AddedMass(trans, tuple(float(r) for r in rot))
+
+
+def added_mass_sphere(radius_m: float, fluid: Fluid) -> AddedMass:
+    """A sphere: 1/2 rho V on every translation axis, none on rotation (potential flow)."""
+    import numpy as np
+
+    _check_positive("sphere radius", radius_m)
+    m = 0.5 * fluid.density_kg_m3 * 4 / 3 * np.pi * radius_m**3
+    return AddedMass((m, m, m), (0.0, 0.0, 0.0))
+
+
+def added_mass_slender_segment(radius_m: float, length_m: float, fluid: Fluid) -> AddedMass:
+    """A segment of length ``length_m`` of a slender circular body along its z axis (strip
+    theory): across the axis rho pi r^2 L (a 2-D circle's added mass, coefficient 1), along it
+    none (a slender body's axial added mass vanishes with its thickness ratio), about the
+    transverse axes rho pi r^2 L^3 / 12 (its strips, about the segment's centre), none about
+    its own axis (a circle spinning moves no ideal fluid)."""
+    import numpy as np
+
+    _check_positive("segment radius and length", radius_m, length_m)
+    m = fluid.density_kg_m3 * np.pi * radius_m**2 * length_m
+    i = m * length_m**2 / 12
+    return AddedMass((m, m, 0.0), (i, i, 0.0))
+
+
+def added_mass_box(half_sizes_m: tuple[float, float, float], fluid: Fluid) -> AddedMass:
+    """A box, as the ellipsoid of its proportions and its volume (semi-axes = half sizes x
+    (6 / pi)^(1/3)): a flat box gets a large added mass broadside and a small one edgewise."""
+    import numpy as np
+
+    s = (6 / np.pi) ** (1 / 3)
+    return added_mass_ellipsoid(tuple(float(h) * s for h in half_sizes_m), fluid)

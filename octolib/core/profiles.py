@@ -95,16 +95,17 @@ class BipedSizes:
     render_height: int
     sweep_cycles: int = 3  # cycles of each servo-speed / bend-reading run
     sweep_gaits: tuple[str, ...] = (
-        "straight_lift",
         "straight",
+        "straight_lift",
         "straight_keep",
-    )  # gait tables of that sweep
+    )  # gait tables of that sweep (the paper's first)
     sweep_readings: tuple[str, ...] = ("chord", "tangent")  # bend readings of that sweep
     sweep_servo_factors: tuple[float, ...] = (0.5, 1.0, 2.0, float("inf"))  # x the assumed speed
     morris_r: int = 6  # Morris trajectories of the identification (r (k + 1) runs)
     calib_points: int = 5  # grid points of the one-unknown calibration
     id_cycles: int = 4  # cycles of each identification run (the first is left out)
     predict_periods: tuple[float, ...] = (0.3, 0.5, 0.7, 1.0)  # flat predictions over T (s)
+    wet_weights_n: tuple[float, ...] = (0.05, 0.10, 0.20, 0.30, 0.41, 0.60)  # wet-weight sweep (N)
 
 
 @dataclass(frozen=True)
@@ -178,13 +179,14 @@ PROFILES: dict[str, Profile] = {
             render_width=320,
             render_height=240,
             sweep_cycles=2,
-            sweep_gaits=("straight_lift",),
+            sweep_gaits=("straight",),
             sweep_readings=("tangent",),
             sweep_servo_factors=(1.0, 2.0, float("inf")),
             morris_r=2,
             calib_points=3,
             id_cycles=2,
             predict_periods=(0.3, 0.5, 1.0),
+            wet_weights_n=(0.10, 0.41),
         ),
         speed=SpeedSizes(periods_s=(0.3, 0.5, 0.7), trials=3, cycles=6),
     ),
@@ -226,16 +228,18 @@ PROFILES: dict[str, Profile] = {
             sensitivity_phi_deg=(54.0, 90.0),
         ),
         biped=BipedSizes(
-            straight_cycles=6,
+            straight_cycles=9,
             turn_cycles=4,
-            dt_check_cycles=4,
+            dt_check_cycles=5,
             strip_frames=8,
             video_cycles=2,
             video_fps=20,
             render_width=480,
             render_height=320,
+            sweep_cycles=6,
+            sweep_gaits=("straight", "straight_lift"),
         ),
-        speed=SpeedSizes(periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=5, cycles=6),
+        speed=SpeedSizes(periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=10, cycles=9),
     ),
     "paper": Profile(
         name="paper",
