@@ -16,6 +16,24 @@ def test_trial_draws_are_seeded_and_distinct():
     assert a == b and a != c
     assert 0.9 <= a.friction_scale <= 1.1 and len(a.pull_offset_mm) == 6
     assert a.period_s == 0.5 and a.floor == "flat"
+    # servo timing jitter: each trial its own draw, on the paper's gait
+    assert a.timing_jitter_sd_s == pytest.approx(0.010) and a.jitter_seed != c.jitter_seed
+    assert a.gait == "straight"
+
+
+def test_timing_jitter_moves_the_action_starts_and_only_when_asked():
+    from dataclasses import replace
+
+    from octolib.biped import walking
+
+    cfg = st.trial_config("flat", 0.5, 0, seed=0, cycles=2)
+    s = walking.action_starts_s(cfg, 8)
+    plain = walking.action_starts_s(replace(cfg, timing_jitter_sd_s=0.0), 8)
+    assert plain.tolist() == pytest.approx([0.5 * k for k in range(9)])
+    assert s[0] == 0 and np.all(np.abs(s - plain) <= 0.5 / 3 + 1e-12)
+    assert 0.002 < np.abs(s - plain)[1:].mean() < 0.03 and np.all(np.diff(s) > 0)
+    with pytest.raises(ValueError, match="timing_jitter_sd_s"):
+        replace(cfg, timing_jitter_sd_s=0.2)
 
 
 def _trials(speeds: dict, stable=None) -> pd.DataFrame:
