@@ -668,6 +668,36 @@ def morris_forward(runs: pd.DataFrame) -> list[Row]:
     ]
 
 
+def reach(ident) -> list[Row]:
+    """Can any corner of the unknowns reach the paper's flat 7.78 cm/s (measured): the fastest
+    Morris run, with its bend reading and unknowns, and the fastest per reading."""
+    runs = ident.morris_runs
+    if not len(runs) or "bend_reading" not in runs:
+        return []
+    v = runs["mean_speed_cm_s"].to_numpy(float)
+    best = runs.iloc[int(np.nanargmax(v))]
+    design = ident.design.iloc[int(np.nanargmax(v))]
+    per = runs.groupby("bend_reading")["mean_speed_cm_s"].max()
+    from octolib.biped import identify
+
+    at = ", ".join(f"{n} {design[n]:.3g}" for n in identify.FLAT_UNKNOWNS if n != "bend_reading")
+    return [
+        row(
+            "fastest flat walk anywhere in the unknowns' ranges (Morris runs) reaches 7.78 cm/s",
+            ident.target_cm_s,
+            float(np.nanmax(v)),
+            "cm/s",
+            kind="measured",
+            holds=within(float(np.nanmax(v)), ident.target_cm_s),
+            note=f"{best['bend_reading']} reading, {at}; fastest per reading: "
+            + ", ".join(f"{r} {x:.2f}" for r, x in per.items())
+            + f" cm/s; calibration under the {ident.reading} reading "
+            + ("brackets" if ident.reached else "does not reach")
+            + " 7.78 cm/s",
+        )
+    ]
+
+
 def identification(ident) -> list[Row]:
     """Rows of the identification (:class:`octolib.biped.identify.Identification`): the Morris
     ranking (not-comparable: the paper runs no sensitivity analysis), the calibrated value and
@@ -691,6 +721,7 @@ def identification(ident) -> list[Row]:
         )
     ]
     rows += morris_forward(ident.morris_runs)
+    rows += reach(ident)
     last = list(ident.fitted)[-1]
     for name, value in ident.fitted.items():
         g = ident.grid_runs[name]["mean_speed_cm_s"].to_numpy(float)

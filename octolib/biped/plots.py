@@ -35,9 +35,10 @@ def gait_tables(tables: dict[str, pd.DataFrame]) -> plt.Figure:
         ax.set_yticks(range(4), [a.split()[1] for a in df.index])
         ax.set_xlabel("cable (1-3 right leg, 4-6 left leg)")
         ax.set_ylabel("action")
-        ax.set_title(f"{name} gait")
+        ax.set_title(f"{name}" + (" (the paper's)" if name == "straight" else ""))
         ax.grid(False)
-    fig.suptitle("Cable states per action (F forward, B back, O original; f, b half pull)")
+    fig.suptitle("Cable states per action: F forward, B back, O original; f, b half pull")
+    fig.tight_layout()
     return fig
 
 
@@ -47,17 +48,26 @@ def com_trajectory(
     M: pd.DataFrame,
     keys: tuple[str, ...] = ("flat", "sand"),
 ) -> plt.Figure:
-    """CoM height change against forward displacement, one panel per run."""
+    """CoM height change against forward displacement, one panel per run, over the measured
+    cycles only (from ``M``'s ``periodic_from_cycle`` when it has one, else after the first
+    cycle): the stand and the start-up from standing are left out."""
     fig, axes = plt.subplots(len(keys), 1, figsize=(7, 5), sharex=False)
     for ax, key in zip(axes, keys, strict=False):
         f = runs[key].frame
+        first = int(M.loc[key, "periodic_from_cycle"]) if "periodic_from_cycle" in M else 0
+        skip = (
+            max(first - 1, 1)
+            if walking.whole_cycles(f.t_s.to_numpy(), runs[key].cycle_s) > 1
+            else 0
+        )
+        f = f[f.t_s >= f.t_s.iloc[0] + skip * runs[key].cycle_s - 1e-9]
         ax.plot(
             (f.x_m - f.x_m.iloc[0]) * 100,
             (f.z_m - f.z_m.iloc[0]) * 100,
             color=COLORS["soft"],
             lw=1.2,
         )
-        ax.set_xlabel("forward CoM displacement x (cm)")
+        ax.set_xlabel(f"forward CoM displacement x from cycle {skip + 1} on (cm)")
         ax.set_ylabel("CoM height change z (cm)")
         ax.set_title(
             f"{key}, T = {periods_s[key]} s: {M.loc[key, 'distance_per_cycle_cm']:.2f} cm "
@@ -122,9 +132,15 @@ def turns_top(runs: dict, M: pd.DataFrame) -> plt.Figure:
             width=0.004,
         )
     ax.set_aspect("equal")
-    ax.set_xlabel("x (cm), tank length")
-    ax.set_ylabel("y (cm), left")
-    ax.set_title("CoM paths and headings (arrows) from above")
+    # zoom on the paths (the tank's outline stays where it falls inside the view)
+    xy = np.vstack([runs[k].frame[["x_m", "y_m"]].to_numpy() for k in ("flat", "left", "right")])
+    lo, hi = xy.min(axis=0) * 100, xy.max(axis=0) * 100
+    pad = max(3.0, 0.15 * float((hi - lo).max()))
+    ax.set_xlim(lo[0] - pad, hi[0] + pad)
+    ax.set_ylim(lo[1] - pad, hi[1] + pad)
+    ax.set_xlabel("x (cm), along the tank")
+    ax.set_ylabel("y (cm), to the robot's left")
+    ax.set_title("CoM paths from above, headings as arrows (zoomed on the paths)")
     ax.legend(loc="upper right", fontsize=8)
     return fig
 
@@ -217,7 +233,7 @@ def identification(ident) -> plt.Figure:
     ax.set_xticks(
         range(len(names)), [n_.replace("_", " ") for n_ in names], fontsize=7, rotation=15
     )
-    ax.set(ylabel="mu* / largest mu* of that output", title="Morris screening (flat walk)")
+    ax.set(ylabel="mu* / largest mu* of that output", title="Morris screening, flat walk")
     ax.legend(fontsize=7)
     for ax2, (name, value) in zip(axes[1:], ident.fitted.items(), strict=False):
         u = identify.UNKNOWNS[name]
@@ -233,9 +249,9 @@ def identification(ident) -> plt.Figure:
         if u.log:
             ax2.set_xscale("log")
         ax2.set(
-            xlabel=f"{name} ({u.unit})",
+            xlabel=f"{name.replace('_', ' ')}" + (f" ({u.unit})" if u.unit else ""),
             ylabel="flat mean speed (cm/s)",
-            title=f"Calibration on the flat speed: {name}",
+            title=f"Calibration: {name.replace('_', ' ')}",
         )
         ax2.legend(fontsize=7)
     fig.tight_layout()
