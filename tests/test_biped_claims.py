@@ -239,13 +239,20 @@ def test_added_mass_check_flips():
 
 
 def test_convergence_rows_order_richardson_and_misses():
+    steps = (1e-3, 5e-4, 2.5e-4)
     # v = 2 + dt (first order): 3, 2.5, 2.25 -> order 1, Richardson 2, chosen 50 % off
-    (r,) = bc.convergence({"tangent": (3.0, 2.5, 2.25)}, (1e-3, 5e-4, 2.5e-4))
+    (r,) = bc.convergence({"tangent": (3.0, 2.5, 2.25)}, steps)
     assert "order 1.00" in r.note and "Richardson 2.000" in r.note and r.holds == "false"
-    (r,) = bc.convergence({"sand floor": (2.001, 2.0005, 2.00025)}, (1e-3, 5e-4, 2.5e-4))
+    (r,) = bc.convergence({"sand floor": (2.001, 2.0005, 2.00025)}, steps)
     assert r.holds == "true" and r.kind == "check"
-    (r,) = bc.convergence({"chord": (1.0, 2.0, 1.5)}, (1e-3, 5e-4, 2.5e-4))
-    assert r.holds == "false" and "not monotone" in r.note
+    # oscillatory: judged by the spread, 10 % fails, 0.5 % holds
+    (r,) = bc.convergence({"chord": (1.0, 1.1, 1.05)}, steps)
+    assert r.holds == "false" and "oscillatory" in r.note
+    (r,) = bc.convergence({"chord": (3.557, 3.593, 3.584)}, steps)
+    assert r.holds == "true" and "oscillatory" in r.note
+    # moving away as the step shrinks: no convergence
+    (r,) = bc.convergence({"chord": (1.0, 1.1, 1.3)}, steps)
+    assert r.holds == "false" and "not converging" in r.note
 
 
 def test_periodic_and_anchored_rows():

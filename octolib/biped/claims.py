@@ -353,33 +353,37 @@ def convergence(
     speeds: Mapping[str, tuple[float, float, float]], steps_s: tuple[float, float, float]
 ) -> list[Row]:
     """Timestep convergence per case (``speeds[case]`` = mean speeds at the three
-    ``steps_s``, coarse to fine, each half the last): the observed order
-    ``p = log2(|v1 - v2| / |v2 - v3|)``, the Richardson estimate ``v3 + (v3 - v2) / (2^p - 1)``
-    and whether the coarsest (chosen) step lies within 2 % of it (check)."""
+    ``steps_s``, coarse to fine, each half the last), as a check. Monotone: the observed order
+    ``p = log2(|v1 - v2| / |v2 - v3|)`` and the Richardson estimate
+    ``v3 + (v3 - v2) / (2^p - 1)``; it holds if the chosen (coarsest) step lies within 2 % of
+    it. Oscillatory (the differences change sign): no order exists, and it holds only if all
+    three speeds lie within 2 % of the finest (the spread bounds the error)."""
     rows = []
     for case, (v1, v2, v3) in speeds.items():
-        d12, d23 = abs(v1 - v2), abs(v2 - v3)
-        p = float(np.log2(d12 / d23)) if d23 > 0 and d12 > 0 else float("nan")
-        monotone = (v1 - v2) * (v2 - v3) > 0
-        if np.isfinite(p) and p > 0 and monotone:
-            v_star = v3 + (v3 - v2) / (2**p - 1)
+        d12, d23 = v1 - v2, v2 - v3
+        monotone = d12 * d23 > 0
+        p = float(np.log2(abs(d12) / abs(d23))) if monotone else float("nan")
+        v_star = v3 + (v3 - v2) / (2**p - 1) if monotone and p > 0 else float("nan")
+        ref = max(abs(v3), 1e-9)
+        if np.isfinite(v_star):
+            err = abs(v1 - v_star) / max(abs(v_star), 1e-9) * 100
+            how = f"observed order {p:.2f}, Richardson {v_star:.3f} cm/s"
+        elif monotone:  # monotone but not converging (order <= 0)
+            err, how = float("nan"), f"observed order {p:.2f}: not converging"
         else:
-            v_star = float("nan")
-        err = abs(v1 - v_star) / max(abs(v_star), 1e-9) * 100 if np.isfinite(v_star) else np.nan
+            err = max(abs(v1 - v3), abs(v2 - v3)) / ref * 100
+            how = "not monotone (oscillatory): no order; error bounded by the spread"
         what = f"{case} reading" if case in ("tangent", "chord") else case
         rows.append(
             row(
-                f"timestep converged ({what}): chosen {steps_s[0] * 1e3:g} ms within 2 % of the "
-                "Richardson estimate",
+                f"timestep converged ({what}): chosen {steps_s[0] * 1e3:g} ms within 2 %",
                 "< 2",
-                _num(err, "no monotone convergence over the three steps"),
+                _num(err, "not converging over the three steps"),
                 "%",
                 kind="check",
                 holds=bool(np.isfinite(err) and err < 2),
                 note=f"{', '.join(f'{s * 1e3:g}' for s in steps_s)} ms: "
-                f"{v1:.3f}, {v2:.3f}, {v3:.3f} cm/s; observed order {p:.2f}"
-                + (f", Richardson {v_star:.3f} cm/s" if np.isfinite(v_star) else "")
-                + ("" if monotone else "; not monotone"),
+                f"{v1:.3f}, {v2:.3f}, {v3:.3f} cm/s; {how}",
             )
         )
     return rows
