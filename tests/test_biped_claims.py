@@ -358,11 +358,17 @@ def test_a_trend_with_one_swap_in_four_periods_holds_and_two_swaps_do_not():
     assert two.holds in (False, "false")
 
 
-def test_morris_forward_flips_and_names_the_stiff_cables():
-    ok = pd.DataFrame({"mean_speed_cm_s": [0.5, 1.2, 2.0], "cable_stiffness_n_m": [95, 455, 200]})
+def test_morris_forward_flips_and_names_the_heavy_runs():
+    ok = pd.DataFrame(
+        {
+            "mean_speed_cm_s": [0.5, 1.2, 2.0],
+            "wet_weight_n": [0.1, 0.5, 0.2],
+            "bend_reading": ["tangent", "chord", "tangent"],
+        }
+    )
     bad = ok.assign(mean_speed_cm_s=[0.5, -0.2, 2.0])
     (good,), (fail,) = bc.morris_forward(ok), bc.morris_forward(bad)
     assert good.kind == "measured" and good.holds in (True, "true")
-    assert fail.holds in (False, "false") and "stiffness >= 455 N/m" in fail.note
-    assert "the 2 runs with softer cables all walk forward" in fail.note
+    assert fail.holds in (False, "false") and "wet weight 0.50-0.50 N" in fail.note
+    assert "the 2 runs lighter than 0.50 N all walk forward" in fail.note
     assert bc.morris_forward(pd.DataFrame()) == []

@@ -645,19 +645,20 @@ def added_mass(check: pd.DataFrame, tol: float = 0.01) -> Row:
 
 def morris_forward(runs: pd.DataFrame) -> list[Row]:
     """Does the flat walk go forward in every Morris run, that is across the unknowns' whole
-    ranges (measured)? The note says which cable stiffnesses the backward runs had. No row
-    for an empty table."""
+    ranges (measured)? The note says the wet weights and readings of the backward runs.
+    No row for an empty table."""
     if not len(runs):
         return []
     v = runs["mean_speed_cm_s"].to_numpy(float)
     back = runs[~(v > 0)]
     note = f"{len(back)} of {len(runs)} runs at or below 0 cm/s"
-    if len(back) and "cable_stiffness_n_m" in runs:
-        k = runs["cable_stiffness_n_m"].to_numpy(float)
+    if len(back) and "wet_weight_n" in runs:
+        w = runs["wet_weight_n"].to_numpy(float)
+        lightest = float(back["wet_weight_n"].min())
         note += (
-            f", all with cable stiffness >= {back['cable_stiffness_n_m'].min():.0f} N/m; "
-            f"the {int((k < back['cable_stiffness_n_m'].min()).sum())} runs with softer "
-            "cables all walk forward"
+            f"; backward runs' wet weight {lightest:.2f}-{back['wet_weight_n'].max():.2f} N"
+            f" (readings {', '.join(sorted(set(back['bend_reading'])))}); the "
+            f"{int((w < lightest).sum())} runs lighter than {lightest:.2f} N all walk forward"
         )
     return [
         row(
@@ -755,7 +756,7 @@ def identification(ident) -> list[Row]:
             holds=within(v_cal, ident.target_cm_s),
             note="the calibration target"
             + (
-                f"; fastest of the {len(ident.morris_runs)} Morris runs (all four unknowns moved) "
+                f"; fastest of the {len(ident.morris_runs)} Morris runs (all unknowns moved) "
                 f"{ident.morris_runs['mean_speed_cm_s'].max():.2f} cm/s"
                 if len(ident.morris_runs)
                 else ""
