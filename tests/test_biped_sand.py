@@ -78,18 +78,26 @@ def test_fade_in_and_sphere_force():
 
 
 def test_standing_twin_is_carried_by_the_sand_and_deterministic():
+    # at the earlier twin's 0.10 N the 1.5 cm layer carries the robot; at the paper's 0.41 N
+    # its 5 mm feet sink through it onto the rigid tank bottom (a finding of notebook 04)
+    light = biped.BipedParams(wet_weight_n=0.10)
     runs = []
     for _ in range(2):
-        t = biped.BipedTwin(biped.BipedParams(), "sand")
+        t = biped.BipedTwin(light, "sand")
         for _ in range(1200):
             t.step()
         runs.append((t.data.qpos.copy(), t.sand.last_force_n.copy(), t.foot_clearance_m()))
     (q1, f1, c1), (q2, _, _) = runs
     assert np.array_equal(q1, q2)
-    wet = biped.BipedTwin(biped.BipedParams(), "flat").buoyancy_budget().wet_weight_n
+    wet = biped.BipedTwin(light, "flat").buoyancy_budget().wet_weight_n
     assert f1[:, 2].sum() == pytest.approx(wet, rel=0.2)
     layer = biped.floor_params("sand").layer_m
     assert np.all(c1 < 0) and np.all(c1 > -layer)  # sunk in, above the rigid bottom
+    heavy = biped.BipedTwin(biped.BipedParams(), "sand")
+    for _ in range(1200):
+        heavy.step()
+    assert np.all(heavy.foot_clearance_m() < -layer + 1e-3)  # on the bottom
+    assert heavy.sand.last_force_n[:, 2].sum() < 0.1 * heavy.buoyancy_budget().wet_weight_n
 
 
 def _ball_in_sand(timestep_s: float, implicit: bool, vx_m_s: float = 0.02):
