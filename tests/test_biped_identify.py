@@ -43,6 +43,9 @@ def test_defaults_lie_inside_their_ranges_and_log_grid_is_geometric():
     g = identify.calibration_grid("servo_speed_deg_s", 3)
     assert len(g) == 4 and g[0] == pytest.approx(200) and g[-1] == pytest.approx(1000)
     assert g[1] == 375.0 and g[2] == pytest.approx(np.sqrt(200 * 1000))  # default included
+    # a log grid whose midpoint is the default (to the last bit) keeps it once
+    e = identify.calibration_grid("young_modulus_pa", 3)
+    assert e.tolist() == pytest.approx([0.5e6, 1e6, 2e6]) and len(e) == 3
 
 
 def test_morris_ranks_a_known_function():

@@ -265,7 +265,10 @@ def calibration_grid(name: str, points: int) -> np.ndarray:
     if points < 2:
         raise ValueError(f"points={points}: a calibration grid needs at least 2")
     u = UNKNOWNS[name]
-    return np.unique(np.append(u.from_unit(np.linspace(0, 1, points)), u.default))
+    grid = np.sort(np.append(u.from_unit(np.linspace(0, 1, points)), u.default))
+    # a log grid's midpoint can be the default to the last bit (sqrt(0.5e6 2e6) vs 1e6)
+    keep = np.r_[True, ~np.isclose(grid[1:], grid[:-1], rtol=1e-9, atol=0.0)]
+    return grid[keep]
 
 
 def calibrate(

@@ -1058,7 +1058,7 @@ def anchored_leg(
     ``reading``: the quantities an identification may vary while keeping the paper's one
     calibration. The default modulus returns the committed fit (:data:`LEG_CABLE_STIFFNESS_N_M`)."""
     check_reading(reading)
-    if young_modulus_pa == arm.ArmParams().young_modulus_pa:
+    if np.isclose(young_modulus_pa, arm.ArmParams().young_modulus_pa, rtol=1e-9, atol=0.0):
         return leg_params(reading)
     k = calibrate_cable_stiffness(reading=reading, young_modulus_pa=young_modulus_pa, iters=16)
     return leg_params(reading, young_modulus_pa=young_modulus_pa, cable_stiffness_n_m=k)
