@@ -214,12 +214,65 @@ def test_sand_slower_is_one_definition():
     assert bc.sand_slower(np.nan, 4.0, 0.3).holds == "false"
 
 
+def _am_check(err):
+    rows = [
+        {
+            "body": b,
+            "kind": k,
+            "axis": a,
+            "formula": 1.0,
+            "measured": 1.0,
+            "dry": 1.0,
+            "rel_error": err if (b, k, a) == ("balloon", "translation", "z") else 0.0,
+        }
+        for b in ("platform", "balloon")
+        for k in ("translation", "rotation")
+        for a in ("x", "y", "z")
+    ]
+    return pd.DataFrame(rows)
+
+
 def test_added_mass_check_flips():
-    assert (
-        bc.added_mass(0.0896, 0.0896).holds == "true"
-        and bc.added_mass(0.0896, 0.0896).kind == "check"
+    good, bad = bc.added_mass(_am_check(0.001)), bc.added_mass(_am_check(0.2))
+    assert good.holds == "true" and good.kind == "check"
+    assert bad.holds == "false" and "balloon" in bad.ours
+
+
+def test_convergence_rows_order_richardson_and_misses():
+    steps = (1e-3, 5e-4, 2.5e-4)
+    # v = 2 + dt (first order): 3, 2.5, 2.25 -> order 1, Richardson 2, chosen 50 % off
+    (r,) = bc.convergence({"tangent": (3.0, 2.5, 2.25)}, steps)
+    assert "order 1.00" in r.note and "Richardson 2.000" in r.note and r.holds == "false"
+    (r,) = bc.convergence({"sand floor": (2.001, 2.0005, 2.00025)}, steps)
+    assert r.holds == "true" and r.kind == "check"
+    # oscillatory: judged by the spread, 10 % fails, 0.5 % holds
+    (r,) = bc.convergence({"chord": (1.0, 1.1, 1.05)}, steps)
+    assert r.holds == "false" and "oscillatory" in r.note
+    (r,) = bc.convergence({"chord": (3.557, 3.593, 3.584)}, steps)
+    assert r.holds == "true" and "oscillatory" in r.note
+    # moving away as the step shrinks: no convergence
+    (r,) = bc.convergence({"chord": (1.0, 1.1, 1.3)}, steps)
+    assert r.holds == "false" and "not converging" in r.note
+
+
+def test_periodic_and_anchored_rows():
+    from octolib.biped.walking import SteadyState
+
+    ok = SteadyState(3, 8, 0.2, 1.0, (1.0, 3.0, 4.0, 4.1, 3.9, 4.0, 4.0, 4.1, 4.0, 3.9, 4.0))
+    no = SteadyState(0, 0, 3.0, 1.0, (1.0, -2.0, 4.0, 0.0))
+    rows = bc.periodic({"flat": ok, "sand": no}, 8)
+    assert [r.holds for r in rows] == ["true", "true", "false", "false"]
+    bends = pd.DataFrame(
+        {
+            "reading": ["tangent", "chord"],
+            "young_modulus_pa": [1e6, 2e6],
+            "cable_stiffness_n_m": [95.0, 900.0],
+            "bend_deg": [25.3, 24.6],
+        }
     )
-    assert bc.added_mass(0.0, 0.0896).holds == "false"
+    assert bc.anchored_legs(bends).holds == "true"
+    bends.loc[1, "bend_deg"] = 23.5
+    assert bc.anchored_legs(bends).holds == "false"
 
 
 def _ident(good: bool):
@@ -305,11 +358,17 @@ def test_a_trend_with_one_swap_in_four_periods_holds_and_two_swaps_do_not():
     assert two.holds in (False, "false")
 
 
-def test_morris_forward_flips_and_names_the_stiff_cables():
-    ok = pd.DataFrame({"mean_speed_cm_s": [0.5, 1.2, 2.0], "cable_stiffness_n_m": [95, 455, 200]})
+def test_morris_forward_flips_and_names_the_heavy_runs():
+    ok = pd.DataFrame(
+        {
+            "mean_speed_cm_s": [0.5, 1.2, 2.0],
+            "wet_weight_n": [0.1, 0.5, 0.2],
+            "bend_reading": ["tangent", "chord", "tangent"],
+        }
+    )
     bad = ok.assign(mean_speed_cm_s=[0.5, -0.2, 2.0])
     (good,), (fail,) = bc.morris_forward(ok), bc.morris_forward(bad)
     assert good.kind == "measured" and good.holds in (True, "true")
-    assert fail.holds in (False, "false") and "stiffness >= 455 N/m" in fail.note
-    assert "the 2 runs with softer cables all walk forward" in fail.note
+    assert fail.holds in (False, "false") and "wet weight 0.50-0.50 N" in fail.note
+    assert "the 2 runs lighter than 0.50 N all walk forward" in fail.note
     assert bc.morris_forward(pd.DataFrame()) == []
