@@ -418,6 +418,8 @@ def air_water(traces: dict[str, np.ndarray], media: pd.DataFrame, step_ms: float
     a2.set_ylabel(DISPLAY_NAMES["tip_bend_deg"])
     a2.set_title("static bend")
     a2.legend()
+    fig.tight_layout()
+    return fig
 
 
 def ceiling_bars(tables: dict[str, pd.DataFrame]) -> plt.Figure:
