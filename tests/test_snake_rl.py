@@ -209,6 +209,8 @@ def test_training_resumes_from_its_checkpoint(tmp_path):
 def test_record_on_disk_is_read_back_and_marked_stale(tmp_path, monkeypatch):
     monkeypatch.setenv("OCTOLIB_ROOT", str(tmp_path))
     monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / "data"))
+    # the committed record lives in the checkout whatever --root says: write a private one
+    monkeypatch.setattr(ppo_record, "record_dir", lambda: tmp_path / "paper" / "snake_ppo")
     run = ppo_train.Run("rigid", "R2", 0, episode_steps=50)
     folder = ppo_record.train_on_record(run, 128, hyper=TINY, test_steps=20)
     (rec,) = ppo_record.load()
