@@ -18,7 +18,7 @@ from pathlib import Path
 
 import gymnasium as gym
 
-import octolib  # noqa: F401  registers the ids
+import octolib.envs  # noqa: F401  registers the ids
 from octolib.core.readme import ENV_IDS
 
 OUT = Path(__file__).resolve().parent / "results" / "gym_envs.json"

@@ -74,3 +74,9 @@ def test_readme_sb3_example_runs(tmp_path, monkeypatch):
     exec(
         compile(code.replace("total_timesteps=2_000", "total_timesteps=256"), "README", "exec"), {}
     )
+
+
+def test_posture_id_carries_the_envs_episode_length():
+    from octolib.arm import posture
+
+    assert gym.spec("octolib/Posture-v0").max_episode_steps == posture.MAX_EPISODE_STEPS

@@ -182,4 +182,4 @@ def test_gymnasium_ids_come_from_the_manifests_with_their_episode_length():
         "octolib/SnakeSwim-v0",
     }
     assert gym.spec("octolib/SnakeSwim-v1").max_episode_steps == 1000
-    assert gym.spec("octolib/Posture-v0").max_episode_steps is None  # it truncates itself
+    assert gym.spec("octolib/Posture-v0").max_episode_steps == 60  # posture.MAX_EPISODE_STEPS

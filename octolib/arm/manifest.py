@@ -8,8 +8,8 @@ ROBOT = Robot(
     title="tapered three-cable soft arm (Wu et al. 2022)",
     sizes=SIZES,
     presentation=("plots", "widgets", "claims", "sizes"),
-    # the env truncates by itself after its task's max_steps (PostureTask, 60 by default)
-    envs=(GymEnv("octolib/Posture-v0", "octolib.arm.posture:PostureEnv", None),),
+    # posture.MAX_EPISODE_STEPS (the env also ends its own episodes at task.max_steps)
+    envs=(GymEnv("octolib/Posture-v0", "octolib.arm.posture:PostureEnv", 60),),
     notebooks={
         "01_calibration": {"quick": 1.8, "standard": 2.9},
         "02_data_model": {"quick": 4.2, "standard": 0.8},

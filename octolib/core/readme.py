@@ -128,7 +128,7 @@ def envs_block() -> str:
     benchmark's record) steps per second."""
     import gymnasium as gym
 
-    import octolib  # noqa: F401  registers the ids
+    import octolib.envs  # noqa: F401  registers the ids
 
     record_path = paths.ROOT / ENV_BENCHMARK
     record = json.loads(record_path.read_text()) if record_path.is_file() else {}
