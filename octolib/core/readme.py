@@ -101,6 +101,18 @@ def findings_block(figures: Path | None = None) -> str:
             f"From the `{ref.get('profile')}` run (seed {ref.get('seed')}, commit "
             f"{', '.join(commits)}), all tables in [figures/REPORT.md](figures/REPORT.md): "
             f"**{t.headline()}**; {t.others()} rows do not count as holding.",
+            *(
+                [
+                    "",
+                    f"**Stale: {len(t.stale)} of {len(found)} tables** "
+                    f"({', '.join(sorted(t.stale))}) no longer match the code, profile or seed "
+                    "of the newest table (reasons in [figures/REPORT.md](figures/REPORT.md)); "
+                    "their numbers are those of the code that made them, until the next "
+                    "`make reproduce`.",
+                ]
+                if t.stale
+                else []
+            ),
             "",
             report._markdown_table(headline_rows(found)),
         ]
