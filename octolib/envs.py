@@ -16,18 +16,7 @@ from octolib.core import robots
 
 def register() -> list[str]:
     """Register the ids not registered yet; returns every robot's ids."""
-    from gymnasium.envs.registration import register as gym_register
-    from gymnasium.envs.registration import registry
-
-    ids = []
-    for robot in robots.discover().values():
-        for env in robot.envs:
-            if env.id not in registry:
-                gym_register(
-                    id=env.id, entry_point=env.entry_point, max_episode_steps=env.max_episode_steps
-                )
-            ids.append(env.id)
-    return ids
+    return robots.register_envs()
 
 
 IDS = register()

@@ -128,3 +128,25 @@ def test_the_private_name_check_finds_one():
     assert _private_uses("rl = stereo._rectified_points(c, a, b)\nx.__class__") == [
         "stereo._rectified_points"
     ]
+
+
+def test_the_layout_table_names_every_module():
+    """docs/developing.md's layout table names every module of every subpackage (in backticks),
+    so a new module cannot go unlisted."""
+    import re
+
+    text = (PKG.parent / "docs" / "developing.md").read_text()
+    rows = {
+        m.group(1): m.group(2)
+        for m in re.finditer(r"^  \| `octolib/(\w+)/` \| (.*?) \|", text, re.M)
+    }
+    assert set(rows) >= {p.name for p in PKG.iterdir() if (p / "__init__.py").is_file()}
+    missing = {
+        pkg: sorted(
+            m.stem
+            for m in (PKG / pkg).glob("*.py")
+            if m.stem != "__init__" and f"`{m.stem}`" not in row
+        )
+        for pkg, row in rows.items()
+    }
+    assert not any(missing.values()), missing

@@ -140,7 +140,9 @@ def envs_block() -> str:
     benchmark's record) steps per second."""
     import gymnasium as gym
 
-    import octolib.envs  # noqa: F401  registers the ids
+    from octolib.core import robots
+
+    robots.register_envs()
 
     record_path = paths.ROOT / ENV_BENCHMARK
     record = json.loads(record_path.read_text()) if record_path.is_file() else {}

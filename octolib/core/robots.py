@@ -116,3 +116,19 @@ def notebook_minutes() -> dict[str, dict[str, float]]:
             for profile, value in minutes.items():
                 out.setdefault(profile, {})[stem[:2]] = value
     return {p: dict(sorted(v.items())) for p, v in out.items()}
+
+
+def register_envs() -> list[str]:
+    """Register every robot's Gymnasium ids not registered yet (with their
+    ``max_episode_steps``); returns them all. Imports Gymnasium, not the envs' modules."""
+    from gymnasium.envs.registration import register, registry
+
+    ids = []
+    for robot in discover().values():
+        for env in robot.envs:
+            if env.id not in registry:
+                register(
+                    id=env.id, entry_point=env.entry_point, max_episode_steps=env.max_episode_steps
+                )
+            ids.append(env.id)
+    return ids
