@@ -60,12 +60,8 @@ def test_field_names_are_found_outside_maths():
     )
 
 
-# figures of the other systems that still show field names (issue 28, item 8; the biped and
-# snake sessions own them): expected to fail until they are fixed
-KNOWN = {
-    "04_identification": "raw field names as labels (biped plots; the biped helper fixes it)",
-    "06_sensitivity": "raw field names as labels (snake plots; the snake helper fixes it)",
-}
+# figures known to show field names, expected to fail until they are fixed (none now)
+KNOWN: dict[str, str] = {}
 COMMITTED = sorted(p.stem for p in (paths.ROOT / "figures").glob("[0-9][0-9]_*.png"))
 
 

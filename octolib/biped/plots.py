@@ -19,6 +19,15 @@ use_style()  # the workbook's figure style, for the figures made here
 CABLE_CODES = {"O": 0, "f": 1, "F": 2, "b": 3, "B": 4}
 
 
+# display names of the identification's outputs (tests/test_figure_labels.py: no field names)
+OUTPUT_NAMES = {
+    "mean_speed_cm_s": "mean speed (cm/s)",
+    "distance_per_cycle_cm": "distance per cycle (cm)",
+    "com_fluctuation_cm": "CoM fluctuation (cm)",
+}
+DISPLAY_NAMES = dict(OUTPUT_NAMES)
+
+
 def gait_tables(tables: dict[str, pd.DataFrame]) -> plt.Figure:
     """The cable states (F, B, O; f, b at half pull) of each action of each gait."""
     fig, axes = plt.subplots(1, len(tables), figsize=(3.2 * len(tables) + 1, 2.6))
@@ -37,7 +46,7 @@ def gait_tables(tables: dict[str, pd.DataFrame]) -> plt.Figure:
         ax.set_yticks(range(4), [a.split()[1] for a in df.index])
         ax.set_xlabel("cable (1-3 right leg, 4-6 left leg)")
         ax.set_ylabel("action")
-        ax.set_title(f"{name}" + (" (the paper's)" if name == "straight" else ""))
+        ax.set_title(name.replace("_", "-") + (" (the paper's)" if name == "straight" else ""))
         ax.grid(False)
     fig.suptitle("Cable states per action: F forward, B back, O original; f, b half pull")
     fig.tight_layout()
@@ -230,7 +239,7 @@ def identification(ident) -> plt.Figure:
             w,
             yerr=g["mu_star_conf"] / scale,
             capsize=2,
-            label=out,
+            label=OUTPUT_NAMES.get(out, out.replace("_", " ")),
         )
     ax.set_xticks(
         range(len(names)), [n_.replace("_", " ") for n_ in names], fontsize=7, rotation=15
