@@ -32,6 +32,7 @@ episodes (so a resumed run is not bit-identical to an uninterrupted one).
 
 from __future__ import annotations
 
+import hashlib
 import time
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
@@ -526,6 +527,7 @@ def _ppo_chunk(chunk: sweep.Chunk, shared: tuple, threads: int) -> sweep.Part:
         path = Path(tmp) / "model.pt"
         df = train(run, params, timesteps, test_steps, model_path=path)
         model = path.read_bytes()
+    df["model_sha256"] = hashlib.sha256(model).hexdigest()  # the driver commits only this file
     return sweep.Part(df, {f"{model_file_stem(chunk.items[0], shared)}.incoming": model})
 
 
@@ -559,20 +561,41 @@ def model_file_stem(run: tuple, shared: tuple) -> str:
     return f"snake_ppo_incoming-{cache.config_hash(model_config(run, shared))}"
 
 
-def _commit_models(runs: list[tuple], shared: tuple) -> None:
-    """Move the policies the workers returned into their cache entries (with sidecars)."""
+def _commit_models(runs: list[tuple], shared: tuple, results: pd.DataFrame) -> None:
+    """Move the policies the workers returned into their cache entries (with sidecars). An
+    ``.incoming`` file is committed only when its sha256 is the one its training's rows
+    record (``model_sha256``) and the entry is not already whole; any other is reported in
+    one line and removed, never used."""
     from octolib.core import paths
 
     for run in runs:
         raw = paths.data_dir() / f"{model_file_stem(run, shared)}.incoming"
         e = model_entry(run, shared)
-        if raw.exists():
+        with e.lock():
+            odd = cache.odd_file(raw)
+            if odd is not None:
+                cache.report_damage(raw.name, f"is {odd}", f"moved to {cache.move_aside(raw)}")
+                continue
+            if not raw.exists():
+                continue
+            mine = results[
+                (results.robot == run[0]) & (results.reward == run[1]) & (results.seed == run[2])
+            ]
+            want = set(mine["model_sha256"]) if "model_sha256" in mine else set()
             data = raw.read_bytes()
-            e.commit(
-                lambda p, data=data: p.write_bytes(data),
-                extra={"robot": run[0], "reward": run[1], "seed": run[2]},
-            )
-            raw.unlink()
+            if hashlib.sha256(data).hexdigest() not in want:
+                cache.report_damage(
+                    raw.name,
+                    "not the policy this training returned (its sha256 is not the one its "
+                    "rows record)",
+                    "removed, not used",
+                )
+            elif not e.exists():
+                e.commit(
+                    lambda p, d=data: p.write_bytes(d),
+                    extra={"robot": run[0], "reward": run[1], "seed": run[2]},
+                )
+            raw.unlink(missing_ok=True)
 
 
 def saved_policy(run: tuple, sizes, params: snake.SnakeParams = snake.SnakeParams()):
@@ -622,7 +645,8 @@ def ppo_results(
         desc=f"PPO trainings ({len(runs)})",
     )
     out = sweep.run(sw, executor, progress=progress).drop(columns="chunk")
-    _commit_models(runs, shared)
+    _commit_models(runs, shared, out)
+    out = out.drop(columns="model_sha256", errors="ignore")
     return pd.concat([out, baselines(params, sizes.control_steps, seed)], ignore_index=True)
 
 
