@@ -112,6 +112,35 @@ def test_load_or_train_reuses_only_matching(tmp_path, monkeypatch):
     assert len(list(tmp_path.glob("forward_model-*.pt"))) == 2
 
 
+def test_two_concurrent_callers_train_the_model_once(tmp_path, monkeypatch):
+    """The entry's lock covers the training: the second caller waits and loads the first's."""
+    import threading
+    import time
+
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
+    x, y = synthetic(60)
+    cfg = fm.MLPConfig(depth=1, width=8, epochs=2)
+    real_train, calls = fm.train, []
+
+    def slow_train(*args, **kwargs):
+        calls.append(threading.get_ident())
+        time.sleep(0.5)  # long enough that both callers overlap
+        return real_train(*args, **kwargs)
+
+    monkeypatch.setattr(fm, "train", slow_train)
+    out = []
+    threads = [
+        threading.Thread(target=lambda: out.append(fm.load_or_train(x, y, cfg, "h", False)))
+        for _ in range(2)
+    ]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(calls) == 1 and len(out) == 2
+    np.testing.assert_allclose(out[0].predict(x), out[1].predict(x))
+
+
 @pytest.mark.slow  # over 20 s on 2 cores
 def test_architecture_sweep_rows(tmp_path, monkeypatch):
     monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))

@@ -251,3 +251,11 @@ def test_a_kernel_that_dies_ends_in_one_line_with_a_log(monkeypatch, tmp_path, c
     assert len(lines) == 1 and "Traceback" not in err, err[-3000:]
     assert lines[0].startswith("octolib run: notebook 01_dies: its kernel died (DeadKernelError")
     assert "DeadKernelError" in _log_of(lines[0]).read_text()
+
+
+def test_an_empty_data_variable_is_refused_outside_the_cli_too(monkeypatch):
+    from octolib.core import paths
+
+    monkeypatch.setenv("OCTOLIB_DATA", "  ")
+    with pytest.raises(ValueError, match=r"\$OCTOLIB_DATA is set but empty"):
+        paths.data_dir()

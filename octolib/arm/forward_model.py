@@ -326,14 +326,15 @@ def load_or_train(
     from octolib.core import cache
 
     entry = cache.entry("forward_model", {"data": data_hash, "mlp": asdict(config)}, "pt", "arm")
-    cached = entry.load(
-        lambda p: ForwardModel.load(p, expect_config=config, expect_data_hash=data_hash)
-    )
-    if cached is not None:  # a damaged or unreadable file is reported and retrained
-        return cached
-    model = train(pulses_ms, markers_mm, config, data_hash=data_hash, progress=progress)
-    entry.commit(model.save)
-    return model
+    with entry.lock():  # a second run on this data folder waits, then loads this one's model
+        cached = entry.load(
+            lambda p: ForwardModel.load(p, expect_config=config, expect_data_hash=data_hash)
+        )
+        if cached is not None:  # a damaged or unreadable file is reported and retrained
+            return cached
+        model = train(pulses_ms, markers_mm, config, data_hash=data_hash, progress=progress)
+        entry.commit(model.save)
+        return model
 
 
 def _architecture_chunk(chunk, shared: tuple, threads: int) -> pd.DataFrame:

@@ -812,13 +812,19 @@ def train_dqn(
     setup. The cached policy is a ``state_dict`` (see :func:`load_policy`); one that does not
     load is reported and trained again.
     """
-    import torch
-    from stable_baselines3 import DQN
 
     key = {"dqn": asdict(config), **cache_config}
     entry = cache.entry("dqn_posture", key, "pt", "arm")
     log_entry = cache.entry("dqn_posture_log", key, "parquet", "arm")
     env = make_env()
+    with entry.lock():  # a second run on this data folder waits, then loads this one's agent
+        return _load_or_learn(entry, log_entry, env, config, progress)
+
+
+def _load_or_learn(entry, log_entry, env, config: DQNConfig, progress: bool):
+    import torch
+    from stable_baselines3 import DQN
+
     if entry.exists() and log_entry.exists():
         try:
             return load_policy(entry.path, env, config), pd.read_parquet(log_entry.path)

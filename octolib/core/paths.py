@@ -34,7 +34,11 @@ def project_root() -> Path:
 
 
 def _dir(env: str, default: Path) -> Path:
-    path = Path(os.environ.get(env, default))
+    value = os.environ.get(env)
+    if value is not None and not value.strip():
+        # Path("") is the current folder: results would land wherever the process happens to be
+        raise ValueError(f"${env} is set but empty: unset it or give a folder")
+    path = Path(value) if value is not None else default
     path.mkdir(parents=True, exist_ok=True)
     return path
 
