@@ -29,6 +29,14 @@ def test_hinge_stiffness_is_e_i_over_l():
         snake.SnakeParams(integrator="rk9")
 
 
+def test_stop_time_constant_must_be_two_steps():
+    # MuJoCo would silently raise a time constant below 2 steps: refused, naming the value
+    assert P.limit_timeconst_s >= 2 * P.physics_dt_s
+    with pytest.raises(ValueError, match="limit_timeconst_s 0.005 must be >= 2 physics steps"):
+        P.with_(physics_dt_s=0.005)
+    P.with_(physics_dt_s=0.005, limit_timeconst_s=0.01)  # 2 steps: allowed
+
+
 def test_beam_formula_matches_the_models_eigenproblem_and_scales_with_sqrt_e():
     a = modes.analytic_modes(P)
     d = modes.discrete_modes(P, 2)
@@ -56,13 +64,13 @@ def test_richardson_order_and_estimate():
     assert np.isnan(p) and est == 1.0
 
 
-def _study(errs_pct, dts=(0.005, 0.0025, 0.00125)):
+def _study(errs_pct, dts=(0.005, 0.0025, 0.00125), knob="physics_dt_s"):
     rows = []
     for dt, e in zip(dts, errs_pct, strict=True):
         rows.append(
             {
                 "robot": "soft",
-                "knob": "physics_dt_s",
+                "knob": knob,
                 "value": dt,
                 "omega": 1.6,
                 "amplitude": 1.0,
@@ -96,6 +104,40 @@ def test_convergence_rows_flip():
     assert row.held is False
     knobs.loc[1, "speed_m_s_max_change_pct"] = 1.0
     assert sc.convergence(good, 0.005, knobs, {"integrator": "euler"}, "")[1].held is True
+
+
+def test_stop_softness_row_is_a_richardson_check_towards_the_hard_stop():
+    empty = pd.DataFrame(columns=["knob"])
+    good = conv.step_table(_study([1.0, 0.5, 0.25]), 0.005)
+    tcs = (0.005, 0.0025, 0.00125)
+    soft_stop = _study([1.0, 0.5, 0.25], tcs, "limit_timeconst_s").assign(
+        knob="limit_timeconst_s", value=lambda d: d.value.astype(str)
+    )
+    table = conv.stop_table(soft_stop, P)
+    assert table.order.iloc[0] == pytest.approx(1.0)
+    assert table.err_chosen_pct.iloc[0] == pytest.approx(1.0, rel=0.02)  # 1 % above the limit
+    rows = sc.convergence(good, 0.0025, empty, {}, "", table, 0.005, 0.0003125)
+    assert rows[1].kind == "check" and rows[1].held is True
+    assert "hard-stop limit" in rows[1].claim and "0.3125 ms step" in rows[1].note
+    far = conv.stop_table(
+        _study([8.0, 4.0, 2.0], tcs, "limit_timeconst_s").assign(
+            value=lambda d: d.value.astype(str)
+        ),
+        P,
+    )
+    assert sc.convergence(good, 0.0025, empty, {}, "", far, 0.005)[1].held is False
+
+
+def test_convergence_sizes_respect_the_stop_time_constant():
+    # every step of the step study and the stop study's fine step keep the time constant
+    # >= 2 steps; the armature goes to MuJoCo's default 0 at standard
+    for prof in ("quick", "standard"):
+        cs = conv.sizes_for(prof)
+        assert cs.steps_s[0] == P.physics_dt_s and len(cs.steps_s) >= 3
+        assert all(P.limit_timeconst_s >= 2 * d for d in cs.steps_s)
+        assert min(cs.limit_timeconsts_s) >= 4 * cs.solref_step_s
+        assert len(cs.limit_timeconsts_s) >= 2  # three values with the chosen one
+    assert 0.0 in conv.sizes_for("standard").armatures
 
 
 def _grid(ratio):

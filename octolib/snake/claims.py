@@ -496,7 +496,10 @@ def ppo_record(
 
 
 def checks(
-    tow: pd.DataFrame, max_dt_change_pct: float, budgets: dict[str, dict[str, float]]
+    tow: pd.DataFrame,
+    max_dt_change_pct: float,
+    budgets: dict[str, dict[str, float]],
+    physics_dt_s: float = 0.0025,
 ) -> list[Row]:
     """Twin checks: tow drag equals one continuous body's (within 5 %, translational terms),
     halving the physics step changes V and P by < 5 %, and the energy budget closes to 5 %."""
@@ -515,7 +518,7 @@ def checks(
             note="towed straight at 0.024 m/s, mj_forward",
         ),
         row(
-            "halving the 5 ms physics step changes V and P of reference gaits",
+            f"halving the {1e3 * physics_dt_s:g} ms physics step changes V and P of reference gaits",
             "< 5 (our criterion)",
             max_dt_change_pct,
             "%",
@@ -715,32 +718,69 @@ def resonance_test(verdict: dict, best: pd.DataFrame, v_m_s: float, note: str) -
     ]
 
 
+def _richardson_row(table: pd.DataFrame, claim: str, note: str) -> Row:
+    """A ``check`` row: the chosen value's largest error against the Richardson estimate."""
+    err = float(table.err_chosen_pct.abs().max())
+    orders = table.order.to_numpy(float)
+    orders = orders[np.isfinite(orders)]
+    n_robots = table.robot.nunique()
+    return row(
+        claim,
+        "< 2",
+        err,
+        "% largest error",
+        kind="check",
+        holds=bool(err < 2.0),
+        note=(
+            f"observed order {np.median(orders):.2g} (median; range {orders.min():.2g}-{orders.max():.2g}; "
+            f"{len(orders)} of {len(table)} series converge monotonically, the others are "
+            "judged against their finest value)"
+            if len(orders)
+            else "no observed order (differences do not shrink monotonically; judged against the "
+            "finest value)"
+        )
+        + f"; {n_robots} robots x {len(table) // (3 * n_robots)} gaits; {note}",
+    )
+
+
 def convergence(
-    step: pd.DataFrame, chosen_dt_s: float, knob_changes: pd.DataFrame, reference: dict, note: str
+    step: pd.DataFrame,
+    chosen_dt_s: float,
+    knob_changes: pd.DataFrame,
+    reference: dict,
+    note: str,
+    stop: pd.DataFrame | None = None,
+    chosen_timeconst_s: float | None = None,
+    stop_step_s: float | None = None,
 ) -> list[Row]:
     """Convergence checks: V and P at the chosen step within 2 % of the Richardson estimate
-    (observed order from the three finest steps); and for each other knob (armature, stop
-    softness, integrator) the largest change of V or P between the chosen value and the
-    others."""
-    err = float(step.err_chosen_pct.abs().max())
-    orders = step.order.to_numpy(float)
-    orders = orders[np.isfinite(orders)]
+    of the step -> 0 limit (observed order from the three finest steps); with ``stop`` (a
+    :func:`~octolib.snake.convergence.stop_table`), V and P at the chosen stop time constant
+    within 2 % of the hard-stop limit (Richardson over the time constant at
+    ``stop_step_s``); and for each other knob (armature, integrator) the largest change of
+    V or P between the chosen value and the others."""
     rows = [
-        row(
+        _richardson_row(
+            step,
             f"V and P at the {1e3 * chosen_dt_s:g} ms step within 2 % of the Richardson estimate",
-            "< 2",
-            err,
-            "% largest error",
-            kind="check",
-            holds=bool(err < 2.0),
-            note=(
-                f"observed order {np.median(orders):.2g} (median; range {orders.min():.2g}-{orders.max():.2g})"
-                if len(orders)
-                else "no observed order (differences do not shrink monotonically)"
+            (
+                f"stop time constant {1e3 * chosen_timeconst_s:g} ms at every step; "
+                if chosen_timeconst_s
+                else ""
             )
-            + f"; {step.robot.nunique()} robots x {len(step) // (3 * step.robot.nunique())} gaits; {note}",
+            + note,
         )
     ]
+    if stop is not None and len(stop):
+        rows.append(
+            _richardson_row(
+                stop,
+                f"stop softness: V and P at the chosen time constant "
+                f"({1e3 * (chosen_timeconst_s or float('nan')):g} ms) within 2 % of the hard-stop "
+                "limit (Richardson over the time constant)",
+                (f"at the {1e3 * stop_step_s:g} ms step; " if stop_step_s else "") + note,
+            )
+        )
     for knob, g in knob_changes.groupby("knob"):
         if knob == "physics_dt_s":
             continue

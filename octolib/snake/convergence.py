@@ -1,10 +1,11 @@
 """Convergence of the twin in its numerical knobs.
 
 V and P of reference gaits as one knob of :class:`~octolib.snake.twin.SnakeParams` moves:
-the physics step (halved three or more times), the rotor inertia (armature) towards zero or
-towards the slice's own inertia, the joint-limit softness (solref time constant) and the
-integrator. :func:`knob_study` runs the gaits at each value; :func:`richardson` gives the
-observed order and the extrapolated value from three step sizes in ratio 2.
+the physics step (halved three or more times, at the chosen stop time constant), the stop
+softness (solref time constant halved towards the hard stop, at a fine step), the rotor
+inertia (armature) down to zero, and the integrator. :func:`knob_study` runs the gaits at
+each value; :func:`richardson` gives the observed order and the extrapolated value from
+three values in ratio 2 (:func:`richardson_table`: for the step and the time constant).
 """
 
 from __future__ import annotations
@@ -59,16 +60,17 @@ def richardson(f_h: float, f_h2: float, f_h4: float) -> tuple[float, float]:
     return p, float(f_h4 + (f_h4 - f_h2) / (2**p - 1))
 
 
-def step_table(study: pd.DataFrame, chosen_dt_s: float) -> pd.DataFrame:
-    """Per robot, gait and metric from a ``physics_dt_s`` :func:`knob_study` (values in
-    ratio 2): the observed order and Richardson estimate from the three finest steps, and
-    the error of the ``chosen_dt_s`` run against that estimate (``err_chosen_pct``) and of
-    each step (``err_<dt ms>ms_pct``)."""
+def richardson_table(study: pd.DataFrame, knob: str, chosen: float) -> pd.DataFrame:
+    """Per robot, gait and metric from a ``knob`` :func:`knob_study` (values in ratio 2,
+    e.g. ``physics_dt_s`` or ``limit_timeconst_s``): the observed order and Richardson
+    estimate of the knob -> 0 limit from the three smallest values, and the error of the
+    ``chosen`` run against that estimate (``err_chosen_pct``) and of each value
+    (``err_<value in ms>ms_pct``)."""
     rows = []
-    st = study[study.knob == "physics_dt_s"]
+    st = study[study.knob == knob]
     for (robot, w, a, ph), g in st.groupby(["robot", *snake_grid.GAIT_COLUMNS]):
         g = g.sort_values("value", ascending=False)
-        dts = g.value.to_numpy(float)
+        vals = g.value.to_numpy(float)
         for m in METRICS:
             f = g[m].to_numpy(float)
             p, est = richardson(*f[-3:])
@@ -81,11 +83,16 @@ def step_table(study: pd.DataFrame, chosen_dt_s: float) -> pd.DataFrame:
                 "order": p,
                 "richardson": est,
             }
-            for dt, fv in zip(dts, f, strict=True):
-                row[f"err_{1e3 * dt:g}ms_pct"] = 100 * (fv / est - 1)
-            row["err_chosen_pct"] = 100 * (float(f[np.isclose(dts, chosen_dt_s)][0]) / est - 1)
+            for v, fv in zip(vals, f, strict=True):
+                row[f"err_{1e3 * v:g}ms_pct"] = 100 * (fv / est - 1)
+            row["err_chosen_pct"] = 100 * (float(f[np.isclose(vals, chosen)][0]) / est - 1)
             rows.append(row)
     return pd.DataFrame(rows)
+
+
+def step_table(study: pd.DataFrame, chosen_dt_s: float) -> pd.DataFrame:
+    """:func:`richardson_table` of a ``physics_dt_s`` study."""
+    return richardson_table(study, "physics_dt_s", chosen_dt_s)
 
 
 def change_table(study: pd.DataFrame, reference) -> pd.DataFrame:
@@ -115,10 +122,10 @@ class ConvergenceSizes:
 
     gaits: tuple[tuple[float, float, float], ...]
     control_steps: int
-    steps_s: tuple[float, ...]  # physics steps, in ratio 2, coarsest first
-    armatures: tuple[float, ...]  # kg m^2, at the finest two steps (and the chosen one)
-    limit_timeconsts_s: tuple[float, ...]  # at ``solref_step_s``
-    solref_step_s: float
+    steps_s: tuple[float, ...]  # physics steps, in ratio 2, coarsest first (the chosen one)
+    armatures: tuple[float, ...]  # kg m^2, at the finest two stable steps (0: MuJoCo's)
+    limit_timeconsts_s: tuple[float, ...]  # in ratio 2 below the chosen one, at solref_step_s
+    solref_step_s: float  # fine enough that the smallest time constant is >= 4 steps
     integrators: tuple[str, ...]
 
 
@@ -126,19 +133,19 @@ SIZES = {
     "quick": ConvergenceSizes(
         ((1.6, 1.0, 72.0),),
         150,
-        (0.005, 0.0025, 0.00125, 0.000625),
-        (1.0e-8,),
-        (0.02,),
-        0.00125,
+        (0.0025, 0.00125, 0.000625),
+        (0.0,),
+        (0.0025, 0.00125),
+        0.0003125,
         ("implicitfast",),
     ),
     "standard": ConvergenceSizes(
         ((1.6, 0.6, 72.0), (1.6, 1.0, 72.0), (3.1, 0.8, 72.0)),
         500,
-        (0.005, 0.0025, 0.00125, 0.000625, 0.0003125),
-        (1.0e-8, 3.0e-9),
-        (0.005, 0.02),
-        0.00125,
+        (0.0025, 0.00125, 0.000625, 0.0003125),
+        (3.0e-9, 0.0),
+        (0.0025, 0.00125),
+        0.0003125,
         ("implicitfast",),
     ),
 }
@@ -162,8 +169,9 @@ def stable_step_s(params: snake.SnakeParams, steps_s: tuple[float, ...]) -> tupl
 
 def study(sizes: ConvergenceSizes, params: snake.SnakeParams, nthread: int | None = None):
     """Every knob of :class:`ConvergenceSizes` on both robots: the physics step at the
-    chosen armature, and at each other armature, the stop softness (at ``solref_step_s``)
-    and the integrator (at the chosen step). Columns of :func:`knob_study` plus
+    chosen armature and stop time constant, and at each other armature (its two finest
+    stable steps), the stop time constant halved towards the hard stop (at
+    ``solref_step_s``) and the integrator (at the chosen step). Columns of :func:`knob_study` plus
     ``armature`` and ``base_step_s`` (the step the knob was varied at); integrator values
     are strings."""
     g = pd.DataFrame(sizes.gaits, columns=snake_grid.GAIT_COLUMNS)
@@ -225,11 +233,9 @@ def armature_changes(df: pd.DataFrame, params: snake.SnakeParams) -> pd.DataFram
 
 
 def knob_changes(df: pd.DataFrame, params: snake.SnakeParams) -> pd.DataFrame:
-    """:func:`change_table` of the stop softness and integrator studies (reference: the
-    chosen values) and :func:`armature_changes`, one table."""
-    other = df[df.knob.isin(["limit_timeconst_s", "integrator"])]
-    ref = {"limit_timeconst_s": str(params.limit_timeconst_s), "integrator": params.integrator}
-    a = change_table(other, ref)
+    """:func:`change_table` of the integrator study (reference: the chosen integrator) and
+    :func:`armature_changes`, one table (the stop softness is :func:`stop_table`)."""
+    a = change_table(df[df.knob == "integrator"], {"integrator": params.integrator})
     return pd.concat([a, armature_changes(df, params)], ignore_index=True)
 
 
@@ -238,3 +244,11 @@ def chosen_step_table(df: pd.DataFrame, params: snake.SnakeParams) -> pd.DataFra
     st = df[(df.knob == "physics_dt_s") & (df.armature == params.armature_kgm2)].copy()
     st["value"] = st.value.astype(float)
     return step_table(st, params.physics_dt_s)
+
+
+def stop_table(df: pd.DataFrame, params: snake.SnakeParams) -> pd.DataFrame:
+    """:func:`richardson_table` of the stop time constant study: the chosen time constant
+    against the hard-stop limit (time constant -> 0) at the study's fine step."""
+    st = df[df.knob == "limit_timeconst_s"].copy()
+    st["value"] = st.value.astype(float)
+    return richardson_table(st, "limit_timeconst_s", params.limit_timeconst_s)

@@ -65,11 +65,11 @@ UNKNOWNS: dict[str, Unknown] = {
     ),
     "limit_timeconst_s": Unknown(
         "limit_timeconst_s",
-        0.01,
-        0.04,
+        0.005,
+        0.02,
         False,
         "stop softness, solref time constant (s)",
-        "stiffest the 5 ms step allows (2 steps) to 4x softer",
+        "stiffest the 2.5 ms step allows (2 steps) to 4x softer",
     ),
     "joint_damping_nms": Unknown(
         "joint_damping_nms",
@@ -85,7 +85,7 @@ UNKNOWNS: dict[str, Unknown] = {
         1.0e-7,
         True,
         "rotor inertia per hinge (kg m^2)",
-        "numerical stabiliser; 1e-8 and up are converged at the 5 ms step (convergence section)",
+        "numerical stabiliser; converged at the 2.5 ms step (convergence section)",
     ),
     "free_stroke_deg": Unknown(
         "free_stroke_deg",

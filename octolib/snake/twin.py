@@ -104,10 +104,15 @@ class SnakeParams:
     angle dissipate and store a twelfth of what one hinge does), and the paper's own capacity
     rule for torque (12: the rigid joint stands for the segment's twelve actuators).
     ``limit_timeconst_s``: time constant of the joint-limit constraints (MuJoCo solref; with
-    solimp 0.99-0.999 so that limits hold to a fraction of a degree on the light slices);
-    it must stay >= 2 physics steps. ``integrator``: "euler" (default), "implicitfast" or
-    "implicit" (:data:`INTEGRATORS`). ``physics_dt_s``: physics step; control is held for
-    ``CONTROL_DT_S / physics_dt_s`` steps.
+    solimp 0.99-0.999 so that limits hold to a fraction of a degree on the light slices).
+    The stops of both robots are hard; the time constant is a numerical softening, and the
+    default (5 ms, MuJoCo's stiffest at the 2.5 ms step: 2 steps) is within 2 % of the
+    hard-stop limit (time constant -> 0, convergence section). It must be >= 2 physics
+    steps (MuJoCo would silently raise it). ``integrator``: "euler" (default),
+    "implicitfast" or "implicit" (:data:`INTEGRATORS`). ``physics_dt_s``: physics step
+    (2.5 ms: within 2 % of the step -> 0 limit at the default time constant; 5 ms is not,
+    because it forces a 10 ms time constant, 2-3 % off the hard stop for the rigid robot);
+    control is held for ``CONTROL_DT_S / physics_dt_s`` steps.
     """
 
     torque_scale_nm: float = 3.0e-5
@@ -124,8 +129,8 @@ class SnakeParams:
     joint_damping_nms: float = 1.0e-6
     armature_kgm2: float = 3.0e-8
     rigid_hinge_scale: float = 1.0
-    physics_dt_s: float = 0.005
-    limit_timeconst_s: float = 0.01
+    physics_dt_s: float = 0.0025
+    limit_timeconst_s: float = 0.005
     integrator: str = "euler"
 
     @property
@@ -140,6 +145,11 @@ class SnakeParams:
         if self.integrator not in INTEGRATORS:
             raise ValueError(
                 f"integrator must be one of {list(INTEGRATORS)}, not {self.integrator!r}"
+            )
+        if not self.limit_timeconst_s >= 2 * self.physics_dt_s * (1 - 1e-9):
+            raise ValueError(
+                f"limit_timeconst_s {self.limit_timeconst_s!r} must be >= 2 physics steps "
+                f"(2 x physics_dt_s = {2 * self.physics_dt_s:g} s); MuJoCo would raise it silently"
             )
         if not (np.isfinite(self.rigid_hinge_scale) and self.rigid_hinge_scale > 0):
             raise ValueError(
