@@ -94,16 +94,33 @@ def test_convergence_rows_flip():
     assert sc.convergence(good, 0.005, empty, {}, "")[0].kind == "check"
     knobs = pd.DataFrame(
         {
-            "knob": ["integrator", "integrator"],
-            "value": ["euler", "implicitfast"],
+            "knob": ["armature_kgm2", "armature_kgm2"],
+            "value": ["3e-09 (at 0.3125 ms)", "0 (at 0.3125 ms)"],
             "unstable": [0, 0],
-            "speed_m_s_max_change_pct": [0.0, 3.0],
+            "speed_m_s_max_change_pct": [0.5, 3.0],
         }
     )
-    row = sc.convergence(good, 0.005, knobs, {"integrator": "euler"}, "")[1]
-    assert row.held is False
+    row = sc.convergence(good, 0.005, knobs, {"armature_kgm2": 3e-8}, "")[1]
+    assert row.held is False and "armature_kgm2" in row.claim
     knobs.loc[1, "speed_m_s_max_change_pct"] = 1.0
-    assert sc.convergence(good, 0.005, knobs, {"integrator": "euler"}, "")[1].held is True
+    assert sc.convergence(good, 0.005, knobs, {"armature_kgm2": 3e-8}, "")[1].held is True
+
+
+def test_integrator_row_judges_the_other_integrator_against_the_chosen_ones_limit():
+    empty = pd.DataFrame(columns=["knob"])
+    good = conv.step_table(_study([1.0, 0.5, 0.25]), 0.005)  # limit: 0.02 m/s, 5e-5 W
+    # implicitfast: 3 % off at the chosen step, 0.5 % at the finest: it converges to the
+    # same limit (holds); 3 % at the finest too: it does not (fails)
+    other = _study([3.0, 0.5], (0.005, 0.00125), "integrator").assign(
+        value="implicitfast", base_step_s=[0.005, 0.00125]
+    )
+    tab = conv.integrator_table(other, good)
+    assert tab[tab.finest].err_pct.abs().max() == pytest.approx(0.5, rel=1e-6)
+    rows = sc.convergence(good, 0.005, empty, {}, "", integrators=tab)
+    assert rows[1].kind == "check" and rows[1].held is True
+    assert "implicitfast at 5 ms: 3 %" in rows[1].note
+    bad = conv.integrator_table(other.assign(speed_m_s=0.02 * 1.03), good)
+    assert sc.convergence(good, 0.005, empty, {}, "", integrators=bad)[1].held is False
 
 
 def test_stop_softness_row_is_a_richardson_check_towards_the_hard_stop():

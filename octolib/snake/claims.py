@@ -752,13 +752,18 @@ def convergence(
     stop: pd.DataFrame | None = None,
     chosen_timeconst_s: float | None = None,
     stop_step_s: float | None = None,
+    integrators: pd.DataFrame | None = None,
+    chosen_integrator: str = "euler",
 ) -> list[Row]:
     """Convergence checks: V and P at the chosen step within 2 % of the Richardson estimate
     of the step -> 0 limit (observed order from the three finest steps); with ``stop`` (a
     :func:`~octolib.snake.convergence.stop_table`), V and P at the chosen stop time constant
     within 2 % of the hard-stop limit (Richardson over the time constant at
-    ``stop_step_s``); and for each other knob (armature, integrator) the largest change of
-    V or P between the chosen value and the others."""
+    ``stop_step_s``); with ``integrators`` (a
+    :func:`~octolib.snake.convergence.integrator_table`), every other integrator at its
+    finest step within 2 % of the chosen integrator's step -> 0 limit (the same limit,
+    whatever its own step error at the chosen step); and for each other knob (armature) the
+    largest change of V or P between the chosen value and the others."""
     rows = [
         _richardson_row(
             step,
@@ -781,8 +786,33 @@ def convergence(
                 (f"at the {1e3 * stop_step_s:g} ms step; " if stop_step_s else "") + note,
             )
         )
+    if integrators is not None and len(integrators):
+        fine = integrators[integrators.finest]
+        worst = float(fine.err_pct.abs().max())
+        per = (
+            integrators.assign(abs_err=integrators.err_pct.abs())
+            .groupby(["robot", "integrator", "step_s"])
+            .abs_err.max()
+        )
+        text = "; ".join(
+            f"{rb} {ig} at {1e3 * dt:g} ms: {e:.2g} %" for (rb, ig, dt), e in per.items()
+        )
+        names = "/".join(sorted(integrators.integrator.unique()))
+        rows.append(
+            row(
+                f"integrator: {names} converges to the {chosen_integrator} step -> 0 limit "
+                "(within 2 % at its finest step)",
+                "< 2",
+                worst,
+                "% largest error",
+                kind="check",
+                holds=bool(worst < 2.0),
+                note=f"largest error of V, P per hinge or per segment against {chosen_integrator}'s "
+                f"Richardson estimate: {text}; {note}",
+            )
+        )
     for knob, g in knob_changes.groupby("knob"):
-        if knob == "physics_dt_s":
+        if knob in ("physics_dt_s", "integrator"):
             continue
         cols = [c for c in g.columns if c.endswith("_max_change_pct")]
         worst = float(g[cols].max(axis=1).max())

@@ -126,7 +126,11 @@ class ConvergenceSizes:
     armatures: tuple[float, ...]  # kg m^2, at the finest two stable steps (0: MuJoCo's)
     limit_timeconsts_s: tuple[float, ...]  # in ratio 2 below the chosen one, at solref_step_s
     solref_step_s: float  # fine enough that the smallest time constant is >= 4 steps
-    integrators: tuple[str, ...]
+    integrators: tuple[str, ...]  # besides the chosen one, each at integrator_steps_s
+    #: per robot, the steps the other integrators run at (the chosen step first): their
+    #: V and P are judged against the chosen integrator's step -> 0 limit at the finest
+    #: (implicitfast costs 20-40 times Euler per soft step, so the soft robot's stay short)
+    integrator_steps_s: tuple[tuple[str, tuple[float, ...]], ...] = ()
 
 
 SIZES = {
@@ -138,6 +142,7 @@ SIZES = {
         (0.0025, 0.00125),
         0.0003125,
         ("implicitfast",),
+        (("soft", (0.0025,)), ("rigid", (0.0025, 0.000625))),
     ),
     "standard": ConvergenceSizes(
         ((1.6, 0.6, 72.0), (1.6, 1.0, 72.0), (3.1, 0.8, 72.0)),
@@ -147,6 +152,7 @@ SIZES = {
         (0.0025, 0.00125),
         0.0003125,
         ("implicitfast",),
+        (("soft", (0.0025,)), ("rigid", (0.0025, 0.0003125))),
     ),
 }
 SIZES["paper"] = SIZES["standard"]
@@ -171,7 +177,7 @@ def study(sizes: ConvergenceSizes, params: snake.SnakeParams, nthread: int | Non
     """Every knob of :class:`ConvergenceSizes` on both robots: the physics step at the
     chosen armature and stop time constant, and at each other armature (its two finest
     stable steps), the stop time constant halved towards the hard stop (at
-    ``solref_step_s``) and the integrator (at the chosen step). Columns of :func:`knob_study` plus
+    ``solref_step_s``) and the other integrators (at ``integrator_steps_s``). Columns of :func:`knob_study` plus
     ``armature`` and ``base_step_s`` (the step the knob was varied at); integrator values
     are strings."""
     g = pd.DataFrame(sizes.gaits, columns=snake_grid.GAIT_COLUMNS)
@@ -190,10 +196,10 @@ def study(sizes: ConvergenceSizes, params: snake.SnakeParams, nthread: int | Non
         vals = (params.limit_timeconst_s, *sizes.limit_timeconsts_s)
         r = knob_study(kind, ps, g, "limit_timeconst_s", vals, n, nthread)
         out.append(r.assign(armature=params.armature_kgm2, base_step_s=sizes.solref_step_s))
-        r = knob_study(
-            kind, params, g, "integrator", (params.integrator, *sizes.integrators), n, nthread
-        )
-        out.append(r.assign(armature=params.armature_kgm2, base_step_s=params.physics_dt_s))
+        for dt in dict(sizes.integrator_steps_s).get(kind, (params.physics_dt_s,)):
+            pi = params.with_(physics_dt_s=dt)
+            r = knob_study(kind, pi, g, "integrator", sizes.integrators, n, nthread)
+            out.append(r.assign(armature=params.armature_kgm2, base_step_s=dt))
     df = pd.concat(out, ignore_index=True)
     df["value"] = df["value"].astype(str)
     return df
@@ -233,10 +239,41 @@ def armature_changes(df: pd.DataFrame, params: snake.SnakeParams) -> pd.DataFram
 
 
 def knob_changes(df: pd.DataFrame, params: snake.SnakeParams) -> pd.DataFrame:
-    """:func:`change_table` of the integrator study (reference: the chosen integrator) and
-    :func:`armature_changes`, one table (the stop softness is :func:`stop_table`)."""
-    a = change_table(df[df.knob == "integrator"], {"integrator": params.integrator})
-    return pd.concat([a, armature_changes(df, params)], ignore_index=True)
+    """:func:`armature_changes` (the stop softness is :func:`stop_table`, the integrator
+    :func:`integrator_table`)."""
+    return armature_changes(df, params)
+
+
+def integrator_table(df: pd.DataFrame, step: pd.DataFrame) -> pd.DataFrame:
+    """Each other integrator's V and P, at each step it was run at, against the chosen
+    integrator's step -> 0 limit (``step``: :func:`chosen_step_table`). Columns ``robot``,
+    ``integrator``, ``step_s``, gait columns, ``metric``, ``err_pct``; ``finest`` marks
+    each robot's finest step."""
+    st = df[df.knob == "integrator"]
+    keys = ["robot", *snake_grid.GAIT_COLUMNS, "metric"]
+    est = step.set_index(keys)["richardson"]
+    rows = []
+    for r in st.itertuples():
+        for m in METRICS:
+            k = (r.robot, r.omega, r.amplitude, r.phi_deg, m)
+            if k not in est.index:
+                continue
+            rows.append(
+                {
+                    "robot": r.robot,
+                    "integrator": r.value,
+                    "step_s": float(r.base_step_s),
+                    "omega": r.omega,
+                    "amplitude": r.amplitude,
+                    "phi_deg": r.phi_deg,
+                    "metric": m,
+                    "err_pct": 100 * (getattr(r, m) / est.loc[k] - 1),
+                }
+            )
+    out = pd.DataFrame(rows)
+    if len(out):
+        out["finest"] = out.step_s == out.groupby("robot").step_s.transform("min")
+    return out
 
 
 def chosen_step_table(df: pd.DataFrame, params: snake.SnakeParams) -> pd.DataFrame:
