@@ -85,7 +85,8 @@ UNKNOWNS: dict[str, Unknown] = {
         1.0e-7,
         True,
         "rotor inertia per hinge (kg m^2)",
-        "numerical stabiliser; converged at the 2.5 ms step (convergence section)",
+        "1e-8, the least the 2.5 ms step resolves (within 1 % of 0.625 ms), to 10x our "
+        "default; 0 does not converge (convergence section)",
     ),
     "free_stroke_deg": Unknown(
         "free_stroke_deg",
