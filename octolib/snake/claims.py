@@ -524,7 +524,7 @@ def checks(
             "%",
             kind="check",
             holds=bool(max_dt_change_pct < 5.0),
-            note="3 gaits per robot; 100 Hz (paper) is not used",
+            note="the reference gaits of the table above, both robots; 100 Hz (paper) is not used",
         ),
         row(
             "energy budget closes (actuator work = losses + stored energy)",
