@@ -71,6 +71,18 @@ def test_strip_and_video_times_cover_one_and_the_first_cycles():
         filming.strip_times(cfg, 0)
 
 
+def test_phase_times_give_one_frame_late_in_each_action_of_the_second_cycle():
+    from octolib.biped import filming
+
+    cfg = walking.WalkConfig(period_s=0.5, cycles=3)
+    times, t0 = filming.phase_times(cfg)
+    assert t0 == pytest.approx(2.0) and times == pytest.approx([2.45, 2.95, 3.45, 3.95])
+    seq = walking.make_sequencer(cfg)
+    assert [seq.action_at(t) for t in times] == [0, 1, 2, 3]
+    with pytest.raises(ValueError, match="fraction=1"):
+        filming.phase_times(cfg, 1.0)
+
+
 def test_sweep_runs_gives_one_row_per_config_in_order(tmp_path, monkeypatch):
     monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
     from octolib.core import sweep

@@ -21,3 +21,15 @@ def test_frame_strip_draws_a_5_cm_bar_on_every_frame():
     plain = plots.frame_strip(images, [1.0, 1.1, 1.2, 1.3], 1.0, 0.1, "flat")
     assert all(not ax.get_lines() for ax in plain.axes)
     plt.close("all")
+
+
+def test_frame_strip_names_each_action_by_its_legs_cable_states():
+    from octolib.biped import gait
+
+    table = gait.gait("straight")
+    assert plots.action_label(table, 1) == "action 2: leg 1 FOO, leg 2 OBB"
+    images = [np.zeros((100, 150, 3), np.uint8) for _ in range(4)]
+    fig = plots.frame_strip(images, [1.09, 1.19, 1.29, 1.39], 1.0, 0.1, "flat", table=table)
+    titles = [ax.get_title() for ax in fig.axes]
+    assert [t.split("\n")[1] for t in titles] == [plots.action_label(table, k) for k in range(4)]
+    plt.close("all")

@@ -104,6 +104,18 @@ def strip_times(cfg: walking.WalkConfig, n_frames: int) -> tuple[list[float], fl
     return list(k * cyc + np.arange(n_frames) * cyc / n_frames), k * cyc
 
 
+def phase_times(cfg: walking.WalkConfig, fraction: float = 0.9) -> tuple[list[float], float]:
+    """Gait times (s) of one frame per action of one cycle (the second when the run has one),
+    each ``fraction`` of the way through its action, where the action's pose is reached as
+    far as the servos get it within the action, and that cycle's start (s)."""
+    if not 0.0 <= fraction < 1.0:
+        raise ValueError(f"fraction={fraction}: expected a share of an action in [0, 1)")
+    seq = walking.make_sequencer(cfg)
+    k = min(1, cfg.cycles - 1)
+    t0 = k * seq.cycle_s
+    return [t0 + (i + fraction) * cfg.period_s for i in range(seq.n_actions)], t0
+
+
 def video_times(cfg: walking.WalkConfig, cycles: int, fps: float) -> list[float]:
     """Gait times (s) of a video's frames: ``fps`` frames a second over the first ``cycles``
     cycles (at most the run's)."""

@@ -182,6 +182,13 @@ def scale_bar(ax: plt.Axes, px_per_m: float, length_m: float = 0.05, color: str 
     )
 
 
+def action_label(table: pd.DataFrame, action: int) -> str:
+    """``action`` (0-based) of a gait ``table`` as the reader's words: its number and each
+    leg's cable states (cables 1-3, 4-6), e.g. "action 2: leg 1 FOO, leg 2 OBB"."""
+    row = "".join(table.iloc[action % len(table)].astype(str))
+    return f"action {action % len(table) + 1}: leg 1 {row[:3]}, leg 2 {row[3:]}"
+
+
 def frame_strip(
     images: list[np.ndarray],
     times_s: list[float],
@@ -189,28 +196,34 @@ def frame_strip(
     period_s: float,
     name: str,
     px_per_m: float | None = None,
+    table: pd.DataFrame | None = None,
 ) -> plt.Figure:
-    """Rendered frames of one gait cycle in two rows, each titled with its time into the cycle
-    and the action then commanded (1-4); with ``px_per_m`` (:func:`camera_px_per_m`) each
-    frame gets a 5 cm scale bar, true in the robot's plane."""
+    """Rendered side-view frames of one gait cycle (one row up to four frames, else two),
+    each titled with its time into the cycle and the action then commanded; with the gait's
+    ``table`` (:func:`octolib.biped.gait.gait`) the action is named by its legs' F/B/O
+    states (:func:`action_label`). With ``px_per_m`` (:func:`camera_px_per_m`) each frame
+    gets a 5 cm scale bar, true in the robot's plane."""
     n = len(images)
-    ncol = int(np.ceil(n / 2)) if n > 3 else n
+    ncol = n if n <= 4 else int(np.ceil(n / 2))
     nrow = int(np.ceil(n / ncol))
     h, w = images[0].shape[:2]
     fig, axes = plt.subplots(
-        nrow, ncol, figsize=(3.3 * ncol, 3.3 * ncol * h / w * nrow / ncol + 0.8), squeeze=False
+        nrow, ncol, figsize=(3.3 * ncol, 3.3 * h / w * nrow + 0.9), squeeze=False
     )
     for ax in axes.ravel():
         ax.axis("off")
     for ax, img, t in zip(axes.ravel(), images, times_s, strict=False):
         ax.imshow(img)
-        ax.set_title(
-            f"{t - t0_s:.2f} s into the cycle, action {int((t - t0_s) // period_s) + 1}", fontsize=9
-        )
+        act = int((t - t0_s + 1e-9) // period_s)
+        what = action_label(table, act) if table is not None else f"action {act + 1}"
+        ax.set_title(f"{t - t0_s:.2f} s into the cycle\n{what}", fontsize=9)
         if px_per_m:
             scale_bar(ax, px_per_m)
+    n_act = len(table) if table is not None else 4
     fig.suptitle(
-        f"Straight walk on the {name} floor: one gait cycle (4 actions of T = {period_s} s)"
+        f"Straight walk on the {name} floor, side view: one gait cycle "
+        f"({n_act} actions of T = {period_s} s)"
+        + ("\nF bends a leg forward, B backward, O original pose" if table is not None else "")
     )
     fig.tight_layout()
     return fig

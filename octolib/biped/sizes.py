@@ -15,7 +15,6 @@ class BipedSizes:
     # at most 9: the 0.8 m tank leaves the robot about 0.6 m to walk
     turn_cycles: int  # gait cycles of each turning run
     dt_check_cycles: int  # cycles of the run repeated at half the physics timestep
-    strip_frames: int  # frames in each side-camera strip (one cycle)
     video_cycles: int  # cycles in the mp4
     video_fps: int
     render_width: int  # pixels of rendered frames
@@ -50,7 +49,6 @@ SIZES = {
             straight_cycles=2,
             turn_cycles=2,
             dt_check_cycles=2,
-            strip_frames=6,
             video_cycles=1,
             video_fps=15,
             render_width=320,
@@ -72,7 +70,6 @@ SIZES = {
             straight_cycles=9,
             turn_cycles=4,
             dt_check_cycles=5,
-            strip_frames=8,
             video_cycles=2,
             video_fps=20,
             render_width=480,
@@ -89,7 +86,6 @@ SIZES = {
             straight_cycles=9,
             turn_cycles=8,
             dt_check_cycles=8,
-            strip_frames=8,
             video_cycles=4,
             video_fps=25,
             render_width=640,
