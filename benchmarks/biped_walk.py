@@ -1,13 +1,17 @@
 """Benchmark: simulated seconds per wall-clock second for one biped walking run.
 
 Usage: .venv/bin/python benchmarks/biped_walk.py [--cycles 2] [--period 0.5] [--floor flat]
-       [--timestep 0.001] [--repeat 3] [--reading tangent|chord]
+       [--timestep 0.001] [--repeat 3] [--reading tangent|chord] [--breakdown]
 
 Times :func:`octolib.biped.walking.run_walk` (model build, 1 s of standing, the gait, CoM
 recording at 100 Hz; no rendering, no cache) and prints one line per repeat and the median.
 Against the limit: a bare ``mj_step`` loop of the flat-floor model for as many steps (no servos,
 no recording, no sand forces). On sand, against the obvious alternative: the same walk with
-the explicit RFT force (``SandFeet(implicit=False)``, which is not timestep-converged).
+the explicit RFT force (``SandFeet(implicit=False)``, which is not timestep-converged), and,
+with ``--breakdown``, one more walk with counters on the implicit sand force: the share of the
+walk's time in ``SandFeet.apply``, in its mobility (MuJoCo's stages and factor) and in the RFT
+element evaluations, and how many evaluations (each with its three finite-difference probes)
+a step takes (the counters' own overhead is inside the shares).
 """
 
 from __future__ import annotations
@@ -41,6 +45,41 @@ def _bare_rate(cfg: walking.WalkConfig, sim_s: float) -> float:
     return sim_s / (time.perf_counter() - t0)
 
 
+def _sand_breakdown(cfg: walking.WalkConfig) -> str:
+    """One sand walk with timers on the implicit force's parts; a line of shares."""
+    spent = {"apply": 0.0, "mobility": 0.0, "rft": 0.0}
+    calls = {"apply": 0, "rft": 0}
+
+    def timed(key, fn):
+        @functools.wraps(fn)
+        def wrapper(*args, **kwargs):
+            t0 = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                spent[key] += time.perf_counter() - t0
+                if key in calls:
+                    calls[key] += 1
+
+        return wrapper
+
+    with (
+        mock.patch.object(sand.SandFeet, "apply", timed("apply", sand.SandFeet.apply)),
+        mock.patch.object(sand.SandFeet, "mobility", timed("mobility", sand.SandFeet.mobility)),
+        mock.patch.object(sand, "_rft_rows", timed("rft", sand._rft_rows)),
+    ):
+        t0 = time.perf_counter()
+        walking.run_walk(cfg)
+        wall = time.perf_counter() - t0
+    steps = max(calls["apply"], 1)
+    return (
+        f"sand breakdown: apply {spent['apply'] / wall:.0%} of the walk "
+        f"({1e3 * spent['apply'] / steps:.2f} ms a step), of which mobility "
+        f"{spent['mobility'] / wall:.0%} and RFT evaluations {spent['rft'] / wall:.0%}; "
+        f"{calls['rft'] / steps:.2f} evaluations a step"
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cycles", type=int, default=2)
@@ -48,6 +87,7 @@ def main() -> None:
     ap.add_argument("--floor", default="flat")
     ap.add_argument("--timestep", type=float, default=1e-3)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--breakdown", action="store_true", help="sand: time the force's parts")
     ap.add_argument(
         "--reading",
         default=biped.DEFAULT_BEND_READING,
@@ -88,6 +128,8 @@ def main() -> None:
         f"median: {med(walk):.2f} sim-s per wall-s, {med(walk) / med(bare):.2f}x the bare loop"
         + (f", {med(walk) / med(explicit):.2f}x the explicit sand force" if explicit else "")
     )
+    if a.breakdown and a.floor == "sand":
+        print(_sand_breakdown(cfg))
 
 
 if __name__ == "__main__":

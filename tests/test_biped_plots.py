@@ -33,3 +33,40 @@ def test_frame_strip_names_each_action_by_its_legs_cable_states():
     titles = [ax.get_title() for ax in fig.axes]
     assert [t.split("\n")[1] for t in titles] == [plots.action_label(table, k) for k in range(4)]
     plt.close("all")
+
+
+def test_speed_frequency_plots_each_floor_s_trials_means_and_both_lines():
+    import pandas as pd
+
+    from octolib.biped import speed_trials
+
+    periods = [0.3, 0.5, 0.7]
+    trials = pd.DataFrame(
+        [
+            {
+                "floor": fl,
+                "period_s": T,
+                "mean_speed_cm_s": (1.0 if fl == "flat" else 0.5) / T + 0.01 * k,
+                "distance_per_cycle_cm": 4.0 + 0.1 * k,
+                "stable": True,
+            }
+            for fl in ("flat", "sand")
+            for T in periods
+            for k in range(3)
+        ]
+    )
+    summ = speed_trials.summarize(trials.assign(measured_cycles=5, periodic=True), "loo")
+    fits = {
+        f: tuple(
+            speed_trials.fit_line(g.frequency_hz, g.mean_speed_cm_s, through_origin=o)
+            for o in (True, False)
+        )
+        for f, g in summ.groupby("floor")
+    }
+    trends = {f: speed_trials.speed_trend(trials, f) for f in ("flat", "sand")}
+    fig = plots.speed_frequency(summ, trials, fits, trends)
+    ax, ax2 = fig.axes
+    assert len(ax.collections) >= 4  # two trial scatters, two error bars
+    assert len(ax.get_lines()) >= 4  # both lines per floor
+    assert {t.get_text() for t in ax2.get_legend().get_texts()} == {"flat", "sand"}
+    plt.close("all")

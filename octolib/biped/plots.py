@@ -1,4 +1,5 @@
-"""Figures of notebook 04 (biped gait design), one function per figure.
+"""Figures of notebooks 04 (biped gait design) and 05 (speed against frequency), one
+function per figure.
 
 ``runs`` map a run's name to a :class:`octolib.biped.walking.WalkRun`, ``M`` is the table of
 :func:`octolib.biped.walking.metrics` with one row per run; lengths are plotted in cm.
@@ -278,5 +279,59 @@ def identification(ident) -> plt.Figure:
             title=f"Calibration: {name.replace('_', ' ')}",
         )
         ax2.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def speed_frequency(
+    summary: pd.DataFrame, trials: pd.DataFrame, fits: dict, trends: dict
+) -> plt.Figure:
+    """Notebook 05's counterpart of Fig. 14. Left: every trial's mean speed against the
+    motion frequency f = 1/T, each period's mean and sample deviation after the outlier rule
+    (``summary``, :func:`octolib.biped.speed_trials.summarize`), Spearman's rho (``trends``,
+    floor -> :class:`octolib.biped.speed_trials.Trend`) and the two least-squares lines
+    (``fits``, floor -> (through the origin, with intercept) :class:`LineFit`). Right: each
+    trial's distance per cycle against the period, with the kept trials' mean."""
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for floor, color in (("flat", COLORS["soft"]), ("sand", COLORS["rigid"])):
+        g, t = summary[summary.floor == floor], trials[trials.floor == floor]
+        if g.empty:
+            continue
+        f0, f1 = fits[floor]
+        tr = trends[floor]
+        ax.scatter(1 / t.period_s, t.mean_speed_cm_s, s=8, color=color, alpha=0.35)
+        ax.errorbar(
+            g.frequency_hz,
+            g.mean_speed_cm_s,
+            yerr=g.std_speed_cm_s,
+            fmt="o",
+            color=color,
+            capsize=3,
+            label=f"{floor}: mean ± sd; Spearman ρ = {tr.rho:+.2f} (p = {tr.p:.2g})",
+        )
+        ff = np.linspace(0, g.frequency_hz.max() * 1.05, 50)
+        ax.plot(ff, f0.slope * ff, color=color, lw=1, label=f"{floor}: through 0, R² = {f0.r2:.2f}")
+        ax.plot(
+            ff,
+            f1.slope * ff + f1.intercept,
+            color=color,
+            lw=1,
+            ls="--",
+            label=f"{floor}: with intercept, R² = {f1.r2:.2f}",
+        )
+        ax2.scatter(t.period_s, t.distance_per_cycle_cm, s=8, color=color, alpha=0.35)
+        ax2.plot(g.period_s, g.mean_distance_per_cycle_cm, "o-", color=color, label=floor)
+    ax.set(
+        xlabel="motion frequency f = 1/T (Hz)",
+        ylabel="mean walking speed (cm/s)",
+        title="Speed against frequency",
+    )
+    ax2.set(
+        xlabel="motion period T (s)",
+        ylabel="distance per cycle (cm)",
+        title="Distance per cycle (4 T) against period",
+    )
+    ax.legend(fontsize=7)
+    ax2.legend(fontsize=8)
     fig.tight_layout()
     return fig
