@@ -1,7 +1,7 @@
 """Benchmark: simulated seconds per wall-clock second for one biped walking run.
 
 Usage: .venv/bin/python benchmarks/biped_walk.py [--cycles 2] [--period 0.5] [--floor flat]
-       [--timestep 0.001] [--repeat 3] [--reading tangent|chord] [--breakdown]
+       [--timestep 0.001] [--repeat 3] [--reading tangent|chord] [--breakdown] [--clock wall|cpu]
 
 Times :func:`octolib.biped.walking.run_walk` (model build, 1 s of standing, the gait, CoM
 recording at 100 Hz; no rendering, no cache) and prints one line per repeat and the median.
@@ -28,21 +28,23 @@ import mujoco
 from octolib.biped import sand, walking
 from octolib.biped import twin as biped
 
+CLOCK = time.perf_counter  # --clock cpu: time.process_time (this process's CPU time)
+
 
 def _walk_rate(cfg: walking.WalkConfig) -> tuple[float, float]:
-    t0 = time.perf_counter()
+    t0 = CLOCK()
     run = walking.run_walk(cfg)
-    return run.sim_s / (time.perf_counter() - t0), run.sim_s
+    return run.sim_s / (CLOCK() - t0), run.sim_s
 
 
 def _bare_rate(cfg: walking.WalkConfig, sim_s: float) -> float:
     twin = biped.BipedTwin(cfg.params, "flat", cfg.timestep_s)
     m, d = twin.model, twin.data
     n = int(round(sim_s / m.opt.timestep))
-    t0 = time.perf_counter()
+    t0 = CLOCK()
     for _ in range(n):
         mujoco.mj_step(m, d)
-    return sim_s / (time.perf_counter() - t0)
+    return sim_s / (CLOCK() - t0)
 
 
 def _sand_breakdown(cfg: walking.WalkConfig) -> str:
@@ -53,11 +55,11 @@ def _sand_breakdown(cfg: walking.WalkConfig) -> str:
     def timed(key, fn):
         @functools.wraps(fn)
         def wrapper(*args, **kwargs):
-            t0 = time.perf_counter()
+            t0 = CLOCK()
             try:
                 return fn(*args, **kwargs)
             finally:
-                spent[key] += time.perf_counter() - t0
+                spent[key] += CLOCK() - t0
                 if key in calls:
                     calls[key] += 1
 
@@ -68,9 +70,9 @@ def _sand_breakdown(cfg: walking.WalkConfig) -> str:
         mock.patch.object(sand.SandFeet, "mobility", timed("mobility", sand.SandFeet.mobility)),
         mock.patch.object(sand, "_rft_rows", timed("rft", sand._rft_rows)),
     ):
-        t0 = time.perf_counter()
+        t0 = CLOCK()
         walking.run_walk(cfg)
-        wall = time.perf_counter() - t0
+        wall = CLOCK() - t0
     steps = max(calls["apply"], 1)
     return (
         f"sand breakdown: apply {spent['apply'] / wall:.0%} of the walk "
@@ -89,12 +91,20 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--breakdown", action="store_true", help="sand: time the force's parts")
     ap.add_argument(
+        "--clock",
+        default="wall",
+        choices=("wall", "cpu"),
+        help="cpu: this process's CPU time, steadier than wall time on a shared machine",
+    )
+    ap.add_argument(
         "--reading",
         default=biped.DEFAULT_BEND_READING,
         choices=biped.BEND_READINGS,
         help="which reading of the 25 deg bend the leg's cables are fitted to",
     )
     a = ap.parse_args()
+    global CLOCK
+    CLOCK = time.process_time if a.clock == "cpu" else time.perf_counter
     cfg = walking.WalkConfig(
         floor=a.floor,
         period_s=a.period,
@@ -105,7 +115,8 @@ def main() -> None:
     print(
         f"biped walk: floor {a.floor}, T {a.period} s, {a.cycles} cycles, "
         f"dt {a.timestep * 1e3:g} ms, {a.reading} reading, "
-        f"mujoco {mujoco.__version__}, {platform.processor() or platform.machine()}"
+        f"mujoco {mujoco.__version__}, {platform.processor() or platform.machine()}, "
+        f"{a.clock} clock"
     )
     walk, bare, explicit = [], [], []
     for i in range(a.repeat):
@@ -113,7 +124,7 @@ def main() -> None:
         walk.append(rate)
         bare.append(_bare_rate(cfg, sim_s))
         line = (
-            f"  run {i + 1}: {rate:.2f} sim-s per wall-s ({rate / a.timestep:.0f} steps/s); "
+            f"  run {i + 1}: {rate:.2f} sim-s per clock-s ({rate / a.timestep:.0f} steps/s); "
             f"bare mj_step loop {bare[-1]:.2f}"
         )
         if a.floor == "sand":
@@ -125,7 +136,7 @@ def main() -> None:
         print(line)
     med = statistics.median
     print(
-        f"median: {med(walk):.2f} sim-s per wall-s, {med(walk) / med(bare):.2f}x the bare loop"
+        f"median: {med(walk):.2f} sim-s per clock-s, {med(walk) / med(bare):.2f}x the bare loop"
         + (f", {med(walk) / med(explicit):.2f}x the explicit sand force" if explicit else "")
     )
     if a.breakdown and a.floor == "sand":
