@@ -43,3 +43,11 @@ def test_a_walk_that_does_not_settle_is_not_periodic():
 def test_too_short_a_run_has_no_steady_state():
     ss = walking.steady_state(_frame([1.0, 2.0, 2.0]), 1.0)
     assert not ss.periodic and len(ss.advances_cm) == 3
+
+
+def test_measured_cycles_counts_the_cycles_metrics_measures():
+    settled = [-3.0, 1.0, 3.0, 4.0, 4.1, 3.9, 4.0, 4.05, 3.95, 4.0]
+    assert walking.measured_cycles(_frame(settled), 1.0) == 8  # the periodic regime
+    unsettled = [-3.0, 7.0, 6.0, -4.0, -3.5, 5.0, -1.8, -0.5, 3.0]
+    assert walking.measured_cycles(_frame(unsettled), 1.0) == 8  # after the first
+    assert walking.measured_cycles(_frame([2.0]), 1.0) == 1  # one cycle: measured whole

@@ -106,9 +106,7 @@ def _one(floor: str, period_s: float, trial: int, cfg: walking.WalkConfig) -> di
             max_tilt_deg=m.max_tilt_deg,
             late_on_floor_share=c.late_on_floor_share,
             min_clearance_mm=c.min_clearance_mm,
-            measured_cycles=ss.cycles
-            if ss.periodic
-            else walking.whole_cycles(run.frame["t_s"].to_numpy(), run.cycle_s) - 1,
+            measured_cycles=walking.measured_cycles(run.frame, run.cycle_s),
             periodic=ss.periodic,
         )
     except ValueError:  # the run stopped before one whole cycle

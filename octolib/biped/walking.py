@@ -373,6 +373,16 @@ def steady_state(
     )
 
 
+def measured_cycles(frame: pd.DataFrame, cycle_s: float) -> int:
+    """Whole cycles that :func:`metrics` with ``skip_cycles=None`` measures: those of the
+    periodic regime (:func:`steady_state`), or, when the run has none, every whole cycle
+    after the first (all of them in a one-cycle run)."""
+    ss = steady_state(frame, cycle_s)
+    skip = ss.first_cycle - 1 if ss.periodic else 1
+    n_all = whole_cycles(frame["t_s"].to_numpy(), cycle_s)
+    return n_all - skip if n_all > skip else n_all
+
+
 @dataclass(frozen=True)
 class WalkMetrics:
     """The paper's walking numbers for one run (cm, cm/s, deg)."""
