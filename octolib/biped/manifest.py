@@ -10,7 +10,10 @@ ROBOT = Robot(
     depends=("arm",),  # its legs are arms: every arm module is part of its code
     presentation=("plots", "widgets", "claims", "sizes"),
     notebooks={
-        "04_gait_design": {"quick": 1.4, "standard": 1.0},
-        "05_speed_3sigma": {"quick": 1.4, "standard": 3.8},
+        "04_gait_design": {"quick": 5.0, "standard": 23.0},  # estimates: sim-s x CPU cost
+        "05_speed_3sigma": {
+            "quick": 4.0,
+            "standard": 66.0,
+        },  # (flat 0.9, sand 0.34 sim-s per CPU-s)
     },
 )
