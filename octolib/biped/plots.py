@@ -1,4 +1,5 @@
-"""Figures of notebook 04 (biped gait design), one function per figure.
+"""Figures of notebooks 04 (biped gait design) and 05 (speed against frequency), one
+function per figure.
 
 ``runs`` map a run's name to a :class:`octolib.biped.walking.WalkRun`, ``M`` is the table of
 :func:`octolib.biped.walking.metrics` with one row per run; lengths are plotted in cm.
@@ -182,6 +183,13 @@ def scale_bar(ax: plt.Axes, px_per_m: float, length_m: float = 0.05, color: str 
     )
 
 
+def action_label(table: pd.DataFrame, action: int) -> str:
+    """``action`` (0-based) of a gait ``table`` as the reader's words: its number and each
+    leg's cable states (cables 1-3, 4-6), e.g. "action 2: leg 1 FOO, leg 2 OBB"."""
+    row = "".join(table.iloc[action % len(table)].astype(str))
+    return f"action {action % len(table) + 1}: leg 1 {row[:3]}, leg 2 {row[3:]}"
+
+
 def frame_strip(
     images: list[np.ndarray],
     times_s: list[float],
@@ -189,28 +197,34 @@ def frame_strip(
     period_s: float,
     name: str,
     px_per_m: float | None = None,
+    table: pd.DataFrame | None = None,
 ) -> plt.Figure:
-    """Rendered frames of one gait cycle in two rows, each titled with its time into the cycle
-    and the action then commanded (1-4); with ``px_per_m`` (:func:`camera_px_per_m`) each
-    frame gets a 5 cm scale bar, true in the robot's plane."""
+    """Rendered side-view frames of one gait cycle (one row up to four frames, else two),
+    each titled with its time into the cycle and the action then commanded; with the gait's
+    ``table`` (:func:`octolib.biped.gait.gait`) the action is named by its legs' F/B/O
+    states (:func:`action_label`). With ``px_per_m`` (:func:`camera_px_per_m`) each frame
+    gets a 5 cm scale bar, true in the robot's plane."""
     n = len(images)
-    ncol = int(np.ceil(n / 2)) if n > 3 else n
+    ncol = n if n <= 4 else int(np.ceil(n / 2))
     nrow = int(np.ceil(n / ncol))
     h, w = images[0].shape[:2]
     fig, axes = plt.subplots(
-        nrow, ncol, figsize=(3.3 * ncol, 3.3 * ncol * h / w * nrow / ncol + 0.8), squeeze=False
+        nrow, ncol, figsize=(3.3 * ncol, 3.3 * h / w * nrow + 0.9), squeeze=False
     )
     for ax in axes.ravel():
         ax.axis("off")
     for ax, img, t in zip(axes.ravel(), images, times_s, strict=False):
         ax.imshow(img)
-        ax.set_title(
-            f"{t - t0_s:.2f} s into the cycle, action {int((t - t0_s) // period_s) + 1}", fontsize=9
-        )
+        act = int((t - t0_s + 1e-9) // period_s)
+        what = action_label(table, act) if table is not None else f"action {act + 1}"
+        ax.set_title(f"{t - t0_s:.2f} s into the cycle\n{what}", fontsize=9)
         if px_per_m:
             scale_bar(ax, px_per_m)
+    n_act = len(table) if table is not None else 4
     fig.suptitle(
-        f"Straight walk on the {name} floor: one gait cycle (4 actions of T = {period_s} s)"
+        f"Straight walk on the {name} floor, side view: one gait cycle "
+        f"({n_act} actions of T = {period_s} s)"
+        + ("\nF bends a leg forward, B backward, O original pose" if table is not None else "")
     )
     fig.tight_layout()
     return fig
@@ -265,5 +279,59 @@ def identification(ident) -> plt.Figure:
             title=f"Calibration: {name.replace('_', ' ')}",
         )
         ax2.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def speed_frequency(
+    summary: pd.DataFrame, trials: pd.DataFrame, fits: dict, trends: dict
+) -> plt.Figure:
+    """Notebook 05's counterpart of Fig. 14. Left: every trial's mean speed against the
+    motion frequency f = 1/T, each period's mean and sample deviation after the outlier rule
+    (``summary``, :func:`octolib.biped.speed_trials.summarize`), Spearman's rho (``trends``,
+    floor -> :class:`octolib.biped.speed_trials.Trend`) and the two least-squares lines
+    (``fits``, floor -> (through the origin, with intercept) :class:`LineFit`). Right: each
+    trial's distance per cycle against the period, with the kept trials' mean."""
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for floor, color in (("flat", COLORS["soft"]), ("sand", COLORS["rigid"])):
+        g, t = summary[summary.floor == floor], trials[trials.floor == floor]
+        if g.empty:
+            continue
+        f0, f1 = fits[floor]
+        tr = trends[floor]
+        ax.scatter(1 / t.period_s, t.mean_speed_cm_s, s=8, color=color, alpha=0.35)
+        ax.errorbar(
+            g.frequency_hz,
+            g.mean_speed_cm_s,
+            yerr=g.std_speed_cm_s,
+            fmt="o",
+            color=color,
+            capsize=3,
+            label=f"{floor}: mean ± sd; Spearman ρ = {tr.rho:+.2f} (p = {tr.p:.2g})",
+        )
+        ff = np.linspace(0, g.frequency_hz.max() * 1.05, 50)
+        ax.plot(ff, f0.slope * ff, color=color, lw=1, label=f"{floor}: through 0, R² = {f0.r2:.2f}")
+        ax.plot(
+            ff,
+            f1.slope * ff + f1.intercept,
+            color=color,
+            lw=1,
+            ls="--",
+            label=f"{floor}: with intercept, R² = {f1.r2:.2f}",
+        )
+        ax2.scatter(t.period_s, t.distance_per_cycle_cm, s=8, color=color, alpha=0.35)
+        ax2.plot(g.period_s, g.mean_distance_per_cycle_cm, "o-", color=color, label=floor)
+    ax.set(
+        xlabel="motion frequency f = 1/T (Hz)",
+        ylabel="mean walking speed (cm/s)",
+        title="Speed against frequency",
+    )
+    ax2.set(
+        xlabel="motion period T (s)",
+        ylabel="distance per cycle (cm)",
+        title="Distance per cycle (4 T) against period",
+    )
+    ax.legend(fontsize=7)
+    ax2.legend(fontsize=8)
     fig.tight_layout()
     return fig
