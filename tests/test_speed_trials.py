@@ -107,3 +107,17 @@ def test_speed_trend_sees_a_rising_and_a_falling_speed_and_refuses_too_few_perio
     assert st.speed_trend(df, "flat").rho < -0.9
     with pytest.raises(ValueError, match="3 periods"):
         st.speed_trend(df[df.period_s < 0.6], "flat")
+
+
+def test_periods_per_floor_follow_the_paper_at_standard(tmp_path, monkeypatch):
+    """The paper's speed-frequency study is on the flat floor; sand at 0.3 s only."""
+    from octolib.core import profiles
+
+    periods = profiles.get("standard").speed.floor_periods()
+    assert periods["sand"] == [0.3] and len(periods["flat"]) == 8
+    assert profiles.get("quick").speed.floor_periods()["sand"] == [0.3, 0.5, 0.7]
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
+    with pytest.raises(ValueError, match=r"no periods for floor\(s\) \['sand'\]"):
+        st.run_trials(["flat", "sand"], {"flat": [0.5]}, trials=3, seed=0, cycles=1)
+    with pytest.raises(ValueError, match="floor 'sand': no motion period"):
+        st.run_trials(["flat", "sand"], {"flat": [0.5], "sand": []}, trials=3, seed=0, cycles=1)

@@ -36,11 +36,21 @@ class BipedSizes:
 
 @dataclass(frozen=True)
 class SpeedSizes:
-    """Notebook 05, walking speed against gait frequency (trials per motion period)."""
+    """Notebook 05, walking speed against gait frequency (trials per motion period).
 
-    periods_s: tuple[float, ...]  # motion periods T (s), within 0.3-1.0
+    The paper's speed-frequency study is on the flat floor (ten trials at each period from
+    0.3 to 1.0 s); on sand it reports one period, 0.3 s. ``sand_periods_s`` (None: the flat
+    periods) sets the sand walks; sand at more than two periods is our extension."""
+
+    periods_s: tuple[float, ...]  # motion periods T (s) on the flat floor, within 0.3-1.0
     trials: int  # trials per period and floor (>= 3 for the 3-sigma rule)
-    cycles: int  # gait cycles per trial (>= 6: the first is left out, the
+    cycles: int  # gait cycles per trial (>= 6: the first is left out)
+    sand_periods_s: tuple[float, ...] | None = None  # motion periods on sand (None: periods_s)
+
+    def floor_periods(self) -> dict[str, list[float]]:
+        """Floor -> its motion periods (s), flat first."""
+        sand = self.periods_s if self.sand_periods_s is None else self.sand_periods_s
+        return {"flat": list(self.periods_s), "sand": list(sand)}
 
 
 SIZES = {
@@ -77,8 +87,12 @@ SIZES = {
             sweep_cycles=6,
             sweep_gaits=("straight", "straight_lift"),
         ),
+        # sand at the paper's 0.3 s only: all eight periods on sand took 3x flat's time
         "speed": SpeedSizes(
-            periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=10, cycles=9
+            periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0),
+            trials=10,
+            cycles=9,
+            sand_periods_s=(0.3,),
         ),
     },
     "paper": {

@@ -29,6 +29,7 @@ converts it); one gait cycle (four actions) takes ``4 T``.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
@@ -131,7 +132,7 @@ def _trial_chunk(chunk: sweep.Chunk, shared: None, threads: int) -> pd.DataFrame
 
 def run_trials(
     floors: list[str],
-    periods_s: list[float],
+    periods_s: list[float] | Mapping[str, list[float]],
     trials: int,
     seed: int,
     cycles: int,
@@ -146,17 +147,27 @@ def run_trials(
     floor, period_s, trial, stable, mean_speed_cm_s, distance_per_cycle_cm,
     heading_deg_per_cycle, max_tilt_deg, late_on_floor_share, min_clearance_mm (swing
     clearance, :func:`octolib.biped.walking.swing_clearance`), measured_cycles (whole cycles
-    after the first), wall_s."""
-    for T in periods_s:
-        walking.gaits.check_period(T)
+    after the first), wall_s. ``periods_s``: the same periods on every floor, or floor ->
+    its periods."""
+    if isinstance(periods_s, Mapping):
+        missing = [f for f in floors if f not in periods_s]
+        if missing:
+            raise ValueError(f"periods_s names no periods for floor(s) {missing}")
+        per_floor = {f: list(periods_s[f]) for f in floors}
+    else:
+        per_floor = {f: list(periods_s) for f in floors}
     for f in floors:
         biped.floor_params(f)
+        if not per_floor[f]:
+            raise ValueError(f"floor {f!r}: no motion period given")
+        for T in per_floor[f]:
+            walking.gaits.check_period(T)
     if trials < 1:
         raise ValueError(f"trials={trials}: need at least one trial")
     jobs = [
         (f, float(T), k, trial_config(f, T, k, seed, cycles, spread=spread))
         for f in floors
-        for T in periods_s
+        for T in per_floor[f]
         for k in range(trials)
     ]
     config = {
