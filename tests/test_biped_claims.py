@@ -372,3 +372,30 @@ def test_morris_forward_flips_and_names_the_heavy_runs():
     assert fail.holds in (False, "false") and "wet weight 0.50-0.50 N" in fail.note
     assert "the 2 runs lighter than 0.50 N all walk forward" in fail.note
     assert bc.morris_forward(pd.DataFrame()) == []
+
+
+def test_speed_frequency_rows_with_sand_at_one_period_judge_sand_at_that_period_only():
+    trials = _trials(1.59, -0.5)
+    one = trials[(trials.floor == "flat") | np.isclose(trials.period_s, trials.period_s.min())]
+    summ = st.summarize(one, "loo")
+    g = summ[summ.floor == "flat"]
+    fits = {
+        "flat": (
+            st.fit_line(g.frequency_hz, g.mean_speed_cm_s, True),
+            st.fit_line(g.frequency_hz, g.mean_speed_cm_s, False),
+        )
+    }
+    rows = bc.speed_frequency(
+        summ,
+        {"flat": st.speed_trend(one, "flat")},
+        fits,
+        {"classic": 0, "loo": 0},
+        int(one.stable.sum()),
+        0,
+        5,
+        2.85,
+        5,
+    )
+    claims = [r.claim for r in rows]
+    assert not any(c.startswith("sand: speed") for c in claims)
+    assert any(c.startswith("sand: mean speed at T = 0.3") for c in claims)

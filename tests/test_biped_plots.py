@@ -70,3 +70,41 @@ def test_speed_frequency_plots_each_floor_s_trials_means_and_both_lines():
     assert len(ax.get_lines()) >= 4  # both lines per floor
     assert {t.get_text() for t in ax2.get_legend().get_texts()} == {"flat", "sand"}
     plt.close("all")
+
+
+def test_speed_frequency_draws_a_floor_walked_at_one_period_without_lines():
+    """At standard sand is walked at the paper's 0.3 s only: points and mean, no trend."""
+    import pandas as pd
+
+    from octolib.biped import speed_trials
+
+    rows = [("flat", T) for T in (0.3, 0.5, 0.7)] + [("sand", 0.3)]
+    trials = pd.DataFrame(
+        [
+            {
+                "floor": fl,
+                "period_s": T,
+                "mean_speed_cm_s": 1.0 / T + 0.01 * k,
+                "distance_per_cycle_cm": 4.0 + 0.1 * k,
+                "stable": True,
+            }
+            for fl, T in rows
+            for k in range(3)
+        ]
+    )
+    summ = speed_trials.summarize(trials.assign(measured_cycles=5, periodic=True), "loo")
+    g = summ[summ.floor == "flat"]
+    fits = {
+        "flat": tuple(
+            speed_trials.fit_line(g.frequency_hz, g.mean_speed_cm_s, through_origin=o)
+            for o in (True, False)
+        )
+    }
+    fig = plots.speed_frequency(
+        summ, trials, fits, {"flat": speed_trials.speed_trend(trials, "flat")}
+    )
+    ax, ax2 = fig.axes
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "sand: mean ± sd" in labels and not any(s.startswith("sand: through") for s in labels)
+    assert {t.get_text() for t in ax2.get_legend().get_texts()} == {"flat", "sand"}
+    plt.close("all")

@@ -297,8 +297,7 @@ def speed_frequency(
         g, t = summary[summary.floor == floor], trials[trials.floor == floor]
         if g.empty:
             continue
-        f0, f1 = fits[floor]
-        tr = trends[floor]
+        tr = trends.get(floor)  # none where the floor was walked at fewer than 3 periods
         ax.scatter(1 / t.period_s, t.mean_speed_cm_s, s=8, color=color, alpha=0.35)
         ax.errorbar(
             g.frequency_hz,
@@ -307,8 +306,14 @@ def speed_frequency(
             fmt="o",
             color=color,
             capsize=3,
-            label=f"{floor}: mean ± sd; Spearman ρ = {tr.rho:+.2f} (p = {tr.p:.2g})",
+            label=f"{floor}: mean ± sd"
+            + (f"; Spearman ρ = {tr.rho:+.2f} (p = {tr.p:.2g})" if tr else ""),
         )
+        ax2.scatter(t.period_s, t.distance_per_cycle_cm, s=8, color=color, alpha=0.35)
+        ax2.plot(g.period_s, g.mean_distance_per_cycle_cm, "o-", color=color, label=floor)
+        if floor not in fits:
+            continue
+        f0, f1 = fits[floor]
         ff = np.linspace(0, g.frequency_hz.max() * 1.05, 50)
         ax.plot(ff, f0.slope * ff, color=color, lw=1, label=f"{floor}: through 0, R² = {f0.r2:.2f}")
         ax.plot(
@@ -319,8 +324,6 @@ def speed_frequency(
             ls="--",
             label=f"{floor}: with intercept, R² = {f1.r2:.2f}",
         )
-        ax2.scatter(t.period_s, t.distance_per_cycle_cm, s=8, color=color, alpha=0.35)
-        ax2.plot(g.period_s, g.mean_distance_per_cycle_cm, "o-", color=color, label=floor)
     ax.set(
         xlabel="motion frequency f = 1/T (Hz)",
         ylabel="mean walking speed (cm/s)",
