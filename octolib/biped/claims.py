@@ -325,7 +325,7 @@ def periodic(steady: Mapping[str, object], min_cycles: int) -> list[Row]:
                 "cycles",
                 kind="check",
                 holds=bool(ss.periodic and ss.cycles >= min_cycles),
-                note="the issue asks for at least 8 (profile standard and paper)",
+                note="our criterion: at least 8 whole periodic cycles (profiles standard and paper)",
             )
         )
     return rows
