@@ -64,3 +64,27 @@ def test_no_tracker_references_in_the_product():
                     if TRACKER.search(line):
                         found.append(f"{path.relative_to(ROOT)}:{n}")
     assert not found, found
+
+
+def test_notebook_cache_calls_name_their_system():
+    """A result cached from a notebook's lambda would be keyed on every robot's code (its
+    module is __main__), so an edit to another robot would mark the table stale."""
+    import ast
+    import json
+
+    missing = []
+    for nb in sorted((ROOT / "notebooks").glob("*.ipynb")):
+        cells = json.loads(nb.read_text())["cells"]
+        src = "\n".join("".join(c["source"]) for c in cells if c["cell_type"] == "code")
+        src = "\n".join(ln for ln in src.splitlines() if not ln.lstrip().startswith(("%", "!")))
+        for node in ast.walk(ast.parse(src)):
+            if (
+                isinstance(node, ast.Call)
+                and isinstance(node.func, ast.Attribute)
+                and node.func.attr in ("frame", "arrays")
+                and isinstance(node.func.value, ast.Name)
+                and node.func.value.id == "cache"
+                and not any(k.arg == "system" for k in node.keywords)
+            ):
+                missing.append(f"{nb.name}:{node.lineno}")
+    assert not missing, f"cache.frame/arrays without system= in {missing}"
