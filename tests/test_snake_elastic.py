@@ -92,18 +92,26 @@ def test_convergence_rows_flip():
     assert sc.convergence(good, 0.005, empty, {}, "")[0].held is True
     assert sc.convergence(bad, 0.005, empty, {}, "")[0].held is False
     assert sc.convergence(good, 0.005, empty, {}, "")[0].kind == "check"
-    knobs = pd.DataFrame(
-        {
-            "knob": ["armature_kgm2", "armature_kgm2"],
-            "value": ["3e-09 (at 0.3125 ms)", "0 (at 0.3125 ms)"],
-            "unstable": [0, 0],
-            "speed_m_s_max_change_pct": [0.5, 3.0],
-        }
-    )
-    row = sc.convergence(good, 0.005, knobs, {"armature_kgm2": 3e-8}, "")[1]
-    assert row.held is False and "armature_kgm2" in row.claim
-    knobs.loc[1, "speed_m_s_max_change_pct"] = 1.0
-    assert sc.convergence(good, 0.005, knobs, {"armature_kgm2": 3e-8}, "")[1].held is True
+
+
+def test_armature_row_judges_the_chosen_setting_against_each_armatures_own_limit():
+    # the chosen armature at the chosen 5 ms step sits at the step -> 0 limit (errors 0);
+    # another armature converges (order 1) to a limit 1 % or 3 % below it
+    chosen = _study([0.0, 0.0, 0.0]).assign(armature=3e-8)
+    fine = (0.00125, 0.000625, 0.0003125)
+    for off_pct, held in ((1.0, True), (3.0, False)):
+        other = _study([-off_pct + 1.0, -off_pct + 0.5, -off_pct + 0.25], fine).assign(
+            armature=modes.slice_inertia_kgm2()
+        )
+        study = pd.concat([chosen, other]).assign(value=lambda d: d.value.astype(str))
+        tab = conv.armature_table(study, P.with_(physics_dt_s=0.005, limit_timeconst_s=0.01))
+        assert tab.order.to_numpy() == pytest.approx(1.0)
+        err = 100 * (1 / (1 - off_pct / 100) - 1)
+        assert tab.err_chosen_pct.to_numpy() == pytest.approx(err, rel=1e-6)
+        good = conv.step_table(_study([1.0, 0.5, 0.25]), 0.005)
+        row = sc.convergence(good, 0.005, tab, {"armature_kgm2": 3e-8}, "")[1]
+        assert row.kind == "check" and row.held is held
+        assert "slice's own inertia" in row.claim and "1.25, 0.625, 0.3125 ms" in row.note
 
 
 def test_integrator_row_judges_the_other_integrator_against_the_chosen_ones_limit():
@@ -147,14 +155,19 @@ def test_stop_softness_row_is_a_richardson_check_towards_the_hard_stop():
 
 def test_convergence_sizes_respect_the_stop_time_constant():
     # every step of the step study and the stop study's fine step keep the time constant
-    # >= 2 steps; the armature goes to MuJoCo's default 0 at standard
+    # >= 2 steps; the armature goes to the slice's own inertia and to MuJoCo's default 0,
+    # at three steps that resolve the local hinge mode with the slices' inertia alone
     for prof in ("quick", "standard"):
         cs = conv.sizes_for(prof)
         assert cs.steps_s[0] == P.physics_dt_s and len(cs.steps_s) >= 3
         assert all(P.limit_timeconst_s >= 2 * d for d in cs.steps_s)
         assert min(cs.limit_timeconsts_s) >= 4 * cs.solref_step_s
         assert len(cs.limit_timeconsts_s) >= 2  # three values with the chosen one
-    assert 0.0 in conv.sizes_for("standard").armatures
+        assert 0.0 in cs.armatures and modes.slice_inertia_kgm2() in cs.armatures
+        assert len(cs.armature_steps_s) >= 3
+        assert conv.stable_step_s(P.with_(armature_kgm2=0.0), cs.armature_steps_s) == (
+            cs.armature_steps_s
+        )
 
 
 def _grid(ratio):

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from octolib.core.report import Row, row
-from octolib.snake import analysis
+from octolib.snake import analysis, modes
 
 PAPER_RATIO_PCT = 19.60
 RATIO_TOLERANCE_POINTS = 5.0
@@ -746,7 +746,7 @@ def _richardson_row(table: pd.DataFrame, claim: str, note: str) -> Row:
 def convergence(
     step: pd.DataFrame,
     chosen_dt_s: float,
-    knob_changes: pd.DataFrame,
+    armatures: pd.DataFrame,
     reference: dict,
     note: str,
     stop: pd.DataFrame | None = None,
@@ -762,8 +762,10 @@ def convergence(
     ``stop_step_s``); with ``integrators`` (a
     :func:`~octolib.snake.convergence.integrator_table`), every other integrator at its
     finest step within 2 % of the chosen integrator's step -> 0 limit (the same limit,
-    whatever its own step error at the chosen step); and for each other knob (armature) the
-    largest change of V or P between the chosen value and the others."""
+    whatever its own step error at the chosen step); and for each other armature of
+    ``armatures`` (a :func:`~octolib.snake.convergence.armature_table`) the chosen setting
+    (``reference["armature_kgm2"]`` at the chosen step) within 2 % of that armature's own
+    step -> 0 limit."""
     rows = [
         _richardson_row(
             step,
@@ -811,25 +813,21 @@ def convergence(
                 f"Richardson estimate: {text}; {note}",
             )
         )
-    for knob, g in knob_changes.groupby("knob"):
-        if knob in ("physics_dt_s", "integrator"):
-            continue
-        cols = [c for c in g.columns if c.endswith("_max_change_pct")]
-        worst = float(g[cols].max(axis=1).max())
-        text = "; ".join(
-            f"{v}: {float(r[cols].max()):.2g} %"
-            for v, (_, r) in zip(g.value, g.iterrows(), strict=True)
-        )
+    for arm, g in armatures.groupby("armature") if len(armatures) else []:
+        if np.isclose(arm, modes.slice_inertia_kgm2(), rtol=1e-6, atol=0.0):
+            label = f"{arm:.3g} kg m^2, the slice's own inertia about its hinge"
+        elif arm == 0:
+            label = "0, MuJoCo's default (the slices' inertia alone)"
+        else:
+            label = f"{arm:g} kg m^2"
         rows.append(
-            row(
-                f"V and P independent of {knob} (chosen {reference.get(knob)})",
-                "< 2",
-                worst,
-                "% largest change",
-                kind="check",
-                holds=bool(worst < 2.0),
-                note=f"largest change of V, P per hinge or per segment against the chosen value: {text}; "
-                f"unstable runs {int(g.unstable.sum())}; {note}",
+            _richardson_row(
+                g,
+                f"armature: V and P at the chosen {reference.get('armature_kgm2'):g} kg m^2 "
+                f"(at the {1e3 * chosen_dt_s:g} ms step) within 2 % of the step -> 0 limit at "
+                f"armature {label}",
+                f"that armature at {g.steps_ms.iloc[0]} ms; unstable runs {int(g.unstable.max())}; "
+                + note,
             )
         )
     return rows

@@ -3,7 +3,8 @@
 V and P of reference gaits as one knob of :class:`~octolib.snake.twin.SnakeParams` moves:
 the physics step (halved three or more times, at the chosen stop time constant), the stop
 softness (solref time constant halved towards the hard stop, at a fine step), the rotor
-inertia (armature) down to zero, and the integrator. :func:`knob_study` runs the gaits at
+inertia (armature) down to the slice's own inertia and to zero (each with its own step -> 0
+limit), and the integrator. :func:`knob_study` runs the gaits at
 each value; :func:`richardson` gives the observed order and the extrapolated value from
 three values in ratio 2 (:func:`richardson_table`: for the step and the time constant).
 """
@@ -16,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from octolib.snake import grid as snake_grid
+from octolib.snake import modes
 from octolib.snake import twin as snake
 
 METRICS = ("speed_m_s", "power_w", "power_seg_w")
@@ -123,7 +125,10 @@ class ConvergenceSizes:
     gaits: tuple[tuple[float, float, float], ...]
     control_steps: int
     steps_s: tuple[float, ...]  # physics steps, in ratio 2, coarsest first (the chosen one)
-    armatures: tuple[float, ...]  # kg m^2, at the finest two stable steps (0: MuJoCo's)
+    #: kg m^2, each run at ``armature_steps_s`` (its own step -> 0 limit): the slice's own
+    #: inertia about its hinge (:func:`octolib.snake.modes.slice_inertia_kgm2`, the most a
+    #: DEA's own inertia can add) and 0 (MuJoCo's default: the slices alone)
+    armatures: tuple[float, ...]
     limit_timeconsts_s: tuple[float, ...]  # in ratio 2 below the chosen one, at solref_step_s
     solref_step_s: float  # fine enough that the smallest time constant is >= 4 steps
     integrators: tuple[str, ...]  # besides the chosen one, each at integrator_steps_s
@@ -131,6 +136,9 @@ class ConvergenceSizes:
     #: V and P are judged against the chosen integrator's step -> 0 limit at the finest
     #: (implicitfast costs 20-40 times Euler per soft step, so the soft robot's stay short)
     integrator_steps_s: tuple[tuple[str, tuple[float, ...]], ...] = ()
+    #: physics steps (ratio 2, coarsest first) of every armature of ``armatures``: fine
+    #: enough for the local hinge mode sqrt(k / J) at J = the slice's inertia alone
+    armature_steps_s: tuple[float, ...] = ()
 
 
 SIZES = {
@@ -138,21 +146,23 @@ SIZES = {
         ((1.6, 1.0, 72.0),),
         150,
         (0.0025, 0.00125, 0.000625),
-        (0.0,),
+        (modes.slice_inertia_kgm2(), 0.0),
         (0.0025, 0.00125),
         0.0003125,
         ("implicitfast",),
         (("soft", (0.0025,)), ("rigid", (0.0025, 0.000625))),
+        (0.000625, 0.0003125, 0.00015625),
     ),
     "standard": ConvergenceSizes(
         ((1.6, 0.6, 72.0), (1.6, 1.0, 72.0), (3.1, 0.8, 72.0)),
         500,
         (0.0025, 0.00125, 0.000625, 0.0003125),
-        (3.0e-9, 0.0),
+        (modes.slice_inertia_kgm2(), 0.0),
         (0.0025, 0.00125),
         0.0003125,
         ("implicitfast",),
         (("soft", (0.0025,)), ("rigid", (0.0025, 0.0003125))),
+        (0.0003125, 0.00015625, 0.000078125),
     ),
 }
 SIZES["paper"] = SIZES["standard"]
@@ -167,17 +177,16 @@ def sizes_for(profile: str) -> ConvergenceSizes:
 def stable_step_s(params: snake.SnakeParams, steps_s: tuple[float, ...]) -> tuple[float, ...]:
     """The steps of ``steps_s`` that resolve the soft robot's local hinge mode
     (omega_local dt < 1.5; semi-implicit Euler on an explicit spring is stable below 2)."""
-    from octolib.snake import modes
-
     w = modes.analytic_modes(params)["hinge_local"]
     return tuple(d for d in steps_s if w * d < 1.5)
 
 
 def study(sizes: ConvergenceSizes, params: snake.SnakeParams, nthread: int | None = None):
     """Every knob of :class:`ConvergenceSizes` on both robots: the physics step at the
-    chosen armature and stop time constant, and at each other armature (its two finest
-    stable steps), the stop time constant halved towards the hard stop (at
-    ``solref_step_s``) and the other integrators (at ``integrator_steps_s``). Columns of :func:`knob_study` plus
+    chosen armature and stop time constant, and at each other armature (at
+    ``armature_steps_s``, those that resolve its local hinge mode), the stop time constant
+    halved towards the hard stop (at ``solref_step_s``) and the other integrators (at
+    ``integrator_steps_s``). Columns of :func:`knob_study` plus
     ``armature`` and ``base_step_s`` (the step the knob was varied at); integrator values
     are strings."""
     g = pd.DataFrame(sizes.gaits, columns=snake_grid.GAIT_COLUMNS)
@@ -186,9 +195,9 @@ def study(sizes: ConvergenceSizes, params: snake.SnakeParams, nthread: int | Non
     for kind in ("soft", "rigid"):
         for arm in (params.armature_kgm2, *sizes.armatures):
             p = params.with_(armature_kgm2=arm)
-            steps = sizes.steps_s if kind == "rigid" else stable_step_s(p, sizes.steps_s)
-            if arm != params.armature_kgm2:
-                steps = steps[-2:]  # the two finest stable steps
+            steps = sizes.steps_s if arm == params.armature_kgm2 else sizes.armature_steps_s
+            if kind == "soft":
+                steps = stable_step_s(p, steps)
             if steps:
                 r = knob_study(kind, p, g, "physics_dt_s", steps, n, nthread)
                 out.append(r.assign(armature=arm, base_step_s=np.nan))
@@ -212,36 +221,38 @@ def _as_float(v):
         return v
 
 
-def armature_changes(df: pd.DataFrame, params: snake.SnakeParams) -> pd.DataFrame:
-    """The armature's effect: for each armature, V and P at the finest common step against
-    the chosen armature at that step; rows like :func:`change_table` with knob
-    ``armature_kgm2``."""
+def armature_table(df: pd.DataFrame, params: snake.SnakeParams) -> pd.DataFrame:
+    """Per robot, gait, metric and other armature: that armature's step -> 0 limit
+    (:func:`richardson` over its three finest steps; ``order`` NaN where the differences do
+    not shrink, and the estimate is then its finest value) and the error of the chosen
+    setting (chosen armature at the chosen step) against it (``err_chosen_pct``);
+    ``steps_ms`` lists the steps it was run at."""
     st = df[df.knob == "physics_dt_s"].assign(dt=lambda d: d.value.astype(float))
-    rows = []
     keys = ["robot", *snake_grid.GAIT_COLUMNS]
-    for arm, g in st.groupby("armature"):
-        if arm == params.armature_kgm2:
+    chosen = st[
+        (st.armature == params.armature_kgm2) & np.isclose(st.dt, params.physics_dt_s)
+    ].set_index(keys)
+    rows = []
+    for (arm, *key), g in st[st.armature != params.armature_kgm2].groupby(["armature", *keys]):
+        key = tuple(key)
+        if key not in chosen.index or len(g) < 3:
             continue
-        fine = g.dt.min()
-        cur = g[g.dt == fine].set_index(keys)
-        ref = st[(st.armature == params.armature_kgm2) & np.isclose(st.dt, fine)].set_index(keys)
-        common = cur.index.intersection(ref.index)
-        if common.empty:
-            continue
-        row = {"knob": "armature_kgm2", "value": f"{arm:g} (at {1e3 * fine:g} ms)"}
-        row["unstable"] = int(cur.unstable.sum())
+        g = g.sort_values("dt", ascending=False)
         for m in METRICS:
-            row[f"{m}_max_change_pct"] = float(
-                (100 * (cur.loc[common, m] / ref.loc[common, m] - 1)).abs().max()
+            p, est = richardson(*g[m].to_numpy(float)[-3:])
+            rows.append(
+                {
+                    "armature": arm,
+                    **dict(zip(keys, key, strict=True)),
+                    "metric": m,
+                    "steps_ms": ", ".join(f"{1e3 * d:g}" for d in g.dt),
+                    "order": p,
+                    "richardson": est,
+                    "err_chosen_pct": 100 * (float(chosen.loc[key, m]) / est - 1),
+                    "unstable": int(g.unstable.sum()),
+                }
             )
-        rows.append(row)
     return pd.DataFrame(rows)
-
-
-def knob_changes(df: pd.DataFrame, params: snake.SnakeParams) -> pd.DataFrame:
-    """:func:`armature_changes` (the stop softness is :func:`stop_table`, the integrator
-    :func:`integrator_table`)."""
-    return armature_changes(df, params)
 
 
 def integrator_table(df: pd.DataFrame, step: pd.DataFrame) -> pd.DataFrame:

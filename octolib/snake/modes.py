@@ -37,6 +37,13 @@ BETA1_FREE_FREE = 4.730041
 BETA1_CLAMPED_FREE = 1.875104
 
 
+def slice_inertia_kgm2() -> float:
+    """A soft slice's own moment of inertia about its hinge (kg m^2): a uniform slice of the
+    body's mass per slice, pitch l, about its end (m l^2 / 3)."""
+    nbody = snake.soft_bodies()
+    return snake.MASS_KG / nbody * (snake.LENGTH_M / nbody) ** 2 / 3
+
+
 def bending_stiffness_nm2(params: snake.SnakeParams = DEFAULT_PARAMS) -> float:
     """EI (N m^2) of the chain seen as a beam: k l, one elastic hinge per slice pitch (the
     elastic active hinges included; with ``active_elastic`` False only every other hinge is
@@ -69,8 +76,7 @@ def analytic_modes(params: snake.SnakeParams = DEFAULT_PARAMS) -> dict[str, floa
     mu = snake.MASS_KG / snake.LENGTH_M
     seg = snake.LENGTH_M / snake.N_SEGMENTS
     nbody = snake.soft_bodies()
-    pitch = snake.LENGTH_M / nbody
-    slice_inertia = snake.MASS_KG / nbody * pitch**2 / 3  # about its end
+    slice_inertia = slice_inertia_kgm2()
     k = params.hinge_stiffness_nm_per_rad(nbody)
     return {
         "body_dry": beam_mode_rad_s(ei, snake.LENGTH_M, mu),

@@ -505,3 +505,39 @@ def step_convergence(study: pd.DataFrame, table: pd.DataFrame) -> plt.Figure:
     axes[0].set_ylabel("|error| vs Richardson estimate (%)")
     fig.tight_layout()
     return fig
+
+
+def armature_convergence(study: pd.DataFrame, chosen_armature: float, chosen_dt_s: float):
+    """Mean power P (eq. 6 per hinge) against the physics step for each armature of a
+    convergence study (:func:`octolib.snake.convergence.study`), as the change (%) from the
+    chosen setting (chosen armature at the chosen step), one panel per robot: a colour per
+    gait, a line style per armature; the grey band is the 2 % criterion."""
+    st = study[study.knob == "physics_dt_s"].assign(dt_ms=lambda d: 1e3 * d.value.astype(float))
+    robots = [r for r in ("soft", "rigid") if r in set(st.robot)]
+    fig, axes = plt.subplots(1, len(robots), figsize=(5 * len(robots), 3.6), squeeze=False)
+    arms = sorted(st.armature.unique(), reverse=True)
+    styles = dict(zip(arms, ("-", "--", ":", "-."), strict=False))
+    for ax, robot in zip(axes[0], robots, strict=True):
+        g = st[st.robot == robot]
+        ax.axhspan(-2, 2, color="0.9", zorder=0)
+        for i, ((w, a, _ph), gg) in enumerate(g.groupby(["omega", "amplitude", "phi_deg"])):
+            ref = gg[(gg.armature == chosen_armature) & np.isclose(gg.dt_ms, 1e3 * chosen_dt_s)]
+            if ref.empty:
+                continue
+            p0 = float(ref.power_w.iloc[0])
+            for arm, ga in gg.groupby("armature"):
+                ga = ga.sort_values("dt_ms")
+                ax.plot(
+                    ga.dt_ms, 100 * (ga.power_w / p0 - 1), "o", ls=styles[arm], ms=3, color=f"C{i}"
+                )
+            ax.plot([], [], color=f"C{i}", label=f"ω {w:g} rad/s, A {a:g}")
+        for arm in arms:
+            chosen = " (chosen)" if arm == chosen_armature else ""
+            ax.plot([], [], color="0.4", ls=styles[arm], label=f"armature {arm:.2g} kg m²{chosen}")
+        ax.set_xscale("log")
+        ax.set_xlabel("physics step (ms)")
+        ax.set_title(f"{robot} robot", fontsize=9)
+        ax.legend(fontsize=6)
+    axes[0][0].set_ylabel("P change from the chosen setting (%)")
+    fig.tight_layout()
+    return fig
