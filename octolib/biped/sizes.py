@@ -19,7 +19,8 @@ class BipedSizes:
     video_fps: int
     render_width: int  # pixels of rendered frames
     render_height: int
-    sweep_cycles: int = 3  # cycles of each servo-speed / bend-reading run
+    sweep_cycles: int = 3  # cycles of each servo-speed / bend-reading run; each row is measured
+    # after the first cycle (walking.run_row), so 9 cycles give 8 measured
     sweep_gaits: tuple[str, ...] = (
         "straight",
         "straight_lift",
@@ -84,7 +85,7 @@ SIZES = {
             video_fps=20,
             render_width=480,
             render_height=320,
-            sweep_cycles=6,
+            sweep_cycles=9,
             sweep_gaits=("straight", "straight_lift"),
         ),
         # sand at the paper's 0.3 s only: all eight periods on sand took 3x flat's time
@@ -104,7 +105,7 @@ SIZES = {
             video_fps=25,
             render_width=640,
             render_height=480,
-            sweep_cycles=6,
+            sweep_cycles=9,
             morris_r=10,
             calib_points=7,
             id_cycles=6,
