@@ -32,7 +32,23 @@ def test_frame_strip_names_each_action_by_its_legs_cable_states():
     fig = plots.frame_strip(images, [1.09, 1.19, 1.29, 1.39], 1.0, 0.1, "flat", table=table)
     titles = [ax.get_title() for ax in fig.axes]
     assert [t.split("\n")[1] for t in titles] == [plots.action_label(table, k) for k in range(4)]
+    assert "side camera: one gait cycle" in fig.get_suptitle()
+    later = plots.frame_strip(
+        images, [1.09, 1.19, 1.29, 1.39], 1.0, 0.1, "flat", table=table, cycle="cycle 7 of 9"
+    )
+    assert "side camera: cycle 7 of 9 (4 actions of T = 0.1 s)" in later.get_suptitle()
+    turned = plots.frame_strip(
+        images, [1.09, 1.19, 1.29, 1.39], 1.0, 0.1, "flat", headings_deg=[0.0, 47.2, 190.0, -5.0]
+    )
+    firsts = [ax.get_title().split("\n")[0] for ax in turned.axes]
+    assert [t.split("heading ")[1] for t in firsts] == ["+0°", "+47°", "-170°", "-5°"]
     plt.close("all")
+
+
+def test_identification_names_the_unknowns_in_words():
+    for name in ("servo_speed_deg_s", "young_modulus_pa", "wet_weight_n", "foot_radius_mm"):
+        assert "_" not in plots.unknown_name(name)
+    assert plots.unknown_name("young_modulus_pa") == "silicone modulus"
 
 
 def test_speed_frequency_plots_each_floor_s_trials_means_and_both_lines():
@@ -69,6 +85,12 @@ def test_speed_frequency_plots_each_floor_s_trials_means_and_both_lines():
     assert len(ax.collections) >= 4  # two trial scatters, two error bars
     assert len(ax.get_lines()) >= 4  # both lines per floor
     assert {t.get_text() for t in ax2.get_legend().get_texts()} == {"flat", "sand"}
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    legends = [a.get_legend().get_window_extent(renderer) for a in (ax, ax2)]
+    for a, legend in zip((ax, ax2), legends, strict=True):  # below its panel, clear of the data
+        assert legend.y1 <= a.get_window_extent(renderer).y0
+    assert legends[0].x1 <= legends[1].x0  # and clear of each other
     plt.close("all")
 
 

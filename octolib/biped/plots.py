@@ -26,7 +26,24 @@ OUTPUT_NAMES = {
     "distance_per_cycle_cm": "distance per cycle (cm)",
     "com_fluctuation_cm": "CoM fluctuation (cm)",
 }
-DISPLAY_NAMES = dict(OUTPUT_NAMES)
+# display names of the identification's unknowns (octolib.biped.identify.UNKNOWNS), without units
+UNKNOWN_NAMES = {
+    "servo_speed_deg_s": "servo speed",
+    "floor_friction": "floor friction",
+    "bend_reading": "bend reading",
+    "young_modulus_pa": "silicone modulus",
+    "added_mass_scale": "added-mass scale",
+    "wet_weight_n": "wet weight",
+    "floor_contact_time_s": "floor contact time",
+    "foot_radius_mm": "foot radius",
+    "sand_scale": "sand scale",
+}
+DISPLAY_NAMES = {**OUTPUT_NAMES, **UNKNOWN_NAMES}
+
+
+def unknown_name(name: str) -> str:
+    """The reader's name of an identification unknown (:data:`UNKNOWN_NAMES`)."""
+    return UNKNOWN_NAMES.get(name, name.replace("_", " "))
 
 
 def gait_tables(tables: dict[str, pd.DataFrame]) -> plt.Figure:
@@ -198,12 +215,17 @@ def frame_strip(
     name: str,
     px_per_m: float | None = None,
     table: pd.DataFrame | None = None,
+    cycle: str = "one gait cycle",
+    headings_deg: list[float] | None = None,
 ) -> plt.Figure:
     """Rendered side-view frames of one gait cycle (one row up to four frames, else two),
     each titled with its time into the cycle and the action then commanded; with the gait's
     ``table`` (:func:`octolib.biped.gait.gait`) the action is named by its legs' F/B/O
     states (:func:`action_label`). With ``px_per_m`` (:func:`camera_px_per_m`) each frame
-    gets a 5 cm scale bar, true in the robot's plane."""
+    gets a 5 cm scale bar, true in the robot's plane. ``cycle`` says in the title which
+    cycle the frames show (e.g. "cycle 7 of 9, in the periodic regime"). ``headings_deg``
+    (the platform's yaw at each frame, 0 along the walking line) goes under each frame's
+    title: the cameras keep their world orientation, so a turned robot is not seen side-on."""
     n = len(images)
     ncol = n if n <= 4 else int(np.ceil(n / 2))
     nrow = int(np.ceil(n / ncol))
@@ -213,18 +235,25 @@ def frame_strip(
     )
     for ax in axes.ravel():
         ax.axis("off")
-    for ax, img, t in zip(axes.ravel(), images, times_s, strict=False):
+    headings = list(headings_deg) if headings_deg is not None else [None] * n
+    for ax, img, t, yaw in zip(axes.ravel(), images, times_s, headings, strict=False):
         ax.imshow(img)
         act = int((t - t0_s + 1e-9) // period_s)
         what = action_label(table, act) if table is not None else f"action {act + 1}"
-        ax.set_title(f"{t - t0_s:.2f} s into the cycle\n{what}", fontsize=9)
+        turned = "" if yaw is None else f", heading {(yaw + 180) % 360 - 180:+.0f}°"
+        ax.set_title(f"{t - t0_s:.2f} s into the cycle{turned}\n{what}", fontsize=9)
         if px_per_m:
             scale_bar(ax, px_per_m)
     n_act = len(table) if table is not None else 4
     fig.suptitle(
-        f"Straight walk on the {name} floor, side view: one gait cycle "
+        f"Straight walk on the {name} floor, side camera: {cycle} "
         f"({n_act} actions of T = {period_s} s)"
         + ("\nF bends a leg forward, B backward, O original pose" if table is not None else "")
+        + (
+            "; heading: the platform's yaw off the walking line (0° is side-on)"
+            if headings_deg is not None
+            else ""
+        )
     )
     fig.tight_layout()
     return fig
@@ -256,7 +285,12 @@ def identification(ident) -> plt.Figure:
             label=OUTPUT_NAMES.get(out, out.replace("_", " ")),
         )
     ax.set_xticks(
-        range(len(names)), [n_.replace("_", " ") for n_ in names], fontsize=7, rotation=15
+        range(len(names)),
+        [unknown_name(n_) for n_ in names],
+        fontsize=7,
+        rotation=30,
+        ha="right",
+        rotation_mode="anchor",
     )
     ax.set(ylabel="mu* / largest mu* of that output", title="Morris screening, flat walk")
     ax.legend(fontsize=7)
@@ -273,10 +307,11 @@ def identification(ident) -> plt.Figure:
         ax2.axvline(value, color=COLORS["rigid"], lw=1, label=f"fitted {value:.3g}")
         if u.log:
             ax2.set_xscale("log")
+        unit = {"x": "x the twin's value"}.get(u.unit, u.unit)
         ax2.set(
-            xlabel=f"{name.replace('_', ' ')}" + (f" ({u.unit})" if u.unit else ""),
+            xlabel=unknown_name(name) + (f" ({unit})" if unit else ""),
             ylabel="flat mean speed (cm/s)",
-            title=f"Calibration: {name.replace('_', ' ')}",
+            title=f"Calibration: {unknown_name(name)}",
         )
         ax2.legend(fontsize=7)
     fig.tight_layout()
@@ -292,7 +327,7 @@ def speed_frequency(
     floor -> :class:`octolib.biped.speed_trials.Trend`) and the two least-squares lines
     (``fits``, floor -> (through the origin, with intercept) :class:`LineFit`). Right: each
     trial's distance per cycle against the period, with the kept trials' mean."""
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 5.0))
     for floor, color in (("flat", COLORS["soft"]), ("sand", COLORS["rigid"])):
         g, t = summary[summary.floor == floor], trials[trials.floor == floor]
         if g.empty:
@@ -334,7 +369,8 @@ def speed_frequency(
         ylabel="distance per cycle (cm)",
         title="Distance per cycle (4 T) against period",
     )
-    ax.legend(fontsize=7)
-    ax2.legend(fontsize=8)
+    # legends below their panels, clear of the data whatever the speeds
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
+    ax2.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
     fig.tight_layout()
     return fig
