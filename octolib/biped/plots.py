@@ -167,10 +167,13 @@ def turns_top(runs: dict, M: pd.DataFrame) -> plt.Figure:
     pad = max(3.0, 0.15 * float((hi - lo).max()))
     ax.set_xlim(lo[0] - pad, hi[0] + pad)
     ax.set_ylim(lo[1] - pad, hi[1] + pad)
+    ax.xaxis.set_major_locator(plt.MaxNLocator(6))
     ax.set_xlabel("x (cm), along the tank")
     ax.set_ylabel("y (cm), to the robot's left")
     ax.set_title("CoM paths from above, headings as arrows (zoomed on the paths)")
-    ax.legend(loc="upper right", fontsize=8)
+    # the legend beside the axes, clear of the paths
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
+    fig.tight_layout()
     return fig
 
 
