@@ -273,3 +273,21 @@ def test_point_ratio_falls_back_to_a_speed_both_reach():
     assert r["v_used_m_s"] < 0.024 and np.isfinite(r["ratio_per_hinge_pct"])
     r = ss.point_ratio({"soft": g[g.robot == "soft"], "rigid": g[g.robot == "rigid"]}, 0.024)
     assert r["v_used_m_s"] == 0.024 and r["ratio_per_hinge_pct"] == pytest.approx(50.0)
+
+
+def test_armature_figure_draws_each_armature_as_its_change_from_the_chosen_setting():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from octolib.snake import plots
+
+    chosen = _study([0.0, 0.0, 0.0]).assign(armature=3e-8)
+    other = _study([4.0, 3.0, 2.5], (0.00125, 0.000625, 0.0003125)).assign(armature=0.0)
+    study = pd.concat([chosen, other]).assign(value=lambda d: d.value.astype(str))
+    fig = plots.armature_convergence(study, 3e-8, 0.005)
+    (ax,) = fig.axes  # one robot, one panel
+    lines = [ln for ln in ax.get_lines() if len(ln.get_xdata())]
+    ys = sorted(np.round(ln.get_ydata(), 6).tolist() for ln in lines)
+    assert ys == [[0.0, 0.0, 0.0], [2.5, 3.0, 4.0]]  # % from the chosen run, finest first
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "armature 3e-08 kg m² (chosen)" in labels and "armature 0 kg m²" in labels
