@@ -820,14 +820,14 @@ def convergence(
             label = "0, MuJoCo's default (the slices' inertia alone)"
         else:
             label = f"{arm:g} kg m^2"
+        unstable = int(g[g.metric == g.metric.iloc[0]].unstable.sum())  # one count per gait
         rows.append(
             _richardson_row(
                 g,
                 f"armature: V and P at the chosen {reference.get('armature_kgm2'):g} kg m^2 "
                 f"(at the {1e3 * chosen_dt_s:g} ms step) within 2 % of the step -> 0 limit at "
                 f"armature {label}",
-                f"that armature at {g.steps_ms.iloc[0]} ms; unstable runs {int(g.unstable.max())}; "
-                + note,
+                f"that armature at {g.steps_ms.iloc[0]} ms; unstable runs {unstable}; " + note,
             )
         )
     return rows
