@@ -93,6 +93,14 @@ def test_system_of_a_result_is_its_compute_functions_module_not_the_stack():
     assert cache.entry("x", {}, "parquet", system="octolib.biped.walking").system == "biped"
     assert cache.entry("x", {}, "parquet", system="__main__").system == "all"
     assert cache.entry("x", {}, "parquet").system == "all"
+    # a module with a declared scope keys its results on that scope's code only
+    from octolib.snake import grid
+
+    assert cache.system_of(grid._grid_chunk) == "snake:grid"
+    assert "octolib.snake.analysis" not in codehash.system_modules("snake:grid")
+    assert "octolib.snake.twin" in codehash.system_modules("snake:grid")
+    with pytest.raises(ValueError, match="unknown scope 'snake:plots'"):
+        cache.code_version("snake:plots")
 
 
 @pytest.fixture
@@ -106,16 +114,19 @@ def tree_copy(tmp_path, fresh):
 
 def _versions() -> dict[str, str]:
     cache._versions.clear()
-    return {s: cache.code_version(s) for s in ("arm", "biped", "snake", "all")}
+    return {s: cache.code_version(s) for s in ("arm", "biped", "snake", "snake:grid", "all")}
 
 
 @pytest.mark.parametrize(
     "edit, changed",
     [
-        ("snake/twin.py", {"snake", "all"}),  # a physics module: its system's keys
+        ("snake/twin.py", {"snake", "snake:grid", "all"}),  # a physics module: its system's keys
+        ("snake/grid.py", {"snake", "snake:grid", "all"}),
+        ("snake/analysis.py", {"snake", "all"}),  # outside the grid's scope: the grids are kept
+        ("snake/convergence.py", {"snake", "all"}),
         ("arm/twin.py", {"arm", "biped", "all"}),  # the biped's legs are arms
-        ("core/fluid.py", {"arm", "biped", "snake", "all"}),  # every twin imports it
-        ("core/sweep_model.py", {"arm", "biped", "snake", "all"}),
+        ("core/fluid.py", {"arm", "biped", "snake", "snake:grid", "all"}),  # every twin's
+        ("core/sweep_model.py", {"arm", "biped", "snake", "snake:grid", "all"}),
         ("snake/plots.py", set()),  # presentation, declared in the manifest
         ("arm/claims.py", set()),
         ("core/report.py", set()),  # core presentation

@@ -53,3 +53,38 @@ def test_a_record_that_should_be_there_but_is_not_is_an_error(tmp_path, monkeypa
     (tmp_path / "snake_table1.parquet").write_bytes(b"x")
     with pytest.raises(FileNotFoundError, match="snake_table1.json"):
         paper_grid.load(tmp_path)
+
+
+def test_the_sub_grid_is_read_from_a_current_record_and_equals_the_swum_one(tmp_path, monkeypatch):
+    """Notebook 06 takes its sub-grid's rows from the record only when they are the same
+    simulations: same twin, parameters and run length; they then equal a fresh run's."""
+    from dataclasses import dataclass
+
+    from octolib.snake import grid as snake_grid
+
+    @dataclass(frozen=True)
+    class Sizes:  # every 18th/20th/10th value: the first and last of each axis, 8 gaits
+        omega_every: int = 17
+        amplitude_every: int = 19
+        phi_every: int = 9
+        control_steps: int = 20
+        chunk_gaits: int = 4
+
+    sizes = Sizes()
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / "data"))
+    paper_grid.record(
+        progress=False,
+        out_dir=tmp_path / "rec",
+        gaits=snake_grid.table1_gaits(1, 19, 9),  # more gaits than the sub-grid
+        control_steps=20,
+    )
+    read = paper_grid.robot_grids(sizes, folder=tmp_path / "rec")
+    assert read.from_record and "rows read from the record" in read.source
+    assert len(read.table) == 2 * len(snake_grid.gaits_for(sizes)) == 16
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / "fresh"))
+    swum = paper_grid.robot_grids(sizes, folder=tmp_path / "none")
+    assert not swum.from_record and "swum now (no record)" in swum.source
+    pd.testing.assert_frame_equal(read.table, swum.table, check_exact=False, rtol=1e-12)
+    # another run length (or twin): swum, not read
+    longer = paper_grid.robot_grids(Sizes(control_steps=30), folder=tmp_path / "rec")
+    assert not longer.from_record and "not this run's" in longer.source

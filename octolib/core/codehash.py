@@ -7,8 +7,11 @@ robots its manifest ``depends`` on, plus what they import; a cache key carries i
 :func:`code_version`. Left out by declaration, never by file name: each robot's manifest
 lists its presentation-only modules, :data:`CORE_PRESENTATION` lists core's, and manifests are
 declarations, not computation. Editing a physics module therefore changes the key of every
-result whose system imports it, and editing a plot changes none. The paper-grid record
-(:func:`octolib.snake.paper_grid.twin_version`) hashes its modules with :func:`modules_version`.
+result whose system imports it, and editing a plot changes none. A robot may declare
+``scopes`` (module -> the modules its results depend on): results computed by that module's
+functions are then keyed on the system ``"<robot>:<module>"``, the code of those modules only
+(:func:`module_system`). The paper-grid record (:func:`octolib.snake.paper_grid.twin_version`)
+hashes the snake grid's scope with :func:`modules_version`.
 """
 
 from __future__ import annotations
@@ -121,7 +124,7 @@ def closure(modules: list[str] | tuple[str, ...], skip: frozenset[str] = frozens
     return sorted(seen)
 
 
-def module_system(module: str) -> str | None:
+def robot_of(module: str) -> str | None:
     """The robot subpackage of a module name (``octolib.snake.grid`` -> ``snake``), or None
     for a module outside the robots (core, a notebook, a test, the standard library)."""
     parts = module.split(".")
@@ -130,11 +133,40 @@ def module_system(module: str) -> str | None:
     return None
 
 
+def module_system(module: str) -> str | None:
+    """The system that keys results computed by ``module``'s functions
+    (:func:`octolib.core.cache.system_of`): ``"<robot>:<name>"`` when the robot's manifest
+    declares a scope for it (``octolib.snake.grid`` -> ``snake:grid``), else its robot
+    (``octolib.biped.walking`` -> ``biped``), else None (core, a notebook, a test, the
+    standard library)."""
+    robot = robot_of(module)
+    if robot is None:
+        return None
+    name = module.split(".", 2)[2]
+    return f"{robot}:{name}" if name in robots.discover()[robot].scopes else robot
+
+
+def systems() -> list[str]:
+    """Every system a cache key can name: each robot, each declared scope, and ``all``."""
+    out = []
+    for name, robot in robots.discover().items():
+        out += [name, *(f"{name}:{m}" for m in robot.scopes)]
+    return [*out, ALL]
+
+
 def system_modules(system: str) -> list[str]:
-    """The modules whose code a result of ``system`` (a robot's name, or ``all``) depends on:
-    its package, the packages its manifest depends on, and what they import, without the
-    presentation-only modules."""
+    """The modules whose code a result of ``system`` (a robot's name, a scope
+    ``"<robot>:<module>"``, or ``all``) depends on: its package, the packages its manifest
+    depends on, and what they import (a scope: the scope's modules and what they import),
+    without the presentation-only modules."""
     found = robots.discover()
+    if ":" in system:
+        robot, module = system.split(":", 1)
+        scope = found[robot].scopes.get(module) if robot in found else None
+        if scope is None:
+            known = [s for s in systems() if ":" in s]
+            raise ValueError(f"unknown scope {system!r}, expected one of {known}")
+        return closure([f"octolib.{robot}.{m}" for m in scope], presentation())
     if system == ALL:
         packages = list(found)
     elif system in found:

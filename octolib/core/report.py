@@ -249,10 +249,10 @@ def _notebook_changed(stem: str, commit: str) -> bool:
 
 def _code_changed(prov: dict) -> list[str]:
     """Cached results the table used whose computing code is no longer the current code."""
-    from octolib.core import robots
+    from octolib.core import codehash
 
     current = set()
-    for system in (*robots.names(), "all"):
+    for system in codehash.systems():
         try:
             current.add(cache.code_version(system))
         except (ValueError, OSError):

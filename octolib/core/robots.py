@@ -41,7 +41,10 @@ class Robot:
     from (modules it imports are followed anyway); ``presentation``: its modules (names
     relative to the package) that only present results or whose values reach every key
     through the configuration, left out of the code hash; ``notebooks``: stem ->
-    {profile: expected minutes on 2 cores with nothing cached}."""
+    {profile: expected minutes on 2 cores with nothing cached}; ``scopes``: module (relative
+    to the package) -> the modules (relative, with everything they import) whose code decides
+    the cached results computed by that module's functions: a narrower key than the whole
+    package, so that editing an analysis module keeps, say, a simulation grid's cache."""
 
     name: str
     title: str
@@ -50,6 +53,7 @@ class Robot:
     presentation: tuple[str, ...] = ()
     envs: tuple[GymEnv, ...] = ()
     notebooks: Mapping[str, Mapping[str, float]] = field(default_factory=dict)
+    scopes: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         missing = [p for p in PROFILE_NAMES if p not in self.sizes]

@@ -23,10 +23,14 @@ def _fmt(x: float, spec: str = ".4g", missing: str = "not reached") -> str | flo
     return float(x) if np.isfinite(x) else missing
 
 
-def run_note(n_gaits: int, control_steps: int) -> str:
-    """What every grid claim was computed on; says when runs are shorter than the paper's."""
+def run_note(n_gaits: int, control_steps: int, from_record: bool = False) -> str:
+    """What every grid claim was computed on; says when runs are shorter than the paper's,
+    and when the sub-grid's rows were read from the full grid on record."""
     short = "" if control_steps >= 1000 else " (shorter than the paper's 1,000: profile quick)"
-    return f"{n_gaits} gaits x {control_steps} control steps per robot{short}"
+    where = (
+        " (rows read from this twin's full grid on record in data/paper/)" if from_record else ""
+    )
+    return f"{n_gaits} gaits x {control_steps} control steps per robot{short}{where}"
 
 
 def headline(table: pd.DataFrame, v_m_s: float, note: str) -> list[Row]:

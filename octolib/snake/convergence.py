@@ -97,27 +97,6 @@ def step_table(study: pd.DataFrame, chosen_dt_s: float) -> pd.DataFrame:
     return richardson_table(study, "physics_dt_s", chosen_dt_s)
 
 
-def change_table(study: pd.DataFrame, reference) -> pd.DataFrame:
-    """Per knob value: the largest |change| (%) of each metric against the run at
-    ``reference`` (the chosen value of that knob), over robots and gaits."""
-    rows = []
-    for knob, g in study.groupby("knob"):
-        ref = g[g.value == reference.get(knob)] if isinstance(reference, dict) else None
-        if ref is None or ref.empty:
-            continue
-        keys = ["robot", *snake_grid.GAIT_COLUMNS]
-        base = ref.set_index(keys)
-        for v, gv in g.groupby("value"):
-            cur = gv.set_index(keys)
-            row = {"knob": knob, "value": v, "unstable": int(gv.unstable.sum())}
-            for m in METRICS:
-                row[f"{m}_max_change_pct"] = float(
-                    (100 * (cur[m] / base.loc[cur.index, m] - 1)).abs().max()
-                )
-            rows.append(row)
-    return pd.DataFrame(rows)
-
-
 @dataclass(frozen=True)
 class ConvergenceSizes:
     """Reference gaits (omega rad/s, A paper units, phi deg), run length and knob values."""
@@ -212,13 +191,6 @@ def study(sizes: ConvergenceSizes, params: snake.SnakeParams, nthread: int | Non
     df = pd.concat(out, ignore_index=True)
     df["value"] = df["value"].astype(str)
     return df
-
-
-def _as_float(v):
-    try:
-        return float(v)
-    except ValueError:
-        return v
 
 
 def armature_table(df: pd.DataFrame, params: snake.SnakeParams) -> pd.DataFrame:

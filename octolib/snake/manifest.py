@@ -15,4 +15,8 @@ ROBOT = Robot(
         GymEnv("octolib/SnakeSwim-v0", "octolib.snake.rl:make_v0", 1000),
     ),
     notebooks={"06_soft_vs_rigid_energy": {"quick": 3.4, "standard": 10.0}},
+    # a gait's V and P are decided by the twin, its fluid and the grid's engine: the grid
+    # sweeps (and the paper-grid record, octolib.snake.paper_grid.twin_version) are keyed on
+    # these alone, so editing the analysis, convergence or sensitivity code keeps them
+    scopes={"grid": ("twin", "fluid", "grid")},
 )

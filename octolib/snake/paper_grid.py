@@ -30,10 +30,12 @@ import pandas as pd
 from octolib.core import cache, codehash, paths, profiles, provenance, sweep
 from octolib.snake import grid as snake_grid
 from octolib.snake import twin as snake
+from octolib.snake.manifest import ROBOT
 
 NAME = "snake_table1"
-#: the modules whose code decides a gait's V and P (with every module they import)
-TWIN_MODULES = ("twin", "fluid", "grid")
+#: the modules whose code decides a gait's V and P (with every module they import): the
+#: manifest's scope of the grid, on which the grid sweeps' cache keys are computed too
+TWIN_MODULES = ROBOT.scopes["grid"]
 COLUMNS = [
     "robot",
     "omega",
@@ -59,10 +61,7 @@ def twin_version() -> str:
     """12-hex-digit sha256 of the code of :data:`TWIN_MODULES`, the modules they import and
     the MuJoCo version (:func:`octolib.core.codehash.modules_version`, the cache keys' hash):
     what must be equal for a recorded grid to be this checkout's twin."""
-    modules = [f"octolib.snake.{m}" for m in TWIN_MODULES]
-    return codehash.modules_version(
-        codehash.closure(modules, codehash.presentation()), mujoco.__version__
-    )
+    return codehash.modules_version(codehash.system_modules("snake:grid"), mujoco.__version__)
 
 
 @dataclass
@@ -104,6 +103,9 @@ def record(
     gaits = snake_grid.gaits_for(sizes) if gaits is None else gaits
     steps = sizes.control_steps if control_steps is None else control_steps
     t0 = time.time()
+    # the checkout's state when the run starts: writing the record into the tracked
+    # data/paper/ would otherwise mark every record's own run "dirty"
+    commit, dirty = provenance.git_state()
     frames = [
         snake_grid.grid(
             "snake_grid",
@@ -125,7 +127,6 @@ def record(
     tmp = path.with_suffix(".parquet.tmp")
     table.to_parquet(tmp, index=False)
     os.replace(tmp, path)
-    commit, dirty = provenance.git_state()
     meta = {
         "name": NAME,
         "rows": len(table),
@@ -178,6 +179,43 @@ def load(
         )
     current = meta.get("twin_version") == twin_version() and meta.get("params") == params.as_dict()
     return Record(table, meta, current)
+
+
+@dataclass
+class SubGrid:
+    """A profile's sub-grid of both robots (columns :data:`COLUMNS`), whether its rows were
+    read from the record, and one line saying where they came from."""
+
+    table: pd.DataFrame
+    from_record: bool
+    source: str
+
+
+def robot_grids(
+    sizes,
+    params: snake.SnakeParams = snake.SnakeParams(),
+    folder: Path | None = None,
+) -> SubGrid:
+    """The profile's Table 1 sub-grid of both robots (the gaits of
+    :func:`octolib.snake.grid.robot_grids`). When the record is this twin's (:func:`load`:
+    same twin code, parameters and MuJoCo), was run at the profile's number of control steps
+    and holds every gait of the sub-grid, its rows are the sub-grid: the same simulations,
+    already run. Otherwise the sub-grid is swum now (cached, resumable)."""
+    gaits = snake_grid.gaits_for(sizes)
+    rec = load(folder, params)
+    if rec is not None and rec.current and rec.meta.get("control_steps") == sizes.control_steps:
+        cols = snake_grid.GAIT_COLUMNS
+        keys = gaits[cols].round(6)
+        table = rec.table.assign(**{c: rec.table[c].round(6) for c in cols})
+        out = pd.concat(
+            [keys.merge(table[table.robot == k], on=cols, how="left") for k in ("soft", "rigid")],
+            ignore_index=True,
+        )
+        if out["speed_m_s"].notna().all() and len(out) == 2 * len(gaits):
+            return SubGrid(out[COLUMNS], True, f"rows read from the record ({rec.describe()})")
+    why = "no record" if rec is None else "the record is not this run's twin, parameters or length"
+    grid = snake_grid.robot_grids(sizes, params)[COLUMNS]
+    return SubGrid(grid, False, f"swum now ({why})")
 
 
 def main(argv: list[str] | None = None) -> int:
