@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from octolib.biped import claims as bc
 from octolib.biped import speed_trials as st
@@ -399,3 +400,22 @@ def test_speed_frequency_rows_with_sand_at_one_period_judge_sand_at_that_period_
     claims = [r.claim for r in rows]
     assert not any(c.startswith("sand: speed") for c in claims)
     assert any(c.startswith("sand: mean speed at T = 0.3") for c in claims)
+
+
+def test_repeatability_rows_judge_the_spread_at_the_chosen_step():
+    speeds = {
+        # chaotic at 1 ms (sign flips), repeatable at 0.25 ms
+        "tangent": {
+            1e-3: [-0.40, 0.60, 0.48],
+            5e-4: [0.77, 0.67, 0.68],
+            2.5e-4: [0.92, 0.93, 0.94],
+        },
+        "sand floor": {1e-3: [0.200, 0.201, 0.2005], 5e-4: [0.21, 0.21, 0.21]},
+    }
+    chaotic, steady = bc.repeatability(speeds, 1e-3, 1e-3)
+    assert chaotic.holds == "false" and chaotic.kind == "check" and float(chaotic.ours) > 100
+    assert "0.25 ms: 0.920 to 0.940 cm/s" in chaotic.note and "3 runs per step" in chaotic.note
+    assert steady.holds == "true" and float(steady.ours) == pytest.approx(0.5, abs=0.01)
+    assert "1 um of cable" in steady.claim
+    (missing,) = bc.repeatability({"chord": {5e-4: [1.0, 1.0]}}, 1e-3, 1e-3)
+    assert missing.holds == "false" and missing.ours == "no run at the chosen step"

@@ -9,7 +9,7 @@ A number counts as reproduced within +-20 % of the paper's value (:func:`within`
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pandas as pd
@@ -384,6 +384,46 @@ def convergence(
                 holds=bool(np.isfinite(err) and err < 2),
                 note=f"{', '.join(f'{s * 1e3:g}' for s in steps_s)} ms: "
                 f"{v1:.3f}, {v2:.3f}, {v3:.3f} cm/s; {how}",
+            )
+        )
+    return rows
+
+
+def repeatability(
+    speeds: Mapping[str, Mapping[float, Sequence[float]]], eps_mm: float, chosen_s: float
+) -> list[Row]:
+    """Is the walk the robot's or the integrator's? ``speeds[case][step_s]`` = mean speeds of
+    the same walk, as configured and with every cable's pull moved by a normal draw of sd
+    ``eps_mm`` (a micrometre: far below anything a servo resolves). A check per case: at the
+    chosen step the spread (max - min) stays below 2 % of the mean |speed|, the step check's
+    own tolerance; otherwise a single run's speed is one draw of a chaotic trajectory and no
+    step convergence of it can be read. The note gives the spread and mean at every step, so
+    a spread that shrinks with the step says the chaos is the integrator's."""
+    rows = []
+    for case, by_step in speeds.items():
+        parts, chosen = [], float("nan")
+        for step_s in sorted(by_step, reverse=True):
+            v = np.asarray(by_step[step_s], float)
+            spread = (v.max() - v.min()) / max(abs(v.mean()), 1e-9) * 100
+            if np.isclose(step_s, chosen_s):
+                chosen = spread
+            parts.append(
+                f"{step_s * 1e3:g} ms: {v.min():.3f} to {v.max():.3f} cm/s "
+                f"(mean {v.mean():.3f}, spread {spread:.1f} %)"
+            )
+        what = f"{case} reading" if case in ("tangent", "chord") else case
+        n = min(len(v) for v in by_step.values())
+        rows.append(
+            row(
+                f"walk repeatable at the chosen {chosen_s * 1e3:g} ms ({what}): "
+                f"{eps_mm * 1e3:g} um of cable moves the speed by < 2 %",
+                "< 2",
+                _num(chosen, "no run at the chosen step"),
+                "% spread",
+                kind="check",
+                holds=bool(np.isfinite(chosen) and chosen < 2),
+                note=f"{n} runs per step (as configured and {n - 1} perturbed); "
+                + "; ".join(parts),
             )
         )
     return rows

@@ -33,6 +33,7 @@ class BipedSizes:
     id_cycles: int = 4  # cycles of each identification run (the first is left out)
     predict_periods: tuple[float, ...] = (0.3, 0.5, 0.7, 1.0)  # flat predictions over T (s)
     wet_weights_n: tuple[float, ...] = (0.05, 0.10, 0.20, 0.30, 0.41, 0.60)  # wet-weight sweep (N)
+    perturbations: int = 2  # runs of each timestep-check walk with its pulls moved by 1 um
 
 
 @dataclass(frozen=True)
@@ -73,6 +74,7 @@ SIZES = {
             id_cycles=2,
             predict_periods=(0.3, 0.5, 1.0),
             wet_weights_n=(0.10, 0.41),
+            perturbations=1,
         ),
         "speed": SpeedSizes(periods_s=(0.3, 0.5, 0.7), trials=3, cycles=6),
     },
@@ -109,6 +111,7 @@ SIZES = {
             morris_r=10,
             calib_points=7,
             id_cycles=6,
+            perturbations=4,
         ),
         "speed": SpeedSizes(
             periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), trials=10, cycles=8
