@@ -68,7 +68,7 @@ def _sand_breakdown(cfg: walking.WalkConfig) -> str:
     with (
         mock.patch.object(sand.SandFeet, "apply", timed("apply", sand.SandFeet.apply)),
         mock.patch.object(sand.SandFeet, "mobility", timed("mobility", sand.SandFeet.mobility)),
-        mock.patch.object(sand, "_rft_rows", timed("rft", sand._rft_rows)),
+        mock.patch.object(sand, "_rft_grid", timed("rft", sand._rft_grid)),
     ):
         t0 = CLOCK()
         walking.run_walk(cfg)

@@ -210,3 +210,98 @@ def test_smooth_leading_side_removes_the_jumps_but_keeps_the_force():
     assert np.abs(np.diff(f[False], axis=0)).max() > 0.02 * scale  # sharp switch: jumps
     assert np.abs(np.diff(f[True], axis=0)).max() < 0.005 * scale  # smooth share: none
     assert np.allclose(f[True], f[False], atol=0.1 * scale)  # the same force otherwise
+
+
+def _two_balls():
+    """Two free 5 mm spheres (no gravity, no contacts) with their SandFeet at z = 0."""
+    spec = mujoco.MjSpec()
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.gravity = [0, 0, 0]
+    for j in range(2):
+        body = spec.worldbody.add_body(name=f"ball{j}", pos=[0.05 * j, 0, 0])
+        body.add_freejoint()
+        body.add_geom(
+            name=f"foot{j}",
+            type=mujoco.mjtGeom.mjGEOM_SPHERE,
+            size=[0.005, 0, 0],
+            mass=0.003,
+            contype=0,
+            conaffinity=0,
+        )
+    m = spec.compile()
+    feet = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"foot{j}") for j in range(2)]
+    return m, mujoco.MjData(m), sand.SandFeet(m, feet, 0.0, MED)
+
+
+def test_vectorised_force_and_jacobian_match_the_element_path():
+    # SandFeet's one-call RFT (both feet, u and its three probes at once) against the
+    # per-element path (sphere_force -> element_forces) on random states: depth from one
+    # element wet to buried, speeds 10 um/s .. 0.3 m/s (below and above v0), spins up to
+    # 30 rad/s, and straight-down velocities without spin (the vertical-plane case)
+    m, d, feet = _two_balls()
+    rng = np.random.default_rng(7)
+    r = 0.005
+    worst_f = worst_t = worst_c = 0.0
+    for trial in range(200):
+        vertical = trial % 10 == 0
+        d.qpos[[2, 9]] = rng.uniform(-0.02, 0.9 * r, 2)  # centres' heights, surface at 0
+        mujoco.mj_forward(m, d)
+        u = rng.normal(size=(2, 3))
+        u *= (10 ** rng.uniform(-5, np.log10(0.3), (2, 1))) / np.linalg.norm(u, axis=1)[:, None]
+        w = rng.normal(size=(2, 3)) * rng.uniform(0, 30, (2, 1))
+        if vertical:
+            u[:, :2], w[:] = 0.0, 0.0
+        ws, scale_pi, spin = feet._elements(d, [0, 1], w)
+        F, C, rows = feet._force_jacobian(ws, scale_pi, spin, u.ravel())
+        fr = rows.reshape(3, 2, feet.n)
+        torque = (ws.rel_a * fr[sand._ROLL2] - ws.rel_b * fr[sand._ROLL1]).sum(axis=2).T
+        for j in range(2):
+            c = d.geom_xpos[feet.geoms[j]]
+            f_ref, t_ref = sand.sphere_force(c, r, u[j], w[j], 0.0, MED, feet.n)
+            big = max(np.abs(f_ref).max(), 1e-300)
+            worst_f = max(worst_f, np.abs(F[3 * j : 3 * j + 3] - f_ref).max() / big)
+            worst_t = max(worst_t, np.abs(torque[j] - t_ref).max() / (r * big))
+            # the old path's Jacobian: forward differences of sphere_force, same steps
+            h = sand.FD_STEP * min(max(np.linalg.norm(u[j]), 1e-6 * MED.v0_m_s), MED.v0_m_s)
+            C_ref = np.column_stack(
+                [
+                    (sand.sphere_force(c, r, u[j] + h * e, w[j], 0.0, MED, feet.n)[0] - f_ref) / h
+                    for e in np.eye(3)
+                ]
+            )
+            block = C[3 * j : 3 * j + 3, 3 * j : 3 * j + 3]
+            worst_c = max(worst_c, np.abs(block - C_ref).max() / max(np.abs(C_ref).max(), 1e-300))
+        assert not C[:3, 3:].any() and not C[3:, :3].any()  # feet do not share elements
+    assert worst_f < 1e-12 and worst_t < 1e-12 and worst_c < 1e-9, (worst_f, worst_t, worst_c)
+
+
+def test_applied_sand_force_solves_the_implicit_step_with_the_element_forces():
+    # the standing twin at the paper's buoyancy, both feet in the sand: the applied force
+    # is the element path's force at the solved end velocity u, and u solves
+    # u = v_free + A F(u) with that force to the residual the solver reports (here a step
+    # where Newton stops short of NEWTON_TOL, within the documented 0.2 v0)
+    t = biped.BipedTwin(biped.BipedParams(), "sand")
+    for _ in range(300):
+        t.step()
+    m, d, feet = t.model, t.data, t.sand
+    mujoco.mj_step1(m, d)
+    probe = mujoco.MjData(m)
+    mujoco.mj_copyData(probe, m, d)
+    probe.xfrc_applied[:] = 0.0
+    v_free, A = feet.mobility(probe, [0, 1])
+    feet.apply(d)
+    u = feet._last_u[2]
+    F = []
+    for j, g in enumerate(feet.geoms):
+        vel = np.zeros(6)
+        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_GEOM, g, vel, 0)
+        f, _ = sand.sphere_force(
+            d.geom_xpos[g], feet.radii[j], u[3 * j : 3 * j + 3], vel[:3], feet.surface_z_m, MED
+        )
+        F.append(f)
+    F = np.concatenate(F)
+    assert np.abs(F).max() > 0.01  # the feet carry load
+    assert np.allclose(feet.last_force_n.ravel(), F, rtol=1e-10, atol=1e-12)
+    res = np.abs(u - v_free - A @ F).max()
+    assert res == pytest.approx(feet.last_residual_m_s, rel=1e-6)
+    assert res <= 0.2 * MED.v0_m_s

@@ -80,7 +80,11 @@ still not smooth in ``u`` (presumably a velocity turning through the vertical, w
 elements' planes turn with it) Newton stops at its cap or when halving no longer helps, with
 the best iterate (in a 2-cycle walk at 1 ms: residual below 0.01 v0 in 90 % of the steps,
 below 0.04 v0 in 99 %, at most 0.2 v0). ``H^-1`` comes from MuJoCo's sparse factorisation of
-``M`` with ``dt D`` added to its diagonal, put back before ``mj_step2``. The force and torque
+``M`` with ``dt D`` added to its diagonal (``A`` and ``J H^-1 q`` from its half solve), ``M``
+and mj_step1's factor put back before ``mj_step2``. Each force evaluation takes every element
+of the wet feet, at ``u`` and at its three probes, in one vectorised call
+(:func:`_rft_grid`: the law of :func:`element_forces` with the smooth leading share, in
+fewer numpy calls; tests hold it to the per-element path within 1e-12). The force and torque
 applied are those of the elements at ``u`` (the torque is the elements' own, not rescaled;
 the foot's spin is taken at the start of the step). As
 dt -> 0, ``A -> 0`` and this is the explicit force (first order in dt); at any dt a foot
@@ -91,10 +95,12 @@ explicit force for comparison.
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 
 import mujoco
 import numpy as np
+from scipy.linalg import lapack
 
 from octolib.core.fluid import WATER
 
@@ -327,14 +333,13 @@ def sphere_force(
     return f.sum(axis=0), tau
 
 
+_ROLL1, _ROLL2 = np.array([1, 2, 0]), np.array([2, 0, 1])
+
+
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a x b over the last axis (shape (..., 3)); ``np.cross`` costs more for small arrays."""
     a, b = np.asarray(a, float), np.asarray(b, float)
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
-    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
-    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-    return out
+    return a[..., _ROLL1] * b[..., _ROLL2] - a[..., _ROLL2] * b[..., _ROLL1]
 
 
 def _solve_small(M: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -347,6 +352,101 @@ def _solve_small(M: np.ndarray, b: np.ndarray) -> np.ndarray:
     if not abs(det) > 1e-300:
         return np.linalg.solve(M, b)
     return np.array([b @ x12, c0 @ _cross(b, c2), c0 @ _cross(c1, b)]) / det
+
+
+# the generic series regrouped for :func:`_rft_grid`: -alpha_x = cg (X1 c2b + X0) + s2b (X2 sg + X3)
+# and alpha_z = Z0 + Z1 c2b + Z2 s2b cg + sg (Z3 c2b + Z4) (the phases 2 beta +- gamma expanded)
+_X1, _X0 = -(C[(1, 1)] + C[(-1, 1)]), -C[(0, 1)]
+_X2, _X3 = -(C[(-1, 1)] - C[(1, 1)]), -D[(1, 0)]
+_Z0, _Z1 = A[(0, 0)], A[(1, 0)]
+_Z2, _Z3, _Z4 = B[(1, 1)] - B[(-1, 1)], B[(1, 1)] + B[(-1, 1)], B[(0, 1)]
+
+
+def _rft_grid(
+    normal: tuple[np.ndarray, ...], vel: np.ndarray, scale_pi: np.ndarray, v0_m_s: float
+) -> np.ndarray:
+    """:func:`_rft_rows` with the smooth leading share and the fade, laid out for
+    :class:`SandFeet`: ``vel`` (3, P, M) m/s holds P velocity probes of the same M elements;
+    ``normal`` = (normals (3, 1, M), n_z, n_z^2, -2 n_z (each (M,)), 1 / cap) with ``cap``
+    the :func:`element_cap_sin`; ``scale_pi`` (M,) = zeta depth area / pi (N). Returns the
+    forces (3, P, M), N. The same law and arithmetic in about 60 numpy calls instead of
+    100 (at these sizes a call's overhead costs more than its arithmetic); resting rows get
+    zero through the fade (``v0_m_s`` > 0)."""
+    nrm, nz, nz2, nzm2, inv_cap = normal
+    vx, vy, vz = vel
+    sq = vel * vel
+    vh2 = sq[0] + sq[1]
+    vh = np.sqrt(vh2)
+    speed = np.sqrt(vh2 + sq[2])
+    inv_s = 1.0 / np.maximum(speed, 1e-300)
+    cg = vh * inv_s  # cos gamma; below 1e-9: moving straight up or down
+    nvp = nrm * vel
+    nv_h = nvp[0] + nvp[1]
+    x = (nv_h + nvp[2]) * (inv_s * inv_cap)  # normal . v_hat / cap
+    np.maximum(x, -1.0, out=x)
+    np.minimum(x, 1.0, out=x)
+    lead = np.arcsin(x) + x * np.sqrt(1.0 - x * x)  # pi (leading share - 1/2)
+    if cg.min() <= 1e-9:  # straight up or down: the normal's horizontal part sets the plane
+        vertical = cg <= 1e-9
+        nx, ny = nrm[0, 0], nrm[1, 0]
+        flat = np.hypot(nx, ny) <= 1e-12
+        hx = np.where(vertical, np.where(flat, 1.0, nx), vx)
+        hy = np.where(vertical, np.where(flat, 0.0, ny), vy)
+        inv_h = 1.0 / np.hypot(hx, hy)
+        ex, ey = hx * inv_h, hy * inv_h
+        nh = nx * ex + ny * ey
+    else:
+        inv_h = 1.0 / vh
+        ex, ey = vx * inv_h, vy * inv_h
+        nh = nv_h * inv_h
+    nh2 = nh * nh
+    q = nh2 + nz2
+    inv_q = 1.0 / np.maximum(q, 1e-300)
+    c2b = (nz2 - nh2) * inv_q
+    s2b = nh * nzm2 * inv_q
+    sg = vz * -inv_s
+    mag = scale_pi * (lead + np.pi / 2) * np.sqrt(q) * np.tanh(speed * (1 / v0_m_s))
+    out = np.empty_like(vel)
+    fh = (cg * (_X1 * c2b + _X0) + s2b * (_X2 * sg + _X3)) * mag  # -alpha_x |F|
+    np.multiply(fh, ex, out=out[0])
+    np.multiply(fh, ey, out=out[1])
+    np.multiply(_Z0 + _Z1 * c2b + _Z2 * s2b * cg + sg * (_Z3 * c2b + _Z4), mag, out=out[2])
+    return out
+
+
+@dataclass(frozen=True)
+class _WetSet:
+    """Constants of one set of wet feet for :meth:`SandFeet._solve` (k feet, n elements each,
+    M = k n): ``rel`` (3, k, n) the elements' centres from the feet's, ``rel_a`` / ``rel_b``
+    its components rolled by 1 / 2 (for cross products), ``normal`` the element normals
+    for :func:`_rft_grid`, ``zeta_area`` (k, 1) zeta times an element's area / pi (N/m),
+    ``blocks`` (k, 1, k, 1) the identity that lays the feet's Jacobians on the diagonal,
+    ``radii`` (k,) m, ``spin`` (3 n, 3) the cross-product matrices w -> w x normal."""
+
+    feet: list[int]
+    geoms: np.ndarray
+    bodies: np.ndarray
+    rel: np.ndarray
+    rel_a: np.ndarray
+    rel_b: np.ndarray
+    normal: tuple[np.ndarray, ...]
+    zeta_area: np.ndarray
+    eye: np.ndarray
+    blocks: np.ndarray
+    radii: np.ndarray
+    spin: np.ndarray
+
+
+# probe p of the finite-difference Jacobian adds h e_(p-1) to the velocity: _PROBE[c, p]
+def _gesv(M: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x with M x = b by LAPACK's gesv (as ``np.linalg.solve``, without its overhead)."""
+    lu, piv, x, info = lapack.dgesv(M, b)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"singular Newton matrix in the sand force (gesv info {info})")
+    return x
+
+
+_PROBE = np.vstack([np.zeros(3), np.eye(3)]).T.copy()
 
 
 class SandFeet:
@@ -379,7 +479,6 @@ class SandFeet:
                 f"integrator {model.opt.integrator}: the implicit sand force "
                 "models Euler or implicitfast (damping implicit, M + dt D)"
             )
-        self._vel = np.zeros(6)
         self._diag = model.M_rowadr + model.M_rownnz - 1  # diagonal of the sparse M (CSR)
         if self.implicit:  # the layout :meth:`mobility` relies on (rows end at the diagonal)
             d = mujoco.MjData(model)
@@ -391,57 +490,60 @@ class SandFeet:
                     "MuJoCo's sparse inertia layout is not the one expected "
                     "(row ends at the diagonal); the implicit sand force needs it"
                 )
-        self._jac = np.zeros((3, model.nv))
-        self.last_force_n = np.zeros((len(self.geoms), 3))
+        nf = len(self.geoms)
+        self._geom_ids, self._body_ids = np.array(self.geoms, int), np.array(self.bodies, int)
+        # the lowest element's height above its foot's centre
+        self._reach = [r * float(sphere_elements(n)[0][:, 2].min()) for r in self.radii]
+        self._vel = np.zeros((nf, 6))  # mj_objectVelocity's rows: (angular, linear)
+        self._rhs = np.empty((1 + 3 * nf, model.nv))  # mobility's right-hand sides
+        self._X = np.empty_like(self._rhs)
+        self._dt_damping = model.opt.timestep * model.dof_damping
+        self._wet_sets: dict[tuple[int, ...], _WetSet] = {}
+        self.last_force_n = np.zeros((nf, 3))
         self.last_iterations = 0  # Newton iterations of the last implicit solve
         self.last_residual_m_s = 0.0  # its velocity residual (max norm)
         self._last_u = None  # (time, feet, u, C, F) of the last solve: a warm start
-        self._layout = None  # rows of the last solve (reused while the same)
 
     def apply(self, data: mujoco.MjData) -> None:
         """Set the feet's external forces (call after ``mj_step1``, before ``mj_step2``).
 
         Explicit: from the positions and velocities at the start of the step. Implicit: from
         the positions at the start and the velocities at the end of the step."""
-        wet = []
-        lowest = sphere_elements(self.n)[0][:, 2].min()  # the lowest element's normal z
-        for i, (g, b, r) in enumerate(zip(self.geoms, self.bodies, self.radii, strict=False)):
-            data.xfrc_applied[b] = 0.0
-            self.last_force_n[i] = 0.0
-            if data.geom_xpos[g][2] + r * lowest < self.surface_z_m:  # an element is under
-                wet.append(i)
+        xfrc = data.xfrc_applied
+        xfrc[self._body_ids] = 0.0
+        self.last_force_n[:] = 0.0
         self.last_iterations, self.last_residual_m_s = 0, 0.0
-        if not wet:
+        z = data.geom_xpos[:, 2]
+        wet = [i for i, g in enumerate(self.geoms) if z[g] + self._reach[i] < self.surface_z_m]
+        if not wet:  # no element under the surface
             return
-        lin, ang = [], []
-        for i in wet:
+        for j, i in enumerate(wet):
             mujoco.mj_objectVelocity(
-                self.model, data, mujoco.mjtObj.mjOBJ_GEOM, self.geoms[i], self._vel, 0
+                self.model, data, mujoco.mjtObj.mjOBJ_GEOM, self.geoms[i], self._vel[j], 0
             )
-            ang.append(self._vel[:3].copy())
-            lin.append(self._vel[3:].copy())
+        vel = self._vel[: len(wet)]
         if self.implicit:
-            forces = zip(*self._solve(data, wet, ang), strict=False)
+            force, torque = self._solve(data, wet, vel[:, :3])
         else:
-            forces = (
+            ft = [
                 sphere_force(
                     data.geom_xpos[self.geoms[i]],
                     self.radii[i],
-                    v,
-                    w,
+                    vel[j, 3:],
+                    vel[j, :3],
                     self.surface_z_m,
                     self.medium,
                     self.n,
                 )
-                for i, v, w in zip(wet, lin, ang, strict=False)
-            )
-        for i, (f, tau) in zip(wet, forces, strict=False):
-            g, b = self.geoms[i], self.bodies[i]
-            c = data.geom_xpos[g]
-            # about the body's centre of mass, where xfrc_applied acts
-            data.xfrc_applied[b, :3] = f
-            data.xfrc_applied[b, 3:] = tau + _cross(c - data.xipos[b], f)
-            self.last_force_n[i] = f
+                for j, i in enumerate(wet)
+            ]
+            force, torque = np.array([f for f, _ in ft]), np.array([t for _, t in ft])
+        bodies = self._body_ids[wet]
+        # about the bodies' centres of mass, where xfrc_applied acts
+        arm_m = data.geom_xpos[self._geom_ids[wet]] - data.xipos[bodies]
+        xfrc[bodies, :3] = force
+        xfrc[bodies, 3:] = torque + _cross(arm_m, force)
+        self.last_force_n[wet] = force
 
     def mobility(self, data: mujoco.MjData, wet: list[int]) -> tuple[np.ndarray, np.ndarray]:
         """(v_free (3k,) m/s, A (3k, 3k) m/s per N) of the ``k`` feet ``wet``: the centres'
@@ -454,31 +556,69 @@ class SandFeet:
         mujoco.mj_fwdActuation(m, data)
         mujoco.mj_fwdAcceleration(m, data)
         mujoco.mj_fwdConstraint(m, data)
-        rhs = np.empty((1 + 3 * len(wet), m.nv))
-        rhs[0] = data.qfrc_smooth + data.qfrc_constraint
+        rhs, X = self._rhs[: 1 + 3 * len(wet)], self._X[: 1 + 3 * len(wet)]
+        np.add(data.qfrc_smooth, data.qfrc_constraint, out=rhs[0])
         for k, i in enumerate(wet):
-            mujoco.mj_jacGeom(m, data, self._jac, None, self.geoms[i])
-            rhs[1 + 3 * k : 4 + 3 * k] = self._jac
-        # H^-1 by MuJoCo's sparse factorisation: add dt D to the diagonal of M, factor,
-        # solve, then put M and its factor back exactly as mj_step2 expects them
+            mujoco.mj_jacGeom(m, data, rhs[1 + 3 * k : 4 + 3 * k], None, self.geoms[i])
+        # H = L' D L by MuJoCo's sparse factorisation (dt D added to the diagonal of M),
+        # then M and its factor (mj_step1's, copied) put back as mj_step2 expects them.
+        # With Z = D^-1/2 L'^-1 [q; J^T], J H^-1 J^T = Z_J Z_J^T and J H^-1 q = Z_J Z_q.
         diag = self._diag
-        saved = data.M[diag].copy()
-        data.M[diag] = saved + dt * m.dof_damping
+        saved = data.M[diag]
+        factor = data.qLD.copy(), data.qLDiagInv.copy()
+        data.M[diag] = saved + self._dt_damping
         mujoco.mj_factorM(m, data)
-        X = np.empty_like(rhs)
-        mujoco.mj_solveM(m, data, X, rhs)
+        mujoco.mj_solveM2(m, data, X, rhs, np.sqrt(data.qLDiagInv))
         data.M[diag] = saved
-        mujoco.mj_factorM(m, data)
-        J = rhs[1:]
-        return J @ (data.qvel + dt * X[0]), dt * (J @ X[1:].T)
+        data.qLD[:], data.qLDiagInv[:] = factor
+        Z = X[1:]
+        return rhs[1:] @ data.qvel + dt * (Z @ X[0]), dt * (Z @ Z.T)
+
+    def _wet_set(self, wet: list[int]) -> _WetSet:
+        """The constants of the wet feet ``wet`` (made once per set)."""
+        key = tuple(wet)
+        if key not in self._wet_sets:
+            normals, share = sphere_elements(self.n)
+            radii = np.array([self.radii[i] for i in wet])
+            rel = np.ascontiguousarray((radii[:, None, None] * normals[None]).transpose(2, 0, 1))
+            k = len(wet)
+            # (w x n)_c = sum_d spin[c, e, d] w_d for element e's unit normal n
+            nx, ny, nz = normals.T
+            zero = np.zeros_like(nx)
+            spin = (
+                np.array([[zero, nz, -ny], [-nz, zero, nx], [ny, -nx, zero]])
+                .transpose(0, 2, 1)
+                .reshape(3 * self.n, 3)
+            )
+            nrm = np.ascontiguousarray(np.tile(normals, (k, 1)).T)  # (3, k n)
+            normal = (nrm[:, None], nrm[2], nrm[2] ** 2, -2 * nrm[2], 1 / element_cap_sin(self.n))
+            self._wet_sets[key] = _WetSet(
+                feet=list(wet),
+                geoms=self._geom_ids[wet],
+                bodies=self._body_ids[wet],
+                rel=rel,
+                rel_a=rel[_ROLL1].copy(),
+                rel_b=rel[_ROLL2].copy(),
+                normal=normal,
+                zeta_area=(self.medium.zeta_n_m3 * 4 * np.pi * radii**2 * share / np.pi)[:, None],
+                eye=np.eye(3 * k),
+                blocks=np.eye(k)[:, None, :, None],
+                radii=radii,
+                spin=spin,
+            )
+        return self._wet_sets[key]
 
     def _start(
-        self, data: mujoco.MjData, wet: list[int], v_free: np.ndarray, A: np.ndarray
+        self,
+        data: mujoco.MjData,
+        wet: list[int],
+        v_free: np.ndarray,
+        A: np.ndarray,
+        eye: np.ndarray,
     ) -> np.ndarray:
         """The Newton start of :meth:`_solve`: a Newton step off the last step's solution
         where the same feet were wet, else the last end velocity of the feet that were, else
         ``v_free``."""
-        k = len(wet)
         u = v_free.copy()
         prev = self._last_u
         if (
@@ -487,7 +627,7 @@ class SandFeet:
         ):
             if prev[1] == tuple(wet):  # predictor: a Newton step with the last step's F, C
                 u_p, C_p, F_p = prev[2:]
-                u = u_p + _solve_small(np.eye(3 * k) - A @ C_p, v_free + A @ F_p - u_p)
+                u = u_p + _gesv(eye - A @ C_p, v_free + A @ F_p - u_p)
             else:  # the last end velocity of the feet that were wet
                 for j, i in enumerate(wet):
                     if i in prev[1]:
@@ -495,65 +635,71 @@ class SandFeet:
                         u[3 * j : 3 * j + 3] = prev[2][3 * jp : 3 * jp + 3]
         return u
 
-    def _solve(
-        self, data: mujoco.MjData, wet: list[int], ang: list[np.ndarray]
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """(force (k, 3) N, torque (k, 3) N m about the centres) on the feet ``wet`` at the
-        end-of-step centre velocities u with ``u = v_free + A F_rft(u)``: damped Newton with a
-        finite-difference Jacobian, started from a Newton step off the last step's solution
-        (its force and Jacobian) where the same feet were wet, else from the last solution's
-        or ``v_free``. The torque is that of the same element forces."""
-        v_free, A = self.mobility(data, wet)
-        k = len(wet)
-        normals, share = sphere_elements(self.n)
-        cap = element_cap_sin(self.n)
-        v0 = self.medium.v0_m_s
-        unit = np.vstack([np.zeros(3), np.eye(3)])  # (4, 3): u, u + h e_x, ...
-        rels, subs, scale, spin = [], [], [], []
-        for i, w in zip(wet, ang, strict=False):
-            r = self.radii[i]
-            rel = r * normals
-            dep = self.surface_z_m - (float(data.geom_xpos[self.geoms[i]][2]) + rel[:, 2])
-            sub = dep > 0
-            rel = rel[sub]
-            rels.append(rel), subs.append(sub)
-            spin.append(_cross(w, rel))
-            scale.append(self.medium.zeta_n_m3 * (4 * np.pi * r**2 * share) * dep[sub])
-        # rows: probe (u, u + h e_x, u + h e_y, u + h e_z), then foot, then element; the
-        # layout changes only when an element enters or leaves the sand
-        key = (tuple(wet), b"".join(np.packbits(x).tobytes() for x in subs))
-        if self._layout is None or self._layout[0] != key:
-            counts = [len(x) for x in rels]
-            per_probe = int(sum(counts))
-            starts = (np.r_[0, np.cumsum(counts)[:-1]] + per_probe * np.arange(4)[:, None]).ravel()
-            reps = np.repeat(np.arange(4 * k), np.tile(counts, 4))
-            nrm = np.tile(np.concatenate([normals[x] for x in subs]), (4, 1))
-            self._layout = (key, starts, reps, nrm)
-        _, starts, reps, nrm = self._layout
-        scale = np.tile(np.concatenate(scale) if k > 1 else scale[0], 4)
-        spin = np.tile(np.concatenate(spin) if k > 1 else spin[0], (4, 1))
+    def _elements(
+        self, data: mujoco.MjData, wet: list[int], ang: np.ndarray
+    ) -> tuple[_WetSet, np.ndarray, np.ndarray]:
+        """(constants, ``scale_pi`` (k n,) N, element spin velocities (3, 1, k, n) m/s) of
+        the feet ``wet`` at this state (angular velocities ``ang`` (k, 3), rad/s)."""
+        ws = self._wet_set(wet)
+        k, n = len(wet), self.n
+        depth = self.surface_z_m - data.geom_xpos[ws.geoms, 2][:, None] - ws.rel[2]
+        scale_pi = (ws.zeta_area * np.maximum(depth, 0.0)).ravel()  # zeta depth area / pi
+        # w x rel for every element: the unit normals' cross-product matrices times r w
+        spin = (ws.spin @ (ang.T * ws.radii)).reshape(3, 1, n, k).transpose(0, 1, 3, 2)
+        return ws, scale_pi, spin
+
+    def _force_jacobian(
+        self, ws: _WetSet, scale_pi: np.ndarray, spin: np.ndarray, u: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(F (3k,) N, C = dF/du (3k, 3k) N s/m, element forces at u (3, k n) N) at the
+        feet's centre velocities ``u`` (3k,): one :func:`_rft_grid` call for u and its three
+        forward finite-difference probes u + h e_a (h = ``FD_STEP`` min(|u|, v0) per foot;
+        the force is about homogeneous of degree 1 in u below v0)."""
+        k, n, v0 = len(ws.feet), self.n, self.medium.v0_m_s
+        uk = u.reshape(k, 3)
         lo = 1e-6 * v0
+        h = np.array(
+            [
+                FD_STEP * min(max(math.sqrt(a * a + b * b + c * c), lo), v0)
+                for a, b, c in uk.tolist()
+            ]
+        )
+        probe = uk.T[:, None, :, None] + _PROBE[:, :, None, None] * h[:, None]
+        vel = (probe + spin).reshape(3, 4, k * n)  # (component, probe, element)
+        rows = _rft_grid(ws.normal, vel, scale_pi, v0)
+        f = rows.reshape(3, 4, k, n).sum(axis=3)  # (component, probe, foot)
+        dfdu = (f[:, 1:] - f[:, :1]) * (1.0 / h)  # (component b, probe a, foot)
+        if k == 1:
+            C = dfdu[:, :, 0]
+        else:  # block diagonal: a foot's force depends on its own velocity
+            C = (dfdu.transpose(2, 0, 1)[:, :, None, :] * ws.blocks).reshape(3 * k, 3 * k)
+        return f[:, 0].T.ravel(), C, rows[:, 0]
+
+    def _solve(
+        self, data: mujoco.MjData, wet: list[int], ang: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(force (k, 3) N, torque (k, 3) N m about the centres) on the feet ``wet`` (angular
+        velocities ``ang`` (k, 3), rad/s) at the end-of-step centre velocities u with
+        ``u = v_free + A F_rft(u)``: damped Newton with a finite-difference Jacobian
+        (:meth:`_force_jacobian`), started from a Newton step off the last step's solution
+        (its force and Jacobian) where the same feet were wet, else from the last
+        solution's or ``v_free``. The torque is that of the same element forces. Every
+        foot's ``n`` elements are evaluated together (dry ones with zero depth give zero)."""
+        v_free, A = self.mobility(data, wet)
+        ws, scale_pi, spin = self._elements(data, wet, ang)
 
         def evaluate(u):
-            # the force is ~ homogeneous of degree 1 in u below v0: step relative to |u|
-            uk = u.reshape(k, 3)
-            h = FD_STEP * np.minimum(np.maximum(np.sqrt((uk * uk).sum(axis=1)), lo), v0)
-            lin = (uk[None] + h[None, :, None] * unit[:, None, :]).reshape(4 * k, 3)
-            rows = _rft_rows(nrm, lin[reps] + spin, scale, v0, cap)
-            f = np.add.reduceat(rows, starts, axis=0).reshape(4, k, 3)
-            C = np.zeros((3 * k, 3 * k))
-            for j in range(k):
-                C[3 * j : 3 * j + 3, 3 * j : 3 * j + 3] = (f[1:, j] - f[0, j]).T / h[j]
-            res = u - v_free - A @ f[0].ravel()
-            return res, C, float(np.abs(res).max()), rows, f[0].ravel()
+            F, C, rows = self._force_jacobian(ws, scale_pi, spin, u)
+            res = u - v_free - A @ F
+            return res, C, float(np.abs(res).max()), rows, F
 
-        tol = NEWTON_TOL * v0
-        u = self._start(data, wet, v_free, A)
+        tol = NEWTON_TOL * self.medium.v0_m_s
+        u = self._start(data, wet, v_free, A, ws.eye)
         res, C, err, rows, F = evaluate(u)
         it = 0
         while err > tol and it < NEWTON_MAX_ITER:
             it += 1
-            du = _solve_small(np.eye(3 * k) - A @ C, -res)
+            du = _gesv(ws.eye - A @ C, -res)
             for _ in range(NEWTON_HALVINGS + 1):  # backtrack until the residual drops
                 trial = evaluate(u + du)
                 if trial[2] < err:
@@ -565,8 +711,6 @@ class SandFeet:
             res, C, err, rows, F = trial
         self.last_iterations, self.last_residual_m_s = it, err
         self._last_u = (float(data.time), tuple(wet), u.copy(), C, F)
-        force, torque = np.empty((k, 3)), np.empty((k, 3))
-        for j, rel in enumerate(rels):
-            f = rows[starts[j] : starts[j] + len(rel)]  # probe 0 of foot j
-            force[j], torque[j] = f.sum(axis=0), _cross(rel, f).sum(axis=0)
-        return force, torque
+        fr = rows.reshape(3, len(wet), self.n)  # the element forces at u
+        torque = (ws.rel_a * fr[_ROLL2] - ws.rel_b * fr[_ROLL1]).sum(axis=2)
+        return F.reshape(len(wet), 3), torque.T
