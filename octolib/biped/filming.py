@@ -1,9 +1,12 @@
 """Pictures of a walking run: side-camera frames, frame strips and an mp4.
 
-Frames are rendered off-screen (``MUJOCO_GL`` chosen by :mod:`octolib.core.gl`) from the cameras
-that :func:`octolib.biped.twin.build_spec` puts in the scene: ``side`` (fixed, looking along +y
-at the walking line, the paper's Figs. 13 and 17 view), ``follow`` (side view tracking the
-robot) and ``top`` (from above). Images are uint8 RGB arrays, shape (n, height, width, 3).
+Frames are rendered off-screen (``MUJOCO_GL`` chosen by :mod:`octolib.core.gl`) from
+:data:`ROBOT_SIDE`, a camera beside the robot that turns with it (:func:`side_camera`: a true
+side view at every heading, the paper's Figs. 13 and 17 view), or from the cameras that
+:func:`octolib.biped.twin.build_spec` puts in the scene: ``side`` (fixed, looking along +y at
+the walking line), ``follow`` (tracks the robot's position, keeps the world orientation, so a
+turned robot is seen obliquely) and ``top`` (from above). Images are uint8 RGB arrays, shape
+(n, height, width, 3).
 """
 
 from __future__ import annotations
@@ -14,28 +17,59 @@ import numpy as np
 from octolib.biped import walking
 from octolib.core import cache, gl
 
-# bump when camera placement in octolib.biped.twin changes (cameras do not change the physics)
-FILM_VERSION = 2
+# bump when camera placement here or in octolib.biped.twin changes (cameras do not change
+# the physics)
+FILM_VERSION = 3
+
+ROBOT_SIDE = "robot_side"  # the camera name of :func:`side_camera` for :func:`film_walk`
+SIDE_DISTANCE_M = 0.42  # from the point looked at
+SIDE_ELEVATION_DEG = -3.0  # looking slightly down
+SIDE_DROP_M = 0.05  # the point looked at: this far below the robot's centre of mass
+SIDE_FOVY_DEG = 40.0  # vertical field of view
+
+
+def side_camera(twin, cam: mujoco.MjvCamera | None = None) -> mujoco.MjvCamera:
+    """A camera beside ``twin`` (a :class:`octolib.biped.twin.BipedTwin`) for its current
+    state: it looks at the centre of mass of the platform's subtree (the whole robot),
+    ``SIDE_DROP_M`` lower so that feet and balloons both fit, from ``SIDE_DISTANCE_M`` away at
+    azimuth = heading + 90 deg (along the platform's own +y axis, from its right side) and
+    elevation ``SIDE_ELEVATION_DEG``: side-on whatever the robot's heading and position.
+    The field of view is the model's free-camera ``vis.global_.fovy`` (:func:`film_walk`
+    sets it to ``SIDE_FOVY_DEG``). Updates ``cam`` when given."""
+    cam = mujoco.MjvCamera() if cam is None else cam
+    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+    root = mujoco.mj_name2id(twin.model, mujoco.mjtObj.mjOBJ_BODY, twin.handle.root_body)
+    cam.lookat[:] = twin.data.subtree_com[root] - np.array([0.0, 0.0, SIDE_DROP_M])
+    cam.distance = SIDE_DISTANCE_M
+    cam.elevation = SIDE_ELEVATION_DEG
+    cam.azimuth = float(np.degrees(twin.yaw_rad())) + 90.0
+    return cam
 
 
 def film_walk(
     cfg: walking.WalkConfig,
     times_s: list[float],
-    camera: str = "follow",
+    camera: str = ROBOT_SIDE,
     width: int = 320,
     height: int = 240,
 ) -> tuple[walking.WalkRun, np.ndarray]:
-    """Run ``cfg`` and render ``camera`` at the gait times ``times_s`` (s after the gait
-    starts); returns the run and the frames, shape (len(times_s), height, width, 3)."""
+    """Run ``cfg`` and render ``camera`` (:data:`ROBOT_SIDE` or a camera of the scene) at
+    the gait times ``times_s`` (s after the gait starts); returns the run and the frames,
+    shape (len(times_s), height, width, 3)."""
     gl.require_backend()
     frames: list[np.ndarray] = []
     state: dict = {}
 
     def grab(twin, t):
         if "r" not in state:
+            twin.model.vis.global_.fovy = SIDE_FOVY_DEG  # the free camera's (no physics)
             state["r"] = mujoco.Renderer(twin.model, height, width)
+            state["cam"] = mujoco.MjvCamera()
         r = state["r"]
-        r.update_scene(twin.data, camera=camera)
+        if camera == ROBOT_SIDE:
+            r.update_scene(twin.data, camera=side_camera(twin, state["cam"]))
+        else:
+            r.update_scene(twin.data, camera=camera)
         frames.append(r.render().copy())
 
     try:

@@ -11,8 +11,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from octolib.biped import filming, walking
 from octolib.biped import twin as biped
-from octolib.biped import walking
 from octolib.core.plots import COLORS, use_style
 
 use_style()  # the workbook's figure style, for the figures made here
@@ -177,10 +177,15 @@ def turns_top(runs: dict, M: pd.DataFrame) -> plt.Figure:
     return fig
 
 
-def camera_px_per_m(height_px: int, camera: str = "follow") -> float:
-    """Pixels per metre in a frame ``height_px`` high from ``camera`` of the biped's scene, in
-    the vertical plane of the platform, which the camera faces from ``|y|`` metres away
-    (pinhole: ``height_px / (2 d tan(fovy / 2))``)."""
+def camera_px_per_m(height_px: int, camera: str = filming.ROBOT_SIDE) -> float:
+    """Pixels per metre in a frame ``height_px`` high from ``camera``, in the plane through
+    the point it looks at, facing it (pinhole: ``height_px / (2 d tan(fovy / 2))``): for
+    :data:`octolib.biped.filming.ROBOT_SIDE` ``d`` is its distance to the robot's centre of
+    mass, at any heading; for a camera of the biped's scene (``follow``, ``side``), which
+    faces the robot along y, ``d`` is its ``|y|`` offset."""
+    if camera == filming.ROBOT_SIDE:
+        fovy = np.radians(filming.SIDE_FOVY_DEG)
+        return height_px / (2 * filming.SIDE_DISTANCE_M * np.tan(fovy / 2))
     model = biped.build_spec()[0].compile()
     cam = model.cam(camera)
     distance_m = abs(float(model.cam_pos[cam.id][1]))
@@ -228,7 +233,8 @@ def frame_strip(
     gets a 5 cm scale bar, true in the robot's plane. ``cycle`` says in the title which
     cycle the frames show (e.g. "cycle 7 of 9, in the periodic regime"). ``headings_deg``
     (the platform's yaw at each frame, 0 along the walking line) goes under each frame's
-    title: the cameras keep their world orientation, so a turned robot is not seen side-on."""
+    title; the :data:`octolib.biped.filming.ROBOT_SIDE` camera turns with it, so each frame
+    is side-on at any heading."""
     n = len(images)
     ncol = n if n <= 4 else int(np.ceil(n / 2))
     nrow = int(np.ceil(n / ncol))
@@ -253,7 +259,7 @@ def frame_strip(
         f"({n_act} actions of T = {period_s} s)"
         + ("\nF bends a leg forward, B backward, O original pose" if table is not None else "")
         + (
-            "; heading: the platform's yaw off the walking line (0° is side-on)"
+            "; heading: the platform's yaw off the walking line (the camera turns with it)"
             if headings_deg is not None
             else ""
         )
