@@ -24,13 +24,14 @@ Modelling choices (all documented in notebook 04):
   :class:`octolib.arm.twin.ArmParams`), the platform (servos and frame, density 3000 kg/m^3) the
   remainder. Every part gets the buoyancy of the water it displaces, as an upward force at
   its centre of mass (MuJoCo ``gravcomp``). The paper balances its robot by its weight
-  against the lift of two balloons of radius 3.5 cm only: 0.4 kg x g = 3.92 N against
-  3.52 N, leaving 0.40 N. Counting also the water the legs and the platform displace, full
+  against the lift of two balloons of radius 3.5 cm only: 0.4 kg x g = 3.924 N against
+  3.517 N, leaving 0.41 N. Counting also the water the legs and the platform displace, full
   3.5 cm balloons would make a 0.4 kg robot float; so the balloons get the lift that leaves
-  the wet weight ``wet_weight_n`` (0.10 N; ``None`` gives the paper's 0.40 N budget),
+  the wet weight ``wet_weight_n`` (default ``None``: the paper's budget, 0.4 kg x g minus
+  the two 3.5 cm balloons' lift, 0.41 N; the earlier twin's 0.10 N is a value to pass),
   reported as an effective balloon radius (:meth:`BipedTwin.buoyancy_budget`). A
   side-by-side biped on point feet can stand on one leg only while the buoyancy, above the
-  centre of mass, carries nearly all of it; with the paper's 0.40 N the twin leans over and
+  centre of mass, carries nearly all of it; with the paper's 0.41 N the twin leans over and
   barely advances (notebook 04 measures the alternatives).
 - **Stance**: legs 40 mm apart (10 mm between the 15 mm bases), balloons resting on the
   platform, left and right (70 mm apart, the swing foot hardly clears the floor); the feet
