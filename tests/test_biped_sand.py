@@ -101,28 +101,36 @@ def test_standing_twin_is_carried_by_the_sand_and_deterministic():
     assert heavy.sand.last_force_n[:, 2].sum() < 0.1 * heavy.buoyancy_budget().wet_weight_n
 
 
-def _ball_in_sand(timestep_s: float, implicit: bool, vx_m_s: float = 0.02):
-    """A free 3 g sphere (radius 5 mm) half buried in sand, sliding along x, no gravity."""
+def _balls_spec(n: int, timestep_s: float | None = None) -> mujoco.MjSpec:
+    """``n`` free 3 g spheres of radius 5 mm (geoms ``foot0`` ...), 5 cm apart along x at
+    z = 0, no gravity and no contacts."""
     spec = mujoco.MjSpec()
-    spec.option.timestep = timestep_s
+    if timestep_s is not None:
+        spec.option.timestep = timestep_s
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.gravity = [0, 0, 0]
-    body = spec.worldbody.add_body(name="ball", pos=[0, 0, 0.0])
-    body.add_freejoint()
-    body.add_geom(
-        name="foot",
-        type=mujoco.mjtGeom.mjGEOM_SPHERE,
-        size=[0.005, 0, 0],
-        mass=0.003,
-        contype=0,
-        conaffinity=0,
-    )
-    m = spec.compile()
+    for j in range(n):
+        body = spec.worldbody.add_body(name=f"ball{j}", pos=[0.05 * j, 0, 0])
+        body.add_freejoint()
+        body.add_geom(
+            name=f"foot{j}",
+            type=mujoco.mjtGeom.mjGEOM_SPHERE,
+            size=[0.005, 0, 0],
+            mass=0.003,
+            contype=0,
+            conaffinity=0,
+        )
+    return spec
+
+
+def _ball_in_sand(timestep_s: float, implicit: bool, vx_m_s: float = 0.02):
+    """A free 3 g sphere (radius 5 mm) half buried in sand, sliding along x, no gravity."""
+    m = _balls_spec(1, timestep_s).compile()
     d = mujoco.MjData(m)
     d.qvel[0] = vx_m_s
     mujoco.mj_forward(m, d)
     feet = sand.SandFeet(
-        m, [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "foot")], 0.0, MED, implicit=implicit
+        m, [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "foot0")], 0.0, MED, implicit=implicit
     )
     return m, d, feet
 
@@ -214,21 +222,7 @@ def test_smooth_leading_side_removes_the_jumps_but_keeps_the_force():
 
 def _two_balls():
     """Two free 5 mm spheres (no gravity, no contacts) with their SandFeet at z = 0."""
-    spec = mujoco.MjSpec()
-    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    spec.option.gravity = [0, 0, 0]
-    for j in range(2):
-        body = spec.worldbody.add_body(name=f"ball{j}", pos=[0.05 * j, 0, 0])
-        body.add_freejoint()
-        body.add_geom(
-            name=f"foot{j}",
-            type=mujoco.mjtGeom.mjGEOM_SPHERE,
-            size=[0.005, 0, 0],
-            mass=0.003,
-            contype=0,
-            conaffinity=0,
-        )
-    m = spec.compile()
+    m = _balls_spec(2).compile()
     feet = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"foot{j}") for j in range(2)]
     return m, mujoco.MjData(m), sand.SandFeet(m, feet, 0.0, MED)
 
