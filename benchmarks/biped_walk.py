@@ -1,7 +1,8 @@
 """Benchmark: simulated seconds per wall-clock second for one biped walking run.
 
 Usage: .venv/bin/python benchmarks/biped_walk.py [--cycles 2] [--period 0.5] [--floor flat]
-       [--timestep 0.001] [--repeat 3] [--reading tangent|chord] [--breakdown] [--clock wall|cpu]
+       [--timestep 0.00025] [--integrator euler|implicitfast] [--repeat 3]
+       [--reading tangent|chord] [--breakdown] [--clock wall|cpu]
 
 Times :func:`octolib.biped.walking.run_walk` (model build, 1 s of standing, the gait, CoM
 recording at 100 Hz; no rendering, no cache) and prints one line per repeat and the median.
@@ -38,7 +39,7 @@ def _walk_rate(cfg: walking.WalkConfig) -> tuple[float, float]:
 
 
 def _bare_rate(cfg: walking.WalkConfig, sim_s: float) -> float:
-    twin = biped.BipedTwin(cfg.params, "flat", cfg.timestep_s)
+    twin = biped.BipedTwin(cfg.params, "flat", cfg.timestep_s, integrator=cfg.integrator)
     m, d = twin.model, twin.data
     n = int(round(sim_s / m.opt.timestep))
     t0 = CLOCK()
@@ -87,7 +88,8 @@ def main() -> None:
     ap.add_argument("--cycles", type=int, default=2)
     ap.add_argument("--period", type=float, default=0.5)
     ap.add_argument("--floor", default="flat")
-    ap.add_argument("--timestep", type=float, default=1e-3)
+    ap.add_argument("--timestep", type=float, default=biped.DEFAULT_TIMESTEP_S)
+    ap.add_argument("--integrator", default=biped.DEFAULT_INTEGRATOR, choices=biped.INTEGRATORS)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--breakdown", action="store_true", help="sand: time the force's parts")
     ap.add_argument(
@@ -110,11 +112,12 @@ def main() -> None:
         period_s=a.period,
         cycles=a.cycles,
         timestep_s=a.timestep,
+        integrator=a.integrator,
         params=biped.params_for_reading(a.reading),
     )
     print(
         f"biped walk: floor {a.floor}, T {a.period} s, {a.cycles} cycles, "
-        f"dt {a.timestep * 1e3:g} ms, {a.reading} reading, "
+        f"dt {a.timestep * 1e3:g} ms ({a.integrator}), {a.reading} reading, "
         f"mujoco {mujoco.__version__}, {platform.processor() or platform.machine()}, "
         f"{a.clock} clock"
     )

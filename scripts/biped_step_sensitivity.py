@@ -12,6 +12,7 @@ Usage::
 
     python scripts/biped_step_sensitivity.py --out /tmp/biped_steps.csv [--workers 2]
         [--cases "tangent flat" "chord flat" "tangent sand"] [--steps-ms 1 0.5 0.25]
+        [--integrator euler] [--control-ms 1]
 
 Writes one row per run (case, step, perturbation, stable, speeds measured after the first
 cycle and after the steady-state test, first periodic cycle, largest tilt) and prints the
@@ -41,8 +42,16 @@ CASES = {
 }
 
 
-def config(case: str, step_s: float, k: int, eps_mm: float) -> walking.WalkConfig:
-    """The walk of ``case`` at ``step_s``; perturbation ``k`` (0: none) moves every cable's
+def config(
+    case: str,
+    step_s: float,
+    k: int,
+    eps_mm: float,
+    integrator: str = biped.DEFAULT_INTEGRATOR,
+    control_s: float | None = None,
+) -> walking.WalkConfig:
+    """The walk of ``case`` at ``step_s`` with ``integrator`` and servo commands every
+    ``control_s`` (None: every step); perturbation ``k`` (0: none) moves every cable's
     pull by a normal draw of sd ``eps_mm`` (seed ``k``)."""
     reading, floor, contact_s = CASES[case]
     extra = {} if contact_s is None else {"floor_contact_time_s": contact_s}
@@ -53,21 +62,25 @@ def config(case: str, step_s: float, k: int, eps_mm: float) -> walking.WalkConfi
         period_s=0.5,
         cycles=9,
         timestep_s=step_s,
+        integrator=integrator,
+        control_dt_s=control_s,
         pull_offset_mm=tuple(float(x) for x in draw),
         params=biped.params_for_reading(reading, **extra),
     )
 
 
-def one(job: tuple[str, float, int, float]) -> dict:
-    case, step_s, k, eps_mm = job
+def one(job: tuple) -> dict:
+    case, step_s, k, eps_mm, integrator, control_s = job
     t0 = time.process_time()
-    run = walking.run_walk(config(case, step_s, k, eps_mm))
+    run = walking.run_walk(config(case, step_s, k, eps_mm, integrator, control_s))
     after_first = walking.metrics(run.frame, run.cycle_s, run.stable, skip_cycles=1)
     steady = walking.metrics(run.frame, run.cycle_s, run.stable, skip_cycles=None)
     ss = walking.steady_state(run.frame, run.cycle_s)
     return {
         "case": case,
         "step_ms": 1e3 * step_s,
+        "integrator": integrator,
+        "control_ms": None if control_s is None else 1e3 * control_s,
         "perturbation": k,
         "stable": bool(run.stable),
         "speed_after_cycle1_cm_s": after_first.mean_speed_cm_s,
@@ -81,7 +94,7 @@ def one(job: tuple[str, float, int, float]) -> dict:
 def summary(runs: pd.DataFrame) -> pd.DataFrame:
     """Per (case, step): runs, mean / min / max speed after the first cycle, how many runs
     are periodic, the largest tilt and whether every run stayed upright."""
-    g = runs.groupby(["case", "step_ms"])
+    g = runs.groupby(["case", "integrator", "step_ms"])
     return g.agg(
         runs=("perturbation", "size"),
         mean_cm_s=("speed_after_cycle1_cm_s", "mean"),
@@ -101,9 +114,14 @@ def main() -> None:
     ap.add_argument("--perturbations", type=int, default=4, help="perturbed runs per step")
     ap.add_argument("--eps-mm", type=float, default=1e-3, help="sd of each pull's offset")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--integrator", default=biped.DEFAULT_INTEGRATOR, choices=biped.INTEGRATORS)
+    ap.add_argument(
+        "--control-ms", type=float, default=None, help="servo command period (default: each step)"
+    )
     args = ap.parse_args()
+    control_s = None if args.control_ms is None else args.control_ms / 1e3
     jobs = [
-        (c, ms / 1e3, k, args.eps_mm)
+        (c, ms / 1e3, k, args.eps_mm, args.integrator, control_s)
         for c in args.cases
         for ms in args.steps_ms
         for k in range(args.perturbations + 1)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -118,3 +119,25 @@ def test_at_the_papers_wet_weight_the_standing_twin_tips_back_slowly():
             twin.step()
         tilts[w] = twin.tilt_deg()
     assert tilts[None] > 10 and tilts[0.10] < 3, tilts
+
+
+def test_integrator_and_control_period_are_checked_and_commands_are_held():
+    from dataclasses import replace
+
+    from octolib.biped import walking
+
+    with pytest.raises(ValueError, match="integrator 'rk9'"):
+        biped.BipedTwin(integrator="rk9")
+    with pytest.raises(ValueError, match="control_dt_s=0.0003"):
+        walking.WalkConfig(timestep_s=2.5e-4, control_dt_s=3e-4)
+    assert biped.BipedTwin().model.opt.integrator == mujoco.mjtIntegrator.mjINT_EULER
+    # a control period of one step is the same walk as commands at every step
+    cfg = walking.WalkConfig(cycles=1, settle_s=0.1, timestep_s=1e-3, control_dt_s=1e-3)
+    every = walking.run_walk(replace(cfg, control_dt_s=None)).frame
+    held = walking.run_walk(cfg).frame
+    assert np.array_equal(every.to_numpy(), held.to_numpy())
+    # held over four 0.25 ms steps, the walk moves, but not far from commands at every step
+    fine = walking.WalkConfig(cycles=1, settle_s=0.1, timestep_s=2.5e-4)
+    a, b = walking.run_walk(fine).frame, walking.run_walk(replace(fine, control_dt_s=None)).frame
+    gap = np.abs(a[["x_m", "z_m"]].to_numpy() - b[["x_m", "z_m"]].to_numpy()).max()
+    assert 0 < gap < 1e-3

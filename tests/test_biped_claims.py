@@ -419,3 +419,35 @@ def test_repeatability_rows_judge_the_spread_at_the_chosen_step():
     assert "1 um of cable" in steady.claim
     (missing,) = bc.repeatability({"chord": {5e-4: [1.0, 1.0]}}, 1e-3, 1e-3)
     assert missing.holds == "false" and missing.ours == "no run at the chosen step"
+
+
+def test_step_bias_compares_the_mean_change_with_the_run_spread():
+    speeds = {
+        # the step moves the mean (0.62 -> 0.72) by more than one run's sd (about 0.02)
+        "tangent": {1e-3: [0.60, 0.64, 0.63], 5e-4: [0.78, 0.67, 0.70]},
+        # the mean moves 0.01, the runs spread by about 0.05: the step is below the noise
+        "sand floor": {2.5e-4: [0.90, 0.95, 1.00], 1.25e-4: [0.96, 0.91, 1.01]},
+    }
+    moved = bc.step_bias({"tangent": speeds["tangent"]}, 1e-3)[0]
+    assert moved.holds == "false" and moved.kind == "check"
+    assert "3 runs per step" in moved.note and "0.623" in moved.note
+    (noise,) = bc.step_bias({"sand floor": speeds["sand floor"]}, 2.5e-4)
+    assert noise.holds == "true" and noise.ours.startswith("0.010 vs sd 0.050")
+    # a repeatable walk is judged by the 2 % tolerance: 0.1 % holds, 3 % does not
+    (tight,) = bc.step_bias({"tangent": {2.5e-4: [3.585, 3.584], 1.25e-4: [3.582, 3.581]}}, 2.5e-4)
+    assert tight.holds == "true"
+    (off,) = bc.step_bias({"tangent": {2.5e-4: [3.585, 3.584], 1.25e-4: [3.48, 3.48]}}, 2.5e-4)
+    assert off.holds == "false"
+    # one run per step has no spread, and a chosen step without its half is not measured
+    (one,) = bc.step_bias({"chord": {1e-3: [1.0], 5e-4: [1.1]}}, 1e-3)
+    assert one.holds == "false"
+    (none,) = bc.step_bias({"chord": {5e-4: [1.0, 1.1]}}, 5e-4)
+    assert none.holds == "false" and "not measured" in none.ours
+
+
+def test_physics_rows_name_the_steps_they_compare():
+    rows = bc.physics(10.0, True, {"tangent": (1.00, 1.02)}, 5, (2.5e-4, 1.25e-4))
+    assert rows[0].holds == "true"
+    assert rows[1].holds == "true" and "0.25 and 0.125 ms" in rows[1].note
+    (bad,) = bc.physics(10.0, True, {"chord": (1.00, 1.10)}, 5, (2.5e-4, 1.25e-4))[1:]
+    assert bad.holds == "false"

@@ -430,11 +430,16 @@ def repeatability(
 
 
 def physics(
-    max_tilt_deg: float, all_stable: bool, timestep: Mapping[str, tuple[float, float]], cycles: int
+    max_tilt_deg: float,
+    all_stable: bool,
+    timestep: Mapping[str, tuple[float, float]],
+    cycles: int,
+    steps_s: tuple[float, float] = (2.5e-4, 1.25e-4),
 ) -> list[Row]:
     """No run tips over; per bend reading (flat floor) and per extra case (a key that is not a
-    reading, e.g. ``"sand floor"``), halving the timestep (1 -> 0.5 ms) changes the mean speed
-    by < 5 % (checks). ``timestep[key] = (speed at 1 ms, speed at 0.5 ms)``."""
+    reading, e.g. ``"sand floor"``), halving the timestep (``steps_s``: the chosen step, then
+    half of it) changes the mean speed by < 5 % (checks). ``timestep[key] = (speed at the
+    chosen step, speed at half of it)``."""
     rows = [
         row(
             "no run tips over or blows up",
@@ -445,6 +450,7 @@ def physics(
             holds=bool(all_stable),
         )
     ]
+    at = " and ".join(f"{s * 1e3:g}" for s in steps_s)
     for reading, (v_coarse, v_fine) in timestep.items():
         change = abs(v_fine - v_coarse) / max(abs(v_coarse), 1e-9) * 100
         what = f"{reading} reading" if reading in ("tangent", "chord") else reading
@@ -456,7 +462,56 @@ def physics(
                 "%",
                 kind="check",
                 holds=bool(change < 5),
-                note=f"{cycles} cycles at 1 and 0.5 ms: {v_coarse:.3f} vs {v_fine:.3f} cm/s",
+                note=f"{cycles} cycles at {at} ms: {v_coarse:.3f} vs {v_fine:.3f} cm/s",
+            )
+        )
+    return rows
+
+
+def step_bias(speeds: Mapping[str, Mapping[float, Sequence[float]]], chosen_s: float) -> list[Row]:
+    """Is the chosen step's error smaller than the walk's own run-to-run spread? For a walk
+    whose speed a micrometre of cable moves, a single run cannot converge in the step; its
+    distribution can. ``speeds[case][step_s]`` as in :func:`repeatability`. A check per case:
+    the change of the mean speed from the chosen step to half of it is below the larger of
+    2 % of the mean (the step checks' tolerance, for a repeatable walk) and the standard
+    deviation of the runs at the chosen step (for a chaotic one: a run at the chosen step is
+    then as likely as one at half the step). The note gives the means with their standard
+    errors."""
+    rows = []
+    for case, by_step in speeds.items():
+        steps = sorted(by_step, reverse=True)
+        i = next((k for k, st in enumerate(steps) if np.isclose(st, chosen_s)), None)
+        what = f"{case} reading" if case in ("tangent", "chord") else case
+        if i is None or i + 1 >= len(steps):
+            bias, sd, floor = float("nan"), float("nan"), float("nan")
+            note = "no runs at the chosen and half step"
+        else:
+            vc = np.asarray(by_step[steps[i]], float)
+            vf = np.asarray(by_step[steps[i + 1]], float)
+            bias = abs(vc.mean() - vf.mean())
+            sd = float(vc.std(ddof=1)) if len(vc) > 1 else float("nan")
+            floor = max(sd, 0.02 * abs(vc.mean()))
+
+            def se(v):
+                return v.std(ddof=1) / np.sqrt(len(v)) if len(v) > 1 else float("nan")
+
+            note = (
+                f"{len(vc)} runs per step; mean {vc.mean():.3f} +- {se(vc):.3f} cm/s at "
+                f"{steps[i] * 1e3:g} ms, {vf.mean():.3f} +- {se(vf):.3f} at "
+                f"{steps[i + 1] * 1e3:g} ms (+- one standard error); run sd {sd:.3f}"
+            )
+        rows.append(
+            row(
+                f"step error within 2 % or the run-to-run spread ({what}): the mean speed "
+                f"moves less between {chosen_s * 1e3:g} ms and half of it than one run's sd",
+                "< max(2 %, run sd)",
+                f"{bias:.3f} vs sd {sd:.3f}"
+                if np.isfinite(bias) and np.isfinite(sd)
+                else "not measured (needs two runs at the chosen step and its half)",
+                "cm/s",
+                kind="check",
+                holds=bool(np.isfinite(bias) and np.isfinite(sd) and bias < floor),
+                note=note,
             )
         )
     return rows

@@ -342,18 +342,6 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[..., _ROLL1] * b[..., _ROLL2] - a[..., _ROLL2] * b[..., _ROLL1]
 
 
-def _solve_small(M: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """x with M x = b; Cramer's rule for 3 x 3 (cheaper than ``np.linalg.solve`` here)."""
-    if M.shape != (3, 3):
-        return np.linalg.solve(M, b)
-    c0, c1, c2 = M[:, 0], M[:, 1], M[:, 2]
-    x12 = _cross(c1, c2)
-    det = c0 @ x12
-    if not abs(det) > 1e-300:
-        return np.linalg.solve(M, b)
-    return np.array([b @ x12, c0 @ _cross(b, c2), c0 @ _cross(c1, b)]) / det
-
-
 # the generic series regrouped for :func:`_rft_grid`: -alpha_x = cg (X1 c2b + X0) + s2b (X2 sg + X3)
 # and alpha_z = Z0 + Z1 c2b + Z2 s2b cg + sg (Z3 c2b + Z4) (the phases 2 beta +- gamma expanded)
 _X1, _X0 = -(C[(1, 1)] + C[(-1, 1)]), -C[(0, 1)]
@@ -420,7 +408,8 @@ class _WetSet:
     M = k n): ``rel`` (3, k, n) the elements' centres from the feet's, ``rel_a`` / ``rel_b``
     its components rolled by 1 / 2 (for cross products), ``normal`` the element normals
     for :func:`_rft_grid`, ``zeta_area`` (k, 1) zeta times an element's area / pi (N/m),
-    ``blocks`` (k, 1, k, 1) the identity that lays the feet's Jacobians on the diagonal,
+    ``eye`` (3 k, 3 k) the identity of the Newton matrix ``I - A C``, ``blocks``
+    (k, 1, k, 1) the identity that lays the feet's Jacobians on the diagonal,
     ``radii`` (k,) m, ``spin`` (3 n, 3) the cross-product matrices w -> w x normal."""
 
     feet: list[int]
@@ -437,7 +426,6 @@ class _WetSet:
     spin: np.ndarray
 
 
-# probe p of the finite-difference Jacobian adds h e_(p-1) to the velocity: _PROBE[c, p]
 def _gesv(M: np.ndarray, b: np.ndarray) -> np.ndarray:
     """x with M x = b by LAPACK's gesv (as ``np.linalg.solve``, without its overhead)."""
     lu, piv, x, info = lapack.dgesv(M, b)
@@ -446,6 +434,7 @@ def _gesv(M: np.ndarray, b: np.ndarray) -> np.ndarray:
     return x
 
 
+# probe p of the finite-difference Jacobian adds h e_(p-1) to the velocity: _PROBE[c, p]
 _PROBE = np.vstack([np.zeros(3), np.eye(3)]).T.copy()
 
 

@@ -46,6 +46,13 @@ Modelling choices (all documented in notebook 04):
   feet meet granular resistive forces (:mod:`octolib.biped.sand`, Li, Zhang & Goldman 2013,
   buoyancy-reduced), applied as external forces each step; the tank bottom below the layer
   keeps its rigid contact. :class:`FloorParams` holds the numbers.
+- **Integration**: MuJoCo's semi-implicit ``euler`` (joint damping implicit) at 0.25 ms, the
+  servos commanded every 1 ms (``walking.WalkConfig.control_dt_s``). ``implicitfast`` at 1 ms,
+  the earlier setting, costs five times more per step (nearly all of it the fluid forces'
+  derivatives) and its walks were not converged: at the paper's buoyancy their speed moved by
+  half between 1 and 0.25 ms and a micrometre of cable moved it as much. From 0.25 ms on
+  the two integrators agree, and what a micrometre still moves is the walk's own sensitivity
+  (notebook 04's timestep and repeatability checks; docs/findings.md).
 """
 
 from __future__ import annotations
@@ -79,6 +86,23 @@ DEFAULT_BEND_READING = "tangent"
 # fitted once with calibrate_cable_stiffness() for each reading (25 deg at 32 mm in air);
 # tests/test_biped_stroke.py re-fits them
 LEG_CABLE_STIFFNESS_N_M = {"tangent": 95.0, "chord": 455.0}
+
+INTEGRATORS = {
+    "euler": mujoco.mjtIntegrator.mjINT_EULER,
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+}
+DEFAULT_INTEGRATOR = "euler"
+DEFAULT_TIMESTEP_S = 2.5e-4
+# the timestep check of notebook 04: the chosen step, then halved twice
+CHECK_STEPS_S = (DEFAULT_TIMESTEP_S, DEFAULT_TIMESTEP_S / 2, DEFAULT_TIMESTEP_S / 4)
+CONTROL_DT_S = 1e-3  # servo command period (s): the gait's clock, not the integrator's
+
+
+def check_integrator(name: str) -> str:
+    """``name`` if it is one of :data:`INTEGRATORS`, else ``ValueError`` naming it."""
+    if name not in INTEGRATORS:
+        raise ValueError(f"integrator {name!r}: expected one of {', '.join(INTEGRATORS)}")
+    return name
 
 
 def check_reading(reading: str) -> str:
@@ -302,11 +326,12 @@ def _add_tank(spec: mujoco.MjSpec, fp: FloorParams, seed: int):
 def build_spec(
     params: BipedParams = BipedParams(),
     floor: str = "flat",
-    timestep_s: float = 1e-3,
+    timestep_s: float = DEFAULT_TIMESTEP_S,
     start_x_m: float = -0.28,
     seed: int = 0,
     camera_size: tuple[int, int] = (480, 320),
     friction_scale: float = 1.0,
+    integrator: str = DEFAULT_INTEGRATOR,
 ) -> tuple[mujoco.MjSpec, BipedHandle]:
     """The biped standing in the tank on ``floor``; start at ``start_x_m`` (m, world x).
 
@@ -327,7 +352,7 @@ def build_spec(
     spec = mujoco.MjSpec()
     spec.modelname = f"octopus_biped_{floor}"
     spec.option.timestep = timestep_s
-    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.integrator = INTEGRATORS[check_integrator(integrator)]
     spec.option.gravity = [0.0, 0.0, -G]
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.visual.global_.offwidth = max(640, camera_size[0])
@@ -730,16 +755,23 @@ class BipedTwin:
         self,
         params: BipedParams = BipedParams(),
         floor: str = "flat",
-        timestep_s: float = 1e-3,
+        timestep_s: float = DEFAULT_TIMESTEP_S,
         start_x_m: float = -0.28,
         seed: int = 0,
         start_yaw_deg: float = 0.0,
         friction_scale: float = 1.0,
         sand_scale: float = 1.0,
+        integrator: str = DEFAULT_INTEGRATOR,
     ):
         self.params, self.floor_name, self.seed = params, floor, seed
         self.spec, self.handle = build_spec(
-            params, floor, timestep_s, start_x_m, seed, friction_scale=friction_scale
+            params,
+            floor,
+            timestep_s,
+            start_x_m,
+            seed,
+            friction_scale=friction_scale,
+            integrator=integrator,
         )
         self.model = self.spec.compile()
         self.data = mujoco.MjData(self.model)

@@ -68,7 +68,11 @@ class WalkConfig:
     pull_mm: float = 32.0  # F pull (full servo travel)
     back_pull_mm: float | None = None  # B pull; None: same as pull_mm
     servo_speed_deg_s: float = servo.SERVO_SPEED_DEG_S  # inf: ideal servos
-    timestep_s: float = 1e-3
+    timestep_s: float = biped.DEFAULT_TIMESTEP_S  # physics step
+    integrator: str = biped.DEFAULT_INTEGRATOR  # MuJoCo's (:data:`octolib.biped.twin.INTEGRATORS`)
+    # the servos' control period: commands are updated every control_dt_s and held between
+    # (None: every physics step); a property of the robot, not of the integrator
+    control_dt_s: float | None = biped.CONTROL_DT_S
     start_x_m: float = -0.30
     start_yaw_deg: float = 0.0
     seed: int = 0  # sand height field
@@ -83,6 +87,14 @@ class WalkConfig:
     def __post_init__(self) -> None:
         gaits.check_period(self.period_s)
         biped.floor_params(self.floor)
+        biped.check_integrator(self.integrator)
+        if self.control_dt_s is not None:
+            n = self.control_dt_s / self.timestep_s
+            if not self.control_dt_s > 0 or (n > 1 and abs(n - round(n)) > 1e-6):
+                raise ValueError(
+                    f"control_dt_s={self.control_dt_s}: expected a whole number of physics "
+                    f"steps of timestep_s={self.timestep_s} (or at most one step)"
+                )
         if self.cycles < 1:
             raise ValueError(f"cycles={self.cycles}: need at least one cycle")
         if not 0 <= self.timing_jitter_sd_s < self.period_s / 4:
@@ -154,6 +166,7 @@ def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=Non
         cfg.start_yaw_deg,
         cfg.friction_scale,
         cfg.sand_scale,
+        cfg.integrator,
     )
     m, d = twin.model, twin.data
     seq = make_sequencer(cfg)
@@ -170,6 +183,7 @@ def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=Non
     n_steps = int(round(cfg.cycles * seq.cycle_s / m.opt.timestep))
     starts = action_starts_s(cfg, cfg.cycles * seq.n_actions + 1)
     table = np.asarray(seq.pulls, float)
+    hold = 1 if cfg.control_dt_s is None else max(1, round(cfg.control_dt_s / m.opt.timestep))
     for step in range(n_steps + 1):
         t = step * m.opt.timestep
         if step % every == 0:
@@ -198,8 +212,9 @@ def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=Non
                 render(twin, t)
         if step == n_steps:
             break
-        k = int(np.searchsorted(starts, t + 1e-9, side="right") - 1) % seq.n_actions
-        twin.set_pull_mm(servos.update(table[k], m.opt.timestep))
+        if step % hold == 0:
+            k = int(np.searchsorted(starts, t + 1e-9, side="right") - 1) % seq.n_actions
+            twin.set_pull_mm(servos.update(table[k], hold * m.opt.timestep))
         twin.step()
     df = pd.DataFrame(rows, columns=FRAME_COLUMNS)
     if len(df):
