@@ -83,7 +83,9 @@ def test_floor_variants_build_and_stand(floor):
 
     twin = biped.BipedTwin(floor=floor)
     twin.set_pull_mm([4, 0, 0, 4, 0, 0])
-    for _ in range(1000):  # it starts 1 mm up; heavy broadside added mass slows its landing
+    for _ in range(
+        round(1.0 / twin.model.opt.timestep)
+    ):  # it starts 1 mm up; heavy broadside added mass slows its landing
         twin.step()
     assert np.all(np.isfinite(twin.data.qpos))
     assert twin.tilt_deg() < 10
@@ -115,7 +117,7 @@ def test_at_the_papers_wet_weight_the_standing_twin_tips_back_slowly():
     for w in (None, 0.10):
         twin = biped.BipedTwin(biped.BipedParams(wet_weight_n=w))
         twin.set_pull_mm([4, 0, 0, 4, 0, 0])
-        for _ in range(4000):
+        for _ in range(round(4.0 / twin.model.opt.timestep)):
             twin.step()
         tilts[w] = twin.tilt_deg()
     assert tilts[None] > 10 and tilts[0.10] < 3, tilts

@@ -85,7 +85,7 @@ def test_standing_twin_is_carried_by_the_sand_and_deterministic():
     runs = []
     for _ in range(2):
         t = biped.BipedTwin(light, "sand")
-        for _ in range(1200):
+        for _ in range(round(1.2 / t.model.opt.timestep)):
             t.step()
         runs.append((t.data.qpos.copy(), t.sand.last_force_n.copy(), t.foot_clearance_m()))
     (q1, f1, c1), (q2, _, _) = runs
@@ -95,7 +95,7 @@ def test_standing_twin_is_carried_by_the_sand_and_deterministic():
     layer = biped.floor_params("sand").layer_m
     assert np.all(c1 < 0) and np.all(c1 > -layer)  # sunk in, above the rigid bottom
     heavy = biped.BipedTwin(biped.BipedParams(), "sand")
-    for _ in range(1200):
+    for _ in range(round(1.2 / heavy.model.opt.timestep)):
         heavy.step()
     assert np.all(heavy.foot_clearance_m() < -layer + 1e-3)  # on the bottom
     assert heavy.sand.last_force_n[:, 2].sum() < 0.1 * heavy.buoyancy_budget().wet_weight_n
@@ -275,7 +275,7 @@ def test_applied_sand_force_solves_the_implicit_step_with_the_element_forces():
     # u = v_free + A F(u) with that force to the residual the solver reports (here a step
     # where Newton stops short of NEWTON_TOL, within the documented 0.2 v0)
     t = biped.BipedTwin(biped.BipedParams(), "sand")
-    for _ in range(300):
+    for _ in range(round(0.3 / t.model.opt.timestep)):
         t.step()
     m, d, feet = t.model, t.data, t.sand
     mujoco.mj_step1(m, d)
