@@ -505,7 +505,9 @@ def step_bias(speeds: Mapping[str, Mapping[float, Sequence[float]]], chosen_s: f
                 f"step error within 2 % or the run-to-run spread ({what}): the mean speed "
                 f"moves less between {chosen_s * 1e3:g} ms and half of it than one run's sd",
                 "< max(2 %, run sd)",
-                f"{bias:.3f} vs sd {sd:.3f}"
+                f"{bias:.3f} vs {floor:.3f} ("
+                + ("2 % of the mean" if floor > sd else "one run's sd")
+                + f"; run sd {sd:.3f})"
                 if np.isfinite(bias) and np.isfinite(sd)
                 else "not measured (needs two runs at the chosen step and its half)",
                 "cm/s",
