@@ -432,7 +432,7 @@ def test_step_bias_compares_the_mean_change_with_the_run_spread():
     assert moved.holds == "false" and moved.kind == "check"
     assert "3 runs per step" in moved.note and "0.623" in moved.note
     (noise,) = bc.step_bias({"sand floor": speeds["sand floor"]}, 2.5e-4)
-    assert noise.holds == "true" and noise.ours == "0.010 vs 0.050 (one run's sd; run sd 0.050)"
+    assert noise.holds == "true" and noise.ours == "0.010 vs 0.050 (one run's sd)"
     # a repeatable walk is judged by the 2 % tolerance: 0.1 % holds, 3 % does not
     (tight,) = bc.step_bias({"tangent": {2.5e-4: [3.585, 3.584], 1.25e-4: [3.582, 3.581]}}, 2.5e-4)
     assert tight.holds == "true" and tight.ours.startswith("0.003 vs 0.072 (2 % of the mean")

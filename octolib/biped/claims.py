@@ -502,12 +502,11 @@ def step_bias(speeds: Mapping[str, Mapping[float, Sequence[float]]], chosen_s: f
             )
         rows.append(
             row(
-                f"step error within 2 % or the run-to-run spread ({what}): the mean speed "
-                f"moves less between {chosen_s * 1e3:g} ms and half of it than one run's sd",
+                f"step error within 2 % or the run-to-run spread ({what}): change of the "
+                f"mean speed from {chosen_s * 1e3:g} ms to half of it",
                 "< max(2 %, run sd)",
                 f"{bias:.3f} vs {floor:.3f} ("
-                + ("2 % of the mean" if floor > sd else "one run's sd")
-                + f"; run sd {sd:.3f})"
+                + (f"2 % of the mean; run sd {sd:.3f})" if floor > sd else "one run's sd)")
                 if np.isfinite(bias) and np.isfinite(sd)
                 else "not measured (needs two runs at the chosen step and its half)",
                 "cm/s",
