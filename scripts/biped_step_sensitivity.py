@@ -1,8 +1,8 @@
 """Is the biped's walk a property of the robot or of the integrator? A diagnostic, not a notebook.
 
 Each case (bend reading x floor x floor contact time) walks the paper's gait (T = 0.5 s,
-9 cycles, the default twin at the paper's 0.41 N) at several physics steps, once as
-configured and ``--perturbations`` times with every cable's pull moved by a few micrometres
+``--cycles`` cycles, default 9, the default twin at the paper's 0.41 N) at several physics
+steps, once as configured and ``--perturbations`` times with every cable's pull moved by a few micrometres
 (``WalkConfig.pull_offset_mm``, normal with sd ``--eps-mm``, default 1 um). If such a
 perturbation moves the speed as much as the step does, the trajectory is chaotic at that
 step and no single run converges; a walk that is a property of the robot gives nearly the
@@ -12,12 +12,13 @@ Usage::
 
     python scripts/biped_step_sensitivity.py --out /tmp/biped_steps.csv [--workers 2]
         [--cases "tangent flat" "chord flat" "tangent sand"] [--steps-ms 1 0.5 0.25]
-        [--integrator euler] [--control-ms 1]
+        [--integrator euler] [--control-ms 1] [--cycles 9]
 
 Writes one row per run (case, step, perturbation, stable, speeds measured after the first
 cycle and after the steady-state test, first periodic cycle, largest tilt) and prints the
-per-(case, step) summary. Costs about 6 / 12 / 25 CPU-s per flat run at 1 / 0.5 / 0.25 ms
-and three times that on sand (`benchmarks/biped_walk.py`).
+per-(case, step) summary. A 9-cycle walk is 19 simulated s; with the twin's Euler it costs
+about 15 CPU-s on the flat floor and 60 on sand at 0.25 ms, twice that per halving of the
+step (`benchmarks/biped_walk.py`).
 """
 
 from __future__ import annotations
@@ -49,6 +50,7 @@ def config(
     eps_mm: float,
     integrator: str = biped.DEFAULT_INTEGRATOR,
     control_s: float | None = None,
+    cycles: int = 9,
 ) -> walking.WalkConfig:
     """The walk of ``case`` at ``step_s`` with ``integrator`` and servo commands every
     ``control_s`` (None: every step); perturbation ``k`` (0: none) moves every cable's
@@ -60,7 +62,7 @@ def config(
         gait=gaits.PAPER_GAIT,
         floor=floor,
         period_s=0.5,
-        cycles=9,
+        cycles=cycles,
         timestep_s=step_s,
         integrator=integrator,
         control_dt_s=control_s,
@@ -70,9 +72,9 @@ def config(
 
 
 def one(job: tuple) -> dict:
-    case, step_s, k, eps_mm, integrator, control_s = job
+    case, step_s, k, eps_mm, integrator, control_s, cycles = job
     t0 = time.process_time()
-    run = walking.run_walk(config(case, step_s, k, eps_mm, integrator, control_s))
+    run = walking.run_walk(config(case, step_s, k, eps_mm, integrator, control_s, cycles))
     after_first = walking.metrics(run.frame, run.cycle_s, run.stable, skip_cycles=1)
     steady = walking.metrics(run.frame, run.cycle_s, run.stable, skip_cycles=None)
     ss = walking.steady_state(run.frame, run.cycle_s)
@@ -115,13 +117,14 @@ def main() -> None:
     ap.add_argument("--eps-mm", type=float, default=1e-3, help="sd of each pull's offset")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--integrator", default=biped.DEFAULT_INTEGRATOR, choices=biped.INTEGRATORS)
+    ap.add_argument("--cycles", type=int, default=9, help="gait cycles per walk (T = 0.5 s)")
     ap.add_argument(
         "--control-ms", type=float, default=None, help="servo command period (default: each step)"
     )
     args = ap.parse_args()
     control_s = None if args.control_ms is None else args.control_ms / 1e3
     jobs = [
-        (c, ms / 1e3, k, args.eps_mm, args.integrator, control_s)
+        (c, ms / 1e3, k, args.eps_mm, args.integrator, control_s, args.cycles)
         for c in args.cases
         for ms in args.steps_ms
         for k in range(args.perturbations + 1)

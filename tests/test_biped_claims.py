@@ -451,3 +451,17 @@ def test_physics_rows_name_the_steps_they_compare():
     assert rows[1].holds == "true" and "0.25 and 0.125 ms" in rows[1].note
     (bad,) = bc.physics(10.0, True, {"chord": (1.00, 1.10)}, 5, (2.5e-4, 1.25e-4))[1:]
     assert bad.holds == "false"
+
+
+def test_step_checks_are_the_four_timestep_rows_of_one_table():
+    steps = (2.5e-4, 1.25e-4, 6.25e-5)
+    speeds = {"tangent": {2.5e-4: [0.60, 0.61], 1.25e-4: [0.62, 0.62], 6.25e-5: [0.625, 0.63]}}
+    rows = bc.step_checks(speeds, steps, 1e-3)
+    assert [r.claim.split(" (")[0] for r in rows] == [
+        "timestep converged",
+        "walk repeatable at the chosen 0.25 ms",
+        "timestep converged",
+        "step error within 2 % or the run-to-run spread",
+    ]
+    assert "0.600, 0.620, 0.625" in rows[0].note  # the configured runs
+    assert "mean of 2 runs" in rows[2].claim and "0.605, 0.620, 0.627" in rows[2].note

@@ -429,6 +429,30 @@ def repeatability(
     return rows
 
 
+def step_checks(
+    speeds: Mapping[str, Mapping[float, Sequence[float]]],
+    steps_s: tuple[float, float, float],
+    eps_mm: float,
+) -> list[Row]:
+    """Every timestep row of notebook 04 from one table: ``speeds[case][step_s]`` = mean
+    speeds at each of the three ``steps_s`` (the chosen step first), the run as configured
+    first, then its runs with the pulls moved by ``eps_mm``. The rows: :func:`convergence` of
+    the configured run, :func:`repeatability`, :func:`convergence` of the runs' mean, and
+    :func:`step_bias`."""
+    single = {k: tuple(float(by[s][0]) for s in steps_s) for k, by in speeds.items()}
+    n = min(len(v) for by in speeds.values() for v in by.values())
+    means = {
+        f"{k}, mean of {n} runs": tuple(float(np.mean(by[s])) for s in steps_s)
+        for k, by in speeds.items()
+    }
+    return (
+        convergence(single, steps_s)
+        + repeatability(speeds, eps_mm, steps_s[0])
+        + convergence(means, steps_s)
+        + step_bias(speeds, steps_s[0])
+    )
+
+
 def physics(
     max_tilt_deg: float,
     all_stable: bool,
