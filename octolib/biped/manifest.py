@@ -14,7 +14,7 @@ ROBOT = Robot(
     # --clock cpu); measured at standard from an empty cache side by side on 2 cores: 04
     # 41.6 min, 05 37.9 min; 05 walks sand at 0.3 s only at standard
     notebooks={
-        "04_gait_design": {"quick": 7.0, "standard": 30.0},
+        "04_gait_design": {"quick": 8.0, "standard": 30.0},
         "05_speed_3sigma": {"quick": 5.0, "standard": 20.0},
     },
 )
