@@ -14,7 +14,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from octolib.biped.twin import BuoyancyBudget, LegStroke
+from octolib.biped.twin import CHECK_STEPS_S, BuoyancyBudget, LegStroke
 from octolib.core.report import Row, row
 
 TOLERANCE = 0.2
@@ -458,7 +458,7 @@ def physics(
     all_stable: bool,
     timestep: Mapping[str, tuple[float, float]],
     cycles: int,
-    steps_s: tuple[float, float] = (2.5e-4, 1.25e-4),
+    steps_s: tuple[float, float] = CHECK_STEPS_S[:2],
 ) -> list[Row]:
     """No run tips over; per bend reading (flat floor) and per extra case (a key that is not a
     reading, e.g. ``"sand floor"``), halving the timestep (``steps_s``: the chosen step, then
