@@ -275,6 +275,7 @@ def test_applied_sand_force_solves_the_implicit_step_with_the_element_forces():
     # u = v_free + A F(u) with that force to the residual the solver reports (here a step
     # where Newton stops short of NEWTON_TOL, within the documented 0.2 v0)
     t = biped.BipedTwin(biped.BipedParams(), "sand")
+    t.sand.constraint_aware = False  # the residual below is the free-mobility one
     for _ in range(round(0.3 / t.model.opt.timestep)):
         t.step()
     m, d, feet = t.model, t.data, t.sand
@@ -299,3 +300,40 @@ def test_applied_sand_force_solves_the_implicit_step_with_the_element_forces():
     res = np.abs(u - v_free - A @ F).max()
     assert res == pytest.approx(feet.last_residual_m_s, rel=1e-6)
     assert res <= 0.2 * MED.v0_m_s
+
+
+def _end_velocity_mismatch(constraint_aware: bool, at_s: float) -> tuple[float, float, int]:
+    """(max |J qvel_end - u|, the solver's reported residual, constraint rows) of one sand
+    step of the standing twin at ``at_s``: J the feet centres' Jacobian at the step's start,
+    u the end velocity the sand force was solved for, qvel_end what MuJoCo integrated."""
+    t = biped.BipedTwin(biped.BipedParams(), "sand")
+    t.sand.constraint_aware = constraint_aware
+    while t.data.time < at_s - 1e-12:
+        t.step()
+    m, d, feet = t.model, t.data, t.sand
+    mujoco.mj_step1(m, d)
+    J = np.vstack([_geom_jac(m, d, g) for g in feet.geoms])
+    feet.apply(d)
+    u, nefc = feet._last_u[2], d.nefc
+    mujoco.mj_step2(m, d)
+    return float(np.abs(J @ d.qvel - u).max()), feet.last_residual_m_s, nefc
+
+
+def _geom_jac(m, d, g):
+    jac = np.zeros((3, m.nv))
+    mujoco.mj_jacGeom(m, d, jac, None, g)
+    return jac
+
+
+def test_sand_force_is_solved_with_the_floor_contact_responding():
+    # at 0.8 s the standing twin's feet have sunk through the layer onto the rigid tank
+    # bottom (contact rows active): the velocity MuJoCo integrates is the one the sand force
+    # was evaluated at, to the solver's residual; holding the contact force at its sand-free
+    # value (the earlier solve) misses it by far more than its own tolerance
+    miss, res, nefc = _end_velocity_mismatch(True, 0.8)
+    assert nefc > 0
+    assert miss == pytest.approx(res, rel=1e-6, abs=1e-9)
+    assert miss <= sand.NEWTON_TOL * MED.v0_m_s
+    old_miss, old_res, _ = _end_velocity_mismatch(False, 0.8)
+    assert old_res <= sand.NEWTON_TOL * MED.v0_m_s  # its own residual says converged ...
+    assert old_miss > 5 * sand.NEWTON_TOL * MED.v0_m_s  # ... at a velocity never reached

@@ -66,12 +66,23 @@ positions stay those at its start). After ``mj_step1`` it asks MuJoCo for the st
 sand forces (actuation, smooth acceleration and the constraint forces), giving the feet
 centres' free end velocities ``v_free = J (qvel + dt H^-1 (qfrc_smooth + qfrc_constraint))``
 and their response to an impulse, ``A = dt J H^-1 J^T`` with ``H = M + dt D`` (``D`` the dofs'
-damping, as the implicitfast and Euler integrators take it; the constraint forces are held
-at their sand-free value and fluid-force derivatives are left out), and solves
+damping, as the implicitfast and Euler integrators take it; fluid-force derivatives are
+left out), and solves
 
-    u = v_free + A F_rft(u)       (both feet together when both are in the sand)
+    u = V(F_rft(u))       (both feet together when both are in the sand)
 
-for the end velocities ``u`` by damped Newton (finite-difference Jacobian with a step
+for the end velocities ``u``, where ``V(F)`` is the step MuJoCo will take with the sand's
+forces and torques in ``xfrc_applied``: its acceleration and constraint stages are run for
+each trial force (:meth:`SandFeet._end_velocity`), so the floor's contact force responds to
+the sand's force as it will in ``mj_step2``. (The first version held the constraint forces
+at their sand-free value, ``V(F) = v_free + A F``. Once a foot had sunk through the layer
+onto the tank bottom, that solved for a velocity of about 1 mm/s which the contact then
+stopped, so the force was that of a velocity the foot never had, an error that did not
+shrink with the step: the sand walk lost 0.04-0.07 cm/s (11-28 %) of its speed per halving
+of the step down to 0.0156 ms. ``SandFeet(constraint_aware=False)`` keeps that solve to show it.) The Newton
+Jacobian is ``I - A_c C`` with ``A_c`` the feet's mobility with the active constraint rows
+responding as quadratic ones (:meth:`SandFeet._constrained_mobility`); the solve is damped
+Newton (finite-difference Jacobian with a step
 relative to ``min(|u|, v0)``, halving the step until the residual drops; the first guess is a
 Newton step from the last step's solution with its force and Jacobian, which alone meets the
 tolerance in about 2 of 3 walking steps). The tolerance, ``NEWTON_TOL`` v0 = 50 um/s on the
@@ -444,7 +455,10 @@ class SandFeet:
 
     ``implicit`` (default) solves for the force at the end-of-step velocity (backward Euler,
     see the module docstring); ``implicit=False`` is the explicit force from the velocity at
-    the start of the step (kept to show the difference; it does not converge in ``dt``)."""
+    the start of the step (kept to show the difference; it does not converge in ``dt``).
+    ``constraint_aware`` (default) solves with the floor's contact force responding to the
+    sand's; ``False`` holds it at its sand-free value (the first version, kept to show the
+    error it makes once a foot rests on the tank bottom)."""
 
     def __init__(
         self,
@@ -454,12 +468,14 @@ class SandFeet:
         medium: SandMedium,
         n: int = 48,
         implicit: bool = True,
+        constraint_aware: bool = True,
     ):
         self.model, self.geoms = model, [int(g) for g in foot_geoms]
         self.bodies = [int(model.geom_bodyid[g]) for g in self.geoms]
         self.radii = [float(model.geom_size[g, 0]) for g in self.geoms]
         self.surface_z_m, self.medium, self.n = float(surface_z_m), medium, n
         self.implicit = bool(implicit)
+        self.constraint_aware = bool(constraint_aware)
         if self.implicit and model.opt.integrator not in (
             mujoco.mjtIntegrator.mjINT_EULER,
             mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
@@ -558,10 +574,13 @@ class SandFeet:
         data.M[diag] = saved + self._dt_damping
         mujoco.mj_factorM(m, data)
         mujoco.mj_solveM2(m, data, X, rhs, np.sqrt(data.qLDiagInv))
+        Z = X[1:]
+        v_free, A = rhs[1:] @ data.qvel + dt * (Z @ X[0]), dt * (Z @ Z.T)
+        if self.constraint_aware:  # J H^-1 for :meth:`_constrained_mobility`
+            mujoco.mj_solveM(m, data, Z, rhs[1:])
         data.M[diag] = saved
         data.qLD[:], data.qLDiagInv[:] = factor
-        Z = X[1:]
-        return rhs[1:] @ data.qvel + dt * (Z @ X[0]), dt * (Z @ Z.T)
+        return v_free, A
 
     def _wet_set(self, wet: list[int]) -> _WetSet:
         """The constants of the wet feet ``wet`` (made once per set)."""
@@ -669,17 +688,27 @@ class SandFeet:
     ) -> tuple[np.ndarray, np.ndarray]:
         """(force (k, 3) N, torque (k, 3) N m about the centres) on the feet ``wet`` (angular
         velocities ``ang`` (k, 3), rad/s) at the end-of-step centre velocities u with
-        ``u = v_free + A F_rft(u)``: damped Newton with a finite-difference Jacobian
-        (:meth:`_force_jacobian`), started from a Newton step off the last step's solution
-        (its force and Jacobian) where the same feet were wet, else from the last
-        solution's or ``v_free``. The torque is that of the same element forces. Every
-        foot's ``n`` elements are evaluated together (dry ones with zero depth give zero)."""
+        ``u = V(F_rft(u))`` (MuJoCo's own step with the constraint forces responding,
+        :meth:`_end_velocity`; ``constraint_aware=False``: ``V(F) = v_free + A F``): damped
+        Newton with a finite-difference Jacobian of the force (:meth:`_force_jacobian`),
+        started from a Newton step off the last step's solution (its force and Jacobian)
+        where the same feet were wet, else from the last solution's or ``v_free``. The
+        torque is that of the same element forces. Every foot's ``n`` elements are
+        evaluated together (dry ones with zero depth give zero)."""
         v_free, A = self.mobility(data, wet)
         ws, scale_pi, spin = self._elements(data, wet, ang)
+        constrained = self.constraint_aware
+        if constrained:
+            P, A = self._constrained_mobility(data, wet, A)
+            j_qvel = self._rhs[1 : 1 + 3 * len(wet)] @ data.qvel
 
         def evaluate(u):
             F, C, rows = self._force_jacobian(ws, scale_pi, spin, u)
-            res = u - v_free - A @ F
+            if constrained:
+                v_end = self._end_velocity(data, ws, P, j_qvel, F, rows)
+                res = u - v_end
+            else:
+                res = u - v_free - A @ F
             return res, C, float(np.abs(res).max()), rows, F
 
         tol = NEWTON_TOL * self.medium.v0_m_s
@@ -700,6 +729,68 @@ class SandFeet:
             res, C, err, rows, F = trial
         self.last_iterations, self.last_residual_m_s = it, err
         self._last_u = (float(data.time), tuple(wet), u.copy(), C, F)
-        fr = rows.reshape(3, len(wet), self.n)  # the element forces at u
-        torque = (ws.rel_a * fr[_ROLL2] - ws.rel_b * fr[_ROLL1]).sum(axis=2)
-        return F.reshape(len(wet), 3), torque.T
+        return F.reshape(len(wet), 3), self._element_torque(ws, rows)
+
+    def _element_torque(self, ws: _WetSet, rows: np.ndarray) -> np.ndarray:
+        """Torque (k, 3) N m about the feet's centres of the element forces ``rows`` (3, k n)."""
+        fr = rows.reshape(3, len(ws.feet), self.n)
+        return (ws.rel_a * fr[_ROLL2] - ws.rel_b * fr[_ROLL1]).sum(axis=2).T
+
+    def _constrained_mobility(
+        self, data: mujoco.MjData, wet: list[int], A: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(P = J H^-1 (3k, nv), A_c (3k, 3k) m/s per N) for a step with constraint rows
+        (after :meth:`mobility`, whose feet Jacobians ``J``, ``J H^-1`` and free mobility
+        ``A`` it reuses). ``A_c`` is the feet's response to a force on their centres with
+        the constraint force responding too: the rows not satisfied taken as quadratic with
+        MuJoCo's ``efc_D`` (exact for sticking contacts, an approximation for sliding ones),
+        so the accelerations are ``K^-1 (...)`` with ``K = M + J_c^T D_c J_c`` and
+
+            A_c = dt J H^-1 M K^-1 J^T = A - dt (J H^-1 J_c^T) S^-1 (J_c M^-1 J^T),
+            S = D_c^-1 + J_c M^-1 J_c^T   (Woodbury; M^-1 from MuJoCo's sparse factor).
+
+        It serves as the Newton Jacobian only; the residual is MuJoCo's own step."""
+        m, dt = self.model, self.model.opt.timestep
+        k3 = 3 * len(wet)
+        J, P = self._rhs[1 : 1 + k3], self._X[1 : 1 + k3]  # P = J H^-1, from :meth:`mobility`
+        active = data.efc_state[: data.nefc] != 0  # mjCNSTRSTATE_SATISFIED: no force
+        if not active.any():
+            return P, A
+        Jc = np.zeros((data.nefc, m.nv))
+        if mujoco.mj_isSparse(m):
+            mujoco.mju_sparse2dense(
+                Jc, data.efc_J, data.efc_J_rownnz, data.efc_J_rowadr, data.efc_J_colind
+            )
+        else:
+            Jc[:] = data.efc_J.reshape(data.nefc, m.nv)
+        Jc = np.ascontiguousarray(Jc[active])
+        Y, W = np.empty_like(J), np.empty_like(Jc)
+        mujoco.mj_solveM(m, data, Y, J)  # M^-1 J^T, as rows
+        mujoco.mj_solveM(m, data, W, Jc)
+        S = Jc @ W.T
+        S[np.diag_indices(len(Jc))] += 1.0 / data.efc_D[active]
+        return P, A - dt * (P @ Jc.T) @ _gesv(S, Jc @ Y.T)
+
+    def _end_velocity(
+        self,
+        data: mujoco.MjData,
+        ws: _WetSet,
+        P: np.ndarray,
+        j_qvel: np.ndarray,
+        F: np.ndarray,
+        rows: np.ndarray,
+    ) -> np.ndarray:
+        """The feet centres' end-of-step velocities (3k,) m/s when the sand's force ``F``
+        (3k,) and its element torques act: MuJoCo's acceleration and constraint stages run
+        with them in ``xfrc_applied``, then ``J (qvel + dt H^-1 (qfrc_smooth +
+        qfrc_constraint))``, which is what ``mj_step2`` will integrate."""
+        m, dt = self.model, self.model.opt.timestep
+        k = len(ws.feet)
+        Fk = F.reshape(k, 3)
+        arm_m = data.geom_xpos[ws.geoms] - data.xipos[ws.bodies]
+        xfrc = data.xfrc_applied
+        xfrc[ws.bodies, :3] = Fk
+        xfrc[ws.bodies, 3:] = self._element_torque(ws, rows) + _cross(arm_m, Fk)
+        mujoco.mj_fwdAcceleration(m, data)
+        mujoco.mj_fwdConstraint(m, data)
+        return j_qvel + dt * (P @ (data.qfrc_smooth + data.qfrc_constraint))
