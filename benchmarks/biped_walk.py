@@ -8,7 +8,9 @@ Times :func:`octolib.biped.walking.run_walk` (model build, 1 s of standing, the 
 recording at 100 Hz; no rendering, no cache) and prints one line per repeat and the median.
 Against the limit: a bare ``mj_step`` loop of the flat-floor model for as many steps (no servos,
 no recording, no sand forces). On sand, against the obvious alternative: the same walk with
-the explicit RFT force (``SandFeet(implicit=False)``, which is not timestep-converged), and,
+the explicit RFT force (``SandFeet(implicit=False)``, which is not timestep-converged) and
+with the first implicit solve, which held the floor's contact force at its sand-free value
+(``SandFeet(constraint_aware=False)``, wrong once a foot rests on the tank bottom), and,
 with ``--breakdown``, one more walk with counters on the implicit sand force: the share of the
 walk's time in ``SandFeet.apply``, in its mobility (MuJoCo's stages and factor) and in the RFT
 element evaluations, and how many evaluations (each with its three finite-difference probes)
@@ -121,7 +123,7 @@ def main() -> None:
         f"mujoco {mujoco.__version__}, {platform.processor() or platform.machine()}, "
         f"{a.clock} clock"
     )
-    walk, bare, explicit = [], [], []
+    walk, bare, explicit, blind = [], [], [], []
     for i in range(a.repeat):
         rate, sim_s = _walk_rate(cfg)
         walk.append(rate)
@@ -135,12 +137,21 @@ def main() -> None:
                 sand, "SandFeet", functools.partial(sand.SandFeet, implicit=False)
             ):
                 explicit.append(_walk_rate(cfg)[0])
-            line += f"; explicit sand {explicit[-1]:.2f}"
+            with mock.patch.object(
+                sand, "SandFeet", functools.partial(sand.SandFeet, constraint_aware=False)
+            ):
+                blind.append(_walk_rate(cfg)[0])
+            line += f"; explicit sand {explicit[-1]:.2f}; contact held {blind[-1]:.2f}"
         print(line)
     med = statistics.median
     print(
         f"median: {med(walk):.2f} sim-s per clock-s, {med(walk) / med(bare):.2f}x the bare loop"
-        + (f", {med(walk) / med(explicit):.2f}x the explicit sand force" if explicit else "")
+        + (
+            f", {med(walk) / med(explicit):.2f}x the explicit sand force, "
+            f"{med(walk) / med(blind):.2f}x the solve with the contact held"
+            if explicit
+            else ""
+        )
     )
     if a.breakdown and a.floor == "sand":
         print(_sand_breakdown(cfg))

@@ -12,12 +12,13 @@ Usage::
 
     python scripts/biped_step_sensitivity.py --out /tmp/biped_steps.csv [--workers 2]
         [--cases "tangent flat" "chord flat" "tangent sand"] [--steps-ms 1 0.5 0.25]
-        [--integrator euler] [--control-ms 1] [--cycles 9]
+        [--integrator euler] [--control-ms 1] [--cycles 9] [--sand-scale 1]
 
-Writes one row per run (case, step, perturbation, stable, speeds measured after the first
-cycle and after the steady-state test, first periodic cycle, largest tilt) and prints the
-per-(case, step) summary. A 9-cycle walk is 19 simulated s; with the twin's Euler it costs
-about 15 CPU-s on the flat floor and 60 on sand at 0.25 ms, twice that per halving of the
+Writes one row per run (case, step, perturbation, sand scale, stable, speeds measured after
+the first cycle and after the steady-state test, first periodic cycle, largest tilt, lowest
+foot above the rigid bottom: on sand, <= 0 means a foot went through the layer) and prints
+the per-(case, step) summary. A 9-cycle walk is 19 simulated s; with the twin's Euler it costs
+about 15 CPU-s on the flat floor and 140 on sand at 0.25 ms, twice that per halving of the
 step (`benchmarks/biped_walk.py`).
 """
 
@@ -51,10 +52,12 @@ def config(
     integrator: str = biped.DEFAULT_INTEGRATOR,
     control_s: float | None = None,
     cycles: int = 9,
+    sand_scale: float = 1.0,
 ) -> walking.WalkConfig:
     """The walk of ``case`` at ``step_s`` with ``integrator`` and servo commands every
-    ``control_s`` (None: every step); perturbation ``k`` (0: none) moves every cable's
-    pull by a normal draw of sd ``eps_mm`` (seed ``k``)."""
+    ``control_s`` (None: every step) and the sand's RFT scale times ``sand_scale``;
+    perturbation ``k`` (0: none) moves every cable's pull by a normal draw of sd ``eps_mm``
+    (seed ``k``)."""
     reading, floor, contact_s = CASES[case]
     extra = {} if contact_s is None else {"floor_contact_time_s": contact_s}
     draw = np.random.default_rng(k).standard_normal(6) * eps_mm if k else np.zeros(6)
@@ -67,14 +70,16 @@ def config(
         integrator=integrator,
         control_dt_s=control_s,
         pull_offset_mm=tuple(float(x) for x in draw),
+        sand_scale=sand_scale,
         params=biped.params_for_reading(reading, **extra),
     )
 
 
 def one(job: tuple) -> dict:
-    case, step_s, k, eps_mm, integrator, control_s, cycles = job
+    case, step_s, k, eps_mm, integrator, control_s, cycles, sand_scale = job
     t0 = time.process_time()
-    run = walking.run_walk(config(case, step_s, k, eps_mm, integrator, control_s, cycles))
+    cfg = config(case, step_s, k, eps_mm, integrator, control_s, cycles, sand_scale)
+    run = walking.run_walk(cfg)
     after_first = walking.metrics(run.frame, run.cycle_s, run.stable, skip_cycles=1)
     steady = walking.metrics(run.frame, run.cycle_s, run.stable, skip_cycles=None)
     ss = walking.steady_state(run.frame, run.cycle_s)
@@ -84,11 +89,14 @@ def one(job: tuple) -> dict:
         "integrator": integrator,
         "control_ms": None if control_s is None else 1e3 * control_s,
         "perturbation": k,
+        "sand_scale": sand_scale,
         "stable": bool(run.stable),
         "speed_after_cycle1_cm_s": after_first.mean_speed_cm_s,
         "speed_steady_cm_s": steady.mean_speed_cm_s,
         "first_periodic_cycle": ss.first_cycle,
         "max_tilt_deg": float(run.frame.tilt_deg.max()),
+        # on sand: <= 0 when a foot reached the rigid tank bottom under the layer
+        "lowest_foot_mm": 1e3 * float(run.frame[["foot1_z_m", "foot2_z_m"]].min().min()),
         "cpu_s": time.process_time() - t0,
     }
 
@@ -118,13 +126,14 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--integrator", default=biped.DEFAULT_INTEGRATOR, choices=biped.INTEGRATORS)
     ap.add_argument("--cycles", type=int, default=9, help="gait cycles per walk (T = 0.5 s)")
+    ap.add_argument("--sand-scale", type=float, default=1.0, help="x the sand's RFT scale zeta")
     ap.add_argument(
         "--control-ms", type=float, default=None, help="servo command period (default: each step)"
     )
     args = ap.parse_args()
     control_s = None if args.control_ms is None else args.control_ms / 1e3
     jobs = [
-        (c, ms / 1e3, k, args.eps_mm, args.integrator, control_s, args.cycles)
+        (c, ms / 1e3, k, args.eps_mm, args.integrator, control_s, args.cycles, args.sand_scale)
         for c in args.cases
         for ms in args.steps_ms
         for k in range(args.perturbations + 1)

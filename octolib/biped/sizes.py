@@ -34,6 +34,8 @@ class BipedSizes:
     predict_periods: tuple[float, ...] = (0.3, 0.5, 0.7, 1.0)  # flat predictions over T (s)
     wet_weights_n: tuple[float, ...] = (0.05, 0.10, 0.20, 0.30, 0.41, 0.60)  # wet-weight sweep (N)
     perturbations: int = 2  # runs of each timestep-check walk with its pulls moved by 1 um
+    dt_check_held_sand: bool = True  # also check the step on a sand firm enough to carry the
+    # feet (identify's largest sand scale), where the sand model alone sets the feet's motion
 
 
 @dataclass(frozen=True)
@@ -75,6 +77,7 @@ SIZES = {
             predict_periods=(0.3, 0.5, 1.0),
             wet_weights_n=(0.10, 0.41),
             perturbations=1,
+            dt_check_held_sand=False,
         ),
         "speed": SpeedSizes(periods_s=(0.3, 0.5, 0.7), trials=3, cycles=6),
     },
