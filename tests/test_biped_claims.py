@@ -465,3 +465,11 @@ def test_step_checks_are_the_four_timestep_rows_of_one_table():
     ]
     assert "0.600, 0.620, 0.625" in rows[0].note  # the configured runs
     assert "mean of 2 runs" in rows[2].claim and "0.605, 0.620, 0.627" in rows[2].note
+
+
+def test_a_missing_number_says_why_it_is_missing():
+    # a walk that does not advance never covers 0.8 m (inf), which is not a stopped run (nan)
+    assert bc._num(2.5) == 2.5
+    assert bc._num(float("inf")) == "never (the walk does not advance)"
+    assert bc._num(float("nan")) == "not measured (run stopped before a whole cycle)"
+    assert bc._num(float("nan"), "no run") == "no run"

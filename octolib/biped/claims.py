@@ -27,7 +27,11 @@ def within(ours: float, paper: float, tol: float = TOLERANCE) -> bool:
 
 
 def _num(v: float, why: str = "not measured (run stopped before a whole cycle)") -> float | str:
-    return float(v) if np.isfinite(v) else why
+    """``v``, or why it is missing: ``why`` for nan, "never" for +inf (a count of cycles to
+    cover a distance when the walk does not advance)."""
+    if np.isfinite(v):
+        return float(v)
+    return "never (the walk does not advance)" if v == np.inf else why
 
 
 def sand_slower(sand_cm_s: float, flat_cm_s: float, period_s: float, prefix: str = "") -> Row:
