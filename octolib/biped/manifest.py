@@ -9,12 +9,14 @@ ROBOT = Robot(
     sizes=SIZES,
     depends=("arm",),  # its legs are arms: every arm module is part of its code
     presentation=("plots", "widgets", "claims", "sizes"),
-    # estimated from each profile's simulated seconds x the measured CPU cost per simulated
-    # second (Euler at 0.25 ms: flat 1.28, sand 0.31 sim-s per CPU-s, benchmarks/biped_walk.py
-    # --clock cpu); measured at standard from an empty cache side by side on 2 cores: 04
-    # 41.6 min, 05 37.9 min; 05 walks sand at 0.3 s only at standard
+    # 05: its simulated seconds x the measured CPU cost per simulated second (Euler at
+    # 0.25 ms: flat 1.28, sand 0.16 sim-s per CPU-s with the contact-aware sand solve,
+    # benchmarks/biped_walk.py --clock cpu; 05 walks sand at 0.3 s only at standard). 04: a
+    # guess (its timestep check runs serially, now with nine firm-sand walks). Measured at
+    # standard from an empty cache side by side on 2 cores with a test run beside them:
+    # 04 81.9 min, 05 68.7 min
     notebooks={
-        "04_gait_design": {"quick": 8.0, "standard": 30.0},
-        "05_speed_3sigma": {"quick": 5.0, "standard": 20.0},
+        "04_gait_design": {"quick": 8.0, "standard": 55.0},
+        "05_speed_3sigma": {"quick": 5.0, "standard": 23.0},
     },
 )
