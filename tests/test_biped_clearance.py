@@ -99,6 +99,37 @@ def test_sweep_runs_gives_one_row_per_config_in_order(tmp_path, monkeypatch):
         walking.sweep_runs("t_runs", {})
 
 
+def test_sweep_walks_on_two_workers_are_the_runs_walked_one_after_another(tmp_path, monkeypatch):
+    """The step check's walks, side by side on two workers, are bit for bit the walks of
+    :func:`walking.run_walk` in this process, in the configs' order; a second call reads them
+    back from the cache."""
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
+    from octolib.core import sweep
+
+    base = walking.WalkConfig(period_s=0.3, cycles=1, settle_s=0.2)
+    grid = walking.step_check_configs({"flat": base}, (0.001, 0.0005), np.full((1, 6), 1e-3))
+    assert list(grid) == [
+        ("flat", 0.001, 0),
+        ("flat", 0.001, 1),
+        ("flat", 0.0005, 0),
+        ("flat", 0.0005, 1),
+    ]
+    assert grid["flat", 0.0005, 0].pull_offset_mm == (0.0,) * 6
+    assert grid["flat", 0.0005, 1].pull_offset_mm == (1e-3,) * 6
+    cfgs = [grid["flat", 0.001, 1], grid["flat", 0.0005, 0]]
+    runs = walking.sweep_walks("t_walks", cfgs, executor=sweep.make("local", 2), progress=False)
+    for cfg, run in zip(cfgs, runs, strict=True):
+        alone = walking.run_walk(cfg)
+        assert run.config == cfg and run.stable == alone.stable and run.cycle_s == alone.cycle_s
+        pd.testing.assert_frame_equal(run.frame, alone.frame, check_exact=True, check_dtype=False)
+    again = walking.sweep_walks("t_walks", cfgs, progress=False)
+    pd.testing.assert_frame_equal(again[1].frame, runs[1].frame)
+    with pytest.raises(ValueError, match="at least one config"):
+        walking.sweep_walks("t_walks", [])
+    with pytest.raises(ValueError, match=r"shape \(1, 5\), expected \(draws, 6\)"):
+        walking.step_check_configs({"flat": base}, (0.001,), np.zeros((1, 5)))
+
+
 def test_a_swing_cut_by_the_end_of_the_record_does_not_count():
     # leg 1 swings cleanly in its whole swings; the record ends one sample into a new swing,
     # where the foot is still on the floor (the lift has just been commanded)

@@ -697,14 +697,15 @@ class SandFeet:
         evaluated together (dry ones with zero depth give zero)."""
         v_free, A = self.mobility(data, wet)
         ws, scale_pi, spin = self._elements(data, wet, ang)
-        constrained = self.constraint_aware
-        if constrained:
-            P, A = self._constrained_mobility(data, wet, A)
-            j_qvel = self._rhs[1 : 1 + 3 * len(wet)] @ data.qvel
+        if self.constraint_aware:
+            A = self._constrained_mobility(data, wet, A)
+            k3 = 3 * len(wet)
+            J, P = self._rhs[1 : 1 + k3], self._X[1 : 1 + k3]  # J and J H^-1, from mobility
+            j_qvel = J @ data.qvel
 
         def evaluate(u):
             F, C, rows = self._force_jacobian(ws, scale_pi, spin, u)
-            if constrained:
+            if self.constraint_aware:
                 v_end = self._end_velocity(data, ws, P, j_qvel, F, rows)
                 res = u - v_end
             else:
@@ -738,13 +739,13 @@ class SandFeet:
 
     def _constrained_mobility(
         self, data: mujoco.MjData, wet: list[int], A: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """(P = J H^-1 (3k, nv), A_c (3k, 3k) m/s per N) for a step with constraint rows
-        (after :meth:`mobility`, whose feet Jacobians ``J``, ``J H^-1`` and free mobility
-        ``A`` it reuses). ``A_c`` is the feet's response to a force on their centres with
-        the constraint force responding too: the rows not satisfied taken as quadratic with
-        MuJoCo's ``efc_D`` (exact for sticking contacts, an approximation for sliding ones),
-        so the accelerations are ``K^-1 (...)`` with ``K = M + J_c^T D_c J_c`` and
+    ) -> np.ndarray:
+        """A_c (3k, 3k) m/s per N for a step with constraint rows (after :meth:`mobility`,
+        whose feet Jacobians ``J``, ``P = J H^-1`` and free mobility ``A`` it reuses): the
+        feet's response to a force on their centres with the constraint force responding
+        too, the rows not satisfied taken as quadratic with MuJoCo's ``efc_D`` (exact for
+        sticking contacts, an approximation for sliding ones), so the accelerations are
+        ``K^-1 (...)`` with ``K = M + J_c^T D_c J_c`` and
 
             A_c = dt J H^-1 M K^-1 J^T = A - dt (J H^-1 J_c^T) S^-1 (J_c M^-1 J^T),
             S = D_c^-1 + J_c M^-1 J_c^T   (Woodbury; M^-1 from MuJoCo's sparse factor).
@@ -755,7 +756,7 @@ class SandFeet:
         J, P = self._rhs[1 : 1 + k3], self._X[1 : 1 + k3]  # P = J H^-1, from :meth:`mobility`
         active = data.efc_state[: data.nefc] != 0  # mjCNSTRSTATE_SATISFIED: no force
         if not active.any():
-            return P, A
+            return A
         Jc = np.zeros((data.nefc, m.nv))
         if mujoco.mj_isSparse(m):
             mujoco.mju_sparse2dense(
@@ -769,7 +770,7 @@ class SandFeet:
         mujoco.mj_solveM(m, data, W, Jc)
         S = Jc @ W.T
         S[np.diag_indices(len(Jc))] += 1.0 / data.efc_D[active]
-        return P, A - dt * (P @ Jc.T) @ _gesv(S, Jc @ Y.T)
+        return A - dt * (P @ Jc.T) @ _gesv(S, Jc @ Y.T)
 
     def _end_velocity(
         self,
@@ -783,7 +784,9 @@ class SandFeet:
         """The feet centres' end-of-step velocities (3k,) m/s when the sand's force ``F``
         (3k,) and its element torques act: MuJoCo's acceleration and constraint stages run
         with them in ``xfrc_applied``, then ``J (qvel + dt H^-1 (qfrc_smooth +
-        qfrc_constraint))``, which is what ``mj_step2`` will integrate."""
+        qfrc_constraint))``: what ``mj_step2`` integrates under the Euler integrator (the
+        twin's); under ``implicitfast`` the step also takes the derivatives of the fluid and
+        actuator forces, which ``H = M + dt D`` leaves out (module docstring)."""
         m, dt = self.model, self.model.opt.timestep
         k = len(ws.feet)
         Fk = F.reshape(k, 3)

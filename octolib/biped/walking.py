@@ -471,8 +471,6 @@ def cached_run(name: str, cfg: WalkConfig) -> WalkRun:
     stored in ``data/<name>-<hash>.parquet`` keyed by the whole configuration. ``stable`` is
     recomputed from the trajectory (it covers every cycle, stays finite and below the tilt
     limit); ``wall_s`` is nan when the run came from the cache."""
-    import math
-
     computed: dict = {}
 
     def compute() -> pd.DataFrame:
@@ -483,6 +481,13 @@ def cached_run(name: str, cfg: WalkConfig) -> WalkRun:
     df = cache.frame(name, cache_config(cfg), compute)
     if "run" in computed:
         return computed["run"]
+    return _recorded_run(cfg, df)
+
+
+def _recorded_run(cfg: WalkConfig, df: pd.DataFrame) -> WalkRun:
+    """The :class:`WalkRun` of a stored trajectory ``df`` of ``cfg`` (``wall_s`` nan)."""
+    import math
+
     cycle_s = make_sequencer(cfg).cycle_s
     full = len(df) and df["t_s"].iloc[-1] >= cfg.cycles * cycle_s - 1.5 / cfg.sample_hz
     stable = bool(
@@ -610,3 +615,65 @@ def sweep_runs(
     out = sweep.run(sw, executor, progress=progress)
     out = out.drop(columns="chunk").set_index("label").loc[[k for k, _ in items]]
     return out.reset_index()
+
+
+def _walks_chunk(chunk, shared: None, threads: int) -> pd.DataFrame:
+    """Walk the (index, WalkConfig) items of one sweep chunk: their trajectories, one after
+    another, with the item's index in a column ``walk``."""
+    return pd.concat(
+        [run_walk(cfg).frame.assign(walk=i) for i, cfg in chunk.items], ignore_index=True
+    )
+
+
+def sweep_walks(
+    name: str,
+    configs: list[WalkConfig],
+    executor=None,
+    seed: int = 0,
+    progress: bool = True,
+) -> list[WalkRun]:
+    """:func:`run_walk` of every config, in order, as the chunks of one
+    :mod:`octolib.core.sweep` (one walk a chunk, on ``executor``, default the current one;
+    resumable: each walk's trajectory is saved as it finishes; cached as
+    ``data/<name>-<hash>.parquet``). The runs are those :func:`cached_run` gives from its
+    cache (``stable`` from the trajectory, ``wall_s`` nan)."""
+    from octolib.core import sweep
+
+    if not configs:
+        raise ValueError("sweep_walks needs at least one config")
+    items = list(enumerate(configs))
+    config = {"walks": [cache_config(c) for c in configs], "v": 1}
+    sw = sweep.Sweep(
+        name, config, sweep.chunked(items, 1, seed), _walks_chunk, desc=f"walks ({len(items)})"
+    )
+    out = sweep.run(sw, executor, progress=progress)
+    by_walk = dict(iter(out.drop(columns="chunk").groupby("walk", sort=False)))
+    empty = pd.DataFrame(columns=FRAME_COLUMNS)
+    return [
+        _recorded_run(
+            cfg, by_walk.get(i, empty).drop(columns="walk", errors="ignore").reset_index(drop=True)
+        )
+        for i, cfg in items
+    ]
+
+
+def step_check_configs(
+    cases: dict[str, WalkConfig], steps_s: tuple[float, ...], pull_draws_mm: np.ndarray
+) -> dict[tuple[str, float, int], WalkConfig]:
+    """The walks of a timestep check: every case at every step, as configured (``k = 0``)
+    and with every cable's pull moved by each row of ``pull_draws_mm`` (shape (draws, 6), mm;
+    ``k`` = the row + 1). Keys ``(case, step_s, k)``, in that order."""
+    from dataclasses import replace
+
+    draws = np.atleast_2d(np.asarray(pull_draws_mm, float))
+    if draws.size and draws.shape[1] != 6:
+        raise ValueError(
+            f"pull_draws_mm has shape {draws.shape}, expected (draws, 6): one per cable"
+        )
+    out = {}
+    for key, cfg in cases.items():
+        for dt in steps_s:
+            out[key, dt, 0] = replace(cfg, timestep_s=dt)
+            for k, d in enumerate(draws, 1):
+                out[key, dt, k] = replace(cfg, timestep_s=dt, pull_offset_mm=tuple(map(float, d)))
+    return out
