@@ -115,7 +115,17 @@ def test_periods_per_floor_follow_the_paper_at_standard(tmp_path, monkeypatch):
 
     periods = profiles.get("standard").speed.floor_periods()
     assert periods["sand"] == [0.3] and len(periods["flat"]) == 8
-    assert profiles.get("quick").speed.floor_periods()["sand"] == [0.3, 0.5, 0.7]
+    assert profiles.get("quick").speed.floor_periods()["sand"] == [0.3]
+    assert profiles.get("paper").speed.floor_periods()["sand"] == [
+        0.3,
+        0.4,
+        0.5,
+        0.6,
+        0.7,
+        0.8,
+        0.9,
+        1.0,
+    ]
     monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
     with pytest.raises(ValueError, match=r"no periods for floor\(s\) \['sand'\]"):
         st.run_trials(["flat", "sand"], {"flat": [0.5]}, trials=3, seed=0, cycles=1)
