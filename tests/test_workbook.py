@@ -148,7 +148,9 @@ def test_select_by_number_and_stem():
 @pytest.mark.ray
 def test_a_notebook_on_ray_gives_the_claims_of_the_local_run(quick_workbook, tmp_path):
     """`octolib run --executor ray` injects the executor into the notebook, its sweep runs as
-    Ray tasks (from an empty data/), and the claims are those of the local quick run."""
+    Ray tasks (from an empty data/), and the claims are those of the local quick run. The
+    notebook is 01, the cheapest with a sweep (the arm's stereo measurements, rendered in the
+    Ray workers)."""
     import json
 
     env = {**os.environ, "OCTOLIB_DATA": str(tmp_path / "data"), "RAY_USAGE_STATS_ENABLED": "0"}
@@ -162,7 +164,7 @@ def test_a_notebook_on_ray_gives_the_claims_of_the_local_run(quick_workbook, tmp
             "--profile",
             "quick",
             "--only",
-            "05",
+            "01",
             "--executor",
             "ray",
             "--workers",
@@ -179,13 +181,11 @@ def test_a_notebook_on_ray_gives_the_claims_of_the_local_run(quick_workbook, tmp
         timeout=900,
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
-    stem = "05_speed_3sigma"
+    stem = "01_calibration"
     on_ray = report.read_claims(tmp_path / "figures" / "claims" / f"{stem}.csv")
     local = report.read_claims(quick_workbook["figures"] / "claims" / f"{stem}.csv")
     pd.testing.assert_frame_equal(on_ray, local)
-    (meta,) = [
-        json.loads(p.read_text()) for p in (tmp_path / "data").glob("biped_speed_trials-*.json")
-    ]
+    (meta,) = [json.loads(p.read_text()) for p in (tmp_path / "data").glob("arm_dataset-*.json")]
     assert meta["executor"] == "ray" and meta["workers"] == 2
 
 
