@@ -81,7 +81,7 @@ SIZES = {
         ),
         # sand at the paper's 0.3 s only, as at standard (the sand trend of the paper profile
         # is tested on crafted trials, tests/test_biped_claims.py): three sand periods were
-        # 80 % of this notebook's time at quick
+        # 85 % of this notebook's walking CPU time at quick (459 of 542 CPU-s)
         "speed": SpeedSizes(periods_s=(0.3, 0.5, 0.7), trials=3, cycles=6, sand_periods_s=(0.3,)),
     },
     "standard": {
