@@ -128,6 +128,9 @@ def test_sweep_walks_on_two_workers_are_the_runs_walked_one_after_another(tmp_pa
         walking.sweep_walks("t_walks", [])
     with pytest.raises(ValueError, match=r"shape \(1, 5\), expected \(draws, 6\)"):
         walking.step_check_configs({"flat": base}, (0.001,), np.zeros((1, 5)))
+    with pytest.raises(ValueError, match=r"shape \(0, 5\)"):  # no draws, but the wrong width
+        walking.step_check_configs({"flat": base}, (0.001,), np.zeros((0, 5)))
+    assert list(walking.step_check_configs({"flat": base}, (0.001,), [])) == [("flat", 0.001, 0)]
 
 
 def test_a_swing_cut_by_the_end_of_the_record_does_not_count():

@@ -964,3 +964,58 @@ def identification(ident) -> list[Row]:
         )
     )
     return rows
+
+
+def stance(table: pd.DataFrame, paper_wet_weight_n: float, tol: float = 0.1) -> list[Row]:
+    """The standing twin's pitch stiffness (:func:`octolib.biped.stance.stiffness_table`):
+    the hold test checked on frozen legs against the rigid-body formula (``check``, within
+    ``tol`` relative at every wet weight), the stance at the paper's wet weight (measured:
+    it holds its pitch when the stiffness is > 0, as a robot that stands and walks upright
+    must), and the wet weight where the stiffness changes sign (measured, not stated)."""
+    from octolib.biped.stance import zero_crossing_n
+
+    t = table.sort_values("wet_weight_n")
+    rel = (t["rigid_legs_n_m_rad"] - t["rigid_estimate_n_m_rad"]).abs() / t[
+        "rigid_estimate_n_m_rad"
+    ].abs()
+    worst = t.loc[rel.idxmax()]
+    at = t.iloc[int(np.argmin(np.abs(t["wet_weight_n"].to_numpy() - paper_wet_weight_n)))]
+    k = float(at["stiffness_n_m_rad"])
+    w0 = zero_crossing_n(t)
+    w0_rigid = zero_crossing_n(t, "rigid_estimate_n_m_rad")
+    per_w = ", ".join(
+        f"{w:g} N: {v:+.4f}" for w, v in zip(t["wet_weight_n"], t["stiffness_n_m_rad"], strict=True)
+    )
+    return [
+        row(
+            "pitch hold test on frozen legs matches the rigid-body formula sum (L - W) z",
+            "formula",
+            f"worst {rel.max() * 100:.1f} % (at {worst['wet_weight_n']:g} N)",
+            "%",
+            kind="check",
+            holds=bool(rel.max() <= tol),
+            note=f"frozen legs {worst['rigid_legs_n_m_rad']:+.4f} vs formula "
+            f"{worst['rigid_estimate_n_m_rad']:+.4f} N m/rad; a check of the test, not of the robot",
+        ),
+        row(
+            f"standing twin resists pitch at the paper's wet weight ({at['wet_weight_n']:.2f} N)",
+            "stands upright",
+            k,
+            "N m/rad",
+            kind="measured",
+            holds=bool(k > 0),
+            note=f"pitch stiffness of the stance in the original pose, bending legs (> 0 restores); "
+            f"by wet weight: {per_w}; settle drift at most {t['drift_n_m'].max():.1e} N m",
+        ),
+        row(
+            "wet weight above which the standing twin loses its pitch stiffness",
+            "not stated",
+            "none in the range" if w0 is None else round(w0, 3),
+            "N",
+            kind="measured",
+            holds=None,
+            note="rigid-body formula: "
+            + ("no sign change in the range" if w0_rigid is None else f"{w0_rigid:.3f} N")
+            + "; the legs' bending under the load takes the difference away",
+        ),
+    ]

@@ -383,3 +383,46 @@ def speed_frequency(
     ax2.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
     fig.tight_layout()
     return fig
+
+
+def stance_stiffness(table: pd.DataFrame, paper_wet_weight_n: float) -> plt.Figure:
+    """Pitch stiffness of the standing twin against its wet weight
+    (:func:`octolib.biped.stance.stiffness_table`): bending legs, frozen legs and the
+    rigid-body formula; above zero the stance pulls itself upright."""
+    t = table.sort_values("wet_weight_n")
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    w = t["wet_weight_n"]
+    ax.axhline(0, color="0.5", lw=0.8)
+    ax.axvline(paper_wet_weight_n, color="0.5", ls=":", lw=1)
+    ax.annotate(
+        f"paper's budget {paper_wet_weight_n:.2f} N",
+        (paper_wet_weight_n, 0.98),
+        xycoords=("data", "axes fraction"),
+        ha="right",
+        va="top",
+        rotation=90,
+        fontsize=8,
+        color="0.35",
+    )
+    ax.plot(w, t["rigid_estimate_n_m_rad"] * 1e3, "--", color="0.4", label="rigid-body formula")
+    ax.plot(
+        w,
+        t["rigid_legs_n_m_rad"] * 1e3,
+        "s",
+        mfc="none",
+        color=COLORS["rigid"],
+        label="hold test, frozen legs",
+    )
+    ax.plot(
+        w,
+        t["stiffness_n_m_rad"] * 1e3,
+        "o-",
+        color=COLORS["soft"],
+        label="hold test, bending legs (the twin)",
+    )
+    ax.set_xlabel("wet weight (N)")
+    ax.set_ylabel("pitch stiffness of the stance (mN m/rad)")
+    ax.set_title("Does the standing twin pull itself upright? (> 0: yes)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig

@@ -698,9 +698,8 @@ class SandFeet:
         v_free, A = self.mobility(data, wet)
         ws, scale_pi, spin = self._elements(data, wet, ang)
         if self.constraint_aware:
-            A = self._constrained_mobility(data, wet, A)
-            k3 = 3 * len(wet)
-            J, P = self._rhs[1 : 1 + k3], self._X[1 : 1 + k3]  # J and J H^-1, from mobility
+            J, P = self._feet_jacobians(wet)
+            A = self._constrained_mobility(data, J, P, A)
             j_qvel = J @ data.qvel
 
         def evaluate(u):
@@ -737,11 +736,17 @@ class SandFeet:
         fr = rows.reshape(3, len(ws.feet), self.n)
         return (ws.rel_a * fr[_ROLL2] - ws.rel_b * fr[_ROLL1]).sum(axis=2).T
 
+    def _feet_jacobians(self, wet: list[int]) -> tuple[np.ndarray, np.ndarray]:
+        """``J`` and ``P = J H^-1`` (3k, nv each) of the feet ``wet``: views of the rows
+        :meth:`mobility` solved for this step (valid until its next call)."""
+        k3 = 3 * len(wet)
+        return self._rhs[1 : 1 + k3], self._X[1 : 1 + k3]
+
     def _constrained_mobility(
-        self, data: mujoco.MjData, wet: list[int], A: np.ndarray
+        self, data: mujoco.MjData, J: np.ndarray, P: np.ndarray, A: np.ndarray
     ) -> np.ndarray:
-        """A_c (3k, 3k) m/s per N for a step with constraint rows (after :meth:`mobility`,
-        whose feet Jacobians ``J``, ``P = J H^-1`` and free mobility ``A`` it reuses): the
+        """A_c (3k, 3k) m/s per N for a step with constraint rows, from the feet Jacobians
+        ``J``, ``P = J H^-1`` and free mobility ``A`` of :meth:`mobility`: the
         feet's response to a force on their centres with the constraint force responding
         too, the rows not satisfied taken as quadratic with MuJoCo's ``efc_D`` (exact for
         sticking contacts, an approximation for sliding ones), so the accelerations are
@@ -752,8 +757,6 @@ class SandFeet:
 
         It serves as the Newton Jacobian only; the residual is MuJoCo's own step."""
         m, dt = self.model, self.model.opt.timestep
-        k3 = 3 * len(wet)
-        J, P = self._rhs[1 : 1 + k3], self._X[1 : 1 + k3]  # P = J H^-1, from :meth:`mobility`
         active = data.efc_state[: data.nefc] != 0  # mjCNSTRSTATE_SATISFIED: no force
         if not active.any():
             return A

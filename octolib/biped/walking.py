@@ -665,8 +665,9 @@ def step_check_configs(
     ``k`` = the row + 1). Keys ``(case, step_s, k)``, in that order."""
     from dataclasses import replace
 
-    draws = np.atleast_2d(np.asarray(pull_draws_mm, float))
-    if draws.size and draws.shape[1] != 6:
+    raw = np.asarray(pull_draws_mm, float)
+    draws = raw.reshape(0, 6) if raw.size == 0 and raw.ndim < 2 else np.atleast_2d(raw)
+    if draws.ndim != 2 or draws.shape[1] != 6:  # an empty (0, 5) is refused too
         raise ValueError(
             f"pull_draws_mm has shape {draws.shape}, expected (draws, 6): one per cable"
         )

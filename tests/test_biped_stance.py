@@ -1,0 +1,76 @@
+"""The stance's pitch stiffness: the hold test against the rigid-body formula, the sign at the
+paper's wet weight and at the earlier twin's, the sign-change read-out and its claims rows."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from octolib.biped import claims, stance
+from octolib.biped import twin as biped
+
+
+@pytest.mark.parametrize("wet_weight_n", [0.10, 0.41])
+def test_hold_test_on_frozen_legs_gives_the_rigid_body_formula(wet_weight_n):
+    # a check of the test itself: frozen legs make the robot the rigid body of the formula
+    p = biped.BipedParams(wet_weight_n=wet_weight_n)
+    k = stance.pitch_stiffness(p, rigid_legs=True, settle_s=stance.RIGID_SETTLE_S)
+    formula = stance.rigid_pitch_stiffness_n_m_rad(p)
+    assert k.drift_n_m < 1e-5
+    assert k.stiffness_n_m_rad == pytest.approx(formula, rel=0.05)
+    # the angles are held where asked (the hold is 500 x stiffer than the stance)
+    assert np.allclose(k.angles_deg, stance.ANGLES_DEG, atol=0.1)
+
+
+def test_the_paper_budget_leaves_the_stance_without_pitch_stiffness_the_lighter_twin_has_it():
+    # a finding, not a wish: the bending legs take away the little the buoyancy gives at 0.41 N
+    heavy = stance.pitch_stiffness(biped.BipedParams(), settle_s=5.0)
+    light = stance.pitch_stiffness(biped.BipedParams(wet_weight_n=0.10), settle_s=5.0)
+    assert heavy.stiffness_n_m_rad < 0 < light.stiffness_n_m_rad
+    # stiffness falls with wet weight: the formula's lift term shrinks, weight stays
+    assert stance.rigid_pitch_stiffness_n_m_rad(biped.BipedParams()) < (
+        stance.rigid_pitch_stiffness_n_m_rad(biped.BipedParams(wet_weight_n=0.10))
+    )
+
+
+def test_zero_crossing_is_interpolated_between_the_straddling_rows():
+    t = pd.DataFrame({"wet_weight_n": [0.4, 0.1, 0.2], "stiffness_n_m_rad": [-0.002, 0.06, 0.002]})
+    assert stance.zero_crossing_n(t) == pytest.approx(0.3)
+    assert stance.zero_crossing_n(t.assign(stiffness_n_m_rad=[0.1, 0.2, 0.3])) is None
+
+
+def test_bad_inputs_are_named():
+    with pytest.raises(ValueError, match="wet_weights_n"):
+        stance.stiffness_table((0.1, -0.2))
+    with pytest.raises(ValueError, match="at least two angles"):
+        stance.pitch_stiffness(biped.BipedParams(), angles_deg=(0.0,))
+    with pytest.raises(ValueError, match="settle_s=0.5"):
+        stance.hold_torque_n_m(biped.BipedParams(), 0.0, settle_s=0.5)
+
+
+def _table(flex, rigid, formula):
+    return pd.DataFrame(
+        {
+            "wet_weight_n": [0.1, 0.3, 0.41],
+            "stiffness_n_m_rad": flex,
+            "rigid_legs_n_m_rad": rigid,
+            "rigid_estimate_n_m_rad": formula,
+            "drift_n_m": [1e-7, 1e-7, 1e-6],
+        }
+    )
+
+
+def test_stance_rows_judge_the_sign_and_the_check():
+    rows = claims.stance(
+        _table([0.06, 0.01, -0.003], [0.065, 0.02, 0.004], [0.065, 0.021, 0.0039]), 0.407
+    )
+    check, at_paper, crossing = rows
+    assert check.kind == "check" and check.holds == "true"
+    assert at_paper.kind == "measured" and at_paper.holds == "false" and "0.41 N" in at_paper.claim
+    assert float(crossing.ours) == pytest.approx(0.3 + 0.11 * 0.01 / 0.013, abs=1e-3)
+    # a test that no longer reads the formula fails its check; a stiff stance holds
+    bad, good, none = claims.stance(
+        _table([0.06, 0.03, 0.002], [0.065, 0.02, 0.006], [0.065, 0.021, 0.0039]), 0.407
+    )
+    assert bad.holds == "false" and good.holds == "true" and none.ours == "none in the range"
