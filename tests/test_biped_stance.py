@@ -34,6 +34,17 @@ def test_the_paper_budget_leaves_the_stance_without_pitch_stiffness_the_lighter_
     )
 
 
+def test_on_one_leg_the_rigid_bound_allows_the_earlier_twin_and_not_the_paper_budget():
+    light = stance.single_support(biped.BipedParams(wet_weight_n=0.10))
+    heavy = stance.single_support(biped.BipedParams())
+    # the net weight hangs half the leg spacing beside the stance foot (a centred robot)
+    assert light.offset_mm == pytest.approx(biped.BipedParams().leg_spacing_mm / 2, abs=0.5)
+    assert light.moment_n_m == pytest.approx(light.wet_weight_n * light.offset_mm * 1e-3)
+    assert 2 < light.lift_mm < 10 and light.touchdown_deg == heavy.touchdown_deg
+    assert light.possible and light.lean_deg < 3
+    assert not heavy.possible and heavy.lean_deg > 45
+
+
 def test_zero_crossing_is_interpolated_between_the_straddling_rows():
     t = pd.DataFrame({"wet_weight_n": [0.4, 0.1, 0.2], "stiffness_n_m_rad": [-0.002, 0.06, 0.002]})
     assert stance.zero_crossing_n(t) == pytest.approx(0.3)
@@ -49,6 +60,9 @@ def test_bad_inputs_are_named():
         stance.hold_torque_n_m(biped.BipedParams(), 0.0, settle_s=0.5)
 
 
+PAPER = biped.BipedParams()  # the paper's budget: 0.4 kg g - two 3.5 cm balloons, 0.407 N
+
+
 def _table(flex, rigid, formula):
     return pd.DataFrame(
         {
@@ -57,20 +71,28 @@ def _table(flex, rigid, formula):
             "rigid_legs_n_m_rad": rigid,
             "rigid_estimate_n_m_rad": formula,
             "drift_n_m": [1e-7, 1e-7, 1e-6],
+            "one_leg_lean_deg": [1.8, 13.4, np.inf],
+            "one_leg_touchdown_deg": [6.0, 6.0, 6.0],
+            "one_leg_offset_mm": [20.0, 20.0, 20.0],
         }
     )
 
 
 def test_stance_rows_judge_the_sign_and_the_check():
     rows = claims.stance(
-        _table([0.06, 0.01, -0.003], [0.065, 0.02, 0.004], [0.065, 0.021, 0.0039]), 0.407
+        _table([0.06, 0.01, -0.003], [0.065, 0.02, 0.004], [0.065, 0.021, 0.0039]), PAPER
     )
-    check, at_paper, crossing = rows
+    check, at_paper, crossing, one_leg, heaviest = rows
     assert check.kind == "check" and check.holds == "true"
     assert at_paper.kind == "measured" and at_paper.holds == "false" and "0.41 N" in at_paper.claim
     assert float(crossing.ours) == pytest.approx(0.3 + 0.11 * 0.01 / 0.013, abs=1e-3)
+    # 0.023 N below the budget; the two balloons lift 3 L / r = 0.30 N more per mm of radius
+    assert (
+        "+0.023 N from it, as far as 0.08 mm of balloon radius" in crossing.note
+        and "0.30 N more per mm" in crossing.note
+    )
     # a test that no longer reads the formula fails its check; a stiff stance holds
-    bad, good, none = claims.stance(
-        _table([0.06, 0.03, 0.002], [0.065, 0.02, 0.006], [0.065, 0.021, 0.0039]), 0.407
+    bad, good, none, *_ = claims.stance(
+        _table([0.06, 0.03, 0.002], [0.065, 0.02, 0.006], [0.065, 0.021, 0.0039]), PAPER
     )
     assert bad.holds == "false" and good.holds == "true" and none.ours == "none in the range"

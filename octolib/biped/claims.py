@@ -14,7 +14,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from octolib.biped.twin import CHECK_STEPS_S, BuoyancyBudget, LegStroke
+from octolib.biped.twin import CHECK_STEPS_S, BipedParams, BuoyancyBudget, LegStroke
 from octolib.core.report import Row, row
 
 TOLERANCE = 0.2
@@ -966,13 +966,21 @@ def identification(ident) -> list[Row]:
     return rows
 
 
-def stance(table: pd.DataFrame, paper_wet_weight_n: float, tol: float = 0.1) -> list[Row]:
+def stance(table: pd.DataFrame, params: BipedParams, tol: float = 0.1) -> list[Row]:
     """The standing twin's pitch stiffness (:func:`octolib.biped.stance.stiffness_table`):
     the hold test checked on frozen legs against the rigid-body formula (``check``, within
-    ``tol`` relative at every wet weight), the stance at the paper's wet weight (measured:
-    it holds its pitch when the stiffness is > 0, as a robot that stands and walks upright
-    must), and the wet weight where the stiffness changes sign (measured, not stated)."""
+    ``tol`` relative at every wet weight), the stance at the wet weight nearest the paper's
+    budget (``params``; measured: it holds its pitch when the stiffness is > 0, as a robot
+    that stands and walks upright must), and the wet weight where the stiffness changes sign
+    (measured, not stated), with the balloon radius that moves the paper's budget as far;
+    then the rigid-body bound on one leg (:func:`octolib.biped.stance.single_support`,
+    by-construction): can the swing foot leave the floor at the paper's budget, and up to
+    which wet weight can it."""
     from octolib.biped.stance import zero_crossing_n
+
+    paper_wet_weight_n = params.target_wet_weight_n()
+    # d(lift)/d(radius) of the paper's two balloons, N per mm: 3 L / r
+    lift_per_mm = 3 * params.paper_balloon_lift_n() / params.balloon_radius_mm
 
     t = table.sort_values("wet_weight_n")
     rel = (t["rigid_legs_n_m_rad"] - t["rigid_estimate_n_m_rad"]).abs() / t[
@@ -986,7 +994,15 @@ def stance(table: pd.DataFrame, paper_wet_weight_n: float, tol: float = 0.1) -> 
     per_w = ", ".join(
         f"{w:g} N: {v:+.4f}" for w, v in zip(t["wet_weight_n"], t["stiffness_n_m_rad"], strict=True)
     )
-    return [
+    t = t.assign(
+        one_leg_margin_deg=t["one_leg_touchdown_deg"] - t["one_leg_lean_deg"].clip(upper=1e3)
+    )
+    w1 = zero_crossing_n(t, "one_leg_margin_deg")
+    lean, touch = float(at["one_leg_lean_deg"]), float(at["one_leg_touchdown_deg"])
+    per_lean = ", ".join(
+        f"{w:g} N: {v:.1f}" for w, v in zip(t["wet_weight_n"], t["one_leg_lean_deg"], strict=True)
+    )
+    rows = [
         row(
             "pitch hold test on frozen legs matches the rigid-body formula sum (L - W) z",
             "formula",
@@ -1016,6 +1032,40 @@ def stance(table: pd.DataFrame, paper_wet_weight_n: float, tol: float = 0.1) -> 
             holds=None,
             note="rigid-body formula: "
             + ("no sign change in the range" if w0_rigid is None else f"{w0_rigid:.3f} N")
-            + "; the legs' bending under the load takes the difference away",
+            + "; the legs' bending under the load takes the difference away"
+            + (
+                ""
+                if w0 is None
+                else f"; the paper's budget ({paper_wet_weight_n:.3f} N) is "
+                f"{paper_wet_weight_n - w0:+.3f} N from it, as far as "
+                f"{abs(paper_wet_weight_n - w0) / lift_per_mm:.2f} mm of balloon radius moves it "
+                f"(the two {params.balloon_radius_mm / 10:g} cm balloons lift {lift_per_mm:.2f} N "
+                "more per mm)"
+            ),
+        ),
+        row(
+            f"on one leg the swing foot can leave the floor at the paper's wet weight "
+            f"({at['wet_weight_n']:.2f} N; rigid-body bound: lean < touchdown)",
+            "lifts",
+            "no upright equilibrium" if not np.isfinite(lean) else lean,
+            "deg",
+            kind="by-construction",
+            holds=bool(lean < touch),
+            note=f"net weight {at['one_leg_offset_mm']:.0f} mm beside the stance foot over the "
+            f"rigid roll stiffness about it (small-angle lean, deg, by wet weight: {per_lean}); "
+            f"the lifted foot lands at {touch:.1f} deg (its F bend under water over the leg "
+            "spacing); bending legs only lean further, so a failed bound means the swing foot "
+            "cannot stay up",
+        ),
+        row(
+            "heaviest wet weight at which the rigid robot can stand on one leg",
+            "not stated",
+            "none in the range" if w1 is None else round(w1, 3),
+            "N",
+            kind="by-construction",
+            holds=None,
+            note="where the rigid lean on one foot reaches the lifted foot's touchdown angle, "
+            "interpolated over the wet weights",
         ),
     ]
+    return rows

@@ -16,9 +16,10 @@ ROBOT = Robot(
     # standard from an empty cache side by side on 2 cores with a test run beside them:
     # 04 81.9 min, 05 68.7 min. quick, alone on 2 cores: 04 8.6 min with its timestep
     # check walked serially (5.9 of them), which now walks side by side; 05 5.3 min with sand
-    # at three periods (7.7 of its 9 CPU-min), now sand at 0.3 s only
+    # at three periods (7.7 of its 9 CPU-min), now sand at 0.3 s only. The stance hold tests
+    # (biped.stance) add about 0.7 CPU-min at quick and 2.5 at standard
     notebooks={
-        "04_gait_design": {"quick": 6.0, "standard": 55.0},
+        "04_gait_design": {"quick": 7.0, "standard": 58.0},
         "05_speed_3sigma": {"quick": 2.0, "standard": 23.0},
     },
 )

@@ -386,24 +386,27 @@ def speed_frequency(
 
 
 def stance_stiffness(table: pd.DataFrame, paper_wet_weight_n: float) -> plt.Figure:
-    """Pitch stiffness of the standing twin against its wet weight
-    (:func:`octolib.biped.stance.stiffness_table`): bending legs, frozen legs and the
-    rigid-body formula; above zero the stance pulls itself upright."""
+    """The stance against the wet weight (:func:`octolib.biped.stance.stiffness_table`): left,
+    the pitch stiffness on two feet (bending legs, frozen legs, the rigid-body formula; above
+    zero the stance pulls itself upright); right, the rigid robot's lean on one leg against
+    the lean at which its lifted foot lands."""
     t = table.sort_values("wet_weight_n")
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
     w = t["wet_weight_n"]
+    fig, (ax, ax1) = plt.subplots(1, 2, figsize=(10.5, 4.0))
+    for a in (ax, ax1):
+        a.axvline(paper_wet_weight_n, color="0.5", ls=":", lw=1)
+        a.annotate(
+            f"paper's budget {paper_wet_weight_n:.2f} N",
+            (paper_wet_weight_n, 0.98),
+            xycoords=("data", "axes fraction"),
+            ha="right",
+            va="top",
+            rotation=90,
+            fontsize=8,
+            color="0.35",
+        )
+        a.set_xlabel("wet weight (N)")
     ax.axhline(0, color="0.5", lw=0.8)
-    ax.axvline(paper_wet_weight_n, color="0.5", ls=":", lw=1)
-    ax.annotate(
-        f"paper's budget {paper_wet_weight_n:.2f} N",
-        (paper_wet_weight_n, 0.98),
-        xycoords=("data", "axes fraction"),
-        ha="right",
-        va="top",
-        rotation=90,
-        fontsize=8,
-        color="0.35",
-    )
     ax.plot(w, t["rigid_estimate_n_m_rad"] * 1e3, "--", color="0.4", label="rigid-body formula")
     ax.plot(
         w,
@@ -420,9 +423,24 @@ def stance_stiffness(table: pd.DataFrame, paper_wet_weight_n: float) -> plt.Figu
         color=COLORS["soft"],
         label="hold test, bending legs (the twin)",
     )
-    ax.set_xlabel("wet weight (N)")
-    ax.set_ylabel("pitch stiffness of the stance (mN m/rad)")
-    ax.set_title("Does the standing twin pull itself upright? (> 0: yes)")
+    ax.set_ylabel("pitch stiffness on two feet (mN m/rad)")
+    ax.set_title("Does the stance pull itself upright? (> 0: yes)")
     ax.legend(fontsize=8)
+    lean = t["one_leg_lean_deg"].to_numpy(float)
+    shown = np.isfinite(lean) & (lean < 90)
+    ax1.plot(w[shown], lean[shown], "o-", color=COLORS["rigid"], label="rigid lean on one leg")
+    ax1.plot(w, t["one_leg_touchdown_deg"], "--", color="0.4", label="lifted foot lands")
+    if (~shown).any():
+        ax1.plot(
+            w[~shown],
+            np.full((~shown).sum(), 90.0),
+            "^",
+            color=COLORS["rigid"],
+            label="no upright equilibrium (> 90 deg)",
+        )
+    ax1.set_ylim(0, 95)
+    ax1.set_ylabel("roll (deg)")
+    ax1.set_title("Can the swing foot leave the floor? (lean below the line: yes)")
+    ax1.legend(fontsize=8, loc="center left")
     fig.tight_layout()
     return fig

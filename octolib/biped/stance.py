@@ -22,13 +22,23 @@ of mass ``z_b`` and ``z_feet`` the height of the foot spheres' centres. The same
 the twin with its leg joints frozen (``rigid_legs=True``: damping so high that the legs keep
 their shape over the test) must give this number: that checks the test, not the robot.
 
+On one leg (:func:`single_support`): when the swing leg lifts, the net weight (weight less
+lift) hangs beside the stance foot, half the leg spacing away, and tips the robot towards
+the swing side. A rigid robot on that one foot has the roll stiffness of the same formula
+(the heights are the pitch test's), so it leans until ``W_net d = k theta``. Frozen legs
+make this a bound: bending legs only soften the stance (the pitch test shows by how much on
+two feet), so a robot whose rigid lean already exceeds the angle at which the lifted foot
+touches down (``atan(lift / spacing)``, the lift of the leg's F bend under water) cannot
+stand on one leg at all, and its swing foot stays on the floor.
+
 Angles in degrees (positive: nose down, the platform's x axis tipping towards -z, MuJoCo's
 sense for a hinge along +y), torques in N m, stiffness in N m/rad, times in s.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import functools
+from dataclasses import asdict, dataclass
 
 import mujoco
 import numpy as np
@@ -177,7 +187,9 @@ def stiffness_table(
     wet_weights_n: tuple[float, ...], params: biped.BipedParams | None = None
 ) -> pd.DataFrame:
     """Pitch stiffness of the standing twin at each wet weight (N): measured with bending legs
-    and with frozen ones, and the rigid-body estimate, one row per wet weight (cached)."""
+    and with frozen ones, and the rigid-body estimate; and the rigid bound on one leg
+    (:func:`single_support`: ``one_leg_lean_deg``, ``one_leg_touchdown_deg``,
+    ``one_leg_offset_mm``), one row per wet weight (cached)."""
     params = biped.BipedParams() if params is None else params
     weights = [float(w) for w in wet_weights_n]
     if not weights or any(not np.isfinite(w) or w <= 0 for w in weights):
@@ -205,11 +217,59 @@ def stiffness_table(
                     "rigid_legs_n_m_rad": rigid.stiffness_n_m_rad,
                     "rigid_estimate_n_m_rad": rigid_pitch_stiffness_n_m_rad(p),
                     "drift_n_m": max(flex.drift_n_m, rigid.drift_n_m),
+                    **{
+                        f"one_leg_{k}": v
+                        for k, v in asdict(single_support(p)).items()
+                        if k in ("lean_deg", "touchdown_deg", "offset_mm")
+                    },
                 }
             )
         return pd.DataFrame(rows)
 
     return cache.frame("biped_stance_stiffness", config, compute)
+
+
+@dataclass(frozen=True)
+class SingleSupport:
+    """The rigid-body bound of standing on one leg (module docstring), lengths in mm."""
+
+    wet_weight_n: float
+    offset_mm: float  # net weight's line from the stance foot's centre, across (y)
+    moment_n_m: float  # W_net d, tipping towards the swing side
+    stiffness_n_m_rad: float  # roll stiffness of the rigid robot about the stance foot
+    lean_deg: float  # W_net d / k; inf when k <= 0 (no upright equilibrium)
+    lift_mm: float  # how far the swing leg's F bend raises its foot (under water)
+    touchdown_deg: float  # atan(lift / leg spacing): the lean at which the swing foot lands
+
+    @property
+    def possible(self) -> bool:
+        """Whether the rigid bound leaves the swing foot off the floor."""
+        return bool(self.lean_deg < self.touchdown_deg)
+
+
+@functools.lru_cache(maxsize=8)
+def _swing_lift_mm(leg: biped.arm.ArmParams, pull_mm: float, bias_mm: float, medium: str) -> float:
+    return biped.leg_stroke(leg, pull_mm=pull_mm, bias_mm=bias_mm, medium=medium).lift_f_mm
+
+
+def single_support(params: biped.BipedParams, pull_mm: float = 32.0) -> SingleSupport:
+    """Standing on the right leg (leg 1) with the left one lifted by its F bend: the rigid
+    robot's lean (small-angle, ``W_net d / k``) and the lean at which the lifted foot lands
+    (module docstring). The sums take the bodies where the original pose puts them; the
+    swing leg's bend moves silicone that is nearly neutrally buoyant, so it hardly moves them."""
+    twin = _standing_twin(params, biped.DEFAULT_TIMESTEP_S, rigid_legs=True)
+    m, d = twin.model, twin.data
+    mujoco.mj_forward(m, d)
+    down_n = (1.0 - m.body_gravcomp[1:]) * m.body_mass[1:] * biped.G  # weight less lift
+    w_net = float(down_n.sum())
+    foot = d.geom_xpos[twin._feet[0]]
+    offset_m = float(down_n @ (d.xipos[1:, 1] - foot[1]) / w_net)
+    k = float(-down_n @ (d.xipos[1:, 2] - foot[2]))
+    moment = w_net * abs(offset_m)
+    lean = float(np.degrees(moment / k)) if k > 0 else float("inf")
+    lift = _swing_lift_mm(params.leg, pull_mm, params.bias_pull_mm, params.medium)
+    touchdown = float(np.degrees(np.arctan2(lift, params.leg_spacing_mm)))
+    return SingleSupport(w_net, abs(offset_m) * 1e3, moment, k, lean, lift, touchdown)
 
 
 def zero_crossing_n(table: pd.DataFrame, column: str = "stiffness_n_m_rad") -> float | None:
