@@ -96,3 +96,14 @@ def test_stance_rows_judge_the_sign_and_the_check():
         _table([0.06, 0.03, 0.002], [0.065, 0.02, 0.006], [0.065, 0.021, 0.0039]), PAPER
     )
     assert bad.holds == "false" and good.holds == "true" and none.ours == "none in the range"
+
+
+def test_one_leg_alternatives_row_holds_when_any_alternative_stands():
+    light = stance.single_support(biped.BipedParams(wet_weight_n=0.10))
+    heavy = stance.single_support(biped.BipedParams())
+    r = claims.one_leg_alternatives({"paper": heavy})
+    assert r.holds == "false" and r.ours == "none" and "paper: lean" in r.note
+    r = claims.one_leg_alternatives({"paper": heavy, "light": light})
+    assert r.holds == "true" and r.ours == "light"
+    with pytest.raises(ValueError, match="at least one"):
+        claims.one_leg_alternatives({})

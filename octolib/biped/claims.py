@@ -1069,3 +1069,27 @@ def stance(table: pd.DataFrame, params: BipedParams, tol: float = 0.1) -> list[R
         ),
     ]
     return rows
+
+
+def one_leg_alternatives(bounds: Mapping[str, object]) -> Row:
+    """Does any documented alternative of the twin at the paper's budget let the swing foot
+    leave the floor, by the rigid-body bound on one leg
+    (:class:`octolib.biped.stance.SingleSupport`, by-construction)? ``bounds`` maps each
+    alternative's label to its bound; the note gives each lean against its touchdown."""
+    if not bounds:
+        raise ValueError("one_leg_alternatives needs at least one alternative")
+    ok = [k for k, b in bounds.items() if b.possible]
+    note = "; ".join(
+        f"{k}: lean {b.lean_deg:.1f} vs touchdown {b.touchdown_deg:.1f} deg"
+        for k, b in bounds.items()
+    )
+    return row(
+        "a documented alternative of the twin stands on one leg at the paper's wet weight "
+        "(rigid-body bound)",
+        "lifts",
+        ", ".join(ok) if ok else "none",
+        kind="by-construction",
+        holds=bool(ok),
+        note=note + "; the bound does not depend on the foot's size, only on the heights and "
+        "the spacing",
+    )
