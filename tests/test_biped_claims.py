@@ -147,6 +147,28 @@ def test_servo_robustness_verdicts_flip():
     assert all(v == "false" for v in bad.values()), bad
 
 
+def test_servo_robustness_judges_each_speed_on_the_mean_of_its_trials():
+    # two trials a speed: at ideal servos one goes back, but the mean goes forward
+    runs = pd.concat(
+        [
+            _servo_runs([-1, 3, 3.5, 4], [1, 2, 2.5, 2]),
+            _servo_runs([-1, 3, 3.3, -0.4], [1, 2, 2.5, 2]),
+        ]
+    )
+    rows = bc.servo_robustness(runs, 375.0)
+    fwd = [r for r in rows if r.claim.startswith("straight walk")]
+    assert [r.holds for r in fwd] == ["true", "true"]
+    assert fwd[0].ours == "1.80 to 3.40" and "ideal: 1.80 +- 3.11" in fwd[0].note
+    assert "over 2 runs each" in fwd[0].note
+    # a single dragging trial at the datasheet speed fails the clearance (lowest, not mean)
+    drag = _servo_runs([-1, 3, 3.5, 4], [1, 2, 2.5, 2], False)
+    clear = bc.servo_robustness(
+        pd.concat([_servo_runs([-1, 3, 3.5, 4], [1, 2, 2.5, 2]), drag]), 375.0
+    )
+    lifts = [r for r in clear if r.claim.startswith("swing foot")]
+    assert all(r.holds == "false" for r in lifts) and "min -1.0 mm" in lifts[0].ours
+
+
 def _trials(slope, sand_offset, unstable=0):
     rng = np.random.default_rng(0)
     rows = []

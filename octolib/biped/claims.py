@@ -548,20 +548,35 @@ def step_bias(speeds: Mapping[str, Mapping[float, Sequence[float]]], chosen_s: f
 
 def servo_robustness(runs: pd.DataFrame, datasheet_deg_s: float, gait: str = "") -> list[Row]:
     """Per motion period of ``runs`` (one row per run: period_s, servo_speed_deg_s,
-    mean_speed_cm_s, late_on_floor_share, min_clearance_mm): does the straight walk go
-    forward for every servo speed from ``datasheet_deg_s`` to ideal and keep at least half
-    its fastest speed; and at the datasheet speed, does the swing foot clear the floor (on the
-    floor for at most 10 % of the second half of its swings, and above it at its lowest).
-    ``gait`` (a gait table's name) goes into the claims' wording."""
+    mean_speed_cm_s, late_on_floor_share, on_floor_share, min_clearance_mm; several runs of
+    one servo speed are its trials, as configured and with the pulls moved by a micrometre):
+    does the straight walk go forward for every servo speed from ``datasheet_deg_s`` to ideal
+    and keep at least half its fastest speed, judged on each speed's mean over its runs; and
+    at the datasheet speed, does the swing foot clear the floor (on the floor for at most
+    10 % of the second half of its swings on average, and above it at its lowest in every
+    run). ``gait`` (a gait table's name) goes into the claims' wording."""
     rows = []
     which = f" ({gait})" if gait else ""
     for T, g in runs.groupby("period_s", sort=True):
-        g = g[g["servo_speed_deg_s"] >= datasheet_deg_s - 1e-9].sort_values("servo_speed_deg_s")
-        v = g["mean_speed_cm_s"].to_numpy(float)
-        speeds = ", ".join(
-            f"{'ideal' if not np.isfinite(s) else f'{s:.0f}'}: {x:.2f}"
-            for s, x in zip(g["servo_speed_deg_s"], v, strict=False)
+        g = g[g["servo_speed_deg_s"] >= datasheet_deg_s - 1e-9]
+        by = g.groupby("servo_speed_deg_s", sort=True)
+        agg = pd.DataFrame(
+            {
+                "mean": by["mean_speed_cm_s"].mean(),
+                "sd": by["mean_speed_cm_s"].std(ddof=1),
+                "n": by["mean_speed_cm_s"].size(),
+                "late": by["late_on_floor_share"].mean(),
+                "on": by["on_floor_share"].mean(),
+                "clear": by["min_clearance_mm"].min(),
+            }
         )
+        v = agg["mean"].to_numpy(float)
+        speeds = ", ".join(
+            f"{'ideal' if not np.isfinite(s) else f'{s:.0f}'}: {r['mean']:.2f}"
+            + (f" +- {r['sd']:.2f}" if r["n"] > 1 else "")
+            for s, r in agg.iterrows()
+        )
+        runs_each = ", ".join(str(n) for n in sorted(set(agg["n"].astype(int))))
         ok = bool(
             len(v) > 1 and np.all(np.isfinite(v)) and np.all(v > 0) and v.min() >= 0.5 * v.max()
         )
@@ -574,24 +589,25 @@ def servo_robustness(runs: pd.DataFrame, datasheet_deg_s: float, gait: str = "")
                 "cm/s",
                 kind="measured",
                 holds=ok,
-                note=f"deg/s: cm/s = {speeds}; holds if all > 0 and slowest >= half the fastest",
+                note=f"deg/s: cm/s (mean +- sd over {runs_each} runs each) = {speeds}; holds "
+                "if every mean > 0 and the slowest >= half the fastest",
             )
         )
-        d = g[np.isclose(g["servo_speed_deg_s"], datasheet_deg_s)]
+        d = agg[np.isclose(agg.index.to_numpy(float), datasheet_deg_s)]
         if len(d):
             d = d.iloc[0]
-            clear = bool(d["late_on_floor_share"] <= 0.1 and d["min_clearance_mm"] > 0)
+            clear = bool(d["late"] <= 0.1 and d["clear"] > 0)
             rows.append(
                 row(
                     f"swing foot leaves the ground{which} (T = {T:g} s, datasheet servo)",
                     "leaves the ground",
-                    f"{d['late_on_floor_share'] * 100:.0f} % on floor, "
-                    f"min {d['min_clearance_mm']:.1f} mm",
+                    f"{d['late'] * 100:.0f} % on floor, min {d['clear']:.1f} mm",
                     "",
                     kind="measured",
                     holds=clear,
-                    note=f"whole swing on the floor {d['on_floor_share'] * 100:.0f} %; "
-                    "holds if <= 10 % of the late swing on the floor and min clearance > 0",
+                    note=f"whole swing on the floor {d['on'] * 100:.0f} %; over {int(d['n'])} "
+                    "runs, holds if <= 10 % of the late swing on the floor (mean) and min "
+                    "clearance > 0 (lowest)",
                 )
             )
     return rows
