@@ -91,6 +91,12 @@ def test_stance_rows_judge_the_sign_and_the_check():
         "+0.023 N from it, as far as 0.08 mm of balloon radius" in crossing.note
         and "0.30 N more per mm" in crossing.note
     )
+    assert one_leg.kind == "by-construction" and one_leg.holds == "false"
+    assert one_leg.ours == "no upright equilibrium" and "lands at 6.0 deg" in one_leg.note
+    # k theta - W d: 0.065 x 0.1047 - 0.002 at 0.1 N, 0.021 x 0.1047 - 0.006 at 0.3 N
+    m1, m3 = 0.065 * np.radians(6) - 0.1 * 0.02, 0.021 * np.radians(6) - 0.3 * 0.02
+    assert float(heaviest.ours) == pytest.approx(0.1 + 0.2 * m1 / (m1 - m3), abs=1e-3)
+    assert heaviest.kind == "by-construction" and heaviest.holds == "n/a"
     # a test that no longer reads the formula fails its check; a stiff stance holds
     bad, good, none, *_ = claims.stance(
         _table([0.06, 0.03, 0.002], [0.065, 0.02, 0.006], [0.065, 0.021, 0.0039]), PAPER

@@ -1010,10 +1010,13 @@ def stance(table: pd.DataFrame, params: BipedParams, tol: float = 0.1) -> list[R
     per_w = ", ".join(
         f"{w:g} N: {v:+.4f}" for w, v in zip(t["wet_weight_n"], t["stiffness_n_m_rad"], strict=True)
     )
+    # k theta_touchdown - W_net d: linear in the wet weight (the lift changes at fixed
+    # heights), so the interpolated zero is where the lean meets the touchdown angle
     t = t.assign(
-        one_leg_margin_deg=t["one_leg_touchdown_deg"] - t["one_leg_lean_deg"].clip(upper=1e3)
+        one_leg_margin_n_m=t["rigid_estimate_n_m_rad"] * np.radians(t["one_leg_touchdown_deg"])
+        - t["wet_weight_n"] * t["one_leg_offset_mm"] * 1e-3
     )
-    w1 = zero_crossing_n(t, "one_leg_margin_deg")
+    w1 = zero_crossing_n(t, "one_leg_margin_n_m")
     lean, touch = float(at["one_leg_lean_deg"]), float(at["one_leg_touchdown_deg"])
     per_lean = ", ".join(
         f"{w:g} N: {v:.1f}" for w, v in zip(t["wet_weight_n"], t["one_leg_lean_deg"], strict=True)
@@ -1080,8 +1083,9 @@ def stance(table: pd.DataFrame, params: BipedParams, tol: float = 0.1) -> list[R
             "N",
             kind="by-construction",
             holds=None,
-            note="where the rigid lean on one foot reaches the lifted foot's touchdown angle, "
-            "interpolated over the wet weights",
+            note="where the rigid lean on one foot reaches the lifted foot's touchdown angle: "
+            "the zero of k theta - W_net d (the formula's stiffness times the touchdown angle, "
+            "less the net weight's moment), which is linear in the wet weight, interpolated",
         ),
     ]
     return rows
