@@ -113,3 +113,10 @@ def test_one_leg_alternatives_row_holds_when_any_alternative_stands():
     assert r.holds == "true" and r.ours == "light"
     with pytest.raises(ValueError, match="at least one"):
         claims.one_leg_alternatives({})
+
+
+def test_stance_rows_end_with_the_alternatives_row_when_given():
+    t = _table([0.06, 0.01, -0.003], [0.065, 0.02, 0.004], [0.065, 0.021, 0.0039])
+    heavy = stance.single_support(biped.BipedParams())
+    rows = claims.stance(t, PAPER, {"the twin": heavy})
+    assert len(rows) == 6 and rows[-1].claim == claims.one_leg_alternatives({"x": heavy}).claim

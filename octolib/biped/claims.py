@@ -982,7 +982,12 @@ def identification(ident) -> list[Row]:
     return rows
 
 
-def stance(table: pd.DataFrame, params: BipedParams, tol: float = 0.1) -> list[Row]:
+def stance(
+    table: pd.DataFrame,
+    params: BipedParams,
+    alternatives: Mapping[str, object] | None = None,
+    tol: float = 0.1,
+) -> list[Row]:
     """The standing twin's pitch stiffness (:func:`octolib.biped.stance.stiffness_table`):
     the hold test checked on frozen legs against the rigid-body formula (``check``, within
     ``tol`` relative at every wet weight), the stance at the wet weight nearest the paper's
@@ -991,7 +996,8 @@ def stance(table: pd.DataFrame, params: BipedParams, tol: float = 0.1) -> list[R
     (measured, not stated), with the balloon radius that moves the paper's budget as far;
     then the rigid-body bound on one leg (:func:`octolib.biped.stance.single_support`,
     by-construction): can the swing foot leave the floor at the paper's budget, and up to
-    which wet weight can it."""
+    which wet weight can it; with ``alternatives`` (label -> one-leg bound), last the row of
+    :func:`one_leg_alternatives`."""
     from octolib.biped.stance import zero_crossing_n
 
     paper_wet_weight_n = params.target_wet_weight_n()
@@ -1088,6 +1094,8 @@ def stance(table: pd.DataFrame, params: BipedParams, tol: float = 0.1) -> list[R
             "less the net weight's moment), which is linear in the wet weight, interpolated",
         ),
     ]
+    if alternatives is not None:
+        rows.append(one_leg_alternatives(alternatives))
     return rows
 
 
