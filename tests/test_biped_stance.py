@@ -19,7 +19,7 @@ def test_hold_test_on_frozen_legs_gives_the_rigid_body_formula(wet_weight_n):
     formula = stance.rigid_pitch_stiffness_n_m_rad(p)
     assert k.drift_n_m < 1e-5
     assert k.stiffness_n_m_rad == pytest.approx(formula, rel=0.05)
-    # the angles are held where asked (the hold is 500 x stiffer than the stance)
+    # the angles are held where asked (the hold is 30-500 x stiffer than the stance)
     assert np.allclose(k.angles_deg, stance.ANGLES_DEG, atol=0.1)
 
 
