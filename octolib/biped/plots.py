@@ -394,7 +394,7 @@ def stance_stiffness(table: pd.DataFrame, paper_wet_weight_n: float) -> plt.Figu
     w = t["wet_weight_n"]
     fig, (ax, ax1) = plt.subplots(1, 2, figsize=(10.5, 4.0))
     for a in (ax, ax1):
-        a.axvline(paper_wet_weight_n, color="0.5", ls=":", lw=1)
+        a.axvline(paper_wet_weight_n, color=COLORS["paper"], ls=":", lw=1)
         a.annotate(
             f"paper's budget {paper_wet_weight_n:.2f} N",
             (paper_wet_weight_n, 0.98),
@@ -403,7 +403,7 @@ def stance_stiffness(table: pd.DataFrame, paper_wet_weight_n: float) -> plt.Figu
             va="top",
             rotation=90,
             fontsize=8,
-            color="0.35",
+            color=COLORS["paper"],
         )
         a.set_xlabel("wet weight (N)")
     ax.axhline(0, color="0.5", lw=0.8)
