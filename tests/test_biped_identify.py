@@ -39,7 +39,7 @@ def test_unknowns_map_onto_the_walk_config():
 
 def test_defaults_lie_inside_their_ranges_and_log_grid_is_geometric():
     for u in identify.UNKNOWNS.values():
-        assert u.lo <= u.default <= u.hi, u.name
+        assert u.low <= u.default <= u.high, u.name
     g = identify.calibration_grid("servo_speed_deg_s", 3)
     assert len(g) == 4 and g[0] == pytest.approx(200) and g[-1] == pytest.approx(1000)
     assert g[1] == 375.0 and g[2] == pytest.approx(np.sqrt(200 * 1000))  # default included

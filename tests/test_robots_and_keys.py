@@ -91,7 +91,13 @@ def test_system_of_a_result_is_its_compute_functions_module_not_the_stack():
     assert cache.system_of(ns["f"]) == "snake"
     assert cache.system_of(lambda: 1) == "all"  # a test's function
     assert cache.entry("x", {}, "parquet", system="octolib.biped.walking").system == "biped"
-    assert cache.entry("x", {}, "parquet", system="__main__").system == "all"
+    with pytest.raises(ValueError, match="__main__.*system="):
+        cache.entry("x", {}, "parquet", system="__main__")
+    main = {"__name__": "__main__"}
+    exec("def g():\n    return 1\n", main)
+    assert cache.system_of(main["g"]) == "__main__"
+    with pytest.raises(ValueError, match="pass system="):
+        cache.frame("y", {}, main["g"])
     assert cache.entry("x", {}, "parquet").system == "all"
     # a module with a declared scope keys its results on that scope's code only
     from octolib.snake import grid
@@ -131,6 +137,12 @@ def _versions() -> dict[str, str]:
         ("arm/claims.py", set()),
         ("core/report.py", set()),  # core presentation
         ("arm/sizes.py", set()),  # sizes reach the keys through the configuration
+        # where a result ran and how it is stored never change its numbers (issue 42)
+        ("core/executor_ray.py", set()),
+        ("core/executor_local.py", set()),
+        ("core/provenance.py", set()),
+        ("core/cache.py", set()),
+        ("core/sweep.py", set()),
     ],
 )
 def test_editing_a_module_changes_exactly_the_keys_that_depend_on_it(tree_copy, edit, changed):
@@ -139,6 +151,20 @@ def test_editing_a_module_changes_exactly_the_keys_that_depend_on_it(tree_copy, 
     path.write_text(path.read_text() + "\n# an edit\n")
     after = _versions()
     assert {s for s in before if before[s] != after[s]} == changed
+
+
+def test_all_covers_a_new_subpackage_without_a_manifest(tree_copy):
+    """A function in a package without a manifest is keyed on ``all``: editing it must
+    recompute its result (before issue 42 the hash of ``all`` left such a package out)."""
+    extra = tree_copy / "extra"
+    extra.mkdir()
+    (extra / "__init__.py").write_text("")
+    (extra / "calc.py").write_text("def value():\n    return 1.0\n")
+    before = _versions()
+    assert "octolib.extra.calc" in codehash.system_modules("all")
+    (extra / "calc.py").write_text("def value():\n    return 2.0\n")
+    after = _versions()
+    assert {s for s in before if before[s] != after[s]} == {"all"}
 
 
 def test_paper_grid_record_uses_the_same_hash():

@@ -29,7 +29,8 @@ def slow(chunk, shared, threads):
     return pd.DataFrame({{"x": list(chunk.items)}})
 
 if __name__ == "__main__":
-    sw = sweep.Sweep("orphans", {{}}, sweep.chunked(range(4), 1), slow, shared=sys.argv[1])
+    sw = sweep.Sweep("orphans", {{}}, sweep.chunked(range(4), 1), slow, shared=sys.argv[1],
+                     system="all")
     sweep.run(sw, sweep.LocalExecutor(2), progress=False)
 """
 
@@ -97,7 +98,7 @@ def test_a_script_without_main_guard_is_told_so_at_once(tmp_path):
         def square(chunk, shared, threads):
             return pd.DataFrame({"x": [x * x for x in chunk.items]})
 
-        sw = sweep.Sweep("noguard", {}, sweep.chunked(range(4), 1), square)
+        sw = sweep.Sweep("noguard", {}, sweep.chunked(range(4), 1), square, system="all")
         print(sweep.run(sw, sweep.LocalExecutor(2), progress=False))
     """)
     )
@@ -243,9 +244,10 @@ if __name__ == "__main__":
         while len(list(marks.glob(f"ready-{r}-*"))) < 2:
             time.sleep(0.005)
         os.environ["OCTOLIB_DATA"] = str(marks.parent / f"data{r}")
-        sw = sweep.Sweep("toy", {"n": 24}, sweep.chunked(range(24), 4, seed=r), toy, str(marks))
+        sw = sweep.Sweep("toy", {"n": 24}, sweep.chunked(range(24), 4, seed=r), toy, str(marks),
+                         system="all")
         table = sweep.run(sw, sweep.LocalExecutor(1), progress=False)
-        other = cache.frame("shared_table", {"r": r}, lambda: slow_table(r))
+        other = cache.frame("shared_table", {"r": r}, lambda: slow_table(r), system="all")
         digest = hashlib.sha256(table.to_csv().encode() + other.to_csv().encode()).hexdigest()
         print(r, digest, flush=True)
 """

@@ -8,6 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from octolib.core import profiles
 from octolib.snake import analysis as sa
 from octolib.snake import claims as sc
 from octolib.snake import convergence as conv
@@ -37,20 +38,32 @@ def test_stop_time_constant_must_be_two_steps():
     P.with_(physics_dt_s=0.005, limit_timeconst_s=0.01)  # 2 steps: allowed
 
 
-def test_beam_formula_matches_the_models_eigenproblem_and_scales_with_sqrt_e():
-    a = modes.analytic_modes(P)
-    d = modes.discrete_modes(P, 2)
+def test_the_papers_segment_bends_freely_at_its_driven_hinges():
+    # torque-driven pins without a spring are mechanisms: 60 zero-frequency modes; with the
+    # elastomer on them too (our variant) there are none
+    assert modes.mechanism_modes(P) == snake.N_SEGMENTS * snake.ACTIVE_PER_SEGMENT
+    assert modes.mechanism_modes(P.with_(active_elastic=True)) == 0
+
+
+@pytest.mark.parametrize("active_elastic", [False, True])
+def test_beam_formula_matches_the_models_eigenproblem_and_scales_with_sqrt_e(active_elastic):
+    # the paper's segment with its driven hinges held (EI = 2 k l) and our elastic variant
+    P_ = P.with_(active_elastic=active_elastic)
+    a = modes.analytic_modes(P_)
+    d = modes.discrete_modes(P_, 2)
     assert d[0] == pytest.approx(a["body_dry"], rel=0.01)
     assert d[1] > 2 * d[0]  # the second mode is well above the first
-    stiff = modes.discrete_modes(P.with_(elastomer_modulus_pa=4 * P.elastomer_modulus_pa), 1)
+    stiff = modes.discrete_modes(P_.with_(elastomer_modulus_pa=4 * P.elastomer_modulus_pa), 1)
     assert stiff[0] == pytest.approx(2 * d[0], rel=0.01)
     assert a["body_water"] < a["body_dry"] and a["segment_free_free"] > 10 * a["body_dry"]
 
 
 def test_free_decay_finds_the_mode_and_the_fluid_damps_it():
-    dry = modes.free_decay(P, fluid=False)
-    wet = modes.free_decay(P, fluid=True)
-    wn = modes.discrete_modes(P, 1)[0]
+    # on the elastic variant, whose body has a bending mode with every hinge free
+    P_ = P.with_(active_elastic=True)
+    dry = modes.free_decay(P_, fluid=False)
+    wet = modes.free_decay(P_, fluid=True)
+    wn = modes.discrete_modes(P_, 1)[0]
     assert dry["omega_n"] == pytest.approx(wn, rel=0.05)
     assert dry["zeta"] == pytest.approx(0.5 * wn * P.elastomer_retardation_s, rel=0.3)
     assert wet["zeta"] > 10 * dry["zeta"]
@@ -153,21 +166,18 @@ def test_stop_softness_row_is_a_richardson_check_towards_the_hard_stop():
     assert sc.convergence(good, 0.0025, empty, {}, "", far, 0.005)[1].held is False
 
 
-def test_convergence_sizes_respect_the_stop_time_constant():
-    # every step of the step study and the stop study's fine step keep the time constant
-    # >= 2 steps; the armature goes to the slice's own inertia and to MuJoCo's default 0,
-    # at three steps that resolve the local hinge mode with the slices' inertia alone
-    for prof in ("quick", "standard"):
-        cs = conv.sizes_for(prof)
+def test_crossed_convergence_sizes_respect_the_stop_time_constant():
+    # every step keeps every stop time constant >= 2 steps; each axis has three values in
+    # ratio 2 and ends at the chosen one (the twin's default)
+    for prof in ("quick", "standard", "paper"):
+        cs = profiles.get(prof).snake_convergence
         assert cs.steps_s[0] == P.physics_dt_s and len(cs.steps_s) >= 3
-        assert all(P.limit_timeconst_s >= 2 * d for d in cs.steps_s)
-        assert min(cs.limit_timeconsts_s) >= 4 * cs.solref_step_s
-        assert len(cs.limit_timeconsts_s) >= 2  # three values with the chosen one
-        assert 0.0 in cs.armatures and modes.slice_inertia_kgm2() in cs.armatures
-        assert len(cs.armature_steps_s) >= 3
-        assert conv.stable_step_s(P.with_(armature_kgm2=0.0), cs.armature_steps_s) == (
-            cs.armature_steps_s
-        )
+        assert all(min(cs.limit_timeconsts_s) >= 2 * d for d in cs.steps_s)
+        assert cs.limit_timeconsts_s[-1] == P.limit_timeconst_s
+        assert cs.armatures_kgm2[-1] == P.armature_kgm2
+        for axis in (cs.steps_s, cs.limit_timeconsts_s, cs.armatures_kgm2):
+            assert np.allclose(np.array(axis[:-1]) / np.array(axis[1:]), 2.0)
+        assert min(cs.zero_armature_timeconsts_s) >= 2 * cs.zero_armature_step_s
 
 
 def _grid(ratio):
@@ -273,21 +283,3 @@ def test_point_ratio_falls_back_to_a_speed_both_reach():
     assert r["v_used_m_s"] < 0.024 and np.isfinite(r["ratio_per_hinge_pct"])
     r = ss.point_ratio({"soft": g[g.robot == "soft"], "rigid": g[g.robot == "rigid"]}, 0.024)
     assert r["v_used_m_s"] == 0.024 and r["ratio_per_hinge_pct"] == pytest.approx(50.0)
-
-
-def test_armature_figure_draws_each_armature_as_its_change_from_the_chosen_setting():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    from octolib.snake import plots
-
-    chosen = _study([0.0, 0.0, 0.0]).assign(armature=3e-8)
-    other = _study([4.0, 3.0, 2.5], (0.00125, 0.000625, 0.0003125)).assign(armature=0.0)
-    study = pd.concat([chosen, other]).assign(value=lambda d: d.value.astype(str))
-    fig = plots.armature_convergence(study, 3e-8, 0.005)
-    (ax,) = fig.axes  # one robot, one panel
-    lines = [ln for ln in ax.get_lines() if len(ln.get_xdata())]
-    ys = sorted(np.round(ln.get_ydata(), 6).tolist() for ln in lines)
-    assert ys == [[0.0, 0.0, 0.0], [2.5, 3.0, 4.0]]  # % from the chosen run, finest first
-    labels = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert "armature 3e-08 kg m² (chosen)" in labels and "armature 0 kg m²" in labels

@@ -37,35 +37,21 @@ import pandas as pd
 
 from octolib.biped import twin as biped
 from octolib.biped import walking
+from octolib.core import salib
 
 PAPER_FLAT_SPEED_CM_S = 7.78
 
 
-@dataclass(frozen=True)
-class Unknown:
-    """One unknown: its range [lo, hi], whether it is sampled on a log scale, the twin's
-    default value, its unit and where the range comes from."""
-
-    name: str
-    lo: float
-    hi: float
-    log: bool
-    default: float
-    unit: str
-    source: str
-
-    def from_unit(self, u: np.ndarray) -> np.ndarray:
-        """Map u in [0, 1] onto the range (log-uniform when ``log``)."""
-        u = np.asarray(u, float)
-        if self.log:
-            return np.exp(np.log(self.lo) + u * (np.log(self.hi) - np.log(self.lo)))
-        return self.lo + u * (self.hi - self.lo)
+def _unknown(
+    name: str, low: float, high: float, log: bool, default: float, unit: str, source: str
+) -> salib.Unknown:
+    return salib.Unknown(name, low, high, log, unit=unit, source=source, default=default)
 
 
-UNKNOWNS: dict[str, Unknown] = {
+UNKNOWNS: dict[str, salib.Unknown] = {
     u.name: u
     for u in (
-        Unknown(
+        _unknown(
             "servo_speed_deg_s",
             200.0,
             1000.0,
@@ -74,9 +60,9 @@ UNKNOWNS: dict[str, Unknown] = {
             "deg/s",
             "JX 20 kg-class servos sold at 0.20-0.06 s/60 deg; slower under load",
         ),
-        Unknown("floor_friction", 0.5, 1.1, False, 0.8, "", "wet silicone on plastic"),
-        Unknown("bend_reading", 0.0, 1.0, False, 0.0, "", "u < 0.5 tip tangent, else chord"),
-        Unknown(
+        _unknown("floor_friction", 0.5, 1.1, False, 0.8, "", "wet silicone on plastic"),
+        _unknown("bend_reading", 0.0, 1.0, False, 0.0, "", "u < 0.5 tip tangent, else chord"),
+        _unknown(
             "young_modulus_pa",
             0.5e6,
             2.0e6,
@@ -85,7 +71,7 @@ UNKNOWNS: dict[str, Unknown] = {
             "Pa",
             "platinum-cure silicones; cable stiffness re-fitted to 25 deg at 32 mm",
         ),
-        Unknown(
+        _unknown(
             "added_mass_scale",
             0.5,
             1.5,
@@ -94,7 +80,7 @@ UNKNOWNS: dict[str, Unknown] = {
             "x",
             "potential-flow added mass by shape; floor proximity",
         ),
-        Unknown(
+        _unknown(
             "wet_weight_n",
             0.05,
             0.60,
@@ -103,7 +89,7 @@ UNKNOWNS: dict[str, Unknown] = {
             "N",
             "paper's budget 0.41 N (0.4 kg g - two 3.5 cm balloons); earlier twin 0.10 N",
         ),
-        Unknown(
+        _unknown(
             "floor_contact_time_s",
             0.002,
             0.02,
@@ -112,8 +98,8 @@ UNKNOWNS: dict[str, Unknown] = {
             "s",
             "soft silicone tip on plastic",
         ),
-        Unknown("foot_radius_mm", 5.0, 10.0, False, 5.0, "mm", "the tip (5 mm) to a padded tip"),
-        Unknown(
+        _unknown("foot_radius_mm", 5.0, 10.0, False, 5.0, "mm", "the tip (5 mm) to a padded tip"),
+        _unknown(
             "sand_scale",
             0.4,
             1.9,
@@ -190,66 +176,35 @@ def with_unknowns(base: walking.WalkConfig, values: dict[str, float]) -> walking
     return cfg
 
 
-def problem(names: tuple[str, ...] = FLAT_UNKNOWNS) -> dict:
-    """SALib problem over ``names``, each on [0, 1] (mapped by :meth:`Unknown.from_unit`)."""
-    return {"num_vars": len(names), "names": list(names), "bounds": [[0.0, 1.0]] * len(names)}
-
-
 def morris_design(
     r: int, seed: int, names: tuple[str, ...] = FLAT_UNKNOWNS, levels: int = 4
 ) -> pd.DataFrame:
-    """Morris design of ``r`` trajectories (``r (k + 1)`` points): one row per point with the
-    unit coordinates ``u_<name>`` and the values ``<name>``."""
-    from SALib.sample import morris
-
-    if r < 2:
-        raise ValueError(f"r={r}: Morris needs at least 2 trajectories")
-    X = morris.sample(problem(names), N=r, num_levels=levels, seed=seed)
-    df = pd.DataFrame({f"u_{n}": X[:, i] for i, n in enumerate(names)})
-    for i, n in enumerate(names):
-        df[n] = UNKNOWNS[n].from_unit(X[:, i])
-    return df
+    """Morris design of ``r`` trajectories over ``names`` (:func:`octolib.core.salib.
+    morris_design`): one row per point with ``point``, ``trajectory``, the unit coordinates
+    ``u_<name>`` and the values ``<name>``."""
+    return salib.morris_design(UNKNOWNS, r, seed, names, levels)
 
 
 def morris_indices(
     design: pd.DataFrame,
     results: pd.DataFrame,
     seed: int,
-    names: tuple[str, ...] = FLAT_UNKNOWNS,
     outputs: tuple[str, ...] = OUTPUTS,
     levels: int = 4,
 ) -> pd.DataFrame:
-    """Morris elementary-effect statistics, one row per (output, unknown): ``mu_star`` (mean
-    absolute effect, in the output's unit per whole range), ``mu``, ``sigma`` and the 95 %
-    bootstrap half-width ``mu_star_conf``; ``rank`` 1 = most influential. A point whose run
-    failed (NaN) makes SALib refuse: those raise ``ValueError`` naming the output."""
-    from SALib.analyze import morris
-
-    X = design[[f"u_{n}" for n in names]].to_numpy()
-    rows = []
+    """Morris elementary-effect statistics (:func:`octolib.core.salib.morris_indices`), one row
+    per (output, unknown): ``mu_star`` (mean absolute effect, in the output's unit per whole
+    range), ``mu``, ``sigma``, ``mu_star_conf``; ``rank`` 1 = most influential. A point whose
+    run failed (NaN) raises ``ValueError`` naming the output: every walk of the design must
+    give a value."""
+    frames = []
     for out in outputs:
-        Y = results[out].to_numpy(float)
-        if not np.all(np.isfinite(Y)):
-            raise ValueError(f"{out}: {int((~np.isfinite(Y)).sum())} Morris runs gave no value")
-        Si = morris.analyze(
-            problem(names), X, Y, num_levels=levels, seed=seed, print_to_console=False
-        )
-        order = np.argsort(-np.asarray(Si["mu_star"]))
-        rank = np.empty(len(names), int)
-        rank[order] = np.arange(1, len(names) + 1)
-        for i, n in enumerate(names):
-            rows.append(
-                {
-                    "output": out,
-                    "unknown": n,
-                    "mu_star": float(Si["mu_star"][i]),
-                    "mu": float(Si["mu"][i]),
-                    "sigma": float(Si["sigma"][i]),
-                    "mu_star_conf": float(Si["mu_star_conf"][i]),
-                    "rank": int(rank[i]),
-                }
-            )
-    return pd.DataFrame(rows)
+        y = results[out].to_numpy(float)
+        if not np.all(np.isfinite(y)):
+            raise ValueError(f"{out}: {int((~np.isfinite(y)).sum())} Morris runs gave no value")
+        frames.append(salib.morris_indices(design, y, seed, levels, UNKNOWNS).assign(output=out))
+    cols = ["output", "unknown", "mu_star", "mu", "sigma", "mu_star_conf", "rank"]
+    return pd.concat(frames, ignore_index=True)[cols]
 
 
 def most_influential(indices: pd.DataFrame, output: str = "mean_speed_cm_s") -> str:
@@ -312,8 +267,8 @@ def prediction_configs(
     out[f"flat T={sand_period_s:g}"] = replace(cal, floor="flat", period_s=sand_period_s)
     out["sand"] = replace(cal, floor="sand", period_s=sand_period_s)
     s = UNKNOWNS["sand_scale"]
-    out["sand lo"] = with_unknowns(out["sand"], {"sand_scale": s.lo})
-    out["sand hi"] = with_unknowns(out["sand"], {"sand_scale": s.hi})
+    out["sand lo"] = with_unknowns(out["sand"], {"sand_scale": s.low})
+    out["sand hi"] = with_unknowns(out["sand"], {"sand_scale": s.high})
     return out
 
 

@@ -312,16 +312,23 @@ def code_version(system: str) -> str:
 
 
 def module_system(module: str) -> str | None:
-    """The robot subpackage of a module name (``octolib.snake.grid`` -> ``snake``), or None."""
+    """The system keying results computed by ``module``'s functions
+    (:func:`octolib.core.codehash.module_system`): a robot's scope (``octolib.snake.grid`` ->
+    ``snake:grid``), a robot (``octolib.biped.walking`` -> ``biped``), or None."""
     from octolib.core import codehash
 
     return codehash.module_system(module)
 
 
 def system_of(fn: Any) -> str:
-    """The system whose code computes ``fn``: the robot of the module that defines it, else
-    ``all`` (a notebook's, a test's or a script's function)."""
-    return module_system(getattr(fn, "__module__", "") or "") or "all"
+    """The system whose code computes ``fn``: that of the module that defines it
+    (:func:`module_system`), else ``all`` (a test's or an imported script's function), and
+    ``__main__`` for a function of a notebook or a running script, which :func:`entry` refuses
+    without an explicit ``system``: its code is not in any file the key could hash."""
+    module = getattr(fn, "__module__", "") or ""
+    if module == "__main__":
+        return "__main__"
+    return module_system(module) or "all"
 
 
 def used_keys() -> dict[str, str]:
@@ -509,10 +516,17 @@ class Entry:
 
 def entry(name: str, config: dict, ext: str, system: str | None = None) -> Entry:
     """The cache entry of ``name`` at ``config``. ``system`` names whose code computes it (a
-    robot, ``all``, or a module name such as ``__name__``); ``all`` when not given."""
+    robot, a scope, ``all``, or an octolib module name such as ``__name__``); ``all`` when
+    not given; ``__main__`` is refused (``ValueError``: see :func:`system_of`)."""
     if not name.replace("_", "").isalnum():
         raise ValueError(f"cache name {name!r} must be letters, digits and underscores")
-    if system and (system.startswith("octolib.") or system == "__main__"):
+    if system == "__main__":
+        raise ValueError(
+            f"cache entry {name!r}: its compute function is defined in __main__ (a notebook or "
+            "a running script), whose code no key can cover; pass system= naming the robot "
+            'whose code computes it (e.g. system="snake") or move the function into octolib'
+        )
+    if system and system.startswith("octolib."):
         system = module_system(system) or "all"
     system = system or "all"
     code_version(system)  # validates the name

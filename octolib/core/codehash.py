@@ -43,7 +43,24 @@ CORE_PRESENTATION = frozenset(
         "codehash",  # what is hashed, not what computes
     )
 )
-ALL = "all"  # the system of a notebook, a test or a script: every robot's code
+# core modules that store, schedule or describe a computation but never change its numbers:
+# where a result ran (in-process, local workers, Ray) and how it is written and signed. The
+# byte-identical local / Ray tests (tests/test_sweep.py) show that results do not depend on
+# them, so editing them keeps every key. sweep_model stays in: it cuts the work into chunks
+# and derives each chunk's seed (sweep only picks the executor and runs the chunks).
+CORE_MACHINERY = frozenset(
+    f"octolib.core.{m}"
+    for m in (
+        "cache",
+        "executor",
+        "executor_local",
+        "executor_ray",
+        "provenance",
+        "paths",
+        "sweep",
+    )
+)
+ALL = "all"  # the system of a test or a script: the code of every module of octolib
 
 
 def _package_dirs() -> list[Path]:
@@ -101,8 +118,21 @@ def imports_of(module: str) -> frozenset[str]:
     return frozenset(m for m in found if m.startswith("octolib.") and module_file(m) is not None)
 
 
+def all_modules() -> list[str]:
+    """Every module of ``octolib``: its top-level modules and every module of every
+    subpackage, robot or not (found on ``octolib.__path__``, nothing imported)."""
+    import pkgutil
+
+    out = []
+    for info in pkgutil.iter_modules([str(p) for p in _package_dirs()]):
+        name = f"octolib.{info.name}"
+        out += package_modules(name) if info.ispkg else [name]
+    return sorted(set(out))
+
+
 def presentation() -> frozenset[str]:
-    """Modules declared presentation-only (core's and every robot's), and the manifests."""
+    """Modules declared presentation-only (core's and every robot's), and the manifests:
+    neither hashed nor followed."""
     out = set(CORE_PRESENTATION)
     for robot in robots.discover().values():
         out |= {f"{robot.package}.{m}" for m in robot.presentation}
@@ -113,6 +143,12 @@ def presentation() -> frozenset[str]:
 def closure(modules: list[str] | tuple[str, ...], skip: frozenset[str] = frozenset()) -> list[str]:
     """``modules`` and every ``octolib`` module they import, transitively, sorted, without
     ``skip`` (neither hashed nor followed)."""
+    return [m for m in _reach(modules, skip) if m not in CORE_MACHINERY]
+
+
+def _reach(modules: list[str] | tuple[str, ...], skip: frozenset[str]) -> list[str]:
+    """What :func:`closure` follows: core's machinery is followed (what it imports, such as
+    the chunking of :mod:`octolib.core.sweep_model`, can decide numbers) but not hashed."""
     seen: set[str] = set()
     todo = [m for m in modules if m not in skip]
     while todo:
@@ -167,8 +203,9 @@ def system_modules(system: str) -> list[str]:
             known = [s for s in systems() if ":" in s]
             raise ValueError(f"unknown scope {system!r}, expected one of {known}")
         return closure([f"octolib.{robot}.{m}" for m in scope], presentation())
-    if system == ALL:
-        packages = list(found)
+    if system == ALL:  # every subpackage, with a manifest or not, and the top-level modules
+        start = [*all_modules()]
+        return closure(start, presentation())
     elif system in found:
         packages = [system, *found[system].depends]
     else:

@@ -64,7 +64,9 @@ def chunked(items: Sequence, size: int, seed: int = 0) -> list[Chunk]:
 class Sweep:
     """A named, cached sweep. ``config`` must fix the result completely (it is hashed into
     the cache key, together with the chunk layout); ``shared`` is passed to every chunk
-    call (sent once per worker on Ray)."""
+    call (sent once per worker on Ray). ``system`` names whose code computes it (see
+    :func:`octolib.core.cache.entry`), by default that of ``fn``'s module; a chunk function
+    of ``__main__`` (a running script) must name it."""
 
     name: str
     config: dict
@@ -72,6 +74,7 @@ class Sweep:
     fn: ChunkFn
     shared: Any = None
     desc: str | None = None
+    system: str | None = None
 
     def __post_init__(self) -> None:
         if not self.chunks:
@@ -85,7 +88,7 @@ class Sweep:
     def entry(self) -> cache.Entry:
         """The cache entry of the merged table (hash of the configuration and the layout)."""
         layout = [len(c.items) for c in self.chunks]
-        system = cache.system_of(self.fn)  # keyed on the code of its chunk function's system
+        system = self.system or cache.system_of(self.fn)  # the code of its chunk function
         return cache.entry(
             self.name,
             {"sweep": self.config, "chunks": layout, "format": SWEEP_FORMAT},

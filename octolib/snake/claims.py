@@ -578,9 +578,14 @@ def elastomer(params, modes_row: dict) -> list[Row]:
     (inputs and their consequences read back)."""
     k = params.hinge_stiffness_nm_per_rad()
     stroke = float(np.degrees(params.soft_torque_limit * params.torque_scale_nm / k))
+    where = (
+        "every hinge, the driven ones included (our variant)"
+        if params.active_elastic
+        else "the 55 passive hinges, as the paper places the DEA's attributes; driven hinges free"
+    )
     return [
         row(
-            "soft hinge stiffness k = E I / l (every hinge, the DEA's own elastomer included)",
+            f"soft hinge stiffness k = E I / l ({where})",
             "not given",
             k,
             "N m/rad",
@@ -590,13 +595,19 @@ def elastomer(params, modes_row: dict) -> list[Row]:
             f"{1e3 * params.elastomer_retardation_s:g} ms",
         ),
         row(
-            "free stroke of one active hinge at full torque (tau_max / k)",
+            "deflection of a hinge of stiffness k under the full torque (tau_max / k)",
             "+-3 deg range",
             stroke,
             "deg",
             kind="by-construction",
-            note="the layer thickness is chosen so that the DEA's stroke is set by its own "
-            "elasticity at our torque scale (3e-5 N m per paper unit)",
+            note="ties our torque scale (3e-5 N m per paper unit) to the elastomer: the full "
+            "torque bends one such hinge about the paper's +-3 deg"
+            + (
+                ""
+                if params.active_elastic
+                else "; on the paper's segment the driven hinges have no spring, so the full "
+                "torque drives them onto their stops"
+            ),
         ),
     ]
 

@@ -1,26 +1,45 @@
-"""Convergence of the twin in its numerical knobs.
+"""Convergence of the twin in its numerical knobs, on the headline's own gaits.
 
-V and P of reference gaits as one knob of :class:`~octolib.snake.twin.SnakeParams` moves:
-the physics step (halved three or more times, at the chosen stop time constant), the stop
-softness (solref time constant halved towards the hard stop, at a fine step), the rotor
-inertia (armature) down to the slice's own inertia and to zero (each with its own step -> 0
-limit), and the integrator. :func:`knob_study` runs the gaits at
-each value; :func:`richardson` gives the observed order and the extrapolated value from
-three values in ratio 2 (:func:`richardson_table`: for the step and the time constant).
+:func:`headline_gaits` takes the gaits the claims pick (each robot's iso-speed gait at the
+target speed, with Table 1 omegas beside it); :func:`crossed_study` runs them at every
+(physics step, stop time constant, armature) of a crossed design whose three axes are each in
+ratio 2 (:class:`~octolib.snake.sizes.ConvergenceSizes`); :func:`crossed_limits` extrapolates
+each axis in turn (:func:`richardson`: the observed order and the Richardson estimate from
+three values in ratio 2), step first, then the stop time constant, then the armature, and says
+whether the chosen setting lies within 2 % of that limit, metric by metric.
+:func:`zero_armature_study` runs the armature-0 series apart (MuJoCo's default: no rotor
+inertia), where the rectified eq. 6 may have no limit.
+
+The older one-knob-at-a-time tables (:func:`knob_study`, :func:`richardson_table`,
+:func:`armature_table`, :func:`integrator_table`, :func:`stop_table`) stay for studies on
+reference gaits.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import pandas as pd
 
+from octolib.snake import analysis as sa
 from octolib.snake import grid as snake_grid
 from octolib.snake import modes
 from octolib.snake import twin as snake
+from octolib.snake.sizes import ConvergenceSizes
 
 METRICS = ("speed_m_s", "power_w", "power_seg_w")
+#: the crossed study's metrics: speed, eq. 6 per control step (omega at the interval's end,
+#: per hinge and per segment; omega's interval mean), the physics-step average (ours) and the
+#: net (signed) power
+CROSSED_METRICS = (
+    "speed_m_s",
+    "power_w",
+    "power_seg_w",
+    "power_mean_w",
+    "power_step_w",
+    "net_power_w",
+)
+#: the chosen setting must lie within this much of the crossed limit (%)
+TOLERANCE_PCT = 2.0
 
 
 def knob_study(
@@ -97,100 +116,11 @@ def step_table(study: pd.DataFrame, chosen_dt_s: float) -> pd.DataFrame:
     return richardson_table(study, "physics_dt_s", chosen_dt_s)
 
 
-@dataclass(frozen=True)
-class ConvergenceSizes:
-    """Reference gaits (omega rad/s, A paper units, phi deg), run length and knob values."""
-
-    gaits: tuple[tuple[float, float, float], ...]
-    control_steps: int
-    steps_s: tuple[float, ...]  # physics steps, in ratio 2, coarsest first (the chosen one)
-    #: kg m^2, each run at ``armature_steps_s`` (its own step -> 0 limit): the slice's own
-    #: inertia about its hinge (:func:`octolib.snake.modes.slice_inertia_kgm2`, the most a
-    #: DEA's own inertia can add) and 0 (MuJoCo's default: the slices alone)
-    armatures: tuple[float, ...]
-    limit_timeconsts_s: tuple[float, ...]  # in ratio 2 below the chosen one, at solref_step_s
-    solref_step_s: float  # fine enough that the smallest time constant is >= 4 steps
-    integrators: tuple[str, ...]  # besides the chosen one, each at integrator_steps_s
-    #: per robot, the steps the other integrators run at (the chosen step first): their
-    #: V and P are judged against the chosen integrator's step -> 0 limit at the finest
-    #: (implicitfast costs 20-40 times Euler per soft step, so the soft robot's stay short)
-    integrator_steps_s: tuple[tuple[str, tuple[float, ...]], ...] = ()
-    #: physics steps (ratio 2, coarsest first) of every armature of ``armatures``: fine
-    #: enough for the local hinge mode sqrt(k / J) at J = the slice's inertia alone
-    armature_steps_s: tuple[float, ...] = ()
-
-
-SIZES = {
-    "quick": ConvergenceSizes(
-        ((1.6, 1.0, 72.0),),
-        150,
-        (0.0025, 0.00125, 0.000625),
-        (modes.slice_inertia_kgm2(), 0.0),
-        (0.0025, 0.00125),
-        0.0003125,
-        ("implicitfast",),
-        (("soft", (0.0025,)), ("rigid", (0.0025, 0.000625))),
-        (0.000625, 0.0003125, 0.00015625),
-    ),
-    "standard": ConvergenceSizes(
-        ((1.6, 0.6, 72.0), (1.6, 1.0, 72.0), (3.1, 0.8, 72.0)),
-        500,
-        (0.0025, 0.00125, 0.000625, 0.0003125),
-        (modes.slice_inertia_kgm2(), 0.0),
-        (0.0025, 0.00125),
-        0.0003125,
-        ("implicitfast",),
-        (("soft", (0.0025,)), ("rigid", (0.0025, 0.0003125))),
-        (0.0003125, 0.00015625, 0.000078125),
-    ),
-}
-SIZES["paper"] = SIZES["standard"]
-
-
-def sizes_for(profile: str) -> ConvergenceSizes:
-    if profile not in SIZES:
-        raise ValueError(f"unknown profile {profile!r}: expected one of {list(SIZES)}")
-    return SIZES[profile]
-
-
 def stable_step_s(params: snake.SnakeParams, steps_s: tuple[float, ...]) -> tuple[float, ...]:
     """The steps of ``steps_s`` that resolve the soft robot's local hinge mode
     (omega_local dt < 1.5; semi-implicit Euler on an explicit spring is stable below 2)."""
     w = modes.analytic_modes(params)["hinge_local"]
     return tuple(d for d in steps_s if w * d < 1.5)
-
-
-def study(sizes: ConvergenceSizes, params: snake.SnakeParams, nthread: int | None = None):
-    """Every knob of :class:`ConvergenceSizes` on both robots: the physics step at the
-    chosen armature and stop time constant, and at each other armature (at
-    ``armature_steps_s``, those that resolve its local hinge mode), the stop time constant
-    halved towards the hard stop (at ``solref_step_s``) and the other integrators (at
-    ``integrator_steps_s``). Columns of :func:`knob_study` plus
-    ``armature`` and ``base_step_s`` (the step the knob was varied at); integrator values
-    are strings."""
-    g = pd.DataFrame(sizes.gaits, columns=snake_grid.GAIT_COLUMNS)
-    n = sizes.control_steps
-    out = []
-    for kind in ("soft", "rigid"):
-        for arm in (params.armature_kgm2, *sizes.armatures):
-            p = params.with_(armature_kgm2=arm)
-            steps = sizes.steps_s if arm == params.armature_kgm2 else sizes.armature_steps_s
-            if kind == "soft":
-                steps = stable_step_s(p, steps)
-            if steps:
-                r = knob_study(kind, p, g, "physics_dt_s", steps, n, nthread)
-                out.append(r.assign(armature=arm, base_step_s=np.nan))
-        ps = params.with_(physics_dt_s=sizes.solref_step_s)
-        vals = (params.limit_timeconst_s, *sizes.limit_timeconsts_s)
-        r = knob_study(kind, ps, g, "limit_timeconst_s", vals, n, nthread)
-        out.append(r.assign(armature=params.armature_kgm2, base_step_s=sizes.solref_step_s))
-        for dt in dict(sizes.integrator_steps_s).get(kind, (params.physics_dt_s,)):
-            pi = params.with_(physics_dt_s=dt)
-            r = knob_study(kind, pi, g, "integrator", sizes.integrators, n, nthread)
-            out.append(r.assign(armature=params.armature_kgm2, base_step_s=dt))
-    df = pd.concat(out, ignore_index=True)
-    df["value"] = df["value"].astype(str)
-    return df
 
 
 def armature_table(df: pd.DataFrame, params: snake.SnakeParams) -> pd.DataFrame:
@@ -272,3 +202,189 @@ def stop_table(df: pd.DataFrame, params: snake.SnakeParams) -> pd.DataFrame:
     st = df[df.knob == "limit_timeconst_s"].copy()
     st["value"] = st.value.astype(float)
     return richardson_table(st, "limit_timeconst_s", params.limit_timeconst_s)
+
+
+def headline_gaits(
+    grid: pd.DataFrame, v_m_s: float, neighbours: int, power: str = "power_w"
+) -> pd.DataFrame:
+    """The gaits the headline picks: per robot of ``grid``, the iso-speed gait at ``v_m_s``
+    (:func:`octolib.snake.analysis.iso_speed_power`: its omega and phi and the interpolated
+    amplitude), ``role`` "headline", and ``neighbours`` Table 1 omegas on each side of it at the
+    same phi and amplitude (``role`` "omega -1", "omega +1", ...; omegas outside Table 1 are
+    left out). Columns ``robot``, ``role``, gait columns. ``ValueError`` naming the robot when it
+    does not reach ``v_m_s`` on ``grid``."""
+    rows = []
+    for kind in ("soft", "rigid"):
+        iso = sa.iso_speed_power(grid[grid.robot == kind], v_m_s, power)
+        if not np.isfinite(iso["power_w"]):
+            raise ValueError(f"the {kind} robot reaches no {v_m_s} m/s on this grid")
+        axis = snake.TABLE1_OMEGA
+        i = int(np.argmin(np.abs(axis - iso["omega"])))
+        for d in range(-neighbours, neighbours + 1):
+            if 0 <= i + d < len(axis):
+                rows.append(
+                    {
+                        "robot": kind,
+                        "role": "headline" if d == 0 else f"omega {d:+d}",
+                        "omega": float(axis[i + d]) if d else float(iso["omega"]),
+                        "amplitude": round(float(iso["amplitude"]), 6),
+                        "phi_deg": float(iso["phi_deg"]),
+                    }
+                )
+    return pd.DataFrame(rows)
+
+
+def _run(kind: str, p: snake.SnakeParams, gaits: pd.DataFrame, steps: int, nthread) -> pd.DataFrame:
+    with snake_grid.Engine(kind, p, nthread) as e:
+        df = e.run(gaits[snake_grid.GAIT_COLUMNS], steps)
+    df.insert(0, "role", gaits["role"].to_numpy())
+    return df
+
+
+def crossed_study(
+    gaits: pd.DataFrame,
+    sizes: ConvergenceSizes,
+    params: snake.SnakeParams,
+    nthread: int | None = None,
+) -> pd.DataFrame:
+    """Every gait of ``gaits`` (:func:`headline_gaits`) at every (physics step, stop time
+    constant, armature) of ``sizes``, all other parameters those of ``params``. Columns
+    ``robot``, ``role``, gait columns, ``step_s``, ``timeconst_s``, ``armature_kgm2``,
+    :data:`CROSSED_METRICS`, ``unstable``."""
+    out = []
+    for kind, g in gaits.groupby("robot", sort=False):
+        for dt in sizes.steps_s:
+            for tc in sizes.limit_timeconsts_s:
+                for arm in sizes.armatures_kgm2:
+                    p = params.with_(physics_dt_s=dt, limit_timeconst_s=tc, armature_kgm2=arm)
+                    df = _run(str(kind), p, g, sizes.control_steps, nthread)
+                    out.append(df.assign(step_s=dt, timeconst_s=tc, armature_kgm2=arm))
+    cols = [
+        "robot",
+        "role",
+        *snake_grid.GAIT_COLUMNS,
+        "step_s",
+        "timeconst_s",
+        "armature_kgm2",
+        *CROSSED_METRICS,
+        "unstable",
+    ]
+    return pd.concat(out, ignore_index=True)[cols]
+
+
+def zero_armature_study(
+    gaits: pd.DataFrame,
+    sizes: ConvergenceSizes,
+    params: snake.SnakeParams,
+    nthread: int | None = None,
+) -> pd.DataFrame:
+    """The headline gaits (``role`` "headline") without rotor inertia (armature 0), at
+    ``sizes.zero_armature_step_s`` and each of ``sizes.zero_armature_timeconsts_s``. Columns of
+    :func:`crossed_study`."""
+    g = gaits[gaits.role == "headline"]
+    out = []
+    for kind, gk in g.groupby("robot", sort=False):
+        for tc in sizes.zero_armature_timeconsts_s:
+            p = params.with_(
+                physics_dt_s=sizes.zero_armature_step_s, limit_timeconst_s=tc, armature_kgm2=0.0
+            )
+            df = _run(str(kind), p, gk, sizes.control_steps, nthread)
+            out.append(df.assign(step_s=p.physics_dt_s, timeconst_s=tc, armature_kgm2=0.0))
+    return pd.concat(out, ignore_index=True)
+
+
+def crossed_limits(
+    study: pd.DataFrame, params: snake.SnakeParams, metrics: tuple[str, ...] = CROSSED_METRICS
+) -> pd.DataFrame:
+    """Per robot, gait and metric of a :func:`crossed_study`: the limit of the three knobs
+    extrapolated in turn (:func:`richardson` over the steps at every (time constant,
+    armature); over the time constants of those step limits at every armature; over the
+    armatures of those), the observed orders ``order_step`` (at the chosen time constant and
+    armature), ``order_timeconst`` (at the chosen armature) and ``order_armature`` (NaN where
+    the three values do not converge monotonically; the estimate is then the finest value),
+    ``limit``, ``chosen`` (the value at the chosen step, time constant and armature of
+    ``params``), ``err_chosen_pct`` and ``within`` (|err| <= :data:`TOLERANCE_PCT`); ``spread_pct``
+    is the range of the metric over the whole design relative to the limit."""
+    keys = ["robot", "role", *snake_grid.GAIT_COLUMNS]
+    rows = []
+    for key, g in study.groupby(keys, sort=False):
+        for m in metrics:
+            by = g.set_index(["step_s", "timeconst_s", "armature_kgm2"])[m]
+            steps = sorted(g.step_s.unique(), reverse=True)
+            tcs = sorted(g.timeconst_s.unique(), reverse=True)
+            arms = sorted(g.armature_kgm2.unique(), reverse=True)
+            l1, p_step = {}, {}
+            for tc in tcs:
+                for arm in arms:
+                    p, est = richardson(*[float(by.loc[(d, tc, arm)]) for d in steps[-3:]])
+                    l1[tc, arm], p_step[tc, arm] = est, p
+            l2, p_tc = {}, {}
+            for arm in arms:
+                p, est = richardson(*[l1[tc, arm] for tc in tcs[-3:]])
+                l2[arm], p_tc[arm] = est, p
+            p_arm, limit = richardson(*[l2[arm] for arm in arms[-3:]])
+            chosen = float(
+                by.loc[(params.physics_dt_s, params.limit_timeconst_s, params.armature_kgm2)]
+            )
+            err = 100 * (chosen / limit - 1) if limit else np.nan
+            rows.append(
+                {
+                    **dict(zip(keys, key, strict=True)),
+                    "metric": m,
+                    "order_step": p_step[params.limit_timeconst_s, params.armature_kgm2],
+                    "order_timeconst": p_tc[params.armature_kgm2],
+                    "order_armature": p_arm,
+                    "limit": limit,
+                    "chosen": chosen,
+                    "err_chosen_pct": err,
+                    "within": bool(abs(err) <= TOLERANCE_PCT),
+                    "spread_pct": 100 * (g[m].max() - g[m].min()) / abs(limit) if limit else np.nan,
+                    "unstable": int(g.unstable.sum()),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def series_convergence(
+    study: pd.DataFrame, metrics: tuple[str, ...] = CROSSED_METRICS
+) -> pd.DataFrame:
+    """Per robot and metric of a :func:`zero_armature_study`: the values over the time
+    constants (largest first), the observed order and Richardson estimate of the time constant
+    -> 0 limit (:func:`richardson`), and ``converges`` (an order > 0 and the last change under
+    :data:`TOLERANCE_PCT` of the finest value)."""
+    rows = []
+    for kind, g in study.groupby("robot", sort=False):
+        g = g.sort_values("timeconst_s", ascending=False)
+        for m in metrics:
+            f = g[m].to_numpy(float)
+            p, est = richardson(*f[-3:])
+            last = 100 * abs(f[-1] - f[-2]) / abs(f[-1]) if f[-1] else np.nan
+            rows.append(
+                {
+                    "robot": kind,
+                    "metric": m,
+                    "values": ", ".join(f"{v:.4g}" for v in f),
+                    "timeconsts_ms": ", ".join(f"{1e3 * t:g}" for t in g.timeconst_s),
+                    "order": p,
+                    "richardson": est,
+                    "last_change_pct": last,
+                    "converges": bool(np.isfinite(p) and p > 0 and last <= TOLERANCE_PCT),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def halving_change_pct(study: pd.DataFrame, params: snake.SnakeParams) -> float:
+    """The largest change (%) of V or eq. 6 per control step over the headline gaits of a
+    :func:`crossed_study` when the chosen physics step is halved (chosen stop time constant and
+    armature)."""
+    at = study[
+        np.isclose(study.timeconst_s, params.limit_timeconst_s)
+        & np.isclose(study.armature_kgm2, params.armature_kgm2)
+    ]
+    keys = ["robot", "role"]
+    a = at[np.isclose(at.step_s, params.physics_dt_s)].set_index(keys)
+    b = at[np.isclose(at.step_s, params.physics_dt_s / 2)].set_index(keys)
+    if a.empty or b.empty:
+        raise ValueError("the study has no runs at the chosen step and its half")
+    return float(max((100 * (b[m] / a[m] - 1)).abs().max() for m in ("speed_m_s", "power_w")))

@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from octolib.core import cache, sweep
-from octolib.snake import twin as snake
+from octolib.snake import twin
 
 GAIT_COLUMNS = ["omega", "amplitude", "phi_deg"]
 
@@ -37,16 +37,28 @@ def table1_gaits(
         idx = sorted(set(range(0, len(values), k)) | {len(values) - 1})
         return values[idx]
 
-    w = every(snake.TABLE1_OMEGA, omega_every)
-    a = every(snake.TABLE1_AMPLITUDE, amplitude_every)
-    p = every(snake.TABLE1_PHI_DEG, phi_every)
-    W, A, P = np.meshgrid(w, a, p, indexing="ij")
+    w = every(twin.TABLE1_OMEGA, omega_every)
+    a = every(twin.TABLE1_AMPLITUDE, amplitude_every)
+    p = every(twin.TABLE1_PHI_DEG, phi_every)
+    return gait_grid(w, a, p)
+
+
+def gait_grid(omega, amplitude, phi_deg) -> pd.DataFrame:
+    """Every combination of the values of ``omega`` (rad/s), ``amplitude`` (paper torque
+    units) and ``phi_deg`` (deg), omega slowest: the one gait-grid builder of the snake
+    (Table 1, its sub-grids and every study's gait set). Columns :data:`GAIT_COLUMNS`."""
+    W, A, P = np.meshgrid(
+        np.asarray(omega, float),
+        np.asarray(amplitude, float),
+        np.asarray(phi_deg, float),
+        indexing="ij",
+    )
     return pd.DataFrame({"omega": W.ravel(), "amplitude": A.ravel(), "phi_deg": P.ravel()})
 
 
 def gait_controls(
-    kind: snake.Kind,
-    params: snake.SnakeParams,
+    kind: twin.Kind,
+    params: twin.SnakeParams,
     gaits: pd.DataFrame,
     n_control_steps: int,
     model: mujoco.MjModel,
@@ -55,7 +67,7 @@ def gait_controls(
     limit = params.soft_torque_limit if kind == "soft" else params.rigid_torque_limit
     tau = np.stack(
         [
-            snake.gait_torques(
+            twin.gait_torques(
                 g.amplitude,
                 g.omega,
                 np.radians(g.phi_deg),
@@ -66,7 +78,7 @@ def gait_controls(
             for g in gaits.itertuples()
         ]
     )
-    return snake.expand_controls(tau, model, params.substeps)
+    return twin.expand_controls(tau, model, params.substeps)
 
 
 class Engine:
@@ -74,16 +86,16 @@ class Engine:
 
     def __init__(
         self,
-        kind: snake.Kind,
-        params: snake.SnakeParams = snake.SnakeParams(),
+        kind: twin.Kind,
+        params: twin.SnakeParams = twin.SnakeParams(),
         nthread: int | None = None,
         block_control_steps: int = 250,
     ):
         self.kind, self.params = kind, params
-        self.model = snake.build_model(kind, params)
+        self.model = twin.build_model(kind, params)
         self.nthread = nthread or os.cpu_count() or 1
         self.datas = [mujoco.MjData(self.model) for _ in range(self.nthread)]
-        self.x0 = snake.initial_state(self.model)
+        self.x0 = twin.initial_state(self.model)
         self.block = block_control_steps
         self._pool = mujoco.rollout.Rollout(nthread=self.nthread)
 
@@ -97,7 +109,7 @@ class Engine:
         self.close()
 
     def series(self, controls: np.ndarray) -> dict[str, np.ndarray]:
-        """Roll out ``controls`` (ngait, nstep, nu) from rest; :func:`snake.block_series`
+        """Roll out ``controls`` (ngait, nstep, nu) from rest; :func:`twin.block_series`
         of the whole run, computed block by block."""
         sub = self.params.substeps
         nstep = controls.shape[1]
@@ -106,14 +118,14 @@ class Engine:
         for start in range(0, nstep, self.block * sub):
             ctrl = np.ascontiguousarray(controls[:, start : start + self.block * sub])
             state, sens = self._pool.rollout(self.model, self.datas, x, ctrl)
-            blocks.append(snake.block_series(state, sens, self.model, sub))
+            blocks.append(twin.block_series(state, sens, self.model, sub))
             x = state[:, -1].copy()
-        return snake.concat_series(blocks)
+        return twin.concat_series(blocks)
 
     def run(self, gaits: pd.DataFrame, n_control_steps: int) -> pd.DataFrame:
         """Metrics of every gait (one row each, gait columns first)."""
         ctrl = gait_controls(self.kind, self.params, gaits, n_control_steps, self.model)
-        m = snake.summarize(self.series(ctrl))
+        m = twin.summarize(self.series(ctrl))
         out = gaits[GAIT_COLUMNS].reset_index(drop=True).copy()
         for k, v in m.items():
             out[k] = v
@@ -122,7 +134,7 @@ class Engine:
 
 
 def grid_config(
-    kind: snake.Kind, params: snake.SnakeParams, gaits: pd.DataFrame, n_control_steps: int
+    kind: twin.Kind, params: twin.SnakeParams, gaits: pd.DataFrame, n_control_steps: int
 ) -> dict:
     """Everything that changes a grid's result (used for its cache hash)."""
     return {
@@ -149,8 +161,8 @@ def _grid_chunk(chunk: sweep.Chunk, shared: tuple, threads: int) -> pd.DataFrame
 
 def grid_sweep(
     name: str,
-    kind: snake.Kind,
-    params: snake.SnakeParams,
+    kind: twin.Kind,
+    params: twin.SnakeParams,
     gaits: pd.DataFrame,
     n_control_steps: int,
     chunk_gaits: int = 16,
@@ -174,8 +186,8 @@ def grid_sweep(
 
 def grid(
     name: str,
-    kind: snake.Kind,
-    params: snake.SnakeParams,
+    kind: twin.Kind,
+    params: twin.SnakeParams,
     gaits: pd.DataFrame,
     n_control_steps: int,
     chunk_gaits: int = 16,
@@ -187,7 +199,7 @@ def grid(
     """Metrics of ``gaits`` for one robot (one row per gait, in gait order), cached and
     resumable through :func:`octolib.core.sweep.run` on ``executor`` (default: the current one).
     Columns: ``chunk``, ``gait_id``, the gait columns, the metrics of
-    :func:`octolib.snake.twin.summarize`, ``robot``."""
+    :func:`octolib.twin.twin.summarize`, ``robot``."""
     return sweep.run(
         grid_sweep(name, kind, params, gaits, n_control_steps, chunk_gaits, label),
         executor,
@@ -197,8 +209,8 @@ def grid(
 
 
 def timestep_check(
-    kind: snake.Kind,
-    params: snake.SnakeParams,
+    kind: twin.Kind,
+    params: twin.SnakeParams,
     gaits: pd.DataFrame,
     n_control_steps: int,
     nthread: int | None = None,
@@ -228,7 +240,7 @@ def gaits_for(sizes) -> pd.DataFrame:
 
 def robot_grids(
     sizes,
-    params: snake.SnakeParams = snake.SnakeParams(),
+    params: twin.SnakeParams = twin.SnakeParams(),
     executor: sweep.Executor | None = None,
     progress: bool = True,
 ) -> pd.DataFrame:
@@ -252,7 +264,7 @@ def robot_grids(
 
 
 def ablation_grids(
-    sizes, params: snake.SnakeParams = snake.SnakeParams(), executor: sweep.Executor | None = None
+    sizes, params: twin.SnakeParams = twin.SnakeParams(), executor: sweep.Executor | None = None
 ) -> pd.DataFrame:
     """Fig. 7: the rigid robot's grid with other joint ranges (deg) and torque limits (paper
     units), at the profile's run length. Columns of :func:`grid` plus ``ablation``
@@ -281,13 +293,13 @@ def ablation_grids(
 
 #: The unknowns the paper does not give, each with a documented plausible range around our
 #: default (one-at-a-time sensitivity; the global Morris study
-#: is :mod:`octolib.snake.sensitivity`). ``robots`` says which robot a parameter changes.
+#: is :mod:`octolib.twin.sensitivity`). ``robots`` says which robot a parameter changes.
 #: Elastomer: Young's modulus (stiffness and, through the retardation time, damping
 #: together), a quarter to four times the default; joint damping: none to four times; rotor inertia
 #: (armature): a third to three times; torque scale: half to twice (the amplitude range then
 #: spans slower or faster gaits); the rigid robot's joint damping and armature relative to a
 #: soft hinge (``rigid_hinge_scale``): the series rule (1/12) and the capacity rule (12) of
-#: :data:`octolib.snake.twin.RIGID_HINGE_RULES` beside the default (same hinge, 1).
+#: :data:`octolib.twin.twin.RIGID_HINGE_RULES` beside the default (same hinge, 1).
 SENSITIVITY: dict[str, tuple[tuple[str, ...], tuple[float, ...]]] = {
     "elastomer_modulus_pa": (("soft",), (0.25e6, 4.0e6)),
     "joint_damping_nms": (("soft", "rigid"), (0.0, 4.0e-6)),
@@ -295,12 +307,12 @@ SENSITIVITY: dict[str, tuple[tuple[str, ...], tuple[float, ...]]] = {
     "torque_scale_nm": (("soft", "rigid"), (1.5e-5, 6.0e-5)),
     "rigid_hinge_scale": (
         ("rigid",),
-        (1.0 / snake.ACTIVE_PER_SEGMENT, float(snake.ACTIVE_PER_SEGMENT)),
+        (1.0 / twin.ACTIVE_PER_SEGMENT, float(twin.ACTIVE_PER_SEGMENT)),
     ),
 }
 
 
-def sensitivity_params(params: snake.SnakeParams, name: str, value: float) -> snake.SnakeParams:
+def sensitivity_params(params: twin.SnakeParams, name: str, value: float) -> twin.SnakeParams:
     """``params`` with one unknown set to ``value`` (the elastomer's damping follows its
     stiffness through the retardation time)."""
     if name not in SENSITIVITY:
@@ -312,22 +324,18 @@ def sensitivity_params(params: snake.SnakeParams, name: str, value: float) -> sn
 
 def sensitivity_gaits(sizes) -> pd.DataFrame:
     """The sensitivity runs' gaits: every combination of the profile's values."""
-    W, A, P = np.meshgrid(
-        sizes.sensitivity_omega,
-        sizes.sensitivity_amplitude,
-        sizes.sensitivity_phi_deg,
-        indexing="ij",
+    return gait_grid(
+        sizes.sensitivity_omega, sizes.sensitivity_amplitude, sizes.sensitivity_phi_deg
     )
-    return pd.DataFrame({"omega": W.ravel(), "amplitude": A.ravel(), "phi_deg": P.ravel()})
 
 
 def sensitivity_grids(
-    sizes, params: snake.SnakeParams = snake.SnakeParams(), executor: sweep.Executor | None = None
+    sizes, params: twin.SnakeParams = twin.SnakeParams(), executor: sweep.Executor | None = None
 ) -> pd.DataFrame:
     """Both robots on :func:`sensitivity_gaits` at the default parameters and with each
     unknown of :data:`SENSITIVITY` at the ends of its range (the other robot at its
     default when the unknown is not its own). Columns of :func:`grid` plus ``parameter``
-    ("default" or a field of :class:`~octolib.snake.twin.SnakeParams`) and ``value``."""
+    ("default" or a field of :class:`~octolib.twin.twin.SnakeParams`) and ``value``."""
     gaits = sensitivity_gaits(sizes)
 
     def run(kind, p, label):

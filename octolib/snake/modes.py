@@ -45,13 +45,18 @@ def slice_inertia_kgm2() -> float:
 
 
 def bending_stiffness_nm2(params: snake.SnakeParams = DEFAULT_PARAMS) -> float:
-    """EI (N m^2) of the chain seen as a beam: k l, one elastic hinge per slice pitch (the
-    elastic active hinges included; with ``active_elastic`` False only every other hinge is
-    elastic and EI = 2 k l)."""
+    """EI (N m^2) of the chain seen as a beam: k l, one elastic hinge per slice pitch l, when
+    the driven hinges are elastic too (our variant). On the paper's segment (``active_elastic``
+    False) only the 55 passive hinges are, and EI = k L / 55 (about 2.1 k l: the driven pairs
+    at the segments' joins make the passive hinges' spacing a little over two pitches) is the
+    body's stiffness with its driven hinges held (at their stops): free within +-3 deg, the
+    torque-driven pins add no stiffness and the body has no elastic bending mode there
+    (:func:`mechanism_modes`)."""
     nbody = snake.soft_bodies()
-    pitch = snake.LENGTH_M / nbody
     k = params.hinge_stiffness_nm_per_rad(nbody)
-    return k * pitch * (1.0 if params.active_elastic else 2.0)
+    if params.active_elastic:
+        return k * snake.LENGTH_M / nbody
+    return k * snake.LENGTH_M / (snake.N_SEGMENTS * snake.PASSIVE_PER_SEGMENT)
 
 
 def added_mass_kg_per_m(width_m: float = snake.WIDTH_M) -> float:
@@ -91,21 +96,46 @@ def _hinge_dofs(model: mujoco.MjModel) -> np.ndarray:
     return np.arange(3, model.nv)
 
 
-def discrete_modes(params: snake.SnakeParams = DEFAULT_PARAMS, n: int = 3) -> np.ndarray:
-    """The ``n`` lowest bending frequencies (rad/s) of the soft model at the straight pose:
-    K v = omega^2 M v with M MuJoCo's mass matrix (rotor inertia included) and K the hinge
-    stiffnesses; the three rigid-body modes of the free root (zero frequency) are dropped."""
+def _mass_and_stiffness(params: snake.SnakeParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The soft model's mass matrix (nv, nv) at the straight pose, its joint stiffnesses (nv,)
+    and which dofs are driven hinges (nv,) bool."""
     model = snake.build_model("soft", params)
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     m = np.zeros((model.nv, model.nv))
     mujoco.mj_fullM(model, data, m)
     k = np.zeros(model.nv)
+    driven = np.zeros(model.nv, bool)
     for j in range(model.njnt):
         k[model.jnt_dofadr[j]] = model.jnt_stiffness[j]
-    w2 = scipy.linalg.eigh(np.diag(k), m, eigvals_only=True)
+    driven[model.jnt_dofadr[model.actuator_trnid[:, 0]]] = True
+    return m, k, driven
+
+
+def discrete_modes(
+    params: snake.SnakeParams = DEFAULT_PARAMS, n: int = 3, driven_held: bool | None = None
+) -> np.ndarray:
+    """The ``n`` lowest bending frequencies (rad/s) of the soft model at the straight pose:
+    K v = omega^2 M v with M MuJoCo's mass matrix (rotor inertia included) and K the hinge
+    stiffnesses; the three rigid-body modes of the free root (zero frequency) are dropped.
+    ``driven_held``: lock the driven hinges (their dofs removed), as at their stops; by
+    default they are held when they carry no spring (the paper's segment, where free they are
+    mechanisms of zero frequency, :func:`mechanism_modes`) and free when they are elastic."""
+    m, k, driven = _mass_and_stiffness(params)
+    held = (not params.active_elastic) if driven_held is None else driven_held
+    keep = ~driven if held else np.ones(len(k), bool)
+    w2 = scipy.linalg.eigh(np.diag(k[keep]), m[np.ix_(keep, keep)], eigvals_only=True)
     w2 = np.sort(w2[w2 > 1e-9 * w2.max()])
     return np.sqrt(w2[:n])
+
+
+def mechanism_modes(params: snake.SnakeParams = DEFAULT_PARAMS) -> int:
+    """How many zero-frequency modes the soft chain has besides its three rigid-body modes,
+    with every hinge free: the driven hinges that carry no spring (60 on the paper's segment,
+    0 with the elastomer on them too): bending the body there costs no elastic energy."""
+    m, k, _ = _mass_and_stiffness(params)
+    w2 = scipy.linalg.eigh(np.diag(k), m, eigvals_only=True)
+    return int(np.sum(w2 <= 1e-9 * w2.max())) - 3
 
 
 def mode_shape_angles(model: mujoco.MjModel, params: snake.SnakeParams) -> np.ndarray:

@@ -1,6 +1,6 @@
 """The paper-size Table 1 grid on record.
 
-The full grid (3,600 gaits per robot, 1,000 control steps) takes about 1.5 core-hours, too
+The full grid (3,600 gaits per robot, 1,000 control steps) takes about 2.5 core-hours, too
 long for ``make reproduce`` at ``standard``. :func:`record` runs it once, resumably (through
 the ordinary cached :func:`octolib.snake.grid.grid` sweep, so an interrupted run picks up
 where it stopped), and writes the per-gait table beside the cache, in the tracked folder
@@ -42,10 +42,21 @@ COLUMNS = [
     "amplitude",
     "phi_deg",
     "speed_m_s",
-    "power_w",
-    "power_seg_w",
+    *snake.POWER_COLUMNS,
+    "reactive_share",
     "net_speed_m_s",
     "speed_cv",
+    "unstable",
+]
+#: the columns every record has had (a record of a former twin has these and is read as stale)
+FORMER_COLUMNS = [
+    "robot",
+    "omega",
+    "amplitude",
+    "phi_deg",
+    "speed_m_s",
+    "power_w",
+    "power_seg_w",
     "unstable",
 ]
 
@@ -102,7 +113,7 @@ def record(
     sizes = profiles.get("paper").snake
     gaits = snake_grid.gaits_for(sizes) if gaits is None else gaits
     steps = sizes.control_steps if control_steps is None else control_steps
-    t0 = time.time()
+    t0, load0 = time.time(), os.getloadavg()
     # the checkout's state when the run starts: writing the record into the tracked
     # data/paper/ would otherwise mark every record's own run "dirty"
     commit, dirty = provenance.git_state()
@@ -140,6 +151,10 @@ def record(
         "sha256": cache.sha256_file(path),
         "finished_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
         "wall_s_this_call": round(time.time() - t0, 1),
+        # with the load averages: whether the run had the cores to itself (records are measured
+        # alone), so that wall_s x cores / gaits is the cost per gait
+        "cores": os.cpu_count(),
+        "loadavg_1min_start_end": [round(load0[0], 2), round(os.getloadavg()[0], 2)],
     }
     path.with_suffix(".json").write_text(json.dumps(meta, indent=1) + "\n")
     return path
@@ -162,7 +177,7 @@ def load(
             raise FileNotFoundError(
                 f"{gone}: the paper-grid record is missing (committed in data/paper/; "
                 "restore it with `git checkout -- data/paper`, or rerun "
-                "python -m octolib.snake.paper_grid, about 1.5 core-hours)"
+                "python -m octolib.snake.paper_grid, about 2.5 core-hours)"
             )
         return None
     meta = json.loads(side.read_text())
@@ -172,12 +187,16 @@ def load(
             f"or was edited (rerun python -m octolib.snake.paper_grid)"
         )
     table = pd.read_parquet(path)
-    if len(table) != meta.get("rows") or list(table.columns) != COLUMNS:
-        raise ValueError(
-            f"{path}: {len(table)} rows with columns {list(table.columns)}, "
-            f"expected {meta.get('rows')} rows with {COLUMNS}"
-        )
-    current = meta.get("twin_version") == twin_version() and meta.get("params") == params.as_dict()
+    if len(table) != meta.get("rows"):
+        raise ValueError(f"{path}: {len(table)} rows, its sidecar says {meta.get('rows')}")
+    missing = [c for c in FORMER_COLUMNS if c not in table.columns]
+    if missing:
+        raise ValueError(f"{path}: no column(s) {missing}; expected {COLUMNS}")
+    current = (
+        list(table.columns) == COLUMNS
+        and meta.get("twin_version") == twin_version()
+        and meta.get("params") == params.as_dict()
+    )
     return Record(table, meta, current)
 
 

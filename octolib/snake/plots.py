@@ -472,72 +472,63 @@ def morris(indices: pd.DataFrame, title: str) -> plt.Figure:
     return fig
 
 
-def step_convergence(study: pd.DataFrame, table: pd.DataFrame) -> plt.Figure:
-    """|error| of V and P against the Richardson estimate versus the physics step, per robot
-    and gait (log-log), for the armature the study was run with."""
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.4), sharey=True)
-    cols = [c for c in table.columns if c.startswith("err_") and c.endswith("ms_pct")]
-    cols = [c for c in cols if c != "err_chosen_pct"]
-    dt_ms = np.array([float(c[4:-6]) for c in cols])
-    for ax, metric, label in zip(
-        axes,
-        ("speed_m_s", "power_w"),
-        ("mean speed V", "mean power P (eq. 6 per hinge)"),
-        strict=True,
-    ):
-        for _, r in table[table.metric == metric].iterrows():
-            e = np.abs(r[cols].to_numpy(float))
-            ok = np.isfinite(e) & (e > 0)
-            ax.plot(
-                dt_ms[ok],
-                e[ok],
-                "o-",
-                ms=3,
-                color=COLORS[r.robot],
-                label=f"{r.robot} ω {r.omega:g}, A {r.amplitude:g} (order {r.order:.2g})",
-            )
-        ax.axhline(2.0, color="k", ls=":", lw=0.8)
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("physics step (ms)")
-        ax.set_title(label, fontsize=9)
-        ax.legend(fontsize=6)
-    axes[0].set_ylabel("|error| vs Richardson estimate (%)")
-    fig.tight_layout()
-    return fig
+def _crossed_legend(ax, tcs, arms, styles, markers) -> None:
+    for i, tc in enumerate(tcs):
+        ax.plot([], [], color=f"C{i}", label=f"stop time constant {1e3 * tc:g} ms")
+    for arm in arms:
+        ax.plot([], [], color="0.4", ls=styles[arm], label=f"armature {arm:.2g} kg m²")
+    for role, mk in markers.items():
+        ax.plot([], [], color="0.4", marker=mk, ls="none", label=f"gait: {role}")
+    ax.legend(fontsize=6, ncol=2)
 
 
-def armature_convergence(study: pd.DataFrame, chosen_armature: float, chosen_dt_s: float):
-    """Mean power P (eq. 6 per hinge) against the physics step for each armature of a
-    convergence study (:func:`octolib.snake.convergence.study`), as the change (%) from the
-    chosen setting (chosen armature at the chosen step), one panel per robot: a colour per
-    gait, a line style per armature; the grey band is the 2 % criterion."""
-    st = study[study.knob == "physics_dt_s"].assign(dt_ms=lambda d: 1e3 * d.value.astype(float))
-    robots = [r for r in ("soft", "rigid") if r in set(st.robot)]
-    fig, axes = plt.subplots(1, len(robots), figsize=(5 * len(robots), 3.6), squeeze=False)
-    arms = sorted(st.armature.unique(), reverse=True)
+def crossed_convergence(study: pd.DataFrame, params) -> plt.Figure:
+    """The crossed convergence study (:func:`octolib.snake.convergence.crossed_study`) on the
+    headline gaits: eq. 6 per control step (per hinge, top row) and the CoM speed (bottom row)
+    against the physics step, one column per robot, as the change (%) from the chosen setting
+    of each gait; a colour per stop time constant, a line style per armature, a marker per
+    gait. The grey band is the 2 % criterion; the chosen setting is the ringed point at 0."""
+    robots = [r for r in ("soft", "rigid") if r in set(study.robot)]
+    fig, axes = plt.subplots(2, len(robots), figsize=(5.2 * len(robots), 6.4), squeeze=False)
+    tcs = sorted(study.timeconst_s.unique(), reverse=True)
+    arms = sorted(study.armature_kgm2.unique(), reverse=True)
     styles = dict(zip(arms, ("-", "--", ":", "-."), strict=False))
-    for ax, robot in zip(axes[0], robots, strict=True):
-        g = st[st.robot == robot]
-        ax.axhspan(-2, 2, color="0.9", zorder=0)
-        for i, ((w, a, _ph), gg) in enumerate(g.groupby(["omega", "amplitude", "phi_deg"])):
-            ref = gg[(gg.armature == chosen_armature) & np.isclose(gg.dt_ms, 1e3 * chosen_dt_s)]
-            if ref.empty:
-                continue
-            p0 = float(ref.power_w.iloc[0])
-            for arm, ga in gg.groupby("armature"):
-                ga = ga.sort_values("dt_ms")
-                ax.plot(
-                    ga.dt_ms, 100 * (ga.power_w / p0 - 1), "o", ls=styles[arm], ms=3, color=f"C{i}"
-                )
-            ax.plot([], [], color=f"C{i}", label=f"ω {w:g} rad/s, A {a:g}")
-        for arm in arms:
-            chosen = " (chosen)" if arm == chosen_armature else ""
-            ax.plot([], [], color="0.4", ls=styles[arm], label=f"armature {arm:.2g} kg m²{chosen}")
-        ax.set_xscale("log")
-        ax.set_xlabel("physics step (ms)")
-        ax.set_title(f"{robot} robot", fontsize=9)
-        ax.legend(fontsize=6)
-    axes[0][0].set_ylabel("P change from the chosen setting (%)")
+    markers = dict(zip(sorted(study.role.unique()), ("o", "s", "^", "v", "D"), strict=False))
+    for col, robot in enumerate(robots):
+        g = study[study.robot == robot]
+        for row_i, (metric, label) in enumerate(
+            (("power_w", "eq. 6 per control step, per hinge"), ("speed_m_s", "CoM speed V"))
+        ):
+            ax = axes[row_i][col]
+            ax.axhspan(-2, 2, color="0.92", zorder=0, label="±2 % criterion")
+            for role, gr in g.groupby("role"):
+                ref = gr[
+                    np.isclose(gr.step_s, params.physics_dt_s)
+                    & np.isclose(gr.timeconst_s, params.limit_timeconst_s)
+                    & np.isclose(gr.armature_kgm2, params.armature_kgm2)
+                ]
+                if ref.empty:
+                    continue
+                v0 = float(ref[metric].iloc[0])
+                for i, tc in enumerate(tcs):
+                    for arm in arms:
+                        gg = gr[np.isclose(gr.timeconst_s, tc) & np.isclose(gr.armature_kgm2, arm)]
+                        gg = gg.sort_values("step_s")
+                        ax.plot(
+                            1e3 * gg.step_s,
+                            100 * (gg[metric] / v0 - 1),
+                            marker=markers[role],
+                            ls=styles[arm],
+                            ms=3,
+                            lw=1,
+                            color=f"C{i}",
+                        )
+                ax.plot(1e3 * params.physics_dt_s, 0, "o", mfc="none", mec="k", ms=9)
+            if row_i == 0:
+                _crossed_legend(ax, tcs, arms, styles, markers)
+            ax.set_xscale("log")
+            ax.set_xlabel("physics step (ms)")
+            ax.set_ylabel(f"{label}: change from chosen (%)", fontsize=8)
+            ax.set_title(f"{robot} robot", fontsize=9)
     fig.tight_layout()
     return fig

@@ -1,7 +1,7 @@
 """The paper's mechanism tested in the twin: is the soft robot cheaper when
 it swims near its body's natural frequency?
 
-The elastomer's Young's modulus is scaled by :data:`MODULUS_FACTORS` (1/16-64 x), which
+The elastomer's Young's modulus is scaled by :data:`octolib.snake.sizes.MODULUS_FACTORS` (1/16-64 x), which
 moves the body's first bending mode omega_n (:mod:`octolib.snake.modes`, proportional to
 sqrt(E)) from about 0.5 to 16 rad/s, across and beyond Table 1's gait band (0.1-8.6
 rad/s). For each stiffness the soft robot swims a gait set around the cheap region
@@ -13,8 +13,6 @@ the rigid robot's best at that speed and its cost of transport, against omega / 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import pandas as pd
 
@@ -23,48 +21,14 @@ from octolib.snake import analysis as sa
 from octolib.snake import grid as snake_grid
 from octolib.snake import modes
 from octolib.snake import twin as snake
+from octolib.snake.sizes import ResonanceSizes
 
 DEFAULT_PARAMS = snake.SnakeParams()
 
-#: factors on the elastomer's Young's modulus (omega_n ~ sqrt(E): 0.25x to 8x the default's)
-MODULUS_FACTORS = (1 / 16, 1 / 4, 1.0, 4.0, 16.0, 64.0)
-
-
-@dataclass(frozen=True)
-class ResonanceSizes:
-    """Gaits and run length of the stiffness sweep (Table 1 values of omega, A, phi)."""
-
-    factors: tuple[float, ...]
-    omega: tuple[float, ...]
-    amplitude: tuple[float, ...]
-    phi_deg: tuple[float, ...]
-    control_steps: int
-
-
-SIZES = {
-    "quick": ResonanceSizes(
-        (1 / 4, 1.0, 4.0), (1.1, 2.1, 4.1), (0.3, 0.6, 1.0, 1.5, 2.0), (72.0,), 250
-    ),
-    "standard": ResonanceSizes(
-        MODULUS_FACTORS,
-        (0.6, 1.1, 1.6, 2.1, 3.1, 4.1, 6.1, 8.6),
-        (0.2, 0.4, 0.6, 0.8, 1.0, 1.3, 1.6, 2.0),
-        (72.0,),
-        500,
-    ),
-}
-SIZES["paper"] = SIZES["standard"]
-
-
-def sizes_for(profile: str) -> ResonanceSizes:
-    if profile not in SIZES:
-        raise ValueError(f"unknown profile {profile!r}: expected one of {list(SIZES)}")
-    return SIZES[profile]
-
 
 def gaits(sizes: ResonanceSizes) -> pd.DataFrame:
-    W, A, P = np.meshgrid(sizes.omega, sizes.amplitude, sizes.phi_deg, indexing="ij")
-    return pd.DataFrame({"omega": W.ravel(), "amplitude": A.ravel(), "phi_deg": P.ravel()})
+    """The stiffness sweep's gait set (:func:`octolib.snake.grid.gait_grid`)."""
+    return snake_grid.gait_grid(sizes.omega, sizes.amplitude, sizes.phi_deg)
 
 
 def stiffness_params(params: snake.SnakeParams, factor: float) -> snake.SnakeParams:

@@ -12,41 +12,26 @@ there as the plausibility test.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import pandas as pd
 
-from octolib.core import sweep
+from octolib.core import salib, sweep
 from octolib.snake import analysis as sa
 from octolib.snake import grid as snake_grid
 from octolib.snake import twin as snake
+from octolib.snake.sizes import MorrisSizes
 
 DEFAULT_PARAMS = snake.SnakeParams()
 
 
-@dataclass(frozen=True)
-class Unknown:
-    """One unknown: the :class:`~octolib.snake.twin.SnakeParams` field it sets, its range and
-    whether it is sampled on a log scale; ``why`` documents the range."""
-
-    field: str
-    low: float
-    high: float
-    log: bool
-    display: str
-    why: str
-
-    def from_unit(self, u: np.ndarray) -> np.ndarray:
-        u = np.asarray(u, float)
-        if self.log:
-            return self.low * (self.high / self.low) ** u
-        return self.low + (self.high - self.low) * u
+def _unknown(name: str, low: float, high: float, log: bool, display: str, why: str):
+    default = getattr(DEFAULT_PARAMS, name, None)
+    return salib.Unknown(name, low, high, log, source=why, display=display, default=default)
 
 
 #: documented ranges (defaults of SnakeParams inside each)
-UNKNOWNS: dict[str, Unknown] = {
-    "elastomer_modulus_pa": Unknown(
+UNKNOWNS: dict[str, salib.Unknown] = {
+    "elastomer_modulus_pa": _unknown(
         "elastomer_modulus_pa",
         0.25e6,
         4.0e6,
@@ -55,7 +40,7 @@ UNKNOWNS: dict[str, Unknown] = {
         "soft silicones (Ecoflex-like, 0.1 MPa) to stiff ones (Sylgard 184, 2-3 MPa), with "
         "our 1 mm layer; omega_n moves 0.5x-2x",
     ),
-    "elastomer_retardation_s": Unknown(
+    "elastomer_retardation_s": _unknown(
         "elastomer_retardation_s",
         0.002,
         0.05,
@@ -63,7 +48,7 @@ UNKNOWNS: dict[str, Unknown] = {
         "elastomer retardation time (s)",
         "loss tangent 0.004-0.1 at 2 rad/s: low-loss silicone to lossy acrylic",
     ),
-    "limit_timeconst_s": Unknown(
+    "limit_timeconst_s": _unknown(
         "limit_timeconst_s",
         0.005,
         0.02,
@@ -71,7 +56,7 @@ UNKNOWNS: dict[str, Unknown] = {
         "stop softness, solref time constant (s)",
         "stiffest the 2.5 ms step allows (2 steps) to 4x softer",
     ),
-    "joint_damping_nms": Unknown(
+    "joint_damping_nms": _unknown(
         "joint_damping_nms",
         0.0,
         4.0e-6,
@@ -79,7 +64,7 @@ UNKNOWNS: dict[str, Unknown] = {
         "joint damping on actuated hinges (N m s/rad)",
         "none to 4x our default",
     ),
-    "armature_kgm2": Unknown(
+    "armature_kgm2": _unknown(
         "armature_kgm2",
         1.0e-8,
         1.0e-7,
@@ -88,7 +73,7 @@ UNKNOWNS: dict[str, Unknown] = {
         "1e-8, the least the 2.5 ms step resolves (within 1 % of 0.625 ms), to 10x our "
         "default; 0 does not converge (convergence section)",
     ),
-    "free_stroke_deg": Unknown(
+    "free_stroke_deg": _unknown(
         "free_stroke_deg",
         2.0,
         6.0,
@@ -97,7 +82,7 @@ UNKNOWNS: dict[str, Unknown] = {
         "sets the torque scale, tau_max = k x stroke (ours 3.2 deg, 3e-5 N m per unit); below "
         "about 2 deg the soft robot cannot reach 0.024 m/s on Table 1's amplitudes",
     ),
-    "rigid_hinge_scale": Unknown(
+    "rigid_hinge_scale": _unknown(
         "rigid_hinge_scale",
         1.0 / snake.ACTIVE_PER_SEGMENT,
         float(snake.ACTIVE_PER_SEGMENT),
@@ -105,29 +90,43 @@ UNKNOWNS: dict[str, Unknown] = {
         "rigid joints' damping and armature / a soft hinge's",
         "series rule (1/12) to capacity rule (x12)",
     ),
+    "viscosity_literal_share": _unknown(
+        "viscosity_literal_share",
+        0.0,
+        1.0,
+        False,
+        "viscosity treatment, 0 tow-matched (ours) to 1 water on every body",
+        "our tow-matched model viscosity to MuJoCo's fluid model read literally with the "
+        "paper's 0.0009 Pa s on every slice (geometric in between)",
+    ),
 }
-
-
-def problem(names: tuple[str, ...] = tuple(UNKNOWNS)) -> dict:
-    return {"num_vars": len(names), "names": list(names), "bounds": [[0.0, 1.0]] * len(names)}
 
 
 def morris_design(
     r: int, seed: int, names: tuple[str, ...] = tuple(UNKNOWNS), levels: int = 4
 ) -> pd.DataFrame:
-    """Morris design, one row per point: unit coordinates ``u_<name>``, values ``<name>``
-    and ``point`` (0 ..), ``trajectory``."""
-    from SALib.sample import morris
+    """Morris design over the snake's unknowns (:func:`octolib.core.salib.morris_design`)."""
+    return salib.morris_design(UNKNOWNS, r, seed, names, levels)
 
-    if r < 2:
-        raise ValueError(f"r={r}: Morris needs at least 2 trajectories")
-    X = morris.sample(problem(names), N=r, num_levels=levels, seed=seed)
-    df = pd.DataFrame({f"u_{n}": X[:, i] for i, n in enumerate(names)})
-    for i, n in enumerate(names):
-        df[n] = UNKNOWNS[n].from_unit(X[:, i])
-    df.insert(0, "point", np.arange(len(df)))
-    df.insert(1, "trajectory", np.arange(len(df)) // (len(names) + 1))
-    return df
+
+def sobol_design(sizes: MorrisSizes, seed: int, names: tuple[str, ...]) -> pd.DataFrame:
+    """Saltelli's design over ``names`` (the most influential unknowns of the Morris study),
+    ``sizes.sobol_n`` base samples, the other unknowns at the twin's values
+    (:func:`octolib.core.salib.sobol_design`)."""
+    return salib.sobol_design(UNKNOWNS, sizes.sobol_n, seed, names)
+
+
+def sobol_indices(
+    runs: pd.DataFrame, seed: int, column: str = "ratio_per_hinge_pct"
+) -> pd.DataFrame:
+    """First-order and total Sobol indices of log2(``column``) over a :func:`sobol_design`'s
+    runs (:func:`octolib.core.salib.sobol_indices`); empty when a point has no ratio (Sobol
+    needs every point), which the claims row then says."""
+    cols = ["point", *[c for c in runs.columns if c.startswith("u_")]]
+    y = np.log2(runs[column].to_numpy(float))
+    if not np.isfinite(y).all():
+        return pd.DataFrame()
+    return salib.sobol_indices(runs[cols], y, seed, UNKNOWNS)
 
 
 def point_params(base: snake.SnakeParams, point: pd.Series) -> snake.SnakeParams:
@@ -142,35 +141,9 @@ def point_params(base: snake.SnakeParams, point: pd.Series) -> snake.SnakeParams
     return p
 
 
-@dataclass(frozen=True)
-class MorrisSizes:
-    """Morris trajectories ``r`` and the gait set every design point swims (Table 1 values
-    around the cheap region at 0.024 m/s), with its run length."""
-
-    r: int
-    omega: tuple[float, ...]
-    amplitude: tuple[float, ...]
-    phi_deg: tuple[float, ...]
-    control_steps: int
-
-
-SIZES = {
-    "quick": MorrisSizes(2, (1.6, 3.1), (0.1, 0.5, 1.0, 2.0), (72.0,), 150),
-    "standard": MorrisSizes(2, (1.6, 2.1, 3.1), (0.1, 0.3, 0.6, 1.0, 1.5, 2.0), (72.0,), 1000),
-    "paper": MorrisSizes(6, (1.1, 1.6, 2.1, 3.1), (0.1, 0.3, 0.6, 1.0, 1.5, 2.0), (72.0,), 1000),
-}
-
-
-def sizes_for(profile: str) -> MorrisSizes:
-    if profile not in SIZES:
-        raise ValueError(f"unknown profile {profile!r}: expected one of {list(SIZES)}")
-    return SIZES[profile]
-
-
 def sensitivity_gaits(sizes: MorrisSizes) -> pd.DataFrame:
-    """The gait set of every Morris point (all combinations of the sizes' values)."""
-    W, A, P = np.meshgrid(sizes.omega, sizes.amplitude, sizes.phi_deg, indexing="ij")
-    return pd.DataFrame({"omega": W.ravel(), "amplitude": A.ravel(), "phi_deg": P.ravel()})
+    """The gait set of every design point (:func:`octolib.snake.grid.gait_grid`)."""
+    return snake_grid.gait_grid(sizes.omega, sizes.amplitude, sizes.phi_deg)
 
 
 def morris_runs(
@@ -225,39 +198,12 @@ def point_ratio(res: dict[str, pd.DataFrame], v_m_s: float) -> dict:
 def morris_indices(
     runs: pd.DataFrame, seed: int, column: str = "ratio_per_hinge_pct", levels: int = 4
 ) -> pd.DataFrame:
-    """Morris statistics of log2(``column``) per unknown (``mu_star``, ``mu``, ``sigma``,
-    ``mu_star_conf``, ``display``), most influential first; trajectories with a point that
-    reaches no ratio (NaN) are left out and counted in ``trajectories_used``."""
-    from SALib.analyze import morris
-
-    names = [n for n in UNKNOWNS if f"u_{n}" in runs]
-    k1 = len(names) + 1
+    """Morris statistics of log2(``column``) per unknown (:func:`octolib.core.salib.
+    morris_indices`), most influential first; trajectories with a point that reaches no ratio
+    (NaN) are left out and counted in ``trajectories_used``."""
+    cols = ["point", "trajectory", *[c for c in runs.columns if c.startswith("u_")]]
     y = np.log2(runs[column].to_numpy(float))
-    keep = np.zeros(len(runs), bool)
-    for t in range(len(runs) // k1):
-        sl = slice(t * k1, (t + 1) * k1)
-        keep[sl] = np.isfinite(y[sl]).all()
-    used = int(keep.sum() // k1)
-    if used < 2:
-        return pd.DataFrame(
-            {"unknown": names, "mu_star": np.nan, "trajectories_used": used}
-        ).assign(display=[UNKNOWNS[n].display for n in names])
-    X = runs.loc[keep, [f"u_{n}" for n in names]].to_numpy()
-    Si = morris.analyze(
-        problem(tuple(names)), X, y[keep], num_levels=levels, seed=seed, print_to_console=False
-    )
-    df = pd.DataFrame(
-        {
-            "unknown": names,
-            "display": [UNKNOWNS[n].display for n in names],
-            "mu_star": Si["mu_star"],
-            "mu": Si["mu"],
-            "sigma": Si["sigma"],
-            "mu_star_conf": Si["mu_star_conf"],
-        }
-    )
-    df["trajectories_used"] = used
-    return df.sort_values("mu_star", ascending=False).reset_index(drop=True)
+    return salib.morris_indices(runs[cols], y, seed, levels, UNKNOWNS)
 
 
 def inverse_region(
@@ -268,10 +214,6 @@ def inverse_region(
 ):
     """The design points (at ``target_speed_m_s`` only) nearest the paper's ratio: those
     within a factor 1.5 of ``target_pct`` (empty if none) and the single closest point (log
-    distance)."""
-    r = runs[np.isfinite(runs[column]) & np.isclose(runs.v_used_m_s, target_speed_m_s)]
-    near = r[(r[column] <= 1.5 * target_pct) & (r[column] >= target_pct / 1.5)]
-    closest = (
-        r.loc[(np.log(r[column] / target_pct)).abs().idxmin()] if len(r) else pd.Series(dtype=float)
-    )
-    return near, closest
+    distance), :func:`octolib.core.salib.region`."""
+    r = runs[np.isclose(runs.v_used_m_s, target_speed_m_s)]
+    return salib.region(r, column, target_pct, factor=1.5)

@@ -11,23 +11,28 @@ the body frame), the 1.5 cm width is vertical, as for a flat DEA sheet swimming 
   12 active and 11 passive hinges (A P A ... P A). Active hinges have a +-3 deg range and a
   motor each; the 12 motors of a segment share one control input. Consecutive segments are
   welded (their boundary slices share one body), so the chain has 116 slices and 115 hinges.
-  Every hinge, active and passive, is the elastomer between two slices: a
-  Kelvin-Voigt spring-damper of stiffness k = E I / l and damping c = k t_r
+
+  The paper's segment (the headline twin, ``active_elastic=False``, the default): the active
+  joints "were controlled by the output torque of the simulated motor set on it" and "the
+  characteristics of the DEAs can be adjusted by tuning the attributes of passive joints"
+  (Li et al. 2023, section 2). So the elastomer sits on the 55 passive hinges only: each is
+  a Kelvin-Voigt spring-damper of stiffness k = E I / l and damping c = k t_r
   (:meth:`SnakeParams.hinge_stiffness_nm_per_rad`), with I = w h^3 / 12 the second moment of
   the bending elastomer layer (w = 1.5 cm, the body's vertical width; h its thickness), l
-  the slice pitch (27 cm / 116) and t_r the elastomer's retardation time.
+  the slice pitch (27 cm / 116) and t_r the elastomer's retardation time; the 60 driven
+  hinges carry their motor, the +-3 deg range and a small joint damping only.
+  ``active_elastic=True`` is our variant (the former headline): the same elastomer on the
+  driven hinges too, so that each motor also works against its own spring.
 
   The paper names DEAs but gives no material. Our choice (an assumption, stated): a
   silicone elastomer with Young's modulus E = 1.0 MPa (the silicones used for DEAs, e.g.
   Elastosil or Sylgard 186, are about 0.5-1.5 MPa), a bending layer h = 1.0 mm thick and
   t_r = 10 ms (loss tangent omega t_r = 0.02 at 2 rad/s: a low-loss silicone). Then
-  k = 5.4e-4 N m/rad per hinge, and a hinge driven by its full torque (1 paper unit =
-  ``torque_scale_nm`` = 3e-5 N m) deflects by tau / k = 3.2 deg: the actuator's free stroke
-  matches the paper's +-3 deg range, as a DEA's stroke is set by its own elasticity. This
-  is what ties our torque scale to a physical actuator; the stiffness is swept over
-  1/16-64 x (E) to move the body's natural frequency across the gait band
-  (:mod:`octolib.snake.modes`). ``active_elastic=False`` gives the former twin (stiffness
-  only on the passive hinges).
+  k = 5.4e-4 N m/rad per hinge; a hinge of that stiffness driven by the full torque (1 paper
+  unit = ``torque_scale_nm`` = 3e-5 N m) would deflect by tau / k = 3.2 deg, about the
+  paper's +-3 deg range: this is what ties our torque scale to a physical actuator. The
+  stiffness is swept over 1/16-64 x (E) to move the body's natural frequency across the gait
+  band (:mod:`octolib.snake.modes`).
 * rigid: 6 links of 4.5 cm joined by 5 motorised hinges with a +-36 deg range.
 
 The paper's torque limits (1 N m soft, 12 N m rigid) are not physical on a 7.93 g body; we
@@ -90,9 +95,10 @@ class SnakeParams:
     ``soft_range_deg`` / ``rigid_range_deg``: active joint range (paper +-3 / +-36 deg).
     ``soft_torque_limit`` / ``rigid_torque_limit``: actuator limits in paper units (1 / 12).
     ``elastomer_modulus_pa`` (Pa), ``elastomer_layer_m`` (m) and ``elastomer_retardation_s``
-    (s): the soft robot's elastomer (see the module docstring); every soft hinge gets
-    :meth:`hinge_stiffness_nm_per_rad` and :meth:`hinge_damping_nms` (the active ones only
-    when ``active_elastic``). ``passive_stiffness_nm_per_rad`` / ``passive_damping_nms``:
+    (s): the soft robot's elastomer (see the module docstring); every passive soft hinge gets
+    :meth:`hinge_stiffness_nm_per_rad` and :meth:`hinge_damping_nms`, the active ones too only
+    when ``active_elastic`` (our variant; the paper's segment has them on the passive joints).
+    ``passive_stiffness_nm_per_rad`` / ``passive_damping_nms``:
     when set, they override the elastomer on every elastic hinge (N m/rad, N m s/rad; tests
     and the former twin). ``joint_damping_nms``: small damping on every actuated hinge of
     both robots. ``armature_kgm2``: rotor inertia added to every hinge (keeps the 2.3 mm
@@ -113,6 +119,11 @@ class SnakeParams:
     (2.5 ms: within 2 % of the step -> 0 limit at the default time constant; 5 ms is not,
     because it forces a 10 ms time constant, 2-3 % off the hard stop for the rigid robot);
     control is held for ``CONTROL_DT_S / physics_dt_s`` steps.
+    ``viscosity_literal_share``: 0 (default) gives the model the tow-matched viscosity of
+    :func:`fluid_viscosity_pa_s` (ours: 0.144 x water for the soft chain, 0.795 x for the
+    rigid one, so that the chain's viscous drag is one continuous body's); 1 gives every body
+    water's 0.0009 Pa s, MuJoCo's fluid model read literally with the paper's stated value;
+    in between, the geometric interpolation (a continuous unknown for the sensitivity study).
     """
 
     torque_scale_nm: float = 3.0e-5
@@ -123,7 +134,7 @@ class SnakeParams:
     elastomer_modulus_pa: float = 1.0e6
     elastomer_layer_m: float = 1.0e-3
     elastomer_retardation_s: float = 0.010
-    active_elastic: bool = True
+    active_elastic: bool = False
     passive_stiffness_nm_per_rad: float | None = None
     passive_damping_nms: float | None = None
     joint_damping_nms: float = 1.0e-6
@@ -132,6 +143,7 @@ class SnakeParams:
     physics_dt_s: float = 0.0025
     limit_timeconst_s: float = 0.005
     integrator: str = "euler"
+    viscosity_literal_share: float = 0.0
 
     @property
     def substeps(self) -> int:
@@ -150,6 +162,10 @@ class SnakeParams:
             raise ValueError(
                 f"limit_timeconst_s {self.limit_timeconst_s!r} must be >= 2 physics steps "
                 f"(2 x physics_dt_s = {2 * self.physics_dt_s:g} s); MuJoCo would raise it silently"
+            )
+        if not 0.0 <= self.viscosity_literal_share <= 1.0:
+            raise ValueError(
+                f"viscosity_literal_share must lie in [0, 1], not {self.viscosity_literal_share!r}"
             )
         if not (np.isfinite(self.rigid_hinge_scale) and self.rigid_hinge_scale > 0):
             raise ValueError(
@@ -234,6 +250,14 @@ def fluid_viscosity_pa_s(nbody: int) -> float:
     return FLUID_VISCOSITY * (LENGTH_M + THICKNESS_M + WIDTH_M) / sides_chain
 
 
+def model_viscosity_pa_s(nbody: int, params: "SnakeParams") -> float:
+    """The model viscosity (Pa s) of a chain of ``nbody`` bodies: the tow-matched value of
+    :func:`fluid_viscosity_pa_s` moved towards water's by ``params.viscosity_literal_share``
+    (geometrically; 1 = water's 0.0009 Pa s on every body)."""
+    tow = fluid_viscosity_pa_s(nbody)
+    return float(tow * (FLUID_VISCOSITY / tow) ** params.viscosity_literal_share)
+
+
 def build_spec(
     kind: Kind, params: SnakeParams = SnakeParams(), active_per_segment: int = ACTIVE_PER_SEGMENT
 ) -> mujoco.MjSpec:
@@ -253,7 +277,7 @@ def build_spec(
     opt.timestep = params.physics_dt_s
     opt.gravity = [0.0, 0.0, 0.0]
     opt.density = FLUID_DENSITY
-    opt.viscosity = fluid_viscosity_pa_s(nbody)  # see fluid_viscosity_pa_s
+    opt.viscosity = model_viscosity_pa_s(nbody, params)
     # Euler: implicit joint damping; implicitfast's fluid derivatives cost 15x,
     # kept as an option for the convergence study (octolib.snake.convergence)
     opt.integrator = INTEGRATORS[params.integrator]
@@ -440,31 +464,76 @@ def sensor_layout(model: mujoco.MjModel) -> SensorLayout:
     return SensorLayout(slice(0, 3), slice(3, 3 + nu), slice(3 + nu, 3 + 2 * nu))
 
 
+def actuated_qvel_index(model: mujoco.MjModel) -> np.ndarray:
+    """For each actuator, the column of its joint's velocity in a full-physics state row
+    (time, qpos, qvel, ...). (nu,)"""
+    dof = model.jnt_dofadr[model.actuator_trnid[:, 0]]
+    return 1 + model.nq + dof
+
+
 def block_series(
     state: np.ndarray, sensordata: np.ndarray, model: mujoco.MjModel, substeps: int
 ) -> dict[str, np.ndarray]:
     """Reduce one block of rollout output to the time series the metrics need.
 
     ``state`` (nbatch, nstep, nstate): full-physics states after each physics step (time
-    first, then qpos); ``sensordata`` (nbatch, nstep, nsensordata). MuJoCo evaluates sensors
-    at the start of ``mj_step``, so row k holds actuator force and velocity *before* step k
-    integrates, with control k applied. ``nstep`` must be a multiple of ``substeps``.
+    first, then qpos, qvel); ``sensordata`` (nbatch, nstep, nsensordata). MuJoCo evaluates
+    sensors at the start of ``mj_step``, so row k holds actuator force and velocity *before*
+    step k integrates, with control k applied. ``nstep`` must be a multiple of ``substeps``.
 
-    Returns ``com_vel`` (nbatch, nstep/substeps, 2) m/s at the 50 Hz control instants,
-    ``power_w`` (nbatch, nstep) eq. 6 per hinge, sum_j |tau_j omega_j| over actuated joints,
-    ``power_seg_w`` (nbatch, nstep) eq. 6 per segment actuator, sum_n |sum_{j in n} tau_j
-    omega_j| over the 5 control channels (equal to ``power_w`` for the rigid robot), ``time_s``
-    (nbatch, nstep) and ``root_xy`` (nbatch, nstep/substeps, 2) m.
+    Eq. 6 as the paper writes it, P = (1/T) sum_t sum_j |tau_j(t) omega_j(t)| Delta t with
+    T = 1,000 time steps of Delta t = 0.02 s, samples once per 50 Hz control step; the torque
+    tau_j(t) is the one held over control interval t (zero-order hold), and omega_j(t) is read
+    two ways: at the end of the interval, the joint velocity a controller observes at the next
+    control instant (``power_w``, the headline), and its mean over the interval, the angle
+    swept over Delta t, so that tau omega Delta t is the interval's work exactly
+    (``power_mean_w``). Returns, per control step (nbatch, nctrl): ``power_w`` /
+    ``power_mean_w``, sum_j |tau_j omega_j| over the actuators (W); ``power_seg_w`` /
+    ``power_mean_seg_w``, one actuator per segment, sum_n |sum_{j in n} tau_j omega_j| (equal
+    to the per-hinge values for the rigid robot); ``net_power_w``, sum_j tau_j omega_j with
+    the interval mean (signed: the motors' net work rate). Per physics step (nbatch, nstep),
+    ours: ``power_step_w`` / ``power_step_seg_w``, the same sums at every physics step, and
+    ``net_step_w``, signed. Also ``com_vel`` (nbatch, nctrl, 2) m/s at the control instants,
+    ``time_s`` (nbatch, nstep) and ``root_xy`` (nbatch, nctrl, 2) m.
     """
     lay = sensor_layout(model)
-    work = sensordata[..., lay.force] * sensordata[..., lay.velocity]  # (nbatch, nstep, nu) W
+    onehot = channel_onehot(model)
+    force = sensordata[..., lay.force]  # (nbatch, nstep, nu) N m
+    work = force * sensordata[..., lay.velocity]  # W, every physics step
+    nb, nstep, nu = force.shape
+    nctrl = nstep // substeps
+    qvel = state[..., actuated_qvel_index(model)].reshape(nb, nctrl, substeps, nu)
+    tau = force[:, ::substeps]  # held over each control interval
+    w_end = qvel[:, :, -1]
+    w_mean = qvel.mean(axis=2)  # q_{n+1} = q_n + h v_{n+1}: the interval's mean velocity
+    p_end, p_mean = tau * w_end, tau * w_mean
     return {
         "com_vel": sensordata[:, ::substeps, lay.com_vel][..., :2],
-        "power_w": np.abs(work).sum(-1),
-        "power_seg_w": np.abs(work @ channel_onehot(model)).sum(-1),
+        "power_w": np.abs(p_end).sum(-1),
+        "power_seg_w": np.abs(p_end @ onehot).sum(-1),
+        "power_mean_w": np.abs(p_mean).sum(-1),
+        "power_mean_seg_w": np.abs(p_mean @ onehot).sum(-1),
+        "net_power_w": p_mean.sum(-1),
+        "power_step_w": np.abs(work).sum(-1),
+        "power_step_seg_w": np.abs(work @ onehot).sum(-1),
+        "net_step_w": work.sum(-1),
         "time_s": state[..., 0],
         "root_xy": state[:, ::substeps, 1:3],
     }
+
+
+#: the power columns of :func:`summarize` (W): eq. 6 per control step with omega at the end
+#: of the interval (the headline) or its mean, per hinge and per segment; the physics-step
+#: average (ours); the net (signed) power
+POWER_COLUMNS = (
+    "power_w",
+    "power_seg_w",
+    "power_mean_w",
+    "power_mean_seg_w",
+    "power_step_w",
+    "power_step_seg_w",
+    "net_power_w",
+)
 
 
 def channel_onehot(model: mujoco.MjModel) -> np.ndarray:
@@ -481,12 +550,15 @@ def summarize(series: dict[str, np.ndarray], max_speed_m_s: float = 1.0) -> dict
     """Eq. 5 and eq. 6 per gait from :func:`block_series` output (each result (nbatch,)).
 
     ``speed_m_s``: eq. 5, mean over the T control steps of the CoM speed sqrt(vx^2 + vy^2).
-    ``power_w``: eq. 6 without its extra Delta t, the time mean of sum_j |tau_j omega_j|
-    over all actuated joints and physics steps, in W; the paper's printed P equals
-    ``power_w * 0.02 s`` (J per control step). ``power_seg_w``: the same with one actuator
-    per segment, |tau_n sum_{j in n} omega_j| (see :func:`block_series`). ``net_speed_m_s``:
-    straight-line head displacement over the run / duration. ``speed_cv``: std / mean of the
-    CoM speed.
+    The :data:`POWER_COLUMNS`, each the time mean of its series in W: ``power_w`` is eq. 6 as
+    written (once per control step, omega at the interval's end, per hinge) without its extra
+    Delta t, so the paper's printed P equals ``power_w * 0.02 s`` (J per control step);
+    ``power_seg_w`` per segment; ``power_mean_w`` / ``power_mean_seg_w`` with omega's interval
+    mean; ``power_step_w`` / ``power_step_seg_w`` averaged over every physics step (ours, the
+    former metric); ``net_power_w`` signed. ``reactive_share``: the share of the physics-step
+    sum |tau omega| that is negative work, (P_step - net_step) / (2 P_step): power the motors
+    take back (counted as spent by |.|). ``net_speed_m_s``: straight-line head displacement
+    over the run / duration. ``speed_cv``: std / mean of the CoM speed.
     ``unstable``: NaN/inf, a MuJoCo reset (time not increasing) or a CoM speed above
     ``max_speed_m_s``; flagged gaits are kept (their numbers are not trusted).
     """
@@ -495,6 +567,7 @@ def summarize(series: dict[str, np.ndarray], max_speed_m_s: float = 1.0) -> dict
     t = series["time_s"]
     finite = (
         np.isfinite(vel).all(axis=(1, 2))
+        & np.isfinite(series["power_step_w"]).all(axis=1)
         & np.isfinite(series["power_w"]).all(axis=1)
         & np.isfinite(series["root_xy"]).all(axis=(1, 2))
     )
@@ -502,18 +575,24 @@ def summarize(series: dict[str, np.ndarray], max_speed_m_s: float = 1.0) -> dict
     too_fast = ~(np.nan_to_num(speed, nan=np.inf).max(axis=1) <= max_speed_m_s)
     xy = series["root_xy"]  # sampled every control step
     duration = max(xy.shape[1] - 1, 1) * CONTROL_DT_S
+    p_step = series["power_step_w"].mean(axis=1)
+    net_step = series["net_step_w"].mean(axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         net = np.hypot(*(xy[:, -1] - xy[:, 0]).T) / duration
         mean_speed = speed.mean(axis=1)
         cv = speed.std(axis=1) / mean_speed
-    return {
-        "speed_m_s": mean_speed,
-        "power_w": series["power_w"].mean(axis=1),
-        "power_seg_w": series["power_seg_w"].mean(axis=1),
-        "net_speed_m_s": net,
-        "speed_cv": cv,
-        "unstable": ~finite | reset | too_fast,
-    }
+        reactive = (p_step - net_step) / (2 * p_step)
+    out = {"speed_m_s": mean_speed}
+    out.update({c: series[c].mean(axis=1) for c in POWER_COLUMNS})
+    out.update(
+        {
+            "reactive_share": reactive,
+            "net_speed_m_s": net,
+            "speed_cv": cv,
+            "unstable": ~finite | reset | too_fast,
+        }
+    )
+    return out
 
 
 def initial_state(model: mujoco.MjModel) -> np.ndarray:
@@ -536,7 +615,8 @@ def simulate_gait(
 ) -> dict[str, np.ndarray]:
     """One gait with a plain ``mj_step`` loop (reference, energy budget and tests). Returns
     the metrics of :func:`summarize` for a batch of one plus ``com_vel`` (T, 2) at 50 Hz,
-    ``qpos`` (T, nq) at 50 Hz, ``net_power_w`` (mean of sum_j tau_j omega_j, signed),
+    ``qpos`` (T, nq) at 50 Hz, ``net_step_power_w`` (mean over physics steps of
+    sum_j tau_j omega_j, signed),
     ``negative_work_fraction`` (share of sum |tau omega| that is negative work),
     ``time_at_limit`` (mean share of actuated joints within 5 % of their range limit) and
     ``budget``, the run's energy budget (J, see :func:`energy_budget_terms`)."""
@@ -567,7 +647,7 @@ def simulate_gait(
     out = summarize(series)
     lay = sensor_layout(model)
     work = sens[0, :, lay.force] * sens[0, :, lay.velocity]  # (nstep, nu) W
-    out["net_power_w"] = float(work.sum(1).mean())
+    out["net_step_power_w"] = float(work.sum(1).mean())
     out["negative_work_fraction"] = float(-work[work < 0].sum() / max(np.abs(work).sum(), 1e-300))
     out["time_at_limit"] = float(at_limit.mean())
     out["com_vel"] = series["com_vel"][0]
