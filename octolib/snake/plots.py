@@ -41,8 +41,10 @@ def grid_scatter(grid: pd.DataFrame, contours: dict[str, Contour], v_mark_m_s: f
                 color=COLORS[kind],
                 label=f"{kind} unstable ({int((~ok).sum())})",
             )
+    for kind in ("rigid", "soft"):  # both contours above both scatters, each with a halo
         cv, cp = contours[kind]
-        ax.plot(cv, 1e3 * cp, color=COLORS[kind], lw=2, label=f"{kind} lower contour")
+        ax.plot(cv, 1e3 * cp, color="white", lw=4.5, zorder=4)
+        ax.plot(cv, 1e3 * cp, color=COLORS[kind], lw=2, zorder=5, label=f"{kind} lower contour")
     ax.axvline(v_mark_m_s, color=COLORS["paper"], ls=":", lw=1, label=f"V = {v_mark_m_s} m/s")
     ax.set_xlabel("mean CoM speed V (m/s, eq. 5)")
     ax.set_ylabel("mean actuator power P (mW, eq. 6 without its extra Δt)")
@@ -82,7 +84,14 @@ def power_ratio(
             alpha=0.2,
             label="per hinge, iso-speed: 90 % bootstrap band",
         )
-        a1.plot(band["speeds"], band["iso_point"], ":", color=COLORS["soft"], lw=1.5)
+        a1.plot(
+            band["speeds"],
+            band["iso_point"],
+            ":",
+            color=COLORS["soft"],
+            lw=1.5,
+            label="per hinge, iso-speed, as run",
+        )
     ratio = 100 * p_soft_w / p_rigid_w
     a1.plot(speeds_m_s, ratio, color=COLORS["soft"], lw=2, label="this run, eq. 6 per hinge")
     if per_segment is not None:
@@ -125,7 +134,7 @@ def power_ratio(
     )
     a1.set_xlabel("V (m/s)")
     a1.set_ylabel("P_soft / P_rigid on the contours (%)")
-    a1.legend(fontsize=8)
+    a1.legend(fontsize=7, loc="upper right", framealpha=0.9)  # the clip note sits upper left
     for kind in ("soft", "rigid"):
         cv, cp = contours[kind]
         a2.plot(cv, sa.cost_of_transport(cp, cv), "o-", ms=3, color=COLORS[kind], label=kind)
@@ -159,10 +168,33 @@ def com_speed(
     return fig
 
 
-def ppo_training(curves: pd.DataFrame, v_target: float, title: str) -> plt.Figure:
+def _ppo_baselines(ax, baselines: pd.DataFrame | None, kind: str) -> None:
+    if baselines is None or not len(baselines):
+        return
+    b = baselines[baselines.robot == kind]
+    for what, g in b.groupby("what"):
+        for rk, ls in (("R1", "-"), ("R2", "--")):
+            col = f"return_{rk}"
+            if col in g and g[col].notna().any():
+                ax.axhline(
+                    float(g[col].mean()),
+                    color="k" if what == "zero torque" else "0.55",
+                    ls=ls,
+                    lw=0.9,
+                    label=f"{what} policy, {rk} (test episode)",
+                )
+
+
+def ppo_training(
+    curves: pd.DataFrame, v_target: float, title: str, baselines: pd.DataFrame | None = None
+) -> plt.Figure:
     """Per iteration (Fig. 5): mean episode return and the mean forward velocity
     during training against R2's target, per robot, reward and seed; the two windows of the
-    plateau test (:func:`octolib.snake.ppo_train.plateau`) shaded on the return panels."""
+    plateau test (:func:`octolib.snake.ppo_train.plateau`) shaded on the return panels.
+    ``baselines`` (rows ``what`` "zero torque" / "random" with ``robot``, ``return_R1`` and
+    ``return_R2``, :func:`octolib.snake.rl.baselines`) are drawn as horizontal lines, so that
+    a falling loss is not read as learning: a policy has learned only once it beats them on
+    its own reward."""
     fig, axes = plt.subplots(2, 2, figsize=(10, 5.6), sharex="col")
     for j, kind in enumerate(("soft", "rigid")):
         top, bottom = axes[0, j], axes[1, j]
@@ -184,6 +216,7 @@ def ppo_training(curves: pd.DataFrame, v_target: float, title: str) -> plt.Figur
                 bottom.plot(
                     g.timestep, g.mean_vel_x_m_s, ls, color=COLORS[kind], alpha=0.8, label=lab
                 )
+        _ppo_baselines(top, baselines, kind)
         if len(c):
             t_end = c.timestep.max()
             top.axvspan(0.7 * t_end, 0.8 * t_end, color="0.85", lw=0)
@@ -437,25 +470,30 @@ def headline_band(band: dict, seg_band: dict | None, paper_pct: float, v_m_s: fl
     median and 90 % interval (shaded), iso-speed and contour, per hinge (and per segment)."""
     fig, ax = plt.subplots(figsize=(6.5, 3.8))
     styles = (("iso", "-", "iso-speed"), ("contour", "--", "lower contour"))
-    for b, reading, color in (
-        (band, "per hinge", COLORS["soft"]),
-        (seg_band, "per segment", "#7fbfa6"),
-    ):
+    colors = {  # four curves that must be told apart: two hues, two shades
+        ("per hinge", "iso"): COLORS["soft"],
+        ("per hinge", "contour"): "#0b5a44",
+        ("per segment", "iso"): "#7570b3",
+        ("per segment", "contour"): "#3f3a8a",
+    }
+    for b, reading in ((band, "per hinge"), (seg_band, "per segment")):
         if b is None:
             continue
         s = b["speeds"]
         for m, ls, name in styles:
-            boot = b[f"{m}_boot"]
+            color = colors[reading, m]
             with np.errstate(all="ignore"):
-                lo, med, hi = np.nanpercentile(boot, [5, 50, 95], axis=0)
-            ax.fill_between(s, lo, hi, color=color, alpha=0.15 if m == "iso" else 0.08)
-            ax.plot(s, b[f"{m}_point"], ls, color=color, lw=1.5, label=f"{reading}, {name}")
+                lo, hi = np.nanpercentile(b[f"{m}_boot"], [5, 95], axis=0)
+            ax.fill_between(
+                s, lo, hi, color=color, alpha=0.15, lw=0, label=f"{reading}, {name}: 90 %"
+            )
+            ax.plot(s, b[f"{m}_point"], ls, color=color, lw=1.5, label=f"{reading}, {name}: as run")
     ax.axhline(100, color="k", lw=0.8)
     ax.plot([v_m_s], [paper_pct], "o", color=COLORS["paper"], label=f"paper {paper_pct:.2f} %")
     ax.set_xlabel("target speed V (m/s)")
     ax.set_ylabel("P_soft / P_rigid (%)")
     ax.set_title("headline band: lines as run, shaded 90 % bootstrap interval", fontsize=9)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=6, ncol=2)
     fig.tight_layout()
     return fig
 
