@@ -16,7 +16,7 @@ import pandas as pd
 import pytest
 
 import octolib.envs  # noqa: F401  registers the Gymnasium ids
-from octolib.core import sweep
+from octolib.core import sidecar, sweep
 from octolib.snake import claims as sc
 from octolib.snake import ppo_record, ppo_train, rl, twin
 
@@ -227,8 +227,8 @@ def test_record_on_disk_is_read_back_and_marked_stale(tmp_path, monkeypatch):
     rows = sc.ppo_record(pd.concat([table, base]), _grid(), _contours(), 0.024, "x")
     assert all(r.holds in ("true", "false", "n/a") for r in rows)
     meta = json.loads((folder / "record.json").read_text())
-    meta["twin_version"] = "0" * 12
-    (folder / "record.json").write_text(json.dumps(meta))
+    meta["twin_version"] = "0" * 12  # another twin's record, signed as it would be
+    (folder / "record.json").write_text(sidecar.text(meta))
     (stale,) = ppo_record.load()
     assert not stale.current and "STALE" in stale.describe()
     rows = sc.ppo_record(

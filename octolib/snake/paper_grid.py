@@ -8,18 +8,20 @@ where it stopped), and writes the per-gait table beside the cache, in the tracke
 
 - ``snake_table1.parquet``: one row per (robot, gait), columns :data:`COLUMNS`;
 - ``snake_table1.json``: provenance (git commit and dirty flag, :func:`twin_version`, the
-  twin's parameters, MuJoCo version, run length, the file's sha256, when and how long).
+  twin's parameters, MuJoCo version, run length, the file's sha256, when and how long),
+  signed with its own checksum (:mod:`octolib.core.sidecar`).
 
-:func:`load` reads it back, verifies the sha256, and says whether the twin that produced it
-is the twin of this checkout. Run it with ``python -m octolib.snake.paper_grid`` (options:
-``--executor``, ``--workers``, ``--ray-address``).
+:func:`load` reads it back, verifies both checksums and the sidecar's rows and gaits against
+the table, and says whether the twin that produced it is the twin of this checkout. Run it
+with ``python -m octolib.snake.paper_grid`` (options: ``--executor``, ``--workers``,
+``--ray-address``; ``--resign`` signs a sidecar written before sidecars were signed).
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import os
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,12 +29,17 @@ from pathlib import Path
 import mujoco
 import pandas as pd
 
-from octolib.core import cache, codehash, paths, profiles, provenance, sweep
+from octolib.core import cache, codehash, paths, profiles, provenance, sidecar, sweep
 from octolib.snake import grid as snake_grid
 from octolib.snake import twin as snake
 from octolib.snake.manifest import ROBOT
 
 NAME = "snake_table1"
+#: what to do about a damaged or edited record
+FIX = (
+    "restore it with `git checkout -- data/paper` or rerun python -m octolib.snake.paper_grid "
+    "(about 1.5 core-hours)"
+)
 #: the modules whose code decides a gait's V and P (with every module they import): the
 #: manifest's scope of the grid, on which the grid sweeps' cache keys are computed too
 TWIN_MODULES = ROBOT.scopes["grid"]
@@ -141,15 +148,17 @@ def record(
         "finished_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
         "wall_s_this_call": round(time.time() - t0, 1),
     }
-    path.with_suffix(".json").write_text(json.dumps(meta, indent=1) + "\n")
+    sidecar.write(path.with_suffix(".json"), meta)
     return path
 
 
 def load(
     folder: Path | None = None, params: snake.SnakeParams = snake.SnakeParams()
 ) -> Record | None:
-    """The recorded grid, or None when ``folder`` holds none. ``ValueError`` naming the file
-    when its sha256 or row count disagrees with its sidecar (a damaged or hand-edited record).
+    """The recorded grid, or None when ``folder`` holds none.
+    :class:`~octolib.core.sidecar.DamagedRecord` (a ``ValueError``, one line naming the file
+    and the fix) when the sidecar is not JSON or its own checksum differs (an edited
+    sidecar), or the table's sha256, rows, columns or gaits per robot disagree with it.
     Without ``folder``, the checkout's committed record (:func:`record_dir`): when it is
     missing from a git checkout, or half of it is missing anywhere, ``FileNotFoundError``
     naming the file, never a silent "not recorded"."""
@@ -165,20 +174,53 @@ def load(
                 "python -m octolib.snake.paper_grid, about 1.5 core-hours)"
             )
         return None
-    meta = json.loads(side.read_text())
+    meta = sidecar.read(side, FIX)
     if cache.sha256_file(path) != meta.get("sha256"):
-        raise ValueError(
-            f"{path}: sha256 differs from {side.name}; the record is damaged "
-            f"or was edited (rerun python -m octolib.snake.paper_grid)"
+        raise sidecar.DamagedRecord(
+            f"{path}: sha256 differs from {side.name}; the record is damaged or was edited; {FIX}"
         )
     table = pd.read_parquet(path)
-    if len(table) != meta.get("rows") or list(table.columns) != COLUMNS:
-        raise ValueError(
-            f"{path}: {len(table)} rows with columns {list(table.columns)}, "
-            f"expected {meta.get('rows')} rows with {COLUMNS}"
-        )
+    problem = table_problem(table, meta)
+    if problem is not None:
+        raise sidecar.DamagedRecord(f"{path}: {problem}; {FIX}")
     current = meta.get("twin_version") == twin_version() and meta.get("params") == params.as_dict()
     return Record(table, meta, current)
+
+
+def table_problem(table: pd.DataFrame, meta: dict) -> str | None:
+    """What in the sidecar ``meta`` disagrees with ``table`` (rows, columns, gaits per robot,
+    a positive whole number of control steps), or None."""
+    if len(table) != meta.get("rows") or list(table.columns) != COLUMNS:
+        return (
+            f"{len(table)} rows with columns {list(table.columns)}, "
+            f"the sidecar says {meta.get('rows')} rows with {COLUMNS}"
+        )
+    per_robot = table.robot.value_counts().to_dict()
+    want = meta.get("gaits_per_robot")
+    if per_robot != {"soft": want, "rigid": want}:
+        return f"gaits per robot {per_robot}, the sidecar says {want} each"
+    steps = meta.get("control_steps")
+    if not (isinstance(steps, int) and not isinstance(steps, bool) and steps > 0):
+        return f"control_steps {steps!r} is not a positive whole number"
+    return None
+
+
+def resign(folder: Path | None = None) -> Path:
+    """Sign the sidecar of the record in ``folder`` (default :func:`record_dir`) written
+    before sidecars were signed, after checking its table against it; returns the sidecar.
+    A sidecar already signed is left as it is; one whose checksum differs is refused."""
+    folder = Path(folder) if folder is not None else record_dir()
+    side = folder / f"{NAME}.json"
+    meta = sidecar.read(side, FIX, warn=False)
+    path = folder / f"{NAME}.parquet"
+    if cache.sha256_file(path) != meta.get("sha256"):
+        raise sidecar.DamagedRecord(f"{path}: sha256 differs from {side.name}; {FIX}")
+    problem = table_problem(pd.read_parquet(path), meta)
+    if problem is not None:
+        raise sidecar.DamagedRecord(f"{path}: {problem}; {FIX}")
+    if sidecar.FIELD not in meta:
+        sidecar.write(side, meta)
+    return side
 
 
 @dataclass
@@ -202,7 +244,17 @@ def robot_grids(
     and holds every gait of the sub-grid, its rows are the sub-grid: the same simulations,
     already run. Otherwise the sub-grid is swum now (cached, resumable)."""
     gaits = snake_grid.gaits_for(sizes)
-    rec = load(folder, params)
+    try:
+        rec, damaged = load(folder, params), ""
+    except sidecar.DamagedRecord as err:
+        if len(gaits) >= len(snake_grid.gaits_for(profiles.get("paper").snake)):
+            raise  # the whole grid: 1.5 core-hours, not swum behind the user's back
+        rec, damaged = None, str(err).splitlines()[0]
+        print(
+            f"octolib record: {damaged}; treated as absent: this sub-grid is swum now",
+            file=sys.stderr,
+            flush=True,
+        )
     if rec is not None and rec.current and rec.meta.get("control_steps") == sizes.control_steps:
         cols = snake_grid.GAIT_COLUMNS
         keys = gaits[cols].round(6)
@@ -213,7 +265,13 @@ def robot_grids(
         )
         if out["speed_m_s"].notna().all() and len(out) == 2 * len(gaits):
             return SubGrid(out[COLUMNS], True, f"rows read from the record ({rec.describe()})")
-    why = "no record" if rec is None else "the record is not this run's twin, parameters or length"
+    why = (
+        "the record is damaged"
+        if damaged
+        else "no record"
+        if rec is None
+        else "the record is not this run's twin, parameters or length"
+    )
     grid = snake_grid.robot_grids(sizes, params)[COLUMNS]
     return SubGrid(grid, False, f"swum now ({why})")
 
@@ -226,7 +284,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--executor", default="local", choices=["local", "ray"])
     ap.add_argument("--workers", type=int, default=0, help="0: one per core")
     ap.add_argument("--ray-address", default=None)
+    ap.add_argument(
+        "--resign",
+        action="store_true",
+        help="sign the sidecar of a record written before sidecars were signed, and exit",
+    )
     args = ap.parse_args(argv)
+    if args.resign:
+        try:
+            print(f"signed {resign()}")
+        except (ValueError, OSError) as err:
+            print(f"error: {err}", file=sys.stderr)
+            return 2
+        return 0
     executor = sweep.use(args.executor, args.workers, args.ray_address)
     try:
         path = record(executor)

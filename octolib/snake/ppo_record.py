@@ -11,7 +11,8 @@ its finished part on record, marked ``partial``::
     data/paper/snake_ppo/<robot>_<reward>_s<seed>/policy.pt       policy tensors (no pickle)
     data/paper/snake_ppo/<robot>_<reward>_s<seed>/record.json     test metrics, plateau,
         steps/s, provenance: commit, env version (:func:`env_version`), twin version
-        (:func:`octolib.snake.paper_grid.twin_version`), params, hyperparameters, versions
+        (:func:`octolib.snake.paper_grid.twin_version`), params, hyperparameters, versions;
+        signed with its own checksum (:mod:`octolib.core.sidecar`)
 
 :func:`load` reads all runs back for notebook 06, each flagged ``current`` when its twin
 and env versions are this checkout's; a stale record is shown, not judged. The command runs
@@ -35,7 +36,7 @@ import mujoco
 import numpy as np
 import pandas as pd
 
-from octolib.core import cache, paths
+from octolib.core import cache, paths, sidecar
 from octolib.snake import paper_grid, ppo_train, rl
 from octolib.snake import twin as snake
 
@@ -148,9 +149,7 @@ def write_record(
         "updated_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
         "sha256": {n: cache.sha256_file(folder / n) for n in ("curve.parquet", "policy.pt")},
     }
-    cache.write_atomic(
-        folder / "record.json", lambda p: p.write_text(json.dumps(meta, indent=1, default=float))
-    )
+    sidecar.write(folder / "record.json", meta)
     return folder
 
 
@@ -229,26 +228,70 @@ class RecordedRun:
         return ppo_train.load_policy(self.folder / "policy.pt", self.meta["run"]["robot"])
 
 
+FIX = (
+    "restore it with `git checkout -- data/paper/snake_ppo` or rerun "
+    "python -m octolib.snake.ppo_record"
+)
+
+
 def load(folder: Path | None = None, retries: int = 3) -> list[RecordedRun]:
-    """Every run on record (sorted by label), with checksums checked. A running training
-    rewrites its files one by one, so a mismatch is read again up to ``retries`` times a
-    second apart; one that stays is an error naming the file."""
+    """Every run on record (sorted by label), with checksums checked. A run whose
+    ``record.json`` is damaged or was edited (not JSON, its own checksum differs, its
+    iterations are not its curve's rows) is named in one line on stderr and left out, as if
+    it were not recorded. A running training rewrites its files one by one, so a data file's
+    mismatch is read again up to ``retries`` times a second apart; one that stays is an error
+    naming the file."""
     root = Path(folder) if folder is not None else record_dir()
     out = []
     for meta_path in sorted(root.glob("*/record.json")):
-        for attempt in range(retries + 1):
-            meta = json.loads(meta_path.read_text())
-            bad = [
-                n for n, d in meta["sha256"].items() if cache.sha256_file(meta_path.parent / n) != d
-            ]
-            if not bad:
-                break
-            if attempt == retries:
-                raise ValueError(f"{meta_path.parent / bad[0]}: checksum differs from record.json")
-            time.sleep(1.0)
-        curve = pd.read_parquet(meta_path.parent / "curve.parquet")
+        try:
+            for attempt in range(retries + 1):
+                meta = sidecar.read(meta_path, FIX)
+                sums = meta.get("sha256")
+                if not isinstance(sums, dict):
+                    raise sidecar.DamagedRecord(f"{meta_path}: no sha256 of its files; {FIX}")
+                bad = [n for n, d in sums.items() if cache.sha256_file(meta_path.parent / n) != d]
+                if not bad:
+                    break
+                if attempt == retries:
+                    raise ValueError(
+                        f"{meta_path.parent / bad[0]}: checksum differs from record.json"
+                    )
+                time.sleep(1.0)
+            curve = pd.read_parquet(meta_path.parent / "curve.parquet")
+            if meta.get("iterations") != len(curve):
+                raise sidecar.DamagedRecord(
+                    f"{meta_path}: iterations {meta.get('iterations')!r}, its curve has "
+                    f"{len(curve)} rows; {FIX}"
+                )
+        except sidecar.DamagedRecord as err:
+            print(
+                f"octolib record: {str(err).splitlines()[0]}; treated as absent",
+                file=sys.stderr,
+                flush=True,
+            )
+            continue
         out.append(RecordedRun(meta, curve, meta_path.parent))
     return out
+
+
+def resign(folder: Path | None = None) -> list[Path]:
+    """Sign every ``record.json`` under ``folder`` (default :func:`record_dir`) written before
+    sidecars were signed, after checking its files' sha256 and its curve's rows; returns
+    them. Signed ones are left as they are; a damaged one is refused."""
+    root = Path(folder) if folder is not None else record_dir()
+    done = []
+    for meta_path in sorted(root.glob("*/record.json")):
+        meta = sidecar.read(meta_path, FIX, warn=False)
+        for n, d in meta["sha256"].items():
+            if cache.sha256_file(meta_path.parent / n) != d:
+                raise sidecar.DamagedRecord(f"{meta_path.parent / n}: checksum differs; {FIX}")
+        if meta.get("iterations") != len(pd.read_parquet(meta_path.parent / "curve.parquet")):
+            raise sidecar.DamagedRecord(f"{meta_path}: iterations are not its curve's rows")
+        if sidecar.FIELD not in meta:
+            sidecar.write(meta_path, meta)
+        done.append(meta_path)
+    return done
 
 
 def table(records: list[RecordedRun]) -> pd.DataFrame:
@@ -335,7 +378,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--fresh", action="store_true", help="drop checkpoints of other twin/env versions first"
     )
+    ap.add_argument(
+        "--resign",
+        action="store_true",
+        help="sign the record.json files written before sidecars were signed, and exit",
+    )
     a = ap.parse_args(argv)
+    if a.resign:
+        try:
+            print("\n".join(f"signed {p}" for p in resign()))
+        except (ValueError, OSError, KeyError) as err:
+            print(f"error: {err}", file=sys.stderr)
+            return 2
+        return 0
     if a.timesteps < 1 or a.checkpoint_every < 1 or a.jobs < 1:
         ap.error("--timesteps, --checkpoint-every and --jobs must be >= 1")
     runs = [ppo_train.Run(k, r, s) for k in a.robots for r in a.rewards for s in a.seeds]
