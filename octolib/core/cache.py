@@ -32,7 +32,10 @@ wrong numbers but cannot run anything.
 Concurrency: every entry has a lock (:meth:`Entry.lock`, a ``filelock`` file in
 ``data/.locks/``) held while it is checked, read, computed and written, so two processes on
 one data folder never see each other's half-made entries: the second waits (saying so in one
-line) and then reads what the first computed.
+line) and then reads what the first computed. A data folder that is read-only is used
+without locks (nobody can write it, so nobody makes an entry there): every cached result is
+read from it, and only a result that must be computed (or a damaged entry that must be
+replaced) stops the run, with one line (:class:`ReadOnlyData`).
 """
 
 from __future__ import annotations
@@ -42,7 +45,7 @@ import json
 import os
 import re
 import stat
-import sys
+import time
 from contextlib import contextmanager
 from dataclasses import dataclass
 from datetime import datetime, timezone
@@ -86,9 +89,11 @@ _healed: list[str] = []  # one line per damaged entry found by this process (for
 def report_damage(what: str, problem: str, then: str = "recomputing it") -> None:
     """One line on stderr: which cached file is damaged, what is wrong and what happens now
     (by default: it is recomputed)."""
+    from octolib.core.progress import message
+
     line = f"octolib cache: {what}: {problem}; {then}"
     _healed.append(line)
-    print(line, file=sys.stderr, flush=True)
+    message(line)  # stderr, and the runner's terminal and summary
 
 
 def sha256_file(path: Path) -> str:
@@ -174,7 +179,10 @@ def clean_temporaries(folder: Path) -> list[Path]:
         else:
             stale = not _pid_alive(int((m or old)["pid"]))
         if stale and not stat.S_ISDIR(st.st_mode):
-            f.unlink(missing_ok=True)
+            try:
+                f.unlink(missing_ok=True)
+            except OSError:  # a folder where nothing can be removed: left as it is
+                continue
             removed.append(f)
     return removed
 
@@ -199,6 +207,42 @@ def write_atomic(path: Path, write: Callable[[Path], None]) -> Path:
 
 class CacheError(OSError):
     """An entry that can be neither used nor moved out of the way (one line)."""
+
+
+class ReadOnlyData(CacheError):
+    """Something must be written into a read-only data folder (one line saying what)."""
+
+
+_writable: set[str] = set()  # folders seen writable by this process
+
+
+def writable(folder: Path) -> bool:
+    """Whether a file can be made in ``folder`` (made if missing): tried, not guessed from
+    permissions (root, ACLs, a read-only mount). A folder seen writable is not tried again."""
+    import tempfile
+
+    folder = Path(folder)
+    if str(folder) in _writable:
+        return True
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".octolib-write-test-"):
+            pass
+    except OSError:
+        return False
+    _writable.add(str(folder))
+    return True
+
+
+def require_writable(what: str) -> None:
+    """:class:`ReadOnlyData` when the data folder is read-only: ``what`` (an entry, a sweep)
+    is not cached there and cannot be computed and kept; called before computing it."""
+    data = paths.data_dir()
+    if not writable(data):
+        raise ReadOnlyData(
+            f"octolib cache: {what} is not cached in {data}, which is read-only; make it "
+            "writable or set OCTOLIB_DATA to a writable copy of it to compute it"
+        )
 
 
 def odd_file(path: Path) -> str | None:
@@ -241,6 +285,7 @@ def move_aside(path: Path) -> Path:
 
 _locks: dict[str, Any] = {}
 _cleaned: set[str] = set()
+_waited: dict[str, float] = {}  # lock file -> seconds this process waited for it last
 
 
 @contextmanager
@@ -252,6 +297,9 @@ def locked(lock_file: Path, what: str) -> Iterator[None]:
 
     lock_file = Path(lock_file)
     folder = lock_file.parent
+    if not writable(folder.parent):  # a read-only data folder: nobody makes entries there
+        yield
+        return
     try:
         if os.path.lexists(folder) and not folder.is_dir():
             move_aside(folder)
@@ -270,13 +318,15 @@ def locked(lock_file: Path, what: str) -> Iterator[None]:
         try:
             lock.acquire(timeout=0)
         except filelock.Timeout:
-            print(
+            from octolib.core.progress import message
+
+            message(
                 f"octolib cache: {what} is being made by another process; waiting for it "
-                f"(lock {lock_file})",
-                file=sys.stderr,
-                flush=True,
+                f"(lock {lock_file})"
             )
+            t0 = time.perf_counter()
             lock.acquire()
+            _waited[str(lock_file)] = time.perf_counter() - t0
     except OSError:  # a folder where no lock file can be made
         yield
         return
@@ -360,7 +410,11 @@ class Entry:
     def lock(self):
         """The inter-process lock of this entry (:func:`locked`): held while it is checked,
         read, computed (:func:`frame`, :func:`arrays`) and written."""
-        return locked(paths.data_dir() / ".locks" / f"{self.path.stem}.lock", self.label)
+        return locked(self._lock_file, self.label)
+
+    @property
+    def _lock_file(self) -> Path:
+        return paths.data_dir() / ".locks" / f"{self.path.stem}.lock"
 
     @property
     def label(self) -> str:
@@ -429,7 +483,16 @@ class Entry:
     def discard(self, problem: str) -> None:
         """Report ``problem`` and remove the entry's files (a directory, link or special file
         is moved aside to ``data/.aside/``, never deleted), so it is recomputed."""
-        moved = self._clear()
+        try:
+            moved = self._clear()
+        except (OSError, CacheError) as err:
+            if writable(paths.data_dir()):
+                raise
+            raise ReadOnlyData(
+                f"octolib cache: {self.label}: {problem}; the data folder {paths.data_dir()} "
+                f"is read-only, so it can be neither removed nor recomputed "
+                f"({type(err).__name__}); make it writable or restore the entry"
+            ) from None
         if moved:
             problem += "; moved aside to " + ", ".join(str(m) for m in moved)
         report_damage(self.label, problem)
@@ -462,6 +525,14 @@ class Entry:
             if problem is not None:
                 self.discard(problem)
                 return None
+            waited = _waited.pop(str(self._lock_file), None)
+            if waited is not None:
+                from octolib.core.progress import message
+
+                message(
+                    f"octolib cache: {self.label}: read after waiting {waited:.0f} s for the "
+                    "process that made it (not computed by this one)"
+                )
             return value
 
     def mark_used(self) -> None:
@@ -480,6 +551,7 @@ class Entry:
         import octolib
         from octolib.core.provenance import git_state, versions
 
+        require_writable(self.label)
         if odd_file(self.path) or odd_file(self.sidecar):
             self.discard("a directory, link or special file was in its place")
         self.sidecar.unlink(missing_ok=True)  # a data file without its sidecar is not whole
@@ -530,6 +602,7 @@ def frame(
         cached = e.load(pd.read_parquet, rows_match)
         if cached is not None:
             return cached
+        require_writable(e.label)
         df = compute()
         if not isinstance(df, pd.DataFrame):
             raise TypeError(
@@ -548,6 +621,7 @@ def arrays(
         cached = e.load(_read_npz, _shapes_match)
         if cached is not None:
             return cached
+        require_writable(e.label)
         out = compute()
 
         def write(p: Path) -> None:

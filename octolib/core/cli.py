@@ -68,7 +68,17 @@ class _Help(argparse.HelpFormatter):
 
 
 def _only(text: str | None) -> list[str] | None:
-    return [t.strip() for t in text.split(",") if t.strip()] if text else None
+    """The notebooks of ``--only`` (None: the option was left out, every notebook). Given but
+    naming none (``''``, ``,``, blanks) is a :class:`UsageError`, not "all of them"."""
+    if text is None:
+        return None
+    names = [t.strip() for t in text.split(",") if t.strip()]
+    if not names:
+        raise UsageError(
+            f"--only {text!r} names no notebook: give numbers or stems such as 01,06, "
+            "or leave the option out to run every notebook"
+        )
+    return names
 
 
 def _writable_dir(option: str, folder: Path) -> Path:
@@ -116,10 +126,26 @@ def _check_run(args) -> list[Path]:
         raise UsageError(str(err)) from None
     args.build = _writable_dir("--build", build)  # first: the figures default to under it
     args.figures = _writable_dir("--figures", figures)
-    _writable_dir(
-        "data folder", Path(os.environ.get("OCTOLIB_DATA", paths.project_root() / "data"))
-    )
+    _check_data(Path(os.environ.get("OCTOLIB_DATA", paths.project_root() / "data")))
     return chosen
+
+
+def _check_data(folder: Path) -> None:
+    """A data folder that exists but is read-only is used: every cached result is read from
+    it, and a result that must be computed stops the run in one line
+    (:class:`octolib.core.cache.ReadOnlyData`); one line here says so. A folder that cannot
+    even be made is a :class:`UsageError`."""
+    from octolib.core import cache
+
+    folder = Path(folder).expanduser()
+    if folder.is_dir() and not cache.writable(folder):
+        print(
+            f"octolib run: data folder {folder} is read-only: cached results are read from it; "
+            "a result that must be computed stops the run with one line",
+            file=sys.stderr,
+        )
+        return
+    _writable_dir("data folder", folder)
 
 
 def _check_notebooks(files: list[Path]) -> list[Path]:

@@ -11,6 +11,12 @@ also goes to the runner's terminal: the kernel appends it to the file named by
 ``$OCTOLIB_PROGRESS_LOG`` (:data:`LOG_ENV`), which the runner follows and copies to stderr
 (:class:`Follower`): the start line, then one line at most every :data:`EVERY_S` seconds
 while it runs (how many done, the rate and the time left), and the end line.
+
+Messages (:func:`message`: a damaged entry repaired, a wait on another process's lock, a
+record treated as absent) go to the notebook's stderr and, tagged (:data:`MESSAGE_TAG`), to
+the same log: the runner shows them even with ``--no-progress`` and keeps them for its
+closing summary (:meth:`Follower.take_messages`). Every run follows a log of its own
+(:func:`run_log`), so runs that share ``build/`` never show each other's lines.
 """
 
 from __future__ import annotations
@@ -23,6 +29,33 @@ from pathlib import Path
 
 LOG_ENV = "OCTOLIB_PROGRESS_LOG"
 EVERY_S = 20.0  # seconds between two terminal lines of one loop
+
+
+MESSAGE_TAG = "[octolib message] "  # a log line that is a message, not progress
+
+
+def run_log(build: Path, run_id: str) -> Path:
+    """The progress log of one run: ``build/logs/progress-<run id>.log``."""
+    return Path(build) / "logs" / f"progress-{run_id}.log"
+
+
+def message(text: str) -> None:
+    """One line that the user must see (a repair, a wait, a record set aside): on stderr and,
+    under ``octolib run``, on the runner's terminal and in its summary."""
+    print(text, file=sys.stderr, flush=True)
+    to_terminal(MESSAGE_TAG + text)
+
+
+def kind_of(line: str) -> str:
+    """What a message says happened: ``waited``, ``read after waiting``, ``read-only``, or
+    ``repaired`` (a damaged entry or record named and set aside)."""
+    if "read after waiting" in line:
+        return "read after waiting"
+    if "waiting for it" in line:
+        return "waited"
+    if "read-only" in line:
+        return "read-only"
+    return "repaired"
 
 
 def to_terminal(text: str) -> None:
@@ -39,10 +72,22 @@ def to_terminal(text: str) -> None:
 
 class Follower:
     """Copies the lines that kernels append to a progress log to ``out`` (stderr), each
-    after ``prefix``, from a daemon thread; :meth:`close` copies what is left and stops."""
+    after ``prefix``, from a daemon thread; :meth:`close` copies what is left and stops.
+    ``progress=False`` copies only the messages (:func:`message`); every message is also
+    kept, with ``prefix``, for :meth:`take_messages`."""
 
-    def __init__(self, log: Path, out=None, prefix: str = "  ", poll_s: float = 0.5):
+    def __init__(
+        self,
+        log: Path,
+        out=None,
+        prefix: str = "  ",
+        poll_s: float = 0.5,
+        progress: bool = True,
+    ):
         self.log, self.out, self.prefix, self.poll_s = Path(log), out, prefix, poll_s
+        self.progress = progress
+        self.messages: list[str] = []
+        self._lock = threading.Lock()
         self.log.parent.mkdir(parents=True, exist_ok=True)
         self.log.write_text("")
         self._offset = 0
@@ -51,16 +96,29 @@ class Follower:
         self._thread.start()
 
     def _copy(self) -> None:
-        try:
-            with open(self.log, encoding="utf-8") as f:
-                f.seek(self._offset)
-                chunk = f.read()
-        except OSError:
-            return
-        done = chunk.rfind("\n") + 1  # whole lines only; a half-written one waits
-        self._offset += len(chunk[:done].encode("utf-8"))
-        for line in chunk[:done].splitlines():
-            write_line(self.prefix + line, self.out)
+        with self._lock:
+            try:
+                with open(self.log, encoding="utf-8") as f:
+                    f.seek(self._offset)
+                    chunk = f.read()
+            except OSError:
+                return
+            done = chunk.rfind("\n") + 1  # whole lines only; a half-written one waits
+            self._offset += len(chunk[:done].encode("utf-8"))
+            for line in chunk[:done].splitlines():
+                if line.startswith(MESSAGE_TAG):
+                    line = line[len(MESSAGE_TAG) :]
+                    self.messages.append(self.prefix.strip(" |") + " " + line)
+                elif not self.progress:
+                    continue
+                write_line(self.prefix + line, self.out)
+
+    def take_messages(self) -> list[str]:
+        """The messages copied since the last call (each after its notebook's prefix)."""
+        self._copy()
+        with self._lock:
+            out, self.messages = self.messages, []
+        return [m.strip() for m in out]
 
     def _loop(self) -> None:
         while not self._stop.wait(self.poll_s):

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -85,7 +84,9 @@ def read(path: Path, fix: str, warn: bool = True) -> dict:
             "read unchecked: sign it with --resign"
         )
         _warned.append(line)
-        print(line, file=sys.stderr, flush=True)
+        from octolib.core.progress import message
+
+        message(line)
         return meta
     if want != digest(meta):
         raise DamagedRecord(

@@ -184,6 +184,7 @@ def _run_locked(
     cached = entry.load(pd.read_parquet, cache.rows_match)
     if cached is not None:
         return cached
+    cache.require_writable(f"sweep {sweep.name!r} ({entry.path.name})")
     done = _prepare_parts(sweep)
     todo = [c for c in sweep.chunks if c.index not in done]
     if stop_after is not None:

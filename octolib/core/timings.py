@@ -26,7 +26,8 @@ def _read() -> dict:
 
 
 def record(stem: str, profile: str, seconds: float, **extra) -> None:
-    """Store the wall time of ``stem`` at ``profile`` (replacing the last one)."""
+    """Store the wall time of ``stem`` at ``profile`` (replacing the last one); not kept in
+    a read-only data folder."""
     found = _read()
     found.setdefault(profile, {})[stem] = {
         "seconds": round(float(seconds), 1),
@@ -35,8 +36,11 @@ def record(stem: str, profile: str, seconds: float, **extra) -> None:
     }
     path = paths.data_dir() / FILE
     tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(found, indent=2, sort_keys=True) + "\n")
-    tmp.replace(path)
+    try:
+        tmp.write_text(json.dumps(found, indent=2, sort_keys=True) + "\n")
+        tmp.replace(path)
+    except OSError:  # a read-only data folder: the time is not kept, the run goes on
+        pass
 
 
 def last(stem: str, profile: str) -> dict | None:

@@ -10,8 +10,11 @@ that names the notebook, the cell and the exception, and points to the executed 
 
 On stderr the run says what it is doing: each notebook with the time it took at this profile
 the last time on this machine (:mod:`octolib.core.timings`, kept in ``data/``), the labelled
-progress lines of its sweeps and training loops (:mod:`octolib.core.progress`), and at the
-end a summary (:func:`summary`).
+progress lines of its sweeps and training loops (:mod:`octolib.core.progress`), the
+notebooks' messages (a damaged entry repaired, a wait on another process, a record set
+aside; shown even with ``--no-progress``), and at the end a summary (:func:`summary`) that
+counts and repeats those messages. Each run follows a progress log of its own, so two runs
+sharing ``build/`` never show each other's lines.
 """
 
 from __future__ import annotations
@@ -19,13 +22,14 @@ from __future__ import annotations
 import os
 import re
 import time
-from dataclasses import dataclass
+from collections import Counter
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import nbformat
 
 from octolib.core import paths, profiles, timings
-from octolib.core.progress import LOG_ENV, Follower, write_line
+from octolib.core.progress import LOG_ENV, Follower, kind_of, run_log, write_line
 from octolib.core.report import RUN_ID_ENV, assemble_report
 
 _STEM = re.compile(r"^(\d\d)_[A-Za-z0-9_]+$")
@@ -62,9 +66,13 @@ class NotebookFailed(RuntimeError):
 
 @dataclass(frozen=True)
 class NotebookRun:
+    """One executed notebook: its time and the messages it sent the runner (one line each:
+    repairs, waits, records set aside)."""
+
     notebook: str
     seconds: float
     executed: Path
+    messages: tuple[str, ...] = ()
 
 
 def no_notebooks_message() -> str:
@@ -200,12 +208,13 @@ def run(
         raise ValueError(no_notebooks_message())
     out = paths.build_dir() / "notebooks"
     out.mkdir(parents=True, exist_ok=True)
-    follower = None
-    if progress:
-        follower = Follower(paths.build_dir() / "progress.log")
-        os.environ[LOG_ENV] = str(follower.log)
     # every notebook of this run writes the same run id into its claims sidecar
-    os.environ[RUN_ID_ENV] = f"{time.strftime('%Y%m%dT%H%M%S', time.gmtime())}-{os.getpid()}"
+    run_id = f"{time.strftime('%Y%m%dT%H%M%S', time.gmtime())}-{os.getpid()}"
+    os.environ[RUN_ID_ENV] = run_id
+    # always followed: the messages reach the terminal even without progress lines
+    follower = Follower(run_log(paths.build_dir(), f"{run_id}-{os.urandom(2).hex()}"))
+    follower.progress = progress
+    os.environ[LOG_ENV] = str(follower.log)
     address = ray_address or os.environ.get("RAY_ADDRESS") or ""
     head = None
     if executor == "ray" and not address:
@@ -230,6 +239,7 @@ def run(
                 sweeps={"executor": executor, "workers": workers, "ray_address": address},
             )
             timings.record(nb.stem, profile, done.seconds, executor=executor, workers=workers)
+            done = replace(done, messages=tuple(follower.take_messages()))
             runs.append(done)
             if progress:
                 minutes = done.seconds / 60
@@ -237,9 +247,8 @@ def run(
     finally:
         if head is not None:
             head.close()
-        if follower is not None:
-            follower.close()
-            os.environ.pop(LOG_ENV, None)
+        follower.close()
+        os.environ.pop(LOG_ENV, None)
     assemble_report()
     from octolib.core import readme, site
 
@@ -267,6 +276,21 @@ def summary(runs: list[NotebookRun]) -> str:
         f"  report: {paths.figures_dir() / 'REPORT.md'}",
         f"  site: {paths.build_dir() / 'site' / 'index.html'}",
     ]
+    lines += message_lines(runs)
     if banner:
         lines.append(f"  note: {banner}")
     return "\n".join(lines)
+
+
+def message_lines(runs: list[NotebookRun], limit: int = 20) -> list[str]:
+    """The summary's account of the notebooks' messages: how many of each kind (repaired,
+    waited, read after waiting, read-only), then the first ``limit`` of them."""
+    found = [m for r in runs for m in r.messages]
+    if not found:
+        return ["  messages: none (nothing repaired, no wait on another process)"]
+    counts = Counter(kind_of(m) for m in found)
+    out = ["  messages: " + ", ".join(f"{n} {k}" for k, n in sorted(counts.items()))]
+    out += [f"    {m}" for m in found[:limit]]
+    if len(found) > limit:
+        out.append(f"    ... and {len(found) - limit} more (the executed notebooks hold them)")
+    return out

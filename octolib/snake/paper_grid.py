@@ -29,7 +29,7 @@ from pathlib import Path
 import mujoco
 import pandas as pd
 
-from octolib.core import cache, codehash, paths, profiles, provenance, sidecar, sweep
+from octolib.core import cache, codehash, paths, profiles, progress, provenance, sidecar, sweep
 from octolib.snake import grid as snake_grid
 from octolib.snake import twin as snake
 from octolib.snake.manifest import ROBOT
@@ -250,11 +250,7 @@ def robot_grids(
         if len(gaits) >= len(snake_grid.gaits_for(profiles.get("paper").snake)):
             raise  # the whole grid: 1.5 core-hours, not swum behind the user's back
         rec, damaged = None, str(err).splitlines()[0]
-        print(
-            f"octolib record: {damaged}; treated as absent: this sub-grid is swum now",
-            file=sys.stderr,
-            flush=True,
-        )
+        progress.message(f"octolib record: {damaged}; treated as absent: this sub-grid is swum now")
     if rec is not None and rec.current and rec.meta.get("control_steps") == sizes.control_steps:
         cols = snake_grid.GAIT_COLUMNS
         keys = gaits[cols].round(6)

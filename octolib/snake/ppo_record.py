@@ -36,7 +36,7 @@ import mujoco
 import numpy as np
 import pandas as pd
 
-from octolib.core import cache, paths, sidecar
+from octolib.core import cache, paths, progress, sidecar
 from octolib.snake import paper_grid, ppo_train, rl
 from octolib.snake import twin as snake
 
@@ -265,11 +265,7 @@ def load(folder: Path | None = None, retries: int = 3) -> list[RecordedRun]:
                     f"{len(curve)} rows; {FIX}"
                 )
         except sidecar.DamagedRecord as err:
-            print(
-                f"octolib record: {str(err).splitlines()[0]}; treated as absent",
-                file=sys.stderr,
-                flush=True,
-            )
+            progress.message(f"octolib record: {str(err).splitlines()[0]}; treated as absent")
             continue
         out.append(RecordedRun(meta, curve, meta_path.parent))
     return out
