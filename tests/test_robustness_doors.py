@@ -189,3 +189,35 @@ def test_a_chmod_read_only_data_folder(data):
             cache.frame("ro_real", {"k": 2}, lambda: pd.DataFrame({"v": [2]}), system="all")
     finally:
         os.chmod(data, 0o755)
+
+
+# ---- 5. every twin routes MuJoCo's log to build/ -------------------------------------------
+def _twin_biped():
+    from octolib.biped.twin import BipedTwin
+
+    return BipedTwin()
+
+
+def _twin_arm():
+    from octolib.arm.twin import ArmTwin
+
+    return ArmTwin()
+
+
+@pytest.mark.parametrize("make", [_twin_biped, _twin_arm], ids=["biped", "arm"])
+def test_every_twin_writes_mujoco_log_under_build(tmp_path, monkeypatch, make):
+    import mujoco
+    import numpy as np
+
+    cwd, build = tmp_path / "cwd", tmp_path / "build"
+    cwd.mkdir()
+    monkeypatch.chdir(cwd)
+    monkeypatch.setenv("OCTOLIB_BUILD", str(build))
+    cfg = mujoco.MjLogConfig.get()
+    cfg.logfile = "MUJOCO_LOG.TXT"  # MuJoCo's default, whatever an earlier test routed
+    cfg.set()
+    twin = make()
+    twin.data.qvel[:] = np.nan  # MuJoCo warns (bad qvel) and resets the data
+    mujoco.mj_step(twin.model, twin.data)
+    assert not (cwd / "MUJOCO_LOG.TXT").exists()
+    assert "QVEL" in (build / "MUJOCO_LOG.TXT").read_text().upper()

@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from octolib.arm import servo
+from octolib.core import mjlog
 from octolib.core.fluid import AIR, WATER, Fluid
 
 N_CABLES = 3
@@ -436,6 +437,7 @@ class ArmTwin:
         self.params = handle.params
         self.medium = medium
         self.spec, self.handle = spec, handle
+        mjlog.route_mujoco_log()  # MUJOCO_LOG.TXT into build/, not the current folder
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
         m = self.model

@@ -67,7 +67,7 @@ from numpy.typing import ArrayLike
 
 from octolib.arm import twin as arm
 from octolib.biped import sand
-from octolib.core import fluid
+from octolib.core import fluid, mjlog
 
 G = 9.81
 N_LEGS = 2
@@ -684,6 +684,7 @@ def added_mass_check(
     the potential-flow formula of its shape. One row per (body, kind, axis): ``formula``,
     ``measured`` (kg, kg m^2), ``rel_error``."""
     rows = []
+    mjlog.route_mujoco_log()
     for kind in ("platform", "balloon", "disc (base)", "disc (tip)"):
         spec, am = _added_mass_test_model(p, kind, timestep_s)
         m = spec.compile()
@@ -773,6 +774,7 @@ class BipedTwin:
             friction_scale=friction_scale,
             integrator=integrator,
         )
+        mjlog.route_mujoco_log()  # MUJOCO_LOG.TXT into build/, not the current folder
         self.model = self.spec.compile()
         self.data = mujoco.MjData(self.model)
         m = self.model
