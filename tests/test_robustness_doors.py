@@ -221,3 +221,23 @@ def test_every_twin_writes_mujoco_log_under_build(tmp_path, monkeypatch, make):
     mujoco.mj_step(twin.model, twin.data)
     assert not (cwd / "MUJOCO_LOG.TXT").exists()
     assert "QVEL" in (build / "MUJOCO_LOG.TXT").read_text().upper()
+
+
+# ---- 7. data/.aside/ pruned ----------------------------------------------------------------
+def test_aside_keeps_the_newest_for_a_month_at_most(data):
+    aside = data / ".aside"
+    aside.mkdir(parents=True)
+    old = aside / "x-0.parquet.20250101T000000.12.ab01"  # moved aside a year before
+    old.mkdir()
+    (old / "inside").write_text("x")
+    for k in range(cache.ASIDE_MAX_COUNT + 5):  # today, more than are kept
+        stamp = time.strftime("%Y%m%dT%H%M%S", time.gmtime(time.time() - 60 - k))
+        (aside / f"e{k}.json.{stamp}.12.{k:04x}").write_text("{}")
+    odd = data / "odd-0123.parquet"
+    odd.mkdir()  # a directory where a cache file should be: moved aside, pruning the rest
+    moved = cache.move_aside(odd)
+    left = set(aside.iterdir())
+    assert moved in left and not old.exists()
+    assert len(left) == cache.ASIDE_MAX_COUNT  # the one just moved and the 49 newest
+    kept = {p.name.split(".")[0] for p in left}
+    assert kept == {"odd-0123"} | {f"e{k}" for k in range(cache.ASIDE_MAX_COUNT - 1)}

@@ -18,7 +18,8 @@ kind (extension), configuration and code version, and the file's sha256, size an
 (rows of a table, shapes of arrays). :meth:`Entry.check` runs before anything reads the
 file: a sidecar of another entry (a swapped or copied pair), a file whose size or sha256 is
 not the sidecar's, and a directory, link or special file in place of the file or its sidecar
-(moved aside to ``data/.aside/``) are refused; :func:`frame`/:func:`arrays` check the
+(moved aside to ``data/.aside/``, which keeps the :data:`ASIDE_MAX_COUNT` newest for
+:data:`ASIDE_MAX_AGE_S` at most: :func:`prune_aside`) are refused; :func:`frame`/:func:`arrays` check the
 rows/shapes after reading. A refused entry is reported in one line on stderr (which entry,
 what is wrong), removed and recomputed; it is never returned and never fatal.
 
@@ -280,7 +281,61 @@ def move_aside(path: Path) -> Path:
             f"octolib cache: {path} is {odd_file(path) or 'in the way'} and cannot be moved "
             f"aside ({type(err).__name__}: {err}); remove it by hand"
         ) from None
+    prune_aside(aside, keep=target)
     return target
+
+
+_ASIDE_STAMP = re.compile(r"\.(\d{8}T\d{6})\.\d+\.[0-9a-f]{4}$")
+ASIDE_MAX_AGE_S = 30 * 24 * 3600  # what was moved aside is kept 30 days ...
+ASIDE_MAX_COUNT = 50  # ... and the 50 newest at most
+
+
+def prune_aside(
+    aside: Path,
+    max_age_s: float = ASIDE_MAX_AGE_S,
+    max_count: int = ASIDE_MAX_COUNT,
+    keep: Path | None = None,
+) -> list[Path]:
+    """Remove from ``aside`` (a ``data/.aside/``) what was moved there more than
+    ``max_age_s`` ago and all but the ``max_count`` newest (by the time it was moved aside,
+    the UTC stamp :func:`move_aside` puts in its name; else its modification time), never
+    ``keep``; returns what was removed. A directory is removed with its content, a link or
+    special file as such (never followed); what cannot be removed is left."""
+    import shutil
+
+    try:
+        found = []
+        for name in os.listdir(aside):
+            p = Path(aside) / name
+            m = _ASIDE_STAMP.search(name)
+            try:
+                when = (
+                    datetime.strptime(m[1], "%Y%m%dT%H%M%S")
+                    .replace(tzinfo=timezone.utc)
+                    .timestamp()
+                    if m
+                    else os.lstat(p).st_mtime
+                )
+            except (OSError, ValueError):
+                continue
+            found.append((when, p))
+    except OSError:
+        return []
+    found.sort(reverse=True)  # newest first
+    now = time.time()
+    removed = []
+    for rank, (when, p) in enumerate(found):
+        if p == keep or (rank < max_count and now - when <= max_age_s):
+            continue
+        try:
+            if stat.S_ISDIR(os.lstat(p).st_mode):
+                shutil.rmtree(p)
+            else:
+                p.unlink()
+        except OSError:
+            continue
+        removed.append(p)
+    return removed
 
 
 _locks: dict[str, Any] = {}
@@ -311,6 +366,7 @@ def locked(lock_file: Path, what: str) -> Iterator[None]:
     if data not in _cleaned:  # the first lock of a data folder in this process
         _cleaned.add(data)
         clean_temporaries(folder.parent)
+        prune_aside(folder.parent / ".aside")
     lock = _locks.get(str(lock_file))
     if lock is None:
         lock = _locks[str(lock_file)] = filelock.FileLock(lock_file)
