@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -105,6 +106,7 @@ def test_runs_sharing_build_follow_logs_of_their_own(tmp_path, capsys):
 _HOLDER = """
 import sys, time
 from pathlib import Path
+import numpy as np
 import pandas as pd
 from octolib.core import cache
 
@@ -207,7 +209,6 @@ def _twin_arm():
 @pytest.mark.parametrize("make", [_twin_biped, _twin_arm], ids=["biped", "arm"])
 def test_every_twin_writes_mujoco_log_under_build(tmp_path, monkeypatch, make):
     import mujoco
-    import numpy as np
 
     cwd, build = tmp_path / "cwd", tmp_path / "build"
     cwd.mkdir()
@@ -241,3 +242,53 @@ def test_aside_keeps_the_newest_for_a_month_at_most(data):
     assert len(left) == cache.ASIDE_MAX_COUNT  # the one just moved and the 49 newest
     kept = {p.name.split(".")[0] for p in left}
     assert kept == {"odd-0123"} | {f"e{k}" for k in range(cache.ASIDE_MAX_COUNT - 1)}
+
+
+# ---- 6. stereo pairs of two poses ----------------------------------------------------------
+@pytest.fixture(scope="module")
+def stereo_scene():
+    from octolib.arm import stereo, stereo_rig
+    from octolib.arm import twin as arm
+
+    tw, sc = stereo_rig.build_scene(arm.ArmParams(), "air", stereo.StereoRig(), stereo.Chessboard())
+    try:
+        cal = stereo_rig.calibrate_rendered(sc, stereo.Chessboard(), n_views=5, seed=2)
+        pulses = [2.0, 1.5, 1.0]
+        res = tw.settle(pulses)
+        left, right = sc.render_pair()
+        rights = {}
+        for name, q in (("far", [1.5, 1.5, 1.5]), ("near", [2.1, 1.5, 1.0])):
+            tw.settle(q)
+            rights[name] = sc.render_pair()[1]
+        yield cal.calib, res.markers_mm, left, right, rights
+    finally:
+        sc.close()
+
+
+def test_the_default_measure_pair_checks_the_chain(stereo_scene):
+    """A right image of a far pose once gave five "ok" markers, the tip 72.6 mm off, unless
+    the caller passed spacing_mm."""
+    from octolib.arm import stereo
+
+    calib, truth, left, right, rights = stereo_scene
+    assert stereo.measure_pair(left, right, calib).usable
+    far = stereo.measure_pair(left, rights["far"], calib)
+    assert not far.usable and "spacing" in far.status
+    off = stereo.measure_pair(left, rights["far"], calib, spacing_mm=None)  # the old default
+    assert off.usable and np.linalg.norm(off.markers_mm[-1] - truth[-1]) > 50
+
+
+def test_a_nearby_pose_passes_the_image_checks_and_the_prediction_catches_it(stereo_scene):
+    """The limit, measured: a right image 0.1 ms away on cable 1 passes every image check
+    (tip 8 mm off); the markers predicted for the commanded pulses flag it, and a true pair
+    stays usable under that check."""
+    from octolib.arm import stereo
+
+    calib, truth, left, right, rights = stereo_scene
+    near = stereo.measure_pair(left, rights["near"], calib)
+    assert near.usable and np.linalg.norm(near.markers_mm[-1] - truth[-1]) > 5
+    checked = stereo.measure_pair(left, rights["near"], calib, expected_mm=truth)
+    assert not checked.usable and "model" in checked.status
+    assert stereo.measure_pair(left, right, calib, expected_mm=truth).usable
+    with pytest.raises(ValueError, match=r"expected_mm: got shape \(3,\)"):
+        stereo.measure_pair(left, right, calib, expected_mm=truth[0])

@@ -15,7 +15,8 @@ Pieces, in the order a lab uses them:
 * :func:`measure_pair` - colour detection of the five marker pins in both images, rectified
   triangulation, and an SGBM disparity/depth lookup at each marker as a cross-check; results in
   mm in the arm's base frame, with a status per marker (``ok``, ``missing``, ``ambiguous``,
-  ``epipolar``, ``depth``, ``spacing``); a swapped pair (or one image twice) is refused.
+  ``epipolar``, ``depth``, ``spacing``, ``model``); a swapped pair (or one image twice) is
+  refused.
 * :func:`save_session` / :func:`load_session` - the folder layout a lab can fill with its own
   images (see :data:`FOLDER_LAYOUT`).
 
@@ -42,7 +43,7 @@ import cv2
 import numpy as np
 from numpy.typing import ArrayLike
 
-from octolib.arm.twin import MARKER_RGBA, N_MARKERS
+from octolib.arm.twin import MARKER_RGBA, N_MARKERS, ArmParams
 
 FOLDER_LAYOUT = """\
 <folder>/rig.json             board geometry and the reference board pose in the arm base frame
@@ -625,7 +626,7 @@ class PairMeasurement:
     markers_mm: np.ndarray  # (5, 3) triangulated
     markers_sgbm_mm: np.ndarray  # (5, 3) from the SGBM depth at the left centroid
     row_diff_px: np.ndarray  # (5,) rectified row mismatch
-    status: list[str]  # per marker: ok / missing / ambiguous / epipolar / depth / spacing
+    status: list[str]  # per marker: ok / missing / ambiguous / epipolar / depth / spacing / model
     disparity: np.ndarray | None = None
     left_px: np.ndarray | None = None
     right_px: np.ndarray | None = None
@@ -677,6 +678,32 @@ def _flag_broken_links(
             status[k] = "spacing" if status[k] == "ok" else status[k]
 
 
+#: arc spacing of neighbouring markers on the paper's arm (mm): what :func:`measure_pair`
+#: checks the measured chain against unless told otherwise
+MARKER_SPACING_MM = ArmParams().length_mm / N_MARKERS
+#: how far a marker may lie from its predicted position (``expected_mm``) to stay ``ok`` (mm):
+#: above the forward model's own error (tip test RMSE 0.38 mm, docs/findings.md), below the
+#: 5-8 mm a pair of poses 0.1 ms apart triangulates to (docs/reliability.md)
+MAX_EXPECTED_DIFF_MM = 3.0
+
+
+def _flag_unexpected(
+    markers_mm: np.ndarray, status: list[str], expected_mm: ArrayLike, tol_mm: float
+) -> None:
+    """Mark ``model`` (in place) every ``ok`` marker farther than ``tol_mm`` from its
+    predicted position ``expected_mm`` (5, 3), mm in the base frame."""
+    expected = np.asarray(expected_mm, dtype=float)
+    if expected.shape != (N_MARKERS, 3) or not np.all(np.isfinite(expected)):
+        raise ValueError(
+            f"expected_mm: got shape {expected.shape}, expected ({N_MARKERS}, 3) finite "
+            "marker positions in mm (the base frame)"
+        )
+    with np.errstate(invalid="ignore"):
+        off = np.linalg.norm(markers_mm - expected, axis=1) > tol_mm
+    for m in np.flatnonzero(off):
+        status[m] = "model" if status[m] == "ok" else status[m]
+
+
 def measure_pair(
     left: np.ndarray,
     right: np.ndarray,
@@ -688,8 +715,10 @@ def measure_pair(
     depth_window_px: int = 6,
     keep_disparity: bool = False,
     max_range_mm: float = MAX_RANGE_MM,
-    spacing_mm: float | None = None,
+    spacing_mm: float | None = MARKER_SPACING_MM,
     max_spacing_diff_mm: float = 6.0,
+    expected_mm: ArrayLike | None = None,
+    max_expected_diff_mm: float = MAX_EXPECTED_DIFF_MM,
 ) -> PairMeasurement:
     """Measure the five markers of an image pair (see the module docstring).
 
@@ -698,9 +727,17 @@ def measure_pair(
     ``max_range_mm``, is ``epipolar`` (wrong match); one where the SGBM depth map shows no
     surface within ``max_depth_diff_mm`` of the triangulated point around its pixel is
     ``depth``. Without SGBM (``matcher=None``) the depth check is skipped. With
-    ``spacing_mm`` (the arc spacing of neighbouring markers), both markers of a link whose
+    ``spacing_mm`` (the arc spacing of neighbouring markers; by default the paper's arm's,
+    :data:`MARKER_SPACING_MM`; ``None`` switches it off), both markers of a link whose
     measured length differs from it by more than ``max_spacing_diff_mm`` are ``spacing``: a
     pair whose images show different poses triangulates to a broken chain.
+
+    A pair of two *nearby* poses keeps its chain whole and passes those checks (a right image
+    0.1 ms away on one cable: tip 3-8 mm off, every marker ``ok``; docs/reliability.md). With
+    ``expected_mm`` (5, 3), the markers predicted for the commanded pulses (the twin's
+    :meth:`~octolib.arm.twin.ArmTwin.settle`, or the forward model), a marker farther than
+    ``max_expected_diff_mm`` from its prediction is ``model``; the tolerance must exceed the
+    predictor's own error, so a mismatch smaller than that still passes.
 
     A pair where most markers lie behind the cameras or at infinity is refused with
     ``ValueError``: its images are swapped (right given as left) or the same image twice.
@@ -734,6 +771,8 @@ def measure_pair(
     markers = X_left @ T[:3, :3].T + T[:3, 3]
     if spacing_mm is not None:
         _flag_broken_links(markers, status, spacing_mm, max_spacing_diff_mm)
+    if expected_mm is not None:
+        _flag_unexpected(markers, status, expected_mm, max_expected_diff_mm)
     sgbm = np.full((N_MARKERS, 3), np.nan)
     disp = None
     if matcher is not None:
