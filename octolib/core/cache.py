@@ -19,8 +19,8 @@ kind (extension), configuration and code version, and the file's sha256, size an
 file: a sidecar of another entry (a swapped or copied pair), a file whose size or sha256 is
 not the sidecar's, and a directory, link or special file in place of the file or its sidecar
 (moved aside to ``data/.aside/``, which keeps the :data:`ASIDE_MAX_COUNT` newest for
-:data:`ASIDE_MAX_AGE_S` at most: :func:`prune_aside`) are refused; :func:`frame`/:func:`arrays` check the
-rows/shapes after reading. A refused entry is reported in one line on stderr (which entry,
+:data:`ASIDE_MAX_AGE_S` at most: :func:`prune_aside`) are refused;
+:func:`frame`/:func:`arrays` check the rows/shapes after reading. A refused entry is reported in one line on stderr (which entry,
 what is wrong), removed and recomputed; it is never returned and never fatal.
 
 What this guarantees: integrity against damage (truncation, bit rot, a crash mid-write) and
