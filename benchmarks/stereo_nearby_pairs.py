@@ -1,4 +1,4 @@
-"""Measurement: what a stereo pair of two nearby poses can still hide (issue 44).
+"""Measurement: what a stereo pair of two nearby poses can still hide.
 
 Run: .venv/bin/python benchmarks/stereo_nearby_pairs.py [--poses 6] [--seed 44]
 The left image of a pose p (pulses drawn uniformly in 0.8-2.2 ms) with the right image of

@@ -10,8 +10,6 @@ when it is built. The warnings still print to the console.
 
 from __future__ import annotations
 
-import mujoco
-
 from octolib.core import paths
 
 LOG_NAME = "MUJOCO_LOG.TXT"
@@ -20,6 +18,8 @@ LOG_NAME = "MUJOCO_LOG.TXT"
 def route_mujoco_log() -> str:
     """Send MuJoCo's log to ``build/MUJOCO_LOG.TXT`` (process-wide); returns its path. Where
     ``build/`` cannot be made the setting is left as it was."""
+    import mujoco  # here: importing octolib.core imports no MuJoCo
+
     try:
         path = str(paths.build_dir() / LOG_NAME)
     except (OSError, ValueError):
