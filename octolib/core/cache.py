@@ -20,8 +20,9 @@ file: a sidecar of another entry (a swapped or copied pair), a file whose size o
 not the sidecar's, and a directory, link or special file in place of the file or its sidecar
 (moved aside to ``data/.aside/``, which keeps the :data:`ASIDE_MAX_COUNT` newest for
 :data:`ASIDE_MAX_AGE_S` at most: :func:`prune_aside`) are refused;
-:func:`frame`/:func:`arrays` check the rows/shapes after reading. A refused entry is reported in one line on stderr (which entry,
-what is wrong), removed and recomputed; it is never returned and never fatal.
+:func:`frame`/:func:`arrays` check the rows/shapes after reading. A refused entry is
+reported in one line on stderr (which entry, what is wrong), removed and recomputed; it is
+never returned and never fatal.
 
 What this guarantees: integrity against damage (truncation, bit rot, a crash mid-write) and
 mix-ups (files copied, renamed or swapped between entries, stale temporaries). It does not
@@ -390,6 +391,8 @@ def locked(lock_file: Path, what: str) -> Iterator[None]:
         yield
     finally:
         lock.release()
+        if not lock.is_locked:  # the outermost hold ends: its wait is no longer news
+            _waited.pop(str(lock_file), None)
 
 
 def describe_file(path: Path) -> dict:
