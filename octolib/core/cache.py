@@ -18,9 +18,11 @@ kind (extension), configuration and code version, and the file's sha256, size an
 (rows of a table, shapes of arrays). :meth:`Entry.check` runs before anything reads the
 file: a sidecar of another entry (a swapped or copied pair), a file whose size or sha256 is
 not the sidecar's, and a directory, link or special file in place of the file or its sidecar
-(moved aside to ``data/.aside/``) are refused; :func:`frame`/:func:`arrays` check the
-rows/shapes after reading. A refused entry is reported in one line on stderr (which entry,
-what is wrong), removed and recomputed; it is never returned and never fatal.
+(moved aside to ``data/.aside/``, which keeps the :data:`ASIDE_MAX_COUNT` newest for
+:data:`ASIDE_MAX_AGE_S` at most: :func:`prune_aside`) are refused;
+:func:`frame`/:func:`arrays` check the rows/shapes after reading. A refused entry is
+reported in one line on stderr (which entry, what is wrong), removed and recomputed; it is
+never returned and never fatal.
 
 What this guarantees: integrity against damage (truncation, bit rot, a crash mid-write) and
 mix-ups (files copied, renamed or swapped between entries, stale temporaries). It does not
@@ -32,7 +34,10 @@ wrong numbers but cannot run anything.
 Concurrency: every entry has a lock (:meth:`Entry.lock`, a ``filelock`` file in
 ``data/.locks/``) held while it is checked, read, computed and written, so two processes on
 one data folder never see each other's half-made entries: the second waits (saying so in one
-line) and then reads what the first computed.
+line) and then reads what the first computed. A data folder that is read-only is used
+without locks (nobody can write it, so nobody makes an entry there): every cached result is
+read from it, and only a result that must be computed (or a damaged entry that must be
+replaced) stops the run, with one line (:class:`ReadOnlyData`).
 """
 
 from __future__ import annotations
@@ -42,7 +47,7 @@ import json
 import os
 import re
 import stat
-import sys
+import time
 from contextlib import contextmanager
 from dataclasses import dataclass
 from datetime import datetime, timezone
@@ -86,9 +91,11 @@ _healed: list[str] = []  # one line per damaged entry found by this process (for
 def report_damage(what: str, problem: str, then: str = "recomputing it") -> None:
     """One line on stderr: which cached file is damaged, what is wrong and what happens now
     (by default: it is recomputed)."""
+    from octolib.core.progress import message
+
     line = f"octolib cache: {what}: {problem}; {then}"
     _healed.append(line)
-    print(line, file=sys.stderr, flush=True)
+    message(line)  # stderr, and the runner's terminal and summary
 
 
 def sha256_file(path: Path) -> str:
@@ -174,7 +181,10 @@ def clean_temporaries(folder: Path) -> list[Path]:
         else:
             stale = not _pid_alive(int((m or old)["pid"]))
         if stale and not stat.S_ISDIR(st.st_mode):
-            f.unlink(missing_ok=True)
+            try:
+                f.unlink(missing_ok=True)
+            except OSError:  # a folder where nothing can be removed: left as it is
+                continue
             removed.append(f)
     return removed
 
@@ -199,6 +209,42 @@ def write_atomic(path: Path, write: Callable[[Path], None]) -> Path:
 
 class CacheError(OSError):
     """An entry that can be neither used nor moved out of the way (one line)."""
+
+
+class ReadOnlyData(CacheError):
+    """Something must be written into a read-only data folder (one line saying what)."""
+
+
+_writable: set[str] = set()  # folders seen writable by this process
+
+
+def writable(folder: Path) -> bool:
+    """Whether a file can be made in ``folder`` (made if missing): tried, not guessed from
+    permissions (root, ACLs, a read-only mount). A folder seen writable is not tried again."""
+    import tempfile
+
+    folder = Path(folder)
+    if str(folder) in _writable:
+        return True
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".octolib-write-test-"):
+            pass
+    except OSError:
+        return False
+    _writable.add(str(folder))
+    return True
+
+
+def require_writable(what: str) -> None:
+    """:class:`ReadOnlyData` when the data folder is read-only: ``what`` (an entry, a sweep)
+    is not cached there and cannot be computed and kept; called before computing it."""
+    data = paths.data_dir()
+    if not writable(data):
+        raise ReadOnlyData(
+            f"octolib cache: {what} is not cached in {data}, which is read-only; make it "
+            "writable or set OCTOLIB_DATA to a writable copy of it to compute it"
+        )
 
 
 def odd_file(path: Path) -> str | None:
@@ -236,11 +282,66 @@ def move_aside(path: Path) -> Path:
             f"octolib cache: {path} is {odd_file(path) or 'in the way'} and cannot be moved "
             f"aside ({type(err).__name__}: {err}); remove it by hand"
         ) from None
+    prune_aside(aside, keep=target)
     return target
+
+
+_ASIDE_STAMP = re.compile(r"\.(\d{8}T\d{6})\.\d+\.[0-9a-f]{4}$")
+ASIDE_MAX_AGE_S = 30 * 24 * 3600  # what was moved aside is kept 30 days ...
+ASIDE_MAX_COUNT = 50  # ... and the 50 newest at most
+
+
+def prune_aside(
+    aside: Path,
+    max_age_s: float = ASIDE_MAX_AGE_S,
+    max_count: int = ASIDE_MAX_COUNT,
+    keep: Path | None = None,
+) -> list[Path]:
+    """Remove from ``aside`` (a ``data/.aside/``) what was moved there more than
+    ``max_age_s`` ago and all but the ``max_count`` newest (by the time it was moved aside,
+    the UTC stamp :func:`move_aside` puts in its name; else its modification time), never
+    ``keep``; returns what was removed. A directory is removed with its content, a link or
+    special file as such (never followed); what cannot be removed is left."""
+    import shutil
+
+    try:
+        found = []
+        for name in os.listdir(aside):
+            p = Path(aside) / name
+            m = _ASIDE_STAMP.search(name)
+            try:
+                when = (
+                    datetime.strptime(m[1], "%Y%m%dT%H%M%S")
+                    .replace(tzinfo=timezone.utc)
+                    .timestamp()
+                    if m
+                    else os.lstat(p).st_mtime
+                )
+            except (OSError, ValueError):
+                continue
+            found.append((when, p))
+    except OSError:
+        return []
+    found.sort(reverse=True)  # newest first
+    now = time.time()
+    removed = []
+    for rank, (when, p) in enumerate(found):
+        if p == keep or (rank < max_count and now - when <= max_age_s):
+            continue
+        try:
+            if stat.S_ISDIR(os.lstat(p).st_mode):
+                shutil.rmtree(p)
+            else:
+                p.unlink()
+        except OSError:
+            continue
+        removed.append(p)
+    return removed
 
 
 _locks: dict[str, Any] = {}
 _cleaned: set[str] = set()
+_waited: dict[str, float] = {}  # lock file -> seconds this process waited for it last
 
 
 @contextmanager
@@ -252,6 +353,9 @@ def locked(lock_file: Path, what: str) -> Iterator[None]:
 
     lock_file = Path(lock_file)
     folder = lock_file.parent
+    if not writable(folder.parent):  # a read-only data folder: nobody makes entries there
+        yield
+        return
     try:
         if os.path.lexists(folder) and not folder.is_dir():
             move_aside(folder)
@@ -263,6 +367,7 @@ def locked(lock_file: Path, what: str) -> Iterator[None]:
     if data not in _cleaned:  # the first lock of a data folder in this process
         _cleaned.add(data)
         clean_temporaries(folder.parent)
+        prune_aside(folder.parent / ".aside")
     lock = _locks.get(str(lock_file))
     if lock is None:
         lock = _locks[str(lock_file)] = filelock.FileLock(lock_file)
@@ -270,13 +375,15 @@ def locked(lock_file: Path, what: str) -> Iterator[None]:
         try:
             lock.acquire(timeout=0)
         except filelock.Timeout:
-            print(
+            from octolib.core.progress import message
+
+            message(
                 f"octolib cache: {what} is being made by another process; waiting for it "
-                f"(lock {lock_file})",
-                file=sys.stderr,
-                flush=True,
+                f"(lock {lock_file})"
             )
+            t0 = time.perf_counter()
             lock.acquire()
+            _waited[str(lock_file)] = time.perf_counter() - t0
     except OSError:  # a folder where no lock file can be made
         yield
         return
@@ -284,6 +391,8 @@ def locked(lock_file: Path, what: str) -> Iterator[None]:
         yield
     finally:
         lock.release()
+        if not lock.is_locked:  # the outermost hold ends: its wait is no longer news
+            _waited.pop(str(lock_file), None)
 
 
 def describe_file(path: Path) -> dict:
@@ -367,7 +476,11 @@ class Entry:
     def lock(self):
         """The inter-process lock of this entry (:func:`locked`): held while it is checked,
         read, computed (:func:`frame`, :func:`arrays`) and written."""
-        return locked(paths.data_dir() / ".locks" / f"{self.path.stem}.lock", self.label)
+        return locked(self._lock_file, self.label)
+
+    @property
+    def _lock_file(self) -> Path:
+        return paths.data_dir() / ".locks" / f"{self.path.stem}.lock"
 
     @property
     def label(self) -> str:
@@ -436,7 +549,16 @@ class Entry:
     def discard(self, problem: str) -> None:
         """Report ``problem`` and remove the entry's files (a directory, link or special file
         is moved aside to ``data/.aside/``, never deleted), so it is recomputed."""
-        moved = self._clear()
+        try:
+            moved = self._clear()
+        except (OSError, CacheError) as err:
+            if writable(paths.data_dir()):
+                raise
+            raise ReadOnlyData(
+                f"octolib cache: {self.label}: {problem}; the data folder {paths.data_dir()} "
+                f"is read-only, so it can be neither removed nor recomputed "
+                f"({type(err).__name__}); make it writable or restore the entry"
+            ) from None
         if moved:
             problem += "; moved aside to " + ", ".join(str(m) for m in moved)
         report_damage(self.label, problem)
@@ -469,6 +591,14 @@ class Entry:
             if problem is not None:
                 self.discard(problem)
                 return None
+            waited = _waited.pop(str(self._lock_file), None)
+            if waited is not None:
+                from octolib.core.progress import message
+
+                message(
+                    f"octolib cache: {self.label}: read after waiting {waited:.0f} s for the "
+                    "process that made it (not computed by this one)"
+                )
             return value
 
     def mark_used(self) -> None:
@@ -487,6 +617,7 @@ class Entry:
         import octolib
         from octolib.core.provenance import git_state, versions
 
+        require_writable(self.label)
         if odd_file(self.path) or odd_file(self.sidecar):
             self.discard("a directory, link or special file was in its place")
         self.sidecar.unlink(missing_ok=True)  # a data file without its sidecar is not whole
@@ -544,6 +675,7 @@ def frame(
         cached = e.load(pd.read_parquet, rows_match)
         if cached is not None:
             return cached
+        require_writable(e.label)
         df = compute()
         if not isinstance(df, pd.DataFrame):
             raise TypeError(
@@ -562,6 +694,7 @@ def arrays(
         cached = e.load(_read_npz, _shapes_match)
         if cached is not None:
             return cached
+        require_writable(e.label)
         out = compute()
 
         def write(p: Path) -> None:
