@@ -15,7 +15,14 @@ import torch
 from _timing import median_seconds
 
 from octolib.arm import forward_model as fm
-from octolib.arm import posture, posture_control
+from octolib.arm import (
+    posture,
+    posture_compare,
+    posture_dqn,
+    posture_episodes,
+    posture_oracle,
+    posture_pool,
+)
 
 
 def main() -> None:
@@ -56,8 +63,8 @@ def main() -> None:
         return posture.PostureEnv(model.predict, pool, None, model.y_mean, model.y_std)
 
     t0 = time.perf_counter()
-    qpolicy, _ = posture_control.train_dqn(
-        make, posture_control.DQNConfig(timesteps=steps), {"bench": 1}, progress=False
+    qpolicy, _ = posture_dqn.train_dqn(
+        make, posture_dqn.DQNConfig(timesteps=steps), {"bench": 1}, progress=False
     )
     wall = time.perf_counter() - t0
     print(
@@ -68,22 +75,22 @@ def main() -> None:
     # controllers need a model whose markers move with the pulls: the analytic PCC stand-in
     pcc = posture.default_predict()
     y = pcc(posture.pulls_to_pulses(pool[:100]))
-    targets = posture_control.TargetPool(pool[:100], y, y, np.array(["bench"] * 100))
-    episodes = posture_control.episode_pairs(100, 100, 0)
-    res = posture_control.compare_on_model(
+    targets = posture_pool.TargetPool(pool[:100], y, y, np.array(["bench"] * 100))
+    episodes = posture_pool.episode_pairs(100, 100, 0)
+    res = posture_compare.compare_on_model(
         pcc, qpolicy, y.mean(0), y.std(0), targets, episodes, posture.PostureTask(), seed=0
     )
-    per = posture_control.summary(res)["median_ms_per_target"]
+    per = posture_episodes.summary(res)["median_ms_per_target"]
     print(
         "wall time per target on the PCC model (median ms; the DQN is untrained there): "
         + ", ".join(f"{c} {v:.1f}" for c, v in per.items())
     )
     few, task = episodes[:5], posture.PostureTask()
     local = median_seconds(
-        lambda: posture_control.lattice_oracle(pcc, targets, few, task), repeats=3
+        lambda: posture_oracle.lattice_oracle(pcc, targets, few, task), repeats=3
     )
     full = median_seconds(
-        lambda: posture_control.lattice_oracle(pcc, targets, few, task, radius_mm=None), repeats=1
+        lambda: posture_oracle.lattice_oracle(pcc, targets, few, task, radius_mm=None), repeats=1
     )
     print(
         f"lattice oracle per target (60 steps): local search {local / len(few) * 1e3:.0f} ms, "

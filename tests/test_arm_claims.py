@@ -3,7 +3,7 @@
 import numpy as np
 import pandas as pd
 
-from octolib.arm import claims
+from octolib.arm import claims, posture_episodes
 from octolib.arm import forward_model as fm
 
 
@@ -166,12 +166,10 @@ def summary(greedy=1.0, inverse=1.0, dqn=0.9, random=0.05, inverse_err=0.2, n=10
 
 
 def twin(rates=(0.0, 1.0, 1.0, 0.95), truth=None, n=20):
-    from octolib.arm import posture_control as pc
-
     rows = {}
     for c, r, t in zip(["random", "greedy", "inverse", "DQN"], rates, truth or rates, strict=True):
-        lo, hi = pc.wilson_interval(round(r * n), n)
-        tlo, thi = pc.wilson_interval(round(t * n), n)
+        lo, hi = posture_episodes.wilson_interval(round(r * n), n)
+        tlo, thi = posture_episodes.wilson_interval(round(t * n), n)
         rows[c] = {
             "success_rate": r,
             "ci_low": lo,

@@ -4,7 +4,7 @@ import pytest
 
 from octolib.arm import dataset as arm_dataset
 from octolib.arm import models as arm_models
-from octolib.arm import pcc, servo
+from octolib.arm import pcc, posture_pool, servo
 from octolib.arm import twin as arm
 
 
@@ -63,9 +63,8 @@ def test_target_pool_is_the_test_split_plus_usable_fresh_poses():
     fitted = arm_models.Fitted(data, None, fm.MLPConfig(), train, test)
     fresh = crafted_dataset(6, seed=1).assign(kind="fresh")
     fresh.loc[2, "usable"] = False
-    from octolib.arm import posture_control
 
-    pool = posture_control.target_pool(fitted, fresh)
+    pool = posture_pool.target_pool(fitted, fresh)
     assert len(pool) == len(test) + 5
     assert list(pool.source).count("fresh") == 5
     # no training pose among the targets, and targets are the measured markers

@@ -6,7 +6,7 @@ from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import octolib.envs  # noqa: F401  registers the Gymnasium ids
-from octolib.arm import posture, posture_control, servo
+from octolib.arm import posture, posture_controllers, posture_episodes, servo
 
 
 def linear_arm(pulses_ms):
@@ -129,13 +129,13 @@ def test_bad_pool_is_named():
 def test_inverse_solve_recovers_pulls():
     target_pulls = np.array([5.0, 20.0, 12.0])
     target = linear_arm(servo.pull_to_pulse(target_pulls))
-    pulls, err = posture_control.inverse_solve(linear_arm, target, np.array([16.0, 16.0, 16.0]))
+    pulls, err = posture_controllers.inverse_solve(linear_arm, target, np.array([16.0, 16.0, 16.0]))
     np.testing.assert_allclose(pulls, target_pulls, atol=1e-3)
     assert err < 1e-3
 
 
 def test_success_vs_threshold():
-    rates = posture_control.success_vs_threshold(np.array([0.5, 1.0, 3.0]), np.array([0.6, 2, 5]))
+    rates = posture_episodes.success_vs_threshold(np.array([0.5, 1.0, 3.0]), np.array([0.6, 2, 5]))
     np.testing.assert_allclose(rates, [1 / 3, 2 / 3, 1.0])
 
 

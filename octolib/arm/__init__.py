@@ -3,8 +3,12 @@
 chain (:mod:`~octolib.arm.stereo`) and its rendered rig (:mod:`~octolib.arm.stereo_rig`),
 the measured dataset (:mod:`~octolib.arm.dataset`), the PCC baseline and the MLP
 (:mod:`~octolib.arm.pcc`, :mod:`~octolib.arm.forward_model`, :mod:`~octolib.arm.models`),
-posture control (:mod:`~octolib.arm.posture`, :mod:`~octolib.arm.posture_control`), plots,
-the explorer and the claims of notebooks 01-03."""
+posture control (the environment :mod:`~octolib.arm.posture`; the target pool, plants,
+controllers, episodes and statistics, lattice oracle, comparisons and DQN training in
+:mod:`~octolib.arm.posture_pool`, :mod:`~octolib.arm.posture_plants`,
+:mod:`~octolib.arm.posture_controllers`, :mod:`~octolib.arm.posture_episodes`,
+:mod:`~octolib.arm.posture_oracle`, :mod:`~octolib.arm.posture_compare`,
+:mod:`~octolib.arm.posture_dqn`), plots, the explorer and the claims of notebooks 01-03."""
 
 from octolib.core import gl as _gl
 

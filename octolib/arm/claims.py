@@ -353,10 +353,10 @@ def posture(
     stereo_rms_mm: float,
     max_steps: int,
 ) -> list[Row]:
-    """Rows of notebook 03. Summaries are :func:`octolib.arm.posture_control.summary` tables
+    """Rows of notebook 03. Summaries are :func:`octolib.arm.posture_episodes.summary` tables
     (index: controller, with the ``oracle`` ceiling beside the controllers).
     ``model_summary``: all episodes on the model; ``twin_summary``: the closed loop on the twin
-    (:func:`octolib.arm.posture_control.twin_summary`, with Wilson intervals);
+    (:func:`octolib.arm.posture_episodes.twin_summary`, with Wilson intervals);
     ``twin_model_summary``: the same episodes on the model; ``variants``: name -> summary of
     a harder variant on the model (the DQN trained on the main task); ``headroom``: the
     variant with headroom above greedy and its own DQN seeds (:class:`Headroom`)."""

@@ -424,7 +424,7 @@ def air_water(traces: dict[str, np.ndarray], media: pd.DataFrame, step_ms: float
 
 def ceiling_bars(tables: dict[str, pd.DataFrame]) -> plt.Figure:
     """Success (%) of every controller in every setting (one group of bars per setting, from
-    :func:`octolib.arm.posture_control.summary` or ``twin_summary`` tables), the lattice-oracle
+    :func:`octolib.arm.posture_episodes.summary` or ``twin_summary`` tables), the lattice-oracle
     ceiling drawn over each group as a black line; error bars where a table has Wilson
     intervals (``ci_low``/``ci_high``)."""
     names: list[str] = []
