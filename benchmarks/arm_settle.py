@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from octolib.arm import twin as arm
+from octolib.arm import twin as arm_twin
 
 POSES = {
     "zero pull": [2.5, 2.5, 2.5],
@@ -28,7 +28,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args()
     for medium in ("air", "water"):
-        twin = arm.ArmTwin(medium=medium)
+        twin = arm_twin.ArmTwin(medium=medium)
         walls, sims = [], []
         for name, x in POSES.items():
             w = []

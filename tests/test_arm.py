@@ -7,18 +7,18 @@ import numpy as np
 import pytest
 
 from octolib.arm import (
-    twin as arm,
+    twin as arm_twin,
 )  # first: octolib picks the headless GL backend before mujoco loads
 
 
 @pytest.fixture(scope="module")
-def air() -> arm.ArmTwin:
-    return arm.ArmTwin(medium="air")
+def air() -> arm_twin.ArmTwin:
+    return arm_twin.ArmTwin(medium="air")
 
 
 @pytest.fixture(scope="module")
-def water() -> arm.ArmTwin:
-    return arm.ArmTwin(medium="water")
+def water() -> arm_twin.ArmTwin:
+    return arm_twin.ArmTwin(medium="water")
 
 
 def _azimuth_gap(a: float, b: float) -> float:
@@ -95,7 +95,7 @@ def test_cables_only_pull(air):
 
 
 def test_not_settled_is_flagged(air):
-    res = air.settle([0.5, 2.5, 2.5], arm.SettleOptions(max_time_s=0.03))
+    res = air.settle([0.5, 2.5, 2.5], arm_twin.SettleOptions(max_time_s=0.03))
     assert not res.settled
     assert np.isnan(res.settle_time_s)
 
@@ -120,18 +120,18 @@ def test_water_slower_and_bends_more_than_air(air, water):
 
 def test_bad_arm_parameters_are_named():
     with pytest.raises(ValueError, match="n_discs=1"):
-        arm.ArmParams(n_discs=1)
+        arm_twin.ArmParams(n_discs=1)
     with pytest.raises(ValueError, match="unknown medium 'oil'"):
-        arm.ArmTwin(medium="oil")
+        arm_twin.ArmTwin(medium="oil")
 
 
 def test_builder_adds_arms_to_an_existing_body():
     spec = mujoco.MjSpec()
     platform = spec.worldbody.add_body(name="platform", pos=[0, 0, 0.3])
     platform.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.05, 0.05, 0.01])
-    leg = arm.ArmParams(length_mm=150, base_radius_mm=15, tip_radius_mm=5)
+    leg = arm_twin.ArmParams(length_mm=150, base_radius_mm=15, tip_radius_mm=5)
     hs = [
-        arm.add_arm(platform, leg, prefix=p, pos_m=[x, 0, 0], spec=spec)
+        arm_twin.add_arm(platform, leg, prefix=p, pos_m=[x, 0, 0], spec=spec)
         for p, x in (("leg1", -0.03), ("leg2", 0.03))
     ]
     model = spec.compile()
@@ -143,7 +143,7 @@ def test_builder_adds_arms_to_an_existing_body():
     ]
     np.testing.assert_allclose(tip, [0.03, 0, 0.3 - 0.15], atol=1e-9)
     assert leg.taper_deg == pytest.approx(7.63, abs=0.01)
-    rest = arm.cable_rest_lengths_m(model, hs[0])
+    rest = arm_twin.cable_rest_lengths_m(model, hs[0])
     np.testing.assert_allclose(rest, rest[0])  # three equal cables along a straight leg
-    arm.set_cable_pulls(model, data, hs[0], [10, 0, 0], rest)
+    arm_twin.set_cable_pulls(model, data, hs[0], [10, 0, 0], rest)
     assert data.ctrl[0] == pytest.approx(rest[0] - 0.010) and np.all(data.ctrl[3:] == 0)

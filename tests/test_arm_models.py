@@ -5,7 +5,7 @@ import pytest
 from octolib.arm import dataset as arm_dataset
 from octolib.arm import models as arm_models
 from octolib.arm import pcc, posture_pool, servo
-from octolib.arm import twin as arm
+from octolib.arm import twin as arm_twin
 
 
 def crafted_dataset(n=60, seed=0) -> pd.DataFrame:
@@ -13,7 +13,7 @@ def crafted_dataset(n=60, seed=0) -> pd.DataFrame:
     rng = np.random.default_rng(seed)
     pulses = rng.uniform(0.5, 2.5, (n, 3))
     pulls = servo.pulse_to_pull(pulses)
-    params = arm.ArmParams()
+    params = arm_twin.ArmParams()
     truth = pcc.PCCParams(d_mm=40.0, axial_ratio=0.2)
     y = arm_models.pcc_predict(pulls, truth, params)
     df = pd.DataFrame(pulses, columns=arm_dataset.PULSE_COLUMNS)
@@ -51,7 +51,7 @@ def test_pin_offsets_face_the_cameras():
     off = arm_models.pin_offsets_mm()
     assert off.shape == (5, 3)
     assert np.all(off[:, 1] < 0) and np.allclose(off[:, 0], 0, atol=1e-9)
-    assert 0 < arm_models.geometric_moment_arm_mm() < arm.ArmParams().base_radius_mm
+    assert 0 < arm_models.geometric_moment_arm_mm() < arm_twin.ArmParams().base_radius_mm
 
 
 def test_target_pool_is_the_test_split_plus_usable_fresh_poses():

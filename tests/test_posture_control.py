@@ -221,7 +221,7 @@ def test_a_crafted_policy_file_runs_no_code_and_is_retrained(tmp_path, monkeypat
 def test_closed_loop_through_the_stereo_chain_reaches_a_measured_target(tmp_path, monkeypatch):
     """Greedy search and the inverse on the twin, markers measured from rendered images."""
     from octolib.arm import dataset as arm_dataset
-    from octolib.arm import twin as arm
+    from octolib.arm import twin as arm_twin
 
     setup = arm_dataset.setup_for("quick", 0)
     calib = arm_dataset.calibrate_setup(setup, 6).calib
@@ -231,7 +231,7 @@ def test_closed_loop_through_the_stereo_chain_reaches_a_measured_target(tmp_path
         start, goal = np.array([2.0, 2.0, 2.0]), np.array([20.0, 6.0, 2.0])
         target = plant.reset(goal, 99)  # the target: the stereo measurement of a real pose
         assert np.isfinite(target).all() and plant.failed == 0
-        other = arm.ArmTwin()  # a model close to the twin: a second twin's true markers
+        other = arm_twin.ArmTwin()  # a model close to the twin: a second twin's true markers
 
         def model(x):
             return np.asarray(

@@ -8,19 +8,19 @@ import numpy as np
 import pytest
 
 from octolib.arm import stereo, stereo_rig
-from octolib.arm import twin as arm
+from octolib.arm import twin as arm_twin
 
 RIG = stereo.StereoRig()
 BOARD = stereo.Chessboard()
 
 
 SECOND_POSE: dict[str, np.ndarray] = {}
-SPACING_MM = arm.ArmParams().length_mm / arm.N_MARKERS
+SPACING_MM = arm_twin.ArmParams().length_mm / arm_twin.N_MARKERS
 
 
 @pytest.fixture(scope="module")
 def rig_and_pair():
-    twin, sc = stereo_rig.build_scene(arm.ArmParams(), "air", RIG, BOARD)
+    twin, sc = stereo_rig.build_scene(arm_twin.ArmParams(), "air", RIG, BOARD)
     try:
         cal = stereo_rig.calibrate_rendered(sc, BOARD, n_views=5, seed=2)
         twin.settle([2.0, 1.5, 1.0])

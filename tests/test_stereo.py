@@ -7,7 +7,7 @@ import pytest
 
 from octolib.arm import stereo
 from octolib.arm import stereo_rig as stereo_twin
-from octolib.arm import twin as arm
+from octolib.arm import twin as arm_twin
 
 RIG = stereo.StereoRig()
 BOARD = stereo.Chessboard()
@@ -15,7 +15,7 @@ BOARD = stereo.Chessboard()
 
 @pytest.fixture(scope="module")
 def scene():
-    twin, sc = stereo_twin.build_scene(arm.ArmParams(), "air", RIG, BOARD)
+    twin, sc = stereo_twin.build_scene(arm_twin.ArmParams(), "air", RIG, BOARD)
     yield twin, sc
     sc.close()
 

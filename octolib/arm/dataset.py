@@ -23,12 +23,12 @@ import pandas as pd
 
 from octolib.arm import servo, stereo
 from octolib.arm import stereo_rig as stereo_twin
-from octolib.arm import twin as arm
+from octolib.arm import twin as arm_twin
 from octolib.arm.sizes import ArmSizes
 from octolib.core import cache, profiles, sweep
 
 AXES = ("x", "y", "z")
-MARKER_COLUMNS = [f"p{m}_{a}_mm" for m in range(1, arm.N_MARKERS + 1) for a in AXES]
+MARKER_COLUMNS = [f"p{m}_{a}_mm" for m in range(1, arm_twin.N_MARKERS + 1) for a in AXES]
 TRUE_COLUMNS = [f"true_{c}" for c in MARKER_COLUMNS]
 PULSE_COLUMNS = ["x1_ms", "x2_ms", "x3_ms"]
 PULL_COLUMNS = ["pull1_mm", "pull2_mm", "pull3_mm"]
@@ -107,25 +107,25 @@ def poses_for(sizes: ArmSizes) -> pd.DataFrame:
 class CollectionSetup:
     """Everything that changes the dataset (hashed into its cache key)."""
 
-    arm: arm.ArmParams
+    arm: arm_twin.ArmParams
     rig: stereo.StereoRig
     board: stereo.Chessboard
     medium: str
     seed: int
     noise_sigma: float = NOISE_SIGMA
-    settle: arm.SettleOptions = arm.SettleOptions()
+    settle: arm_twin.SettleOptions = arm_twin.SettleOptions()
 
 
 def setup_for(
     sizes: Sizes,
     seed: int,
     medium: str = "air",
-    params: arm.ArmParams | None = None,
+    params: arm_twin.ArmParams | None = None,
 ) -> CollectionSetup:
     """The collection setup (arm, rig at the sizes' image size, board, medium, seed)."""
     sizes = arm_sizes(sizes)
     rig = stereo.StereoRig(width=sizes.image_width, height=sizes.image_height)
-    return CollectionSetup(params or arm.ArmParams(), rig, stereo.Chessboard(), medium, seed)
+    return CollectionSetup(params or arm_twin.ArmParams(), rig, stereo.Chessboard(), medium, seed)
 
 
 # ---- one worker: scene + calibration, measures chunks of poses ------------------------------
@@ -193,7 +193,7 @@ def measure_pose(w: _Station, pose_id: int, pulses_ms: np.ndarray) -> dict:
         max_depth_diff_mm=MAX_DEPTH_DIFF_MM,
         depth_window_px=DEPTH_WINDOW_PX,
     )
-    spacing = setup.arm.length_mm / arm.N_MARKERS
+    spacing = setup.arm.length_mm / arm_twin.N_MARKERS
     row = {
         "pose_id": int(pose_id),
         "medium": setup.medium,
@@ -212,7 +212,7 @@ def measure_pose(w: _Station, pose_id: int, pulses_ms: np.ndarray) -> dict:
         **{f"status_p{m + 1}": s for m, s in enumerate(meas.status)},
         **{
             f"err_p{m + 1}_mm": float(np.linalg.norm(meas.markers_mm[m] - res.markers_mm[m]))
-            for m in range(arm.N_MARKERS)
+            for m in range(arm_twin.N_MARKERS)
         },
         "settled": bool(res.settled),
         "settle_sim_s": res.sim_time_s,
@@ -298,7 +298,7 @@ def collect(
 
 
 def calibration_for(
-    sizes: Sizes, seed: int, medium: str = "air", params: arm.ArmParams | None = None
+    sizes: Sizes, seed: int, medium: str = "air", params: arm_twin.ArmParams | None = None
 ) -> stereo.StereoCalibration:
     """The rig calibration, cached as ``data/arm_stereo_calibration-<hash>.npz``."""
     sizes = arm_sizes(sizes)
@@ -316,7 +316,7 @@ def _calibration(setup: CollectionSetup, sizes: ArmSizes) -> stereo.StereoCalibr
 
 
 def dataset_config(
-    sizes: Sizes, seed: int, medium: str = "air", params: arm.ArmParams | None = None
+    sizes: Sizes, seed: int, medium: str = "air", params: arm_twin.ArmParams | None = None
 ) -> dict:
     """What fixes the dataset (its cache key): setup, sizes, version and screening."""
     sizes = arm_sizes(sizes)
@@ -341,7 +341,7 @@ def load_or_collect(
     sizes: Sizes,
     seed: int = 0,
     medium: str = "air",
-    params: arm.ArmParams | None = None,
+    params: arm_twin.ArmParams | None = None,
     executor: sweep.Executor | None = None,
     screened: bool = False,
     progress: bool = True,
@@ -416,7 +416,7 @@ def drop_summary(df: pd.DataFrame) -> pd.DataFrame:
 def marker_arrays(df: pd.DataFrame, which: str = "measured") -> np.ndarray:
     """Markers as an array (n, 5, 3) mm: ``measured``, ``true`` (pin heads) or ``axis``."""
     prefix = {"measured": "", "true": "true_", "axis": "axis_"}[which]
-    return df[[prefix + c for c in MARKER_COLUMNS]].to_numpy().reshape(-1, arm.N_MARKERS, 3)
+    return df[[prefix + c for c in MARKER_COLUMNS]].to_numpy().reshape(-1, arm_twin.N_MARKERS, 3)
 
 
 def gap_deg(a: float, b: float) -> float:

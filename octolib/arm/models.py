@@ -15,7 +15,7 @@ import pandas as pd
 from octolib.arm import dataset as arm_dataset
 from octolib.arm import forward_model as fm
 from octolib.arm import pcc, servo
-from octolib.arm import twin as arm
+from octolib.arm import twin as arm_twin
 from octolib.arm.pose_metrics import error_summary, marker_distances
 from octolib.core import cache, profiles
 
@@ -56,7 +56,7 @@ def dataset_hash(sizes: arm_dataset.Sizes, seed: int, medium: str) -> str:
     return cache.config_hash(arm_dataset.dataset_config(sizes, seed, medium))
 
 
-def pin_offsets_mm(params: arm.ArmParams = arm.ArmParams()) -> np.ndarray:
+def pin_offsets_mm(params: arm_twin.ArmParams = arm_twin.ArmParams()) -> np.ndarray:
     """Where each marker pin's head sits relative to its centre-line point on the straight arm,
     ``(5, 3)`` mm, from the arm's geometry (the twin puts pins on the surface facing the
     cameras; the tip pin also sits ``pin radius`` above the tip face)."""
@@ -69,7 +69,7 @@ def pin_offsets_mm(params: arm.ArmParams = arm.ArmParams()) -> np.ndarray:
     return off
 
 
-def geometric_moment_arm_mm(params: arm.ArmParams = arm.ArmParams()) -> float:
+def geometric_moment_arm_mm(params: arm_twin.ArmParams = arm_twin.ArmParams()) -> float:
     """Cable distance from the axis, averaged along the arm (mm): PCC's ``d_mm`` for an
     inextensible cable."""
     s = np.linspace(0, params.length_mm, 201)
@@ -77,7 +77,7 @@ def geometric_moment_arm_mm(params: arm.ArmParams = arm.ArmParams()) -> float:
 
 
 def fit_pcc(
-    data: ArmData, train_idx: np.ndarray, params: arm.ArmParams = arm.ArmParams()
+    data: ArmData, train_idx: np.ndarray, params: arm_twin.ArmParams = arm_twin.ArmParams()
 ) -> pcc.PCCParams:
     """PCC parameters fitted to the measured markers of the training split."""
     return pcc.fit(
@@ -92,7 +92,7 @@ def fit_pcc(
 
 
 def pcc_predict(
-    pulls_mm: np.ndarray, fitted: pcc.PCCParams, params: arm.ArmParams = arm.ArmParams()
+    pulls_mm: np.ndarray, fitted: pcc.PCCParams, params: arm_twin.ArmParams = arm_twin.ArmParams()
 ) -> np.ndarray:
     return pcc.markers(
         pulls_mm,
@@ -109,7 +109,7 @@ def compare(
     model: fm.ForwardModel,
     fitted: pcc.PCCParams,
     test_idx: np.ndarray,
-    params: arm.ArmParams = arm.ArmParams(),
+    params: arm_twin.ArmParams = arm_twin.ArmParams(),
 ) -> pd.DataFrame:
     """Test-split metrics of MLP and PCC, against measured and true markers (one row each)."""
     preds = {

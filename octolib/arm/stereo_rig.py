@@ -234,16 +234,16 @@ def build_scene(
     params=None, medium: str = "air", rig: StereoRig = StereoRig(), board: Chessboard = Chessboard()
 ):
     """The arm twin with the rig, a backdrop and a chessboard: ``(ArmTwin, StereoScene)``."""
-    from octolib.arm import twin as arm_mod
+    from octolib.arm import twin as arm_twin
 
-    params = params or arm_mod.ArmParams()
-    spec, handle = arm_mod.build_spec(params, medium)
+    params = params or arm_twin.ArmParams()
+    spec, handle = arm_twin.build_spec(params, medium)
     mat = add_arm_texture(spec)
     for name in handle.disc_bodies:
         spec.geom(f"{name}_geom").material = mat
     add_rig(spec, rig)
     add_chessboard(spec, board)
-    twin = arm_mod.ArmTwin(spec=spec, handle=handle, medium=medium)
+    twin = arm_twin.ArmTwin(spec=spec, handle=handle, medium=medium)
     scene = StereoScene(twin.model, twin.data, rig)
     scene.hide_board()
     return twin, scene
