@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from octolib.core import cache, sweep
+from octolib.core import cache, sweep, sweep_model
 
 
 @pytest.fixture
@@ -308,11 +308,11 @@ def test_items_digest_is_stable_for_any_items():
 
     a = sweep.Chunk(0, 1, (Opaque(),))
     b = sweep.Chunk(0, 1, (Opaque(),))
-    assert sweep.items_digest(a) == sweep.items_digest(b)  # no memory addresses
-    assert sweep.items_digest(sweep.Chunk(0, 1, (1, 2))) != sweep.items_digest(
+    assert sweep_model.items_digest(a) == sweep_model.items_digest(b)  # no memory addresses
+    assert sweep_model.items_digest(sweep.Chunk(0, 1, (1, 2))) != sweep_model.items_digest(
         sweep.Chunk(0, 1, (1, 3))
     )
-    assert sweep.items_digest(sweep.Chunk(0, 1, (1, 2))) != sweep.items_digest(
+    assert sweep_model.items_digest(sweep.Chunk(0, 1, (1, 2))) != sweep_model.items_digest(
         sweep.Chunk(0, 2, (1, 2))
     )
 

@@ -16,6 +16,7 @@ import pandas as pd
 import pytest
 
 from octolib.core import cache, sweep
+from octolib.core.executor_ray import _on_loopback
 
 _DRIVER = """
 import os, sys, time
@@ -128,6 +129,7 @@ _RAY_DRIVER = """
 import json, os, socket, subprocess, sys
 import psutil
 from octolib.core import sweep
+from octolib.core.executor_ray import RAY_CLUSTER_ENV
 
 def square(chunk, shared, threads):
     return [x * x for x in chunk.items]
@@ -145,7 +147,7 @@ if __name__ == "__main__":
     done = sorted(r for _, r, _ in ex.map(square, sweep.chunked(range(4), 1), None))
     # a second driver joins by address from an environment without the switch (a user's own
     # Lab kernel); the executor sets it for a loopback address; its worker count shows it
-    env = {k: v for k, v in os.environ.items() if k != sweep.RAY_CLUSTER_ENV}
+    env = {k: v for k, v in os.environ.items() if k != RAY_CLUSTER_ENV}
     joined = subprocess.run([sys.executable, "-c", JOIN, address], env=env,
                             capture_output=True, text=True, timeout=120)
     import ray
@@ -166,9 +168,9 @@ if __name__ == "__main__":
                       "dashboards": dashboards,
                       "webui_url": node.address_info.get("webui_url"),
                       "joined": [joined.returncode, joined.stdout.strip(), joined.stderr[-1500:]],
-                      "switch_during": os.environ.get(sweep.RAY_CLUSTER_ENV)}))
+                      "switch_during": os.environ.get(RAY_CLUSTER_ENV)}))
     ex.close()
-    print(json.dumps({"switch_after": os.environ.get(sweep.RAY_CLUSTER_ENV)}))
+    print(json.dumps({"switch_after": os.environ.get(RAY_CLUSTER_ENV)}))
 """
 
 
@@ -214,10 +216,10 @@ def test_a_local_ray_listens_on_loopback_only_with_its_dashboard_off(tmp_path):
 
 
 def test_loopback_addresses_are_recognised():
-    assert sweep._on_loopback("127.0.0.1:6379") and sweep._on_loopback("localhost:6379")
-    assert sweep._on_loopback("[::1]:6379") and sweep._on_loopback("ray://127.0.0.1:10001")
-    assert not sweep._on_loopback("10.0.0.5:6379") and not sweep._on_loopback("head:6379")
-    assert not sweep._on_loopback("auto")
+    assert _on_loopback("127.0.0.1:6379") and _on_loopback("localhost:6379")
+    assert _on_loopback("[::1]:6379") and _on_loopback("ray://127.0.0.1:10001")
+    assert not _on_loopback("10.0.0.5:6379") and not _on_loopback("head:6379")
+    assert not _on_loopback("auto")
 
 
 _TWO_DRIVERS = """

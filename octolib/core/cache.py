@@ -41,18 +41,25 @@ import hashlib
 import json
 import os
 import re
+import secrets
+import socket
 import stat
 import sys
+import time
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any, Callable, Iterator
 
+import filelock
 import numpy as np
 import pandas as pd
+import pyarrow.parquet as pq
 
+import octolib
 from octolib.core import paths
+from octolib.core.provenance import git_state, versions
 
 
 def _jsonable(obj: Any) -> Any:
@@ -67,8 +74,6 @@ def _jsonable(obj: Any) -> Any:
     if isinstance(obj, (np.floating, float)):
         return float(obj)
     if hasattr(obj, "__dataclass_fields__"):
-        from dataclasses import asdict
-
         return _jsonable(asdict(obj))
     if isinstance(obj, (str, int, bool)) or obj is None:
         return obj
@@ -114,8 +119,6 @@ def fsync_dir(folder: Path) -> None:
 
 
 def _host() -> str:
-    import socket
-
     return re.sub(r"[^A-Za-z0-9-]", "-", socket.gethostname()) or "host"
 
 
@@ -130,8 +133,6 @@ STALE_ELSEWHERE_S = 24 * 3600  # a temporary of another host's process is stale 
 def temporary_name(path: Path) -> Path:
     """A name beside ``path`` that no other process (nor thread) uses: host, pid and a random
     token; only the process that made it writes it and renames it to ``path``."""
-    import secrets
-
     path = Path(path)
     return path.with_name(f".{path.name}.{_host()}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
 
@@ -157,8 +158,6 @@ def clean_temporaries(folder: Path) -> list[Path]:
         names = os.listdir(folder)
     except OSError:
         return removed
-    import time
-
     for name in names:
         m = _TEMPORARY.match(name)
         old = None if m else _OLD_TEMPORARY.match(name)
@@ -220,11 +219,9 @@ def odd_file(path: Path) -> str | None:
 def move_aside(path: Path) -> Path:
     """Move ``path`` (whatever it is) into ``data/.aside/`` of its folder, under a name of
     its own; returns where it went. :class:`CacheError` when it cannot be moved."""
-    from datetime import datetime as _dt
-
     path = Path(path)
     aside = path.parent / ".aside"
-    stamp = _dt.now(timezone.utc).strftime("%Y%m%dT%H%M%S")
+    stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%S")
     target = aside / f"{path.name}.{stamp}.{os.getpid()}.{os.urandom(2).hex()}"
     try:
         if os.path.lexists(aside) and (aside.is_symlink() or not aside.is_dir()):
@@ -248,8 +245,6 @@ def locked(lock_file: Path, what: str) -> Iterator[None]:
     """Hold the inter-process lock ``lock_file`` (``filelock``; re-entrant in this thread)
     while the block runs. When another process holds it, one line on stderr says so and
     this one waits. A folder where no lock can be made (read-only) is used unlocked."""
-    import filelock
-
     lock_file = Path(lock_file)
     folder = lock_file.parent
     try:
@@ -292,8 +287,6 @@ def describe_file(path: Path) -> dict:
     path = Path(path)
     out: dict = {"sha256": sha256_file(path), "bytes": path.stat().st_size}
     if path.suffix == ".parquet":
-        import pyarrow.parquet as pq
-
         out["rows"] = int(pq.ParquetFile(path).metadata.num_rows)
     elif path.suffix == ".npz":
         with np.load(path) as z:
@@ -477,9 +470,6 @@ class Entry:
             return self._commit(write, extra)
 
     def _commit(self, write: Callable[[Path], None], extra: dict | None) -> Path:
-        import octolib
-        from octolib.core.provenance import git_state, versions
-
         if odd_file(self.path) or odd_file(self.sidecar):
             self.discard("a directory, link or special file was in its place")
         self.sidecar.unlink(missing_ok=True)  # a data file without its sidecar is not whole

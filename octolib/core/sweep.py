@@ -56,27 +56,24 @@ import pandas as pd
 from octolib.core import cache
 from octolib.core.executor import Executor, close_worker_state, worker_state
 from octolib.core.executor_local import LocalExecutor, MissingMainGuard
-from octolib.core.executor_ray import RAY_CLUSTER_ENV, RayExecutor, _on_loopback
+from octolib.core.executor_ray import RayExecutor
 from octolib.core.sweep_model import (
-    SWEEP_FORMAT,
     Chunk,
     ChunkFn,
     Part,
     Sweep,
     SweepFailed,
     SweepInterrupted,
-    check_part,
     chunk_seed,
     chunked,
     first_item,
-    items_digest,
     save_part,
 )
 
+# the public API of sweeps: what a chunk function, a notebook or a robot's module needs; the
+# machinery (part files, digests, the Ray address checks) stays in the modules that own it
 __all__ = [
     "EXECUTORS",
-    "RAY_CLUSTER_ENV",
-    "SWEEP_FORMAT",
     "Chunk",
     "ChunkFn",
     "Executor",
@@ -87,13 +84,10 @@ __all__ = [
     "Sweep",
     "SweepFailed",
     "SweepInterrupted",
-    "_on_loopback",
-    "check_part",
     "chunk_seed",
     "chunked",
     "close_worker_state",
     "current",
-    "items_digest",
     "make",
     "run",
     "use",
