@@ -42,8 +42,9 @@ test: venv  ## unit tests plus every notebook at profile quick
 unit: venv  ## fast unit tests (no slow ones, no notebooks, no browser, no Ray; < 3 min on 2 cores)
 	$(PY) -m pytest -q -m "not slow and not workbook and not browser and not ray"
 
-lint: venv  ## ruff check (what CI runs first)
+lint: venv  ## ruff check, then mypy on octolib/core (what CI runs first)
 	$(VENV)/bin/ruff check .
+	$(VENV)/bin/mypy
 
 lab: venv  ## JupyterLab on loopback with the project's kernel
 	$(VENV)/bin/jupyter lab --ip 127.0.0.1 --no-browser --notebook-dir notebooks $(if $(filter 0,$(shell id -u)),--allow-root)

@@ -61,3 +61,16 @@ def test_gymnasium_ids_are_registered_whichever_is_imported_first():
         seen = json.loads(out.stdout.strip().splitlines()[-1])
         assert seen["ids"] == ["octolib/Posture-v0", "octolib/SnakeSwim-v0", "octolib/SnakeSwim-v1"]
         assert seen["env"] == "PostureEnv", first
+
+
+def test_core_is_type_checked_in_lint_and_ci():
+    """The package ships py.typed: mypy checks octolib/core in `make lint` and in .ci/run,
+    with a pinned mypy (the check itself runs there, not here: it takes a minute cold)."""
+    assert (ROOT / "octolib" / "py.typed").is_file()
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["mypy"]
+    assert config["files"] == ["octolib/core"]
+    lint = (ROOT / "Makefile").read_text().split("\nlint:")[1].split("\n\n")[0]
+    assert "$(VENV)/bin/mypy" in lint
+    assert ".venv/bin/mypy" in (ROOT / ".ci" / "run").read_text()
+    pins = (ROOT / "environment.txt").read_text().splitlines()
+    assert any(p.startswith("mypy==") for p in pins), "mypy is not pinned"

@@ -50,7 +50,7 @@ from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any, Callable, Iterator
+from typing import Any, Callable, Iterator, cast
 
 import filelock
 import numpy as np
@@ -161,7 +161,8 @@ def clean_temporaries(folder: Path) -> list[Path]:
     for name in names:
         m = _TEMPORARY.match(name)
         old = None if m else _OLD_TEMPORARY.match(name)
-        if not (m or old):
+        hit = m or old
+        if hit is None:
             continue
         f = Path(folder) / name
         try:
@@ -171,14 +172,14 @@ def clean_temporaries(folder: Path) -> list[Path]:
         if m and m["host"] != _host():
             stale = time.time() - st.st_mtime > STALE_ELSEWHERE_S
         else:
-            stale = not _pid_alive(int((m or old)["pid"]))
+            stale = not _pid_alive(int(hit["pid"]))
         if stale and not stat.S_ISDIR(st.st_mode):
             f.unlink(missing_ok=True)
             removed.append(f)
     return removed
 
 
-def write_atomic(path: Path, write: Callable[[Path], None]) -> Path:
+def write_atomic(path: Path, write: Callable[[Path], object]) -> Path:
     """``write(tmp)`` to a :func:`temporary_name` beside ``path``, fsync it, rename it to
     ``path`` and fsync the folder: after a crash ``path`` is either the old file or the
     complete new one."""
@@ -542,7 +543,8 @@ def arrays(
 
         def write(p: Path) -> None:
             with open(p, "wb") as f:
-                np.savez(f, **out)
+                # savez's stubs type **kwds as if one could be its allow_pickle flag
+                np.savez(f, **cast("dict[str, Any]", out))
 
         e.commit(write)
         return out

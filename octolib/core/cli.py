@@ -345,7 +345,7 @@ _COMMANDS = {"run": _run, "report": _report, "open": _open, "strip": _strip}
 
 
 # ---- failures in one line ------------------------------------------------------------------
-def _frames(err: BaseException):
+def _frames(err: BaseException | None):
     """Every frame of ``err``'s traceback and of the exceptions it was raised from."""
     seen = set()
     while err is not None and id(err) not in seen:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
+from multiprocessing.connection import Connection
 from pathlib import Path
 
 from octolib.core.executor import Executor, _call, _cores, _error_text, close_worker_state
@@ -19,7 +20,7 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _worker_init(lifeline=None) -> None:
+def _worker_init(lifeline: Connection | None = None) -> None:
     """Start of every local worker process: leave Ctrl-C to the driver, and exit at once when
     the driver dies. ``lifeline`` is the read end of a pipe whose only write end the driver
     holds: when the driver is gone (``kill -9`` included) the read returns end-of-file and
@@ -79,7 +80,7 @@ class LocalExecutor(Executor):
             raise ValueError(f"workers={workers}: use 0 for all cores or a positive count")
         self._workers = workers or _cores()
         self._pool: ProcessPoolExecutor | None = None
-        self._lifeline = None
+        self._lifeline: tuple[Connection, Connection] | None = None
         self._inflight = 0
 
     @property

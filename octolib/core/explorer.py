@@ -72,6 +72,7 @@ class Explorer:
                 self._draw_and_display()
         else:
             self._draw_and_display()
+        assert self.figure is not None  # drawn just above
         return self.figure
 
     def show(self, save_as: str | None = None) -> None:
@@ -86,6 +87,6 @@ class Explorer:
         if self.live:
             row = W.HBox(list(self.controls.values()), layout=W.Layout(flex_flow="row wrap"))
             display(W.VBox([row, self.output]))
-        self.redraw()
+        figure = self.redraw()
         if save_as is not None:
-            savefig(self.figure, save_as)
+            savefig(figure, save_as)

@@ -62,9 +62,9 @@ class AddedMass:
     rotation_kg_m2: tuple[float, float, float]
 
     def scaled(self, k: float) -> AddedMass:
-        return AddedMass(
-            tuple(k * v for v in self.translation_kg), tuple(k * v for v in self.rotation_kg_m2)
-        )
+        tx, ty, tz = (k * v for v in self.translation_kg)
+        rx, ry, rz = (k * v for v in self.rotation_kg_m2)
+        return AddedMass((tx, ty, tz), (rx, ry, rz))
 
 
 def _check_positive(what: str, *values: float) -> None:
@@ -107,7 +107,7 @@ def added_mass_ellipsoid(semi_axes_m: tuple[float, float, float], fluid: Fluid) 
     al = _ellipsoid_alphas(a, b, c)
     rho = fluid.density_kg_m3
     vol = 4 / 3 * np.pi * a * b * c
-    trans = tuple(rho * vol * x / (2 - x) for x in al)
+    tx, ty, tz = (rho * vol * x / (2 - x) for x in al)
     ax = (a, b, c)
     rot = []
     for i in range(3):
@@ -117,7 +117,8 @@ def added_mass_ellipsoid(semi_axes_m: tuple[float, float, float], fluid: Fluid) 
         rot.append(
             0.0 if abs(d2) < 1e-12 * ax[j] ** 2 else rho * vol / 5 * d2**2 * (al[k] - al[j]) / den
         )
-    return AddedMass(trans, tuple(float(r) for r in rot))
+    rx, ry, rz = (float(r) for r in rot)
+    return AddedMass((tx, ty, tz), (rx, ry, rz))
 
 
 def added_mass_sphere(radius_m: float, fluid: Fluid) -> AddedMass:

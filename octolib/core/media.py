@@ -34,7 +34,7 @@ def write_mp4(frames: np.ndarray, path: Path, fps: int) -> Path:
         raise ValueError(f"frames must have shape (n, h, w, 3) with n > 0, got {frames.shape}")
     h, w = frames.shape[1:3]
     path = Path(path)
-    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), float(fps), (w, h))
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter.fourcc(*"mp4v"), float(fps), (w, h))
     if not writer.isOpened():
         raise RuntimeError(f"OpenCV could not open an mp4v writer for {path}")
     try:

@@ -8,12 +8,16 @@ from __future__ import annotations
 import json
 import re
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import matplotlib.pyplot as plt
 
 from octolib.core import paths
 
-STYLE = {
+if TYPE_CHECKING:
+    from matplotlib.typing import RcKeyType  # the rcParams names, as a Literal
+
+STYLE: dict[RcKeyType, Any] = {
     "figure.dpi": 110,
     "savefig.dpi": 150,
     "savefig.bbox": "tight",
@@ -46,7 +50,7 @@ def use_style() -> None:
 def figure_texts(fig: plt.Figure) -> dict[str, list[str]]:
     """The words a reader sees on ``fig``: its titles (suptitle, axes titles), axis labels
     (colour bars included), legend entries and free texts, each list without blanks."""
-    titles = [fig._suptitle.get_text()] if getattr(fig, "_suptitle", None) else []
+    titles = [fig.get_suptitle()] if fig.get_suptitle() else []
     labels, legends = [], []
     for ax in fig.axes:
         titles += [ax.get_title(loc) for loc in ("left", "center", "right")]

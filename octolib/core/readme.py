@@ -157,7 +157,7 @@ def envs_block() -> str:
                     f"`{env_id}`",
                     _space(env.observation_space),
                     _space(env.action_space),
-                    str(env.spec.max_episode_steps),
+                    str(gym.spec(env_id).max_episode_steps),
                     ", ".join(env.metadata.get("render_modes", [])) or "none",
                     f"{rate:,.0f}" if rate else "not measured",
                     f"{cpu:,.0f}" if cpu else "not measured",

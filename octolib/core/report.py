@@ -355,7 +355,8 @@ def tally(found: list[tuple[Path, pd.DataFrame, dict | None]]) -> Tally:
     reference = newest([p for _, _, p in found])
     measured = {"true": 0, "false": 0, "n/a": 0}
     by_kind: dict[str, int] = {k: 0 for k in KINDS}
-    stale, held = {}, {}
+    stale: dict[str, list[str]] = {}
+    held: dict[str, int] = {}
     for csv_path, df, prov in found:
         for k, v in df.loc[df["kind"] == "measured", "holds"].value_counts().items():
             measured[k] += int(v)

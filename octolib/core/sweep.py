@@ -223,7 +223,7 @@ def _run_locked(
         "seconds": round(time.perf_counter() - started, 1),
     }
     if todo:
-        extra.update(executor.describe())
+        extra.update((executor or current()).describe())  # the one that ran the chunks
     entry.commit(lambda p: merged.to_parquet(p, index=False), extra=extra)
     shutil.rmtree(sweep.parts_dir, ignore_errors=True)
     return merged

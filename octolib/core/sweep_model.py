@@ -115,7 +115,7 @@ class Sweep:
     def heal(self) -> set[int]:
         """:meth:`done`, after reporting (one line each) and removing the damaged or
         misplaced parts, so that they are computed again."""
-        ok = set()
+        ok: set[int] = set()
         if not self.parts_dir.exists():
             return ok
         for p in sorted(self.parts_dir.glob("part-*.parquet")):
@@ -228,6 +228,11 @@ def first_item(chunk: Chunk) -> str:
     return text if len(text) <= 120 else text[:117] + "..."
 
 
+def _bytes_writer(data: bytes) -> Callable[[Path], int]:
+    """A writer for :func:`octolib.core.cache.write_atomic` that writes ``data``."""
+    return lambda p: p.write_bytes(data)
+
+
 def save_part(sweep: Sweep, chunk: Chunk, result: Any) -> None:
     """Write a finished chunk's files, its part and then its sidecar, each atomically."""
     part = result if isinstance(result, Part) else Part(result)
@@ -238,7 +243,7 @@ def save_part(sweep: Sweep, chunk: Chunk, result: Any) -> None:
         )
     files = {}
     for fname, data in part.files.items():
-        cache.write_atomic(paths.data_dir() / fname, lambda p, d=data: p.write_bytes(d))
+        cache.write_atomic(paths.data_dir() / fname, _bytes_writer(data))
         files[fname] = hashlib.sha256(data).hexdigest()
     frame = part.frame.copy()
     frame.insert(0, "chunk", chunk.index)
