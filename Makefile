@@ -8,7 +8,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 
-.PHONY: venv reproduce test unit lint lab strip clean
+.PHONY: venv reproduce test unit lint models lab strip clean
 
 $(STAMP): environment.txt environment-ray.txt pyproject.toml scripts/setup_system.sh .pre-commit-config.yaml
 	@py=$$(bash scripts/setup_system.sh | tail -n 1) && \
@@ -45,6 +45,9 @@ unit: venv  ## fast unit tests (no slow ones, no notebooks, no browser, no Ray; 
 lint: venv  ## ruff check, then mypy on octolib/core (what CI runs first)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/mypy
+
+models: venv  ## each twin as MJCF for MuJoCo's viewer: build/models/<robot>_<variant>.xml
+	$(PY) scripts/write_models.py build/models
 
 lab: venv  ## JupyterLab on loopback with the project's kernel
 	$(VENV)/bin/jupyter lab --ip 127.0.0.1 --no-browser --notebook-dir notebooks $(if $(filter 0,$(shell id -u)),--allow-root)
