@@ -4,8 +4,9 @@
 
 The files hold what the spec holds: bodies, joints with their stiffness and damping,
 tendons, actuators, masses and inertias (saved explicitly, so the added-mass bodies keep
-theirs), cameras and lights. Forces the runtime applies each step (the snake's drag, the
-biped's sand) are not in the XML: the viewer shows the model, not the workbook's fluid.
+theirs), MuJoCo's fluid options (density, viscosity: the drag of every twin), cameras and
+lights. What the runtime applies each step is not in the XML: the biped's sand forces, the
+servo schedules and the gait torques; in the viewer the actuators are driven by hand.
 """
 
 from __future__ import annotations
