@@ -3,7 +3,7 @@
 import numpy as np
 import pandas as pd
 
-from octolib.arm import claims, posture_episodes
+from octolib.arm import claims, posture_claims, posture_episodes
 from octolib.arm import forward_model as fm
 
 
@@ -186,11 +186,11 @@ def headroom(greedy=0.19, oracle=0.34, seeds=(0.10, 0.12)):
     s = summary(greedy=greedy, oracle=oracle).drop(index="DQN")
     for k, r in enumerate(seeds):
         s.loc[f"DQN seed {k}"] = [r, 1.0, 20, 2, 100]
-    return claims.Headroom("tight", s, claims.TIGHT_WHY, 0.8)
+    return posture_claims.Headroom("tight", s, posture_claims.TIGHT_WHY, 0.8)
 
 
 def posture_rows(model=None, twin_s=None, twin_model=None, variants=None, head="default"):
-    return claims.posture(
+    return posture_claims.posture(
         summary() if model is None else model,
         twin() if twin_s is None else twin_s,
         summary(n=20, dqn=0.95, random=0.0) if twin_model is None else twin_model,
@@ -241,7 +241,7 @@ def test_posture_verdicts_flip():
 
 
 def test_posture_findings_use_the_tables_numbers():
-    text = claims.posture_findings(
+    text = posture_claims.posture_findings(
         summary(greedy=0.97, oracle=0.99),
         twin(),
         summary(n=20),
@@ -272,3 +272,31 @@ def test_posture_kinds_are_honest():
         assert by_claim(rows, text).kind == "measured"
     without_dqn = posture_rows(model=summary().drop(index="DQN"), variants={}, head=None)
     assert not [r for r in without_dqn if "DQN" in r.claim]
+
+
+def test_each_verdict_is_a_small_function_that_flips_at_its_threshold():
+    assert claims.pull_at_end(0.04, 0.0) and not claims.pull_at_end(0.06, 0.0)
+    assert claims.pull_at_end(31.96, 32.0) and not claims.pull_at_end(31.9, 32.0)
+    assert claims.decreasing(np.array([3.0, 2.0, 1.0])) and not claims.decreasing(
+        np.array([3.0, 3.0, 1.0])
+    )
+    assert claims.spans_0_180(np.array([0.0, 90.0, 180.0]))
+    assert not claims.spans_0_180(np.array([0.0, 170.0]))
+    assert claims.directions_120_apart([118.0, 121.0, 121.0])
+    assert not claims.directions_120_apart([110.0, 125.0, 125.0])
+    assert claims.mirror_angle_deg(10.0, 190.0) == 180.0
+    assert claims.mirror_angle_deg(350.0, 10.0) == 20.0
+    assert claims.mirrors(178.0, 25.0, 24.0) and not claims.mirrors(170.0, 25.0, 24.0)
+    assert not claims.mirrors(180.0, 25.0, 20.0)  # 20 % smaller: not the same bend
+    assert claims.bends_about_25(27.9) and not claims.bends_about_25(28.1)
+    ends, middle, dense = claims.dense_at_ends(np.array([0.5, 2.0, 2.2, 0.6]))
+    assert (ends, middle, dense) == (0.55, 2.1, True)
+    assert not claims.dense_at_ends(np.array([2.0, 0.5, 0.5, 2.0]))[2]
+    assert claims.is_paper_split(15, 100) and not claims.is_paper_split(20, 100)
+    assert claims.saturates(1.09, 1.0) and not claims.saturates(1.11, 1.0)
+    assert posture_claims.at_ceiling(0.995, 1.0) and not posture_claims.at_ceiling(0.98, 1.0)
+    assert posture_claims.has_headroom(0.7, 0.6) and not posture_claims.has_headroom(0.64, 0.6)
+    seeds = pd.Series([0.5, 0.6])
+    assert posture_claims.beats_every_seed(seeds, 0.4)
+    assert not posture_claims.beats_every_seed(seeds, 0.55)
+    assert posture_claims.inside(0.2, 0.3, 0.4) and not posture_claims.inside(0.2, 0.5, 0.4)

@@ -1,4 +1,5 @@
-"""The arm notebooks' "paper vs this run" rows (01 calibration, 02 data model, 03 posture).
+"""The arm notebooks' "paper vs this run" rows of notebooks 01 (calibration) and 02 (data
+model); notebook 03's are in :mod:`octolib.arm.posture_claims`.
 
 Each function takes what its notebook computed and returns :class:`octolib.core.report.Row`
 objects; the notebook writes them with ``Claims(...).extend(rows).write()``. Kinds
@@ -6,32 +7,80 @@ objects; the notebook writes them with ``Claims(...).extend(rows).write()``. Kin
 ``check``; inputs, defaults and fitted values read back (the 7 x 64 architecture, the 85/15
 split, the 25 deg bend the cable compliance is fitted to, the success threshold) are
 ``by-construction``; results of this run that could have come out either way are
-``measured``; the DQN success rate against the paper's 71 % is ``not-comparable``.
+``measured``.
+
+Each verdict is a small function of numbers (``pull_at_end``, ``mirrors``, ``saturates``...),
+tested on its own in ``tests/test_arm_claims.py``; the rows beside them hold the prose.
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 
 from octolib.core.report import Row, row
 
-PAPER_DQN_SUCCESS = 0.71
 BEND_TOL_DEG = 5.0  # a bend direction within 5 deg of the paper's angle holds
 MARKER_TARGET_MM = 1.0  # mean 3-D marker error target of the stereo chain
 SATURATION_TOL = 1.10  # 7x64 within 10 % of the sweep's best test RMSE holds
-GREEDY_SOLVES = 0.90  # "one-step search solves the task": >= 90 % success
-REACHABLE_TOL_MM = 1e-3  # the inverse's median error above this: targets not hit exactly
-CEILING_TOL = 0.01  # greedy within 1 point of the lattice oracle: it sits on the ceiling
-HEADROOM_MIN = 0.05  # a variant has headroom when the oracle beats greedy by 5 points or more
-NOT_COMPARABLE_71 = (
-    "the paper's 71 % is a success rate during training, at a threshold, "
-    "action step, state and reward given only in its Supplementary Tables "
-    "S2-S3, which the text does not include; our task (measured targets, "
-    "our threshold and actions) is a different one"
-)
+
+
+# ---- verdicts: one small function per row that can hold or not, the prose in the rows -------
+def pull_at_end(pull_mm: float, expected_mm: float) -> bool:
+    """Eqs. 1-3 at an end point: the pull (mm) within 0.05 mm of ``expected_mm``."""
+    return bool(abs(pull_mm - expected_mm) < 0.05)
+
+
+def decreasing(values: np.ndarray) -> bool:
+    """Every step of ``values`` strictly negative."""
+    return bool(np.all(np.diff(values) < 0))
+
+
+def spans_0_180(theta_deg: np.ndarray) -> bool:
+    """The turntable angle covers 0-180 deg (its ends, to rounding)."""
+    return bool(np.isclose(theta_deg.min(), 0) and np.isclose(theta_deg.max(), 180))
+
+
+def directions_120_apart(gaps_deg: list[float]) -> bool:
+    """Every pairwise gap between bend directions within :data:`BEND_TOL_DEG` of 120 deg."""
+    return bool(all(abs(x - 120) < BEND_TOL_DEG for x in gaps_deg))
+
+
+def mirror_angle_deg(azimuth_a_deg: float, azimuth_b_deg: float) -> float:
+    """Angle between two bend azimuths (deg), 0-180."""
+    d = abs((azimuth_a_deg - azimuth_b_deg) % 360.0)
+    return min(d, 360.0 - d)
+
+
+def mirrors(mirror_deg: float, bend_a_deg: float, bend_b_deg: float) -> bool:
+    """Fig. 12: the two bends 180 deg apart (within :data:`BEND_TOL_DEG`) and of about the
+    same size (within 15 % of the first)."""
+    return bool(
+        abs(mirror_deg - 180) < BEND_TOL_DEG and abs(bend_b_deg - bend_a_deg) < 0.15 * bend_a_deg
+    )
+
+
+def bends_about_25(bend_deg: float) -> bool:
+    """The fitted bend within 3 deg of the paper's 25 deg."""
+    return bool(abs(bend_deg - 25) < 3)
+
+
+def dense_at_ends(tip_step_mm: np.ndarray) -> tuple[float, float, bool]:
+    """Mean step (mm) of the two end steps and of the two middle steps of a primitive, and
+    whether the ends are the denser (smaller steps)."""
+    ends = (tip_step_mm[0] + tip_step_mm[-1]) / 2
+    middle = tip_step_mm[len(tip_step_mm) // 2 - 1 : len(tip_step_mm) // 2 + 1].mean()
+    return ends, middle, bool(ends < middle)
+
+
+def is_paper_split(n_test: int, n: int) -> bool:
+    """The test share within 1 point of the paper's 15 %."""
+    return bool(abs(n_test / n - 0.15) < 0.01)
+
+
+def saturates(ref_rmse_mm: float, best_rmse_mm: float) -> bool:
+    """7x64 within :data:`SATURATION_TOL` of the sweep's best test RMSE."""
+    return bool(ref_rmse_mm <= SATURATION_TOL * best_rmse_mm)
 
 
 # ---- notebook 01 ----------------------------------------------------------------------------
@@ -52,7 +101,7 @@ def servo(
             pull_at_max_mm,
             "mm",
             kind="check",
-            holds=bool(abs(pull_at_max_mm) < 0.05),
+            holds=pull_at_end(pull_at_max_mm, 0.0),
             note="eqs. 1-3 at their own end point",
         ),
         row(
@@ -61,7 +110,7 @@ def servo(
             pull_at_min_mm,
             "mm",
             kind="check",
-            holds=bool(abs(pull_at_min_mm - 32) < 0.05),
+            holds=pull_at_end(pull_at_min_mm, 32.0),
             note="eqs. 1-3 at their own end point",
         ),
         row(
@@ -70,7 +119,7 @@ def servo(
             f"largest step {steps.max():.3g} mm",
             "",
             kind="check",
-            holds=bool(np.all(steps < 0)),
+            holds=decreasing(pull_mm),
             note=f"{len(x_ms)} samples of eqs. 1-3",
         ),
         row(
@@ -79,7 +128,7 @@ def servo(
             f"{theta_deg.min():.1f}-{theta_deg.max():.1f}",
             "deg",
             kind="check",
-            holds=bool(np.isclose(theta_deg.min(), 0) and np.isclose(theta_deg.max(), 180)),
+            holds=spans_0_180(theta_deg),
         ),
         row(
             "largest deviation of eqs. 1-3 from a linear pulse-pull map",
@@ -105,8 +154,7 @@ def arm_bending(
     ``media``: rows ``medium, x1_ms, rise_time_s, settle_time_s, tip_bend_deg``; the full pull
     is the smallest ``x1_ms``."""
     g = list(gaps_deg.values())
-    mirror = abs((one_azimuth_deg - two_three_azimuth_deg) % 360.0)
-    mirror = min(mirror, 360.0 - mirror)
+    mirror = mirror_angle_deg(one_azimuth_deg, two_three_azimuth_deg)
     full = media[media.x1_ms == media.x1_ms.min()].set_index("medium")
     more = media.pivot(index="x1_ms", columns="medium", values="tip_bend_deg")
     w, a = full.loc["water"], full.loc["air"]
@@ -117,7 +165,7 @@ def arm_bending(
             "/".join(f"{x:.1f}" for x in g),
             "deg",
             kind="measured",
-            holds=bool(all(abs(x - 120) < BEND_TOL_DEG for x in g)),
+            holds=directions_120_apart(g),
             note=f"pairwise gaps 1-2/2-3/3-1 at full pull; within {BEND_TOL_DEG:g} deg holds",
         ),
         row(
@@ -126,10 +174,7 @@ def arm_bending(
             mirror,
             "deg",
             kind="measured",
-            holds=bool(
-                abs(mirror - 180) < BEND_TOL_DEG
-                and abs(two_three_bend_deg - one_bend_deg) < 0.15 * one_bend_deg
-            ),
+            holds=mirrors(mirror, one_bend_deg, two_three_bend_deg),
             note=f"bend {one_bend_deg:.1f} deg (cable 1) vs {two_three_bend_deg:.1f} deg "
             "(cables 2+3)",
         ),
@@ -139,7 +184,7 @@ def arm_bending(
             one_bend_deg,
             "deg",
             kind="by-construction",
-            holds=bool(abs(one_bend_deg - 25) < 3),
+            holds=bends_about_25(one_bend_deg),
             note="the cable compliance is fitted to this figure (the paper measured it on a leg)",
         ),
         row(
@@ -181,7 +226,7 @@ def stereo_chain(
     ``primitive_tip_mm`` ``(k, 3)``: the tip marker along the cable 1 primitive, by pull."""
     mean, worst = float(marker_err_mm.mean()), float(marker_err_mm.max())
     step = np.linalg.norm(np.diff(primitive_tip_mm, axis=0), axis=1)
-    ends, middle = (step[0] + step[-1]) / 2, step[len(step) // 2 - 1 : len(step) // 2 + 1].mean()
+    ends, middle, dense = dense_at_ends(step)
     w, h = image_size
     return [
         row(
@@ -233,7 +278,7 @@ def stereo_chain(
             f"end step {ends:.2f}, middle step {middle:.2f}",
             "mm",
             kind="measured",
-            holds=bool(ends < middle),
+            holds=dense,
             note="tip-marker step along the cable 1 primitive (stereo-measured)",
         ),
     ]
@@ -275,7 +320,7 @@ def data_model(
             f"{n_train}/{n_test} random",
             "poses",
             kind="by-construction",
-            holds=bool(abs(n_test / n - 0.15) < 0.01),
+            holds=is_paper_split(n_test, n),
             note=f"test_fraction = {config.test_fraction} of MLPConfig",
         ),
         row(
@@ -312,367 +357,30 @@ def data_model(
             holds=bool(mlp_m.rmse_mm < pcc_m.rmse_mm),
         ),
     ]
+    rows.append(_saturation_row(ref, best))
+    return rows
+
+
+def _saturation_row(ref: pd.DataFrame, best: pd.Series) -> Row:
+    """Whether accuracy saturates at 7 x 64: ``ref`` the sweep's 7 x 64 row (empty when the
+    profile's sweep lacks it), ``best`` its best row."""
     if len(ref):
         ref_rmse = float(ref["test_rmse_mm"].iloc[0])
-        rows.append(
-            row(
-                "accuracy saturates at about 7 layers x 64 units",
-                "7x64 at the bottleneck",
-                f"best {int(best.depth)}x{int(best.width)} {best.test_rmse_mm:.2f} mm; "
-                f"7x64 {ref_rmse:.2f} mm",
-                "mm RMSE",
-                kind="measured",
-                holds=bool(ref_rmse <= SATURATION_TOL * best.test_rmse_mm),
-                note="holds if 7x64 is within 10 % of the sweep's best test RMSE",
-            )
-        )
-    else:
-        rows.append(
-            row(
-                "accuracy saturates at about 7 layers x 64 units",
-                "7x64 at the bottleneck",
-                "7x64 not in this profile's sweep",
-                "",
-                kind="measured",
-                note="the sweep grid lacks depth 7 or width 64",
-            )
-        )
-    return rows
-
-
-# ---- notebook 03 ----------------------------------------------------------------------------
-def posture(
-    model_summary: pd.DataFrame,
-    twin_summary: pd.DataFrame,
-    twin_model_summary: pd.DataFrame,
-    variants: dict[str, pd.DataFrame],
-    headroom: "Headroom | None",
-    training_rate: float,
-    success_mm: float,
-    k_rms: float,
-    stereo_rms_mm: float,
-    max_steps: int,
-) -> list[Row]:
-    """Rows of notebook 03. Summaries are :func:`octolib.arm.posture_episodes.summary` tables
-    (index: controller, with the ``oracle`` ceiling beside the controllers).
-    ``model_summary``: all episodes on the model; ``twin_summary``: the closed loop on the twin
-    (:func:`octolib.arm.posture_episodes.twin_summary`, with Wilson intervals);
-    ``twin_model_summary``: the same episodes on the model; ``variants``: name -> summary of
-    a harder variant on the model (the DQN trained on the main task); ``headroom``: the
-    variant with headroom above greedy and its own DQN seeds (:class:`Headroom`)."""
-    s = model_summary
-    n = int(s["episodes"].iloc[0])
-    baselines = s.drop(index=["DQN", "oracle"], errors="ignore")
-    best = baselines["success_rate"].idxmax()
-    rows = [
-        row(
-            "success threshold",
-            "not given (Tables S2-S3)",
-            f"{k_rms:g} x {stereo_rms_mm:.3f} = {success_mm:.3f}",
-            "mm",
-            kind="by-construction",
-            note="k times the stereo chain's RMS 3-D marker error (mean marker distance)",
-        ),
-        row(
-            "greedy one-step search on the model solves the task (>= 90 % of targets)",
-            "no baseline in the paper",
-            100 * float(s.loc["greedy", "success_rate"]),
-            "%",
+        return row(
+            "accuracy saturates at about 7 layers x 64 units",
+            "7x64 at the bottleneck",
+            f"best {int(best.depth)}x{int(best.width)} {best.test_rmse_mm:.2f} mm; "
+            f"7x64 {ref_rmse:.2f} mm",
+            "mm RMSE",
             kind="measured",
-            holds=bool(s.loc["greedy", "success_rate"] >= GREEDY_SOLVES),
-            note=f"{n} stereo-measured targets, at most {max_steps} steps of 1 mm; "
-            f"median final error {s.loc['greedy', 'median_final_error_mm']:.2f} mm",
-        ),
-        row(
-            "least-squares inverse leaves a non-zero error (targets not hit by construction)",
-            "n/a",
-            s.loc["inverse", "median_final_error_mm"],
-            "mm median",
-            kind="measured",
-            holds=bool(s.loc["inverse", "median_final_error_mm"] > REACHABLE_TOL_MM),
-            note=f"success {100 * s.loc['inverse', 'success_rate']:.0f} %, one shot, "
-            f"{s.loc['inverse', 'median_ms_per_target']:.1f} ms per target",
-        ),
-    ]
-    if "oracle" in s.index:
-        rows.append(_at_ceiling("the task", s, n))
-        rows += [_at_ceiling(name, v, int(v["episodes"].iloc[0])) for name, v in variants.items()]
-    if "DQN" in s.index:
-        dqn = float(s.loc["DQN", "success_rate"])
-        rows += [
-            row(
-                "DQN succeeds at least as often as the best baseline (model)",
-                "n/a (no baseline in the paper)",
-                f"DQN {100 * dqn:.0f} vs {best} {100 * baselines.loc[best, 'success_rate']:.0f}",
-                "%",
-                kind="measured",
-                holds=bool(dqn >= baselines.loc[best, "success_rate"]),
-                note=f"median final error DQN {s.loc['DQN', 'median_final_error_mm']:.2f} mm, "
-                f"{best} {baselines.loc[best, 'median_final_error_mm']:.2f} mm",
-            ),
-            row(
-                "DQN success rate in simulation",
-                100 * PAPER_DQN_SUCCESS,
-                100 * dqn,
-                "%",
-                kind="not-comparable",
-                note=NOT_COMPARABLE_71,
-            ),
-            row(
-                "rolling training success at the end of training",
-                100 * PAPER_DQN_SUCCESS,
-                100 * training_rate,
-                "%",
-                kind="not-comparable",
-                note="a training-time rate like the paper's, but at our threshold, actions "
-                "and reward; the paper's are in Supplementary Tables S2-S3, not in its "
-                "text, and its training targets are its own",
-            ),
-        ]
-        for name, v in variants.items():
-            rows.append(
-                row(
-                    f"DQN beats greedy search: {name}",
-                    "n/a",
-                    f"DQN {100 * v.loc['DQN', 'success_rate']:.0f} vs greedy "
-                    f"{100 * v.loc['greedy', 'success_rate']:.0f}",
-                    "%",
-                    kind="measured",
-                    holds=bool(v.loc["DQN", "success_rate"] > v.loc["greedy", "success_rate"]),
-                    note=f"inverse {100 * v.loc['inverse', 'success_rate']:.0f} %"
-                    + _oracle_note(v)
-                    + f"; {int(v['episodes'].iloc[0])} episodes",
-                )
-            )
-    if headroom is not None:
-        rows += _headroom_rows(headroom)
-    rows += _twin_rows(twin_summary, twin_model_summary)
-    return rows
-
-
-@dataclass(frozen=True)
-class Headroom:
-    """The variant with headroom above greedy: its ``name``, its summary (controllers, the
-    ``oracle`` and one ``DQN seed <s>`` row per seed trained on it), why it has headroom
-    (``why``) and the share of greedy episodes that stopped at a local minimum (``stuck``)."""
-
-    name: str
-    summary: pd.DataFrame
-    why: str
-    stuck: float
-
-    def seeds(self) -> pd.Series:
-        """Success rate of each DQN seed."""
-        rates = self.summary["success_rate"]
-        return rates[[c for c in rates.index if str(c).startswith("DQN seed")]]
-
-
-def _span(rates: pd.Series) -> str:
-    """``lo-hi`` of a few rates in %, one number when they agree."""
-    lo, hi = f"{100 * rates.min():.0f}", f"{100 * rates.max():.0f}"
-    return lo if lo == hi else f"{lo}-{hi}"
-
-
-def _oracle_note(v: pd.DataFrame) -> str:
-    return (
-        f"; lattice-oracle ceiling {100 * v.loc['oracle', 'success_rate']:.0f} %"
-        if ("oracle" in v.index)
-        else ""
-    )
-
-
-def _at_ceiling(name: str, v: pd.DataFrame, n: int) -> Row:
-    g, o = float(v.loc["greedy", "success_rate"]), float(v.loc["oracle", "success_rate"])
+            holds=saturates(ref_rmse, best.test_rmse_mm),
+            note="holds if 7x64 is within 10 % of the sweep's best test RMSE",
+        )
     return row(
-        f"greedy one-step search reaches the lattice-oracle ceiling: {name}",
-        "n/a",
-        f"greedy {100 * g:.0f} vs oracle {100 * o:.0f}",
-        "%",
-        kind="measured",
-        holds=bool(g >= o - CEILING_TOL),
-        note=f"holds within {100 * CEILING_TOL:.0f} point: then no controller with these 27 "
-        f"moves can beat greedy here; {n} episodes",
-    )
-
-
-def _headroom_rows(h: Headroom) -> list[Row]:
-    v = h.summary
-    g, o = float(v.loc["greedy", "success_rate"]), float(v.loc["oracle", "success_rate"])
-    seeds = h.seeds()
-    n = int(v["episodes"].iloc[0])
-    rows = [
-        row(
-            f"the {h.name} variant leaves headroom above greedy "
-            f"(oracle >= greedy + {100 * HEADROOM_MIN:.0f} points)",
-            "n/a",
-            f"oracle {100 * o:.0f} vs greedy {100 * g:.0f}",
-            "%",
-            kind="measured",
-            holds=bool(o >= g + HEADROOM_MIN),
-            note=f"{h.why}; {100 * h.stuck:.0f} % of greedy's episodes stop early at a local "
-            f"minimum; {n} episodes",
-        )
-    ]
-    if len(seeds):
-        rows.append(
-            row(
-                f"DQN trained on the {h.name} variant beats greedy search there (every seed)",
-                "n/a",
-                f"DQN {_span(seeds)} (mean {100 * seeds.mean():.0f}, {len(seeds)} seeds) "
-                f"vs greedy {100 * g:.0f}",
-                "%",
-                kind="measured",
-                holds=bool(seeds.min() > g),
-                note=f"oracle ceiling {100 * o:.0f} %, inverse "
-                f"{100 * v.loc['inverse', 'success_rate']:.0f} %; {n} episodes per seed",
-            )
-        )
-    return rows
-
-
-def _twin_rows(twin: pd.DataFrame, model: pd.DataFrame) -> list[Row]:
-    n = int(twin["episodes"].iloc[0])
-    ctrl = [c for c in twin.index if c in model.index]
-    inside = {
-        c: bool(twin.loc[c, "ci_low"] <= model.loc[c, "success_rate"] <= twin.loc[c, "ci_high"])
-        for c in ctrl
-    }
-    truth = {
-        c: bool(twin.loc[c, "ci_low"] <= twin.loc[c, "true_success_rate"] <= twin.loc[c, "ci_high"])
-        for c in twin.index
-    }
-
-    def rate(c, col="success_rate", lo="ci_low", hi="ci_high"):
-        t = twin.loc[c]
-        return f"{c} {100 * t[col]:.0f} [{100 * t[lo]:.0f}-{100 * t[hi]:.0f}]"
-
-    return [
-        row(
-            "model-only success carries over to the twin in closed loop "
-            "(the model's rate inside the twin's 95 % interval, every controller)",
-            "not tested in the paper",
-            ", ".join(rate(c) for c in twin.index),
-            "% on the twin (measured)",
-            kind="measured",
-            holds=bool(all(inside.values())),
-            note=f"{n} episodes per controller through the stereo chain; model on the same "
-            "episodes "
-            + ", ".join(f"{c} {100 * model.loc[c, 'success_rate']:.0f}" for c in ctrl)
-            + (
-                f"; oracle ceiling {100 * model.loc['oracle', 'success_rate']:.0f}"
-                if "oracle" in model.index
-                else ""
-            ),
-        ),
-        row(
-            "closed-loop success on the twin's truth agrees with success on the measurement "
-            "(inside its 95 % interval, every controller)",
-            "not tested in the paper",
-            ", ".join(
-                rate(c, "true_success_rate", "true_ci_low", "true_ci_high") for c in twin.index
-            ),
-            "% on the twin (truth)",
-            kind="measured",
-            holds=bool(all(truth.values())),
-            note="truth: the twin's true markers against the target pose's true markers; "
-            "Wilson 95 % intervals",
-        ),
-    ]
-
-
-TIGHT_WHY = (
-    "at so tight a threshold the 1-mm lattice has local minima of the posture error: one-step "
-    "search stops where no single move improves, though a setting the moves can reach within "
-    "the budget lies under the threshold"
-)
-
-
-def _pct(v: pd.DataFrame, c: str, col: str = "success_rate") -> str:
-    return f"{100 * float(v.loc[c, col]):.0f} %"
-
-
-def posture_findings(
-    model_summary: pd.DataFrame,
-    twin_summary: pd.DataFrame,
-    twin_model_summary: pd.DataFrame,
-    variants: dict[str, pd.DataFrame],
-    headroom: Headroom | None,
-    profile: str,
-) -> str:
-    """Notebook 03's findings as Markdown, every number from this run's tables (the same ones
-    that fill its claims table), so the text cannot disagree with the CSV."""
-    s = model_summary
-    n = int(s["episodes"].iloc[0])
-    lines = [
-        f"*Generated from this run's tables (profile `{profile}`, {n} episodes on the model, "
-        f"{int(twin_summary['episodes'].iloc[0])} per controller on the twin).*",
+        "accuracy saturates at about 7 layers x 64 units",
+        "7x64 at the bottleneck",
+        "7x64 not in this profile's sweep",
         "",
-    ]
-    lines.append(
-        f"- **The least-squares inverse of the model** succeeds on {_pct(s, 'inverse')} of "
-        f"the measured targets in one move (median final error "
-        f"{s.loc['inverse', 'median_final_error_mm']:.2f} mm, the network's own error on a "
-        f"measured posture; {s.loc['inverse', 'median_ms_per_target']:.0f} ms per target)."
+        kind="measured",
+        note="the sweep grid lacks depth 7 or width 64",
     )
-    if "oracle" in s.index:
-        lines.append(
-            f"- **Greedy one-step search** succeeds on {_pct(s, 'greedy')} in "
-            f"{s.loc['greedy', 'mean_steps']:.1f} steps on average; the lattice-oracle ceiling "
-            f"(the best any controller with the 27 moves can reach within the budget) is "
-            f"{_pct(s, 'oracle')}, so on this task "
-            + (
-                "no controller with these moves can beat greedy search."
-                if s.loc["greedy", "success_rate"] >= s.loc["oracle", "success_rate"] - CEILING_TOL
-                else "there is room above greedy search."
-            )
-        )
-    if "DQN" in s.index:
-        lines.append(
-            f"- **The DQN** (trained on the task) succeeds on {_pct(s, 'DQN')} against greedy's "
-            f"{_pct(s, 'greedy')} (median final error {s.loc['DQN', 'median_final_error_mm']:.2f} "
-            f"vs {s.loc['greedy', 'median_final_error_mm']:.2f} mm)."
-        )
-    for name, v in variants.items():
-        parts = [f"{c} {_pct(v, c)}" for c in v.index]
-        lines.append(f"- **Variant, {name}:** " + ", ".join(parts) + ".")
-    if headroom is not None:
-        v, seeds = headroom.summary, headroom.seeds()
-        g = float(v.loc["greedy", "success_rate"])
-        text = (
-            f"- **Headroom, {headroom.name}:** the ceiling is {_pct(v, 'oracle')} against "
-            f"greedy's {_pct(v, 'greedy')}: {headroom.why} ({100 * headroom.stuck:.0f} % of "
-            f"greedy's episodes stop early at a local minimum). The inverse reaches "
-            f"{_pct(v, 'inverse')}."
-        )
-        if len(seeds):
-            verdict = (
-                "beats greedy search with every seed"
-                if seeds.min() > g
-                else "does not beat greedy search with every seed"
-                if seeds.max() > g
-                else "does not beat greedy search with any seed"
-            )
-            text += (
-                f" A DQN trained on this variant reaches {_span(seeds)} % over {len(seeds)} "
-                f"seeds (mean "
-                f"{100 * seeds.mean():.0f} %): it {verdict}."
-            )
-        lines.append(text)
-    t, m = twin_summary, twin_model_summary
-    lines.append(
-        "- **Closed loop on the twin** (stereo chain in the loop), success on the measurement "
-        "[95 % interval] / on the twin's truth: "
-        + "; ".join(
-            f"{c} {100 * t.loc[c, 'success_rate']:.0f} [{100 * t.loc[c, 'ci_low']:.0f}-"
-            f"{100 * t.loc[c, 'ci_high']:.0f}] / {100 * t.loc[c, 'true_success_rate']:.0f} %"
-            for c in t.index
-        )
-        + "; the model on the same episodes: "
-        + ", ".join(f"{c} {_pct(m, c)}" for c in m.index)
-        + "."
-    )
-    lines.append(
-        "- **The paper's 71 %** is a success rate during training at a threshold, actions and "
-        "reward given only in its Supplementary Tables S2-S3: `not-comparable`."
-    )
-    return "\n".join(lines)

@@ -7,7 +7,7 @@ ROBOT = Robot(
     name="arm",
     title="tapered three-cable soft arm (Wu et al. 2022)",
     sizes=SIZES,
-    presentation=("plots", "widgets", "claims", "sizes"),
+    presentation=("plots", "widgets", "claims", "posture_claims", "sizes"),
     # posture.MAX_EPISODE_STEPS (the env also ends its own episodes at task.max_steps)
     envs=(GymEnv("octolib/Posture-v0", "octolib.arm.posture:PostureEnv", 60),),
     notebooks={
