@@ -130,3 +130,96 @@ def test_speed_frequency_draws_a_floor_walked_at_one_period_without_lines():
     assert "sand: mean ± sd" in labels and not any(s.startswith("sand: through") for s in labels)
     assert {t.get_text() for t in ax2.get_legend().get_texts()} == {"flat", "sand"}
     plt.close("all")
+
+
+def _walk_run(floor: str):
+    import pandas as pd
+
+    from octolib.biped import walking
+
+    t = np.arange(201) / 100
+    frame = pd.DataFrame({"t_s": t, "x_m": 0.05 * t, "y_m": 0.0, "z_m": 0.15})
+    cfg = walking.WalkConfig(floor=floor, cycles=1)
+    return walking.WalkRun(cfg, frame, 2.0, True, 0.0, 2.0)
+
+
+def test_velocity_draws_the_paper_s_mean_speed_on_each_floor():
+    import pandas as pd
+
+    runs = {"flat": _walk_run("flat"), "sand": _walk_run("sand")}
+    M = pd.DataFrame(
+        {"mean_speed_cm_s": [5.0, 5.0], "max_speed_cm_s": [5.0, 5.0]}, index=["flat", "sand"]
+    )
+    fig = plots.velocity(runs, {"flat": 1, "sand": 1}, M)
+    for ax, paper in zip(fig.axes, (7.78, 5.3), strict=True):
+        flat_lines = [ln for ln in ax.get_lines() if np.ptp(ln.get_ydata()) == 0]
+        assert any(np.allclose(ln.get_ydata(), paper) for ln in flat_lines)
+    assert "paper's mean speed" in [t.get_text() for t in fig.legends[0].get_texts()]
+    plt.close("all")
+
+
+def test_identification_labels_the_fit_with_its_unit_and_shows_the_headline_value():
+    import types
+
+    import pandas as pd
+
+    from octolib.biped import identify
+
+    grid = np.array([0.05, 0.2, 0.41, 0.6])
+    ident = types.SimpleNamespace(
+        fitted={"wet_weight_n": 0.188},
+        indices=pd.DataFrame(
+            {
+                "output": ["mean_speed_cm_s"],
+                "unknown": ["wet_weight_n"],
+                "mu_star": [1.0],
+                "mu_star_conf": [0.1],
+            }
+        ),
+        grids={"wet_weight_n": grid},
+        grid_runs={"wet_weight_n": pd.DataFrame({"mean_speed_cm_s": [8.0, 7.8, 1.0, 0.5]})},
+        target_cm_s=7.78,
+    )
+    fig = plots.identification(ident)
+    labels = [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
+    assert "fit to 7.78 cm/s: 0.188 N" in labels
+    default = identify.UNKNOWNS["wet_weight_n"].default
+    assert f"headline twin: {default:.3g} N" in labels
+    assert not any(lb.startswith("fitted") for lb in labels)
+    plt.close("all")
+
+
+def test_speed_frequency_keeps_flat_s_mean_visible_where_sand_shares_its_period():
+    import pandas as pd
+
+    from octolib.biped import speed_trials
+
+    rows = [("flat", T) for T in (0.3, 0.5, 0.7)] + [("sand", 0.3)]
+    trials = pd.DataFrame(
+        [
+            {
+                "floor": fl,
+                "period_s": T,
+                "mean_speed_cm_s": 2.0,
+                "distance_per_cycle_cm": 4.0,
+                "stable": True,
+            }
+            for fl, T in rows
+            for k in range(3)
+        ]
+    )
+    summ = speed_trials.summarize(trials.assign(measured_cycles=5, periodic=True), "loo")
+    fig = plots.speed_frequency(summ, trials, {}, {})
+    ax = fig.axes[0]
+    xs = {}
+    for c in ax.containers:  # the two error bars: flat's and sand's means
+        line = c.lines[0]
+        xs[
+            tuple(np.round(line.get_color(), 3))
+            if not isinstance(line.get_color(), str)
+            else line.get_color()
+        ] = np.asarray(line.get_xdata(), float)
+    flat_x, sand_x = list(xs.values())
+    assert np.isclose(flat_x, 1 / 0.3).any()
+    assert not np.isclose(sand_x, 1 / 0.3).any()  # drawn beside, not on top of, flat's mean
+    plt.close("all")

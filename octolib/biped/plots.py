@@ -18,6 +18,9 @@ from octolib.core.plots import COLORS, use_style
 use_style()  # the workbook's figure style, for the figures made here
 
 CABLE_CODES = {"O": 0, "f": 1, "F": 2, "b": 3, "B": 4}
+# the paper's mean speeds: "7.78 cm/s" on the tank's bottom and "5.3 cm/s" on sand (T = 0.3 s)
+PAPER_MEAN_CM_S = {"flat": 7.78, "sand": 5.3}
+SAND_DODGE_HZ = 0.06  # sand's markers are drawn this far right of flat's at the same period
 
 
 # display names of the identification's outputs (tests/test_figure_labels.py: no field names)
@@ -109,7 +112,8 @@ def com_trajectory(
 def velocity(
     runs: dict, cycles: dict[str, int], M: pd.DataFrame, keys: tuple[str, ...] = ("flat", "sand")
 ) -> plt.Figure:
-    """Smoothed horizontal and vertical CoM velocity over time, cycles marked."""
+    """Smoothed horizontal and vertical CoM velocity over time, cycles marked, and the paper's
+    mean speed on that floor (:data:`PAPER_MEAN_CM_S`) as a dashed line."""
     fig, axes = plt.subplots(len(keys), 1, figsize=(7, 5), sharex=False)
     for ax, key in zip(axes, keys, strict=False):
         f = runs[key].frame
@@ -118,6 +122,17 @@ def velocity(
         ax.plot(f.t_s, v[:, 2] * 100, color=COLORS["cable2"], label="vertical (z)")
         for k in range(int(cycles[key]) + 1):
             ax.axvline(k * runs[key].cycle_s, color="0.7", lw=0.6)
+        paper = PAPER_MEAN_CM_S.get(runs[key].config.floor)
+        if paper is not None:
+            ax.axhline(paper, color="k", ls="--", lw=1, label="paper's mean speed")
+            ax.annotate(
+                f"paper {paper:g} cm/s",
+                (1.0, paper),
+                xycoords=("axes fraction", "data"),
+                ha="right",
+                va="bottom",
+                fontsize=7,
+            )
         ax.set_xlabel("time since the gait started (s); grey lines: cycles")
         ax.set_ylabel("CoM velocity (cm/s)")
         ax.set_title(
@@ -126,6 +141,10 @@ def velocity(
         )
     # one legend below the panels, clear of the curves
     handles, labels = axes[0].get_legend_handles_labels()
+    for a in axes[1:]:
+        for hd, lb in zip(*a.get_legend_handles_labels(), strict=True):
+            if lb not in labels:
+                handles, labels = [*handles, hd], [*labels, lb]
     fig.tight_layout(rect=(0, 0.06, 1, 1))
     fig.legend(handles, labels, loc="lower center", ncol=2, frameon=False)
     return fig
@@ -271,7 +290,8 @@ def frame_strip(
 def identification(ident) -> plt.Figure:
     """Left: Morris mu* (bars, 95 % bootstrap half-width) of each unknown on each flat output,
     scaled by the output's largest mu*. Then one panel per fitted unknown: the calibration
-    grid's flat speed, the paper's 7.78 cm/s and the fitted value.
+    grid's flat speed, the paper's 7.78 cm/s, the value the fit finds (with its unit) and the
+    value the headline twin walks at (``UNKNOWNS[name].default``): the two differ.
     ``ident``: :class:`octolib.biped.identify.Identification`."""
     from octolib.biped import identify
 
@@ -313,10 +333,23 @@ def identification(ident) -> plt.Figure:
             label="twin",
         )
         ax2.axhline(ident.target_cm_s, color="k", ls="--", lw=1, label="paper 7.78 cm/s")
-        ax2.axvline(value, color=COLORS["rigid"], lw=1, label=f"fitted {value:.3g}")
+        unit = {"x": "x the twin's value"}.get(u.unit, u.unit)
+        short = {"x": "x"}.get(u.unit, u.unit)
+        ax2.axvline(
+            value,
+            color=COLORS["rigid"],
+            lw=1,
+            label=f"fit to 7.78 cm/s: {value:.3g} {short}".rstrip(),
+        )
+        ax2.axvline(
+            u.default,
+            color="0.4",
+            lw=1,
+            ls=":",
+            label=f"headline twin: {u.default:.3g} {short}".rstrip(),
+        )
         if u.log:
             ax2.set_xscale("log")
-        unit = {"x": "x the twin's value"}.get(u.unit, u.unit)
         ax2.set(
             xlabel=unknown_name(name) + (f" ({unit})" if unit else ""),
             ylabel="flat mean speed (cm/s)",
@@ -335,21 +368,26 @@ def speed_frequency(
     (``summary``, :func:`octolib.biped.speed_trials.summarize`), Spearman's rho (``trends``,
     floor -> :class:`octolib.biped.speed_trials.Trend`) and the two least-squares lines
     (``fits``, floor -> (through the origin, with intercept) :class:`LineFit`). Right: each
-    trial's distance per cycle against the period, with the kept trials' mean."""
+    trial's distance per cycle against the period, with the kept trials' mean. Where both
+    floors share a period, sand's points are drawn :data:`SAND_DODGE_HZ` to the right (open
+    markers) so flat's mean stays visible."""
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 5.0))
     for floor, color in (("flat", COLORS["soft"]), ("sand", COLORS["rigid"])):
         g, t = summary[summary.floor == floor], trials[trials.floor == floor]
         if g.empty:
             continue
         tr = trends.get(floor)  # none where the floor was walked at fewer than 3 periods
-        ax.scatter(1 / t.period_s, t.mean_speed_cm_s, s=8, color=color, alpha=0.35)
+        dodge = SAND_DODGE_HZ if floor == "sand" else 0.0
+        ax.scatter(1 / t.period_s + dodge, t.mean_speed_cm_s, s=8, color=color, alpha=0.35)
         ax.errorbar(
-            g.frequency_hz,
+            g.frequency_hz + dodge,
             g.mean_speed_cm_s,
             yerr=g.std_speed_cm_s,
             fmt="o",
             color=color,
+            mfc="none" if dodge else color,
             capsize=3,
+            zorder=3 if dodge else 4,
             label=f"{floor}: mean ± sd"
             + (f"; Spearman ρ = {tr.rho:+.2f} (p = {tr.p:.2g})" if tr else ""),
         )
@@ -369,7 +407,7 @@ def speed_frequency(
             label=f"{floor}: with intercept, R² = {f1.r2:.2f}",
         )
     ax.set(
-        xlabel="motion frequency f = 1/T (Hz)",
+        xlabel=f"motion frequency f = 1/T (Hz); sand drawn {SAND_DODGE_HZ:g} Hz right",
         ylabel="mean walking speed (cm/s)",
         title="Speed against frequency",
     )

@@ -36,6 +36,13 @@ class BipedSizes:
     perturbations: int = 2  # runs of each timestep-check walk with its pulls moved by 1 um
     dt_check_held_sand: bool = True  # also check the step on a sand firm enough to carry the
     # feet (identify's largest sand scale), where the sand model alone sets the feet's motion
+    float_cycles: int = 5  # cycles of each float resolution's walk (octolib.biped.float)
+    float_settle_s: float = 8.0  # hold-test settling time of each resolution (s)
+    flight_cycles: int = 5  # cycles of each flight walk (octolib.biped.flight)
+    flight_wet_weights_n: tuple[float, ...] = (0.05, 0.10, 0.20)  # wet weights (N) of that
+    # sweep besides the paper's budget (its servo-speed runs are at the budget)
+    envelope_cycles: int = 9  # cycles of each envelope walk (octolib.biped.envelope)
+    envelope_periods_s: tuple[float, ...] = (0.3, 0.466, 0.5, 0.7, 1.0)  # its periods T (s)
 
 
 @dataclass(frozen=True)
@@ -78,6 +85,12 @@ SIZES = {
             wet_weights_n=(0.10, 0.41),
             perturbations=1,
             dt_check_held_sand=False,
+            float_cycles=2,
+            float_settle_s=4.0,
+            flight_cycles=2,
+            flight_wet_weights_n=(0.10,),
+            envelope_cycles=2,
+            envelope_periods_s=(0.3, 0.466, 1.0),
         ),
         # sand at the paper's 0.3 s only, as at standard (the sand trend of the paper profile
         # is tested on crafted trials, tests/test_biped_claims.py): three sand periods were

@@ -149,11 +149,28 @@ def action_starts_s(cfg: WalkConfig, n_actions: int) -> np.ndarray:
     return starts
 
 
-def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=None) -> WalkRun:
+def _no_prepare(twin: biped.BipedTwin) -> None:
+    """The default ``prepare`` hook of :func:`run_walk`: the twin as built."""
+
+
+def _no_step(twin: biped.BipedTwin, action: int, t_s: float) -> None:
+    """The default ``before_step`` hook of :func:`run_walk`: nothing between steps."""
+
+
+def run_walk(
+    cfg: WalkConfig,
+    frames_at_s: list[float] | None = None,
+    render=None,
+    prepare=_no_prepare,
+    before_step=_no_step,
+) -> WalkRun:
     """Simulate ``cfg``: stand ``settle_s`` in the original pose, then play the gait for
     ``cycles`` cycles. ``render(twin, t_s)`` is called at the gait times ``frames_at_s``
     (for frame strips and video). Stops early, with ``stable=False``, if the platform tilts
-    past ``tilt_limit_deg`` or the state is not finite."""
+    past ``tilt_limit_deg`` or the state is not finite. Hooks for variants of the twin
+    (:mod:`octolib.biped.envelope`): ``prepare(twin)`` once before standing,
+    ``before_step(twin, action, t_s)`` before each step of the gait (``action`` 0-based, the
+    one the servos were last commanded)."""
     import time
 
     wall0 = time.perf_counter()
@@ -168,6 +185,7 @@ def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=Non
         cfg.sand_scale,
         cfg.integrator,
     )
+    prepare(twin)  # before the model is read: it may recompile it
     m, d = twin.model, twin.data
     seq = make_sequencer(cfg)
     twin.set_pull_mm(seq.start())
@@ -184,6 +202,7 @@ def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=Non
     starts = action_starts_s(cfg, cfg.cycles * seq.n_actions + 1)
     table = np.asarray(seq.pulls, float)
     hold = 1 if cfg.control_dt_s is None else max(1, round(cfg.control_dt_s / m.opt.timestep))
+    k = 0
     for step in range(n_steps + 1):
         t = step * m.opt.timestep
         if step % every == 0:
@@ -215,6 +234,7 @@ def run_walk(cfg: WalkConfig, frames_at_s: list[float] | None = None, render=Non
         if step % hold == 0:
             k = int(np.searchsorted(starts, t + 1e-9, side="right") - 1) % seq.n_actions
             twin.set_pull_mm(servos.update(table[k], hold * m.opt.timestep))
+        before_step(twin, k, t)  # the action of the last command (the control clock)
         twin.step()
     df = pd.DataFrame(rows, columns=FRAME_COLUMNS)
     if len(df):

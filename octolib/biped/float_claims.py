@@ -1,0 +1,223 @@
+"""Claims rows of the float's resolutions, the flight phase and the envelope (notebook 04).
+
+Kept apart from :mod:`octolib.biped.claims` (already the notebook's long list): each function
+takes a table its module computed (:mod:`octolib.biped.float`, :mod:`octolib.biped.flight`,
+:mod:`octolib.biped.envelope`) and returns :class:`octolib.core.report.Row` objects.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+import pandas as pd
+
+from octolib.biped import float as floats
+from octolib.biped.claims import PAPER_DISTANCE_PER_CYCLE_CM, within
+from octolib.biped.twin import BipedParams
+from octolib.core.report import Row, row
+
+PAPER_MEAN_CM_S = 7.78
+FLIGHT_SHARE_MIN = 0.01  # a flight counts when both feet are off for 1 % of the cycle or more
+PEAK_AT_TOP = 0.75  # the speed peaks "at the highest point": in the top quarter of the range
+
+
+def float_rows(
+    table: pd.DataFrame, arithmetic: Mapping[str, float], default: BipedParams
+) -> list[Row]:
+    """The float's rows: the budget arithmetic (check), each resolution's stance (measured:
+    the hold test with bending legs) with its heights, one-leg bound and walk in the note,
+    which statement gives (measured), and whether the workbook's default twin is on the
+    chosen resolution (check). ``table``: :func:`octolib.biped.float.resolution_table`;
+    ``arithmetic``: :func:`octolib.biped.float.float_arithmetic`; ``default``: the twin the
+    notebook's other walks use."""
+    t = floats.admissible(table)
+    rows = [
+        row(
+            "0.4 kg with two full 3.5 cm balloons leaves a wet weight (both legs on the bottom)",
+            "balanced, both legs on the bottom",
+            arithmetic["wet_weight_n"],
+            "N",
+            kind="check",
+            holds=bool(arithmetic["wet_weight_n"] > 0),
+            note=f"the paper's budget 0.4 kg g - two balloons = {arithmetic['paper_budget_n']:.3f} "
+            f"N counts no other part; the legs' stated size lifts {arithmetic['legs_lift_n']:.2f} N "
+            f"and the twin's platform {arithmetic['platform_lift_n']:.2f} N; with a platform of "
+            f"no volume at all it is still {arithmetic['wet_weight_no_platform_n']:+.2f} N "
+            "(negative: the robot floats)",
+        )
+    ]
+    for _, r in t.iterrows():
+        lean = r["one_leg_lean_deg"]
+        lean_txt = f"{lean:.1f}" if np.isfinite(lean) else "no upright equilibrium"
+        rows.append(
+            row(
+                f"float '{r['resolution']}': the standing twin holds its pitch (hold test)",
+                "stands at rest, both legs on the bottom",
+                float(r["stiffness_n_m_rad"]),
+                "N m/rad",
+                kind="measured",
+                holds=bool(r["stiffness_n_m_rad"] > 0),
+                note=f"{r['mass_kg']:.3f} kg, wet weight {r['wet_weight_n']:.3f} N, balloons "
+                f"{r['balloon_radius_mm']:.1f} mm at {r['balloon_lift_mm']:.1f} mm above the "
+                f"platform; CoM {r['com_mm']:.1f} / CoB {r['cob_mm']:.1f} mm above the feet; "
+                f"rigid formula {r['rigid_estimate_n_m_rad']:+.4f}; one-leg lean {lean_txt} vs "
+                f"touchdown {r['one_leg_touchdown_deg']:.1f} deg; the paper's gait "
+                f"{r['mean_speed_cm_s']:.2f} cm/s, {r['distance_per_cycle_cm']:.2f} cm per "
+                f"cycle, tilt up to {r['max_tilt_deg']:.0f} deg (a walk, not read by the choice)",
+            )
+        )
+    try:
+        chosen = floats.headline_resolution(table)
+    except ValueError:
+        chosen = None
+    all_kept = bool(t[[*floats.KEPT, "mass_0_4_kg"]].all(axis=1).any())
+    c = t[t["resolution"] == chosen].iloc[0] if chosen is not None else None
+    rows.append(
+        row(
+            "the paper's float statements hold together (0.4 kg; two 3.5 cm balloons on the "
+            "platform; both legs on the bottom at rest; balanced)",
+            "all",
+            "yes"
+            if all_kept
+            else (
+                "no resolution keeps the balloons, the rest pose and the balance"
+                if c is None
+                else f"no: the mass gives ({chosen}, {c['mass_kg']:.3f} kg)"
+            ),
+            kind="measured",
+            holds=all_kept,
+            note="chosen by the statements kept (octolib.biped.float.KEPT) and the hold test "
+            "at rest, never by a walk; shrinking the balloons keeps 0.4 kg but not 3.5 cm, and "
+            "its stance has no pitch stiffness with bending legs, so it does not stand as the "
+            "paper's robot does at rest",
+        )
+    )
+    on_default = (
+        chosen is not None
+        and abs(default.twin_balloon_radius_mm() - floats.PAPER_BALLOON_RADIUS_MM) < 0.1
+        and abs(default.balloon_lift_mm - default.twin_balloon_radius_mm()) < 0.1
+    )
+    rows.append(
+        row(
+            "the notebook's other walks use the float chosen by the paper's text",
+            chosen or "none",
+            "yes" if on_default else f"no: {default.twin_balloon_radius_mm():.1f} mm balloons",
+            kind="check",
+            holds=bool(on_default),
+            note="the default twin (octolib.biped.twin.BipedParams) is still the earlier "
+            "resolution; moving it invalidates every cached biped walk (notebooks 04 and 05)"
+            if not on_default
+            else "",
+        )
+    )
+    return rows
+
+
+def flight_rows(table: pd.DataFrame) -> list[Row]:
+    """Does the headline twin fly (measured)? The flight share at the datasheet servo and the
+    paper's budget (the first servo row at factor 1), where its speed peaks, and whether any
+    swept lever gives a flight; ``table``: :func:`octolib.biped.flight.flight_table`."""
+    servo = table[table["lever"] == "servo speed factor"]
+    base = servo[servo["value"] == 1.0]
+    if base.empty:
+        raise ValueError("the flight table needs the datasheet servo (servo speed factor 1.0)")
+    b = base.iloc[0]
+    levers = "; ".join(
+        f"{r['lever']} {r['value']:g}: flight {r['flight_share'] * 100:.1f} %, glide "
+        f"{r['glide_cm_per_cycle']:.2f} cm/cycle, {r['mean_speed_cm_s']:.2f} cm/s"
+        for _, r in table.iterrows()
+    )
+    flying = table[table["flight_share"] >= FLIGHT_SHARE_MIN]
+    return [
+        row(
+            "a push-off lifts both feet off the floor (flight) on the chosen float",
+            "implied: 14.5 cm per cycle over 5.5 CoM bumps",
+            float(b["flight_share"] * 100),
+            "% of the cycle",
+            kind="measured",
+            holds=bool(b["flight_share"] >= FLIGHT_SHARE_MIN),
+            note=f"both feet out of contact and over 0.5 mm up; glide "
+            f"{b['glide_cm_per_cycle']:.2f} cm per cycle, longest flight "
+            f"{b['longest_flight_s']:.3f} s; advance {b['distance_per_cycle_cm']:.2f} cm per "
+            f"cycle; counted from {FLIGHT_SHARE_MIN * 100:g} %",
+        ),
+        row(
+            "the forward speed peaks at the highest point of the CoM",
+            "at the highest point",
+            float(b["peak_height_fraction"]),
+            "of the cycle's height range",
+            kind="measured",
+            holds=bool(b["peak_height_fraction"] >= PEAK_AT_TOP),
+            note=f"0 lowest, 1 highest, averaged over cycles; in a flight in "
+            f"{b['peak_airborne_share'] * 100:.0f} % of them; top quarter counts",
+        ),
+        row(
+            "a swept lever (servo speed, wet weight) gives a flight",
+            "not stated",
+            ", ".join(f"{r['lever']} {r['value']:g}" for _, r in flying.iterrows()) or "none",
+            kind="measured",
+            holds=bool(len(flying)),
+            note=levers,
+        ),
+    ]
+
+
+def envelope_rows(table: pd.DataFrame, bound_cm: Mapping[str, float]) -> list[Row]:
+    """The envelope (orientation locked, ideal swing clearance): the best advance per cycle
+    at the finest step against the paper's 14.5 cm and against the no-slip bound of each
+    reading (``bound_cm``: reading -> cm per cycle), and whether it converged in the step
+    (check); ``table``: :func:`octolib.biped.envelope.envelope_table`."""
+    fine = table[table["timestep_s"] == table["timestep_s"].min()]
+    best = fine.loc[fine["distance_per_cycle_cm"].idxmax()]
+    per = "; ".join(
+        f"{r['reading']} T={r['period_s']:g} s dt={r['timestep_s'] * 1e3:g} ms: "
+        f"{r['distance_per_cycle_cm']:.2f} cm"
+        for _, r in table.iterrows()
+    )
+    rows = [
+        row(
+            "the envelope reaches the paper's 14.5 cm per cycle without a flight phase",
+            PAPER_DISTANCE_PER_CYCLE_CM,
+            float(best["distance_per_cycle_cm"]),
+            "cm",
+            kind="measured",
+            holds=within(float(best["distance_per_cycle_cm"]), PAPER_DISTANCE_PER_CYCLE_CM),
+            note=f"best: {best['reading']} reading, T = {best['period_s']:g} s; " + per,
+        )
+    ]
+    for reading, g in fine.groupby("reading"):
+        top = g.loc[g["distance_per_cycle_cm"].idxmax()]
+        bound = float(bound_cm[reading])
+        rows.append(
+            row(
+                f"envelope ({reading} reading) against the leg's no-slip bound",
+                f"{bound:.2f} cm per cycle (bound)",
+                float(top["distance_per_cycle_cm"] / bound * 100),
+                "% of the bound",
+                kind="measured",
+                holds=bool(top["distance_per_cycle_cm"] <= bound * 1.05),
+                note=f"{top['distance_per_cycle_cm']:.2f} cm at T = {top['period_s']:g} s; "
+                "above the bound the feet would have to slip forward or fly",
+            )
+        )
+    steps = sorted(table["timestep_s"].unique())
+    if len(steps) >= 2:
+        conv = table.pivot_table(
+            index=["reading", "period_s"], columns="timestep_s", values="distance_per_cycle_cm"
+        ).dropna()
+        a, b2 = conv[steps[0]], conv[steps[1]]
+        spread = float(((a - b2).abs() / np.maximum(b2.abs(), 0.5)).max())
+        rows.append(
+            row(
+                "the envelope's advance per cycle is converged in the step",
+                "within 10 % between the two finest steps",
+                spread * 100,
+                "%",
+                kind="check",
+                holds=bool(spread <= 0.1),
+                note="relative change (floor 0.5 cm) over "
+                + ", ".join(f"{s * 1e3:g} ms" for s in steps),
+            )
+        )
+    return rows
