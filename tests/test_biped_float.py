@@ -31,7 +31,7 @@ def test_mass_raised_twin_has_3_5_cm_balloons_resting_and_the_paper_s_wet_weight
 def test_headline_params_move_the_mass_not_the_balloons():
     light = floats.headline_params(0.10)
     assert light.twin_balloon_radius_mm() == pytest.approx(35.0, abs=1e-6)
-    assert light.total_mass_kg < floats.headline_params().total_mass_kg
+    assert light.dry_mass_kg < floats.headline_params().dry_mass_kg
     assert biped.BipedTwin(light).buoyancy_budget().wet_weight_n == pytest.approx(0.10, abs=1e-3)
     with pytest.raises(ValueError, match="wet_weight_n=-1"):
         floats.headline_params(-1.0)
@@ -110,3 +110,14 @@ def test_the_measured_table_picks_the_headline_resolution():
     assert t["stiffness_n_m_rad"].iloc[1] > 0.05
     assert floats.headline_resolution(t) == floats.HEADLINE
     assert np.isfinite(t["stiffness_n_m_rad"]).all()
+
+
+def test_the_twin_s_float_resolution_parameter():
+    old = biped.BipedParams()
+    assert old.float_resolution == "balloons shrunk" and old.dry_mass_kg == old.total_mass_kg
+    raised = biped.BipedParams(float_resolution="3.5 cm balloons, mass raised")
+    assert raised.total_mass_kg == 0.4  # the paper's number stays; the twin's mass gives
+    assert raised.dry_mass_kg == pytest.approx(0.6946, abs=1e-3)
+    assert raised.twin_balloon_radius_mm() == pytest.approx(35.0, abs=1e-6)
+    with pytest.raises(ValueError, match="float_resolution 'both'"):
+        _ = biped.BipedParams(float_resolution="both").dry_mass_kg

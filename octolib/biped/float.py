@@ -18,7 +18,8 @@ themselves, so 0.4 kg with two full 3.5 cm balloons floats whatever the platform
 - ``balloons shrunk, platform 1,500 kg/m^3``: the unstated platform density chosen otherwise
   (servos of plastic cases rather than the default 3,000), a thicker platform;
 - ``3.5 cm balloons, mass raised``: two full 3.5 cm balloons resting on the platform, the
-  wet weight 0.41 N, the dry mass raised to what that needs (0.69 kg, all in the platform);
+  wet weight 0.41 N, the dry mass raised to what that needs (0.69 kg, all in the platform;
+  the twin's ``BipedParams.float_resolution``, :attr:`BipedParams.dry_mass_kg`);
 - ``3.5 cm balloons, mass raised, balloons 30 mm higher``: the same on 30 mm stalks.
 
 The headline (:func:`headline_resolution`) is chosen by the paper's text and by what it
@@ -56,23 +57,6 @@ HOLD_ANGLES_DEG = (-2.0, 2.0)  # two held angles give the slope; the stance's te
 BALANCE_SHARE = 0.2  # "balanced in the vertical direction": wet weight below 20 % of weight
 
 
-def mass_for_balloons_kg(
-    params: biped.BipedParams, wet_weight_n: float, radius_mm: float = PAPER_BALLOON_RADIUS_MM
-) -> float:
-    """Dry mass (kg) at which balloons of ``radius_mm`` leave ``wet_weight_n`` when every
-    extra kg goes into the platform at its density (its volume, and lift, grow with it):
-    ``M g (1 - rho/rho_p) = W + rho g (2 V_leg - (2 m_leg + 2 m_shell)/rho_p) + L_balloons``."""
-    rho = arm.medium(params.medium).density
-    rho_p = params.platform_density_kg_m3
-    if not rho_p > rho:
-        raise ValueError(f"platform_density_kg_m3={rho_p} must exceed the water's {rho}")
-    leg_m, leg_v = biped._leg_mass_volume(params.leg)
-    lift = 2 * rho * 4 / 3 * np.pi * (radius_mm * 1e-3) ** 3 * biped.G
-    fixed_m = biped.N_LEGS * leg_m + 2 * params.balloon_shell_kg
-    rhs = wet_weight_n + rho * biped.G * (biped.N_LEGS * leg_v - fixed_m / rho_p) + lift
-    return float(rhs / (biped.G * (1 - rho / rho_p)))
-
-
 def resolution_params(name: str, base: biped.BipedParams | None = None) -> biped.BipedParams:
     """The twin under resolution ``name`` (:data:`RESOLUTIONS`) of ``base`` (default: the
     twin's default, whose wet weight is the paper's budget, 0.41 N); ``ValueError`` naming an
@@ -89,7 +73,7 @@ def resolution_params(name: str, base: biped.BipedParams | None = None) -> biped
     if name.startswith("3.5 cm balloons, mass raised"):
         raised = replace(
             shrunk,
-            total_mass_kg=mass_for_balloons_kg(p, wet),
+            float_resolution="3.5 cm balloons, mass raised",
             balloon_radius_mm=PAPER_BALLOON_RADIUS_MM,
             balloon_lift_mm=PAPER_BALLOON_RADIUS_MM,
         )
@@ -110,9 +94,7 @@ def headline_params(
         return p
     if not (np.isfinite(wet_weight_n) and wet_weight_n > 0):
         raise ValueError(f"wet_weight_n={wet_weight_n} must be a positive force in N")
-    return replace(
-        p, wet_weight_n=float(wet_weight_n), total_mass_kg=mass_for_balloons_kg(p, wet_weight_n)
-    )
+    return replace(p, wet_weight_n=float(wet_weight_n))
 
 
 def float_arithmetic(params: biped.BipedParams | None = None) -> dict[str, float]:
@@ -121,7 +103,12 @@ def float_arithmetic(params: biped.BipedParams | None = None) -> dict[str, float
     all (``wet_weight_no_platform_n``, the most any platform density allows); negative floats.
     Also the legs' lift (``legs_lift_n``) that alone exceeds the paper's 0.41 N budget."""
     p = biped.BipedParams() if params is None else params
-    p = replace(p, total_mass_kg=PAPER_MASS_KG, balloon_radius_mm=PAPER_BALLOON_RADIUS_MM)
+    p = replace(
+        p,
+        total_mass_kg=PAPER_MASS_KG,
+        balloon_radius_mm=PAPER_BALLOON_RADIUS_MM,
+        float_resolution="balloons shrunk",
+    )
     rho = arm.medium(p.medium).density
     _, leg_v = biped._leg_mass_volume(p.leg)
     hx, hy, hz = (v * 1e-3 for v in p.platform_half_mm)

@@ -167,6 +167,13 @@ def floor_params(name: str) -> FloorParams:
         raise ValueError(f"unknown floor {name!r}: expected one of {', '.join(FLOORS)}") from None
 
 
+# How the twin meets the paper's buoyancy statements, which cannot all hold
+# (octolib.biped.float): "balloons shrunk" keeps 0.4 kg and gives the balloons the radius that
+# leaves the wet weight; "3.5 cm balloons, mass raised" keeps two full 3.5 cm balloons and
+# raises the dry mass (all of it in the platform, at its density) until the wet weight is left.
+FLOAT_RESOLUTIONS = ("balloons shrunk", "3.5 cm balloons, mass raised")
+
+
 @dataclass(frozen=True)
 class BipedParams:
     """The whole robot. Masses in kg, lengths in mm unless named _m, forces in N.
@@ -196,12 +203,39 @@ class BipedParams:
     added_mass_scale: float = 1.0  # x the potential-flow added mass (0: none)
     foot_radius_mm: float | None = None  # the foot sphere (foot shape); None: the tip radius
     floor_contact_time_s: float | None = None  # rigid floor's contact time; None: the floor's
+    float_resolution: str = "balloons shrunk"  # one of FLOAT_RESOLUTIONS
+
+    @property
+    def dry_mass_kg(self) -> float:
+        """The twin's dry mass (kg): ``total_mass_kg`` (the paper's 0.4 kg), or under
+        "3.5 cm balloons, mass raised" the mass at which two balloons of ``balloon_radius_mm``
+        leave :meth:`target_wet_weight_n`, every extra kg in the platform at its density:
+        ``M g (1 - rho/rho_p) = W + rho g (2 V_leg - (2 m_leg + 2 m_shell)/rho_p) + L``."""
+        if self.float_resolution not in FLOAT_RESOLUTIONS:
+            raise ValueError(
+                f"float_resolution {self.float_resolution!r}: expected one of "
+                + ", ".join(FLOAT_RESOLUTIONS)
+            )
+        if self.float_resolution == "balloons shrunk":
+            return self.total_mass_kg
+        rho = arm.medium(self.medium).density
+        rho_p = self.platform_density_kg_m3
+        if not rho_p > rho:
+            raise ValueError(f"platform_density_kg_m3={rho_p} must exceed the water's {rho}")
+        leg_m, leg_v = _leg_mass_volume(self.leg)
+        fixed_m = N_LEGS * leg_m + 2 * self.balloon_shell_kg
+        rhs = (
+            self.target_wet_weight_n()
+            + rho * G * (N_LEGS * leg_v - fixed_m / rho_p)
+            + self.paper_balloon_lift_n()
+        )
+        return float(rhs / (G * (1 - rho / rho_p)))
 
     @property
     def platform_mass_kg(self) -> float:
-        """Dry mass of the platform: total - two legs - two balloon shells (kg)."""
+        """Dry mass of the platform: the dry mass - two legs - two balloon shells (kg)."""
         leg_m, _ = _leg_mass_volume(self.leg)
-        return self.total_mass_kg - N_LEGS * leg_m - 2 * self.balloon_shell_kg
+        return self.dry_mass_kg - N_LEGS * leg_m - 2 * self.balloon_shell_kg
 
     @property
     def platform_half_mm(self) -> tuple[float, float, float]:
@@ -238,7 +272,7 @@ class BipedParams:
         _, leg_v = _leg_mass_volume(self.leg)
         hx, hy, hz = (v * 1e-3 for v in self.platform_half_mm)
         other = (N_LEGS * leg_v + 8 * hx * hy * hz) * rho * G
-        lift = self.total_mass_kg * G - self.target_wet_weight_n() - other
+        lift = self.dry_mass_kg * G - self.target_wet_weight_n() - other
         if lift <= 0:
             raise ValueError(
                 f"wet weight {self.target_wet_weight_n():.3f} N needs negative balloon "
@@ -589,11 +623,11 @@ def _set_mass_and_buoyancy(spec: mujoco.MjSpec, h: BipedHandle) -> None:
     spec.option.density = rho
     spec.option.viscosity = arm.medium(p.medium).viscosity
     leg_m, leg_v = _leg_mass_volume(p.leg)
-    plat_m = p.total_mass_kg - N_LEGS * leg_m - 2 * p.balloon_shell_kg
+    plat_m = p.dry_mass_kg - N_LEGS * leg_m - 2 * p.balloon_shell_kg
     if plat_m <= 0:
         raise ValueError(
             f"legs and balloons ({N_LEGS * leg_m + 2 * p.balloon_shell_kg:.3f} kg) "
-            f"outweigh total_mass_kg={p.total_mass_kg}"
+            f"outweigh the dry mass {p.dry_mass_kg} kg"
         )
     hx, hy, hz = (v * 1e-3 for v in p.platform_half_mm)
     plat_v = 8 * hx * hy * hz
@@ -619,7 +653,7 @@ def _set_mass_and_buoyancy(spec: mujoco.MjSpec, h: BipedHandle) -> None:
                 )
                 h.added_bodies.append(f"{name}_water")
     other_lift = (N_LEGS * leg_v + plat_v) * rho * G
-    balloon_lift = p.total_mass_kg * G - p.target_wet_weight_n() - other_lift
+    balloon_lift = p.dry_mass_kg * G - p.target_wet_weight_n() - other_lift
     bal_am = balloon_added_mass(p)
     for name in h.balloon_bodies:
         spec.geom(f"{name}_geom").mass = p.balloon_shell_kg
