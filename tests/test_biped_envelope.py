@@ -58,6 +58,8 @@ def test_a_swinging_leg_meets_no_floor_and_lands_without_penetration():
     assert env.mode[0] == "reentry" and env.plane_z[0] == pytest.approx(low)
     assert env.reentries == 1 and env.max_depth_m == pytest.approx(-low)
     assert env._penetration_m(twin, 0) < 1e-9  # touching its own floor, not in it
+    g = np.asarray(d.contact.geom).reshape(-1, 2)[: d.ncon]
+    assert (g == env._planes[0]).any(axis=1).sum() >= 1  # and standing on it
     for _ in range(int(round(0.5 / m.opt.timestep)) + 2):  # one action: back to the floor
         env.before_step(twin, a_stance1, 0.5)
     assert env.mode[0] == "floor"

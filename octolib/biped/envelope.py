@@ -46,8 +46,9 @@ class Envelope:
     """The hooks of :func:`octolib.biped.walking.run_walk` that lock the orientation and give
     the swing leg ideal clearance with a proper touchdown (module docstring). Counts what
     the touchdowns did: ``reentries``, the deepest landing ``max_depth_m`` and the deepest
-    penetration of a leg into its own landing floor while on it (``landing_gap_m``, >= 0: the
-    contact's own softness, as on the tank's floor)."""
+    penetration of a leg into its own landing floor while on it (``landing_gap_m``), against
+    the deepest any leg reaches into the tank's floor (``floor_gap_m``): both the contact's
+    own softness under the robot's weight, none of it a landing below the surface."""
 
     def __init__(self, period_s: float, swing: np.ndarray):
         self.period_s = float(period_s)
@@ -58,6 +59,7 @@ class Envelope:
         self.reentries = 0
         self.max_depth_m = 0.0
         self.landing_gap_m = 0.0
+        self.floor_gap_m = 0.0
 
     # -- model ------------------------------------------------------------------------
     def prepare(self, twin: biped.BipedTwin) -> None:
@@ -83,6 +85,10 @@ class Envelope:
             jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
             m.dof_damping[m.jnt_dofadr[jid]] = LOCK_DAMPING
         self._geoms = [np.array(sorted(g), int) for g in twin._leg_geoms]
+        # MuJoCo's broadphase first filters body pairs by masks compiled from their geoms:
+        # a leg's bodies must carry its re-entry bit for its own floor to meet it there
+        for i, g in enumerate(self._geoms):
+            m.body_contype[m.geom_bodyid[g]] |= 2 << i
         self._type = m.geom_contype.copy(), m.geom_conaffinity.copy()
         self._mocap = [
             int(m.body_mocapid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"reentry{i + 1}")])
@@ -112,16 +118,18 @@ class Envelope:
         self.plane_z[leg] = plane_z
         twin.data.mocap_pos[self._mocap[leg], 2] = plane_z
 
-    def _penetration_m(self, twin: biped.BipedTwin, leg: int) -> float:
+    def _penetration_m(self, twin: biped.BipedTwin, leg: int | None) -> float:
+        """Deepest contact (m, >= 0) with ``leg``'s landing floor, or (None) the tank's."""
         d = twin.data
         if d.ncon == 0:
             return 0.0
         geom = np.asarray(d.contact.geom).reshape(-1, 2)[: d.ncon]
-        on = (geom == self._planes[leg]).any(axis=1)
+        on = (geom == (twin._floor if leg is None else self._planes[leg])).any(axis=1)
         return float(max(0.0, -np.asarray(d.contact.dist)[: d.ncon][on].min())) if on.any() else 0.0
 
     def before_step(self, twin: biped.BipedTwin, action: int, t_s: float) -> None:
         dt = twin.model.opt.timestep
+        self.floor_gap_m = max(self.floor_gap_m, self._penetration_m(twin, None))
         for leg in range(biped.N_LEGS):
             swinging = bool(self.swing[action, leg])
             mode = self.mode[leg]
@@ -171,6 +179,7 @@ def run_envelope(reading: str, period_s: float, cycles: int, timestep_s: float) 
         "reentries": env.reentries,
         "max_landing_depth_mm": env.max_depth_m * 1e3,
         "landing_gap_mm": env.landing_gap_m * 1e3,
+        "floor_gap_mm": env.floor_gap_m * 1e3,
     }
 
 
