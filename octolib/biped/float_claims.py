@@ -163,6 +163,22 @@ def flight_rows(table: pd.DataFrame) -> list[Row]:
     ]
 
 
+def rows(
+    float_table: pd.DataFrame,
+    arithmetic: Mapping[str, float],
+    default: BipedParams,
+    flight_table: pd.DataFrame,
+    envelope_table: pd.DataFrame,
+    bound_cm: Mapping[str, float],
+) -> list[Row]:
+    """:func:`float_rows`, :func:`flight_rows` and :func:`envelope_rows` in that order."""
+    return [
+        *float_rows(float_table, arithmetic, default),
+        *flight_rows(flight_table),
+        *envelope_rows(envelope_table, bound_cm),
+    ]
+
+
 def envelope_rows(table: pd.DataFrame, bound_cm: Mapping[str, float]) -> list[Row]:
     """The envelope (orientation locked, ideal swing clearance): the best advance per cycle
     at the finest step against the paper's 14.5 cm and against the no-slip bound of each
