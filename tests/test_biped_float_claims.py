@@ -124,13 +124,30 @@ def test_envelope_rows_against_14_5_cm_the_bound_and_the_step():
                     "distance_per_cycle_cm": d * f,
                 }
             )
-    t = pd.DataFrame(rows)
+        rows.append(
+            {
+                "reading": reading,
+                "period_s": 1.0,
+                "timestep_s": 2.5e-4,
+                "distance_per_cycle_cm": d / 2,
+            }
+        )
+    t = pd.DataFrame(rows).assign(
+        landing_gap_mm=1.0, floor_gap_mm=2.0, reentries=1, max_landing_depth_mm=5.0
+    )
     out = float_claims.envelope_rows(t, {"tangent": 8.0, "chord": 22.0})
-    reach, _, _, conv = out
-    assert reach.holds == "true" and reach.ours.startswith("12.6")  # 12.5 x 1.01 within 20 %
+    reach, _, _, conv, landing = out
+    # the best over the periods at the step all were walked at (0.25 ms), not the finest
+    assert reach.holds == "true" and reach.ours.startswith("12.5")
     assert {r.holds for r in out[1:3]} == {"true"}
-    assert conv.holds == "true"
+    assert conv.holds == "true" and landing.holds == "true"
     t.loc[t.timestep_s == 6.25e-5, "distance_per_cycle_cm"] *= 2
+    t["landing_gap_mm"] = 3.0
     out = float_claims.envelope_rows(t, {"tangent": 1.0, "chord": 22.0})
-    assert out[-1].holds == "false"  # not converged
+    assert out[3].holds == "false"  # not converged
+    assert out[4].holds == "false"  # a landing floor pressed deeper than the tank's
     assert any(r.holds == "false" for r in out[1:3])  # tangent beyond its bound
+    t.loc[t.period_s == 1.0, "distance_per_cycle_cm"] = 20.0
+    reach = float_claims.envelope_rows(t, {"tangent": 8.0, "chord": 22.0})[0]
+    assert reach.ours.startswith("20")  # chord at T = 1 s, within its 22 cm bound
+    assert "left out beyond the bound: tangent T = 1 s" in reach.note  # 20 cm > tangent's 8

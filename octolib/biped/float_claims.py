@@ -181,11 +181,21 @@ def rows(
 
 def envelope_rows(table: pd.DataFrame, bound_cm: Mapping[str, float]) -> list[Row]:
     """The envelope (orientation locked, ideal swing clearance): the best advance per cycle
-    at the finest step against the paper's 14.5 cm and against the no-slip bound of each
-    reading (``bound_cm``: reading -> cm per cycle), and whether it converged in the step
-    (check); ``table``: :func:`octolib.biped.envelope.envelope_table`."""
-    fine = table[table["timestep_s"] == table["timestep_s"].min()]
-    best = fine.loc[fine["distance_per_cycle_cm"].idxmax()]
+    over the periods, at the step every period was walked at, against the paper's 14.5 cm and
+    against the no-slip bound of each reading (``bound_cm``: reading -> cm per cycle); whether
+    it converged in the step where it was walked at several (check); and how deep the landing
+    floors pressed into the feet against the tank's floor (check). ``table``:
+    :func:`octolib.biped.envelope.envelope_table`."""
+    n_periods = table.groupby("timestep_s")["period_s"].nunique()
+    common = table[table["timestep_s"] == n_periods.idxmax()]
+    bound_of = common["reading"].map(lambda r: float(bound_cm[r]))
+    # an advance beyond its reading's no-slip bound is not the leg's stepping (slip, or the
+    # robot carried by its landings): the envelope is the best walk within the bound
+    legit = common[common["distance_per_cycle_cm"] <= 1.05 * bound_of]
+    beyond = common[common["distance_per_cycle_cm"] > 1.05 * bound_of]
+    if legit.empty:
+        raise ValueError("no envelope walk stays within its reading's no-slip bound")
+    best = legit.loc[legit["distance_per_cycle_cm"].idxmax()]
     per = "; ".join(
         f"{r['reading']} T={r['period_s']:g} s dt={r['timestep_s'] * 1e3:g} ms: "
         f"{r['distance_per_cycle_cm']:.2f} cm"
@@ -199,41 +209,70 @@ def envelope_rows(table: pd.DataFrame, bound_cm: Mapping[str, float]) -> list[Ro
             "cm",
             kind="measured",
             holds=within(float(best["distance_per_cycle_cm"]), PAPER_DISTANCE_PER_CYCLE_CM),
-            note=f"best: {best['reading']} reading, T = {best['period_s']:g} s; " + per,
+            note=f"best within the no-slip bound: {best['reading']} reading, T = "
+            f"{best['period_s']:g} s"
+            + (
+                "; left out beyond the bound: "
+                + ", ".join(f"{r['reading']} T = {r['period_s']:g} s" for _, r in beyond.iterrows())
+                if len(beyond)
+                else ""
+            )
+            + "; "
+            + per,
         )
     ]
-    for reading, g in fine.groupby("reading"):
+    for reading, g in common.groupby("reading"):
         top = g.loc[g["distance_per_cycle_cm"].idxmax()]
         bound = float(bound_cm[reading])
         rows.append(
             row(
-                f"envelope ({reading} reading) against the leg's no-slip bound",
+                f"envelope ({reading} reading) stays within the leg's no-slip bound",
                 f"{bound:.2f} cm per cycle (bound)",
                 float(top["distance_per_cycle_cm"] / bound * 100),
                 "% of the bound",
                 kind="measured",
                 holds=bool(top["distance_per_cycle_cm"] <= bound * 1.05),
-                note=f"{top['distance_per_cycle_cm']:.2f} cm at T = {top['period_s']:g} s; "
-                "above the bound the feet would have to slip forward or fly",
+                note=f"best {top['distance_per_cycle_cm']:.2f} cm at T = {top['period_s']:g} s; "
+                "above the bound the feet slip forward or the robot is carried",
             )
         )
-    steps = sorted(table["timestep_s"].unique())
-    if len(steps) >= 2:
-        conv = table.pivot_table(
-            index=["reading", "period_s"], columns="timestep_s", values="distance_per_cycle_cm"
-        ).dropna()
-        a, b2 = conv[steps[0]], conv[steps[1]]
-        spread = float(((a - b2).abs() / np.maximum(b2.abs(), 0.5)).max())
+    multi = table.groupby(["reading", "period_s"])["timestep_s"].nunique()
+    multi = multi[multi >= 2]
+    if len(multi):
+        spreads = []
+        for (reading, period), _ in multi.items():
+            g = table[(table["reading"] == reading) & (table["period_s"] == period)]
+            g = g.sort_values("timestep_s")
+            a, b = g["distance_per_cycle_cm"].iloc[0], g["distance_per_cycle_cm"].iloc[1]
+            spreads.append(abs(a - b) / max(abs(b), 0.5))
+        steps = sorted(table["timestep_s"].unique())
         rows.append(
             row(
                 "the envelope's advance per cycle is converged in the step",
                 "within 10 % between the two finest steps",
-                spread * 100,
+                float(max(spreads) * 100),
                 "%",
                 kind="check",
-                holds=bool(spread <= 0.1),
+                holds=bool(max(spreads) <= 0.1),
                 note="relative change (floor 0.5 cm) over "
-                + ", ".join(f"{s * 1e3:g} ms" for s in steps),
+                + ", ".join(f"{s * 1e3:g} ms" for s in steps)
+                + " at "
+                + ", ".join(f"{r} T = {T:g} s" for r, T in multi.index),
+            )
+        )
+    if "landing_gap_mm" in table:
+        land, tank = float(table["landing_gap_mm"].max()), float(table["floor_gap_mm"].max())
+        rows.append(
+            row(
+                "the landing floors press the feet no deeper than the tank's floor does",
+                f"{tank:.2f} mm (tank floor)",
+                land,
+                "mm",
+                kind="check",
+                holds=bool(land <= tank),
+                note=f"{int(table['reentries'].sum())} landings below the floor's level, the "
+                f"deepest {table['max_landing_depth_mm'].max():.1f} mm; each lands touching its "
+                "floor, which then rises back over one action",
             )
         )
     return rows
