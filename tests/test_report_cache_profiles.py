@@ -216,3 +216,21 @@ def test_a_sweep_is_keyed_on_the_system_of_its_chunk_function():
     assert cache.module_system("octolib.biped.speed_trials") == "biped"
     assert cache.module_system("octolib.core.sweep") is None
     assert cache.module_system("functools") is None
+
+
+def test_a_report_rebuilt_from_the_same_tables_is_not_rewritten(tmp_dirs, monkeypatch):
+    import os
+
+    _table("01_a", "standard", "run1", [("measured", True)], monkeypatch)
+    out = report.assemble_report()
+    text = out.read_text()
+    os.utime(out, (0, 0))  # an old file: a rewrite would change its mtime
+    # another minute: only the "report written" line would differ
+    stamped = text.replace("- report written 20", "- report written 19", 1)
+    assert stamped != text
+    out.write_text(stamped)
+    os.utime(out, (0, 0))
+    assert report.assemble_report().read_text() == stamped
+    assert out.stat().st_mtime == 0
+    _table("02_b", "standard", "run1", [("measured", False)], monkeypatch)
+    assert "## 02_b" in report.assemble_report().read_text()  # new content is written

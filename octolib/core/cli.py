@@ -24,7 +24,7 @@ import time
 import traceback
 from pathlib import Path
 
-from octolib.core import paths, profiles
+from octolib.core import paths, profiles, timings
 
 
 class UsageError(ValueError):
@@ -163,8 +163,10 @@ def _parser() -> _Parser:
         "--profile",
         default="standard",
         choices=list(profiles.PROFILES),
-        help="sizes of every sweep and training run: quick (tests, < 10 min), standard "
-        "(every claim testable, < 45 min), paper (the papers' full sizes)",
+        help="sizes of every sweep and training run: quick (tests; "
+        f"{timings.profile_help('quick')}), standard (every claim testable; "
+        f"{timings.profile_help('standard')}; what a bare `octolib run` runs), paper (the "
+        "papers' full sizes, hours; not run as a whole). Times: docs/timings.json",
     )
     run.add_argument(
         "--only", help="comma-separated notebook numbers or stems, e.g. 01,06 (default: all)"
@@ -215,15 +217,32 @@ def _parser() -> _Parser:
         "report",
         help="assemble figures/REPORT.md from the claims CSVs and their provenance sidecars "
         "(and, from a standard run, the README's findings block)",
+        description="Assemble figures/REPORT.md from figures/claims/*.csv and their .json "
+        "provenance sidecars, without running any notebook. The file is rewritten only when "
+        "its content changes (not for its timestamp alone). When the newest table is of "
+        "profile standard and the figures folder is the checkout's own, the README's "
+        "generated blocks are rewritten too.",
+        formatter_class=_Help,
     )
 
     sub.add_parser(
         "open",
         help="rebuild build/site/ (executed notebooks, claims beside "
         "figures) and open its index.html in a browser",
+        description="Rebuild the HTML report build/site/ from build/notebooks/ and figures/ "
+        "(no notebook is run) and open its index.html in a browser; without a browser it "
+        "prints the file:// address (serve it with `python -m http.server -d build/site`).",
+        formatter_class=_Help,
     )
 
-    strip = sub.add_parser("strip", help="remove outputs and execution counts from notebooks")
+    strip = sub.add_parser(
+        "strip",
+        help="remove outputs and execution counts from notebooks",
+        description="Remove outputs, execution counts and output metadata from notebooks, in "
+        "place (cell ids kept), as the nbstripout git filter does on commit. Prints each file "
+        "it changed.",
+        formatter_class=_Help,
+    )
     strip.add_argument(
         "notebooks", nargs="*", type=_path, help="notebook files (default: every notebooks/*.ipynb)"
     )

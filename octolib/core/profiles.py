@@ -1,8 +1,9 @@
 """Run-size profiles: the one place that says how big every experiment is.
 
-``quick`` runs the whole workbook in under 10 minutes on 2 cores (tests, CI); ``standard``
-(the default of ``make reproduce``) in under 45 minutes with every claim testable; ``paper``
-uses the papers' full sizes. Notebooks take a profile name as a papermill parameter and read
+``quick`` is for tests and CI (target: the whole workbook in under 10 minutes on 2 cores);
+``standard`` (the default of ``make reproduce``) makes every claim testable (target: under 45
+minutes, not met); ``paper`` uses the papers' full sizes. What each took when measured is in
+``docs/timings.json`` (:mod:`octolib.core.timings`). Notebooks take a profile name as a papermill parameter and read
 their sizes from here, never from ``if quick:`` literals.
 
 The sizes themselves belong to the robots: each robot's manifest
@@ -21,8 +22,8 @@ from typing import Any
 from octolib.core import robots
 
 DESCRIPTIONS = {
-    "quick": "tests and CI: whole workbook in under 10 minutes on 2 cores",
-    "standard": "default of `make reproduce`: under 45 minutes on 2 cores, every claim testable",
+    "quick": "tests and CI: the whole workbook small (measured times: docs/timings.json)",
+    "standard": "default of `make reproduce`: every claim testable (measured: docs/timings.json)",
     "paper": "the papers' full sizes (hours; meant for a cluster)",
 }
 

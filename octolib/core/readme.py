@@ -21,7 +21,7 @@ from typing import Callable
 
 import pandas as pd
 
-from octolib.core import paths, report
+from octolib.core import paths, report, timings
 
 VERDICT = {"true": "holds", "false": "does not hold", "n/a": "not judged"}
 ENV_IDS = ("octolib/Posture-v0", "octolib/SnakeSwim-v1")
@@ -189,6 +189,7 @@ def envs_block() -> str:
 BLOCKS: dict[str, Callable[[], str]] = {
     "findings": lambda: findings_block(paths.ROOT / "figures"),
     "envs": envs_block,
+    "times": timings.times_block,
 }
 
 

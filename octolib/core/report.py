@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import subprocess
 from dataclasses import asdict, dataclass, field
 from datetime import datetime, timezone
@@ -401,8 +402,18 @@ def assemble_report(notebooks: list[str] | None = None) -> Path:
         head.append(f"- stale tables: {', '.join(t.stale)} ({STALE_MEANS})")
     head += ["", "Kinds: " + "; ".join(f"`{k}`: {v}" for k, v in KINDS.items()) + ".", ""]
     out = paths.figures_dir() / "REPORT.md"
-    out.write_text("\n".join(head + body) + "\n")
+    text = "\n".join(head + body) + "\n"
+    if not out.is_file() or _without_written_line(out.read_text()) != _without_written_line(text):
+        out.write_text(text)  # a rebuild that changes only the timestamp leaves git clean
     return out
+
+
+_WRITTEN = re.compile(r"^- report written [^;]*; ", re.MULTILINE)
+
+
+def _without_written_line(text: str) -> str:
+    """``text`` with the time on its ``- report written`` line removed (the versions stay)."""
+    return _WRITTEN.sub("- report written; ", text)
 
 
 STALE_MEANS = "another profile or seed than the newest table, or changed code since"

@@ -202,6 +202,7 @@ def run(
     out.mkdir(parents=True, exist_ok=True)
     follower = None
     if progress:
+        write_line(f"octolib run: {timings.run_estimate([nb.stem for nb in notebooks], profile)}")
         follower = Follower(paths.build_dir() / "progress.log")
         os.environ[LOG_ENV] = str(follower.log)
     # every notebook of this run writes the same run id into its claims sidecar
@@ -229,7 +230,10 @@ def run(
                 progress=progress,
                 sweeps={"executor": executor, "workers": workers, "ray_address": address},
             )
-            timings.record(nb.stem, profile, done.seconds, executor=executor, workers=workers)
+            # the standard reproduction's times (publish) are the ones the docs quote
+            timings.record(
+                nb.stem, profile, done.seconds, publish, executor=executor, workers=workers
+            )
             runs.append(done)
             if progress:
                 minutes = done.seconds / 60
@@ -256,7 +260,8 @@ def summary(runs: list[NotebookRun]) -> str:
 
     t = report.tally(report.tables())
     total = sum(r.seconds for r in runs)
-    lines = [f"octolib run: {len(runs)} notebooks in {total / 60:.1f} min"]
+    count = f"{len(runs)} notebook{'' if len(runs) == 1 else 's'}"
+    lines = [f"octolib run: {count} in {total / 60:.1f} min"]
     lines += [f"  {r.notebook}: {r.seconds / 60:.1f} min -> {r.executed}" for r in runs]
     banner = report.profile_banner(t.profile)
     lines += [
