@@ -10,10 +10,11 @@ export MUJOCO_GL ?= egl
 
 .PHONY: venv reproduce test unit lint lab strip clean
 
-$(STAMP): environment.txt environment-ray.txt pyproject.toml scripts/setup_system.sh .pre-commit-config.yaml
+$(STAMP): environment.txt environment-ray.txt pyproject.toml scripts/setup_system.sh scripts/torch_source.py .pre-commit-config.yaml
 	@py=$$(bash scripts/setup_system.sh | tail -n 1) && \
 	  { test -x $(PY) || $$py -m venv $(VENV); }
-	$(PY) -m pip install --quiet -r environment.txt -r environment-ray.txt
+	@# torch's CPU build: PyTorch's CPU wheel index is added only where pip's sources lack it
+	$(PY) -m pip install --quiet -r environment.txt -r environment-ray.txt $$($(PY) scripts/torch_source.py)
 	$(PY) -m pip install --quiet --no-deps -e .
 	$(PY) -m ipykernel install --sys-prefix --name octolib --display-name "octolib (.venv)" >/dev/null
 	@# notebooks are committed without outputs: .gitattributes sends *.ipynb through nbstripout
@@ -27,7 +28,7 @@ $(STAMP): environment.txt environment-ray.txt pyproject.toml scripts/setup_syste
 	@if git rev-parse --git-dir >/dev/null 2>&1; then \
 	  $(VENV)/bin/pre-commit install >/dev/null && \
 	  echo "setup: pre-commit runs ruff and nbstripout on every commit"; fi
-	@$(PY) -c "import torch, mujoco, ray; assert '+cpu' in torch.__version__, torch.__version__; print('setup: torch', torch.__version__, '| mujoco', mujoco.__version__, '| ray', ray.__version__)"
+	@$(PY) -c "import torch, mujoco, ray; assert torch.version.cuda is None and not torch.cuda.is_available(), 'not the CPU build: torch ' + torch.__version__; print('setup: torch', torch.__version__, '| mujoco', mujoco.__version__, '| ray', ray.__version__)"
 	@touch $@
 
 venv: $(STAMP)
@@ -36,8 +37,11 @@ venv: $(STAMP)
 reproduce: venv  ## run the whole workbook (PROFILE=quick|standard|paper EXECUTOR=local|ray WORKERS=N)
 	$(VENV)/bin/octolib run --profile $(PROFILE) --seed $(SEED) --executor $(EXECUTOR) --workers $(WORKERS) $(if $(filter standard,$(PROFILE)),--publish)
 
-test: venv  ## unit tests plus every notebook at profile quick
-	$(PY) -m pytest -q --durations=8
+# two pytest-xdist workers; tests/conftest.py keeps the quick workbook's tests (and the
+# browser and Ray tests) on one worker each, so the notebooks run once, beside the unit tests
+test: venv  ## unit tests plus every notebook at profile quick, on 2 cores; prints its time
+	@start=$$(date +%s); $(PY) -m pytest -q -n 2 --dist loadgroup --durations=8; rc=$$?; \
+	  echo "make test: $$(( $$(date +%s) - start )) s wall (exit $$rc)"; exit $$rc
 
 unit: venv  ## fast unit tests (no slow ones, no notebooks, no browser, no Ray; < 3 min on 2 cores)
 	$(PY) -m pytest -q -m "not slow and not workbook and not browser and not ray"

@@ -1,7 +1,14 @@
 """Shared fixtures. Every test session computes in a fresh, empty ``OCTOLIB_DATA``, so a warm
 ``data/`` never lets ``make test`` check results of older code. The workbook fixture runs every
 notebook once at profile quick, with figures and executed copies in a temporary folder so a
-test run never overwrites real ones."""
+test run never overwrites real ones.
+
+``make test`` runs the suite on two pytest-xdist workers with ``--dist loadgroup``: each
+worker has its own temporary folders (so its own ``OCTOLIB_DATA``), and
+:func:`pytest_collection_modifyitems` keeps together on one worker what must not run twice or
+side by side: every test of the quick workbook (its session fixture then runs the notebooks
+once), the browser tests (one JupyterLab, one ``build/browser/``) and the Ray tests (one
+local Ray)."""
 
 from __future__ import annotations
 
@@ -14,6 +21,25 @@ from octolib.core import gl
 
 # before any test module imports mujoco, which reads MUJOCO_GL once, at its first import
 gl.select_backend()
+
+
+def xdist_group_of(item) -> str | None:
+    """The pytest-xdist group of a test: ``workbook``, ``browser``, ``ray`` or None (any
+    worker)."""
+    if "quick_workbook" in getattr(item, "fixturenames", ()):
+        return "workbook"
+    if item.get_closest_marker("browser") is not None or item.path.name == "test_browser.py":
+        return "browser"
+    if item.get_closest_marker("ray") is not None:
+        return "ray"
+    return None
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        group = xdist_group_of(item)
+        if group is not None and item.get_closest_marker("xdist_group") is None:
+            item.add_marker(pytest.mark.xdist_group(group))
 
 
 @pytest.fixture(scope="session", autouse=True)

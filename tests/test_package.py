@@ -22,8 +22,9 @@ DISTRIBUTION = {
     "stable_baselines3": "stable-baselines3",
     "yaml": "pyyaml",
 }
-RUNTIME_ONLY = {"ipykernel", "jupyterlab"}  # declared, not imported: the kernel papermill
-# starts; JupyterLab (the `lab` extra) to open the notebooks
+RUNTIME_ONLY = {"ipykernel", "jupyterlab", "imageio", "pytest", "pytest-xdist"}
+# declared, not imported: the kernel papermill starts; JupyterLab (the `lab` extra) to open
+# the notebooks; imageio, which Gymnasium's own MuJoCo envs import; the `test` extra
 
 
 def imported_packages(folder: Path = ROOT / "octolib") -> dict[str, set[str]]:
@@ -107,3 +108,20 @@ def test_the_scan_sees_the_packages_the_issue_named():
         "PIL",
     ):
         assert mod in found
+
+
+def test_pyproject_has_the_metadata_of_a_published_package():
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    assert project["license"] == "MIT" and (ROOT / project["license-files"][0]).is_file()
+    assert project["authors"] and project["classifiers"] and project["urls"]
+    assert "Programming Language :: Python :: 3.11" in project["classifiers"]
+    assert all(url.startswith("https://") for url in project["urls"].values())
+
+
+def test_the_make_targets_and_the_extras_agree_on_the_test_tools():
+    """`pip install .[lab,test]` and `make venv` install the same pytest and pytest-xdist."""
+    _, extra = _declared()
+    pins = _pins()
+    for name in ("pytest", "pytest-xdist", "jupyterlab"):
+        assert name in extra and extra[name].specifier.contains(pins[name])
+    assert "-n 2" in (ROOT / "Makefile").read_text()
