@@ -333,6 +333,9 @@ class SnakeSwimEnv(gym.Env):
             "speed_term": speed_term,
             "energy_term": energy_term,
             "target_error_m_s": vel_x - cfg.mu_m_s,
+            # the same two terms under Gymnasium Swimmer-v5's key names (its cost negated)
+            "reward_forward": speed_term,
+            "reward_ctrl": -energy_term,
             "energy_j": energy_j,
             "power_w": energy_j / snake.CONTROL_DT_S,
             "vel_x_m_s": vel_x,
