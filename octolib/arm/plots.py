@@ -466,3 +466,43 @@ def ceiling_bars(tables: dict[str, pd.DataFrame]) -> plt.Figure:
     ax.legend(loc="center left", bbox_to_anchor=(1.02, 0.5), fontsize=8)
     fig.tight_layout()
     return fig
+
+
+# Each figure's caption, written for it (the site shows it, savefig stores it in the PNG):
+# what the figure shows and how to read it; the numbers stay in the figure and the claims.
+CAPTIONS: dict[str, str] = {
+    "01_servo_pull": "Servo pulse width to cable pull through the turntable (eqs. 1-3): the "
+    "counterpart of the paper's Fig. 2, with its 0.5-2.5 ms range and 0-32 mm pull.",
+    "01_arm_sections": "The twin's tapered arm: its discs from base to tip, and the joint "
+    "stiffness that follows each section's size.",
+    "01_stereo_calibration": "Stereo calibration on a simulated chessboard: the corners "
+    "found in one left-camera view, and the reprojection error of every view.",
+    "01_stereo_depth": "One pose seen by the stereo rig: the left image with the servo "
+    "pulses, and the SGBM depth of the rectified left view.",
+    "01_arm_dataset": "The stereo-measured data set: the 3-D marker error of each feature "
+    "point over the kept poses, and the tip marker over the whole servo grid.",
+    "01_arm_primitives": "Single-cable primitives as measured by the rig: the five markers "
+    "per pull, and the tip seen from above (three directions 120 deg apart).",
+    "01_arm_fig12": "The counterpart of the paper's Fig. 12: the arm's centre line in air "
+    "for a single cable and for cables 2 and 3 together, in the x-z plane.",
+    "01_arm_air_water": "A step of the first servo in air and in water: the tip's bend over "
+    "time (dotted: the settled final value) and the static bend in both media.",
+    "02_training_accuracy": "Training the forward model (the paper's Fig. 7 counterpart): "
+    "accuracy and error over the epochs on the training and test poses.",
+    "02_primitive_trajectories": "Single-cable primitives, model against measurement (the "
+    "paper's Fig. 6 counterpart): the tip from above, dots measured, lines predicted.",
+    "02_error_map": "Where the model errs: its tip error over the servo grid, one panel per "
+    "value of the third servo's pulse.",
+    "02_architecture_sweep": "The architecture sweep: test RMSE of every depth and width, "
+    "the paper's 7 x 64 among them.",
+    "02_arm_explorer": "The explorer's static frame: the arm shape the model predicts for "
+    "one set of servo pulses beside the twin's.",
+    "03_training_success": "DQN success rate during training (the paper's Fig. 9 "
+    "counterpart), against the training steps.",
+    "03_episode_3d": "One posture-control episode in 3-D (the paper's Fig. 8 counterpart): "
+    "the tip's path from start to goal, step by step.",
+    "03_success_threshold": "Success rate of every controller against the success "
+    "threshold: where the DQN, the greedy search and the inverse model part.",
+    "03_ceiling": "Every controller against the lattice-oracle ceiling, the best any "
+    "27-move policy can do (the inverse model is not held to the 27 moves).",
+}

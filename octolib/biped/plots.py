@@ -444,3 +444,31 @@ def stance_stiffness(table: pd.DataFrame, paper_wet_weight_n: float) -> plt.Figu
     ax1.legend(fontsize=8, loc="center left")
     fig.tight_layout()
     return fig
+
+
+# Each figure's caption, written for it (the site shows it, savefig stores it in the PNG):
+# what the figure shows and how to read it; the numbers stay in the figure and the claims.
+CAPTIONS: dict[str, str] = {
+    "04_stance_stiffness": "Does the standing twin pull itself upright? Its pitch stiffness "
+    "against the wet weight (above zero it restores), and whether a swing foot can leave "
+    "the floor.",
+    "04_gait_table": "The gaits as the paper tabulates them: each action's cable states "
+    "(F forward, B back, O original; f, b half pull).",
+    "04_velocity": "The centre of mass's smoothed velocity over the walk on the flat floor "
+    "and on sand, horizontal and vertical, with each walk's mean speed.",
+    "04_com_trajectory": "The centre of mass's height change over the walk on the flat floor "
+    "and on sand: its advance per cycle and its peak-to-peak swing.",
+    "04_turns_top": "Turning gaits seen from above: the centre of mass's paths, headings "
+    "as arrows.",
+    "04_frames_flat": "Frames of the straight walk on the flat floor from the side camera, "
+    "one per action of a cycle (F, B, O: each leg's bend).",
+    "04_frames_sand": "Frames of the straight walk on sand from the side camera, one per "
+    "action of a cycle (F, B, O: each leg's bend).",
+    "04_identification": "Which unknowns matter: Morris screening of the flat walk's speed, "
+    "and the calibrations of the wet weight and the servo speed.",
+    "05_speed_frequency": "The speed trials: every trial's speed against the motion "
+    "frequency with each period's mean and deviation after the 3-sigma rule, and the "
+    "distance per cycle against the period.",
+    "05_walk_explorer": "The explorer's static frame: one walk at a chosen period, its speed "
+    "and its path from above.",
+}

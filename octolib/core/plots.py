@@ -80,10 +80,29 @@ def caption(fig: plt.Figure) -> str:
     return titles[0] if getattr(fig, "_suptitle", None) else "; ".join(dict.fromkeys(titles))
 
 
+def written_caption(name: str) -> str | None:
+    """The caption written for figure ``name`` in its robot's plots module (``CAPTIONS``,
+    keyed by figure name), or None where none is written."""
+    import importlib
+
+    from octolib.core import robots
+
+    for robot in robots.discover().values():
+        try:
+            module = importlib.import_module(f"{robot.package}.plots")
+        except ModuleNotFoundError:
+            continue
+        found = getattr(module, "CAPTIONS", {}).get(name)
+        if found:
+            return found
+    return None
+
+
 def savefig(fig: plt.Figure, name: str, caption_text: str | None = None) -> Path:
     """Save ``fig`` as ``figures/<name>.png``; ``name`` is ``NN_words`` (notebook number first).
 
-    The PNG carries its caption (``caption_text``, else :func:`caption`) as ``Description``
+    The PNG carries its caption (``caption_text``, else the one written for it in its plots
+    module, :func:`written_caption`, else :func:`caption`) as ``Description``
     and the figure's words (:func:`figure_texts`, JSON) as ``Texts``: the report site
     captions figures with the first, ``tests/test_figure_labels.py`` reads the second."""
     if not _NAME.match(name):
@@ -94,7 +113,7 @@ def savefig(fig: plt.Figure, name: str, caption_text: str | None = None) -> Path
     path = paths.figures_dir() / f"{name}.png"
     metadata = {
         "Title": name,
-        "Description": caption_text or caption(fig),
+        "Description": caption_text or written_caption(name) or caption(fig),
         "Texts": json.dumps(figure_texts(fig), ensure_ascii=False),
     }
     fig.savefig(path, metadata=metadata)

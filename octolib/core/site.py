@@ -5,13 +5,17 @@
 - ``index.html``: the papers (titles, DOIs, from ``docs/papers.csv``), what the run found
   (the headline claims of ``docs/headline.csv``, the counts by kind, the stale tables), a
   banner when the run's profile is not ``standard``, and one entry per notebook;
+- ``index.html`` shows each notebook's first figures (:data:`INDEX_FIGURES`) with their
+  captions; ``report.html`` is ``REPORT.md`` rendered;
 - ``<notebook>.html``: the notebook's claims table with its provenance and staleness, its
-  figures full width with their captions (from the PNG, :func:`octolib.core.plots.savefig`),
+  figures full width with their captions (written for each figure in its robot's plots
+  module, :func:`octolib.core.plots.written_caption`, else the PNG's own),
   and links to the executed notebook, the CSV and the sidecar;
 - ``notebooks/<notebook>.html``: the executed notebook, converted by nbconvert's ``lab``
   template. Its maths is rendered to inline SVG by matplotlib's mathtext and the template's
-  scripts from a CDN (MathJax, require.js, the mermaid loader) are stripped, so the site
-  works offline; an expression mathtext cannot parse stays as its TeX source in ``<code>``.
+  scripts from a CDN (MathJax, require.js, the widget loader, the mermaid loader) are
+  stripped, so the site works offline (:data:`CDN` finds any left); an expression
+  mathtext cannot parse stays as its TeX source in ``<code>``.
 
 Figures, GIFs, claims CSVs and sidecars are copied into the site, so the folder is
 self-contained: open ``index.html`` in a browser, or run ``octolib open``. Staleness is
@@ -51,6 +55,9 @@ nav { font-size: .85rem; margin: .5rem 0 1rem; }
 figure { margin: 1.5rem 0; }
 figure img { max-width: 100%; border: 1px solid #ddd; }
 figcaption { font-size: .9rem; color: #333; margin-top: .3rem; }
+.thumbs { display: flex; gap: 1rem; flex-wrap: wrap; }
+figure.thumb { margin: .5rem 0; flex: 1 1 300px; max-width: 48%; }
+figure.thumb figcaption { font-size: .8rem; }
 .scroll { overflow-x: auto; }
 table { border-collapse: collapse; font-size: .8rem; }
 th, td { border: 1px solid #ddd; padding: .15rem .4rem; text-align: left; vertical-align: top; }
@@ -89,11 +96,14 @@ _MATH = re.compile(r"\$\$(.+?)\$\$|(?<![\\$])\$([^$\n]+?)\$", re.S)
 _MATHJAX = re.compile(r"<!-- Load mathjax -->.*?<!-- End of mathjax configuration -->", re.S)
 # the lab template's other network scripts: require.js (widget views, which executed
 # notebooks do not keep) and the mermaid loader (for diagrams, which the notebooks have none of)
+# (and the widget loader: an inline script that adds embed-amd.js from a CDN)
 _REMOTE = re.compile(
-    r'<script src="https?://[^"]*"></script>|<script type="module">(?:(?!</script>).)*'
-    r"https?://(?:(?!</script>).)*</script>",
+    r'<script\b[^>]*\bsrc="(?:https?:)?//[^"]*"[^>]*>\s*</script>|<script(?: type="module")?>'
+    r"(?:(?!</script>).)*https?://(?:(?!</script>).)*</script>",
     re.S,
 )
+# what a page of the site must never load: a script or a style sheet from another host
+CDN = re.compile(r'<(?:script|link)\b[^>]*\b(?:src|href)="(?:https?:)?//', re.I)
 
 
 def math_svg(tex: str, size_pt: float = 11.0) -> str | None:
@@ -198,14 +208,29 @@ def _claims_html(csv_path: Path) -> str:
 
 
 def _caption(png: Path) -> str:
-    if png.suffix != ".png":
-        return ""
-    from octolib.core.plots import png_metadata
+    """The caption written for the figure in its plots module, else the PNG's own."""
+    from octolib.core.plots import png_metadata, written_caption
 
+    written = written_caption(png.stem)
+    if written or png.suffix != ".png":
+        return written or ""
     try:
         return png_metadata(png).get("Description", "")
     except OSError:
         return ""
+
+
+def _figure_html(f: str, site: Path, thumb: bool = False) -> str:
+    """One figure (path relative to the site) with its caption; ``thumb``: a small one."""
+    name = Path(f).name
+    cap = _caption(site / f)
+    text = f"<b>{html.escape(name)}</b>" + (f": {html.escape(cap)}" if cap else "")
+    cls = ' class="thumb"' if thumb else ""
+    return (
+        f'<figure{cls} id="{html.escape(Path(f).stem)}"><a href="{f}"><img src="{f}" '
+        f'alt="{html.escape(cap or name)}" loading="lazy"></a>'
+        f"<figcaption>{text}</figcaption></figure>"
+    )
 
 
 def _links(sec: Section, page: bool) -> str:
@@ -256,15 +281,7 @@ def _notebook_page(sec: Section, figures: Path, site: Path, tally: report.Tally)
     else:
         body.append('<p class="warn">no claims table (the notebook has not written one)</p>')
     body.append("<h2>Figures</h2>")
-    for f in sec.figures:
-        name = Path(f).name
-        cap = _caption(site / f)
-        text = f"<b>{html.escape(name)}</b>" + (f": {html.escape(cap)}" if cap else "")
-        body.append(
-            f'<figure id="{html.escape(Path(f).stem)}"><a href="{f}"><img src="{f}" '
-            f'alt="{html.escape(cap or name)}" loading="lazy"></a>'
-            f"<figcaption>{text}</figcaption></figure>"
-        )
+    body += [_figure_html(f, site) for f in sec.figures]
     if not sec.figures:
         body.append('<p class="warn">no figures</p>')
     return _page(f"octolib: {heading}", body, report.profile_banner(tally.profile))
@@ -310,8 +327,11 @@ def _summary_html(tally: report.Tally, found: list) -> list[str]:
     return out
 
 
-def _card(sec: Section, figures: Path, tally: report.Tally) -> list[str]:
-    """The summary page's entry for one notebook."""
+INDEX_FIGURES = 2  # figures per notebook on the summary page (all on its own page)
+
+
+def _card(sec: Section, figures: Path, tally: report.Tally, site: Path) -> list[str]:
+    """The summary page's entry for one notebook, with its first figures."""
     card = [
         f'<div class="card" id="{sec.stem}">',
         f'<h3><a href="{sec.page}">{html.escape(sec.title or sec.stem)}</a></h3>',
@@ -332,6 +352,9 @@ def _card(sec: Section, figures: Path, tally: report.Tally) -> list[str]:
             card.append(f'<p class="warn">{html.escape(str(err))}</p>')
     else:
         card.append('<p class="warn">no claims table (the notebook has not written one)</p>')
+    shown = [_figure_html(f, site, thumb=True) for f in sec.figures[:INDEX_FIGURES]]
+    if shown:
+        card.append('<div class="thumbs">' + "".join(shown) + "</div>")
     return card + [_links(sec, page=False), "</div>"]
 
 
@@ -422,7 +445,13 @@ def build(build_dir: Path | None = None, figures: Path | None = None) -> Path:
     extra = ""
     if (figures / "REPORT.md").exists():
         shutil.copy2(figures / "REPORT.md", site / "REPORT.md")
-        extra = ' · all claims with provenance: <a href="REPORT.md">REPORT.md</a>'
+        (site / "report.html").write_text(
+            _report_page(figures / "REPORT.md", tally), encoding="utf-8"
+        )
+        extra = (
+            ' · all claims with provenance: <a href="report.html">the report</a> '
+            '(<a href="REPORT.md">Markdown</a>)'
+        )
     toc = " · ".join(f'<a href="#{s.stem}">{s.stem[:2]}</a>' for s in sections)
     body = [
         "<h1>octolib: two underwater soft-robot papers, paper vs this run</h1>",
@@ -434,11 +463,23 @@ def build(build_dir: Path | None = None, figures: Path | None = None) -> Path:
     if not sections:
         body.append("<p>no notebooks have run yet</p>")
     for sec in sections:
-        body += _card(sec, figures, tally)
+        body += _card(sec, figures, tally, site)
     index = site / "index.html"
     page = _page("octolib: paper vs this run", body, report.profile_banner(tally.profile))
     index.write_text(page, encoding="utf-8")
     return index
+
+
+def _report_page(markdown: Path, tally: report.Tally) -> str:
+    """``REPORT.md`` as a page of the site (mistune, which nbconvert uses too)."""
+    import mistune
+
+    to_html = mistune.create_markdown(plugins=["table"], escape=True)
+    body = ['<nav><a href="index.html">← summary</a></nav>', '<div class="scroll">']
+    body += [to_html(markdown.read_text(encoding="utf-8")), "</div>"]
+    return _page(
+        "octolib: paper vs this run, every claim", body, report.profile_banner(tally.profile)
+    )
 
 
 class _Links(HTMLParser):
