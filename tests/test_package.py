@@ -125,3 +125,16 @@ def test_the_make_targets_and_the_extras_agree_on_the_test_tools():
     for name in ("pytest", "pytest-xdist", "jupyterlab"):
         assert name in extra and extra[name].specifier.contains(pins[name])
     assert "-n 2" in (ROOT / "Makefile").read_text()
+
+
+def test_a_venv_link_is_ignored_like_a_venv_folder():
+    """`.venv` may be a symlink to a shared environment: git must ignore it too."""
+    import subprocess
+
+    # with no .venv here, git takes the path for a file: `.venv/` alone would not match it
+    out = subprocess.run(
+        ["git", "check-ignore", "--no-index", "-q", ".venv"],
+        cwd=ROOT,
+        capture_output=True,
+    )
+    assert out.returncode == 0, ".venv (a file or link, not a folder) is not ignored"
