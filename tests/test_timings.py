@@ -41,10 +41,14 @@ def test_run_help_quotes_the_record_not_old_targets():
 
 
 def test_the_manifests_estimates_are_the_measured_times_where_measured():
-    minutes = robots.notebook_minutes()
-    for stem, m in timings.measured_minutes("standard").items():
-        assert minutes["standard"][stem[:2]] == round(m, 1)
-    assert minutes["standard"]["02"] == 20.9  # the manifest says 0.8
+    minutes = timings.estimates("standard")
+    measured = timings.measured_minutes("standard")
+    assert measured
+    for stem, m in measured.items():
+        assert minutes[stem] == m
+    assert round(minutes["02_data_model"], 1) == 20.9  # the manifest says 0.8
+    assert robots.notebook_minutes()["standard"]["02"] == 0.8  # the manifest alone
+    assert timings.manifest_minutes("quick")["02_data_model"] == 4.2
 
 
 def test_run_estimate_prefers_this_machine_then_the_record(tmp_path, monkeypatch):

@@ -112,23 +112,14 @@ def get(name: str) -> Robot:
     return robots[name]
 
 
-def notebook_minutes(measured: bool = True) -> dict[str, dict[str, float]]:
-    """``{profile: {notebook number: expected minutes}}`` over every robot's notebooks: the
-    time measured on 2 cores in the committed record (``docs/timings.json``,
-    :mod:`octolib.core.timings`) where it has one, else the manifest's estimate (all
-    estimates with ``measured=False``)."""
-    from octolib.core import timings
-
-    record = timings.read_record() if measured else {}
+def notebook_minutes() -> dict[str, dict[str, float]]:
+    """``{profile: {notebook number: expected minutes}}`` over every robot's notebooks."""
     out: dict[str, dict[str, float]] = {}
     for robot in discover().values():
         for stem, minutes in robot.notebooks.items():
             for profile, value in minutes.items():
                 out.setdefault(profile, {})[stem[:2]] = value
-    for profile in PROFILE_NAMES:
-        for stem, minutes in timings.measured_minutes(profile, record).items():
-            out.setdefault(profile, {})[stem[:2]] = round(minutes, 1)
-    return {p: dict(sorted(v.items())) for p, v in out.items() if v}
+    return {p: dict(sorted(v.items())) for p, v in out.items()}
 
 
 def register_envs() -> list[str]:

@@ -67,9 +67,7 @@ def describe(stem: str, profile: str) -> str:
         if minutes is not None:
             when = str(((read_record().get(profile) or {}).get("utc")) or "")[:10]
             return f"about {minutes:.0f} min (measured on 2 cores, {when}, docs/timings.json)"
-        from octolib.core import robots
-
-        guess = robots.notebook_minutes().get(profile, {}).get(stem[:2])
+        guess = manifest_minutes(profile).get(stem)
         if guess is not None:
             return f"about {guess:.0f} min (its manifest's estimate; not measured)"
         return f"not known yet (no `{profile}` run of it is recorded on this machine)"
@@ -81,11 +79,9 @@ def describe(stem: str, profile: str) -> str:
 def run_estimate(stems: list[str], profile: str) -> str:
     """The start line of a run: ``standard: about 228 min on this machine (...)``: each
     notebook's last time here, else the record's, else its manifest's estimate."""
-    from octolib.core import robots
-
     record = read_record()
     measured = measured_minutes(profile, record)
-    guesses = robots.notebook_minutes(measured=False).get(profile, {})
+    guesses = manifest_minutes(profile)
     total, here, unknown = 0.0, 0, []
     for stem in stems:
         entry = last(stem, profile)
@@ -93,8 +89,8 @@ def run_estimate(stems: list[str], profile: str) -> str:
             total, here = total + entry["seconds"] / 60, here + 1
         elif stem in measured:
             total += measured[stem]
-        elif stem[:2] in guesses:
-            total += guesses[stem[:2]]
+        elif stem in guesses:
+            total += guesses[stem]
         else:
             unknown.append(stem[:2])
     how = f"{here} of {len(stems)} notebook{'' if len(stems) == 1 else 's'} timed here, the rest "
@@ -102,6 +98,24 @@ def run_estimate(stems: list[str], profile: str) -> str:
     if unknown:
         how += f"; no time for {', '.join(unknown)}"
     return f"{profile}: about {total:.0f} min on this machine ({how})"
+
+
+def manifest_minutes(profile: str) -> dict[str, float]:
+    """``{notebook stem: minutes}`` the robots' manifests estimate at ``profile``."""
+    from octolib.core import robots
+
+    return {
+        stem: float(minutes[profile])
+        for robot in robots.discover().values()
+        for stem, minutes in robot.notebooks.items()
+        if profile in minutes
+    }
+
+
+def estimates(profile: str) -> dict[str, float]:
+    """``{notebook stem: minutes}`` expected at ``profile`` on 2 cores: the time measured in
+    the committed record where it has one, else the manifest's estimate."""
+    return {**manifest_minutes(profile), **measured_minutes(profile)}
 
 
 # ---- the committed record (docs/timings.json) -----------------------------------------------
