@@ -6,6 +6,8 @@ from __future__ import annotations
 import json
 import re
 
+import pytest
+
 from octolib.core import cli, paths, readme, robots, timings
 
 ROOT = paths.PACKAGE_ROOT
@@ -80,3 +82,17 @@ def test_the_run_summary_counts_one_notebook_in_the_singular(tmp_path, monkeypat
     one = workbook.NotebookRun("01_a", 60.0, tmp_path / "01_a.ipynb")
     assert workbook.summary([one]).startswith("octolib run: 1 notebook in 1.0 min")
     assert workbook.summary([one, one]).startswith("octolib run: 2 notebooks in 2.0 min")
+
+
+def test_a_measured_total_scales_the_manifests_estimates_of_the_notebooks(tmp_path, monkeypatch):
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
+    quick = timings.estimates("quick")
+    assert not timings.measured_minutes("quick")  # only the whole workbook was timed
+    assert round(sum(quick.values()), 1) == round(timings.profile_minutes("quick"), 1)  # 12.9
+    stems = sorted(quick)
+    line = timings.run_estimate(stems, "quick")
+    assert line.startswith(f"quick: about {timings.profile_minutes('quick'):.0f} min")
+    manifest = timings.manifest_minutes("quick")
+    assert quick["04_gait_design"] / quick["02_data_model"] == pytest.approx(
+        manifest["04_gait_design"] / manifest["02_data_model"]
+    )

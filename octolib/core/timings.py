@@ -67,9 +67,9 @@ def describe(stem: str, profile: str) -> str:
         if minutes is not None:
             when = str(((read_record().get(profile) or {}).get("utc")) or "")[:10]
             return f"about {minutes:.0f} min (measured on 2 cores, {when}, docs/timings.json)"
-        guess = manifest_minutes(profile).get(stem)
+        guess = estimates(profile).get(stem)
         if guess is not None:
-            return f"about {guess:.0f} min (its manifest's estimate; not measured)"
+            return f"about {guess:.0f} min (its manifest's estimate, {_SCALED}; not measured alone)"
         return f"not known yet (no `{profile}` run of it is recorded on this machine)"
     minutes = entry["seconds"] / 60
     when = str(entry.get("utc", ""))[:10]
@@ -81,7 +81,7 @@ def run_estimate(stems: list[str], profile: str) -> str:
     notebook's last time here, else the record's, else its manifest's estimate."""
     record = read_record()
     measured = measured_minutes(profile, record)
-    guesses = manifest_minutes(profile)
+    guesses = estimates(profile, record)
     total, here, unknown = 0.0, 0, []
     for stem in stems:
         entry = last(stem, profile)
@@ -112,10 +112,25 @@ def manifest_minutes(profile: str) -> dict[str, float]:
     }
 
 
-def estimates(profile: str) -> dict[str, float]:
+_SCALED = "scaled to the measured total where only the whole workbook was timed"
+
+
+def estimates(profile: str, record: dict | None = None) -> dict[str, float]:
     """``{notebook stem: minutes}`` expected at ``profile`` on 2 cores: the time measured in
-    the committed record where it has one, else the manifest's estimate."""
-    return {**manifest_minutes(profile), **measured_minutes(profile)}
+    the committed record where it has one, else the manifest's estimate. Where the record has
+    only the whole workbook's total (``total_seconds``), the manifests' estimates of the
+    notebooks not measured are scaled so that the workbook sums to it."""
+    record = read_record() if record is None else record
+    guesses = manifest_minutes(profile)
+    measured = measured_minutes(profile, record)
+    total = (record.get(profile) or {}).get("total_seconds")
+    rest = {stem: m for stem, m in guesses.items() if stem not in measured}
+    if total is not None and rest:
+        left_min = float(total) / 60 - sum(measured.values())
+        if left_min > 0:
+            scale = left_min / sum(rest.values())
+            rest = {stem: m * scale for stem, m in rest.items()}
+    return {**guesses, **rest, **measured}
 
 
 # ---- the committed record (docs/timings.json) -----------------------------------------------
