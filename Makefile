@@ -28,7 +28,7 @@ $(STAMP): environment.txt environment-ray.txt pyproject.toml scripts/setup_syste
 	@if git rev-parse --git-dir >/dev/null 2>&1; then \
 	  $(VENV)/bin/pre-commit install >/dev/null && \
 	  echo "setup: pre-commit runs ruff and nbstripout on every commit"; fi
-	@$(PY) -c "import torch, mujoco, ray; assert torch.version.cuda is None and not torch.cuda.is_available(), 'not the CPU build: torch ' + torch.__version__; print('setup: torch', torch.__version__, '| mujoco', mujoco.__version__, '| ray', ray.__version__)"
+	@$(PY) -c "import sys, torch, mujoco, ray; assert torch.version.cuda is None and ('+cpu' in torch.__version__ or sys.platform != 'linux'), 'not the CPU build: torch ' + torch.__version__; print('setup: torch', torch.__version__, '| mujoco', mujoco.__version__, '| ray', ray.__version__)"
 	@touch $@
 
 venv: $(STAMP)
