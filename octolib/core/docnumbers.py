@@ -204,6 +204,30 @@ STATEMENTS: list[Statement] = [
     ),
     Statement(
         "docs/findings.md",
+        rf"per cycle \(14\.5\), ({N}) cm CoM fluctuation",
+        cell("04_gait_design", r"^flat floor: CoM peak-to-peak fluctuation$"),
+        "flat CoM fluctuation (cm)",
+    ),
+    Statement(
+        "docs/findings.md",
+        rf"The robot tips by up to ({N}) deg",
+        cell("04_gait_design", r"^no run tips over or blows up$", pick=rf"max tilt ({N})"),
+        "largest tilt (deg)",
+    ),
+    Statement(
+        "docs/findings.md",
+        rf"the heading drifts by ({N}) deg per cycle",
+        cell("04_gait_design", r"^straight gait keeps its heading$"),
+        "heading drift (deg per cycle)",
+    ),
+    Statement(
+        "docs/findings.md",
+        rf"steps in place \(({N}) cm per cycle\)",
+        cell("04_gait_design", r"^sand: distance per cycle"),
+        "sand distance per cycle (cm)",
+    ),
+    Statement(
+        "docs/findings.md",
         rf"Spearman rho \+?({N}), p {N}, over {N} stable",
         cell("05_speed_3sigma", r"^flat: speed rises with frequency", pick=rf"rho \+?({N})"),
         "Spearman rho",
