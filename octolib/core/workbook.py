@@ -208,6 +208,8 @@ def run(
         raise ValueError(no_notebooks_message())
     out = paths.build_dir() / "notebooks"
     out.mkdir(parents=True, exist_ok=True)
+    if progress:
+        write_line(f"octolib run: {timings.run_estimate([nb.stem for nb in notebooks], profile)}")
     # every notebook of this run writes the same run id into its claims sidecar
     run_id = f"{time.strftime('%Y%m%dT%H%M%S', time.gmtime())}-{os.getpid()}"
     os.environ[RUN_ID_ENV] = run_id
@@ -238,7 +240,10 @@ def run(
                 progress=progress,
                 sweeps={"executor": executor, "workers": workers, "ray_address": address},
             )
-            timings.record(nb.stem, profile, done.seconds, executor=executor, workers=workers)
+            # the standard reproduction's times (publish) are the ones the docs quote
+            timings.record(
+                nb.stem, profile, done.seconds, publish, executor=executor, workers=workers
+            )
             done = replace(done, messages=tuple(follower.take_messages()))
             runs.append(done)
             if progress:
@@ -265,7 +270,8 @@ def summary(runs: list[NotebookRun]) -> str:
 
     t = report.tally(report.tables())
     total = sum(r.seconds for r in runs)
-    lines = [f"octolib run: {len(runs)} notebooks in {total / 60:.1f} min"]
+    count = f"{len(runs)} notebook{'' if len(runs) == 1 else 's'}"
+    lines = [f"octolib run: {count} in {total / 60:.1f} min"]
     lines += [f"  {r.notebook}: {r.seconds / 60:.1f} min -> {r.executed}" for r in runs]
     banner = report.profile_banner(t.profile)
     lines += [
