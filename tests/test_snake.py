@@ -48,14 +48,15 @@ def test_joint_counts_ranges_and_torque_ratio(models):
     s_act = [j for j in hinge(soft) if soft.jnt_limited[j]]
     s_pas = [j for j in hinge(soft) if not soft.jnt_limited[j]]
     assert len(s_act) == 60 and len(s_pas) == 55 and soft.nu == 60
-    # every soft hinge is the elastomer (k = E I / l), the rigid joints have none
+    # the paper's segment: the elastomer (k = E I / l) on the passive hinges only, the driven
+    # ones carry the motor; the rigid joints have none
     k = P.hinge_stiffness_nm_per_rad()
-    assert soft.jnt_stiffness[s_pas] == pytest.approx(k) and soft.jnt_stiffness[
-        s_act
-    ] == pytest.approx(k)
+    assert soft.jnt_stiffness[s_pas] == pytest.approx(k) and np.all(soft.jnt_stiffness[s_act] == 0)
     assert np.all(rigid.jnt_stiffness == 0)
-    former = snake.build_model("soft", P.with_(active_elastic=False))
-    assert np.all(former.jnt_stiffness[s_act] == 0) and np.all(former.jnt_stiffness[s_pas] > 0)
+    ours = snake.build_model("soft", P.with_(active_elastic=True))  # our variant: all elastic
+    assert ours.jnt_stiffness[s_act] == pytest.approx(k) and ours.jnt_stiffness[
+        s_pas
+    ] == pytest.approx(k)
     assert np.degrees(soft.jnt_range[s_act]) == pytest.approx(np.tile([-3, 3], (60, 1)))
     r_act = hinge(rigid)
     assert np.all(rigid.jnt_stiffness[r_act] == 0)
@@ -109,8 +110,8 @@ def test_unstable_gaits_are_flagged_not_dropped(tmp_path, monkeypatch):
 def test_summarize_flags_nan_and_reset():
     series = {
         "com_vel": np.zeros((3, 4, 2)),
-        "power_w": np.zeros((3, 8)),
-        "power_seg_w": np.zeros((3, 8)),
+        **{c: np.zeros((3, 4)) for c in snake.POWER_COLUMNS},  # per control step
+        **{c: np.zeros((3, 8)) for c in ("power_step_w", "power_step_seg_w", "net_step_w")},
         "time_s": np.tile(np.arange(1, 9) * 0.005, (3, 1)),
         "root_xy": np.zeros((3, 4, 2)),
     }

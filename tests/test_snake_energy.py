@@ -22,8 +22,8 @@ def test_energy_budget_closes(kind):
     # the booked actuator work is eq. 6's signed counterpart: |tau omega| is at least as large
     assert b["actuator_abs_hinge"] >= b["actuator"]
     assert b["actuator_abs_hinge"] / (100 * twin.CONTROL_DT_S) == pytest.approx(
-        r["power_w"][0], rel=0.05
-    )
+        r["power_step_w"][0], rel=0.05
+    )  # the physics-step average (ours); eq. 6 per control step samples it once per 20 ms
 
 
 def test_budget_residual_sees_a_missing_loss():

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import sys
 import time
 from dataclasses import dataclass
@@ -66,6 +67,14 @@ FORMER_COLUMNS = [
     "power_seg_w",
     "unstable",
 ]
+
+
+def work_dir() -> Path:
+    """Where ``--work`` keeps a long record's finished chunks in the tracked ``data/paper/``
+    (``snake_table1.work/``): committed part-done, the record resumes in a later session's
+    clean clone of the same twin (the chunks are keyed on the twin's code and parameters);
+    removed once the record is written."""
+    return record_dir() / f"{NAME}.work"
 
 
 def record_dir() -> Path:
@@ -304,7 +313,18 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="sign the sidecar of a record written before sidecars were signed, and exit",
     )
+    ap.add_argument(
+        "--work",
+        type=Path,
+        default=None,
+        help="data folder for the run's finished chunks (default: the cache's data/); a folder "
+        "under data/paper/ is tracked, so a record that outlasts a session can be committed "
+        "part-done and resumed from a fresh clone (paper_grid.work_dir())",
+    )
     args = ap.parse_args(argv)
+    if args.work is not None:
+        args.work.mkdir(parents=True, exist_ok=True)
+        os.environ["OCTOLIB_DATA"] = str(args.work.resolve())
     if args.resign:
         try:
             print(f"signed {resign()}")
@@ -317,6 +337,8 @@ def main(argv: list[str] | None = None) -> int:
         path = record(executor)
     finally:
         executor.close()
+    if args.work is not None and args.work.resolve() == work_dir().resolve():
+        shutil.rmtree(work_dir())  # the record holds every row now
     print(f"recorded {path}: {load(path.parent).describe()}")
     return 0
 
