@@ -78,6 +78,8 @@ def test_series_convergence_tells_a_converging_series_from_a_growing_one():
         base | {"timeconst_s": t} | {m: 39.2 + 12 * i for m in conv.CROSSED_METRICS}
         for i, t in enumerate(tcs)
     ]
+    flat = [base | {"timeconst_s": t} | {m: 0.0243 for m in conv.CROSSED_METRICS} for t in tcs]
+    assert conv.series_convergence(pd.DataFrame(flat)).converges.all()  # no order, still flat
     ok = conv.series_convergence(pd.DataFrame(conv_rows))
     no = conv.series_convergence(pd.DataFrame(grow))
     assert ok.converges.all() and not no.converges.any()

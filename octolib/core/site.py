@@ -476,7 +476,7 @@ def _report_page(markdown: Path, tally: report.Tally) -> str:
 
     to_html = mistune.create_markdown(plugins=["table"], escape=True)
     body = ['<nav><a href="index.html">← summary</a></nav>', '<div class="scroll">']
-    body += [to_html(markdown.read_text(encoding="utf-8")), "</div>"]
+    body += [str(to_html(markdown.read_text(encoding="utf-8"))), "</div>"]
     return _page(
         "octolib: paper vs this run, every claim", body, report.profile_banner(tally.profile)
     )

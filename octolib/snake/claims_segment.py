@@ -158,7 +158,8 @@ def zero_armature(series: pd.DataFrame, note: str) -> list[Row]:
                 kind="check",
                 holds=bool(r.converges),
                 note=f"observed order {r.order:.2f}, last change {r.last_change_pct:.2f} % "
-                f"(holds if the order is positive and the last change under 2 %); {note}",
+                f"(holds if the last change is under 2 % and no larger than the one before); "
+                f"{note}",
             )
         )
     return out

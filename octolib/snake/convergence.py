@@ -350,8 +350,9 @@ def series_convergence(
 ) -> pd.DataFrame:
     """Per robot and metric of a :func:`zero_armature_study`: the values over the time
     constants (largest first), the observed order and Richardson estimate of the time constant
-    -> 0 limit (:func:`richardson`), and ``converges`` (an order > 0 and the last change under
-    :data:`TOLERANCE_PCT` of the finest value)."""
+    -> 0 limit (:func:`richardson`), and ``converges``: the last change under
+    :data:`TOLERANCE_PCT` of the finest value and no larger than the one before it (a series
+    flat to round-off converges without an order; one whose changes grow does not)."""
     rows = []
     for kind, g in study.groupby("robot", sort=False):
         g = g.sort_values("timeconst_s", ascending=False)
@@ -359,6 +360,7 @@ def series_convergence(
             f = g[m].to_numpy(float)
             p, est = richardson(*f[-3:])
             last = 100 * abs(f[-1] - f[-2]) / abs(f[-1]) if f[-1] else np.nan
+            before = 100 * abs(f[-2] - f[-3]) / abs(f[-1]) if f[-1] else np.nan
             rows.append(
                 {
                     "robot": kind,
@@ -368,7 +370,7 @@ def series_convergence(
                     "order": p,
                     "richardson": est,
                     "last_change_pct": last,
-                    "converges": bool(np.isfinite(p) and p > 0 and last <= TOLERANCE_PCT),
+                    "converges": bool(last <= TOLERANCE_PCT and last <= max(before, 1e-9)),
                 }
             )
     return pd.DataFrame(rows)
