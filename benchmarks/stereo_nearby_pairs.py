@@ -3,10 +3,10 @@
 Run: .venv/bin/python benchmarks/stereo_nearby_pairs.py [--poses 6] [--seed 44]
 The left image of a pose p (pulses drawn uniformly in 0.8-2.2 ms) with the right image of
 p + delta on one or two cables (delta 0.05, 0.1, 0.2 ms; six cable choices each). For each
-delta it prints how many pairs the default :func:`octolib.arm.stereo.measure_pair` (chain
+delta it prints how many pairs the default :func:`octolib.arm.stereo_measure.measure_pair` (chain
 spacing check on) measures ``usable``, the tip error of those against the true markers of p,
 and the same with ``expected_mm`` (the twin's markers for the commanded pulses p, within
-:data:`~octolib.arm.stereo.MAX_EXPECTED_DIFF_MM`). True pairs are measured alongside.
+:data:`~octolib.arm.stereo_measure.MAX_EXPECTED_DIFF_MM`). True pairs are measured alongside.
 About 100 s on one core.
 """
 
@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from octolib.arm import stereo, stereo_rig
+from octolib.arm import stereo_board, stereo_measure, stereo_rig
 from octolib.arm import twin as arm
 
 MOVES = [(0,), (1,), (2,), (0, 1), (1, 2), (0, 2)]
@@ -30,8 +30,8 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=44)
     args = ap.parse_args()
     t0 = time.time()
-    board = stereo.Chessboard()
-    tw, sc = stereo_rig.build_scene(arm.ArmParams(), "air", stereo.StereoRig(), board)
+    board = stereo_board.Chessboard()
+    tw, sc = stereo_rig.build_scene(arm.ArmParams(), "air", stereo_board.StereoRig(), board)
     cal = stereo_rig.calibrate_rendered(sc, board, n_views=5, seed=2)
     poses = np.random.default_rng(args.seed).uniform(0.8, 2.2, size=(args.poses, 3))
     true_rows, rows = [], {d: [] for d in DELTAS_MS}
@@ -39,7 +39,7 @@ def main() -> None:
         for p in poses:
             res = tw.settle(p)
             left, right = sc.render_pair()
-            m = stereo.measure_pair(left, right, cal.calib, expected_mm=res.markers_mm)
+            m = stereo_measure.measure_pair(left, right, cal.calib, expected_mm=res.markers_mm)
             true_rows.append((m.usable, np.linalg.norm(m.markers_mm[-1] - res.markers_mm[-1])))
             for d in DELTAS_MS:
                 for cables in MOVES:
@@ -47,8 +47,8 @@ def main() -> None:
                     q[list(cables)] += d
                     tw.settle(q)
                     _, right_q = sc.render_pair()
-                    plain = stereo.measure_pair(left, right_q, cal.calib)
-                    model = stereo.measure_pair(
+                    plain = stereo_measure.measure_pair(left, right_q, cal.calib)
+                    model = stereo_measure.measure_pair(
                         left, right_q, cal.calib, expected_mm=res.markers_mm
                     )
                     tip = float(np.linalg.norm(plain.markers_mm[-1] - res.markers_mm[-1]))

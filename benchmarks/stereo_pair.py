@@ -16,8 +16,7 @@ import time
 import numpy as np
 
 from octolib.arm import dataset as arm_dataset
-from octolib.arm import stereo
-from octolib.arm import stereo_rig as stereo_twin
+from octolib.arm import stereo_measure, stereo_rig
 from octolib.core import profiles, sweep
 
 
@@ -36,18 +35,18 @@ def main() -> None:
         f"{time.perf_counter() - t0:.2f} s"
     )
     calib = rendered.calib
-    twin, scene = stereo_twin.build_scene(setup.arm, "air", setup.rig, setup.board)
+    twin, scene = stereo_rig.build_scene(setup.arm, "air", setup.rig, setup.board)
     twin.settle([1.0, 2.0, 2.5])
-    matcher = stereo.sgbm_matcher(calib, (250.0, 550.0))
-    rect = stereo.Rectifier(calib)
+    matcher = stereo_measure.sgbm_matcher(calib, (250.0, 550.0))
+    rect = stereo_measure.Rectifier(calib)
     t_render, t_meas, t_tri = [], [], []
     for _ in range(args.repeats):
         t0 = time.perf_counter()
         left, right = scene.render_pair()
         t1 = time.perf_counter()
-        stereo.measure_pair(left, right, calib, matcher, rect)
+        stereo_measure.measure_pair(left, right, calib, matcher, rect)
         t2 = time.perf_counter()
-        stereo.measure_pair(left, right, calib, None)
+        stereo_measure.measure_pair(left, right, calib, None)
         t3 = time.perf_counter()
         t_render.append(t1 - t0)
         t_meas.append(t2 - t1)

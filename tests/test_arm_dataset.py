@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from octolib.arm import dataset as ad
-from octolib.arm import stereo
+from octolib.arm import stereo_measure
 from octolib.core import profiles, sweep
 
 
@@ -45,7 +45,9 @@ def test_small_collection_is_measured_screened_and_cached(tmp_path, monkeypatch)
     err = df[[f"err_p{m}_mm" for m in range(1, 6)]].to_numpy()
     assert np.nanmean(err) < 1.0
     # a measurement of a pose that did not settle is screened out with its reason
-    meas = stereo.PairMeasurement(np.zeros((5, 3)), np.zeros((5, 3)), np.zeros(5), ["ok"] * 5)
+    meas = stereo_measure.PairMeasurement(
+        np.zeros((5, 3)), np.zeros((5, 3)), np.zeros(5), ["ok"] * 5
+    )
     assert ad._screen(False, meas, 40.0) == "not settled"
     meas.status[2] = "missing"
     assert ad._screen(True, meas, 40.0) == "missing p3"

@@ -247,12 +247,14 @@ def test_aside_keeps_the_newest_for_a_month_at_most(data):
 # ---- 6. stereo pairs of two poses ----------------------------------------------------------
 @pytest.fixture(scope="module")
 def stereo_scene():
-    from octolib.arm import stereo, stereo_rig
+    from octolib.arm import stereo_board, stereo_rig
     from octolib.arm import twin as arm
 
-    tw, sc = stereo_rig.build_scene(arm.ArmParams(), "air", stereo.StereoRig(), stereo.Chessboard())
+    tw, sc = stereo_rig.build_scene(
+        arm.ArmParams(), "air", stereo_board.StereoRig(), stereo_board.Chessboard()
+    )
     try:
-        cal = stereo_rig.calibrate_rendered(sc, stereo.Chessboard(), n_views=5, seed=2)
+        cal = stereo_rig.calibrate_rendered(sc, stereo_board.Chessboard(), n_views=5, seed=2)
         pulses = [2.0, 1.5, 1.0]
         res = tw.settle(pulses)
         left, right = sc.render_pair()
@@ -268,13 +270,15 @@ def stereo_scene():
 def test_the_default_measure_pair_checks_the_chain(stereo_scene):
     """A right image of a far pose once gave five "ok" markers, the tip 72.6 mm off, unless
     the caller passed spacing_mm."""
-    from octolib.arm import stereo
+    from octolib.arm import stereo_measure
 
     calib, truth, left, right, rights = stereo_scene
-    assert stereo.measure_pair(left, right, calib).usable
-    far = stereo.measure_pair(left, rights["far"], calib)
+    assert stereo_measure.measure_pair(left, right, calib).usable
+    far = stereo_measure.measure_pair(left, rights["far"], calib)
     assert not far.usable and "spacing" in far.status
-    off = stereo.measure_pair(left, rights["far"], calib, spacing_mm=None)  # the old default
+    off = stereo_measure.measure_pair(
+        left, rights["far"], calib, spacing_mm=None
+    )  # the old default
     assert off.usable and np.linalg.norm(off.markers_mm[-1] - truth[-1]) > 50
 
 
@@ -282,13 +286,13 @@ def test_a_nearby_pose_passes_the_image_checks_and_the_prediction_catches_it(ste
     """The limit, measured: a right image 0.1 ms away on cable 1 passes every image check
     (tip 8 mm off); the markers predicted for the commanded pulses flag it, and a true pair
     stays usable under that check."""
-    from octolib.arm import stereo
+    from octolib.arm import stereo_measure
 
     calib, truth, left, right, rights = stereo_scene
-    near = stereo.measure_pair(left, rights["near"], calib)
+    near = stereo_measure.measure_pair(left, rights["near"], calib)
     assert near.usable and np.linalg.norm(near.markers_mm[-1] - truth[-1]) > 5
-    checked = stereo.measure_pair(left, rights["near"], calib, expected_mm=truth)
+    checked = stereo_measure.measure_pair(left, rights["near"], calib, expected_mm=truth)
     assert not checked.usable and "model" in checked.status
-    assert stereo.measure_pair(left, right, calib, expected_mm=truth).usable
+    assert stereo_measure.measure_pair(left, right, calib, expected_mm=truth).usable
     with pytest.raises(ValueError, match=r"expected_mm: got shape \(3,\)"):
-        stereo.measure_pair(left, right, calib, expected_mm=truth[0])
+        stereo_measure.measure_pair(left, right, calib, expected_mm=truth[0])

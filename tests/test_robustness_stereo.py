@@ -7,11 +7,11 @@ import cv2
 import numpy as np
 import pytest
 
-from octolib.arm import stereo, stereo_rig
+from octolib.arm import stereo_board, stereo_calib, stereo_images, stereo_measure, stereo_rig
 from octolib.arm import twin as arm_twin
 
-RIG = stereo.StereoRig()
-BOARD = stereo.Chessboard()
+RIG = stereo_board.StereoRig()
+BOARD = stereo_board.Chessboard()
 
 
 SECOND_POSE: dict[str, np.ndarray] = {}
@@ -35,8 +35,11 @@ def rig_and_pair():
 
 def test_the_rendered_pair_is_measured_ok(rig_and_pair):
     cal, left, right = rig_and_pair
-    assert stereo.measure_pair(left, right, cal.calib).status == ["ok"] * 5
-    assert stereo.measure_pair(left, right, cal.calib, spacing_mm=SPACING_MM).status == ["ok"] * 5
+    assert stereo_measure.measure_pair(left, right, cal.calib).status == ["ok"] * 5
+    assert (
+        stereo_measure.measure_pair(left, right, cal.calib, spacing_mm=SPACING_MM).status
+        == ["ok"] * 5
+    )
 
 
 @pytest.mark.parametrize("pair", ["swapped", "left twice", "right twice"])
@@ -48,16 +51,18 @@ def test_swapped_pairs_and_one_image_twice_are_refused(rig_and_pair, pair):
     with pytest.raises(
         ValueError, match=r"left/right: 5 of 5 markers triangulate behind a camera or beyond"
     ):
-        stereo.measure_pair(a, b, cal.calib)
+        stereo_measure.measure_pair(a, b, cal.calib)
 
 
 def test_a_pair_of_two_poses_is_not_measured_ok(rig_and_pair):
     """The left image of one pose with the right image of another: the epipolar check flags
     the tip, and the chain check the links it breaks (without it, four markers pass as ok)."""
     cal, left, _ = rig_and_pair
-    plain = stereo.measure_pair(left, SECOND_POSE["right"], cal.calib)
+    plain = stereo_measure.measure_pair(left, SECOND_POSE["right"], cal.calib)
     assert "epipolar" in plain.status
-    checked = stereo.measure_pair(left, SECOND_POSE["right"], cal.calib, spacing_mm=SPACING_MM)
+    checked = stereo_measure.measure_pair(
+        left, SECOND_POSE["right"], cal.calib, spacing_mm=SPACING_MM
+    )
     assert checked.status.count("ok") <= 1 and "spacing" in checked.status
     assert not checked.usable
 
@@ -72,20 +77,22 @@ def test_other_image_sizes_than_the_calibration_are_refused(rig_and_pair, size):
         match=rf"left: got a {w}x{h} px image, the calibration "
         r"is for 640x480 px",
     ):
-        stereo.measure_pair(l2, r2, cal.calib)
+        stereo_measure.measure_pair(l2, r2, cal.calib)
     with pytest.raises(ValueError, match=r"right: got a"):
-        stereo.measure_pair(left, r2, cal.calib)
+        stereo_measure.measure_pair(left, r2, cal.calib)
 
 
 def test_bgr_from_cv2_imread_is_refused_with_the_way_out(rig_and_pair, tmp_path):
     cal, left, right = rig_and_pair
-    stereo.write_image(tmp_path / "l.png", left)
-    stereo.write_image(tmp_path / "r.png", right)
+    stereo_images.write_image(tmp_path / "l.png", left)
+    stereo_images.write_image(tmp_path / "r.png", right)
     bl, br = cv2.imread(str(tmp_path / "l.png")), cv2.imread(str(tmp_path / "r.png"))
-    with pytest.raises(ValueError, match=r"left: looks like a BGR image.*stereo.from_bgr"):
-        stereo.measure_pair(bl, br, cal.calib)
+    with pytest.raises(ValueError, match=r"left: looks like a BGR image.*stereo_images.from_bgr"):
+        stereo_measure.measure_pair(bl, br, cal.calib)
     # the documented ways in: read_image, or from_bgr on cv2.imread's output
-    ok = stereo.measure_pair(stereo.from_bgr(bl), stereo.read_image(tmp_path / "r.png"), cal.calib)
+    ok = stereo_measure.measure_pair(
+        stereo_images.from_bgr(bl), stereo_images.read_image(tmp_path / "r.png"), cal.calib
+    )
     assert ok.status == ["ok"] * 5
 
 
@@ -104,22 +111,24 @@ def test_bgr_from_cv2_imread_is_refused_with_the_way_out(rig_and_pair, tmp_path)
 def test_none_empty_grey_and_float_images_name_the_argument(rig_and_pair, bad, message):
     cal, _, right = rig_and_pair
     with pytest.raises(ValueError, match=message):
-        stereo.measure_pair(bad, right, cal.calib)
+        stereo_measure.measure_pair(bad, right, cal.calib)
 
 
 def test_calibration_functions_check_their_images(rig_and_pair):
     cal, left, right = rig_and_pair
     grey = cv2.cvtColor(left, cv2.COLOR_RGB2GRAY)
     with pytest.raises(ValueError, match=r"calibration view view000 left: got a grey image"):
-        stereo.calibrate([(grey, right)] * 4, BOARD)
+        stereo_calib.calibrate([(grey, right)] * 4, BOARD)
     with pytest.raises(ValueError, match=r"calibration view b right: got dtype float32"):
-        stereo.calibrate([(left, right), (left, right.astype(np.float32))], BOARD, names=["a", "b"])
+        stereo_calib.calibrate(
+            [(left, right), (left, right.astype(np.float32))], BOARD, names=["a", "b"]
+        )
     with pytest.raises(ValueError, match=r"calibration view view000 left: got None"):
-        stereo.calibrate([(None, right)], BOARD)
+        stereo_calib.calibrate([(None, right)], BOARD)
     small = cv2.resize(left, (320, 240))
     with pytest.raises(ValueError, match=r"reference_pair left: got a 320x240 px image"):
-        stereo.register_base(
-            cal.calib, (small, small), BOARD, stereo.board_rotation_upright(), [0, 0, 0]
+        stereo_calib.register_base(
+            cal.calib, (small, small), BOARD, stereo_board.board_rotation_upright(), [0, 0, 0]
         )
     with pytest.raises(ValueError, match=r"image: got None"):
-        stereo.find_corners(None, BOARD)
+        stereo_calib.find_corners(None, BOARD)

@@ -3,11 +3,11 @@
 Like the paper's data collection, the servos traverse their range at equal pulse intervals
 (an ``n x n x n`` grid over 0.5-2.5 ms), plus single-cable motion primitives (one servo swept,
 the other two at 2.5 ms = no pull). For every pose the twin settles, the rig renders the pair
-(with sensor noise), :func:`octolib.arm.stereo.measure_pair` measures the five markers, and the
-twin's true marker positions are kept beside the measurement. Screening (the paper's "available
-image data are screened") marks a pose unusable, with the reason, when it did not settle, or a
-marker is missing, ambiguous, off its epipolar line, disagrees with the SGBM depth, or the
-measured markers are not spaced like points on the arm.
+(with sensor noise), :func:`octolib.arm.stereo_measure.measure_pair` measures the five markers,
+and the twin's true marker positions are kept beside the measurement. Screening (the paper's
+"available image data are screened") marks a pose unusable, with the reason, when it did not
+settle, or a marker is missing, ambiguous, off its epipolar line, disagrees with the SGBM depth,
+or the measured markers are not spaced like points on the arm.
 
 Use :func:`load_or_collect`; the table is cached as ``data/arm_dataset-<hash>.parquet`` with a
 provenance sidecar, keyed by the profile's sizes, the arm parameters, medium, rig and seed.
@@ -21,8 +21,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import pandas as pd
 
-from octolib.arm import servo, stereo
-from octolib.arm import stereo_rig as stereo_twin
+from octolib.arm import servo, stereo_board, stereo_calib, stereo_measure, stereo_rig
 from octolib.arm import twin as arm_twin
 from octolib.arm.sizes import ArmSizes
 from octolib.core import cache, profiles, sweep
@@ -108,8 +107,8 @@ class CollectionSetup:
     """Everything that changes the dataset (hashed into its cache key)."""
 
     arm: arm_twin.ArmParams
-    rig: stereo.StereoRig
-    board: stereo.Chessboard
+    rig: stereo_board.StereoRig
+    board: stereo_board.Chessboard
     medium: str
     seed: int
     noise_sigma: float = NOISE_SIGMA
@@ -124,8 +123,10 @@ def setup_for(
 ) -> CollectionSetup:
     """The collection setup (arm, rig at the sizes' image size, board, medium, seed)."""
     sizes = arm_sizes(sizes)
-    rig = stereo.StereoRig(width=sizes.image_width, height=sizes.image_height)
-    return CollectionSetup(params or arm_twin.ArmParams(), rig, stereo.Chessboard(), medium, seed)
+    rig = stereo_board.StereoRig(width=sizes.image_width, height=sizes.image_height)
+    return CollectionSetup(
+        params or arm_twin.ArmParams(), rig, stereo_board.Chessboard(), medium, seed
+    )
 
 
 # ---- one worker: scene + calibration, measures chunks of poses ------------------------------
@@ -139,28 +140,28 @@ class _Station:
     setup: CollectionSetup
     twin: object
     scene: object
-    calib: stereo.StereoCalibration
+    calib: stereo_calib.StereoCalibration
     matcher: object
-    rectifier: stereo.Rectifier
+    rectifier: stereo_measure.Rectifier
 
     def close(self) -> None:
         self.scene.close()
 
 
 def _station(setup: CollectionSetup, calib_arrays: dict) -> _Station:
-    twin, scene = stereo_twin.build_scene(setup.arm, setup.medium, setup.rig, setup.board)
-    calib = stereo.StereoCalibration.from_arrays(calib_arrays)
+    twin, scene = stereo_rig.build_scene(setup.arm, setup.medium, setup.rig, setup.board)
+    calib = stereo_calib.StereoCalibration.from_arrays(calib_arrays)
     return _Station(
         setup,
         twin,
         scene,
         calib,
-        stereo.sgbm_matcher(calib, (250.0, 550.0)),
-        stereo.Rectifier(calib),
+        stereo_measure.sgbm_matcher(calib, (250.0, 550.0)),
+        stereo_measure.Rectifier(calib),
     )
 
 
-def _screen(settled: bool, meas: stereo.PairMeasurement, spacing_mm: float) -> str:
+def _screen(settled: bool, meas: stereo_measure.PairMeasurement, spacing_mm: float) -> str:
     if not settled:
         return "not settled"
     for reason in ("missing", "ambiguous", "epipolar", "depth"):
@@ -180,10 +181,10 @@ def measure_pose(w: _Station, pose_id: int, pulses_ms: np.ndarray) -> dict:
     left, right = w.scene.render_pair()
     rng = np.random.default_rng([setup.seed, pose_id])
     left, right = (
-        stereo_twin.add_noise(left, setup.noise_sigma, rng),
-        stereo_twin.add_noise(right, setup.noise_sigma, rng),
+        stereo_rig.add_noise(left, setup.noise_sigma, rng),
+        stereo_rig.add_noise(right, setup.noise_sigma, rng),
     )
-    meas = stereo.measure_pair(
+    meas = stereo_measure.measure_pair(
         left,
         right,
         w.calib,
@@ -238,11 +239,11 @@ def _measure_chunk(chunk: sweep.Chunk, shared: tuple, threads: int) -> pd.DataFr
 
 
 # ---- collection ----------------------------------------------------------------------------
-def calibrate_setup(setup: CollectionSetup, n_views: int) -> stereo_twin.RenderedCalibration:
+def calibrate_setup(setup: CollectionSetup, n_views: int) -> stereo_rig.RenderedCalibration:
     """Calibrate the setup's rig from ``n_views`` rendered chessboard pairs (seeded)."""
-    twin, scene = stereo_twin.build_scene(setup.arm, setup.medium, setup.rig, setup.board)
+    twin, scene = stereo_rig.build_scene(setup.arm, setup.medium, setup.rig, setup.board)
     try:
-        return stereo_twin.calibrate_rendered(
+        return stereo_rig.calibrate_rendered(
             scene, setup.board, n_views, setup.seed, setup.noise_sigma
         )
     finally:
@@ -254,8 +255,8 @@ def collection_sweep(
 ) -> sweep.Sweep:
     """The pose measurements as an :class:`~octolib.core.sweep.Sweep`, cached as
     ``data/arm_dataset-<hash>.parquet`` under ``config``. ``calib_arrays``
-    (:meth:`~octolib.arm.stereo.StereoCalibration.to_arrays`) may be filled in later, once it is
-    known that the sweep has work to do."""
+    (:meth:`~octolib.arm.stereo_calib.StereoCalibration.to_arrays`) may be filled in later, once
+    it is known that the sweep has work to do."""
     items = [
         (int(r.pose_id), str(r.kind), float(r.x1_ms), float(r.x2_ms), float(r.x3_ms))
         for r in poses.itertuples()
@@ -277,7 +278,7 @@ def _rows_by_pose(df: pd.DataFrame) -> pd.DataFrame:
 def collect(
     poses: pd.DataFrame,
     setup: CollectionSetup,
-    calib: stereo.StereoCalibration,
+    calib: stereo_calib.StereoCalibration,
     executor: sweep.Executor | None = None,
     progress: bool = True,
 ) -> pd.DataFrame:
@@ -299,20 +300,20 @@ def collect(
 
 def calibration_for(
     sizes: Sizes, seed: int, medium: str = "air", params: arm_twin.ArmParams | None = None
-) -> stereo.StereoCalibration:
+) -> stereo_calib.StereoCalibration:
     """The rig calibration, cached as ``data/arm_stereo_calibration-<hash>.npz``."""
     sizes = arm_sizes(sizes)
     return _calibration(setup_for(sizes, seed, medium, params), sizes)
 
 
-def _calibration(setup: CollectionSetup, sizes: ArmSizes) -> stereo.StereoCalibration:
+def _calibration(setup: CollectionSetup, sizes: ArmSizes) -> stereo_calib.StereoCalibration:
     config = {"setup": asdict(setup), "views": sizes.calibration_views}
     arrays = cache.arrays(
         "arm_stereo_calibration",
         config,
         lambda: calibrate_setup(setup, sizes.calibration_views).calib.to_arrays(),
     )
-    return stereo.StereoCalibration.from_arrays(arrays)
+    return stereo_calib.StereoCalibration.from_arrays(arrays)
 
 
 def dataset_config(

@@ -230,7 +230,7 @@ def arm_sections(params) -> plt.Figure:
 
 def stereo_calibration(view_left: np.ndarray, corners, board, calib) -> plt.Figure:
     """The detected chessboard corners in one left view, and the per-view reprojection
-    error of the calibration (``calib``: :class:`octolib.arm.stereo.StereoCalibration`)."""
+    error of the calibration (``calib``: :class:`octolib.arm.stereo_calib.StereoCalibration`)."""
     import cv2
 
     view = view_left.copy()
@@ -254,8 +254,9 @@ def stereo_depth(
     left: np.ndarray, meas, depth_mm: np.ndarray, calib, rectified_left_px: np.ndarray
 ) -> plt.Figure:
     """The left image with the detected markers, and the SGBM depth map of the rectified left
-    view with the triangulated markers (``meas``: a :class:`~octolib.arm.stereo.PairMeasurement`,
-    ``rectified_left_px``: :func:`octolib.arm.stereo.rectified_points` of its markers)."""
+    view with the triangulated markers (``meas``: a
+    :class:`~octolib.arm.stereo_measure.PairMeasurement`, ``rectified_left_px``:
+    :func:`octolib.arm.stereo_calib.rectified_points` of its markers)."""
     from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
 
     near = (depth_mm > 250) & (depth_mm < 550)

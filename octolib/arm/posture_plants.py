@@ -10,7 +10,7 @@ from typing import Callable, Protocol
 import numpy as np
 
 from octolib.arm import dataset as arm_dataset
-from octolib.arm import stereo, stereo_rig
+from octolib.arm import stereo_measure, stereo_rig
 from octolib.arm import twin as arm_twin
 from octolib.arm.posture import PULL_MAX_MM, pulls_to_pulses
 
@@ -52,8 +52,8 @@ class ModelPlant:
 class StereoPlant:
     """The physics twin in front of the stereo rig: every observation settles the twin from
     where it is at the new pulls, renders the pair with sensor noise and measures the markers
-    (:func:`octolib.arm.stereo.measure_pair`: colour blobs, rectification, triangulation, the
-    epipolar and in-front-of-both-cameras checks, and the chain check against the arm's marker
+    (:func:`octolib.arm.stereo_measure.measure_pair`: colour blobs, rectification, triangulation,
+    the epipolar and in-front-of-both-cameras checks, and the chain check against the arm's marker
     spacing, so a swapped pair is refused and a pair of two poses is not measured as one).
     The SGBM depth cross-check, a screening step of the dataset, is left out of the loop (it
     costs more than the rest of the measurement and changes no marker). A marker that is not
@@ -84,7 +84,7 @@ class StereoPlant:
         sigma = w.setup.noise_sigma
         left = stereo_rig.add_noise(left, sigma, self.rng)
         right = stereo_rig.add_noise(right, sigma, self.rng)
-        meas = stereo.measure_pair(
+        meas = stereo_measure.measure_pair(
             left,
             right,
             w.calib,

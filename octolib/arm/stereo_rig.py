@@ -1,16 +1,18 @@
 """The arm twin in front of the stereo rig: MuJoCo cameras, chessboard, backdrop, rendering.
 
 This is the rendered stand-in for a lab's camera setup; everything that measures images lives
-in :mod:`octolib.arm.stereo` and works on real images as well.
+in :mod:`octolib.arm.stereo_calib` and :mod:`octolib.arm.stereo_measure` and works on real
+images as well.
 
-* :func:`add_rig` - cameras ``left``/``right`` of a :class:`~octolib.arm.stereo.StereoRig`,
+* :func:`add_rig` - cameras ``left``/``right`` of a :class:`~octolib.arm.stereo_board.StereoRig`,
   lights and a speckled backdrop (texture for SGBM) in a :class:`mujoco.MjSpec`;
 * :func:`add_chessboard` - a chessboard on a mocap body (black boxes on a white plate, so the
   corner positions are exact); :func:`random_board_poses` - seeded calibration poses;
 * :class:`StereoScene` - renders left/right RGB images of the arm, or of the board alone;
 * :func:`build_scene` - the arm twin with all of the above; :func:`calibrate_rendered` - render
   the calibration and reference views (with sensor noise, :func:`add_noise`) and run
-  :func:`octolib.arm.stereo.calibrate` + :func:`octolib.arm.stereo.register_base` on them.
+  :func:`octolib.arm.stereo_calib.calibrate` + :func:`octolib.arm.stereo_calib.register_base`
+  on them.
 
 Geom groups: 0 arm, 1 marker pins, 2 board, 3 backdrop (the board is rendered alone, as if the
 calibration were done before the arm is mounted).
@@ -24,14 +26,8 @@ import mujoco
 import numpy as np
 from numpy.typing import ArrayLike
 
-from octolib.arm.stereo import (
-    Chessboard,
-    StereoCalibration,
-    StereoRig,
-    board_rotation_upright,
-    calibrate,
-    register_base,
-)
+from octolib.arm.stereo_board import Chessboard, StereoRig, board_rotation_upright
+from octolib.arm.stereo_calib import StereoCalibration, calibrate, register_base
 
 GROUP_ARM, GROUP_PINS, GROUP_BOARD, GROUP_BACKDROP = 0, 1, 2, 3
 # camera frame of MuJoCo (x right, y up, looking along -z) -> OpenCV (x right, y down, z fwd)
