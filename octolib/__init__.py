@@ -8,7 +8,7 @@ Importing the package or anything in ``octolib.core`` imports neither MuJoCo nor
 and changes no setting: a robot subpackage picks a headless OpenGL backend when it is
 imported (its modules import MuJoCo, which reads ``MUJOCO_GL`` then), a robot's plots module
 sets the figure style, and ``import octolib.envs`` registers the Gymnasium ids
-``octolib/Posture-v0``, ``octolib/SnakeSwim-v1`` (and v0, its old rewards).
+``octolib/Posture-v0``, ``octolib/SnakeSwim-v2`` (and v1, E over physics steps, and v0, its old rewards).
 
 After ``import octolib`` those ids are registered whichever is imported first: if Gymnasium
 is already loaded, this import registers them at once; if not, a one-shot import hook

@@ -6,7 +6,7 @@ imported only when the env is made. Gymnasium 1.x loads no plugin entry points, 
     import octolib.envs
 
     gym.register_envs(octolib.envs)  # a no-op that keeps the import in use
-    env = gym.make("octolib/SnakeSwim-v1", robot="soft", reward="R1")
+    env = gym.make("octolib/SnakeSwim-v2", robot="soft", reward="R1")
 """
 
 from __future__ import annotations

@@ -59,7 +59,12 @@ def test_gymnasium_ids_are_registered_whichever_is_imported_first():
         )
         assert out.returncode == 0, out.stderr[-2000:]
         seen = json.loads(out.stdout.strip().splitlines()[-1])
-        assert seen["ids"] == ["octolib/Posture-v0", "octolib/SnakeSwim-v0", "octolib/SnakeSwim-v1"]
+        assert seen["ids"] == [
+            "octolib/Posture-v0",
+            "octolib/SnakeSwim-v0",
+            "octolib/SnakeSwim-v1",
+            "octolib/SnakeSwim-v2",
+        ]
         assert seen["env"] == "PostureEnv", first
 
 

@@ -23,9 +23,9 @@ README = Path(__file__).resolve().parents[1] / "README.md"
     "env_id, kwargs",
     [
         ("octolib/Posture-v0", {}),
-        ("octolib/SnakeSwim-v1", {"robot": "soft", "reward": "R1", "episode_steps": 20}),
+        ("octolib/SnakeSwim-v2", {"robot": "soft", "reward": "R1", "episode_steps": 20}),
         (
-            "octolib/SnakeSwim-v1",
+            "octolib/SnakeSwim-v2",
             {"robot": "rigid", "reward": "R2", "target_speed_m_s": 0.02, "episode_steps": 20},
         ),
     ],
@@ -53,15 +53,19 @@ def test_registered_env_renders_and_passes_both_checkers(env_id, kwargs):
 def test_snake_ids_carry_their_episode_length_and_v0_keeps_the_old_rewards():
     from octolib.snake import rl
 
-    v1 = gym.make("octolib/SnakeSwim-v1", robot="rigid")
-    assert v1.spec.max_episode_steps == rl.MAX_EPISODE_STEPS
-    assert v1.unwrapped.reward_cfg == rl.default_reward("R1")
+    v2 = gym.make("octolib/SnakeSwim-v2", robot="rigid")
+    assert v2.spec.max_episode_steps == rl.MAX_EPISODE_STEPS
+    assert v2.unwrapped.reward_cfg == rl.default_reward("R1") and v2.unwrapped.energy == "control"
+    with pytest.warns(DeprecationWarning, match="out of date"):
+        v1 = gym.make("octolib/SnakeSwim-v1", robot="rigid")
+    assert v1.unwrapped.reward_cfg == rl.default_reward("R1") and v1.unwrapped.energy == "step"
     with pytest.warns(DeprecationWarning, match="out of date"):
         v0 = gym.make("octolib/SnakeSwim-v0", robot="rigid")
     assert v0.spec.max_episode_steps == rl.MAX_EPISODE_STEPS
     assert v0.unwrapped.reward_cfg == rl.v0_reward("R1")
     v0.close()
     v1.close()
+    v2.close()
 
 
 @pytest.mark.slow  # over 20 s on 2 cores

@@ -9,10 +9,10 @@ import pytest
 
 
 def test_swimmer_v5_runs_beside_ours_and_shares_its_reward_keys():
-    import octolib.envs  # noqa: F401  registers octolib/SnakeSwim-v1
+    import octolib.envs  # noqa: F401  registers octolib/SnakeSwim-v2
 
     theirs = gym.make("Swimmer-v5")
-    ours = gym.make("octolib/SnakeSwim-v1", robot="soft", reward="R1")
+    ours = gym.make("octolib/SnakeSwim-v2", robot="soft", reward="R1")
     try:
         theirs.reset(seed=0)
         _, _, _, _, their_info = theirs.step(theirs.action_space.sample())

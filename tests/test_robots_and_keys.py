@@ -215,8 +215,9 @@ def test_gymnasium_ids_come_from_the_manifests_with_their_episode_length():
     gym.register_envs(octolib.envs)
     assert set(octolib.envs.IDS) == {
         "octolib/Posture-v0",
+        "octolib/SnakeSwim-v2",
         "octolib/SnakeSwim-v1",
         "octolib/SnakeSwim-v0",
     }
-    assert gym.spec("octolib/SnakeSwim-v1").max_episode_steps == 1000
+    assert gym.spec("octolib/SnakeSwim-v2").max_episode_steps == 1000
     assert gym.spec("octolib/Posture-v0").max_episode_steps == 60  # posture.MAX_EPISODE_STEPS

@@ -199,6 +199,9 @@ def test_training_resumes_from_its_checkpoint(tmp_path):
     assert again.model.policy.optimizer.state_dict()["state"].keys() == (
         tr.model.policy.optimizer.state_dict()["state"].keys()
     )
+    for bad in (0, -1, 1.5):
+        with pytest.raises(ValueError, match="checkpoint_every"):
+            again.learn(512, checkpoint_every=bad)
     again.learn(384, checkpoint_every=1)
     assert again.timesteps == 384 and [r["iteration"] for r in again.curve] == [1, 2, 3]
     assert {"mean_speed_term", "mean_energy_term", "mean_target_error_m_s"} <= set(again.curve[0])
@@ -358,3 +361,30 @@ def test_ppo_claims_can_hold_and_fail():
     assert "not judged" in [r for r in unconverged if r.claim.startswith("R1 finds")][0].note
     seeds = sc.ppo(_results(good_v, good_p, seeds=(0, 1, 2)), _grid(), c, 0.024, "b")
     assert "n=3" in [r for r in seeds if "swims forward" in r.claim][0].ours
+
+
+@pytest.mark.parametrize("robot", ["soft", "rigid"])
+def test_env_energy_is_the_grids_eq6_per_control_step(robot):
+    """v2's E is the grid's headline power (twin.simulate_gait's power_w) on the same open-loop
+    gait from rest; v1's is the grid's physics-step average (power_step_w)."""
+    n, amp, omega, phi = 60, 0.6, 1.6, 54.0
+    ref = twin.simulate_gait(robot, amp, omega, phi, n, P)
+    envs = {e: rl.SnakeSwimEnv(robot, "R2", params=P, episode_steps=n, reset_noise_scale=0.0,
+                               energy=e) for e in rl.ENERGY_SAMPLINGS}  # fmt: skip
+    limit = envs["control"].limit
+    actions = twin.gait_torques(amp, omega, np.radians(phi), n, limit, 1.0) / limit
+    got = {}
+    for e, env in envs.items():
+        env.reset(seed=0)
+        infos = [env.step(a.astype(np.float32))[4] for a in actions]
+        got[e] = infos
+    ctrl = [i["power_w"] for i in got["control"]]
+    step = [i["power_step_w"] for i in got["control"]]
+    assert np.mean(ctrl) == pytest.approx(float(ref["power_w"][0]), rel=1e-6)
+    assert np.mean(step) == pytest.approx(float(ref["power_step_w"][0]), rel=1e-6)
+    assert [i["energy_j"] for i in got["control"]] == pytest.approx(np.array(ctrl) * 0.02)
+    assert [i["energy_j"] for i in got["step"]] == pytest.approx(np.array(step) * 0.02)
+    if robot == "soft":  # the two samplings differ on the soft robot (the control staircase)
+        assert abs(np.mean(ctrl) / np.mean(step) - 1) > 0.01
+    with pytest.raises(ValueError, match="energy"):
+        rl.SnakeSwimEnv(robot, energy="mean")

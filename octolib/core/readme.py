@@ -24,7 +24,7 @@ import pandas as pd
 from octolib.core import paths, report, timings
 
 VERDICT = {"true": "holds", "false": "does not hold", "n/a": "not judged"}
-ENV_IDS = ("octolib/Posture-v0", "octolib/SnakeSwim-v1")
+ENV_IDS = ("octolib/Posture-v0", "octolib/SnakeSwim-v2")
 ENV_BENCHMARK = Path("benchmarks") / "results" / "gym_envs.json"
 
 

@@ -11,7 +11,8 @@ ROBOT = Robot(
     # Swimmer-v5's 1,000 steps: octolib.snake.rl.MAX_EPISODE_STEPS (a test keeps them equal).
     # v1 has the paper's rewards; v0 keeps the old ones for old scripts.
     envs=(
-        GymEnv("octolib/SnakeSwim-v1", "octolib.snake.rl:SnakeSwimEnv", 1000),
+        GymEnv("octolib/SnakeSwim-v2", "octolib.snake.rl:SnakeSwimEnv", 1000),
+        GymEnv("octolib/SnakeSwim-v1", "octolib.snake.rl:make_v1", 1000),
         GymEnv("octolib/SnakeSwim-v0", "octolib.snake.rl:make_v0", 1000),
     ),
     # measured: quick 7.1 min, standard 51.8 min from an empty cache beside the full-grid

@@ -376,6 +376,10 @@ class Trainer:
         """Train until ``total_timesteps`` (counting what a checkpoint already holds), saving
         a checkpoint every ``checkpoint_every`` iterations and at the end. ``progress``:
         None or a callable ``(timesteps, total, curve_row)`` called after each segment."""
+        if not isinstance(checkpoint_every, (int, np.integer)) or checkpoint_every < 1:
+            raise ValueError(
+                f"checkpoint_every={checkpoint_every!r}: must be a whole number of iterations, >= 1"
+            )
         per = self.hyper.iteration_steps
         while self.timesteps < total_timesteps:
             n_it = min(checkpoint_every, -(-(total_timesteps - self.timesteps) // per))

@@ -34,7 +34,10 @@ Version history: v0 (commits up to 4d5f35b) had alpha 100 /(m/s), beta 1e5 /J an
 of sigma 0.72 mm/s peaking at 2.4, no reset noise, no reward terms in ``info``; it stays
 registered for old scripts (:func:`make_v0`, the same rewards and start). v1 (this module's
 default) has the rewards above, seeded initial states, the reward terms in ``info``; both
-refuse non-finite or wrong-shape actions.
+refuse non-finite or wrong-shape actions. v2 (the default since the twin's tenth round) samples
+E as the grid's headline eq. 6 does, once per control step; v1 (``energy="step"``) averages
+|tau omega| over the physics steps; ``info`` carries both powers (``power_w``,
+``power_step_w``) in either.
 """
 
 from __future__ import annotations
@@ -47,7 +50,11 @@ import numpy as np
 
 from octolib.snake import twin as snake
 
-ENV_ID = "octolib/SnakeSwim-v1"
+ENV_ID = "octolib/SnakeSwim-v2"
+#: what E in the rewards integrates: "control" (v2), eq. 6 once per control step with the
+#: joint velocity at the interval's end, as the grid's ``power_w``; "step" (v1), |tau omega|
+#: averaged over every physics step (the grid's ``power_step_w``, ours)
+ENERGY_SAMPLINGS = ("control", "step")
 #: The default episode length in 50 Hz control steps (the paper's 1000-step, 20 s tests).
 MAX_EPISODE_STEPS = 1000
 V_REF_M_S = 0.024  # reference (and R2's default target) speed, the paper's headline speed
@@ -132,7 +139,7 @@ def route_mujoco_log() -> str:
 
 class SnakeSwimEnv(gym.Env):
     """One snake robot (Li et al. 2023) swimming in the horizontal plane for
-    ``episode_steps`` 50 Hz control steps (``octolib/SnakeSwim-v1``).
+    ``episode_steps`` 50 Hz control steps (``octolib/SnakeSwim-v2``).
 
     ## Action space
     ``Box(-1, 1, (5,), float32)``: one torque command per actuation channel (soft: a segment's
@@ -194,6 +201,7 @@ class SnakeSwimEnv(gym.Env):
         render_mode: str | None = None,
         width: int = 480,
         height: int = 240,
+        energy: str = "control",
     ):
         if robot not in ("soft", "rigid"):
             raise ValueError(f"robot must be 'soft' or 'rigid', not {robot!r}")
@@ -209,6 +217,8 @@ class SnakeSwimEnv(gym.Env):
             raise ValueError(
                 f"render_mode must be None, 'rgb_array' or 'depth_array', not {render_mode!r}"
             )
+        if energy not in ENERGY_SAMPLINGS:
+            raise ValueError(f"energy must be one of {ENERGY_SAMPLINGS}, not {energy!r}")
         if int(episode_steps) != episode_steps or episode_steps < 1:
             raise ValueError(f"episode_steps must be an integer >= 1, not {episode_steps!r}")
         if not (np.isfinite(reset_noise_scale) and 0 <= reset_noise_scale <= 1):
@@ -217,9 +227,11 @@ class SnakeSwimEnv(gym.Env):
         self.kind, self.reward_cfg, self.params = robot, reward, params
         self.episode_steps, self.render_mode = int(episode_steps), render_mode
         self.reset_noise_scale = float(reset_noise_scale)
+        self.energy = energy
         self.model = snake.build_model(robot, params)
         self.data = mujoco.MjData(self.model)
         self.channels = snake.channel_map(self.model)
+        self._act_dofs = self.model.jnt_dofadr[self.model.actuator_trnid[:, 0]]
         self.limit = params.soft_torque_limit if robot == "soft" else params.rigid_torque_limit
         self.action_space = gym.spaces.Box(-1.0, 1.0, (snake.N_SEGMENTS,), np.float32)
         hi = np.r_[np.full(10, MAX_SPEED_M_S), np.full(5, snake.LENGTH_M)].astype(np.float32)
@@ -306,13 +318,20 @@ class SnakeSwimEnv(gym.Env):
     def step(self, action):
         self.data.ctrl[:] = self.torques_nm(action)[self.channels]
         warned = self._bad_state_warnings()
-        energy_j = 0.0
+        step_energy_j = 0.0
         dt = self.model.opt.timestep
         for _ in range(self.params.substeps):
             mujoco.mj_step(self.model, self.data)
-            energy_j += (
+            step_energy_j += (
                 float(np.abs(self.data.actuator_force * self.data.actuator_velocity).sum()) * dt
             )
+        # Eq. 6 as the grid computes it (twin.block_series' power_w): once per control step,
+        # the held torque times the joint velocity at the interval's end, times Delta t
+        omega_end = self.data.qvel[self._act_dofs]
+        control_energy_j = (
+            float(np.abs(self.data.actuator_force * omega_end).sum()) * snake.CONTROL_DT_S
+        )
+        energy_j = control_energy_j if self.energy == "control" else step_energy_j
         self._t += 1
         com_vel = self.data.sensordata[:2]
         vel_x = float(com_vel[0])
@@ -322,7 +341,8 @@ class SnakeSwimEnv(gym.Env):
         bad = (
             not np.all(np.isfinite(self.data.qpos))
             or not np.all(np.isfinite(obs))
-            or not np.isfinite(energy_j)
+            or not np.isfinite(control_energy_j)
+            or not np.isfinite(step_energy_j)
             or self._bad_state_warnings() > warned
             or self.data.time < self._t * snake.CONTROL_DT_S - 1e-9
             or bool(np.any(np.abs(obs[:10]) > MAX_SPEED_M_S))
@@ -337,7 +357,8 @@ class SnakeSwimEnv(gym.Env):
             "reward_forward": speed_term,
             "reward_ctrl": -energy_term,
             "energy_j": energy_j,
-            "power_w": energy_j / snake.CONTROL_DT_S,
+            "power_w": control_energy_j / snake.CONTROL_DT_S,
+            "power_step_w": step_energy_j / snake.CONTROL_DT_S,
             "vel_x_m_s": vel_x,
             "com_speed_m_s": float(np.hypot(*com_vel)),
             "unstable": bad,
@@ -463,10 +484,17 @@ def v0_reward(kind: str, target_speed_m_s: float = V_REF_M_S) -> RewardConfig:
     raise ValueError(f"reward must be 'R1', 'R2' or a RewardConfig, not {kind!r}")
 
 
+def make_v1(**kwargs):
+    """``octolib/SnakeSwim-v1``: v2 with E averaged over the physics steps (``energy="step"``)."""
+    kwargs.setdefault("energy", "step")
+    return SnakeSwimEnv(**kwargs)
+
+
 def make_v0(reward: "str | RewardConfig" = "R1", target_speed_m_s: float = V_REF_M_S, **kwargs):
     """``octolib/SnakeSwim-v0``: the env with v0's rewards and start from rest (the same task
     as before v1; actions are checked and ``info`` carries the reward terms as in v1)."""
     if isinstance(reward, str):
         reward = v0_reward(reward, target_speed_m_s)
     kwargs.setdefault("reset_noise_scale", 0.0)
+    kwargs.setdefault("energy", "step")
     return SnakeSwimEnv(reward=reward, target_speed_m_s=target_speed_m_s, **kwargs)
