@@ -217,3 +217,22 @@ def inverse_region(
     distance), :func:`octolib.core.salib.region`."""
     r = runs[np.isclose(runs.v_used_m_s, target_speed_m_s)]
     return salib.region(r, column, target_pct, factor=1.5)
+
+
+def sobol_stage(
+    morris_idx: pd.DataFrame,
+    morris: pd.DataFrame,
+    sizes: MorrisSizes,
+    params=DEFAULT_PARAMS,
+    v_m_s: float = 0.024,
+    seed: int = 0,
+) -> tuple[tuple[str, ...], pd.DataFrame, pd.DataFrame]:
+    """Sobol on the Morris study's ``sizes.sobol_top`` most influential unknowns (the rest at
+    the twin's values): (the unknowns, the design points' runs as :func:`morris_runs`, their
+    :func:`sobol_indices`). Skipped, with an empty result, when ``sobol_top`` is 0 or a
+    Morris index is NaN (a point that failed leaves the ranking undecided)."""
+    if not sizes.sobol_top or not morris_idx.mu_star.notna().all():
+        return (), morris.iloc[:0], pd.DataFrame()
+    top = tuple(morris_idx.unknown[: sizes.sobol_top])
+    runs = morris_runs(sobol_design(sizes, seed, top), sizes, params, v_m_s)
+    return top, runs, sobol_indices(runs, seed)
