@@ -57,3 +57,20 @@ def test_selected_runs_carry_their_pick_and_measured_columns():
     shares = picks.stop_shares(g, runs["soft"], 0.012, (0.008, 0.05), 20, P)
     assert list(shares) == ["0.012 m/s", "0.008 m/s"]  # 0.05 m/s: no soft line reaches it
     assert 0 <= shares["0.012 m/s"]["time_at_stops"] <= 1
+
+
+def test_ablation_powers_read_each_family_at_the_speed_or_their_common_one():
+    line = lambda top, scale: (np.linspace(0.0, top, 5), scale * np.linspace(0.0, top, 5) ** 2)  # noqa: E731
+    contours = {("range_deg", 18.0): line(0.05, 2.0), ("range_deg", 36.0): line(0.05, 1.0),
+                ("torque_limit", 0.5): line(0.01, 4.0), ("torque_limit", 1.0): line(0.05, 1.5),
+                ("torque_limit", 12.0): line(0.05, 1.0)}  # fmt: skip
+    gaits = pd.DataFrame({"amplitude": [0.2, 0.6, 1.0, 1.4]})
+    ab = analysis.ablation_powers(contours, gaits, (0.5, 1.0, 12.0), 0.024)
+    assert ab.v_range_m_s == ab.v_torque_m_s == 0.024
+    assert ab.p_range_w[18.0] == pytest.approx(2 * ab.p_range_w[36.0])
+    assert set(ab.p_torque_w) == {1.0, 12.0}
+    assert ab.v_low_m_s == pytest.approx(0.005)  # the 0.5 limit reaches 0.01 m/s only
+    assert ab.binding_pct == {0.5: 75.0, 1.0: 25.0, 12.0: 0.0}
+    t = ab.table()
+    assert t.loc["range 18 deg", "contour P (mW)"] == pytest.approx(1e3 * 2 * 0.024**2, rel=0.05)
+    assert t.loc["limit 0.5", "gaits clipped (%)"] == 75.0

@@ -3,6 +3,8 @@ and selected gaits (Fig. 8)."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pandas as pd
 
@@ -364,3 +366,49 @@ def bending_shares(qpos: np.ndarray, model) -> dict[str, float]:
         "passive_rms_deg": float(np.degrees(rms_p.mean())) if pas else 0.0,
         "segment_rms_deg": float(np.degrees(np.sqrt((seg**2).mean()))),
     }
+
+
+@dataclass(frozen=True)
+class AblationPowers:
+    """Fig. 7's ablations read off their contours (:func:`ablation_powers`): contour power
+    (W) of each rigid joint range (deg) at ``v_range_m_s``, of each torque limit of at least 1
+    (paper units) at ``v_torque_m_s``, of every limit (those that clip the gait too) at
+    ``v_low_m_s``, a speed all reach, and the share of gaits (%) each limit clips."""
+
+    v_range_m_s: float
+    p_range_w: dict[float, float]
+    v_torque_m_s: float
+    p_torque_w: dict[float, float]
+    v_low_m_s: float
+    p_low_w: dict[float, float]
+    binding_pct: dict[float, float]
+
+    def table(self) -> pd.DataFrame:
+        """Contour powers (mW) and the clipped share (%), one row per ablation value."""
+        mw = {f"range {k:g} deg": 1e3 * p for k, p in self.p_range_w.items()}
+        mw |= {f"limit {k:g}": 1e3 * p for k, p in self.p_torque_w.items()}
+        mw |= {f"limit {k:g} at {self.v_low_m_s:.4f} m/s": 1e3 * p for k, p in self.p_low_w.items()}
+        clipped = {f"limit {k:g}": b for k, b in self.binding_pct.items()}
+        return pd.DataFrame({"contour P (mW)": mw, "gaits clipped (%)": clipped})
+
+
+def ablation_powers(
+    contours: dict[tuple[str, float], tuple[np.ndarray, np.ndarray]],
+    gaits: pd.DataFrame,
+    torque_limits: tuple[float, ...],
+    v_m_s: float,
+) -> AblationPowers:
+    """:class:`AblationPowers` of :func:`ablation_contours` output at ``v_m_s`` (where a
+    family does not all reach it, :func:`powers_at`'s common speed), with the share of
+    ``gaits`` each of ``torque_limits`` clips."""
+
+    def family(what: str) -> dict[float, tuple[np.ndarray, np.ndarray]]:
+        return {v: c for (w, v), c in contours.items() if w == what}
+
+    torque = family("torque_limit")
+    v_range, p_range = powers_at(family("range_deg"), v_m_s)
+    v_torque, p_torque = powers_at({k: c for k, c in torque.items() if k >= 1}, v_m_s)
+    v_low, p_low = powers_at(torque, v_m_s)
+    return AblationPowers(
+        v_range, p_range, v_torque, p_torque, v_low, p_low, binding_limits(gaits, torque_limits)
+    )
