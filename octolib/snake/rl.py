@@ -18,7 +18,10 @@ Rewards (paper eqs. 2-3, per 50 Hz control step, Delta t = 0.02 s):
   margin): g(mu +- 0.003) = 0.1, so sigma = 0.003 / sqrt(2 ln 10) = :data:`SIGMA_R2`
   (1.40 mm/s). The earlier reading, a density equal to 0.1 there, gives 0.72 mm/s; both give
   0.1 at mu + 0.003 when alpha = 1 and differ only in the width.
-* alpha, beta: the paper tunes "two groups" and lists none. Our stated choice: the speed term
+* alpha, beta: the paper's text says it "obtained two groups of training results" by
+  adjusting alpha and beta, while Fig. 5's caption speaks of "seven groups of parameters";
+  it lists the values of neither (nor says what the other five groups vary), so they cannot
+  be rebuilt. We run one group, per reward, for both robots. Our stated choice: the speed term
   is 1 at the reference speed :data:`V_REF_M_S` (0.024 m/s, the headline speed; R1 alpha =
   1 / V_REF, R2 alpha = 1 at its peak), and the energy term is half of it at the grid's
   cheapest power there, :data:`P_REF_W` (17 uW, the geometric mean of the soft (13.2 uW) and
