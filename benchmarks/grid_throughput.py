@@ -27,7 +27,7 @@ import numpy as np
 
 from octolib.snake import grid as snake_grid
 from octolib.snake import rl as snake_rl
-from octolib.snake import twin as snake
+from octolib.snake import twin
 
 
 def median_time(fn, repeat: int) -> float:
@@ -40,10 +40,10 @@ def median_time(fn, repeat: int) -> float:
 
 
 def python_loop(kind, params, gaits, steps):
-    model = snake.build_model(kind, params)
+    model = twin.build_model(kind, params)
     data = mujoco.MjData(model)
     ctrl = snake_grid.gait_controls(kind, params, gaits, steps, model)
-    lay = snake.sensor_layout(model)
+    lay = twin.sensor_layout(model)
     for g in range(len(gaits)):
         mujoco.mj_resetData(model, data)
         speed, power = [], []
@@ -59,9 +59,9 @@ def python_loop(kind, params, gaits, steps):
 def solvers(a, params, gaits) -> None:
     """Interleaved medians of raw rollout for each (Jacobian, solver) on one model."""
     J, S = mujoco.mjtJacobian, mujoco.mjtSolver
-    model = snake.build_model(a.kind, params)
+    model = twin.build_model(a.kind, params)
     ctrl = snake_grid.gait_controls(a.kind, params, gaits, a.steps, model)
-    x0 = np.repeat(snake.initial_state(model)[None], len(gaits), axis=0)
+    x0 = np.repeat(twin.initial_state(model)[None], len(gaits), axis=0)
     datas = [mujoco.MjData(model) for _ in range(a.threads)]
     pool = mujoco.rollout.Rollout(nthread=a.threads)
     combos = [
@@ -103,7 +103,7 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--solvers", action="store_true", help="compare Jacobian and solver choices")
     a = ap.parse_args()
-    params = snake.SnakeParams()
+    params = twin.SnakeParams()
     gaits = snake_grid.table1_gaits(2, 3, 3).sample(a.gaits, random_state=0)
     if a.solvers:
         solvers(a, params, gaits)
@@ -151,7 +151,7 @@ def main() -> None:
     env.reset(seed=0)
     act = np.full(5, 0.5)
     t_env = median_time(lambda: [env.step(act) for _ in range(n)], a.repeat)
-    model = snake.build_model(a.kind, params)
+    model = twin.build_model(a.kind, params)
     data = mujoco.MjData(model)
     data.ctrl[:] = 0.5 * params.torque_scale_nm
 

@@ -16,17 +16,16 @@ import mujoco
 import numpy as np
 from _timing import median_seconds
 
-from octolib.snake import ppo_train, rl
-from octolib.snake import twin as snake
+from octolib.snake import ppo_train, rl, twin
 
 
 def env_rates(kind: str, n: int, repeat: int) -> tuple[float, float]:
-    params = snake.SnakeParams()
+    params = twin.SnakeParams()
     env = rl.SnakeSwimEnv(kind, "R2", params=params, episode_steps=10**9)
     env.reset(seed=0)
     acts = 0.3 * np.sin(0.5 * np.arange(n)[:, None] + np.arange(5))
     t_env = median_seconds(lambda: [env.step(a) for a in acts], repeat)
-    model = snake.build_model(kind, params)
+    model = twin.build_model(kind, params)
     data = mujoco.MjData(model)
     data.ctrl[:] = 0.3 * params.torque_scale_nm
 

@@ -28,7 +28,7 @@ os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
 from octolib.biped import speed_trials
 from octolib.core import sweep  # noqa: E402
 from octolib.snake import grid as snake_grid
-from octolib.snake import twin as snake
+from octolib.snake import twin
 
 
 def timed(fn, repeats: int) -> float:
@@ -50,7 +50,7 @@ def main() -> None:
     ap.add_argument("--chunk", type=int, default=2)
     ap.add_argument("--trials", type=int, default=8)
     a = ap.parse_args()
-    params = snake.SnakeParams()
+    params = twin.SnakeParams()
     gaits = snake_grid.table1_gaits(2, 3, 3).sample(a.gaits, random_state=0)
     periods = [0.5]
 

@@ -47,10 +47,10 @@ def _free_port() -> int:
 EXPLORER = "explorer.ipynb"
 EXPLORER_CELLS = [
     "import pandas as pd\n"
-    "from octolib.snake import twin as snake, widgets\n"
+    "from octolib.snake import twin, widgets\n"
     "grid = pd.DataFrame({'robot': ['soft', 'rigid'], 'speed_m_s': [0.01, 0.02],\n"
     "                     'power_w': [1e-5, 2e-5], 'unstable': [False, False]})",
-    "explorer = widgets.snake_explorer(grid, snake.SnakeParams(), 60, 'clip.gif')\nexplorer.show()",
+    "explorer = widgets.snake_explorer(grid, twin.SnakeParams(), 60, 'clip.gif')\nexplorer.show()",
 ]
 
 

@@ -8,7 +8,7 @@ import pandas as pd
 
 from octolib.core import progress, sweep
 from octolib.snake import grid as snake_grid
-from octolib.snake import twin as snake
+from octolib.snake import twin
 
 
 def _double(chunk: sweep.Chunk, shared, threads: int) -> pd.DataFrame:
@@ -98,10 +98,10 @@ def test_outside_a_notebook_the_bar_is_tqdm():
 def test_each_ablation_grid_names_its_value():
     gaits = snake_grid.table1_gaits(6, 7, 4).head(3)
     a = snake_grid.grid_sweep(
-        "snake_ablation", "rigid", snake.SnakeParams(), gaits, 10, label="range_deg = 90"
+        "snake_ablation", "rigid", twin.SnakeParams(), gaits, 10, label="range_deg = 90"
     )
     b = snake_grid.grid_sweep(
-        "snake_ablation", "rigid", snake.SnakeParams(), gaits, 10, label="torque_limit = 2"
+        "snake_ablation", "rigid", twin.SnakeParams(), gaits, 10, label="torque_limit = 2"
     )
     assert a.desc == "snake_ablation rigid, range_deg = 90 (3 gaits)"
     assert a.desc != b.desc

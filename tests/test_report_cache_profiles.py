@@ -210,7 +210,7 @@ def test_a_sweep_is_keyed_on_the_system_of_its_chunk_function():
     from octolib.snake import grid as snake_grid
 
     gaits = pd.DataFrame({"omega": [1.6], "amplitude": [0.3], "phi_deg": [54.0]})
-    s = snake_grid.grid_sweep("x", "rigid", snake_grid.snake.SnakeParams(), gaits, 10)
+    s = snake_grid.grid_sweep("x", "rigid", snake_grid.twin.SnakeParams(), gaits, 10)
     # the system of its chunk function: the scope the snake manifest declares for the grid
     assert s.entry.system == "snake:grid"
     assert cache.module_system("octolib.biped.speed_trials") == "biped"

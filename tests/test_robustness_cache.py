@@ -522,9 +522,9 @@ def test_a_planted_ppo_incoming_file_never_replaces_a_cached_policy(data, capsys
     """A file dropped into data/ under the name a worker's policy arrives by is reported and
     removed; the cached policy stays. The policy the training's rows name is committed."""
     from octolib.snake import ppo_train as rl
-    from octolib.snake import twin as snake
+    from octolib.snake import twin
 
-    run, shared = ("soft", "R1", 0), (snake.SnakeParams(), 64, 16, 16)
+    run, shared = ("soft", "R1", 0), (twin.SnakeParams(), 64, 16, 16)
     good = b"the policy of this training"
     rows = pd.DataFrame({"robot": ["soft"], "reward": ["R1"], "seed": [0]}).assign(
         model_sha256=__import__("hashlib").sha256(good).hexdigest()

@@ -23,7 +23,7 @@ def _grid_record(folder: Path, signed: bool = True) -> Path:
     gaits = snake_grid.table1_gaits(17, 19, 9).head(2)
     rows = [
         {**g, "robot": k, "speed_m_s": 0.01, "power_w": 1e-4, "power_seg_w": 2e-5}
-        | {c: 1e-4 for c in paper_grid.snake.POWER_COLUMNS if c not in ("power_w", "power_seg_w")}
+        | {c: 1e-4 for c in paper_grid.twin.POWER_COLUMNS if c not in ("power_w", "power_seg_w")}
         | {"reactive_share": 0.1, "net_speed_m_s": 0.01, "speed_cv": 0.1, "unstable": False}
         for k in ("soft", "rigid")
         for g in gaits.to_dict("records")
@@ -36,7 +36,7 @@ def _grid_record(folder: Path, signed: bool = True) -> Path:
         "rows": len(table),
         "gaits_per_robot": 2,
         "control_steps": 1000,
-        "params": paper_grid.snake.SnakeParams().as_dict(),
+        "params": paper_grid.twin.SnakeParams().as_dict(),
         "twin_version": "0" * 12,
         "commit": "abcdef0",
         "dirty": False,

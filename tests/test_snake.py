@@ -10,14 +10,14 @@ import pytest
 from octolib.core import sweep
 from octolib.snake import analysis as snake_analysis
 from octolib.snake import grid as snake_grid
-from octolib.snake import twin as snake
+from octolib.snake import twin
 
-P = snake.SnakeParams()
+P = twin.SnakeParams()
 
 
 @pytest.fixture(scope="module")
 def models():
-    return {k: snake.build_model(k) for k in ("soft", "rigid")}
+    return {k: twin.build_model(k) for k in ("soft", "rigid")}
 
 
 @pytest.fixture
@@ -35,7 +35,7 @@ def test_mass_and_size(models, kind):
     assert np.allclose(2 * sizes[:, 1], 0.005) and np.allclose(2 * sizes[:, 2], 0.015)
     assert np.allclose(m.opt.gravity, 0) and m.opt.density == 1000
     assert m.opt.viscosity == pytest.approx(
-        snake.fluid_viscosity_pa_s(m.nbody - 1)
+        twin.fluid_viscosity_pa_s(m.nbody - 1)
     )  # see test_snake_fluid
 
 
@@ -53,7 +53,7 @@ def test_joint_counts_ranges_and_torque_ratio(models):
     k = P.hinge_stiffness_nm_per_rad()
     assert soft.jnt_stiffness[s_pas] == pytest.approx(k) and np.all(soft.jnt_stiffness[s_act] == 0)
     assert np.all(rigid.jnt_stiffness == 0)
-    ours = snake.build_model("soft", P.with_(active_elastic=True))  # our variant: all elastic
+    ours = twin.build_model("soft", P.with_(active_elastic=True))  # our variant: all elastic
     assert ours.jnt_stiffness[s_act] == pytest.approx(k) and ours.jnt_stiffness[
         s_pas
     ] == pytest.approx(k)
@@ -62,19 +62,19 @@ def test_joint_counts_ranges_and_torque_ratio(models):
     assert np.all(rigid.jnt_stiffness[r_act] == 0)
     assert len(r_act) == 5 and rigid.nu == 5 and rigid.nbody == 7
     assert np.degrees(rigid.jnt_range[r_act]) == pytest.approx(np.tile([-36, 36], (5, 1)))
-    assert snake.torque_limit_nm(rigid) == pytest.approx(12 * snake.torque_limit_nm(soft))
+    assert twin.torque_limit_nm(rigid) == pytest.approx(12 * twin.torque_limit_nm(soft))
     # one control channel per segment, 12 actuators each
-    assert np.bincount(snake.channel_map(soft)).tolist() == [12] * 5
-    assert snake.channel_map(rigid).tolist() == [0, 1, 2, 3, 4]
+    assert np.bincount(twin.channel_map(soft)).tolist() == [12] * 5
+    assert twin.channel_map(rigid).tolist() == [0, 1, 2, 3, 4]
 
 
 def test_gait_torques_formula_and_clipping():
-    tau = snake.gait_torques(0.5, 4.1, np.radians(36), 10, 12.0, 1.0)
+    tau = twin.gait_torques(0.5, 4.1, np.radians(36), 10, 12.0, 1.0)
     t = np.arange(10) * 0.02
     assert tau[:, 2] == pytest.approx(0.5 * np.sin(4.1 * t + 2 * np.radians(36)))
-    clipped = snake.gait_torques(2.0, 8.6, np.radians(90), 200, 1.0, P.torque_scale_nm)
+    clipped = twin.gait_torques(2.0, 8.6, np.radians(90), 200, 1.0, P.torque_scale_nm)
     assert np.abs(clipped).max() == pytest.approx(P.torque_scale_nm)  # soft saturates
-    free = snake.gait_torques(2.0, 8.6, np.radians(90), 200, 12.0, P.torque_scale_nm)
+    free = twin.gait_torques(2.0, 8.6, np.radians(90), 200, 12.0, P.torque_scale_nm)
     assert np.abs(free).max() == pytest.approx(2.0 * P.torque_scale_nm, rel=1e-2)
 
 
@@ -91,7 +91,7 @@ def test_rollout_engine_matches_plain_mj_step_loop():
     g = pd.DataFrame({"omega": [4.6], "amplitude": [1.0], "phi_deg": [72.0]})
     with snake_grid.Engine("rigid", P, nthread=2, block_control_steps=30) as e:
         r = e.run(g, 100)
-    ref = snake.simulate_gait("rigid", 1.0, 4.6, 72.0, 100, P)
+    ref = twin.simulate_gait("rigid", 1.0, 4.6, 72.0, 100, P)
     assert r["speed_m_s"][0] == pytest.approx(ref["speed_m_s"][0], rel=1e-3)
     assert r["power_w"][0] == pytest.approx(ref["power_w"][0], rel=1e-3)
     assert r["speed_m_s"][0] > 1e-3  # the reference gait swims
@@ -110,14 +110,14 @@ def test_unstable_gaits_are_flagged_not_dropped(tmp_path, monkeypatch):
 def test_summarize_flags_nan_and_reset():
     series = {
         "com_vel": np.zeros((3, 4, 2)),
-        **{c: np.zeros((3, 4)) for c in snake.POWER_COLUMNS},  # per control step
+        **{c: np.zeros((3, 4)) for c in twin.POWER_COLUMNS},  # per control step
         **{c: np.zeros((3, 8)) for c in ("power_step_w", "power_step_seg_w", "net_step_w")},
         "time_s": np.tile(np.arange(1, 9) * 0.005, (3, 1)),
         "root_xy": np.zeros((3, 4, 2)),
     }
     series["com_vel"][1, 2, 0] = np.nan
     series["time_s"][2, 5] = 0.0  # MuJoCo reset the data
-    assert snake.summarize(series)["unstable"].tolist() == [False, True, True]
+    assert twin.summarize(series)["unstable"].tolist() == [False, True, True]
 
 
 def test_resumed_grid_equals_uninterrupted(tmp_data, tmp_path, monkeypatch):
@@ -167,11 +167,11 @@ def test_r2_sigma_matches_fig3_margin_point():
 
 
 def test_ablation_parameters_reach_the_rigid_model():
-    m = snake.build_model("rigid", P.with_(rigid_range_deg=12.0, rigid_torque_limit=3.0))
+    m = twin.build_model("rigid", P.with_(rigid_range_deg=12.0, rigid_torque_limit=3.0))
     hinge = [j for j in range(m.njnt) if m.jnt_limited[j]]
     assert np.degrees(m.jnt_range[hinge, 1]) == pytest.approx([12.0] * 5)
-    assert snake.torque_limit_nm(m) == pytest.approx(3.0 * P.torque_scale_nm)
-    soft = snake.build_model("soft", P.with_(passive_stiffness_nm_per_rad=5e-4))
+    assert twin.torque_limit_nm(m) == pytest.approx(3.0 * P.torque_scale_nm)
+    soft = twin.build_model("soft", P.with_(passive_stiffness_nm_per_rad=5e-4))
     assert set(soft.jnt_stiffness[soft.jnt_stiffness > 0]) == {5e-4}
 
 

@@ -5,9 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from octolib.snake import claims as sc
+from octolib.snake import claims_grid as cg
+from octolib.snake import claims_sensitivity as cse
+from octolib.snake import claims_twin as ct
 
-NOTE = sc.run_note(10, 1000)
+NOTE = cg.run_note(10, 1000)
 
 
 def _verdict(rows, start):
@@ -29,41 +31,41 @@ def _head(ratio_pct):
 
 
 def test_headline_within_five_points():
-    assert sc.headline(_head(21.0), 0.024, NOTE)[0].held is True
-    assert sc.headline(_head(61.0), 0.024, NOTE)[0].held is False
-    missing = sc.headline(_head(np.nan), 0.024, NOTE)[0]
+    assert cg.headline(_head(21.0), 0.024, NOTE)[0].held is True
+    assert cg.headline(_head(61.0), 0.024, NOTE)[0].held is False
+    missing = cg.headline(_head(np.nan), 0.024, NOTE)[0]
     assert missing.held is False and "does not reach" in missing.ours
-    assert all(r.kind == "measured" for r in sc.headline(_head(21.0), 0.024, NOTE))
+    assert all(r.kind == "measured" for r in cg.headline(_head(21.0), 0.024, NOTE))
 
 
 def test_run_note_says_when_runs_are_short():
-    assert "shorter" in sc.run_note(5, 250) and "shorter" not in sc.run_note(5, 1000)
+    assert "shorter" in cg.run_note(5, 250) and "shorter" not in cg.run_note(5, 1000)
 
 
 def test_contour_comparison_below_and_gap():
     v = np.linspace(0.01, 0.04, 8)
     rigid = 10 * v
-    good = sc.contour_comparison(v, 5 * v, rigid, NOTE)  # gap 5 v grows
+    good = cg.contour_comparison(v, 5 * v, rigid, NOTE)  # gap 5 v grows
     assert _verdict(good, "soft lower contour below") is True and _verdict(good, "gap") is True
-    bad = sc.contour_comparison(v, 12 * v, rigid, NOTE)
+    bad = cg.contour_comparison(v, 12 * v, rigid, NOTE)
     assert _verdict(bad, "soft lower contour below") is False and _verdict(bad, "gap") is False
-    shrinking = sc.contour_comparison(
+    shrinking = cg.contour_comparison(
         v, rigid - 0.5 + 10 * v, rigid, NOTE
     )  # gap 0.5 - 10 v shrinks
     assert _verdict(shrinking, "gap") is False
-    none = sc.contour_comparison(np.array([]), np.array([]), np.array([]), NOTE)
+    none = cg.contour_comparison(np.array([]), np.array([]), np.array([]), NOTE)
     assert [r.held for r in none] == [False, False]
 
 
 def test_speed_variation():
-    assert sc.speed_variation({"rigid": 0.3, "soft": 0.1})[0].held is True
-    assert sc.speed_variation({"rigid": 0.1, "soft": 0.3})[0].held is False
+    assert cg.speed_variation({"rigid": 0.3, "soft": 0.1})[0].held is True
+    assert cg.speed_variation({"rigid": 0.1, "soft": 0.3})[0].held is False
 
 
 def test_ablations():
     limits = {1.0: 1.05, 2.0: 1.0, 3.0: 1.0, 6.0: 1.0, 9.0: 1.0, 12.0: 1.0}
     binding = {k: 50.0 for k in limits}
-    ok = sc.ablations(
+    ok = cg.ablations(
         {12.0: 3.0, 24.0: 2.0, 36.0: 1.0, 48.0: 1.5},
         0.024,
         limits,
@@ -79,7 +81,7 @@ def test_ablations():
     assert [r.kind for r in ok if r.claim.startswith("contour power with torque limits")] == [
         "not-comparable"
     ]
-    bad = sc.ablations(
+    bad = cg.ablations(
         {12.0: 3.0, 24.0: 0.5, 36.0: 1.0, 48.0: 1.5},
         0.024,
         {**limits, 1.0: 2.0, 12.0: 1.1},
@@ -105,10 +107,10 @@ def _sens(ratios):
 
 
 def test_sensitivity_soft_cheaper_over_ranges():
-    rows = sc.sensitivity(_sens([60.0, 84.0, 55.0]))
+    rows = cse.sensitivity(_sens([60.0, 84.0, 55.0]))
     assert rows[0].held is True and rows[1].ours == "joint_damping_nms"
-    assert sc.sensitivity(_sens([60.0, 120.0, 55.0]))[0].held is False
-    assert sc.sensitivity(_sens([60.0, np.nan, 55.0]))[0].held is False  # a run misses the speed
+    assert cse.sensitivity(_sens([60.0, 120.0, 55.0]))[0].held is False
+    assert cse.sensitivity(_sens([60.0, np.nan, 55.0]))[0].held is False  # a run misses the speed
 
 
 # the PPO rows are tested in tests/test_snake_rl.py (test_ppo_claims_can_hold_and_fail)
@@ -124,15 +126,15 @@ def test_checks():
         index=["box", "soft"],
     )
     budgets = {"soft": {"closure": 0.01}, "rigid": {"closure": 0.002}}
-    rows = sc.checks(tow, 1.0, budgets)
+    rows = ct.checks(tow, 1.0, budgets)
     assert all(r.kind == "check" for r in rows) and [r.held for r in rows] == [True, True, True]
     tow.loc["soft", "along_viscous_vs_box"] = 3.4
     budgets["rigid"]["closure"] = 0.1
-    assert [r.held for r in sc.checks(tow, 6.0, budgets)] == [False, False, False]
+    assert [r.held for r in ct.checks(tow, 6.0, budgets)] == [False, False, False]
 
 
 def test_context_rows_are_not_measured():
-    rows = sc.context(3600, "paper", {"soft": 0.05, "rigid": 0.04}, {"soft": 0})
+    rows = cg.context(3600, "paper", {"soft": 0.05, "rigid": 0.04}, {"soft": 0})
     assert [r.kind for r in rows] == ["by-construction", "not-comparable"]
 
 
@@ -150,8 +152,8 @@ def _rule_table(soft_cheaper_everywhere: bool) -> pd.DataFrame:
 
 
 def test_hinge_rule_flips():
-    assert sc.hinge_rule(_rule_table(True))[0].held is True
-    bad = sc.hinge_rule(_rule_table(False))[0]
+    assert cse.hinge_rule(_rule_table(True))[0].held is True
+    bad = cse.hinge_rule(_rule_table(False))[0]
     assert bad.held is False and "x12: 130.0" in bad.ours
 
 
@@ -169,9 +171,9 @@ def _head(ratio: float) -> pd.DataFrame:
 
 
 def test_paper_record_flips_and_stale_is_not_judged():
-    assert sc.paper_record(_head(21.0), "rec", True, 0.024)[0].held is True
-    assert sc.paper_record(_head(80.0), "rec", True, 0.024)[0].held is False
-    stale = sc.paper_record(_head(21.0), "rec", False, 0.024)[0]
+    assert cg.paper_record(_head(21.0), "rec", True, 0.024)[0].held is True
+    assert cg.paper_record(_head(80.0), "rec", True, 0.024)[0].held is False
+    stale = cg.paper_record(_head(21.0), "rec", False, 0.024)[0]
     assert stale.held is None and "full grid" in stale.claim and stale.kind == "measured"
-    missing = sc.paper_record(None, "", False, 0.024)[0]
+    missing = cg.paper_record(None, "", False, 0.024)[0]
     assert missing.kind == "not-comparable" and missing.held is None

@@ -10,24 +10,25 @@ import pytest
 
 from octolib.core import profiles
 from octolib.snake import analysis as sa
-from octolib.snake import claims as sc
+from octolib.snake import claims_grid as cg
+from octolib.snake import claims_sensitivity as cse
+from octolib.snake import claims_twin as ct
 from octolib.snake import convergence as conv
-from octolib.snake import modes, resonance
-from octolib.snake import twin as snake
+from octolib.snake import modes, resonance, twin
 
-P = snake.SnakeParams()
+P = twin.SnakeParams()
 
 
 def test_hinge_stiffness_is_e_i_over_l():
     k = P.hinge_stiffness_nm_per_rad()
-    i = snake.WIDTH_M * P.elastomer_layer_m**3 / 12
-    assert k == pytest.approx(P.elastomer_modulus_pa * i / (snake.LENGTH_M / 116))
+    i = twin.WIDTH_M * P.elastomer_layer_m**3 / 12
+    assert k == pytest.approx(P.elastomer_modulus_pa * i / (twin.LENGTH_M / 116))
     assert P.hinge_damping_nms() == pytest.approx(k * P.elastomer_retardation_s)
     # the DEA's free stroke at full torque is the paper's +-3 deg range (within 10 %)
     assert np.degrees(P.torque_scale_nm / k) == pytest.approx(3.0, rel=0.1)
     assert P.with_(passive_stiffness_nm_per_rad=1e-3).hinge_stiffness_nm_per_rad() == 1e-3
     with pytest.raises(ValueError, match="integrator"):
-        snake.SnakeParams(integrator="rk9")
+        twin.SnakeParams(integrator="rk9")
 
 
 def test_stop_time_constant_must_be_two_steps():
@@ -41,7 +42,7 @@ def test_stop_time_constant_must_be_two_steps():
 def test_the_papers_segment_bends_freely_at_its_driven_hinges():
     # torque-driven pins without a spring are mechanisms: 60 zero-frequency modes; with the
     # elastomer on them too (our variant) there are none
-    assert modes.mechanism_modes(P) == snake.N_SEGMENTS * snake.ACTIVE_PER_SEGMENT
+    assert modes.mechanism_modes(P) == twin.N_SEGMENTS * twin.ACTIVE_PER_SEGMENT
     assert modes.mechanism_modes(P.with_(active_elastic=True)) == 0
 
 
@@ -102,9 +103,9 @@ def test_convergence_rows_flip():
     good = conv.step_table(_study([1.0, 0.5, 0.25]), 0.005)
     bad = conv.step_table(_study([8.0, 4.0, 2.0]), 0.005)
     assert good.order.iloc[0] == pytest.approx(1.0)
-    assert sc.convergence(good, 0.005, empty, {}, "")[0].held is True
-    assert sc.convergence(bad, 0.005, empty, {}, "")[0].held is False
-    assert sc.convergence(good, 0.005, empty, {}, "")[0].kind == "check"
+    assert ct.convergence(good, 0.005, empty, {}, "")[0].held is True
+    assert ct.convergence(bad, 0.005, empty, {}, "")[0].held is False
+    assert ct.convergence(good, 0.005, empty, {}, "")[0].kind == "check"
 
 
 def test_armature_row_judges_the_chosen_setting_against_each_armatures_own_limit():
@@ -122,7 +123,7 @@ def test_armature_row_judges_the_chosen_setting_against_each_armatures_own_limit
         err = 100 * (1 / (1 - off_pct / 100) - 1)
         assert tab.err_chosen_pct.to_numpy() == pytest.approx(err, rel=1e-6)
         good = conv.step_table(_study([1.0, 0.5, 0.25]), 0.005)
-        row = sc.convergence(good, 0.005, tab, {"armature_kgm2": 3e-8}, "")[1]
+        row = ct.convergence(good, 0.005, tab, {"armature_kgm2": 3e-8}, "")[1]
         assert row.kind == "check" and row.held is held
         assert "slice's own inertia" in row.claim and "1.25, 0.625, 0.3125 ms" in row.note
 
@@ -137,11 +138,11 @@ def test_integrator_row_judges_the_other_integrator_against_the_chosen_ones_limi
     )
     tab = conv.integrator_table(other, good)
     assert tab[tab.finest].err_pct.abs().max() == pytest.approx(0.5, rel=1e-6)
-    rows = sc.convergence(good, 0.005, empty, {}, "", integrators=tab)
+    rows = ct.convergence(good, 0.005, empty, {}, "", integrators=tab)
     assert rows[1].kind == "check" and rows[1].held is True
     assert "implicitfast at 5 ms: 3 %" in rows[1].note
     bad = conv.integrator_table(other.assign(speed_m_s=0.02 * 1.03), good)
-    assert sc.convergence(good, 0.005, empty, {}, "", integrators=bad)[1].held is False
+    assert ct.convergence(good, 0.005, empty, {}, "", integrators=bad)[1].held is False
 
 
 def test_stop_softness_row_is_a_richardson_check_towards_the_hard_stop():
@@ -154,7 +155,7 @@ def test_stop_softness_row_is_a_richardson_check_towards_the_hard_stop():
     table = conv.stop_table(soft_stop, P)
     assert table.order.iloc[0] == pytest.approx(1.0)
     assert table.err_chosen_pct.iloc[0] == pytest.approx(1.0, rel=0.02)  # 1 % above the limit
-    rows = sc.convergence(good, 0.0025, empty, {}, "", table, 0.005, 0.0003125)
+    rows = ct.convergence(good, 0.0025, empty, {}, "", table, 0.005, 0.0003125)
     assert rows[1].kind == "check" and rows[1].held is True
     assert "hard-stop limit" in rows[1].claim and "0.3125 ms step" in rows[1].note
     far = conv.stop_table(
@@ -163,7 +164,7 @@ def test_stop_softness_row_is_a_richardson_check_towards_the_hard_stop():
         ),
         P,
     )
-    assert sc.convergence(good, 0.0025, empty, {}, "", far, 0.005)[1].held is False
+    assert ct.convergence(good, 0.0025, empty, {}, "", far, 0.005)[1].held is False
 
 
 def test_crossed_convergence_sizes_respect_the_stop_time_constant():
@@ -210,7 +211,7 @@ def test_headline_band_and_its_row_flip():
         assert np.nanmedian(band["iso_boot"]) == pytest.approx(100 * ratio)
         assert band["iso_point"] == pytest.approx([100 * ratio] * 3)
         summary = sa.band_summary(band, "per hinge")
-        rows = sc.headline_band(summary, (0.02, 0.028), 30, "")
+        rows = cg.headline_band(summary, (0.02, 0.028), 30, "")
         assert all(r.held is holds for r in rows) and all(r.kind == "measured" for r in rows)
 
 
@@ -236,19 +237,19 @@ def test_resonance_verdict_and_row_flip():
         t = _res(at)
         v = resonance.near_resonance_verdict(t)
         best = resonance.best_per_stiffness(t)
-        rows = sc.resonance_test(v, best, 0.024, "")
+        rows = ct.resonance_test(v, best, 0.024, "")
         assert rows[0].held is holds  # cheapest gait near omega_n at every stiffness
         assert rows[1].held is holds  # 30 % near resonance, beats every far gait
         assert rows[2].held is False and all(r.kind == "measured" for r in rows)
     t = _res(1.0).assign(ratio_pct=lambda d: d.ratio_pct + 100)  # near resonance, but dearer
-    rows = sc.resonance_test(
+    rows = ct.resonance_test(
         resonance.near_resonance_verdict(t), resonance.best_per_stiffness(t), 0.024, ""
     )
     assert rows[0].held is True and rows[1].held is False
 
 
 def test_bending_shares_of_a_crafted_pose():
-    m = snake.build_model("soft", P)
+    m = twin.build_model("soft", P)
     q = np.zeros((10, m.nq))
     hinges = np.arange(3, m.njnt)
     active = [j for j in hinges if m.jnt_limited[j]]
@@ -267,10 +268,10 @@ def test_morris_ranks_the_unknown_that_matters_and_the_inverse_row_flips():
     d["v_used_m_s"] = 0.024
     idx = ss.morris_indices(d, 0)
     assert idx.unknown.iloc[0] == "rigid_hinge_scale" and idx.mu_star.iloc[1] < 1e-9
-    (inv,) = [r for r in sc.morris_rows(idx, d, "") if "inverse" in r.claim]
+    (inv,) = [r for r in cse.morris_rows(idx, d, "") if "inverse" in r.claim]
     assert inv.held is False  # the lowest ratio is 12.5 %, 7 points from 19.6 %
     d["ratio_per_hinge_pct"] = 100 * 2 ** (-2.35 * d["u_rigid_hinge_scale"])
-    (inv,) = [r for r in sc.morris_rows(ss.morris_indices(d, 0), d, "") if "inverse" in r.claim]
+    (inv,) = [r for r in cse.morris_rows(ss.morris_indices(d, 0), d, "") if "inverse" in r.claim]
     assert inv.held is True
 
 

@@ -16,7 +16,7 @@ def test_record_roundtrip_and_damage(tmp_path):
     assert rec.meta["twin_version"] == paper_grid.twin_version()
     assert "2 gaits x 20 control steps" in rec.describe()
     # another twin's parameters: still readable, marked stale
-    other = paper_grid.load(tmp_path, params=paper_grid.snake.SnakeParams(armature_kgm2=1e-7))
+    other = paper_grid.load(tmp_path, params=paper_grid.twin.SnakeParams(armature_kgm2=1e-7))
     assert not other.current and "NOT this checkout's twin" in other.describe()
     # a damaged file is refused, naming it
     path.write_bytes(path.read_bytes()[:-10])

@@ -17,7 +17,7 @@ import pytest
 
 import octolib.envs  # noqa: F401  registers the Gymnasium ids
 from octolib.core import sidecar, sweep
-from octolib.snake import claims as sc
+from octolib.snake import claims_ppo as cp
 from octolib.snake import ppo_record, ppo_train, rl, twin
 
 P = twin.SnakeParams()
@@ -227,21 +227,21 @@ def test_record_on_disk_is_read_back_and_marked_stale(tmp_path, monkeypatch):
     assert rec.meta["timesteps"] == 256 and list(rec.curve.iteration) == [1, 2]
     table = ppo_record.table([rec])
     base = pd.DataFrame(rl.baselines("rigid", P, 20))
-    rows = sc.ppo_record(pd.concat([table, base]), _grid(), _contours(), 0.024, "x")
+    rows = cp.ppo_record(pd.concat([table, base]), _grid(), _contours(), 0.024, "x")
     assert all(r.holds in ("true", "false", "n/a") for r in rows)
     meta = json.loads((folder / "record.json").read_text())
     meta["twin_version"] = "0" * 12  # another twin's record, signed as it would be
     (folder / "record.json").write_text(sidecar.text(meta))
     (stale,) = ppo_record.load()
     assert not stale.current and "STALE" in stale.describe()
-    rows = sc.ppo_record(
+    rows = cp.ppo_record(
         pd.concat([ppo_record.table([stale]), base]), _grid(), _contours(), 0.024, "x"
     )
     assert {r.holds for r in rows if r.kind == "measured"} == {"n/a"}
     (folder / "curve.parquet").write_bytes(b"damaged")
     with pytest.raises(ValueError, match="curve.parquet"):
         ppo_record.load(retries=0)
-    assert sc.ppo_record(None, _grid(), _contours(), 0.024, "")[0].ours == "not recorded"
+    assert cp.ppo_record(None, _grid(), _contours(), 0.024, "")[0].ours == "not recorded"
 
 
 @pytest.mark.slow  # over 20 s on 2 cores
@@ -339,11 +339,11 @@ def test_ppo_claims_can_hold_and_fail():
     }
     good_p = {key: 1.2 * p_at(v) for key, v in good_v.items()}
     good_p = {key: p * (0.9 if key[1] == "R1" else 1.0) for key, p in good_p.items()}
-    good = _held(sc.ppo(_results(good_v, good_p), _grid(), c, 0.024, "b"))
+    good = _held(cp.ppo(_results(good_v, good_p), _grid(), c, 0.024, "b"))
     assert set(good.values()) == {"true"}, good
     bad_v = {key: (-0.02 if key[1] == "R2" else 0.03) for key in good_v}  # R2 backwards
     bad_p = {key: 10 * p_at(abs(v)) for key, v in bad_v.items()}
-    bad = _held(sc.ppo(_results(bad_v, bad_p, ret=-1000.0), _grid(), c, 0.024, "b"))
+    bad = _held(cp.ppo(_results(bad_v, bad_p, ret=-1000.0), _grid(), c, 0.024, "b"))
     assert bad["soft PPO R2 swims forward at the target 0.024 m/s within 10 %"] == "false"
     assert (
         bad["soft PPO R2 power / the grid's lower contour at its speed"] == "n/a"
@@ -351,15 +351,15 @@ def test_ppo_claims_can_hold_and_fail():
     assert bad["Trained PPO beats zero torque and a random policy on its own reward"] == "false"
     assert bad["R2 finds faster gaits than R1"] == "false"
     assert bad["R1 finds cheaper gaits than R2"] == "false"
-    cheap = _held(sc.ppo(_results(good_v, {k: 0.5 * p_at(good_v[k]) for k in good_v}), _grid(),
+    cheap = _held(cp.ppo(_results(good_v, {k: 0.5 * p_at(good_v[k]) for k in good_v}), _grid(),
                          c, 0.024, "b"))  # fmt: skip
     assert cheap["rigid PPO R2 power / the grid's lower contour at its speed"] == "false"
-    unconverged = sc.ppo(_results(good_v, good_p, converged=False), _grid(), c, 0.024, "b")
+    unconverged = cp.ppo(_results(good_v, good_p, converged=False), _grid(), c, 0.024, "b")
     held = _held(unconverged)
     assert held["PPO runs converge"] == "false"
     assert held["R2 finds faster gaits than R1"] == "n/a"  # not judged
     assert "not judged" in [r for r in unconverged if r.claim.startswith("R1 finds")][0].note
-    seeds = sc.ppo(_results(good_v, good_p, seeds=(0, 1, 2)), _grid(), c, 0.024, "b")
+    seeds = cp.ppo(_results(good_v, good_p, seeds=(0, 1, 2)), _grid(), c, 0.024, "b")
     assert "n=3" in [r for r in seeds if "swims forward" in r.claim][0].ours
 
 

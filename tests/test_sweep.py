@@ -17,10 +17,10 @@ import pytest
 
 from octolib.core import sweep
 from octolib.snake import grid as snake_grid
-from octolib.snake import twin as snake
+from octolib.snake import twin
 
 TESTS = Path(__file__).resolve().parent
-P = snake.SnakeParams()
+P = twin.SnakeParams()
 GAITS = snake_grid.table1_gaits(6, 7, 4).head(12)
 STEPS = 40
 
@@ -111,11 +111,11 @@ def test_grid_is_identical_inline_on_two_workers_and_on_ray(tmp_path, monkeypatc
 
 
 _JOIN_RUN = """
-from octolib.snake import twin as snake, grid as snake_grid
+from octolib.snake import grid as snake_grid, twin
 from octolib.core import sweep
 gaits = snake_grid.table1_gaits(6, 7, 4).head(6)
 ex = sweep.RayExecutor(address="{address}")
-snake_grid.grid("snake_join", "rigid", snake.SnakeParams(), gaits, 40, chunk_gaits=2,
+snake_grid.grid("snake_join", "rigid", twin.SnakeParams(), gaits, 40, chunk_gaits=2,
                 executor=ex, progress=False)
 print("workers", ex.workers)
 """
@@ -233,10 +233,10 @@ def test_a_dying_worker_is_retried_alone_then_reported(tmp_data, tmp_path):
 
 _KILLED_RUN = """
 import sys
-from octolib.snake import twin as snake, grid as snake_grid
+from octolib.snake import grid as snake_grid, twin
 from octolib.core import sweep
 gaits = snake_grid.table1_gaits(6, 7, 4).head({n})
-snake_grid.grid("snake_kill", "soft", snake.SnakeParams(), gaits, {steps}, chunk_gaits=1,
+snake_grid.grid("snake_kill", "soft", twin.SnakeParams(), gaits, {steps}, chunk_gaits=1,
                 executor=sweep.LocalExecutor(2), progress=False)
 print("finished", flush=True)
 """

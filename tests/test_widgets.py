@@ -34,7 +34,7 @@ def test_arm_explorer_redraws_when_a_slider_moves():
 def test_snake_explorer_marks_the_gait_and_writes_a_clip(tmp_path):
     import pandas as pd
 
-    from octolib.snake import twin as snake
+    from octolib.snake import twin
 
     grid = pd.DataFrame(
         {
@@ -45,7 +45,7 @@ def test_snake_explorer_marks_the_gait_and_writes_a_clip(tmp_path):
         }
     )
     ex = snake_widgets.snake_explorer(
-        grid, snake.SnakeParams(), 60, tmp_path / "clip.gif", ("soft", 1.0, 4.6, 72.0)
+        grid, twin.SnakeParams(), 60, tmp_path / "clip.gif", ("soft", 1.0, 4.6, 72.0)
     )
     ex.show()
     fig = ex.figure

@@ -3,7 +3,9 @@ budget (:mod:`~octolib.snake.twin`), the tow test of their drag (:mod:`~octolib.
 the gait-grid engine, ablations and sensitivity runs (:mod:`~octolib.snake.grid`), contours,
 iso-speed interpolation and power ratios (:mod:`~octolib.snake.analysis`), PPO
 (:mod:`~octolib.snake.rl`), filming, plots, the explorer and the claims of notebook 06
-(:mod:`~octolib.snake.claims`). Imports neither arm nor biped."""
+(:mod:`~octolib.snake.claims_grid`, :mod:`~octolib.snake.claims_sensitivity`,
+:mod:`~octolib.snake.claims_twin`, :mod:`~octolib.snake.claims_ppo`,
+:mod:`~octolib.snake.claims_segment`). Imports neither arm nor biped."""
 
 from octolib.core import gl as _gl
 

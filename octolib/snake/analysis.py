@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from octolib.snake import twin as snake
+from octolib.snake import twin
 
 G = 9.81  # m/s^2, only for the dimensionless cost of transport
 
@@ -60,7 +60,7 @@ def stable(df: pd.DataFrame) -> pd.DataFrame:
 def cost_of_transport(power_w: np.ndarray, speed_m_s: np.ndarray) -> np.ndarray:
     """Dimensionless cost of transport P / (m g V) with the robots' 7.93 g mass."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.asarray(power_w) / (snake.MASS_KG * G * np.asarray(speed_m_s))
+        return np.asarray(power_w) / (twin.MASS_KG * G * np.asarray(speed_m_s))
 
 
 def cheapest_near(df: pd.DataFrame, speed_m_s: float, tol_m_s: float) -> pd.Series:
@@ -353,7 +353,7 @@ def bending_shares(qpos: np.ndarray, model) -> dict[str, float]:
     rms_a = np.sqrt((qa**2).mean(0))
     rms_p = np.sqrt((qp**2).mean(0)) if pas else np.zeros(0)
     tot = rms_a.sum() + rms_p.sum()
-    n_seg = snake.N_SEGMENTS
+    n_seg = twin.N_SEGMENTS
     per = len(hinges) // n_seg
     seg = q[:, model.jnt_qposadr[hinges]].reshape(len(q), n_seg, per).sum(-1)
     return {

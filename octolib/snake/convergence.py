@@ -22,8 +22,7 @@ import pandas as pd
 
 from octolib.snake import analysis as sa
 from octolib.snake import grid as snake_grid
-from octolib.snake import modes
-from octolib.snake import twin as snake
+from octolib.snake import modes, twin
 from octolib.snake.sizes import ConvergenceSizes
 
 METRICS = ("speed_m_s", "power_w", "power_seg_w")
@@ -43,8 +42,8 @@ TOLERANCE_PCT = 2.0
 
 
 def knob_study(
-    kind: snake.Kind,
-    params: snake.SnakeParams,
+    kind: twin.Kind,
+    params: twin.SnakeParams,
     gaits: pd.DataFrame,
     knob: str,
     values: tuple,
@@ -116,14 +115,14 @@ def step_table(study: pd.DataFrame, chosen_dt_s: float) -> pd.DataFrame:
     return richardson_table(study, "physics_dt_s", chosen_dt_s)
 
 
-def stable_step_s(params: snake.SnakeParams, steps_s: tuple[float, ...]) -> tuple[float, ...]:
+def stable_step_s(params: twin.SnakeParams, steps_s: tuple[float, ...]) -> tuple[float, ...]:
     """The steps of ``steps_s`` that resolve the soft robot's local hinge mode
     (omega_local dt < 1.5; semi-implicit Euler on an explicit spring is stable below 2)."""
     w = modes.analytic_modes(params)["hinge_local"]
     return tuple(d for d in steps_s if w * d < 1.5)
 
 
-def armature_table(df: pd.DataFrame, params: snake.SnakeParams) -> pd.DataFrame:
+def armature_table(df: pd.DataFrame, params: twin.SnakeParams) -> pd.DataFrame:
     """Per robot, gait, metric and other armature: that armature's step -> 0 limit
     (:func:`richardson` over its three finest steps; ``order`` NaN where the differences do
     not shrink, and the estimate is then its finest value) and the error of the chosen
@@ -189,14 +188,14 @@ def integrator_table(df: pd.DataFrame, step: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
-def chosen_step_table(df: pd.DataFrame, params: snake.SnakeParams) -> pd.DataFrame:
+def chosen_step_table(df: pd.DataFrame, params: twin.SnakeParams) -> pd.DataFrame:
     """:func:`step_table` of the step study at the chosen armature."""
     st = df[(df.knob == "physics_dt_s") & (df.armature == params.armature_kgm2)].copy()
     st["value"] = st.value.astype(float)
     return step_table(st, params.physics_dt_s)
 
 
-def stop_table(df: pd.DataFrame, params: snake.SnakeParams) -> pd.DataFrame:
+def stop_table(df: pd.DataFrame, params: twin.SnakeParams) -> pd.DataFrame:
     """:func:`richardson_table` of the stop time constant study: the chosen time constant
     against the hard-stop limit (time constant -> 0) at the study's fine step."""
     st = df[df.knob == "limit_timeconst_s"].copy()
@@ -218,7 +217,7 @@ def headline_gaits(
         iso = sa.iso_speed_power(grid[grid.robot == kind], v_m_s, power)
         if not np.isfinite(iso["power_w"]):
             raise ValueError(f"the {kind} robot reaches no {v_m_s} m/s on this grid")
-        axis = snake.TABLE1_OMEGA
+        axis = twin.TABLE1_OMEGA
         i = int(np.argmin(np.abs(axis - iso["omega"])))
         for d in range(-neighbours, neighbours + 1):
             if 0 <= i + d < len(axis):
@@ -234,7 +233,7 @@ def headline_gaits(
     return pd.DataFrame(rows)
 
 
-def _run(kind: str, p: snake.SnakeParams, gaits: pd.DataFrame, steps: int, nthread) -> pd.DataFrame:
+def _run(kind: str, p: twin.SnakeParams, gaits: pd.DataFrame, steps: int, nthread) -> pd.DataFrame:
     with snake_grid.Engine(kind, p, nthread) as e:
         df = e.run(gaits[snake_grid.GAIT_COLUMNS], steps)
     df.insert(0, "role", gaits["role"].to_numpy())
@@ -244,7 +243,7 @@ def _run(kind: str, p: snake.SnakeParams, gaits: pd.DataFrame, steps: int, nthre
 def crossed_study(
     gaits: pd.DataFrame,
     sizes: ConvergenceSizes,
-    params: snake.SnakeParams,
+    params: twin.SnakeParams,
     nthread: int | None = None,
 ) -> pd.DataFrame:
     """Every gait of ``gaits`` (:func:`headline_gaits`) at every (physics step, stop time
@@ -275,7 +274,7 @@ def crossed_study(
 def zero_armature_study(
     gaits: pd.DataFrame,
     sizes: ConvergenceSizes,
-    params: snake.SnakeParams,
+    params: twin.SnakeParams,
     nthread: int | None = None,
 ) -> pd.DataFrame:
     """The headline gaits (``role`` "headline") without rotor inertia (armature 0), at
@@ -294,7 +293,7 @@ def zero_armature_study(
 
 
 def crossed_limits(
-    study: pd.DataFrame, params: snake.SnakeParams, metrics: tuple[str, ...] = CROSSED_METRICS
+    study: pd.DataFrame, params: twin.SnakeParams, metrics: tuple[str, ...] = CROSSED_METRICS
 ) -> pd.DataFrame:
     """Per robot, gait and metric of a :func:`crossed_study`: the limit of the three knobs
     extrapolated in turn (:func:`richardson` over the steps at every (time constant,
@@ -376,7 +375,7 @@ def series_convergence(
     return pd.DataFrame(rows)
 
 
-def halving_change_pct(study: pd.DataFrame, params: snake.SnakeParams) -> float:
+def halving_change_pct(study: pd.DataFrame, params: twin.SnakeParams) -> float:
     """The largest change (%) of V or eq. 6 per control step over the headline gaits of a
     :func:`crossed_study` when the chosen physics step is halved (chosen stop time constant and
     armature)."""

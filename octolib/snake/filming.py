@@ -5,29 +5,29 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from octolib.snake import twin as snake
+from octolib.snake import twin
 
 CAMERA_DISTANCE_M = 0.35
 
 
-def metres_per_pixel(kind: snake.Kind, params: snake.SnakeParams, height: int = 200) -> float:
+def metres_per_pixel(kind: twin.Kind, params: twin.SnakeParams, height: int = 200) -> float:
     """Scale of :func:`render_frames` at the robot's plane (m per pixel): the top camera
     at ``CAMERA_DISTANCE_M`` sees 2 d tan(fovy / 2) over ``height`` pixels."""
-    model = snake.build_model(kind, params)
+    model = twin.build_model(kind, params)
     fovy = np.radians(model.vis.global_.fovy)
     return float(2 * CAMERA_DISTANCE_M * np.tan(fovy / 2) / height)
 
 
 def render_frames(
-    kind: snake.Kind,
+    kind: twin.Kind,
     qpos: np.ndarray,
-    params: snake.SnakeParams,
+    params: twin.SnakeParams,
     width: int = 480,
     height: int = 200,
 ) -> list[np.ndarray]:
     """Top views of the robot at the given joint positions ``qpos`` (k, nq); camera centred
     on each frame's mean body position. Returns k RGB images (height, width, 3)."""
-    model = snake.build_model(kind, params)
+    model = twin.build_model(kind, params)
     data = mujoco.MjData(model)
     cam = mujoco.MjvCamera()
     cam.type = mujoco.mjtCamera.mjCAMERA_FREE

@@ -7,7 +7,16 @@ ROBOT = Robot(
     name="snake",
     title="soft vs rigid swimming snakes (Li et al. 2023)",
     sizes=SIZES,
-    presentation=("plots", "widgets", "claims", "claims_segment", "sizes"),
+    presentation=(
+        "plots",
+        "widgets",
+        "claims_grid",
+        "claims_sensitivity",
+        "claims_twin",
+        "claims_ppo",
+        "claims_segment",
+        "sizes",
+    ),
     # Swimmer-v5's 1,000 steps: octolib.snake.rl.MAX_EPISODE_STEPS (a test keeps them equal).
     # v1 has the paper's rewards; v0 keeps the old ones for old scripts.
     envs=(

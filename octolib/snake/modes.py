@@ -29,9 +29,9 @@ import scipy.linalg
 import scipy.optimize
 
 from octolib.core.fluid import SNAKE_WATER
-from octolib.snake import twin as snake
+from octolib.snake import twin
 
-DEFAULT_PARAMS = snake.SnakeParams()
+DEFAULT_PARAMS = twin.SnakeParams()
 
 BETA1_FREE_FREE = 4.730041
 BETA1_CLAMPED_FREE = 1.875104
@@ -40,11 +40,11 @@ BETA1_CLAMPED_FREE = 1.875104
 def slice_inertia_kgm2() -> float:
     """A soft slice's own moment of inertia about its hinge (kg m^2): a uniform slice of the
     body's mass per slice, pitch l, about its end (m l^2 / 3)."""
-    nbody = snake.soft_bodies()
-    return snake.MASS_KG / nbody * (snake.LENGTH_M / nbody) ** 2 / 3
+    nbody = twin.soft_bodies()
+    return twin.MASS_KG / nbody * (twin.LENGTH_M / nbody) ** 2 / 3
 
 
-def bending_stiffness_nm2(params: snake.SnakeParams = DEFAULT_PARAMS) -> float:
+def bending_stiffness_nm2(params: twin.SnakeParams = DEFAULT_PARAMS) -> float:
     """EI (N m^2) of the chain seen as a beam: k l, one elastic hinge per slice pitch l, when
     the driven hinges are elastic too (our variant). On the paper's segment (``active_elastic``
     False) only the 55 passive hinges are, and EI = k L / 55 (about 2.1 k l: the driven pairs
@@ -52,14 +52,14 @@ def bending_stiffness_nm2(params: snake.SnakeParams = DEFAULT_PARAMS) -> float:
     body's stiffness with its driven hinges held (at their stops): free within +-3 deg, the
     torque-driven pins add no stiffness and the body has no elastic bending mode there
     (:func:`mechanism_modes`)."""
-    nbody = snake.soft_bodies()
+    nbody = twin.soft_bodies()
     k = params.hinge_stiffness_nm_per_rad(nbody)
     if params.active_elastic:
-        return k * snake.LENGTH_M / nbody
-    return k * snake.LENGTH_M / (snake.N_SEGMENTS * snake.PASSIVE_PER_SEGMENT)
+        return k * twin.LENGTH_M / nbody
+    return k * twin.LENGTH_M / (twin.N_SEGMENTS * twin.PASSIVE_PER_SEGMENT)
 
 
-def added_mass_kg_per_m(width_m: float = snake.WIDTH_M) -> float:
+def added_mass_kg_per_m(width_m: float = twin.WIDTH_M) -> float:
     """Potential-flow added mass per length of a flat strip moving across its face
     (rho pi (w / 2)^2, kg/m)."""
     return SNAKE_WATER.density_kg_m3 * np.pi * (width_m / 2) ** 2
@@ -72,20 +72,20 @@ def beam_mode_rad_s(
     return beta_l**2 * np.sqrt(ei_nm2 / (mass_per_m * length_m**4))
 
 
-def analytic_modes(params: snake.SnakeParams = DEFAULT_PARAMS) -> dict[str, float]:
+def analytic_modes(params: twin.SnakeParams = DEFAULT_PARAMS) -> dict[str, float]:
     """First bending modes (rad/s) of the body and of one segment from the beam formula:
     ``body_dry``, ``body_water`` (with the strip added mass), ``segment_free_free``,
     ``segment_clamped_free`` (dry), and the local hinge mode ``hinge_local`` =
     sqrt(k / (armature + the slice's inertia about its hinge)) that the step must resolve."""
     ei = bending_stiffness_nm2(params)
-    mu = snake.MASS_KG / snake.LENGTH_M
-    seg = snake.LENGTH_M / snake.N_SEGMENTS
-    nbody = snake.soft_bodies()
+    mu = twin.MASS_KG / twin.LENGTH_M
+    seg = twin.LENGTH_M / twin.N_SEGMENTS
+    nbody = twin.soft_bodies()
     slice_inertia = slice_inertia_kgm2()
     k = params.hinge_stiffness_nm_per_rad(nbody)
     return {
-        "body_dry": beam_mode_rad_s(ei, snake.LENGTH_M, mu),
-        "body_water": beam_mode_rad_s(ei, snake.LENGTH_M, mu + added_mass_kg_per_m()),
+        "body_dry": beam_mode_rad_s(ei, twin.LENGTH_M, mu),
+        "body_water": beam_mode_rad_s(ei, twin.LENGTH_M, mu + added_mass_kg_per_m()),
         "segment_free_free": beam_mode_rad_s(ei, seg, mu),
         "segment_clamped_free": beam_mode_rad_s(ei, seg, mu, BETA1_CLAMPED_FREE),
         "hinge_local": float(np.sqrt(k / (params.armature_kgm2 + slice_inertia))),
@@ -96,10 +96,10 @@ def _hinge_dofs(model: mujoco.MjModel) -> np.ndarray:
     return np.arange(3, model.nv)
 
 
-def _mass_and_stiffness(params: snake.SnakeParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _mass_and_stiffness(params: twin.SnakeParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The soft model's mass matrix (nv, nv) at the straight pose, its joint stiffnesses (nv,)
     and which dofs are driven hinges (nv,) bool."""
-    model = snake.build_model("soft", params)
+    model = twin.build_model("soft", params)
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     m = np.zeros((model.nv, model.nv))
@@ -113,7 +113,7 @@ def _mass_and_stiffness(params: snake.SnakeParams) -> tuple[np.ndarray, np.ndarr
 
 
 def discrete_modes(
-    params: snake.SnakeParams = DEFAULT_PARAMS, n: int = 3, driven_held: bool | None = None
+    params: twin.SnakeParams = DEFAULT_PARAMS, n: int = 3, driven_held: bool | None = None
 ) -> np.ndarray:
     """The ``n`` lowest bending frequencies (rad/s) of the soft model at the straight pose:
     K v = omega^2 M v with M MuJoCo's mass matrix (rotor inertia included) and K the hinge
@@ -129,7 +129,7 @@ def discrete_modes(
     return np.sqrt(w2[:n])
 
 
-def mechanism_modes(params: snake.SnakeParams = DEFAULT_PARAMS) -> int:
+def mechanism_modes(params: twin.SnakeParams = DEFAULT_PARAMS) -> int:
     """How many zero-frequency modes the soft chain has besides its three rigid-body modes,
     with every hinge free: the driven hinges that carry no spring (60 on the paper's segment,
     0 with the elastomer on them too): bending the body there costs no elastic energy."""
@@ -138,7 +138,7 @@ def mechanism_modes(params: snake.SnakeParams = DEFAULT_PARAMS) -> int:
     return int(np.sum(w2 <= 1e-9 * w2.max())) - 3
 
 
-def mode_shape_angles(model: mujoco.MjModel, params: snake.SnakeParams) -> np.ndarray:
+def mode_shape_angles(model: mujoco.MjModel, params: twin.SnakeParams) -> np.ndarray:
     """Hinge angles (rad, one per hinge dof) of the discrete first bending mode."""
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
@@ -153,7 +153,7 @@ def mode_shape_angles(model: mujoco.MjModel, params: snake.SnakeParams) -> np.nd
 
 
 def free_decay(
-    params: snake.SnakeParams = DEFAULT_PARAMS,
+    params: twin.SnakeParams = DEFAULT_PARAMS,
     fluid: bool = True,
     peak_deg: float = 1.0,
     duration_s: float | None = None,
@@ -166,7 +166,7 @@ def free_decay(
     damped frequency), ``zeta`` (damping ratio), ``omega_n`` = omega_d / sqrt(1 - zeta^2),
     ``t_s`` and ``signal_rad`` (the record), ``fit_rms_rad`` (residual)."""
     p = params
-    model = snake.build_model("soft", p)
+    model = twin.build_model("soft", p)
     if not fluid:
         model.opt.density = 0.0
         model.opt.viscosity = 0.0
@@ -219,7 +219,7 @@ def free_decay(
     }
 
 
-def mode_table(params: snake.SnakeParams, modulus_factors: tuple[float, ...]) -> pd.DataFrame:
+def mode_table(params: twin.SnakeParams, modulus_factors: tuple[float, ...]) -> pd.DataFrame:
     """For each factor on the elastomer's Young's modulus: the analytic modes, the discrete
     first mode and the free-decay frequency and damping, dry and in the twin's water (rad/s).
     Columns ``E_factor``, ``E_pa``, ``k_nm_per_rad``, the :func:`analytic_modes` keys,

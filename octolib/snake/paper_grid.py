@@ -32,7 +32,7 @@ import pandas as pd
 
 from octolib.core import cache, codehash, paths, profiles, progress, provenance, sidecar, sweep
 from octolib.snake import grid as snake_grid
-from octolib.snake import twin as snake
+from octolib.snake import twin
 from octolib.snake.manifest import ROBOT
 
 NAME = "snake_table1"
@@ -50,7 +50,7 @@ COLUMNS = [
     "amplitude",
     "phi_deg",
     "speed_m_s",
-    *snake.POWER_COLUMNS,
+    *twin.POWER_COLUMNS,
     "reactive_share",
     "net_speed_m_s",
     "speed_cv",
@@ -119,7 +119,7 @@ def record(
     executor: sweep.Executor | None = None,
     progress: bool = True,
     out_dir: Path | None = None,
-    params: snake.SnakeParams = snake.SnakeParams(),
+    params: twin.SnakeParams = twin.SnakeParams(),
     gaits: pd.DataFrame | None = None,
     control_steps: int | None = None,
 ) -> Path:
@@ -177,7 +177,7 @@ def record(
 
 
 def load(
-    folder: Path | None = None, params: snake.SnakeParams = snake.SnakeParams()
+    folder: Path | None = None, params: twin.SnakeParams = twin.SnakeParams()
 ) -> Record | None:
     """The recorded grid, or None when ``folder`` holds none.
     :class:`~octolib.core.sidecar.DamagedRecord` (a ``ValueError``, one line naming the file
@@ -263,7 +263,7 @@ class SubGrid:
 
 def robot_grids(
     sizes,
-    params: snake.SnakeParams = snake.SnakeParams(),
+    params: twin.SnakeParams = twin.SnakeParams(),
     folder: Path | None = None,
 ) -> SubGrid:
     """The profile's Table 1 sub-grid of both robots (the gaits of

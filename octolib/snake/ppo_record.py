@@ -37,8 +37,7 @@ import numpy as np
 import pandas as pd
 
 from octolib.core import cache, paths, progress, sidecar
-from octolib.snake import paper_grid, ppo_train, rl
-from octolib.snake import twin as snake
+from octolib.snake import paper_grid, ppo_train, rl, twin
 
 PAPER_ITERATIONS = 500
 FINGERPRINT_STEPS = 20
@@ -65,7 +64,7 @@ def env_version() -> str:
                 obs, _ = env.reset(seed=0)
                 vals = [*obs]
                 for k in range(FINGERPRINT_STEPS):
-                    obs, r, *_ = env.step(0.5 * np.sin(0.7 * k + np.arange(snake.N_SEGMENTS)))
+                    obs, r, *_ = env.step(0.5 * np.sin(0.7 * k + np.arange(twin.N_SEGMENTS)))
                     vals += [*obs, r]
                 h.update(" ".join(f"{v:.6g}" for v in vals).encode())
         _env_version.append(h.hexdigest()[:12])
@@ -82,7 +81,7 @@ def _git(*args: str) -> str:
         return ""
 
 
-def checkpoint_path(run: ppo_train.Run, params: snake.SnakeParams, hyper: ppo_train.Hyper) -> Path:
+def checkpoint_path(run: ppo_train.Run, params: twin.SnakeParams, hyper: ppo_train.Hyper) -> Path:
     key = cache.config_hash(
         {
             "run": run.__dict__,
@@ -156,7 +155,7 @@ def write_record(
 def train_on_record(
     run: ppo_train.Run,
     timesteps: int,
-    params: snake.SnakeParams = snake.SnakeParams(),
+    params: twin.SnakeParams = twin.SnakeParams(),
     hyper: ppo_train.Hyper = ppo_train.Hyper(),
     checkpoint_every: int = 10,
     test_steps: int = 1000,
@@ -323,7 +322,7 @@ def curves(records: list[RecordedRun]) -> pd.DataFrame:
     return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
 
 
-def baselines(params: snake.SnakeParams = snake.SnakeParams(), test_steps: int = 1000):
+def baselines(params: twin.SnakeParams = twin.SnakeParams(), test_steps: int = 1000):
     """Zero-torque and random-policy test rows at the record's test length (cached)."""
     return ppo_train.baselines(params, test_steps)
 

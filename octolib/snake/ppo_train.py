@@ -41,8 +41,7 @@ import numpy as np
 import pandas as pd
 
 from octolib.core import cache, sweep
-from octolib.snake import rl
-from octolib.snake import twin as snake
+from octolib.snake import rl, twin
 
 NET_ARCH = {"pi": [256, 256], "vf": [256, 256]}
 PLATEAU_TOL = 0.05
@@ -164,7 +163,7 @@ def policy_tensors(model, venv) -> dict:
     return out
 
 
-def build_policy(kind: snake.Kind, params: snake.SnakeParams = snake.SnakeParams()):
+def build_policy(kind: twin.Kind, params: twin.SnakeParams = twin.SnakeParams()):
     """A fresh, untrained SB3 actor-critic policy with the training's spaces and networks."""
     from stable_baselines3.common.policies import ActorCriticPolicy
 
@@ -174,7 +173,7 @@ def build_policy(kind: snake.Kind, params: snake.SnakeParams = snake.SnakeParams
     )
 
 
-def load_policy(path: Path, kind: snake.Kind, params: snake.SnakeParams = snake.SnakeParams()):
+def load_policy(path: Path, kind: twin.Kind, params: twin.SnakeParams = twin.SnakeParams()):
     """The deterministic policy ``obs -> action`` saved at ``path`` by :func:`policy_tensors`.
     Reads with ``torch.load(weights_only=True)``: a file that is not plain tensors (a crafted
     pickle, say) is refused with ``pickle.UnpicklingError`` and runs no code."""
@@ -205,7 +204,7 @@ def load_policy(path: Path, kind: snake.Kind, params: snake.SnakeParams = snake.
 class Run:
     """One training: robot, reward kind, seed, R2's target speed, episode length."""
 
-    robot: snake.Kind
+    robot: twin.Kind
     reward: str
     seed: int
     target_speed_m_s: float = rl.V_REF_M_S
@@ -264,7 +263,7 @@ class Trainer:
     def __init__(
         self,
         run: Run,
-        params: snake.SnakeParams = snake.SnakeParams(),
+        params: twin.SnakeParams = twin.SnakeParams(),
         hyper: Hyper = Hyper(),
         checkpoint: Path | None = None,
         subproc: bool = False,
@@ -471,7 +470,7 @@ def _unflatten(flat: dict):
     return fix(root)
 
 
-def evaluate(trainer_or_policy, run: Run, params: snake.SnakeParams, test_steps: int) -> dict:
+def evaluate(trainer_or_policy, run: Run, params: twin.SnakeParams, test_steps: int) -> dict:
     """Test metrics (:func:`octolib.snake.rl.test_policy`) of a trained policy."""
     act = trainer_or_policy.act if isinstance(trainer_or_policy, Trainer) else trainer_or_policy
     return rl.test_policy(act, run.robot, params, test_steps)
@@ -479,7 +478,7 @@ def evaluate(trainer_or_policy, run: Run, params: snake.SnakeParams, test_steps:
 
 def train(
     run: Run,
-    params: snake.SnakeParams,
+    params: twin.SnakeParams,
     timesteps: int,
     test_steps: int,
     hyper: Hyper = Hyper(),
@@ -602,7 +601,7 @@ def _commit_models(runs: list[tuple], shared: tuple, results: pd.DataFrame) -> N
             raw.unlink(missing_ok=True)
 
 
-def saved_policy(run: tuple, sizes, params: snake.SnakeParams = snake.SnakeParams()):
+def saved_policy(run: tuple, sizes, params: twin.SnakeParams = twin.SnakeParams()):
     """The trained policy of ``run`` (robot, reward kind, seed) at ``sizes`` from its cache
     entry (:func:`load_policy`), or None if it is not there."""
     shared = (params, sizes.ppo_timesteps, sizes.ppo_episode_steps, sizes.control_steps)
@@ -612,7 +611,7 @@ def saved_policy(run: tuple, sizes, params: snake.SnakeParams = snake.SnakeParam
 
 def ppo_results(
     sizes,
-    params: snake.SnakeParams = snake.SnakeParams(),
+    params: twin.SnakeParams = twin.SnakeParams(),
     seed: int = 0,
     executor: sweep.Executor | None = None,
     progress: bool = True,
@@ -654,7 +653,7 @@ def ppo_results(
     return pd.concat([out, baselines(params, sizes.control_steps, seed)], ignore_index=True)
 
 
-def baselines(params: snake.SnakeParams, test_steps: int, seed: int = 0) -> pd.DataFrame:
+def baselines(params: twin.SnakeParams, test_steps: int, seed: int = 0) -> pd.DataFrame:
     """Zero-torque and random-policy test rows of both robots (cached in ``data/``)."""
     return cache.frame(
         "snake_ppo_baselines",

@@ -19,11 +19,10 @@ import pandas as pd
 from octolib.core import sweep
 from octolib.snake import analysis as sa
 from octolib.snake import grid as snake_grid
-from octolib.snake import modes
-from octolib.snake import twin as snake
+from octolib.snake import modes, twin
 from octolib.snake.sizes import ResonanceSizes
 
-DEFAULT_PARAMS = snake.SnakeParams()
+DEFAULT_PARAMS = twin.SnakeParams()
 
 
 def gaits(sizes: ResonanceSizes) -> pd.DataFrame:
@@ -31,7 +30,7 @@ def gaits(sizes: ResonanceSizes) -> pd.DataFrame:
     return snake_grid.gait_grid(sizes.omega, sizes.amplitude, sizes.phi_deg)
 
 
-def stiffness_params(params: snake.SnakeParams, factor: float) -> snake.SnakeParams:
+def stiffness_params(params: twin.SnakeParams, factor: float) -> twin.SnakeParams:
     """``params`` with the elastomer's Young's modulus times ``factor`` (damping follows
     through the retardation time)."""
     return params.with_(elastomer_modulus_pa=params.elastomer_modulus_pa * factor)
@@ -39,7 +38,7 @@ def stiffness_params(params: snake.SnakeParams, factor: float) -> snake.SnakePar
 
 def resonance_grids(
     sizes: ResonanceSizes,
-    params: snake.SnakeParams = DEFAULT_PARAMS,
+    params: twin.SnakeParams = DEFAULT_PARAMS,
     executor: sweep.Executor | None = None,
     progress: bool = True,
 ) -> pd.DataFrame:

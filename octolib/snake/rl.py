@@ -48,7 +48,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from octolib.snake import twin as snake
+from octolib.snake import twin
 
 ENV_ID = "octolib/SnakeSwim-v2"
 #: what E in the rewards integrates: "control" (v2), eq. 6 once per control step with the
@@ -72,7 +72,7 @@ _BAD_STATE_WARNINGS = [
 
 
 def _beta() -> float:
-    return ENERGY_SHARE_AT_REF / (P_REF_W * snake.CONTROL_DT_S)
+    return ENERGY_SHARE_AT_REF / (P_REF_W * twin.CONTROL_DT_S)
 
 
 @dataclass(frozen=True)
@@ -187,15 +187,15 @@ class SnakeSwimEnv(gym.Env):
 
     metadata = {
         "render_modes": ["rgb_array", "depth_array"],
-        "render_fps": int(round(1 / snake.CONTROL_DT_S)),
+        "render_fps": int(round(1 / twin.CONTROL_DT_S)),
     }
 
     def __init__(
         self,
-        robot: snake.Kind = "soft",
+        robot: twin.Kind = "soft",
         reward: "str | RewardConfig" = "R1",
         target_speed_m_s: float = V_REF_M_S,
-        params: snake.SnakeParams = snake.SnakeParams(),
+        params: twin.SnakeParams = twin.SnakeParams(),
         episode_steps: int = MAX_EPISODE_STEPS,
         reset_noise_scale: float = 0.1,
         render_mode: str | None = None,
@@ -228,22 +228,22 @@ class SnakeSwimEnv(gym.Env):
         self.episode_steps, self.render_mode = int(episode_steps), render_mode
         self.reset_noise_scale = float(reset_noise_scale)
         self.energy = energy
-        self.model = snake.build_model(robot, params)
+        self.model = twin.build_model(robot, params)
         self.data = mujoco.MjData(self.model)
-        self.channels = snake.channel_map(self.model)
+        self.channels = twin.channel_map(self.model)
         self._act_dofs = self.model.jnt_dofadr[self.model.actuator_trnid[:, 0]]
         self.limit = params.soft_torque_limit if robot == "soft" else params.rigid_torque_limit
-        self.action_space = gym.spaces.Box(-1.0, 1.0, (snake.N_SEGMENTS,), np.float32)
-        hi = np.r_[np.full(10, MAX_SPEED_M_S), np.full(5, snake.LENGTH_M)].astype(np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (twin.N_SEGMENTS,), np.float32)
+        hi = np.r_[np.full(10, MAX_SPEED_M_S), np.full(5, twin.LENGTH_M)].astype(np.float32)
         self.observation_space = gym.spaces.Box(-hi, hi, (15,), np.float32)
         nb = self.model.nbody - 1
         if robot == "soft":
-            per = nb // snake.N_SEGMENTS
+            per = nb // twin.N_SEGMENTS
             self.groups = [
-                np.arange(1 + k * per, 1 + (k + 1) * per) for k in range(snake.N_SEGMENTS)
+                np.arange(1 + k * per, 1 + (k + 1) * per) for k in range(twin.N_SEGMENTS)
             ]
         else:
-            self.groups = [np.array([2 + k]) for k in range(snake.N_SEGMENTS)]
+            self.groups = [np.array([2 + k]) for k in range(twin.N_SEGMENTS)]
         self.mass = self.model.body_mass
         self._hinges, self._hinge_span = self._hinge_noise_span()
         self._t = 0
@@ -268,7 +268,7 @@ class SnakeSwimEnv(gym.Env):
         )  # (5, 2)
 
     def _obs(self, xy: np.ndarray) -> np.ndarray:
-        vel = (xy - self._prev) / snake.CONTROL_DT_S
+        vel = (xy - self._prev) / twin.CONTROL_DT_S
         rel_y = xy[:, 1] - xy[:, 1].mean()
         return np.concatenate([vel[:, 0], vel[:, 1], rel_y])
 
@@ -296,9 +296,9 @@ class SnakeSwimEnv(gym.Env):
             a = np.asarray(action, dtype=np.float64)
         except (TypeError, ValueError) as e:
             raise ValueError(f"action must be 5 numbers in [-1, 1], not {action!r}") from e
-        if a.shape != (snake.N_SEGMENTS,):
+        if a.shape != (twin.N_SEGMENTS,):
             raise ValueError(
-                f"action must have shape ({snake.N_SEGMENTS},) (one torque per channel, in "
+                f"action must have shape ({twin.N_SEGMENTS},) (one torque per channel, in "
                 f"[-1, 1]), not shape {a.shape}: {action!r}"
             )
         if not np.all(np.isfinite(a)):
@@ -329,7 +329,7 @@ class SnakeSwimEnv(gym.Env):
         # the held torque times the joint velocity at the interval's end, times Delta t
         omega_end = self.data.qvel[self._act_dofs]
         control_energy_j = (
-            float(np.abs(self.data.actuator_force * omega_end).sum()) * snake.CONTROL_DT_S
+            float(np.abs(self.data.actuator_force * omega_end).sum()) * twin.CONTROL_DT_S
         )
         energy_j = control_energy_j if self.energy == "control" else step_energy_j
         self._t += 1
@@ -344,7 +344,7 @@ class SnakeSwimEnv(gym.Env):
             or not np.isfinite(control_energy_j)
             or not np.isfinite(step_energy_j)
             or self._bad_state_warnings() > warned
-            or self.data.time < self._t * snake.CONTROL_DT_S - 1e-9
+            or self.data.time < self._t * twin.CONTROL_DT_S - 1e-9
             or bool(np.any(np.abs(obs[:10]) > MAX_SPEED_M_S))
         )
         cfg = self.reward_cfg
@@ -357,8 +357,8 @@ class SnakeSwimEnv(gym.Env):
             "reward_forward": speed_term,
             "reward_ctrl": -energy_term,
             "energy_j": energy_j,
-            "power_w": control_energy_j / snake.CONTROL_DT_S,
-            "power_step_w": step_energy_j / snake.CONTROL_DT_S,
+            "power_w": control_energy_j / twin.CONTROL_DT_S,
+            "power_step_w": step_energy_j / twin.CONTROL_DT_S,
             "vel_x_m_s": vel_x,
             "com_speed_m_s": float(np.hypot(*com_vel)),
             "unstable": bad,
@@ -396,8 +396,8 @@ class SnakeSwimEnv(gym.Env):
 # ---- test rollouts with the grid's metrics ----------------------------------------------
 def test_policy(
     policy,
-    kind: snake.Kind,
-    params: snake.SnakeParams,
+    kind: twin.Kind,
+    params: twin.SnakeParams,
     n_steps: int,
     seed: int = 0,
     target_speed_m_s: float = V_REF_M_S,
@@ -440,16 +440,16 @@ def test_policy(
 
 def zero_policy(obs) -> np.ndarray:
     """The zero-torque baseline."""
-    return np.zeros(snake.N_SEGMENTS, np.float32)
+    return np.zeros(twin.N_SEGMENTS, np.float32)
 
 
 def random_policy(seed: int):
     """A uniform random policy on [-1, 1]^5 with its own seeded generator."""
     rng = np.random.default_rng(seed)
-    return lambda obs: rng.uniform(-1.0, 1.0, snake.N_SEGMENTS).astype(np.float32)
+    return lambda obs: rng.uniform(-1.0, 1.0, twin.N_SEGMENTS).astype(np.float32)
 
 
-def baselines(kind: snake.Kind, params: snake.SnakeParams, n_steps: int, seed: int = 0) -> list:
+def baselines(kind: twin.Kind, params: twin.SnakeParams, n_steps: int, seed: int = 0) -> list:
     """Test rows (``what`` = "zero torque", "random") of the two policy baselines."""
     out = []
     for what, pol in (("zero torque", zero_policy), ("random", random_policy(seed))):

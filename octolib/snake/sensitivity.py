@@ -18,10 +18,10 @@ import pandas as pd
 from octolib.core import salib, sweep
 from octolib.snake import analysis as sa
 from octolib.snake import grid as snake_grid
-from octolib.snake import twin as snake
+from octolib.snake import twin
 from octolib.snake.sizes import MorrisSizes
 
-DEFAULT_PARAMS = snake.SnakeParams()
+DEFAULT_PARAMS = twin.SnakeParams()
 
 
 def _unknown(name: str, low: float, high: float, log: bool, display: str, why: str):
@@ -84,8 +84,8 @@ UNKNOWNS: dict[str, salib.Unknown] = {
     ),
     "rigid_hinge_scale": _unknown(
         "rigid_hinge_scale",
-        1.0 / snake.ACTIVE_PER_SEGMENT,
-        float(snake.ACTIVE_PER_SEGMENT),
+        1.0 / twin.ACTIVE_PER_SEGMENT,
+        float(twin.ACTIVE_PER_SEGMENT),
         True,
         "rigid joints' damping and armature / a soft hinge's",
         "series rule (1/12) to capacity rule (x12)",
@@ -129,7 +129,7 @@ def sobol_indices(
     return salib.sobol_indices(runs[cols], y, seed, UNKNOWNS)
 
 
-def point_params(base: snake.SnakeParams, point: pd.Series) -> snake.SnakeParams:
+def point_params(base: twin.SnakeParams, point: pd.Series) -> twin.SnakeParams:
     """``base`` with the point's unknowns; the free stroke sets the torque scale through the
     point's hinge stiffness (tau_max = k x stroke, both robots keep the 12x ratio)."""
     fields = {n: float(point[n]) for n in UNKNOWNS if n in point and n != "free_stroke_deg"}
@@ -149,7 +149,7 @@ def sensitivity_gaits(sizes: MorrisSizes) -> pd.DataFrame:
 def morris_runs(
     design: pd.DataFrame,
     sizes: MorrisSizes,
-    params: snake.SnakeParams = DEFAULT_PARAMS,
+    params: twin.SnakeParams = DEFAULT_PARAMS,
     v_m_s: float = 0.024,
     executor: sweep.Executor | None = None,
     progress: bool = True,

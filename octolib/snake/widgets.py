@@ -9,8 +9,7 @@ import numpy as np
 from octolib.core import media
 from octolib.core.explorer import Explorer
 from octolib.core.plots import COLORS
-from octolib.snake import filming
-from octolib.snake import twin as snake
+from octolib.snake import filming, twin
 
 
 def snake_explorer(
@@ -31,7 +30,7 @@ def snake_explorer(
     state: dict = {}
 
     def draw(robot: str, amplitude: float, omega: float, phi_deg: float) -> plt.Figure:
-        run = snake.simulate_gait(robot, amplitude, omega, phi_deg, n_control_steps, params)
+        run = twin.simulate_gait(robot, amplitude, omega, phi_deg, n_control_steps, params)
         v, p = float(run["speed_m_s"][0]), float(run["power_w"][0])
         fig, ax = plt.subplots(figsize=(6.2, 4))
         for kind in ("rigid", "soft"):
