@@ -511,7 +511,7 @@ def test_a_stale_temporary_in_the_data_folder_is_cleaned_when_a_process_starts(t
     stale.write_bytes(b"half a table")
     code = (
         "import pandas as pd\nfrom octolib.core import cache\n"
-        "cache.frame('t', {'k': 1}, lambda: pd.DataFrame({'a': [1]}))\n"
+        "cache.frame('t', {'k': 1}, lambda: pd.DataFrame({'a': [1]}), system='all')\n"
     )
     env = {**os.environ, "OCTOLIB_DATA": str(folder)}
     subprocess.run([sys.executable, "-c", code], env=env, check=True, timeout=120)
