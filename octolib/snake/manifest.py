@@ -15,10 +15,12 @@ ROBOT = Robot(
         "claims_twin",
         "claims_ppo",
         "claims_segment",
+        "summary",
         "sizes",
     ),
     # Swimmer-v5's 1,000 steps: octolib.snake.rl.MAX_EPISODE_STEPS (a test keeps them equal).
-    # v1 has the paper's rewards; v0 keeps the old ones for old scripts.
+    # v2 has the paper's rewards with E per control step; v1 its physics-step average; v0
+    # keeps the old rewards for old scripts.
     envs=(
         GymEnv("octolib/SnakeSwim-v2", "octolib.snake.rl:SnakeSwimEnv", 1000),
         GymEnv("octolib/SnakeSwim-v1", "octolib.snake.rl:make_v1", 1000),
