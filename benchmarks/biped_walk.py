@@ -28,8 +28,9 @@ from unittest import mock
 
 import mujoco
 
-from octolib.biped import sand, walking
-from octolib.biped import twin as biped
+from octolib.biped import legs, sand, walking
+from octolib.biped import params as biped_params
+from octolib.biped import twin as biped_twin
 
 CLOCK = time.perf_counter  # --clock cpu: time.process_time (this process's CPU time)
 
@@ -41,7 +42,7 @@ def _walk_rate(cfg: walking.WalkConfig) -> tuple[float, float]:
 
 
 def _bare_rate(cfg: walking.WalkConfig, sim_s: float) -> float:
-    twin = biped.BipedTwin(cfg.params, "flat", cfg.timestep_s, integrator=cfg.integrator)
+    twin = biped_twin.BipedTwin(cfg.params, "flat", cfg.timestep_s, integrator=cfg.integrator)
     m, d = twin.model, twin.data
     n = int(round(sim_s / m.opt.timestep))
     t0 = CLOCK()
@@ -90,8 +91,10 @@ def main() -> None:
     ap.add_argument("--cycles", type=int, default=2)
     ap.add_argument("--period", type=float, default=0.5)
     ap.add_argument("--floor", default="flat")
-    ap.add_argument("--timestep", type=float, default=biped.DEFAULT_TIMESTEP_S)
-    ap.add_argument("--integrator", default=biped.DEFAULT_INTEGRATOR, choices=biped.INTEGRATORS)
+    ap.add_argument("--timestep", type=float, default=biped_params.DEFAULT_TIMESTEP_S)
+    ap.add_argument(
+        "--integrator", default=biped_params.DEFAULT_INTEGRATOR, choices=biped_params.INTEGRATORS
+    )
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--breakdown", action="store_true", help="sand: time the force's parts")
     ap.add_argument(
@@ -102,8 +105,8 @@ def main() -> None:
     )
     ap.add_argument(
         "--reading",
-        default=biped.DEFAULT_BEND_READING,
-        choices=biped.BEND_READINGS,
+        default=legs.DEFAULT_BEND_READING,
+        choices=legs.BEND_READINGS,
         help="which reading of the 25 deg bend the leg's cables are fitted to",
     )
     a = ap.parse_args()
@@ -115,7 +118,7 @@ def main() -> None:
         cycles=a.cycles,
         timestep_s=a.timestep,
         integrator=a.integrator,
-        params=biped.params_for_reading(a.reading),
+        params=biped_params.params_for_reading(a.reading),
     )
     print(
         f"biped walk: floor {a.floor}, T {a.period} s, {a.cycles} cycles, "

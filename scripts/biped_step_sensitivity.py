@@ -32,7 +32,7 @@ import numpy as np
 import pandas as pd
 
 from octolib.biped import gait as gaits
-from octolib.biped import twin as biped
+from octolib.biped import params as biped_params
 from octolib.biped import walking
 
 CASES = {
@@ -49,7 +49,7 @@ def config(
     step_s: float,
     k: int,
     eps_mm: float,
-    integrator: str = biped.DEFAULT_INTEGRATOR,
+    integrator: str = biped_params.DEFAULT_INTEGRATOR,
     control_s: float | None = None,
     cycles: int = 9,
     sand_scale: float = 1.0,
@@ -71,7 +71,7 @@ def config(
         control_dt_s=control_s,
         pull_offset_mm=tuple(float(x) for x in draw),
         sand_scale=sand_scale,
-        params=biped.params_for_reading(reading, **extra),
+        params=biped_params.params_for_reading(reading, **extra),
     )
 
 
@@ -124,7 +124,9 @@ def main() -> None:
     ap.add_argument("--perturbations", type=int, default=4, help="perturbed runs per step")
     ap.add_argument("--eps-mm", type=float, default=1e-3, help="sd of each pull's offset")
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--integrator", default=biped.DEFAULT_INTEGRATOR, choices=biped.INTEGRATORS)
+    ap.add_argument(
+        "--integrator", default=biped_params.DEFAULT_INTEGRATOR, choices=biped_params.INTEGRATORS
+    )
     ap.add_argument("--cycles", type=int, default=9, help="gait cycles per walk (T = 0.5 s)")
     ap.add_argument("--sand-scale", type=float, default=1.0, help="x the sand's RFT scale zeta")
     ap.add_argument(

@@ -19,15 +19,15 @@ from typing import Callable
 import mujoco
 
 from octolib.arm import twin as arm_twin
-from octolib.biped import twin as biped_twin
+from octolib.biped import build as biped_build
 from octolib.snake import twin as snake_twin
 
 # name -> a fresh spec with the twin's default parameters
 SPECS: dict[str, Callable[[], mujoco.MjSpec]] = {
     "arm_air": lambda: arm_twin.build_spec(medium_name="air")[0],
     "arm_water": lambda: arm_twin.build_spec(medium_name="water")[0],
-    "biped_flat": lambda: biped_twin.build_spec(floor="flat")[0],
-    "biped_sand": lambda: biped_twin.build_spec(floor="sand")[0],
+    "biped_flat": lambda: biped_build.build_spec(floor="flat")[0],
+    "biped_sand": lambda: biped_build.build_spec(floor="sand")[0],
     "snake_soft": lambda: snake_twin.build_spec("soft"),
     "snake_rigid": lambda: snake_twin.build_spec("rigid"),
 }

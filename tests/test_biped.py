@@ -6,12 +6,14 @@ import mujoco
 import numpy as np
 import pytest
 
-from octolib.biped import twin as biped
+from octolib.biped import buoyancy, legs
+from octolib.biped import params as biped_params
+from octolib.biped import twin as biped_twin
 
 
 @pytest.fixture(scope="module")
 def flat():
-    return biped.BipedTwin(biped.BipedParams(), floor="flat")
+    return biped_twin.BipedTwin(biped_params.BipedParams(), floor="flat")
 
 
 def test_total_mass_is_the_papers_0p4_kg(flat):
@@ -20,7 +22,7 @@ def test_total_mass_is_the_papers_0p4_kg(flat):
 
 def test_buoyancy_budget_balances_to_the_wet_weight(flat):
     b = flat.buoyancy_budget()
-    assert b.weight_n == pytest.approx(0.4 * biped.G)
+    assert b.weight_n == pytest.approx(0.4 * biped_params.G)
     # two 3.5 cm balloons in water lift rho * 2 * 4/3 pi r^3 * g = 3.52 N
     assert b.paper_balloon_lift_n == pytest.approx(
         998 * 2 * 4 / 3 * np.pi * 0.035**3 * 9.81, rel=1e-9
@@ -37,26 +39,26 @@ def test_buoyancy_budget_balances_to_the_wet_weight(flat):
 
 
 def test_paper_budget_is_the_default_and_one_balloon_radius_gives_it():
-    p = biped.BipedParams()
+    p = biped_params.BipedParams()
     assert p.wet_weight_n is None
     assert p.target_wet_weight_n() == pytest.approx(0.4 * 9.81 - p.paper_balloon_lift_n())
     assert p.target_wet_weight_n() == pytest.approx(0.40, abs=0.01)
-    twin = biped.BipedTwin(p)
+    twin = biped_twin.BipedTwin(p)
     r = p.twin_balloon_radius_mm()
     # the balloons' lift, collision, drawing and added mass all use that one radius
     assert twin.buoyancy_budget().effective_balloon_radius_mm == pytest.approx(r, rel=1e-9)
     g = twin.model.geom("balloon_left_geom")
     assert g.size[0] * 1e3 == pytest.approx(r, rel=1e-9)
-    am = biped.balloon_added_mass(p).translation_kg[0]
+    am = buoyancy.balloon_added_mass(p).translation_kg[0]
     assert am == pytest.approx(0.5 * 998 * 4 / 3 * np.pi * (r * 1e-3) ** 3, rel=1e-9)
     # a lighter wet weight needs bigger balloons, and the sign of the budget is refused
-    assert biped.BipedParams(wet_weight_n=0.10).twin_balloon_radius_mm() > r
+    assert biped_params.BipedParams(wet_weight_n=0.10).twin_balloon_radius_mm() > r
     with pytest.raises(ValueError, match="negative balloon"):
-        biped.BipedParams(wet_weight_n=3.5).twin_balloon_radius_mm()
+        biped_params.BipedParams(wet_weight_n=3.5).twin_balloon_radius_mm()
 
 
 def test_legs_are_150_mm_with_7p63_deg_taper():
-    leg = biped.leg_params()
+    leg = legs.leg_params()
     assert leg.length_mm == 150 and leg.base_radius_mm == 15 and leg.tip_radius_mm == 5
     assert leg.taper_deg == pytest.approx(7.63, abs=0.01)
 
@@ -69,19 +71,19 @@ def test_height_is_about_0p2_m(flat):
 def test_one_cable_32_mm_bends_the_leg_about_25_deg_and_2_plus_3_mirror_it(reading, mirror_tol_deg):
     # the stiffer chord-fitted cables compress the leg more when two pull at once, so the
     # 2+3 bend falls about 1.7 deg short of the cable-1 bend (shown in notebook 04)
-    leg = biped.leg_params(reading)
-    bend1, az1 = biped.leg_bend_deg([32, 0, 0], leg, reading=reading)
-    bend23, az23 = biped.leg_bend_deg([0, 32, 32], leg, reading=reading)
+    leg = legs.leg_params(reading)
+    bend1, az1 = legs.leg_bend_deg([32, 0, 0], leg, reading=reading)
+    bend23, az23 = legs.leg_bend_deg([0, 32, 32], leg, reading=reading)
     assert bend1 == pytest.approx(25, abs=1.5)
     assert bend23 == pytest.approx(bend1, abs=mirror_tol_deg)
     assert abs(((az23 - az1) % 360) - 180) < 2
     assert abs(az1) < 2  # cable 1 bends towards +x, the robot's front
 
 
-@pytest.mark.parametrize("floor", biped.FLOORS)
+@pytest.mark.parametrize("floor", biped_params.FLOORS)
 def test_floor_variants_build_and_stand(floor):
 
-    twin = biped.BipedTwin(floor=floor)
+    twin = biped_twin.BipedTwin(floor=floor)
     twin.set_pull_mm([4, 0, 0, 4, 0, 0])
     for _ in range(
         round(1.0 / twin.model.opt.timestep)
@@ -94,7 +96,7 @@ def test_floor_variants_build_and_stand(floor):
 
 
 def test_sand_is_a_granular_layer_on_the_same_rigid_bottom():
-    f, s = biped.floor_params("flat"), biped.floor_params("sand")
+    f, s = biped_params.floor_params("flat"), biped_params.floor_params("sand")
     assert s.granular and not f.granular and 0.01 <= s.layer_m <= 0.02
     # nothing about the sand is set through the contact: it acts through RFT forces only
     assert (s.friction, s.solref_s, s.solimp_width_m) == (f.friction, f.solref_s, f.solimp_width_m)
@@ -102,7 +104,7 @@ def test_sand_is_a_granular_layer_on_the_same_rigid_bottom():
 
 def test_unknown_floor_is_named():
     with pytest.raises(ValueError, match="'gravel'"):
-        biped.BipedTwin(floor="gravel")
+        biped_twin.BipedTwin(floor="gravel")
 
 
 def test_negative_pull_is_refused(flat):
@@ -115,7 +117,7 @@ def test_at_the_papers_wet_weight_the_standing_twin_tips_back_slowly():
     # the pitch; at the paper's 0.41 N it does not, at 0.10 N it does
     tilts = {}
     for w in (None, 0.10):
-        twin = biped.BipedTwin(biped.BipedParams(wet_weight_n=w))
+        twin = biped_twin.BipedTwin(biped_params.BipedParams(wet_weight_n=w))
         twin.set_pull_mm([4, 0, 0, 4, 0, 0])
         for _ in range(round(4.0 / twin.model.opt.timestep)):
             twin.step()
@@ -129,10 +131,10 @@ def test_integrator_and_control_period_are_checked_and_commands_are_held():
     from octolib.biped import walking
 
     with pytest.raises(ValueError, match="integrator 'rk9'"):
-        biped.BipedTwin(integrator="rk9")
+        biped_twin.BipedTwin(integrator="rk9")
     with pytest.raises(ValueError, match="control_dt_s=0.0003"):
         walking.WalkConfig(timestep_s=2.5e-4, control_dt_s=3e-4)
-    assert biped.BipedTwin().model.opt.integrator == mujoco.mjtIntegrator.mjINT_EULER
+    assert biped_twin.BipedTwin().model.opt.integrator == mujoco.mjtIntegrator.mjINT_EULER
     # a control period of one step is the same walk as commands at every step
     cfg = walking.WalkConfig(cycles=1, settle_s=0.1, timestep_s=1e-3, control_dt_s=1e-3)
     every = walking.run_walk(replace(cfg, control_dt_s=None)).frame

@@ -8,7 +8,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from octolib.biped import twin as biped
+from octolib.biped import buoyancy
+from octolib.biped import params as biped_params
+from octolib.biped import twin as biped_twin
 from octolib.core import fluid
 
 RHO = 998.0
@@ -16,7 +18,7 @@ RHO = 998.0
 
 @pytest.fixture(scope="module")
 def check():
-    return biped.added_mass_check(biped.BipedParams())
+    return buoyancy.added_mass_check(biped_params.BipedParams())
 
 
 def test_every_body_feels_its_shapes_added_mass_per_axis(check):
@@ -25,7 +27,7 @@ def test_every_body_feels_its_shapes_added_mass_per_axis(check):
     assert check["rel_error"].max() < 0.01
     t = check[check.kind == "translation"].set_index(["body", "axis"])["measured"]
     # a sphere: the same on every axis, none on rotation
-    r = biped.BipedParams().twin_balloon_radius_mm() * 1e-3
+    r = biped_params.BipedParams().twin_balloon_radius_mm() * 1e-3
     assert t["balloon", "x"] == pytest.approx(0.5 * RHO * 4 / 3 * np.pi * r**3, rel=0.01)
     rot = check[check.kind == "rotation"].set_index(["body", "axis"])["measured"]
     assert abs(rot["balloon", "x"]) < 1e-3 * 2 / 5 * 0.003 * r**2 * 100
@@ -38,10 +40,10 @@ def test_every_body_feels_its_shapes_added_mass_per_axis(check):
 def test_the_check_fails_on_a_wrong_construction(monkeypatch):
     # a disc whose added mass rides rigidly (no axial slide) would carry it along its axis
     def rigid(spec, parent, name, pos_m, am):
-        biped._add_point_added_mass(spec, parent, name, pos_m, am.translation_kg[0])
+        buoyancy.add_point_added_mass(spec, parent, name, pos_m, am.translation_kg[0])
 
-    monkeypatch.setattr(biped, "_add_axial_free_added_mass", rigid)
-    bad = biped.added_mass_check(biped.BipedParams())
+    monkeypatch.setattr(buoyancy, "add_axial_free_added_mass", rigid)
+    bad = buoyancy.added_mass_check(biped_params.BipedParams())
     assert bad[(bad.body == "disc (base)") & (bad.axis == "z")]["rel_error"].max() > 0.5
 
 
@@ -60,8 +62,8 @@ def test_mujocos_fluid_models_add_no_added_mass():
 
 @pytest.mark.parametrize("scale", [0.0, 1.0])
 def test_added_mass_keeps_dry_mass_and_wet_weight(scale):
-    p = biped.BipedParams(added_mass_scale=scale)
-    twin = biped.BipedTwin(p)
+    p = biped_params.BipedParams(added_mass_scale=scale)
+    twin = biped_twin.BipedTwin(p)
     b = twin.buoyancy_budget()
     assert twin.total_mass_kg() == pytest.approx(0.4, abs=1e-9)
     assert b.wet_weight_n == pytest.approx(p.target_wet_weight_n(), abs=1e-6)
@@ -71,10 +73,10 @@ def test_added_mass_keeps_dry_mass_and_wet_weight(scale):
     mujoco.mj_forward(twin.model, twin.data)
     assert twin.com_m()[0] == pytest.approx(twin.handle.start_pos_m[0], abs=2e-3)
     if scale:
-        bal = biped.balloon_added_mass(p).translation_kg[0]
-        legs = sum(a.translation_kg[0] for a in biped.disc_added_mass(p)) * 2
+        bal = buoyancy.balloon_added_mass(p).translation_kg[0]
+        legs = sum(a.translation_kg[0] for a in buoyancy.disc_added_mass(p)) * 2
         assert twin.added_mass_total_kg() == pytest.approx(2 * bal + legs, rel=1e-9)
-        plat = biped.platform_added_mass(p)
+        plat = buoyancy.platform_added_mass(p)
         arm = twin.model.dof_armature[:6]
         assert arm[:3] == pytest.approx(plat.translation_kg)
         assert plat == fluid.added_mass_box(
@@ -86,4 +88,4 @@ def test_added_mass_keeps_dry_mass_and_wet_weight(scale):
 
 def test_negative_scale_is_refused():
     with pytest.raises(ValueError, match="added_mass_scale"):
-        biped.BipedTwin(biped.BipedParams(added_mass_scale=-1.0))
+        biped_twin.BipedTwin(biped_params.BipedParams(added_mass_scale=-1.0))

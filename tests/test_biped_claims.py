@@ -9,7 +9,8 @@ import pytest
 
 from octolib.biped import claims as bc
 from octolib.biped import speed_trials as st
-from octolib.biped.twin import BuoyancyBudget, LegStroke
+from octolib.biped.buoyancy import BuoyancyBudget
+from octolib.biped.legs import LegStroke
 
 
 def _metrics(**over):

@@ -8,11 +8,11 @@ import pytest
 
 from octolib.biped import envelope
 from octolib.biped import gait as gaits
-from octolib.biped import twin as biped
+from octolib.biped import twin as biped_twin
 
 
 def _ready():
-    twin = biped.BipedTwin(envelope.envelope_params("tangent"))
+    twin = biped_twin.BipedTwin(envelope.envelope_params("tangent"))
     swing = gaits.swing_mask(gaits.gait(gaits.PAPER_GAIT))
     env = envelope.Envelope(0.5, swing)
     env.prepare(twin)

@@ -6,8 +6,9 @@ import pandas as pd
 import pytest
 
 from octolib.biped import float as floats
+from octolib.biped import params as biped_params
 from octolib.biped import stance
-from octolib.biped import twin as biped
+from octolib.biped import twin as biped_twin
 
 
 def test_paper_mass_with_full_balloons_floats_whatever_the_platform():
@@ -22,7 +23,7 @@ def test_mass_raised_twin_has_3_5_cm_balloons_resting_and_the_paper_s_wet_weight
     p = floats.resolution_params("3.5 cm balloons, mass raised")
     assert p.twin_balloon_radius_mm() == pytest.approx(35.0, abs=1e-6)
     assert p.balloon_lift_mm == 35.0  # centres one radius above the platform: resting on it
-    budget = biped.BipedTwin(p).buoyancy_budget()
+    budget = biped_twin.BipedTwin(p).buoyancy_budget()
     assert budget.wet_weight_n == pytest.approx(0.4074, abs=1e-3)
     assert budget.effective_balloon_radius_mm == pytest.approx(35.0, abs=0.01)
     assert budget.total_mass_kg == pytest.approx(0.6946, abs=1e-3)
@@ -32,7 +33,9 @@ def test_headline_params_move_the_mass_not_the_balloons():
     light = floats.headline_params(0.10)
     assert light.twin_balloon_radius_mm() == pytest.approx(35.0, abs=1e-6)
     assert light.dry_mass_kg < floats.headline_params().dry_mass_kg
-    assert biped.BipedTwin(light).buoyancy_budget().wet_weight_n == pytest.approx(0.10, abs=1e-3)
+    assert biped_twin.BipedTwin(light).buoyancy_budget().wet_weight_n == pytest.approx(
+        0.10, abs=1e-3
+    )
     with pytest.raises(ValueError, match="wet_weight_n=-1"):
         floats.headline_params(-1.0)
 
@@ -113,11 +116,11 @@ def test_the_measured_table_picks_the_headline_resolution():
 
 
 def test_the_twin_s_float_resolution_parameter():
-    old = biped.BipedParams()
+    old = biped_params.BipedParams()
     assert old.float_resolution == "balloons shrunk" and old.dry_mass_kg == old.total_mass_kg
-    raised = biped.BipedParams(float_resolution="3.5 cm balloons, mass raised")
+    raised = biped_params.BipedParams(float_resolution="3.5 cm balloons, mass raised")
     assert raised.total_mass_kg == 0.4  # the paper's number stays; the twin's mass gives
     assert raised.dry_mass_kg == pytest.approx(0.6946, abs=1e-3)
     assert raised.twin_balloon_radius_mm() == pytest.approx(35.0, abs=1e-6)
     with pytest.raises(ValueError, match="float_resolution 'both'"):
-        _ = biped.BipedParams(float_resolution="both").dry_mass_kg
+        _ = biped_params.BipedParams(float_resolution="both").dry_mass_kg

@@ -6,7 +6,7 @@ import pytest
 
 from octolib.biped import float as floats
 from octolib.biped import float_claims
-from octolib.biped import twin as biped
+from octolib.biped import params as biped_params
 
 
 def _resolutions(stiff_raised=0.1):
@@ -48,7 +48,9 @@ def _by_claim(rows):
 
 
 def test_float_rows_say_the_mass_gives_and_flag_a_default_on_the_old_float():
-    rows = float_claims.float_rows(_resolutions(), floats.float_arithmetic(), biped.BipedParams())
+    rows = float_claims.float_rows(
+        _resolutions(), floats.float_arithmetic(), biped_params.BipedParams()
+    )
     r = _by_claim(rows)
     budget = next(v for k, v in r.items() if k.startswith("0.4 kg with two full"))
     assert budget.holds == "false" and budget.kind == "check"
@@ -67,7 +69,9 @@ def test_float_rows_say_the_mass_gives_and_flag_a_default_on_the_old_float():
     )
     # no resolution stands at rest: the choice row says so instead of naming one
     none = _by_claim(
-        float_claims.float_rows(_resolutions(-0.1), floats.float_arithmetic(), biped.BipedParams())
+        float_claims.float_rows(
+            _resolutions(-0.1), floats.float_arithmetic(), biped_params.BipedParams()
+        )
     )
     together = next(v for k, v in none.items() if k.startswith("the paper's float statements"))
     assert "no resolution keeps" in together.ours

@@ -4,8 +4,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from octolib.biped import identify, walking
-from octolib.biped import twin as biped
+from octolib.biped import identify, legs, walking
+from octolib.biped import params as biped_params
 
 
 def test_unknowns_map_onto_the_walk_config():
@@ -25,14 +25,14 @@ def test_unknowns_map_onto_the_walk_config():
         },
     )
     assert cfg.servo_speed_deg_s == 500 and cfg.sand_scale == 1.5
-    assert cfg.friction_scale * biped.floor_params("flat").friction == pytest.approx(1.0)
+    assert cfg.friction_scale * biped_params.floor_params("flat").friction == pytest.approx(1.0)
     assert cfg.params.added_mass_scale == 0.5 and cfg.params.wet_weight_n == 0.2
     assert cfg.params.floor_contact_time_s == 0.01 and cfg.params.foot_radius_mm == 8.0
     # the leg is re-anchored: chord reading, stiffer silicone, cable re-fitted to 25 deg
     assert cfg.params.reading == "chord" and cfg.params.leg.young_modulus_pa == 2.0e6
-    assert cfg.params.leg.cable_stiffness_n_m > biped.LEG_CABLE_STIFFNESS_N_M["chord"]
-    bend = biped.leg_calibration_deg(cfg.params.leg, "chord")
-    assert bend == pytest.approx(25, abs=biped.CALIBRATION_TOL_DEG)
+    assert cfg.params.leg.cable_stiffness_n_m > legs.LEG_CABLE_STIFFNESS_N_M["chord"]
+    bend = legs.leg_calibration_deg(cfg.params.leg, "chord")
+    assert bend == pytest.approx(25, abs=legs.CALIBRATION_TOL_DEG)
     with pytest.raises(ValueError, match="'gravity'"):
         identify.with_unknowns(base, {"gravity": 1.0})
 

@@ -4,8 +4,9 @@ import mujoco
 import numpy as np
 import pytest
 
+from octolib.biped import params as biped_params
 from octolib.biped import sand
-from octolib.biped import twin as biped
+from octolib.biped import twin as biped_twin
 
 MED = sand.SandMedium()
 
@@ -81,20 +82,20 @@ def test_fade_in_and_sphere_force():
 def test_standing_twin_is_carried_by_the_sand_and_deterministic():
     # at the earlier twin's 0.10 N the 1.5 cm layer carries the robot; at the paper's 0.41 N
     # its 5 mm feet sink through it onto the rigid tank bottom (a finding of notebook 04)
-    light = biped.BipedParams(wet_weight_n=0.10)
+    light = biped_params.BipedParams(wet_weight_n=0.10)
     runs = []
     for _ in range(2):
-        t = biped.BipedTwin(light, "sand")
+        t = biped_twin.BipedTwin(light, "sand")
         for _ in range(round(1.2 / t.model.opt.timestep)):
             t.step()
         runs.append((t.data.qpos.copy(), t.sand.last_force_n.copy(), t.foot_clearance_m()))
     (q1, f1, c1), (q2, _, _) = runs
     assert np.array_equal(q1, q2)
-    wet = biped.BipedTwin(light, "flat").buoyancy_budget().wet_weight_n
+    wet = biped_twin.BipedTwin(light, "flat").buoyancy_budget().wet_weight_n
     assert f1[:, 2].sum() == pytest.approx(wet, rel=0.2)
-    layer = biped.floor_params("sand").layer_m
+    layer = biped_params.floor_params("sand").layer_m
     assert np.all(c1 < 0) and np.all(c1 > -layer)  # sunk in, above the rigid bottom
-    heavy = biped.BipedTwin(biped.BipedParams(), "sand")
+    heavy = biped_twin.BipedTwin(biped_params.BipedParams(), "sand")
     for _ in range(round(1.2 / heavy.model.opt.timestep)):
         heavy.step()
     assert np.all(heavy.foot_clearance_m() < -layer + 1e-3)  # on the bottom
@@ -175,7 +176,7 @@ def test_implicit_force_tends_to_the_explicit_one_as_dt_shrinks(monkeypatch):
 def test_standing_twin_sinks_to_the_same_depth_at_half_the_timestep():
     depth = {}
     for dt in (1e-3, 5e-4):
-        t = biped.BipedTwin(biped.BipedParams(), "sand", timestep_s=dt)
+        t = biped_twin.BipedTwin(biped_params.BipedParams(), "sand", timestep_s=dt)
         for _ in range(int(round(1.2 / dt))):
             t.step()
         depth[dt] = t.foot_clearance_m()
@@ -274,7 +275,7 @@ def test_applied_sand_force_solves_the_implicit_step_with_the_element_forces():
     # is the element path's force at the solved end velocity u, and u solves
     # u = v_free + A F(u) with that force to the residual the solver reports (here a step
     # where Newton stops short of NEWTON_TOL, within the documented 0.2 v0)
-    t = biped.BipedTwin(biped.BipedParams(), "sand")
+    t = biped_twin.BipedTwin(biped_params.BipedParams(), "sand")
     t.sand.constraint_aware = False  # the residual below is the free-mobility one
     for _ in range(round(0.3 / t.model.opt.timestep)):
         t.step()
@@ -306,7 +307,7 @@ def _end_velocity_mismatch(constraint_aware: bool, at_s: float) -> tuple[float, 
     """(max |J qvel_end - u|, the solver's reported residual, constraint rows) of one sand
     step of the standing twin at ``at_s``: J the feet centres' Jacobian at the step's start,
     u the end velocity the sand force was solved for, qvel_end what MuJoCo integrated."""
-    t = biped.BipedTwin(biped.BipedParams(), "sand")
+    t = biped_twin.BipedTwin(biped_params.BipedParams(), "sand")
     t.sand.constraint_aware = constraint_aware
     while t.data.time < at_s - 1e-12:
         t.step()

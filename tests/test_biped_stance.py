@@ -8,13 +8,13 @@ import pandas as pd
 import pytest
 
 from octolib.biped import claims, stance
-from octolib.biped import twin as biped
+from octolib.biped import params as biped_params
 
 
 @pytest.mark.parametrize("wet_weight_n", [0.10, 0.41])
 def test_hold_test_on_frozen_legs_gives_the_rigid_body_formula(wet_weight_n):
     # a check of the test itself: frozen legs make the robot the rigid body of the formula
-    p = biped.BipedParams(wet_weight_n=wet_weight_n)
+    p = biped_params.BipedParams(wet_weight_n=wet_weight_n)
     k = stance.pitch_stiffness(p, rigid_legs=True, settle_s=stance.RIGID_SETTLE_S)
     formula = stance.rigid_pitch_stiffness_n_m_rad(p)
     assert k.drift_n_m < 1e-5
@@ -25,20 +25,20 @@ def test_hold_test_on_frozen_legs_gives_the_rigid_body_formula(wet_weight_n):
 
 def test_the_paper_budget_leaves_the_stance_without_pitch_stiffness_the_lighter_twin_has_it():
     # a finding, not a wish: the bending legs take away the little the buoyancy gives at 0.41 N
-    heavy = stance.pitch_stiffness(biped.BipedParams(), settle_s=5.0)
-    light = stance.pitch_stiffness(biped.BipedParams(wet_weight_n=0.10), settle_s=5.0)
+    heavy = stance.pitch_stiffness(biped_params.BipedParams(), settle_s=5.0)
+    light = stance.pitch_stiffness(biped_params.BipedParams(wet_weight_n=0.10), settle_s=5.0)
     assert heavy.stiffness_n_m_rad < 0 < light.stiffness_n_m_rad
     # stiffness falls with wet weight: the formula's lift term shrinks, weight stays
-    assert stance.rigid_pitch_stiffness_n_m_rad(biped.BipedParams()) < (
-        stance.rigid_pitch_stiffness_n_m_rad(biped.BipedParams(wet_weight_n=0.10))
+    assert stance.rigid_pitch_stiffness_n_m_rad(biped_params.BipedParams()) < (
+        stance.rigid_pitch_stiffness_n_m_rad(biped_params.BipedParams(wet_weight_n=0.10))
     )
 
 
 def test_on_one_leg_the_rigid_bound_allows_the_earlier_twin_and_not_the_paper_budget():
-    light = stance.single_support(biped.BipedParams(wet_weight_n=0.10))
-    heavy = stance.single_support(biped.BipedParams())
+    light = stance.single_support(biped_params.BipedParams(wet_weight_n=0.10))
+    heavy = stance.single_support(biped_params.BipedParams())
     # the net weight hangs half the leg spacing beside the stance foot (a centred robot)
-    assert light.offset_mm == pytest.approx(biped.BipedParams().leg_spacing_mm / 2, abs=0.5)
+    assert light.offset_mm == pytest.approx(biped_params.BipedParams().leg_spacing_mm / 2, abs=0.5)
     assert light.moment_n_m == pytest.approx(light.wet_weight_n * light.offset_mm * 1e-3)
     assert 2 < light.lift_mm < 10 and light.touchdown_deg == heavy.touchdown_deg
     assert light.possible and light.lean_deg < 3
@@ -55,12 +55,12 @@ def test_bad_inputs_are_named():
     with pytest.raises(ValueError, match="wet_weights_n"):
         stance.stiffness_table((0.1, -0.2))
     with pytest.raises(ValueError, match="at least two angles"):
-        stance.pitch_stiffness(biped.BipedParams(), angles_deg=(0.0,))
+        stance.pitch_stiffness(biped_params.BipedParams(), angles_deg=(0.0,))
     with pytest.raises(ValueError, match="settle_s=0.5"):
-        stance.hold_torque_n_m(biped.BipedParams(), 0.0, settle_s=0.5)
+        stance.hold_torque_n_m(biped_params.BipedParams(), 0.0, settle_s=0.5)
 
 
-PAPER = biped.BipedParams()  # the paper's budget: 0.4 kg g - two 3.5 cm balloons, 0.407 N
+PAPER = biped_params.BipedParams()  # the paper's budget: 0.4 kg g - two 3.5 cm balloons, 0.407 N
 
 
 def _table(flex, rigid, formula):
@@ -105,8 +105,8 @@ def test_stance_rows_judge_the_sign_and_the_check():
 
 
 def test_one_leg_alternatives_row_holds_when_any_alternative_stands():
-    light = stance.single_support(biped.BipedParams(wet_weight_n=0.10))
-    heavy = stance.single_support(biped.BipedParams())
+    light = stance.single_support(biped_params.BipedParams(wet_weight_n=0.10))
+    heavy = stance.single_support(biped_params.BipedParams())
     r = claims.one_leg_alternatives({"paper": heavy})
     assert r.holds == "false" and r.ours == "none" and "paper: lean" in r.note
     r = claims.one_leg_alternatives({"paper": heavy, "light": light})
@@ -117,6 +117,6 @@ def test_one_leg_alternatives_row_holds_when_any_alternative_stands():
 
 def test_stance_rows_end_with_the_alternatives_row_when_given():
     t = _table([0.06, 0.01, -0.003], [0.065, 0.02, 0.004], [0.065, 0.021, 0.0039])
-    heavy = stance.single_support(biped.BipedParams())
+    heavy = stance.single_support(biped_params.BipedParams())
     rows = claims.stance(t, PAPER, {"the twin": heavy})
     assert len(rows) == 6 and rows[-1].claim == claims.one_leg_alternatives({"x": heavy}).claim

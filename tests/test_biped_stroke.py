@@ -5,26 +5,26 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from octolib.biped import twin as biped
+from octolib.biped import legs
 
 
-@pytest.mark.parametrize("reading", biped.BEND_READINGS)
+@pytest.mark.parametrize("reading", legs.BEND_READINGS)
 def test_committed_stiffness_is_the_fit_of_each_reading(reading):
-    k = biped.calibrate_cable_stiffness(reading=reading)
-    assert k == pytest.approx(biped.LEG_CABLE_STIFFNESS_N_M[reading], rel=0.03)
-    bend, az = biped.leg_bend_deg([32, 0, 0], biped.leg_params(reading), reading=reading)
+    k = legs.calibrate_cable_stiffness(reading=reading)
+    assert k == pytest.approx(legs.LEG_CABLE_STIFFNESS_N_M[reading], rel=0.03)
+    bend, az = legs.leg_bend_deg([32, 0, 0], legs.leg_params(reading), reading=reading)
     assert bend == pytest.approx(25, abs=1.0) and abs(az) < 2
 
 
 def test_chord_of_crafted_tips():
-    assert biped.chord_deg([0, 0, -100]) == pytest.approx(0)
-    assert biped.chord_deg([100, 0, -100]) == pytest.approx(45)
-    assert biped.chord_deg([0, 50, -50 * np.sqrt(3)]) == pytest.approx(30)
+    assert legs.chord_deg([0, 0, -100]) == pytest.approx(0)
+    assert legs.chord_deg([100, 0, -100]) == pytest.approx(45)
+    assert legs.chord_deg([0, 50, -50 * np.sqrt(3)]) == pytest.approx(30)
 
 
 def test_tangent_reading_bounds_the_step_below_the_papers_14p5_cm_and_chord_above():
-    t = biped.leg_stroke(biped.leg_params("tangent"), reading="tangent")
-    c = biped.leg_stroke(biped.leg_params("chord"), reading="chord")
+    t = legs.leg_stroke(legs.leg_params("tangent"), reading="tangent")
+    c = legs.leg_stroke(legs.leg_params("chord"), reading="chord")
     # the tangent leg: tip about +-20 mm, lifting about 4 mm, so two legs <= about 8 cm
     assert 35 < t.travel_mm < 45 and 3 < t.lift_f_mm < 6
     assert t.bound_cm_per_cycle < 14.5 < c.bound_cm_per_cycle
@@ -35,6 +35,6 @@ def test_tangent_reading_bounds_the_step_below_the_papers_14p5_cm_and_chord_abov
 
 def test_unknown_reading_is_named():
     with pytest.raises(ValueError, match="'arc'"):
-        biped.leg_params("arc")
+        legs.leg_params("arc")
     with pytest.raises(ValueError, match="'arc'"):
-        biped.calibrate_cable_stiffness(reading="arc")
+        legs.calibrate_cable_stiffness(reading="arc")

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from octolib.biped import gait, walking
-from octolib.biped import twin as biped
+from octolib.biped import params as biped_params
 
 
 def test_straight_table_shape_and_states():
@@ -36,7 +36,7 @@ def test_turn_tables_push_with_one_leg_only(name):
 def test_turns_turn_their_way(name, sign):
     # our turn gaits were designed on the earlier twin's 0.10 N of wet weight; at the paper's
     # 0.41 N they turn less (notebook 04's claims say how much)
-    params = biped.BipedParams(wet_weight_n=0.10)
+    params = biped_params.BipedParams(wet_weight_n=0.10)
     run = walking.run_walk(
         walking.WalkConfig(gait=name, period_s=0.5, cycles=3, settle_s=0.5, params=params)
     )

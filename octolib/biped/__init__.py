@@ -1,5 +1,7 @@
 """The underwater biped whose legs are two soft arms (Wu et al. 2022): the twin
-(:mod:`~octolib.biped.twin`), gait tables (:mod:`~octolib.biped.gait`), walking runs and their
+(:mod:`~octolib.biped.twin`, built from :mod:`~octolib.biped.legs`,
+:mod:`~octolib.biped.params`, :mod:`~octolib.biped.buoyancy` and :mod:`~octolib.biped.build`),
+gait tables (:mod:`~octolib.biped.gait`), walking runs and their
 measurements (:mod:`~octolib.biped.walking`), the sand floor (:mod:`~octolib.biped.sand`), the
 identification of the twin's unknowns (:mod:`~octolib.biped.identify`), the speed trials
 (:mod:`~octolib.biped.speed_trials`), filming, plots, the explorer and the claims of notebooks

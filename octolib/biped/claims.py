@@ -14,7 +14,9 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from octolib.biped.twin import CHECK_STEPS_S, BipedParams, BuoyancyBudget, LegStroke
+from octolib.biped.buoyancy import BuoyancyBudget
+from octolib.biped.legs import LegStroke
+from octolib.biped.params import CHECK_STEPS_S, BipedParams
 from octolib.core.report import Row, row
 
 TOLERANCE = 0.2
@@ -766,7 +768,7 @@ def speed_frequency(
 
 def added_mass(check: pd.DataFrame, tol: float = 0.01) -> Row:
     """Check: each body kind of the twin, pushed from rest in still water along and about each
-    of its axes (:func:`octolib.biped.twin.added_mass_check`), feels its shape's
+    of its axes (:func:`octolib.biped.buoyancy.added_mass_check`), feels its shape's
     potential-flow added mass within ``tol`` (relative)."""
     worst = check.loc[check["rel_error"].idxmax()]
     t = check[check["kind"] == "translation"].set_index(["body", "axis"])["measured"] * 1e3

@@ -17,7 +17,7 @@ both away and keeps everything else:
   a steady rate over one action (:data:`RISE_ACTIONS` x T), lifting the leg as it rises.
 
 Its rows: the advance per cycle against the paper's 14.5 cm and against the leg's no-slip
-bound (:func:`octolib.biped.twin.leg_stroke`, under water), for both bend readings, at the
+bound (:func:`octolib.biped.legs.leg_stroke`, under water), for both bend readings, at the
 period implied by the paper (:data:`PAPER_IMPLIED_PERIOD_S`) and over its period range,
 converged over three physics steps. Lengths in m unless named, times in s.
 """
@@ -30,8 +30,9 @@ import pandas as pd
 
 from octolib.biped import float as floats
 from octolib.biped import gait as gaits
-from octolib.biped import twin as biped
-from octolib.biped import walking
+from octolib.biped import legs, walking
+from octolib.biped import params as biped_params
+from octolib.biped import twin as biped_twin
 from octolib.core import cache
 
 LOCK_DAMPING = 1e4  # N m s/rad on the platform's hinges: 0.01 N m turns it 1e-6 rad/s
@@ -62,9 +63,9 @@ class Envelope:
         self.floor_gap_m = 0.0
 
     # -- model ------------------------------------------------------------------------
-    def prepare(self, twin: biped.BipedTwin) -> None:
+    def prepare(self, twin: biped_twin.BipedTwin) -> None:
         """Add one mocap floor per leg, recompile, and lock the platform's hinges."""
-        for i in range(biped.N_LEGS):
+        for i in range(biped_params.N_LEGS):
             b = twin.spec.worldbody.add_body(name=f"reentry{i + 1}", mocap=True, pos=[0, 0, PARK_M])
             b.add_geom(
                 name=f"reentry{i + 1}_floor",
@@ -92,14 +93,14 @@ class Envelope:
         self._type = m.geom_contype.copy(), m.geom_conaffinity.copy()
         self._mocap = [
             int(m.body_mocapid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"reentry{i + 1}")])
-            for i in range(biped.N_LEGS)
+            for i in range(biped_params.N_LEGS)
         ]
         self._planes = [
             mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"reentry{i + 1}_floor")
-            for i in range(biped.N_LEGS)
+            for i in range(biped_params.N_LEGS)
         ]
 
-    def lowest_m(self, twin: biped.BipedTwin, leg: int) -> float:
+    def lowest_m(self, twin: biped_twin.BipedTwin, leg: int) -> float:
         """Lowest point of ``leg``'s contact geometry (its foot sphere and shin capsules), m."""
         m, d = twin.model, twin.data
         g = self._geoms[leg]
@@ -108,7 +109,9 @@ class Envelope:
         axis_z = np.abs(d.geom_xmat[g, 8])
         return float(np.min(d.geom_xpos[g, 2] - r - half * axis_z))
 
-    def _set(self, twin: biped.BipedTwin, leg: int, mode: str, plane_z: float = PARK_M) -> None:
+    def _set(
+        self, twin: biped_twin.BipedTwin, leg: int, mode: str, plane_z: float = PARK_M
+    ) -> None:
         m, g = twin.model, self._geoms[leg]
         if mode == "floor":
             m.geom_contype[g], m.geom_conaffinity[g] = self._type[0][g], self._type[1][g]
@@ -118,7 +121,7 @@ class Envelope:
         self.plane_z[leg] = plane_z
         twin.data.mocap_pos[self._mocap[leg], 2] = plane_z
 
-    def _penetration_m(self, twin: biped.BipedTwin, leg: int | None) -> float:
+    def _penetration_m(self, twin: biped_twin.BipedTwin, leg: int | None) -> float:
         """Deepest contact (m, >= 0) with ``leg``'s landing floor, or (None) the tank's."""
         d = twin.data
         if d.ncon == 0:
@@ -127,10 +130,10 @@ class Envelope:
         on = (geom == (twin._floor if leg is None else self._planes[leg])).any(axis=1)
         return float(max(0.0, -np.asarray(d.contact.dist)[: d.ncon][on].min())) if on.any() else 0.0
 
-    def before_step(self, twin: biped.BipedTwin, action: int, t_s: float) -> None:
+    def before_step(self, twin: biped_twin.BipedTwin, action: int, t_s: float) -> None:
         dt = twin.model.opt.timestep
         self.floor_gap_m = max(self.floor_gap_m, self._penetration_m(twin, None))
-        for leg in range(biped.N_LEGS):
+        for leg in range(biped_params.N_LEGS):
             swinging = bool(self.swing[action, leg])
             mode = self.mode[leg]
             if swinging and mode != "swing":
@@ -153,9 +156,9 @@ class Envelope:
                     self._set(twin, leg, "reentry", z)
 
 
-def envelope_params(reading: str) -> biped.BipedParams:
+def envelope_params(reading: str) -> biped_params.BipedParams:
     """The chosen float (:data:`octolib.biped.float.HEADLINE`) with legs under ``reading``."""
-    return floats.headline_params(base=biped.params_for_reading(reading))
+    return floats.headline_params(base=biped_params.params_for_reading(reading))
 
 
 def run_envelope(reading: str, period_s: float, cycles: int, timestep_s: float) -> dict:
@@ -187,7 +190,7 @@ def envelope_table(
     readings: tuple[str, ...],
     periods_s: tuple[float, ...],
     cycles: int,
-    steps_s: tuple[float, ...] = biped.CHECK_STEPS_S,
+    steps_s: tuple[float, ...] = biped_params.CHECK_STEPS_S,
     step_period_s: float = PAPER_IMPLIED_PERIOD_S,
 ) -> pd.DataFrame:
     """Envelope walks of each reading at each period (s) at the twin's step, and at
@@ -195,10 +198,10 @@ def envelope_table(
     if cycles < 2:
         raise ValueError(f"cycles={cycles}: a walk needs 2 cycles (the first is left out)")
     for r in readings:
-        biped.check_reading(r)
+        legs.check_reading(r)
     if any(not T > 0 for T in periods_s):
         raise ValueError(f"periods_s={periods_s} must be positive")
-    cases = [(r, float(T), biped.DEFAULT_TIMESTEP_S) for r in readings for T in periods_s]
+    cases = [(r, float(T), biped_params.DEFAULT_TIMESTEP_S) for r in readings for T in periods_s]
     cases += [
         (r, float(step_period_s), float(dt))
         for r in readings
@@ -210,7 +213,7 @@ def envelope_table(
         "cycles": cycles,
         "params": {r: envelope_params(r).as_dict() for r in readings},
         "lock": [LOCK_DAMPING, RISE_ACTIONS],
-        "walk": walking.cache_config(floats.walk_config(biped.BipedParams(), cycles)),
+        "walk": walking.cache_config(floats.walk_config(biped_params.BipedParams(), cycles)),
     }
 
     def compute() -> pd.DataFrame:
@@ -221,9 +224,9 @@ def envelope_table(
 
 def no_slip_bounds_cm(readings: tuple[str, ...]) -> dict[str, float]:
     """Each reading's no-slip bound per cycle (cm): twice the F-to-B travel of its leg under
-    water (:func:`octolib.biped.twin.leg_stroke`)."""
+    water (:func:`octolib.biped.legs.leg_stroke`)."""
     out = {}
     for r in readings:
         p = envelope_params(r)
-        out[r] = biped.leg_stroke(p.leg, bias_mm=p.bias_pull_mm, medium=p.medium).bound_cm_per_cycle
+        out[r] = legs.leg_stroke(p.leg, bias_mm=p.bias_pull_mm, medium=p.medium).bound_cm_per_cycle
     return out

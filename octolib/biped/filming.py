@@ -3,7 +3,7 @@
 Frames are rendered off-screen (``MUJOCO_GL`` chosen by :mod:`octolib.core.gl`) from
 :data:`ROBOT_SIDE`, a camera beside the robot that turns with it (:func:`side_camera`: a true
 side view at every heading, the paper's Figs. 13 and 17 view), or from the cameras that
-:func:`octolib.biped.twin.build_spec` puts in the scene: ``side`` (fixed, looking along +y at
+:func:`octolib.biped.build.build_spec` puts in the scene: ``side`` (fixed, looking along +y at
 the walking line), ``follow`` (tracks the robot's position, keeps the world orientation, so a
 turned robot is seen obliquely) and ``top`` (from above). Images are uint8 RGB arrays, shape
 (n, height, width, 3).
@@ -17,7 +17,7 @@ import numpy as np
 from octolib.biped import walking
 from octolib.core import cache, gl
 
-# bump when camera placement here or in octolib.biped.twin changes (cameras do not change
+# bump when camera placement here or in octolib.biped.build changes (cameras do not change
 # the physics)
 FILM_VERSION = 3
 

@@ -36,10 +36,10 @@ import mujoco
 import numpy as np
 import pandas as pd
 
-from octolib.arm import twin as arm
+from octolib.arm import twin as arm_twin
 from octolib.biped import gait as gaits
-from octolib.biped import stance, walking
-from octolib.biped import twin as biped
+from octolib.biped import legs, stance, walking
+from octolib.biped import params as biped_params
 from octolib.core import cache
 
 PAPER_MASS_KG = 0.4  # "the mass of that is 0.4 kg"
@@ -57,11 +57,13 @@ HOLD_ANGLES_DEG = (-2.0, 2.0)  # two held angles give the slope; the stance's te
 BALANCE_SHARE = 0.2  # "balanced in the vertical direction": wet weight below 20 % of weight
 
 
-def resolution_params(name: str, base: biped.BipedParams | None = None) -> biped.BipedParams:
+def resolution_params(
+    name: str, base: biped_params.BipedParams | None = None
+) -> biped_params.BipedParams:
     """The twin under resolution ``name`` (:data:`RESOLUTIONS`) of ``base`` (default: the
     twin's default, whose wet weight is the paper's budget, 0.41 N); ``ValueError`` naming an
     unknown one."""
-    p = biped.BipedParams() if base is None else base
+    p = biped_params.BipedParams() if base is None else base
     wet = p.target_wet_weight_n()
     shrunk = replace(p, wet_weight_n=wet)
     if name == "balloons shrunk":
@@ -85,8 +87,8 @@ def resolution_params(name: str, base: biped.BipedParams | None = None) -> biped
 
 
 def headline_params(
-    wet_weight_n: float | None = None, base: biped.BipedParams | None = None
-) -> biped.BipedParams:
+    wet_weight_n: float | None = None, base: biped_params.BipedParams | None = None
+) -> biped_params.BipedParams:
     """The twin under :data:`HEADLINE`: two 3.5 cm balloons resting on the platform, the dry
     mass raised until the wet weight is ``wet_weight_n`` (N; None: the paper's budget)."""
     p = resolution_params(HEADLINE, base)
@@ -97,42 +99,42 @@ def headline_params(
     return replace(p, wet_weight_n=float(wet_weight_n))
 
 
-def float_arithmetic(params: biped.BipedParams | None = None) -> dict[str, float]:
+def float_arithmetic(params: biped_params.BipedParams | None = None) -> dict[str, float]:
     """The budget at the paper's 0.4 kg with two full 3.5 cm balloons (N): the wet weight
     with the twin's platform (``wet_weight_n``), and with a platform displacing no water at
     all (``wet_weight_no_platform_n``, the most any platform density allows); negative floats.
     Also the legs' lift (``legs_lift_n``) that alone exceeds the paper's 0.41 N budget."""
-    p = biped.BipedParams() if params is None else params
+    p = biped_params.BipedParams() if params is None else params
     p = replace(
         p,
         total_mass_kg=PAPER_MASS_KG,
         balloon_radius_mm=PAPER_BALLOON_RADIUS_MM,
         float_resolution="balloons shrunk",
     )
-    rho = arm.medium(p.medium).density
-    _, leg_v = biped._leg_mass_volume(p.leg)
+    rho = arm_twin.medium(p.medium).density
+    _, leg_v = legs.leg_mass_volume(p.leg)
     hx, hy, hz = (v * 1e-3 for v in p.platform_half_mm)
-    legs = biped.N_LEGS * leg_v * rho * biped.G
-    plat = 8 * hx * hy * hz * rho * biped.G
-    budget = PAPER_MASS_KG * biped.G - p.paper_balloon_lift_n()
+    legs_n = biped_params.N_LEGS * leg_v * rho * biped_params.G
+    plat = 8 * hx * hy * hz * rho * biped_params.G
+    budget = PAPER_MASS_KG * biped_params.G - p.paper_balloon_lift_n()
     return {
         "paper_budget_n": float(budget),
-        "legs_lift_n": float(legs),
+        "legs_lift_n": float(legs_n),
         "platform_lift_n": float(plat),
-        "wet_weight_n": float(budget - legs - plat),
-        "wet_weight_no_platform_n": float(budget - legs),
+        "wet_weight_n": float(budget - legs_n - plat),
+        "wet_weight_no_platform_n": float(budget - legs_n),
     }
 
 
-def heights_mm(params: biped.BipedParams) -> dict[str, float]:
+def heights_mm(params: biped_params.BipedParams) -> dict[str, float]:
     """Centres of mass and of buoyancy above the feet's centres (mm) of the twin standing
     in the original pose, its wet weight (N) and its dry mass (kg)."""
-    twin = stance._standing_twin(params, biped.DEFAULT_TIMESTEP_S, rigid_legs=True)
+    twin = stance._standing_twin(params, biped_params.DEFAULT_TIMESTEP_S, rigid_legs=True)
     m, d = twin.model, twin.data
     mujoco.mj_forward(m, d)
     dry = twin._dry_bodies
-    w = m.body_mass[dry] * biped.G
-    lift = m.body_gravcomp[dry] * m.body_mass[dry] * biped.G
+    w = m.body_mass[dry] * biped_params.G
+    lift = m.body_gravcomp[dry] * m.body_mass[dry] * biped_params.G
     z = d.xipos[dry, 2] - float(d.geom_xpos[twin._feet, 2].mean())
     return {
         "mass_kg": twin.total_mass_kg(),
@@ -143,7 +145,7 @@ def heights_mm(params: biped.BipedParams) -> dict[str, float]:
     }
 
 
-def walk_config(params: biped.BipedParams, cycles: int, period_s: float = 0.5, **changes):
+def walk_config(params: biped_params.BipedParams, cycles: int, period_s: float = 0.5, **changes):
     """The paper's gait on the flat floor for ``cycles`` cycles at ``period_s``."""
     return walking.WalkConfig(
         gait=gaits.PAPER_GAIT,
@@ -173,7 +175,7 @@ def resolution_table(
         "settle_s": settle_s,
         "angles_deg": list(HOLD_ANGLES_DEG),
         "hold": [stance.HOLD_STIFFNESS_N_M_RAD, stance.HOLD_DAMPING_N_M_S],
-        "walk": walking.cache_config(walk_config(biped.BipedParams(), cycles)),
+        "walk": walking.cache_config(walk_config(biped_params.BipedParams(), cycles)),
     }
 
     def compute() -> pd.DataFrame:
@@ -218,7 +220,7 @@ def admissible(table: pd.DataFrame) -> pd.DataFrame:
     t["balloons_on_platform"] = (t["balloon_lift_mm"] - t["balloon_radius_mm"]).abs() < 0.1
     t["mass_0_4_kg"] = (t["mass_kg"] - PAPER_MASS_KG).abs() < 1e-3
     t["feet_on_floor"] = t["wet_weight_n"] > 0
-    t["balanced"] = t["wet_weight_n"] < BALANCE_SHARE * t["mass_kg"] * biped.G
+    t["balanced"] = t["wet_weight_n"] < BALANCE_SHARE * t["mass_kg"] * biped_params.G
     t["stands_at_rest"] = t["stiffness_n_m_rad"] > 0
     return t
 

@@ -14,7 +14,7 @@ import pandas as pd
 
 from octolib.biped import float as floats
 from octolib.biped.claims import PAPER_DISTANCE_PER_CYCLE_CM, within
-from octolib.biped.twin import BipedParams
+from octolib.biped.params import BipedParams
 from octolib.core.report import Row, row
 
 PAPER_MEAN_CM_S = 7.78
@@ -105,7 +105,7 @@ def float_rows(
             "yes" if on_default else f"no: {default.twin_balloon_radius_mm():.1f} mm balloons",
             kind="check",
             holds=bool(on_default),
-            note="the default twin (octolib.biped.twin.BipedParams) is still the earlier "
+            note="the default twin (octolib.biped.params.BipedParams) is still the earlier "
             "resolution; moving it invalidates every cached biped walk (notebooks 04 and 05)"
             if not on_default
             else "",

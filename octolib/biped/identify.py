@@ -4,7 +4,7 @@ The paper does not give the numbers below; each gets a documented plausible rang
 (:data:`UNKNOWNS`). Every leg the identification walks keeps the paper's one calibration,
 25 deg at 32 mm under its reading: the leg's stiffness is moved through its silicone's modulus
 (the bending stiffness E I(r) along the whole leg) with the cable stiffness re-fitted to keep
-that bend (:func:`octolib.biped.twin.anchored_leg`), never through the cable alone.
+that bend (:func:`octolib.biped.legs.anchored_leg`), never through the cable alone.
 
 - ``servo_speed_deg_s``: the JX6621's speed under load, 200-1000 deg/s, log-uniform (the
   twin's 375 deg/s is the sales figure of JX's 20 kg-class servos, 60 deg in 0.16 s).
@@ -35,8 +35,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pandas as pd
 
-from octolib.biped import twin as biped
-from octolib.biped import walking
+from octolib.biped import legs, walking
+from octolib.biped import params as biped_params
 from octolib.core import salib
 
 PAPER_FLAT_SPEED_CM_S = 7.78
@@ -134,7 +134,7 @@ def _set_servo(cfg, v):
 
 
 def _set_friction(cfg, v):
-    return replace(cfg, friction_scale=v / biped.floor_params("flat").friction)
+    return replace(cfg, friction_scale=v / biped_params.floor_params("flat").friction)
 
 
 def _set_param(field: str):
@@ -171,7 +171,7 @@ def with_unknowns(base: walking.WalkConfig, values: dict[str, float]) -> walking
         r = values.get("bend_reading", cfg.params.reading)
         reading = r if isinstance(r, str) else reading_of(r)
         E = float(values.get("young_modulus_pa", cfg.params.leg.young_modulus_pa))
-        leg = biped.anchored_leg(reading, E)
+        leg = legs.anchored_leg(reading, E)
         cfg = replace(cfg, params=replace(cfg.params, leg=leg, reading=reading))
     return cfg
 

@@ -11,8 +11,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from octolib.biped import filming, walking
-from octolib.biped import twin as biped
+from octolib.biped import build, filming, walking
+from octolib.biped import params as biped_params
 from octolib.core.plots import COLORS, use_style
 
 use_style()  # the workbook's figure style, for the figures made here
@@ -153,7 +153,7 @@ def velocity(
 def turns_top(runs: dict, M: pd.DataFrame) -> plt.Figure:
     """CoM paths of the straight and turning gaits in the tank, headings as arrows."""
     fig, ax = plt.subplots(figsize=(7, 4.2))
-    L, W = biped.TANK_M[:2]
+    L, W = biped_params.TANK_M[:2]
     ax.add_patch(
         plt.Rectangle((-L / 2 * 100, -W / 2 * 100), L * 100, W * 100, fill=False, color="0.4")
     )
@@ -205,7 +205,7 @@ def camera_px_per_m(height_px: int, camera: str = filming.ROBOT_SIDE) -> float:
     if camera == filming.ROBOT_SIDE:
         fovy = np.radians(filming.SIDE_FOVY_DEG)
         return height_px / (2 * filming.SIDE_DISTANCE_M * np.tan(fovy / 2))
-    model = biped.build_spec()[0].compile()
+    model = build.build_spec()[0].compile()
     cam = model.cam(camera)
     distance_m = abs(float(model.cam_pos[cam.id][1]))
     return height_px / (2 * distance_m * np.tan(np.radians(float(cam.fovy[0])) / 2))

@@ -35,7 +35,7 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 import pandas as pd
 
-from octolib.biped import twin as biped
+from octolib.biped import params as biped_params
 from octolib.biped import walking
 from octolib.core import stats, sweep
 
@@ -69,7 +69,7 @@ def trial_config(
     """The walking run of one trial; the draw depends only on (seed, floor, T, trial)."""
     base = base or walking.WalkConfig()
     rng = np.random.default_rng(
-        [int(seed), biped.FLOORS.index(floor), int(round(period_s * 1000)), int(trial)]
+        [int(seed), biped_params.FLOORS.index(floor), int(round(period_s * 1000)), int(trial)]
     )
     lo, hi = spread.friction_range
     return replace(
@@ -157,7 +157,7 @@ def run_trials(
     else:
         per_floor = {f: list(periods_s) for f in floors}
     for f in floors:
-        biped.floor_params(f)
+        biped_params.floor_params(f)
         if not per_floor[f]:
             raise ValueError(f"floor {f!r}: no motion period given")
         for T in per_floor[f]:

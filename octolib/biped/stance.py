@@ -44,9 +44,11 @@ import mujoco
 import numpy as np
 import pandas as pd
 
+from octolib.arm import twin as arm_twin
 from octolib.biped import gait as gaits
-from octolib.biped import twin as biped
-from octolib.biped import walking
+from octolib.biped import legs, walking
+from octolib.biped import params as biped_params
+from octolib.biped import twin as biped_twin
 from octolib.core import cache
 
 HOLD_STIFFNESS_N_M_RAD = 2.0  # the PD hold: 500 x the stance's own stiffness at 0.10 N
@@ -65,7 +67,7 @@ def _pitch_dof(model: mujoco.MjModel) -> int:
     return int(model.jnt_dofadr[jid])
 
 
-def _leg_dofs(twin: biped.BipedTwin) -> np.ndarray:
+def _leg_dofs(twin: biped_twin.BipedTwin) -> np.ndarray:
     """Degrees of freedom of the legs' own joints (discs' hinges and balls), not the root's
     nor the added-mass point bodies'."""
     m = twin.model
@@ -81,8 +83,8 @@ def _leg_dofs(twin: biped.BipedTwin) -> np.ndarray:
     return np.array(out, int)
 
 
-def _standing_twin(params: biped.BipedParams, timestep_s: float, rigid_legs: bool):
-    twin = biped.BipedTwin(params, "flat", timestep_s=timestep_s)
+def _standing_twin(params: biped_params.BipedParams, timestep_s: float, rigid_legs: bool):
+    twin = biped_twin.BipedTwin(params, "flat", timestep_s=timestep_s)
     if rigid_legs:
         twin.model.dof_damping[_leg_dofs(twin)] = RIGID_LEG_DAMPING
     cfg = walking.WalkConfig(gait=gaits.PAPER_GAIT, floor="flat", params=params)
@@ -91,11 +93,11 @@ def _standing_twin(params: biped.BipedParams, timestep_s: float, rigid_legs: boo
 
 
 def hold_torque_n_m(
-    params: biped.BipedParams,
+    params: biped_params.BipedParams,
     angle_deg: float,
     rigid_legs: bool = False,
     settle_s: float = SETTLE_S,
-    timestep_s: float = biped.DEFAULT_TIMESTEP_S,
+    timestep_s: float = biped_params.DEFAULT_TIMESTEP_S,
 ) -> tuple[float, float, float]:
     """Stand the twin in the original pose with its pitch held at ``angle_deg`` for
     ``settle_s``; return (mean pitch angle held, deg; mean hold torque, N m; the mean torque's
@@ -126,13 +128,13 @@ def hold_torque_n_m(
     return float(np.degrees(q[-n_avg:].mean())), float(last), float(last - before)
 
 
-def rigid_pitch_stiffness_n_m_rad(params: biped.BipedParams) -> float:
+def rigid_pitch_stiffness_n_m_rad(params: biped_params.BipedParams) -> float:
     """``sum_b (L_b - W_b) (z_b - z_feet)`` (N m/rad) for the twin standing upright in the
     original pose, its bodies where :func:`hold_torque_n_m` starts them (module docstring)."""
-    twin = _standing_twin(params, biped.DEFAULT_TIMESTEP_S, rigid_legs=True)
+    twin = _standing_twin(params, biped_params.DEFAULT_TIMESTEP_S, rigid_legs=True)
     m, d = twin.model, twin.data
     mujoco.mj_forward(m, d)
-    up_n = (m.body_gravcomp - 1.0) * m.body_mass * biped.G  # net upward force of each body
+    up_n = (m.body_gravcomp - 1.0) * m.body_mass * biped_params.G  # net upward force of each body
     z_feet = float(d.geom_xpos[twin._feet, 2].mean())
     return float(up_n[1:] @ (d.xipos[1:, 2] - z_feet))
 
@@ -160,7 +162,7 @@ class PitchStiffness:
 
 
 def pitch_stiffness(
-    params: biped.BipedParams,
+    params: biped_params.BipedParams,
     rigid_legs: bool = False,
     angles_deg: tuple[float, ...] = ANGLES_DEG,
     settle_s: float = SETTLE_S,
@@ -184,13 +186,13 @@ def pitch_stiffness(
 
 
 def stiffness_table(
-    wet_weights_n: tuple[float, ...], params: biped.BipedParams | None = None
+    wet_weights_n: tuple[float, ...], params: biped_params.BipedParams | None = None
 ) -> pd.DataFrame:
     """Pitch stiffness of the standing twin at each wet weight (N): measured with bending legs
     and with frozen ones, and the rigid-body estimate; and the rigid bound on one leg
     (:func:`single_support`: ``one_leg_lean_deg``, ``one_leg_touchdown_deg``,
     ``one_leg_offset_mm``), one row per wet weight (cached)."""
-    params = biped.BipedParams() if params is None else params
+    params = biped_params.BipedParams() if params is None else params
     weights = [float(w) for w in wet_weights_n]
     if not weights or any(not np.isfinite(w) or w <= 0 for w in weights):
         raise ValueError(f"wet_weights_n={wet_weights_n} must be positive forces in N")
@@ -248,19 +250,19 @@ class SingleSupport:
 
 
 @functools.lru_cache(maxsize=8)
-def _swing_lift_mm(leg: biped.arm.ArmParams, pull_mm: float, bias_mm: float, medium: str) -> float:
-    return biped.leg_stroke(leg, pull_mm=pull_mm, bias_mm=bias_mm, medium=medium).lift_f_mm
+def _swing_lift_mm(leg: arm_twin.ArmParams, pull_mm: float, bias_mm: float, medium: str) -> float:
+    return legs.leg_stroke(leg, pull_mm=pull_mm, bias_mm=bias_mm, medium=medium).lift_f_mm
 
 
-def single_support(params: biped.BipedParams, pull_mm: float = 32.0) -> SingleSupport:
+def single_support(params: biped_params.BipedParams, pull_mm: float = 32.0) -> SingleSupport:
     """Standing on the right leg (leg 1) with the left one lifted by its F bend: the rigid
     robot's lean (small-angle, ``W_net d / k``) and the lean at which the lifted foot lands
     (module docstring). The sums take the bodies where the original pose puts them; the
     swing leg's bend moves silicone that is nearly neutrally buoyant, so it hardly moves them."""
-    twin = _standing_twin(params, biped.DEFAULT_TIMESTEP_S, rigid_legs=True)
+    twin = _standing_twin(params, biped_params.DEFAULT_TIMESTEP_S, rigid_legs=True)
     m, d = twin.model, twin.data
     mujoco.mj_forward(m, d)
-    down_n = (1.0 - m.body_gravcomp[1:]) * m.body_mass[1:] * biped.G  # weight less lift
+    down_n = (1.0 - m.body_gravcomp[1:]) * m.body_mass[1:] * biped_params.G  # weight less lift
     w_net = float(down_n.sum())
     foot = d.geom_xpos[twin._feet[0]]
     offset_m = float(down_n @ (d.xipos[1:, 1] - foot[1]) / w_net)

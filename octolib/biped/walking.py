@@ -32,7 +32,8 @@ import pandas as pd
 
 from octolib.arm import servo
 from octolib.biped import gait as gaits
-from octolib.biped import twin as biped
+from octolib.biped import params as biped_params
+from octolib.biped import twin as biped_twin
 from octolib.core import cache
 
 TANK_RUN_M = 0.8
@@ -68,15 +69,17 @@ class WalkConfig:
     pull_mm: float = 32.0  # F pull (full servo travel)
     back_pull_mm: float | None = None  # B pull; None: same as pull_mm
     servo_speed_deg_s: float = servo.SERVO_SPEED_DEG_S  # inf: ideal servos
-    timestep_s: float = biped.DEFAULT_TIMESTEP_S  # physics step
-    integrator: str = biped.DEFAULT_INTEGRATOR  # MuJoCo's (:data:`octolib.biped.twin.INTEGRATORS`)
+    timestep_s: float = biped_params.DEFAULT_TIMESTEP_S  # physics step
+    integrator: str = (
+        biped_params.DEFAULT_INTEGRATOR
+    )  # MuJoCo's (:data:`octolib.biped.params.INTEGRATORS`)
     # the servos' control period: commands are updated every control_dt_s and held between
     # (None: every physics step); a property of the robot, not of the integrator
-    control_dt_s: float | None = biped.CONTROL_DT_S
+    control_dt_s: float | None = biped_params.CONTROL_DT_S
     start_x_m: float = -0.30
     start_yaw_deg: float = 0.0
     seed: int = 0  # sand height field
-    params: biped.BipedParams = biped.BipedParams()
+    params: biped_params.BipedParams = biped_params.BipedParams()
     tilt_limit_deg: float = 60.0  # beyond this the robot counts as tipped over
     friction_scale: float = 1.0  # multiplies the floor's friction (trial variation)
     sand_scale: float = 1.0  # multiplies the sand's RFT scale zeta (an unknown)
@@ -86,8 +89,8 @@ class WalkConfig:
 
     def __post_init__(self) -> None:
         gaits.check_period(self.period_s)
-        biped.floor_params(self.floor)
-        biped.check_integrator(self.integrator)
+        biped_params.floor_params(self.floor)
+        biped_params.check_integrator(self.integrator)
         if self.control_dt_s is not None:
             n = self.control_dt_s / self.timestep_s
             if not self.control_dt_s > 0 or (n > 1 and abs(n - round(n)) > 1e-6):
@@ -149,11 +152,11 @@ def action_starts_s(cfg: WalkConfig, n_actions: int) -> np.ndarray:
     return starts
 
 
-def _no_prepare(twin: biped.BipedTwin) -> None:
+def _no_prepare(twin: biped_twin.BipedTwin) -> None:
     """The default ``prepare`` hook of :func:`run_walk`: the twin as built."""
 
 
-def _no_step(twin: biped.BipedTwin, action: int, t_s: float) -> None:
+def _no_step(twin: biped_twin.BipedTwin, action: int, t_s: float) -> None:
     """The default ``before_step`` hook of :func:`run_walk`: nothing between steps."""
 
 
@@ -174,7 +177,7 @@ def run_walk(
     import time
 
     wall0 = time.perf_counter()
-    twin = biped.BipedTwin(
+    twin = biped_twin.BipedTwin(
         cfg.params,
         cfg.floor,
         cfg.timestep_s,
@@ -481,7 +484,7 @@ def cache_config(cfg: WalkConfig) -> dict:
     twin's code version (for the cache key)."""
     return {
         "walk": cfg.as_dict(),
-        "floor": asdict(biped.floor_params(cfg.floor)),
+        "floor": asdict(biped_params.floor_params(cfg.floor)),
         "octolib_walk": MODEL_VERSION,
     }
 
