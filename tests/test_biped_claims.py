@@ -1,5 +1,5 @@
-"""octolib.biped.claims: every measured verdict holds on one crafted input and fails on another;
-read-backs are never measured."""
+"""octolib.biped.claims, claims_checks, claims_trials and claims_identify: every measured
+verdict holds on one crafted input and fails on another; read-backs are never measured."""
 
 from __future__ import annotations
 
@@ -8,6 +8,9 @@ import pandas as pd
 import pytest
 
 from octolib.biped import claims as bc
+from octolib.biped import claims_checks as cc
+from octolib.biped import claims_identify as ci
+from octolib.biped import claims_trials as ct
 from octolib.biped import speed_trials as st
 from octolib.biped.buoyancy import BuoyancyBudget
 from octolib.biped.legs import LegStroke
@@ -138,10 +141,10 @@ def _servo_runs(v05, v10, clear=True):
 
 
 def test_servo_robustness_verdicts_flip():
-    good = _measured(bc.servo_robustness(_servo_runs([-1, 3, 3.5, 4], [1, 2, 2.5, 2]), 375.0))
+    good = _measured(cc.servo_robustness(_servo_runs([-1, 3, 3.5, 4], [1, 2, 2.5, 2]), 375.0))
     # backwards at ideal servos (0.5 s), less than half the speed kept (1.0 s), feet dragging
     bad = _measured(
-        bc.servo_robustness(_servo_runs([1, 3, 2, -0.5], [1, 4, 1.5, 1.0], False), 375.0)
+        cc.servo_robustness(_servo_runs([1, 3, 2, -0.5], [1, 4, 1.5, 1.0], False), 375.0)
     )
     assert set(good) == set(bad) and len(good) == 4
     assert all(v == "true" for v in good.values()), good
@@ -156,14 +159,14 @@ def test_servo_robustness_judges_each_speed_on_the_mean_of_its_trials():
             _servo_runs([-1, 3, 3.3, -0.4], [1, 2, 2.5, 2]),
         ]
     )
-    rows = bc.servo_robustness(runs, 375.0)
+    rows = cc.servo_robustness(runs, 375.0)
     fwd = [r for r in rows if r.claim.startswith("straight walk")]
     assert [r.holds for r in fwd] == ["true", "true"]
     assert fwd[0].ours == "1.80 to 3.40" and "ideal: 1.80 +- 3.11" in fwd[0].note
     assert "over 2 runs each" in fwd[0].note
     # a single dragging trial at the datasheet speed fails the clearance (lowest, not mean)
     drag = _servo_runs([-1, 3, 3.5, 4], [1, 2, 2.5, 2], False)
-    clear = bc.servo_robustness(
+    clear = cc.servo_robustness(
         pd.concat([_servo_runs([-1, 3, 3.5, 4], [1, 2, 2.5, 2]), drag]), 375.0
     )
     lifts = [r for r in clear if r.claim.startswith("swing foot")]
@@ -202,7 +205,7 @@ def _speed_rows(trials):
         )
         for f, g in summ.groupby("floor")
     }
-    return bc.speed_frequency(
+    return ct.speed_frequency(
         summ,
         trends,
         fits,
@@ -265,17 +268,17 @@ def test_added_mass_check_flips():
 def test_convergence_rows_order_richardson_and_misses():
     steps = (1e-3, 5e-4, 2.5e-4)
     # v = 2 + dt (first order): 3, 2.5, 2.25 -> order 1, Richardson 2, chosen 50 % off
-    (r,) = bc.convergence({"tangent": (3.0, 2.5, 2.25)}, steps)
+    (r,) = cc.convergence({"tangent": (3.0, 2.5, 2.25)}, steps)
     assert "order 1.00" in r.note and "Richardson 2.000" in r.note and r.holds == "false"
-    (r,) = bc.convergence({"sand floor": (2.001, 2.0005, 2.00025)}, steps)
+    (r,) = cc.convergence({"sand floor": (2.001, 2.0005, 2.00025)}, steps)
     assert r.holds == "true" and r.kind == "check"
     # oscillatory: judged by the spread, 10 % fails, 0.5 % holds
-    (r,) = bc.convergence({"chord": (1.0, 1.1, 1.05)}, steps)
+    (r,) = cc.convergence({"chord": (1.0, 1.1, 1.05)}, steps)
     assert r.holds == "false" and "oscillatory" in r.note
-    (r,) = bc.convergence({"chord": (3.557, 3.593, 3.584)}, steps)
+    (r,) = cc.convergence({"chord": (3.557, 3.593, 3.584)}, steps)
     assert r.holds == "true" and "oscillatory" in r.note
     # moving away as the step shrinks: no convergence
-    (r,) = bc.convergence({"chord": (1.0, 1.1, 1.3)}, steps)
+    (r,) = cc.convergence({"chord": (1.0, 1.1, 1.3)}, steps)
     assert r.holds == "false" and "not converging" in r.note
 
 
@@ -354,7 +357,7 @@ def _ident(good: bool):
 
 
 def test_identification_verdicts_flip_and_fits_are_not_measured():
-    good, bad = bc.identification(_ident(True)), bc.identification(_ident(False))
+    good, bad = ci.identification(_ident(True)), ci.identification(_ident(False))
     mg, mb = _measured(good), _measured(bad)
     assert set(mg) == set(mb) and len(mg) == 7
     assert all(v == "true" for v in mg.values()), mg
@@ -373,7 +376,7 @@ def test_a_trend_with_one_swap_in_four_periods_holds_and_two_swaps_do_not():
         P = ident.predictions.copy()
         for T, v in zip((0.3, 0.5, 0.7, 1.0), speeds, strict=False):
             P.loc[f"flat T={T:g}", "mean_speed_cm_s"] = v
-        rows = bc.identification(replace(ident, predictions=P, periods_s=(0.3, 0.5, 0.7, 1.0)))
+        rows = ci.identification(replace(ident, predictions=P, periods_s=(0.3, 0.5, 0.7, 1.0)))
         return [r for r in rows if "rises with frequency" in r.claim][0]
 
     one = trend([1.82, 2.06, 1.70, 1.01])  # rho = 0.8 exactly in ranks
@@ -391,11 +394,11 @@ def test_morris_forward_flips_and_names_the_heavy_runs():
         }
     )
     bad = ok.assign(mean_speed_cm_s=[0.5, -0.2, 2.0])
-    (good,), (fail,) = bc.morris_forward(ok), bc.morris_forward(bad)
+    (good,), (fail,) = ci.morris_forward(ok), ci.morris_forward(bad)
     assert good.kind == "measured" and good.holds in (True, "true")
     assert fail.holds in (False, "false") and "wet weight 0.50-0.50 N" in fail.note
     assert "the 2 runs lighter than 0.50 N all walk forward" in fail.note
-    assert bc.morris_forward(pd.DataFrame()) == []
+    assert ci.morris_forward(pd.DataFrame()) == []
 
 
 def test_speed_frequency_rows_with_sand_at_one_period_judge_sand_at_that_period_only():
@@ -409,7 +412,7 @@ def test_speed_frequency_rows_with_sand_at_one_period_judge_sand_at_that_period_
             st.fit_line(g.frequency_hz, g.mean_speed_cm_s, False),
         )
     }
-    rows = bc.speed_frequency(
+    rows = ct.speed_frequency(
         summ,
         {"flat": st.speed_trend(one, "flat")},
         fits,
@@ -435,12 +438,12 @@ def test_repeatability_rows_judge_the_spread_at_the_chosen_step():
         },
         "sand floor": {1e-3: [0.200, 0.201, 0.2005], 5e-4: [0.21, 0.21, 0.21]},
     }
-    chaotic, steady = bc.repeatability(speeds, 1e-3, 1e-3)
+    chaotic, steady = cc.repeatability(speeds, 1e-3, 1e-3)
     assert chaotic.holds == "false" and chaotic.kind == "check" and float(chaotic.ours) > 100
     assert "0.25 ms: 0.920 to 0.940 cm/s" in chaotic.note and "3 runs per step" in chaotic.note
     assert steady.holds == "true" and float(steady.ours) == pytest.approx(0.5, abs=0.01)
     assert "1 um of cable" in steady.claim
-    (missing,) = bc.repeatability({"chord": {5e-4: [1.0, 1.0]}}, 1e-3, 1e-3)
+    (missing,) = cc.repeatability({"chord": {5e-4: [1.0, 1.0]}}, 1e-3, 1e-3)
     assert missing.holds == "false" and missing.ours == "no run at the chosen step"
 
 
@@ -451,35 +454,35 @@ def test_step_bias_compares_the_mean_change_with_the_run_spread():
         # the mean moves 0.01, the runs spread by about 0.05: the step is below the noise
         "sand floor": {2.5e-4: [0.90, 0.95, 1.00], 1.25e-4: [0.96, 0.91, 1.01]},
     }
-    moved = bc.step_bias({"tangent": speeds["tangent"]}, 1e-3)[0]
+    moved = cc.step_bias({"tangent": speeds["tangent"]}, 1e-3)[0]
     assert moved.holds == "false" and moved.kind == "check"
     assert "3 runs per step" in moved.note and "0.623" in moved.note
-    (noise,) = bc.step_bias({"sand floor": speeds["sand floor"]}, 2.5e-4)
+    (noise,) = cc.step_bias({"sand floor": speeds["sand floor"]}, 2.5e-4)
     assert noise.holds == "true" and noise.ours == "0.010 vs 0.050 (one run's sd)"
     # a repeatable walk is judged by the 2 % tolerance: 0.1 % holds, 3 % does not
-    (tight,) = bc.step_bias({"tangent": {2.5e-4: [3.585, 3.584], 1.25e-4: [3.582, 3.581]}}, 2.5e-4)
+    (tight,) = cc.step_bias({"tangent": {2.5e-4: [3.585, 3.584], 1.25e-4: [3.582, 3.581]}}, 2.5e-4)
     assert tight.holds == "true" and tight.ours.startswith("0.003 vs 0.072 (2 % of the mean")
-    (off,) = bc.step_bias({"tangent": {2.5e-4: [3.585, 3.584], 1.25e-4: [3.48, 3.48]}}, 2.5e-4)
+    (off,) = cc.step_bias({"tangent": {2.5e-4: [3.585, 3.584], 1.25e-4: [3.48, 3.48]}}, 2.5e-4)
     assert off.holds == "false"
     # one run per step has no spread, and a chosen step without its half is not measured
-    (one,) = bc.step_bias({"chord": {1e-3: [1.0], 5e-4: [1.1]}}, 1e-3)
+    (one,) = cc.step_bias({"chord": {1e-3: [1.0], 5e-4: [1.1]}}, 1e-3)
     assert one.holds == "false"
-    (none,) = bc.step_bias({"chord": {5e-4: [1.0, 1.1]}}, 5e-4)
+    (none,) = cc.step_bias({"chord": {5e-4: [1.0, 1.1]}}, 5e-4)
     assert none.holds == "false" and "not measured" in none.ours
 
 
 def test_physics_rows_name_the_steps_they_compare():
-    rows = bc.physics(10.0, True, {"tangent": (1.00, 1.02)}, 5, (2.5e-4, 1.25e-4))
+    rows = cc.physics(10.0, True, {"tangent": (1.00, 1.02)}, 5, (2.5e-4, 1.25e-4))
     assert rows[0].holds == "true"
     assert rows[1].holds == "true" and "0.25 and 0.125 ms" in rows[1].note
-    (bad,) = bc.physics(10.0, True, {"chord": (1.00, 1.10)}, 5, (2.5e-4, 1.25e-4))[1:]
+    (bad,) = cc.physics(10.0, True, {"chord": (1.00, 1.10)}, 5, (2.5e-4, 1.25e-4))[1:]
     assert bad.holds == "false"
 
 
 def test_step_checks_are_the_four_timestep_rows_of_one_table():
     steps = (2.5e-4, 1.25e-4, 6.25e-5)
     speeds = {"tangent": {2.5e-4: [0.60, 0.61], 1.25e-4: [0.62, 0.62], 6.25e-5: [0.625, 0.63]}}
-    rows = bc.step_checks(speeds, steps, 1e-3)
+    rows = cc.step_checks(speeds, steps, 1e-3)
     assert [r.claim.split(" (")[0] for r in rows] == [
         "timestep converged",
         "walk repeatable at the chosen 0.25 ms",
@@ -496,3 +499,32 @@ def test_a_missing_number_says_why_it_is_missing():
     assert bc._num(float("inf")) == "never (the walk does not advance)"
     assert bc._num(float("nan")) == "not measured (run stopped before a whole cycle)"
     assert bc._num(float("nan"), "no run") == "no run"
+
+
+def test_extension_rows_are_ours_and_flip():
+    good = bc.extension(_M(True), "lifted", 0.5)
+    bad = bc.extension(_M(False), "lifted", 0.5)
+    assert [r.claim for r in good] == [r.claim for r in bad] and len(good) == 3
+    assert all(r.claim.startswith("ours (lifted, not the paper's gait)") for r in good)
+    assert [r.holds for r in good] == ["true"] * 3 and [r.holds for r in bad] == ["false"] * 3
+
+
+def test_turn_and_heading_rows_are_one_function_each():
+    assert bc.turns_left(3.0).holds == "true" and bc.turns_left(-3.0).holds == "false"
+    assert bc.turns_right(-3.0).holds == "true" and bc.turns_right(3.0).holds == "false"
+    assert bc.keeps_heading(0.5, 3.0, -3.0, "x").holds == "true"
+    assert bc.keeps_heading(4.0, 3.0, -3.0, "x").holds == "false"
+
+
+def test_group_functions_only_list_their_rows():
+    """``walking`` is its row functions in the table's order (the prose lives with them)."""
+    M = _M(True)
+    rows = bc.walking(M, 0.5, 0.3)
+    left, right = M.loc["left", "heading_deg_per_cycle"], M.loc["right", "heading_deg_per_cycle"]
+    assert rows[-3:] == [
+        bc.turns_left(left),
+        bc.turns_right(right),
+        bc.keeps_heading(
+            M.loc["flat", "heading_deg_per_cycle"], left, right, "gait straight, servo 375 deg/s"
+        ),
+    ]

@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from octolib.biped import claims, stance
+from octolib.biped import claims_stance, stance
 from octolib.biped import params as biped_params
 
 
@@ -79,7 +79,7 @@ def _table(flex, rigid, formula):
 
 
 def test_stance_rows_judge_the_sign_and_the_check():
-    rows = claims.stance(
+    rows = claims_stance.stance(
         _table([0.06, 0.01, -0.003], [0.065, 0.02, 0.004], [0.065, 0.021, 0.0039]), PAPER
     )
     check, at_paper, crossing, one_leg, heaviest = rows
@@ -98,7 +98,7 @@ def test_stance_rows_judge_the_sign_and_the_check():
     assert float(heaviest.ours) == pytest.approx(0.1 + 0.2 * m1 / (m1 - m3), abs=1e-3)
     assert heaviest.kind == "by-construction" and heaviest.holds == "n/a"
     # a test that no longer reads the formula fails its check; a stiff stance holds
-    bad, good, none, *_ = claims.stance(
+    bad, good, none, *_ = claims_stance.stance(
         _table([0.06, 0.03, 0.002], [0.065, 0.02, 0.006], [0.065, 0.021, 0.0039]), PAPER
     )
     assert bad.holds == "false" and good.holds == "true" and none.ours == "none in the range"
@@ -107,16 +107,18 @@ def test_stance_rows_judge_the_sign_and_the_check():
 def test_one_leg_alternatives_row_holds_when_any_alternative_stands():
     light = stance.single_support(biped_params.BipedParams(wet_weight_n=0.10))
     heavy = stance.single_support(biped_params.BipedParams())
-    r = claims.one_leg_alternatives({"paper": heavy})
+    r = claims_stance.one_leg_alternatives({"paper": heavy})
     assert r.holds == "false" and r.ours == "none" and "paper: lean" in r.note
-    r = claims.one_leg_alternatives({"paper": heavy, "light": light})
+    r = claims_stance.one_leg_alternatives({"paper": heavy, "light": light})
     assert r.holds == "true" and r.ours == "light"
     with pytest.raises(ValueError, match="at least one"):
-        claims.one_leg_alternatives({})
+        claims_stance.one_leg_alternatives({})
 
 
 def test_stance_rows_end_with_the_alternatives_row_when_given():
     t = _table([0.06, 0.01, -0.003], [0.065, 0.02, 0.004], [0.065, 0.021, 0.0039])
     heavy = stance.single_support(biped_params.BipedParams())
-    rows = claims.stance(t, PAPER, {"the twin": heavy})
-    assert len(rows) == 6 and rows[-1].claim == claims.one_leg_alternatives({"x": heavy}).claim
+    rows = claims_stance.stance(t, PAPER, {"the twin": heavy})
+    assert (
+        len(rows) == 6 and rows[-1].claim == claims_stance.one_leg_alternatives({"x": heavy}).claim
+    )

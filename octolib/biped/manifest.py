@@ -8,7 +8,17 @@ ROBOT = Robot(
     title="underwater biped on two soft arms (Wu et al. 2022)",
     sizes=SIZES,
     depends=("arm",),  # its legs are arms: every arm module is part of its code
-    presentation=("plots", "widgets", "claims", "float_claims", "sizes"),
+    presentation=(
+        "plots",
+        "widgets",
+        "claims",
+        "claims_checks",
+        "claims_trials",
+        "claims_identify",
+        "claims_stance",
+        "float_claims",
+        "sizes",
+    ),
     # 05: its simulated seconds x the measured CPU cost per simulated second (Euler at
     # 0.25 ms: flat 1.28, sand 0.16 sim-s per CPU-s with the contact-aware sand solve,
     # benchmarks/biped_walk.py --clock cpu; 05 walks sand at 0.3 s only at standard). 04: a
