@@ -102,32 +102,25 @@ def _add_tank(spec: mujoco.MjSpec, fp: FloorParams, seed: int):
     return lambda x, y: float(fp.layer_m)
 
 
-def build_spec(
-    params: BipedParams = BipedParams(),
-    floor: str = "flat",
-    timestep_s: float = DEFAULT_TIMESTEP_S,
-    start_x_m: float = -0.28,
-    seed: int = 0,
-    camera_size: tuple[int, int] = (480, 320),
-    friction_scale: float = 1.0,
-    integrator: str = DEFAULT_INTEGRATOR,
-) -> tuple[mujoco.MjSpec, BipedHandle]:
-    """The biped standing in the tank on ``floor``; start at ``start_x_m`` (m, world x).
-
-    ``seed`` is kept for callers (the flat sand layer draws nothing); ``friction_scale``
-    multiplies the rigid floor's friction (trial-to-trial variation). Raises ``ValueError``
-    naming an unknown floor. Cameras: ``side`` (looks along +y at the walking line),
-    ``top`` (from above), ``follow`` (side view tracking the robot).
-    """
+def _floor_for(params: BipedParams, floor: str, friction_scale: float) -> FloorParams:
+    """The floor's parameters with its friction scaled and, if the robot sets one, its own
+    floor contact time; ``ValueError`` for an unknown floor or a non-positive scale or time."""
     fp = floor_params(floor)
     if not friction_scale > 0:
         raise ValueError(f"friction_scale={friction_scale} must be positive")
     fp = replace(fp, friction=fp.friction * friction_scale)
-    p = params
-    if p.floor_contact_time_s is not None:
-        if not p.floor_contact_time_s > 0:
-            raise ValueError(f"floor_contact_time_s={p.floor_contact_time_s} must be positive")
-        fp = replace(fp, solref_s=float(p.floor_contact_time_s))
+    if params.floor_contact_time_s is not None:
+        if not params.floor_contact_time_s > 0:
+            raise ValueError(f"floor_contact_time_s={params.floor_contact_time_s} must be positive")
+        fp = replace(fp, solref_s=float(params.floor_contact_time_s))
+    return fp
+
+
+def _new_spec(
+    floor: str, timestep_s: float, integrator: str, camera_size: tuple[int, int]
+) -> mujoco.MjSpec:
+    """An empty spec with the integration, gravity, cone and offscreen size set, and the
+    floor's checker material."""
     spec = mujoco.MjSpec()
     spec.modelname = f"octopus_biped_{floor}"
     spec.option.timestep = timestep_s
@@ -147,23 +140,13 @@ def build_spec(
     )
     mat = spec.add_material(name="floor_mat", texrepeat=[8, 4.5])
     mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
-    surface = _add_tank(spec, fp, seed)
-    spec.worldbody.add_light(
-        name="sun", pos=[0, -0.3, 1.2], dir=[0, 0.25, -1], diffuse=[0.8, 0.8, 0.8]
-    )
+    return spec
 
-    leg = p.leg
+
+def _add_platform(body: mujoco.MjsBody, p: BipedParams, h: BipedHandle) -> None:
+    """The platform's box (its mass set later by :func:`_set_mass_and_buoyancy`) and the two
+    balloons on it, left and right of its centre line."""
     hx, hy, hz = (v * 1e-3 for v in p.platform_half_mm)
-    leg_len = leg.length_mm * 1e-3
-    half = p.leg_spacing_mm / 2e3
-    foot_floor = max(surface(start_x_m + dx, dy) for dx in (-0.01, 0, 0.01) for dy in (-half, half))
-    floor_top = float(np.mean([surface(start_x_m, -half), surface(start_x_m, half)]))
-    foot_r = p.foot_radius_m
-    z0 = foot_floor + leg_len + hz + foot_r + 0.001
-    start = np.array([start_x_m, 0.0, z0])
-    h = BipedHandle(params=p, floor=fp, start_pos_m=start, floor_top_m=floor_top, surface=surface)
-    body = spec.worldbody.add_body(name=h.root_body, pos=list(start))
-    buoyancy.add_root_joints(body)
     plat = body.add_geom(
         name="platform_geom",
         type=mujoco.mjtGeom.mjGEOM_BOX,
@@ -174,7 +157,6 @@ def build_spec(
         conaffinity=1,
     )
     plat.friction = [0.5, 0.005, 0.0001]
-    # balloons on the platform, left and right of its centre line
     br = p.twin_balloon_radius_mm() * 1e-3
     for side, y in (("right", -1.0), ("left", 1.0)):
         name = f"balloon_{side}"
@@ -192,45 +174,62 @@ def build_spec(
             conaffinity=1,
         )
         h.balloon_bodies.append(name)
-    for i, y in enumerate((-p.leg_spacing_mm / 2e3, p.leg_spacing_mm / 2e3)):
-        lh = arm_twin.add_arm(
-            body,
-            leg,
-            prefix=f"leg{i + 1}",
-            pos_m=(0.0, y, -hz),
-            spec=spec,
-            pins=False,
-            rgba=(0.80, 0.78, 0.70, 1.0),
-        )
-        h.legs.append(lh)
-        ds = leg.disc_length_mm * 1e-3
-        # contact geometry (the builder's discs have none): lowest three discs and the foot
-        for k, dname in enumerate(lh.disc_bodies[-3:]):
-            s_mid = (leg.n_discs - 3 + k + 0.5) * leg.disc_length_mm
-            r = float(leg.radius_mm(s_mid)) * 1e-3
-            spec.body(dname).add_geom(
-                name=f"{lh.prefix}_shin{k}",
-                type=mujoco.mjtGeom.mjGEOM_CAPSULE,
-                size=[r, ds / 2 - r / 2 if ds / 2 > r else 1e-4, 0],
-                pos=[0, 0, -ds / 2],
-                density=0,
-                rgba=[0.8, 0.78, 0.7, 0.0],
-                group=3,
-                friction=[fp.friction, p.foot_friction_torsional, 1e-4],
-            )
-        foot = f"{lh.prefix}_foot"
-        spec.body(lh.disc_bodies[-1]).add_geom(
-            name=foot,
-            type=mujoco.mjtGeom.mjGEOM_SPHERE,
-            size=[foot_r, 0, 0],
-            pos=[0, 0, -ds],
+
+
+def _add_leg(
+    spec: mujoco.MjSpec,
+    body: mujoco.MjsBody,
+    p: BipedParams,
+    fp: FloorParams,
+    i: int,
+    y_m: float,
+    h: BipedHandle,
+) -> None:
+    """Leg ``i + 1`` under the platform at ``y_m`` (m): the arm builder's leg, and the contact
+    geometry its discs lack: capsules along the lowest three discs and a sphere at the foot."""
+    leg = p.leg
+    hz = p.platform_half_mm[2] * 1e-3
+    lh = arm_twin.add_arm(
+        body,
+        leg,
+        prefix=f"leg{i + 1}",
+        pos_m=(0.0, y_m, -hz),
+        spec=spec,
+        pins=False,
+        rgba=(0.80, 0.78, 0.70, 1.0),
+    )
+    h.legs.append(lh)
+    ds = leg.disc_length_mm * 1e-3
+    for k, dname in enumerate(lh.disc_bodies[-3:]):
+        s_mid = (leg.n_discs - 3 + k + 0.5) * leg.disc_length_mm
+        r = float(leg.radius_mm(s_mid)) * 1e-3
+        spec.body(dname).add_geom(
+            name=f"{lh.prefix}_shin{k}",
+            type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+            size=[r, ds / 2 - r / 2 if ds / 2 > r else 1e-4, 0],
+            pos=[0, 0, -ds / 2],
             density=0,
-            rgba=[0.35, 0.32, 0.28, 1.0],
-            condim=4,
+            rgba=[0.8, 0.78, 0.7, 0.0],
+            group=3,
             friction=[fp.friction, p.foot_friction_torsional, 1e-4],
         )
-        h.foot_geoms.append(foot)
-    # cameras: side (fixed, looks along +y), top (fixed), follow (tracks the platform)
+    foot = f"{lh.prefix}_foot"
+    spec.body(lh.disc_bodies[-1]).add_geom(
+        name=foot,
+        type=mujoco.mjtGeom.mjGEOM_SPHERE,
+        size=[p.foot_radius_m, 0, 0],
+        pos=[0, 0, -ds],
+        density=0,
+        rgba=[0.35, 0.32, 0.28, 1.0],
+        condim=4,
+        friction=[fp.friction, p.foot_friction_torsional, 1e-4],
+    )
+    h.foot_geoms.append(foot)
+
+
+def _add_cameras(spec: mujoco.MjSpec, body: mujoco.MjsBody) -> None:
+    """Cameras: ``side`` (fixed, looks along +y), ``top`` (fixed), ``follow`` (tracks the
+    platform)."""
     spec.worldbody.add_camera(
         name="side", pos=[-0.20, -0.62, 0.13], xyaxes=[1, 0, 0, 0, 0.12, 1], fovy=38
     )
@@ -242,6 +241,46 @@ def build_spec(
         fovy=40,
         mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
     )
+
+
+def build_spec(
+    params: BipedParams = BipedParams(),
+    floor: str = "flat",
+    timestep_s: float = DEFAULT_TIMESTEP_S,
+    start_x_m: float = -0.28,
+    seed: int = 0,
+    camera_size: tuple[int, int] = (480, 320),
+    friction_scale: float = 1.0,
+    integrator: str = DEFAULT_INTEGRATOR,
+) -> tuple[mujoco.MjSpec, BipedHandle]:
+    """The biped standing in the tank on ``floor``; start at ``start_x_m`` (m, world x).
+
+    ``seed`` is kept for callers (the flat sand layer draws nothing); ``friction_scale``
+    multiplies the rigid floor's friction (trial-to-trial variation). Raises ``ValueError``
+    naming an unknown floor. Cameras: ``side`` (looks along +y at the walking line),
+    ``top`` (from above), ``follow`` (side view tracking the robot).
+    """
+    p = params
+    fp = _floor_for(p, floor, friction_scale)
+    spec = _new_spec(floor, timestep_s, integrator, camera_size)
+    surface = _add_tank(spec, fp, seed)
+    spec.worldbody.add_light(
+        name="sun", pos=[0, -0.3, 1.2], dir=[0, 0.25, -1], diffuse=[0.8, 0.8, 0.8]
+    )
+    # the start height: the feet 1 mm above the highest floor under them, legs straight
+    hz = p.platform_half_mm[2] * 1e-3
+    half = p.leg_spacing_mm / 2e3
+    foot_floor = max(surface(start_x_m + dx, dy) for dx in (-0.01, 0, 0.01) for dy in (-half, half))
+    floor_top = float(np.mean([surface(start_x_m, -half), surface(start_x_m, half)]))
+    z0 = foot_floor + p.leg.length_mm * 1e-3 + hz + p.foot_radius_m + 0.001
+    start = np.array([start_x_m, 0.0, z0])
+    h = BipedHandle(params=p, floor=fp, start_pos_m=start, floor_top_m=floor_top, surface=surface)
+    body = spec.worldbody.add_body(name=h.root_body, pos=list(start))
+    buoyancy.add_root_joints(body)
+    _add_platform(body, p, h)
+    for i, y in enumerate((-p.leg_spacing_mm / 2e3, p.leg_spacing_mm / 2e3)):
+        _add_leg(spec, body, p, fp, i, y, h)
+    _add_cameras(spec, body)
     _set_mass_and_buoyancy(spec, h)
     return spec, h
 
