@@ -28,7 +28,7 @@ from unittest import mock
 
 import mujoco
 
-from octolib.biped import legs, sand, walking
+from octolib.biped import legs, sand_feet, walking
 from octolib.biped import params as biped_params
 from octolib.biped import twin as biped_twin
 
@@ -70,9 +70,11 @@ def _sand_breakdown(cfg: walking.WalkConfig) -> str:
         return wrapper
 
     with (
-        mock.patch.object(sand.SandFeet, "apply", timed("apply", sand.SandFeet.apply)),
-        mock.patch.object(sand.SandFeet, "mobility", timed("mobility", sand.SandFeet.mobility)),
-        mock.patch.object(sand, "_rft_grid", timed("rft", sand._rft_grid)),
+        mock.patch.object(sand_feet.SandFeet, "apply", timed("apply", sand_feet.SandFeet.apply)),
+        mock.patch.object(
+            sand_feet.SandFeet, "mobility", timed("mobility", sand_feet.SandFeet.mobility)
+        ),
+        mock.patch.object(sand_feet, "_rft_grid", timed("rft", sand_feet._rft_grid)),
     ):
         t0 = CLOCK()
         walking.run_walk(cfg)
@@ -137,11 +139,11 @@ def main() -> None:
         )
         if a.floor == "sand":
             with mock.patch.object(
-                sand, "SandFeet", functools.partial(sand.SandFeet, implicit=False)
+                sand_feet, "SandFeet", functools.partial(sand_feet.SandFeet, implicit=False)
             ):
                 explicit.append(_walk_rate(cfg)[0])
             with mock.patch.object(
-                sand, "SandFeet", functools.partial(sand.SandFeet, constraint_aware=False)
+                sand_feet, "SandFeet", functools.partial(sand_feet.SandFeet, constraint_aware=False)
             ):
                 blind.append(_walk_rate(cfg)[0])
             line += f"; explicit sand {explicit[-1]:.2f}; contact held {blind[-1]:.2f}"

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from octolib.biped import params as biped_params
-from octolib.biped import sand
+from octolib.biped import sand, sand_feet
 from octolib.biped import twin as biped_twin
 
 MED = sand.SandMedium()
@@ -130,7 +130,7 @@ def _ball_in_sand(timestep_s: float, implicit: bool, vx_m_s: float = 0.02):
     d = mujoco.MjData(m)
     d.qvel[0] = vx_m_s
     mujoco.mj_forward(m, d)
-    feet = sand.SandFeet(
+    feet = sand_feet.SandFeet(
         m, [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "foot0")], 0.0, MED, implicit=implicit
     )
     return m, d, feet
@@ -148,7 +148,7 @@ def test_implicit_force_never_reverses_the_foot_in_one_step(dt):
     _step(m, d, feet)
     assert feet.last_force_n[0, 0] < 0  # drag against the motion ...
     assert 0 <= d.qvel[0] < 0.02  # ... that slows it, never reverses it
-    assert feet.last_residual_m_s <= sand.NEWTON_TOL * MED.v0_m_s
+    assert feet.last_residual_m_s <= sand_feet.NEWTON_TOL * MED.v0_m_s
     # the explicit force from the start-of-step velocity overshoots at these step sizes
     # (drag ~0.05 N on 3 g: dt F / m >> 2 cm/s), which is why it does not converge in dt
     m, d, feet = _ball_in_sand(dt, implicit=False)
@@ -158,7 +158,7 @@ def test_implicit_force_never_reverses_the_foot_in_one_step(dt):
 
 def test_implicit_force_tends_to_the_explicit_one_as_dt_shrinks(monkeypatch):
     # the scheme's limit, solved tightly (the default tolerance would stop before the gap)
-    monkeypatch.setattr(sand, "NEWTON_TOL", 1e-6)
+    monkeypatch.setattr(sand_feet, "NEWTON_TOL", 1e-6)
     gap = []
     for dt in (1e-6, 1e-5, 1e-4, 1e-3):
         f = []
@@ -225,7 +225,7 @@ def _two_balls():
     """Two free 5 mm spheres (no gravity, no contacts) with their SandFeet at z = 0."""
     m = _balls_spec(2).compile()
     feet = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"foot{j}") for j in range(2)]
-    return m, mujoco.MjData(m), sand.SandFeet(m, feet, 0.0, MED)
+    return m, mujoco.MjData(m), sand_feet.SandFeet(m, feet, 0.0, MED)
 
 
 def test_vectorised_force_and_jacobian_match_the_element_path():
@@ -249,7 +249,7 @@ def test_vectorised_force_and_jacobian_match_the_element_path():
         ws, scale_pi, spin = feet._elements(d, [0, 1], w)
         F, C, rows = feet._force_jacobian(ws, scale_pi, spin, u.ravel())
         fr = rows.reshape(3, 2, feet.n)
-        torque = (ws.rel_a * fr[sand._ROLL2] - ws.rel_b * fr[sand._ROLL1]).sum(axis=2).T
+        torque = (ws.rel_a * fr[sand_feet._ROLL2] - ws.rel_b * fr[sand_feet._ROLL1]).sum(axis=2).T
         for j in range(2):
             c = d.geom_xpos[feet.geoms[j]]
             f_ref, t_ref = sand.sphere_force(c, r, u[j], w[j], 0.0, MED, feet.n)
@@ -257,7 +257,7 @@ def test_vectorised_force_and_jacobian_match_the_element_path():
             worst_f = max(worst_f, np.abs(F[3 * j : 3 * j + 3] - f_ref).max() / big)
             worst_t = max(worst_t, np.abs(torque[j] - t_ref).max() / (r * big))
             # the old path's Jacobian: forward differences of sphere_force, same steps
-            h = sand.FD_STEP * min(max(np.linalg.norm(u[j]), 1e-6 * MED.v0_m_s), MED.v0_m_s)
+            h = sand_feet.FD_STEP * min(max(np.linalg.norm(u[j]), 1e-6 * MED.v0_m_s), MED.v0_m_s)
             C_ref = np.column_stack(
                 [
                     (sand.sphere_force(c, r, u[j] + h * e, w[j], 0.0, MED, feet.n)[0] - f_ref) / h
@@ -334,7 +334,7 @@ def test_sand_force_is_solved_with_the_floor_contact_responding():
     miss, res, nefc = _end_velocity_mismatch(True, 0.8)
     assert nefc > 0
     assert miss == pytest.approx(res, rel=1e-6, abs=1e-9)
-    assert miss <= sand.NEWTON_TOL * MED.v0_m_s
+    assert miss <= sand_feet.NEWTON_TOL * MED.v0_m_s
     old_miss, old_res, _ = _end_velocity_mismatch(False, 0.8)
-    assert old_res <= sand.NEWTON_TOL * MED.v0_m_s  # its own residual says converged ...
-    assert old_miss > 5 * sand.NEWTON_TOL * MED.v0_m_s  # ... at a velocity never reached
+    assert old_res <= sand_feet.NEWTON_TOL * MED.v0_m_s  # its own residual says converged ...
+    assert old_miss > 5 * sand_feet.NEWTON_TOL * MED.v0_m_s  # ... at a velocity never reached

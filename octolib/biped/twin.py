@@ -69,7 +69,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from octolib.arm import twin as arm_twin
-from octolib.biped import sand
+from octolib.biped import sand, sand_feet
 from octolib.biped.build import build_spec
 from octolib.biped.buoyancy import BuoyancyBudget
 from octolib.biped.params import (
@@ -144,7 +144,7 @@ class BipedTwin:
         self.start_yaw_deg = start_yaw_deg
         self.sand = None
         if self.handle.floor.granular:
-            self.sand = sand.SandFeet(
+            self.sand = sand_feet.SandFeet(
                 m,
                 self._feet,
                 self.handle.floor.layer_m,
@@ -170,7 +170,7 @@ class BipedTwin:
     def step(self) -> None:
         """One physics step; on a granular floor the feet's RFT forces are set between
         ``mj_step1`` and ``mj_step2``, from the positions at the start of the step and the
-        feet's velocities at its end (backward Euler, :class:`octolib.biped.sand.SandFeet`)."""
+        feet's velocities at its end (backward Euler, :class:`octolib.biped.sand_feet.SandFeet`)."""
         if self.sand is None:
             mujoco.mj_step(self.model, self.data)
             return
