@@ -33,7 +33,7 @@ import pandas as pd
 
 from octolib.biped import gait as gaits
 from octolib.biped import params as biped_params
-from octolib.biped import walking
+from octolib.biped import walk_metrics, walking
 
 CASES = {
     "tangent flat": ("tangent", "flat", None),
@@ -80,9 +80,9 @@ def one(job: tuple) -> dict:
     t0 = time.process_time()
     cfg = config(case, step_s, k, eps_mm, integrator, control_s, cycles, sand_scale)
     run = walking.run_walk(cfg)
-    after_first = walking.metrics(run.frame, run.cycle_s, run.stable, skip_cycles=1)
-    steady = walking.metrics(run.frame, run.cycle_s, run.stable, skip_cycles=None)
-    ss = walking.steady_state(run.frame, run.cycle_s)
+    after_first = walk_metrics.metrics(run.frame, run.cycle_s, run.stable, skip_cycles=1)
+    steady = walk_metrics.metrics(run.frame, run.cycle_s, run.stable, skip_cycles=None)
+    ss = walk_metrics.steady_state(run.frame, run.cycle_s)
     return {
         "case": case,
         "step_ms": 1e3 * step_s,

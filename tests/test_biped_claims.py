@@ -283,7 +283,7 @@ def test_convergence_rows_order_richardson_and_misses():
 
 
 def test_periodic_and_anchored_rows():
-    from octolib.biped.walking import SteadyState
+    from octolib.biped.walk_metrics import SteadyState
 
     ok = SteadyState(3, 8, 0.2, 1.0, (1.0, 3.0, 4.0, 4.1, 3.9, 4.0, 4.0, 4.1, 4.0, 3.9, 4.0))
     no = SteadyState(0, 0, 3.0, 1.0, (1.0, -2.0, 4.0, 0.0))

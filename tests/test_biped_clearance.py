@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from octolib.biped import gait, walking
+from octolib.biped import gait, walk_metrics, walking
 
 
 def _frame(on1, clear1, n=400, cycle_s=1.0):
@@ -30,7 +30,7 @@ def _frame(on1, clear1, n=400, cycle_s=1.0):
 
 def test_clear_swing_gives_no_floor_time_and_positive_clearance():
     df = _frame(lambda p: np.zeros_like(p, bool), lambda p: 0.01 + 0 * p)
-    c = walking.swing_clearance(df, 1.0)
+    c = walk_metrics.swing_clearance(df, 1.0)
     assert c.on_floor_share == 0 and c.late_on_floor_share == 0
     assert c.min_clearance_mm == pytest.approx(10)
 
@@ -38,7 +38,7 @@ def test_clear_swing_gives_no_floor_time_and_positive_clearance():
 def test_dragging_swing_is_seen():
     # leg 1 drags for its whole swing at zero clearance
     df = _frame(lambda p: np.ones_like(p, bool), lambda p: 0 * p)
-    c = walking.swing_clearance(df, 1.0)
+    c = walk_metrics.swing_clearance(df, 1.0)
     assert c.on_floor_share == pytest.approx(0.5, abs=0.02)
     assert c.late_on_floor_share == pytest.approx(0.5, abs=0.02)
     assert c.min_clearance_mm == pytest.approx(0)
@@ -49,7 +49,7 @@ def test_no_swing_is_refused():
     df["leg1_swing"] = False
     df["leg2_swing"] = False
     with pytest.raises(ValueError, match="no leg swings"):
-        walking.swing_clearance(df, 1.0)
+        walk_metrics.swing_clearance(df, 1.0)
 
 
 def test_swing_mask_follows_the_front_cables():
@@ -139,7 +139,7 @@ def test_a_swing_cut_by_the_end_of_the_record_does_not_count():
     df = _frame(lambda p: np.zeros_like(p, bool), lambda p: 0.01 + 0 * p)
     last = pd.DataFrame({**{c: [df[c].iloc[0]] for c in df.columns}, "t_s": [2.0]})
     last["leg1_on_floor"], last["foot1_clear_m"] = True, -0.0004
-    c = walking.swing_clearance(pd.concat([df, last], ignore_index=True), 1.0)
+    c = walk_metrics.swing_clearance(pd.concat([df, last], ignore_index=True), 1.0)
     assert c.late_on_floor_share == 0 and c.min_clearance_mm == pytest.approx(10)
 
 

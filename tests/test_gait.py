@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from octolib.biped import gait, walking
+from octolib.biped import gait, walk_metrics, walking
 from octolib.biped import params as biped_params
 
 
@@ -40,7 +40,7 @@ def test_turns_turn_their_way(name, sign):
     run = walking.run_walk(
         walking.WalkConfig(gait=name, period_s=0.5, cycles=3, settle_s=0.5, params=params)
     )
-    heading = walking.metrics(run.frame, run.cycle_s, run.stable).heading_deg_per_cycle
+    heading = walk_metrics.metrics(run.frame, run.cycle_s, run.stable).heading_deg_per_cycle
     assert run.stable and sign * heading > 5, heading
 
 
@@ -89,25 +89,25 @@ def _line(speed_m_s=0.05, T=0.5, cycles=3, hz=100, bob_m=0.0):
 
 def test_straight_line_gives_its_speed_and_distance():
     t, com, cyc = _line(0.05)
-    assert walking.mean_speed_cm_s(t, com, cyc) == pytest.approx(5.0)
-    assert walking.max_speed_cm_s(t, com) == pytest.approx(5.0, rel=1e-6)
-    assert walking.distance_per_cycle_cm(t, com, cyc) == pytest.approx(10.0)
-    n, crossed = walking.cycles_to_cross(t, com, cyc)
+    assert walk_metrics.mean_speed_cm_s(t, com, cyc) == pytest.approx(5.0)
+    assert walk_metrics.max_speed_cm_s(t, com) == pytest.approx(5.0, rel=1e-6)
+    assert walk_metrics.distance_per_cycle_cm(t, com, cyc) == pytest.approx(10.0)
+    n, crossed = walk_metrics.cycles_to_cross(t, com, cyc)
     assert not crossed and n == pytest.approx(8.0)
 
 
 def test_crossing_measured_when_reached():
     t, com, cyc = _line(0.2, cycles=3)  # 40 cm per cycle: 0.8 m after 2 cycles
-    n, crossed = walking.cycles_to_cross(t, com, cyc)
+    n, crossed = walk_metrics.cycles_to_cross(t, com, cyc)
     assert crossed and n == pytest.approx(2.0, abs=0.01)
 
 
 def test_vertical_fluctuation_and_smoothed_peak():
     t, com, cyc = _line(0.05, bob_m=0.01)
-    assert walking.com_fluctuation_cm(t, com, cyc) == pytest.approx(1.0, abs=0.01)
+    assert walk_metrics.com_fluctuation_cm(t, com, cyc) == pytest.approx(1.0, abs=0.01)
     # surge: forward speed 5 cm/s + 5 cm/s sine at 1 Hz: the smoothed peak is a bit below 10
     x = 0.05 * t + 0.05 / (2 * np.pi) * (1 - np.cos(2 * np.pi * t))
-    v = walking.max_speed_cm_s(t, np.column_stack([x, 0 * t, 0 * t + 0.15]), window_s=0.1)
+    v = walk_metrics.max_speed_cm_s(t, np.column_stack([x, 0 * t, 0 * t + 0.15]), window_s=0.1)
     assert 9.5 < v <= 10.0
 
 
@@ -116,21 +116,21 @@ def test_heading_change_of_a_known_arc():
     t = np.arange(0, 3 * 4 * T + 1e-9, 0.01)
     yaw = np.radians(15.0) * t / (4 * T)  # 15 deg per cycle, counter-clockwise
     yaw_wrapped = np.angle(np.exp(1j * (yaw + 3.0)))  # crosses +-pi: must unwrap
-    assert walking.heading_change_deg_per_cycle(t, yaw_wrapped, 4 * T) == pytest.approx(15.0)
+    assert walk_metrics.heading_change_deg_per_cycle(t, yaw_wrapped, 4 * T) == pytest.approx(15.0)
 
 
 def test_measurements_refuse_bad_shapes():
     with pytest.raises(ValueError, match="com_m"):
-        walking.mean_speed_cm_s(np.arange(5.0), np.zeros((4, 3)), 1.0)
+        walk_metrics.mean_speed_cm_s(np.arange(5.0), np.zeros((4, 3)), 1.0)
     with pytest.raises(ValueError, match="shorter than one cycle"):
-        walking.mean_speed_cm_s(np.arange(5.0), np.zeros((5, 3)), 10.0)
+        walk_metrics.mean_speed_cm_s(np.arange(5.0), np.zeros((5, 3)), 10.0)
 
 
 def test_short_walk_runs_and_is_measured():
     cfg = walking.WalkConfig(period_s=0.3, cycles=1, settle_s=0.3)
     run = walking.run_walk(cfg)
     assert run.stable and run.cycle_s == pytest.approx(1.2)
-    m = walking.metrics(run.frame, run.cycle_s, run.stable)
+    m = walk_metrics.metrics(run.frame, run.cycle_s, run.stable)
     assert np.isfinite(m.mean_speed_cm_s) and m.max_tilt_deg < 20
     assert set(run.frame["action"]) == {1, 2, 3, 4}
 
@@ -139,4 +139,4 @@ def test_foot_lift_of_a_crafted_step():
     t = np.arange(0, 4.0 + 1e-9, 0.01)
     lift = np.where((t % 2.0) < 0.5, 0.004, 0.0)  # each foot 4 mm up a quarter of the time
     frame = pd.DataFrame({"t_s": t, "foot1_z_m": lift, "foot2_z_m": lift})
-    assert walking.foot_lift_mm(frame, 2.0) == pytest.approx(4.0)
+    assert walk_metrics.foot_lift_mm(frame, 2.0) == pytest.approx(4.0)

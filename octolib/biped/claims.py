@@ -363,7 +363,7 @@ def walking(
     measured_cycles: Mapping[str, int] | None = None,
 ) -> list[Row]:
     """Rows of notebook 04's runs; ``M`` is indexed by run (flat, flat_T0.3, sand, left,
-    right) with the columns of :class:`octolib.biped.walking.WalkMetrics`. ``gait`` names the
+    right) with the columns of :class:`octolib.biped.walk_metrics.WalkMetrics`. ``gait`` names the
     straight runs' gait table (the paper's, ``straight``, for the headline) and goes into
     every note, with the servo speed and the cycles measured (``measured_cycles[run]``)."""
     fl, sd, f03 = M.loc["flat"], M.loc["sand"], M.loc["flat_T0.3"]
@@ -424,7 +424,7 @@ def extension(M: pd.DataFrame, gait: str, flat_period_s: float) -> list[Row]:
 
 def reaches_periodic(run: str, ss) -> Row:
     """Measured: the run's per-cycle advance settles (``ss``:
-    :class:`octolib.biped.walking.SteadyState`); the note lists every cycle's advance."""
+    :class:`octolib.biped.walk_metrics.SteadyState`); the note lists every cycle's advance."""
     adv = ", ".join(f"{x:.1f}" for x in ss.advances_cm)
     return row(
         f"{run}: the walk reaches a periodic regime (per-cycle advance)",
@@ -453,7 +453,7 @@ def periodic_cycles(run: str, ss, min_cycles: int) -> Row:
 
 
 def periodic(steady: Mapping[str, object], min_cycles: int) -> list[Row]:
-    """Per headline run (``steady[run]``: :class:`octolib.biped.walking.SteadyState`): does
+    """Per headline run (``steady[run]``: :class:`octolib.biped.walk_metrics.SteadyState`): does
     its per-cycle advance reach a periodic regime (measured), and are at least
     ``min_cycles`` whole cycles measured inside it (check of the run length)."""
     rows = []

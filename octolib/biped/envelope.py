@@ -30,7 +30,7 @@ import pandas as pd
 
 from octolib.biped import float as floats
 from octolib.biped import gait as gaits
-from octolib.biped import legs, walking
+from octolib.biped import legs, walk_metrics, walking
 from octolib.biped import params as biped_params
 from octolib.biped import twin as biped_twin
 from octolib.core import cache
@@ -168,8 +168,8 @@ def run_envelope(reading: str, period_s: float, cycles: int, timestep_s: float) 
     cfg = floats.walk_config(p, cycles, period_s, timestep_s=timestep_s)
     env = Envelope(period_s, gaits.swing_mask(gaits.gait(cfg.gait)))
     run = walking.run_walk(cfg, prepare=env.prepare, before_step=env.before_step)
-    met = walking.metrics(run.frame, run.cycle_s, run.stable)
-    ss = walking.steady_state(run.frame, run.cycle_s)
+    met = walk_metrics.metrics(run.frame, run.cycle_s, run.stable)
+    ss = walk_metrics.steady_state(run.frame, run.cycle_s)
     return {
         "reading": reading,
         "period_s": float(period_s),

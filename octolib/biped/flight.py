@@ -30,7 +30,7 @@ import pandas as pd
 
 from octolib.arm import servo
 from octolib.biped import float as floats
-from octolib.biped import walking
+from octolib.biped import walk_metrics, walking
 from octolib.core import cache
 
 CLEAR_MM = 0.5  # a foot counts as off the floor above this clearance (mm)
@@ -63,7 +63,7 @@ def flight(
 ) -> Flight:
     """The flight phases of ``frame`` over its whole cycles after ``skip_cycles``."""
     t_all = frame["t_s"].to_numpy()
-    n_all = walking.whole_cycles(t_all, cycle_s)
+    n_all = walk_metrics.whole_cycles(t_all, cycle_s)
     skip = skip_cycles if n_all > skip_cycles else 0
     n = n_all - skip
     if n < 1:
@@ -81,7 +81,7 @@ def flight(
     for a in air:
         run = run + 1 if a else 0
         longest = max(longest, run)
-    vx = walking.smoothed_velocity_m_s(t, com, window_s)[:, 0]
+    vx = walk_metrics.smoothed_velocity_m_s(t, com, window_s)[:, 0]
     fracs, in_air = [], []
     for k in range(n):
         c = (t >= t0 + k * cycle_s - 1e-9) & (t < t0 + (k + 1) * cycle_s - 1e-9)
@@ -130,7 +130,7 @@ def flight_table(
         rows = []
         for (lever, value, _, _), cfg in zip(runs, cfgs, strict=True):
             run = walking.run_walk(cfg)
-            met = walking.metrics(run.frame, run.cycle_s, run.stable)
+            met = walk_metrics.metrics(run.frame, run.cycle_s, run.stable)
             rows.append(
                 {
                     "lever": lever,

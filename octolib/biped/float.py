@@ -38,7 +38,7 @@ import pandas as pd
 
 from octolib.arm import twin as arm_twin
 from octolib.biped import gait as gaits
-from octolib.biped import legs, stance, walking
+from octolib.biped import legs, stance, walk_metrics, walking
 from octolib.biped import params as biped_params
 from octolib.core import cache
 
@@ -186,7 +186,7 @@ def resolution_table(
             k = stance.pitch_stiffness(p, angles_deg=HOLD_ANGLES_DEG, settle_s=settle_s)
             one = stance.single_support(p)
             run = walking.run_walk(walk_config(p, cycles))
-            met = walking.metrics(run.frame, run.cycle_s, run.stable)
+            met = walk_metrics.metrics(run.frame, run.cycle_s, run.stable)
             rows.append(
                 {
                     "resolution": n,

@@ -2,7 +2,7 @@
 function per figure.
 
 ``runs`` map a run's name to a :class:`octolib.biped.walking.WalkRun`, ``M`` is the table of
-:func:`octolib.biped.walking.metrics` with one row per run; lengths are plotted in cm.
+:func:`octolib.biped.walk_metrics.metrics` with one row per run; lengths are plotted in cm.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from octolib.biped import build, filming, walking
+from octolib.biped import build, filming, walk_metrics
 from octolib.biped import params as biped_params
 from octolib.core.plots import COLORS, use_style
 
@@ -89,7 +89,7 @@ def com_trajectory(
         first = int(M.loc[key, "periodic_from_cycle"]) if "periodic_from_cycle" in M else 0
         skip = (
             max(first - 1, 1)
-            if walking.whole_cycles(f.t_s.to_numpy(), runs[key].cycle_s) > 1
+            if walk_metrics.whole_cycles(f.t_s.to_numpy(), runs[key].cycle_s) > 1
             else 0
         )
         f = f[f.t_s >= f.t_s.iloc[0] + skip * runs[key].cycle_s - 1e-9]
@@ -117,7 +117,9 @@ def velocity(
     fig, axes = plt.subplots(len(keys), 1, figsize=(7, 5), sharex=False)
     for ax, key in zip(axes, keys, strict=False):
         f = runs[key].frame
-        v = walking.smoothed_velocity_m_s(f.t_s.to_numpy(), f[["x_m", "y_m", "z_m"]].to_numpy())
+        v = walk_metrics.smoothed_velocity_m_s(
+            f.t_s.to_numpy(), f[["x_m", "y_m", "z_m"]].to_numpy()
+        )
         ax.plot(f.t_s, v[:, 0] * 100, color=COLORS["cable1"], label="horizontal (x)")
         ax.plot(f.t_s, v[:, 2] * 100, color=COLORS["cable2"], label="vertical (z)")
         for k in range(int(cycles[key]) + 1):

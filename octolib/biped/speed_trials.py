@@ -36,7 +36,7 @@ import numpy as np
 import pandas as pd
 
 from octolib.biped import params as biped_params
-from octolib.biped import walking
+from octolib.biped import walk_metrics, walking
 from octolib.core import stats, sweep
 
 PERIODS_S = tuple(np.round(np.arange(0.3, 1.0001, 0.1), 1).tolist())
@@ -97,9 +97,9 @@ def _one(floor: str, period_s: float, trial: int, cfg: walking.WalkConfig) -> di
         "wall_s": run.wall_s,
     }
     try:
-        m = walking.metrics(run.frame, run.cycle_s, run.stable, skip_cycles=None)
-        ss = walking.steady_state(run.frame, run.cycle_s)
-        c = walking.swing_clearance(run.frame, run.cycle_s)
+        m = walk_metrics.metrics(run.frame, run.cycle_s, run.stable, skip_cycles=None)
+        ss = walk_metrics.steady_state(run.frame, run.cycle_s)
+        c = walk_metrics.swing_clearance(run.frame, run.cycle_s)
         row.update(
             mean_speed_cm_s=m.mean_speed_cm_s,
             distance_per_cycle_cm=m.distance_per_cycle_cm,
@@ -107,7 +107,7 @@ def _one(floor: str, period_s: float, trial: int, cfg: walking.WalkConfig) -> di
             max_tilt_deg=m.max_tilt_deg,
             late_on_floor_share=c.late_on_floor_share,
             min_clearance_mm=c.min_clearance_mm,
-            measured_cycles=walking.measured_cycles(run.frame, run.cycle_s),
+            measured_cycles=walk_metrics.measured_cycles(run.frame, run.cycle_s),
             periodic=ss.periodic,
         )
     except ValueError:  # the run stopped before one whole cycle
@@ -146,7 +146,7 @@ def run_trials(
     ``data/<name>-<hash>.parquet``. One row per trial, in (floor, period, trial) order:
     floor, period_s, trial, stable, mean_speed_cm_s, distance_per_cycle_cm,
     heading_deg_per_cycle, max_tilt_deg, late_on_floor_share, min_clearance_mm (swing
-    clearance, :func:`octolib.biped.walking.swing_clearance`), measured_cycles (whole cycles
+    clearance, :func:`octolib.biped.walk_metrics.swing_clearance`), measured_cycles (whole cycles
     after the first), wall_s. ``periods_s``: the same periods on every floor, or floor ->
     its periods."""
     if isinstance(periods_s, Mapping):

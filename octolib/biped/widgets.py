@@ -5,7 +5,7 @@ from __future__ import annotations
 import ipywidgets as W
 import matplotlib.pyplot as plt
 
-from octolib.biped import walking
+from octolib.biped import walk_metrics, walking
 from octolib.core.explorer import Explorer
 from octolib.core.plots import COLORS
 
@@ -18,7 +18,7 @@ def walk_explorer(
     def draw(period_s: float, floor: str) -> plt.Figure:
         cfg = walking.WalkConfig(floor=floor, period_s=round(period_s, 2), cycles=cycles, seed=seed)
         run = walking.cached_run("biped_explorer", cfg)
-        m = walking.metrics(run.frame, run.cycle_s, run.stable)
+        m = walk_metrics.metrics(run.frame, run.cycle_s, run.stable)
         f = run.frame
         fig, (a, b) = plt.subplots(1, 2, figsize=(9, 3.2))
         a.plot(f.t_s, (f.x_m - f.x_m.iloc[0]) * 100, color=COLORS["soft"])
