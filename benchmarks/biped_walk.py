@@ -28,8 +28,9 @@ from unittest import mock
 
 import mujoco
 
-from octolib.biped import sand, walking
-from octolib.biped import twin as biped
+from octolib.biped import legs, sand_feet, walking
+from octolib.biped import params as biped_params
+from octolib.biped import twin as biped_twin
 
 CLOCK = time.perf_counter  # --clock cpu: time.process_time (this process's CPU time)
 
@@ -41,7 +42,7 @@ def _walk_rate(cfg: walking.WalkConfig) -> tuple[float, float]:
 
 
 def _bare_rate(cfg: walking.WalkConfig, sim_s: float) -> float:
-    twin = biped.BipedTwin(cfg.params, "flat", cfg.timestep_s, integrator=cfg.integrator)
+    twin = biped_twin.BipedTwin(cfg.params, "flat", cfg.timestep_s, integrator=cfg.integrator)
     m, d = twin.model, twin.data
     n = int(round(sim_s / m.opt.timestep))
     t0 = CLOCK()
@@ -69,9 +70,11 @@ def _sand_breakdown(cfg: walking.WalkConfig) -> str:
         return wrapper
 
     with (
-        mock.patch.object(sand.SandFeet, "apply", timed("apply", sand.SandFeet.apply)),
-        mock.patch.object(sand.SandFeet, "mobility", timed("mobility", sand.SandFeet.mobility)),
-        mock.patch.object(sand, "_rft_grid", timed("rft", sand._rft_grid)),
+        mock.patch.object(sand_feet.SandFeet, "apply", timed("apply", sand_feet.SandFeet.apply)),
+        mock.patch.object(
+            sand_feet.SandFeet, "mobility", timed("mobility", sand_feet.SandFeet.mobility)
+        ),
+        mock.patch.object(sand_feet, "_rft_grid", timed("rft", sand_feet._rft_grid)),
     ):
         t0 = CLOCK()
         walking.run_walk(cfg)
@@ -90,8 +93,10 @@ def main() -> None:
     ap.add_argument("--cycles", type=int, default=2)
     ap.add_argument("--period", type=float, default=0.5)
     ap.add_argument("--floor", default="flat")
-    ap.add_argument("--timestep", type=float, default=biped.DEFAULT_TIMESTEP_S)
-    ap.add_argument("--integrator", default=biped.DEFAULT_INTEGRATOR, choices=biped.INTEGRATORS)
+    ap.add_argument("--timestep", type=float, default=biped_params.DEFAULT_TIMESTEP_S)
+    ap.add_argument(
+        "--integrator", default=biped_params.DEFAULT_INTEGRATOR, choices=biped_params.INTEGRATORS
+    )
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--breakdown", action="store_true", help="sand: time the force's parts")
     ap.add_argument(
@@ -102,8 +107,8 @@ def main() -> None:
     )
     ap.add_argument(
         "--reading",
-        default=biped.DEFAULT_BEND_READING,
-        choices=biped.BEND_READINGS,
+        default=legs.DEFAULT_BEND_READING,
+        choices=legs.BEND_READINGS,
         help="which reading of the 25 deg bend the leg's cables are fitted to",
     )
     a = ap.parse_args()
@@ -115,7 +120,7 @@ def main() -> None:
         cycles=a.cycles,
         timestep_s=a.timestep,
         integrator=a.integrator,
-        params=biped.params_for_reading(a.reading),
+        params=biped_params.params_for_reading(a.reading),
     )
     print(
         f"biped walk: floor {a.floor}, T {a.period} s, {a.cycles} cycles, "
@@ -134,11 +139,11 @@ def main() -> None:
         )
         if a.floor == "sand":
             with mock.patch.object(
-                sand, "SandFeet", functools.partial(sand.SandFeet, implicit=False)
+                sand_feet, "SandFeet", functools.partial(sand_feet.SandFeet, implicit=False)
             ):
                 explicit.append(_walk_rate(cfg)[0])
             with mock.patch.object(
-                sand, "SandFeet", functools.partial(sand.SandFeet, constraint_aware=False)
+                sand_feet, "SandFeet", functools.partial(sand_feet.SandFeet, constraint_aware=False)
             ):
                 blind.append(_walk_rate(cfg)[0])
             line += f"; explicit sand {explicit[-1]:.2f}; contact held {blind[-1]:.2f}"

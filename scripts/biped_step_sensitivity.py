@@ -32,8 +32,8 @@ import numpy as np
 import pandas as pd
 
 from octolib.biped import gait as gaits
-from octolib.biped import twin as biped
-from octolib.biped import walking
+from octolib.biped import params as biped_params
+from octolib.biped import walk_metrics, walking
 
 CASES = {
     "tangent flat": ("tangent", "flat", None),
@@ -49,7 +49,7 @@ def config(
     step_s: float,
     k: int,
     eps_mm: float,
-    integrator: str = biped.DEFAULT_INTEGRATOR,
+    integrator: str = biped_params.DEFAULT_INTEGRATOR,
     control_s: float | None = None,
     cycles: int = 9,
     sand_scale: float = 1.0,
@@ -71,7 +71,7 @@ def config(
         control_dt_s=control_s,
         pull_offset_mm=tuple(float(x) for x in draw),
         sand_scale=sand_scale,
-        params=biped.params_for_reading(reading, **extra),
+        params=biped_params.params_for_reading(reading, **extra),
     )
 
 
@@ -80,9 +80,9 @@ def one(job: tuple) -> dict:
     t0 = time.process_time()
     cfg = config(case, step_s, k, eps_mm, integrator, control_s, cycles, sand_scale)
     run = walking.run_walk(cfg)
-    after_first = walking.metrics(run.frame, run.cycle_s, run.stable, skip_cycles=1)
-    steady = walking.metrics(run.frame, run.cycle_s, run.stable, skip_cycles=None)
-    ss = walking.steady_state(run.frame, run.cycle_s)
+    after_first = walk_metrics.metrics(run.frame, run.cycle_s, run.stable, skip_cycles=1)
+    steady = walk_metrics.metrics(run.frame, run.cycle_s, run.stable, skip_cycles=None)
+    ss = walk_metrics.steady_state(run.frame, run.cycle_s)
     return {
         "case": case,
         "step_ms": 1e3 * step_s,
@@ -124,7 +124,9 @@ def main() -> None:
     ap.add_argument("--perturbations", type=int, default=4, help="perturbed runs per step")
     ap.add_argument("--eps-mm", type=float, default=1e-3, help="sd of each pull's offset")
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--integrator", default=biped.DEFAULT_INTEGRATOR, choices=biped.INTEGRATORS)
+    ap.add_argument(
+        "--integrator", default=biped_params.DEFAULT_INTEGRATOR, choices=biped_params.INTEGRATORS
+    )
     ap.add_argument("--cycles", type=int, default=9, help="gait cycles per walk (T = 0.5 s)")
     ap.add_argument("--sand-scale", type=float, default=1.0, help="x the sand's RFT scale zeta")
     ap.add_argument(

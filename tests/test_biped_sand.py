@@ -4,8 +4,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from octolib.biped import sand
-from octolib.biped import twin as biped
+from octolib.biped import params as biped_params
+from octolib.biped import sand, sand_feet
+from octolib.biped import twin as biped_twin
 
 MED = sand.SandMedium()
 
@@ -81,20 +82,20 @@ def test_fade_in_and_sphere_force():
 def test_standing_twin_is_carried_by_the_sand_and_deterministic():
     # at the earlier twin's 0.10 N the 1.5 cm layer carries the robot; at the paper's 0.41 N
     # its 5 mm feet sink through it onto the rigid tank bottom (a finding of notebook 04)
-    light = biped.BipedParams(wet_weight_n=0.10)
+    light = biped_params.BipedParams(wet_weight_n=0.10)
     runs = []
     for _ in range(2):
-        t = biped.BipedTwin(light, "sand")
+        t = biped_twin.BipedTwin(light, "sand")
         for _ in range(round(1.2 / t.model.opt.timestep)):
             t.step()
         runs.append((t.data.qpos.copy(), t.sand.last_force_n.copy(), t.foot_clearance_m()))
     (q1, f1, c1), (q2, _, _) = runs
     assert np.array_equal(q1, q2)
-    wet = biped.BipedTwin(light, "flat").buoyancy_budget().wet_weight_n
+    wet = biped_twin.BipedTwin(light, "flat").buoyancy_budget().wet_weight_n
     assert f1[:, 2].sum() == pytest.approx(wet, rel=0.2)
-    layer = biped.floor_params("sand").layer_m
+    layer = biped_params.floor_params("sand").layer_m
     assert np.all(c1 < 0) and np.all(c1 > -layer)  # sunk in, above the rigid bottom
-    heavy = biped.BipedTwin(biped.BipedParams(), "sand")
+    heavy = biped_twin.BipedTwin(biped_params.BipedParams(), "sand")
     for _ in range(round(1.2 / heavy.model.opt.timestep)):
         heavy.step()
     assert np.all(heavy.foot_clearance_m() < -layer + 1e-3)  # on the bottom
@@ -129,7 +130,7 @@ def _ball_in_sand(timestep_s: float, implicit: bool, vx_m_s: float = 0.02):
     d = mujoco.MjData(m)
     d.qvel[0] = vx_m_s
     mujoco.mj_forward(m, d)
-    feet = sand.SandFeet(
+    feet = sand_feet.SandFeet(
         m, [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "foot0")], 0.0, MED, implicit=implicit
     )
     return m, d, feet
@@ -147,7 +148,7 @@ def test_implicit_force_never_reverses_the_foot_in_one_step(dt):
     _step(m, d, feet)
     assert feet.last_force_n[0, 0] < 0  # drag against the motion ...
     assert 0 <= d.qvel[0] < 0.02  # ... that slows it, never reverses it
-    assert feet.last_residual_m_s <= sand.NEWTON_TOL * MED.v0_m_s
+    assert feet.last_residual_m_s <= sand_feet.NEWTON_TOL * MED.v0_m_s
     # the explicit force from the start-of-step velocity overshoots at these step sizes
     # (drag ~0.05 N on 3 g: dt F / m >> 2 cm/s), which is why it does not converge in dt
     m, d, feet = _ball_in_sand(dt, implicit=False)
@@ -157,7 +158,7 @@ def test_implicit_force_never_reverses_the_foot_in_one_step(dt):
 
 def test_implicit_force_tends_to_the_explicit_one_as_dt_shrinks(monkeypatch):
     # the scheme's limit, solved tightly (the default tolerance would stop before the gap)
-    monkeypatch.setattr(sand, "NEWTON_TOL", 1e-6)
+    monkeypatch.setattr(sand_feet, "NEWTON_TOL", 1e-6)
     gap = []
     for dt in (1e-6, 1e-5, 1e-4, 1e-3):
         f = []
@@ -175,7 +176,7 @@ def test_implicit_force_tends_to_the_explicit_one_as_dt_shrinks(monkeypatch):
 def test_standing_twin_sinks_to_the_same_depth_at_half_the_timestep():
     depth = {}
     for dt in (1e-3, 5e-4):
-        t = biped.BipedTwin(biped.BipedParams(), "sand", timestep_s=dt)
+        t = biped_twin.BipedTwin(biped_params.BipedParams(), "sand", timestep_s=dt)
         for _ in range(int(round(1.2 / dt))):
             t.step()
         depth[dt] = t.foot_clearance_m()
@@ -224,7 +225,7 @@ def _two_balls():
     """Two free 5 mm spheres (no gravity, no contacts) with their SandFeet at z = 0."""
     m = _balls_spec(2).compile()
     feet = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"foot{j}") for j in range(2)]
-    return m, mujoco.MjData(m), sand.SandFeet(m, feet, 0.0, MED)
+    return m, mujoco.MjData(m), sand_feet.SandFeet(m, feet, 0.0, MED)
 
 
 def test_vectorised_force_and_jacobian_match_the_element_path():
@@ -248,7 +249,7 @@ def test_vectorised_force_and_jacobian_match_the_element_path():
         ws, scale_pi, spin = feet._elements(d, [0, 1], w)
         F, C, rows = feet._force_jacobian(ws, scale_pi, spin, u.ravel())
         fr = rows.reshape(3, 2, feet.n)
-        torque = (ws.rel_a * fr[sand._ROLL2] - ws.rel_b * fr[sand._ROLL1]).sum(axis=2).T
+        torque = (ws.rel_a * fr[sand_feet._ROLL2] - ws.rel_b * fr[sand_feet._ROLL1]).sum(axis=2).T
         for j in range(2):
             c = d.geom_xpos[feet.geoms[j]]
             f_ref, t_ref = sand.sphere_force(c, r, u[j], w[j], 0.0, MED, feet.n)
@@ -256,7 +257,7 @@ def test_vectorised_force_and_jacobian_match_the_element_path():
             worst_f = max(worst_f, np.abs(F[3 * j : 3 * j + 3] - f_ref).max() / big)
             worst_t = max(worst_t, np.abs(torque[j] - t_ref).max() / (r * big))
             # the old path's Jacobian: forward differences of sphere_force, same steps
-            h = sand.FD_STEP * min(max(np.linalg.norm(u[j]), 1e-6 * MED.v0_m_s), MED.v0_m_s)
+            h = sand_feet.FD_STEP * min(max(np.linalg.norm(u[j]), 1e-6 * MED.v0_m_s), MED.v0_m_s)
             C_ref = np.column_stack(
                 [
                     (sand.sphere_force(c, r, u[j] + h * e, w[j], 0.0, MED, feet.n)[0] - f_ref) / h
@@ -274,7 +275,7 @@ def test_applied_sand_force_solves_the_implicit_step_with_the_element_forces():
     # is the element path's force at the solved end velocity u, and u solves
     # u = v_free + A F(u) with that force to the residual the solver reports (here a step
     # where Newton stops short of NEWTON_TOL, within the documented 0.2 v0)
-    t = biped.BipedTwin(biped.BipedParams(), "sand")
+    t = biped_twin.BipedTwin(biped_params.BipedParams(), "sand")
     t.sand.constraint_aware = False  # the residual below is the free-mobility one
     for _ in range(round(0.3 / t.model.opt.timestep)):
         t.step()
@@ -306,7 +307,7 @@ def _end_velocity_mismatch(constraint_aware: bool, at_s: float) -> tuple[float, 
     """(max |J qvel_end - u|, the solver's reported residual, constraint rows) of one sand
     step of the standing twin at ``at_s``: J the feet centres' Jacobian at the step's start,
     u the end velocity the sand force was solved for, qvel_end what MuJoCo integrated."""
-    t = biped.BipedTwin(biped.BipedParams(), "sand")
+    t = biped_twin.BipedTwin(biped_params.BipedParams(), "sand")
     t.sand.constraint_aware = constraint_aware
     while t.data.time < at_s - 1e-12:
         t.step()
@@ -333,7 +334,7 @@ def test_sand_force_is_solved_with_the_floor_contact_responding():
     miss, res, nefc = _end_velocity_mismatch(True, 0.8)
     assert nefc > 0
     assert miss == pytest.approx(res, rel=1e-6, abs=1e-9)
-    assert miss <= sand.NEWTON_TOL * MED.v0_m_s
+    assert miss <= sand_feet.NEWTON_TOL * MED.v0_m_s
     old_miss, old_res, _ = _end_velocity_mismatch(False, 0.8)
-    assert old_res <= sand.NEWTON_TOL * MED.v0_m_s  # its own residual says converged ...
-    assert old_miss > 5 * sand.NEWTON_TOL * MED.v0_m_s  # ... at a velocity never reached
+    assert old_res <= sand_feet.NEWTON_TOL * MED.v0_m_s  # its own residual says converged ...
+    assert old_miss > 5 * sand_feet.NEWTON_TOL * MED.v0_m_s  # ... at a velocity never reached
