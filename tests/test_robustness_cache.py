@@ -521,7 +521,7 @@ def test_a_stale_temporary_in_the_data_folder_is_cleaned_when_a_process_starts(t
 def test_a_planted_ppo_incoming_file_never_replaces_a_cached_policy(data, capsys):
     """A file dropped into data/ under the name a worker's policy arrives by is reported and
     removed; the cached policy stays. The policy the training's rows name is committed."""
-    from octolib.snake import ppo_train as rl
+    from octolib.snake import ppo_sweep as rl
     from octolib.snake import twin
 
     run, shared = ("soft", "R1", 0), (twin.SnakeParams(), 64, 16, 16)

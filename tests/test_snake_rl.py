@@ -18,7 +18,7 @@ import pytest
 import octolib.envs  # noqa: F401  registers the Gymnasium ids
 from octolib.core import sidecar, sweep
 from octolib.snake import claims_ppo as cp
-from octolib.snake import ppo_record, ppo_train, rl, twin
+from octolib.snake import ppo_record, ppo_sweep, ppo_train, rl, twin
 
 P = twin.SnakeParams()
 
@@ -253,7 +253,7 @@ def test_ppo_runs_are_the_same_in_process_and_on_two_workers(tmp_path, monkeypat
     tables, models = [], []
     for name, ex in (("inline", sweep.LocalExecutor(1)), ("two", sweep.LocalExecutor(2))):
         monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / name))
-        tables.append(ppo_train.ppo_results(sizes, P, seed=3, executor=ex, progress=False))
+        tables.append(ppo_sweep.ppo_results(sizes, P, seed=3, executor=ex, progress=False))
         ex.close()
         models.append(sorted(p.name for p in (tmp_path / name).glob("snake_ppo_model-*.pt")))
         assert all((tmp_path / name / m).with_suffix(".json").exists() for m in models[-1])
@@ -267,7 +267,7 @@ def test_ppo_runs_are_the_same_in_process_and_on_two_workers(tmp_path, monkeypat
     assert set(t["seed"].dropna()) == {3}
     assert len(t[t.what == "test"]) == 4 and len(t[t.what == "untrained"]) == 4
     assert set(t[t.what.isin(["zero torque", "random"])].robot) == {"soft", "rigid"}
-    policy = ppo_train.saved_policy(("rigid", "R1", 3), sizes, P)
+    policy = ppo_sweep.saved_policy(("rigid", "R1", 3), sizes, P)
     test = rl.test_policy(policy, "rigid", P, 32)
     row = t[(t.what == "test") & (t.robot == "rigid") & (t.reward == "R1")].iloc[0]
     assert test["speed_m_s"] == pytest.approx(row.speed_m_s, rel=1e-6)

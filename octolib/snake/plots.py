@@ -1,6 +1,6 @@
 """Figures of notebook 06 (soft vs rigid snake), one function per figure.
 
-Inputs are the tables of :mod:`octolib.snake.grid` and :mod:`octolib.snake.ppo_train` and the
+Inputs are the tables of :mod:`octolib.snake.grid` and :mod:`octolib.snake.ppo_sweep` and the
 contours of :mod:`octolib.snake.analysis`; speeds in m/s, powers in W (plotted in mW).
 """
 

@@ -37,7 +37,7 @@ import numpy as np
 import pandas as pd
 
 from octolib.core import cache, paths, progress, sidecar
-from octolib.snake import paper_grid, ppo_train, rl, twin
+from octolib.snake import paper_grid, ppo_sweep, ppo_train, rl, twin
 
 PAPER_ITERATIONS = 500
 FINGERPRINT_STEPS = 20
@@ -324,7 +324,7 @@ def curves(records: list[RecordedRun]) -> pd.DataFrame:
 
 def baselines(params: twin.SnakeParams = twin.SnakeParams(), test_steps: int = 1000):
     """Zero-torque and random-policy test rows at the record's test length (cached)."""
-    return ppo_train.baselines(params, test_steps)
+    return ppo_sweep.baselines(params, test_steps)
 
 
 def _one(args: tuple) -> str:
