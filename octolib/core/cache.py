@@ -1,5 +1,9 @@
 """Expensive results cached in ``data/``, keyed by a hash of their configuration.
 
+(One module of about 700 lines on purpose: keys, entries, atomic writes, locks and healing
+are one protocol whose invariants, below, each function relies on; tests patch its
+internals by name, e.g. ``cache._pid_alive``.)
+
 Each entry is ``data/<name>-<hash12>.<ext>`` with a provenance sidecar
 ``data/<name>-<hash12>.json`` (configuration, hash, code version, library versions, commit,
 time). The hash covers the configuration *and* the version of the code that computes the
