@@ -26,8 +26,8 @@ import mujoco.rollout
 import numpy as np
 
 from octolib.snake import grid as snake_grid
+from octolib.snake import metrics, twin
 from octolib.snake import rl as snake_rl
-from octolib.snake import twin
 
 
 def median_time(fn, repeat: int) -> float:
@@ -43,7 +43,7 @@ def python_loop(kind, params, gaits, steps):
     model = twin.build_model(kind, params)
     data = mujoco.MjData(model)
     ctrl = snake_grid.gait_controls(kind, params, gaits, steps, model)
-    lay = twin.sensor_layout(model)
+    lay = metrics.sensor_layout(model)
     for g in range(len(gaits)):
         mujoco.mj_resetData(model, data)
         speed, power = [], []

@@ -14,7 +14,7 @@ import pytest
 
 from octolib.core import cache, paths, profiles, sidecar
 from octolib.snake import grid as snake_grid
-from octolib.snake import paper_grid, ppo_record
+from octolib.snake import metrics, paper_grid, ppo_record
 
 
 def _grid_record(folder: Path, signed: bool = True) -> Path:
@@ -23,7 +23,7 @@ def _grid_record(folder: Path, signed: bool = True) -> Path:
     gaits = snake_grid.table1_gaits(17, 19, 9).head(2)
     rows = [
         {**g, "robot": k, "speed_m_s": 0.01, "power_w": 1e-4, "power_seg_w": 2e-5}
-        | {c: 1e-4 for c in paper_grid.twin.POWER_COLUMNS if c not in ("power_w", "power_seg_w")}
+        | {c: 1e-4 for c in metrics.POWER_COLUMNS if c not in ("power_w", "power_seg_w")}
         | {"reactive_share": 0.1, "net_speed_m_s": 0.01, "speed_cv": 0.1, "unstable": False}
         for k in ("soft", "rigid")
         for g in gaits.to_dict("records")

@@ -9,8 +9,8 @@ import pytest
 
 from octolib.core import sweep
 from octolib.snake import analysis as snake_analysis
+from octolib.snake import budget, metrics, twin
 from octolib.snake import grid as snake_grid
-from octolib.snake import twin
 
 P = twin.SnakeParams()
 
@@ -91,7 +91,7 @@ def test_rollout_engine_matches_plain_mj_step_loop():
     g = pd.DataFrame({"omega": [4.6], "amplitude": [1.0], "phi_deg": [72.0]})
     with snake_grid.Engine("rigid", P, nthread=2, block_control_steps=30) as e:
         r = e.run(g, 100)
-    ref = twin.simulate_gait("rigid", 1.0, 4.6, 72.0, 100, P)
+    ref = budget.simulate_gait("rigid", 1.0, 4.6, 72.0, 100, P)
     assert r["speed_m_s"][0] == pytest.approx(ref["speed_m_s"][0], rel=1e-3)
     assert r["power_w"][0] == pytest.approx(ref["power_w"][0], rel=1e-3)
     assert r["speed_m_s"][0] > 1e-3  # the reference gait swims
@@ -110,14 +110,14 @@ def test_unstable_gaits_are_flagged_not_dropped(tmp_path, monkeypatch):
 def test_summarize_flags_nan_and_reset():
     series = {
         "com_vel": np.zeros((3, 4, 2)),
-        **{c: np.zeros((3, 4)) for c in twin.POWER_COLUMNS},  # per control step
+        **{c: np.zeros((3, 4)) for c in metrics.POWER_COLUMNS},  # per control step
         **{c: np.zeros((3, 8)) for c in ("power_step_w", "power_step_seg_w", "net_step_w")},
         "time_s": np.tile(np.arange(1, 9) * 0.005, (3, 1)),
         "root_xy": np.zeros((3, 4, 2)),
     }
     series["com_vel"][1, 2, 0] = np.nan
     series["time_s"][2, 5] = 0.0  # MuJoCo reset the data
-    assert twin.summarize(series)["unstable"].tolist() == [False, True, True]
+    assert metrics.summarize(series)["unstable"].tolist() == [False, True, True]
 
 
 def test_resumed_grid_equals_uninterrupted(tmp_data, tmp_path, monkeypatch):

@@ -12,9 +12,9 @@ import pandas as pd
 import pytest
 
 from octolib.core import profiles
+from octolib.snake import budget, twin, variants
 from octolib.snake import claims_segment as cs
 from octolib.snake import convergence as conv
-from octolib.snake import twin, variants
 
 matplotlib.use("Agg")
 P = twin.SnakeParams()
@@ -185,7 +185,7 @@ def test_eq6_per_control_step_is_sampled_once_per_interval_on_the_twin():
         q1 = data.qpos[model.jnt_qposadr[model.actuator_trnid[:, 0]]]
         p_end.append(np.abs(tau[k][twin.channel_map(model)] * data.qvel[dofs]).sum())
         v_int.append((tau[k][twin.channel_map(model)] * (q1 - q0) / twin.CONTROL_DT_S).sum())
-    run = twin.simulate_gait("rigid", 0.3, 1.6, 54, 50, P)
+    run = budget.simulate_gait("rigid", 0.3, 1.6, 54, 50, P)
     assert run["power_w"][0] == pytest.approx(np.mean(p_end), rel=1e-9)
     assert run["net_power_w"][0] == pytest.approx(np.mean(v_int), rel=1e-6)
     assert run["net_power_w"][0] == pytest.approx(run["net_step_power_w"], rel=0.05)

@@ -7,15 +7,15 @@ import pandas as pd
 import pytest
 
 from octolib.snake import analysis as sa
+from octolib.snake import budget, twin
 from octolib.snake import grid as snake_grid
-from octolib.snake import twin
 
 P = twin.SnakeParams()
 
 
 @pytest.mark.parametrize("kind", ["soft", "rigid"])
 def test_energy_budget_closes(kind):
-    r = twin.simulate_gait(kind, 0.5, 2.1, 72.0, 100, P)
+    r = budget.simulate_gait(kind, 0.5, 2.1, 72.0, 100, P)
     b = r["budget"]
     assert b["actuator"] > 0 and b["fluid"] > 0 and b["limits"] >= 0 and b["damping_active"] > 0
     assert b["closure"] < 0.02
@@ -28,7 +28,7 @@ def test_energy_budget_closes(kind):
 
 def test_budget_residual_sees_a_missing_loss():
     """The budget can fail: leave out a loss and the residual is that loss."""
-    r = twin.simulate_gait("rigid", 0.5, 2.1, 72.0, 100, P)
+    r = budget.simulate_gait("rigid", 0.5, 2.1, 72.0, 100, P)
     b = dict(r["budget"])
     assert b["damping_active"] / b["actuator"] > 0.05  # so dropping it must show
     losses = b["fluid"] + b["damping_passive"] + b["limits"]

@@ -17,8 +17,8 @@ import pytest
 
 import octolib.envs  # noqa: F401  registers the Gymnasium ids
 from octolib.core import sidecar, sweep
+from octolib.snake import budget, ppo_record, ppo_train, rl, twin
 from octolib.snake import claims_ppo as cp
-from octolib.snake import ppo_record, ppo_train, rl, twin
 
 P = twin.SnakeParams()
 
@@ -365,10 +365,10 @@ def test_ppo_claims_can_hold_and_fail():
 
 @pytest.mark.parametrize("robot", ["soft", "rigid"])
 def test_env_energy_is_the_grids_eq6_per_control_step(robot):
-    """v2's E is the grid's headline power (twin.simulate_gait's power_w) on the same open-loop
+    """v2's E is the grid's headline power (budget.simulate_gait's power_w) on the same open-loop
     gait from rest; v1's is the grid's physics-step average (power_step_w)."""
     n, amp, omega, phi = 60, 0.6, 1.6, 54.0
-    ref = twin.simulate_gait(robot, amp, omega, phi, n, P)
+    ref = budget.simulate_gait(robot, amp, omega, phi, n, P)
     envs = {e: rl.SnakeSwimEnv(robot, "R2", params=P, episode_steps=n, reset_noise_scale=0.0,
                                energy=e) for e in rl.ENERGY_SAMPLINGS}  # fmt: skip
     limit = envs["control"].limit

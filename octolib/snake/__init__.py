@@ -1,5 +1,7 @@
-"""Soft vs rigid swimming snakes (Li et al. 2023): the two MuJoCo twins and their energy
-budget (:mod:`~octolib.snake.twin`), the tow test of their drag (:mod:`~octolib.snake.fluid`),
+"""Soft vs rigid swimming snakes (Li et al. 2023): the two MuJoCo twins
+(:mod:`~octolib.snake.twin`), eqs. 5-6 from their rollouts (:mod:`~octolib.snake.metrics`),
+the reference run and its energy budget (:mod:`~octolib.snake.budget`), the tow test of
+their drag (:mod:`~octolib.snake.fluid`),
 the gait-grid engine, ablations and sensitivity runs (:mod:`~octolib.snake.grid`), contours,
 iso-speed interpolation and power ratios (:mod:`~octolib.snake.analysis`), PPO
 (:mod:`~octolib.snake.rl`), filming, plots, the explorer and the claims of notebook 06

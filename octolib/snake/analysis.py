@@ -207,7 +207,7 @@ def sensitivity_table(sens: pd.DataFrame, v_m_s: float) -> pd.DataFrame:
 
 
 def budget_table(budgets: dict[str, dict[str, float]]) -> pd.DataFrame:
-    """Energy budgets (:func:`octolib.snake.twin.energy_budget_terms`, J) as shares of each
+    """Energy budgets (:func:`octolib.snake.budget.energy_budget_terms`, J) as shares of each
     robot's net actuator work (%), one row per robot."""
     rows = []
     for k, b in budgets.items():

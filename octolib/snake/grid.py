@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from octolib.core import cache, sweep
-from octolib.snake import twin
+from octolib.snake import metrics, twin
 
 GAIT_COLUMNS = ["omega", "amplitude", "phi_deg"]
 
@@ -109,7 +109,7 @@ class Engine:
         self.close()
 
     def series(self, controls: np.ndarray) -> dict[str, np.ndarray]:
-        """Roll out ``controls`` (ngait, nstep, nu) from rest; :func:`twin.block_series`
+        """Roll out ``controls`` (ngait, nstep, nu) from rest; :func:`metrics.block_series`
         of the whole run, computed block by block."""
         sub = self.params.substeps
         nstep = controls.shape[1]
@@ -118,14 +118,14 @@ class Engine:
         for start in range(0, nstep, self.block * sub):
             ctrl = np.ascontiguousarray(controls[:, start : start + self.block * sub])
             state, sens = self._pool.rollout(self.model, self.datas, x, ctrl)
-            blocks.append(twin.block_series(state, sens, self.model, sub))
+            blocks.append(metrics.block_series(state, sens, self.model, sub))
             x = state[:, -1].copy()
-        return twin.concat_series(blocks)
+        return metrics.concat_series(blocks)
 
     def run(self, gaits: pd.DataFrame, n_control_steps: int) -> pd.DataFrame:
         """Metrics of every gait (one row each, gait columns first)."""
         ctrl = gait_controls(self.kind, self.params, gaits, n_control_steps, self.model)
-        m = twin.summarize(self.series(ctrl))
+        m = metrics.summarize(self.series(ctrl))
         out = gaits[GAIT_COLUMNS].reset_index(drop=True).copy()
         for k, v in m.items():
             out[k] = v
@@ -199,7 +199,7 @@ def grid(
     """Metrics of ``gaits`` for one robot (one row per gait, in gait order), cached and
     resumable through :func:`octolib.core.sweep.run` on ``executor`` (default: the current one).
     Columns: ``chunk``, ``gait_id``, the gait columns, the metrics of
-    :func:`octolib.twin.twin.summarize`, ``robot``."""
+    :func:`octolib.snake.metrics.summarize`, ``robot``."""
     return sweep.run(
         grid_sweep(name, kind, params, gaits, n_control_steps, chunk_gaits, label),
         executor,

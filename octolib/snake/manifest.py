@@ -29,8 +29,9 @@ ROBOT = Robot(
     # measured: quick 7.1 min, standard 51.8 min from an empty cache beside the full-grid
     # record, both on 2 cores shared with other runs (load average 4-5)
     notebooks={"06_soft_vs_rigid_energy": {"quick": 7.0, "standard": 50.0}},
-    # a gait's V and P are decided by the twin, its fluid and the grid's engine: the grid
-    # sweeps (and the paper-grid record, octolib.snake.paper_grid.twin_version) are keyed on
-    # these alone, so editing the analysis, convergence or sensitivity code keeps them
-    scopes={"grid": ("twin", "fluid", "grid")},
+    # a gait's V and P are decided by the twin, its fluid, eqs. 5-6 from the rollouts and the
+    # grid's engine: the grid sweeps (and the paper-grid record,
+    # octolib.snake.paper_grid.twin_version) are keyed on these alone, so editing the
+    # analysis, convergence, sensitivity or energy-budget code keeps them
+    scopes={"grid": ("twin", "fluid", "metrics", "grid")},
 )

@@ -32,7 +32,7 @@ import pandas as pd
 
 from octolib.core import cache, codehash, paths, profiles, progress, provenance, sidecar, sweep
 from octolib.snake import grid as snake_grid
-from octolib.snake import twin
+from octolib.snake import metrics, twin
 from octolib.snake.manifest import ROBOT
 
 NAME = "snake_table1"
@@ -50,7 +50,7 @@ COLUMNS = [
     "amplitude",
     "phi_deg",
     "speed_m_s",
-    *twin.POWER_COLUMNS,
+    *metrics.POWER_COLUMNS,
     "reactive_share",
     "net_speed_m_s",
     "speed_cv",

@@ -3,7 +3,7 @@
 Each robot's headline gait at a speed is its iso-speed pick (:func:`analysis.iso_speed_power`:
 the cheapest (omega, phi) line, its amplitude interpolated to the speed); a robot whose lines do
 not reach the speed takes its cheapest grid gait near it (:func:`analysis.cheapest_near`).
-The picks are run again with a plain ``mj_step`` loop (:func:`twin.simulate_gait`) for their
+The picks are run again with a plain ``mj_step`` loop (:func:`budget.simulate_gait`) for their
 time series, energy budgets, time at the stops and bending shares.
 """
 
@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from octolib.snake import analysis, twin
+from octolib.snake import analysis, budget, twin
 
 ROBOTS: tuple[twin.Kind, ...] = ("soft", "rigid")
 GAIT_KEYS = ("omega", "amplitude", "phi_deg")
@@ -54,9 +54,9 @@ def headline_picks(grid: pd.DataFrame, v_m_s: float) -> dict[str, dict]:
 def simulate_picks(
     picks: dict[str, dict], control_steps: int, params: twin.SnakeParams
 ) -> dict[str, dict]:
-    """Each pick run for ``control_steps`` 50 Hz steps (:func:`twin.simulate_gait` output)."""
+    """Each pick run for ``control_steps`` 50 Hz steps (:func:`budget.simulate_gait` output)."""
     return {
-        k: twin.simulate_gait(k, g["amplitude"], g["omega"], g["phi_deg"], control_steps, params)
+        k: budget.simulate_gait(k, g["amplitude"], g["omega"], g["phi_deg"], control_steps, params)
         for k, g in picks.items()
     }
 
@@ -101,7 +101,7 @@ def stop_shares(
     for v in band_ends_m_s:
         iso = analysis.iso_speed_power(soft, v)
         if np.isfinite(iso["power_w"]):
-            r = twin.simulate_gait(
+            r = budget.simulate_gait(
                 "soft", iso["amplitude"], iso["omega"], iso["phi_deg"], control_steps, params
             )
             shares[f"{v} m/s"] = analysis.bending_shares(r["qpos"], model)

@@ -328,7 +328,7 @@ class SnakeSwimEnv(gym.Env):
             step_energy_j += (
                 float(np.abs(self.data.actuator_force * self.data.actuator_velocity).sum()) * dt
             )
-        # Eq. 6 as the grid computes it (twin.block_series' power_w): once per control step,
+        # Eq. 6 as the grid computes it (metrics.block_series' power_w): once per control step,
         # the held torque times the joint velocity at the interval's end, times Delta t
         omega_end = self.data.qvel[self._act_dofs]
         control_energy_j = (

@@ -3,7 +3,7 @@ measured as its own row beside the headline.
 
 The headline is the paper's segment (the elastomer on the passive joints only,
 ``SnakeParams.active_elastic`` False) with eq. 6 as written: once per 50 Hz control step,
-per hinge and per segment (:func:`octolib.snake.twin.block_series`). Beside it:
+per hinge and per segment (:func:`octolib.snake.metrics.block_series`). Beside it:
 
 - **readings of eq. 6** (:data:`READINGS`): omega at the end of the control interval (the
   headline) or its mean over the interval; the physics-step average (ours, the former metric);

@@ -9,7 +9,7 @@ import numpy as np
 from octolib.core import media
 from octolib.core.explorer import Explorer
 from octolib.core.plots import COLORS
-from octolib.snake import filming, twin
+from octolib.snake import budget, filming
 
 
 def snake_explorer(
@@ -21,7 +21,7 @@ def snake_explorer(
 ) -> Explorer:
     """Gait equation explorer: one gait tau = A sin(w t + n phi) on either snake.
 
-    Runs it (:func:`octolib.snake.twin.simulate_gait`), marks its V and P on the grid scatter
+    Runs it (:func:`octolib.snake.budget.simulate_gait`), marks its V and P on the grid scatter
     ``grid`` (columns robot, speed_m_s, power_w, unstable), and shows a short top-view clip
     of its last second as a GIF written to ``gif_path``.
     """
@@ -30,7 +30,7 @@ def snake_explorer(
     state: dict = {}
 
     def draw(robot: str, amplitude: float, omega: float, phi_deg: float) -> plt.Figure:
-        run = twin.simulate_gait(robot, amplitude, omega, phi_deg, n_control_steps, params)
+        run = budget.simulate_gait(robot, amplitude, omega, phi_deg, n_control_steps, params)
         v, p = float(run["speed_m_s"][0]), float(run["power_w"][0])
         fig, ax = plt.subplots(figsize=(6.2, 4))
         for kind in ("rigid", "soft"):
