@@ -105,6 +105,9 @@ def test_system_of_a_result_is_its_compute_functions_module_not_the_stack():
     assert cache.system_of(grid._grid_chunk) == "snake:grid"
     assert "octolib.snake.analysis" not in codehash.system_modules("snake:grid")
     assert "octolib.snake.twin" in codehash.system_modules("snake:grid")
+    # V and P come from the rollouts through metrics; the reference run's budget is not the grid's
+    assert "octolib.snake.metrics" in codehash.system_modules("snake:grid")
+    assert "octolib.snake.budget" not in codehash.system_modules("snake:grid")
     with pytest.raises(ValueError, match="unknown scope 'snake:plots'"):
         cache.code_version("snake:plots")
 
@@ -128,6 +131,8 @@ def _versions() -> dict[str, str]:
     [
         ("snake/twin.py", {"snake", "snake:grid", "all"}),  # a physics module: its system's keys
         ("snake/grid.py", {"snake", "snake:grid", "all"}),
+        ("snake/metrics.py", {"snake", "snake:grid", "all"}),  # eqs. 5-6: the grid's V and P
+        ("snake/budget.py", {"snake", "all"}),  # the reference run: outside the grid's scope
         ("snake/analysis.py", {"snake", "all"}),  # outside the grid's scope: the grids are kept
         ("snake/convergence.py", {"snake", "all"}),
         ("arm/twin.py", {"arm", "biped", "all"}),  # the biped's legs are arms
