@@ -73,3 +73,14 @@ def test_calibration_interpolates_a_bracket_and_reports_a_miss():
     assert not ok and v == 400.0
     v, ok = identify.calibrate(np.array([0.5, 1.1]), np.array([7.0, 9.0]), "floor_friction", 8.0)
     assert ok and v == pytest.approx(0.8)
+
+
+def test_legs_walked_are_both_default_legs_and_the_designs_ones():
+    design = pd.DataFrame({"bend_reading": [0.2, 0.8, 0.3], "young_modulus_pa": [2e6, 5e5, 2e6]})
+    assert identify.legs_walked(design) == {
+        ("tangent", 1.0e6),
+        ("chord", 1.0e6),
+        ("tangent", 2.0e6),
+        ("chord", 5.0e5),
+    }
+    assert identify.PREDICTION_COLUMNS[: len(identify.OUTPUTS)] == list(identify.OUTPUTS)

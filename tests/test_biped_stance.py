@@ -122,3 +122,21 @@ def test_stance_rows_end_with_the_alternatives_row_when_given():
     assert (
         len(rows) == 6 and rows[-1].claim == claims_stance.one_leg_alternatives({"x": heavy}).claim
     )
+
+
+def test_single_support_alternatives_change_one_thing_each_and_tabulate():
+    params = biped_params.BipedParams()
+    alts = stance.single_support_alternatives(params)
+    twin, touching, higher, foot = alts.values()
+    assert twin == stance.single_support(params)
+    # legs closer: the net weight hangs nearer the stance foot, the lifted foot lands sooner
+    assert touching.offset_mm < twin.offset_mm and touching.touchdown_deg > twin.touchdown_deg
+    # higher balloons: the same weight and lift, a stiffer (less negative) roll
+    assert higher.wet_weight_n == pytest.approx(twin.wet_weight_n)
+    assert higher.stiffness_n_m_rad > twin.stiffness_n_m_rad
+    assert foot.lift_mm == twin.lift_mm
+    table = stance.single_support_table(alts)
+    assert list(table.index) == list(alts) and table.columns[-1] == "possible"
+    assert list(table["possible"]) == [b.possible for b in alts.values()]
+    offset_mm = table.loc["legs touching (30 mm apart)", "offset_mm"]
+    assert offset_mm == pytest.approx(touching.offset_mm, abs=1e-3)

@@ -38,3 +38,24 @@ def test_unknown_reading_is_named():
         legs.leg_params("arc")
     with pytest.raises(ValueError, match="'arc'"):
         legs.calibrate_cable_stiffness(reading="arc")
+
+
+def test_strokes_by_reading_and_their_table():
+    strokes = legs.strokes_by_reading(bias_mm=4.0)
+    assert list(strokes) == list(legs.BEND_READINGS)
+    for r, s in strokes.items():
+        assert s == legs.leg_stroke(legs.leg_params(r), bias_mm=4.0, reading=r)
+    table = legs.stroke_table(strokes)
+    assert list(table.columns) == list(legs.BEND_READINGS) and "reading" not in table.index
+    assert table.loc["travel_mm", "chord"] == strokes["chord"].travel_mm
+    assert table.loc["cable_stiffness_n_m", "tangent"] == legs.LEG_CABLE_STIFFNESS_N_M["tangent"]
+
+
+def test_calibration_table_anchors_every_walked_leg_at_25_deg():
+    walked = {("tangent", 1.0e6), ("chord", 1.0e6), ("tangent", 2.0e6)}
+    table = legs.calibration_table(walked)
+    assert list(zip(table.reading, table.young_modulus_pa, strict=True)) == sorted(walked)
+    assert np.allclose(table.bend_deg, 25, atol=legs.CALIBRATION_TOL_DEG)
+    k = table.set_index(["reading", "young_modulus_pa"])["cable_stiffness_n_m"]
+    assert k["chord", 1.0e6] == legs.LEG_CABLE_STIFFNESS_N_M["chord"]
+    assert k["tangent", 2.0e6] > k["tangent", 1.0e6]  # a stiffer silicone needs a stiffer cable

@@ -11,10 +11,12 @@ turned robot is seen obliquely) and ``top`` (from above). Images are uint8 RGB a
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import mujoco
 import numpy as np
 
-from octolib.biped import walking
+from octolib.biped import walk_metrics, walking
 from octolib.core import cache, gl
 
 # bump when camera placement here or in octolib.biped.build changes (cameras do not change
@@ -155,3 +157,53 @@ def video_times(cfg: walking.WalkConfig, cycles: int, fps: float) -> list[float]
     cycles (at most the run's)."""
     cyc = walking.make_sequencer(cfg).cycle_s
     return list(np.arange(0, min(cycles, cfg.cycles) * cyc, 1 / fps))
+
+
+def frames_at(filmed: dict[float, np.ndarray], times_s: list[float]) -> list[np.ndarray]:
+    """The frames of ``filmed`` (gait time in s, rounded to 1e-6 -> image, as
+    :func:`octolib.biped.headline_walks.walk` keeps them) at the gait times ``times_s``."""
+    return [filmed[round(t, 6)] for t in times_s]
+
+
+@dataclass
+class PhaseStrip:
+    """One frame per action of the cycle a strip shows: ``images`` (uint8 RGB, each
+    (height, width, 3)) at the gait times ``times_s`` (s), that cycle's start ``t0_s`` (s), its
+    number ``shown_cycle`` (1-based), the strip's caption ``which`` and the robot's heading
+    ``yaw_deg`` at each frame (deg)."""
+
+    images: list[np.ndarray]
+    times_s: list[float]
+    t0_s: float
+    shown_cycle: int
+    which: str
+    yaw_deg: np.ndarray
+
+
+def phase_strip(
+    name: str,
+    run: walking.WalkRun,
+    steady: walk_metrics.SteadyState,
+    filmed: dict[float, np.ndarray],
+    width: int,
+    height: int,
+) -> PhaseStrip:
+    """The frames of :func:`phase_times` moved to the first cycle of ``run``'s periodic regime
+    (``steady``; when not periodic, the cycle :func:`phase_times` picks): the frames already
+    ``filmed`` at those times (:func:`frames_at`) when the cycle is the one filmed, else
+    rendered from :data:`ROBOT_SIDE` through :func:`cached_frames` as ``name``, ``width`` x
+    ``height`` pixels."""
+    cfg, cycle_s = run.config, run.cycle_s
+    times, t0 = phase_times(cfg)  # one frame per action, in the second cycle
+    shown = steady.first_cycle if steady.periodic else round(t0 / cycle_s) + 1
+    shift_s = (shown - 1) * cycle_s - t0  # to the cycle shown
+    times, t0 = [t + shift_s for t in times], t0 + shift_s
+    if shift_s:
+        images = list(cached_frames(name, cfg, times, ROBOT_SIDE, width, height))
+    else:
+        images = frames_at(filmed, times)
+    which = f"cycle {shown} of {cfg.cycles}, " + (
+        "the first periodic one" if steady.periodic else "not periodic"
+    )
+    yaw_deg = np.degrees(np.interp(times, run.frame.t_s, run.frame.yaw_rad))
+    return PhaseStrip(images, times, t0, shown, which, yaw_deg)

@@ -122,11 +122,29 @@ FLAT_UNKNOWNS = (
 )
 CONTINUOUS = tuple(n for n in FLAT_UNKNOWNS if n != "bend_reading")
 OUTPUTS = ("mean_speed_cm_s", "distance_per_cycle_cm", "com_fluctuation_cm")
+# the columns of the predictions notebook 04 shows
+PREDICTION_COLUMNS = [
+    "mean_speed_cm_s",
+    "distance_per_cycle_cm",
+    "com_fluctuation_cm",
+    "late_on_floor_share",
+    "stable",
+]
 
 
 def reading_of(u: float) -> str:
     """The bend reading of the unit value ``u`` of ``bend_reading``."""
     return "tangent" if float(u) < 0.5 else "chord"
+
+
+def legs_walked(design: pd.DataFrame) -> set[tuple[str, float]]:
+    """Every leg an identification walks, as (bend reading, Young's modulus in Pa): each
+    reading of :data:`octolib.biped.legs.BEND_READINGS` at the default 1 MPa, and the legs
+    of the Morris ``design`` (its ``bend_reading`` u and ``young_modulus_pa`` columns)."""
+    return {(r, 1.0e6) for r in legs.BEND_READINGS} | {
+        (reading_of(u), float(E))
+        for u, E in zip(design.bend_reading, design.young_modulus_pa, strict=True)
+    }
 
 
 def _set_servo(cfg, v):

@@ -10,9 +10,11 @@ gives 25 deg, and what its three states (O, F, B) do to its foot. Pulls in mm, a
 from __future__ import annotations
 
 import functools
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass
 
 import numpy as np
+import pandas as pd
 from numpy.typing import ArrayLike
 
 from octolib.arm import twin as arm_twin
@@ -189,6 +191,17 @@ def leg_stroke(
     )
 
 
+def strokes_by_reading(bias_mm: float) -> dict[str, LegStroke]:
+    """:func:`leg_stroke` of the leg calibrated under each reading of :data:`BEND_READINGS`,
+    with the original pose's ``bias_mm`` (mm) on cable 1, by reading."""
+    return {r: leg_stroke(leg_params(r), bias_mm=bias_mm, reading=r) for r in BEND_READINGS}
+
+
+def stroke_table(strokes: dict[str, LegStroke]) -> pd.DataFrame:
+    """The fields of each stroke of ``strokes`` (but its reading), one column a key."""
+    return pd.DataFrame({r: s.as_dict() for r, s in strokes.items()}).drop(["reading"])
+
+
 CALIBRATION_TOL_DEG = 1.0  # every walked leg bends 25 deg at 32 mm within this
 
 
@@ -210,3 +223,21 @@ def anchored_leg(
 def leg_calibration_deg(leg: arm_twin.ArmParams, reading: str) -> float:
     """The bend (deg) of ``leg`` under one 32 mm pull in air, read as ``reading``."""
     return leg_bend_deg([32.0, 0, 0], leg, "air", reading)[0]
+
+
+def calibration_table(walked: Iterable[tuple[str, float]]) -> pd.DataFrame:
+    """One row a leg of ``walked`` (pairs of reading and Young's modulus in Pa), sorted: its
+    ``reading``, ``young_modulus_pa``, the ``cable_stiffness_n_m`` of :func:`anchored_leg`
+    and that leg's ``bend_deg`` under one 32 mm pull (:func:`leg_calibration_deg`), which
+    the anchoring keeps at 25 deg."""
+    return pd.DataFrame(
+        [
+            {
+                "reading": r,
+                "young_modulus_pa": E,
+                "cable_stiffness_n_m": anchored_leg(r, E).cable_stiffness_n_m,
+                "bend_deg": leg_calibration_deg(anchored_leg(r, E), r),
+            }
+            for r, E in sorted(walked)
+        ]
+    )

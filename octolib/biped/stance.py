@@ -38,7 +38,7 @@ sense for a hinge along +y), torques in N m, stiffness in N m/rad, times in s.
 from __future__ import annotations
 
 import functools
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import mujoco
 import numpy as np
@@ -205,8 +205,6 @@ def stiffness_table(
     }
 
     def compute() -> pd.DataFrame:
-        from dataclasses import replace
-
         rows = []
         for w in weights:
             p = replace(params, wet_weight_n=w)
@@ -272,6 +270,27 @@ def single_support(params: biped_params.BipedParams, pull_mm: float = 32.0) -> S
     lift = _swing_lift_mm(params.leg, pull_mm, params.bias_pull_mm, params.medium)
     touchdown = float(np.degrees(np.arctan2(lift, params.leg_spacing_mm)))
     return SingleSupport(w_net, abs(offset_m) * 1e3, moment, k, lean, lift, touchdown)
+
+
+def single_support_alternatives(params: biped_params.BipedParams) -> dict[str, SingleSupport]:
+    """:func:`single_support` of the twin ``params`` and of its documented alternatives, one
+    changed at a time: legs touching (30 mm apart), balloons 30 mm higher, an 8 mm foot."""
+    return {
+        "the twin (40 mm apart)": single_support(params),
+        "legs touching (30 mm apart)": single_support(replace(params, leg_spacing_mm=30.0)),
+        "balloons 30 mm higher": single_support(
+            replace(params, balloon_lift_mm=params.balloon_lift_mm + 30)
+        ),
+        "foot radius 8 mm": single_support(replace(params, foot_radius_mm=8.0)),
+    }
+
+
+def single_support_table(bounds: dict[str, SingleSupport]) -> pd.DataFrame:
+    """One row a bound of ``bounds`` (by its label): its fields and ``possible``, rounded to
+    1e-3."""
+    return pd.DataFrame(
+        {k: {**asdict(b), "possible": b.possible} for k, b in bounds.items()}
+    ).T.round(3)
 
 
 def zero_crossing_n(table: pd.DataFrame, column: str = "stiffness_n_m_rad") -> float | None:
