@@ -286,8 +286,8 @@ def single_support_alternatives(params: biped_params.BipedParams) -> dict[str, S
 
 
 def single_support_table(bounds: dict[str, SingleSupport]) -> pd.DataFrame:
-    """One row a bound of ``bounds`` (by its label): its fields and ``possible``, rounded to
-    1e-3."""
+    """One row a bound of ``bounds`` (by its label): its fields and ``possible``. The table is
+    of object dtype (the bools), so its ``round(3)`` leaves the numbers as they are."""
     return pd.DataFrame(
         {k: {**asdict(b), "possible": b.possible} for k, b in bounds.items()}
     ).T.round(3)
