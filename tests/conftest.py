@@ -35,6 +35,11 @@ def xdist_group_of(item) -> str | None:
     return None
 
 
+# tryfirst: pytest-xdist's worker reads the xdist_group markers in its own
+# pytest_collection_modifyitems (turning them into the "@group" suffix of the node id that
+# --dist loadgroup schedules by); run after it, the markers added here are ignored and every
+# worker runs the quick workbook (seen: both workers ran all six notebooks side by side)
+@pytest.hookimpl(tryfirst=True)
 def pytest_collection_modifyitems(config, items):
     for item in items:
         group = xdist_group_of(item)

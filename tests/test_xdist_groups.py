@@ -27,7 +27,14 @@ def test_tests_that_share_the_workbook_browser_or_ray_are_grouped():
 
 
 def test_this_run_marks_its_workbook_tests(request):
-    session_items = request.session.items
-    for item in session_items:
+    """The markers are added, and on an xdist worker under --dist loadgroup they reached the
+    node ids that the scheduler groups by (``...@workbook``): otherwise each worker would run
+    the whole quick workbook."""
+    # on a worker xdist sets option.dist to "no" and option.loadgroup to the controller's choice
+    loadgroup = bool(request.config.getoption("loadgroup", False))
+    on_worker = hasattr(request.config, "workerinput")
+    for item in request.session.items:
         if "quick_workbook" in item.fixturenames:
             assert item.get_closest_marker("xdist_group").args == ("workbook",)
+            if loadgroup and on_worker:
+                assert item.nodeid.endswith("@workbook"), item.nodeid
