@@ -213,7 +213,8 @@ def test_a_ray_that_does_not_start_ends_in_one_line_with_a_log(monkeypatch, tmp_
     argv = ["run", "--only", "01", "--executor", "ray", "--build", str(tmp_path / "b")]
     assert cli.main(argv) == 1
     err = capsys.readouterr().err
-    (line,) = err.strip().splitlines()
+    start, line = err.strip().splitlines()  # the run's start line, then the failure in one
+    assert start.startswith("octolib run: standard: about")
     assert line.startswith("octolib run: Ray did not start or was lost (TimeoutError: Timed out")
     assert "raylet log line 19" in _log_of(line).read_text()
 
