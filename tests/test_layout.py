@@ -150,3 +150,27 @@ def test_the_layout_table_names_every_module():
         for pkg, row in rows.items()
     }
     assert not any(missing.values()), missing
+
+
+def _code_lines(src: str) -> int:
+    return len([ln for ln in src.splitlines() if ln.strip() and not ln.strip().startswith("#")])
+
+
+@pytest.mark.parametrize(
+    "nb", sorted((PKG.parent / "notebooks").glob("[0-9][0-9]_*.ipynb")), ids=lambda p: p.stem
+)
+def test_notebooks_stay_thin(nb):
+    """A notebook is markdown, a parameters cell and public calls: at most about 170 code lines
+    (logic past that belongs in a tested library function)."""
+    cells = [c for c in json.loads(nb.read_text())["cells"] if c["cell_type"] == "code"]
+    n = sum(_code_lines("".join(c["source"])) for c in cells)
+    assert n <= 170, f"{nb.stem} has {n} code lines; move its logic behind library functions"
+
+
+def test_long_modules_state_why_they_stay_one():
+    """Modules of one job: over 600 lines only with the reason in the module's docstring."""
+    for path in sorted(PKG.rglob("*.py")):
+        src = path.read_text()
+        if len(src.splitlines()) > 600:
+            doc = ast.get_docstring(ast.parse(src)) or ""
+            assert "on purpose" in doc, f"{path.relative_to(PKG.parent)}: over 600 lines, no reason"

@@ -214,3 +214,26 @@ def test_crossed_figure_draws_every_knob_combination():
     fig = plots.crossed_convergence(study, P.with_(physics_dt_s=0.000625))
     lines = [ln for ln in fig.axes[0].get_lines() if len(ln.get_xdata()) == 3]
     assert len(lines) == len(TCS) * len(ARMS)
+
+
+def test_headline_convergence_runs_each_study_once_and_reads_it_back(monkeypatch):
+    """The notebook's section: its two studies cached on the gaits and sizes (a second call
+    computes nothing), the limits, the armature-0 verdicts and the halving change from them."""
+    params = P.with_(physics_dt_s=0.0025, limit_timeconst_s=0.02, armature_kgm2=1.2e-7)
+    gaits = pd.DataFrame({"robot": ["soft"], "role": ["headline"], "omega": [1.1],
+                          "amplitude": [0.4], "phi_deg": [36.0]})  # fmt: skip
+    calls = []
+    crossed = _crossed(0.004, 0.005, 0.006)
+    zero = crossed[(crossed.step_s == STEPS[-1]) & (crossed.armature_kgm2 == ARMS[-1])]
+    monkeypatch.setattr(conv, "headline_gaits", lambda grid, v, n: gaits)
+    monkeypatch.setattr(conv, "crossed_study", lambda *a: calls.append("c") or crossed)
+    monkeypatch.setattr(conv, "zero_armature_study", lambda *a: calls.append("z") or zero)
+    sizes = profiles.get("quick").snake_convergence
+    first = conv.headline_convergence(pd.DataFrame(), 0.024, sizes, params)
+    again = conv.headline_convergence(pd.DataFrame(), 0.024, sizes, params)
+    assert calls == ["c", "z"]
+    pd.testing.assert_frame_equal(first.limits, conv.crossed_limits(crossed, params))
+    pd.testing.assert_frame_equal(again.study, first.study)
+    assert first.zero_series.converges.all() and len(first.gaits) == 1
+    # at the chosen (coarsest) corner f = 1 + 0.016 + 0.02 + 0.024; the halved step takes 0.008
+    assert first.max_change_pct == pytest.approx(100 * 0.008 / 1.06, rel=1e-9)

@@ -19,6 +19,11 @@ centre of the base face, x towards cable 1, z up. Public functions take and retu
 
 The paper calls the 15 mm end "distal" and the 5 mm end "proximal", the reverse of the usual
 meaning; the thick end is the base (the end fixed to the servo platform) here.
+
+(One module of about 630 lines on purpose: the arm's parameters, its MjSpec builder, which the
+biped's legs reuse, and the settling twin share ``ArmParams`` and ``ArmHandle``, and about 80
+call sites in the arm, the biped, the notebooks and the tests name them through the one
+alias ``arm_twin``; split, they would need three.)
 """
 
 from __future__ import annotations

@@ -336,6 +336,20 @@ def band_summary(band: dict[str, np.ndarray], reading: str) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def headline_bands(
+    grid: pd.DataFrame, speeds_m_s: np.ndarray, n_boot: int = 200, seed: int = 0
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray], pd.DataFrame]:
+    """:func:`headline_band` per hinge (``power_w``, eq. 6 as written) and per segment
+    (``power_seg_w``), and both :func:`band_summary` tables in one frame."""
+    hinge = headline_band(grid, speeds_m_s, n_boot, seed, "power_w")
+    segment = headline_band(grid, speeds_m_s, n_boot, seed, "power_seg_w")
+    table = pd.concat(
+        [band_summary(hinge, "per hinge"), band_summary(segment, "per segment")],
+        ignore_index=True,
+    )
+    return hinge, segment, table
+
+
 def bending_shares(qpos: np.ndarray, model) -> dict[str, float]:
     """Time at the stops and bending carried by each hinge type, from a run's 50 Hz
     ``qpos`` (T, nq) of the soft robot (second half, steady swimming): ``time_at_stops``

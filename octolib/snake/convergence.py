@@ -17,9 +17,12 @@ reference gaits.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pandas as pd
 
+from octolib.core import cache
 from octolib.snake import analysis as sa
 from octolib.snake import grid as snake_grid
 from octolib.snake import modes, twin
@@ -389,3 +392,46 @@ def halving_change_pct(study: pd.DataFrame, params: twin.SnakeParams) -> float:
     if a.empty or b.empty:
         raise ValueError("the study has no runs at the chosen step and its half")
     return float(max((100 * (b[m] / a[m] - 1)).abs().max() for m in ("speed_m_s", "power_w")))
+
+
+@dataclass(frozen=True)
+class HeadlineConvergence:
+    """Notebook 06's convergence section: the headline gaits (:func:`headline_gaits`), the
+    crossed study on them and its armature-0 series (both cached), the crossed limits, the
+    armature-0 series' verdicts and the largest change (%) when the chosen step is halved."""
+
+    gaits: pd.DataFrame
+    study: pd.DataFrame
+    zero: pd.DataFrame
+    limits: pd.DataFrame
+    zero_series: pd.DataFrame
+    max_change_pct: float
+
+
+def headline_convergence(
+    grid: pd.DataFrame, v_m_s: float, sizes: ConvergenceSizes, params: twin.SnakeParams
+) -> HeadlineConvergence:
+    """The :class:`HeadlineConvergence` of the gaits that ``grid`` picks at ``v_m_s``; the two
+    studies come from ``data/`` when this code ran them on these gaits and sizes before."""
+    gaits = headline_gaits(grid, v_m_s, sizes.neighbours)
+    key = {"params": params.as_dict(), "sizes": sizes.__dict__, "gaits": gaits.to_dict("list")}
+    study = cache.frame(
+        "snake_crossed_convergence",
+        key,
+        lambda: crossed_study(gaits, sizes, params),
+        system="snake",
+    )
+    zero = cache.frame(
+        "snake_zero_armature",
+        key,
+        lambda: zero_armature_study(gaits, sizes, params),
+        system="snake",
+    )
+    return HeadlineConvergence(
+        gaits,
+        study,
+        zero,
+        crossed_limits(study, params),
+        series_convergence(zero),
+        halving_change_pct(study, params),
+    )

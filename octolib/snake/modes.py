@@ -22,12 +22,15 @@ sinusoid), with the fluid off and on.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import mujoco
 import numpy as np
 import pandas as pd
 import scipy.linalg
 import scipy.optimize
 
+from octolib.core import cache
 from octolib.core.fluid import SNAKE_WATER
 from octolib.snake import twin
 
@@ -243,3 +246,36 @@ def mode_table(params: twin.SnakeParams, modulus_factors: tuple[float, ...]) -> 
             }
         )
     return pd.DataFrame(rows)
+
+
+@dataclass(frozen=True)
+class ModesStudy:
+    """Notebook 06's bending-mode section: the :func:`mode_table` over the modulus factors
+    (cached) and the twin's own first mode released dry and in water (:func:`free_decay`)."""
+
+    table: pd.DataFrame
+    decay_dry: dict
+    decay_wet: dict
+
+
+def modes_study(params: twin.SnakeParams, modulus_factors: tuple[float, ...]) -> ModesStudy:
+    """The :class:`ModesStudy` of ``params``: the mode table from ``data/`` when this code
+    computed it before (keyed on the snake's code), the two free decays run now."""
+    table = cache.frame(
+        "snake_modes",
+        {"params": params.as_dict(), "factors": list(modulus_factors)},
+        lambda: mode_table(params, modulus_factors),
+        system="snake",
+    )
+    return ModesStudy(table, free_decay(params, fluid=False), free_decay(params, fluid=True))
+
+
+def hinge_line(params: twin.SnakeParams) -> str:
+    """One line: the elastomer hinge's stiffness k and damping c, and how far a hinge of
+    stiffness k bends under the full motor torque (deg)."""
+    k = params.hinge_stiffness_nm_per_rad()
+    bend_deg = np.degrees(params.torque_scale_nm / k)
+    return (
+        f"hinge k = {k:.3g} N m/rad, c = {params.hinge_damping_nms():.3g} N m s/rad; "
+        f"a hinge of stiffness k bends {bend_deg:.2f} deg"
+    )

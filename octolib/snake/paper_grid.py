@@ -28,9 +28,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import mujoco
+import numpy as np
 import pandas as pd
 
 from octolib.core import cache, codehash, paths, profiles, progress, provenance, sidecar, sweep
+from octolib.snake import analysis as sa
 from octolib.snake import grid as snake_grid
 from octolib.snake import metrics, twin
 from octolib.snake.manifest import ROBOT
@@ -113,6 +115,10 @@ class Record:
             f"commit {m['commit'][:7]}{' (dirty)' if m['dirty'] else ''}, "
             f"twin {m['twin_version']}, {m['finished_utc'][:10]}; {state}"
         )
+
+    def contours(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Each robot's lower contour (V, P) of the recorded grid (:func:`analysis.grid_contour`)."""
+        return {k: sa.grid_contour(self.table[self.table.robot == k]) for k in ("soft", "rigid")}
 
 
 def record(

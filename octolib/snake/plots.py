@@ -54,6 +54,16 @@ def grid_scatter(grid: pd.DataFrame, contours: dict[str, Contour], v_mark_m_s: f
     return fig
 
 
+def record_scatter(record, v_mark_m_s: float) -> plt.Figure:
+    """:func:`grid_scatter` of a full-grid record (:class:`octolib.snake.paper_grid.Record`),
+    its title saying so when the record is a former twin's."""
+    fig = grid_scatter(record.table, record.contours(), v_mark_m_s)
+    if not record.current:
+        title = "full Table 1 grid of the FORMER twin (stale record, not this twin)"
+        fig.axes[0].set_title(title, fontsize=9)
+    return fig
+
+
 def power_ratio(
     speeds_m_s: np.ndarray,
     p_soft_w: np.ndarray,

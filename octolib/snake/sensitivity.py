@@ -12,6 +12,8 @@ there as the plausibility test.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pandas as pd
 
@@ -236,3 +238,41 @@ def sobol_stage(
     top = tuple(morris_idx.unknown[: sizes.sobol_top])
     runs = morris_runs(sobol_design(sizes, seed, top), sizes, params, v_m_s)
     return top, runs, sobol_indices(runs, seed)
+
+
+@dataclass(frozen=True)
+class SensitivityStudy:
+    """Notebook 06's sensitivity section: the Morris runs and indices, the points near the
+    paper's ratio (:func:`inverse_region`) and the Sobol stage on the top unknowns
+    (:func:`sobol_stage`)."""
+
+    runs: pd.DataFrame
+    indices: pd.DataFrame
+    near_target: pd.DataFrame
+    closest: pd.DataFrame
+    top: tuple[str, ...]
+    sobol_runs: pd.DataFrame
+    sobol_indices: pd.DataFrame
+
+    def title(self, sizes: MorrisSizes) -> str:
+        """The Morris figure's title: trajectories, points per trajectory, control steps."""
+        return (
+            f"Morris, {sizes.r} trajectories x {len(UNKNOWNS) + 1} points, "
+            f"{sizes.control_steps} control steps"
+        )
+
+
+def study(
+    sizes: MorrisSizes,
+    params=DEFAULT_PARAMS,
+    v_m_s: float = 0.024,
+    seed: int = 0,
+    target_pct: float = 19.60,
+) -> SensitivityStudy:
+    """Morris over :data:`UNKNOWNS` (``sizes.r`` trajectories), the design points near
+    ``target_pct``, then Sobol on its top unknowns: the whole :class:`SensitivityStudy`."""
+    runs = morris_runs(morris_design(sizes.r, seed), sizes, params, v_m_s)
+    indices = morris_indices(runs, seed)
+    near, closest = inverse_region(runs, target_pct)
+    top, sobol_runs, sobol_idx = sobol_stage(indices, runs, sizes, params, v_m_s, seed)
+    return SensitivityStudy(runs, indices, near, closest, top, sobol_runs, sobol_idx)
