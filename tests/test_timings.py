@@ -86,9 +86,12 @@ def test_the_run_summary_counts_one_notebook_in_the_singular(tmp_path, monkeypat
 
 def test_a_measured_total_scales_the_manifests_estimates_of_the_notebooks(tmp_path, monkeypatch):
     monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
+    # a record with only the whole workbook's time (as the 2026-12-17 one: 776 s)
+    record = {"quick": {"total_seconds": 776, "notebooks": {}}}
+    monkeypatch.setattr(timings, "read_record", lambda path=None: record)
     quick = timings.estimates("quick")
     assert not timings.measured_minutes("quick")  # only the whole workbook was timed
-    assert round(sum(quick.values()), 1) == round(timings.profile_minutes("quick"), 1)  # 12.9
+    assert round(sum(quick.values()), 1) == round(timings.profile_minutes("quick"), 1) == 12.9
     stems = sorted(quick)
     line = timings.run_estimate(stems, "quick")
     assert line.startswith(f"quick: about {timings.profile_minutes('quick'):.0f} min")

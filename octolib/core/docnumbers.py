@@ -300,17 +300,26 @@ STATEMENTS: list[Statement] = [
     ),
     Statement(
         "docs/running.md",
-        rf"`make test` at c1eecec, one pytest process beside other work: ({N}) s wall",
+        rf"fresh clone's `make test` at \w+, [^:]*: ({N}) s wall",
         value(lambda: _record()["make_test"]["seconds"]),
         "make test's time on record",
     ),
     Statement(
         "docs/running.md",
         rf"the six notebooks at `quick` took ({N}) s",
-        value(lambda: _record()["quick"]["total_seconds"]),
+        value(lambda: _quick_seconds()),
         "quick workbook's time on record",
     ),
 ]
+
+
+def _quick_seconds() -> float:
+    from octolib.core import timings
+
+    minutes = timings.profile_minutes("quick", _record())
+    if minutes is None:
+        raise ValueError("docs/timings.json has no whole quick workbook")
+    return round(60 * minutes)
 
 
 def _record() -> dict:
