@@ -105,8 +105,9 @@ def morris_rows(indices: pd.DataFrame, runs: pd.DataFrame, note: str) -> list[Ro
             kind="measured",
             holds=bool(len(r) == len(runs) and cheaper == 1.0),
             note=f"{len(runs)} Morris points ({fallback} compared at 90 % of the slower robot's top "
-            f"speed: a robot does not reach 0.024 m/s there); ratio {r[col].min():.0f}-"
-            f"{r[col].max():.0f} %; {note}"
+            f"speed: a robot does not reach 0.024 m/s there; {len(runs) - len(r)} with no ratio, "
+            f"which the verdict counts against the claim); ratio {r[col].min():.0f}-"
+            f"{r[col].max():.0f} % where there is one; {note}"
             if len(r)
             else note,
         ),
