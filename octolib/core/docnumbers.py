@@ -110,7 +110,7 @@ def _registered_ids() -> int:
 
 
 N = _NUMBER
-# the arm and biped parts of docs/findings.md, and README.md (the snake part is checked apart)
+# docs/findings.md (the arm, the biped and the snake's standard table), README.md, running.md
 STATEMENTS: list[Statement] = [
     Statement(
         "docs/findings.md",
@@ -280,6 +280,67 @@ STATEMENTS: list[Statement] = [
         value(_speed_cycles),
         "cycles per speed trial at standard",
     ),
+    *[
+        Statement(
+            "docs/findings.md", pattern, cell("06_soft_vs_rigid_energy", claim, pick=pick), what
+        )
+        for pattern, claim, pick, what in (
+            (
+                rf"0\.024 m/s is ({N}) % on the lower contour",
+                r"^P_soft / P_rigid at V = 0\.024 m/s \(per hinge, contour\)$",
+                f"({N})",
+                "snake headline per hinge, contour (%)",
+            ),
+            (
+                rf"and ({N}) % iso-speed per hinge",
+                r"^P_soft / P_rigid at V = 0\.024 m/s \(per hinge, iso-speed\)$",
+                f"({N})",
+                "snake headline per hinge, iso-speed (%)",
+            ),
+            (
+                rf"per hinge, ({N}) % and {N} % per segment",
+                r"^P_soft / P_rigid at V = 0\.024 m/s \(per segment, contour\)$",
+                f"({N})",
+                "snake headline per segment, contour (%)",
+            ),
+            (
+                rf"per hinge, {N} % and ({N}) % per segment",
+                r"^P_soft / P_rigid at V = 0\.024 m/s \(per segment, iso-speed\)$",
+                f"({N})",
+                "snake headline per segment, iso-speed (%)",
+            ),
+            (
+                rf"has a median of ({N}) % and a 90 % interval",
+                r"^19\.6 % within our band \(per hinge, iso-speed",
+                rf"median ({N})",
+                "snake band median (%)",
+            ),
+            (
+                rf"a 90 % interval of ({N})-{N} %",
+                r"^19\.6 % within our band \(per hinge, iso-speed",
+                rf"interval ({N})-",
+                "snake band's lower end (%)",
+            ),
+            (
+                rf"the `standard` ratio is ({N}) % per hinge",
+                r"per hinge, iso-speed\), twin variant: driven hinges elastic",
+                f"({N})",
+                "snake variant, driven hinges elastic (%)",
+            ),
+            (
+                rf"the `standard` iso-speed gaits ({N}) % \(soft\)",
+                r"^share of eq\. 6's sum \|tau omega\| that is negative work, soft",
+                f"({N})",
+                "soft negative-work share (%)",
+            ),
+            (
+                rf"eq\. 6 per hinge \+({N}) % above its limit",
+                r"^soft power_w at the chosen",
+                rf"\+({N}) %",
+                "soft eq. 6 per hinge against its crossed limit (%)",
+            ),
+        )
+    ],
     Statement(
         "README.md",
         rf"`import octolib.envs` registers ({N}) Gymnasium ids",
