@@ -48,13 +48,17 @@ def test_the_manifests_estimates_are_the_measured_times_where_measured():
     assert measured
     for stem, m in measured.items():
         assert minutes[stem] == m
-    assert round(minutes["02_data_model"], 1) == 20.9  # the manifest says 0.8
+    assert minutes["02_data_model"] == measured["02_data_model"] != 0.8  # the manifest says 0.8
     assert robots.notebook_minutes()["standard"]["02"] == 0.8  # the manifest alone
     assert timings.manifest_minutes("quick")["02_data_model"] == 4.2
 
 
 def test_run_estimate_prefers_this_machine_then_the_record(tmp_path, monkeypatch):
     monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path))
+    # the record as it stood on 2026-12-17 for these two (9.2 and 20.9 min)
+    record = {"standard": {"notebooks": {"01_calibration": {"seconds": 552},
+                                         "02_data_model": {"seconds": 1254}}}}  # fmt: skip
+    monkeypatch.setattr(timings, "read_record", lambda path=None: record)
     stems = ["01_calibration", "02_data_model"]
     line = timings.run_estimate(stems, "standard")
     assert line.startswith("standard: about 30 min on this machine (0 of 2")  # 9.2 + 20.9
