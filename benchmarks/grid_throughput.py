@@ -9,10 +9,12 @@ and the PPO environment's steps per second against raw control steps per second
 
 and, with ``--solvers``, raw rollout of the same gaits with the dense and the sparse
 Jacobian and the Newton and PGS solvers (the twin uses the fastest: dense + PGS), and the
-estimated time of the ``paper`` grid (3,600 gaits x 1,000 steps per robot) on N cores.
+estimated time of the ``paper`` grid (3,600 gaits x 1,000 steps per robot) on N cores;
+with ``--roots``, raw rollout of the twin (rooted at its middle slice) against the same robot
+rooted at its head (``root_slice=0``, the former twin), with the speed each gives.
 
 Usage: .venv/bin/python benchmarks/grid_throughput.py [--kind soft] [--gaits 8]
-       [--steps 100] [--repeat 3] [--threads 2] [--solvers]
+       [--steps 100] [--repeat 3] [--threads 2] [--solvers | --roots]
 """
 
 from __future__ import annotations
@@ -94,6 +96,38 @@ def solvers(a, params, gaits) -> None:
     )
 
 
+def roots(a, params, gaits) -> None:
+    """Interleaved medians of raw rollout of the mid-body-rooted twin and the head-rooted one."""
+    models = {
+        "middle": twin.build_model(a.kind, params),
+        "head": twin.build_model(a.kind, params, root_slice=0),
+    }
+    pool = mujoco.rollout.Rollout(nthread=a.threads)
+    jobs = {}
+    for k, model in models.items():
+        ctrl = snake_grid.gait_controls(a.kind, params, gaits, a.steps, model)
+        x0 = np.repeat(twin.initial_state(model)[None], len(gaits), axis=0)
+        jobs[k] = (model, [mujoco.MjData(model) for _ in range(a.threads)], x0, ctrl)
+    times = {k: [] for k in jobs}
+    speed = {}
+    for _ in range(a.repeat):
+        for k, (model, datas, x0, ctrl) in jobs.items():
+            t = time.perf_counter()
+            _, sens = pool.rollout(model, datas, x0, ctrl)
+            times[k].append(time.perf_counter() - t)
+            speed[k] = np.linalg.norm(sens[:, :: params.substeps, :2], axis=-1).mean()
+    pool.close()
+    nsteps = len(gaits) * jobs["head"][3].shape[1]
+    for k, ts in times.items():
+        print(
+            f"  root at the {k:6s}: {nsteps / statistics.median(ts):9.0f} physics steps/s on "
+            f"{a.threads} threads; mean V {speed[k]:.6f} "
+            f"({100 * (speed[k] / speed['head'] - 1):+.3f} % vs head)"
+        )
+    ratio = statistics.median(times["head"]) / statistics.median(times["middle"])
+    print(f"  middle root is {ratio:.2f}x the head-rooted chain's throughput")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--kind", default="soft", choices=["soft", "rigid"])
@@ -102,11 +136,15 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--solvers", action="store_true", help="compare Jacobian and solver choices")
+    ap.add_argument("--roots", action="store_true", help="compare the mid-body and head roots")
     a = ap.parse_args()
     params = twin.SnakeParams()
     gaits = snake_grid.table1_gaits(2, 3, 3).sample(a.gaits, random_state=0)
     if a.solvers:
         solvers(a, params, gaits)
+        return
+    if a.roots:
+        roots(a, params, gaits)
         return
 
     engine = snake_grid.Engine(a.kind, params, a.threads)

@@ -113,7 +113,7 @@ def test_summarize_flags_nan_and_reset():
         **{c: np.zeros((3, 4)) for c in metrics.POWER_COLUMNS},  # per control step
         **{c: np.zeros((3, 8)) for c in ("power_step_w", "power_step_seg_w", "net_step_w")},
         "time_s": np.tile(np.arange(1, 9) * 0.005, (3, 1)),
-        "root_xy": np.zeros((3, 4, 2)),
+        "head_xy": np.zeros((3, 4, 2)),
     }
     series["com_vel"][1, 2, 0] = np.nan
     series["time_s"][2, 5] = 0.0  # MuJoCo reset the data
@@ -196,3 +196,64 @@ def test_contour_helpers_of_notebook_06():
     assert v == pytest.approx(0.5 * (0.015 + 0.03))
     vel = np.column_stack([np.r_[np.zeros(10), np.full(10, 0.02)], np.zeros(20)])
     assert snake_analysis.steady_speed_cv(vel) == pytest.approx(0.0, abs=1e-12)  # start-up ignored
+
+
+def _drive(model, n_steps: int, fluid: bool = True) -> mujoco.MjData:
+    """The robot from rest under a fixed travelling torque pattern (for the root tests)."""
+    if not fluid:
+        model.opt.density, model.opt.viscosity = 0.0, 0.0
+    data = mujoco.MjData(model)
+    ch = twin.channel_map(model)
+    for i in range(n_steps):
+        data.ctrl[:] = np.sin(ch * 0.7 + i * 0.01) * twin.torque_limit_nm(model)
+        mujoco.mj_step(model, data)
+    return data
+
+
+@pytest.mark.parametrize("kind", ["soft", "rigid"])
+def test_the_mid_body_root_is_the_same_mechanism_as_the_head_rooted_chain(kind):
+    """Rooting the tree at the middle slice changes the coordinates, not the robot: with no
+    fluid the body's shape (every hinge angle, in body order) follows the head-rooted chain's
+    to the constraint solver's tolerance, and the centre of mass, which internal torques cannot move, drifts less
+    (the drift is the Euler step's first-order momentum error)."""
+    head = twin.build_model(kind, root_slice=0)
+    mid = twin.build_model(kind)
+    assert mid.body("b0").rootid[0] == mid.body(f"b{(mid.nbody - 1) // 2}").id
+    dh, dm = _drive(head, 50, fluid=False), _drive(mid, 50, fluid=False)
+    qh = dh.qpos[head.jnt_qposadr[twin.hinge_joint_ids(head)]]
+    qm = dm.qpos[mid.jnt_qposadr[twin.hinge_joint_ids(mid)]]
+    assert np.abs(qh).max() > 0.01  # the shape did change
+    # to the PGS solver's tolerance on the soft robot's ~50 stop constraints
+    assert qm == pytest.approx(qh, abs=1e-6)
+    drift_head = np.linalg.norm(dh.sensordata[:2])
+    drift_mid = np.linalg.norm(dm.sensordata[:2])
+    assert drift_mid < drift_head / 2
+
+
+def test_mid_body_root_gives_the_head_rooted_speed_and_power_in_water():
+    """In water the two trees differ only by the step's truncation error: V and eq. 6 of the
+    headline gait within 1 % of each other (the crossed convergence study's band)."""
+    gaits = pd.DataFrame({"omega": [1.6], "amplitude": [0.283], "phi_deg": [54.0]})
+    out = {}
+    for root in (None, 0):
+        model = twin.build_model("soft", root_slice=root)
+        ctrl = snake_grid.gait_controls("soft", P, gaits, 250, model)
+        data = mujoco.MjData(model)
+        state, sens = mujoco.rollout.rollout(model, data, twin.initial_state(model)[None], ctrl)
+        out[root] = metrics.summarize(metrics.block_series(state, sens, model, P.substeps))
+    for col in ("speed_m_s", "power_w", "net_speed_m_s"):
+        assert out[None][col][0] == pytest.approx(out[0][col][0], rel=0.01), col
+
+
+@pytest.mark.parametrize("root", [None, 0])
+def test_head_xy_is_the_head_slices_centre(root):
+    model = twin.build_model("soft", root_slice=root)
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(3)
+    data.qpos[:] = rng.uniform(-0.05, 0.05, model.nq)
+    data.qpos[:3] = [0.03, -0.02, 0.7]
+    mujoco.mj_forward(model, data)
+    assert twin.head_xy(model, data.qpos) == pytest.approx(data.xpos[model.body("b0").id][:2])
+    assert twin.head_xy(model, np.stack([data.qpos] * 3)).shape == (3, 2)
+    with pytest.raises(ValueError, match="root_slice"):
+        twin.build_model("rigid", root_slice=6)

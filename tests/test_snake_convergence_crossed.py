@@ -211,7 +211,7 @@ def test_crossed_figure_draws_every_knob_combination():
     from octolib.snake import plots
 
     study = _crossed(0.004, 0.005, 0.006)
-    fig = plots.crossed_convergence(study, P.with_(physics_dt_s=0.000625))
+    fig = plots.crossed_convergence(study, P.with_(physics_dt_s=0.000625, limit_timeconst_s=0.005))
     lines = [ln for ln in fig.axes[0].get_lines() if len(ln.get_xdata()) == 3]
     assert len(lines) == len(TCS) * len(ARMS)
 

@@ -34,7 +34,7 @@ def test_hinge_stiffness_is_e_i_over_l():
 def test_stop_time_constant_must_be_two_steps():
     # MuJoCo would silently raise a time constant below 2 steps: refused, naming the value
     assert P.limit_timeconst_s >= 2 * P.physics_dt_s
-    with pytest.raises(ValueError, match="limit_timeconst_s 0.005 must be >= 2 physics steps"):
+    with pytest.raises(ValueError, match="limit_timeconst_s 0.0025 must be >= 2 physics steps"):
         P.with_(physics_dt_s=0.005)
     P.with_(physics_dt_s=0.005, limit_timeconst_s=0.01)  # 2 steps: allowed
 
@@ -152,7 +152,7 @@ def test_stop_softness_row_is_a_richardson_check_towards_the_hard_stop():
     soft_stop = _study([1.0, 0.5, 0.25], tcs, "limit_timeconst_s").assign(
         knob="limit_timeconst_s", value=lambda d: d.value.astype(str)
     )
-    table = conv.stop_table(soft_stop, P)
+    table = conv.stop_table(soft_stop, P.with_(physics_dt_s=0.0025, limit_timeconst_s=0.005))
     assert table.order.iloc[0] == pytest.approx(1.0)
     assert table.err_chosen_pct.iloc[0] == pytest.approx(1.0, rel=0.02)  # 1 % above the limit
     rows = ct.convergence(good, 0.0025, empty, {}, "", table, 0.005, 0.0003125)

@@ -357,10 +357,9 @@ def bending_shares(qpos: np.ndarray, model) -> dict[str, float]:
     ``passive_share`` (each type's share of the summed rms hinge angle), ``active_rms_deg``
     and ``passive_rms_deg`` (rms angle per hinge of each type) and ``segment_rms_deg`` (rms
     bend of one segment, the sum of its hinge angles)."""
-    import mujoco
 
     q = qpos[len(qpos) // 2 :]
-    hinges = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE][1:]
+    hinges = [int(j) for j in twin.hinge_joint_ids(model)]  # body order, head first
     act = [j for j in hinges if model.jnt_limited[j]]
     pas = [j for j in hinges if not model.jnt_limited[j]]
     qa = q[:, model.jnt_qposadr[act]]

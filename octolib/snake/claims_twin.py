@@ -20,7 +20,7 @@ def checks(
     tow: pd.DataFrame,
     max_dt_change_pct: float,
     budgets: dict[str, dict[str, float]],
-    physics_dt_s: float = 0.0025,
+    physics_dt_s: float = 0.00125,
 ) -> list[Row]:
     """Twin checks: tow drag equals one continuous body's (within 5 %, translational terms),
     halving the physics step changes V and P by < 5 %, and the energy budget closes to 5 %."""

@@ -64,7 +64,7 @@ def block_series(
     the interval mean (signed: the motors' net work rate). Per physics step (nbatch, nstep),
     ours: ``power_step_w`` / ``power_step_seg_w``, the same sums at every physics step, and
     ``net_step_w``, signed. Also ``com_vel`` (nbatch, nctrl, 2) m/s at the control instants,
-    ``time_s`` (nbatch, nstep) and ``root_xy`` (nbatch, nctrl, 2) m.
+    ``time_s`` (nbatch, nstep) and ``head_xy`` (nbatch, nctrl, 2) m, the head slice's centre.
     """
     lay = sensor_layout(model)
     onehot = channel_onehot(model)
@@ -88,7 +88,7 @@ def block_series(
         "power_step_seg_w": np.abs(work @ onehot).sum(-1),
         "net_step_w": work.sum(-1),
         "time_s": state[..., 0],
-        "root_xy": state[:, ::substeps, 1:3],
+        "head_xy": twin.head_xy(model, state[:, ::substeps, 1 : 1 + model.nq]),
     }
 
 
@@ -139,11 +139,11 @@ def summarize(series: dict[str, np.ndarray], max_speed_m_s: float = 1.0) -> dict
         np.isfinite(vel).all(axis=(1, 2))
         & np.isfinite(series["power_step_w"]).all(axis=1)
         & np.isfinite(series["power_w"]).all(axis=1)
-        & np.isfinite(series["root_xy"]).all(axis=(1, 2))
+        & np.isfinite(series["head_xy"]).all(axis=(1, 2))
     )
     reset = (np.diff(t, axis=1) <= 0).any(axis=1)
     too_fast = ~(np.nan_to_num(speed, nan=np.inf).max(axis=1) <= max_speed_m_s)
-    xy = series["root_xy"]  # sampled every control step
+    xy = series["head_xy"]  # sampled every control step
     duration = max(xy.shape[1] - 1, 1) * twin.CONTROL_DT_S
     p_step = series["power_step_w"].mean(axis=1)
     net_step = series["net_step_w"].mean(axis=1)

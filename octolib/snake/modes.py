@@ -96,7 +96,7 @@ def analytic_modes(params: twin.SnakeParams = DEFAULT_PARAMS) -> dict[str, float
 
 
 def _hinge_dofs(model: mujoco.MjModel) -> np.ndarray:
-    return np.arange(3, model.nv)
+    return model.jnt_dofadr[twin.hinge_joint_ids(model)]  # body order, head first
 
 
 def _mass_and_stiffness(params: twin.SnakeParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -152,7 +152,7 @@ def mode_shape_angles(model: mujoco.MjModel, params: twin.SnakeParams) -> np.nda
         k[model.jnt_dofadr[j]] = model.jnt_stiffness[j]
     w2, v = scipy.linalg.eigh(np.diag(k), m)
     first = int(np.argmax(w2 > 1e-9 * w2.max()))
-    return v[3:, first]
+    return v[_hinge_dofs(model), first]
 
 
 def free_decay(
@@ -176,7 +176,7 @@ def free_decay(
     data = mujoco.MjData(model)
     shape = mode_shape_angles(model, p)
     shape = shape * np.radians(peak_deg) / np.abs(shape).max()
-    hinge_q = model.jnt_qposadr[3:]
+    hinge_q = model.jnt_qposadr[twin.hinge_joint_ids(model)]
     data.qpos[hinge_q] = shape
     mujoco.mj_forward(model, data)
     guess = discrete_modes(p, 1)[0]

@@ -239,14 +239,12 @@ class SnakeSwimEnv(gym.Env):
         self.action_space = gym.spaces.Box(-1.0, 1.0, (twin.N_SEGMENTS,), np.float32)
         hi = np.r_[np.full(10, MAX_SPEED_M_S), np.full(5, twin.LENGTH_M)].astype(np.float32)
         self.observation_space = gym.spaces.Box(-hi, hi, (15,), np.float32)
-        nb = self.model.nbody - 1
+        ids = twin.body_ids(self.model)  # b0 (head) .. tail, in body order
         if robot == "soft":
-            per = nb // twin.N_SEGMENTS
-            self.groups = [
-                np.arange(1 + k * per, 1 + (k + 1) * per) for k in range(twin.N_SEGMENTS)
-            ]
+            per = len(ids) // twin.N_SEGMENTS
+            self.groups = [ids[k * per : (k + 1) * per] for k in range(twin.N_SEGMENTS)]
         else:
-            self.groups = [np.array([2 + k]) for k in range(twin.N_SEGMENTS)]
+            self.groups = [ids[1 + k : 2 + k] for k in range(twin.N_SEGMENTS)]
         self.mass = self.model.body_mass
         self._hinges, self._hinge_span = self._hinge_noise_span()
         self._t = 0

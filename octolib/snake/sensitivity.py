@@ -52,11 +52,11 @@ UNKNOWNS: dict[str, salib.Unknown] = {
     ),
     "limit_timeconst_s": _unknown(
         "limit_timeconst_s",
-        0.005,
-        0.02,
+        0.0025,
+        0.01,
         False,
         "stop softness, solref time constant (s)",
-        "stiffest the 2.5 ms step allows (2 steps) to 4x softer",
+        "stiffest the 1.25 ms step allows (2 steps) to 4x softer",
     ),
     "joint_damping_nms": _unknown(
         "joint_damping_nms",
@@ -72,7 +72,7 @@ UNKNOWNS: dict[str, salib.Unknown] = {
         1.0e-7,
         True,
         "rotor inertia per hinge (kg m^2)",
-        "1e-8, the least the 2.5 ms step resolves (within 1 % of 0.625 ms), to 10x our "
+        "1e-8, the least a 2.5 ms step resolved (within 1 % of 0.625 ms), to 10x our "
         "default; 0 does not converge (convergence section)",
     ),
     "free_stroke_deg": _unknown(

@@ -85,8 +85,8 @@ class MorrisSizes:
 #: factors on the elastomer's Young's modulus (omega_n ~ sqrt(E): 0.25x to 8x the default's)
 MODULUS_FACTORS = (1 / 16, 1 / 4, 1.0, 4.0, 16.0, 64.0)
 _CROSSED = dict(
-    steps_s=(0.0025, 0.00125, 0.000625),
-    limit_timeconsts_s=(0.02, 0.01, 0.005),
+    steps_s=(0.00125, 0.000625, 0.0003125),
+    limit_timeconsts_s=(0.01, 0.005, 0.0025),
     armatures_kgm2=(1.2e-7, 6.0e-8, 3.0e-8),
     zero_armature_step_s=0.0003125,
     zero_armature_timeconsts_s=(0.005, 0.0025, 0.00125),

@@ -49,7 +49,7 @@ here.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, replace
-from typing import Literal
+from typing import Any, Literal
 
 import mujoco
 import numpy as np
@@ -116,13 +116,14 @@ class SnakeParams:
     ``limit_timeconst_s``: time constant of the joint-limit constraints (MuJoCo solref; with
     solimp 0.99-0.999 so that limits hold to a fraction of a degree on the light slices).
     The stops of both robots are hard; the time constant is a numerical softening, and the
-    default (5 ms, MuJoCo's stiffest at the 2.5 ms step: 2 steps) is within 2 % of the
-    hard-stop limit (time constant -> 0, convergence section). It must be >= 2 physics
+    default (2.5 ms, MuJoCo's stiffest at the 1.25 ms step: 2 steps) is within 2 % of the
+    crossed step x stop x armature limit on the headline gaits (convergence section; the
+    former 5 ms at a 2.5 ms step put eq. 6 of the soft robot 4-5 % above it, because
+    |tau omega| grows with the stops' softness at order about 1). It must be >= 2 physics
     steps (MuJoCo would silently raise it). ``integrator``: "euler" (default),
     "implicitfast" or "implicit" (:data:`INTEGRATORS`). ``physics_dt_s``: physics step
-    (2.5 ms: within 2 % of the step -> 0 limit at the default time constant; 5 ms is not,
-    because it forces a 10 ms time constant, 2-3 % off the hard stop for the rigid robot);
-    control is held for ``CONTROL_DT_S / physics_dt_s`` steps.
+    (1.25 ms, the coarsest that allows the 2.5 ms stop); control is held for
+    ``CONTROL_DT_S / physics_dt_s`` steps (16).
     ``viscosity_literal_share``: 0 (default) gives the model the tow-matched viscosity of
     :func:`fluid_viscosity_pa_s` (ours: 0.144 x water for the soft chain, 0.795 x for the
     rigid one, so that the chain's viscous drag is one continuous body's); 1 gives every body
@@ -144,8 +145,8 @@ class SnakeParams:
     joint_damping_nms: float = 1.0e-6
     armature_kgm2: float = 3.0e-8
     rigid_hinge_scale: float = 1.0
-    physics_dt_s: float = 0.0025
-    limit_timeconst_s: float = 0.005
+    physics_dt_s: float = 0.00125
+    limit_timeconst_s: float = 0.0025
     integrator: str = "euler"
     viscosity_literal_share: float = 0.0
 
@@ -262,11 +263,68 @@ def model_viscosity_pa_s(nbody: int, params: "SnakeParams") -> float:
     return float(tow * (FLUID_VISCOSITY / tow) ** params.viscosity_literal_share)
 
 
+def _add_slice(
+    parent,
+    i: int,
+    dx_m: float,
+    hinge: int | None,
+    toward_head: bool,
+    kind: str,
+    nbody: int,
+    seg_len: float,
+    mass: float,
+    armature: float,
+):
+    """Slice ``i`` as a child of ``parent`` at ``dx_m`` along x, with the root joints
+    (``hinge`` None) or hinge ``hinge``; returns (body, hinge joint or None)."""
+    body = parent.add_body(name=f"b{i}", pos=[dx_m, 0.0, 0.0])
+    joint = None
+    if hinge is None:
+        body.add_joint(name="root_x", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[1, 0, 0])
+        body.add_joint(name="root_y", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 1, 0])
+        body.add_joint(name="root_yaw", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1])
+    else:
+        # toward the head the child is slice i-1: the hinge sits at its tail end and its
+        # axis is flipped, so that the angle is still theta_i - theta_(i-1)
+        joint = body.add_joint(
+            name=f"j{hinge}",
+            type=mujoco.mjtJoint.mjJNT_HINGE,
+            axis=[0, 0, -1] if toward_head else [0, 0, 1],
+            pos=[-seg_len / 2, 0, 0] if toward_head else [seg_len / 2, 0, 0],
+            armature=armature,
+        )
+    # inertia of the *fluid-equivalent* box (see fluid_thickness_m): MuJoCo's
+    # inertia-based fluid model reads each body's box dimensions from its inertia
+    t_eff = fluid_thickness_m(nbody)
+    body.explicitinertial = True
+    body.mass = mass
+    body.ipos = [0.0, 0.0, 0.0]
+    body.inertia = [
+        mass / 12 * (t_eff**2 + WIDTH_M**2),
+        mass / 12 * (seg_len**2 + WIDTH_M**2),
+        mass / 12 * (seg_len**2 + t_eff**2),
+    ]
+    body.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[seg_len / 2, THICKNESS_M / 2, WIDTH_M / 2],
+        mass=0.0,
+        contype=0,
+        conaffinity=0,
+        rgba=[0.1, 0.62, 0.47, 1] if kind == "soft" else [0.85, 0.37, 0.01, 1],
+    )
+    return body, joint
+
+
 def build_spec(
-    kind: Kind, params: SnakeParams = SnakeParams(), active_per_segment: int = ACTIVE_PER_SEGMENT
+    kind: Kind,
+    params: SnakeParams = SnakeParams(),
+    active_per_segment: int = ACTIVE_PER_SEGMENT,
+    root_slice: int | None = None,
 ) -> mujoco.MjSpec:
     """The MjSpec of the ``kind`` robot, lying along +x with its head at the origin.
     ``active_per_segment`` changes the soft robot's discretisation (tests only).
+    ``root_slice``: the slice that carries the planar root joints (default: the middle one;
+    0 gives the head-rooted chain of the former twin, for tests and benchmarks).
 
     Actuators are named ``m<segment>_<k>`` (soft, 12 per segment) or ``m<joint>`` (rigid);
     sensors: ``com_vel`` (subtree linear velocity of the root, 3), then one ``actuatorfrc``
@@ -309,61 +367,46 @@ def build_spec(
         conaffinity=0,
         rgba=[0.75, 0.85, 0.95, 1.0],
     )
-    parent = spec.worldbody
-    actuated: list[tuple[str, int]] = []  # (joint name, control channel)
-    active_count = 0
-    for i in range(nbody):
-        pos = [0.0, 0.0, 0.0] if i == 0 else [-seg_len, 0.0, 0.0]
-        body = parent.add_body(name=f"b{i}", pos=pos)
-        if i == 0:
-            body.add_joint(name="root_x", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[1, 0, 0])
-            body.add_joint(name="root_y", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 1, 0])
-            body.add_joint(name="root_yaw", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1])
-        else:
-            htype = hinges[i - 1]
-            j = body.add_joint(
-                name=f"j{i}",
-                type=mujoco.mjtJoint.mjJNT_HINGE,
-                axis=[0, 0, 1],
-                pos=[seg_len / 2, 0, 0],
-                armature=params.armature_kgm2 * hinge_scale,
-            )
-            if htype == "active":
-                j.limited = mujoco.mjtLimited.mjLIMITED_TRUE
-                j.range = [-rng_active, rng_active]
-                j.solref_limit = [params.limit_timeconst_s, 1.0]
-                j.solimp_limit = [0.99, 0.999, 0.001, 0.5, 2.0]
-                damping = params.joint_damping_nms * hinge_scale
-                if kind == "soft" and params.active_elastic:  # the DEA's own elastomer
-                    j.stiffness = [k_hinge, 0.0, 0.0]
-                    damping += c_hinge
-                j.damping = [damping, 0.0, 0.0]
-                channel = (active_count // active_per_segment) if kind == "soft" else active_count
-                actuated.append((j.name, channel))
-                active_count += 1
-            else:
+    # The tree is rooted at the middle slice, with the head and tail halves as two branches:
+    # the same mechanism (every hinge still joins slices i-1 and i, with the same sign), but
+    # MuJoCo's tree-sparse factorisations of the 118-dof mass matrix cost about a quarter of
+    # a chain rooted at the head (the soft robot steps about 1.8x faster, with the shape
+    # dynamics equal
+    # to the solver's tolerance; benchmarks/grid_throughput.py --roots, tests/test_snake.py). Bodies keep
+    # their names b0 (head) .. b{n-1}; use body_ids / hinge_joint_ids for body order.
+    root_index = nbody // 2 if root_slice is None else int(root_slice)
+    if not 0 <= root_index < nbody:
+        raise ValueError(f"root_slice must be in [0, {nbody - 1}], not {root_slice!r}")
+    bodies: dict[int, Any] = {}
+    hinge_of: dict[int, Any] = {}  # hinge i (joining slices i-1 and i) -> its joint
+    shape = (kind, nbody, seg_len, mass, params.armature_kgm2 * hinge_scale)
+    # slice i's centre at x = -i * seg_len (the head's at the origin)
+    bodies[root_index], _ = _add_slice(
+        spec.worldbody, root_index, -root_index * seg_len, None, False, *shape
+    )
+    for i in range(root_index - 1, -1, -1):  # the head half: hinge i + 1 joins i and i + 1
+        bodies[i], hinge_of[i + 1] = _add_slice(bodies[i + 1], i, seg_len, i + 1, True, *shape)
+    for i in range(root_index + 1, nbody):  # the tail half: hinge i joins i - 1 and i
+        bodies[i], hinge_of[i] = _add_slice(bodies[i - 1], i, -seg_len, i, False, *shape)
+
+    actuated: list[tuple[str, int]] = []  # (joint name, control channel), head first
+    for i in range(1, nbody):
+        j = hinge_of[i]
+        if hinges[i - 1] == "active":
+            j.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+            j.range = [-rng_active, rng_active]
+            j.solref_limit = [params.limit_timeconst_s, 1.0]
+            j.solimp_limit = [0.99, 0.999, 0.001, 0.5, 2.0]
+            damping = params.joint_damping_nms * hinge_scale
+            if kind == "soft" and params.active_elastic:  # the DEA's own elastomer
                 j.stiffness = [k_hinge, 0.0, 0.0]
-                j.damping = [c_hinge, 0.0, 0.0]
-        # inertia of the *fluid-equivalent* box (see fluid_thickness_m): MuJoCo's
-        # inertia-based fluid model reads each body's box dimensions from its inertia
-        t_eff = fluid_thickness_m(nbody)
-        body.explicitinertial = True
-        body.mass = mass
-        body.ipos = [0.0, 0.0, 0.0]
-        body.inertia = [
-            mass / 12 * (t_eff**2 + WIDTH_M**2),
-            mass / 12 * (seg_len**2 + WIDTH_M**2),
-            mass / 12 * (seg_len**2 + t_eff**2),
-        ]
-        body.add_geom(
-            type=mujoco.mjtGeom.mjGEOM_BOX,
-            size=[seg_len / 2, THICKNESS_M / 2, WIDTH_M / 2],
-            mass=0.0,
-            contype=0,
-            conaffinity=0,
-            rgba=[0.1, 0.62, 0.47, 1] if kind == "soft" else [0.85, 0.37, 0.01, 1],
-        )
-        parent = body
+                damping += c_hinge
+            j.damping = [damping, 0.0, 0.0]
+            n = len(actuated)
+            actuated.append((j.name, n // active_per_segment if kind == "soft" else n))
+        else:
+            j.stiffness = [k_hinge, 0.0, 0.0]
+            j.damping = [c_hinge, 0.0, 0.0]
 
     for jname, channel in actuated:
         k = sum(1 for a in spec.actuators)
@@ -379,7 +422,7 @@ def build_spec(
         name="com_vel",
         type=mujoco.mjtSensor.mjSENS_SUBTREELINVEL,
         objtype=mujoco.mjtObj.mjOBJ_BODY,
-        objname="b0",
+        objname=f"b{root_index}",  # the root: its subtree is the whole robot
     )
     for a in spec.actuators:
         spec.add_sensor(
@@ -399,10 +442,45 @@ def build_spec(
 
 
 def build_model(
-    kind: Kind, params: SnakeParams = SnakeParams(), active_per_segment: int = ACTIVE_PER_SEGMENT
+    kind: Kind,
+    params: SnakeParams = SnakeParams(),
+    active_per_segment: int = ACTIVE_PER_SEGMENT,
+    root_slice: int | None = None,
 ) -> mujoco.MjModel:
     """Compiled model of :func:`build_spec`."""
-    return build_spec(kind, params, active_per_segment).compile()
+    return build_spec(kind, params, active_per_segment, root_slice).compile()
+
+
+def body_ids(model: mujoco.MjModel) -> np.ndarray:
+    """Body ids of the slices b0 (head) .. b{n-1} (tail), in body order. (nbody - 1,)"""
+    return np.array([model.body(f"b{i}").id for i in range(model.nbody - 1)])
+
+
+def hinge_joint_ids(model: mujoco.MjModel) -> np.ndarray:
+    """Joint ids of the body hinges j1 .. j{n-1} (hinge i joins slices i-1 and i), in body
+    order; the tree is rooted mid-body, so joint ids are not in body order. (nbody - 2,)"""
+    return np.array([model.joint(f"j{i}").id for i in range(1, model.nbody - 1)])
+
+
+def head_xy(model: mujoco.MjModel, qpos: np.ndarray) -> np.ndarray:
+    """World position (m) of the head slice's centre from joint positions ``qpos`` (..., nq):
+    planar kinematics from the mid-body root along the head half. (..., 2)"""
+    root = model.body("b0").rootid[0]
+    root_index = int(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, root)[1:])
+    seg = float(np.linalg.norm(model.body(f"b{root_index}").pos[:2])) / max(root_index, 1)
+    adr = model.jnt_qposadr[[model.joint(n).id for n in ("root_x", "root_y", "root_yaw")]]
+    q = np.asarray(qpos)
+    xy = model.body(f"b{root_index}").pos[:2] + q[..., adr[:2]]
+    if root_index == 0:
+        return xy
+    hinge = model.jnt_qposadr[[model.joint(f"j{k}").id for k in range(1, root_index + 1)]]
+    # theta_(k-1) = theta_k - q_k, from theta_root = yaw; slice k's centre to slice k-1's is
+    # seg/2 along each of their directions (a slice's +x points to the head)
+    rel = np.cumsum(q[..., hinge[::-1]], axis=-1)  # q_m, q_m + q_(m-1), ...
+    yaw = q[..., adr[2], None]
+    theta = np.concatenate([yaw, yaw - rel], axis=-1)  # theta_m .. theta_0
+    step = np.stack([np.cos(theta), np.sin(theta)], axis=-1)
+    return xy + seg / 2 * (step[..., :-1, :] + step[..., 1:, :]).sum(axis=-2)
 
 
 def channel_map(model: mujoco.MjModel) -> np.ndarray:
