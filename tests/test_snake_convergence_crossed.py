@@ -19,15 +19,16 @@ from octolib.snake import convergence as conv
 matplotlib.use("Agg")
 P = twin.SnakeParams()
 STEPS, TCS, ARMS = (0.0025, 0.00125, 0.000625), (0.02, 0.01, 0.005), (1.2e-7, 6e-8, 3e-8)
+DIAG = (0.00125, 0.000625, 0.0003125)
 
 
-def _crossed(c_step: float, c_tc: float, c_arm: float) -> pd.DataFrame:
+def _crossed(c_step: float, c_tc: float, c_arm: float, steps=STEPS, tcs=TCS) -> pd.DataFrame:
     """f = 1 + c_step h/h0 + c_tc tc/tc0 + c_arm J/J0 (first order in each knob): the limit
     of all three -> 0 is 1, and the chosen setting's error is c_step + c_tc + c_arm."""
     rows = []
     for robot in ("soft", "rigid"):
-        for dt, tc, arm in itertools.product(STEPS, TCS, ARMS):
-            f = 1 + c_step * dt / STEPS[-1] + c_tc * tc / TCS[-1] + c_arm * arm / ARMS[-1]
+        for dt, tc, arm in itertools.product(steps, tcs, ARMS):
+            f = 1 + c_step * dt / steps[-1] + c_tc * tc / tcs[-1] + c_arm * arm / ARMS[-1]
             row = {
                 "robot": robot,
                 "role": "headline",
@@ -207,6 +208,40 @@ def test_reading_table_marks_the_headline_and_the_variants_change_the_twin():
     assert profiles.get("quick").snake_morris.sobol_n >= 2
 
 
+def _diagonal(c: float = 0.01, order: float = 1.0) -> pd.DataFrame:
+    """f = 1 + c (h / h0)^order along the diagonal (stop = 2 steps): its limit is 1 and the
+    chosen (coarsest) step's error is c."""
+    rows = []
+    for robot in ("soft", "rigid"):
+        for dt in DIAG:
+            f = 1 + c * (dt / DIAG[0]) ** order
+            row = {"robot": robot, "role": "headline", "omega": 1.1, "amplitude": 0.4,
+                   "phi_deg": 36.0, "step_s": dt, "timeconst_s": 2 * dt,
+                   "armature_kgm2": 3e-8, "unstable": False}  # fmt: skip
+            row.update({m: f for m in conv.CROSSED_METRICS})
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def test_diagonal_limits_judge_the_chosen_setting_against_step_and_stop_together():
+    params = P.with_(physics_dt_s=DIAG[0], limit_timeconst_s=2 * DIAG[0])
+    good = conv.diagonal_limits(_diagonal(0.01), params)
+    assert good.order.to_numpy() == pytest.approx(1.0)
+    assert good.err_chosen_pct.to_numpy() == pytest.approx(1.0) and good.within.all()
+    bad = conv.diagonal_limits(_diagonal(0.03), params)
+    assert bad.err_chosen_pct.to_numpy() == pytest.approx(3.0) and not bad.within.any()
+    rows = cs.diagonal_convergence(bad, "1.25 ms step", "6 gaits")
+    assert len(rows) == 2 * len(conv.CROSSED_METRICS)
+    assert all(r.kind == "check" and r.held is False for r in rows)
+    assert "step = stop / 2" in rows[0].claim and "+3.00 %" in str(rows[0].ours)
+    held = cs.diagonal_convergence(good, "1.25 ms step", "6 gaits")
+    assert all(r.held for r in held)
+    with pytest.raises(ValueError, match="not on the diagonal"):
+        conv.diagonal_limits(_diagonal(), params.with_(limit_timeconst_s=0.01))
+    with pytest.raises(ValueError, match="no run at the chosen"):
+        conv.diagonal_limits(_diagonal(), P.with_(physics_dt_s=0.005, limit_timeconst_s=0.01))
+
+
 def test_crossed_figure_draws_every_knob_combination():
     from octolib.snake import plots
 
@@ -228,10 +263,17 @@ def test_headline_convergence_runs_each_study_once_and_reads_it_back(monkeypatch
     monkeypatch.setattr(conv, "headline_gaits", lambda grid, v, n: gaits)
     monkeypatch.setattr(conv, "crossed_study", lambda *a: calls.append("c") or crossed)
     monkeypatch.setattr(conv, "zero_armature_study", lambda *a: calls.append("z") or zero)
+    monkeypatch.setattr(conv, "diagonal_study", lambda *a: calls.append("d") or _diagonal())
     sizes = profiles.get("quick").snake_convergence
     first = conv.headline_convergence(pd.DataFrame(), 0.024, sizes, params)
     again = conv.headline_convergence(pd.DataFrame(), 0.024, sizes, params)
-    assert calls == ["c", "z"]
+    assert calls == ["c", "z"]  # a 20 ms stop at a 2.5 ms step is off the diagonal: not run
+    assert first.diagonal.empty and first.diagonal_limits.empty
+    on = params.with_(physics_dt_s=0.00125, limit_timeconst_s=0.0025, armature_kgm2=3e-8)
+    fine = _crossed(0.004, 0.005, 0.006, DIAG, (0.01, 0.005, 0.0025))
+    monkeypatch.setattr(conv, "crossed_study", lambda *a: fine)
+    diag = conv.headline_convergence(pd.DataFrame(), 0.024, sizes, on)
+    assert calls[-1] == "d" and diag.diagonal_limits.within.all()
     pd.testing.assert_frame_equal(first.limits, conv.crossed_limits(crossed, params))
     pd.testing.assert_frame_equal(again.study, first.study)
     assert first.zero_series.converges.all() and len(first.gaits) == 1

@@ -144,6 +144,32 @@ def crossed_convergence(limits: pd.DataFrame, chosen: str, note: str) -> list[Ro
     return out
 
 
+def diagonal_convergence(limits: pd.DataFrame, chosen: str, note: str) -> list[Row]:
+    """One check per robot and metric: the chosen setting within 2 % of the limit of the step
+    and the stop going to 0 together (:func:`octolib.snake.convergence.diagonal_limits`) on
+    every headline gait. Beside the crossed rows, not instead of them: the two designs
+    estimate the same hard-stop, step -> 0 limit from different stops."""
+    out = []
+    for (robot, metric), g in limits.groupby(["robot", "metric"], sort=False):
+        worst = g.loc[g.err_chosen_pct.abs().idxmax()]
+        orders = "; ".join(f"{r.role}: order {r.order:.2f} ({r.values})" for r in g.itertuples())
+        out.append(
+            row(
+                f"{robot} {metric} at the chosen {chosen} within 2 % of the step = stop / 2 "
+                "limit (step and stop to 0 together; headline gaits)",
+                "converged (the paper states a 100 Hz simulation only)",
+                f"{float(worst.err_chosen_pct):+.2f} % (worst, {worst.role})",
+                "",
+                kind="check",
+                holds=bool(g.within.all()),
+                note=f"{int(g.within.sum())}/{len(g)} gaits within; steps {worst.steps_ms} ms "
+                f"with stops of two steps; observed orders and values (NaN: not monotone, "
+                f"judged on the finest value): {orders}; {note}",
+            )
+        )
+    return out
+
+
 def zero_armature(series: pd.DataFrame, note: str) -> list[Row]:
     """Without rotor inertia: does each metric converge as the stops harden
     (:func:`octolib.snake.convergence.series_convergence`)? One check per robot and metric."""
@@ -216,8 +242,10 @@ def segment_rows(
     note: str,
     conv_note: str,
     sobol_note: str,
+    diagonal: pd.DataFrame | None = None,
 ) -> list[Row]:
-    """Every row of this module for notebook 06, in the claims table's order."""
+    """Every row of this module for notebook 06, in the claims table's order (``diagonal``:
+    :func:`octolib.snake.convergence.diagonal_limits`, rows after the crossed ones)."""
     chosen = (
         f"{1e3 * params.physics_dt_s:g} ms step, {1e3 * params.limit_timeconst_s:g} ms stop, "
         f"armature {params.armature_kgm2:g}"
@@ -228,6 +256,11 @@ def segment_rows(
         + literal_fluid(variant_table, note)
         + reactive(reactive_table, note)
         + crossed_convergence(limits, chosen, conv_note)
+        + (
+            diagonal_convergence(diagonal, chosen, conv_note)
+            if diagonal is not None and len(diagonal)
+            else []
+        )
         + zero_armature(zero_series, conv_note)
         + identified_region(sobol, sobol_runs, sobol_note)
     )

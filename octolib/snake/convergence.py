@@ -295,6 +295,68 @@ def zero_armature_study(
     return pd.concat(out, ignore_index=True)
 
 
+def diagonal_study(
+    gaits: pd.DataFrame,
+    sizes: ConvergenceSizes,
+    params: twin.SnakeParams,
+    nthread: int | None = None,
+) -> pd.DataFrame:
+    """Every gait of ``gaits`` at each step of ``sizes.diagonal_steps_s`` with a stop time
+    constant of two steps (the stiffest MuJoCo allows) and the chosen armature. Columns of
+    :func:`crossed_study`."""
+    out = []
+    for kind, g in gaits.groupby("robot", sort=False):
+        for dt in sizes.diagonal_steps_s:
+            p = params.with_(physics_dt_s=dt, limit_timeconst_s=2 * dt)
+            df = _run(str(kind), p, g, sizes.control_steps, nthread)
+            out.append(df.assign(step_s=dt, timeconst_s=2 * dt, armature_kgm2=p.armature_kgm2))
+    return pd.concat(out, ignore_index=True)
+
+
+def diagonal_limits(
+    study: pd.DataFrame, params: twin.SnakeParams, metrics: tuple[str, ...] = CROSSED_METRICS
+) -> pd.DataFrame:
+    """Per robot, gait and metric of a :func:`diagonal_study`: the observed order and
+    Richardson limit (:func:`richardson`, the three finest steps) of the step and the stop
+    going to 0 together, the chosen setting's value and its error against that limit
+    (``err_chosen_pct``, ``within``). The chosen setting must lie on the diagonal (its stop two
+    steps) and in the series."""
+    if not np.isclose(params.limit_timeconst_s, 2 * params.physics_dt_s):
+        raise ValueError(
+            f"the chosen stop {params.limit_timeconst_s:g} s is not two steps of "
+            f"{params.physics_dt_s:g} s: the chosen setting is not on the diagonal"
+        )
+    keys = ["robot", "role", *snake_grid.GAIT_COLUMNS]
+    rows = []
+    for key, g in study.groupby(keys, sort=False):
+        g = g.sort_values("step_s", ascending=False)
+        at = np.isclose(g.step_s, params.physics_dt_s)
+        if not at.any():
+            raise ValueError(
+                f"the diagonal study has no run at the chosen {params.physics_dt_s:g} s step"
+            )
+        for m in metrics:
+            f = g[m].to_numpy(float)
+            p, limit = richardson(*f[-3:])
+            chosen = float(g.loc[at, m].iloc[0])
+            err = 100 * (chosen / limit - 1) if limit else np.nan
+            rows.append(
+                {
+                    **dict(zip(keys, key, strict=True)),
+                    "metric": m,
+                    "steps_ms": ", ".join(f"{1e3 * d:g}" for d in g.step_s),
+                    "values": ", ".join(f"{v:.4g}" for v in f),
+                    "order": p,
+                    "limit": limit,
+                    "chosen": chosen,
+                    "err_chosen_pct": err,
+                    "within": bool(abs(err) <= TOLERANCE_PCT),
+                    "unstable": int(g.unstable.sum()),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
 def crossed_limits(
     study: pd.DataFrame, params: twin.SnakeParams, metrics: tuple[str, ...] = CROSSED_METRICS
 ) -> pd.DataFrame:
@@ -398,7 +460,9 @@ def halving_change_pct(study: pd.DataFrame, params: twin.SnakeParams) -> float:
 class HeadlineConvergence:
     """Notebook 06's convergence section: the headline gaits (:func:`headline_gaits`), the
     crossed study on them and its armature-0 series (both cached), the crossed limits, the
-    armature-0 series' verdicts and the largest change (%) when the chosen step is halved."""
+    armature-0 series' verdicts, the largest change (%) when the chosen step is halved, and the
+    diagonal series (step and stop to 0 together, cached) with its limits (both empty when the
+    chosen setting is not on the diagonal: its stop not two of its steps, or not in the series)."""
 
     gaits: pd.DataFrame
     study: pd.DataFrame
@@ -406,6 +470,8 @@ class HeadlineConvergence:
     limits: pd.DataFrame
     zero_series: pd.DataFrame
     max_change_pct: float
+    diagonal: pd.DataFrame
+    diagonal_limits: pd.DataFrame
 
 
 def headline_convergence(
@@ -427,6 +493,19 @@ def headline_convergence(
         lambda: zero_armature_study(gaits, sizes, params),
         system="snake",
     )
+    on_diagonal = np.isclose(params.limit_timeconst_s, 2 * params.physics_dt_s) and any(
+        np.isclose(d, params.physics_dt_s) for d in sizes.diagonal_steps_s
+    )
+    diagonal = (
+        cache.frame(
+            "snake_diagonal_convergence",
+            key,
+            lambda: diagonal_study(gaits, sizes, params),
+            system="snake",
+        )
+        if on_diagonal
+        else pd.DataFrame()
+    )
     return HeadlineConvergence(
         gaits,
         study,
@@ -434,4 +513,6 @@ def headline_convergence(
         crossed_limits(study, params),
         series_convergence(zero),
         halving_change_pct(study, params),
+        diagonal,
+        diagonal_limits(diagonal, params) if on_diagonal else pd.DataFrame(),
     )

@@ -43,7 +43,10 @@ class ConvergenceSizes:
     (physics step, stop time constant, armature) of the three axes, all in ratio 2 so that each
     axis gives an observed order and a Richardson limit; the chosen value of each axis is its
     last. Apart, the armature-0 series (MuJoCo's default, no rotor inertia): the headline gaits
-    at ``zero_armature_step_s`` over ``zero_armature_timeconsts_s``."""
+    at ``zero_armature_step_s`` over ``zero_armature_timeconsts_s``; and the diagonal series,
+    the step and the stop to 0 together (stop = 2 steps, ``diagonal_steps_s``): a stop can be
+    no stiffer than two steps, so the crossed design's stop axis ends at two of its coarsest
+    steps, and the diagonal reaches the stiffer stops that axis cannot."""
 
     control_steps: int  # 50 Hz control steps per run (the grid's own at standard)
     neighbours: int  # Table 1 omegas on each side of each headline gait
@@ -52,6 +55,9 @@ class ConvergenceSizes:
     armatures_kgm2: tuple[float, ...]  # rotor inertias, largest first, chosen last
     zero_armature_step_s: float  # the armature-0 series' step (s)
     zero_armature_timeconsts_s: tuple[float, ...]  # its stop time constants, ratio 2
+    #: the diagonal series: each step with a stop of two steps (the stiffest MuJoCo allows),
+    #: at the chosen armature, coarsest (the chosen step) first, ratio 2
+    diagonal_steps_s: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -90,6 +96,7 @@ _CROSSED = dict(
     armatures_kgm2=(1.2e-7, 6.0e-8, 3.0e-8),
     zero_armature_step_s=0.0003125,
     zero_armature_timeconsts_s=(0.005, 0.0025, 0.00125),
+    diagonal_steps_s=(0.00125, 0.000625, 0.0003125),
 )
 
 SIZES = {
