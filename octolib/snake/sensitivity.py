@@ -160,6 +160,10 @@ def morris_runs(
     point with P_soft, P_rigid (W) and ``ratio_pct`` per hinge and per segment, at
     ``v_used_m_s`` (:func:`point_ratio`)."""
     gaits = sensitivity_gaits(sizes)
+    # a point's few gaits split over every worker (one chunk of 18 gaits kept one of two
+    # cores idle for most of notebook 06's Morris and Sobol stages)
+    workers = (executor or sweep.current()).workers
+    chunk_gaits = max(1, -(-len(gaits) // max(1, workers)))
     rows = []
     for _, pt in design.iterrows():
         p = point_params(params, pt)
@@ -171,7 +175,7 @@ def morris_runs(
                 p,
                 gaits,
                 sizes.control_steps,
-                24,
+                chunk_gaits,
                 executor,
                 progress=progress,
                 label=f"Morris point {int(pt.point)}",
