@@ -102,3 +102,27 @@ def test_record_contours_and_scatter_say_whose_twin_it_is(current):
     np.testing.assert_array_equal(c["soft"][1], sa.grid_contour(grid[grid.robot == "soft"])[1])
     title = plots.record_scatter(rec, 0.024).axes[0].get_title()
     assert ("FORMER twin" in title) is not current
+
+
+@pytest.mark.parametrize("workers, chunk", [(1, 18), (2, 9), (4, 5), (64, 1)])
+def test_morris_points_split_their_gaits_over_every_worker(monkeypatch, workers, chunk):
+    """A design point's 18 gaits go out in as many chunks as there are workers (one chunk per
+    point left one of two cores idle for most of notebook 06's Morris and Sobol stages)."""
+    from octolib.snake import grid as snake_grid
+
+    sizes = profiles.get("standard").snake_morris
+    seen = []
+
+    def fake_grid(name, kind, p, gaits, steps, chunk_gaits, executor, **kw):
+        seen.append(chunk_gaits)
+        return gaits.assign(speed_m_s=0.03, power_w=1e-5, unstable=False)
+
+    class Workers:
+        def __init__(self, n):
+            self.workers = n
+
+    monkeypatch.setattr(snake_grid, "grid", fake_grid)
+    monkeypatch.setattr(ss, "point_ratio", lambda res, v: {"ratio_per_hinge_pct": 50.0})
+    design = ss.morris_design(sizes.r, 0).head(1)
+    ss.morris_runs(design, sizes, executor=Workers(workers), progress=False)
+    assert len(ss.sensitivity_gaits(sizes)) == 18 and seen == [chunk, chunk]
