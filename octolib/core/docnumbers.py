@@ -335,7 +335,7 @@ STATEMENTS: list[Statement] = [
             ),
             (
                 rf"eq\. 6 per hinge \+({N}) % above its limit",
-                r"^soft power_w at the chosen",
+                r"^soft power_w at the chosen .* crossed step x stop",
                 rf"\+({N}) %",
                 "soft eq. 6 per hinge against its crossed limit (%)",
             ),
