@@ -90,7 +90,7 @@ def test_reward_scales_are_the_stated_ones():
     assert r1.speed_term(0.024) == pytest.approx(1.0) and r2.speed_term(0.024) == 1.0
     assert r2.speed_term(0.027) == pytest.approx(0.1) == r2.speed_term(0.021)  # Fig. 3's margin
     assert rl.SIGMA_R2 == pytest.approx(1.398e-3, rel=1e-3)
-    # energy term half the speed term at the grid's contour power (17 uW) at 0.024 m/s
+    # energy term half the speed term at the grid's contour power (16.4 uW) at 0.024 m/s
     e_ref = rl.P_REF_W * twin.CONTROL_DT_S
     assert r1.energy_term(e_ref) == pytest.approx(0.5) == r2.energy_term(e_ref)
     assert r2.alpha_paper() == pytest.approx(rl.SIGMA_R2 * np.sqrt(2 * np.pi))
@@ -99,6 +99,19 @@ def test_reward_scales_are_the_stated_ones():
         rl.RewardConfig("R1", beta=-1.0)
     with pytest.raises(ValueError, match="kind"):
         rl.RewardConfig("R3")
+
+
+def test_reference_power_is_the_current_records_contour():
+    """P_REF_W is the geometric mean of both robots' lower contours at 0.024 m/s on the full
+    grid on record; a record of another twin cannot tell, so the check needs a current one."""
+    from octolib.snake import analysis, paper_grid
+
+    rec = paper_grid.load()
+    if rec is None or not rec.current:
+        pytest.skip("no full-grid record of this checkout's twin")
+    c = rec.contours()
+    p = [analysis.contour_power(c[k], rl.V_REF_M_S)[0] for k in ("soft", "rigid")]
+    assert rl.P_REF_W == pytest.approx(float(np.sqrt(p[0] * p[1])), rel=0.01)
 
 
 def test_v0_keeps_the_old_rewards():

@@ -13,11 +13,11 @@ list): policy and value nets 2 x 256 tanh (paper: 2 x 256; RLlib ``fcnet_hiddens
 128, gamma 0.99 / 0.99, GAE lambda 0.95 / 1.0, clip 0.2 / 0.3, value coefficient 0.5 / 1.0,
 no entropy bonus / none, gradient norm 0.5 / no clipping, KL penalty none / adaptive 0.2,
 initial action std exp(-2.5) = 0.08 / 1 (SB3's default is 1: a uniform random policy pays
-48 (soft) to 256 (rigid) reward units per step in energy against +0.5 for swimming at the
-target on the grid's contour; with std 0.37 the rigid robot paid 106 per step and PPO took
-50k steps to halve it; with 0.08 it starts at 8.6), observations and rewards normalised by
-``VecNormalize`` / RLlib's ``MeanStdFilter`` is off by default. Actions in [-1, 1] (the env
-scales them).
+43 (soft) to 301 (rigid) reward units per step in energy on this twin against +0.5 for
+swimming at the target on the grid's contour; on the former twin, with std 0.37 the rigid
+robot paid 106 per step and PPO took 50k steps to halve it; with 0.08 it started at 8.6),
+observations and rewards normalised by ``VecNormalize`` / RLlib's ``MeanStdFilter`` is off
+by default. Actions in [-1, 1] (the env scales them).
 
 **Plateau** (:func:`plateau`): the mean episode return of the last 10 % of iterations is
 compared with that of the 10 % ending at 80 % of training; the run has converged if it rose

@@ -24,9 +24,10 @@ Rewards (paper eqs. 2-3, per 50 Hz control step, Delta t = 0.02 s):
   be rebuilt. We run one group, per reward, for both robots. Our stated choice: the speed term
   is 1 at the reference speed :data:`V_REF_M_S` (0.024 m/s, the headline speed; R1 alpha =
   1 / V_REF, R2 alpha = 1 at its peak), and the energy term is half of it at the grid's
-  cheapest power there, :data:`P_REF_W` (17 uW, the geometric mean of the soft (13.2 uW) and
-  rigid (22.0 uW) lower contours of the full Table 1 grid on record at 0.024 m/s), so
-  beta = 0.5 / (P_REF dt) = 1.47e6 per J, the same for both robots and both rewards. A gait
+  cheapest power there, :data:`P_REF_W` (16.4 uW, the geometric mean of the soft (12.4 uW) and
+  rigid (21.5 uW) lower contours of the full Table 1 grid on record at 0.024 m/s, twin
+  0f5e28e49fee; tests/test_snake_rl.py checks it against a current record), so
+  beta = 0.5 / (P_REF dt) = 1.52e6 per J, the same for both robots and both rewards. A gait
   on the grid's contour at 0.024 m/s earns +0.5 per step. With contour power growing about
   as V^2.4, R1's optimum on the contour lies near 0.9 x 0.024 m/s.
 * Instability (NaN, a MuJoCo reset, a segment faster than :data:`MAX_SPEED_M_S`) ends the
@@ -61,7 +62,7 @@ ENERGY_SAMPLINGS = ("control", "step")
 #: The default episode length in 50 Hz control steps (the paper's 1000-step, 20 s tests).
 MAX_EPISODE_STEPS = 1000
 V_REF_M_S = 0.024  # reference (and R2's default target) speed, the paper's headline speed
-P_REF_W = 1.7e-5  # grid contour power at V_REF (geometric mean of soft and rigid), see above
+P_REF_W = 1.64e-5  # grid contour power at V_REF (geometric mean of soft and rigid), see above
 ENERGY_SHARE_AT_REF = 0.5  # energy term / speed term at V_REF on the contour
 MARGIN_M_S, VALUE_AT_MARGIN = 0.003, 0.1  # Fig. 3's margin point
 SIGMA_R2 = MARGIN_M_S / float(np.sqrt(-2.0 * np.log(VALUE_AT_MARGIN)))
