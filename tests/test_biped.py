@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import mujoco
 import numpy as np
 import pytest
@@ -10,18 +12,31 @@ from octolib.biped import buoyancy, legs
 from octolib.biped import params as biped_params
 from octolib.biped import twin as biped_twin
 
+SHRUNK = biped_params.BipedParams(float_resolution="balloons shrunk")
+
 
 @pytest.fixture(scope="module")
 def flat():
     return biped_twin.BipedTwin(biped_params.BipedParams(), floor="flat")
 
 
-def test_total_mass_is_the_papers_0p4_kg(flat):
-    assert flat.total_mass_kg() == pytest.approx(0.4, abs=1e-9)
+@pytest.fixture(scope="module")
+def shrunk():
+    return biped_twin.BipedTwin(SHRUNK, floor="flat")
 
 
-def test_buoyancy_budget_balances_to_the_wet_weight(flat):
+def test_total_mass_0p4_kg_on_the_shrunk_float_raised_on_the_default(flat, shrunk):
+    assert shrunk.total_mass_kg() == pytest.approx(0.4, abs=1e-9)
+    # the default float keeps two full 3.5 cm balloons, so the dry mass gives
+    assert biped_params.BipedParams().float_resolution == "3.5 cm balloons, mass raised"
+    assert flat.total_mass_kg() == pytest.approx(0.6946, abs=1e-3)
+    assert biped_params.BipedParams().twin_balloon_radius_mm() == pytest.approx(35.0, abs=1e-6)
     b = flat.buoyancy_budget()
+    assert b.wet_weight_n == pytest.approx(0.4 * 9.81 - b.paper_balloon_lift_n, abs=1e-6)
+
+
+def test_buoyancy_budget_balances_to_the_wet_weight(shrunk):
+    b = shrunk.buoyancy_budget()
     assert b.weight_n == pytest.approx(0.4 * biped_params.G)
     # two 3.5 cm balloons in water lift rho * 2 * 4/3 pi r^3 * g = 3.52 N
     assert b.paper_balloon_lift_n == pytest.approx(
@@ -39,7 +54,7 @@ def test_buoyancy_budget_balances_to_the_wet_weight(flat):
 
 
 def test_paper_budget_is_the_default_and_one_balloon_radius_gives_it():
-    p = biped_params.BipedParams()
+    p = SHRUNK
     assert p.wet_weight_n is None
     assert p.target_wet_weight_n() == pytest.approx(0.4 * 9.81 - p.paper_balloon_lift_n())
     assert p.target_wet_weight_n() == pytest.approx(0.40, abs=0.01)
@@ -52,9 +67,12 @@ def test_paper_budget_is_the_default_and_one_balloon_radius_gives_it():
     am = buoyancy.balloon_added_mass(p).translation_kg[0]
     assert am == pytest.approx(0.5 * 998 * 4 / 3 * np.pi * (r * 1e-3) ** 3, rel=1e-9)
     # a lighter wet weight needs bigger balloons, and the sign of the budget is refused
-    assert biped_params.BipedParams(wet_weight_n=0.10).twin_balloon_radius_mm() > r
+    lighter = biped_params.BipedParams(wet_weight_n=0.10, float_resolution="balloons shrunk")
+    assert lighter.twin_balloon_radius_mm() > r
     with pytest.raises(ValueError, match="negative balloon"):
-        biped_params.BipedParams(wet_weight_n=3.5).twin_balloon_radius_mm()
+        biped_params.BipedParams(
+            wet_weight_n=3.5, float_resolution="balloons shrunk"
+        ).twin_balloon_radius_mm()
 
 
 def test_legs_are_150_mm_with_7p63_deg_taper():
@@ -63,8 +81,10 @@ def test_legs_are_150_mm_with_7p63_deg_taper():
     assert leg.taper_deg == pytest.approx(7.63, abs=0.01)
 
 
-def test_height_is_about_0p2_m(flat):
-    assert 0.17 < flat.height_m() < 0.25
+def test_height_is_about_0p2_m_on_the_shrunk_float_and_taller_raised(flat, shrunk):
+    assert 0.17 < shrunk.height_m() < 0.25
+    # the raised mass sits in the platform at its density (a taller box) under 3.5 cm balloons
+    assert flat.height_m() > shrunk.height_m()
 
 
 @pytest.mark.parametrize("reading,mirror_tol_deg", [("tangent", 1.5), ("chord", 2.0)])
@@ -112,17 +132,22 @@ def test_negative_pull_is_refused(flat):
         flat.set_pull_mm([-1, 0, 0, 0, 0, 0])
 
 
-def test_at_the_papers_wet_weight_the_standing_twin_tips_back_slowly():
+def test_at_the_papers_wet_weight_the_shrunk_float_tips_back_and_the_default_stands():
     # a finding, not a wish: on point feet side by side nothing but the balloons' lift holds
-    # the pitch; at the paper's 0.41 N it does not, at 0.10 N it does
+    # the pitch; with the shrunk balloons at the paper's 0.41 N it does not, at 0.10 N it
+    # does; the default float (full 3.5 cm balloons, mass raised) stands at 0.41 N
     tilts = {}
-    for w in (None, 0.10):
-        twin = biped_twin.BipedTwin(biped_params.BipedParams(wet_weight_n=w))
+    for name, p in (
+        ("shrunk", SHRUNK),
+        ("shrunk 0.10 N", replace(SHRUNK, wet_weight_n=0.10)),
+        ("default", biped_params.BipedParams()),
+    ):
+        twin = biped_twin.BipedTwin(p)
         twin.set_pull_mm([4, 0, 0, 4, 0, 0])
         for _ in range(round(4.0 / twin.model.opt.timestep)):
             twin.step()
-        tilts[w] = twin.tilt_deg()
-    assert tilts[None] > 10 and tilts[0.10] < 3, tilts
+        tilts[name] = twin.tilt_deg()
+    assert tilts["shrunk"] > 10 and tilts["shrunk 0.10 N"] < 3 and tilts["default"] < 3, tilts
 
 
 def test_integrator_and_control_period_are_checked_and_commands_are_held():

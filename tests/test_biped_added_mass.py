@@ -33,8 +33,15 @@ def test_every_body_feels_its_shapes_added_mass_per_axis(check):
     assert abs(rot["balloon", "x"]) < 1e-3 * 2 / 5 * 0.003 * r**2 * 100
     # a slender strip: rho pi r^2 ds across its axis, about nothing along it
     assert t["disc (base)", "z"] < 0.01 * t["disc (base)", "x"]
-    # the flat platform: much more broadside (z) than edgewise
-    assert t["platform", "z"] > 10 * t["platform", "x"]
+    # the platform box: more broadside (z) than edgewise, as its ellipsoid's formula says; the
+    # default float's raised mass makes the box thicker (about 6x), the 0.4 kg one's over 10x
+    am = buoyancy.platform_added_mass(biped_params.BipedParams()).translation_kg
+    assert t["platform", "z"] / t["platform", "x"] == pytest.approx(am[2] / am[0], rel=0.02)
+    assert t["platform", "z"] > 5 * t["platform", "x"]
+    thin = buoyancy.platform_added_mass(
+        biped_params.BipedParams(float_resolution="balloons shrunk")
+    )
+    assert thin.translation_kg[2] > 10 * thin.translation_kg[0]
 
 
 def test_the_check_fails_on_a_wrong_construction(monkeypatch):
@@ -65,10 +72,10 @@ def test_added_mass_keeps_dry_mass_and_wet_weight(scale):
     p = biped_params.BipedParams(added_mass_scale=scale)
     twin = biped_twin.BipedTwin(p)
     b = twin.buoyancy_budget()
-    assert twin.total_mass_kg() == pytest.approx(0.4, abs=1e-9)
+    assert twin.total_mass_kg() == pytest.approx(p.dry_mass_kg, abs=1e-9)
     assert b.wet_weight_n == pytest.approx(p.target_wet_weight_n(), abs=1e-6)
     compiled = float(twin.model.body_subtreemass[twin._root])
-    assert compiled - 0.4 == pytest.approx(twin.added_mass_total_kg(), abs=1e-9)
+    assert compiled - p.dry_mass_kg == pytest.approx(twin.added_mass_total_kg(), abs=1e-9)
     # the CoM read-out is the dry robot's, whatever rides on the point bodies
     mujoco.mj_forward(twin.model, twin.data)
     assert twin.com_m()[0] == pytest.approx(twin.handle.start_pos_m[0], abs=2e-3)

@@ -116,9 +116,10 @@ def test_the_measured_table_picks_the_headline_resolution():
 
 
 def test_the_twin_s_float_resolution_parameter():
-    old = biped_params.BipedParams()
-    assert old.float_resolution == "balloons shrunk" and old.dry_mass_kg == old.total_mass_kg
-    raised = biped_params.BipedParams(float_resolution="3.5 cm balloons, mass raised")
+    old = biped_params.BipedParams(float_resolution="balloons shrunk")
+    assert old.dry_mass_kg == old.total_mass_kg
+    raised = biped_params.BipedParams()
+    assert raised.float_resolution == floats.HEADLINE == "3.5 cm balloons, mass raised"
     assert raised.total_mass_kg == 0.4  # the paper's number stays; the twin's mass gives
     assert raised.dry_mass_kg == pytest.approx(0.6946, abs=1e-3)
     assert raised.twin_balloon_radius_mm() == pytest.approx(35.0, abs=1e-6)

@@ -48,9 +48,8 @@ def _by_claim(rows):
 
 
 def test_float_rows_say_the_mass_gives_and_flag_a_default_on_the_old_float():
-    rows = float_claims.float_rows(
-        _resolutions(), floats.float_arithmetic(), biped_params.BipedParams()
-    )
+    old = biped_params.BipedParams(float_resolution="balloons shrunk")
+    rows = float_claims.float_rows(_resolutions(), floats.float_arithmetic(), old)
     r = _by_claim(rows)
     budget = next(v for k, v in r.items() if k.startswith("0.4 kg with two full"))
     assert budget.holds == "false" and budget.kind == "check"
@@ -59,14 +58,13 @@ def test_float_rows_say_the_mass_gives_and_flag_a_default_on_the_old_float():
     stands = [v for k, v in r.items() if k.startswith("float '")]
     assert [s.holds for s in stands] == ["false", "true"]
     default = r["the notebook's other walks use the float chosen by the paper's text"]
-    assert default.holds == "false"
-    on_new = _by_claim(
-        float_claims.float_rows(_resolutions(), floats.float_arithmetic(), floats.headline_params())
-    )
-    assert (
-        on_new["the notebook's other walks use the float chosen by the paper's text"].holds
-        == "true"
-    )
+    assert default.holds == "false" and default.ours == "no: balloons shrunk"
+    for on in (floats.headline_params(), biped_params.BipedParams()):  # the default is it
+        on_new = _by_claim(float_claims.float_rows(_resolutions(), floats.float_arithmetic(), on))
+        assert (
+            on_new["the notebook's other walks use the float chosen by the paper's text"].holds
+            == "true"
+        )
     # no resolution stands at rest: the choice row says so instead of naming one
     none = _by_claim(
         float_claims.float_rows(

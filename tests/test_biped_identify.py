@@ -37,6 +37,34 @@ def test_unknowns_map_onto_the_walk_config():
         identify.with_unknowns(base, {"gravity": 1.0})
 
 
+def test_the_unknowns_the_first_identification_left_out_map_too():
+    base = walking.WalkConfig()
+    cfg = identify.with_unknowns(
+        base,
+        {
+            "leg_damping_time_s": 0.05,
+            "bias_pull_mm": 6.0,
+            "pull_mm": 24.0,
+            "o_reading": 0.9,
+            "balloon_lift_mm": 50.0,
+            "leg_spacing_mm": 55.0,
+            "young_modulus_pa": 2.0e6,
+        },
+    )
+    # damping survives the re-anchored leg (it does not move the static 25 deg)
+    assert cfg.params.leg.damping_time_s == 0.05 and cfg.params.leg.young_modulus_pa == 2.0e6
+    assert cfg.params.bias_pull_mm == 6.0 and cfg.pull_mm == 24.0
+    assert cfg.gait == "straight_keep"
+    assert cfg.params.balloon_lift_mm == 50.0 and cfg.params.leg_spacing_mm == 55.0
+    assert identify.with_unknowns(base, {"o_reading": 0.2}).gait == "straight"
+    with pytest.raises(ValueError, match="o_reading"):
+        identify.with_unknowns(walking.WalkConfig(gait="left"), {"o_reading": 0.9})
+    # the wet weight reaches a near-neutral robot; the discrete ones are not calibrated
+    assert identify.UNKNOWNS["wet_weight_n"].low < 0.05
+    assert "o_reading" not in identify.CONTINUOUS and "pull_mm" in identify.CONTINUOUS
+    assert set(identify.FLAT_UNKNOWNS) <= set(identify.UNKNOWNS)
+
+
 def test_defaults_lie_inside_their_ranges_and_log_grid_is_geometric():
     for u in identify.UNKNOWNS.values():
         assert u.low <= u.default <= u.high, u.name

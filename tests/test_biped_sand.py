@@ -303,11 +303,14 @@ def test_applied_sand_force_solves_the_implicit_step_with_the_element_forces():
     assert res <= 0.2 * MED.v0_m_s
 
 
-def _end_velocity_mismatch(constraint_aware: bool, at_s: float) -> tuple[float, float, int]:
+def _end_velocity_mismatch(
+    constraint_aware: bool, at_s: float, params: biped_params.BipedParams | None = None
+) -> tuple[float, float, int]:
     """(max |J qvel_end - u|, the solver's reported residual, constraint rows) of one sand
-    step of the standing twin at ``at_s``: J the feet centres' Jacobian at the step's start,
-    u the end velocity the sand force was solved for, qvel_end what MuJoCo integrated."""
-    t = biped_twin.BipedTwin(biped_params.BipedParams(), "sand")
+    step of the standing twin (``params``, default the default twin) at ``at_s``: J the feet
+    centres' Jacobian at the step's start, u the end velocity the sand force was solved for,
+    qvel_end what MuJoCo integrated."""
+    t = biped_twin.BipedTwin(params or biped_params.BipedParams(), "sand")
     t.sand.constraint_aware = constraint_aware
     while t.data.time < at_s - 1e-12:
         t.step()
@@ -335,6 +338,11 @@ def test_sand_force_is_solved_with_the_floor_contact_responding():
     assert nefc > 0
     assert miss == pytest.approx(res, rel=1e-6, abs=1e-9)
     assert miss <= sand_feet.NEWTON_TOL * MED.v0_m_s
-    old_miss, old_res, _ = _end_velocity_mismatch(False, 0.8)
+    # the earlier solve, on the 0.4 kg float it was found on (on the default's heavier platform
+    # it does not even reach its own tolerance):
+    shrunk = biped_params.BipedParams(float_resolution="balloons shrunk")
+    miss, res, nefc = _end_velocity_mismatch(True, 0.8, shrunk)
+    assert nefc > 0 and miss <= sand_feet.NEWTON_TOL * MED.v0_m_s
+    old_miss, old_res, _ = _end_velocity_mismatch(False, 0.8, shrunk)
     assert old_res <= sand_feet.NEWTON_TOL * MED.v0_m_s  # its own residual says converged ...
     assert old_miss > 5 * sand_feet.NEWTON_TOL * MED.v0_m_s  # ... at a velocity never reached

@@ -3,6 +3,8 @@ paper's wet weight and at the earlier twin's, the sign-change read-out and its c
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -23,20 +25,27 @@ def test_hold_test_on_frozen_legs_gives_the_rigid_body_formula(wet_weight_n):
     assert np.allclose(k.angles_deg, stance.ANGLES_DEG, atol=0.1)
 
 
-def test_the_paper_budget_leaves_the_stance_without_pitch_stiffness_the_lighter_twin_has_it():
-    # a finding, not a wish: the bending legs take away the little the buoyancy gives at 0.41 N
-    heavy = stance.pitch_stiffness(biped_params.BipedParams(), settle_s=5.0)
-    light = stance.pitch_stiffness(biped_params.BipedParams(wet_weight_n=0.10), settle_s=5.0)
+def test_the_paper_budget_leaves_the_shrunk_float_without_pitch_stiffness_the_default_has_it():
+    # a finding, not a wish: on the shrunk float (0.4 kg, 26.9 mm balloons) the bending legs
+    # take away the little the buoyancy gives at 0.41 N; the lighter twin and the default
+    # float (full 3.5 cm balloons, mass raised) keep it
+    shrunk = biped_params.BipedParams(float_resolution="balloons shrunk")
+    heavy = stance.pitch_stiffness(shrunk, settle_s=5.0)
+    light = stance.pitch_stiffness(replace(shrunk, wet_weight_n=0.10), settle_s=5.0)
+    default = stance.pitch_stiffness(biped_params.BipedParams(), settle_s=5.0)
     assert heavy.stiffness_n_m_rad < 0 < light.stiffness_n_m_rad
+    assert default.stiffness_n_m_rad > 0
     # stiffness falls with wet weight: the formula's lift term shrinks, weight stays
-    assert stance.rigid_pitch_stiffness_n_m_rad(biped_params.BipedParams()) < (
-        stance.rigid_pitch_stiffness_n_m_rad(biped_params.BipedParams(wet_weight_n=0.10))
+    assert stance.rigid_pitch_stiffness_n_m_rad(shrunk) < (
+        stance.rigid_pitch_stiffness_n_m_rad(replace(shrunk, wet_weight_n=0.10))
     )
 
 
 def test_on_one_leg_the_rigid_bound_allows_the_earlier_twin_and_not_the_paper_budget():
-    light = stance.single_support(biped_params.BipedParams(wet_weight_n=0.10))
-    heavy = stance.single_support(biped_params.BipedParams())
+    # on the shrunk float (0.4 kg) the twin at the paper's 0.41 N cannot stand on one leg
+    shrunk = biped_params.BipedParams(float_resolution="balloons shrunk")
+    light = stance.single_support(replace(shrunk, wet_weight_n=0.10))
+    heavy = stance.single_support(shrunk)
     # the net weight hangs half the leg spacing beside the stance foot (a centred robot)
     assert light.offset_mm == pytest.approx(biped_params.BipedParams().leg_spacing_mm / 2, abs=0.5)
     assert light.moment_n_m == pytest.approx(light.wet_weight_n * light.offset_mm * 1e-3)
@@ -105,8 +114,10 @@ def test_stance_rows_judge_the_sign_and_the_check():
 
 
 def test_one_leg_alternatives_row_holds_when_any_alternative_stands():
-    light = stance.single_support(biped_params.BipedParams(wet_weight_n=0.10))
-    heavy = stance.single_support(biped_params.BipedParams())
+    # on the shrunk float (0.4 kg) the twin at the paper's 0.41 N cannot stand on one leg
+    shrunk = biped_params.BipedParams(float_resolution="balloons shrunk")
+    light = stance.single_support(replace(shrunk, wet_weight_n=0.10))
+    heavy = stance.single_support(shrunk)
     r = claims_stance.one_leg_alternatives({"paper": heavy})
     assert r.holds == "false" and r.ours == "none" and "paper: lean" in r.note
     r = claims_stance.one_leg_alternatives({"paper": heavy, "light": light})

@@ -99,15 +99,22 @@ def sand_slower(sand_cm_s: float, flat_cm_s: float, period_s: float, prefix: str
 
 # -- the twin itself ---------------------------------------------------------------------------
 def total_mass(total_mass_kg: float) -> Row:
-    """Read-back: the robot's dry mass is the paper's 0.4 kg (an input, to 1 mg)."""
+    """Read-back: the robot's dry mass against the paper's 0.4 kg (to 1 mg): an input of the
+    float resolution (:mod:`octolib.biped.float`); the one chosen by the paper's text keeps
+    two full 3.5 cm balloons and raises the mass."""
+    ok = abs(total_mass_kg - PAPER_MASS_KG) < 1e-6
     return row(
         "total mass of the robot",
         PAPER_MASS_KG,
         total_mass_kg,
         "kg",
         kind="by-construction",
-        holds=abs(total_mass_kg - PAPER_MASS_KG) < 1e-6,
-        note="input",
+        holds=ok,
+        note="input"
+        if ok
+        else "input of the float chosen by the paper's text (octolib.biped.float): with two "
+        "full 3.5 cm balloons and the water its legs and platform displace, 0.4 kg floats, so "
+        "the dry mass is raised until the paper's 0.41 N wet weight is left",
     )
 
 

@@ -68,11 +68,26 @@ def reach(ident) -> list[Row]:
         return []
     v = runs["mean_speed_cm_s"].to_numpy(float)
     best = runs.iloc[int(np.nanargmax(v))]
-    design = ident.design.iloc[int(np.nanargmax(v))]
     per = runs.groupby("bend_reading")["mean_speed_cm_s"].max()
     from octolib.biped import identify
 
-    at = ", ".join(f"{n} {design[n]:.3g}" for n in identify.FLAT_UNKNOWNS if n != "bend_reading")
+    def where(i: int) -> str:
+        d = ident.design.iloc[i]
+        return (
+            ", ".join(
+                f"{n} {d[n]:.3g}" for n in identify.FLAT_UNKNOWNS if n not in identify.DISCRETE
+            )
+            + f", O read as {'the last state' if d.get('o_reading', 0.0) >= 0.5 else 'literal'}"
+        )
+
+    at = where(int(np.nanargmax(v)))
+    dist = runs["distance_per_cycle_cm"].to_numpy(float)
+    i_far = int(np.nanargmax(dist))
+    both = [
+        i
+        for i in range(len(runs))
+        if within(v[i], ident.target_cm_s) and within(dist[i], PAPER_DISTANCE_PER_CYCLE_CM)
+    ]
     return [
         row(
             "fastest flat walk anywhere in the unknowns' ranges (Morris runs) reaches 7.78 cm/s",
@@ -86,7 +101,29 @@ def reach(ident) -> list[Row]:
             + f" cm/s; calibration under the {ident.reading} reading "
             + ("brackets" if ident.reached else "does not reach")
             + " 7.78 cm/s",
-        )
+        ),
+        row(
+            "largest advance per cycle anywhere in the unknowns' ranges (Morris runs) reaches "
+            "14.5 cm",
+            PAPER_DISTANCE_PER_CYCLE_CM,
+            float(dist[i_far]),
+            "cm",
+            kind="measured",
+            holds=within(float(dist[i_far]), PAPER_DISTANCE_PER_CYCLE_CM),
+            note=f"{runs['bend_reading'].iloc[i_far]} reading, {where(i_far)}",
+        ),
+        row(
+            "Morris runs within 20 % of both 7.78 cm/s and 14.5 cm per cycle (the region that "
+            "reproduces the paper)",
+            "some",
+            f"{len(both)}/{len(runs)}",
+            "runs",
+            kind="measured",
+            holds=bool(both),
+            note="; ".join(where(i) for i in both[:3])
+            or f"none; the unknowns moved together over their ranges ({len(identify.FLAT_UNKNOWNS)}"
+            " of them, SALib Morris design)",
+        ),
     ]
 
 

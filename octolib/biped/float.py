@@ -10,16 +10,17 @@ balloons' 3.52 N) leaves 0.41 N but counts no other part's displaced water; the 
 themselves, so 0.4 kg with two full 3.5 cm balloons floats whatever the platform is made of
 (:func:`float_arithmetic`). One statement must give. The resolutions (:data:`RESOLUTIONS`):
 
-- ``balloons shrunk`` (the twin until now): 0.4 kg, wet weight 0.41 N, the balloons given the
-  radius whose lift leaves it (26.9 mm), their centres where 3.5 cm balloons resting on the
-  platform have theirs (a stalk);
+- ``balloons shrunk`` (the twin's default until the thirteenth round): 0.4 kg, wet weight
+  0.41 N, the balloons given the radius whose lift leaves it (26.9 mm), their centres where
+  3.5 cm balloons resting on the platform have theirs (a stalk);
 - ``balloons shrunk, resting``: the same balloons resting on the platform (centres one
   shrunk radius above it): the balloons' height;
 - ``balloons shrunk, platform 1,500 kg/m^3``: the unstated platform density chosen otherwise
   (servos of plastic cases rather than the default 3,000), a thicker platform;
 - ``3.5 cm balloons, mass raised``: two full 3.5 cm balloons resting on the platform, the
   wet weight 0.41 N, the dry mass raised to what that needs (0.69 kg, all in the platform;
-  the twin's ``BipedParams.float_resolution``, :attr:`BipedParams.dry_mass_kg`);
+  :attr:`BipedParams.dry_mass_kg`): the twin's default (``BipedParams.float_resolution``),
+  the headline of notebooks 04 and 05;
 - ``3.5 cm balloons, mass raised, balloons 30 mm higher``: the same on 30 mm stalks.
 
 The headline (:func:`headline_resolution`) is chosen by the paper's text and by what it
@@ -61,11 +62,18 @@ def resolution_params(
     name: str, base: biped_params.BipedParams | None = None
 ) -> biped_params.BipedParams:
     """The twin under resolution ``name`` (:data:`RESOLUTIONS`) of ``base`` (default: the
-    twin's default, whose wet weight is the paper's budget, 0.41 N); ``ValueError`` naming an
-    unknown one."""
+    twin's default, whose wet weight is the paper's budget, 0.41 N); a resolution sets its
+    float in full (radius, height, mass rule), so the same name gives the same twin from any
+    default; ``ValueError`` naming an unknown one."""
     p = biped_params.BipedParams() if base is None else base
     wet = p.target_wet_weight_n()
-    shrunk = replace(p, wet_weight_n=wet)
+    shrunk = replace(
+        p,
+        wet_weight_n=wet,
+        float_resolution="balloons shrunk",
+        balloon_radius_mm=PAPER_BALLOON_RADIUS_MM,
+        balloon_lift_mm=PAPER_BALLOON_RADIUS_MM,
+    )
     if name == "balloons shrunk":
         return shrunk
     if name == "balloons shrunk, resting":

@@ -92,23 +92,26 @@ def statements_hold(t: pd.DataFrame, chosen: str | None) -> Row:
 
 
 def default_on_chosen(default: BipedParams, chosen: str | None) -> Row:
-    """Check: the twin the notebook's other walks use (``default``) is on the chosen float:
-    full 3.5 cm balloons resting on the platform."""
+    """Check: the twin the notebook's other walks use (``default``) is on the chosen float
+    (the same resolution, balloon radius and height and dry mass as
+    :func:`octolib.biped.float.resolution_params` gives it)."""
+    picked = floats.resolution_params(chosen, default) if chosen is not None else None
     on_default = (
-        chosen is not None
-        and abs(default.twin_balloon_radius_mm() - floats.PAPER_BALLOON_RADIUS_MM) < 0.1
-        and abs(default.balloon_lift_mm - default.twin_balloon_radius_mm()) < 0.1
+        picked is not None
+        and default.float_resolution == picked.float_resolution
+        and abs(default.twin_balloon_radius_mm() - picked.twin_balloon_radius_mm()) < 0.1
+        and abs(default.balloon_lift_mm - picked.balloon_lift_mm) < 0.1
+        and abs(default.dry_mass_kg - picked.dry_mass_kg) < 1e-6
     )
     return row(
         "the notebook's other walks use the float chosen by the paper's text",
         chosen or "none",
-        "yes" if on_default else f"no: {default.twin_balloon_radius_mm():.1f} mm balloons",
+        "yes" if on_default else f"no: {default.float_resolution}",
         kind="check",
         holds=bool(on_default),
-        note="the default twin (octolib.biped.params.BipedParams) is still the earlier "
-        "resolution; moving it invalidates every cached biped walk (notebooks 04 and 05)"
-        if not on_default
-        else "",
+        note=f"the default twin (octolib.biped.params.BipedParams): {default.float_resolution}, "
+        f"{default.dry_mass_kg:.3f} kg, balloons {default.twin_balloon_radius_mm():.1f} mm at "
+        f"{default.balloon_lift_mm:.1f} mm above the platform",
     )
 
 

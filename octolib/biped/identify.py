@@ -14,11 +14,31 @@ that bend (:func:`octolib.biped.legs.anchored_leg`), never through the cable alo
   Dragon Skin / Ecoflex class), log-uniform; the cable stiffness follows from the calibration.
 - ``added_mass_scale``: x the potential-flow added mass of every body, 0.5-1.5 (near the floor
   the added mass grows; the real shapes are not the ideal ones).
-- ``wet_weight_n``: weight minus buoyancy, 0.05-0.60 N; the paper's budget (0.4 kg against two
-  3.5 cm balloons) gives 0.41 N, the twin's default, and the earlier twin used 0.10 N.
+- ``wet_weight_n``: weight minus buoyancy, 0.01-0.60 N, log-uniform (a near-neutral robot
+  included); the paper's budget (0.4 kg against two 3.5 cm balloons) gives 0.41 N, the
+  twin's default, and the earlier twin used 0.10 N. On the default float the balloons stay
+  3.5 cm and the dry mass follows the wet weight (:mod:`octolib.biped.float`).
 - ``floor_contact_time_s``: the rigid floor contact's time constant, 2-20 ms, log-uniform (a
   soft silicone tip on plastic; the twin's 5 ms).
 - ``foot_radius_mm``: the foot's shape, a sphere of 5 mm (the tip) to 10 mm (a padded tip).
+- ``leg_damping_time_s``: the silicone's loss, joint damping = this x joint stiffness,
+  5-80 ms, log-uniform (the twin's 20 ms, :class:`octolib.arm.twin.ArmParams`).
+- ``bias_pull_mm``: the front cable's pull in the original ``O`` state (legs "slightly bent
+  forward"), 0-8 mm (the twin's 4 mm).
+- ``pull_mm``: the gait's F/B pull, 20-32 mm (32 mm, the servo's full travel, bends a leg the
+  paper's 25 deg; the paper gives no stroke for walking).
+- ``o_reading``: what ``O`` means on a swinging leg's back cables, u < 0.5 the original
+  setting (the literal table, :data:`octolib.biped.gait.PAPER_GAIT`), else "keep the last
+  state" (``straight_keep``).
+- ``balloon_lift_mm``: the balloons' centres above the platform, 35 mm (resting) to 65 mm
+  (on 30 mm stalks).
+- ``leg_spacing_mm``: the two leg axes apart, 30 mm (bases touching) to 60 mm.
+
+Left out, with why: the mapping from period to cycle (the paper's 0.3-1.0 s is read as each
+action's period; read as the cycle's, an action would last 75-250 ms, outside the range the
+gait sequencer accepts, and is not swept) and the drag coefficients (MuJoCo's inertia-box drag
+has no coefficient of its own: it follows the water's density and viscosity, which also set
+the buoyancy).
 - ``sand_scale``: x the sand's RFT scale (dry zeta 0.8 N/cm^3, :mod:`octolib.biped.sand`),
   0.4-1.9; sand only, so swept on the sand prediction.
 
@@ -35,6 +55,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pandas as pd
 
+from octolib.biped import gait as gaits
 from octolib.biped import legs, walking
 from octolib.biped import params as biped_params
 from octolib.core import salib
@@ -82,13 +103,27 @@ UNKNOWNS: dict[str, salib.Unknown] = {
         ),
         _unknown(
             "wet_weight_n",
-            0.05,
+            0.01,
             0.60,
-            False,
+            True,
             0.4074,
             "N",
             "paper's budget 0.41 N (0.4 kg g - two 3.5 cm balloons); earlier twin 0.10 N",
         ),
+        _unknown(
+            "leg_damping_time_s",
+            0.005,
+            0.08,
+            True,
+            0.02,
+            "s",
+            "silicone loss: joint damping = this x joint stiffness",
+        ),
+        _unknown("bias_pull_mm", 0.0, 8.0, False, 4.0, "mm", "O state: legs slightly bent forward"),
+        _unknown("pull_mm", 20.0, 32.0, False, 32.0, "mm", "F/B stroke; 32 mm is full travel"),
+        _unknown("o_reading", 0.0, 1.0, False, 0.0, "", "u < 0.5 literal O, else the last state"),
+        _unknown("balloon_lift_mm", 35.0, 65.0, False, 35.0, "mm", "resting to 30 mm stalks"),
+        _unknown("leg_spacing_mm", 30.0, 60.0, False, 40.0, "mm", "bases touching to 60 mm"),
         _unknown(
             "floor_contact_time_s",
             0.002,
@@ -119,8 +154,15 @@ FLAT_UNKNOWNS = (
     "wet_weight_n",
     "floor_contact_time_s",
     "foot_radius_mm",
+    "leg_damping_time_s",
+    "bias_pull_mm",
+    "pull_mm",
+    "o_reading",
+    "balloon_lift_mm",
+    "leg_spacing_mm",
 )
-CONTINUOUS = tuple(n for n in FLAT_UNKNOWNS if n != "bend_reading")
+DISCRETE = ("bend_reading", "o_reading")
+CONTINUOUS = tuple(n for n in FLAT_UNKNOWNS if n not in DISCRETE)
 OUTPUTS = ("mean_speed_cm_s", "distance_per_cycle_cm", "com_fluctuation_cm")
 # the columns of the predictions notebook 04 shows
 PREDICTION_COLUMNS = [
@@ -155,6 +197,12 @@ def _set_friction(cfg, v):
     return replace(cfg, friction_scale=v / biped_params.floor_params("flat").friction)
 
 
+def _set_o_reading(cfg, u):
+    if cfg.gait not in (gaits.PAPER_GAIT, "straight_keep"):
+        raise ValueError(f"o_reading applies to the straight gait, not {cfg.gait!r}")
+    return replace(cfg, gait=gaits.PAPER_GAIT if float(u) < 0.5 else "straight_keep")
+
+
 def _set_param(field: str):
     def setter(cfg, v):
         return replace(cfg, params=replace(cfg.params, **{field: v}))
@@ -170,8 +218,13 @@ _SETTERS = {
     "floor_contact_time_s": _set_param("floor_contact_time_s"),
     "foot_radius_mm": _set_param("foot_radius_mm"),
     "sand_scale": lambda cfg, v: replace(cfg, sand_scale=v),
+    "bias_pull_mm": _set_param("bias_pull_mm"),
+    "pull_mm": lambda cfg, v: replace(cfg, pull_mm=v),
+    "o_reading": _set_o_reading,
+    "balloon_lift_mm": _set_param("balloon_lift_mm"),
+    "leg_spacing_mm": _set_param("leg_spacing_mm"),
 }
-_LEG_UNKNOWNS = ("bend_reading", "young_modulus_pa")
+_LEG_UNKNOWNS = ("bend_reading", "young_modulus_pa", "leg_damping_time_s")
 
 
 def with_unknowns(base: walking.WalkConfig, values: dict[str, float]) -> walking.WalkConfig:
@@ -185,12 +238,16 @@ def with_unknowns(base: walking.WalkConfig, values: dict[str, float]) -> walking
         if name not in _SETTERS:
             raise ValueError(f"unknown {name!r}: expected one of {', '.join(UNKNOWNS)}")
         cfg = _SETTERS[name](cfg, float(v))
-    if any(n in values for n in _LEG_UNKNOWNS):
+    if any(n in values for n in _LEG_UNKNOWNS[:2]):
         r = values.get("bend_reading", cfg.params.reading)
         reading = r if isinstance(r, str) else reading_of(r)
         E = float(values.get("young_modulus_pa", cfg.params.leg.young_modulus_pa))
-        leg = legs.anchored_leg(reading, E)
+        leg = replace(legs.anchored_leg(reading, E), damping_time_s=cfg.params.leg.damping_time_s)
         cfg = replace(cfg, params=replace(cfg.params, leg=leg, reading=reading))
+    if "leg_damping_time_s" in values:
+        # damping does not move the static 25 deg at 32 mm: no re-anchoring
+        leg = replace(cfg.params.leg, damping_time_s=float(values["leg_damping_time_s"]))
+        cfg = replace(cfg, params=replace(cfg.params, leg=leg))
     return cfg
 
 

@@ -78,6 +78,10 @@ def floor_params(name: str) -> FloorParams:
 # (octolib.biped.float): "balloons shrunk" keeps 0.4 kg and gives the balloons the radius that
 # leaves the wet weight; "3.5 cm balloons, mass raised" keeps two full 3.5 cm balloons and
 # raises the dry mass (all of it in the platform, at its density) until the wet weight is left.
+# The default is the one notebook 04 chooses by the paper's text (float.headline_resolution):
+# two full 3.5 cm balloons resting on the platform, both feet on the bottom, a standing twin
+# that holds its pitch at rest; the mass is the statement that gives (0.695 kg, not 0.4).
+DEFAULT_FLOAT_RESOLUTION = "3.5 cm balloons, mass raised"
 FLOAT_RESOLUTIONS = ("balloons shrunk", "3.5 cm balloons, mass raised")
 
 
@@ -86,9 +90,12 @@ class BipedParams:
     """The whole robot. Masses in kg, lengths in mm unless named _m, forces in N.
 
     Paper values: total mass 0.4 kg, height about 0.2 m, legs 150 mm at 7.63 deg, two
-    balloons of radius 3.5 cm. The platform's size and the leg spacing are not given in the
-    text; they are chosen to fit two 15 mm legs side by side under a box holding six servos
-    (see the module docstring for the stance, buoyancy and wet-weight choices).
+    balloons of radius 3.5 cm. They cannot all hold (:mod:`octolib.biped.float`): by default
+    the balloons keep their 3.5 cm and the dry mass gives (:attr:`dry_mass_kg`, 0.695 kg at
+    the paper's 0.41 N budget); ``float_resolution="balloons shrunk"`` keeps 0.4 kg instead.
+    The platform's size and the leg spacing are not given in the text; they are chosen to fit
+    two 15 mm legs side by side under a box holding six servos (see the module docstring for
+    the stance, buoyancy and wet-weight choices).
     """
 
     leg: arm_twin.ArmParams = field(default_factory=leg_params)
@@ -110,7 +117,7 @@ class BipedParams:
     added_mass_scale: float = 1.0  # x the potential-flow added mass (0: none)
     foot_radius_mm: float | None = None  # the foot sphere (foot shape); None: the tip radius
     floor_contact_time_s: float | None = None  # rigid floor's contact time; None: the floor's
-    float_resolution: str = "balloons shrunk"  # one of FLOAT_RESOLUTIONS
+    float_resolution: str = DEFAULT_FLOAT_RESOLUTION  # one of FLOAT_RESOLUTIONS
 
     @property
     def dry_mass_kg(self) -> float:

@@ -51,8 +51,11 @@ from octolib.biped import params as biped_params
 from octolib.biped import twin as biped_twin
 from octolib.core import cache
 
-HOLD_STIFFNESS_N_M_RAD = 2.0  # the PD hold: 500 x the stance's own stiffness at 0.10 N
-HOLD_DAMPING_N_M_S = 0.2  # about critical for the platform's pitch inertia with added mass
+# the PD hold: 20 N m/rad is 130 x the default float's stance at 0.10 N (0.15 N m/rad) and
+# 200 x at 0.41 N, so the angles are held to about 1 %; the slope is taken over the angles
+# actually held. (It was 2 N m/rad on the earlier float, whose stance was 10 x softer.)
+HOLD_STIFFNESS_N_M_RAD = 20.0
+HOLD_DAMPING_N_M_S = 0.63  # about critical for the platform's pitch inertia with added mass
 RIGID_LEG_DAMPING = 1e4  # N m s/rad on every leg joint: a frozen leg (Euler takes it implicitly)
 # at 0.41 N the bending legs take seconds to settle: the slope is -0.0011, -0.0037, -0.0035
 # N m/rad after 3, 5 and 8 s; frozen legs settle within 3 s (torques move by < 1e-6 N m)

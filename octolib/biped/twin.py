@@ -20,19 +20,19 @@ Modelling choices (all documented in notebook 04):
 - **Cable stiffness**: the one fitted number of the leg, chosen (see
   :func:`octolib.biped.legs.calibrate_cable_stiffness`) so that one 32 mm pull bends a leg 25 deg in air,
   the paper's Fig. 12 figure.
-- **Mass and buoyancy**: total dry mass 0.4 kg (paper); legs of silicone (density from
-  :class:`octolib.arm.twin.ArmParams`), the platform (servos and frame, density 3000 kg/m^3) the
-  remainder. Every part gets the buoyancy of the water it displaces, as an upward force at
-  its centre of mass (MuJoCo ``gravcomp``). The paper balances its robot by its weight
-  against the lift of two balloons of radius 3.5 cm only: 0.4 kg x g = 3.924 N against
-  3.517 N, leaving 0.41 N. Counting also the water the legs and the platform displace, full
-  3.5 cm balloons would make a 0.4 kg robot float; so the balloons get the lift that leaves
-  the wet weight ``wet_weight_n`` (default ``None``: the paper's budget, 0.4 kg x g minus
-  the two 3.5 cm balloons' lift, 0.41 N; the earlier twin's 0.10 N is a value to pass),
-  reported as an effective balloon radius (:meth:`BipedTwin.buoyancy_budget`). A
-  side-by-side biped on point feet can stand on one leg only while the buoyancy, above the
-  centre of mass, carries nearly all of it; with the paper's 0.41 N the twin leans over and
-  barely advances (notebook 04 measures the alternatives).
+- **Mass and buoyancy**: legs of silicone (density from :class:`octolib.arm.twin.ArmParams`),
+  the platform (servos and frame, density 3000 kg/m^3) the remainder of the dry mass. Every
+  part gets the buoyancy of the water it displaces, as an upward force at its centre of mass
+  (MuJoCo ``gravcomp``). The paper balances its 0.4 kg robot against the lift of two balloons
+  of radius 3.5 cm only: 3.924 N against 3.517 N, leaving 0.41 N. Counting also the water the
+  legs and the platform displace, full 3.5 cm balloons would make a 0.4 kg robot float, so one
+  statement must give (:mod:`octolib.biped.float` measures the ways out). The default keeps
+  two full 3.5 cm balloons resting on the platform and raises the dry mass until the wet
+  weight ``wet_weight_n`` is left (default ``None``: the paper's budget, 0.41 N; 0.695 kg dry);
+  ``float_resolution="balloons shrunk"`` keeps 0.4 kg and gives the balloons the lift that
+  leaves it, reported as an effective balloon radius (:meth:`BipedTwin.buoyancy_budget`).
+  On point feet side by side only the buoyancy, above the centre of mass, holds the pitch;
+  notebook 04's hold test measures how firmly on each float.
 - **Stance**: legs 40 mm apart (10 mm between the 15 mm bases), balloons resting on the
   platform, left and right (70 mm apart, the swing foot hardly clears the floor); the feet
   get torsional friction (condim 4, 1 cm) for the contact patch of a soft tip.
