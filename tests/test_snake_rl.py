@@ -257,6 +257,35 @@ def test_record_on_disk_is_read_back_and_marked_stale(tmp_path, monkeypatch):
     assert cp.ppo_record(None, _grid(), _contours(), 0.024, "")[0].ours == "not recorded"
 
 
+def test_a_partial_record_keeps_its_checkpoint_and_a_fresh_clone_resumes_it(
+    tmp_path, monkeypatch, capsys
+):
+    monkeypatch.setenv("OCTOLIB_ROOT", str(tmp_path))
+    monkeypatch.setenv("OCTOLIB_DATA", str(tmp_path / "data"))
+    monkeypatch.setattr(ppo_record, "record_dir", lambda: tmp_path / "paper" / "snake_ppo")
+    run = ppo_train.Run("rigid", "R1", 0, episode_steps=50)
+    ck = ppo_record.checkpoint_path(run, P, TINY)
+    tr = ppo_train.Trainer(run, P, TINY, checkpoint=ck)
+    tr.learn(128, checkpoint_every=1)  # one iteration of a 256-step run: interrupted
+    folder = ppo_record.write_record(tr, 256, 20, float("nan"), ppo_record.code_state())
+    tr.close()
+    (rec,) = ppo_record.load()  # the kept checkpoint is signed with the record
+    assert rec.meta["status"] == "partial" and "checkpoint.pt" in rec.meta["sha256"]
+    assert (folder / "checkpoint.pt").read_bytes() == ck.read_bytes()
+    ck.unlink()  # a fresh clone has the committed record and no local checkpoints
+    capsys.readouterr()
+    ppo_record.train_on_record(run, 256, hyper=TINY, test_steps=20)
+    assert "resuming from the checkpoint kept with its record" in capsys.readouterr().err
+    (rec,) = ppo_record.load()
+    assert rec.meta["status"] == "finished" and rec.meta["timesteps"] == 256
+    assert list(rec.curve.iteration) == [1, 2] and not (folder / "checkpoint.pt").exists()
+    assert set(rec.meta["sha256"]) == {"curve.parquet", "policy.pt"}
+    # a checkpoint kept for another key (another twin, env or run) is not used
+    meta = json.loads((folder / "record.json").read_text())
+    assert ppo_record._seed_checkpoint(ck, folder, "0" * 12) is False
+    assert meta["checkpoint_key"] == ppo_record.checkpoint_key(run, P, TINY)
+
+
 @pytest.mark.slow  # over 20 s on 2 cores
 def test_ppo_runs_are_the_same_in_process_and_on_two_workers(tmp_path, monkeypatch):
     """PPO seeds as a sweep: a tiny training per (robot, reward) gives the same curves, test

@@ -24,6 +24,7 @@ import pandas as pd
 
 from octolib.biped.buoyancy import BuoyancyBudget
 from octolib.biped.legs import LegStroke
+from octolib.biped.params import G
 from octolib.core.report import Row, row
 
 TOLERANCE = 0.2
@@ -133,16 +134,27 @@ def height(height_m: float) -> Row:
 
 
 def balloons_balance(budget: BuoyancyBudget) -> Row:
-    """Check of the paper's arithmetic: with two full 3.5 cm balloons, and the water the legs
-    and platform displace counted too, the wet weight is still >= 0 (the robot sinks)."""
+    """The paper's arithmetic on the twin's dry mass: with two full 3.5 cm balloons, and the
+    water the legs and platform displace counted too, the wet weight is >= 0 (the robot
+    sinks). A check at 0.4 kg; on a float whose dry mass was raised until it does, a
+    read-back (the 0.4 kg check is then the float's own row)."""
+    mass_kg = budget.weight_n / G
+    raised = abs(mass_kg - PAPER_MASS_KG) > 1e-3
     return row(
-        "two 3.5 cm balloons balance the 0.4 kg robot (wet weight >= 0)",
+        f"two 3.5 cm balloons balance the robot at its dry mass ({mass_kg:.3f} kg; wet weight "
+        ">= 0)",
         "balanced",
         f"{budget.paper_wet_weight_n:+.2f} N with full balloons",
         "N",
-        kind="check",
+        kind="by-construction" if raised else "check",
         holds=bool(budget.paper_wet_weight_n >= 0),
-        note=f"the legs and platform displace water too; the twin's balloons, of one "
+        note=(
+            "the dry mass is raised until it does (the float chosen by the paper's text); at "
+            "the paper's 0.4 kg the float's row says it floats; "
+            if raised
+            else ""
+        )
+        + f"the legs and platform displace water too; the twin's balloons, of one "
         f"radius {budget.effective_balloon_radius_mm:.1f} mm for lift, collision, drag and "
         f"added mass, lift {budget.balloon_lift_n:.2f} N",
     )
@@ -151,6 +163,9 @@ def balloons_balance(budget: BuoyancyBudget) -> Row:
 def wet_weight(budget: BuoyancyBudget) -> Row:
     """Read-back: the twin's wet weight is the paper's budget, 0.4 kg g less the two 3.5 cm
     balloons' lift (within 0.01 N)."""
+    from octolib.biped.identify import UNKNOWNS
+
+    _ww = UNKNOWNS["wet_weight_n"]
     paper_n = 0.4 * 9.81 - budget.paper_balloon_lift_n
     return row(
         "wet weight (paper's budget: 0.4 kg g - two 3.5 cm balloons)",
@@ -159,7 +174,8 @@ def wet_weight(budget: BuoyancyBudget) -> Row:
         "N",
         kind="by-construction",
         holds=abs(budget.wet_weight_n - paper_n) < 0.01,
-        note="input: the twin's default; an unknown of the identification (0.05-0.60 N)",
+        note="input: the twin's default; an unknown of the identification "
+        f"({_ww.low:g}-{_ww.high:g} N)",
     )
 
 

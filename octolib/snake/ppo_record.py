@@ -5,7 +5,8 @@
 :class:`octolib.snake.ppo_train.Trainer`, checkpointing every ``--checkpoint-every``
 iterations under ``data/snake_ppo_checkpoints/`` (not tracked); rerun the same command and it
 resumes. After every checkpoint it rewrites the run's record, so an interrupted run leaves
-its finished part on record, marked ``partial``::
+its finished part on record, marked ``partial``, with a copy of its checkpoint
+(``checkpoint.pt``): a fresh clone of a committed partial record resumes from it::
 
     data/paper/snake_ppo/<robot>_<reward>_s<seed>/curve.parquet   one row per iteration
     data/paper/snake_ppo/<robot>_<reward>_s<seed>/policy.pt       policy tensors (no pickle)
@@ -81,8 +82,13 @@ def _git(*args: str) -> str:
         return ""
 
 
-def checkpoint_path(run: ppo_train.Run, params: twin.SnakeParams, hyper: ppo_train.Hyper) -> Path:
-    key = cache.config_hash(
+CHECKPOINT = "checkpoint.pt"  # a partial run's resumable state, kept beside its record
+
+
+def checkpoint_key(run: ppo_train.Run, params: twin.SnakeParams, hyper: ppo_train.Hyper) -> str:
+    """What a checkpoint belongs to: the run, the twin's parameters, the hyperparameters and
+    the twin's and env's versions."""
+    return cache.config_hash(
         {
             "run": run.__dict__,
             "params": params.as_dict(),
@@ -91,9 +97,31 @@ def checkpoint_path(run: ppo_train.Run, params: twin.SnakeParams, hyper: ppo_tra
             "env": env_version(),
         }
     )
+
+
+def checkpoint_path(run: ppo_train.Run, params: twin.SnakeParams, hyper: ppo_train.Hyper) -> Path:
     folder = paths.data_dir() / "snake_ppo_checkpoints"
     folder.mkdir(parents=True, exist_ok=True)
-    return folder / f"{run.label}-{key}.pt"
+    return folder / f"{run.label}-{checkpoint_key(run, params, hyper)}.pt"
+
+
+def _seed_checkpoint(ck: Path, folder: Path, key: str) -> bool:
+    """Copy a partial record's own checkpoint (``folder/checkpoint.pt``, committed with it) to
+    ``ck`` when there is none there yet and the record's ``checkpoint_key`` is ``key``: a
+    fresh clone resumes where the record stopped. True when it did."""
+    kept, meta_path = folder / CHECKPOINT, folder / "record.json"
+    if ck.exists() or not kept.exists() or not meta_path.exists():
+        return False
+    try:
+        meta = sidecar.read(meta_path, FIX, warn=False)
+    except sidecar.DamagedRecord:
+        return False
+    if meta.get("checkpoint_key") != key or cache.sha256_file(kept) != meta["sha256"].get(
+        CHECKPOINT
+    ):
+        return False
+    cache.write_atomic(ck, lambda p: p.write_bytes(kept.read_bytes()))
+    return True
 
 
 def code_state() -> dict:
@@ -108,7 +136,9 @@ def write_record(
     tr: ppo_train.Trainer, target: int, test_steps: int, rollout_sps: float, code: dict
 ) -> Path:
     """The run's record (module docstring) from the trainer's state now; ``code`` is
-    :func:`code_state` at the start of the training."""
+    :func:`code_state` at the start of the training. A partial run keeps a copy of its last
+    checkpoint beside it (``checkpoint.pt``, signed like its other files), so that a clone of
+    the committed record resumes it; a finished run drops it."""
     import torch
 
     run, params = tr.run, tr.params
@@ -118,6 +148,14 @@ def write_record(
     cache.write_atomic(folder / "curve.parquet", lambda p: curve.to_parquet(p, index=False))
     state = tr.tensors()
     cache.write_atomic(folder / "policy.pt", lambda p: torch.save(state, p))
+    finished = tr.timesteps >= target
+    files = ["curve.parquet", "policy.pt"]
+    ck = tr.checkpoint
+    if not finished and ck is not None and Path(ck).exists():
+        cache.write_atomic(folder / CHECKPOINT, lambda p: p.write_bytes(Path(ck).read_bytes()))
+        files.append(CHECKPOINT)
+    elif (folder / CHECKPOINT).exists():
+        (folder / CHECKPOINT).unlink()
     test = ppo_train.evaluate(tr, run, params, test_steps)
     meta = {
         "run": {
@@ -127,7 +165,7 @@ def write_record(
             "target_speed_m_s": run.target_speed_m_s,
             "episode_steps": run.episode_steps,
         },
-        "status": "finished" if tr.timesteps >= target else "partial",
+        "status": "finished" if finished else "partial",
         "timesteps": tr.timesteps,
         "target_timesteps": target,
         "iterations": len(curve),
@@ -146,7 +184,8 @@ def write_record(
         **code,
         "mujoco": mujoco.__version__,
         "updated_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-        "sha256": {n: cache.sha256_file(folder / n) for n in ("curve.parquet", "policy.pt")},
+        "checkpoint_key": checkpoint_key(run, params, tr.hyper),
+        "sha256": {n: cache.sha256_file(folder / n) for n in files},
     }
     sidecar.write(folder / "record.json", meta)
     return folder
@@ -168,6 +207,8 @@ def train_on_record(
         for old in ck.parent.glob(f"{run.label}-*.pt"):
             if old != ck:
                 old.unlink()
+    if _seed_checkpoint(ck, record_dir() / run.label, checkpoint_key(run, params, hyper)):
+        print(f"{run.label}: resuming from the checkpoint kept with its record", file=sys.stderr)
     code = code_state()
     tr = ppo_train.Trainer(run, params, hyper, checkpoint=ck, subproc=subproc)
     t0 = time.perf_counter()
