@@ -252,7 +252,7 @@ STATEMENTS: list[Statement] = [
     ),
     Statement(
         "docs/findings.md",
-        rf"Only ({N}) of the 85 stable trials become periodic",
+        rf"Only ({N}) of the 90 stable trials become periodic",
         cell("05_speed_3sigma", r"^whole cycles measured", "note", rf"({N}) of \d+ stable"),
         "periodic trials",
     ),
