@@ -251,6 +251,14 @@ def test_record_on_disk_is_read_back_and_marked_stale(tmp_path, monkeypatch):
         pd.concat([ppo_record.table([stale]), base]), _grid(), _contours(), 0.024, "x"
     )
     assert {r.holds for r in rows if r.kind == "measured"} == {"n/a"}
+    # a partial run's plateau is not convergence after the paper's 500 iterations
+    part = ppo_record.table([rec]).assign(status="partial", converged=True)
+    (conv,) = [
+        r
+        for r in cp.ppo_record(pd.concat([part, base]), _grid(), _contours(), 0.024, "x")
+        if r.claim.startswith("PPO runs converge")
+    ]
+    assert conv.ours == "0/1" and conv.holds == "false"
     (folder / "curve.parquet").write_bytes(b"damaged")
     with pytest.raises(ValueError, match="curve.parquet"):
         ppo_record.load(retries=0)

@@ -227,6 +227,9 @@ def ppo_record(
             )
         ]
     tests = table[table.what == "test"]
+    # a partial run has not trained "after 500 iterations": its plateau is not convergence
+    partial = (table.what == "test") & (table.status != "finished")
+    table = table.assign(converged=table.converged.where(~partial, False))
     current = bool(tests.current.all())
     steps = ", ".join(
         f"{t.robot} {t.reward} s{int(t.seed)} {int(t.timesteps):,} ({t.status})"
