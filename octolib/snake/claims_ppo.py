@@ -226,25 +226,40 @@ def ppo_record(
                 note="no data/paper/snake_ppo/ record; python -m octolib.snake.ppo_record makes it",
             )
         ]
-    tests = table[table.what == "test"]
     # a partial run has not trained "after 500 iterations": its plateau is not convergence
     partial = (table.what == "test") & (table.status != "finished")
     table = table.assign(converged=table.converged.where(~partial, False))
-    current = bool(tests.current.all())
-    steps = ", ".join(
-        f"{t.robot} {t.reward} s{int(t.seed)} {int(t.timesteps):,} ({t.status})"
-        for t in tests.itertuples()
-    )
-    rows = ppo(table, grid, contours, v_target, f"on record: {steps}", ", on record")
-    if current:
-        return rows
-    return [
-        replace(
-            r,
-            holds="n/a",
-            note=f"not judged: the record is not this twin's/env's; {describe}; {r.note}",
+    if "variant" not in table:
+        table = table.assign(variant="")
+    table = table.assign(variant=table.variant.fillna(""))
+    base = table[table.what != "test"]
+    variants = sorted(set(table.variant[table.what == "test"]), key=lambda v: (v != "", v))
+    rows: list[Row] = []
+    for v in variants:
+        tests = table[(table.what == "test") & (table.variant == v)]
+        steps = ", ".join(
+            f"{t.robot} {t.reward} s{int(t.seed)} {int(t.timesteps):,} ({t.status})"
+            for t in tests.itertuples()
         )
-        if r.kind == "measured"
-        else r
-        for r in rows
-    ]
+        suffix = ", on record" + (f", PPO setting {v.lstrip('_')} (ours)" if v else "")
+        group = ppo(
+            pd.concat([tests, base], ignore_index=True),
+            grid,
+            contours,
+            v_target,
+            f"on record: {steps}",
+            suffix,
+        )
+        if not bool(tests.current.all()):
+            group = [
+                replace(
+                    r,
+                    holds="n/a",
+                    note=f"not judged: the record is not this twin's/env's; {describe}; {r.note}",
+                )
+                if r.kind == "measured"
+                else r
+                for r in group
+            ]
+        rows += group
+    return rows

@@ -195,6 +195,37 @@ def _ppo_baselines(ax, baselines: pd.DataFrame | None, kind: str) -> None:
                 )
 
 
+def ppo_noise_cost(
+    costs: pd.DataFrame, stats: pd.DataFrame | None, speed_term: float, title: str
+) -> plt.Figure:
+    """The energy term per control step that Gaussian action noise costs against its std, per
+    robot (:func:`octolib.snake.ppo_diagnosis.noise_cost`), beside the speed term a gait at
+    the target earns (``speed_term``); the runs' initial and final action stds (``stats``,
+    :func:`octolib.snake.ppo_diagnosis.run_stats`) drawn as vertical lines."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    for kind in ("soft", "rigid"):
+        c = costs[costs.robot == kind].sort_values("std")
+        ax.loglog(c["std"], c.energy_term, "o-", color=COLORS[kind], label=f"{kind}: noise only")
+        if stats is not None and len(stats):
+            for i, x in enumerate(stats[stats.robot == kind].itertuples()):
+                ax.axvline(
+                    x.std_final,
+                    color=COLORS[kind],
+                    ls=":",
+                    lw=0.9,
+                    label=f"{kind}: final std of its runs" if i == 0 else None,
+                )
+    if stats is not None and len(stats):
+        ax.axvline(float(stats.std_initial.iloc[0]), color="k", lw=0.9, label="initial std")
+    ax.axhline(speed_term, color="k", ls="--", lw=0.9, label="speed term at the target")
+    ax.set_xlabel("action noise std (fraction of the actuator range)")
+    ax.set_ylabel("energy term per control step")
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
 def ppo_training(
     curves: pd.DataFrame, v_target: float, title: str, baselines: pd.DataFrame | None = None
 ) -> plt.Figure:
@@ -210,21 +241,25 @@ def ppo_training(
         top, bottom = axes[0, j], axes[1, j]
         c = curves[curves.robot == kind] if len(curves) else curves
         for rk, ls in (("R1", "-"), ("R2", "--")):
-            for seed, g in c[c.reward == rk].groupby("seed") if len(c) else []:
+            cr = c[c.reward == rk]
+            if len(cr) and "variant" not in cr:
+                cr = cr.assign(variant="")
+            for (seed, var), g in cr.groupby(["seed", "variant"]) if len(cr) else []:
                 g = g.sort_values("timestep")
-                lab = f"{rk}, seed {int(seed)}"
+                lab = f"{rk}, seed {int(seed)}" + (f", {var.lstrip('_')} (ours)" if var else "")
+                style = ls if not var else (":" if rk == "R1" else "-.")
                 r = g.dropna(subset=["mean_return"])  # iterations in which episodes ended
                 top.plot(
                     r.timestep,
                     r.mean_return,
-                    ls,
+                    style,
                     marker=".",
                     color=COLORS[kind],
                     alpha=0.8,
                     label=lab,
                 )
                 bottom.plot(
-                    g.timestep, g.mean_vel_x_m_s, ls, color=COLORS[kind], alpha=0.8, label=lab
+                    g.timestep, g.mean_vel_x_m_s, style, color=COLORS[kind], alpha=0.8, label=lab
                 )
         _ppo_baselines(top, baselines, kind)
         if len(c):

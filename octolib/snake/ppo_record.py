@@ -30,7 +30,7 @@ import subprocess
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import mujoco
@@ -99,10 +99,24 @@ def checkpoint_key(run: ppo_train.Run, params: twin.SnakeParams, hyper: ppo_trai
     )
 
 
+def variant(hyper: ppo_train.Hyper) -> str:
+    """The hyperparameters in which ``hyper`` differs from :class:`~octolib.snake.ppo_train.Hyper`'s
+    defaults, as a folder suffix (``"_log_std_init-4"``); "" for the defaults (the paper's
+    settings as we read them). A variant is our change and is recorded beside the runs it
+    varies, never in their place."""
+    base = ppo_train.Hyper().as_dict()
+    return "".join(f"_{k}{v:g}" for k, v in hyper.as_dict().items() if v != base[k])
+
+
+def record_label(run: ppo_train.Run, hyper: ppo_train.Hyper = ppo_train.Hyper()) -> str:
+    """The run's folder name under :func:`record_dir`: its label and :func:`variant`."""
+    return run.label + variant(hyper)
+
+
 def checkpoint_path(run: ppo_train.Run, params: twin.SnakeParams, hyper: ppo_train.Hyper) -> Path:
     folder = paths.data_dir() / "snake_ppo_checkpoints"
     folder.mkdir(parents=True, exist_ok=True)
-    return folder / f"{run.label}-{checkpoint_key(run, params, hyper)}.pt"
+    return folder / f"{record_label(run, hyper)}-{checkpoint_key(run, params, hyper)}.pt"
 
 
 def _seed_checkpoint(ck: Path, folder: Path, key: str) -> bool:
@@ -142,7 +156,7 @@ def write_record(
     import torch
 
     run, params = tr.run, tr.params
-    folder = record_dir() / run.label
+    folder = record_dir() / record_label(run, tr.hyper)
     folder.mkdir(parents=True, exist_ok=True)
     curve = tr.curve_frame()
     cache.write_atomic(folder / "curve.parquet", lambda p: curve.to_parquet(p, index=False))
@@ -203,22 +217,23 @@ def train_on_record(
 ) -> Path:
     """Train (or resume) one run to ``timesteps`` and keep its record up to date."""
     ck = checkpoint_path(run, params, hyper)
+    label = record_label(run, hyper)
     if fresh:
-        for old in ck.parent.glob(f"{run.label}-*.pt"):
+        for old in ck.parent.glob(f"{label}-*.pt"):
             if old != ck:
                 old.unlink()
-    if _seed_checkpoint(ck, record_dir() / run.label, checkpoint_key(run, params, hyper)):
-        print(f"{run.label}: resuming from the checkpoint kept with its record", file=sys.stderr)
+    if _seed_checkpoint(ck, record_dir() / label, checkpoint_key(run, params, hyper)):
+        print(f"{label}: resuming from the checkpoint kept with its record", file=sys.stderr)
     code = code_state()
     tr = ppo_train.Trainer(run, params, hyper, checkpoint=ck, subproc=subproc)
     t0 = time.perf_counter()
-    print(f"{run.label}: from {tr.timesteps} to {timesteps} steps ({ck.name})", file=sys.stderr)
+    print(f"{label}: from {tr.timesteps} to {timesteps} steps ({ck.name})", file=sys.stderr)
 
     def report(t, total, row):
         rate = tr.steps_per_s()
         eta = (total - t) / rate / 60 if rate > 0 else float("nan")
         print(
-            f"{run.label}: {t}/{total} steps, return {row['mean_return']:.1f}, "
+            f"{label}: {t}/{total} steps, return {row['mean_return']:.1f}, "
             f"vel_x {row['mean_vel_x_m_s']:.4f} m/s, {rate:.0f} steps/s, "
             f"ETA {eta:.0f} min",
             file=sys.stderr,
@@ -230,7 +245,7 @@ def train_on_record(
     sps = tr.rollout_steps_per_s(min(4096, 4 * hyper.n_envs * 256))
     folder = write_record(tr, timesteps, test_steps, sps, code)
     tr.close()
-    print(f"{run.label}: done in {time.perf_counter() - t0:.0f} s -> {folder}", file=sys.stderr)
+    print(f"{label}: done in {time.perf_counter() - t0:.0f} s -> {folder}", file=sys.stderr)
     return folder
 
 
@@ -263,6 +278,11 @@ class RecordedRun:
             f"{m['target_timesteps']:,} steps ({m['iterations']} iterations), commit "
             f"{m['commit']}{' (dirty)' if m['dirty'] else ''}, {m['updated_utc']}{stale}"
         )
+
+    @property
+    def variant(self) -> str:
+        """:func:`variant` of the hyperparameters it was trained with ("" for the defaults)."""
+        return variant(ppo_train.Hyper(**self.meta["hyper"]))
 
     def policy(self):
         return ppo_train.load_policy(self.folder / "policy.pt", self.meta["run"]["robot"])
@@ -348,6 +368,7 @@ def table(records: list[RecordedRun]) -> pd.DataFrame:
                 "env_steps_per_s": m["train_env_steps_per_s"],
                 "rollout_env_steps_per_s": m["rollout_env_steps_per_s"],
                 "current": r.current,
+                "variant": r.variant,
             }
         )
     return pd.DataFrame(rows)
@@ -356,7 +377,10 @@ def table(records: list[RecordedRun]) -> pd.DataFrame:
 def curves(records: list[RecordedRun]) -> pd.DataFrame:
     parts = [
         r.curve.assign(
-            robot=r.meta["run"]["robot"], reward=r.meta["run"]["reward"], seed=r.meta["run"]["seed"]
+            robot=r.meta["run"]["robot"],
+            reward=r.meta["run"]["reward"],
+            seed=r.meta["run"]["seed"],
+            variant=r.variant,
         )
         for r in records
     ]
@@ -369,11 +393,12 @@ def baselines(params: twin.SnakeParams = twin.SnakeParams(), test_steps: int = 1
 
 
 def _one(args: tuple) -> str:
-    run, timesteps, every, test_steps, subproc, fresh = args
+    run, hyper, timesteps, every, test_steps, subproc, fresh = args
     return str(
         train_on_record(
             run,
             timesteps,
+            hyper=hyper,
             checkpoint_every=every,
             test_steps=test_steps,
             subproc=subproc,
@@ -405,6 +430,13 @@ def main(argv: list[str] | None = None) -> int:
         help="iterations between checkpoints (default %(default)s)",
     )
     ap.add_argument("--test-steps", type=int, default=1000, help="default %(default)s")
+    ap.add_argument(
+        "--log-std-init",
+        type=float,
+        default=hyper.log_std_init,
+        help="initial log action std (default %(default)s); another value is a variant, "
+        "ours, recorded in its own folder beside the default runs",
+    )
     ap.add_argument("--jobs", type=int, default=1, help="runs trained at once (default 1)")
     ap.add_argument(
         "--subproc",
@@ -429,9 +461,12 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if a.timesteps < 1 or a.checkpoint_every < 1 or a.jobs < 1:
         ap.error("--timesteps, --checkpoint-every and --jobs must be >= 1")
+    if not np.isfinite(a.log_std_init):
+        ap.error(f"--log-std-init {a.log_std_init}: must be finite")
+    h = replace(hyper, log_std_init=a.log_std_init)
     runs = [ppo_train.Run(k, r, s) for k in a.robots for r in a.rewards for s in a.seeds]
     jobs = [
-        (run, a.timesteps, a.checkpoint_every, a.test_steps, a.subproc, a.fresh) for run in runs
+        (run, h, a.timesteps, a.checkpoint_every, a.test_steps, a.subproc, a.fresh) for run in runs
     ]
     if a.jobs == 1:
         for j in jobs:
