@@ -190,7 +190,9 @@ def test_plateau_criterion():
     assert not rising["converged"] and rising["rel_rise"] > 0.05
     assert not ppo_train.plateau(_curve(np.full(5, 1.0)))["converged"]  # too short to judge
     worse = ppo_train.plateau(_curve(np.r_[np.full(80, 400.0), np.full(20, 100.0)]))
-    assert worse["converged"] and worse["rise"] < 0  # fell: not rising, so a plateau
+    assert not worse["converged"] and worse["rise"] < 0  # fell 75 %: a collapse, not a plateau
+    dip = ppo_train.plateau(_curve(np.r_[np.full(80, 400.0), np.full(20, 390.0)]))
+    assert dip["converged"] and dip["rise"] < 0  # within 5 % either way
 
 
 TINY = ppo_train.Hyper(n_envs=2, n_steps=64, batch_size=64, n_epochs=2)

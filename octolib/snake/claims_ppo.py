@@ -42,15 +42,18 @@ def contour_ratio(test: pd.Series, contours: dict) -> float:
 
 
 def _converge_row(tests: pd.DataFrame, budget: str, suffix: str) -> Row:
-    """Every run plateaus: the last 20 % of iterations raise the mean episode return < 5 %."""
+    """Every run plateaus: over the last 20 % of iterations the mean episode return changes by
+    less than 5 % either way."""
     conv = tests.converged
     per_run = ", ".join(
-        f"{t.robot} {t.reward} s{int(t.seed)}: {'plateau' if t.converged else 'rising'}"
+        f"{t.robot} {t.reward} s{int(t.seed)}: "
+        + ("plateau" if t.converged else ("falling" if t.rel_rise < 0 else "rising"))
         + (f" ({100 * t.rel_rise:+.0f} %)" if np.isfinite(t.rel_rise) else " (too short)")
         for t in tests.itertuples()
     )
     return row(
-        "PPO runs converge (last 20 % of iterations raise the mean episode return < 5 %)" + suffix,
+        "PPO runs converge (over the last 20 % of iterations the mean episode return changes "
+        "< 5 %)" + suffix,
         "converged after 500 iterations",
         f"{int(conv.sum())}/{len(conv)}",
         "runs",

@@ -351,10 +351,12 @@ def resign(folder: Path | None = None) -> list[Path]:
 
 
 def table(records: list[RecordedRun]) -> pd.DataFrame:
-    """One row per recorded run: test metrics, plateau verdict, steps/s, status, current."""
+    """One row per recorded run: test metrics, the plateau verdict (:func:`ppo_train.plateau`
+    of this checkout on its recorded curve), steps/s, status, current, variant."""
     rows = []
     for r in records:
         m = r.meta
+        pl = ppo_train.plateau(r.curve)  # the test of this checkout, on the recorded curve
         rows.append(
             {
                 **m["run"],
@@ -362,9 +364,9 @@ def table(records: list[RecordedRun]) -> pd.DataFrame:
                 "what": "test",
                 "status": m["status"],
                 "timesteps": m["timesteps"],
-                "converged": m["plateau"]["converged"],
-                "rel_rise": m["plateau"]["rel_rise"],
-                "final_return": m["plateau"]["end"],
+                "converged": pl["converged"],
+                "rel_rise": pl["rel_rise"],
+                "final_return": pl["end"],
                 "env_steps_per_s": m["train_env_steps_per_s"],
                 "rollout_env_steps_per_s": m["rollout_env_steps_per_s"],
                 "current": r.current,

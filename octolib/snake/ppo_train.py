@@ -20,10 +20,12 @@ observations and rewards normalised by ``VecNormalize`` / RLlib's ``MeanStdFilte
 by default. Actions in [-1, 1] (the env scales them).
 
 **Plateau** (:func:`plateau`): the mean episode return of the last 10 % of iterations is
-compared with that of the 10 % ending at 80 % of training; the run has converged if it rose
-by less than :data:`PLATEAU_TOL` (5 %) of the larger magnitude of the two (at least 1 reward
-unit per episode) and at least :data:`MIN_ITERATIONS` iterations ran. A run that has not
-converged is reported as such and not judged.
+compared with that of the 10 % ending at 80 % of training; the run has converged if it
+changed by less than :data:`PLATEAU_TOL` (5 %) of the larger magnitude of the two (at least
+1 reward unit per episode), either way, and at least :data:`MIN_ITERATIONS` iterations ran.
+A return that fell by more is a collapse, not a plateau (until the record's soft R1 run, which
+fell from +45 to -14,792 per episode over its last 20 %, a fall counted as converged). A run
+that has not converged is reported as such and not judged.
 
 **Resuming** (:class:`Trainer`): every ``checkpoint_every`` iterations the policy,
 optimiser, normaliser statistics, step count and curve are written atomically as tensors
@@ -139,7 +141,7 @@ def plateau(curve: pd.DataFrame, tol: float = PLATEAU_TOL) -> dict:
     rise = end - late
     rel = rise / max(abs(late), abs(end), 1.0)
     return {
-        "converged": bool(rel < tol),
+        "converged": bool(abs(rel) < tol),
         "rise": rise,
         "rel_rise": rel,
         "late": late,
