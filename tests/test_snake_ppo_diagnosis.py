@@ -78,7 +78,8 @@ def test_the_diagnosis_reads_a_record_on_disk(tmp_path, monkeypatch):
     monkeypatch.setattr(ppo_record, "record_dir", lambda: tmp_path / "paper" / "snake_ppo")
     run = ppo_train.Run("rigid", "R2", 0, episode_steps=50)
     ppo_record.train_on_record(run, 128, hyper=TINY, test_steps=20)
-    (s,) = dg.run_stats(ppo_record.load()).itertuples()
+    assert dg.run_stats(ppo_record.load()).empty  # TINY's settings are a variant: left out
+    (s,) = dg.run_stats(ppo_record.load(), variants=True).itertuples()
     assert s.std_initial == pytest.approx(np.exp(TINY.log_std_init))
     assert s.first_energy_term > 0 and s.z_target_min > 0 and s.current
 

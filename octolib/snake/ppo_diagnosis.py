@@ -104,15 +104,18 @@ def break_even_std(costs: pd.DataFrame, kind: str, energy_term: float) -> float:
     return float(np.exp(np.interp(np.log(energy_term), y, x)))
 
 
-def run_stats(records) -> pd.DataFrame:
-    """One row per recorded run (:class:`octolib.snake.ppo_record.RecordedRun`): the energy
+def run_stats(records, variants: bool = False) -> pd.DataFrame:
+    """One row per recorded run with the default settings (:class:`octolib.snake.ppo_record.RecordedRun`;
+    variants only with ``variants=True``): the energy
     term of its first iteration, the initial and final mean action std, the fastest
     iteration's mean forward velocity, the largest per-iteration mean speed term and the
     normalised value of 0.024 m/s on each segment's x velocity under its saved statistics."""
     import torch
 
     out = []
-    for r in records:
+    for r in records or []:
+        if r.variant and not variants:  # a changed PPO setting (ours) is not diagnosed
+            continue
         run, c = r.meta["run"], r.curve.sort_values("iteration")
         blob = torch.load(r.folder / "policy.pt", map_location="cpu", weights_only=True)
         mean, var = blob["obs_mean"].numpy(), blob["obs_var"].numpy()
