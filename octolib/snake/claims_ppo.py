@@ -147,9 +147,10 @@ def _reward_rows(tests: pd.DataFrame, kinds: list[str], budget: str, suffix: str
         for rk in ("R1", "R2")
     )
     out = []
+    who = "both robots" if len(kinds) == 2 else ", ".join(f"the {k} robot" for k in kinds)
     for claim, col, unit, scale in (
-        ("R2 finds faster gaits than R1 (both robots)", "speed_m_s", "m/s", 1.0),
-        ("R1 finds cheaper gaits than R2 (both robots)", "power_w", "uW", 1e6),
+        (f"R2 finds faster gaits than R1 ({who})", "speed_m_s", "m/s", 1.0),
+        (f"R1 finds cheaper gaits than R2 ({who})", "power_w", "uW", 1e6),
     ):
         if not kinds or not all((k, rk) in m.groups for k in kinds for rk in ("R1", "R2")):
             continue
