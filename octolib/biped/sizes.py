@@ -106,24 +106,14 @@ SIZES = {
             video_fps=20,
             render_width=480,
             render_height=320,
-            # below the dataclass defaults (the paper profile's) to keep `standard` within
-            # 60 min on the float the paper's text chooses (04 took 35.2 min at 5634ef3): one
-            # pull draw per step-check walk, 5-cycle servo sweeps (4 measured), a Morris design
-            # of r = 4 (60 walks), 5-cycle envelope walks; the step check runs on the
-            # headline's own floors (flat and sand), the held sand at `paper` only
-            sweep_cycles=5,
+            sweep_cycles=9,
             sweep_gaits=("straight", "straight_lift"),
-            perturbations=1,
-            morris_r=4,
-            envelope_cycles=5,
-            dt_check_held_sand=False,
         ),
-        # sand at the paper's 0.3 s only: all eight periods on sand took 3x flat's time;
-        # ten trials per period as the paper, 7 cycles each (6 measured; 9 took 12.6 min)
+        # sand at the paper's 0.3 s only: all eight periods on sand took 3x flat's time
         "speed": SpeedSizes(
             periods_s=(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0),
             trials=10,
-            cycles=7,
+            cycles=9,
             sand_periods_s=(0.3,),
         ),
     },
