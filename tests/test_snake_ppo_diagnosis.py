@@ -108,4 +108,5 @@ def test_a_settings_variant_is_recorded_beside_the_default_run_with_its_own_rows
     contours = {"rigid": (np.array([0.005, 0.05]), np.array([1e-6, 1e-4]))}
     rows = cp.ppo_record(pd.concat([table, base]), grid, contours, 0.024, "x")
     conv = [r for r in rows if r.claim.startswith("PPO runs converge")]
-    assert len(conv) == 2 and sum("log_std_init-4 (ours)" in r.claim for r in conv) == 1
+    assert len(conv) == 2 and sum("initial log action std -4 (ours)" in r.claim for r in conv) == 1
+    assert ppo_record.setting_words(low) == "initial log action std -4"

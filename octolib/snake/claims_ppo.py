@@ -245,7 +245,8 @@ def ppo_record(
             f"{t.robot} {t.reward} s{int(t.seed)} {int(t.timesteps):,} ({t.status})"
             for t in tests.itertuples()
         )
-        suffix = ", on record" + (f", PPO setting {v.lstrip('_')} (ours)" if v else "")
+        words = str(tests.setting.iloc[0]) if "setting" in tests else v.lstrip("_")
+        suffix = ", on record" + (f", PPO setting {words} (ours)" if v else "")
         group = ppo(
             pd.concat([tests, base], ignore_index=True),
             grid,
