@@ -109,4 +109,5 @@ def test_a_settings_variant_is_recorded_beside_the_default_run_with_its_own_rows
     rows = cp.ppo_record(pd.concat([table, base]), grid, contours, 0.024, "x")
     conv = [r for r in rows if r.claim.startswith("PPO runs converge")]
     assert len(conv) == 2 and sum("initial log action std -4 (ours)" in r.claim for r in conv) == 1
-    assert ppo_record.setting_words(low) == "initial log action std -4"
+    assert cp.setting_words(ppo_record.variant(low)) == "initial log action std -4"
+    assert cp.setting_words("_n_envs2_log_std_init-4") == "n envs 2, initial log action std -4"

@@ -20,6 +20,29 @@ PPO_SPEED_TOL = 0.10  # the trained R2 policy's forward speed within 10 % of its
 PPO_POWER_BAND = (1 / 1.1, 2.0)  # P_ppo / P_contour: "near the grid's lower contour" (Fig. 6)
 
 
+#: words for a hyperparameter in figures and rows (a field name is for code, not for readers)
+DISPLAY_NAMES = {"log_std_init": "initial log action std"}
+
+
+def setting_words(variant: str) -> str:
+    """A record's PPO-settings variant (:func:`octolib.snake.ppo_record.variant`, such as
+    ``"_log_std_init-4"``) in words (``"initial log action std -4"``); "" stays ""."""
+    from octolib.snake.ppo_train import Hyper
+
+    names = sorted(Hyper().as_dict(), key=len, reverse=True)
+    out, rest = [], str(variant)
+    while rest.startswith("_"):
+        k = next((n for n in names if rest.startswith(f"_{n}")), None)
+        if k is None:
+            return str(variant).lstrip("_")
+        rest = rest[len(k) + 1 :]
+        nxt = [rest.find(f"_{n}") for n in names if rest.find(f"_{n}") > 0]
+        cut = min(nxt) if nxt else len(rest)
+        out.append(f"{DISPLAY_NAMES.get(k, k.replace('_', ' '))} {rest[:cut]}")
+        rest = rest[cut:]
+    return ", ".join(out)
+
+
 def _spread(x: pd.Series, spec: str = ".4g") -> str:
     """Mean over seeds and, with several, their range."""
     x = pd.Series(x, dtype=float)
@@ -245,8 +268,7 @@ def ppo_record(
             f"{t.robot} {t.reward} s{int(t.seed)} {int(t.timesteps):,} ({t.status})"
             for t in tests.itertuples()
         )
-        words = str(tests.setting.iloc[0]) if "setting" in tests else v.lstrip("_")
-        suffix = ", on record" + (f", PPO setting {words} (ours)" if v else "")
+        suffix = ", on record" + (f", PPO setting {setting_words(v)} (ours)" if v else "")
         group = ppo(
             pd.concat([tests, base], ignore_index=True),
             grid,

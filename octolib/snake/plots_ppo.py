@@ -88,8 +88,7 @@ def ppo_training(
                 cr = cr.assign(variant="")
             for (seed, var), g in cr.groupby(["seed", "variant"]) if len(cr) else []:
                 g = g.sort_values("timestep")
-                words = str(g["setting"].iloc[0]) if "setting" in g else var.lstrip("_")
-                lab = f"{rk}, seed {int(seed)}" + (f", {words} (ours)" if var else "")
+                lab = f"{rk}, seed {int(seed)}" + (f", {var.lstrip('_')} (ours)" if var else "")
                 style = ls if not var else (":" if rk == "R1" else "-.")
                 r = g.dropna(subset=["mean_return"])  # iterations in which episodes ended
                 top.plot(

@@ -108,20 +108,6 @@ def variant(hyper: ppo_train.Hyper) -> str:
     return "".join(f"_{k}{v:g}" for k, v in hyper.as_dict().items() if v != base[k])
 
 
-#: words for a hyperparameter in figures and rows (a field name is for code, not for readers)
-DISPLAY_NAMES = {"log_std_init": "initial log action std"}
-
-
-def setting_words(hyper: ppo_train.Hyper) -> str:
-    """:func:`variant` in words (``"initial log action std -4"``); "" for the defaults."""
-    base = ppo_train.Hyper().as_dict()
-    return ", ".join(
-        f"{DISPLAY_NAMES.get(k, k.replace('_', ' '))} {v:g}"
-        for k, v in hyper.as_dict().items()
-        if v != base[k]
-    )
-
-
 def record_label(run: ppo_train.Run, hyper: ppo_train.Hyper = ppo_train.Hyper()) -> str:
     """The run's folder name under :func:`record_dir`: its label and :func:`variant`."""
     return run.label + variant(hyper)
@@ -298,11 +284,6 @@ class RecordedRun:
         """:func:`variant` of the hyperparameters it was trained with ("" for the defaults)."""
         return variant(ppo_train.Hyper(**self.meta["hyper"]))
 
-    @property
-    def setting(self) -> str:
-        """:func:`setting_words` of its hyperparameters ("" for the defaults)."""
-        return setting_words(ppo_train.Hyper(**self.meta["hyper"]))
-
     def policy(self):
         return ppo_train.load_policy(self.folder / "policy.pt", self.meta["run"]["robot"])
 
@@ -390,7 +371,6 @@ def table(records: list[RecordedRun]) -> pd.DataFrame:
                 "rollout_env_steps_per_s": m["rollout_env_steps_per_s"],
                 "current": r.current,
                 "variant": r.variant,
-                "setting": r.setting,
             }
         )
     return pd.DataFrame(rows)
@@ -403,7 +383,6 @@ def curves(records: list[RecordedRun]) -> pd.DataFrame:
             reward=r.meta["run"]["reward"],
             seed=r.meta["run"]["seed"],
             variant=r.variant,
-            setting=r.setting,
         )
         for r in records
     ]

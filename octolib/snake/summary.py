@@ -59,11 +59,7 @@ def ppo_test_lines(tests: pd.DataFrame, contours: dict, label: str, v_m_s: float
         ratio = claims_ppo.contour_ratio(r, contours)
         out.append(
             f"PPO {label}: {r.robot} {r.reward} seed {r.seed}"
-            + (
-                f", {r.get('setting') or str(r.variant).lstrip('_')} (ours)"
-                if r.get("variant")
-                else ""
-            )
+            + (f", {claims_ppo.setting_words(r.variant)} (ours)" if r.get("variant") else "")
             + f": forward {r.vel_x_m_s:.4f} m/s "
             f"(R2's target {v_m_s}), P {1e6 * r.power_w:.3g} uW = {ratio:.2f} x the grid's "
             f"contour at its speed, {'plateau' if r.converged else 'NOT converged'} after "
